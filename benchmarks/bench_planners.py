@@ -1,0 +1,213 @@
+"""Planner speed against its peers, in one process, on the same maps.
+
+Maps: spatially correlated outage (smoothed noise thresholded at 45 %
+outage), planned corner to corner at several alpha. Peers:
+
+- ``scipy.sparse.csgraph.dijkstra`` on the same additive edge weights (graph
+  build timed apart from the query; a single-source search, it has no target);
+- scikit-image ``MCP_Geometric`` with ``ends=`` (the same additive model);
+- ``pyastar2d``: a simpler model (a step costs the weight of the cell entered,
+  diagonals cost the same as straight steps), reported as such;
+- networkx ``astar_path_length`` on small grids only.
+
+Every run checks that skyroute's additive cost equals the exact oracles' to
+1e-9 relative. Run: ``python benchmarks/bench_planners.py [--sizes 61 512]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import math
+import statistics
+import sys
+import time
+import tracemalloc
+
+import numpy as np
+
+import skyroute
+from skyroute.synthetic import correlated_outage
+
+SQRT2 = math.sqrt(2.0)
+MOVES = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+
+
+def cell_costs(qm, alpha):
+    return np.where(qm.outage, alpha, 1.0)
+
+
+def additive_graph(qm, alpha):
+    """CSR graph of the additive model: c(u, v) = l (m(u) + m(v)) / 2."""
+    from scipy.sparse import csr_matrix
+
+    n, m = qm.shape
+    cost = cell_costs(qm, alpha)
+    idx = np.arange(n * m).reshape(n, m)
+    rows, cols, data = [], [], []
+    for di, dj in MOVES:
+        a = (slice(max(0, -di), n - max(0, di)), slice(max(0, -dj), m - max(0, dj)))
+        b = (slice(max(0, di), n + min(0, di)), slice(max(0, dj), m + min(0, dj)))
+        step = qm.resolution_m * (SQRT2 if di and dj else 1.0)
+        w = step * (cost[a] + cost[b]) / 2.0
+        keep = np.isfinite(w)
+        rows.append(idx[a][keep])
+        cols.append(idx[b][keep])
+        data.append(w[keep])
+    return csr_matrix(
+        (np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(n * m, n * m)
+    )
+
+
+def timed(fn, repeats):
+    times, out = [], None
+    for _ in range(repeats):
+        gc.collect()
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def search_memory(qm, src, dst, alpha, algorithm, model):
+    """Peak bytes a search allocates: NumPy arrays (traced) plus the open list."""
+    tracemalloc.start()
+    t = skyroute.plan(qm, src, dst, alpha=alpha, algorithm=algorithm, model=model)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak + t.extra["heap_bytes"]
+
+
+def fmt_alpha(a):
+    return "inf" if math.isinf(a) else f"{a:g}"
+
+
+def bench(size, alphas, repeats, rows, check):
+    from skimage.graph import MCP_Geometric
+    from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
+
+    qm = correlated_outage((size, size), outage_share=0.45, correlation_cells=max(2.0, size / 60), seed=size)
+    # Corner to corner, moved to the nearest cells of the largest served region
+    # so that alpha = inf has a path too; the same pair for every alpha.
+    from scipy.ndimage import label
+
+    regions, _ = label(~qm.outage, structure=np.ones((3, 3)))
+    largest = np.argmax(np.bincount(regions.ravel())[1:]) + 1
+    served = np.argwhere(regions == largest)
+    src = tuple(served[np.argmin(served.sum(axis=1))])
+    dst = tuple(served[np.argmax(served.sum(axis=1))])
+    n_cells = size * size
+    for alpha in alphas:
+        label = f"{size}^2 alpha={fmt_alpha(alpha)}"
+        results = {}
+        for model in ("additive", "paper"):
+            for algorithm in ("dijkstra", "astar"):
+                skyroute.plan(qm, src, dst, alpha=alpha, algorithm=algorithm, model=model)  # compile / warm
+                sec, t = timed(lambda: skyroute.plan(qm, src, dst, alpha=alpha, algorithm=algorithm, model=model), repeats)
+                mem = search_memory(qm, src, dst, alpha, algorithm, model)
+                results[f"skyroute {model} {algorithm}"] = dict(
+                    sec=sec, expanded=t.expanded, cost=t.cost, bytes_per_cell=mem / n_cells
+                )
+        ref = results["skyroute additive dijkstra"]["cost"]
+        # scipy: graph build and query timed apart.
+        if size <= 4096:
+            build, graph = timed(lambda: additive_graph(qm, alpha), 1)
+            s = src[0] * size + src[1]
+            d = dst[0] * size + dst[1]
+            sec, dist = timed(lambda: csgraph_dijkstra(graph, directed=True, indices=s), max(1, repeats // 2))
+            results["scipy csgraph dijkstra (query)"] = dict(sec=sec, expanded=int(np.isfinite(dist).sum()), cost=float(dist[d]))
+            results["scipy csgraph graph build"] = dict(sec=build, expanded=0, cost=math.nan)
+            del graph, dist
+        costs = cell_costs(qm, alpha)
+
+        def mcp():
+            m = MCP_Geometric(costs, fully_connected=True, sampling=(qm.resolution_m, qm.resolution_m))
+            cum, _ = m.find_costs([src], ends=[dst])
+            return float(cum[dst])
+
+        sec, c = timed(mcp, repeats)
+        results["skimage MCP_Geometric"] = dict(sec=sec, expanded=0, cost=c)
+        try:
+            import pyastar2d
+
+            weights = np.where(qm.outage, np.float32(alpha) if math.isfinite(alpha) else np.inf, 1.0).astype(np.float32)
+            sec, path = timed(lambda: pyastar2d.astar_path(weights, src, dst, allow_diagonal=True), repeats)
+            results["pyastar2d (simpler model)"] = dict(sec=sec, expanded=0, cost=math.nan)
+        except ImportError:
+            pass
+        if size <= 128:
+            import networkx as nx
+
+            graph = additive_graph(qm, alpha)
+            G = nx.from_scipy_sparse_array(graph, create_using=nx.DiGraph)
+
+            def nx_astar():
+                return nx.astar_path_length(
+                    G, src[0] * size + src[1], dst[0] * size + dst[1],
+                    heuristic=lambda a, b: qm.resolution_m * math.hypot(a // size - b // size, a % size - b % size),
+                )
+
+            sec, c = timed(nx_astar, repeats)
+            results["networkx astar"] = dict(sec=sec, expanded=0, cost=c)
+        for name in ("scipy csgraph dijkstra (query)", "skimage MCP_Geometric", "networkx astar"):
+            if name in results and math.isfinite(ref):
+                other = results[name]["cost"]
+                ok = abs(other - ref) <= 1e-9 * max(1.0, abs(ref))
+                a_cost = results["skyroute additive astar"]["cost"]
+                ok &= abs(a_cost - ref) <= 1e-9 * max(1.0, abs(ref))
+                check.append((label, name, ref, other, ok))
+        for name, r in results.items():
+            rows.append((label, name, r))
+
+
+def print_table(rows):
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="Planner benchmark (median wall time of one call)")
+    for col in ("map", "method", "median s", "expanded", "M exp/s", "B/cell", "vs sky dijkstra", "vs sky astar", "cost m"):
+        table.add_column(col, justify="right" if col not in ("map", "method") else "left")
+    by_map = {}
+    for label, name, r in rows:
+        by_map.setdefault(label, {})[name] = r
+    for label, res in by_map.items():
+        dj = res["skyroute additive dijkstra"]["sec"]
+        asr = res["skyroute additive astar"]["sec"]
+        for name, r in res.items():
+            sec = r["sec"]
+            rate = r["expanded"] / sec / 1e6 if r["expanded"] and sec > 0 else math.nan
+            table.add_row(
+                label, name, f"{sec:.4f}", str(r["expanded"] or "-"),
+                "-" if math.isnan(rate) else f"{rate:.1f}",
+                f"{r['bytes_per_cell']:.1f}" if "bytes_per_cell" in r else "-",
+                f"{dj / sec:.2f}" if sec > 0 else "-",
+                f"{asr / sec:.2f}" if sec > 0 else "-",
+                "-" if math.isnan(r["cost"]) else f"{r['cost']:.3f}",
+            )
+        table.add_section()
+    Console(width=160).print(table)
+    print("ratios: 'vs sky X' = skyroute additive X time / this method's time (below 1: skyroute is faster).")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[61, 512, 2048, 4096])
+    parser.add_argument("--alphas", type=str, nargs="+", default=["1", "1.3", "2", "inf"])
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args(argv)
+    alphas = [skyroute.search.parse_alpha(a) for a in args.alphas]
+    rows, check = [], []
+    for size in args.sizes:
+        repeats = args.repeats if size <= 512 else max(1, min(args.repeats, 3 if size <= 2048 else 1))
+        print(f"benchmarking {size} x {size} ...", file=sys.stderr, flush=True)
+        bench(size, alphas, repeats, rows, check)
+    print_table(rows)
+    bad = [c for c in check if not c[4]]
+    print(f"cost checks against exact oracles: {len(check) - len(bad)} of {len(check)} equal to 1e-9 relative")
+    for label, name, ref, other, _ in bad:
+        print(f"  MISMATCH {label} {name}: skyroute {ref!r} vs {other!r}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

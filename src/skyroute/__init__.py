@@ -1,0 +1,32 @@
+"""skyroute: quality-aware trajectory planning for cellular-connected UAVs.
+
+The public names are declared here once; everything else is an implementation
+detail. The radio-map generator lives in :mod:`skyroute.radio`.
+"""
+
+from .errors import (
+    InfeasibleConstraintError,
+    InvalidInputError,
+    InvalidMapError,
+    NoPathError,
+    ScenarioError,
+    SkyrouteError,
+)
+from .metrics import Trajectory, evaluate
+from .planning import plan
+from .qmap import QualityMap
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "InfeasibleConstraintError",
+    "InvalidInputError",
+    "InvalidMapError",
+    "NoPathError",
+    "QualityMap",
+    "ScenarioError",
+    "SkyrouteError",
+    "Trajectory",
+    "evaluate",
+    "plan",
+]

@@ -1,0 +1,41 @@
+"""Refuse allocations that cannot fit before making them."""
+
+from __future__ import annotations
+
+import os
+
+from .errors import InvalidMapError
+
+
+def available_bytes() -> int:
+    """Memory the process may still allocate, in bytes (MemAvailable on Linux)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return 1 << 62
+
+
+def check_allocation(shape: tuple[int, ...], bytes_per_cell: float, what: str) -> None:
+    """Raise :class:`InvalidMapError` if `shape` cells of `bytes_per_cell` do not fit.
+
+    The message names the grid size and the memory it would need, so that the
+    user can choose a coarser resolution or a smaller area.
+    """
+    n_cells = 1
+    for n in shape:
+        n_cells *= int(n)
+    need = n_cells * bytes_per_cell
+    have = available_bytes()
+    if need > have:
+        dims = " x ".join(str(int(n)) for n in shape)
+        raise InvalidMapError(
+            f"{what} of {dims} cells would need {need / 2**30:.1f} GiB, "
+            f"but only {have / 2**30:.1f} GiB of memory is available."
+        )

@@ -1,0 +1,18 @@
+"""Readers and writers of map and benchmark formats.
+
+These functions deal in plain arrays in skyroute's ``array[i, j]`` frame
+(``i`` east, ``j`` north, origin at the lower-left corner); format-specific
+conventions (row-major images, MovingAI's y-down rows) are converted here and
+nowhere else. :meth:`skyroute.QualityMap.load` builds on them.
+"""
+
+from ._csv import read_csv_grid, write_csv_points
+from ._movingai import MovingAIProblem, read_movingai_map, read_movingai_scen
+
+__all__ = [
+    "MovingAIProblem",
+    "read_csv_grid",
+    "read_movingai_map",
+    "read_movingai_scen",
+    "write_csv_points",
+]

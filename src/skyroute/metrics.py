@@ -1,0 +1,273 @@
+"""Path metrics (paper section 2.4, and their time-based counterparts).
+
+For a path ``p = <u_0 ... u_K>`` on a quality map:
+
+- ``length_m``: the sum of step lengths;
+- ``qor_pct`` (eq. 5): the share of the K + 1 visited states in outage;
+- ``qods`` (eq. 6): the lengths, in states, of the maximal runs of outage
+  states, and ``max_qod`` the largest;
+- at a constant speed V (eq. 3), each step split at its midpoint and each half
+  counted with the state it belongs to: ``outage_m``, ``outage_s``, the longest
+  contiguous outage ``max_qod_s``, and ``flight_s``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InvalidInputError
+from .qmap import QualityMap
+
+__all__ = ["Trajectory", "evaluate", "path_metrics", "DEFAULT_SPEED_MPS"]
+
+#: Planning speed when none is given, m/s (design note: a decision).
+DEFAULT_SPEED_MPS = 10.0
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A path on a quality map with its metrics and the inputs that produced it.
+
+    Attributes
+    ----------
+    cells : ndarray of int64, shape (K + 1, 2)
+        Visited cells ``(i, j)``, source first.
+    waypoints_m : ndarray of float64, shape (K + 1, 2)
+        Cell centres ``(x, y)`` in metres of the map frame.
+    length_m : float
+        Path length, metres.
+    qor_pct : float
+        Quality outage ratio, percent of visited states (eq. 5).
+    qods : tuple of int
+        Quality outage durations in states (eq. 6), in flight order.
+    max_qod : int
+        Longest outage run in states, 0 without outage.
+    outage_m, outage_s : float
+        Distance and time flown in outage (half-step rule), metres and seconds.
+    max_qod_s : float
+        Longest contiguous time in outage, seconds.
+    flight_s : float
+        Flight time at `speed_mps`, seconds.
+    cost : float
+        The model's objective (see :class:`skyroute.search.SearchResult`);
+        for :func:`evaluate`, the additive cost at the given alpha.
+    expanded : int
+        Nodes the search closed (0 for an evaluated path).
+    source, destination : tuple of int
+    alpha : float
+    algorithm : str or None
+        None for a path that was evaluated, not planned.
+    model : str
+    corner_cutting : bool
+    speed_mps : float
+    """
+
+    cells: np.ndarray
+    waypoints_m: np.ndarray
+    length_m: float
+    qor_pct: float
+    qods: tuple[int, ...]
+    max_qod: int
+    outage_m: float
+    outage_s: float
+    max_qod_s: float
+    flight_s: float
+    cost: float
+    expanded: int
+    source: tuple[int, int]
+    destination: tuple[int, int]
+    alpha: float
+    algorithm: str | None
+    model: str
+    corner_cutting: bool
+    speed_mps: float
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def n_states(self) -> int:
+        """K + 1, the number of visited states."""
+        return int(self.cells.shape[0])
+
+    def metrics(self) -> dict:
+        """The scalar metrics as a dict (``alpha = inf`` kept as ``math.inf``)."""
+        return {
+            "length_m": self.length_m,
+            "qor_pct": self.qor_pct,
+            "max_qod": self.max_qod,
+            "outage_m": self.outage_m,
+            "outage_s": self.outage_s,
+            "max_qod_s": self.max_qod_s,
+            "flight_s": self.flight_s,
+            "cost": self.cost,
+            "expanded": self.expanded,
+        }
+
+    def to_dict(self) -> dict:
+        """A JSON-ready description: inputs, metrics and the path itself."""
+        alpha = "inf" if math.isinf(self.alpha) else self.alpha
+        return {
+            "inputs": {
+                "source": list(self.source),
+                "destination": list(self.destination),
+                "alpha": alpha,
+                "algorithm": self.algorithm,
+                "model": self.model,
+                "corner_cutting": self.corner_cutting,
+                "speed_mps": self.speed_mps,
+            },
+            "metrics": {**self.metrics(), "qods": list(self.qods), "n_states": self.n_states},
+            "cells": self.cells.tolist(),
+            "waypoints_m": self.waypoints_m.tolist(),
+        }
+
+
+def path_metrics(outage: np.ndarray, step_m: np.ndarray, speed_mps: float) -> dict:
+    """Metrics of a path from its per-state outage flags and step lengths.
+
+    Parameters
+    ----------
+    outage : ndarray of bool, shape (K + 1,)
+        ``L_k`` of eq. 5.
+    step_m : ndarray of float, shape (K,)
+        Length of each step, metres.
+    speed_mps : float
+        Constant flight speed, m/s.
+
+    Examples
+    --------
+    The worked example of the design note: three states, the middle one in
+    outage, 10 m steps.
+
+    >>> import numpy as np
+    >>> m = path_metrics(np.array([False, True, False]), np.array([10.0, 10.0]), 10.0)
+    >>> round(m["qor_pct"], 2), m["qods"], m["outage_m"], m["max_qod_s"]
+    (33.33, (1,), 10.0, 1.0)
+    """
+    flags = outage.astype(np.int8)
+    # Maximal runs of outage states: starts where a 0 -> 1 edge is, ends at 1 -> 0.
+    edges = np.diff(np.concatenate(([0], flags, [0])))
+    starts = np.flatnonzero(edges == 1)
+    ends = np.flatnonzero(edges == -1)  # one past the last state of the run
+    qods = tuple(int(v) for v in ends - starts)
+    half = 0.5 * step_m
+    # Outage distance of each state: the half steps on either side of it.
+    per_state = np.zeros(flags.size)
+    per_state[1:] += half
+    per_state[:-1] += half
+    per_state *= flags
+    run_m = [float(per_state[a:b].sum()) for a, b in zip(starts, ends)]
+    length_m = float(step_m.sum())
+    outage_m = float(per_state.sum())
+    return {
+        "length_m": length_m,
+        "qor_pct": 100.0 * float(flags.sum()) / flags.size,
+        "qods": qods,
+        "max_qod": max(qods, default=0),
+        "outage_m": outage_m,
+        "outage_s": outage_m / speed_mps,
+        "max_qod_s": max(run_m, default=0.0) / speed_mps,
+        "flight_s": length_m / speed_mps,
+    }
+
+
+def check_speed(speed_mps) -> float:
+    """Return `speed_mps` as a positive finite float, or raise."""
+    try:
+        speed = float(speed_mps)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"the speed must be a number of m/s, got {speed_mps!r}.") from None
+    if not (math.isfinite(speed) and speed > 0):
+        raise InvalidInputError(f"the speed must be a positive number of m/s, got {speed_mps!r}.")
+    return speed
+
+
+def _check_path(qm: QualityMap, cells) -> np.ndarray:
+    try:
+        path = np.asarray(cells, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidInputError("a path must be a sequence of (i, j) cells.") from None
+    if path.ndim != 2 or path.shape[1] != 2 or path.shape[0] == 0:
+        raise InvalidInputError(f"a path must be a (K + 1) x 2 array of cells, got shape {path.shape}.")
+    if not np.all(path == np.round(path)):
+        raise InvalidInputError("a path's cells must be integers.")
+    path = path.astype(np.int64)
+    n, m = qm.shape
+    inside = (path[:, 0] >= 0) & (path[:, 0] < n) & (path[:, 1] >= 0) & (path[:, 1] < m)
+    if not inside.all():
+        k = int(np.flatnonzero(~inside)[0])
+        raise InvalidInputError(f"state {k} of the path, {tuple(path[k])}, is outside the map.")
+    moves = np.abs(np.diff(path, axis=0))
+    bad = (moves.max(axis=1, initial=0) != 1) if moves.size else np.zeros(0, bool)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise InvalidInputError(
+            f"the path is not connected: state {k} {tuple(path[k])} and state {k + 1} "
+            f"{tuple(path[k + 1])} are not neighbours."
+        )
+    return path
+
+
+def evaluate(qm: QualityMap, cells, *, speed_mps: float = DEFAULT_SPEED_MPS, alpha=1.0) -> Trajectory:
+    """Metrics of any path on `qm`, so that paths from elsewhere can be compared.
+
+    Parameters
+    ----------
+    qm : QualityMap
+    cells : array_like of int, shape (K + 1, 2)
+        Consecutive cells must be one of the 8 moves apart.
+    speed_mps : float, optional
+        Constant flight speed for the time metrics, m/s.
+    alpha : float or "inf", optional
+        Biasing factor for the reported additive cost ``L + (alpha - 1) L_out``.
+
+    Returns
+    -------
+    Trajectory
+        With ``algorithm=None`` and ``expanded=0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> qm = QualityMap.from_outage(np.array([[False], [True], [False]]), resolution_m=10.0)
+    >>> t = evaluate(qm, [(0, 0), (1, 0), (2, 0)], alpha=3)
+    >>> t.length_m, t.outage_m, t.outage_s, t.cost
+    (20.0, 10.0, 1.0, 40.0)
+    """
+    from .search import parse_alpha
+
+    alpha = parse_alpha(alpha)
+    speed = check_speed(speed_mps)
+    path = _check_path(qm, cells)
+    return build_trajectory(qm, path, speed_mps=speed, alpha=alpha, cost=None, expanded=0,
+                            algorithm=None, model="additive", corner_cutting=True)
+
+
+def build_trajectory(qm, path, *, speed_mps, alpha, cost, expanded, algorithm, model, corner_cutting, extra=None):
+    """Assemble a :class:`Trajectory` for a validated path (cells as int64 K+1 x 2)."""
+    steps = np.diff(path, axis=0)
+    diagonal = (steps[:, 0] != 0) & (steps[:, 1] != 0)
+    step_m = np.where(diagonal, math.sqrt(2.0), 1.0) * qm.resolution_m
+    outage = qm.outage[path[:, 0], path[:, 1]]
+    m = path_metrics(outage, step_m, speed_mps)
+    if cost is None:
+        cost = m["length_m"] if m["outage_m"] == 0 else m["length_m"] + (alpha - 1.0) * m["outage_m"]
+    x0, y0 = qm.origin_m
+    waypoints = np.column_stack([x0 + (path[:, 0] + 0.5) * qm.resolution_m, y0 + (path[:, 1] + 0.5) * qm.resolution_m])
+    return Trajectory(
+        cells=path,
+        waypoints_m=waypoints,
+        cost=float(cost),
+        expanded=int(expanded),
+        source=(int(path[0, 0]), int(path[0, 1])),
+        destination=(int(path[-1, 0]), int(path[-1, 1])),
+        alpha=float(alpha),
+        algorithm=algorithm,
+        model=model,
+        corner_cutting=bool(corner_cutting),
+        speed_mps=float(speed_mps),
+        extra=dict(extra or {}),
+        **m,
+    )

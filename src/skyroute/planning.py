@@ -1,0 +1,93 @@
+"""`plan`: one quality-aware flight between two cells of a quality map."""
+
+from __future__ import annotations
+
+from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
+from .qmap import QualityMap
+from .search import grid_path, parse_alpha
+
+__all__ = ["plan"]
+
+
+def plan(
+    qm: QualityMap,
+    source,
+    destination,
+    *,
+    alpha=1.0,
+    algorithm: str = "astar",
+    model: str = "additive",
+    corner_cutting: bool = True,
+    speed_mps: float = DEFAULT_SPEED_MPS,
+) -> Trajectory:
+    """Plan a flight from `source` to `destination` on a quality map.
+
+    Parameters
+    ----------
+    qm : QualityMap
+        The map; its outage cells are charged by `alpha`.
+    source, destination : tuple of int
+        Cells ``(i, j)``; use ``qm.cell_of(x_m, y_m)`` for points in metres.
+    alpha : float or {"inf", "infinity"}, optional
+        Biasing factor of outage cells, ``1 <= alpha <= inf``. 1 gives the
+        shortest path, inf the outage-avoiding path.
+    algorithm : {"astar", "dijkstra"}, optional
+        A* uses the Euclidean heuristic (eq. 13) with the paper model and the
+        octile distance with the additive model; Dijkstra none.
+    model : {"additive", "paper"}, optional
+        ``"additive"``: the exact optimum of ``L + (alpha - 1) L_out`` (metres
+        flown, plus alpha - 1 times the metres flown in outage).
+        ``"paper"``: the paper's eqs. 10-13, the open list ordered by
+        ``m(v) (g(v) + h(v))`` with g the true distance; a valid path, not the
+        optimum of a fixed cost.
+    corner_cutting : bool, optional
+        Allow a diagonal step between two impassable cells (the paper's rule).
+        False forbids a diagonal step next to any impassable cell (MovingAI's
+        rule). Only alpha = inf makes outage cells impassable.
+    speed_mps : float, optional
+        Constant flight speed for the time metrics, m/s.
+
+    Returns
+    -------
+    Trajectory
+        The path, its metrics and the inputs.
+
+    Raises
+    ------
+    InvalidInputError
+        A cell outside the map; alpha below 1, NaN or not a number; an unknown
+        algorithm or model; a speed that is not positive.
+    NoPathError
+        With alpha = inf: source or destination in outage, or every path
+        crossing outage.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skyroute import QualityMap, plan
+    >>> mask = np.zeros((5, 5), dtype=bool)
+    >>> mask[2, 0:4] = True                     # a wall of outage across x = 2
+    >>> qm = QualityMap.from_outage(mask, resolution_m=10.0)
+    >>> plan(qm, (0, 0), (4, 0), alpha=1.0).length_m
+    40.0
+    >>> t = plan(qm, (0, 0), (4, 0), alpha="inf")
+    >>> round(t.length_m, 1), t.qor_pct
+    (96.6, 0.0)
+    """
+    alpha = parse_alpha(alpha)
+    speed = check_speed(speed_mps)
+    result = grid_path(
+        qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, corner_cutting=corner_cutting
+    )
+    return build_trajectory(
+        qm,
+        result.cells,
+        speed_mps=speed,
+        alpha=alpha,
+        cost=result.cost,
+        expanded=result.expanded,
+        algorithm=algorithm,
+        model=model,
+        corner_cutting=corner_cutting,
+        extra={"heap_bytes": result.heap_bytes, "work_bytes": result.work_bytes},
+    )

@@ -1,0 +1,85 @@
+"""Figures: quality maps with paths, and metric curves.
+
+matplotlib is imported lazily, with the non-interactive Agg backend, so that
+importing skyroute stays fast and works without a display.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+
+import numpy as np
+
+from ._atomic import atomic_path
+from .metrics import Trajectory
+from .qmap import QualityMap
+
+__all__ = ["alpha_label", "draw_map", "save_figure", "plot_paths"]
+
+# Served cells grey, outage cells black, as in the paper's Figs. 2-3.
+_SERVED_GREY = 0.78
+_PATH_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#17becf", "#e377c2", "#8c564b")
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def alpha_label(alpha: float) -> str:
+    """``"inf"`` or the shortest decimal form of `alpha`."""
+    return "inf" if math.isinf(alpha) else f"{alpha:g}"
+
+
+def draw_map(ax, qm: QualityMap) -> None:
+    """Draw `qm` on `ax`: served cells grey, outage cells black, axes in metres."""
+    image = np.where(qm.outage, 0.0, _SERVED_GREY)
+    x0, x1, y0, y1 = qm.extent_m
+    ax.imshow(image.T, origin="lower", extent=(x0, x1, y0, y1), cmap="gray", vmin=0, vmax=1,
+              interpolation="nearest")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+
+
+def plot_paths(qm: QualityMap, trajectories: Sequence[Trajectory], labels: Sequence[str] | None = None,
+               title: str | None = None, ax=None):
+    """Draw trajectories over the map; returns the figure.
+
+    Each path is a line through its cell centres, with the source marked by a
+    circle and the destination by a star.
+    """
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6.4, 6.0))
+    else:
+        fig = ax.figure
+    draw_map(ax, qm)
+    for n, t in enumerate(trajectories):
+        label = labels[n] if labels else f"alpha = {alpha_label(t.alpha)}"
+        style = ("-", "--", "-.", ":")[n % 4]
+        ax.plot(t.waypoints_m[:, 0], t.waypoints_m[:, 1], style, color=_PATH_COLOURS[n % len(_PATH_COLOURS)],
+                lw=2.0, label=f"{label}: {t.length_m:.0f} m, QOR {t.qor_pct:.1f} %")
+    if trajectories:
+        s, d = trajectories[0].waypoints_m[0], trajectories[0].waypoints_m[-1]
+        ax.plot(*s, "o", color="white", mec="black", ms=9, zorder=5)
+        ax.plot(*d, "*", color="white", mec="black", ms=13, zorder=5)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=1, fontsize=8, frameon=False)
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def save_figure(fig, path: str | os.PathLike, dpi: int = 150) -> None:
+    """Write `fig` atomically (format from the suffix) and close it."""
+    plt = _pyplot()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+    plt.close(fig)

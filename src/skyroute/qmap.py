@@ -1,0 +1,353 @@
+"""The quality map: a grid of cells, each served or in outage.
+
+Semantics follow the design note on the planning model: the grid is stored as
+``array[i, j]`` with ``i`` along x (east) and ``j`` along y (north), the origin
+at the lower-left corner, square cells of side `resolution_m`. A cell is in
+outage when its SINR is below the threshold (``sinr_db < threshold_db``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ._atomic import atomic_path
+from ._memory import check_allocation
+from .errors import InvalidInputError, InvalidMapError
+
+__all__ = ["QualityMap", "DEFAULT_THRESHOLD_DB"]
+
+#: The paper's SINR threshold (section 5): -3 dB.
+DEFAULT_THRESHOLD_DB = -3.0
+
+_FORMAT = "skyroute-quality-map-1"
+
+
+def _check_resolution(resolution_m: float) -> float:
+    try:
+        res = float(resolution_m)
+    except (TypeError, ValueError):
+        raise InvalidMapError(f"resolution_m must be a number, got {resolution_m!r}.") from None
+    if not math.isfinite(res) or res <= 0:
+        raise InvalidMapError(f"resolution_m must be a positive number of metres, got {resolution_m!r}.")
+    return res
+
+
+def _check_origin(origin_m) -> tuple[float, float]:
+    try:
+        x0, y0 = (float(v) for v in origin_m)
+    except (TypeError, ValueError):
+        raise InvalidMapError(f"origin_m must be a pair (x, y) in metres, got {origin_m!r}.") from None
+    if not (math.isfinite(x0) and math.isfinite(y0)):
+        raise InvalidMapError(f"origin_m must be finite, got {origin_m!r}.")
+    return x0, y0
+
+
+def _check_grid(array: np.ndarray, what: str) -> None:
+    if array.ndim != 2:
+        raise InvalidMapError(f"{what} must be a 2-D grid, got an array of shape {array.shape}.")
+    if array.shape[0] == 0 or array.shape[1] == 0:
+        raise InvalidMapError(f"{what} is empty (shape {array.shape}).")
+
+
+@dataclass(frozen=True, eq=False)
+class QualityMap:
+    """An N x M grid of served and outage cells.
+
+    Build one with :meth:`from_sinr`, :meth:`from_outage` or :meth:`load`
+    rather than directly.
+
+    Attributes
+    ----------
+    outage : ndarray of bool, shape (N, M)
+        True where the cell is in outage.
+    resolution_m : float
+        Side of a cell, metres.
+    origin_m : tuple of float
+        ``(x, y)`` of the grid's lower-left corner, metres.
+    sinr_db : ndarray of float64 or None
+        The SINR of each cell in dB, where the map came from one.
+    threshold_db : float or None
+        The threshold that made `outage` from `sinr_db`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> qm = QualityMap.from_sinr(np.array([[0.0, -5.0], [2.0, -3.0]]), resolution_m=10.0)
+    >>> qm.outage
+    array([[False,  True],
+           [False, False]])
+    >>> qm.center_of(1, 0)
+    (15.0, 5.0)
+    """
+
+    outage: np.ndarray
+    resolution_m: float = 10.0
+    origin_m: tuple[float, float] = (0.0, 0.0)
+    sinr_db: np.ndarray | None = None
+    threshold_db: float | None = None
+    metadata: dict = field(default_factory=dict)
+
+    # -- construction -----------------------------------------------------
+    @classmethod
+    def from_sinr(
+        cls,
+        sinr_db,
+        resolution_m: float = 10.0,
+        threshold_db: float = DEFAULT_THRESHOLD_DB,
+        origin_m=(0.0, 0.0),
+        metadata: dict | None = None,
+    ) -> QualityMap:
+        """Threshold a SINR map in dB: a cell is in outage when ``sinr_db < threshold_db``.
+
+        Raises
+        ------
+        InvalidMapError
+            If the array is not a non-empty 2-D grid of finite numbers.
+        """
+        try:
+            sinr = np.array(sinr_db, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidMapError("the SINR map must be a numeric 2-D array.") from None
+        _check_grid(sinr, "the SINR map")
+        bad = ~np.isfinite(sinr)
+        if bad.any():
+            i, j = np.argwhere(bad)[0]
+            raise InvalidMapError(
+                f"the SINR map has {int(bad.sum())} NaN or infinite values; "
+                f"the first is at cell ({i}, {j})."
+            )
+        threshold = float(threshold_db)
+        if not math.isfinite(threshold):
+            raise InvalidMapError(f"threshold_db must be finite, got {threshold_db!r}.")
+        return cls(
+            outage=sinr < threshold,
+            resolution_m=_check_resolution(resolution_m),
+            origin_m=_check_origin(origin_m),
+            sinr_db=sinr,
+            threshold_db=threshold,
+            metadata=dict(metadata or {}),
+        )
+
+    @classmethod
+    def from_outage(cls, mask, resolution_m: float = 10.0, origin_m=(0.0, 0.0), metadata=None) -> QualityMap:
+        """Wrap a ready binary map: True (or non-zero) marks an outage cell."""
+        array = np.asarray(mask)
+        if array.dtype != bool:
+            if not np.issubdtype(array.dtype, np.number):
+                raise InvalidMapError("the outage mask must be a boolean or numeric 2-D array.")
+            array = array != 0
+        _check_grid(array, "the outage mask")
+        return cls(
+            outage=np.array(array, dtype=bool),
+            resolution_m=_check_resolution(resolution_m),
+            origin_m=_check_origin(origin_m),
+            metadata=dict(metadata or {}),
+        )
+
+    # -- geometry ---------------------------------------------------------
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(N, M)``: cells along x and along y."""
+        return self.outage.shape
+
+    @property
+    def extent_m(self) -> tuple[float, float, float, float]:
+        """``(x_min, x_max, y_min, y_max)`` of the grid, metres."""
+        x0, y0 = self.origin_m
+        n, m = self.shape
+        return x0, x0 + n * self.resolution_m, y0, y0 + m * self.resolution_m
+
+    @property
+    def outage_share(self) -> float:
+        """Fraction of cells in outage, 0 to 1."""
+        return float(self.outage.mean())
+
+    def x_m(self) -> np.ndarray:
+        """x of the cell centres along i, metres."""
+        return self.origin_m[0] + (np.arange(self.shape[0]) + 0.5) * self.resolution_m
+
+    def y_m(self) -> np.ndarray:
+        """y of the cell centres along j, metres."""
+        return self.origin_m[1] + (np.arange(self.shape[1]) + 0.5) * self.resolution_m
+
+    def cell_of(self, x_m: float, y_m: float) -> tuple[int, int]:
+        """The cell ``(i, j)`` that holds the point ``(x_m, y_m)``.
+
+        Raises
+        ------
+        InvalidInputError
+            If the point lies outside the map.
+        """
+        x_lo, x_hi, y_lo, y_hi = self.extent_m
+        if not (x_lo <= x_m < x_hi and y_lo <= y_m < y_hi):
+            raise InvalidInputError(
+                f"the point ({x_m:g}, {y_m:g}) m lies outside the map, which spans "
+                f"x {x_lo:g} to {x_hi:g} m and y {y_lo:g} to {y_hi:g} m."
+            )
+        i = min(int((x_m - x_lo) // self.resolution_m), self.shape[0] - 1)
+        j = min(int((y_m - y_lo) // self.resolution_m), self.shape[1] - 1)
+        return i, j
+
+    def check_cell(self, cell, name: str = "cell") -> tuple[int, int]:
+        """Return `cell` as a pair of ints, or raise if it is not inside the map."""
+        try:
+            i, j = cell
+            if isinstance(i, float) or isinstance(j, float):
+                if not (float(i).is_integer() and float(j).is_integer()):
+                    raise ValueError
+            i, j = int(i), int(j)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"the {name} must be a cell (i, j) of two integers, got {cell!r}.") from None
+        n, m = self.shape
+        if not (0 <= i < n and 0 <= j < m):
+            raise InvalidInputError(
+                f"the {name} ({i}, {j}) is outside the map, whose cells are "
+                f"(0..{n - 1}, 0..{m - 1})."
+            )
+        return i, j
+
+    def center_of(self, i: int, j: int) -> tuple[float, float]:
+        """Centre ``(x, y)`` in metres of cell ``(i, j)``."""
+        i, j = self.check_cell((i, j))
+        x0, y0 = self.origin_m
+        return x0 + (i + 0.5) * self.resolution_m, y0 + (j + 0.5) * self.resolution_m
+
+    # -- files ------------------------------------------------------------
+    @classmethod
+    def load(cls, path: str | os.PathLike, threshold_db: float | None = None, resolution_m: float | None = None) -> QualityMap:
+        """Read a map file; the format follows the suffix.
+
+        Parameters
+        ----------
+        path : str or path-like
+            ``.npz`` (skyroute's own, or a radio map written by ``skyroute map``),
+            ``.npy`` (a bool outage mask or a float SINR array, ``array[i, j]``),
+            ``.csv`` (a plain SINR matrix, north row first, or ``x_m,y_m,sinr_db``
+            rows) or a MovingAI ``.map`` (blocked terrain is outage, 1 m cells).
+        threshold_db : float, optional
+            Threshold for maps that hold SINR; default: the file's own, else -3 dB.
+        resolution_m : float, optional
+            Cell side for formats that carry none (``.npy``, a plain CSV
+            matrix); default 10 m.
+        """
+        from . import io as _io
+
+        path = Path(path)
+        if not path.is_file():
+            raise InvalidMapError(f"{path}: no such map file.")
+        suffix = path.suffix.lower()
+        res = 10.0 if resolution_m is None else resolution_m
+        try:
+            if suffix == ".map":
+                return cls.from_outage(_io.read_movingai_map(path), resolution_m=1.0 if resolution_m is None else resolution_m,
+                                       metadata={"source": str(path)})
+            if suffix == ".csv":
+                sinr, file_res, origin = _io.read_csv_grid(path)
+                return cls.from_sinr(
+                    sinr,
+                    resolution_m=file_res if file_res is not None and resolution_m is None else res,
+                    threshold_db=DEFAULT_THRESHOLD_DB if threshold_db is None else threshold_db,
+                    origin_m=origin or (0.0, 0.0),
+                    metadata={"source": str(path)},
+                )
+            if suffix == ".npy":
+                return cls._load_npy(path, res, threshold_db)
+            if suffix == ".npz":
+                return cls._load_npz(path, threshold_db)
+        except InvalidMapError as err:
+            if str(path) in str(err):
+                raise
+            raise InvalidMapError(f"{path}: {err}") from None
+        raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy, .csv or .map.")
+
+    @classmethod
+    def _load_npy(cls, path: Path, res: float, threshold_db: float | None) -> QualityMap:
+        try:
+            header = np.load(path, mmap_mode="r", allow_pickle=False)
+        except (ValueError, OSError):
+            raise InvalidMapError(f"{path}: not a readable .npy file.") from None
+        check_allocation(header.shape, header.dtype.itemsize, f"{path}: a map")
+        array = np.array(header)
+        meta = {"source": str(path)}
+        if array.dtype == bool:
+            return cls.from_outage(array, resolution_m=res, metadata=meta)
+        return cls.from_sinr(array, resolution_m=res, threshold_db=DEFAULT_THRESHOLD_DB if threshold_db is None else threshold_db, metadata=meta)
+
+    @classmethod
+    def _load_npz(cls, path: Path, threshold_db: float | None) -> QualityMap:
+        try:
+            data = np.load(path, allow_pickle=False)
+        except (ValueError, OSError):
+            raise InvalidMapError(f"{path}: not a readable .npz file.") from None
+        with data:
+            keys = set(data.files)
+            meta = {"source": str(path)}
+            if "outage" in keys:
+                meta.update(json.loads(str(data["metadata"])) if "metadata" in keys else {})
+                res = float(data["resolution_m"])
+                origin = tuple(float(v) for v in data["origin_m"])
+                if "sinr_db" in keys:
+                    stored = float(data["threshold_db"])
+                    return cls.from_sinr(data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta)
+                return cls.from_outage(data["outage"], res, origin, meta)
+            if {"sinr_db", "x_m", "y_m"} <= keys:
+                # A radio map written by `skyroute map`: cell centres on regular axes.
+                x, y = np.asarray(data["x_m"], float), np.asarray(data["y_m"], float)
+                if x.size < 2 or y.size < 2:
+                    raise InvalidMapError(f"{path}: a radio map needs at least 2 x 2 cells.")
+                res = float(x[1] - x[0])
+                scenario = json.loads(str(data["scenario"])) if "scenario" in keys else {}
+                stored = scenario.get("quality", {}).get("threshold_db", DEFAULT_THRESHOLD_DB)
+                if "scenario" in keys:
+                    meta["scenario"] = scenario
+                return cls.from_sinr(
+                    data["sinr_db"], res, stored if threshold_db is None else threshold_db,
+                    (float(x[0]) - res / 2, float(y[0]) - res / 2), meta,
+                )
+        raise InvalidMapError(f"{path}: the .npz holds neither a quality map nor a radio map.")
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the map; the format follows the suffix (``.npz``, ``.npy``, ``.csv``).
+
+        ``.npz`` keeps everything (mask, SINR, threshold, resolution, origin,
+        metadata). ``.npy`` keeps the SINR array if there is one, else the
+        mask. ``.csv`` writes ``x_m,y_m,sinr_db`` rows and needs SINR values.
+        The file is written to a temporary name and renamed when complete.
+        """
+        from . import io as _io
+
+        path = Path(path)
+        suffix = path.suffix.lower()
+        if suffix == ".npz":
+            arrays = {
+                "format": np.array(_FORMAT),
+                "outage": self.outage,
+                "resolution_m": np.array(self.resolution_m),
+                "origin_m": np.array(self.origin_m),
+                "metadata": np.array(json.dumps(self.metadata, default=str)),
+            }
+            if self.sinr_db is not None:
+                arrays["sinr_db"] = self.sinr_db
+                arrays["threshold_db"] = np.array(self.threshold_db)
+            with atomic_path(path) as tmp:
+                with open(tmp, "wb") as f:
+                    np.savez_compressed(f, **arrays)
+        elif suffix == ".npy":
+            with atomic_path(path) as tmp:
+                with open(tmp, "wb") as f:
+                    np.save(f, self.sinr_db if self.sinr_db is not None else self.outage)
+        elif suffix == ".csv":
+            if self.sinr_db is None:
+                raise InvalidMapError(
+                    f"{path}: a CSV map holds SINR values and this map has only an outage mask; "
+                    "save it as .npz or .npy."
+                )
+            _io.write_csv_points(path, self.sinr_db, self.resolution_m, self.origin_m)
+        else:
+            raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy or .csv.")

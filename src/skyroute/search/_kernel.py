@@ -1,0 +1,346 @@
+"""The compiled grid search behind every planner.
+
+Both algorithms (Dijkstra, A*) and both models (the paper's biased key, the
+exact additive cost) share one expansion step, `_expand`: it charges each
+move, forms each child's key and records improved children. Two loops drive
+it, one per kind of open list (`._queue`): a heap for any key, and cost-class
+FIFOs for Dijkstra in the additive model.
+
+The grid arrives padded by one wall cell on each side and flattened, so a
+neighbour is ``u + offset[k]`` with no bounds test. Cell classes:
+
+- ``SERVED`` (0) and ``OUTAGE`` (1): passable;
+- ``WALL`` (2): the padding and, with alpha = inf, outage cells;
+- a cell is marked closed by setting ``CLOSED`` (0x80) on its class, so that
+  ``cls >= WALL`` rejects walls and closed cells with one comparison.
+
+Open lists use lazy deletion: a node is pushed each time its g improves, and
+stale entries are skipped when popped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import _queue as q
+
+SERVED = np.uint8(0)
+OUTAGE = np.uint8(1)
+WALL = np.uint8(2)
+CLOSED = np.uint8(0x80)
+
+MODEL_ADDITIVE = 0
+MODEL_PAPER = 1
+
+HEURISTIC_NONE = 0
+HEURISTIC_EUCLIDEAN = 1
+HEURISTIC_OCTILE = 2
+
+FOUND = 1
+EXHAUSTED = 2
+SEQ_OVERFLOW = 3
+_GROW = 4
+
+# Move k: (di, dj). The first four are the paper's set H, the last four D.
+MOVES = np.array(
+    [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)], dtype=np.int64
+)
+_SQRT2 = np.sqrt(2.0)
+# Push numbers must stay below 2**31 for the packed tag to stay positive.
+_SEQ_LIMIT = 1 << 31
+
+
+@njit(cache=True, inline="always")
+def _heuristic(kind, di, dj, res):
+    """h of a node `di`, `dj` cells away from the destination, metres."""
+    if kind == HEURISTIC_NONE:
+        return 0.0
+    di = abs(di)
+    dj = abs(dj)
+    if kind == HEURISTIC_EUCLIDEAN:
+        return res * np.sqrt(float(di * di + dj * dj))
+    lo = min(di, dj)
+    hi = max(di, dj)
+    return res * (hi + (_SQRT2 - 1.0) * lo)
+
+
+@njit(cache=True, inline="always")
+def _expand(u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent,
+            out_v, out_key, out_g, out_class):
+    """Relax the 8 neighbours of the closed node `u`; returns how many improved.
+
+    For each improved child: its node, key, g and key-increment class (see
+    `._queue`: ``9 * (3 * diagonal + outage cells among u and v)`` plus the
+    change of the octile heuristic's max and min parts) go to the ``out_*``
+    arrays, and its g and entering move are stored.
+    """
+    cu = cls[u] & 0x7F
+    gu = g[u]
+    ui = uj = hi_u = lo_u = 0
+    if heuristic != HEURISTIC_NONE:
+        row = u // width
+        ui = row - dst // width
+        uj = u - row * width - dst % width
+        hi_u = max(abs(ui), abs(uj))
+        lo_u = min(abs(ui), abs(uj))
+    n = 0
+    for k in range(8):
+        di = MOVES[k, 0]
+        dj = MOVES[k, 1]
+        v = u + di * width + dj
+        cv = cls[v]
+        if cv >= WALL:
+            continue
+        diagonal = k >= 4
+        if diagonal and not corner_cutting and (
+            (cls[u + di * width] & 0x7F) == WALL or (cls[u + dj] & 0x7F) == WALL
+        ):
+            continue
+        step = res * _SQRT2 if diagonal else res
+        n_out = cu + cv
+        if model == MODEL_ADDITIVE:
+            # Design note: c(u, v) = l(u, v) (m(u) + m(v)) / 2.
+            if n_out == 0:
+                ng = gu + step
+            elif n_out == 1:
+                ng = gu + step * ((1.0 + alpha) / 2.0)
+            else:
+                ng = gu + step * alpha
+        else:
+            ng = gu + step  # eqs. 11-12: g is the distance flown
+        if ng < g[v]:
+            g[v] = ng
+            parent[v] = k
+            key = ng + _heuristic(heuristic, ui + di, uj + dj, res)
+            if model == MODEL_PAPER and cv == OUTAGE:
+                key *= alpha  # eq. 10: w(v) = m(v) (g(v) + h(v))
+            out_v[n] = v
+            out_key[n] = key
+            out_g[n] = ng
+            d_hi = 0
+            d_lo = 0
+            if heuristic == HEURISTIC_OCTILE:
+                vi = abs(ui + di)
+                vj = abs(uj + dj)
+                d_hi = max(vi, vj) - hi_u
+                d_lo = min(vi, vj) - lo_u
+            out_class[n] = 9 * (3 * diagonal + n_out) + 3 * (d_hi + 1) + (d_lo + 1)
+            n += 1
+    return n
+
+
+@njit(cache=True, error_model="numpy")
+def _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state):
+    """Search with the heap until done or the heap is nearly full.
+
+    `state` = (next push number, nodes expanded, heap size), kept between calls.
+    """
+    out_v = np.empty(8, dtype=np.int64)
+    out_key = np.empty(8, dtype=np.float64)
+    out_g = np.empty(8, dtype=np.float64)
+    out_class = np.empty(8, dtype=np.int64)
+    seq, expanded, size = state[0], state[1], state[2]
+    status = EXHAUSTED
+    while size > 0:
+        if size + 8 > hk.size:
+            status = _GROW
+            break
+        if seq + 8 >= _SEQ_LIMIT:
+            status = SEQ_OVERFLOW
+            break
+        u = hs[0] & q.NODE_MASK
+        size -= 1
+        if size > 0:
+            q.heap_pop_root(hk, hg, hs, size)
+        if cls[u] >= CLOSED:
+            continue  # stale: the node was closed through a better entry
+        cls[u] |= CLOSED
+        expanded += 1
+        if u == dst:
+            status = FOUND
+            break
+        n = _expand(u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent,
+                    out_v, out_key, out_g, out_class)
+        for e in range(n):
+            q.heap_push(hk, hg, hs, size, out_key[e], out_g[e], (seq << 32) | out_v[e])
+            size += 1
+            seq += 1
+    state[0], state[1], state[2] = seq, expanded, size
+    return status
+
+
+@njit(cache=True, error_model="numpy")
+def _run_fifo(cls, width, dst, res, alpha, heuristic, corner_cutting, g, parent,
+              fk, fg, fs, base, cap, first, last, grow, hh, state):
+    """The additive model with increment-class FIFOs (see `._queue`).
+
+    `state` = (next push number, nodes expanded, non-empty FIFOs), kept
+    between calls; `hh` holds the non-empty FIFOs as a heap of their heads.
+    Returns _GROW with `grow` marking the FIFOs to enlarge.
+    """
+    out_v = np.empty(8, dtype=np.int64)
+    out_key = np.empty(8, dtype=np.float64)
+    out_g = np.empty(8, dtype=np.float64)
+    out_class = np.empty(8, dtype=np.int64)
+    seq, expanded, nh = state[0], state[1], state[2]
+    status = EXHAUSTED
+    while nh > 0:
+        if seq + 8 >= _SEQ_LIMIT:
+            status = SEQ_OVERFLOW
+            break
+        if heuristic == HEURISTIC_NONE:
+            # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
+            h = 0
+            for e in range(1, nh):
+                if q.head_before(fk, fg, fs, base, first, hh[e], hh[h]):
+                    h = e
+        else:
+            h = 0
+        c = hh[h]
+        u = fs[base[c] + first[c]] & q.NODE_MASK
+        first[c] = (first[c] + 1) & (cap[c] - 1)
+        if first[c] == last[c]:
+            nh -= 1
+            hh[h] = hh[nh]
+        if nh > 0 and heuristic != HEURISTIC_NONE:
+            q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
+        if cls[u] >= CLOSED:
+            continue
+        cls[u] |= CLOSED
+        expanded += 1
+        if u == dst:
+            status = FOUND
+            break
+        n = _expand(u, cls, width, dst, res, alpha, MODEL_ADDITIVE, heuristic, corner_cutting, g, parent,
+                    out_v, out_key, out_g, out_class)
+        full = False
+        for e in range(n):
+            c = out_class[e]
+            at = last[c]
+            slot = base[c] + at
+            fk[slot], fg[slot], fs[slot] = out_key[e], out_g[e], (seq << 32) | out_v[e]
+            last[c] = (at + 1) & (cap[c] - 1)
+            seq += 1
+            if first[c] == at:
+                if heuristic == HEURISTIC_NONE:
+                    hh[nh] = c
+                else:
+                    q.heads_push(hh, nh, fk, fg, fs, base, first, c)
+                nh += 1
+            # The next expansion adds at most 8 entries to a FIFO: grow first.
+            if ((last[c] - first[c]) & (cap[c] - 1)) > cap[c] - 9:
+                grow[c] = True
+                full = True
+        if full:
+            status = _GROW
+            break
+    state[0], state[1], state[2] = seq, expanded, nh
+    return status
+
+
+@njit(cache=True)
+def _grown(a, n):
+    b = np.empty(n, dtype=a.dtype)
+    b[: a.size] = a
+    return b
+
+
+@njit(cache=True)
+def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutting, g, parent):
+    """Search the padded flat grid from `src` to `dst`.
+
+    Parameters
+    ----------
+    cls : uint8[:]
+        Cell classes of the padded grid (modified: closed cells get CLOSED).
+    width : int
+        Row length of the padded grid (``M + 2``).
+    src, dst : int
+        Flat indices of source and destination in the padded grid.
+    res : float
+        Cell side, metres.
+    alpha : float
+        The biasing factor of outage cells (finite; alpha = inf arrives as walls).
+    model : int
+        MODEL_ADDITIVE or MODEL_PAPER.
+    heuristic : int
+        HEURISTIC_NONE (Dijkstra), HEURISTIC_EUCLIDEAN or HEURISTIC_OCTILE.
+    corner_cutting : bool
+        If False a diagonal move needs both orthogonal neighbours passable.
+    g : float64[:]
+        Filled with +inf by the caller; on return the g value of reached nodes
+        (metres flown for the paper model, the additive cost otherwise).
+    parent : int8[:]
+        On return, for each reached node the move k that entered it.
+
+    Returns
+    -------
+    status : int
+        FOUND, EXHAUSTED (no path) or SEQ_OVERFLOW (2**31 pushes).
+    expanded : int
+        Nodes closed.
+    queue_bytes : int
+        Peak size of the open list's arrays, bytes.
+    """
+    g[src] = 0.0
+    if model == MODEL_ADDITIVE and heuristic != HEURISTIC_EUCLIDEAN:
+        cap = np.full(q.N_CLASSES, 64, dtype=np.int64)
+        base = np.arange(q.N_CLASSES, dtype=np.int64) * 64
+        fk = np.empty(q.N_CLASSES * 64, dtype=np.float64)
+        fg = np.empty(q.N_CLASSES * 64, dtype=np.float64)
+        fs = np.empty(q.N_CLASSES * 64, dtype=np.int64)
+        first = np.zeros(q.N_CLASSES, dtype=np.int64)
+        last = np.zeros(q.N_CLASSES, dtype=np.int64)
+        grow = np.zeros(q.N_CLASSES, dtype=np.bool_)
+        hh = np.zeros(q.N_CLASSES, dtype=np.int64)
+        c0 = 4  # the source alone: any class will do
+        key = _heuristic(heuristic, src // width - dst // width, src % width - dst % width, res)
+        at = base[c0]
+        fk[at], fg[at], fs[at], last[c0] = key, 0.0, src, 1
+        hh[0] = c0
+        state = np.array([1, 0, 1], dtype=np.int64)
+        peak = 0
+        while True:
+            status = _run_fifo(cls, width, dst, res, alpha, heuristic, corner_cutting, g, parent,
+                               fk, fg, fs, base, cap, first, last, grow, hh, state)
+            if status != _GROW:
+                return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes)
+            old_bytes = fk.nbytes + fg.nbytes + fs.nbytes
+            fk, fg, fs = q.fifo_grown(fk, fg, fs, base, cap, first, last, grow)
+            peak = max(peak, old_bytes + fk.nbytes + fg.nbytes + fs.nbytes)
+    hk = np.empty(4096, dtype=np.float64)
+    hg = np.empty(4096, dtype=np.float64)
+    hs = np.empty(4096, dtype=np.int64)
+    key = _heuristic(heuristic, src // width - dst // width, src % width - dst % width, res)
+    if model == MODEL_PAPER and cls[src] == OUTAGE:
+        key *= alpha
+    hk[0], hg[0], hs[0] = key, 0.0, src
+    state = np.array([1, 0, 1], dtype=np.int64)
+    peak = 0
+    while True:
+        status = _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent,
+                           hk, hg, hs, state)
+        if status != _GROW:
+            return status, state[1], max(peak, hk.nbytes + hg.nbytes + hs.nbytes)
+        # While growing, the old and the new arrays are both alive.
+        peak = max(peak, 3 * (hk.nbytes + hg.nbytes + hs.nbytes))
+        n = 2 * hk.size
+        hk, hg, hs = _grown(hk, n), _grown(hg, n), _grown(hs, n)
+
+
+@njit(cache=True)
+def trace_back(parent, width, src, dst):
+    """Flat indices of the path from `src` to `dst`, following `parent` moves."""
+    n = 1
+    p = dst
+    while p != src:
+        p -= MOVES[parent[p], 0] * width + MOVES[parent[p], 1]
+        n += 1
+    path = np.empty(n, dtype=np.int64)
+    p = dst
+    for idx in range(n - 1, -1, -1):
+        path[idx] = p
+        if idx > 0:
+            p -= MOVES[parent[p], 0] * width + MOVES[parent[p], 1]
+    return path

@@ -1,0 +1,111 @@
+import json
+
+import numpy as np
+import pytest
+
+from skyroute import QualityMap
+from skyroute.cli import main
+
+
+@pytest.fixture
+def map_file(tmp_path):
+    # 6 x 5 cells of 10 m; an outage wall at i = 3 for j = 0..3, a hole at (1, 4).
+    sinr = np.full((6, 5), 5.0)
+    sinr[3, 0:4] = -10.0
+    sinr[1, 4] = -8.0
+    path = tmp_path / "map.npz"
+    QualityMap.from_sinr(sinr, resolution_m=10.0).save(path)
+    return path
+
+
+def run(capsys, *args):
+    code = main([str(a) for a in args])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_plan_on_a_saved_map_writes_json_and_png(capsys, tmp_path, map_file):
+    code, out, err = run(capsys, "plan", map_file, "--from", 5, 5, "--to", 55, 5, "--alpha", "inf",
+                         "--json", tmp_path / "t.json", "--png", tmp_path / "t.png")
+    assert code == 0, err
+    assert "QOR" in out and "0.00 %" in out
+    doc = json.loads((tmp_path / "t.json").read_text())
+    assert doc["inputs"]["alpha"] == "inf" and doc["metrics"]["qor_pct"] == 0.0
+    assert doc["cells"][0] == [0, 0] and doc["cells"][-1] == [5, 0]
+    assert (tmp_path / "t.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_plan_with_cells_and_options(capsys, map_file, tmp_path):
+    code, out, _ = run(capsys, "plan", map_file, "--cells", "--from", 0, 0, "--to", 5, 0,
+                       "--algorithm", "dijkstra", "--model", "paper", "--alpha", "1.3", "--speed", 5,
+                       "--json", tmp_path / "p.json")
+    assert code == 0
+    doc = json.loads((tmp_path / "p.json").read_text())
+    assert doc["inputs"]["model"] == "paper" and doc["inputs"]["speed_mps"] == 5.0
+
+
+def test_plan_on_a_movingai_map(capsys, tmp_path):
+    path = tmp_path / "m.map"
+    path.write_text("type octile\nheight 3\nwidth 3\nmap\n...\n.@.\n...\n")
+    code, out, _ = run(capsys, "plan", path, "--cells", "--from", 0, 0, "--to", 2, 2, "--alpha", "inf",
+                       "--no-corner-cutting")
+    assert code == 0 and "4.0 m" in out
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--from", 5, 5, "--to", 95, 5], "the point (95, 5) m lies outside the map"),
+        (["--cells", "--from", 0, 0, "--to", 6, 0], "the destination (6, 0) is outside the map"),
+        (["--cells", "--from", 3, 0, "--to", 5, 0, "--alpha", "inf"], "the source (3, 0) is in outage"),
+        (["--from", 5, 5, "--to", 55, 5, "--alpha", "0.9"], "alpha must be at least 1"),
+        (["--from", 5, 5, "--to", 55, 5, "--alpha", "nan"], "alpha must be a number >= 1 or 'inf', got NaN"),
+        (["--from", 5, 5, "--to", 55, 5, "--alpha", "big"], "alpha must be a number >= 1 or 'inf', got 'big'"),
+        (["--from", 5, 5, "--to", 55, 5, "--algorithm", "bfs"], "unknown algorithm 'bfs'"),
+        (["--from", 5, 5, "--to", 55, 5, "--model", "x"], "unknown model 'x'"),
+    ],
+)
+def test_bad_input_gets_one_sentence_and_exit_1(capsys, tmp_path, map_file, args, message):
+    out_json = tmp_path / "never.json"
+    code, _, err = run(capsys, "plan", map_file, *args, "--json", out_json)
+    assert code == 1
+    assert err.startswith("error: ") and message in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert not out_json.exists()
+
+
+def test_unreachable_destination_says_why(capsys, tmp_path):
+    sinr = np.full((5, 5), 5.0)
+    sinr[2, :] = -10.0
+    path = tmp_path / "wall.npz"
+    QualityMap.from_sinr(sinr).save(path)
+    code, _, err = run(capsys, "plan", path, "--cells", "--from", 0, 0, "--to", 4, 4, "--alpha", "inf")
+    assert code == 1 and "every path crosses outage; alpha = inf forbids it" in err
+
+
+@pytest.mark.parametrize(
+    "name, content, message",
+    [
+        ("empty.csv", "", "the CSV file is empty"),
+        ("ragged.csv", "1,2,3\n4,5\n", "the CSV is ragged"),
+        ("huge.map", "type octile\nheight 9000000\nwidth 9000000\nmap\n", "cells would need"),
+    ],
+)
+def test_bad_map_files(capsys, tmp_path, name, content, message):
+    path = tmp_path / name
+    path.write_text(content)
+    code, _, err = run(capsys, "plan", path, "--cells", "--from", 0, 0, "--to", 1, 1)
+    assert code == 1 and message in err and "Traceback" not in err
+
+
+def test_nan_in_a_sinr_map(capsys, tmp_path):
+    sinr = np.zeros((4, 4))
+    sinr[1, 2] = np.nan
+    np.save(tmp_path / "nan.npy", sinr)
+    code, _, err = run(capsys, "plan", tmp_path / "nan.npy", "--cells", "--from", 0, 0, "--to", 3, 3)
+    assert code == 1 and "1 NaN or infinite values; the first is at cell (1, 2)" in err
+
+
+def test_same_source_and_destination_is_not_an_error(capsys, map_file):
+    code, out, _ = run(capsys, "plan", map_file, "--cells", "--from", 2, 2, "--to", 2, 2)
+    assert code == 0 and "0.0 m" in out
