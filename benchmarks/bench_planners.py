@@ -186,7 +186,19 @@ def print_table(rows):
             )
         table.add_section()
     Console(width=160).print(table)
-    print("ratios: 'vs sky X' = skyroute additive X time / this method's time (below 1: skyroute is faster).")
+    print("'vs sky X' = skyroute additive X time / this method's time (below 1: skyroute is faster).")
+    ratios = Table(title="skyroute's time as a share of its peers' (additive model)")
+    for col in ("map", "dijkstra / scipy query", "dijkstra / MCP_Geometric", "astar / pyastar2d",
+                "dijkstra M exp/s", "peak B/cell (dijkstra, astar)"):
+        ratios.add_column(col, justify="right" if col != "map" else "left")
+    for label, res in by_map.items():
+        dj, a = res["skyroute additive dijkstra"], res["skyroute additive astar"]
+        scipy_q = res.get("scipy csgraph dijkstra (query)", {}).get("sec", math.nan)
+        py = res.get("pyastar2d (simpler model)", {}).get("sec", math.nan)
+        ratios.add_row(label, f"{dj['sec'] / scipy_q:.2f}", f"{dj['sec'] / res['skimage MCP_Geometric']['sec']:.2f}",
+                       f"{a['sec'] / py:.2f}", f"{dj['expanded'] / dj['sec'] / 1e6:.1f}",
+                       f"{dj['bytes_per_cell']:.1f}, {a['bytes_per_cell']:.1f}")
+    Console(width=160).print(ratios)
 
 
 def main(argv=None):

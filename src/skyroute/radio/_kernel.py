@@ -1,0 +1,84 @@
+"""The compiled SINR map: every grid point against every cell, rows in parallel."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from . import antenna, pathloss
+from .shadowing import uniform_draw
+
+LOS_ALWAYS = 0
+LOS_PROBABILISTIC = 1
+
+_DB_TO_LN = math.log(10.0) / 10.0
+
+
+@njit(cache=True, parallel=True)
+def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, h_bs, h_ue, fc_ghz, tx_dbm, ue_gain_dbi,
+              noise_mw, load, scenario, los_mode, seed, sf_unit, use_sf,
+              ant_model, elements, spacing, etilt_deg, mtilt_deg,
+              sinr_db, serving, rx_dbm):
+    """Fill rows ``rows[0]:rows[1]`` (along i) of the output maps.
+
+    For each point and site the copy of the site nearest the point is used
+    (`shifts` holds the wrap-around shifts, the zero shift first). Received
+    power of cell ``3 s + k``: ``P = P_tx + G_BS + G_UE - PL (- SF)``; the
+    strongest cell serves, and ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
+    """
+    n_sites = sites.shape[0]
+    cos_steer = math.cos(math.radians(90.0 + etilt_deg))
+    n_shifts = shifts.shape[0]
+    dz = h_ue - h_bs
+    for i in prange(rows[0], rows[1]):
+        px = x_m[i]
+        for j in range(y_m.size):
+            py = y_m[j]
+            total = 0.0
+            best = -1.0
+            best_cell = -1
+            for s in range(n_sites):
+                dx = px - sites[s, 0]
+                dy = py - sites[s, 1]
+                d2 = dx * dx + dy * dy
+                for k in range(1, n_shifts):
+                    ex = px - sites[s, 0] - shifts[k, 0]
+                    ey = py - sites[s, 1] - shifts[k, 1]
+                    e2 = ex * ex + ey * ey
+                    if e2 < d2:
+                        dx, dy, d2 = ex, ey, e2
+                d2d = math.sqrt(d2)
+                d3d = math.sqrt(d2 + dz * dz)
+                los = True
+                if los_mode == LOS_PROBABILISTIC:
+                    los = uniform_draw(seed, s, i, j) < pathloss.los_probability(scenario, d2d, h_ue)
+                loss = pathloss.pathloss_db(scenario, los, d2d, d3d, h_ue, h_bs, fc_ghz)
+                if use_sf:
+                    loss += pathloss.shadow_std_db(scenario, los, h_ue) * sf_unit[s, i, j]
+                cos_theta = min(1.0, max(-1.0, dz / d3d))
+                theta = math.degrees(math.acos(cos_theta))
+                azimuth = math.degrees(math.atan2(dy, dx))
+                a_v, factor = antenna.vertical_parts(ant_model, theta, cos_theta, elements, spacing,
+                                                     etilt_deg, cos_steer)
+                base_db = tx_dbm + ue_gain_dbi - loss
+                for sector in range(3):
+                    phi = azimuth - boresights_deg[sector]
+                    while phi > 180.0:
+                        phi -= 360.0
+                    while phi < -180.0:
+                        phi += 360.0
+                    if mtilt_deg != 0.0:
+                        th, ph = antenna.to_antenna_frame(theta, phi, mtilt_deg)
+                        p = math.exp((base_db + antenna.gain_dbi(ant_model, th, ph, elements, spacing,
+                                                                 etilt_deg)) * _DB_TO_LN)
+                    else:
+                        p = math.exp((base_db + antenna.pattern_dbi(ant_model, a_v, phi)) * _DB_TO_LN) * factor
+                    total += p
+                    if p > best:
+                        best = p
+                        best_cell = 3 * s + sector
+            sinr_db[i, j] = 10.0 * math.log10(best / (load * (total - best) + noise_mw))
+            serving[i, j] = best_cell
+            rx_dbm[i, j] = 10.0 * math.log10(best)

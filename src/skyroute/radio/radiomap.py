@@ -1,0 +1,183 @@
+"""`compute`: the aerial SINR map of a scenario, and the `RadioMap` it returns."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._atomic import atomic_path
+from .._memory import check_allocation
+from ..errors import ScenarioError
+from . import _kernel, antenna, pathloss
+from .layout import hex19_sites, wrap_shifts
+from .noise import noise_power_dbm
+from .scenario import Scenario
+from .shadowing import unit_fields
+
+__all__ = ["RadioMap", "compute", "compute_all"]
+
+# Output bytes per grid point: SINR (8), serving cell (2), received power (8).
+_BYTES_PER_POINT = 18
+_ROWS_PER_CHUNK = 64
+
+
+@dataclass(frozen=True, eq=False)
+class RadioMap:
+    """The SINR a UAV sees at one height over the scenario's area.
+
+    Attributes
+    ----------
+    sinr_db : ndarray of float64, shape (N, M)
+        SINR of the serving cell, dB, ``array[i, j]`` with i along x.
+    serving_cell : ndarray of int16, shape (N, M)
+        Index ``3 * site + sector`` of the strongest cell (sites as
+        :func:`~skyroute.radio.layout.hex19_sites`, sectors in boresight order).
+    rsrp_dbm : ndarray of float64, shape (N, M)
+        Received power of the serving cell over the whole bandwidth, dBm (the
+        per-resource-element RSRP of 3GPP is this minus ``10 log10`` of the
+        number of resource elements).
+    x_m, y_m : ndarray of float64
+        Cell centres along i and j, metres of the network frame.
+    height_m : float
+        UAV height, metres.
+    scenario : Scenario
+        Everything that produced the map.
+    """
+
+    sinr_db: np.ndarray
+    serving_cell: np.ndarray
+    rsrp_dbm: np.ndarray
+    x_m: np.ndarray
+    y_m: np.ndarray
+    height_m: float
+    scenario: Scenario
+
+    @property
+    def resolution_m(self) -> float:
+        return self.scenario.area.resolution_m
+
+    @property
+    def origin_m(self) -> tuple[float, float]:
+        return tuple(float(v) for v in self.scenario.area.origin_m)
+
+    def outage_share(self, threshold_db: float | None = None) -> float:
+        """Fraction of points below the threshold (the scenario's by default)."""
+        t = self.scenario.quality.threshold_db if threshold_db is None else threshold_db
+        return float(np.mean(self.sinr_db < t))
+
+    def summary(self) -> dict:
+        """SINR percentiles (dB) and the outage share at the scenario's threshold."""
+        p = np.percentile(self.sinr_db, [5, 50, 95])
+        return {
+            "height_m": self.height_m,
+            "sinr_p5_db": float(p[0]),
+            "sinr_p50_db": float(p[1]),
+            "sinr_p95_db": float(p[2]),
+            "sinr_min_db": float(self.sinr_db.min()),
+            "sinr_max_db": float(self.sinr_db.max()),
+            "threshold_db": self.scenario.quality.threshold_db,
+            "outage_share": self.outage_share(),
+        }
+
+    def quality_map(self, threshold_db: float | None = None):
+        """The planner's :class:`~skyroute.QualityMap` of this map."""
+        from ..qmap import QualityMap  # the map layer sits above the physics
+
+        t = self.scenario.quality.threshold_db if threshold_db is None else threshold_db
+        return QualityMap.from_sinr(self.sinr_db, resolution_m=self.resolution_m, threshold_db=t,
+                                    origin_m=self.origin_m,
+                                    metadata={"scenario": self.scenario.to_dict(), "height_m": self.height_m})
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write an ``.npz`` with the maps, the axes and the resolved scenario as JSON."""
+        scenario = self.scenario.to_dict()
+        scenario["ue"]["height_m"] = self.height_m
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as f:
+                np.savez_compressed(
+                    f, sinr_db=self.sinr_db, serving_cell=self.serving_cell, rsrp_dbm=self.rsrp_dbm,
+                    x_m=self.x_m, y_m=self.y_m, height_m=np.array(self.height_m),
+                    scenario=np.array(json.dumps(scenario)),
+                )
+
+
+def compute(scenario: Scenario, *, height_m: float | None = None,
+            progress: Callable[[int, int], None] | None = None) -> RadioMap:
+    """Compute the SINR map of `scenario` at one UAV height.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    height_m : float, optional
+        The UAV height; required when the scenario lists several.
+    progress : callable, optional
+        Called as ``progress(rows_done, rows_total)`` after each chunk of rows.
+
+    Returns
+    -------
+    RadioMap
+
+    Examples
+    --------
+    >>> s = Scenario.paper().replace(area={"cells": (4, 3)})
+    >>> m = compute(s)
+    >>> m.sinr_db.shape, m.serving_cell.dtype.name
+    ((4, 3), 'int16')
+    """
+    heights = scenario.ue.heights_m
+    if height_m is None:
+        if len(heights) != 1:
+            raise ScenarioError(f"the scenario lists {len(heights)} heights; choose one with height_m.")
+        height_m = heights[0]
+    else:
+        scenario = scenario.replace(ue={"height_m": float(height_m)})
+    net, car, ant, ue, prop, area = (scenario.network, scenario.carrier, scenario.antenna, scenario.ue,
+                                     scenario.propagation, scenario.area)
+    n, m = area.cells
+    check_allocation((n, m), _BYTES_PER_POINT + (4 * 19 if prop.shadow_fading else 0), "a radio map")
+    x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
+    y = area.origin_m[1] + (np.arange(m) + 0.5) * area.resolution_m
+    sites = hex19_sites(net.isd_m)
+    shifts = wrap_shifts(net.isd_m, net.wrap_around)
+    if prop.shadow_fading:
+        sf = unit_fields(sites.shape[0], (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed)
+    else:
+        sf = np.zeros((1, 1, 1), dtype=np.float32)
+    sinr = np.empty((n, m))
+    serving = np.empty((n, m), dtype=np.int16)
+    rx = np.empty((n, m))
+    noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0)
+    for start in range(0, n, _ROWS_PER_CHUNK):
+        stop = min(n, start + _ROWS_PER_CHUNK)
+        _kernel.sinr_rows(
+            x, y, np.array([start, stop]), sites, shifts, np.array(net.sector_boresights_deg, dtype=float),
+            net.bs_height_m, float(height_m), car.frequency_ghz, net.tx_power_dbm, ue.antenna_gain_dbi,
+            noise_mw, prop.interference_load, pathloss.SCENARIOS[prop.scenario],
+            _kernel.LOS_PROBABILISTIC if prop.los == "probabilistic" else _kernel.LOS_ALWAYS,
+            prop.seed, sf, prop.shadow_fading,
+            antenna.MODELS[ant.model], ant.elements, ant.spacing_wavelengths, ant.electrical_tilt_deg,
+            ant.mechanical_tilt_deg, sinr, serving, rx,
+        )
+        if progress is not None:
+            progress(stop, n)
+    if not np.isfinite(sinr).all():
+        raise ScenarioError("the scenario gives no finite SINR somewhere (all received powers zero).")
+    return RadioMap(sinr, serving, rx, x, y, float(height_m), scenario)
+
+
+def compute_all(scenario: Scenario, progress: Callable[[int, int], None] | None = None) -> list[RadioMap]:
+    """One :class:`RadioMap` per UAV height of the scenario, in its order."""
+    return [compute(scenario, height_m=h, progress=progress) for h in scenario.ue.heights_m]
+
+
+def describe(scenario: Scenario) -> list[tuple[str, str]]:
+    """The scenario as (parameter, value) rows, for reports."""
+    rows = []
+    for section, values in scenario.to_dict().items():
+        for key, value in values.items():
+            rows.append((f"{section}.{key}", json.dumps(value) if not isinstance(value, str) else value))
+    return rows
