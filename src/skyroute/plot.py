@@ -16,7 +16,7 @@ from ._atomic import atomic_path
 from .metrics import Trajectory
 from .qmap import QualityMap
 
-__all__ = ["alpha_label", "draw_map", "save_figure", "plot_paths"]
+__all__ = ["alpha_label", "draw_map", "plot_paths", "plot_radio_map", "save_figure"]
 
 # Served cells grey, outage cells black, as in the paper's Figs. 2-3.
 _SERVED_GREY = 0.78
@@ -83,3 +83,45 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = 150) -> None:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
     plt.close(fig)
+
+
+def plot_radio_map(radio_map, ax=None):
+    """SINR map with the outage cells hatched, the sites and their sector boresights."""
+    from .radio.layout import hex19_sites, wrap_shifts
+
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7.0, 6.0))
+    else:
+        fig = ax.figure
+    s = radio_map.scenario
+    res = s.area.resolution_m
+    x0, y0 = s.area.origin_m
+    n, m = radio_map.sinr_db.shape
+    extent = (x0, x0 + n * res, y0, y0 + m * res)
+    image = ax.imshow(radio_map.sinr_db.T, origin="lower", extent=extent, cmap="viridis", interpolation="nearest")
+    fig.colorbar(image, ax=ax, label="SINR (dB)")
+    threshold = s.quality.threshold_db
+    outage = (radio_map.sinr_db < threshold).T.astype(float)
+    ax.contourf(radio_map.x_m, radio_map.y_m, outage, levels=[0.5, 1.5], colors="none", hatches=["///"])
+    ax.contour(radio_map.x_m, radio_map.y_m, radio_map.sinr_db.T, levels=[threshold], colors="white", linewidths=1.0,
+               linestyles="solid")
+    # Sites, with their wrap-around copies, that fall inside the area.
+    isd = s.network.isd_m
+    arrow = 0.15 * isd
+    for shift in wrap_shifts(isd, s.network.wrap_around):
+        for sx, sy in hex19_sites(isd) + shift:
+            if extent[0] <= sx <= extent[1] and extent[2] <= sy <= extent[3]:
+                ax.plot(sx, sy, "^", color="red", mec="white", ms=9)
+                for b in s.network.sector_boresights_deg:
+                    ax.annotate("", xy=(sx + arrow * math.cos(math.radians(b)), sy + arrow * math.sin(math.radians(b))),
+                                xytext=(sx, sy), arrowprops={"arrowstyle": "->", "color": "red", "lw": 1.2})
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    share = 100 * radio_map.outage_share()
+    ax.set_title(f"SINR at {radio_map.height_m:g} m; hatched: below {threshold:g} dB ({share:.1f} %)")
+    fig.tight_layout()
+    return fig

@@ -16,6 +16,30 @@ LOS_PROBABILISTIC = 1
 _DB_TO_LN = math.log(10.0) / 10.0
 
 
+@njit(cache=True)
+def _into_central_cluster(px, py, shifts):
+    """The point equivalent to (px, py) nearest the central cluster.
+
+    With wrap-around the network repeats with the cluster shifts; a point far
+    outside the 19 sites is first moved by whole shifts until the unshifted
+    cluster is its nearest copy, so that the nearest copy of every site is
+    among the seven (greedy reduction, exact for this hexagonal lattice).
+    """
+    while True:
+        best = 0
+        best_d2 = px * px + py * py
+        for k in range(1, shifts.shape[0]):
+            ex = px - shifts[k, 0]
+            ey = py - shifts[k, 1]
+            e2 = ex * ex + ey * ey
+            if e2 < best_d2:
+                best, best_d2 = k, e2
+        if best == 0:
+            return px, py
+        px -= shifts[best, 0]
+        py -= shifts[best, 1]
+
+
 @njit(cache=True, parallel=True)
 def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, h_bs, h_ue, fc_ghz, tx_dbm, ue_gain_dbi,
               noise_mw, load, scenario, los_mode, seed, sf_unit, use_sf,
@@ -24,7 +48,8 @@ def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, h_bs, h_ue, fc_ghz,
     """Fill rows ``rows[0]:rows[1]`` (along i) of the output maps.
 
     For each point and site the copy of the site nearest the point is used
-    (`shifts` holds the wrap-around shifts, the zero shift first). Received
+    (`shifts` holds the wrap-around shifts, the zero shift first), after the
+    point itself is brought into the central cluster. Received
     power of cell ``3 s + k``: ``P = P_tx + G_BS + G_UE - PL (- SF)``; the
     strongest cell serves, and ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
     """
@@ -33,9 +58,8 @@ def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, h_bs, h_ue, fc_ghz,
     n_shifts = shifts.shape[0]
     dz = h_ue - h_bs
     for i in prange(rows[0], rows[1]):
-        px = x_m[i]
         for j in range(y_m.size):
-            py = y_m[j]
+            px, py = _into_central_cluster(x_m[i], y_m[j], shifts)
             total = 0.0
             best = -1.0
             best_cell = -1

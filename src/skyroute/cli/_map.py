@@ -1,0 +1,71 @@
+"""``skyroute map``: the aerial SINR map of a scenario."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from . import app
+
+
+def load_scenario(name: str):
+    from ..radio import Scenario
+
+    if name == "paper":
+        return Scenario.paper()
+    path = Path(name)
+    if path.suffix.lower() != ".toml":
+        from ..errors import ScenarioError
+
+        raise ScenarioError(f"--scenario takes 'paper' or a .toml file, got {name!r}.")
+    return Scenario.from_toml(path)
+
+
+def _out_path(out: Path, height_m: float, several: bool) -> Path:
+    return out.with_name(f"{out.stem}_h{height_m:g}m{out.suffix}") if several else out
+
+
+@app.command("map")
+def map_command(
+    scenario: str = typer.Option("paper", "--scenario", help="'paper' or a scenario .toml file."),
+    height: float = typer.Option(None, "--height", help="UAV height in metres (default: the scenario's)."),
+    out: Path = typer.Option(..., "--out", help="Output .npz (one per height, suffixed, if the scenario lists several)."),
+    png: Path = typer.Option(None, "--png", help="Draw the SINR map, outage cells, sites and boresights."),
+) -> None:
+    """Compute the aerial SINR map of a scenario and print its summary."""
+    from rich.console import Console
+    from rich.progress import Progress
+    from rich.table import Table
+
+    from ..errors import ScenarioError
+    from ..radio import compute
+
+    if out.suffix.lower() != ".npz":
+        raise ScenarioError(f"--out must name a .npz file, got {out}.")
+    s = load_scenario(scenario)
+    heights = (height,) if height is not None else s.ue.heights_m
+    if height is not None:
+        s = s.replace(ue={"height_m": float(height)})
+    console = Console()
+    table = Table(title=f"skyroute map: {scenario}")
+    for col in ("height", "SINR p5", "p50", "p95", f"outage < {s.quality.threshold_db:g} dB", "file"):
+        table.add_column(col, justify="right")
+    with Progress(console=console, transient=True) as bar:
+        for h in heights:
+            task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
+            radio_map = compute(s, height_m=h, progress=lambda done, total, t=task: bar.update(t, completed=done))
+            path = _out_path(out, h, len(heights) > 1)
+            radio_map.save(path)
+            if png is not None:
+                from ..plot import plot_radio_map, save_figure
+
+                save_figure(plot_radio_map(radio_map), _out_path(png, h, len(heights) > 1))
+            sm = radio_map.summary()
+            table.add_row(f"{h:g} m", f"{sm['sinr_p5_db']:.2f} dB", f"{sm['sinr_p50_db']:.2f} dB",
+                          f"{sm['sinr_p95_db']:.2f} dB", f"{100 * sm['outage_share']:.1f} %", str(path))
+    console.print(table)
+    ant = s.antenna
+    console.print(f"antenna: {ant.model}, {ant.elements} element(s), {ant.spacing_wavelengths:g} wavelength, "
+                  f"{ant.electrical_tilt_deg:g} deg electrical and {ant.mechanical_tilt_deg:g} deg mechanical tilt; "
+                  f"{s.propagation.scenario}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}")

@@ -1,0 +1,233 @@
+"""The radio map against radio.md's check values, symmetry and an independent NumPy oracle."""
+
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from skyroute import InvalidMapError, ScenarioError
+from skyroute.radio import Scenario, compute
+from skyroute.radio import antenna as ant
+from skyroute.radio import pathloss as pl
+from skyroute.radio.layout import hex19_sites, wrap_shifts
+from skyroute.radio.noise import noise_power_dbm
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from numpy_radio import sinr_map_numpy  # noqa: E402
+
+DB = 0.01  # tolerance of the check values, dB
+
+
+@pytest.mark.parametrize("d3d, expected", [(100.0, 100.94), (175.0, 106.29), (500.0, 116.32), (1000.0, 122.94)])
+def test_uma_av_los_path_loss_at_28_ghz(d3d, expected):
+    assert pl.pathloss_db(pl.UMA_AV, True, d3d, d3d, 200.0, 25.0, 28.0) == pytest.approx(expected, abs=DB)
+
+
+def test_uma_av_nlos_and_the_terrestrial_fallback():
+    # TR 36.777 Table B-2 NLOS at 200 m, 500 m, 28 GHz, typed in by hand.
+    expected = -17.5 + (46 - 7 * math.log10(200)) * math.log10(500) + 20 * math.log10(40 * math.pi * 28 / 3)
+    assert pl.pathloss_db(pl.UMA_AV, False, 480.0, 500.0, 200.0, 25.0, 28.0) == pytest.approx(expected, abs=1e-9)
+    # Below 22.5 m: TR 38.901 UMa PL1 before the breakpoint.
+    d3 = math.hypot(50.0, 25.0 - 10.0)
+    expected = 28 + 22 * math.log10(d3) + 20 * math.log10(28)
+    assert pl.pathloss_db(pl.UMA_AV, True, 50.0, d3, 10.0, 25.0, 28.0) == pytest.approx(expected, abs=1e-9)
+
+
+def test_other_scenarios_follow_their_annex_formulas():
+    h, d, fc = 150.0, 400.0, 2.0
+    umi_los = max(32.45 + 20 * math.log10(fc) + 20 * math.log10(d),
+                  30.9 + (22.25 - 0.5 * math.log10(h)) * math.log10(d) + 20 * math.log10(fc))
+    assert pl.pathloss_db(pl.UMI_AV, True, d, d, h, 10.0, fc) == pytest.approx(umi_los, abs=1e-9)
+    rma_los = max(23.9 - 1.8 * math.log10(h), 20) * math.log10(d) + 20 * math.log10(40 * math.pi * fc / 3)
+    assert pl.pathloss_db(pl.RMA_AV, True, d, d, h, 35.0, fc) == pytest.approx(rma_los, abs=1e-9)
+    assert pl.pathloss_db(pl.RMA_AV, False, d, d, h, 35.0, fc) >= rma_los
+
+
+def test_los_probability_of_the_annex():
+    assert pl.los_probability(pl.UMA_AV, 5000.0, 200.0) == 1.0  # 100 m < h <= 300 m
+    h, d = 50.0, 300.0
+    d1 = max(460 * math.log10(h) - 700, 18)
+    p1 = 4300 * math.log10(h) - 3800
+    assert pl.los_probability(pl.UMA_AV, d, h) == pytest.approx(d1 / d + math.exp(-d / p1) * (1 - d1 / d))
+    assert pl.los_probability(pl.UMA_AV, 10.0, 1.5) == 1.0
+    assert 0 < pl.los_probability(pl.RMA_AV, 2000.0, 20.0) < 1
+
+
+def test_shadow_fading_std_at_200_m():
+    assert pl.shadow_std_db(pl.UMA_AV, True, 200.0) == pytest.approx(1.24, abs=DB)
+    assert pl.shadow_std_db(pl.UMA_AV, False, 200.0) == 6.0
+
+
+def test_element_gain_straight_above_the_bs_is_minus_15_dbi():
+    assert ant.element_gain_dbi(0.0, 0.0) == pytest.approx(-15.0, abs=DB)
+    assert ant.element_gain_dbi(90.0, 0.0) == 8.0
+    assert ant.element_gain_dbi(90.0, 180.0) == pytest.approx(8.0 - 30.0)
+
+
+@pytest.mark.parametrize("m", [1, 2, 4, 8, 10, 16])
+def test_peak_column_gain_is_8_plus_10_log10_m(m):
+    steer = 90.0 + 12.0
+    gain = ant.gain_dbi(ant.COLUMN_38901, steer, 0.0, m, 0.5, 12.0)
+    # The element is 12 degrees off its own peak there; the array adds 10 log10 M.
+    assert gain - ant.element_gain_dbi(steer, 0.0) == pytest.approx(10 * math.log10(m), abs=DB)
+    boresight = ant.gain_dbi(ant.COLUMN_38901, 90.0, 0.0, m, 0.5, 0.0)
+    assert boresight == pytest.approx(8 + 10 * math.log10(m), abs=DB)
+    assert ant.peak_gain_dbi("38.901-column", m) == pytest.approx(8 + 10 * math.log10(m))
+
+
+def test_column_matches_the_weighted_sum_of_the_spec():
+    m, dv, tilt = 10, 0.5, 12.0
+    k = np.arange(m)
+    w = np.exp(-2j * np.pi * k * dv * np.cos(np.radians(90 + tilt))) / np.sqrt(m)
+    for theta in np.linspace(1, 179, 37):
+        af = np.abs(np.sum(w * np.exp(2j * np.pi * k * dv * np.cos(np.radians(theta))))) ** 2
+        assert ant.column_gain_db(theta, m, dv, tilt) == pytest.approx(10 * np.log10(af), abs=1e-9)
+
+
+def test_mechanical_tilt_moves_the_boresight_down():
+    th, ph = ant.to_antenna_frame(100.0, 0.0, 10.0)
+    assert th == pytest.approx(90.0) and ph == pytest.approx(0.0)
+    th, ph = ant.to_antenna_frame(0.0, 0.0, 10.0)
+    assert th == pytest.approx(10.0) and abs(ph) == pytest.approx(180.0)
+
+
+def test_36814_pattern_peaks_at_its_tilt():
+    assert ant.macro_3d_gain_dbi(90.0 + 8.0, 0.0, 8.0) == 14.0
+    assert ant.macro_3d_gain_dbi(0.0, 0.0, 8.0) == pytest.approx(14.0 - 20.0)
+
+
+def test_noise_power_at_20_mhz():
+    assert noise_power_dbm(20.0, 9.0) == pytest.approx(-91.99, abs=DB)
+
+
+def test_layout_and_wrap_shifts():
+    sites = hex19_sites(500.0)
+    d = np.hypot(*(sites[:, None, :] - sites[None, :, :]).transpose(2, 0, 1))
+    assert np.isclose(np.sort(d[0])[1:7], 500.0).all()
+    shifts = wrap_shifts(500.0, True)[1:]
+    assert np.allclose(np.hypot(shifts[:, 0], shifts[:, 1]), math.sqrt(19) * 500.0)
+    # 19 sites and their 6 copies tile the plane: no two of the 133 positions coincide.
+    allpos = (sites[None, :, :] + wrap_shifts(500.0, True)[:, None, :]).reshape(-1, 2)
+    dd = np.hypot(*(allpos[:, None] - allpos[None, :]).transpose(2, 0, 1)) + np.eye(len(allpos)) * 1e9
+    assert dd.min() == pytest.approx(500.0)
+
+
+def _sinr_at(points, scenario):
+    """SINR at arbitrary points: a 1 x 1 map centred on each point."""
+    res = scenario.area.resolution_m
+    out = []
+    for x, y in points:
+        s = scenario.replace(area={"cells": (1, 1), "origin_m": (x - res / 2, y - res / 2)})
+        out.append(compute(s).sinr_db[0, 0])
+    return np.array(out)
+
+
+@pytest.fixture(scope="module")
+def random_points():
+    rng = np.random.default_rng(7)
+    return rng.uniform(-1200, 1200, size=(25, 2))
+
+
+@pytest.mark.parametrize("site", [0, 3, 11])
+def test_sinr_is_invariant_under_120_degree_rotation_about_a_site(random_points, site):
+    s = Scenario.paper()
+    centre = hex19_sites(500.0)[site]
+    c, r = math.cos(2 * math.pi / 3), math.sin(2 * math.pi / 3)
+    rotated = centre + (random_points - centre) @ np.array([[c, r], [-r, c]])
+    assert np.max(np.abs(_sinr_at(random_points, s) - _sinr_at(rotated, s))) < 1e-9
+
+
+@pytest.mark.parametrize("neighbour", [1, 2, 5])
+def test_sinr_is_invariant_under_a_shift_to_a_neighbouring_site(random_points, neighbour):
+    s = Scenario.paper()
+    shift = hex19_sites(500.0)[neighbour]
+    assert np.max(np.abs(_sinr_at(random_points, s) - _sinr_at(random_points + shift, s))) < 1e-9
+
+
+def test_without_wrap_around_the_edge_differs():
+    s = Scenario.paper().replace(network={"wrap_around": False})
+    pts = np.array([[900.0, 100.0]])
+    shift = hex19_sites(500.0)[1]
+    assert abs(_sinr_at(pts, s)[0] - _sinr_at(pts - shift, s)[0]) > 0.1
+
+
+@pytest.mark.parametrize("model", ["38.901-column", "38.901-element"])
+def test_kernel_agrees_with_the_numpy_implementation(model):
+    s = Scenario.paper().replace(area={"cells": (23, 17), "origin_m": (-800.0, 100.0), "resolution_m": 25.0},
+                                 antenna={"model": model})
+    m = compute(s)
+    ref, serving = sinr_map_numpy(s)
+    assert np.max(np.abs(m.sinr_db - ref)) < 1e-9
+    assert np.array_equal(m.serving_cell, serving)
+
+
+def test_paper_scenario_outage_share_and_quality_map():
+    m = compute(Scenario.paper())
+    share = m.outage_share()
+    assert 0.85 < share < 0.95  # about 91 % with the 10 x 1 column (radio.md)
+    qm = m.quality_map()
+    assert qm.shape == (61, 61) and qm.outage_share == pytest.approx(share)
+    assert qm.origin_m == (-305.0, -305.0) and qm.resolution_m == 10.0
+    assert -10 < m.summary()["sinr_p50_db"] < 0
+
+
+def test_interference_load_and_height_list():
+    s = Scenario.paper().replace(area={"cells": (9, 9)}, ue={"height_m": (100.0, 200.0)})
+    with pytest.raises(ScenarioError, match="lists 2 heights"):
+        compute(s)
+    lo = compute(s, height_m=200.0)
+    half = compute(s.replace(propagation={"interference_load": 0.5}), height_m=200.0)
+    assert np.all(half.sinr_db > lo.sinr_db)
+    assert lo.height_m == 200.0
+
+
+def test_shadowing_and_probabilistic_los_are_seeded():
+    s = Scenario.paper().replace(area={"cells": (20, 20)}, ue={"height_m": 50.0},
+                                 propagation={"shadow_fading": True, "los": "probabilistic", "seed": 3})
+    a, b = compute(s), compute(s)
+    assert np.array_equal(a.sinr_db, b.sinr_db)
+    c = compute(s.replace(propagation={"seed": 4}))
+    assert not np.array_equal(a.sinr_db, c.sinr_db)
+
+
+def test_saved_radio_map_loads_as_a_quality_map(tmp_path):
+    from skyroute import QualityMap
+
+    m = compute(Scenario.paper().replace(area={"cells": (7, 5)}))
+    m.save(tmp_path / "r.npz")
+    qm = QualityMap.load(tmp_path / "r.npz")
+    assert np.array_equal(qm.outage, m.sinr_db < -3.0)
+    data = np.load(tmp_path / "r.npz")
+    assert set(data.files) >= {"sinr_db", "serving_cell", "rsrp_dbm", "x_m", "y_m", "scenario"}
+
+
+def test_the_shipped_paper_toml_is_the_built_in_scenario():
+    assert Scenario.from_toml(ROOT / "scenarios" / "paper.toml") == Scenario.paper()
+
+
+@pytest.mark.parametrize(
+    "toml, key",
+    [
+        ("[network]\nisd = 500\n", "unknown key 'network.isd'"),
+        ("[ue]\nheight_m = 450\n", "ue.height_m 450 is outside the UMa-AV model's range, 1.5 to 300 m"),
+        ("[network]\nisd_m = -500\n", "network.isd_m: input should be greater than 0"),
+        ("[antenna]\nelements = 0\n", "antenna.elements: input should be greater than or equal to 1"),
+        ("[antenna]\nmodel = 'dipole'\n", "antenna.model"),
+        ("[area]\ncells = [10]\n", "area.cells"),
+        ("network = 3\n", "network"),
+        ("[network\n", "not valid TOML"),
+    ],
+)
+def test_bad_scenario_files_name_the_key(tmp_path, toml, key):
+    path = tmp_path / "bad.toml"
+    path.write_text(toml)
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_toml(path)
+    assert key in str(info.value) and str(path) in str(info.value)
+
+
+def test_a_radio_map_too_large_for_memory_is_refused():
+    with pytest.raises(InvalidMapError, match="cells would need"):
+        compute(Scenario.paper().replace(area={"cells": (100_000, 100_000)}))
