@@ -64,8 +64,8 @@ def element_gain_dbi(theta_deg, phi_deg):
 
     Examples
     --------
-    >>> element_gain_dbi(90.0, 0.0), round(element_gain_dbi(0.0, 0.0), 2)
-    (8.0, -15.0)
+    >>> element_gain_dbi(90.0, 0.0), round(element_gain_dbi(0.0, 0.0), 3)
+    (8.0, -15.006)
     """
     a_v = -min(12.0 * ((theta_deg - 90.0) / _E_T3) ** 2, _E_SLA)
     a_h = -min(12.0 * (phi_deg / _E_P3) ** 2, _E_AMAX)
@@ -154,8 +154,11 @@ def gain_dbi(model, theta_deg, phi_deg, elements, spacing_wavelengths, etilt_deg
 
     Examples
     --------
-    >>> round(gain_dbi(COLUMN_38901, 102.0, 0.0, 10, 0.5, 12.0), 2)  # 8 + 10 log10(10), 12 deg off the element's peak
-    15.59
+    At the steering angle the column adds 10 log10(10) dB to an element that is
+    12 degrees off its own peak:
+
+    >>> round(gain_dbi(COLUMN_38901, 102.0, 0.0, 10, 0.5, 12.0), 2)
+    17.59
     """
     a_v, factor = vertical_parts(model, theta_deg, math.cos(math.radians(theta_deg)), elements,
                                  spacing_wavelengths, etilt_deg, math.cos(math.radians(90.0 + etilt_deg)))
