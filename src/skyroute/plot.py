@@ -125,3 +125,62 @@ def plot_radio_map(radio_map, ax=None):
     ax.set_title(f"SINR at {radio_map.height_m:g} m; hatched: below {threshold:g} dB ({share:.1f} %)")
     fig.tight_layout()
     return fig
+
+
+_MODEL_STYLES = {"paper": "-", "additive": "--"}
+_ALGORITHM_TITLES = {"dijkstra": "modified Dijkstra", "astar": "modified A*"}
+
+
+def plot_metric_curves(runs, metric: str, ylabel: str, *, algorithms=("dijkstra", "astar"), title: str | None = None):
+    """A metric against alpha, one panel per algorithm (the paper's Figs. 4-6 layout).
+
+    Pairs get one colour each; the paper model is drawn solid, the additive
+    model dashed. The value at alpha = inf is a dotted horizontal line, since
+    it has no place on the alpha axis.
+    """
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(algorithms), figsize=(5.2 * len(algorithms), 4.0), sharey=True, squeeze=False)
+    pairs = list(dict.fromkeys(r.pair for r in runs))
+    models = list(dict.fromkeys(r.model for r in runs))
+    for ax, algorithm in zip(axes[0], algorithms):
+        for p_idx, pair in enumerate(pairs):
+            colour = _PATH_COLOURS[p_idx % len(_PATH_COLOURS)]
+            for model in models:
+                sel = [r for r in runs if r.pair == pair and r.model == model and r.algorithm == algorithm
+                       and r.trajectory is not None]
+                finite = sorted((r.alpha, getattr(r.trajectory, metric)) for r in sel if math.isfinite(r.alpha))
+                if finite:
+                    a, v = zip(*finite)
+                    # Metrics change in jumps between the alphas of the grid: steps, not slopes.
+                    ax.plot(a, v, _MODEL_STYLES.get(model, "-"), color=colour, lw=1.6, drawstyle="steps-post",
+                            label=f"{pair}, {model} model")
+                inf = [getattr(r.trajectory, metric) for r in sel if math.isinf(r.alpha)]
+                if inf:
+                    ax.axhline(inf[0], color=colour, ls=":", lw=1.0)
+        ax.set_title(f"({'ab'[list(algorithms).index(algorithm)]}) {_ALGORITHM_TITLES.get(algorithm, algorithm)}")
+        ax.set_xscale("log")
+        ticks = [t for t in (1, 1.5, 2, 3, 5, 10, 20, 50, 100) if t <= max(r.alpha for r in runs if math.isfinite(r.alpha))]
+        ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+        ax.minorticks_off()
+        ax.set_xlabel("biasing factor alpha (log scale; dotted: alpha = inf)")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel(ylabel)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="lower center", ncol=min(4, len(labels)), fontsize=8, frameon=False)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    return fig
+
+
+def plot_pair_panels(qm: QualityMap, panels, title: str | None = None):
+    """Trajectories on the map, one panel per (subtitle, trajectories) item (Figs. 2-3)."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels), 6.6), squeeze=False)
+    for ax, (subtitle, trajectories) in zip(axes[0], panels):
+        plot_paths(qm, trajectories, ax=ax, title=subtitle)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig

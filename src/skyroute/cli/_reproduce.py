@@ -1,0 +1,40 @@
+"""``skyroute reproduce``: the paper's study on the built-in scenario."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from . import app
+
+
+@app.command("reproduce")
+def reproduce_command(
+    out: Path = typer.Option(Path("skyroute-reproduce"), "--out", help="Output folder."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the pair search."),
+) -> None:
+    """Reproduce the paper: calibrated map, pairs, alpha sweeps, Figs. 2-6 and report.md."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from ..experiments.reproduce import run_study
+
+    console = Console()
+    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                  TimeElapsedColumn(), console=console, transient=True) as bar:
+        task = bar.add_task("starting", total=1)
+
+        def progress(what, done, total):
+            bar.update(task, description=what, completed=done, total=max(total, 1))
+
+        study = run_study(out, progress=progress, seed=seed)
+    cal = study.calibration
+    console.print(f"focus area at full load: {100 * cal['full_load_share']:.1f} % outage; "
+                  f"interference load {cal['load']:.3f} gives {100 * cal['load_share']:.1f} %")
+    for p in study.pairs:
+        console.print(f"{p.name}: {p.source} -> {p.destination}")
+    console.print(f"{len(study.runs)} runs in {study.seconds:.1f} s; wrote {out / 'report.md'} and "
+                  f"{len(study.files) - 1} more files")
+    if study.checks["problems"]:
+        raise typer.Exit(1)

@@ -1,0 +1,287 @@
+"""The side-by-side report of the paper's study, written from a `Study` (nothing typed in)."""
+
+from __future__ import annotations
+
+import math
+
+from ..radio import describe
+from . import paper_values as paper
+from .sweep import select
+
+_CHOICES = [
+    ("antenna", "The paper's \"3GPP extended antenna model\" names no array: the TR 38.901 section 7.8 "
+                "calibration column (10 x 1, 0.5 wavelength, 12 degrees electrical downtilt) is used. "
+                "TR 36.814's 3-D macro pattern is the other reading (`antenna.model = \"36.814-3d\"`)."),
+    ("wrap-around", "On: 3GPP system-level practice for a 19-site layout; every cell sees a full ring of interferers."),
+    ("UAV receiver", "Noise figure 9 dB and an omnidirectional 0 dBi antenna (TR 36.777 UAV assumptions)."),
+    ("propagation", "UMa-AV of TR 36.777 Annex B, LOS on every link (the paper's assumption, and Table B-1's "
+                    "P_LOS = 1 above 100 m), no shadow fading (not mentioned by the paper)."),
+]
+
+
+def _fmt(v, digits=1, unit=""):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "n/a"
+    if isinstance(v, float) and math.isinf(v):
+        return "inf"
+    return f"{v:.{digits}f}{unit}"
+
+
+def _alpha(a):
+    return "inf" if math.isinf(a) else f"{a:g}"
+
+
+class _Lookup:
+    def __init__(self, runs):
+        self.runs = runs
+
+    def t(self, pair, model, algorithm, alpha):
+        found = select(self.runs, pair=pair, model=model, algorithm=algorithm, alpha=alpha)
+        return found[0].trajectory if found else None
+
+    def curve(self, pair, model, algorithm, metric):
+        rs = sorted((r for r in select(self.runs, pair=pair, model=model, algorithm=algorithm)
+                     if r.trajectory is not None), key=lambda r: r.alpha)
+        return [(r.alpha, getattr(r.trajectory, metric)) for r in rs]
+
+
+def tradeoff(look, pair, model, algorithm, alpha):
+    """Length increase (%) and QOR improvement at `alpha` against alpha = 1.
+
+    The QOR improvement is read as ``QOR(1) / QOR(alpha) - 1`` (see the report).
+    """
+    base, t = look.t(pair, model, algorithm, 1.0), look.t(pair, model, algorithm, alpha)
+    if base is None or t is None:
+        return math.nan, math.nan, math.nan
+    length = 100 * (t.length_m / base.length_m - 1)
+    ratio = math.inf if t.qor_pct == 0 else 100 * (base.qor_pct / t.qor_pct - 1)
+    reduction = 100 * (1 - t.qor_pct / base.qor_pct) if base.qor_pct else math.nan
+    return length, ratio, reduction
+
+
+def saturation_alpha(look, pair, model, algorithm, share=0.9):
+    """Smallest finite alpha at which the length has gone `share` of the way to the detour's."""
+    curve = look.curve(pair, model, algorithm, "length_m")
+    if not curve:
+        return math.nan
+    l1 = curve[0][1]
+    linf = [v for a, v in curve if math.isinf(a)]
+    if not linf or linf[0] <= l1:
+        return math.nan
+    goal = l1 + share * (linf[0] - l1)
+    for a, v in curve:
+        if math.isfinite(a) and v >= goal - 1e-9:
+            return a
+    return math.inf
+
+
+def _steps(values):
+    ups = sum(1 for a, b in zip(values, values[1:]) if b > a + 1e-9)
+    downs = sum(1 for a, b in zip(values, values[1:]) if b < a - 1e-9)
+    return ups, downs
+
+
+def _verdict(ours, theirs):
+    if ours is None or math.isnan(ours):
+        return "not reproduced (no value)"
+    if math.isinf(ours):
+        return "not reproduced: our QOR reaches 0, the ratio is unbounded"
+    ok = abs(ours - theirs) <= 0.25 * abs(theirs)
+    return "reproduced (within 25 %)" if ok else "not reproduced: our map's holes are not the paper's"
+
+
+def render_report(study) -> str:
+    look = _Lookup(study.runs)
+    cal = study.calibration
+    s = study.scenario
+    lines = ["# skyroute reproduce: Quality-aware trajectory planning of cellular-connected UAVs", ""]
+    lines += [
+        "Everything below was computed by this run (`skyroute reproduce`); the paper's numbers come from its",
+        "section 5. Paths are planned on the quality map of the focus area with the paper's modified Dijkstra",
+        "and A* (`model = paper`, eqs. 10-13) and, beside them, with skyroute's exact additive trade-off",
+        "(`model = additive`: the optimum of L + (alpha - 1) L_out).",
+        "",
+        "## The radio map: two findings",
+        "",
+        f"With every value of the paper's Table 1 and the choices below, at full load (every other cell at full power),",
+        f"**{100 * cal['full_load_share']:.1f} %** of a {_region_km(study)} region around the central site is in outage "
+        f"(SINR below {s.quality.threshold_db:g} dB), and **{100 * cal['full_load_share_focus_centred']:.1f} %** of a "
+        "focus area centred on the central site.",
+        "The paper's maps (Figs. 2-3) show about 40-50 % outage, which the 41-51 % QOR of its straight paths confirms.",
+        "",
+        f"**1. One parameter brings the network to {100 * sum(paper.OUTAGE_SHARE) / 2:.0f} % outage.** Either the "
+        f"interference load, **{cal['load']:.3f}** (each interfering cell transmitting {100 * cal['load']:.1f} % of the "
+        f"time; {100 * cal['load_share']:.1f} %), or, at full load, the SINR threshold, **{cal['threshold_db']:.2f} dB** "
+        f"instead of -3 dB ({100 * cal['threshold_share']:.1f} %). At 200 m every link is LOS and the UAV is "
+        "interference-limited: the share of holes follows the load and the antenna's side lobes, not distance.",
+        "",
+        f"**2. At that share the paper's detours cannot exist.** At load {cal['load']:.3f} the outage cells join into "
+        "closed rings around every site; the largest served region spans only "
+        f"{cal['detour']['extent_at_target_m']:.0f} m (octile extent), so no outage-free path joins two cells 815 m "
+        "apart, yet the paper reports outage-free detours of 945 m and 776 m. Served cells connect across the "
+        f"network only below load **{cal['detour']['load']:.3f}**, where {100 * cal['detour']['share']:.1f} % of the "
+        "region is in outage. The paper's map has holes scattered in a connected served area, which a regular "
+        "19-site layout under this model does not produce at 40-50 % outage.",
+        "",
+        f"This study keeps the paper's threshold (-3 dB, stated) and sets the load (not stated) to "
+        f"**{cal['study_load']:.3f}**, the highest at which pairs like the paper's exist, so that the paper's detours "
+        f"can be compared. The focus area is then {100 * cal['focus_share']:.1f} % in outage, below the paper's "
+        "share: the straight paths cross fewer holes than the paper's, and numbers that depend on them are marked "
+        "below.",
+        "",
+        "## Scenario",
+        "",
+        "Choices the paper leaves open:",
+        "",
+    ]
+    lines += [f"- **{k}**: {v}" for k, v in _CHOICES]
+    ox, oy = s.area.origin_m
+    lines += [f"- **interference load**: {cal['study_load']:.3f}, from the findings above.",
+              f"- **focus area**: 61 x 61 cells of 10 m from ({ox:g}, {oy:g}) m. Chosen among the windows of the region "
+              "around the central site (with wrap-around every site's surroundings are the same): the windows with the "
+              "outage share nearest 45 % were searched for pairs, and the one whose pairs come nearest the paper's was "
+              "taken.", ""]
+    lines += ["| parameter | value |", "|---|---|"]
+    lines += [f"| {k} | {v} |" for k, v in describe(s)]
+    lines += ["", "## Source-destination pairs", "",
+              "The paper does not give its pairs. Each pair here is drawn from random served cells (seeded) so that",
+              "its alpha = 1 length is within 2 % of the paper's, its straight path crosses holes, and an",
+              "outage-free path (alpha = inf) exists; among such candidates the one whose shortest-path QOR",
+              "(modified Dijkstra) and detour lengthening are nearest the paper's is taken. Those two numbers",
+              "are therefore **matched by the choice** and are no evidence either way.", "",
+              "| pair | source (i, j) | destination (i, j) | source (x, y) m | destination (x, y) m | candidates checked |",
+              "|---|---|---|---|---|---|"]
+    for p in study.pairs:
+        sx, sy = study.qm.center_of(*p.source)
+        dx, dy = study.qm.center_of(*p.destination)
+        lines.append(f"| {p.name} | {p.source} | {p.destination} | ({sx:g}, {sy:g}) | ({dx:g}, {dy:g}) | "
+                     f"{study.pair_notes[p.name]['candidates']} |")
+    lines += ["", "## The paper's numbers beside ours", "",
+              "\"QOR is improved by 90.2 %\" is ambiguous. A relative reduction of QOR cannot exceed 100 %, yet the "
+              "paper reports 122 % and 134 %; and QOR itself stays below 51 %, so percentage points are out too. "
+              "The one reading under which all four numbers are possible is the ratio "
+              "**QOR(alpha = 1) / QOR(alpha) - 1**, used below; the relative reduction 1 - QOR(alpha) / QOR(1) is "
+              "given beside it.", "",
+              "| pair | quantity | paper | ours, paper model | ours, additive model | verdict |",
+              "|---|---|---|---|---|---|"]
+    for p in study.pairs:
+        ref = paper.PAIRS[p.name]
+        pm = {m: (look.t(p.name, m, "dijkstra", 1.0), look.t(p.name, m, "dijkstra", math.inf)) for m in ("paper", "additive")}
+        for label, theirs, get, verdict in (
+            ("shortest length, Dijkstra (m)", ref["shortest_m"], lambda m: pm[m][0].length_m, "matched by the choice (2 %)"),
+            ("detour length, alpha = inf (m)", ref["detour_m"], lambda m: pm[m][1].length_m if pm[m][1] else math.nan, None),
+            ("detour lengthening (%)", ref["detour_pct"],
+             lambda m: 100 * (pm[m][1].length_m / pm[m][0].length_m - 1) if pm[m][1] else math.nan, "matched by the choice"),
+            ("QOR of the shortest path, Dijkstra (%)", ref["qor_shortest_pct"]["dijkstra"], lambda m: pm[m][0].qor_pct,
+             "matched by the choice"),
+            ("QOR of the shortest path, A* (%)", ref["qor_shortest_pct"]["astar"],
+             lambda m: look.t(p.name, m, "astar", 1.0).qor_pct, None),
+        ):
+            ours = {m: get(m) for m in ("paper", "additive")}
+            lines.append(f"| {p.name} | {label} | {theirs:g} | {_fmt(ours['paper'])} | {_fmt(ours['additive'])} | "
+                         f"{verdict or _verdict(ours['paper'], theirs)} |")
+        for (algorithm, alpha), (l_pct, q_pct) in ref["tradeoffs"].items():
+            name = "Dijkstra" if algorithm == "dijkstra" else "A*"
+            res = {m: tradeoff(look, p.name, m, algorithm, alpha) for m in ("paper", "additive")}
+            lines.append(f"| {p.name} | {name}, alpha = {alpha:g}: length increase (%) | {l_pct:g} | "
+                         f"{_fmt(res['paper'][0], 2)} | {_fmt(res['additive'][0], 2)} | {_verdict(res['paper'][0], l_pct)} |")
+            lines.append(f"| {p.name} | {name}, alpha = {alpha:g}: QOR improvement, ratio reading (%) | {q_pct:g} | "
+                         f"{_fmt(res['paper'][1])} (reduction {_fmt(res['paper'][2])}) | "
+                         f"{_fmt(res['additive'][1])} (reduction {_fmt(res['additive'][2])}) | "
+                         f"{_verdict(res['paper'][1], q_pct)} |")
+    lines += ["", "## The paper's qualitative claims", "", "| claim | what this run shows | verdict |", "|---|---|---|"]
+    lines += _claims(look, study)
+    lines += ["", "## Paper model and additive model", ""]
+    lines += _model_comparison(look, study)
+    checks = study.checks
+    lines += ["", "## Checks", "",
+              f"- {checks['trajectories']} trajectories planned; each one re-evaluated with `skyroute.evaluate`: "
+              + ("all connected, inside the map, with the same metrics, and none enters outage at alpha = inf."
+                 if not checks["problems"] else "PROBLEMS: " + "; ".join(checks["problems"])),
+              f"- Alphas: `{_alpha_grid(study)}`.",
+              f"- Run time: {study.seconds:.1f} s.", "", "## Files", ""]
+    lines += [f"- `{f}`" for f in study.files]
+    return "\n".join(lines) + "\n"
+
+
+def _region_km(study):
+    n = study.calibration.get("region_cells", 0)
+    return f"{n * study.scenario.area.resolution_m / 1000:.1f} km square" if n else "large"
+
+
+def _alpha_grid(study):
+    return ", ".join(_alpha(a) for a in sorted({r.alpha for r in study.runs}))
+
+
+def _claims(look, study):
+    rows = []
+    pairs = [p.name for p in study.pairs]
+    sat = {(p, a): saturation_alpha(look, p, "paper", a) for p in pairs for a in ("dijkstra", "astar")}
+    more = all(sat[(p, "dijkstra")] < sat[(p, "astar")] for p in pairs)
+    text = "; ".join(f"{p}: length 90 % of the way to the detour at alpha = {_fmt(sat[(p, 'dijkstra')], 2)} "
+                     f"(Dijkstra) and {_fmt(sat[(p, 'astar')], 2)} (A*)" for p in pairs)
+    rows.append(f"| The modified Dijkstra is more sensitive to alpha than the modified A* | {text} | "
+                f"{'reproduced' if more else 'not reproduced: A* saturates as early or earlier here'} |")
+    paper_sat = "; ".join(f"{p}: paper {paper.PAIRS[p]['dijkstra_saturation_alpha']:g}, ours {_fmt(sat[(p, 'dijkstra')], 2)}"
+                          for p in pairs)
+    close = all(abs(sat[(p, "dijkstra")] - paper.PAIRS[p]["dijkstra_saturation_alpha"])
+                <= 0.25 * paper.PAIRS[p]["dijkstra_saturation_alpha"] for p in pairs)
+    rows.append(f"| Dijkstra's length almost reaches its maximum at alpha = 1.4 (pair 1) and 2.5 (pair 2) | {paper_sat} | "
+                f"{'reproduced (within 25 %)' if close else 'not reproduced: the alpha depends on the map holes'} |")
+    trend = []
+    falls = True
+    for p in pairs:
+        for a in ("dijkstra", "astar"):
+            values = [v for _, v in look.curve(p, "paper", a, "qor_pct")]
+            ups, downs = _steps(values)
+            falls &= values[-1] <= values[0] and downs >= ups
+            trend.append(f"{p} {a}: {values[0]:.1f} % -> {values[-1]:.1f} %, {downs} falls, {ups} rises")
+    rows.append(f"| QOR generally falls as alpha rises | {'; '.join(trend)} | "
+                f"{'reproduced' if falls else 'not reproduced'} |")
+    qod = []
+    nonmono = False
+    for p in pairs:
+        for a in ("dijkstra", "astar"):
+            values = [v for _, v in look.curve(p, "paper", a, "max_qod")]
+            ups, downs = _steps(values)
+            nonmono |= ups > 0
+            qod.append(f"{p} {a}: {ups} rises, {downs} falls")
+    rows.append(f"| Max QOD is not monotonic in alpha (it may rise as alpha grows) | {'; '.join(qod)} | "
+                f"{'reproduced' if nonmono else 'not reproduced: max QOD never rises with alpha here'} |")
+    same = []
+    differ = True
+    for p in pairs:
+        d, a = look.t(p, "paper", "dijkstra", 1.0), look.t(p, "paper", "astar", 1.0)
+        equal_len = math.isclose(d.length_m, a.length_m, rel_tol=1e-12)
+        diff_path = d.cells.shape != a.cells.shape or (d.cells != a.cells).any()
+        differ &= equal_len and diff_path
+        same.append(f"{p}: lengths {d.length_m:.1f} / {a.length_m:.1f} m, "
+                    f"{'different' if diff_path else 'the same'} cells, QOR {d.qor_pct:.1f} / {a.qor_pct:.1f} %")
+    rows.append(f"| At alpha = 1 A* finds a path as short as Dijkstra's but different, hence another QOR | "
+                f"{'; '.join(same)} | {'reproduced' if differ else 'not reproduced: the two shortest paths coincide here'} |")
+    return rows
+
+
+def _model_comparison(look, study):
+    lines = ["The paper model biases the search order, not the cost: its paths are valid but optimise no fixed",
+             "objective. The additive model returns, for each alpha, the path of least L + (alpha - 1) L_out, so",
+             "its curves are monotone: length never falls and outage never rises as alpha grows.", "",
+             "| pair | algorithm | alpha | paper model: length m / QOR % / max QOD s | additive model: length m / QOR % / max QOD s |",
+             "|---|---|---|---|---|"]
+    for p in study.pairs:
+        for a in ("dijkstra", "astar"):
+            for alpha in paper.FIGURE_ALPHAS:
+                cells = []
+                for m in ("paper", "additive"):
+                    t = look.t(p.name, m, a, alpha)
+                    cells.append("no path" if t is None else f"{t.length_m:.1f} / {t.qor_pct:.1f} / {t.max_qod_s:.1f}")
+                lines.append(f"| {p.name} | {a} | {_alpha(alpha)} | {cells[0]} | {cells[1]} |")
+    mono = True
+    for p in study.pairs:
+        for a in ("dijkstra", "astar"):
+            lengths = [v for _, v in look.curve(p.name, "additive", a, "length_m")]
+            outage = [v for _, v in look.curve(p.name, "additive", a, "outage_m")]
+            mono &= all(y >= x - 1e-9 for x, y in zip(lengths, lengths[1:]))
+            mono &= all(y <= x + 1e-9 for x, y in zip(outage, outage[1:]))
+    lines += ["", f"Additive model monotone in alpha on every pair and algorithm of this run: **{'yes' if mono else 'no'}**."]
+    return lines

@@ -1,0 +1,324 @@
+"""The paper's study, end to end: map, pairs, alpha sweeps, figures and a side-by-side report.
+
+Every choice the paper leaves open is made here in code, stated in the
+report, and every number in the report is computed from this run.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.ndimage import label
+
+from .._atomic import write_text
+from ..errors import NoPathError
+from ..metrics import evaluate
+from ..planning import plan
+from ..qmap import QualityMap
+from ..radio import RadioMap, Scenario, compute, describe
+from . import paper_values as paper
+from .sweep import Pair, Run, parse_alphas, select, sweep, write_metrics
+
+__all__ = ["Study", "run_study", "DENSE_ALPHAS"]
+
+#: The alpha grid of the metric curves (Figs. 4-6).
+DENSE_ALPHAS = "1:3:0.05,3.5,4,5,6,8,10,15,20,50,100,inf"
+
+#: Middle of the paper's outage share, the calibration target.
+TARGET_OUTAGE = sum(paper.OUTAGE_SHARE) / 2
+
+#: Tolerance of a reproduced number, relative to the paper's.
+REPRODUCED_WITHIN = 0.25
+
+#: Pairs' alpha = 1 length must match the paper's within this fraction (the issue's 2 %).
+LENGTH_TOLERANCE = 0.02
+
+_CANDIDATES = 400
+# Focus-area windows tried, best outage share first, and the search region's half-width (m).
+_WINDOWS = 10
+_REGION_HALF_M = 650.0
+
+
+@dataclass
+class Study:
+    """Everything the reproduction computed; the report is written from it."""
+
+    scenario: Scenario
+    full_load_share: float
+    calibration: dict
+    radio_map: RadioMap
+    qm: QualityMap
+    pairs: list[Pair]
+    pair_notes: dict
+    runs: list[Run]
+    checks: dict
+    files: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+
+def _bisect(share_of: Callable[[float], float], lo: float, hi: float, target: float, increasing: bool,
+            digits: int) -> float:
+    """The parameter value, rounded to `digits`, whose outage share is nearest `target`."""
+    for _ in range(40):
+        mid = (lo + hi) / 2
+        if (share_of(mid) < target) == increasing:
+            lo = mid
+        else:
+            hi = mid
+    candidates = {round(lo, digits), round(hi, digits), round(lo, digits) + 10**-digits, round(lo, digits) - 10**-digits}
+    return min(candidates, key=lambda v: (abs(share_of(v) - target), v))
+
+
+def _region(scenario: Scenario) -> Scenario:
+    """A square around the central site, several site cells wide, at the scenario's resolution."""
+    res = scenario.area.resolution_m
+    n = int(round(2 * _REGION_HALF_M / res))
+    return scenario.replace(area={"origin_m": (-n * res / 2, -n * res / 2), "cells": (n, n)})
+
+
+def calibrate(scenario: Scenario) -> dict:
+    """The single parameters that bring the network to the paper's outage share.
+
+    The share is taken over a region several site cells wide around the
+    central site (with wrap-around, every site's surroundings are the same).
+    Returns the full-load share, and the interference load and, as the
+    alternative, the SINR threshold that give `TARGET_OUTAGE`.
+    """
+    region = _region(scenario)
+
+    def load_share(load):
+        return compute(region.replace(propagation={"interference_load": min(1.0, max(0.0, load))})).outage_share()
+
+    full = compute(region)
+    load = _bisect(load_share, 0.0, 1.0, TARGET_OUTAGE, increasing=True, digits=3)
+    threshold = _bisect(full.outage_share, -20.0, 0.0, TARGET_OUTAGE, increasing=True, digits=2)
+    return {
+        "full_load_share": full.outage_share(),
+        "full_load_share_focus_centred": compute(scenario).outage_share(),
+        "load": load,
+        "load_share": load_share(load),
+        "threshold_db": threshold,
+        "threshold_share": full.outage_share(threshold),
+        "region_cells": region.area.cells[0],
+    }
+
+
+def _largest_served_extent_m(qm: QualityMap) -> float:
+    """Octile extent of the bounding box of the largest 8-connected served region, metres."""
+    labels, n = label(~qm.outage, structure=np.ones((3, 3)))
+    if n == 0:
+        return 0.0
+    best = 0.0
+    for region in range(1, n + 1):
+        ij = np.argwhere(labels == region)
+        di, dj = np.ptp(ij[:, 0]), np.ptp(ij[:, 1])
+        best = max(best, qm.resolution_m * (max(di, dj) + (math.sqrt(2) - 1) * min(di, dj)))
+    return best
+
+
+def detour_load(scenario: Scenario, upper: float) -> dict:
+    """The highest interference load at which outage-free paths as long as the paper's exist.
+
+    Below some load the served cells join into one region across the network
+    (they percolate); above it every served region is enclosed by outage.
+    Found by bisection on the extent of the largest served region against the
+    paper's longer pair (815 m less the 2 % tolerance).
+    """
+    region = _region(scenario)
+    need = paper.PAIRS["pair1"]["shortest_m"] * (1 - LENGTH_TOLERANCE)
+
+    def extent(load):
+        return _largest_served_extent_m(compute(region.replace(propagation={"interference_load": load})).quality_map())
+
+    lo, hi = 0.0, upper
+    for _ in range(16):
+        mid = (lo + hi) / 2
+        if extent(mid) >= need:
+            lo = mid
+        else:
+            hi = mid
+    load = math.floor(lo * 1000) / 1000
+    at_target = region.replace(propagation={"interference_load": upper})
+    return {"load": load, "extent_at_target_m": extent(upper),
+            "share": compute(region.replace(propagation={"interference_load": load})).outage_share(),
+            "share_at_target": compute(at_target).outage_share()}
+
+
+def choose_focus_area(scenario: Scenario, rng: np.random.Generator):
+    """The focus-area position and the two pairs, from a map of the region around the central site.
+
+    Windows of the paper's size are ranked by how near their outage share is
+    to `TARGET_OUTAGE`; the first `_WINDOWS` are searched for pairs, and the
+    window whose pairs come nearest the paper's (see `choose_pair`) is taken.
+    """
+    region = _region(scenario)
+    big = compute(region).quality_map()
+    n, m = scenario.area.cells
+    csum = np.pad(big.outage.astype(np.int64).cumsum(0).cumsum(1), ((1, 0), (1, 0)))
+    shares = (csum[n:, m:] - csum[:-n, m:] - csum[n:, :-m] + csum[:-n, :-m]) / (n * m)
+    order = [tuple(int(v) for v in ij) for ij in np.argwhere(np.ones_like(shares, dtype=bool))]
+    order.sort(key=lambda ij: (abs(shares[ij] - TARGET_OUTAGE), ij))
+    best = None
+    for i, j in order[:_WINDOWS]:
+        origin = (big.origin_m[0] + i * big.resolution_m, big.origin_m[1] + j * big.resolution_m)
+        qm = QualityMap.from_outage(big.outage[i:i + n, j:j + m], resolution_m=big.resolution_m, origin_m=origin)
+        try:
+            found, used, total = [], set(), 0.0
+            for name in paper.PAIRS:
+                pair, note = choose_pair(qm, name, rng, used)
+                found.append((pair, note))
+                used |= {pair.source, pair.destination}
+                total += note["score"]
+        except NoPathError:
+            continue
+        if best is None or total < best[0]:
+            best = (total, origin, float(shares[i, j]), found)
+    if best is None:
+        raise NoPathError("no focus area of the paper's size holds pairs like the paper's on this map.")
+    return best[1], best[2], best[3]
+
+
+def choose_pair(qm: QualityMap, name: str, rng: np.random.Generator, exclude: set) -> tuple[Pair, dict]:
+    """A pair like the paper's: alpha = 1 length within 2 %, crossing holes, with an outage-free detour.
+
+    Among random served candidates that qualify, the one whose shortest-path
+    QOR (modified Dijkstra) and detour lengthening are nearest the paper's is
+    taken; those two numbers are therefore matched by the choice.
+    """
+    target = paper.PAIRS[name]
+    res = qm.resolution_m
+    served = np.argwhere(~qm.outage)
+    # Every served pair whose alpha = 1 length (the octile distance, since no
+    # cell is impassable at alpha = 1) is within tolerance; a seeded sample of them.
+    di = np.abs(served[:, None, 0] - served[None, :, 0])
+    dj = np.abs(served[:, None, 1] - served[None, :, 1])
+    octile = res * (np.maximum(di, dj) + (math.sqrt(2) - 1) * np.minimum(di, dj))
+    ok = np.abs(octile - target["shortest_m"]) <= LENGTH_TOLERANCE * target["shortest_m"]
+    # An outage-free path exists only inside one 8-connected served region.
+    labels = label(~qm.outage, structure=np.ones((3, 3)))[0][served[:, 0], served[:, 1]]
+    ok &= labels[:, None] == labels[None, :]
+    a_idx, b_idx = np.nonzero(np.triu(ok))
+    order = rng.permutation(a_idx.size)[:_CANDIDATES]
+    best, best_score, tried = None, math.inf, 0
+    for k in order:
+        a = tuple(int(v) for v in served[a_idx[k]])
+        b = tuple(int(v) for v in served[b_idx[k]])
+        if {a, b} & exclude:
+            continue
+        tried += 1
+        shortest = plan(qm, a, b, alpha=1.0, algorithm="dijkstra", model="paper")
+        if shortest.qor_pct == 0:
+            continue
+        try:
+            detour = plan(qm, a, b, alpha="inf", algorithm="dijkstra", model="paper")
+        except NoPathError:
+            continue
+        detour_pct = 100 * (detour.length_m / shortest.length_m - 1)
+        score = (abs(shortest.qor_pct - target["qor_shortest_pct"]["dijkstra"])
+                 + abs(detour_pct - target["detour_pct"]))
+        if score < best_score:
+            best, best_score = (a, b, shortest, detour_pct), score
+    if best is None:
+        raise NoPathError(f"no source-destination pair like the paper's {name} exists on this map.")
+    a, b, shortest, detour_pct = best
+    return Pair(name, a, b), {"candidates": tried, "score": best_score, "shortest_m": shortest.length_m,
+                              "qor_pct": shortest.qor_pct, "detour_pct": detour_pct}
+
+
+def validate(qm: QualityMap, runs: list[Run]) -> dict:
+    """Check every trajectory: connected, inside the map, outage-free at alpha = inf, metrics as `evaluate`."""
+    problems = []
+    n = 0
+    for r in runs:
+        t = r.trajectory
+        if t is None:
+            continue
+        n += 1
+        again = evaluate(qm, t.cells, speed_mps=t.speed_mps)  # raises if not connected or outside
+        same = all(math.isclose(getattr(again, k), getattr(t, k), rel_tol=1e-12, abs_tol=1e-9)
+                   for k in ("length_m", "qor_pct", "outage_m", "outage_s", "max_qod_s", "flight_s"))
+        same &= again.qods == t.qods and again.max_qod == t.max_qod
+        if not same:
+            problems.append(f"{r.pair} {r.model} {r.algorithm} alpha={r.alpha}: metrics differ from evaluate")
+        if math.isinf(r.alpha) and qm.outage[t.cells[:, 0], t.cells[:, 1]].any():
+            problems.append(f"{r.pair} {r.model} {r.algorithm} alpha=inf enters outage")
+    return {"trajectories": n, "problems": problems}
+
+
+def run_study(out_dir: str | os.PathLike, *, scenario: Scenario | None = None,
+              progress: Callable[[str, int, int], None] | None = None, seed: int = 0) -> Study:
+    """Run the paper's study and write report.md, metrics.csv, metrics.json and the figures to `out_dir`."""
+    from .. import plot
+    from .report import render_report
+
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    step = progress or (lambda *_: None)
+    scenario = scenario or Scenario.paper()
+    step("calibrating the radio map", 0, 1)
+    cal = calibrate(scenario)
+    cal["detour"] = detour_load(scenario, cal["load"])
+    step("choosing the focus area and the pairs", 0, 1)
+    load = cal["detour"]["load"]
+    for _ in range(20):
+        loaded = scenario.replace(propagation={"interference_load": load})
+        try:
+            origin, window_share, found = choose_focus_area(loaded, np.random.default_rng(seed))
+            break
+        except NoPathError:
+            load = round(load - 0.005, 3)
+    else:
+        raise NoPathError("no focus area holds pairs like the paper's at any load tried.")
+    cal["study_load"] = load
+    studied = loaded.replace(area={"origin_m": origin})
+    radio_map = compute(studied)
+    qm = radio_map.quality_map()
+    pairs = [p for p, _ in found]
+    notes = {p.name: note for p, note in found}
+    cal["focus_share"] = radio_map.outage_share()
+    alphas = parse_alphas(DENSE_ALPHAS)
+    runs = sweep(qm, pairs, alphas, progress=lambda d, t: step("planning", d, t))
+    checks = validate(qm, runs)
+    study = Study(scenario=studied, full_load_share=cal["full_load_share"], calibration=cal, radio_map=radio_map,
+                  qm=qm, pairs=pairs, pair_notes=notes, runs=runs, checks=checks)
+    step("drawing figures", 0, 1)
+    write_metrics(runs, out / "metrics.csv", out / "metrics.json",
+                  extra={"scenario": studied.to_dict(), "pairs": [p.__dict__ for p in pairs]})
+    study.files += ["metrics.csv", "metrics.json"]
+    fig = plot.plot_paths(qm, [], title=f"Focus area at {studied.ue.height_m:g} m: "
+                                        f"{100 * qm.outage_share:.1f} % below {studied.quality.threshold_db:g} dB")
+    ax = fig.axes[0]
+    for k, p in enumerate(pairs):
+        for cell, marker in ((p.source, "o"), (p.destination, "*")):
+            x, y = qm.center_of(*cell)
+            ax.plot(x, y, marker, color=plot._PATH_COLOURS[k], mec="white", ms=11)
+        ax.annotate(p.name, qm.center_of(*p.source), xytext=(6, 6), textcoords="offset points", color="white")
+    plot.save_figure(fig, out / "fig_map.png")
+    study.files.append("fig_map.png")
+    for k, pair in enumerate(pairs, start=2):
+        for model in ("paper", "additive"):
+            panels = []
+            for algorithm in ("dijkstra", "astar"):
+                trajs = [r.trajectory for r in select(runs, pair=pair.name, model=model, algorithm=algorithm)
+                         if r.alpha in paper.FIGURE_ALPHAS and r.trajectory is not None]
+                label = "modified Dijkstra" if algorithm == "dijkstra" else "modified A*"
+                panels.append((f"({'ab'[len(panels)]}) {label}, {model} model", trajs))
+            name = f"fig{k}_{pair.name}_{model}.png"
+            plot.save_figure(plot.plot_pair_panels(qm, panels, title=f"UAV trajectories for {pair.name}"), out / name)
+            study.files.append(name)
+    for num, metric, label in ((4, "length_m", "path length (m)"), (5, "qor_pct", "QOR (%)"),
+                               (6, "max_qod", "max QOD (states)"), (7, "max_qod_s", "longest outage (s) at 10 m/s")):
+        name = f"fig{num}_{metric}.png"
+        plot.save_figure(plot.plot_metric_curves(runs, metric, label), out / name)
+        study.files.append(name)
+    study.seconds = time.perf_counter() - t0
+    write_text(out / "report.md", render_report(study))
+    study.files.insert(0, "report.md")
+    return study

@@ -1,0 +1,212 @@
+"""Alpha sweeps: every (pair, model, algorithm, alpha) planned, metrics tabulated."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._atomic import write_text
+from ..errors import InvalidInputError, NoPathError
+from ..metrics import DEFAULT_SPEED_MPS, Trajectory
+from ..planning import plan
+from ..qmap import QualityMap
+from ..search import ALGORITHMS, MODELS, parse_alpha
+
+__all__ = ["Pair", "Run", "METRIC_COLUMNS", "parse_alphas", "read_pairs", "sweep", "write_metrics"]
+
+#: Columns of ``metrics.csv``, in order.
+METRIC_COLUMNS = ("pair", "algorithm", "model", "alpha", "length_m", "qor_pct", "max_qod", "outage_m",
+                  "outage_s", "max_qod_s", "flight_s", "n_states", "cost", "expanded")
+
+
+@dataclass(frozen=True)
+class Pair:
+    """A named source-destination pair of cells."""
+
+    name: str
+    source: tuple[int, int]
+    destination: tuple[int, int]
+
+
+@dataclass(frozen=True, eq=False)
+class Run:
+    """One planned flight of a sweep; `trajectory` is None when no path exists (alpha = inf)."""
+
+    pair: str
+    algorithm: str
+    model: str
+    alpha: float
+    trajectory: Trajectory | None
+    error: str | None = None
+
+    def row(self) -> dict:
+        """The run as one row of ``metrics.csv`` (``inf`` written as ``inf``, no path as empty cells)."""
+        alpha = "inf" if math.isinf(self.alpha) else f"{self.alpha:g}"
+        row = {"pair": self.pair, "algorithm": self.algorithm, "model": self.model, "alpha": alpha}
+        t = self.trajectory
+        if t is None:
+            row.update({c: "" for c in METRIC_COLUMNS[4:]})
+            return row
+        row.update(length_m=f"{t.length_m:.6f}", qor_pct=f"{t.qor_pct:.6f}", max_qod=t.max_qod,
+                   outage_m=f"{t.outage_m:.6f}", outage_s=f"{t.outage_s:.6f}", max_qod_s=f"{t.max_qod_s:.6f}",
+                   flight_s=f"{t.flight_s:.6f}", n_states=t.n_states, cost=f"{t.cost:.6f}", expanded=t.expanded)
+        return row
+
+
+def parse_alphas(text: str) -> list[float]:
+    """Parse a list of alphas: values and ranges ``start:stop:step`` (stop included), comma-separated.
+
+    Examples
+    --------
+    >>> parse_alphas("1:1.3:0.1,2,inf")
+    [1.0, 1.1, 1.2, 1.3, 2.0, inf]
+    """
+    values: list[float] = []
+    for part in (p.strip() for p in str(text).split(",")):
+        if not part:
+            continue
+        if ":" in part:
+            bits = part.split(":")
+            if len(bits) != 3:
+                raise InvalidInputError(f"an alpha range is start:stop:step, got {part!r}.")
+            start, stop, step = (parse_alpha(b) if i < 2 else _positive(b, part) for i, b in enumerate(bits))
+            if math.isinf(start) or math.isinf(stop):
+                raise InvalidInputError(f"an alpha range needs finite ends, got {part!r}.")
+            n = int(math.floor((stop - start) / step + 1e-9))
+            values.extend(round(start + k * step, 12) for k in range(n + 1))
+        else:
+            values.append(parse_alpha(part))
+    if not values:
+        raise InvalidInputError("the alpha list is empty.")
+    return sorted(set(values))
+
+
+def _positive(text: str, part: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise InvalidInputError(f"the step of the alpha range {part!r} is not a number.") from None
+    if not (math.isfinite(v) and v > 0):
+        raise InvalidInputError(f"the step of the alpha range {part!r} must be positive.")
+    return v
+
+
+def read_pairs(path: str | os.PathLike, qm: QualityMap) -> list[Pair]:
+    """Read source-destination pairs from a CSV file.
+
+    The header names the columns: ``name,source_i,source_j,destination_i,destination_j``
+    (cells) or ``name,source_x_m,source_y_m,destination_x_m,destination_y_m``
+    (metres of the map frame). Every cell is checked against `qm`.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise InvalidInputError(f"{path}: cannot read the pairs file ({err.strerror}).") from None
+    rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)]
+    if len(rows) < 2:
+        raise InvalidInputError(f"{path}: the pairs file needs a header and at least one pair.")
+    header = [c.strip() for c in rows[0]]
+    cells = ["name", "source_i", "source_j", "destination_i", "destination_j"]
+    metres = ["name", "source_x_m", "source_y_m", "destination_x_m", "destination_y_m"]
+    if header not in (cells, metres):
+        raise InvalidInputError(f"{path}: the header must be {','.join(cells)} or {','.join(metres)}.")
+    pairs = []
+    for n, row in enumerate(rows[1:], start=2):
+        if len(row) != 5:
+            raise InvalidInputError(f"{path}:{n}: expected 5 values, found {len(row)}.")
+        try:
+            values = [float(v) for v in row[1:]]
+        except ValueError:
+            raise InvalidInputError(f"{path}:{n}: a coordinate is not a number.") from None
+        try:
+            if header == cells:
+                src = qm.check_cell(values[:2], "source")
+                dst = qm.check_cell(values[2:], "destination")
+            else:
+                src, dst = qm.cell_of(*values[:2]), qm.cell_of(*values[2:])
+        except InvalidInputError as err:
+            raise InvalidInputError(f"{path}:{n}: {err}") from None
+        pairs.append(Pair(row[0].strip() or f"pair{n - 1}", src, dst))
+    names = [p.name for p in pairs]
+    if len(set(names)) != len(names):
+        raise InvalidInputError(f"{path}: pair names must be unique.")
+    return pairs
+
+
+def sweep(
+    qm: QualityMap,
+    pairs: Sequence[Pair],
+    alphas: Iterable[float],
+    *,
+    algorithms: Sequence[str] = ALGORITHMS,
+    models: Sequence[str] = MODELS,
+    speed_mps: float = DEFAULT_SPEED_MPS,
+    corner_cutting: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[Run]:
+    """Plan every combination; a missing outage-free path is recorded, not raised.
+
+    Returns the runs in the order pair, model, algorithm, alpha.
+    """
+    alphas = [parse_alpha(a) for a in alphas]
+    for a in algorithms:
+        if a not in ALGORITHMS:
+            raise InvalidInputError(f"unknown algorithm {a!r}; choose one of {', '.join(ALGORITHMS)}.")
+    for m in models:
+        if m not in MODELS:
+            raise InvalidInputError(f"unknown model {m!r}; choose one of {', '.join(MODELS)}.")
+    total = len(pairs) * len(models) * len(algorithms) * len(alphas)
+    runs: list[Run] = []
+    for pair in pairs:
+        for model in models:
+            for algorithm in algorithms:
+                for alpha in alphas:
+                    try:
+                        t = plan(qm, pair.source, pair.destination, alpha=alpha, algorithm=algorithm, model=model,
+                                 corner_cutting=corner_cutting, speed_mps=speed_mps)
+                        runs.append(Run(pair.name, algorithm, model, alpha, t))
+                    except NoPathError as err:
+                        runs.append(Run(pair.name, algorithm, model, alpha, None, str(err)))
+                    if progress is not None:
+                        progress(len(runs), total)
+    return runs
+
+
+def write_metrics(runs: Sequence[Run], csv_path: str | os.PathLike, json_path: str | os.PathLike | None = None,
+                  extra: dict | None = None) -> None:
+    """Write the runs' metrics as CSV (one row a run) and, optionally, JSON with the paths."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=METRIC_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for r in runs:
+        writer.writerow(r.row())
+    write_text(csv_path, buf.getvalue())
+    if json_path is not None:
+        doc = {**(extra or {}), "runs": [
+            {"pair": r.pair, "algorithm": r.algorithm, "model": r.model,
+             "alpha": "inf" if math.isinf(r.alpha) else r.alpha,
+             **({"error": r.error} if r.trajectory is None else r.trajectory.to_dict())}
+            for r in runs]}
+        write_text(json_path, json.dumps(doc, indent=1, default=_json_default) + "\n")
+
+
+def _json_default(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and math.isinf(value):
+        return "inf"
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def select(runs: Sequence[Run], **where) -> list[Run]:
+    """The runs whose attributes equal `where` (e.g. ``pair="pair1", model="paper"``)."""
+    return [r for r in runs if all(getattr(r, k) == v for k, v in where.items())]

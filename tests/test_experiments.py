@@ -1,0 +1,142 @@
+import csv
+import math
+import re
+
+import numpy as np
+import pytest
+
+from skyroute import InvalidInputError, QualityMap, evaluate
+from skyroute.cli import main
+from skyroute.experiments import Pair, parse_alphas, read_pairs, sweep, write_metrics
+from skyroute.experiments.reproduce import run_study
+from skyroute.radio import Scenario
+
+
+def test_parse_alphas_ranges_values_and_inf():
+    assert parse_alphas("1:3:0.5,5,10,inf") == [1.0, 1.5, 2.0, 2.5, 3.0, 5.0, 10.0, math.inf]
+    assert parse_alphas("2, 1, 2") == [1.0, 2.0]
+    for bad, msg in (("0.5", "at least 1"), ("1:2", "start:stop:step"), ("1:2:0", "must be positive"),
+                     ("1:inf:1", "finite ends"), ("", "empty")):
+        with pytest.raises(InvalidInputError, match=msg):
+            parse_alphas(bad)
+
+
+@pytest.fixture
+def wall_map():
+    mask = np.zeros((8, 6), dtype=bool)
+    mask[4, 0:5] = True
+    return QualityMap.from_outage(mask, resolution_m=10.0)
+
+
+def test_sweep_records_every_combination_and_writes_csv(tmp_path, wall_map):
+    pairs = [Pair("a", (0, 0), (7, 0)), Pair("b", (0, 5), (7, 5))]
+    runs = sweep(wall_map, pairs, [1, 2, "inf"])
+    assert len(runs) == 2 * 2 * 2 * 3
+    write_metrics(runs, tmp_path / "m.csv", tmp_path / "m.json")
+    rows = list(csv.DictReader(open(tmp_path / "m.csv")))
+    assert len(rows) == len(runs)
+    assert {r["alpha"] for r in rows} == {"1", "2", "inf"}
+    r = next(r for r in rows if r["pair"] == "a" and r["alpha"] == "1" and r["model"] == "additive")
+    t = evaluate(wall_map, [(i, 0) for i in range(8)])
+    assert float(r["length_m"]) == pytest.approx(t.length_m)
+    assert float(r["qor_pct"]) == pytest.approx(t.qor_pct)
+
+
+def test_read_pairs_in_cells_and_metres(tmp_path, wall_map):
+    p = tmp_path / "p.csv"
+    p.write_text("name,source_i,source_j,destination_i,destination_j\nx,0,0,7,5\n")
+    assert read_pairs(p, wall_map) == [Pair("x", (0, 0), (7, 5))]
+    p.write_text("name,source_x_m,source_y_m,destination_x_m,destination_y_m\nx,5,5,75,55\n")
+    assert read_pairs(p, wall_map) == [Pair("x", (0, 0), (7, 5))]
+    p.write_text("name,source_i,source_j,destination_i,destination_j\nx,0,0,9,5\n")
+    with pytest.raises(InvalidInputError, match=r"p.csv:2: the destination \(9, 5\) is outside the map"):
+        read_pairs(p, wall_map)
+    p.write_text("a,b\n1,2\n")
+    with pytest.raises(InvalidInputError, match="the header must be"):
+        read_pairs(p, wall_map)
+
+
+def test_sweep_cli(tmp_path, wall_map, capsys):
+    wall_map.save(tmp_path / "m.npz")
+    (tmp_path / "p.csv").write_text("name,source_i,source_j,destination_i,destination_j\nx,0,0,7,0\n")
+    code = main(["sweep", "--map", str(tmp_path / "m.npz"), "--pairs", str(tmp_path / "p.csv"),
+                 "--alphas", "1:2:0.5,inf", "--out", str(tmp_path / "out")])
+    assert code == 0, capsys.readouterr().err
+    assert len(list(csv.DictReader(open(tmp_path / "out" / "metrics.csv")))) == 2 * 2 * 4
+    assert (tmp_path / "out" / "qor_pct.png").exists() and (tmp_path / "out" / "paths_x.png").exists()
+    code = main(["sweep", "--map", str(tmp_path / "m.npz"), "--pairs", str(tmp_path / "p.csv"),
+                 "--alphas", "0.3", "--out", str(tmp_path / "bad")])
+    assert code == 1 and "alpha must be at least 1" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def small_study(tmp_path_factory):
+    """The whole study on a coarse map (20 m cells, 31 x 31): the same code path, quicker."""
+    out = tmp_path_factory.mktemp("study")
+    scenario = Scenario.paper().replace(area={"resolution_m": 20.0, "cells": (31, 31)})
+    return out, run_study(out, scenario=scenario)
+
+
+def _table(report):
+    rows = {}
+    for line in report.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 6 and cells[0].startswith("pair"):
+            rows[(cells[0], cells[1])] = cells
+    return rows
+
+
+def _metrics(out):
+    return list(csv.DictReader(open(out / "metrics.csv")))
+
+
+def _get(rows, pair, algorithm, model, alpha):
+    return next(r for r in rows if (r["pair"], r["algorithm"], r["model"], r["alpha"]) == (pair, algorithm, model, alpha))
+
+
+def test_study_writes_report_metrics_and_figures(small_study):
+    out, study = small_study
+    for name in ("report.md", "metrics.csv", "metrics.json", "fig_map.png", "fig2_pair1_paper.png",
+                 "fig3_pair2_additive.png", "fig4_length_m.png", "fig5_qor_pct.png", "fig6_max_qod.png"):
+        assert (out / name).stat().st_size > 0, name
+    rows = _metrics(out)
+    assert set(rows[0]) >= {"pair", "algorithm", "model", "alpha", "length_m", "qor_pct", "max_qod", "outage_m",
+                            "outage_s", "max_qod_s", "expanded"}
+    assert {r["alpha"] for r in rows} >= {"1", "1.1", "1.3", "2", "inf"}
+    assert study.checks["problems"] == [] and study.checks["trajectories"] == len(study.runs)
+
+
+def test_report_table_is_filled_from_the_metrics(small_study):
+    out, _ = small_study
+    report = (out / "report.md").read_text()
+    table = _table(report)
+    rows = _metrics(out)
+    for pair in ("pair1", "pair2"):
+        shortest = float(_get(rows, pair, "dijkstra", "paper", "1")["length_m"])
+        detour = float(_get(rows, pair, "dijkstra", "paper", "inf")["length_m"])
+        astar_qor = float(_get(rows, pair, "astar", "paper", "1")["qor_pct"])
+        assert table[(pair, "shortest length, Dijkstra (m)")][3] == f"{shortest:.1f}"
+        assert table[(pair, "detour length, alpha = inf (m)")][3] == f"{detour:.1f}"
+        assert table[(pair, "detour lengthening (%)")][3] == f"{100 * (detour / shortest - 1):.1f}"
+        assert table[(pair, "QOR of the shortest path, A* (%)")][3] == f"{astar_qor:.1f}"
+        l11 = float(_get(rows, pair, "dijkstra", "paper", "1.1")["length_m"])
+        assert table[(pair, "Dijkstra, alpha = 1.1: length increase (%)")][3] == f"{100 * (l11 / shortest - 1):.2f}"
+        q1 = float(_get(rows, pair, "astar", "additive", "1")["qor_pct"])
+        q2 = float(_get(rows, pair, "astar", "additive", "2")["qor_pct"])
+        cell = table[(pair, "A*, alpha = 2: QOR improvement, ratio reading (%)")][4]
+        expected = "inf" if q2 == 0 else f"{100 * (q1 / q2 - 1):.1f}"
+        assert cell.startswith(expected)
+    # The calibration numbers in the text are the run's own.
+    assert re.search(r"interference load, \*\*0\.\d{3}\*\*", report)
+
+
+def test_study_trajectories_are_valid(small_study):
+    _, study = small_study
+    qm = study.qm
+    for r in study.runs:
+        t = r.trajectory
+        assert t is not None  # the pairs were chosen so that an outage-free path exists
+        assert tuple(t.cells[0]) == next(p.source for p in study.pairs if p.name == r.pair)
+        if math.isinf(r.alpha):
+            assert not qm.outage[t.cells[:, 0], t.cells[:, 1]].any()
+        assert evaluate(qm, t.cells).length_m == pytest.approx(t.length_m)
