@@ -35,6 +35,18 @@ def test_uma_av_nlos_and_the_terrestrial_fallback():
     assert pl.pathloss_db(pl.UMA_AV, True, 50.0, d3, 10.0, 25.0, 28.0) == pytest.approx(expected, abs=1e-9)
 
 
+def test_terrestrial_two_slope_los_beyond_the_breakpoint():
+    # TR 38.901 Table 7.4.1-1: d'BP = 4 (hBS - 1)(hUT - 1) fc / c; at 28 GHz, UMi, h = 1.5 m: 9 * 0.5 * 4 * 28e9 / c.
+    h_bs, h_ut, fc = 10.0, 1.5, 28.0
+    d_bp = 4 * 9.0 * 0.5 * fc * 1e9 / 299_792_458.0
+    d = 2 * d_bp
+    d3 = math.hypot(d, h_bs - h_ut)
+    expected = 32.4 + 40 * math.log10(d3) + 20 * math.log10(fc) - 9.5 * math.log10(d_bp**2 + (h_bs - h_ut) ** 2)
+    assert pl.pathloss_db(pl.UMI_AV, True, d, d3, h_ut, h_bs, fc) == pytest.approx(expected, abs=1e-9)
+    near = 32.4 + 21 * math.log10(math.hypot(50, 8.5)) + 20 * math.log10(fc)
+    assert pl.pathloss_db(pl.UMI_AV, True, 50.0, math.hypot(50, 8.5), h_ut, h_bs, fc) == pytest.approx(near, abs=1e-9)
+
+
 def test_other_scenarios_follow_their_annex_formulas():
     h, d, fc = 150.0, 400.0, 2.0
     umi_los = max(32.45 + 20 * math.log10(fc) + 20 * math.log10(d),

@@ -62,33 +62,35 @@ def fspl_db(d3d_m, fc_ghz):
 # -- TR 38.901 Table 7.4.1-1 terrestrial formulas (UAV below the aerial range) --
 
 @njit(cache=True)
-def _uma_terrestrial(los, d2d, d3d, h_ut, h_bs, fc):
+def _two_slope_los(d2d, d3d, h_ut, h_bs, fc, intercept, slope, bp_weight):
+    """UMa and UMi LOS of TR 38.901 Table 7.4.1-1: ``PL1`` up to the breakpoint, ``PL2`` beyond.
+
+    ``PL1 = A + B log10(d3D) + 20 log10(fc)`` and
+    ``PL2 = A + 40 log10(d3D) + 20 log10(fc) - W log10(d'BP^2 + (hBS - hUT)^2)``,
+    with ``d'BP = 4 h'BS h'UT fc / c`` and ``h' = h - hE``.
+    """
     d2d = max(d2d, 10.0)
     d_bp = 4.0 * (h_bs - _H_E_M) * (h_ut - _H_E_M) * fc * 1e9 / SPEED_OF_LIGHT_MPS
     if d2d <= d_bp:
-        pl_los = 28.0 + 22.0 * _log10(d3d) + 20.0 * _log10(fc)
-    else:
-        pl_los = (28.0 + 40.0 * _log10(d3d) + 20.0 * _log10(fc)
-                  - 9.0 * _log10(d_bp * d_bp + (h_bs - h_ut) ** 2))
+        return intercept + slope * _log10(d3d) + 20.0 * _log10(fc)
+    return (intercept + 40.0 * _log10(d3d) + 20.0 * _log10(fc)
+            - bp_weight * _log10(d_bp * d_bp + (h_bs - h_ut) ** 2))
+
+
+@njit(cache=True)
+def _uma_terrestrial(los, d2d, d3d, h_ut, h_bs, fc):
+    pl_los = _two_slope_los(d2d, d3d, h_ut, h_bs, fc, 28.0, 22.0, 9.0)
     if los:
         return pl_los
-    pl_nlos = 13.54 + 39.08 * _log10(d3d) + 20.0 * _log10(fc) - 0.6 * (h_ut - 1.5)
-    return max(pl_los, pl_nlos)
+    return max(pl_los, 13.54 + 39.08 * _log10(d3d) + 20.0 * _log10(fc) - 0.6 * (h_ut - 1.5))
 
 
 @njit(cache=True)
 def _umi_terrestrial(los, d2d, d3d, h_ut, h_bs, fc):
-    d2d = max(d2d, 10.0)
-    d_bp = 4.0 * (h_bs - _H_E_M) * (h_ut - _H_E_M) * fc * 1e9 / SPEED_OF_LIGHT_MPS
-    if d2d <= d_bp:
-        pl_los = 32.4 + 21.0 * _log10(d3d) + 20.0 * _log10(fc)
-    else:
-        pl_los = (32.4 + 40.0 * _log10(d3d) + 20.0 * _log10(fc)
-                  - 9.5 * _log10(d_bp * d_bp + (h_bs - h_ut) ** 2))
+    pl_los = _two_slope_los(d2d, d3d, h_ut, h_bs, fc, 32.4, 21.0, 9.5)
     if los:
         return pl_los
-    pl_nlos = 35.3 * _log10(d3d) + 22.4 + 21.3 * _log10(fc) - 0.3 * (h_ut - 1.5)
-    return max(pl_los, pl_nlos)
+    return max(pl_los, 35.3 * _log10(d3d) + 22.4 + 21.3 * _log10(fc) - 0.3 * (h_ut - 1.5))
 
 
 @njit(cache=True)
