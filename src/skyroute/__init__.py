@@ -15,6 +15,7 @@ from .errors import (
 from .metrics import Trajectory, evaluate
 from .planning import plan
 from .qmap import QualityMap
+from .tradeoffs import pareto
 
 __version__ = "0.1.0"
 
@@ -28,5 +29,6 @@ __all__ = [
     "SkyrouteError",
     "Trajectory",
     "evaluate",
+    "pareto",
     "plan",
 ]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .errors import InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
 from .search import grid_path, parse_alpha
@@ -19,6 +20,11 @@ def plan(
     model: str = "additive",
     corner_cutting: bool = True,
     speed_mps: float = DEFAULT_SPEED_MPS,
+    max_qod: float | None = None,
+    max_qod_s: float | None = None,
+    max_outage_s: float | None = None,
+    max_outage_m: float | None = None,
+    max_qor_pct: float | None = None,
 ) -> Trajectory:
     """Plan a flight from `source` to `destination` on a quality map.
 
@@ -46,6 +52,12 @@ def plan(
         rule). Only alpha = inf makes outage cells impassable.
     speed_mps : float, optional
         Constant flight speed for the time metrics, m/s.
+    max_qod, max_qod_s, max_outage_s, max_outage_m, max_qor_pct : float, optional
+        Bounds on the longest outage run (states, or seconds at `speed_mps`),
+        the total outage (seconds or metres) and the QOR (%). With any of them
+        the result is the shortest path that meets them
+        (:func:`skyroute.tradeoffs.constrained_plan`, ``model="constrained"``);
+        `alpha`, `algorithm` and `model` then do not apply.
 
     Returns
     -------
@@ -60,6 +72,8 @@ def plan(
     NoPathError
         With alpha = inf: source or destination in outage, or every path
         crossing outage.
+    InfeasibleConstraintError
+        No path meets a ``max_*`` bound; the message names the best reachable.
 
     Examples
     --------
@@ -74,6 +88,16 @@ def plan(
     >>> round(t.length_m, 1), t.qor_pct
     (96.6, 0.0)
     """
+    bounds = dict(max_qod=max_qod, max_qod_s=max_qod_s, max_outage_s=max_outage_s, max_outage_m=max_outage_m,
+                  max_qor_pct=max_qor_pct)
+    if any(v is not None for v in bounds.values()):
+        from .tradeoffs import constrained_plan
+
+        if parse_alpha(alpha) != 1.0:
+            raise InvalidInputError("with an outage bound the plan is the shortest path that meets it; "
+                                    "alpha does not apply (leave it at 1).")
+        return constrained_plan(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed_mps,
+                                **bounds)
     alpha = parse_alpha(alpha)
     speed = check_speed(speed_mps)
     result = grid_path(

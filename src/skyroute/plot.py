@@ -184,3 +184,37 @@ def plot_pair_panels(qm: QualityMap, panels, title: str | None = None):
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def plot_front(front, sweeps: dict | None = None, ax=None):
+    """Length against outage time: the Pareto front, with alpha-swept paths overlaid.
+
+    `sweeps` maps a label to trajectories planned at several alphas; each is
+    drawn as markers annotated with alpha, so the gap to the front shows.
+    """
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    else:
+        fig = ax.figure
+    ax.step([t.outage_s for t in front], [t.length_m for t in front], "-o", where="post", color="black", ms=4,
+             lw=1.2, label=f"Pareto front ({len(front)} points)")
+    markers = ("s", "^", "D", "v", "P", "X")
+    for n, (label, trajs) in enumerate((sweeps or {}).items()):
+        if not trajs:
+            continue
+        ax.plot([t.outage_s for t in trajs], [t.length_m for t in trajs], markers[n % len(markers)], ms=7, mfc="none",
+                color=_PATH_COLOURS[n % len(_PATH_COLOURS)], label=label)
+        # One label per distinct point, listing every alpha that lands on it.
+        points = {}
+        for t in trajs:
+            points.setdefault((round(t.outage_s, 9), round(t.length_m, 9)), []).append(alpha_label(t.alpha))
+        for (x, y), alphas in points.items():
+            ax.annotate(", ".join(alphas), (x, y), xytext=(4, 3 + 8 * n), textcoords="offset points",
+                        fontsize=7, color=_PATH_COLOURS[n % len(_PATH_COLOURS)])
+    ax.set_xlabel(f"time in outage (s) at {front[0].speed_mps:g} m/s" if front else "time in outage (s)")
+    ax.set_ylabel("path length (m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

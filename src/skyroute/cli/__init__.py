@@ -36,7 +36,7 @@ def fail(message: str) -> None:
 
 
 def _register() -> None:
-    from . import _map, _plan, _reproduce, _sweep  # noqa: F401  (each module adds its command to `app`)
+    from . import _map, _pareto, _plan, _reproduce, _sweep  # noqa: F401  (each module adds its command to `app`)
 
 
 _register()

@@ -40,7 +40,7 @@ def summary_table(t: Trajectory, title: str):
     return table
 
 
-def _cell(qm: QualityMap, values: tuple[float, float], as_cells: bool, name: str) -> tuple[int, int]:
+def cell_arg(qm: QualityMap, values: tuple[float, float], as_cells: bool, name: str) -> tuple[int, int]:
     if as_cells:
         return qm.check_cell(values, name)
     return qm.cell_of(*values)
@@ -61,20 +61,29 @@ def plan_command(
     resolution: float = typer.Option(None, "--resolution", help="Cell side in metres for formats without one (default 10; 1 for .map)."),
     json_file: Path = typer.Option(None, "--json", help="Write the trajectory and its metrics as JSON."),
     png_file: Path = typer.Option(None, "--png", help="Draw the map with the path."),
+    max_qod: float = typer.Option(None, "--max-qod", help="Shortest path whose outage runs last at most this many states."),
+    max_qod_s: float = typer.Option(None, "--max-qod-s", help="Shortest path whose outage runs last at most this many seconds."),
+    max_outage_s: float = typer.Option(None, "--max-outage-s", help="Shortest path with at most this much outage time, s."),
+    max_outage_m: float = typer.Option(None, "--max-outage-m", help="Shortest path with at most this much outage distance, m."),
+    max_qor_pct: float = typer.Option(None, "--max-qor-pct", help="Shortest path (on the length-outage front) with QOR at most this, %."),
 ) -> None:
-    """Plan one quality-aware flight and print its metrics."""
+    """Plan one quality-aware flight and print its metrics.
+
+    With a --max-* bound the flight is the shortest one that meets it.
+    """
     from rich.console import Console
 
     qm = QualityMap.load(map_file, threshold_db=threshold, resolution_m=resolution)
-    src = _cell(qm, source, cells, "source")
-    dst = _cell(qm, destination, cells, "destination")
+    src = cell_arg(qm, source, cells, "source")
+    dst = cell_arg(qm, destination, cells, "destination")
     t = plan_flight(qm, src, dst, alpha=alpha, algorithm=algorithm, model=model,
-                    corner_cutting=not no_corner_cutting, speed_mps=speed)
+                    corner_cutting=not no_corner_cutting, speed_mps=speed, max_qod=max_qod, max_qod_s=max_qod_s,
+                    max_outage_s=max_outage_s, max_outage_m=max_outage_m, max_qor_pct=max_qor_pct)
     Console().print(summary_table(t, f"skyroute plan: {map_file.name}"))
     if json_file is not None:
         doc = {"map": str(map_file), **t.to_dict()}
         write_text(json_file, json.dumps(doc, indent=2) + "\n")
     if png_file is not None:
-        from ..plot import plot_paths, save_figure
+        from ..plot import alpha_label, plot_paths, save_figure
 
-        save_figure(plot_paths(qm, [t], title=f"{model} {algorithm}, alpha = {alpha}"), png_file)
+        save_figure(plot_paths(qm, [t], title=f"{t.model} {t.algorithm}, alpha = {alpha_label(t.alpha)}"), png_file)

@@ -318,6 +318,18 @@ def run_study(out_dir: str | os.PathLike, *, scenario: Scenario | None = None,
         name = f"fig{num}_{metric}.png"
         plot.save_figure(plot.plot_metric_curves(runs, metric, label), out / name)
         study.files.append(name)
+    from ..tradeoffs import pareto
+
+    for pair in pairs:
+        front = pareto(qm, pair.source, pair.destination)
+        overlay = {f"{m} model, {a}": [r.trajectory for r in select(runs, pair=pair.name, model=m, algorithm=a)
+                                       if r.trajectory is not None and r.alpha in (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0)]
+                   for m in ("additive", "paper") for a in ("dijkstra", "astar")}
+        fig = plot.plot_front(front, overlay)
+        fig.axes[0].set_title(f"{pair.name}: the exact length-outage front and the alpha-swept paths")
+        name = f"fig8_front_{pair.name}.png"
+        plot.save_figure(fig, out / name)
+        study.files.append(name)
     study.seconds = time.perf_counter() - t0
     write_text(out / "report.md", render_report(study))
     study.files.insert(0, "report.md")

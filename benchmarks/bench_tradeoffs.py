@@ -1,0 +1,74 @@
+"""Speed of the exact trade-offs: the Pareto front and an outage-run bound.
+
+Maps: the paper's scenario (61 x 61 cells of 10 m at 200 m, full load, and
+the reproduction's calibrated load), and a 512 x 512 spatially correlated
+outage map (45 % outage). Reports the median time, the number of front points
+and of labels created.
+Run: ``python benchmarks/bench_tradeoffs.py``.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+
+import numpy as np
+
+import skyroute
+from skyroute import radio
+from skyroute.synthetic import correlated_outage
+
+
+def timed(fn, repeats):
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def corners(qm):
+    served = np.argwhere(~qm.outage)
+    return (tuple(int(v) for v in served[np.argmin(served.sum(1))]),
+            tuple(int(v) for v in served[np.argmax(served.sum(1))]))
+
+
+def main():
+    from rich.console import Console
+    from rich.table import Table
+
+    skyroute.pareto(correlated_outage((8, 8)), (0, 0), (7, 7))  # compile or load the cache
+    skyroute.plan(correlated_outage((8, 8)), (0, 0), (7, 7), max_qod_s=100)
+    maps = {
+        "paper 61^2, full load": radio.compute(radio.Scenario.paper()).quality_map(),
+        "paper 61^2, load 0.407": radio.compute(radio.Scenario.paper().replace(
+            propagation={"interference_load": 0.407}, area={"origin_m": (-290.0, -270.0)})).quality_map(),
+        "correlated 512^2": correlated_outage((512, 512), outage_share=0.45, correlation_cells=512 / 60, seed=512),
+    }
+    table = Table(title="Exact trade-offs (median of repeats)")
+    for col in ("map", "query", "median s", "result", "labels"):
+        table.add_column(col, justify="right" if col not in ("map", "query") else "left")
+    for name, qm in maps.items():
+        src, dst = corners(qm)
+        repeats = 5 if qm.shape[0] < 100 else 3
+        sec, front = timed(lambda: skyroute.pareto(qm, src, dst), repeats)
+        table.add_row(name, f"full front {src} -> {dst}", f"{sec:.4f}", f"{len(front)} points", str(front[0].expanded))
+        shortest = front[0]
+        for bound_s in (5.0, shortest.max_qod_s / 2):
+            def query():
+                try:
+                    return skyroute.plan(qm, src, dst, max_qod_s=bound_s)
+                except skyroute.InfeasibleConstraintError as err:
+                    return err
+            sec, t = timed(query, repeats)
+            result = str(t) if isinstance(t, Exception) else f"{t.length_m:.1f} m, longest outage {t.max_qod_s:.1f} s"
+            table.add_row(name, f"max_qod_s = {bound_s:.1f}", f"{sec:.4f}", result,
+                          "-" if isinstance(t, Exception) else str(t.expanded))
+    Console(width=170).print(table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

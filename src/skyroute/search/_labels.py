@@ -1,0 +1,251 @@
+"""Compiled bi-criteria label searches: the Pareto front and outage-run constraints.
+
+A label is a partial path ending at a node, with two costs: ``g1`` the
+length flown and ``g2`` either the outage distance so far (the Pareto
+search) or the length of the outage run in progress (a bound on it is the
+constraint). Labels leave the open list in lexicographic order of
+``(g1 + h1, g2 + h2)``, and a label is discarded when an earlier label at the
+same node had a second cost no larger: it then dominates it (BOA*, Hernandez
+et al., "Simple and efficient bi-objective search algorithms via fast
+dominance checks", 2023). ``h1`` is the octile distance, exact on a grid
+without walls, and ``h2`` the least outage distance to the destination (a
+backward Dijkstra) or 0.
+
+Lengths are kept exact: a length is ``res (a + b sqrt 2)`` with integer counts
+of straight and diagonal (half) steps, and every cost is computed from its
+counts in one fixed way, so that equal costs are equal floats and the
+lexicographic order and the dominance test see ties as ties.
+
+The grid is the padded, flattened layout of `._kernel` (walls around it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from . import _kernel as k
+from . import _queue as q
+
+MODE_PARETO = 0  # g2 = outage distance, additive; every non-dominated (g1, g2) is a solution
+MODE_RUN_M = 1  # g2 = outage run in progress, metres (half-step rule); stop at the first solution
+MODE_RUN_STATES = 2  # g2 = outage run in progress, in states
+
+_GROW = 9
+_SQRT2 = 1.4142135623730951
+# Slack of the dominance test: sums of the same steps in another order differ in the last bits.
+_EPS = 1e-9
+
+
+@njit(cache=True)
+def outage_distance_to(cls, width, dst, res, corner_cutting):
+    """Least outage distance (half-step rule) from every node to `dst`, metres; inf where unreachable."""
+    n = cls.size
+    dist = np.full(n, np.inf)
+    done = np.zeros(n, dtype=np.bool_)
+    hk = np.empty(1024)
+    hg = np.zeros(1024)
+    hs = np.empty(1024, dtype=np.int64)
+    dist[dst] = 0.0
+    hk[0], hs[0] = 0.0, dst
+    size, seq = 1, 1
+    off = np.empty(8, dtype=np.int64)
+    for m in range(8):
+        off[m] = k.MOVES[m, 0] * width + k.MOVES[m, 1]
+    while size > 0:
+        u = hs[0] & q.NODE_MASK
+        size -= 1
+        if size > 0:
+            q.heap_pop_root(hk, hg, hs, size)
+        if done[u]:
+            continue
+        done[u] = True
+        cu = cls[u] & 0x7F
+        for m in range(8):
+            v = u + off[m]
+            cv = cls[v] & 0x7F
+            if cv >= k.WALL:
+                continue
+            if m >= 4 and not corner_cutting and (
+                (cls[u + k.MOVES[m, 0] * width] & 0x7F) == k.WALL or (cls[u + k.MOVES[m, 1]] & 0x7F) == k.WALL
+            ):
+                continue
+            step = res * (1.4142135623730951 if m >= 4 else 1.0)
+            nd = dist[u] + step * (cu + cv) * 0.5
+            if nd < dist[v]:
+                dist[v] = nd
+                if size + 1 > hk.size:
+                    hk = k._grown(hk, 2 * hk.size)
+                    hg = k._grown(hg, 2 * hg.size)
+                    hs = k._grown(hs, 2 * hs.size)
+                q.heap_push(hk, hg, hs, size, nd, 0.0, (seq << 32) | v)
+                size += 1
+                seq += 1
+    return dist
+
+
+@njit(cache=True, inline="always")
+def _length(res, straight, diagonal):
+    return res * (straight + diagonal * _SQRT2)
+
+
+@njit(cache=True, error_model="numpy")
+def _run(cls, width, src, dst, res, mode, bound, h2, corner_cutting, g2min,
+         lnode, lparent, lc, hk, hg, hs, state, sols):
+    """Pop and expand labels until done or an array is full (see `label_search`).
+
+    ``lc[x]`` holds label x's counts: straight and diagonal steps (its length),
+    and straight and diagonal half steps in outage (its outage distance, or its
+    run in progress) or, for MODE_RUN_STATES, the run in states.
+    """
+    n_labels, size, n_sols = state[0], state[1], state[2]
+    i_dst = dst // width
+    j_dst = dst % width
+    status = k.EXHAUSTED
+    while size > 0:
+        if n_labels + 8 > lnode.size or size + 8 > hk.size or n_sols + 1 > sols.size:
+            status = _GROW
+            break
+        x = hs[0] & q.NODE_MASK  # label id
+        size -= 1
+        if size > 0:
+            q.heap_pop_root(hk, hg, hs, size)
+        u = lnode[x]
+        s1, d1, s2, d2 = lc[x, 0], lc[x, 1], lc[x, 2], lc[x, 3]
+        g2 = 0.5 * _length(res, s2, d2) if mode != MODE_RUN_STATES else float(s2)
+        if g2 >= g2min[u] - _EPS or g2 + h2[u] >= g2min[dst] - _EPS:
+            continue
+        g2min[u] = g2
+        if u == dst:
+            sols[n_sols] = x
+            n_sols += 1
+            if mode != MODE_PARETO:
+                status = k.FOUND
+                break
+            continue
+        cu = cls[u] & 0x7F
+        row = u // width
+        ui = row - i_dst
+        uj = u - row * width - j_dst
+        for m in range(8):
+            di = k.MOVES[m, 0]
+            dj = k.MOVES[m, 1]
+            v = u + di * width + dj
+            cv = cls[v] & 0x7F
+            if cv >= k.WALL:
+                continue
+            diagonal = m >= 4
+            if diagonal and not corner_cutting and (
+                (cls[u + di * width] & 0x7F) == k.WALL or (cls[u + dj] & 0x7F) == k.WALL
+            ):
+                continue
+            n1s, n1d = (s1, d1 + 1) if diagonal else (s1 + 1, d1)
+            n_out = cu + cv  # outage half steps of this step
+            if mode == MODE_PARETO:
+                n2s, n2d = (s2, d2 + n_out) if diagonal else (s2 + n_out, d2)
+            elif mode == MODE_RUN_M:
+                # The run grows by the step's halves that lie in outage; it closes
+                # when the path enters a served cell, that half step its last part.
+                n2s, n2d = (s2, d2 + n_out) if diagonal else (s2 + n_out, d2)
+                if cu == k.OUTAGE and cv != k.OUTAGE:
+                    if 0.5 * _length(res, n2s, n2d) > bound + _EPS:
+                        continue
+                    n2s, n2d = 0, 0
+            else:
+                n2s, n2d = (s2 + 1 if cv == k.OUTAGE else 0), 0
+            ng2 = 0.5 * _length(res, n2s, n2d) if mode != MODE_RUN_STATES else float(n2s)
+            if mode != MODE_PARETO and ng2 > bound + _EPS:
+                continue
+            nf2 = ng2 + h2[v]
+            if ng2 >= g2min[v] - _EPS or nf2 >= g2min[dst] - _EPS:
+                continue
+            vi = abs(ui + di)
+            vj = abs(uj + dj)
+            lo = min(vi, vj)
+            nf1 = _length(res, n1s + max(vi, vj) - lo, n1d + lo)  # g1 + octile h1, from counts
+            y = n_labels
+            lnode[y], lparent[y] = v, x
+            lc[y, 0], lc[y, 1], lc[y, 2], lc[y, 3] = n1s, n1d, n2s, n2d
+            n_labels += 1
+            # The heap breaks key ties by the larger g: give it -f2 so that the smaller f2 leaves first.
+            q.heap_push(hk, hg, hs, size, nf1, -nf2, y)
+            size += 1
+    state[0], state[1], state[2] = n_labels, size, n_sols
+    return status
+
+
+@njit(cache=True)
+def label_search(cls, width, src, dst, res, mode, bound, h2, corner_cutting):
+    """Run a bi-criteria label search from `src` to `dst`.
+
+    Parameters
+    ----------
+    mode : int
+        MODE_PARETO, MODE_RUN_M or MODE_RUN_STATES.
+    bound : float
+        Largest outage run allowed (metres or states); ignored for MODE_PARETO.
+    h2 : float64[:]
+        Lower bound of the second cost to the destination (zeros for the run modes).
+
+    Returns
+    -------
+    sols : int64[:]
+        Label ids of the solutions, in order of increasing length.
+    lnode, lparent : int64[:]
+        Each label's node and parent label (-1 for the start).
+    lc : int32[:, 4]
+        Each label's counts (see `_run`).
+    n_labels : int
+    """
+    cap = 4096
+    lnode = np.empty(cap, dtype=np.int64)
+    lparent = np.empty(cap, dtype=np.int64)
+    lc = np.empty((cap, 4), dtype=np.int32)
+    hk = np.empty(cap)
+    hg = np.empty(cap)
+    hs = np.empty(cap, dtype=np.int64)
+    sols = np.empty(64, dtype=np.int64)
+    g2min = np.full(cls.size, np.inf)
+    start_run = 1 if mode == MODE_RUN_STATES and (cls[src] & 0x7F) == k.OUTAGE else 0
+    lnode[0], lparent[0] = src, -1
+    lc[0, 0], lc[0, 1], lc[0, 2], lc[0, 3] = 0, 0, start_run, 0
+    di = abs(src // width - dst // width)
+    dj = abs(src % width - dst % width)
+    lo = min(di, dj)
+    hk[0], hg[0], hs[0] = _length(res, max(di, dj) - lo, lo), -(float(start_run) + h2[src]), 0
+    state = np.array([1, 1, 0], dtype=np.int64)
+    if mode != MODE_PARETO and start_run > bound + _EPS:
+        return sols[:0].copy(), lnode, lparent, lc, 1
+    while True:
+        status = _run(cls, width, src, dst, res, mode, bound, h2, corner_cutting, g2min,
+                      lnode, lparent, lc, hk, hg, hs, state, sols)
+        if status != _GROW:
+            break
+        if state[0] + 8 > lnode.size:
+            n = 2 * lnode.size
+            lnode, lparent = k._grown(lnode, n), k._grown(lparent, n)
+            grown = np.empty((n, 4), dtype=np.int32)
+            grown[: lc.shape[0]] = lc
+            lc = grown
+        if state[1] + 8 > hk.size:
+            m = 2 * hk.size
+            hk, hg, hs = k._grown(hk, m), k._grown(hg, m), k._grown(hs, m)
+        if state[2] + 1 > sols.size:
+            sols = k._grown(sols, 2 * sols.size)
+    return sols[: state[2]].copy(), lnode, lparent, lc, state[0]
+
+
+@njit(cache=True)
+def label_path(lnode, lparent, x):
+    """Nodes of label `x`'s path, start first."""
+    n = 0
+    y = x
+    while y >= 0:
+        n += 1
+        y = lparent[y]
+    out = np.empty(n, dtype=np.int64)
+    y = x
+    for i in range(n - 1, -1, -1):
+        out[i] = lnode[y]
+        y = lparent[y]
+    return out

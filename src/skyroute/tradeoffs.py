@@ -1,0 +1,199 @@
+"""Exact trade-offs between length and outage, beyond the alpha of the paper.
+
+- :func:`pareto`: every non-dominated pair (path length, outage distance)
+  between two cells, each with one path.
+- :func:`constrained_plan` (also reached through :func:`skyroute.plan`'s
+  ``max_*`` arguments): the shortest path whose outage stays within bounds.
+
+How each bound is solved, exactly:
+
+- ``max_outage_m`` / ``max_outage_s`` (total outage): the shortest path with
+  at most that outage distance is a point of the Pareto front of (length,
+  outage distance), so it is read off the front.
+- ``max_qod`` / ``max_qod_s`` (longest contiguous outage, in states or in
+  seconds at the planning speed): a label-setting search over (cell, outage
+  run in progress), in which a label is dropped when another at the same
+  cell is no longer and has no longer a run; exact.
+- ``max_qor_pct``: QOR counts visited states, a ratio that no additive cost
+  expresses. skyroute restricts it to the Pareto front of (length, outage
+  distance): the answer is the shortest front path whose QOR meets the bound.
+  This can miss a path that the front drops (another is as short and has less
+  outage distance) but that visits more states and so has a lower QOR; such a
+  path is never shorter than the one found by more than the length of the
+  extra steps, and the error message says when no front path qualifies.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._memory import check_allocation
+from .errors import InfeasibleConstraintError, InvalidInputError
+from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
+from .qmap import QualityMap
+from .search import padded_classes
+from .search import _labels
+
+__all__ = ["pareto", "constrained_plan", "CONSTRAINTS"]
+
+CONSTRAINTS = ("max_qod", "max_qod_s", "max_outage_s", "max_outage_m", "max_qor_pct")
+
+# Per cell of the padded grid: class (1), least outage distance (8), best second cost (8).
+_BYTES_PER_CELL = 17
+
+
+def _prepare(qm: QualityMap, source, destination):
+    src = qm.check_cell(source, "source")
+    dst = qm.check_cell(destination, "destination")
+    n, m = qm.shape
+    check_allocation((n + 2, m + 2), _BYTES_PER_CELL, "a label search over a map")
+    cls = padded_classes(qm, 1.0)
+    width = m + 2
+    return src, dst, cls, width, (src[0] + 1) * width + src[1] + 1, (dst[0] + 1) * width + dst[1] + 1
+
+
+def _trajectory(qm, lnode, lparent, x, width, speed, model, corner_cutting, expanded):
+    flat = _labels.label_path(lnode, lparent, x)
+    cells = np.column_stack([flat // width - 1, flat % width - 1])
+    t = build_trajectory(qm, cells, speed_mps=speed, alpha=1.0, cost=None, expanded=expanded,
+                         algorithm="boa*", model=model, corner_cutting=corner_cutting)
+    return t
+
+
+def pareto(qm: QualityMap, source, destination, *, corner_cutting: bool = True,
+           speed_mps: float = DEFAULT_SPEED_MPS) -> list[Trajectory]:
+    """The Pareto front of (path length, outage distance) from `source` to `destination`.
+
+    Parameters
+    ----------
+    qm : QualityMap
+    source, destination : tuple of int
+        Cells ``(i, j)``.
+    corner_cutting : bool, optional
+        As in :func:`skyroute.plan` (it matters only next to impassable cells).
+    speed_mps : float, optional
+        Flight speed for the time metrics, m/s.
+
+    Returns
+    -------
+    list of Trajectory
+        One path per non-dominated (``length_m``, ``outage_m``) pair, by
+        increasing length (and so decreasing outage); ``model="pareto"``. The
+        first is a shortest path with the least outage among shortest paths,
+        the last an outage-minimal path.
+
+    Examples
+    --------
+    >>> mask = np.zeros((5, 5), dtype=bool)
+    >>> mask[2, 0:4] = True
+    >>> front = pareto(QualityMap.from_outage(mask), (0, 0), (4, 0))
+    >>> [(round(t.length_m, 1), t.outage_m) for t in front]
+    [(40.0, 10.0), (96.6, 0.0)]
+    """
+    speed = check_speed(speed_mps)
+    src, dst, cls, width, p_src, p_dst = _prepare(qm, source, destination)
+    h2 = _labels.outage_distance_to(cls, width, p_dst, float(qm.resolution_m), bool(corner_cutting))
+    sols, lnode, lparent, lc, n_labels = _labels.label_search(
+        cls, width, p_src, p_dst, float(qm.resolution_m), _labels.MODE_PARETO, 0.0, h2, bool(corner_cutting))
+    return [_trajectory(qm, lnode, lparent, x, width, speed, "pareto", corner_cutting, int(n_labels)) for x in sols]
+
+
+def _check_bound(name, value):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be a number, got {value!r}.") from None
+    if math.isnan(v) or v < 0:
+        raise InvalidInputError(f"{name} must be a number >= 0, got {value!r}.")
+    return v
+
+
+def _run_search(qm, src, dst, cls, width, p_src, p_dst, mode, bound, corner_cutting):
+    zeros = np.zeros(cls.size)
+    return _labels.label_search(cls, width, p_src, p_dst, float(qm.resolution_m), mode, bound, zeros,
+                                bool(corner_cutting))
+
+
+def _least_run(qm, src, dst, cls, width, p_src, p_dst, mode, corner_cutting, upper):
+    """The least bound on the outage run that some path meets (bisection on feasibility)."""
+    if mode == _labels.MODE_RUN_STATES:
+        lo, hi = 0, int(upper)
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if len(_run_search(qm, src, dst, cls, width, p_src, p_dst, mode, float(mid), corner_cutting)[0]):
+                hi = mid
+            else:
+                lo = mid + 1
+        return float(lo)
+    lo, hi = 0.0, float(upper)
+    for _ in range(30):
+        mid = (lo + hi) / 2
+        if len(_run_search(qm, src, dst, cls, width, p_src, p_dst, mode, mid, corner_cutting)[0]):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+def constrained_plan(qm: QualityMap, source, destination, *, max_qod=None, max_qod_s=None, max_outage_s=None,
+                     max_outage_m=None, max_qor_pct=None, corner_cutting: bool = True,
+                     speed_mps: float = DEFAULT_SPEED_MPS) -> Trajectory:
+    """The shortest path that meets every bound given; see the module docstring for the method.
+
+    Raises
+    ------
+    InfeasibleConstraintError
+        No path meets the bound; the message names the best value reachable.
+    InvalidInputError
+        A bound that is negative or not a number, or a run bound (``max_qod``,
+        ``max_qod_s``) combined with another bound.
+    """
+    speed = check_speed(speed_mps)
+    bounds = {k: _check_bound(k, v) for k, v in dict(max_qod=max_qod, max_qod_s=max_qod_s, max_outage_s=max_outage_s,
+                                                      max_outage_m=max_outage_m, max_qor_pct=max_qor_pct).items()
+              if v is not None}
+    if not bounds:
+        raise InvalidInputError("constrained_plan needs at least one bound.")
+    run_bounds = [k for k in ("max_qod", "max_qod_s") if k in bounds]
+    if run_bounds and len(bounds) > 1:
+        raise InvalidInputError("a bound on the longest outage (max_qod or max_qod_s) cannot be combined with "
+                                "another bound; give it alone.")
+    src, dst, cls, width, p_src, p_dst = _prepare(qm, source, destination)
+    if run_bounds:
+        key = run_bounds[0]
+        if key == "max_qod":
+            mode, bound = _labels.MODE_RUN_STATES, float(math.floor(bounds[key] + 1e-9))
+        else:
+            mode, bound = _labels.MODE_RUN_M, bounds[key] * speed
+        sols, lnode, lparent, lc, n_labels = _run_search(qm, src, dst, cls, width, p_src, p_dst, mode, bound,
+                                                         corner_cutting)
+        if not len(sols):
+            upper = qm.shape[0] * qm.shape[1] * (1 if key == "max_qod" else 2 * qm.resolution_m)
+            least = _least_run(qm, src, dst, cls, width, p_src, p_dst, mode, corner_cutting, upper)
+            if key == "max_qod":
+                raise InfeasibleConstraintError(
+                    f"no path keeps every outage run within {bounds[key]:g} states; the least reachable is "
+                    f"{least:g} states.")
+            raise InfeasibleConstraintError(
+                f"no path keeps every outage run within {bounds[key]:g} s at {speed:g} m/s; the least reachable "
+                f"is {least / speed:.2f} s.")
+        return _trajectory(qm, lnode, lparent, sols[0], width, speed, "constrained", corner_cutting, int(n_labels))
+    front = pareto(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed)
+    limit_m = min(bounds.get("max_outage_m", math.inf), bounds.get("max_outage_s", math.inf) * speed)
+    for t in front:
+        if t.outage_m <= limit_m + 1e-9 and t.qor_pct <= bounds.get("max_qor_pct", math.inf) + 1e-9:
+            return t
+    least_out = front[-1].outage_m
+    if least_out > limit_m + 1e-9:
+        if "max_outage_s" in bounds and bounds["max_outage_s"] * speed <= bounds.get("max_outage_m", math.inf):
+            raise InfeasibleConstraintError(
+                f"no path keeps the outage within {bounds['max_outage_s']:g} s at {speed:g} m/s; the least reachable "
+                f"is {least_out / speed:.2f} s.")
+        raise InfeasibleConstraintError(
+            f"no path keeps the outage within {limit_m:g} m; the least reachable is {least_out:.1f} m.")
+    best_qor = min(t.qor_pct for t in front if t.outage_m <= limit_m + 1e-9)
+    raise InfeasibleConstraintError(
+        f"no path on the length-outage Pareto front keeps the QOR within {bounds['max_qor_pct']:g} %; the least "
+        f"reachable there is {best_qor:.2f} %.")

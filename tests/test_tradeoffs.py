@@ -1,0 +1,250 @@
+"""Pareto fronts and outage-bounded shortest paths against exhaustive searches written here."""
+
+import heapq
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from skyroute import InfeasibleConstraintError, InvalidInputError, QualityMap, pareto, plan
+from skyroute.cli import main
+
+SQ2 = math.sqrt(2)
+MOVES = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+
+
+def neighbours(mask, cell):
+    n, m = mask.shape
+    for di, dj in MOVES:
+        a, b = cell[0] + di, cell[1] + dj
+        if 0 <= a < n and 0 <= b < m:
+            yield (a, b), (SQ2 if di and dj else 1.0)
+
+
+def front_by_label_correcting(mask, res, src, dst):
+    """Every non-dominated (length, outage) label at every cell, until nothing changes."""
+    labels = {src: [(0.0, 0.0)]}
+    queue = [(src, (0.0, 0.0))]
+    while queue:
+        u, (g1, g2) = queue.pop()
+        if (g1, g2) not in labels.get(u, []):
+            continue
+        for v, step in neighbours(mask, u):
+            c = (g1 + res * step, g2 + res * step * (int(mask[u]) + int(mask[v])) / 2)
+            here = labels.setdefault(v, [])
+            if any(a <= c[0] + 1e-9 and b <= c[1] + 1e-9 for a, b in here):
+                continue
+            here[:] = [(a, b) for a, b in here if not (c[0] <= a + 1e-9 and c[1] <= b + 1e-9)] + [c]
+            queue.append((v, c))
+    return sorted(labels[dst])
+
+
+def front_by_brute_force(mask, res, src, dst):
+    """All simple paths, then their non-dominated (length, outage) pairs."""
+    pairs = []
+
+    def walk(path, g1, g2):
+        u = path[-1]
+        if u == dst:
+            pairs.append((g1, g2))
+            return
+        for v, step in neighbours(mask, u):
+            if v not in path:
+                path.append(v)
+                walk(path, g1 + res * step, g2 + res * step * (int(mask[u]) + int(mask[v])) / 2)
+                path.pop()
+
+    walk([src], 0.0, 0.0)
+    return sorted(p for p in set((round(a, 9), round(b, 9)) for a, b in pairs)
+                  if not any(q[0] <= p[0] + 1e-9 and q[1] <= p[1] + 1e-9 and q != p
+                             for q in set((round(a, 9), round(b, 9)) for a, b in pairs)))
+
+
+def run_bounded_shortest(mask, res, src, dst, bound, in_states):
+    """Dijkstra over (cell, run in progress); the run in exact half-step counts or states."""
+    start_run = (1, 0) if in_states and mask[src] else (0, 0)
+    if in_states and start_run[0] > bound:
+        return math.inf
+    best = {}
+    heap = [(0.0, 0, src, start_run)]
+    tick = itertools.count(1)
+    while heap:
+        g, _, u, run = heapq.heappop(heap)
+        if (u, run) in best:
+            continue
+        best[(u, run)] = g
+        if u == dst:
+            return g
+        for v, step in neighbours(mask, u):
+            diag = step > 1
+            if in_states:
+                nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
+                if nrun[0] > bound:
+                    continue
+            else:
+                halves = int(mask[u]) + int(mask[v])
+                nrun = (run[0], run[1] + halves) if diag else (run[0] + halves, run[1])
+                if 0.5 * res * (nrun[0] + nrun[1] * SQ2) > bound + 1e-9:
+                    continue
+                if mask[u] and not mask[v]:
+                    nrun = (0, 0)
+            if (v, nrun) not in best:
+                heapq.heappush(heap, (g + res * step, next(tick), v, nrun))
+    return math.inf
+
+
+@st.composite
+def small_case(draw, max_side=12):
+    n = draw(st.integers(1, max_side))
+    m = draw(st.integers(1, max_side))
+    mask = np.random.default_rng(draw(st.integers(0, 2**31))).random((n, m)) < draw(st.floats(0, 0.8))
+    src = (draw(st.integers(0, n - 1)), draw(st.integers(0, m - 1)))
+    dst = (draw(st.integers(0, n - 1)), draw(st.integers(0, m - 1)))
+    return mask, src, dst
+
+
+def _points(front):
+    return [(t.length_m, t.outage_m) for t in front]
+
+
+def _same(a, b):
+    return len(a) == len(b) and all(abs(x - y) < 1e-7 and abs(p - q) < 1e-7 for (x, p), (y, q) in zip(a, b))
+
+
+@settings(max_examples=120, deadline=None)
+@given(small_case())
+def test_front_equals_the_label_correcting_search(case):
+    mask, src, dst = case
+    qm = QualityMap.from_outage(mask, resolution_m=10.0)
+    front = pareto(qm, src, dst)
+    assert _same(_points(front), front_by_label_correcting(mask, 10.0, src, dst))
+    for t in front:
+        assert tuple(t.cells[0]) == src and tuple(t.cells[-1]) == dst
+    lengths = [t.length_m for t in front]
+    assert lengths == sorted(lengths)
+
+
+@settings(max_examples=40, deadline=None)
+@given(small_case(max_side=3), st.integers(1, 4))
+def test_front_equals_brute_force_over_simple_paths(case, cols):
+    mask, src, dst = case
+    mask = np.resize(mask, (mask.shape[0], min(cols, 4)))
+    src = (min(src[0], mask.shape[0] - 1), min(src[1], mask.shape[1] - 1))
+    dst = (min(dst[0], mask.shape[0] - 1), min(dst[1], mask.shape[1] - 1))
+    qm = QualityMap.from_outage(mask, resolution_m=1.0)
+    assert _same(_points(pareto(qm, src, dst)), front_by_brute_force(mask, 1.0, src, dst))
+
+
+@settings(max_examples=100, deadline=None)
+@given(small_case(), st.integers(0, 4), st.sampled_from([0.0, 0.5, 1.0, 1.5, 2.5, 4.0]))
+def test_run_bounds_equal_the_exhaustive_optimum(case, states, seconds):
+    mask, src, dst = case
+    qm = QualityMap.from_outage(mask, resolution_m=10.0)
+    for kwargs, expected in (
+        ({"max_qod": states}, run_bounded_shortest(mask, 10.0, src, dst, states, True)),
+        ({"max_qod_s": seconds}, run_bounded_shortest(mask, 10.0, src, dst, seconds * 10.0, False)),
+    ):
+        if math.isinf(expected):
+            with pytest.raises(InfeasibleConstraintError, match="the least reachable is"):
+                plan(qm, src, dst, **kwargs)
+            continue
+        t = plan(qm, src, dst, **kwargs)
+        assert t.length_m == pytest.approx(expected, abs=1e-9)
+        if "max_qod" in kwargs:
+            assert t.max_qod <= states
+        else:
+            assert t.max_qod_s <= seconds + 1e-9
+
+
+@settings(max_examples=100, deadline=None)
+@given(small_case(), st.floats(0, 60))
+def test_total_outage_bound_is_the_shortest_front_point_within_it(case, bound_m):
+    mask, src, dst = case
+    qm = QualityMap.from_outage(mask, resolution_m=10.0)
+    exhaustive = front_by_label_correcting(mask, 10.0, src, dst)
+    feasible = [l for l, o in exhaustive if o <= bound_m + 1e-9]
+    if not feasible:
+        with pytest.raises(InfeasibleConstraintError, match="the least reachable is"):
+            plan(qm, src, dst, max_outage_m=bound_m)
+        return
+    t = plan(qm, src, dst, max_outage_m=bound_m)
+    assert t.length_m == pytest.approx(min(feasible), abs=1e-7) and t.outage_m <= bound_m + 1e-9
+    assert plan(qm, src, dst, max_outage_s=bound_m / 10.0).length_m == pytest.approx(t.length_m)
+
+
+def test_every_additive_optimum_of_an_alpha_sweep_is_on_the_front():
+    from skyroute.synthetic import correlated_outage
+
+    qm = correlated_outage((60, 45), outage_share=0.45, correlation_cells=4, seed=2)
+    src, dst = (0, 0), (59, 44)
+    front = _points(pareto(qm, src, dst))
+    for alpha in np.concatenate([np.linspace(1.01, 3, 40), [4, 6, 10, 30, 100, 1000]]):
+        t = plan(qm, src, dst, alpha=float(alpha))
+        assert any(abs(t.length_m - a) < 1e-7 and abs(t.outage_m - b) < 1e-7 for a, b in front), alpha
+
+
+def test_cspy_agrees_on_a_total_outage_bound():
+    cspy = pytest.importorskip("cspy")
+    import networkx as nx
+
+    mask = np.zeros((6, 5), dtype=bool)
+    mask[2:4, 0:4] = True
+    mask[1, 2] = True
+    qm = QualityMap.from_outage(mask, resolution_m=10.0)
+    src, dst, bound = (0, 0), (5, 0), 12.0
+    g = nx.DiGraph(directed=True, n_res=2)
+    name = {src: "Source", dst: "Sink"}
+    for i in range(6):
+        for j in range(5):
+            for v, step in neighbours(mask, (i, j)):
+                if v == src or (i, j) == dst:
+                    continue
+                out = 10.0 * step * (int(mask[i, j]) + int(mask[v])) / 2
+                g.add_edge(name.get((i, j), f"{i},{j}"), name.get(v, f"{v[0]},{v[1]}"),
+                           res_cost=np.array([1.0, out]), weight=10.0 * step)
+    alg = cspy.BiDirectional(g, max_res=[100.0, bound], min_res=[0.0, 0.0], direction="forward", elementary=True)
+    alg.run()
+    t = plan(qm, src, dst, max_outage_m=bound)
+    assert alg.total_cost == pytest.approx(t.length_m)
+    assert t.outage_m <= bound
+
+
+def test_qor_bound_on_the_front_and_bad_bounds(capsys):
+    mask = np.zeros((5, 5), dtype=bool)
+    mask[2, 0:4] = True
+    qm = QualityMap.from_outage(mask)
+    assert plan(qm, (0, 0), (4, 0), max_qor_pct=25).qor_pct == 20.0
+    assert plan(qm, (0, 0), (4, 0), max_qor_pct=10).qor_pct == 0.0
+    with pytest.raises(InvalidInputError, match="alpha does not apply"):
+        plan(qm, (0, 0), (4, 0), alpha=2, max_qod=1)
+    with pytest.raises(InvalidInputError, match=">= 0"):
+        plan(qm, (0, 0), (4, 0), max_outage_s=-1)
+    with pytest.raises(InvalidInputError, match="cannot be combined"):
+        plan(qm, (0, 0), (4, 0), max_qod=1, max_outage_s=3)
+    wall = np.zeros((5, 5), dtype=bool)
+    wall[2, :] = True
+    with pytest.raises(InfeasibleConstraintError, match=r"within 0.5 s at 10 m/s; the least reachable is 1.00 s"):
+        plan(QualityMap.from_outage(wall), (0, 0), (4, 0), max_qod_s=0.5)
+
+
+def test_pareto_and_bounded_plan_cli(tmp_path, capsys):
+    mask = np.zeros((5, 5), dtype=bool)
+    mask[2, 0:4] = True
+    QualityMap.from_outage(mask).save(tmp_path / "m.npz")
+    code = main(["pareto", str(tmp_path / "m.npz"), "--cells", "--from", "0", "0", "--to", "4", "0",
+                 "--csv", str(tmp_path / "f.csv"), "--json", str(tmp_path / "f.json"), "--png", str(tmp_path / "f.png")])
+    assert code == 0, capsys.readouterr().err
+    lines = (tmp_path / "f.csv").read_text().splitlines()
+    assert lines[0].startswith("point,length_m,outage_m") and len(lines) == 3
+    assert (tmp_path / "f.png").exists()
+    code = main(["plan", str(tmp_path / "m.npz"), "--cells", "--from", "0", "0", "--to", "4", "0", "--max-qod-s", "0.5"])
+    assert code == 0 and "96.6 m" in capsys.readouterr().out
+    wall = np.zeros((5, 5), dtype=bool)
+    wall[2, :] = True
+    QualityMap.from_outage(wall).save(tmp_path / "w.npz")
+    code = main(["plan", str(tmp_path / "w.npz"), "--cells", "--from", "0", "0", "--to", "4", "0", "--max-outage-s", "0.2"])
+    err = capsys.readouterr().err
+    assert code == 1 and "no path keeps the outage within 0.2 s at 10 m/s; the least reachable is 1.00 s" in err
