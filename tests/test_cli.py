@@ -109,3 +109,32 @@ def test_nan_in_a_sinr_map(capsys, tmp_path):
 def test_same_source_and_destination_is_not_an_error(capsys, map_file):
     code, out, _ = run(capsys, "plan", map_file, "--cells", "--from", 2, 2, "--to", 2, 2)
     assert code == 0 and "0.0 m" in out
+
+
+def test_map_writes_npz_png_and_summary(capsys, tmp_path):
+    toml = tmp_path / "s.toml"
+    toml.write_text("[area]\ncells = [12, 9]\n[ue]\nheight_m = [100.0, 200.0]\n")
+    code, out, err = run(capsys, "map", "--scenario", toml, "--out", tmp_path / "m.npz", "--png", tmp_path / "m.png")
+    assert code == 0, err
+    for h in ("100", "200"):
+        data = np.load(tmp_path / f"m_h{h}m.npz")
+        assert data["sinr_db"].shape == (12, 9) and float(data["height_m"]) == float(h)
+        assert (tmp_path / f"m_h{h}m.png").exists()
+    assert "outage < -3 dB" in out and "38.901-column" in out
+
+
+@pytest.mark.parametrize(
+    "toml, message",
+    [
+        ("[network]\nisd = 1\n", "unknown key 'network.isd'"),
+        ("[ue]\nheight_m = 301\n", "outside the UMa-AV model's range"),
+        ("[antenna]\nelements = 0\n", "antenna.elements"),
+        ("[network]\nisd_m = -1\n", "network.isd_m"),
+    ],
+)
+def test_map_with_a_bad_scenario_writes_nothing(capsys, tmp_path, toml, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(toml)
+    code, _, err = run(capsys, "map", "--scenario", path, "--out", tmp_path / "m.npz")
+    assert code == 1 and message in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == [path]

@@ -103,7 +103,7 @@ def render_report(study) -> str:
         "",
         "## The radio map: two findings",
         "",
-        f"With every value of the paper's Table 1 and the choices below, at full load (every other cell at full power),",
+        "With every value of the paper's Table 1 and the choices below, at full load (every other cell at full power),",
         f"**{100 * cal['full_load_share']:.1f} %** of a {_region_km(study)} region around the central site is in outage "
         f"(SINR below {s.quality.threshold_db:g} dB), and **{100 * cal['full_load_share_focus_centred']:.1f} %** of a "
         "focus area centred on the central site.",

@@ -21,7 +21,7 @@ from ..errors import NoPathError
 from ..metrics import evaluate
 from ..planning import plan
 from ..qmap import QualityMap
-from ..radio import RadioMap, Scenario, compute, describe
+from ..radio import RadioMap, Scenario, compute
 from . import paper_values as paper
 from .sweep import Pair, Run, parse_alphas, select, sweep, write_metrics
 
