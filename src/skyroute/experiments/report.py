@@ -75,6 +75,14 @@ def saturation_alpha(look, pair, model, algorithm, share=0.9):
     return math.inf
 
 
+def _trends(look, pairs, metric):
+    """(pair, algorithm, values along alpha, rises, falls) for the paper model."""
+    for p in pairs:
+        for a in ("dijkstra", "astar"):
+            values = [v for _, v in look.curve(p, "paper", a, metric)]
+            yield (p, a, values, *_steps(values))
+
+
 def _steps(values):
     ups = sum(1 for a, b in zip(values, values[1:]) if b > a + 1e-9)
     downs = sum(1 for a, b in zip(values, values[1:]) if b < a - 1e-9)
@@ -228,24 +236,16 @@ def _claims(look, study):
                 <= 0.25 * paper.PAIRS[p]["dijkstra_saturation_alpha"] for p in pairs)
     rows.append(f"| Dijkstra's length almost reaches its maximum at alpha = 1.4 (pair 1) and 2.5 (pair 2) | {paper_sat} | "
                 f"{'reproduced (within 25 %)' if close else 'not reproduced: the alpha depends on the map holes'} |")
-    trend = []
-    falls = True
-    for p in pairs:
-        for a in ("dijkstra", "astar"):
-            values = [v for _, v in look.curve(p, "paper", a, "qor_pct")]
-            ups, downs = _steps(values)
-            falls &= values[-1] <= values[0] and downs >= ups
-            trend.append(f"{p} {a}: {values[0]:.1f} % -> {values[-1]:.1f} %, {downs} falls, {ups} rises")
+    trend, falls = [], True
+    for p, a, values, ups, downs in _trends(look, pairs, "qor_pct"):
+        falls &= values[-1] <= values[0] and downs >= ups
+        trend.append(f"{p} {a}: {values[0]:.1f} % -> {values[-1]:.1f} %, {downs} falls, {ups} rises")
     rows.append(f"| QOR generally falls as alpha rises | {'; '.join(trend)} | "
                 f"{'reproduced' if falls else 'not reproduced'} |")
-    qod = []
-    nonmono = False
-    for p in pairs:
-        for a in ("dijkstra", "astar"):
-            values = [v for _, v in look.curve(p, "paper", a, "max_qod")]
-            ups, downs = _steps(values)
-            nonmono |= ups > 0
-            qod.append(f"{p} {a}: {ups} rises, {downs} falls")
+    qod, nonmono = [], False
+    for p, a, _, ups, downs in _trends(look, pairs, "max_qod"):
+        nonmono |= ups > 0
+        qod.append(f"{p} {a}: {ups} rises, {downs} falls")
     rows.append(f"| Max QOD is not monotonic in alpha (it may rise as alpha grows) | {'; '.join(qod)} | "
                 f"{'reproduced' if nonmono else 'not reproduced: max QOD never rises with alpha here'} |")
     same = []

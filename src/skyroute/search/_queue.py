@@ -43,9 +43,8 @@ def before(k1, g1, s1, k2, g2, s2):
 
 
 @njit(cache=True, inline="always")
-def heap_push(hk, hg, hs, size, key, g, tag):
-    """Insert ``(key, g, tag)`` into a heap of `size` entries."""
-    pos = size
+def _place_up(hk, hg, hs, pos, key, g, tag):
+    """Put ``(key, g, tag)`` into the hole at `pos`, moving the hole up past later parents."""
     while pos > 0:
         parent = (pos - 1) >> 1
         if before(key, g, tag, hk[parent], hg[parent], hs[parent]):
@@ -54,6 +53,12 @@ def heap_push(hk, hg, hs, size, key, g, tag):
         else:
             break
     hk[pos], hg[pos], hs[pos] = key, g, tag
+
+
+@njit(cache=True, inline="always")
+def heap_push(hk, hg, hs, size, key, g, tag):
+    """Insert ``(key, g, tag)`` into a heap of `size` entries."""
+    _place_up(hk, hg, hs, size, key, g, tag)
 
 
 @njit(cache=True, inline="always")
@@ -71,15 +76,7 @@ def heap_pop_root(hk, hg, hs, size):
             break
         hk[pos], hg[pos], hs[pos] = hk[child], hg[child], hs[child]
         pos = child
-    key, g, tag = hk[size], hg[size], hs[size]
-    while pos > 0:
-        parent = (pos - 1) >> 1
-        if before(key, g, tag, hk[parent], hg[parent], hs[parent]):
-            hk[pos], hg[pos], hs[pos] = hk[parent], hg[parent], hs[parent]
-            pos = parent
-        else:
-            break
-    hk[pos], hg[pos], hs[pos] = key, g, tag
+    _place_up(hk, hg, hs, pos, hk[size], hg[size], hs[size])
 
 
 @njit(cache=True, inline="always")
