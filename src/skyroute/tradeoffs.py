@@ -82,7 +82,8 @@ def pareto(qm: QualityMap, source, destination, *, corner_cutting: bool = True,
         One path per non-dominated (``length_m``, ``outage_m``) pair, by
         increasing length (and so decreasing outage); ``model="pareto"``. The
         first is a shortest path with the least outage among shortest paths,
-        the last an outage-minimal path.
+        the last an outage-minimal path. Their ``expanded`` is the number of
+        labels the search created.
 
     Examples
     --------

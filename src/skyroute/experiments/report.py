@@ -156,7 +156,7 @@ def render_report(study) -> str:
               "its alpha = 1 length is within 2 % of the paper's, its straight path crosses holes, and an",
               "outage-free path (alpha = inf) exists; among such candidates the one whose shortest-path QOR",
               "(modified Dijkstra) and detour lengthening are nearest the paper's is taken. Those two numbers",
-              "are therefore **matched by the choice** and are no evidence either way.", "",
+              "are therefore **selection criteria**, and no evidence either way; so is the detour length that follows.", "",
               "| pair | source (i, j) | destination (i, j) | source (x, y) m | destination (x, y) m | candidates checked |",
               "|---|---|---|---|---|---|"]
     for p in study.pairs:
@@ -176,12 +176,14 @@ def render_report(study) -> str:
         ref = paper.PAIRS[p.name]
         pm = {m: (look.t(p.name, m, "dijkstra", 1.0), look.t(p.name, m, "dijkstra", math.inf)) for m in ("paper", "additive")}
         for label, theirs, get, verdict in (
-            ("shortest length, Dijkstra (m)", ref["shortest_m"], lambda m: pm[m][0].length_m, "matched by the choice (2 %)"),
-            ("detour length, alpha = inf (m)", ref["detour_m"], lambda m: pm[m][1].length_m if pm[m][1] else math.nan, None),
+            ("shortest length, Dijkstra (m)", ref["shortest_m"], lambda m: pm[m][0].length_m, "chosen within 2 %"),
+            ("detour length, alpha = inf (m)", ref["detour_m"], lambda m: pm[m][1].length_m if pm[m][1] else math.nan,
+             "follows from the two chosen numbers"),
             ("detour lengthening (%)", ref["detour_pct"],
-             lambda m: 100 * (pm[m][1].length_m / pm[m][0].length_m - 1) if pm[m][1] else math.nan, "matched by the choice"),
+             lambda m: 100 * (pm[m][1].length_m / pm[m][0].length_m - 1) if pm[m][1] else math.nan,
+             "selection criterion, no evidence"),
             ("QOR of the shortest path, Dijkstra (%)", ref["qor_shortest_pct"]["dijkstra"], lambda m: pm[m][0].qor_pct,
-             "matched by the choice"),
+             "selection criterion, no evidence"),
             ("QOR of the shortest path, A* (%)", ref["qor_shortest_pct"]["astar"],
              lambda m: look.t(p.name, m, "astar", 1.0).qor_pct, None),
         ):
