@@ -120,7 +120,9 @@ def render_report(study) -> str:
         f"**1. One parameter brings the network to {100 * sum(paper.OUTAGE_SHARE) / 2:.0f} % outage.** Either the "
         f"interference load, **{cal['load']:.3f}** (each interfering cell transmitting {100 * cal['load']:.1f} % of the "
         f"time; {100 * cal['load_share']:.1f} %), or, at full load, the SINR threshold, **{cal['threshold_db']:.2f} dB** "
-        f"instead of -3 dB ({100 * cal['threshold_share']:.1f} %). At 200 m every link is LOS and the UAV is "
+        f"instead of -3 dB ({100 * cal['threshold_share']:.1f} %). For the focus area centred on the central site "
+        f"the same values are a load of **{cal['centred_load']:.3f}** or a threshold of "
+        f"**{cal['centred_threshold_db']:.2f} dB**. At 200 m every link is LOS and the UAV is "
         "interference-limited: the share of holes follows the load and the antenna's side lobes, not distance.",
         "",
         f"**2. At that share the paper's detours cannot exist.** At load {cal['load']:.3f} the outage cells join into "

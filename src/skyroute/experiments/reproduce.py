@@ -95,12 +95,18 @@ def calibrate(scenario: Scenario) -> dict:
     def load_share(load):
         return compute(region.replace(propagation={"interference_load": min(1.0, max(0.0, load))})).outage_share()
 
+    def centred_load_share(load):
+        return compute(scenario.replace(propagation={"interference_load": min(1.0, max(0.0, load))})).outage_share()
+
     full = compute(region)
+    centred = compute(scenario)
     load = _bisect(load_share, 0.0, 1.0, TARGET_OUTAGE, increasing=True, digits=3)
     threshold = _bisect(full.outage_share, -20.0, 0.0, TARGET_OUTAGE, increasing=True, digits=2)
     return {
         "full_load_share": full.outage_share(),
-        "full_load_share_focus_centred": compute(scenario).outage_share(),
+        "full_load_share_focus_centred": centred.outage_share(),
+        "centred_load": _bisect(centred_load_share, 0.0, 1.0, TARGET_OUTAGE, increasing=True, digits=3),
+        "centred_threshold_db": _bisect(centred.outage_share, -20.0, 0.0, TARGET_OUTAGE, increasing=True, digits=2),
         "load": load,
         "load_share": load_share(load),
         "threshold_db": threshold,
