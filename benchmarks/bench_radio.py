@@ -48,7 +48,12 @@ def main(argv=None):
         half = size * base.area.resolution_m / 2
         s = base.replace(area={"cells": (size, size), "origin_m": (-half, -half)})
         points = size * size
-        m, sec, peak = peak_traced(lambda: radio.compute(s))
+        # Small maps take milliseconds: the median of several calls, traced memory from the last.
+        times = []
+        for _ in range(7 if size <= 300 else 1):
+            m, sec, peak = peak_traced(lambda: radio.compute(s))
+            times.append(sec)
+        sec = sorted(times)[len(times) // 2]
         # The process's peak resident memory so far (Python, NumPy, Numba and the maps).
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         row = {"size": size, "sky_s": sec, "sky_rate": points * N_CELLS / sec, "sky_peak_mb": peak / 2**20,
