@@ -248,3 +248,57 @@ def test_pareto_and_bounded_plan_cli(tmp_path, capsys):
     code = main(["plan", str(tmp_path / "w.npz"), "--cells", "--from", "0", "0", "--to", "4", "0", "--max-outage-s", "0.2"])
     err = capsys.readouterr().err
     assert code == 1 and "no path keeps the outage within 0.2 s at 10 m/s; the least reachable is 1.00 s" in err
+
+
+def _all_simple_path_costs(mask, src, dst):
+    """(length, outage) of every simple path, by an explicit-stack depth-first walk (compiled)."""
+    from numba import njit
+
+    @njit(cache=False)
+    def walk(mask, si, sj, di_, dj_):
+        n, m = mask.shape
+        moves = np.array([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)])
+        on_path = np.zeros((n, m), dtype=np.bool_)
+        stack_i = np.empty(n * m, np.int64)
+        stack_j = np.empty(n * m, np.int64)
+        stack_k = np.zeros(n * m, np.int64)
+        g1 = np.zeros(n * m + 1)
+        g2 = np.zeros(n * m + 1)
+        out = []
+        depth = 0
+        stack_i[0], stack_j[0] = si, sj
+        on_path[si, sj] = True
+        while depth >= 0:
+            i, j = stack_i[depth], stack_j[depth]
+            if i == di_ and j == dj_:
+                out.append((g1[depth], g2[depth]))
+                stack_k[depth] = 8
+            if stack_k[depth] == 8:
+                on_path[i, j] = False
+                stack_k[depth] = 0
+                depth -= 1
+                continue
+            k = stack_k[depth]
+            stack_k[depth] += 1
+            a, b = i + moves[k, 0], j + moves[k, 1]
+            if 0 <= a < n and 0 <= b < m and not on_path[a, b]:
+                step = np.sqrt(2.0) if k >= 4 else 1.0
+                depth += 1
+                stack_i[depth], stack_j[depth], stack_k[depth] = a, b, 0
+                g1[depth] = g1[depth - 1] + step
+                g2[depth] = g2[depth - 1] + step * (int(mask[i, j]) + int(mask[a, b])) / 2
+                on_path[a, b] = True
+        return out
+
+    return walk(mask, src[0], src[1], dst[0], dst[1])
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_front_equals_brute_force_on_4_by_4_maps(seed):
+    rng = np.random.default_rng(seed)
+    mask = rng.random((4, 4)) < 0.45
+    src, dst = (0, int(rng.integers(4))), (3, int(rng.integers(4)))
+    costs = {(round(a, 9), round(b, 9)) for a, b in _all_simple_path_costs(mask, src, dst)}
+    brute = sorted(p for p in costs if not any(q != p and q[0] <= p[0] and q[1] <= p[1] for q in costs))
+    front = pareto(QualityMap.from_outage(mask, resolution_m=1.0), src, dst)
+    assert _same(_points(front), brute)
