@@ -29,12 +29,6 @@ def _root() -> None:
     """Quality-aware trajectory planning for cellular-connected UAVs."""
 
 
-def fail(message: str) -> None:
-    """Print `message` as one error sentence and exit with status 1."""
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(EXIT_BAD_INPUT)
-
-
 def _register() -> None:
     from . import _map, _pareto, _plan, _reproduce, _sweep  # noqa: F401  (each module adds its command to `app`)
 
