@@ -54,9 +54,7 @@ def additive_graph(qm, alpha):
         rows.append(idx[a][keep])
         cols.append(idx[b][keep])
         data.append(w[keep])
-    return csr_matrix(
-        (np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(n * m, n * m)
-    )
+    return csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(n * m, n * m))
 
 
 def timed(fn, repeats):
@@ -83,8 +81,8 @@ def fmt_alpha(a):
 
 
 def bench(size, alphas, repeats, rows, check):
-    from skimage.graph import MCP_Geometric
     from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
+    from skimage.graph import MCP_Geometric
 
     qm = correlated_outage((size, size), outage_share=0.45, correlation_cells=max(2.0, size / 60), seed=size)
     # Corner to corner, moved to the nearest cells of the largest served region
@@ -103,7 +101,9 @@ def bench(size, alphas, repeats, rows, check):
         for model in ("additive", "paper"):
             for algorithm in ("dijkstra", "astar"):
                 skyroute.plan(qm, src, dst, alpha=alpha, algorithm=algorithm, model=model)  # compile / warm
-                sec, t = timed(lambda: skyroute.plan(qm, src, dst, alpha=alpha, algorithm=algorithm, model=model), repeats)
+                sec, t = timed(
+                    lambda: skyroute.plan(qm, src, dst, alpha=alpha, algorithm=algorithm, model=model), repeats
+                )
                 mem = search_memory(qm, src, dst, alpha, algorithm, model)
                 results[f"skyroute {model} {algorithm}"] = dict(
                     sec=sec, expanded=t.expanded, cost=t.cost, bytes_per_cell=mem / n_cells
@@ -115,7 +115,9 @@ def bench(size, alphas, repeats, rows, check):
             s = src[0] * size + src[1]
             d = dst[0] * size + dst[1]
             sec, dist = timed(lambda: csgraph_dijkstra(graph, directed=True, indices=s), max(1, repeats // 2))
-            results["scipy csgraph dijkstra (query)"] = dict(sec=sec, expanded=int(np.isfinite(dist).sum()), cost=float(dist[d]))
+            results["scipy csgraph dijkstra (query)"] = dict(
+                sec=sec, expanded=int(np.isfinite(dist).sum()), cost=float(dist[d])
+            )
             results["scipy csgraph graph build"] = dict(sec=build, expanded=0, cost=math.nan)
             del graph, dist
         costs = cell_costs(qm, alpha)
@@ -143,7 +145,9 @@ def bench(size, alphas, repeats, rows, check):
 
             def nx_astar():
                 return nx.astar_path_length(
-                    G, src[0] * size + src[1], dst[0] * size + dst[1],
+                    G,
+                    src[0] * size + src[1],
+                    dst[0] * size + dst[1],
                     heuristic=lambda a, b: qm.resolution_m * math.hypot(a // size - b // size, a % size - b % size),
                 )
 
@@ -165,7 +169,17 @@ def print_table(rows):
     from rich.table import Table
 
     table = Table(title="Planner benchmark (median wall time of one call)")
-    for col in ("map", "method", "median s", "expanded", "M exp/s", "B/cell", "vs sky dijkstra", "vs sky astar", "cost m"):
+    for col in (
+        "map",
+        "method",
+        "median s",
+        "expanded",
+        "M exp/s",
+        "B/cell",
+        "vs sky dijkstra",
+        "vs sky astar",
+        "cost m",
+    ):
         table.add_column(col, justify="right" if col not in ("map", "method") else "left")
     by_map = {}
     for label, name, r in rows:
@@ -177,7 +191,10 @@ def print_table(rows):
             sec = r["sec"]
             rate = r["expanded"] / sec / 1e6 if r["expanded"] and sec > 0 else math.nan
             table.add_row(
-                label, name, f"{sec:.4f}", str(r["expanded"] or "-"),
+                label,
+                name,
+                f"{sec:.4f}",
+                str(r["expanded"] or "-"),
                 "-" if math.isnan(rate) else f"{rate:.1f}",
                 f"{r['bytes_per_cell']:.1f}" if "bytes_per_cell" in r else "-",
                 f"{dj / sec:.2f}" if sec > 0 else "-",
@@ -188,16 +205,27 @@ def print_table(rows):
     Console(width=160).print(table)
     print("'vs sky X' = skyroute additive X time / this method's time (below 1: skyroute is faster).")
     ratios = Table(title="skyroute's time as a share of its peers' (additive model)")
-    for col in ("map", "dijkstra / scipy query", "dijkstra / MCP_Geometric", "astar / pyastar2d",
-                "dijkstra M exp/s", "peak B/cell (dijkstra, astar)"):
+    for col in (
+        "map",
+        "dijkstra / scipy query",
+        "dijkstra / MCP_Geometric",
+        "astar / pyastar2d",
+        "dijkstra M exp/s",
+        "peak B/cell (dijkstra, astar)",
+    ):
         ratios.add_column(col, justify="right" if col != "map" else "left")
     for label, res in by_map.items():
         dj, a = res["skyroute additive dijkstra"], res["skyroute additive astar"]
         scipy_q = res.get("scipy csgraph dijkstra (query)", {}).get("sec", math.nan)
         py = res.get("pyastar2d (simpler model)", {}).get("sec", math.nan)
-        ratios.add_row(label, f"{dj['sec'] / scipy_q:.2f}", f"{dj['sec'] / res['skimage MCP_Geometric']['sec']:.2f}",
-                       f"{a['sec'] / py:.2f}", f"{dj['expanded'] / dj['sec'] / 1e6:.1f}",
-                       f"{dj['bytes_per_cell']:.1f}, {a['bytes_per_cell']:.1f}")
+        ratios.add_row(
+            label,
+            f"{dj['sec'] / scipy_q:.2f}",
+            f"{dj['sec'] / res['skimage MCP_Geometric']['sec']:.2f}",
+            f"{a['sec'] / py:.2f}",
+            f"{dj['expanded'] / dj['sec'] / 1e6:.1f}",
+            f"{dj['bytes_per_cell']:.1f}, {a['bytes_per_cell']:.1f}",
+        )
     Console(width=160).print(ratios)
 
 

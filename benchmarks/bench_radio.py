@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
+# The NumPy baseline is the tests' independent oracle; the benchmark borrows it.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from numpy_radio import sinr_map_numpy  # noqa: E402
 
@@ -56,28 +57,52 @@ def main(argv=None):
         sec = sorted(times)[len(times) // 2]
         # The process's peak resident memory so far (Python, NumPy, Numba and the maps).
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        row = {"size": size, "sky_s": sec, "sky_rate": points * N_CELLS / sec, "sky_peak_mb": peak / 2**20,
-               "rss_mb": rss / 1024}
+        row = {
+            "size": size,
+            "sky_s": sec,
+            "sky_rate": points * N_CELLS / sec,
+            "sky_peak_mb": peak / 2**20,
+            "rss_mb": rss / 1024,
+        }
         if size <= args.numpy_max:
             (ref, _), nsec, npeak = peak_traced(lambda: sinr_map_numpy(s))
-            row.update(np_s=nsec, np_rate=points * N_CELLS / nsec, np_peak_mb=npeak / 2**20,
-                       max_diff_db=float(np.max(np.abs(ref - m.sinr_db))))
+            row.update(
+                np_s=nsec,
+                np_rate=points * N_CELLS / nsec,
+                np_peak_mb=npeak / 2**20,
+                max_diff_db=float(np.max(np.abs(ref - m.sinr_db))),
+            )
         rows.append(row)
         print(f"done {size}^2", file=sys.stderr, flush=True)
     from rich.console import Console
     from rich.table import Table
 
     table = Table(title="Radio map (paper scenario, wrap-around on)")
-    for col in ("points", "skyroute s", "M point-cells/s", "peak MB (traced)", "process peak RSS MB",
-                "NumPy s", "NumPy M point-cells/s", "NumPy peak MB", "speed-up", "max |diff| dB"):
+    for col in (
+        "points",
+        "skyroute s",
+        "M point-cells/s",
+        "peak MB (traced)",
+        "process peak RSS MB",
+        "NumPy s",
+        "NumPy M point-cells/s",
+        "NumPy peak MB",
+        "speed-up",
+        "max |diff| dB",
+    ):
         table.add_column(col, justify="right")
     for r in rows:
         has_np = "np_s" in r
         table.add_row(
-            f"{r['size']}^2", f"{r['sky_s']:.3f}", f"{r['sky_rate'] / 1e6:.1f}", f"{r['sky_peak_mb']:.0f}",
+            f"{r['size']}^2",
+            f"{r['sky_s']:.3f}",
+            f"{r['sky_rate'] / 1e6:.1f}",
+            f"{r['sky_peak_mb']:.0f}",
             f"{r['rss_mb']:.0f}",
-            f"{r['np_s']:.2f}" if has_np else "-", f"{r['np_rate'] / 1e6:.1f}" if has_np else "-",
-            f"{r['np_peak_mb']:.0f}" if has_np else "-", f"{r['np_s'] / r['sky_s']:.1f}x" if has_np else "-",
+            f"{r['np_s']:.2f}" if has_np else "-",
+            f"{r['np_rate'] / 1e6:.1f}" if has_np else "-",
+            f"{r['np_peak_mb']:.0f}" if has_np else "-",
+            f"{r['np_s'] / r['sky_s']:.1f}x" if has_np else "-",
             f"{r['max_diff_db']:.1e}" if has_np else "-",
         )
     Console(width=160).print(table)

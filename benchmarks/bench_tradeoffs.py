@@ -31,8 +31,10 @@ def timed(fn, repeats):
 
 def corners(qm):
     served = np.argwhere(~qm.outage)
-    return (tuple(int(v) for v in served[np.argmin(served.sum(1))]),
-            tuple(int(v) for v in served[np.argmax(served.sum(1))]))
+    return (
+        tuple(int(v) for v in served[np.argmin(served.sum(1))]),
+        tuple(int(v) for v in served[np.argmax(served.sum(1))]),
+    )
 
 
 def main():
@@ -43,8 +45,11 @@ def main():
     skyroute.plan(correlated_outage((8, 8)), (0, 0), (7, 7), max_qod_s=100)
     maps = {
         "paper 61^2, full load": radio.compute(radio.Scenario.paper()).quality_map(),
-        "paper 61^2, load 0.407": radio.compute(radio.Scenario.paper().replace(
-            propagation={"interference_load": 0.407}, area={"origin_m": (-290.0, -270.0)})).quality_map(),
+        "paper 61^2, load 0.407": radio.compute(
+            radio.Scenario.paper().replace(
+                propagation={"interference_load": 0.407}, area={"origin_m": (-290.0, -270.0)}
+            )
+        ).quality_map(),
         "correlated 512^2": correlated_outage((512, 512), outage_share=0.45, correlation_cells=512 / 60, seed=512),
     }
     table = Table(title="Exact trade-offs (median of repeats)")
@@ -57,15 +62,22 @@ def main():
         table.add_row(name, f"full front {src} -> {dst}", f"{sec:.4f}", f"{len(front)} points", str(front[0].expanded))
         shortest = front[0]
         for bound_s in (5.0, shortest.max_qod_s / 2):
+
             def query():
                 try:
                     return skyroute.plan(qm, src, dst, max_qod_s=bound_s)
                 except skyroute.InfeasibleConstraintError as err:
                     return err
+
             sec, t = timed(query, repeats)
             result = str(t) if isinstance(t, Exception) else f"{t.length_m:.1f} m, longest outage {t.max_qod_s:.1f} s"
-            table.add_row(name, f"max_qod_s = {bound_s:.1f}", f"{sec:.4f}", result,
-                          "-" if isinstance(t, Exception) else str(t.expanded))
+            table.add_row(
+                name,
+                f"max_qod_s = {bound_s:.1f}",
+                f"{sec:.4f}",
+                result,
+                "-" if isinstance(t, Exception) else str(t.expanded),
+            )
     Console(width=170).print(table)
     return 0
 

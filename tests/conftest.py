@@ -6,7 +6,8 @@ import pytest
 from skyroute import QualityMap
 
 ROOT = Path(__file__).resolve().parents[1]
-MOVINGAI = ROOT.parent / "shared" / "data" / "movingai"
+DATA = Path(__file__).resolve().parent / "data"
+MOVINGAI = DATA / "movingai"
 
 
 @pytest.fixture

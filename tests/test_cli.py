@@ -25,8 +25,23 @@ def run(capsys, *args):
 
 
 def test_plan_on_a_saved_map_writes_json_and_png(capsys, tmp_path, map_file):
-    code, out, err = run(capsys, "plan", map_file, "--from", 5, 5, "--to", 55, 5, "--alpha", "inf",
-                         "--json", tmp_path / "t.json", "--png", tmp_path / "t.png")
+    code, out, err = run(
+        capsys,
+        "plan",
+        map_file,
+        "--from",
+        5,
+        5,
+        "--to",
+        55,
+        5,
+        "--alpha",
+        "inf",
+        "--json",
+        tmp_path / "t.json",
+        "--png",
+        tmp_path / "t.png",
+    )
     assert code == 0, err
     assert "QOR" in out and "0.00 %" in out
     doc = json.loads((tmp_path / "t.json").read_text())
@@ -36,9 +51,28 @@ def test_plan_on_a_saved_map_writes_json_and_png(capsys, tmp_path, map_file):
 
 
 def test_plan_with_cells_and_options(capsys, map_file, tmp_path):
-    code, out, _ = run(capsys, "plan", map_file, "--cells", "--from", 0, 0, "--to", 5, 0,
-                       "--algorithm", "dijkstra", "--model", "paper", "--alpha", "1.3", "--speed", 5,
-                       "--json", tmp_path / "p.json")
+    code, out, _ = run(
+        capsys,
+        "plan",
+        map_file,
+        "--cells",
+        "--from",
+        0,
+        0,
+        "--to",
+        5,
+        0,
+        "--algorithm",
+        "dijkstra",
+        "--model",
+        "paper",
+        "--alpha",
+        "1.3",
+        "--speed",
+        5,
+        "--json",
+        tmp_path / "p.json",
+    )
     assert code == 0
     doc = json.loads((tmp_path / "p.json").read_text())
     assert doc["inputs"]["model"] == "paper" and doc["inputs"]["speed_mps"] == 5.0
@@ -47,8 +81,9 @@ def test_plan_with_cells_and_options(capsys, map_file, tmp_path):
 def test_plan_on_a_movingai_map(capsys, tmp_path):
     path = tmp_path / "m.map"
     path.write_text("type octile\nheight 3\nwidth 3\nmap\n...\n.@.\n...\n")
-    code, out, _ = run(capsys, "plan", path, "--cells", "--from", 0, 0, "--to", 2, 2, "--alpha", "inf",
-                       "--no-corner-cutting")
+    code, out, _ = run(
+        capsys, "plan", path, "--cells", "--from", 0, 0, "--to", 2, 2, "--alpha", "inf", "--no-corner-cutting"
+    )
     assert code == 0 and "4.0 m" in out
 
 

@@ -15,8 +15,13 @@ from skyroute.radio import Scenario
 def test_parse_alphas_ranges_values_and_inf():
     assert parse_alphas("1:3:0.5,5,10,inf") == [1.0, 1.5, 2.0, 2.5, 3.0, 5.0, 10.0, math.inf]
     assert parse_alphas("2, 1, 2") == [1.0, 2.0]
-    for bad, msg in (("0.5", "at least 1"), ("1:2", "start:stop:step"), ("1:2:0", "must be positive"),
-                     ("1:inf:1", "finite ends"), ("", "empty")):
+    for bad, msg in (
+        ("0.5", "at least 1"),
+        ("1:2", "start:stop:step"),
+        ("1:2:0", "must be positive"),
+        ("1:inf:1", "finite ends"),
+        ("", "empty"),
+    ):
         with pytest.raises(InvalidInputError, match=msg):
             parse_alphas(bad)
 
@@ -59,13 +64,35 @@ def test_read_pairs_in_cells_and_metres(tmp_path, wall_map):
 def test_sweep_cli(tmp_path, wall_map, capsys):
     wall_map.save(tmp_path / "m.npz")
     (tmp_path / "p.csv").write_text("name,source_i,source_j,destination_i,destination_j\nx,0,0,7,0\n")
-    code = main(["sweep", "--map", str(tmp_path / "m.npz"), "--pairs", str(tmp_path / "p.csv"),
-                 "--alphas", "1:2:0.5,inf", "--out", str(tmp_path / "out")])
+    code = main(
+        [
+            "sweep",
+            "--map",
+            str(tmp_path / "m.npz"),
+            "--pairs",
+            str(tmp_path / "p.csv"),
+            "--alphas",
+            "1:2:0.5,inf",
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
     assert code == 0, capsys.readouterr().err
     assert len(list(csv.DictReader(open(tmp_path / "out" / "metrics.csv")))) == 2 * 2 * 4
     assert (tmp_path / "out" / "qor_pct.png").exists() and (tmp_path / "out" / "paths_x.png").exists()
-    code = main(["sweep", "--map", str(tmp_path / "m.npz"), "--pairs", str(tmp_path / "p.csv"),
-                 "--alphas", "0.3", "--out", str(tmp_path / "bad")])
+    code = main(
+        [
+            "sweep",
+            "--map",
+            str(tmp_path / "m.npz"),
+            "--pairs",
+            str(tmp_path / "p.csv"),
+            "--alphas",
+            "0.3",
+            "--out",
+            str(tmp_path / "bad"),
+        ]
+    )
     assert code == 1 and "alpha must be at least 1" in capsys.readouterr().err
 
 
@@ -91,17 +118,39 @@ def _metrics(out):
 
 
 def _get(rows, pair, algorithm, model, alpha):
-    return next(r for r in rows if (r["pair"], r["algorithm"], r["model"], r["alpha"]) == (pair, algorithm, model, alpha))
+    return next(
+        r for r in rows if (r["pair"], r["algorithm"], r["model"], r["alpha"]) == (pair, algorithm, model, alpha)
+    )
 
 
 def test_study_writes_report_metrics_and_figures(small_study):
     out, study = small_study
-    for name in ("report.md", "metrics.csv", "metrics.json", "fig_map.png", "fig2_pair1_paper.png",
-                 "fig3_pair2_additive.png", "fig4_length_m.png", "fig5_qor_pct.png", "fig6_max_qod.png"):
+    for name in (
+        "report.md",
+        "metrics.csv",
+        "metrics.json",
+        "fig_map.png",
+        "fig2_pair1_paper.png",
+        "fig3_pair2_additive.png",
+        "fig4_length_m.png",
+        "fig5_qor_pct.png",
+        "fig6_max_qod.png",
+    ):
         assert (out / name).stat().st_size > 0, name
     rows = _metrics(out)
-    assert set(rows[0]) >= {"pair", "algorithm", "model", "alpha", "length_m", "qor_pct", "max_qod", "outage_m",
-                            "outage_s", "max_qod_s", "expanded"}
+    assert set(rows[0]) >= {
+        "pair",
+        "algorithm",
+        "model",
+        "alpha",
+        "length_m",
+        "qor_pct",
+        "max_qod",
+        "outage_m",
+        "outage_s",
+        "max_qod_s",
+        "expanded",
+    }
     assert {r["alpha"] for r in rows} >= {"1", "1.1", "1.3", "2", "inf"}
     assert study.checks["problems"] == [] and study.checks["trajectories"] == len(study.runs)
 

@@ -94,8 +94,9 @@ def random_walk(draw):
     i, j = draw(st.integers(0, n - 1)), draw(st.integers(0, m - 1))
     cells = [(i, j)]
     for _ in range(draw(st.integers(0, 25))):
-        moves = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1)
-                 if (di or dj) and 0 <= i + di < n and 0 <= j + dj < m]
+        moves = [
+            (di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di or dj) and 0 <= i + di < n and 0 <= j + dj < m
+        ]
         di, dj = draw(st.sampled_from(moves))
         i, j = i + di, j + dj
         cells.append((i, j))

@@ -1,8 +1,8 @@
 """Blocked maps against the MovingAI benchmark's known optimal lengths."""
 
 import pytest
-
 from conftest import MOVINGAI
+
 from skyroute import NoPathError, QualityMap, plan
 from skyroute.io import read_movingai_scen
 

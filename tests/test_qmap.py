@@ -40,8 +40,12 @@ def test_cell_and_centre_are_inverse():
 @pytest.mark.parametrize("suffix", [".npz", ".npy", ".csv"])
 def test_save_and_load_round_trip(tmp_path, suffix):
     rng = np.random.default_rng(1)
-    qm = QualityMap.from_sinr(rng.normal(-2, 4, (7, 5)), resolution_m=10.0, threshold_db=-3.0,
-                              origin_m=(0.0, 0.0) if suffix == ".npy" else (250.0, 40.0))
+    qm = QualityMap.from_sinr(
+        rng.normal(-2, 4, (7, 5)),
+        resolution_m=10.0,
+        threshold_db=-3.0,
+        origin_m=(0.0, 0.0) if suffix == ".npy" else (250.0, 40.0),
+    )
     path = tmp_path / f"map{suffix}"
     qm.save(path)
     back = QualityMap.load(path)
@@ -126,8 +130,15 @@ def test_radio_map_npz_is_read_with_its_threshold(tmp_path):
     y = np.array([105.0, 115.0])
     sinr = np.array([[-4.0, 0.0], [1.0, -2.5], [3.0, -3.5]])
     scenario = {"quality": {"threshold_db": -2.0}}
-    np.savez(tmp_path / "r.npz", sinr_db=sinr, x_m=x, y_m=y, serving_cell=np.zeros((3, 2), int),
-             rsrp_dbm=sinr, scenario=np.array(json.dumps(scenario)))
+    np.savez(
+        tmp_path / "r.npz",
+        sinr_db=sinr,
+        x_m=x,
+        y_m=y,
+        serving_cell=np.zeros((3, 2), int),
+        rsrp_dbm=sinr,
+        scenario=np.array(json.dumps(scenario)),
+    )
     qm = QualityMap.load(tmp_path / "r.npz")
     assert qm.origin_m == (0.0, 100.0) and qm.resolution_m == 10.0 and qm.threshold_db == -2.0
     assert qm.outage.tolist() == [[True, False], [False, True], [False, True]]

@@ -1,21 +1,18 @@
 """The radio map against radio.md's check values, symmetry and an independent NumPy oracle."""
 
 import math
-import sys
 
 import numpy as np
 import pytest
-
 from conftest import ROOT
+from numpy_radio import sinr_map_numpy
+
 from skyroute import InvalidMapError, ScenarioError
 from skyroute.radio import Scenario, compute
 from skyroute.radio import antenna as ant
 from skyroute.radio import pathloss as pl
 from skyroute.radio.layout import hex19_sites, wrap_shifts
 from skyroute.radio.noise import noise_power_dbm
-
-sys.path.insert(0, str(ROOT / "benchmarks"))
-from numpy_radio import sinr_map_numpy  # noqa: E402
 
 DB = 0.01  # tolerance of the check values, dB
 
@@ -49,8 +46,10 @@ def test_terrestrial_two_slope_los_beyond_the_breakpoint():
 
 def test_other_scenarios_follow_their_annex_formulas():
     h, d, fc = 150.0, 400.0, 2.0
-    umi_los = max(32.45 + 20 * math.log10(fc) + 20 * math.log10(d),
-                  30.9 + (22.25 - 0.5 * math.log10(h)) * math.log10(d) + 20 * math.log10(fc))
+    umi_los = max(
+        32.45 + 20 * math.log10(fc) + 20 * math.log10(d),
+        30.9 + (22.25 - 0.5 * math.log10(h)) * math.log10(d) + 20 * math.log10(fc),
+    )
     assert pl.pathloss_db(pl.UMI_AV, True, d, d, h, 10.0, fc) == pytest.approx(umi_los, abs=1e-9)
     rma_los = max(23.9 - 1.8 * math.log10(h), 20) * math.log10(d) + 20 * math.log10(40 * math.pi * fc / 3)
     assert pl.pathloss_db(pl.RMA_AV, True, d, d, h, 35.0, fc) == pytest.approx(rma_los, abs=1e-9)
@@ -167,8 +166,9 @@ def test_without_wrap_around_the_edge_differs():
 
 @pytest.mark.parametrize("model", ["38.901-column", "38.901-element"])
 def test_kernel_agrees_with_the_numpy_implementation(model):
-    s = Scenario.paper().replace(area={"cells": (23, 17), "origin_m": (-800.0, 100.0), "resolution_m": 25.0},
-                                 antenna={"model": model})
+    s = Scenario.paper().replace(
+        area={"cells": (23, 17), "origin_m": (-800.0, 100.0), "resolution_m": 25.0}, antenna={"model": model}
+    )
     m = compute(s)
     ref, serving = sinr_map_numpy(s)
     assert np.max(np.abs(m.sinr_db - ref)) < 1e-9
@@ -196,8 +196,11 @@ def test_interference_load_and_height_list():
 
 
 def test_shadowing_and_probabilistic_los_are_seeded():
-    s = Scenario.paper().replace(area={"cells": (20, 20)}, ue={"height_m": 50.0},
-                                 propagation={"shadow_fading": True, "los": "probabilistic", "seed": 3})
+    s = Scenario.paper().replace(
+        area={"cells": (20, 20)},
+        ue={"height_m": 50.0},
+        propagation={"shadow_fading": True, "los": "probabilistic", "seed": 3},
+    )
     a, b = compute(s), compute(s)
     assert np.array_equal(a.sinr_db, b.sinr_db)
     c = compute(s.replace(propagation={"seed": 4}))

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-
 from oracles import csgraph_cost, mcp_cost
+
 from skyroute import InvalidInputError, NoPathError, QualityMap, evaluate, plan
 
 

@@ -58,9 +58,14 @@ def front_by_brute_force(mask, res, src, dst):
                 path.pop()
 
     walk([src], 0.0, 0.0)
-    return sorted(p for p in set((round(a, 9), round(b, 9)) for a, b in pairs)
-                  if not any(q[0] <= p[0] + 1e-9 and q[1] <= p[1] + 1e-9 and q != p
-                             for q in set((round(a, 9), round(b, 9)) for a, b in pairs)))
+    return sorted(
+        p
+        for p in set((round(a, 9), round(b, 9)) for a, b in pairs)
+        if not any(
+            q[0] <= p[0] + 1e-9 and q[1] <= p[1] + 1e-9 and q != p
+            for q in set((round(a, 9), round(b, 9)) for a, b in pairs)
+        )
+    )
 
 
 def run_bounded_shortest(mask, res, src, dst, bound, in_states):
@@ -203,8 +208,12 @@ def test_cspy_agrees_on_a_total_outage_bound():
                 if v == src or (i, j) == dst:
                     continue
                 out = 10.0 * step * (int(mask[i, j]) + int(mask[v])) / 2
-                g.add_edge(name.get((i, j), f"{i},{j}"), name.get(v, f"{v[0]},{v[1]}"),
-                           res_cost=np.array([1.0, out]), weight=10.0 * step)
+                g.add_edge(
+                    name.get((i, j), f"{i},{j}"),
+                    name.get(v, f"{v[0]},{v[1]}"),
+                    res_cost=np.array([1.0, out]),
+                    weight=10.0 * step,
+                )
     alg = cspy.BiDirectional(g, max_res=[100.0, bound], min_res=[0.0, 0.0], direction="forward", elementary=True)
     alg.run()
     t = plan(qm, src, dst, max_outage_m=bound)
@@ -234,18 +243,39 @@ def test_pareto_and_bounded_plan_cli(tmp_path, capsys):
     mask = np.zeros((5, 5), dtype=bool)
     mask[2, 0:4] = True
     QualityMap.from_outage(mask).save(tmp_path / "m.npz")
-    code = main(["pareto", str(tmp_path / "m.npz"), "--cells", "--from", "0", "0", "--to", "4", "0",
-                 "--csv", str(tmp_path / "f.csv"), "--json", str(tmp_path / "f.json"), "--png", str(tmp_path / "f.png")])
+    code = main(
+        [
+            "pareto",
+            str(tmp_path / "m.npz"),
+            "--cells",
+            "--from",
+            "0",
+            "0",
+            "--to",
+            "4",
+            "0",
+            "--csv",
+            str(tmp_path / "f.csv"),
+            "--json",
+            str(tmp_path / "f.json"),
+            "--png",
+            str(tmp_path / "f.png"),
+        ]
+    )
     assert code == 0, capsys.readouterr().err
     lines = (tmp_path / "f.csv").read_text().splitlines()
     assert lines[0].startswith("point,length_m,outage_m") and len(lines) == 3
     assert (tmp_path / "f.png").exists()
-    code = main(["plan", str(tmp_path / "m.npz"), "--cells", "--from", "0", "0", "--to", "4", "0", "--max-qod-s", "0.5"])
+    code = main(
+        ["plan", str(tmp_path / "m.npz"), "--cells", "--from", "0", "0", "--to", "4", "0", "--max-qod-s", "0.5"]
+    )
     assert code == 0 and "96.6 m" in capsys.readouterr().out
     wall = np.zeros((5, 5), dtype=bool)
     wall[2, :] = True
     QualityMap.from_outage(wall).save(tmp_path / "w.npz")
-    code = main(["plan", str(tmp_path / "w.npz"), "--cells", "--from", "0", "0", "--to", "4", "0", "--max-outage-s", "0.2"])
+    code = main(
+        ["plan", str(tmp_path / "w.npz"), "--cells", "--from", "0", "0", "--to", "4", "0", "--max-outage-s", "0.2"]
+    )
     err = capsys.readouterr().err
     assert code == 1 and "no path keeps the outage within 0.2 s at 10 m/s; the least reachable is 1.00 s" in err
 

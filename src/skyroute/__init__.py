@@ -4,6 +4,7 @@ The public names are declared here once; everything else is an implementation
 detail. The radio-map generator lives in :mod:`skyroute.radio`.
 """
 
+from ._version import __version__
 from .errors import (
     InfeasibleConstraintError,
     InvalidInputError,
@@ -17,9 +18,8 @@ from .planning import plan
 from .qmap import QualityMap
 from .tradeoffs import pareto
 
-__version__ = "0.1.0"
-
 __all__ = [
+    "__version__",
     "InfeasibleConstraintError",
     "InvalidInputError",
     "InvalidMapError",

@@ -241,8 +241,17 @@ def evaluate(qm: QualityMap, cells, *, speed_mps: float = DEFAULT_SPEED_MPS, alp
     alpha = parse_alpha(alpha)
     speed = check_speed(speed_mps)
     path = _check_path(qm, cells)
-    return build_trajectory(qm, path, speed_mps=speed, alpha=alpha, cost=None, expanded=0,
-                            algorithm=None, model="additive", corner_cutting=True)
+    return build_trajectory(
+        qm,
+        path,
+        speed_mps=speed,
+        alpha=alpha,
+        cost=None,
+        expanded=0,
+        algorithm=None,
+        model="additive",
+        corner_cutting=True,
+    )
 
 
 def build_trajectory(qm, path, *, speed_mps, alpha, cost, expanded, algorithm, model, corner_cutting, extra=None):

@@ -88,16 +88,22 @@ def plan(
     >>> round(t.length_m, 1), t.qor_pct
     (96.6, 0.0)
     """
-    bounds = dict(max_qod=max_qod, max_qod_s=max_qod_s, max_outage_s=max_outage_s, max_outage_m=max_outage_m,
-                  max_qor_pct=max_qor_pct)
+    bounds = dict(
+        max_qod=max_qod,
+        max_qod_s=max_qod_s,
+        max_outage_s=max_outage_s,
+        max_outage_m=max_outage_m,
+        max_qor_pct=max_qor_pct,
+    )
     if any(v is not None for v in bounds.values()):
         from .tradeoffs import constrained_plan
 
         if parse_alpha(alpha) != 1.0:
-            raise InvalidInputError("with an outage bound the plan is the shortest path that meets it; "
-                                    "alpha does not apply (leave it at 1).")
-        return constrained_plan(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed_mps,
-                                **bounds)
+            raise InvalidInputError(
+                "with an outage bound the plan is the shortest path that meets it; "
+                "alpha does not apply (leave it at 1)."
+            )
+        return constrained_plan(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed_mps, **bounds)
     alpha = parse_alpha(alpha)
     speed = check_speed(speed_mps)
     result = grid_path(

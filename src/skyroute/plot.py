@@ -41,15 +41,19 @@ def draw_map(ax, qm: QualityMap) -> None:
     """Draw `qm` on `ax`: served cells grey, outage cells black, axes in metres."""
     image = np.where(qm.outage, 0.0, _SERVED_GREY)
     x0, x1, y0, y1 = qm.extent_m
-    ax.imshow(image.T, origin="lower", extent=(x0, x1, y0, y1), cmap="gray", vmin=0, vmax=1,
-              interpolation="nearest")
+    ax.imshow(image.T, origin="lower", extent=(x0, x1, y0, y1), cmap="gray", vmin=0, vmax=1, interpolation="nearest")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
 
 
-def plot_paths(qm: QualityMap, trajectories: Sequence[Trajectory], labels: Sequence[str] | None = None,
-               title: str | None = None, ax=None):
+def plot_paths(
+    qm: QualityMap,
+    trajectories: Sequence[Trajectory],
+    labels: Sequence[str] | None = None,
+    title: str | None = None,
+    ax=None,
+):
     """Draw trajectories over the map; returns the figure.
 
     Each path is a line through its cell centres, with the source marked by a
@@ -64,8 +68,14 @@ def plot_paths(qm: QualityMap, trajectories: Sequence[Trajectory], labels: Seque
     for n, t in enumerate(trajectories):
         label = labels[n] if labels else f"alpha = {alpha_label(t.alpha)}"
         style = ("-", "--", "-.", ":")[n % 4]
-        ax.plot(t.waypoints_m[:, 0], t.waypoints_m[:, 1], style, color=_PATH_COLOURS[n % len(_PATH_COLOURS)],
-                lw=2.0, label=f"{label}: {t.length_m:.0f} m, QOR {t.qor_pct:.1f} %")
+        ax.plot(
+            t.waypoints_m[:, 0],
+            t.waypoints_m[:, 1],
+            style,
+            color=_PATH_COLOURS[n % len(_PATH_COLOURS)],
+            lw=2.0,
+            label=f"{label}: {t.length_m:.0f} m, QOR {t.qor_pct:.1f} %",
+        )
     if trajectories:
         s, d = trajectories[0].waypoints_m[0], trajectories[0].waypoints_m[-1]
         ax.plot(*s, "o", color="white", mec="black", ms=9, zorder=5)
@@ -104,8 +114,15 @@ def plot_radio_map(radio_map, ax=None):
     threshold = s.quality.threshold_db
     outage = (radio_map.sinr_db < threshold).T.astype(float)
     ax.contourf(radio_map.x_m, radio_map.y_m, outage, levels=[0.5, 1.5], colors="none", hatches=["///"])
-    ax.contour(radio_map.x_m, radio_map.y_m, radio_map.sinr_db.T, levels=[threshold], colors="white", linewidths=1.0,
-               linestyles="solid")
+    ax.contour(
+        radio_map.x_m,
+        radio_map.y_m,
+        radio_map.sinr_db.T,
+        levels=[threshold],
+        colors="white",
+        linewidths=1.0,
+        linestyles="solid",
+    )
     # Sites, with their wrap-around copies, that fall inside the area.
     isd = s.network.isd_m
     arrow = 0.15 * isd
@@ -114,8 +131,12 @@ def plot_radio_map(radio_map, ax=None):
             if extent[0] <= sx <= extent[1] and extent[2] <= sy <= extent[3]:
                 ax.plot(sx, sy, "^", color="red", mec="white", ms=9)
                 for b in s.network.sector_boresights_deg:
-                    ax.annotate("", xy=(sx + arrow * math.cos(math.radians(b)), sy + arrow * math.sin(math.radians(b))),
-                                xytext=(sx, sy), arrowprops={"arrowstyle": "->", "color": "red", "lw": 1.2})
+                    ax.annotate(
+                        "",
+                        xy=(sx + arrow * math.cos(math.radians(b)), sy + arrow * math.sin(math.radians(b))),
+                        xytext=(sx, sy),
+                        arrowprops={"arrowstyle": "->", "color": "red", "lw": 1.2},
+                    )
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_xlabel("x (m)")
@@ -146,20 +167,32 @@ def plot_metric_curves(runs, metric: str, ylabel: str, *, algorithms=("dijkstra"
         for p_idx, pair in enumerate(pairs):
             colour = _PATH_COLOURS[p_idx % len(_PATH_COLOURS)]
             for model in models:
-                sel = [r for r in runs if r.pair == pair and r.model == model and r.algorithm == algorithm
-                       and r.trajectory is not None]
+                sel = [
+                    r
+                    for r in runs
+                    if r.pair == pair and r.model == model and r.algorithm == algorithm and r.trajectory is not None
+                ]
                 finite = sorted((r.alpha, getattr(r.trajectory, metric)) for r in sel if math.isfinite(r.alpha))
                 if finite:
                     a, v = zip(*finite)
                     # Metrics change in jumps between the alphas of the grid: steps, not slopes.
-                    ax.plot(a, v, _MODEL_STYLES.get(model, "-"), color=colour, lw=1.6, drawstyle="steps-post",
-                            label=f"{pair}, {model} model")
+                    ax.plot(
+                        a,
+                        v,
+                        _MODEL_STYLES.get(model, "-"),
+                        color=colour,
+                        lw=1.6,
+                        drawstyle="steps-post",
+                        label=f"{pair}, {model} model",
+                    )
                 inf = [getattr(r.trajectory, metric) for r in sel if math.isinf(r.alpha)]
                 if inf:
                     ax.axhline(inf[0], color=colour, ls=":", lw=1.0)
         ax.set_title(f"({'ab'[list(algorithms).index(algorithm)]}) {_ALGORITHM_TITLES.get(algorithm, algorithm)}")
         ax.set_xscale("log")
-        ticks = [t for t in (1, 1.5, 2, 3, 5, 10, 20, 50, 100) if t <= max(r.alpha for r in runs if math.isfinite(r.alpha))]
+        ticks = [
+            t for t in (1, 1.5, 2, 3, 5, 10, 20, 50, 100) if t <= max(r.alpha for r in runs if math.isfinite(r.alpha))
+        ]
         ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
         ax.minorticks_off()
         ax.set_xlabel("biasing factor alpha (log scale; dotted: alpha = inf)")
@@ -197,21 +230,42 @@ def plot_front(front, sweeps: dict | None = None, ax=None):
         fig, ax = plt.subplots(figsize=(7.0, 5.0))
     else:
         fig = ax.figure
-    ax.step([t.outage_s for t in front], [t.length_m for t in front], "-o", where="post", color="black", ms=4,
-             lw=1.2, label=f"Pareto front ({len(front)} points)")
+    ax.step(
+        [t.outage_s for t in front],
+        [t.length_m for t in front],
+        "-o",
+        where="post",
+        color="black",
+        ms=4,
+        lw=1.2,
+        label=f"Pareto front ({len(front)} points)",
+    )
     markers = ("s", "^", "D", "v", "P", "X")
     for n, (label, trajs) in enumerate((sweeps or {}).items()):
         if not trajs:
             continue
-        ax.plot([t.outage_s for t in trajs], [t.length_m for t in trajs], markers[n % len(markers)], ms=7, mfc="none",
-                color=_PATH_COLOURS[n % len(_PATH_COLOURS)], label=label)
+        ax.plot(
+            [t.outage_s for t in trajs],
+            [t.length_m for t in trajs],
+            markers[n % len(markers)],
+            ms=7,
+            mfc="none",
+            color=_PATH_COLOURS[n % len(_PATH_COLOURS)],
+            label=label,
+        )
         # One label per distinct point, listing every alpha that lands on it.
         points = {}
         for t in trajs:
             points.setdefault((round(t.outage_s, 9), round(t.length_m, 9)), []).append(alpha_label(t.alpha))
         for (x, y), alphas in points.items():
-            ax.annotate(", ".join(alphas), (x, y), xytext=(4, 3 + 8 * n), textcoords="offset points",
-                        fontsize=7, color=_PATH_COLOURS[n % len(_PATH_COLOURS)])
+            ax.annotate(
+                ", ".join(alphas),
+                (x, y),
+                xytext=(4, 3 + 8 * n),
+                textcoords="offset points",
+                fontsize=7,
+                color=_PATH_COLOURS[n % len(_PATH_COLOURS)],
+            )
     ax.set_xlabel(f"time in outage (s) at {front[0].speed_mps:g} m/s" if front else "time in outage (s)")
     ax.set_ylabel("path length (m)")
     ax.grid(alpha=0.3)

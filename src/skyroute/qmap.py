@@ -119,8 +119,7 @@ class QualityMap:
         if bad.any():
             i, j = np.argwhere(bad)[0]
             raise InvalidMapError(
-                f"the SINR map has {int(bad.sum())} NaN or infinite values; "
-                f"the first is at cell ({i}, {j})."
+                f"the SINR map has {int(bad.sum())} NaN or infinite values; the first is at cell ({i}, {j})."
             )
         threshold = float(threshold_db)
         if not math.isfinite(threshold):
@@ -207,8 +206,7 @@ class QualityMap:
         n, m = self.shape
         if not (0 <= i < n and 0 <= j < m):
             raise InvalidInputError(
-                f"the {name} ({i}, {j}) is outside the map, whose cells are "
-                f"(0..{n - 1}, 0..{m - 1})."
+                f"the {name} ({i}, {j}) is outside the map, whose cells are (0..{n - 1}, 0..{m - 1})."
             )
         return i, j
 
@@ -220,7 +218,9 @@ class QualityMap:
 
     # -- files ------------------------------------------------------------
     @classmethod
-    def load(cls, path: str | os.PathLike, threshold_db: float | None = None, resolution_m: float | None = None) -> QualityMap:
+    def load(
+        cls, path: str | os.PathLike, threshold_db: float | None = None, resolution_m: float | None = None
+    ) -> QualityMap:
         """Read a map file; the format follows the suffix.
 
         Parameters
@@ -245,8 +245,11 @@ class QualityMap:
         res = 10.0 if resolution_m is None else resolution_m
         try:
             if suffix == ".map":
-                return cls.from_outage(_io.read_movingai_map(path), resolution_m=1.0 if resolution_m is None else resolution_m,
-                                       metadata={"source": str(path)})
+                return cls.from_outage(
+                    _io.read_movingai_map(path),
+                    resolution_m=1.0 if resolution_m is None else resolution_m,
+                    metadata={"source": str(path)},
+                )
             if suffix == ".csv":
                 sinr, file_res, origin = _io.read_csv_grid(path)
                 return cls.from_sinr(
@@ -277,7 +280,12 @@ class QualityMap:
         meta = {"source": str(path)}
         if array.dtype == bool:
             return cls.from_outage(array, resolution_m=res, metadata=meta)
-        return cls.from_sinr(array, resolution_m=res, threshold_db=DEFAULT_THRESHOLD_DB if threshold_db is None else threshold_db, metadata=meta)
+        return cls.from_sinr(
+            array,
+            resolution_m=res,
+            threshold_db=DEFAULT_THRESHOLD_DB if threshold_db is None else threshold_db,
+            metadata=meta,
+        )
 
     @classmethod
     def _load_npz(cls, path: Path, threshold_db: float | None) -> QualityMap:
@@ -294,7 +302,9 @@ class QualityMap:
                 origin = tuple(float(v) for v in data["origin_m"])
                 if "sinr_db" in keys:
                     stored = float(data["threshold_db"])
-                    return cls.from_sinr(data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta)
+                    return cls.from_sinr(
+                        data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta
+                    )
                 return cls.from_outage(data["outage"], res, origin, meta)
             if {"sinr_db", "x_m", "y_m"} <= keys:
                 # A radio map written by `skyroute map`: cell centres on regular axes.
@@ -307,8 +317,11 @@ class QualityMap:
                 if "scenario" in keys:
                     meta["scenario"] = scenario
                 return cls.from_sinr(
-                    data["sinr_db"], res, stored if threshold_db is None else threshold_db,
-                    (float(x[0]) - res / 2, float(y[0]) - res / 2), meta,
+                    data["sinr_db"],
+                    res,
+                    stored if threshold_db is None else threshold_db,
+                    (float(x[0]) - res / 2, float(y[0]) - res / 2),
+                    meta,
                 )
         raise InvalidMapError(f"{path}: the .npz holds neither a quality map nor a radio map.")
 
@@ -335,13 +348,11 @@ class QualityMap:
             if self.sinr_db is not None:
                 arrays["sinr_db"] = self.sinr_db
                 arrays["threshold_db"] = np.array(self.threshold_db)
-            with atomic_path(path) as tmp:
-                with open(tmp, "wb") as f:
-                    np.savez_compressed(f, **arrays)
+            with atomic_path(path) as tmp, open(tmp, "wb") as f:
+                np.savez_compressed(f, **arrays)
         elif suffix == ".npy":
-            with atomic_path(path) as tmp:
-                with open(tmp, "wb") as f:
-                    np.save(f, self.sinr_db if self.sinr_db is not None else self.outage)
+            with atomic_path(path) as tmp, open(tmp, "wb") as f:
+                np.save(f, self.sinr_db if self.sinr_db is not None else self.outage)
         elif suffix == ".csv":
             if self.sinr_db is None:
                 raise InvalidMapError(

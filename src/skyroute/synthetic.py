@@ -49,6 +49,13 @@ def correlated_outage(
     rng = np.random.default_rng(seed)
     field = gaussian_filter(rng.standard_normal(shape), correlation_cells, mode="wrap")
     cut = np.quantile(field, outage_share) if 0 < outage_share < 1 else (np.inf if outage_share == 1 else -np.inf)
-    return QualityMap.from_outage(field < cut, resolution_m=resolution_m,
-                                  metadata={"synthetic": "correlated_outage", "seed": seed,
-                                            "outage_share": outage_share, "correlation_cells": correlation_cells})
+    return QualityMap.from_outage(
+        field < cut,
+        resolution_m=resolution_m,
+        metadata={
+            "synthetic": "correlated_outage",
+            "seed": seed,
+            "outage_share": outage_share,
+            "correlation_cells": correlation_cells,
+        },
+    )

@@ -33,8 +33,7 @@ from ._memory import check_allocation
 from .errors import InfeasibleConstraintError, InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
-from .search import padded_classes
-from .search import _labels
+from .search import _labels, padded_classes
 
 __all__ = ["pareto", "constrained_plan", "CONSTRAINTS"]
 
@@ -57,13 +56,23 @@ def _prepare(qm: QualityMap, source, destination):
 def _trajectory(qm, lnode, lparent, x, width, speed, model, corner_cutting, expanded):
     flat = _labels.label_path(lnode, lparent, x)
     cells = np.column_stack([flat // width - 1, flat % width - 1])
-    t = build_trajectory(qm, cells, speed_mps=speed, alpha=1.0, cost=None, expanded=expanded,
-                         algorithm="boa*", model=model, corner_cutting=corner_cutting)
+    t = build_trajectory(
+        qm,
+        cells,
+        speed_mps=speed,
+        alpha=1.0,
+        cost=None,
+        expanded=expanded,
+        algorithm="boa*",
+        model=model,
+        corner_cutting=corner_cutting,
+    )
     return t
 
 
-def pareto(qm: QualityMap, source, destination, *, corner_cutting: bool = True,
-           speed_mps: float = DEFAULT_SPEED_MPS) -> list[Trajectory]:
+def pareto(
+    qm: QualityMap, source, destination, *, corner_cutting: bool = True, speed_mps: float = DEFAULT_SPEED_MPS
+) -> list[Trajectory]:
     """The Pareto front of (path length, outage distance) from `source` to `destination`.
 
     Parameters
@@ -97,7 +106,8 @@ def pareto(qm: QualityMap, source, destination, *, corner_cutting: bool = True,
     src, dst, cls, width, p_src, p_dst = _prepare(qm, source, destination)
     h2 = _labels.outage_distance_to(cls, width, p_dst, float(qm.resolution_m), bool(corner_cutting))
     sols, lnode, lparent, lc, n_labels = _labels.label_search(
-        cls, width, p_src, p_dst, float(qm.resolution_m), _labels.MODE_PARETO, 0.0, h2, bool(corner_cutting))
+        cls, width, p_src, p_dst, float(qm.resolution_m), _labels.MODE_PARETO, 0.0, h2, bool(corner_cutting)
+    )
     return [_trajectory(qm, lnode, lparent, x, width, speed, "pareto", corner_cutting, int(n_labels)) for x in sols]
 
 
@@ -113,8 +123,9 @@ def _check_bound(name, value):
 
 def _run_search(qm, src, dst, cls, width, p_src, p_dst, mode, bound, corner_cutting):
     zeros = np.zeros(cls.size)
-    return _labels.label_search(cls, width, p_src, p_dst, float(qm.resolution_m), mode, bound, zeros,
-                                bool(corner_cutting))
+    return _labels.label_search(
+        cls, width, p_src, p_dst, float(qm.resolution_m), mode, bound, zeros, bool(corner_cutting)
+    )
 
 
 def _least_run(qm, src, dst, cls, width, p_src, p_dst, mode, corner_cutting, upper):
@@ -138,9 +149,19 @@ def _least_run(qm, src, dst, cls, width, p_src, p_dst, mode, corner_cutting, upp
     return hi
 
 
-def constrained_plan(qm: QualityMap, source, destination, *, max_qod=None, max_qod_s=None, max_outage_s=None,
-                     max_outage_m=None, max_qor_pct=None, corner_cutting: bool = True,
-                     speed_mps: float = DEFAULT_SPEED_MPS) -> Trajectory:
+def constrained_plan(
+    qm: QualityMap,
+    source,
+    destination,
+    *,
+    max_qod=None,
+    max_qod_s=None,
+    max_outage_s=None,
+    max_outage_m=None,
+    max_qor_pct=None,
+    corner_cutting: bool = True,
+    speed_mps: float = DEFAULT_SPEED_MPS,
+) -> Trajectory:
     """The shortest path that meets every bound given; see the module docstring for the method.
 
     Raises
@@ -152,15 +173,24 @@ def constrained_plan(qm: QualityMap, source, destination, *, max_qod=None, max_q
         ``max_qod_s``) combined with another bound.
     """
     speed = check_speed(speed_mps)
-    bounds = {k: _check_bound(k, v) for k, v in dict(max_qod=max_qod, max_qod_s=max_qod_s, max_outage_s=max_outage_s,
-                                                      max_outage_m=max_outage_m, max_qor_pct=max_qor_pct).items()
-              if v is not None}
+    bounds = {
+        k: _check_bound(k, v)
+        for k, v in dict(
+            max_qod=max_qod,
+            max_qod_s=max_qod_s,
+            max_outage_s=max_outage_s,
+            max_outage_m=max_outage_m,
+            max_qor_pct=max_qor_pct,
+        ).items()
+        if v is not None
+    }
     if not bounds:
         raise InvalidInputError("constrained_plan needs at least one bound.")
     run_bounds = [k for k in ("max_qod", "max_qod_s") if k in bounds]
     if run_bounds and len(bounds) > 1:
-        raise InvalidInputError("a bound on the longest outage (max_qod or max_qod_s) cannot be combined with "
-                                "another bound; give it alone.")
+        raise InvalidInputError(
+            "a bound on the longest outage (max_qod or max_qod_s) cannot be combined with another bound; give it alone."
+        )
     src, dst, cls, width, p_src, p_dst = _prepare(qm, source, destination)
     if run_bounds:
         key = run_bounds[0]
@@ -168,18 +198,21 @@ def constrained_plan(qm: QualityMap, source, destination, *, max_qod=None, max_q
             mode, bound = _labels.MODE_RUN_STATES, float(math.floor(bounds[key] + 1e-9))
         else:
             mode, bound = _labels.MODE_RUN_M, bounds[key] * speed
-        sols, lnode, lparent, lc, n_labels = _run_search(qm, src, dst, cls, width, p_src, p_dst, mode, bound,
-                                                         corner_cutting)
+        sols, lnode, lparent, lc, n_labels = _run_search(
+            qm, src, dst, cls, width, p_src, p_dst, mode, bound, corner_cutting
+        )
         if not len(sols):
             upper = qm.shape[0] * qm.shape[1] * (1 if key == "max_qod" else 2 * qm.resolution_m)
             least = _least_run(qm, src, dst, cls, width, p_src, p_dst, mode, corner_cutting, upper)
             if key == "max_qod":
                 raise InfeasibleConstraintError(
                     f"no path keeps every outage run within {bounds[key]:g} states; the least reachable is "
-                    f"{least:g} states.")
+                    f"{least:g} states."
+                )
             raise InfeasibleConstraintError(
                 f"no path keeps every outage run within {bounds[key]:g} s at {speed:g} m/s; the least reachable "
-                f"is {least / speed:.2f} s.")
+                f"is {least / speed:.2f} s."
+            )
         return _trajectory(qm, lnode, lparent, sols[0], width, speed, "constrained", corner_cutting, int(n_labels))
     front = pareto(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed)
     limit_m = min(bounds.get("max_outage_m", math.inf), bounds.get("max_outage_s", math.inf) * speed)
@@ -191,10 +224,13 @@ def constrained_plan(qm: QualityMap, source, destination, *, max_qod=None, max_q
         if "max_outage_s" in bounds and bounds["max_outage_s"] * speed <= bounds.get("max_outage_m", math.inf):
             raise InfeasibleConstraintError(
                 f"no path keeps the outage within {bounds['max_outage_s']:g} s at {speed:g} m/s; the least reachable "
-                f"is {least_out / speed:.2f} s.")
+                f"is {least_out / speed:.2f} s."
+            )
         raise InfeasibleConstraintError(
-            f"no path keeps the outage within {limit_m:g} m; the least reachable is {least_out:.1f} m.")
+            f"no path keeps the outage within {limit_m:g} m; the least reachable is {least_out:.1f} m."
+        )
     best_qor = min(t.qor_pct for t in front if t.outage_m <= limit_m + 1e-9)
     raise InfeasibleConstraintError(
         f"no path on the length-outage Pareto front keeps the QOR within {bounds['max_qor_pct']:g} %; the least "
-        f"reachable there is {best_qor:.2f} %.")
+        f"reachable there is {best_qor:.2f} %."
+    )

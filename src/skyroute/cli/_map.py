@@ -30,7 +30,9 @@ def _out_path(out: Path, height_m: float, several: bool) -> Path:
 def map_command(
     scenario: str = typer.Option("paper", "--scenario", help="'paper' or a scenario .toml file."),
     height: float = typer.Option(None, "--height", help="UAV height in metres (default: the scenario's)."),
-    out: Path = typer.Option(..., "--out", help="Output .npz (one per height, suffixed, if the scenario lists several)."),
+    out: Path = typer.Option(
+        ..., "--out", help="Output .npz (one per height, suffixed, if the scenario lists several)."
+    ),
     png: Path = typer.Option(None, "--png", help="Draw the SINR map, outage cells, sites and boresights."),
 ) -> None:
     """Compute the aerial SINR map of a scenario and print its summary."""
@@ -62,10 +64,18 @@ def map_command(
 
                 save_figure(plot_radio_map(radio_map), _out_path(png, h, len(heights) > 1))
             sm = radio_map.summary()
-            table.add_row(f"{h:g} m", f"{sm['sinr_p5_db']:.2f} dB", f"{sm['sinr_p50_db']:.2f} dB",
-                          f"{sm['sinr_p95_db']:.2f} dB", f"{100 * sm['outage_share']:.1f} %", str(path))
+            table.add_row(
+                f"{h:g} m",
+                f"{sm['sinr_p5_db']:.2f} dB",
+                f"{sm['sinr_p50_db']:.2f} dB",
+                f"{sm['sinr_p95_db']:.2f} dB",
+                f"{100 * sm['outage_share']:.1f} %",
+                str(path),
+            )
     console.print(table)
     ant = s.antenna
-    console.print(f"antenna: {ant.model}, {ant.elements} element(s), {ant.spacing_wavelengths:g} wavelength, "
-                  f"{ant.electrical_tilt_deg:g} deg electrical and {ant.mechanical_tilt_deg:g} deg mechanical tilt; "
-                  f"{s.propagation.scenario}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}")
+    console.print(
+        f"antenna: {ant.model}, {ant.elements} element(s), {ant.spacing_wavelengths:g} wavelength, "
+        f"{ant.electrical_tilt_deg:g} deg electrical and {ant.mechanical_tilt_deg:g} deg mechanical tilt; "
+        f"{s.propagation.scenario}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}"
+    )

@@ -19,7 +19,9 @@ _OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
 def pareto_command(
     map_file: Path = typer.Argument(..., help="Map file: .npz, .npy, .csv or MovingAI .map."),
     source: tuple[float, float] = typer.Option(..., "--from", help="Source x y in metres (cells with --cells)."),
-    destination: tuple[float, float] = typer.Option(..., "--to", help="Destination x y in metres (cells with --cells)."),
+    destination: tuple[float, float] = typer.Option(
+        ..., "--to", help="Destination x y in metres (cells with --cells)."
+    ),
     cells: bool = typer.Option(False, "--cells", help="Read --from and --to as cell indices i j."),
     speed: float = typer.Option(10.0, "--speed", help="Flight speed for the time metrics, m/s."),
     csv_file: Path = typer.Option(None, "--csv", help="Write the front as CSV."),
@@ -44,8 +46,15 @@ def pareto_command(
     for col in ("#", "length m", "outage m", "outage s", "longest outage s", "QOR %", "max QOD"):
         table.add_column(col, justify="right")
     for n, t in enumerate(front):
-        table.add_row(str(n), f"{t.length_m:.1f}", f"{t.outage_m:.1f}", f"{t.outage_s:.1f}", f"{t.max_qod_s:.1f}",
-                      f"{t.qor_pct:.1f}", str(t.max_qod))
+        table.add_row(
+            str(n),
+            f"{t.length_m:.1f}",
+            f"{t.outage_m:.1f}",
+            f"{t.outage_s:.1f}",
+            f"{t.max_qod_s:.1f}",
+            f"{t.qor_pct:.1f}",
+            str(t.max_qod),
+        )
     Console().print(table)
     columns = ("point", "length_m", "outage_m", "outage_s", "max_qod_s", "qor_pct", "max_qod", "n_states")
     if csv_file is not None:
@@ -53,11 +62,23 @@ def pareto_command(
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(columns)
         for n, t in enumerate(front):
-            w.writerow([n, f"{t.length_m:.6f}", f"{t.outage_m:.6f}", f"{t.outage_s:.6f}", f"{t.max_qod_s:.6f}",
-                        f"{t.qor_pct:.6f}", t.max_qod, t.n_states])
+            w.writerow(
+                [
+                    n,
+                    f"{t.length_m:.6f}",
+                    f"{t.outage_m:.6f}",
+                    f"{t.outage_s:.6f}",
+                    f"{t.max_qod_s:.6f}",
+                    f"{t.qor_pct:.6f}",
+                    t.max_qod,
+                    t.n_states,
+                ]
+            )
         write_text(csv_file, buf.getvalue())
     if json_file is not None:
-        write_text(json_file, json.dumps({"map": str(map_file), "front": [t.to_dict() for t in front]}, indent=1) + "\n")
+        write_text(
+            json_file, json.dumps({"map": str(map_file), "front": [t.to_dict() for t in front]}, indent=1) + "\n"
+        )
     if png_file is not None:
         from ..plot import plot_front, save_figure
 
@@ -67,7 +88,9 @@ def pareto_command(
                 points = []
                 for alpha in _OVERLAY_ALPHAS:
                     try:
-                        points.append(plan(qm, src, dst, alpha=alpha, model=model, algorithm=algorithm, speed_mps=speed))
+                        points.append(
+                            plan(qm, src, dst, alpha=alpha, model=model, algorithm=algorithm, speed_mps=speed)
+                        )
                     except NoPathError:
                         pass
                 sweeps[f"{model} model, {algorithm}"] = points

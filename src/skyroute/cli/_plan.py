@@ -49,23 +49,43 @@ def cell_arg(qm: QualityMap, values: tuple[float, float], as_cells: bool, name: 
 @app.command("plan")
 def plan_command(
     map_file: Path = typer.Argument(..., help="Map file: .npz, .npy, .csv or MovingAI .map."),
-    source: tuple[float, float] = typer.Option(..., "--from", help="Source x y in metres of the map frame (cells with --cells)."),
-    destination: tuple[float, float] = typer.Option(..., "--to", help="Destination x y in metres (cells with --cells)."),
+    source: tuple[float, float] = typer.Option(
+        ..., "--from", help="Source x y in metres of the map frame (cells with --cells)."
+    ),
+    destination: tuple[float, float] = typer.Option(
+        ..., "--to", help="Destination x y in metres (cells with --cells)."
+    ),
     cells: bool = typer.Option(False, "--cells", help="Read --from and --to as cell indices i j."),
     alpha: str = typer.Option("1.0", "--alpha", help="Biasing factor of outage cells, >= 1, or 'inf'."),
     algorithm: str = typer.Option("astar", "--algorithm", help="astar or dijkstra."),
     model: str = typer.Option("additive", "--model", help="additive (exact trade-off) or paper (eqs. 10-13)."),
-    no_corner_cutting: bool = typer.Option(False, "--no-corner-cutting", help="Forbid diagonal steps next to impassable cells."),
+    no_corner_cutting: bool = typer.Option(
+        False, "--no-corner-cutting", help="Forbid diagonal steps next to impassable cells."
+    ),
     speed: float = typer.Option(DEFAULT_SPEED_MPS, "--speed", help="Flight speed for the time metrics, m/s."),
-    threshold: float = typer.Option(None, "--threshold", help="SINR threshold in dB for maps with SINR (default: the map's, else -3)."),
-    resolution: float = typer.Option(None, "--resolution", help="Cell side in metres for formats without one (default 10; 1 for .map)."),
+    threshold: float = typer.Option(
+        None, "--threshold", help="SINR threshold in dB for maps with SINR (default: the map's, else -3)."
+    ),
+    resolution: float = typer.Option(
+        None, "--resolution", help="Cell side in metres for formats without one (default 10; 1 for .map)."
+    ),
     json_file: Path = typer.Option(None, "--json", help="Write the trajectory and its metrics as JSON."),
     png_file: Path = typer.Option(None, "--png", help="Draw the map with the path."),
-    max_qod: float = typer.Option(None, "--max-qod", help="Shortest path whose outage runs last at most this many states."),
-    max_qod_s: float = typer.Option(None, "--max-qod-s", help="Shortest path whose outage runs last at most this many seconds."),
-    max_outage_s: float = typer.Option(None, "--max-outage-s", help="Shortest path with at most this much outage time, s."),
-    max_outage_m: float = typer.Option(None, "--max-outage-m", help="Shortest path with at most this much outage distance, m."),
-    max_qor_pct: float = typer.Option(None, "--max-qor-pct", help="Shortest path (on the length-outage front) with QOR at most this, %."),
+    max_qod: float = typer.Option(
+        None, "--max-qod", help="Shortest path whose outage runs last at most this many states."
+    ),
+    max_qod_s: float = typer.Option(
+        None, "--max-qod-s", help="Shortest path whose outage runs last at most this many seconds."
+    ),
+    max_outage_s: float = typer.Option(
+        None, "--max-outage-s", help="Shortest path with at most this much outage time, s."
+    ),
+    max_outage_m: float = typer.Option(
+        None, "--max-outage-m", help="Shortest path with at most this much outage distance, m."
+    ),
+    max_qor_pct: float = typer.Option(
+        None, "--max-qor-pct", help="Shortest path (on the length-outage front) with QOR at most this, %."
+    ),
 ) -> None:
     """Plan one quality-aware flight and print its metrics.
 
@@ -76,9 +96,21 @@ def plan_command(
     qm = QualityMap.load(map_file, threshold_db=threshold, resolution_m=resolution)
     src = cell_arg(qm, source, cells, "source")
     dst = cell_arg(qm, destination, cells, "destination")
-    t = plan_flight(qm, src, dst, alpha=alpha, algorithm=algorithm, model=model,
-                    corner_cutting=not no_corner_cutting, speed_mps=speed, max_qod=max_qod, max_qod_s=max_qod_s,
-                    max_outage_s=max_outage_s, max_outage_m=max_outage_m, max_qor_pct=max_qor_pct)
+    t = plan_flight(
+        qm,
+        src,
+        dst,
+        alpha=alpha,
+        algorithm=algorithm,
+        model=model,
+        corner_cutting=not no_corner_cutting,
+        speed_mps=speed,
+        max_qod=max_qod,
+        max_qod_s=max_qod_s,
+        max_outage_s=max_outage_s,
+        max_outage_m=max_outage_m,
+        max_qor_pct=max_qor_pct,
+    )
     Console().print(summary_table(t, f"skyroute plan: {map_file.name}"))
     if json_file is not None:
         doc = {"map": str(map_file), **t.to_dict()}

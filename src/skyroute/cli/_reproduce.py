@@ -21,8 +21,14 @@ def reproduce_command(
     from ..experiments.reproduce import run_study
 
     console = Console()
-    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
-                  TimeElapsedColumn(), console=console, transient=True) as bar:
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total}"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as bar:
         task = bar.add_task("starting", total=1)
 
         def progress(what, done, total):
@@ -30,13 +36,17 @@ def reproduce_command(
 
         study = run_study(out, progress=progress, seed=seed)
     cal = study.calibration
-    console.print(f"network at full load: {100 * cal['full_load_share']:.1f} % outage; load {cal['load']:.3f} gives "
-                  f"{100 * cal['load_share']:.1f} %, but outage-free detours need a load of at most "
-                  f"{cal['detour']['load']:.3f}; study load {cal['study_load']:.3f}, focus area "
-                  f"{100 * cal['focus_share']:.1f} % in outage")
+    console.print(
+        f"network at full load: {100 * cal['full_load_share']:.1f} % outage; load {cal['load']:.3f} gives "
+        f"{100 * cal['load_share']:.1f} %, but outage-free detours need a load of at most "
+        f"{cal['detour']['load']:.3f}; study load {cal['study_load']:.3f}, focus area "
+        f"{100 * cal['focus_share']:.1f} % in outage"
+    )
     for p in study.pairs:
         console.print(f"{p.name}: {p.source} -> {p.destination}")
-    console.print(f"{len(study.runs)} runs in {study.seconds:.1f} s; wrote {out / 'report.md'} and "
-                  f"{len(study.files) - 1} more files")
+    console.print(
+        f"{len(study.runs)} runs in {study.seconds:.1f} s; wrote {out / 'report.md'} and "
+        f"{len(study.files) - 1} more files"
+    )
     if study.checks["problems"]:
         raise typer.Exit(1)

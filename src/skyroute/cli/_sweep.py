@@ -12,8 +12,11 @@ from . import app
 @app.command("sweep")
 def sweep_command(
     map_file: Path = typer.Option(..., "--map", help="Map file: .npz, .npy, .csv or MovingAI .map."),
-    pairs_file: Path = typer.Option(..., "--pairs", help="CSV: name,source_i,source_j,destination_i,destination_j "
-                                                         "(or ..._x_m, ..._y_m columns in metres)."),
+    pairs_file: Path = typer.Option(
+        ...,
+        "--pairs",
+        help="CSV: name,source_i,source_j,destination_i,destination_j (or ..._x_m, ..._y_m columns in metres).",
+    ),
     alphas: str = typer.Option("1:3:0.1,5,10,inf", "--alphas", help="Alphas: values and start:stop:step ranges."),
     algorithms: str = typer.Option("dijkstra,astar", "--algorithms", help="Comma-separated."),
     models: str = typer.Option("paper,additive", "--models", help="Comma-separated."),
@@ -38,16 +41,35 @@ def sweep_command(
     console = Console()
     with Progress(console=console, transient=True) as bar:
         task = bar.add_task("planning", total=len(pairs) * len(algos) * len(mods) * len(alpha_list))
-        runs = sweep(qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed,
-                     progress=lambda done, total: bar.update(task, completed=done))
+        runs = sweep(
+            qm,
+            pairs,
+            alpha_list,
+            algorithms=algos,
+            models=mods,
+            speed_mps=speed,
+            progress=lambda done, total: bar.update(task, completed=done),
+        )
     out.mkdir(parents=True, exist_ok=True)
     write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
-    for metric, label in (("length_m", "path length (m)"), ("qor_pct", "QOR (%)"), ("max_qod", "max QOD (states)"),
-                          ("max_qod_s", f"longest outage (s) at {speed:g} m/s")):
+    for metric, label in (
+        ("length_m", "path length (m)"),
+        ("qor_pct", "QOR (%)"),
+        ("max_qod", "max QOD (states)"),
+        ("max_qod_s", f"longest outage (s) at {speed:g} m/s"),
+    ):
         plot.save_figure(plot.plot_metric_curves(runs, metric, label, algorithms=algos), out / f"{metric}.png")
     for pair in pairs:
-        panels = [(f"{m} model, {a}", [r.trajectory for r in select(runs, pair=pair.name, model=m, algorithm=a)
-                                        if r.trajectory is not None][:8]) for m in mods for a in algos]
+        panels = [
+            (
+                f"{m} model, {a}",
+                [r.trajectory for r in select(runs, pair=pair.name, model=m, algorithm=a) if r.trajectory is not None][
+                    :8
+                ],
+            )
+            for m in mods
+            for a in algos
+        ]
         plot.save_figure(plot.plot_pair_panels(qm, panels, title=pair.name), out / f"paths_{pair.name}.png")
     missing = sum(r.trajectory is None for r in runs)
     console.print(f"{len(runs)} runs ({missing} without a path) -> {out / 'metrics.csv'}")

@@ -7,14 +7,18 @@ from __future__ import annotations
 #: trade-offs the text quotes ("length increased by x %, QOR improved by y %").
 PAIRS = {
     "pair1": {
-        "shortest_m": 815.0, "detour_m": 945.0, "detour_pct": 15.9,
+        "shortest_m": 815.0,
+        "detour_m": 945.0,
+        "detour_pct": 15.9,
         "qor_shortest_pct": {"dijkstra": 44.6, "astar": 41.1},
         "tradeoffs": {("dijkstra", 1.1): (3.6, 90.2), ("astar", 2.0): (11.25, 108.0)},
         # "the path length already almost approaches the maximum for alpha = 1.4" (Dijkstra)
         "dijkstra_saturation_alpha": 1.4,
     },
     "pair2": {
-        "shortest_m": 625.0, "detour_m": 776.0, "detour_pct": 24.2,
+        "shortest_m": 625.0,
+        "detour_m": 776.0,
+        "detour_pct": 24.2,
         "qor_shortest_pct": {"dijkstra": 50.7, "astar": 47.5},
         "tradeoffs": {("dijkstra", 1.1): (3.8, 122.0), ("astar", 2.0): (9.3, 134.0)},
         "dijkstra_saturation_alpha": 2.5,

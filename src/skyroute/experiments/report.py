@@ -9,13 +9,19 @@ from . import paper_values as paper
 from .sweep import select
 
 _CHOICES = [
-    ("antenna", "The paper's \"3GPP extended antenna model\" names no array: the TR 38.901 section 7.8 "
-                "calibration column (10 x 1, 0.5 wavelength, 12 degrees electrical downtilt) is used. "
-                "TR 36.814's 3-D macro pattern is the other reading (`antenna.model = \"36.814-3d\"`)."),
+    (
+        "antenna",
+        'The paper\'s "3GPP extended antenna model" names no array: the TR 38.901 section 7.8 '
+        "calibration column (10 x 1, 0.5 wavelength, 12 degrees electrical downtilt) is used. "
+        'TR 36.814\'s 3-D macro pattern is the other reading (`antenna.model = "36.814-3d"`).',
+    ),
     ("wrap-around", "On: 3GPP system-level practice for a 19-site layout; every cell sees a full ring of interferers."),
     ("UAV receiver", "Noise figure 9 dB and an omnidirectional 0 dBi antenna (TR 36.777 UAV assumptions)."),
-    ("propagation", "UMa-AV of TR 36.777 Annex B, LOS on every link (the paper's assumption, and Table B-1's "
-                    "P_LOS = 1 above 100 m), no shadow fading (not mentioned by the paper)."),
+    (
+        "propagation",
+        "UMa-AV of TR 36.777 Annex B, LOS on every link (the paper's assumption, and Table B-1's "
+        "P_LOS = 1 above 100 m), no shadow fading (not mentioned by the paper).",
+    ),
 ]
 
 
@@ -40,8 +46,10 @@ class _Lookup:
         return found[0].trajectory if found else None
 
     def curve(self, pair, model, algorithm, metric):
-        rs = sorted((r for r in select(self.runs, pair=pair, model=model, algorithm=algorithm)
-                     if r.trajectory is not None), key=lambda r: r.alpha)
+        rs = sorted(
+            (r for r in select(self.runs, pair=pair, model=model, algorithm=algorithm) if r.trajectory is not None),
+            key=lambda r: r.alpha,
+        )
         return [(r.alpha, getattr(r.trajectory, metric)) for r in rs]
 
 
@@ -146,72 +154,121 @@ def render_report(study) -> str:
     ]
     lines += [f"- **{k}**: {v}" for k, v in _CHOICES]
     ox, oy = s.area.origin_m
-    lines += [f"- **interference load**: {cal['study_load']:.3f}, from the findings above.",
-              f"- **focus area**: 61 x 61 cells of 10 m from ({ox:g}, {oy:g}) m. Chosen among the windows of the region "
-              "around the central site (with wrap-around every site's surroundings are the same): the windows with the "
-              "outage share nearest 45 % were searched for pairs, and the one whose pairs come nearest the paper's was "
-              "taken.", ""]
+    lines += [
+        f"- **interference load**: {cal['study_load']:.3f}, from the findings above.",
+        f"- **focus area**: 61 x 61 cells of 10 m from ({ox:g}, {oy:g}) m. Chosen among the windows of the region "
+        "around the central site (with wrap-around every site's surroundings are the same): the windows with the "
+        "outage share nearest 45 % were searched for pairs, and the one whose pairs come nearest the paper's was "
+        "taken.",
+        "",
+    ]
     lines += ["| parameter | value |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in describe(s)]
-    lines += ["", "## Source-destination pairs", "",
-              "The paper does not give its pairs. Each pair here is drawn from random served cells (seeded) so that",
-              "its alpha = 1 length is within 2 % of the paper's, its straight path crosses holes, and an",
-              "outage-free path (alpha = inf) exists; among such candidates the one whose shortest-path QOR",
-              "(modified Dijkstra) and detour lengthening are nearest the paper's is taken. Those two numbers",
-              "are therefore **selection criteria**, and no evidence either way; so is the detour length that follows.", "",
-              "| pair | source (i, j) | destination (i, j) | source (x, y) m | destination (x, y) m | candidates checked |",
-              "|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "## Source-destination pairs",
+        "",
+        "The paper does not give its pairs. Each pair here is drawn from random served cells (seeded) so that",
+        "its alpha = 1 length is within 2 % of the paper's, its straight path crosses holes, and an",
+        "outage-free path (alpha = inf) exists; among such candidates the one whose shortest-path QOR",
+        "(modified Dijkstra) and detour lengthening are nearest the paper's is taken. Those two numbers",
+        "are therefore **selection criteria**, and no evidence either way; so is the detour length that follows.",
+        "",
+        "| pair | source (i, j) | destination (i, j) | source (x, y) m | destination (x, y) m | candidates checked |",
+        "|---|---|---|---|---|---|",
+    ]
     for p in study.pairs:
         sx, sy = study.qm.center_of(*p.source)
         dx, dy = study.qm.center_of(*p.destination)
-        lines.append(f"| {p.name} | {p.source} | {p.destination} | ({sx:g}, {sy:g}) | ({dx:g}, {dy:g}) | "
-                     f"{study.pair_notes[p.name]['candidates']} |")
-    lines += ["", "## The paper's numbers beside ours", "",
-              "\"QOR is improved by 90.2 %\" is ambiguous. A relative reduction of QOR cannot exceed 100 %, yet the "
-              "paper reports 122 % and 134 %; and QOR itself stays below 51 %, so percentage points are out too. "
-              "The one reading under which all four numbers are possible is the ratio "
-              "**QOR(alpha = 1) / QOR(alpha) - 1**, used below; the relative reduction 1 - QOR(alpha) / QOR(1) is "
-              "given beside it.", "",
-              "| pair | quantity | paper | ours, paper model | ours, additive model | verdict |",
-              "|---|---|---|---|---|---|"]
+        lines.append(
+            f"| {p.name} | {p.source} | {p.destination} | ({sx:g}, {sy:g}) | ({dx:g}, {dy:g}) | "
+            f"{study.pair_notes[p.name]['candidates']} |"
+        )
+    lines += [
+        "",
+        "## The paper's numbers beside ours",
+        "",
+        '"QOR is improved by 90.2 %" is ambiguous. A relative reduction of QOR cannot exceed 100 %, yet the '
+        "paper reports 122 % and 134 %; and QOR itself stays below 51 %, so percentage points are out too. "
+        "The one reading under which all four numbers are possible is the ratio "
+        "**QOR(alpha = 1) / QOR(alpha) - 1**, used below; the relative reduction 1 - QOR(alpha) / QOR(1) is "
+        "given beside it.",
+        "",
+        "| pair | quantity | paper | ours, paper model | ours, additive model | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
     for p in study.pairs:
         ref = paper.PAIRS[p.name]
-        pm = {m: (look.t(p.name, m, "dijkstra", 1.0), look.t(p.name, m, "dijkstra", math.inf)) for m in ("paper", "additive")}
+        pm = {
+            m: (look.t(p.name, m, "dijkstra", 1.0), look.t(p.name, m, "dijkstra", math.inf))
+            for m in ("paper", "additive")
+        }
         for label, theirs, get, verdict in (
             ("shortest length, Dijkstra (m)", ref["shortest_m"], lambda m: pm[m][0].length_m, "chosen within 2 %"),
-            ("detour length, alpha = inf (m)", ref["detour_m"], lambda m: pm[m][1].length_m if pm[m][1] else math.nan,
-             "follows from the two chosen numbers"),
-            ("detour lengthening (%)", ref["detour_pct"],
-             lambda m: 100 * (pm[m][1].length_m / pm[m][0].length_m - 1) if pm[m][1] else math.nan,
-             "selection criterion, no evidence"),
-            ("QOR of the shortest path, Dijkstra (%)", ref["qor_shortest_pct"]["dijkstra"], lambda m: pm[m][0].qor_pct,
-             "selection criterion, no evidence"),
-            ("QOR of the shortest path, A* (%)", ref["qor_shortest_pct"]["astar"],
-             lambda m: look.t(p.name, m, "astar", 1.0).qor_pct, None),
+            (
+                "detour length, alpha = inf (m)",
+                ref["detour_m"],
+                lambda m: pm[m][1].length_m if pm[m][1] else math.nan,
+                "follows from the two chosen numbers",
+            ),
+            (
+                "detour lengthening (%)",
+                ref["detour_pct"],
+                lambda m: 100 * (pm[m][1].length_m / pm[m][0].length_m - 1) if pm[m][1] else math.nan,
+                "selection criterion, no evidence",
+            ),
+            (
+                "QOR of the shortest path, Dijkstra (%)",
+                ref["qor_shortest_pct"]["dijkstra"],
+                lambda m: pm[m][0].qor_pct,
+                "selection criterion, no evidence",
+            ),
+            (
+                "QOR of the shortest path, A* (%)",
+                ref["qor_shortest_pct"]["astar"],
+                lambda m: look.t(p.name, m, "astar", 1.0).qor_pct,
+                None,
+            ),
         ):
             ours = {m: get(m) for m in ("paper", "additive")}
-            lines.append(f"| {p.name} | {label} | {theirs:g} | {_fmt(ours['paper'])} | {_fmt(ours['additive'])} | "
-                         f"{verdict or _verdict(ours['paper'], theirs)} |")
+            lines.append(
+                f"| {p.name} | {label} | {theirs:g} | {_fmt(ours['paper'])} | {_fmt(ours['additive'])} | "
+                f"{verdict or _verdict(ours['paper'], theirs)} |"
+            )
         for (algorithm, alpha), (l_pct, q_pct) in ref["tradeoffs"].items():
             name = "Dijkstra" if algorithm == "dijkstra" else "A*"
             res = {m: tradeoff(look, p.name, m, algorithm, alpha) for m in ("paper", "additive")}
-            lines.append(f"| {p.name} | {name}, alpha = {alpha:g}: length increase (%) | {l_pct:g} | "
-                         f"{_fmt(res['paper'][0], 2)} | {_fmt(res['additive'][0], 2)} | {_verdict(res['paper'][0], l_pct)} |")
-            lines.append(f"| {p.name} | {name}, alpha = {alpha:g}: QOR improvement, ratio reading (%) | {q_pct:g} | "
-                         f"{_fmt(res['paper'][1])} (reduction {_fmt(res['paper'][2])}) | "
-                         f"{_fmt(res['additive'][1])} (reduction {_fmt(res['additive'][2])}) | "
-                         f"{_verdict(res['paper'][1], q_pct)} |")
+            lines.append(
+                f"| {p.name} | {name}, alpha = {alpha:g}: length increase (%) | {l_pct:g} | "
+                f"{_fmt(res['paper'][0], 2)} | {_fmt(res['additive'][0], 2)} | {_verdict(res['paper'][0], l_pct)} |"
+            )
+            lines.append(
+                f"| {p.name} | {name}, alpha = {alpha:g}: QOR improvement, ratio reading (%) | {q_pct:g} | "
+                f"{_fmt(res['paper'][1])} (reduction {_fmt(res['paper'][2])}) | "
+                f"{_fmt(res['additive'][1])} (reduction {_fmt(res['additive'][2])}) | "
+                f"{_verdict(res['paper'][1], q_pct)} |"
+            )
     lines += ["", "## The paper's qualitative claims", "", "| claim | what this run shows | verdict |", "|---|---|---|"]
     lines += _claims(look, study)
     lines += ["", "## Paper model and additive model", ""]
     lines += _model_comparison(look, study)
     checks = study.checks
-    lines += ["", "## Checks", "",
-              f"- {checks['trajectories']} trajectories planned; each one re-evaluated with `skyroute.evaluate`: "
-              + ("all connected, inside the map, with the same metrics, and none enters outage at alpha = inf."
-                 if not checks["problems"] else "PROBLEMS: " + "; ".join(checks["problems"])),
-              f"- Alphas: `{_alpha_grid(study)}`.",
-              f"- Run time: {study.seconds:.1f} s.", "", "## Files", ""]
+    lines += [
+        "",
+        "## Checks",
+        "",
+        f"- {checks['trajectories']} trajectories planned; each one re-evaluated with `skyroute.evaluate`: "
+        + (
+            "all connected, inside the map, with the same metrics, and none enters outage at alpha = inf."
+            if not checks["problems"]
+            else "PROBLEMS: " + "; ".join(checks["problems"])
+        ),
+        f"- Alphas: `{_alpha_grid(study)}`.",
+        f"- Run time: {study.seconds:.1f} s.",
+        "",
+        "## Files",
+        "",
+    ]
     lines += [f"- `{f}`" for f in study.files]
     return "\n".join(lines) + "\n"
 
@@ -230,28 +287,43 @@ def _claims(look, study):
     pairs = [p.name for p in study.pairs]
     sat = {(p, a): saturation_alpha(look, p, "paper", a) for p in pairs for a in ("dijkstra", "astar")}
     more = all(sat[(p, "dijkstra")] < sat[(p, "astar")] for p in pairs)
-    text = "; ".join(f"{p}: length 90 % of the way to the detour at alpha = {_fmt(sat[(p, 'dijkstra')], 2)} "
-                     f"(Dijkstra) and {_fmt(sat[(p, 'astar')], 2)} (A*)" for p in pairs)
-    rows.append(f"| The modified Dijkstra is more sensitive to alpha than the modified A* | {text} | "
-                f"{'reproduced' if more else 'not reproduced: A* saturates as early or earlier here'} |")
-    paper_sat = "; ".join(f"{p}: paper {paper.PAIRS[p]['dijkstra_saturation_alpha']:g}, ours {_fmt(sat[(p, 'dijkstra')], 2)}"
-                          for p in pairs)
-    close = all(abs(sat[(p, "dijkstra")] - paper.PAIRS[p]["dijkstra_saturation_alpha"])
-                <= 0.25 * paper.PAIRS[p]["dijkstra_saturation_alpha"] for p in pairs)
-    rows.append(f"| Dijkstra's length almost reaches its maximum at alpha = 1.4 (pair 1) and 2.5 (pair 2) | {paper_sat} | "
-                f"{'reproduced (within 25 %)' if close else 'not reproduced: the alpha depends on the map holes'} |")
+    text = "; ".join(
+        f"{p}: length 90 % of the way to the detour at alpha = {_fmt(sat[(p, 'dijkstra')], 2)} "
+        f"(Dijkstra) and {_fmt(sat[(p, 'astar')], 2)} (A*)"
+        for p in pairs
+    )
+    rows.append(
+        f"| The modified Dijkstra is more sensitive to alpha than the modified A* | {text} | "
+        f"{'reproduced' if more else 'not reproduced: A* saturates as early or earlier here'} |"
+    )
+    paper_sat = "; ".join(
+        f"{p}: paper {paper.PAIRS[p]['dijkstra_saturation_alpha']:g}, ours {_fmt(sat[(p, 'dijkstra')], 2)}"
+        for p in pairs
+    )
+    close = all(
+        abs(sat[(p, "dijkstra")] - paper.PAIRS[p]["dijkstra_saturation_alpha"])
+        <= 0.25 * paper.PAIRS[p]["dijkstra_saturation_alpha"]
+        for p in pairs
+    )
+    rows.append(
+        f"| Dijkstra's length almost reaches its maximum at alpha = 1.4 (pair 1) and 2.5 (pair 2) | {paper_sat} | "
+        f"{'reproduced (within 25 %)' if close else 'not reproduced: the alpha depends on the map holes'} |"
+    )
     trend, falls = [], True
     for p, a, values, ups, downs in _trends(look, pairs, "qor_pct"):
         falls &= values[-1] <= values[0] and downs >= ups
         trend.append(f"{p} {a}: {values[0]:.1f} % -> {values[-1]:.1f} %, {downs} falls, {ups} rises")
-    rows.append(f"| QOR generally falls as alpha rises | {'; '.join(trend)} | "
-                f"{'reproduced' if falls else 'not reproduced'} |")
+    rows.append(
+        f"| QOR generally falls as alpha rises | {'; '.join(trend)} | {'reproduced' if falls else 'not reproduced'} |"
+    )
     qod, nonmono = [], False
     for p, a, _, ups, downs in _trends(look, pairs, "max_qod"):
         nonmono |= ups > 0
         qod.append(f"{p} {a}: {ups} rises, {downs} falls")
-    rows.append(f"| Max QOD is not monotonic in alpha (it may rise as alpha grows) | {'; '.join(qod)} | "
-                f"{'reproduced' if nonmono else 'not reproduced: max QOD never rises with alpha here'} |")
+    rows.append(
+        f"| Max QOD is not monotonic in alpha (it may rise as alpha grows) | {'; '.join(qod)} | "
+        f"{'reproduced' if nonmono else 'not reproduced: max QOD never rises with alpha here'} |"
+    )
     same = []
     differ = True
     for p in pairs:
@@ -259,19 +331,26 @@ def _claims(look, study):
         equal_len = math.isclose(d.length_m, a.length_m, rel_tol=1e-12)
         diff_path = d.cells.shape != a.cells.shape or (d.cells != a.cells).any()
         differ &= equal_len and diff_path
-        same.append(f"{p}: lengths {d.length_m:.1f} / {a.length_m:.1f} m, "
-                    f"{'different' if diff_path else 'the same'} cells, QOR {d.qor_pct:.1f} / {a.qor_pct:.1f} %")
-    rows.append(f"| At alpha = 1 A* finds a path as short as Dijkstra's but different, hence another QOR | "
-                f"{'; '.join(same)} | {'reproduced' if differ else 'not reproduced: the two shortest paths coincide here'} |")
+        same.append(
+            f"{p}: lengths {d.length_m:.1f} / {a.length_m:.1f} m, "
+            f"{'different' if diff_path else 'the same'} cells, QOR {d.qor_pct:.1f} / {a.qor_pct:.1f} %"
+        )
+    rows.append(
+        f"| At alpha = 1 A* finds a path as short as Dijkstra's but different, hence another QOR | "
+        f"{'; '.join(same)} | {'reproduced' if differ else 'not reproduced: the two shortest paths coincide here'} |"
+    )
     return rows
 
 
 def _model_comparison(look, study):
-    lines = ["The paper model biases the search order, not the cost: its paths are valid but optimise no fixed",
-             "objective. The additive model returns, for each alpha, the path of least L + (alpha - 1) L_out, so",
-             "its curves are monotone: length never falls and outage never rises as alpha grows.", "",
-             "| pair | algorithm | alpha | paper model: length m / QOR % / max QOD s | additive model: length m / QOR % / max QOD s |",
-             "|---|---|---|---|---|"]
+    lines = [
+        "The paper model biases the search order, not the cost: its paths are valid but optimise no fixed",
+        "objective. The additive model returns, for each alpha, the path of least L + (alpha - 1) L_out, so",
+        "its curves are monotone: length never falls and outage never rises as alpha grows.",
+        "",
+        "| pair | algorithm | alpha | paper model: length m / QOR % / max QOD s | additive model: length m / QOR % / max QOD s |",
+        "|---|---|---|---|---|",
+    ]
     for p in study.pairs:
         for a in ("dijkstra", "astar"):
             for alpha in paper.FIGURE_ALPHAS:
@@ -287,5 +366,8 @@ def _model_comparison(look, study):
             outage = [v for _, v in look.curve(p.name, "additive", a, "outage_m")]
             mono &= all(y >= x - 1e-9 for x, y in zip(lengths, lengths[1:]))
             mono &= all(y <= x + 1e-9 for x, y in zip(outage, outage[1:]))
-    lines += ["", f"Additive model monotone in alpha on every pair and algorithm of this run: **{'yes' if mono else 'no'}**."]
+    lines += [
+        "",
+        f"Additive model monotone in alpha on every pair and algorithm of this run: **{'yes' if mono else 'no'}**.",
+    ]
     return lines

@@ -62,8 +62,9 @@ class Study:
     seconds: float = 0.0
 
 
-def _bisect(share_of: Callable[[float], float], lo: float, hi: float, target: float, increasing: bool,
-            digits: int) -> float:
+def _bisect(
+    share_of: Callable[[float], float], lo: float, hi: float, target: float, increasing: bool, digits: int
+) -> float:
     """The parameter value, rounded to `digits`, whose outage share is nearest `target`."""
     for _ in range(40):
         mid = (lo + hi) / 2
@@ -71,7 +72,12 @@ def _bisect(share_of: Callable[[float], float], lo: float, hi: float, target: fl
             lo = mid
         else:
             hi = mid
-    candidates = {round(lo, digits), round(hi, digits), round(lo, digits) + 10**-digits, round(lo, digits) - 10**-digits}
+    candidates = {
+        round(lo, digits),
+        round(hi, digits),
+        round(lo, digits) + 10**-digits,
+        round(lo, digits) - 10**-digits,
+    }
     return min(candidates, key=lambda v: (abs(share_of(v) - target), v))
 
 
@@ -151,9 +157,12 @@ def detour_load(scenario: Scenario, upper: float) -> dict:
             hi = mid
     load = math.floor(lo * 1000) / 1000
     at_target = region.replace(propagation={"interference_load": upper})
-    return {"load": load, "extent_at_target_m": extent(upper),
-            "share": compute(region.replace(propagation={"interference_load": load})).outage_share(),
-            "share_at_target": compute(at_target).outage_share()}
+    return {
+        "load": load,
+        "extent_at_target_m": extent(upper),
+        "share": compute(region.replace(propagation={"interference_load": load})).outage_share(),
+        "share_at_target": compute(at_target).outage_share(),
+    }
 
 
 def choose_focus_area(scenario: Scenario, rng: np.random.Generator):
@@ -173,7 +182,7 @@ def choose_focus_area(scenario: Scenario, rng: np.random.Generator):
     best = None
     for i, j in order[:_WINDOWS]:
         origin = (big.origin_m[0] + i * big.resolution_m, big.origin_m[1] + j * big.resolution_m)
-        qm = QualityMap.from_outage(big.outage[i:i + n, j:j + m], resolution_m=big.resolution_m, origin_m=origin)
+        qm = QualityMap.from_outage(big.outage[i : i + n, j : j + m], resolution_m=big.resolution_m, origin_m=origin)
         try:
             found, used, total = [], set(), 0.0
             for name in paper.PAIRS:
@@ -226,15 +235,19 @@ def choose_pair(qm: QualityMap, name: str, rng: np.random.Generator, exclude: se
         except NoPathError:
             continue
         detour_pct = 100 * (detour.length_m / shortest.length_m - 1)
-        score = (abs(shortest.qor_pct - target["qor_shortest_pct"]["dijkstra"])
-                 + abs(detour_pct - target["detour_pct"]))
+        score = abs(shortest.qor_pct - target["qor_shortest_pct"]["dijkstra"]) + abs(detour_pct - target["detour_pct"])
         if score < best_score:
             best, best_score = (a, b, shortest, detour_pct), score
     if best is None:
         raise NoPathError(f"no source-destination pair like the paper's {name} exists on this map.")
     a, b, shortest, detour_pct = best
-    return Pair(name, a, b), {"candidates": tried, "score": best_score, "shortest_m": shortest.length_m,
-                              "qor_pct": shortest.qor_pct, "detour_pct": detour_pct}
+    return Pair(name, a, b), {
+        "candidates": tried,
+        "score": best_score,
+        "shortest_m": shortest.length_m,
+        "qor_pct": shortest.qor_pct,
+        "detour_pct": detour_pct,
+    }
 
 
 def validate(qm: QualityMap, runs: list[Run]) -> dict:
@@ -247,8 +260,10 @@ def validate(qm: QualityMap, runs: list[Run]) -> dict:
             continue
         n += 1
         again = evaluate(qm, t.cells, speed_mps=t.speed_mps)  # raises if not connected or outside
-        same = all(math.isclose(getattr(again, k), getattr(t, k), rel_tol=1e-12, abs_tol=1e-9)
-                   for k in ("length_m", "qor_pct", "outage_m", "outage_s", "max_qod_s", "flight_s"))
+        same = all(
+            math.isclose(getattr(again, k), getattr(t, k), rel_tol=1e-12, abs_tol=1e-9)
+            for k in ("length_m", "qor_pct", "outage_m", "outage_s", "max_qod_s", "flight_s")
+        )
         same &= again.qods == t.qods and again.max_qod == t.max_qod
         if not same:
             problems.append(f"{r.pair} {r.model} {r.algorithm} alpha={r.alpha}: metrics differ from evaluate")
@@ -257,8 +272,13 @@ def validate(qm: QualityMap, runs: list[Run]) -> dict:
     return {"trajectories": n, "problems": problems}
 
 
-def run_study(out_dir: str | os.PathLike, *, scenario: Scenario | None = None,
-              progress: Callable[[str, int, int], None] | None = None, seed: int = 0) -> Study:
+def run_study(
+    out_dir: str | os.PathLike,
+    *,
+    scenario: Scenario | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+    seed: int = 0,
+) -> Study:
     """Run the paper's study and write report.md, metrics.csv, metrics.json and the figures to `out_dir`."""
     from .. import plot
     from .report import render_report
@@ -292,14 +312,31 @@ def run_study(out_dir: str | os.PathLike, *, scenario: Scenario | None = None,
     alphas = parse_alphas(DENSE_ALPHAS)
     runs = sweep(qm, pairs, alphas, progress=lambda d, t: step("planning", d, t))
     checks = validate(qm, runs)
-    study = Study(scenario=studied, full_load_share=cal["full_load_share"], calibration=cal, radio_map=radio_map,
-                  qm=qm, pairs=pairs, pair_notes=notes, runs=runs, checks=checks)
+    study = Study(
+        scenario=studied,
+        full_load_share=cal["full_load_share"],
+        calibration=cal,
+        radio_map=radio_map,
+        qm=qm,
+        pairs=pairs,
+        pair_notes=notes,
+        runs=runs,
+        checks=checks,
+    )
     step("drawing figures", 0, 1)
-    write_metrics(runs, out / "metrics.csv", out / "metrics.json",
-                  extra={"scenario": studied.to_dict(), "pairs": [p.__dict__ for p in pairs]})
+    write_metrics(
+        runs,
+        out / "metrics.csv",
+        out / "metrics.json",
+        extra={"scenario": studied.to_dict(), "pairs": [p.__dict__ for p in pairs]},
+    )
     study.files += ["metrics.csv", "metrics.json"]
-    fig = plot.plot_paths(qm, [], title=f"Focus area at {studied.ue.height_m:g} m: "
-                                        f"{100 * qm.outage_share:.1f} % below {studied.quality.threshold_db:g} dB")
+    fig = plot.plot_paths(
+        qm,
+        [],
+        title=f"Focus area at {studied.ue.height_m:g} m: "
+        f"{100 * qm.outage_share:.1f} % below {studied.quality.threshold_db:g} dB",
+    )
     ax = fig.axes[0]
     for k, p in enumerate(pairs):
         for cell, marker in ((p.source, "o"), (p.destination, "*")):
@@ -312,15 +349,22 @@ def run_study(out_dir: str | os.PathLike, *, scenario: Scenario | None = None,
         for model in ("paper", "additive"):
             panels = []
             for algorithm in ("dijkstra", "astar"):
-                trajs = [r.trajectory for r in select(runs, pair=pair.name, model=model, algorithm=algorithm)
-                         if r.alpha in paper.FIGURE_ALPHAS and r.trajectory is not None]
+                trajs = [
+                    r.trajectory
+                    for r in select(runs, pair=pair.name, model=model, algorithm=algorithm)
+                    if r.alpha in paper.FIGURE_ALPHAS and r.trajectory is not None
+                ]
                 label = "modified Dijkstra" if algorithm == "dijkstra" else "modified A*"
                 panels.append((f"({'ab'[len(panels)]}) {label}, {model} model", trajs))
             name = f"fig{k}_{pair.name}_{model}.png"
             plot.save_figure(plot.plot_pair_panels(qm, panels, title=f"UAV trajectories for {pair.name}"), out / name)
             study.files.append(name)
-    for num, metric, label in ((4, "length_m", "path length (m)"), (5, "qor_pct", "QOR (%)"),
-                               (6, "max_qod", "max QOD (states)"), (7, "max_qod_s", "longest outage (s) at 10 m/s")):
+    for num, metric, label in (
+        (4, "length_m", "path length (m)"),
+        (5, "qor_pct", "QOR (%)"),
+        (6, "max_qod", "max QOD (states)"),
+        (7, "max_qod_s", "longest outage (s) at 10 m/s"),
+    ):
         name = f"fig{num}_{metric}.png"
         plot.save_figure(plot.plot_metric_curves(runs, metric, label), out / name)
         study.files.append(name)
@@ -328,9 +372,15 @@ def run_study(out_dir: str | os.PathLike, *, scenario: Scenario | None = None,
 
     for pair in pairs:
         front = pareto(qm, pair.source, pair.destination)
-        overlay = {f"{m} model, {a}": [r.trajectory for r in select(runs, pair=pair.name, model=m, algorithm=a)
-                                       if r.trajectory is not None and r.alpha in (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0)]
-                   for m in ("additive", "paper") for a in ("dijkstra", "astar")}
+        overlay = {
+            f"{m} model, {a}": [
+                r.trajectory
+                for r in select(runs, pair=pair.name, model=m, algorithm=a)
+                if r.trajectory is not None and r.alpha in (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0)
+            ]
+            for m in ("additive", "paper")
+            for a in ("dijkstra", "astar")
+        }
         fig = plot.plot_front(front, overlay)
         fig.axes[0].set_title(f"{pair.name}: the exact length-outage front and the alpha-swept paths")
         name = f"fig8_front_{pair.name}.png"

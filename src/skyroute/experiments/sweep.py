@@ -23,8 +23,22 @@ from ..search import ALGORITHMS, MODELS, parse_alpha
 __all__ = ["Pair", "Run", "METRIC_COLUMNS", "parse_alphas", "read_pairs", "sweep", "write_metrics"]
 
 #: Columns of ``metrics.csv``, in order.
-METRIC_COLUMNS = ("pair", "algorithm", "model", "alpha", "length_m", "qor_pct", "max_qod", "outage_m",
-                  "outage_s", "max_qod_s", "flight_s", "n_states", "cost", "expanded")
+METRIC_COLUMNS = (
+    "pair",
+    "algorithm",
+    "model",
+    "alpha",
+    "length_m",
+    "qor_pct",
+    "max_qod",
+    "outage_m",
+    "outage_s",
+    "max_qod_s",
+    "flight_s",
+    "n_states",
+    "cost",
+    "expanded",
+)
 
 
 @dataclass(frozen=True)
@@ -55,9 +69,18 @@ class Run:
         if t is None:
             row.update({c: "" for c in METRIC_COLUMNS[4:]})
             return row
-        row.update(length_m=f"{t.length_m:.6f}", qor_pct=f"{t.qor_pct:.6f}", max_qod=t.max_qod,
-                   outage_m=f"{t.outage_m:.6f}", outage_s=f"{t.outage_s:.6f}", max_qod_s=f"{t.max_qod_s:.6f}",
-                   flight_s=f"{t.flight_s:.6f}", n_states=t.n_states, cost=f"{t.cost:.6f}", expanded=t.expanded)
+        row.update(
+            length_m=f"{t.length_m:.6f}",
+            qor_pct=f"{t.qor_pct:.6f}",
+            max_qod=t.max_qod,
+            outage_m=f"{t.outage_m:.6f}",
+            outage_s=f"{t.outage_s:.6f}",
+            max_qod_s=f"{t.max_qod_s:.6f}",
+            flight_s=f"{t.flight_s:.6f}",
+            n_states=t.n_states,
+            cost=f"{t.cost:.6f}",
+            expanded=t.expanded,
+        )
         return row
 
 
@@ -171,8 +194,16 @@ def sweep(
             for algorithm in algorithms:
                 for alpha in alphas:
                     try:
-                        t = plan(qm, pair.source, pair.destination, alpha=alpha, algorithm=algorithm, model=model,
-                                 corner_cutting=corner_cutting, speed_mps=speed_mps)
+                        t = plan(
+                            qm,
+                            pair.source,
+                            pair.destination,
+                            alpha=alpha,
+                            algorithm=algorithm,
+                            model=model,
+                            corner_cutting=corner_cutting,
+                            speed_mps=speed_mps,
+                        )
                         runs.append(Run(pair.name, algorithm, model, alpha, t))
                     except NoPathError as err:
                         runs.append(Run(pair.name, algorithm, model, alpha, None, str(err)))
@@ -181,8 +212,12 @@ def sweep(
     return runs
 
 
-def write_metrics(runs: Sequence[Run], csv_path: str | os.PathLike, json_path: str | os.PathLike | None = None,
-                  extra: dict | None = None) -> None:
+def write_metrics(
+    runs: Sequence[Run],
+    csv_path: str | os.PathLike,
+    json_path: str | os.PathLike | None = None,
+    extra: dict | None = None,
+) -> None:
     """Write the runs' metrics as CSV (one row a run) and, optionally, JSON with the paths."""
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=METRIC_COLUMNS, lineterminator="\n")
@@ -191,11 +226,19 @@ def write_metrics(runs: Sequence[Run], csv_path: str | os.PathLike, json_path: s
         writer.writerow(r.row())
     write_text(csv_path, buf.getvalue())
     if json_path is not None:
-        doc = {**(extra or {}), "runs": [
-            {"pair": r.pair, "algorithm": r.algorithm, "model": r.model,
-             "alpha": "inf" if math.isinf(r.alpha) else r.alpha,
-             **({"error": r.error} if r.trajectory is None else r.trajectory.to_dict())}
-            for r in runs]}
+        doc = {
+            **(extra or {}),
+            "runs": [
+                {
+                    "pair": r.pair,
+                    "algorithm": r.algorithm,
+                    "model": r.model,
+                    "alpha": "inf" if math.isinf(r.alpha) else r.alpha,
+                    **({"error": r.error} if r.trajectory is None else r.trajectory.to_dict()),
+                }
+                for r in runs
+            ],
+        }
         write_text(json_path, json.dumps(doc, indent=1, default=_json_default) + "\n")
 
 

@@ -69,9 +69,7 @@ def read_movingai_map(path: str | os.PathLike) -> np.ndarray:
     blocked = np.empty((width, height), dtype=bool)
     for y, row in enumerate(rows):
         if len(row) != width:
-            raise InvalidMapError(
-                f"{path}: row {y} has {len(row)} characters, the header says {width}."
-            )
+            raise InvalidMapError(f"{path}: row {y} has {len(row)} characters, the header says {width}.")
         unknown = set(row) - _PASSABLE - _BLOCKED
         if unknown:
             raise InvalidMapError(f"{path}: row {y} has unknown terrain {sorted(unknown)!r}.")
@@ -116,7 +114,5 @@ def read_movingai_scen(path: str | os.PathLike) -> list[MovingAIProblem]:
             length = float(fields[8])
         except ValueError:
             raise InvalidMapError(f"{path}:{n}: a field is not a number.") from None
-        problems.append(
-            MovingAIProblem((sx, height - 1 - sy), (gx, height - 1 - gy), length)
-        )
+        problems.append(MovingAIProblem((sx, height - 1 - sy), (gx, height - 1 - gy), length))
     return problems

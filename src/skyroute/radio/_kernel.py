@@ -40,10 +40,34 @@ def _into_central_cluster(px, py, shifts):
 
 
 @njit(cache=True, parallel=True)
-def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, h_bs, h_ue, fc_ghz, tx_dbm, ue_gain_dbi,
-              noise_mw, load, scenario, los_mode, seed, sf_unit, use_sf,
-              ant_model, elements, spacing, etilt_deg, mtilt_deg,
-              sinr_db, serving, rx_dbm):
+def sinr_rows(
+    x_m,
+    y_m,
+    rows,
+    sites,
+    shifts,
+    boresights_deg,
+    h_bs,
+    h_ue,
+    fc_ghz,
+    tx_dbm,
+    ue_gain_dbi,
+    noise_mw,
+    load,
+    scenario,
+    los_mode,
+    seed,
+    sf_unit,
+    use_sf,
+    ant_model,
+    elements,
+    spacing,
+    etilt_deg,
+    mtilt_deg,
+    sinr_db,
+    serving,
+    rx_dbm,
+):
     """Fill rows ``rows[0]:rows[1]`` (along i) of the output maps.
 
     For each point and site the copy of the site nearest the point is used
@@ -83,8 +107,9 @@ def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, h_bs, h_ue, fc_ghz,
                 cos_theta = min(1.0, max(-1.0, dz / d3d))
                 theta = math.degrees(math.acos(cos_theta))
                 azimuth = math.degrees(math.atan2(dy, dx))
-                a_v, factor = antenna.vertical_parts(ant_model, theta, cos_theta, elements, spacing,
-                                                     etilt_deg, cos_steer)
+                a_v, factor = antenna.vertical_parts(
+                    ant_model, theta, cos_theta, elements, spacing, etilt_deg, cos_steer
+                )
                 base_db = tx_dbm + ue_gain_dbi - loss
                 for sector in range(3):
                     phi = azimuth - boresights_deg[sector]
@@ -94,8 +119,9 @@ def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, h_bs, h_ue, fc_ghz,
                         phi += 360.0
                     if mtilt_deg != 0.0:
                         th, ph = antenna.to_antenna_frame(theta, phi, mtilt_deg)
-                        p = math.exp((base_db + antenna.gain_dbi(ant_model, th, ph, elements, spacing,
-                                                                 etilt_deg)) * _DB_TO_LN)
+                        p = math.exp(
+                            (base_db + antenna.gain_dbi(ant_model, th, ph, elements, spacing, etilt_deg)) * _DB_TO_LN
+                        )
                     else:
                         p = math.exp((base_db + antenna.pattern_dbi(ant_model, a_v, phi)) * _DB_TO_LN) * factor
                     total += p

@@ -21,8 +21,12 @@ ELEMENT_38901 = 1
 COLUMN_38901 = 2
 MACRO_3D_36814 = 3
 
-MODELS = {"isotropic": ISOTROPIC, "38.901-element": ELEMENT_38901,
-          "38.901-column": COLUMN_38901, "36.814-3d": MACRO_3D_36814}
+MODELS = {
+    "isotropic": ISOTROPIC,
+    "38.901-element": ELEMENT_38901,
+    "38.901-column": COLUMN_38901,
+    "36.814-3d": MACRO_3D_36814,
+}
 
 #: Pattern constants: max gain G (dBi), half-power beamwidths (deg), vertical
 #: side-lobe level SLA_V and front-to-back ratio A_max (dB).
@@ -36,8 +40,20 @@ PATTERNS = {
 
 _E = PATTERNS["38.901"]
 _M = PATTERNS["36.814"]
-_E_G, _E_T3, _E_P3, _E_SLA, _E_AMAX = _E["G_max_dbi"], _E["theta_3dB_deg"], _E["phi_3dB_deg"], _E["SLA_V_db"], _E["A_max_db"]
-_M_G, _M_T3, _M_P3, _M_SLA, _M_AMAX = _M["G_max_dbi"], _M["theta_3dB_deg"], _M["phi_3dB_deg"], _M["SLA_V_db"], _M["A_max_db"]
+_E_G, _E_T3, _E_P3, _E_SLA, _E_AMAX = (
+    _E["G_max_dbi"],
+    _E["theta_3dB_deg"],
+    _E["phi_3dB_deg"],
+    _E["SLA_V_db"],
+    _E["A_max_db"],
+)
+_M_G, _M_T3, _M_P3, _M_SLA, _M_AMAX = (
+    _M["G_max_dbi"],
+    _M["theta_3dB_deg"],
+    _M["phi_3dB_deg"],
+    _M["SLA_V_db"],
+    _M["A_max_db"],
+)
 
 
 @njit(cache=True)
@@ -54,7 +70,9 @@ def to_antenna_frame(theta_deg, phi_deg, downtilt_deg):
     c = math.cos(b) * math.cos(t) + math.sin(b) * math.sin(t) * math.cos(p)
     c = min(1.0, max(-1.0, c))
     theta = math.degrees(math.acos(c))
-    phi = math.degrees(math.atan2(math.sin(t) * math.sin(p), math.cos(b) * math.sin(t) * math.cos(p) - math.sin(b) * math.cos(t)))
+    phi = math.degrees(
+        math.atan2(math.sin(t) * math.sin(p), math.cos(b) * math.sin(t) * math.cos(p) - math.sin(b) * math.cos(t))
+    )
     return theta, phi
 
 
@@ -86,8 +104,9 @@ def column_gain_db(theta_deg, elements, spacing_wavelengths, etilt_deg):
     >>> round(column_gain_db(102.0, 10, 0.5, 12.0), 6)
     10.0
     """
-    af = _column_factor(math.cos(math.radians(theta_deg)), elements, spacing_wavelengths,
-                        math.cos(math.radians(90.0 + etilt_deg)))
+    af = _column_factor(
+        math.cos(math.radians(theta_deg)), elements, spacing_wavelengths, math.cos(math.radians(90.0 + etilt_deg))
+    )
     return 10.0 * math.log10(max(af, 1e-30))
 
 
@@ -160,8 +179,15 @@ def gain_dbi(model, theta_deg, phi_deg, elements, spacing_wavelengths, etilt_deg
     >>> round(gain_dbi(COLUMN_38901, 102.0, 0.0, 10, 0.5, 12.0), 2)
     17.59
     """
-    a_v, factor = vertical_parts(model, theta_deg, math.cos(math.radians(theta_deg)), elements,
-                                 spacing_wavelengths, etilt_deg, math.cos(math.radians(90.0 + etilt_deg)))
+    a_v, factor = vertical_parts(
+        model,
+        theta_deg,
+        math.cos(math.radians(theta_deg)),
+        elements,
+        spacing_wavelengths,
+        etilt_deg,
+        math.cos(math.radians(90.0 + etilt_deg)),
+    )
     return pattern_dbi(model, a_v, phi_deg) + 10.0 * math.log10(max(factor, 1e-30))
 
 

@@ -61,6 +61,7 @@ def fspl_db(d3d_m, fc_ghz):
 
 # -- TR 38.901 Table 7.4.1-1 terrestrial formulas (UAV below the aerial range) --
 
+
 @njit(cache=True)
 def _two_slope_los(d2d, d3d, h_ut, h_bs, fc, intercept, slope, bp_weight):
     """UMa and UMi LOS of TR 38.901 Table 7.4.1-1: ``PL1`` up to the breakpoint, ``PL2`` beyond.
@@ -73,8 +74,7 @@ def _two_slope_los(d2d, d3d, h_ut, h_bs, fc, intercept, slope, bp_weight):
     d_bp = 4.0 * (h_bs - _H_E_M) * (h_ut - _H_E_M) * fc * 1e9 / SPEED_OF_LIGHT_MPS
     if d2d <= d_bp:
         return intercept + slope * _log10(d3d) + 20.0 * _log10(fc)
-    return (intercept + 40.0 * _log10(d3d) + 20.0 * _log10(fc)
-            - bp_weight * _log10(d_bp * d_bp + (h_bs - h_ut) ** 2))
+    return intercept + 40.0 * _log10(d3d) + 20.0 * _log10(fc) - bp_weight * _log10(d_bp * d_bp + (h_bs - h_ut) ** 2)
 
 
 @njit(cache=True)
@@ -96,8 +96,12 @@ def _umi_terrestrial(los, d2d, d3d, h_ut, h_bs, fc):
 @njit(cache=True)
 def _rma_pl1(d3d, fc):
     h = _RMA_BUILDING_M
-    return (20.0 * _log10(40.0 * math.pi * d3d * fc / 3.0) + min(0.03 * h**1.72, 10.0) * _log10(d3d)
-            - min(0.044 * h**1.72, 14.77) + 0.002 * _log10(h) * d3d)
+    return (
+        20.0 * _log10(40.0 * math.pi * d3d * fc / 3.0)
+        + min(0.03 * h**1.72, 10.0) * _log10(d3d)
+        - min(0.044 * h**1.72, 14.77)
+        + 0.002 * _log10(h) * d3d
+    )
 
 
 @njit(cache=True)
@@ -111,13 +115,20 @@ def _rma_terrestrial(los, d2d, d3d, h_ut, h_bs, fc):
     if los:
         return pl_los
     h, w = _RMA_BUILDING_M, _RMA_STREET_M
-    pl_nlos = (161.04 - 7.1 * _log10(w) + 7.5 * _log10(h) - (24.37 - 3.7 * (h / h_bs) ** 2) * _log10(h_bs)
-               + (43.42 - 3.1 * _log10(h_bs)) * (_log10(d3d) - 3.0) + 20.0 * _log10(fc)
-               - (3.2 * _log10(11.75 * h_ut) ** 2 - 4.97))
+    pl_nlos = (
+        161.04
+        - 7.1 * _log10(w)
+        + 7.5 * _log10(h)
+        - (24.37 - 3.7 * (h / h_bs) ** 2) * _log10(h_bs)
+        + (43.42 - 3.1 * _log10(h_bs)) * (_log10(d3d) - 3.0)
+        + 20.0 * _log10(fc)
+        - (3.2 * _log10(11.75 * h_ut) ** 2 - 4.97)
+    )
     return max(pl_los, pl_nlos)
 
 
 # -- TR 36.777 Annex B, Table B-2 (path loss) and Table B-1 (LOS probability) --
+
 
 @njit(cache=True)
 def pathloss_db(scenario, los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz):
@@ -195,7 +206,8 @@ def los_probability(scenario, d2d_m, h_ut_m):
                 return 1.0
             c = 0.0 if h <= 13.0 else ((h - 13.0) / 10.0) ** 1.5
             return (18.0 / d + math.exp(-d / 63.0) * (1.0 - 18.0 / d)) * (
-                1.0 + c * 1.25 * (d / 100.0) ** 3 * math.exp(-d / 150.0))
+                1.0 + c * 1.25 * (d / 100.0) ** 3 * math.exp(-d / 150.0)
+            )
         if h <= 100.0:
             return _annex_los(d, max(460.0 * _log10(h) - 700.0, 18.0), 4300.0 * _log10(h) - 3800.0)
         return 1.0

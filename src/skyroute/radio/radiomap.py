@@ -88,25 +88,34 @@ class RadioMap:
         from ..qmap import QualityMap  # the map layer sits above the physics
 
         t = self.scenario.quality.threshold_db if threshold_db is None else threshold_db
-        return QualityMap.from_sinr(self.sinr_db, resolution_m=self.resolution_m, threshold_db=t,
-                                    origin_m=self.origin_m,
-                                    metadata={"scenario": self.scenario.to_dict(), "height_m": self.height_m})
+        return QualityMap.from_sinr(
+            self.sinr_db,
+            resolution_m=self.resolution_m,
+            threshold_db=t,
+            origin_m=self.origin_m,
+            metadata={"scenario": self.scenario.to_dict(), "height_m": self.height_m},
+        )
 
     def save(self, path: str | os.PathLike) -> None:
         """Write an ``.npz`` with the maps, the axes and the resolved scenario as JSON."""
         scenario = self.scenario.to_dict()
         scenario["ue"]["height_m"] = self.height_m
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as f:
-                np.savez_compressed(
-                    f, sinr_db=self.sinr_db, serving_cell=self.serving_cell, rsrp_dbm=self.rsrp_dbm,
-                    x_m=self.x_m, y_m=self.y_m, height_m=np.array(self.height_m),
-                    scenario=np.array(json.dumps(scenario)),
-                )
+        with atomic_path(path) as tmp, open(tmp, "wb") as f:
+            np.savez_compressed(
+                f,
+                sinr_db=self.sinr_db,
+                serving_cell=self.serving_cell,
+                rsrp_dbm=self.rsrp_dbm,
+                x_m=self.x_m,
+                y_m=self.y_m,
+                height_m=np.array(self.height_m),
+                scenario=np.array(json.dumps(scenario)),
+            )
 
 
-def compute(scenario: Scenario, *, height_m: float | None = None,
-            progress: Callable[[int, int], None] | None = None) -> RadioMap:
+def compute(
+    scenario: Scenario, *, height_m: float | None = None, progress: Callable[[int, int], None] | None = None
+) -> RadioMap:
     """Compute the SINR map of `scenario` at one UAV height.
 
     Parameters
@@ -135,8 +144,14 @@ def compute(scenario: Scenario, *, height_m: float | None = None,
         height_m = heights[0]
     else:
         scenario = scenario.replace(ue={"height_m": float(height_m)})
-    net, car, ant, ue, prop, area = (scenario.network, scenario.carrier, scenario.antenna, scenario.ue,
-                                     scenario.propagation, scenario.area)
+    net, car, ant, ue, prop, area = (
+        scenario.network,
+        scenario.carrier,
+        scenario.antenna,
+        scenario.ue,
+        scenario.propagation,
+        scenario.area,
+    )
     n, m = area.cells
     check_allocation((n, m), _BYTES_PER_POINT + (4 * 19 if prop.shadow_fading else 0), "a radio map")
     x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
@@ -154,13 +169,32 @@ def compute(scenario: Scenario, *, height_m: float | None = None,
     for start in range(0, n, _ROWS_PER_CHUNK):
         stop = min(n, start + _ROWS_PER_CHUNK)
         _kernel.sinr_rows(
-            x, y, np.array([start, stop]), sites, shifts, np.array(net.sector_boresights_deg, dtype=float),
-            net.bs_height_m, float(height_m), car.frequency_ghz, net.tx_power_dbm, ue.antenna_gain_dbi,
-            noise_mw, prop.interference_load, pathloss.SCENARIOS[prop.scenario],
+            x,
+            y,
+            np.array([start, stop]),
+            sites,
+            shifts,
+            np.array(net.sector_boresights_deg, dtype=float),
+            net.bs_height_m,
+            float(height_m),
+            car.frequency_ghz,
+            net.tx_power_dbm,
+            ue.antenna_gain_dbi,
+            noise_mw,
+            prop.interference_load,
+            pathloss.SCENARIOS[prop.scenario],
             _kernel.LOS_PROBABILISTIC if prop.los == "probabilistic" else _kernel.LOS_ALWAYS,
-            prop.seed, sf, prop.shadow_fading,
-            antenna.MODELS[ant.model], ant.elements, ant.spacing_wavelengths, ant.electrical_tilt_deg,
-            ant.mechanical_tilt_deg, sinr, serving, rx,
+            prop.seed,
+            sf,
+            prop.shadow_fading,
+            antenna.MODELS[ant.model],
+            ant.elements,
+            ant.spacing_wavelengths,
+            ant.electrical_tilt_deg,
+            ant.mechanical_tilt_deg,
+            sinr,
+            serving,
+            rx,
         )
         if progress is not None:
             progress(stop, n)

@@ -183,7 +183,9 @@ def _describe(err: ValidationError) -> str:
         for part in first["loc"][:-1]:
             model = model.model_fields[part].annotation
         allowed = ", ".join(model.model_fields)
-        return f"unknown key '{loc}'" + (f"; the [{section}] keys are: {allowed}." if section else f"; sections are: {allowed}.")
+        return f"unknown key '{loc}'" + (
+            f"; the [{section}] keys are: {allowed}." if section else f"; sections are: {allowed}."
+        )
     message = first["msg"]
     if kind == "value_error":
         message = message.removeprefix("Value error, ")

@@ -8,8 +8,9 @@ import numpy as np
 from numba import njit
 
 
-def unit_fields(n_fields: int, shape: tuple[int, int], resolution_m: float, decorrelation_m: float,
-                seed: int) -> np.ndarray:
+def unit_fields(
+    n_fields: int, shape: tuple[int, int], resolution_m: float, decorrelation_m: float, seed: int
+) -> np.ndarray:
     """`n_fields` zero-mean, unit-variance Gaussian fields on the grid, float32.
 
     Each field is white noise filtered by a first-order recursion along x and

@@ -24,6 +24,8 @@ MODELS = ("additive", "paper")
 
 # Per cell of the padded grid: class (1 byte), g (8), entering move (1).
 SEARCH_BYTES_PER_CELL = 10
+
+
 @dataclass(frozen=True)
 class SearchResult:
     """What one search found, before any metric is computed.
@@ -124,9 +126,7 @@ def grid_path(
     if math.isinf(alpha):
         for name, cell in (("source", src), ("destination", dst)):
             if qm.outage[cell]:
-                raise NoPathError(
-                    f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells."
-                )
+                raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
     n, m = qm.shape
     check_allocation((n + 2, m + 2), SEARCH_BYTES_PER_CELL + 4, "a search over a map")
     cls = padded_classes(qm, alpha)
@@ -146,13 +146,21 @@ def grid_path(
     model_id = _kernel.MODEL_PAPER if model == "paper" else _kernel.MODEL_ADDITIVE
     finite_alpha = 1.0 if math.isinf(alpha) else alpha
     status, expanded, queue_bytes = _kernel.grid_search(
-        cls, width, p_src, p_dst, float(qm.resolution_m), finite_alpha,
-        model_id, heuristic, bool(corner_cutting), g, parent,
+        cls,
+        width,
+        p_src,
+        p_dst,
+        float(qm.resolution_m),
+        finite_alpha,
+        model_id,
+        heuristic,
+        bool(corner_cutting),
+        g,
+        parent,
     )
     if status == _kernel.SEQ_OVERFLOW:
         raise InvalidInputError(
-            f"the search on the {n} x {m} map needed more than 2**31 open-list insertions; "
-            "use a coarser map."
+            f"the search on the {n} x {m} map needed more than 2**31 open-list insertions; use a coarser map."
         )
     if status != _kernel.FOUND:
         raise NoPathError(

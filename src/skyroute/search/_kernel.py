@@ -43,9 +43,7 @@ SEQ_OVERFLOW = 3
 _GROW = 4
 
 # Move k: (di, dj). The first four are the paper's set H, the last four D.
-MOVES = np.array(
-    [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)], dtype=np.int64
-)
+MOVES = np.array([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)], dtype=np.int64)
 _SQRT2 = np.sqrt(2.0)
 # Push numbers must stay below 2**31 for the packed tag to stay positive.
 _SEQ_LIMIT = 1 << 31
@@ -66,8 +64,9 @@ def _heuristic(kind, di, dj, res):
 
 
 @njit(cache=True, inline="always")
-def _expand(u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent,
-            out_v, out_key, out_g, out_class):
+def _expand(
+    u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, out_v, out_key, out_g, out_class
+):
     """Relax the 8 neighbours of the closed node `u`; returns how many improved.
 
     For each improved child: its node, key, g and key-increment class (see
@@ -93,9 +92,7 @@ def _expand(u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g,
         if cv >= WALL:
             continue
         diagonal = k >= 4
-        if diagonal and not corner_cutting and (
-            (cls[u + di * width] & 0x7F) == WALL or (cls[u + dj] & 0x7F) == WALL
-        ):
+        if diagonal and not corner_cutting and ((cls[u + di * width] & 0x7F) == WALL or (cls[u + dj] & 0x7F) == WALL):
             continue
         step = res * _SQRT2 if diagonal else res
         n_out = cu + cv
@@ -160,8 +157,23 @@ def _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, 
         if u == dst:
             status = FOUND
             break
-        n = _expand(u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent,
-                    out_v, out_key, out_g, out_class)
+        n = _expand(
+            u,
+            cls,
+            width,
+            dst,
+            res,
+            alpha,
+            model,
+            heuristic,
+            corner_cutting,
+            g,
+            parent,
+            out_v,
+            out_key,
+            out_g,
+            out_class,
+        )
         for e in range(n):
             q.heap_push(hk, hg, hs, size, out_key[e], out_g[e], (seq << 32) | out_v[e])
             size += 1
@@ -171,8 +183,27 @@ def _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, 
 
 
 @njit(cache=True, error_model="numpy")
-def _run_fifo(cls, width, dst, res, alpha, heuristic, corner_cutting, g, parent,
-              fk, fg, fs, base, cap, first, last, grow, hh, state):
+def _run_fifo(
+    cls,
+    width,
+    dst,
+    res,
+    alpha,
+    heuristic,
+    corner_cutting,
+    g,
+    parent,
+    fk,
+    fg,
+    fs,
+    base,
+    cap,
+    first,
+    last,
+    grow,
+    hh,
+    state,
+):
     """The additive model with increment-class FIFOs (see `._queue`).
 
     `state` = (next push number, nodes expanded, non-empty FIFOs), kept
@@ -212,8 +243,23 @@ def _run_fifo(cls, width, dst, res, alpha, heuristic, corner_cutting, g, parent,
         if u == dst:
             status = FOUND
             break
-        n = _expand(u, cls, width, dst, res, alpha, MODEL_ADDITIVE, heuristic, corner_cutting, g, parent,
-                    out_v, out_key, out_g, out_class)
+        n = _expand(
+            u,
+            cls,
+            width,
+            dst,
+            res,
+            alpha,
+            MODEL_ADDITIVE,
+            heuristic,
+            corner_cutting,
+            g,
+            parent,
+            out_v,
+            out_key,
+            out_g,
+            out_class,
+        )
         full = False
         for e in range(n):
             c = out_class[e]
@@ -302,8 +348,27 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
         state = np.array([1, 0, 1], dtype=np.int64)
         peak = 0
         while True:
-            status = _run_fifo(cls, width, dst, res, alpha, heuristic, corner_cutting, g, parent,
-                               fk, fg, fs, base, cap, first, last, grow, hh, state)
+            status = _run_fifo(
+                cls,
+                width,
+                dst,
+                res,
+                alpha,
+                heuristic,
+                corner_cutting,
+                g,
+                parent,
+                fk,
+                fg,
+                fs,
+                base,
+                cap,
+                first,
+                last,
+                grow,
+                hh,
+                state,
+            )
             if status != _GROW:
                 return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes)
             old_bytes = fk.nbytes + fg.nbytes + fs.nbytes
@@ -319,8 +384,7 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
     state = np.array([1, 0, 1], dtype=np.int64)
     peak = 0
     while True:
-        status = _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent,
-                           hk, hg, hs, state)
+        status = _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state)
         if status != _GROW:
             return status, state[1], max(peak, hk.nbytes + hg.nbytes + hs.nbytes)
         # While growing, the old and the new arrays are both alive.

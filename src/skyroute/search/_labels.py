@@ -66,8 +66,10 @@ def outage_distance_to(cls, width, dst, res, corner_cutting):
             cv = cls[v] & 0x7F
             if cv >= k.WALL:
                 continue
-            if m >= 4 and not corner_cutting and (
-                (cls[u + k.MOVES[m, 0] * width] & 0x7F) == k.WALL or (cls[u + k.MOVES[m, 1]] & 0x7F) == k.WALL
+            if (
+                m >= 4
+                and not corner_cutting
+                and ((cls[u + k.MOVES[m, 0] * width] & 0x7F) == k.WALL or (cls[u + k.MOVES[m, 1]] & 0x7F) == k.WALL)
             ):
                 continue
             step = res * (1.4142135623730951 if m >= 4 else 1.0)
@@ -90,8 +92,9 @@ def _length(res, straight, diagonal):
 
 
 @njit(cache=True, error_model="numpy")
-def _run(cls, width, src, dst, res, mode, bound, h2, corner_cutting, g2min,
-         lnode, lparent, lc, hk, hg, hs, state, sols):
+def _run(
+    cls, width, src, dst, res, mode, bound, h2, corner_cutting, g2min, lnode, lparent, lc, hk, hg, hs, state, sols
+):
     """Pop and expand labels until done or an array is full (see `label_search`).
 
     ``lc[x]`` holds label x's counts: straight and diagonal steps (its length),
@@ -135,8 +138,10 @@ def _run(cls, width, src, dst, res, mode, bound, h2, corner_cutting, g2min,
             if cv >= k.WALL:
                 continue
             diagonal = m >= 4
-            if diagonal and not corner_cutting and (
-                (cls[u + di * width] & 0x7F) == k.WALL or (cls[u + dj] & 0x7F) == k.WALL
+            if (
+                diagonal
+                and not corner_cutting
+                and ((cls[u + di * width] & 0x7F) == k.WALL or (cls[u + dj] & 0x7F) == k.WALL)
             ):
                 continue
             n1s, n1d = (s1, d1 + 1) if diagonal else (s1 + 1, d1)
@@ -217,8 +222,26 @@ def label_search(cls, width, src, dst, res, mode, bound, h2, corner_cutting):
     if mode != MODE_PARETO and start_run > bound + _EPS:
         return sols[:0].copy(), lnode, lparent, lc, 1
     while True:
-        status = _run(cls, width, src, dst, res, mode, bound, h2, corner_cutting, g2min,
-                      lnode, lparent, lc, hk, hg, hs, state, sols)
+        status = _run(
+            cls,
+            width,
+            src,
+            dst,
+            res,
+            mode,
+            bound,
+            h2,
+            corner_cutting,
+            g2min,
+            lnode,
+            lparent,
+            lc,
+            hk,
+            hg,
+            hs,
+            state,
+            sols,
+        )
         if status != _GROW:
             break
         if state[0] + 8 > lnode.size:

@@ -27,15 +27,27 @@ def sites_and_shifts(isd_m: float, wrap_around: bool):
     shifts = [(0.0, 0.0)]
     if wrap_around:
         r3 = math.sqrt(3) * isd_m
-        shifts += [(-r3, -4 * isd_m), (r3, 4 * isd_m), (-1.5 * r3, 3.5 * isd_m),
-                   (1.5 * r3, -3.5 * isd_m), (-2.5 * r3, -0.5 * isd_m), (2.5 * r3, 0.5 * isd_m)]
+        shifts += [
+            (-r3, -4 * isd_m),
+            (r3, 4 * isd_m),
+            (-1.5 * r3, 3.5 * isd_m),
+            (1.5 * r3, -3.5 * isd_m),
+            (-2.5 * r3, -0.5 * isd_m),
+            (2.5 * r3, 0.5 * isd_m),
+        ]
     return np.array(ring), np.array(shifts)
 
 
 def sinr_map_numpy(scenario, height_m=None, chunk_points=20_000):
     """SINR (dB) and serving cell of the paper-style scenario, with NumPy."""
-    net, car, ant, ue, prop, area = (scenario.network, scenario.carrier, scenario.antenna, scenario.ue,
-                                     scenario.propagation, scenario.area)
+    net, car, ant, ue, prop, area = (
+        scenario.network,
+        scenario.carrier,
+        scenario.antenna,
+        scenario.ue,
+        scenario.propagation,
+        scenario.area,
+    )
     assert prop.scenario == "UMa-AV" and prop.los == "always" and not prop.shadow_fading
     assert ant.mechanical_tilt_deg == 0 and ant.model in ("38.901-element", "38.901-column")
     h = ue.heights_m[0] if height_m is None else height_m
@@ -51,7 +63,7 @@ def sinr_map_numpy(scenario, height_m=None, chunk_points=20_000):
     sinr = np.empty(px.size)
     serving = np.empty(px.size, dtype=np.int64)
     for a in range(0, px.size, chunk_points):
-        qx, qy = px[a:a + chunk_points].copy(), py[a:a + chunk_points].copy()
+        qx, qy = px[a : a + chunk_points].copy(), py[a : a + chunk_points].copy()
         # Move each point by whole cluster shifts until the central cluster is its nearest copy.
         while True:
             d = (qx[:, None] - shifts[None, :, 0]) ** 2 + (qy[:, None] - shifts[None, :, 1]) ** 2
@@ -77,13 +89,15 @@ def sinr_map_numpy(scenario, height_m=None, chunk_points=20_000):
             k = np.arange(ant.elements)
             w = np.exp(-2j * np.pi * k * ant.spacing_wavelengths * np.cos(np.radians(90 + ant.electrical_tilt_deg)))
             w /= np.sqrt(ant.elements)
-            resp = np.exp(2j * np.pi * k[None, None, :] * ant.spacing_wavelengths * np.cos(np.radians(theta))[..., None])
+            resp = np.exp(
+                2j * np.pi * k[None, None, :] * ant.spacing_wavelengths * np.cos(np.radians(theta))[..., None]
+            )
             af = np.abs((resp * w).sum(axis=2)) ** 2
             g = g + 10 * np.log10(np.maximum(af, 1e-30))[:, :, None]
         p = 10 ** ((net.tx_power_dbm + g + ue.antenna_gain_dbi - pl[:, :, None]) / 10)
         p = p.reshape(p.shape[0], -1)
         best = p.argmax(axis=1)
         ps = p[np.arange(p.shape[0]), best]
-        sinr[a:a + chunk_points] = 10 * np.log10(ps / (prop.interference_load * (p.sum(axis=1) - ps) + noise_mw))
-        serving[a:a + chunk_points] = best
+        sinr[a : a + chunk_points] = 10 * np.log10(ps / (prop.interference_load * (p.sum(axis=1) - ps) + noise_mw))
+        serving[a : a + chunk_points] = best
     return sinr.reshape(n, m), serving.reshape(n, m)
