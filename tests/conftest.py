@@ -12,7 +12,7 @@ MOVINGAI = DATA / "movingai"
 
 @pytest.fixture
 def strip():
-    """The design note's worked example: 3 x 1 cells, the middle one in outage."""
+    """The worked example of docs/planning.md: 3 x 1 cells, the middle one in outage."""
     return QualityMap.from_outage(np.array([[False], [True], [False]]), resolution_m=10.0)
 
 

@@ -1,4 +1,4 @@
-"""The radio map against radio.md's check values, symmetry and an independent NumPy oracle."""
+"""The radio map against the check values of docs/radio.md, symmetry and an independent NumPy oracle."""
 
 import math
 
@@ -178,7 +178,7 @@ def test_kernel_agrees_with_the_numpy_implementation(model):
 def test_paper_scenario_outage_share_and_quality_map():
     m = compute(Scenario.paper())
     share = m.outage_share()
-    assert 0.85 < share < 0.95  # about 91 % with the 10 x 1 column (radio.md)
+    assert 0.85 < share < 0.95  # about 91 % with the 10 x 1 column (docs/radio.md)
     qm = m.quality_map()
     assert qm.shape == (61, 61) and qm.outage_share == pytest.approx(share)
     assert qm.origin_m == (-305.0, -305.0) and qm.resolution_m == 10.0

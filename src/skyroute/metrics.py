@@ -23,7 +23,7 @@ from .qmap import QualityMap
 
 __all__ = ["Trajectory", "evaluate", "path_metrics", "DEFAULT_SPEED_MPS"]
 
-#: Planning speed when none is given, m/s (design note: a decision).
+#: Planning speed when none is given, m/s (a choice; see ``docs/planning.md``).
 DEFAULT_SPEED_MPS = 10.0
 
 
@@ -58,9 +58,15 @@ class Trajectory:
         Nodes the search closed (0 for an evaluated path).
     source, destination : tuple of int
     alpha : float
+        The biasing factor planned with (1 for a bounded plan or a front point).
     algorithm : str or None
-        None for a path that was evaluated, not planned.
+        ``"dijkstra"`` or ``"astar"``; ``"boa*"`` for a path of the label
+        searches (a ``max_*`` bound of :func:`skyroute.plan`, or
+        :func:`skyroute.pareto`); None for a path that was evaluated, not planned.
     model : str
+        ``"additive"`` or ``"paper"`` (see :func:`skyroute.plan`);
+        ``"constrained"`` for the shortest path under a ``max_*`` bound,
+        ``"pareto"`` for a point of the Pareto front.
     corner_cutting : bool
     speed_mps : float
     """
@@ -138,7 +144,7 @@ def path_metrics(outage: np.ndarray, step_m: np.ndarray, speed_mps: float) -> di
 
     Examples
     --------
-    The worked example of the design note: three states, the middle one in
+    The worked example of ``docs/planning.md``: three states, the middle one in
     outage, 10 m steps.
 
     >>> import numpy as np

@@ -26,7 +26,13 @@ def plan(
     max_outage_m: float | None = None,
     max_qor_pct: float | None = None,
 ) -> Trajectory:
-    """Plan a flight from `source` to `destination` on a quality map.
+    """Plan a flight from `source` to `destination`; with a ``max_*`` bound, the shortest flight that meets it.
+
+    Without a bound, the search runs the given `model` and `algorithm` at
+    `alpha`. With any ``max_*`` bound it switches to the exact label searches
+    of :mod:`skyroute.tradeoffs`: the result is then the shortest path that
+    meets the bound, with ``model="constrained"`` and ``algorithm="boa*"``,
+    and `alpha`, `algorithm` and `model` do not apply.
 
     Parameters
     ----------

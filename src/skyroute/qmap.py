@@ -1,6 +1,6 @@
 """The quality map: a grid of cells, each served or in outage.
 
-Semantics follow the design note on the planning model: the grid is stored as
+The grid and its coordinates are those of ``docs/planning.md``: stored as
 ``array[i, j]`` with ``i`` along x (east) and ``j`` along y (north), the origin
 at the lower-left corner, square cells of side `resolution_m`. A cell is in
 outage when its SINR is below the threshold (``sinr_db < threshold_db``).
@@ -166,14 +166,6 @@ class QualityMap:
     def outage_share(self) -> float:
         """Fraction of cells in outage, 0 to 1."""
         return float(self.outage.mean())
-
-    def x_m(self) -> np.ndarray:
-        """x of the cell centres along i, metres."""
-        return self.origin_m[0] + (np.arange(self.shape[0]) + 0.5) * self.resolution_m
-
-    def y_m(self) -> np.ndarray:
-        """y of the cell centres along j, metres."""
-        return self.origin_m[1] + (np.arange(self.shape[1]) + 0.5) * self.resolution_m
 
     def cell_of(self, x_m: float, y_m: float) -> tuple[int, int]:
         """The cell ``(i, j)`` that holds the point ``(x_m, y_m)``.

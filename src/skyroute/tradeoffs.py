@@ -29,45 +29,30 @@ import math
 
 import numpy as np
 
-from ._memory import check_allocation
+from .config import BOUND_SLACK
 from .errors import InfeasibleConstraintError, InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
-from .search import _labels, padded_classes
+from .search import pareto_paths, run_bounded_path
 
-__all__ = ["pareto", "constrained_plan", "CONSTRAINTS"]
+__all__ = ["constrained_plan", "pareto"]
 
-CONSTRAINTS = ("max_qod", "max_qod_s", "max_outage_s", "max_outage_m", "max_qor_pct")
-
-# Per cell of the padded grid: class (1), least outage distance (8), best second cost (8).
-_BYTES_PER_CELL = 17
+# Bisection steps for the least reachable outage run in metres.
+_BISECTION_STEPS = 30
 
 
-def _prepare(qm: QualityMap, source, destination):
-    src = qm.check_cell(source, "source")
-    dst = qm.check_cell(destination, "destination")
-    n, m = qm.shape
-    check_allocation((n + 2, m + 2), _BYTES_PER_CELL, "a label search over a map")
-    cls = padded_classes(qm, 1.0)
-    width = m + 2
-    return src, dst, cls, width, (src[0] + 1) * width + src[1] + 1, (dst[0] + 1) * width + dst[1] + 1
-
-
-def _trajectory(qm, lnode, lparent, x, width, speed, model, corner_cutting, expanded):
-    flat = _labels.label_path(lnode, lparent, x)
-    cells = np.column_stack([flat // width - 1, flat % width - 1])
-    t = build_trajectory(
+def _trajectory(qm: QualityMap, cells: np.ndarray, speed: float, model: str, corner_cutting: bool, labels: int):
+    return build_trajectory(
         qm,
         cells,
         speed_mps=speed,
         alpha=1.0,
         cost=None,
-        expanded=expanded,
+        expanded=labels,
         algorithm="boa*",
         model=model,
         corner_cutting=corner_cutting,
     )
-    return t
 
 
 def pareto(
@@ -89,10 +74,10 @@ def pareto(
     -------
     list of Trajectory
         One path per non-dominated (``length_m``, ``outage_m``) pair, by
-        increasing length (and so decreasing outage); ``model="pareto"``. The
-        first is a shortest path with the least outage among shortest paths,
-        the last an outage-minimal path. Their ``expanded`` is the number of
-        labels the search created.
+        increasing length (and so decreasing outage); ``model="pareto"``,
+        ``algorithm="boa*"``. The first is a shortest path with the least
+        outage among shortest paths, the last an outage-minimal path. Their
+        ``expanded`` is the number of labels the search created.
 
     Examples
     --------
@@ -103,15 +88,11 @@ def pareto(
     [(40.0, 10.0), (96.6, 0.0)]
     """
     speed = check_speed(speed_mps)
-    src, dst, cls, width, p_src, p_dst = _prepare(qm, source, destination)
-    h2 = _labels.outage_distance_to(cls, width, p_dst, float(qm.resolution_m), bool(corner_cutting))
-    sols, lnode, lparent, lc, n_labels = _labels.label_search(
-        cls, width, p_src, p_dst, float(qm.resolution_m), _labels.MODE_PARETO, 0.0, h2, bool(corner_cutting)
-    )
-    return [_trajectory(qm, lnode, lparent, x, width, speed, "pareto", corner_cutting, int(n_labels)) for x in sols]
+    found = pareto_paths(qm, source, destination, corner_cutting=corner_cutting)
+    return [_trajectory(qm, cells, speed, "pareto", corner_cutting, found.labels) for cells in found.paths]
 
 
-def _check_bound(name, value):
+def _check_bound(name: str, value) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -121,32 +102,30 @@ def _check_bound(name, value):
     return v
 
 
-def _run_search(qm, src, dst, cls, width, p_src, p_dst, mode, bound, corner_cutting):
-    zeros = np.zeros(cls.size)
-    return _labels.label_search(
-        cls, width, p_src, p_dst, float(qm.resolution_m), mode, bound, zeros, bool(corner_cutting)
-    )
-
-
-def _least_run(qm, src, dst, cls, width, p_src, p_dst, mode, corner_cutting, upper):
+def _least_run(qm: QualityMap, source, destination, unit: str, corner_cutting: bool, upper: float) -> float:
     """The least bound on the outage run that some path meets (bisection on feasibility)."""
-    if mode == _labels.MODE_RUN_STATES:
+
+    def feasible(bound: float) -> bool:
+        found = run_bounded_path(qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting)
+        return bool(found.paths)
+
+    if unit == "states":
         lo, hi = 0, int(upper)
         while lo < hi:
             mid = (lo + hi) // 2
-            if len(_run_search(qm, src, dst, cls, width, p_src, p_dst, mode, float(mid), corner_cutting)[0]):
+            if feasible(float(mid)):
                 hi = mid
             else:
                 lo = mid + 1
         return float(lo)
-    lo, hi = 0.0, float(upper)
-    for _ in range(30):
-        mid = (lo + hi) / 2
-        if len(_run_search(qm, src, dst, cls, width, p_src, p_dst, mode, mid, corner_cutting)[0]):
-            hi = mid
+    lo_m, hi_m = 0.0, float(upper)
+    for _ in range(_BISECTION_STEPS):
+        mid_m = (lo_m + hi_m) / 2
+        if feasible(mid_m):
+            hi_m = mid_m
         else:
-            lo = mid
-    return hi
+            lo_m = mid_m
+    return hi_m
 
 
 def constrained_plan(
@@ -191,19 +170,16 @@ def constrained_plan(
         raise InvalidInputError(
             "a bound on the longest outage (max_qod or max_qod_s) cannot be combined with another bound; give it alone."
         )
-    src, dst, cls, width, p_src, p_dst = _prepare(qm, source, destination)
     if run_bounds:
         key = run_bounds[0]
         if key == "max_qod":
-            mode, bound = _labels.MODE_RUN_STATES, float(math.floor(bounds[key] + 1e-9))
+            unit, bound = "states", float(math.floor(bounds[key] + BOUND_SLACK))
         else:
-            mode, bound = _labels.MODE_RUN_M, bounds[key] * speed
-        sols, lnode, lparent, lc, n_labels = _run_search(
-            qm, src, dst, cls, width, p_src, p_dst, mode, bound, corner_cutting
-        )
-        if not len(sols):
+            unit, bound = "m", bounds[key] * speed
+        found = run_bounded_path(qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting)
+        if not found.paths:
             upper = qm.shape[0] * qm.shape[1] * (1 if key == "max_qod" else 2 * qm.resolution_m)
-            least = _least_run(qm, src, dst, cls, width, p_src, p_dst, mode, corner_cutting, upper)
+            least = _least_run(qm, source, destination, unit, corner_cutting, upper)
             if key == "max_qod":
                 raise InfeasibleConstraintError(
                     f"no path keeps every outage run within {bounds[key]:g} states; the least reachable is "
@@ -213,14 +189,14 @@ def constrained_plan(
                 f"no path keeps every outage run within {bounds[key]:g} s at {speed:g} m/s; the least reachable "
                 f"is {least / speed:.2f} s."
             )
-        return _trajectory(qm, lnode, lparent, sols[0], width, speed, "constrained", corner_cutting, int(n_labels))
+        return _trajectory(qm, found.paths[0], speed, "constrained", corner_cutting, found.labels)
     front = pareto(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed)
     limit_m = min(bounds.get("max_outage_m", math.inf), bounds.get("max_outage_s", math.inf) * speed)
     for t in front:
-        if t.outage_m <= limit_m + 1e-9 and t.qor_pct <= bounds.get("max_qor_pct", math.inf) + 1e-9:
+        if t.outage_m <= limit_m + BOUND_SLACK and t.qor_pct <= bounds.get("max_qor_pct", math.inf) + BOUND_SLACK:
             return t
     least_out = front[-1].outage_m
-    if least_out > limit_m + 1e-9:
+    if least_out > limit_m + BOUND_SLACK:
         if "max_outage_s" in bounds and bounds["max_outage_s"] * speed <= bounds.get("max_outage_m", math.inf):
             raise InfeasibleConstraintError(
                 f"no path keeps the outage within {bounds['max_outage_s']:g} s at {speed:g} m/s; the least reachable "
@@ -229,7 +205,7 @@ def constrained_plan(
         raise InfeasibleConstraintError(
             f"no path keeps the outage within {limit_m:g} m; the least reachable is {least_out:.1f} m."
         )
-    best_qor = min(t.qor_pct for t in front if t.outage_m <= limit_m + 1e-9)
+    best_qor = min(t.qor_pct for t in front if t.outage_m <= limit_m + BOUND_SLACK)
     raise InfeasibleConstraintError(
         f"no path on the length-outage Pareto front keeps the QOR within {bounds['max_qor_pct']:g} %; the least "
         f"reachable there is {best_qor:.2f} %."

@@ -1,8 +1,10 @@
 """The ``skyroute`` command line.
 
-Each sub-command lives in a module of its own; this module builds the Typer
-application and turns every :class:`~skyroute.errors.SkyrouteError` into one
-sentence on standard error and exit status 1.
+Each sub-command is a function in a module of its own; this module builds
+the Typer application, registers the commands (the one list of them), and
+turns every :class:`~skyroute.errors.SkyrouteError` into one sentence on
+standard error and exit status 1. Options that several commands share are
+declared once, in :mod:`._options`.
 """
 
 from __future__ import annotations
@@ -12,6 +14,11 @@ import sys
 import typer
 
 from ..errors import SkyrouteError
+from ._map import map_command
+from ._pareto import pareto_command
+from ._plan import plan_command
+from ._reproduce import reproduce_command
+from ._sweep import sweep_command
 
 app = typer.Typer(
     name="skyroute",
@@ -29,11 +36,11 @@ def _root() -> None:
     """Quality-aware trajectory planning for cellular-connected UAVs."""
 
 
-def _register() -> None:
-    from . import _map, _pareto, _plan, _reproduce, _sweep  # noqa: F401  (each module adds its command to `app`)
-
-
-_register()
+app.command("map")(map_command)
+app.command("plan")(plan_command)
+app.command("pareto")(pareto_command)
+app.command("sweep")(sweep_command)
+app.command("reproduce")(reproduce_command)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -3,37 +3,32 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
-from . import app
-
-
-def load_scenario(name: str):
-    from ..radio import Scenario
-
-    if name == "paper":
-        return Scenario.paper()
-    path = Path(name)
-    if path.suffix.lower() != ".toml":
-        from ..errors import ScenarioError
-
-        raise ScenarioError(f"--scenario takes 'paper' or a .toml file, got {name!r}.")
-    return Scenario.from_toml(path)
+from ._options import ScenarioOption, load_scenario
 
 
 def _out_path(out: Path, height_m: float, several: bool) -> Path:
     return out.with_name(f"{out.stem}_h{height_m:g}m{out.suffix}") if several else out
 
 
-@app.command("map")
 def map_command(
-    scenario: str = typer.Option("paper", "--scenario", help="'paper' or a scenario .toml file."),
-    height: float = typer.Option(None, "--height", help="UAV height in metres (default: the scenario's)."),
-    out: Path = typer.Option(
-        ..., "--out", help="Output .npz (one per height, suffixed, if the scenario lists several)."
-    ),
-    png: Path = typer.Option(None, "--png", help="Draw the SINR map, outage cells, sites and boresights."),
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out", help="Output .npz (one per height, suffixed, if the scenario lists several).", metavar="FILE"
+        ),
+    ],
+    scenario: ScenarioOption = "paper",
+    height: Annotated[
+        float | None, typer.Option("--height", help="UAV height in metres (default: the scenario's).", metavar="M")
+    ] = None,
+    png: Annotated[
+        Path | None,
+        typer.Option("--png", help="Draw the SINR map, outage cells, sites and boresights.", metavar="FILE"),
+    ] = None,
 ) -> None:
     """Compute the aerial SINR map of a scenario and print its summary."""
     from rich.console import Console

@@ -2,31 +2,34 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
-from . import app
-from ._plan import cell_arg
+from ._options import DEFAULT_SPEED, CellsOption, FromOption, MapArgument, SpeedOption, ToOption, cell_arg
 
 _OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
 
 
-@app.command("pareto")
 def pareto_command(
-    map_file: Path = typer.Argument(..., help="Map file: .npz, .npy, .csv or MovingAI .map."),
-    source: tuple[float, float] = typer.Option(..., "--from", help="Source x y in metres (cells with --cells)."),
-    destination: tuple[float, float] = typer.Option(
-        ..., "--to", help="Destination x y in metres (cells with --cells)."
-    ),
-    cells: bool = typer.Option(False, "--cells", help="Read --from and --to as cell indices i j."),
-    speed: float = typer.Option(10.0, "--speed", help="Flight speed for the time metrics, m/s."),
-    csv_file: Path = typer.Option(None, "--csv", help="Write the front as CSV."),
-    json_file: Path = typer.Option(None, "--json", help="Write the front, with the paths, as JSON."),
-    png_file: Path = typer.Option(None, "--png", help="Plot length against outage time, alpha sweeps overlaid."),
+    map_file: MapArgument,
+    source: FromOption,
+    destination: ToOption,
+    cells: CellsOption = False,
+    speed: SpeedOption = DEFAULT_SPEED,
+    csv_file: Annotated[Path | None, typer.Option("--csv", help="Write the front as CSV.", metavar="FILE")] = None,
+    json_file: Annotated[
+        Path | None, typer.Option("--json", help="Write the front, with the paths, as JSON.", metavar="FILE")
+    ] = None,
+    png_file: Annotated[
+        Path | None,
+        typer.Option("--png", help="Plot length against outage time, alpha sweeps overlaid.", metavar="FILE"),
+    ] = None,
 ) -> None:
     """The Pareto front of (path length, outage) between two points, exact."""
     from rich.console import Console
@@ -87,11 +90,9 @@ def pareto_command(
             for algorithm in ("dijkstra", "astar"):
                 points = []
                 for alpha in _OVERLAY_ALPHAS:
-                    try:
+                    with contextlib.suppress(NoPathError):
                         points.append(
                             plan(qm, src, dst, alpha=alpha, model=model, algorithm=algorithm, speed_mps=speed)
                         )
-                    except NoPathError:
-                        pass
                 sweeps[f"{model} model, {algorithm}"] = points
         save_figure(plot_front(front, sweeps), png_file)

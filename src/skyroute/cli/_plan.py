@@ -5,14 +5,15 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
 from .. import plan as plan_flight
 from .._atomic import write_text
-from ..metrics import DEFAULT_SPEED_MPS, Trajectory
+from ..metrics import Trajectory
 from ..qmap import QualityMap
-from . import app
+from ._options import DEFAULT_SPEED, CellsOption, FromOption, MapArgument, SpeedOption, ToOption, cell_arg
 
 
 def summary_table(t: Trajectory, title: str):
@@ -40,52 +41,64 @@ def summary_table(t: Trajectory, title: str):
     return table
 
 
-def cell_arg(qm: QualityMap, values: tuple[float, float], as_cells: bool, name: str) -> tuple[int, int]:
-    if as_cells:
-        return qm.check_cell(values, name)
-    return qm.cell_of(*values)
-
-
-@app.command("plan")
 def plan_command(
-    map_file: Path = typer.Argument(..., help="Map file: .npz, .npy, .csv or MovingAI .map."),
-    source: tuple[float, float] = typer.Option(
-        ..., "--from", help="Source x y in metres of the map frame (cells with --cells)."
-    ),
-    destination: tuple[float, float] = typer.Option(
-        ..., "--to", help="Destination x y in metres (cells with --cells)."
-    ),
-    cells: bool = typer.Option(False, "--cells", help="Read --from and --to as cell indices i j."),
-    alpha: str = typer.Option("1.0", "--alpha", help="Biasing factor of outage cells, >= 1, or 'inf'."),
-    algorithm: str = typer.Option("astar", "--algorithm", help="astar or dijkstra."),
-    model: str = typer.Option("additive", "--model", help="additive (exact trade-off) or paper (eqs. 10-13)."),
-    no_corner_cutting: bool = typer.Option(
-        False, "--no-corner-cutting", help="Forbid diagonal steps next to impassable cells."
-    ),
-    speed: float = typer.Option(DEFAULT_SPEED_MPS, "--speed", help="Flight speed for the time metrics, m/s."),
-    threshold: float = typer.Option(
-        None, "--threshold", help="SINR threshold in dB for maps with SINR (default: the map's, else -3)."
-    ),
-    resolution: float = typer.Option(
-        None, "--resolution", help="Cell side in metres for formats without one (default 10; 1 for .map)."
-    ),
-    json_file: Path = typer.Option(None, "--json", help="Write the trajectory and its metrics as JSON."),
-    png_file: Path = typer.Option(None, "--png", help="Draw the map with the path."),
-    max_qod: float = typer.Option(
-        None, "--max-qod", help="Shortest path whose outage runs last at most this many states."
-    ),
-    max_qod_s: float = typer.Option(
-        None, "--max-qod-s", help="Shortest path whose outage runs last at most this many seconds."
-    ),
-    max_outage_s: float = typer.Option(
-        None, "--max-outage-s", help="Shortest path with at most this much outage time, s."
-    ),
-    max_outage_m: float = typer.Option(
-        None, "--max-outage-m", help="Shortest path with at most this much outage distance, m."
-    ),
-    max_qor_pct: float = typer.Option(
-        None, "--max-qor-pct", help="Shortest path (on the length-outage front) with QOR at most this, %."
-    ),
+    map_file: MapArgument,
+    source: FromOption,
+    destination: ToOption,
+    cells: CellsOption = False,
+    alpha: Annotated[
+        str, typer.Option("--alpha", help="Biasing factor of outage cells, >= 1, or 'inf'.", metavar="ALPHA")
+    ] = "1.0",
+    algorithm: Annotated[str, typer.Option("--algorithm", help="astar or dijkstra.", metavar="NAME")] = "astar",
+    model: Annotated[
+        str, typer.Option("--model", help="additive (exact trade-off) or paper (eqs. 10-13).", metavar="NAME")
+    ] = "additive",
+    no_corner_cutting: Annotated[
+        bool, typer.Option("--no-corner-cutting", help="Forbid diagonal steps next to impassable cells.")
+    ] = False,
+    speed: SpeedOption = DEFAULT_SPEED,
+    threshold: Annotated[
+        float | None,
+        typer.Option(
+            "--threshold", help="SINR threshold in dB for maps with SINR (default: the map's, else -3).", metavar="DB"
+        ),
+    ] = None,
+    resolution: Annotated[
+        float | None,
+        typer.Option(
+            "--resolution", help="Cell side in metres for formats without one (default 10; 1 for .map).", metavar="M"
+        ),
+    ] = None,
+    json_file: Annotated[
+        Path | None, typer.Option("--json", help="Write the trajectory and its metrics as JSON.", metavar="FILE")
+    ] = None,
+    png_file: Annotated[Path | None, typer.Option("--png", help="Draw the map with the path.", metavar="FILE")] = None,
+    max_qod: Annotated[
+        float | None,
+        typer.Option(
+            "--max-qod", help="Shortest path whose outage runs last at most this many states.", metavar="STATES"
+        ),
+    ] = None,
+    max_qod_s: Annotated[
+        float | None,
+        typer.Option(
+            "--max-qod-s", help="Shortest path whose outage runs last at most this many seconds.", metavar="S"
+        ),
+    ] = None,
+    max_outage_s: Annotated[
+        float | None,
+        typer.Option("--max-outage-s", help="Shortest path with at most this much outage time, s.", metavar="S"),
+    ] = None,
+    max_outage_m: Annotated[
+        float | None,
+        typer.Option("--max-outage-m", help="Shortest path with at most this much outage distance, m.", metavar="M"),
+    ] = None,
+    max_qor_pct: Annotated[
+        float | None,
+        typer.Option(
+            "--max-qor-pct", help="Shortest path (on the length-outage front) with QOR at most this, %.", metavar="PCT"
+        ),
+    ] = None,
 ) -> None:
     """Plan one quality-aware flight and print its metrics.
 

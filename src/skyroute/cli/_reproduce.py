@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
-from . import app
 
-
-@app.command("reproduce")
 def reproduce_command(
-    out: Path = typer.Option(Path("skyroute-reproduce"), "--out", help="Output folder."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the pair search."),
+    out: Annotated[Path, typer.Option("--out", help="Output folder.", metavar="DIR")] = Path("skyroute-reproduce"),
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the pair search.", metavar="N")] = 0,
 ) -> None:
     """Reproduce the paper: calibrated map, pairs, alpha sweeps, Figs. 2-6 and report.md."""
     from rich.console import Console

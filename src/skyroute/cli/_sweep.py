@@ -3,25 +3,37 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
-from . import app
+from ._options import DEFAULT_SPEED, MapOption, SpeedOption
 
 
-@app.command("sweep")
 def sweep_command(
-    map_file: Path = typer.Option(..., "--map", help="Map file: .npz, .npy, .csv or MovingAI .map."),
-    pairs_file: Path = typer.Option(
-        ...,
-        "--pairs",
-        help="CSV: name,source_i,source_j,destination_i,destination_j (or ..._x_m, ..._y_m columns in metres).",
-    ),
-    alphas: str = typer.Option("1:3:0.1,5,10,inf", "--alphas", help="Alphas: values and start:stop:step ranges."),
-    algorithms: str = typer.Option("dijkstra,astar", "--algorithms", help="Comma-separated."),
-    models: str = typer.Option("paper,additive", "--models", help="Comma-separated."),
-    speed: float = typer.Option(10.0, "--speed", help="Flight speed for the time metrics, m/s."),
-    out: Path = typer.Option(..., "--out", help="Output folder for metrics.csv, metrics.json and figures."),
+    map_file: MapOption,
+    pairs_file: Annotated[
+        Path,
+        typer.Option(
+            "--pairs",
+            help="CSV: name,source_i,source_j,destination_i,destination_j (or ..._x_m, ..._y_m columns in metres).",
+            metavar="FILE",
+        ),
+    ],
+    out: Annotated[
+        Path, typer.Option("--out", help="Output folder for metrics.csv, metrics.json and figures.", metavar="DIR")
+    ],
+    alphas: Annotated[
+        str,
+        typer.Option("--alphas", help="Alphas: values and start:stop:step ranges, comma-separated.", metavar="LIST"),
+    ] = "1:3:0.1,5,10,inf",
+    algorithms: Annotated[
+        str, typer.Option("--algorithms", help="Comma-separated: dijkstra, astar.", metavar="LIST")
+    ] = "dijkstra,astar",
+    models: Annotated[
+        str, typer.Option("--models", help="Comma-separated: paper, additive.", metavar="LIST")
+    ] = "paper,additive",
+    speed: SpeedOption = DEFAULT_SPEED,
 ) -> None:
     """Plan every combination; write metrics.csv, metrics.json and the figures."""
     from rich.console import Console

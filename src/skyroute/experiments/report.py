@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from ..config import SAME_METRIC_RTOL, TREND_SLACK
 from ..radio import describe
 from . import paper_values as paper
 from .sweep import select
@@ -78,7 +79,7 @@ def saturation_alpha(look, pair, model, algorithm, share=0.9):
         return math.nan
     goal = l1 + share * (linf[0] - l1)
     for a, v in curve:
-        if math.isfinite(a) and v >= goal - 1e-9:
+        if math.isfinite(a) and v >= goal - TREND_SLACK:
             return a
     return math.inf
 
@@ -92,8 +93,8 @@ def _trends(look, pairs, metric):
 
 
 def _steps(values):
-    ups = sum(1 for a, b in zip(values, values[1:]) if b > a + 1e-9)
-    downs = sum(1 for a, b in zip(values, values[1:]) if b < a - 1e-9)
+    ups = sum(1 for a, b in zip(values, values[1:]) if b > a + TREND_SLACK)
+    downs = sum(1 for a, b in zip(values, values[1:]) if b < a - TREND_SLACK)
     return ups, downs
 
 
@@ -328,7 +329,7 @@ def _claims(look, study):
     differ = True
     for p in pairs:
         d, a = look.t(p, "paper", "dijkstra", 1.0), look.t(p, "paper", "astar", 1.0)
-        equal_len = math.isclose(d.length_m, a.length_m, rel_tol=1e-12)
+        equal_len = math.isclose(d.length_m, a.length_m, rel_tol=SAME_METRIC_RTOL)
         diff_path = d.cells.shape != a.cells.shape or (d.cells != a.cells).any()
         differ &= equal_len and diff_path
         same.append(
@@ -364,8 +365,8 @@ def _model_comparison(look, study):
         for a in ("dijkstra", "astar"):
             lengths = [v for _, v in look.curve(p.name, "additive", a, "length_m")]
             outage = [v for _, v in look.curve(p.name, "additive", a, "outage_m")]
-            mono &= all(y >= x - 1e-9 for x, y in zip(lengths, lengths[1:]))
-            mono &= all(y <= x + 1e-9 for x, y in zip(outage, outage[1:]))
+            mono &= all(y >= x - TREND_SLACK for x, y in zip(lengths, lengths[1:]))
+            mono &= all(y <= x + TREND_SLACK for x, y in zip(outage, outage[1:]))
     lines += [
         "",
         f"Additive model monotone in alpha on every pair and algorithm of this run: **{'yes' if mono else 'no'}**.",

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.ndimage import label
 
 from .._atomic import write_text
+from ..config import SAME_METRIC_ATOL, SAME_METRIC_RTOL
 from ..errors import NoPathError
 from ..metrics import evaluate
 from ..planning import plan
@@ -36,7 +37,7 @@ TARGET_OUTAGE = sum(paper.OUTAGE_SHARE) / 2
 #: Tolerance of a reproduced number, relative to the paper's.
 REPRODUCED_WITHIN = 0.25
 
-#: Pairs' alpha = 1 length must match the paper's within this fraction (the issue's 2 %).
+#: Pairs' alpha = 1 length must match the paper's within this fraction (2 %: near enough to call a pair the paper's).
 LENGTH_TOLERANCE = 0.02
 
 _CANDIDATES = 400
@@ -261,7 +262,7 @@ def validate(qm: QualityMap, runs: list[Run]) -> dict:
         n += 1
         again = evaluate(qm, t.cells, speed_mps=t.speed_mps)  # raises if not connected or outside
         same = all(
-            math.isclose(getattr(again, k), getattr(t, k), rel_tol=1e-12, abs_tol=1e-9)
+            math.isclose(getattr(again, k), getattr(t, k), rel_tol=SAME_METRIC_RTOL, abs_tol=SAME_METRIC_ATOL)
             for k in ("length_m", "qor_pct", "outage_m", "outage_s", "max_qod_s", "flight_s")
         )
         same &= again.qods == t.qods and again.max_qod == t.max_qod

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import write_text
+from ..config import RANGE_SLACK
 from ..errors import InvalidInputError, NoPathError
 from ..metrics import DEFAULT_SPEED_MPS, Trajectory
 from ..planning import plan
@@ -103,7 +104,7 @@ def parse_alphas(text: str) -> list[float]:
             start, stop, step = (parse_alpha(b) if i < 2 else _positive(b, part) for i, b in enumerate(bits))
             if math.isinf(start) or math.isinf(stop):
                 raise InvalidInputError(f"an alpha range needs finite ends, got {part!r}.")
-            n = int(math.floor((stop - start) / step + 1e-9))
+            n = int(math.floor((stop - start) / step + RANGE_SLACK))
             values.extend(round(start + k * step, 12) for k in range(n + 1))
         else:
             values.append(parse_alpha(part))

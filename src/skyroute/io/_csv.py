@@ -18,6 +18,7 @@ import numpy as np
 
 from .._atomic import atomic_path
 from .._memory import check_allocation
+from ..config import GRID_REGULARITY_RTOL
 from ..errors import InvalidMapError
 
 _POINT_COLUMNS = ("x_m", "y_m", "sinr_db")
@@ -64,7 +65,7 @@ def _grid_index(values: np.ndarray, axis: str, path: Path) -> tuple[np.ndarray, 
     spacing = float(np.min(np.diff(unique)))
     steps = (values - unique[0]) / spacing
     index = np.rint(steps)
-    if np.max(np.abs(steps - index)) > 1e-6:
+    if np.max(np.abs(steps - index)) > GRID_REGULARITY_RTOL:
         raise InvalidMapError(f"{path}: the {axis} coordinates are not on a regular grid.")
     return index.astype(np.int64), spacing, float(unique[0])
 
@@ -102,7 +103,7 @@ def read_csv_grid(path: str | os.PathLike) -> tuple[np.ndarray, float | None, tu
     data = _floats(rows[1:], path, 2)
     i, dx, x0 = _grid_index(data[:, 0], "x_m", path)
     j, dy, y0 = _grid_index(data[:, 1], "y_m", path)
-    if abs(dx - dy) > 1e-6 * max(dx, dy):
+    if abs(dx - dy) > GRID_REGULARITY_RTOL * max(dx, dy):
         raise InvalidMapError(f"{path}: cells must be square, found spacings {dx:g} m (x) and {dy:g} m (y).")
     shape = (int(i.max()) + 1, int(j.max()) + 1)
     check_allocation(shape, 9.0, f"{path}: the grid")

@@ -3,14 +3,44 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from numba import njit, prange
 
 from . import antenna, pathloss
 from .shadowing import uniform_draw
 
-LOS_ALWAYS = 0
-LOS_PROBABILISTIC = 1
+#: LOS modes by name, as the scenario schema and the kernel share them.
+LOS_MODES = {"always": 0, "probabilistic": 1}
+LOS_PROBABILISTIC = LOS_MODES["probabilistic"]
+
+
+class MapParams(NamedTuple):
+    """The scalars of one SINR map, passed to the kernel as one record.
+
+    Built by keyword (:func:`skyroute.radio.radiomap.compute`), so that two
+    floats cannot trade places unnoticed. Units in the names; codes as in
+    :mod:`.pathloss` (`scenario`), :mod:`.antenna` (`antenna_model`) and
+    `LOS_MODES` (`los_mode`).
+    """
+
+    bs_height_m: float
+    ue_height_m: float
+    frequency_ghz: float
+    tx_power_dbm: float
+    ue_gain_dbi: float
+    noise_mw: float
+    load: float
+    scenario: int
+    los_mode: int
+    seed: int
+    shadow_fading: bool
+    antenna_model: int
+    elements: int
+    spacing_wavelengths: float
+    electrical_tilt_deg: float
+    mechanical_tilt_deg: float
+
 
 _DB_TO_LN = math.log(10.0) / 10.0
 
@@ -40,42 +70,23 @@ def _into_central_cluster(px, py, shifts):
 
 
 @njit(cache=True, parallel=True)
-def sinr_rows(
-    x_m,
-    y_m,
-    rows,
-    sites,
-    shifts,
-    boresights_deg,
-    h_bs,
-    h_ue,
-    fc_ghz,
-    tx_dbm,
-    ue_gain_dbi,
-    noise_mw,
-    load,
-    scenario,
-    los_mode,
-    seed,
-    sf_unit,
-    use_sf,
-    ant_model,
-    elements,
-    spacing,
-    etilt_deg,
-    mtilt_deg,
-    sinr_db,
-    serving,
-    rx_dbm,
-):
+def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, sf_unit, params, sinr_db, serving, rx_dbm):
     """Fill rows ``rows[0]:rows[1]`` (along i) of the output maps.
 
     For each point and site the copy of the site nearest the point is used
     (`shifts` holds the wrap-around shifts, the zero shift first), after the
-    point itself is brought into the central cluster. Received
-    power of cell ``3 s + k``: ``P = P_tx + G_BS + G_UE - PL (- SF)``; the
-    strongest cell serves, and ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
+    point itself is brought into the central cluster. `params` is a `MapParams`.
+    Received power of cell ``3 s + k``: ``P = P_tx + G_BS + G_UE - PL (- SF)``;
+    the strongest cell serves, and
+    ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
     """
+    h_bs = params.bs_height_m
+    h_ue = params.ue_height_m
+    etilt_deg = params.electrical_tilt_deg
+    mtilt_deg = params.mechanical_tilt_deg
+    ant_model = params.antenna_model
+    elements = params.elements
+    spacing = params.spacing_wavelengths
     n_sites = sites.shape[0]
     cos_steer = math.cos(math.radians(90.0 + etilt_deg))
     n_shifts = shifts.shape[0]
@@ -99,18 +110,18 @@ def sinr_rows(
                 d2d = math.sqrt(d2)
                 d3d = math.sqrt(d2 + dz * dz)
                 los = True
-                if los_mode == LOS_PROBABILISTIC:
-                    los = uniform_draw(seed, s, i, j) < pathloss.los_probability(scenario, d2d, h_ue)
-                loss = pathloss.pathloss_db(scenario, los, d2d, d3d, h_ue, h_bs, fc_ghz)
-                if use_sf:
-                    loss += pathloss.shadow_std_db(scenario, los, h_ue) * sf_unit[s, i, j]
+                if params.los_mode == LOS_PROBABILISTIC:
+                    los = uniform_draw(params.seed, s, i, j) < pathloss.los_probability(params.scenario, d2d, h_ue)
+                loss = pathloss.pathloss_db(params.scenario, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
+                if params.shadow_fading:
+                    loss += pathloss.shadow_std_db(params.scenario, los, h_ue) * sf_unit[s, i, j]
                 cos_theta = min(1.0, max(-1.0, dz / d3d))
                 theta = math.degrees(math.acos(cos_theta))
                 azimuth = math.degrees(math.atan2(dy, dx))
                 a_v, factor = antenna.vertical_parts(
                     ant_model, theta, cos_theta, elements, spacing, etilt_deg, cos_steer
                 )
-                base_db = tx_dbm + ue_gain_dbi - loss
+                base_db = params.tx_power_dbm + params.ue_gain_dbi - loss
                 for sector in range(3):
                     phi = azimuth - boresights_deg[sector]
                     while phi > 180.0:
@@ -128,6 +139,6 @@ def sinr_rows(
                     if p > best:
                         best = p
                         best_cell = 3 * s + sector
-            sinr_db[i, j] = 10.0 * math.log10(best / (load * (total - best) + noise_mw))
+            sinr_db[i, j] = 10.0 * math.log10(best / (params.load * (total - best) + params.noise_mw))
             serving[i, j] = best_cell
             rx_dbm[i, j] = 10.0 * math.log10(best)

@@ -16,6 +16,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..config import LINEAR_GAIN_FLOOR
+
 ISOTROPIC = 0
 ELEMENT_38901 = 1
 COLUMN_38901 = 2
@@ -41,19 +43,35 @@ PATTERNS = {
 _E = PATTERNS["38.901"]
 _M = PATTERNS["36.814"]
 _E_G, _E_T3, _E_P3, _E_SLA, _E_AMAX = (
-    _E["G_max_dbi"],
-    _E["theta_3dB_deg"],
-    _E["phi_3dB_deg"],
-    _E["SLA_V_db"],
-    _E["A_max_db"],
+    _E[k] for k in ("G_max_dbi", "theta_3dB_deg", "phi_3dB_deg", "SLA_V_db", "A_max_db")
 )
 _M_G, _M_T3, _M_P3, _M_SLA, _M_AMAX = (
-    _M["G_max_dbi"],
-    _M["theta_3dB_deg"],
-    _M["phi_3dB_deg"],
-    _M["SLA_V_db"],
-    _M["A_max_db"],
+    _M[k] for k in ("G_max_dbi", "theta_3dB_deg", "phi_3dB_deg", "SLA_V_db", "A_max_db")
 )
+
+
+# -- The three formulas of TR 38.901 Table 7.3-1 (and TR 36.814 Table A.2.1.1-2) --
+
+
+@njit(cache=True, inline="always")
+def vertical_cut_db(theta_off_deg, theta_3db_deg, sla_db):
+    """Vertical cut ``A_V = -min(12 (theta_off / theta_3dB)^2, SLA_V)``, dB.
+
+    `theta_off_deg` is the zenith angle's distance from the beam's peak.
+    """
+    return -min(12.0 * (theta_off_deg / theta_3db_deg) ** 2, sla_db)
+
+
+@njit(cache=True, inline="always")
+def horizontal_cut_db(phi_deg, phi_3db_deg, a_max_db):
+    """Horizontal cut ``A_H = -min(12 (phi / phi_3dB)^2, A_max)``, dB."""
+    return -min(12.0 * (phi_deg / phi_3db_deg) ** 2, a_max_db)
+
+
+@njit(cache=True, inline="always")
+def combined_gain_dbi(g_max_dbi, a_v_db, a_h_db, a_max_db):
+    """``G_max - min(-(A_V + A_H), A_max)``: the two cuts added, the sum capped at A_max, dBi."""
+    return g_max_dbi - min(-(a_v_db + a_h_db), a_max_db)
 
 
 @njit(cache=True)
@@ -85,9 +103,7 @@ def element_gain_dbi(theta_deg, phi_deg):
     >>> element_gain_dbi(90.0, 0.0), round(element_gain_dbi(0.0, 0.0), 3)
     (8.0, -15.006)
     """
-    a_v = -min(12.0 * ((theta_deg - 90.0) / _E_T3) ** 2, _E_SLA)
-    a_h = -min(12.0 * (phi_deg / _E_P3) ** 2, _E_AMAX)
-    return _E_G - min(-(a_v + a_h), _E_AMAX)
+    return gain_dbi(ELEMENT_38901, theta_deg, phi_deg, 1, 0.5, 0.0)
 
 
 @njit(cache=True)
@@ -107,7 +123,7 @@ def column_gain_db(theta_deg, elements, spacing_wavelengths, etilt_deg):
     af = _column_factor(
         math.cos(math.radians(theta_deg)), elements, spacing_wavelengths, math.cos(math.radians(90.0 + etilt_deg))
     )
-    return 10.0 * math.log10(max(af, 1e-30))
+    return 10.0 * math.log10(max(af, LINEAR_GAIN_FLOOR))
 
 
 @njit(cache=True)
@@ -132,9 +148,7 @@ def macro_3d_gain_dbi(theta_deg, phi_deg, etilt_deg):
     >>> macro_3d_gain_dbi(100.0, 0.0, 10.0)
     14.0
     """
-    a_v = -min(12.0 * ((theta_deg - 90.0 - etilt_deg) / _M_T3) ** 2, _M_SLA)
-    a_h = -min(12.0 * (phi_deg / _M_P3) ** 2, _M_AMAX)
-    return _M_G - min(-(a_v + a_h), _M_AMAX)
+    return gain_dbi(MACRO_3D_36814, theta_deg, phi_deg, 1, 0.5, etilt_deg)
 
 
 @njit(cache=True)
@@ -150,8 +164,8 @@ def vertical_parts(model, theta_deg, cos_theta, elements, spacing_wavelengths, e
     if model == ISOTROPIC:
         return 0.0, 1.0
     if model == MACRO_3D_36814:
-        return -min(12.0 * ((theta_deg - 90.0 - etilt_deg) / _M_T3) ** 2, _M_SLA), 1.0
-    a_v = -min(12.0 * ((theta_deg - 90.0) / _E_T3) ** 2, _E_SLA)
+        return vertical_cut_db(theta_deg - 90.0 - etilt_deg, _M_T3, _M_SLA), 1.0
+    a_v = vertical_cut_db(theta_deg - 90.0, _E_T3, _E_SLA)
     if model == COLUMN_38901:
         return a_v, _column_factor(cos_theta, elements, spacing_wavelengths, cos_steer)
     return a_v, 1.0
@@ -163,8 +177,8 @@ def pattern_dbi(model, a_v, phi_deg):
     if model == ISOTROPIC:
         return 0.0
     if model == MACRO_3D_36814:
-        return _M_G - min(-(a_v - min(12.0 * (phi_deg / _M_P3) ** 2, _M_AMAX)), _M_AMAX)
-    return _E_G - min(-(a_v - min(12.0 * (phi_deg / _E_P3) ** 2, _E_AMAX)), _E_AMAX)
+        return combined_gain_dbi(_M_G, a_v, horizontal_cut_db(phi_deg, _M_P3, _M_AMAX), _M_AMAX)
+    return combined_gain_dbi(_E_G, a_v, horizontal_cut_db(phi_deg, _E_P3, _E_AMAX), _E_AMAX)
 
 
 @njit(cache=True)
@@ -188,7 +202,7 @@ def gain_dbi(model, theta_deg, phi_deg, elements, spacing_wavelengths, etilt_deg
         etilt_deg,
         math.cos(math.radians(90.0 + etilt_deg)),
     )
-    return pattern_dbi(model, a_v, phi_deg) + 10.0 * math.log10(max(factor, 1e-30))
+    return pattern_dbi(model, a_v, phi_deg) + 10.0 * math.log10(max(factor, LINEAR_GAIN_FLOOR))
 
 
 def peak_gain_dbi(model: str, elements: int = 1) -> float:

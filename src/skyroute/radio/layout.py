@@ -48,6 +48,10 @@ def hex19_sites(isd_m: float) -> np.ndarray:
     return np.array(sites)
 
 
+#: Layouts by name: each maps the ISD (m) to the site positions.
+LAYOUTS = {"hex19": hex19_sites}
+
+
 def wrap_shifts(isd_m: float, wrap_around: bool) -> np.ndarray:
     """Shift vectors ``(K, 2)`` of the cluster copies, the unshifted one first."""
     shifts = [(0.0, 0.0)]

@@ -14,7 +14,9 @@ call them; they are plain callables from Python too.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
+import numpy as np
 from numba import njit
 
 from .constants import SPEED_OF_LIGHT_MPS
@@ -23,16 +25,39 @@ UMA_AV = 0
 UMI_AV = 1
 RMA_AV = 2
 
-SCENARIOS = {"UMa-AV": UMA_AV, "UMi-AV": UMI_AV, "RMa-AV": RMA_AV}
 
-#: UAV height range of each scenario (terrestrial and aerial parts), metres.
-HEIGHT_RANGE_M = {"UMa-AV": (1.5, 300.0), "UMi-AV": (1.5, 300.0), "RMa-AV": (1.5, 300.0)}
+@dataclass(frozen=True)
+class PathLossScenario:
+    """One TR 36.777 Annex B aerial scenario, as the map kernel dispatches on it.
 
-#: Height above which the TR 36.777 aerial formulas apply (below: TR 38.901), metres.
-AERIAL_FROM_M = {"UMa-AV": 22.5, "UMi-AV": 22.5, "RMa-AV": 10.0}
+    Attributes
+    ----------
+    code : int
+        The kernel's scenario number (``UMA_AV``, ``UMI_AV``, ``RMA_AV``).
+    height_range_m : tuple of float
+        UAV heights the scenario covers, terrestrial and aerial parts, metres.
+    aerial_from_m : float
+        Height above which the TR 36.777 aerial formulas apply; at or below
+        it, the TR 38.901 terrestrial ones (Tables B-1 to B-3).
+    bs_height_m : float
+        The BS height TR 36.777 defines for the scenario, metres.
+    """
 
-#: BS heights of the scenarios as TR 36.777 defines them, metres.
-BS_HEIGHT_M = {"UMa-AV": 25.0, "UMi-AV": 10.0, "RMa-AV": 35.0}
+    code: int
+    height_range_m: tuple[float, float]
+    aerial_from_m: float
+    bs_height_m: float
+
+
+#: The scenarios by name: the one table that the scenario schema and the kernel share.
+SCENARIOS = {
+    "UMa-AV": PathLossScenario(UMA_AV, (1.5, 300.0), 22.5, 25.0),
+    "UMi-AV": PathLossScenario(UMI_AV, (1.5, 300.0), 22.5, 10.0),
+    "RMa-AV": PathLossScenario(RMA_AV, (1.5, 300.0), 10.0, 35.0),
+}
+
+# The kernel reads the switch heights by scenario code.
+_AERIAL_FROM_M = np.array([s.aerial_from_m for s in sorted(SCENARIOS.values(), key=lambda s: s.code)])
 
 # TR 38.901 Table 7.4.1-1, RMa: average building height and street width.
 _RMA_BUILDING_M = 5.0
@@ -156,22 +181,23 @@ def pathloss_db(scenario, los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz):
     """
     fc = fc_ghz
     lg_d = _log10(d3d_m)
+    terrestrial = h_ut_m <= _AERIAL_FROM_M[scenario]
     if scenario == UMA_AV:
-        if h_ut_m <= 22.5:
+        if terrestrial:
             return _uma_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
         if los:
             return 28.0 + 22.0 * lg_d + 20.0 * _log10(fc)
         return -17.5 + (46.0 - 7.0 * _log10(h_ut_m)) * lg_d + 20.0 * _log10(40.0 * math.pi * fc / 3.0)
     lg_h = _log10(h_ut_m)
     if scenario == UMI_AV:
-        if h_ut_m <= 22.5:
+        if terrestrial:
             return _umi_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
         pl_los = max(fspl_db(d3d_m, fc), 30.9 + (22.25 - 0.5 * lg_h) * lg_d + 20.0 * _log10(fc))
         if los:
             return pl_los
         return max(pl_los, 32.4 + (43.2 - 7.6 * lg_h) * lg_d + 20.0 * _log10(fc))
     # RMA_AV
-    if h_ut_m <= 10.0:
+    if terrestrial:
         return _rma_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
     pl_los = max(23.9 - 1.8 * lg_h, 20.0) * lg_d + 20.0 * _log10(40.0 * math.pi * fc / 3.0)
     if los:
@@ -199,8 +225,9 @@ def los_probability(scenario, d2d_m, h_ut_m):
     """
     h = h_ut_m
     d = d2d_m
+    terrestrial = h <= _AERIAL_FROM_M[scenario]
     if scenario == UMA_AV:
-        if h <= 22.5:
+        if terrestrial:
             # TR 38.901 Table 7.4.2-1, UMa (outdoor).
             if d <= 18.0:
                 return 1.0
@@ -212,13 +239,13 @@ def los_probability(scenario, d2d_m, h_ut_m):
             return _annex_los(d, max(460.0 * _log10(h) - 700.0, 18.0), 4300.0 * _log10(h) - 3800.0)
         return 1.0
     if scenario == UMI_AV:
-        if h <= 22.5:
+        if terrestrial:
             if d <= 18.0:
                 return 1.0
             return 18.0 / d + math.exp(-d / 36.0) * (1.0 - 18.0 / d)
         return _annex_los(d, max(294.05 * _log10(h) - 432.94, 18.0), 233.98 * _log10(h) - 0.95)
     # RMA_AV
-    if h <= 10.0:
+    if terrestrial:
         return 1.0 if d <= 10.0 else math.exp(-(d - 10.0) / 1000.0)
     if h <= 40.0:
         return _annex_los(d, max(1350.8 * _log10(h) - 1602.0, 18.0), max(15021.0 * _log10(h) - 16053.0, 1000.0))
@@ -235,14 +262,15 @@ def shadow_std_db(scenario, los, h_ut_m):
     1.24
     """
     h = h_ut_m
+    terrestrial = h <= _AERIAL_FROM_M[scenario]
     if scenario == UMA_AV:
-        if h <= 22.5:
+        if terrestrial:
             return 4.0 if los else 6.0
         return 4.64 * math.exp(-0.0066 * h) if los else 6.0
     if scenario == UMI_AV:
-        if h <= 22.5:
+        if terrestrial:
             return 4.0 if los else 7.82
         return max(5.0 * math.exp(-0.01 * h), 2.0) if los else 8.0
-    if h <= 10.0:
+    if terrestrial:
         return 4.0 if los else 8.0
     return 4.2 * math.exp(-0.0046 * h) if los else 6.0

@@ -13,7 +13,7 @@ from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import ScenarioError
 from . import _kernel, antenna, pathloss
-from .layout import hex19_sites, wrap_shifts
+from .layout import LAYOUTS, wrap_shifts
 from .noise import noise_power_dbm
 from .scenario import Scenario
 from .shadowing import unit_fields
@@ -156,7 +156,7 @@ def compute(
     check_allocation((n, m), _BYTES_PER_POINT + (4 * 19 if prop.shadow_fading else 0), "a radio map")
     x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
     y = area.origin_m[1] + (np.arange(m) + 0.5) * area.resolution_m
-    sites = hex19_sites(net.isd_m)
+    sites = LAYOUTS[net.layout](net.isd_m)
     shifts = wrap_shifts(net.isd_m, net.wrap_around)
     if prop.shadow_fading:
         sf = unit_fields(sites.shape[0], (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed)
@@ -166,36 +166,28 @@ def compute(
     serving = np.empty((n, m), dtype=np.int16)
     rx = np.empty((n, m))
     noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0)
+    params = _kernel.MapParams(
+        bs_height_m=float(net.bs_height_m),
+        ue_height_m=float(height_m),
+        frequency_ghz=float(car.frequency_ghz),
+        tx_power_dbm=float(net.tx_power_dbm),
+        ue_gain_dbi=float(ue.antenna_gain_dbi),
+        noise_mw=float(noise_mw),
+        load=float(prop.interference_load),
+        scenario=pathloss.SCENARIOS[prop.scenario].code,
+        los_mode=_kernel.LOS_MODES[prop.los],
+        seed=int(prop.seed),
+        shadow_fading=bool(prop.shadow_fading),
+        antenna_model=antenna.MODELS[ant.model],
+        elements=int(ant.elements),
+        spacing_wavelengths=float(ant.spacing_wavelengths),
+        electrical_tilt_deg=float(ant.electrical_tilt_deg),
+        mechanical_tilt_deg=float(ant.mechanical_tilt_deg),
+    )
+    boresights = np.array(net.sector_boresights_deg, dtype=float)
     for start in range(0, n, _ROWS_PER_CHUNK):
         stop = min(n, start + _ROWS_PER_CHUNK)
-        _kernel.sinr_rows(
-            x,
-            y,
-            np.array([start, stop]),
-            sites,
-            shifts,
-            np.array(net.sector_boresights_deg, dtype=float),
-            net.bs_height_m,
-            float(height_m),
-            car.frequency_ghz,
-            net.tx_power_dbm,
-            ue.antenna_gain_dbi,
-            noise_mw,
-            prop.interference_load,
-            pathloss.SCENARIOS[prop.scenario],
-            _kernel.LOS_PROBABILISTIC if prop.los == "probabilistic" else _kernel.LOS_ALWAYS,
-            prop.seed,
-            sf,
-            prop.shadow_fading,
-            antenna.MODELS[ant.model],
-            ant.elements,
-            ant.spacing_wavelengths,
-            ant.electrical_tilt_deg,
-            ant.mechanical_tilt_deg,
-            sinr,
-            serving,
-            rx,
-        )
+        _kernel.sinr_rows(x, y, np.array([start, stop]), sites, shifts, boresights, sf, params, sinr, serving, rx)
         if progress is not None:
             progress(stop, n)
     if not np.isfinite(sinr).all():

@@ -13,12 +13,24 @@ import math
 import os
 import tomllib
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from ..errors import ScenarioError
-from .pathloss import HEIGHT_RANGE_M
+from . import antenna, pathloss
+from ._kernel import LOS_MODES
+from .layout import DEFAULT_BORESIGHTS_DEG, LAYOUTS
+
+# The allowed names are the keys of the tables the kernel dispatches on, so
+# that a model added to one and not the other cannot exist.
+if TYPE_CHECKING:
+    LayoutName = PathLossName = AntennaName = LosName = str
+else:
+    LayoutName = Literal[tuple(LAYOUTS)]
+    PathLossName = Literal[tuple(pathloss.SCENARIOS)]
+    AntennaName = Literal[tuple(antenna.MODELS)]
+    LosName = Literal[tuple(LOS_MODES)]
 
 
 class _Section(BaseModel):
@@ -28,14 +40,14 @@ class _Section(BaseModel):
 class Network(_Section):
     """The deployment (paper, section 4.1 and Table 1)."""
 
-    layout: Literal["hex19"] = "hex19"
+    layout: LayoutName = "hex19"
     isd_m: Annotated[float, Field(gt=0, le=100_000)] = 500.0
     bs_height_m: Annotated[float, Field(gt=0, le=500)] = 25.0
     tx_power_dbm: Annotated[float, Field(ge=-50, le=80)] = 46.0
     # Not stated in the paper; 3GPP system evaluations of a 19-site layout use
     # wrap-around so that every cell sees a full ring of interferers.
     wrap_around: bool = True
-    sector_boresights_deg: tuple[float, float, float] = (30.0, 150.0, 270.0)
+    sector_boresights_deg: tuple[float, float, float] = DEFAULT_BORESIGHTS_DEG
 
 
 class Carrier(_Section):
@@ -49,7 +61,7 @@ class Antenna(_Section):
     # The paper's "3GPP extended antenna model" names no array. Default: the
     # TR 38.901 section 7.8 calibration column, 10 x 1 elements at 0.5
     # wavelength, 12 degrees electrical downtilt; "36.814-3d" is the other reading.
-    model: Literal["isotropic", "38.901-element", "38.901-column", "36.814-3d"] = "38.901-column"
+    model: AntennaName = "38.901-column"
     elements: Annotated[int, Field(ge=1, le=256)] = 10
     spacing_wavelengths: Annotated[float, Field(gt=0, le=4)] = 0.5
     electrical_tilt_deg: Annotated[float, Field(ge=-90, le=90)] = 12.0
@@ -77,9 +89,9 @@ class UE(_Section):
 
 
 class Propagation(_Section):
-    scenario: Literal["UMa-AV", "UMi-AV", "RMa-AV"] = "UMa-AV"
+    scenario: PathLossName = "UMa-AV"
     # The paper assumes LOS at 200 m, which TR 36.777 Table B-1 also gives.
-    los: Literal["always", "probabilistic"] = "always"
+    los: LosName = "always"
     # Not mentioned by the paper: off, for a deterministic map.
     shadow_fading: bool = False
     shadow_decorrelation_m: Annotated[float, Field(gt=0, le=10_000)] = 25.0
@@ -124,7 +136,7 @@ class Scenario(_Section):
 
     @model_validator(mode="after")
     def _heights_in_model_range(self):
-        lo, hi = HEIGHT_RANGE_M[self.propagation.scenario]
+        lo, hi = pathloss.SCENARIOS[self.propagation.scenario].height_range_m
         for h in self.ue.heights_m:
             if not (math.isfinite(h) and lo <= h <= hi):
                 raise ValueError(

@@ -15,9 +15,20 @@ import numpy as np
 from .._memory import check_allocation
 from ..errors import InvalidInputError, NoPathError
 from ..qmap import QualityMap
-from . import _kernel
+from . import _kernel, _labels
+from ._grid import PaddedGrid
 
-__all__ = ["ALGORITHMS", "MODELS", "SearchResult", "grid_path", "parse_alpha"]
+__all__ = [
+    "ALGORITHMS",
+    "MODELS",
+    "RUN_UNITS",
+    "LabelPaths",
+    "SearchResult",
+    "grid_path",
+    "pareto_paths",
+    "parse_alpha",
+    "run_bounded_path",
+]
 
 ALGORITHMS = ("dijkstra", "astar")
 MODELS = ("additive", "paper")
@@ -89,16 +100,6 @@ def _check_choice(value: str, allowed: tuple[str, ...], what: str) -> str:
     return value
 
 
-def padded_classes(qm: QualityMap, alpha: float) -> np.ndarray:
-    """The kernel's flat, wall-padded class array for `qm` at `alpha`."""
-    n, m = qm.shape
-    cls = np.full((n + 2, m + 2), _kernel.WALL, dtype=np.uint8)
-    inner = cls[1:-1, 1:-1]
-    inner[...] = _kernel.SERVED
-    inner[qm.outage] = _kernel.WALL if math.isinf(alpha) else _kernel.OUTAGE
-    return cls.ravel()
-
-
 def grid_path(
     qm: QualityMap,
     source,
@@ -129,12 +130,11 @@ def grid_path(
                 raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
     n, m = qm.shape
     check_allocation((n + 2, m + 2), SEARCH_BYTES_PER_CELL + 4, "a search over a map")
-    cls = padded_classes(qm, alpha)
-    width = m + 2
+    grid = PaddedGrid.of(qm, outage_impassable=math.isinf(alpha))
+    cls, width = grid.cls, grid.width
     g = np.full(cls.size, np.inf)
     parent = np.empty(cls.size, dtype=np.int8)  # read only along the found path
-    p_src = (src[0] + 1) * width + src[1] + 1
-    p_dst = (dst[0] + 1) * width + dst[1] + 1
+    p_src, p_dst = grid.node(src), grid.node(dst)
     if algorithm == "dijkstra":
         heuristic = _kernel.HEURISTIC_NONE
     elif model == "paper":
@@ -168,8 +168,7 @@ def grid_path(
             + ("" if corner_cutting else " or cuts a corner of it")
             + "; alpha = inf forbids it."
         )
-    flat = _kernel.trace_back(parent, width, p_src, p_dst)
-    cells = np.column_stack([flat // width - 1, flat % width - 1])
+    cells = grid.cells(_kernel.trace_back(parent, width, p_src, p_dst))
     cost = float(g[p_dst])
     if model == "paper" and qm.outage[dst]:
         cost *= alpha
@@ -180,3 +179,90 @@ def grid_path(
         heap_bytes=int(queue_bytes),
         work_bytes=cls.nbytes + g.nbytes + parent.nbytes,
     )
+
+
+# Per cell of the padded grid in a label search: class (1), least outage
+# distance to the destination (8), best second cost so far (8).
+LABEL_BYTES_PER_CELL = 17
+
+#: Units of an outage-run bound: metres flown in outage (half-step rule) or states.
+RUN_UNITS = ("m", "states")
+
+
+@dataclass(frozen=True, eq=False)
+class LabelPaths:
+    """What a label search found.
+
+    Attributes
+    ----------
+    paths : list of ndarray of int64, shape (K + 1, 2)
+        The cells of each path found, source first, by increasing length.
+    labels : int
+        Labels (partial paths) the search created.
+    """
+
+    paths: list[np.ndarray]
+    labels: int
+
+
+def _label_problem(qm: QualityMap, source, destination) -> tuple[PaddedGrid, int, int]:
+    src = qm.check_cell(source, "source")
+    dst = qm.check_cell(destination, "destination")
+    n, m = qm.shape
+    check_allocation((n + 2, m + 2), LABEL_BYTES_PER_CELL, "a label search over a map")
+    grid = PaddedGrid.of(qm)
+    return grid, grid.node(src), grid.node(dst)
+
+
+def _label_paths(grid: PaddedGrid, sols, lnode, lparent, n_labels) -> LabelPaths:
+    paths = [grid.cells(_labels.label_path(lnode, lparent, x)) for x in sols]
+    return LabelPaths(paths=paths, labels=int(n_labels))
+
+
+def pareto_paths(qm: QualityMap, source, destination, *, corner_cutting: bool = True) -> LabelPaths:
+    """One path per point of the Pareto front of (length, outage distance), by BOA*.
+
+    See :func:`skyroute.pareto`, which adds the metrics; the search is
+    described in ``docs/tradeoffs.md``.
+    """
+    grid, p_src, p_dst = _label_problem(qm, source, destination)
+    res = float(qm.resolution_m)
+    h2 = _labels.outage_distance_to(grid.cls, grid.width, p_dst, res, bool(corner_cutting))
+    sols, lnode, lparent, _, n_labels = _labels.label_search(
+        grid.cls, grid.width, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, h2, bool(corner_cutting)
+    )
+    return _label_paths(grid, sols, lnode, lparent, n_labels)
+
+
+def run_bounded_path(
+    qm: QualityMap, source, destination, *, bound: float, unit: str, corner_cutting: bool = True
+) -> LabelPaths:
+    """The shortest path whose every outage run is at most `bound`; no path if none is.
+
+    Parameters
+    ----------
+    bound : float
+        Longest outage run allowed, in `unit`.
+    unit : {"m", "states"}
+        Metres flown in outage (half-step rule) or consecutive outage states.
+
+    Returns
+    -------
+    LabelPaths
+        With one path, or none when no path meets the bound.
+    """
+    _check_choice(unit, RUN_UNITS, "run unit")
+    grid, p_src, p_dst = _label_problem(qm, source, destination)
+    mode = _labels.MODE_RUN_M if unit == "m" else _labels.MODE_RUN_STATES
+    sols, lnode, lparent, _, n_labels = _labels.label_search(
+        grid.cls,
+        grid.width,
+        p_src,
+        p_dst,
+        float(qm.resolution_m),
+        mode,
+        float(bound),
+        np.zeros(grid.cls.size),
+        bool(corner_cutting),
+    )
+    return _label_paths(grid, sols, lnode, lparent, n_labels)

@@ -6,13 +6,8 @@ move, forms each child's key and records improved children. Two loops drive
 it, one per kind of open list (`._queue`): a heap for any key, and cost-class
 FIFOs for Dijkstra in the additive model.
 
-The grid arrives padded by one wall cell on each side and flattened, so a
-neighbour is ``u + offset[k]`` with no bounds test. Cell classes:
-
-- ``SERVED`` (0) and ``OUTAGE`` (1): passable;
-- ``WALL`` (2): the padding and, with alpha = inf, outage cells;
-- a cell is marked closed by setting ``CLOSED`` (0x80) on its class, so that
-  ``cls >= WALL`` rejects walls and closed cells with one comparison.
+The grid arrives padded and flattened as :mod:`._grid` lays it out, and the
+moves come from there; a node is closed by setting ``CLOSED`` on its class.
 
 Open lists use lazy deletion: a node is pushed each time its g improves, and
 stale entries are skipped when popped.
@@ -24,11 +19,18 @@ import numpy as np
 from numba import njit
 
 from . import _queue as q
-
-SERVED = np.uint8(0)
-OUTAGE = np.uint8(1)
-WALL = np.uint8(2)
-CLOSED = np.uint8(0x80)
+from ._grid import (
+    CLASS_MASK,
+    CLOSED,
+    FIRST_DIAGONAL,
+    MOVES,
+    N_MOVES,
+    OUTAGE,
+    SQRT2,
+    additive_step_cost,
+    neighbour,
+    step_m,
+)
 
 MODEL_ADDITIVE = 0
 MODEL_PAPER = 1
@@ -42,9 +44,6 @@ EXHAUSTED = 2
 SEQ_OVERFLOW = 3
 _GROW = 4
 
-# Move k: (di, dj). The first four are the paper's set H, the last four D.
-MOVES = np.array([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)], dtype=np.int64)
-_SQRT2 = np.sqrt(2.0)
 # Push numbers must stay below 2**31 for the packed tag to stay positive.
 _SEQ_LIMIT = 1 << 31
 
@@ -60,7 +59,7 @@ def _heuristic(kind, di, dj, res):
         return res * np.sqrt(float(di * di + dj * dj))
     lo = min(di, dj)
     hi = max(di, dj)
-    return res * (hi + (_SQRT2 - 1.0) * lo)
+    return res * (hi + (SQRT2 - 1.0) * lo)
 
 
 @njit(cache=True, inline="always")
@@ -74,7 +73,7 @@ def _expand(
     change of the octile heuristic's max and min parts) go to the ``out_*``
     arrays, and its g and entering move are stored.
     """
-    cu = cls[u] & 0x7F
+    cu = cls[u] & CLASS_MASK
     gu = g[u]
     ui = uj = hi_u = lo_u = 0
     if heuristic != HEURISTIC_NONE:
@@ -84,28 +83,20 @@ def _expand(
         hi_u = max(abs(ui), abs(uj))
         lo_u = min(abs(ui), abs(uj))
     n = 0
-    for k in range(8):
+    for k in range(N_MOVES):
+        v = neighbour(cls, u, k, width, corner_cutting)
+        if v < 0:
+            continue
+        cv = cls[v]
+        if cv >= CLOSED:
+            continue
         di = MOVES[k, 0]
         dj = MOVES[k, 1]
-        v = u + di * width + dj
-        cv = cls[v]
-        if cv >= WALL:
-            continue
-        diagonal = k >= 4
-        if diagonal and not corner_cutting and ((cls[u + di * width] & 0x7F) == WALL or (cls[u + dj] & 0x7F) == WALL):
-            continue
-        step = res * _SQRT2 if diagonal else res
+        diagonal = k >= FIRST_DIAGONAL
+        step = step_m(k, res)
         n_out = cu + cv
-        if model == MODEL_ADDITIVE:
-            # Design note: c(u, v) = l(u, v) (m(u) + m(v)) / 2.
-            if n_out == 0:
-                ng = gu + step
-            elif n_out == 1:
-                ng = gu + step * ((1.0 + alpha) / 2.0)
-            else:
-                ng = gu + step * alpha
-        else:
-            ng = gu + step  # eqs. 11-12: g is the distance flown
+        # The paper model's g is the distance flown (eqs. 11-12).
+        ng = gu + (additive_step_cost(step, n_out, alpha) if model == MODEL_ADDITIVE else step)
         if ng < g[v]:
             g[v] = ng
             parent[v] = k
@@ -286,13 +277,6 @@ def _run_fifo(
 
 
 @njit(cache=True)
-def _grown(a, n):
-    b = np.empty(n, dtype=a.dtype)
-    b[: a.size] = a
-    return b
-
-
-@njit(cache=True)
 def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutting, g, parent):
     """Search the padded flat grid from `src` to `dst`.
 
@@ -390,7 +374,7 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
         # While growing, the old and the new arrays are both alive.
         peak = max(peak, 3 * (hk.nbytes + hg.nbytes + hs.nbytes))
         n = 2 * hk.size
-        hk, hg, hs = _grown(hk, n), _grown(hg, n), _grown(hs, n)
+        hk, hg, hs = q.grown(hk, n), q.grown(hg, n), q.grown(hs, n)
 
 
 @njit(cache=True)

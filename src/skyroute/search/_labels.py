@@ -24,17 +24,18 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from . import _kernel as k
+from ..config import BOUND_SLACK
 from . import _queue as q
+from ._grid import CLASS_MASK, FIRST_DIAGONAL, MOVES, N_MOVES, OUTAGE, SQRT2, neighbour, outage_step_m, step_m
+from ._kernel import EXHAUSTED, FOUND
 
 MODE_PARETO = 0  # g2 = outage distance, additive; every non-dominated (g1, g2) is a solution
 MODE_RUN_M = 1  # g2 = outage run in progress, metres (half-step rule); stop at the first solution
 MODE_RUN_STATES = 2  # g2 = outage run in progress, in states
 
 _GROW = 9
-_SQRT2 = 1.4142135623730951
-# Slack of the dominance test: sums of the same steps in another order differ in the last bits.
-_EPS = 1e-9
+# Slack of the dominance test (sums of the same steps in another order differ in the last bits).
+_EPS = BOUND_SLACK
 
 
 @njit(cache=True)
@@ -49,9 +50,6 @@ def outage_distance_to(cls, width, dst, res, corner_cutting):
     dist[dst] = 0.0
     hk[0], hs[0] = 0.0, dst
     size, seq = 1, 1
-    off = np.empty(8, dtype=np.int64)
-    for m in range(8):
-        off[m] = k.MOVES[m, 0] * width + k.MOVES[m, 1]
     while size > 0:
         u = hs[0] & q.NODE_MASK
         size -= 1
@@ -60,26 +58,18 @@ def outage_distance_to(cls, width, dst, res, corner_cutting):
         if done[u]:
             continue
         done[u] = True
-        cu = cls[u] & 0x7F
-        for m in range(8):
-            v = u + off[m]
-            cv = cls[v] & 0x7F
-            if cv >= k.WALL:
+        cu = cls[u] & CLASS_MASK
+        for m in range(N_MOVES):
+            v = neighbour(cls, u, m, width, corner_cutting)
+            if v < 0:
                 continue
-            if (
-                m >= 4
-                and not corner_cutting
-                and ((cls[u + k.MOVES[m, 0] * width] & 0x7F) == k.WALL or (cls[u + k.MOVES[m, 1]] & 0x7F) == k.WALL)
-            ):
-                continue
-            step = res * (1.4142135623730951 if m >= 4 else 1.0)
-            nd = dist[u] + step * (cu + cv) * 0.5
+            nd = dist[u] + outage_step_m(step_m(m, res), cu + (cls[v] & CLASS_MASK))
             if nd < dist[v]:
                 dist[v] = nd
                 if size + 1 > hk.size:
-                    hk = k._grown(hk, 2 * hk.size)
-                    hg = k._grown(hg, 2 * hg.size)
-                    hs = k._grown(hs, 2 * hs.size)
+                    hk = q.grown(hk, 2 * hk.size)
+                    hg = q.grown(hg, 2 * hg.size)
+                    hs = q.grown(hs, 2 * hs.size)
                 q.heap_push(hk, hg, hs, size, nd, 0.0, (seq << 32) | v)
                 size += 1
                 seq += 1
@@ -88,7 +78,7 @@ def outage_distance_to(cls, width, dst, res, corner_cutting):
 
 @njit(cache=True, inline="always")
 def _length(res, straight, diagonal):
-    return res * (straight + diagonal * _SQRT2)
+    return res * (straight + diagonal * SQRT2)
 
 
 @njit(cache=True, error_model="numpy")
@@ -104,7 +94,7 @@ def _run(
     n_labels, size, n_sols = state[0], state[1], state[2]
     i_dst = dst // width
     j_dst = dst % width
-    status = k.EXHAUSTED
+    status = EXHAUSTED
     while size > 0:
         if n_labels + 8 > lnode.size or size + 8 > hk.size or n_sols + 1 > sols.size:
             status = _GROW
@@ -123,27 +113,21 @@ def _run(
             sols[n_sols] = x
             n_sols += 1
             if mode != MODE_PARETO:
-                status = k.FOUND
+                status = FOUND
                 break
             continue
-        cu = cls[u] & 0x7F
+        cu = cls[u] & CLASS_MASK
         row = u // width
         ui = row - i_dst
         uj = u - row * width - j_dst
-        for m in range(8):
-            di = k.MOVES[m, 0]
-            dj = k.MOVES[m, 1]
-            v = u + di * width + dj
-            cv = cls[v] & 0x7F
-            if cv >= k.WALL:
+        for m in range(N_MOVES):
+            v = neighbour(cls, u, m, width, corner_cutting)
+            if v < 0:
                 continue
-            diagonal = m >= 4
-            if (
-                diagonal
-                and not corner_cutting
-                and ((cls[u + di * width] & 0x7F) == k.WALL or (cls[u + dj] & 0x7F) == k.WALL)
-            ):
-                continue
+            di = MOVES[m, 0]
+            dj = MOVES[m, 1]
+            cv = cls[v] & CLASS_MASK
+            diagonal = m >= FIRST_DIAGONAL
             n1s, n1d = (s1, d1 + 1) if diagonal else (s1 + 1, d1)
             n_out = cu + cv  # outage half steps of this step
             if mode == MODE_PARETO:
@@ -152,12 +136,12 @@ def _run(
                 # The run grows by the step's halves that lie in outage; it closes
                 # when the path enters a served cell, that half step its last part.
                 n2s, n2d = (s2, d2 + n_out) if diagonal else (s2 + n_out, d2)
-                if cu == k.OUTAGE and cv != k.OUTAGE:
+                if cu == OUTAGE and cv != OUTAGE:
                     if 0.5 * _length(res, n2s, n2d) > bound + _EPS:
                         continue
                     n2s, n2d = 0, 0
             else:
-                n2s, n2d = (s2 + 1 if cv == k.OUTAGE else 0), 0
+                n2s, n2d = (s2 + 1 if cv == OUTAGE else 0), 0
             ng2 = 0.5 * _length(res, n2s, n2d) if mode != MODE_RUN_STATES else float(n2s)
             if mode != MODE_PARETO and ng2 > bound + _EPS:
                 continue
@@ -211,7 +195,7 @@ def label_search(cls, width, src, dst, res, mode, bound, h2, corner_cutting):
     hs = np.empty(cap, dtype=np.int64)
     sols = np.empty(64, dtype=np.int64)
     g2min = np.full(cls.size, np.inf)
-    start_run = 1 if mode == MODE_RUN_STATES and (cls[src] & 0x7F) == k.OUTAGE else 0
+    start_run = 1 if mode == MODE_RUN_STATES and (cls[src] & CLASS_MASK) == OUTAGE else 0
     lnode[0], lparent[0] = src, -1
     lc[0, 0], lc[0, 1], lc[0, 2], lc[0, 3] = 0, 0, start_run, 0
     di = abs(src // width - dst // width)
@@ -246,15 +230,15 @@ def label_search(cls, width, src, dst, res, mode, bound, h2, corner_cutting):
             break
         if state[0] + 8 > lnode.size:
             n = 2 * lnode.size
-            lnode, lparent = k._grown(lnode, n), k._grown(lparent, n)
+            lnode, lparent = q.grown(lnode, n), q.grown(lparent, n)
             grown = np.empty((n, 4), dtype=np.int32)
             grown[: lc.shape[0]] = lc
             lc = grown
         if state[1] + 8 > hk.size:
             m = 2 * hk.size
-            hk, hg, hs = k._grown(hk, m), k._grown(hg, m), k._grown(hs, m)
+            hk, hg, hs = q.grown(hk, m), q.grown(hg, m), q.grown(hs, m)
         if state[2] + 1 > sols.size:
-            sols = k._grown(sols, 2 * sols.size)
+            sols = q.grown(sols, 2 * sols.size)
     return sols[: state[2]].copy(), lnode, lparent, lc, state[0]
 
 

@@ -2,7 +2,7 @@
 
 Entries are ``(key, g, tag)``; ``tag = seq << 32 | node`` packs the push
 number above the node, so that comparing tags compares push order. Every open
-list here pops in the same total order, the design note's: the smaller key
+list here pops in the same total order, that of ``docs/planning.md``: the smaller key
 first, then the larger g, then the earlier push.
 
 - A binary heap, for any keys (A*, and the paper model whose keys are not
@@ -30,6 +30,14 @@ NODE_MASK = 0xFFFFFFFF
 # diagonal, 0, 1 or 2 cells in outage) times 9 changes of the octile
 # heuristic (its max and min parts each change by -1, 0 or +1 cell).
 N_CLASSES = 54
+
+
+@njit(cache=True)
+def grown(a, n):
+    """A copy of `a` enlarged to `n` entries (the new tail uninitialised)."""
+    b = np.empty(n, dtype=a.dtype)
+    b[: a.size] = a
+    return b
 
 
 @njit(cache=True, inline="always")

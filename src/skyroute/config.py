@@ -1,0 +1,30 @@
+"""Tolerances and switches of skyroute, in one place.
+
+Each constant says what it guards; modules import it from here rather than
+writing the number again.
+"""
+
+from __future__ import annotations
+
+#: Slack, metres (or states), when a float sum is compared with a bound or
+#: another sum: sums of the same steps in another order differ in the last bits.
+BOUND_SLACK = 1e-9
+
+#: Change of a metric along an alpha sweep below which it counts as unchanged
+#: (metres, percent, states or seconds).
+TREND_SLACK = 1e-9
+
+#: Relative and absolute tolerance when two computations of one metric are
+#: compared (a planned trajectory against :func:`skyroute.evaluate`).
+SAME_METRIC_RTOL = 1e-12
+SAME_METRIC_ATOL = 1e-9
+
+#: Relative tolerance on the regularity of a grid read from point rows
+#: (cell centres must lie on one square lattice to this fraction of a cell).
+GRID_REGULARITY_RTOL = 1e-6
+
+#: Floor of a linear gain before it is taken in dB (a null of an array factor).
+LINEAR_GAIN_FLOOR = 1e-30
+
+#: Range-step rounding when an alpha range ``start:stop:step`` is expanded.
+RANGE_SLACK = 1e-9

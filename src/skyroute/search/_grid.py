@@ -1,0 +1,125 @@
+"""The 8-connected grid that every search walks: cell classes, moves, the step rule, the layout.
+
+The searches see the map padded by one wall cell on each side and flattened
+row by row (``i`` the row, ``j`` the column), so that a neighbour is
+``u + di * width + dj`` with no bounds test. Cell classes:
+
+- ``SERVED`` (0) and ``OUTAGE`` (1): passable;
+- ``WALL`` (2): the padding and, with alpha = inf, outage cells;
+- a search may mark a closed cell by setting ``CLOSED`` (0x80) on its class;
+  ``cls & CLASS_MASK`` is the class without it.
+
+The moves and the corner-cutting rule are those of ``docs/planning.md``:
+the four straight moves (the paper's set H) of length ``res``, then the four
+diagonals (set D) of length ``sqrt(2) res``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ..qmap import QualityMap
+
+SERVED = np.uint8(0)
+OUTAGE = np.uint8(1)
+WALL = np.uint8(2)
+CLOSED = np.uint8(0x80)
+CLASS_MASK = np.uint8(0x7F)
+
+# Move k: (di, dj). The first four are the paper's set H, the last four D.
+MOVES = np.array([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)], dtype=np.int64)
+N_MOVES = 8
+FIRST_DIAGONAL = 4
+SQRT2 = math.sqrt(2.0)
+
+
+@njit(cache=True, inline="always")
+def neighbour(cls, u, k, width, corner_cutting):
+    """The node that move `k` reaches from `u`, or -1 where the move is not allowed.
+
+    A move is not allowed into an impassable cell, nor, without corner
+    cutting, diagonally past an impassable orthogonal neighbour (MovingAI's
+    rule). Closed marks are ignored: the caller decides what closed means.
+    """
+    di = MOVES[k, 0]
+    dj = MOVES[k, 1]
+    v = u + di * width + dj
+    if (cls[v] & CLASS_MASK) >= WALL:
+        return -1
+    if (
+        k >= FIRST_DIAGONAL
+        and not corner_cutting
+        and ((cls[u + di * width] & CLASS_MASK) == WALL or (cls[u + dj] & CLASS_MASK) == WALL)
+    ):
+        return -1
+    return v
+
+
+@njit(cache=True, inline="always")
+def step_m(k, res):
+    """Length of move `k` on cells of side `res`, metres."""
+    return res * SQRT2 if k >= FIRST_DIAGONAL else res
+
+
+@njit(cache=True, inline="always")
+def additive_step_cost(step, n_out, alpha):
+    """Additive-model cost of a step of length `step` with `n_out` of its two cells in outage.
+
+    ``c(u, v) = l(u, v) (m(u) + m(v)) / 2`` with ``m = 1`` served and alpha in
+    outage (``docs/planning.md``): each half of the step is charged at the
+    quality of the cell it lies in.
+    """
+    if n_out == 0:
+        return step
+    if n_out == 1:
+        return step * ((1.0 + alpha) / 2.0)
+    return step * alpha
+
+
+@njit(cache=True, inline="always")
+def outage_step_m(step, n_out):
+    """Metres of a step of length `step` flown in outage, `n_out` of its two cells in outage.
+
+    The half-step rule of ``docs/planning.md``: each half of a step lies in
+    the cell it touches.
+    """
+    return step * n_out * 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class PaddedGrid:
+    """A quality map laid out for the kernels: flat classes with a wall border.
+
+    Attributes
+    ----------
+    cls : ndarray of uint8, shape ((N + 2) * (M + 2),)
+        Cell classes (``SERVED``, ``OUTAGE``, ``WALL``), row ``i + 1`` and
+        column ``j + 1`` for cell ``(i, j)``.
+    width : int
+        Row length, ``M + 2``.
+    """
+
+    cls: np.ndarray
+    width: int
+
+    @classmethod
+    def of(cls, qm: QualityMap, *, outage_impassable: bool = False) -> PaddedGrid:
+        """Lay out `qm`; with `outage_impassable` (alpha = inf) outage cells become walls."""
+        n, m = qm.shape
+        classes = np.full((n + 2, m + 2), WALL, dtype=np.uint8)
+        inner = classes[1:-1, 1:-1]
+        inner[...] = SERVED
+        inner[qm.outage] = WALL if outage_impassable else OUTAGE
+        return cls(classes.ravel(), m + 2)
+
+    def node(self, cell: tuple[int, int]) -> int:
+        """Flat index of cell ``(i, j)``."""
+        return (cell[0] + 1) * self.width + cell[1] + 1
+
+    def cells(self, nodes: np.ndarray) -> np.ndarray:
+        """Cells ``(i, j)``, shape (K, 2), of flat indices `nodes`."""
+        return np.column_stack([nodes // self.width - 1, nodes % self.width - 1])
