@@ -38,7 +38,7 @@ def test_sweep_records_every_combination_and_writes_csv(tmp_path, wall_map):
     runs = sweep(wall_map, pairs, [1, 2, "inf"])
     assert len(runs) == 2 * 2 * 2 * 3
     write_metrics(runs, tmp_path / "m.csv", tmp_path / "m.json")
-    rows = list(csv.DictReader(open(tmp_path / "m.csv")))
+    rows = list(csv.DictReader((tmp_path / "m.csv").read_text().splitlines()))
     assert len(rows) == len(runs)
     assert {r["alpha"] for r in rows} == {"1", "2", "inf"}
     r = next(r for r in rows if r["pair"] == "a" and r["alpha"] == "1" and r["model"] == "additive")
@@ -78,7 +78,7 @@ def test_sweep_cli(tmp_path, wall_map, capsys):
         ]
     )
     assert code == 0, capsys.readouterr().err
-    assert len(list(csv.DictReader(open(tmp_path / "out" / "metrics.csv")))) == 2 * 2 * 4
+    assert len(list(csv.DictReader((tmp_path / "out" / "metrics.csv").read_text().splitlines()))) == 2 * 2 * 4
     assert (tmp_path / "out" / "qor_pct.png").exists() and (tmp_path / "out" / "paths_x.png").exists()
     code = main(
         [
@@ -152,7 +152,7 @@ def test_study_writes_report_metrics_and_figures(small_study):
         "expanded",
     }
     assert {r["alpha"] for r in rows} >= {"1", "1.1", "1.3", "2", "inf"}
-    assert study.checks["problems"] == [] and study.checks["trajectories"] == len(study.runs)
+    assert study.checks.problems == [] and study.checks.trajectories == len(study.runs)
 
 
 def test_report_table_is_filled_from_the_metrics(small_study):

@@ -1,4 +1,5 @@
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -73,7 +74,7 @@ def test_no_corner_cutting_matches_the_oracle_with_walls(case, astar):
         return
     t = plan(qm, src, dst, alpha="inf", algorithm=algorithm, corner_cutting=False)
     assert abs(t.cost - oracle) <= 1e-9 * max(1.0, oracle)
-    for (i, j), (a, b) in zip(t.cells[:-1], t.cells[1:]):
+    for (i, j), (a, b) in pairwise(t.cells):
         if i != a and j != b:
             assert not qm.outage[a, j] and not qm.outage[i, b]
 

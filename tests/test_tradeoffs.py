@@ -116,7 +116,9 @@ def _points(front):
 
 
 def _same(a, b):
-    return len(a) == len(b) and all(abs(x - y) < 1e-7 and abs(p - q) < 1e-7 for (x, p), (y, q) in zip(a, b))
+    return len(a) == len(b) and all(
+        abs(x - y) < 1e-7 and abs(p - q) < 1e-7 for (x, p), (y, q) in zip(a, b, strict=True)
+    )
 
 
 @settings(max_examples=120, deadline=None)
@@ -170,7 +172,7 @@ def test_total_outage_bound_is_the_shortest_front_point_within_it(case, bound_m)
     mask, src, dst = case
     qm = QualityMap.from_outage(mask, resolution_m=10.0)
     exhaustive = front_by_label_correcting(mask, 10.0, src, dst)
-    feasible = [l for l, o in exhaustive if o <= bound_m + 1e-9]
+    feasible = [length for length, o in exhaustive if o <= bound_m + 1e-9]
     if not feasible:
         with pytest.raises(InfeasibleConstraintError, match="the least reachable is"):
             plan(qm, src, dst, max_outage_m=bound_m)

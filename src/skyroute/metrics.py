@@ -164,7 +164,7 @@ def path_metrics(outage: np.ndarray, step_m: np.ndarray, speed_mps: float) -> di
     per_state[1:] += half
     per_state[:-1] += half
     per_state *= flags
-    run_m = [float(per_state[a:b].sum()) for a, b in zip(starts, ends)]
+    run_m = [float(per_state[a:b].sum()) for a, b in zip(starts, ends, strict=True)]
     length_m = float(step_m.sum())
     outage_m = float(per_state.sum())
     return {

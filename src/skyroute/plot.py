@@ -20,7 +20,7 @@ __all__ = ["alpha_label", "draw_map", "plot_paths", "plot_radio_map", "save_figu
 
 # Served cells grey, outage cells black, as in the paper's Figs. 2-3.
 _SERVED_GREY = 0.78
-_PATH_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#17becf", "#e377c2", "#8c564b")
+PATH_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#17becf", "#e377c2", "#8c564b")
 
 
 def _pyplot():
@@ -72,7 +72,7 @@ def plot_paths(
             t.waypoints_m[:, 0],
             t.waypoints_m[:, 1],
             style,
-            color=_PATH_COLOURS[n % len(_PATH_COLOURS)],
+            color=PATH_COLOURS[n % len(PATH_COLOURS)],
             lw=2.0,
             label=f"{label}: {t.length_m:.0f} m, QOR {t.qor_pct:.1f} %",
         )
@@ -163,9 +163,9 @@ def plot_metric_curves(runs, metric: str, ylabel: str, *, algorithms=("dijkstra"
     fig, axes = plt.subplots(1, len(algorithms), figsize=(5.2 * len(algorithms), 4.0), sharey=True, squeeze=False)
     pairs = list(dict.fromkeys(r.pair for r in runs))
     models = list(dict.fromkeys(r.model for r in runs))
-    for ax, algorithm in zip(axes[0], algorithms):
+    for ax, algorithm in zip(axes[0], algorithms, strict=True):
         for p_idx, pair in enumerate(pairs):
-            colour = _PATH_COLOURS[p_idx % len(_PATH_COLOURS)]
+            colour = PATH_COLOURS[p_idx % len(PATH_COLOURS)]
             for model in models:
                 sel = [
                     r
@@ -174,7 +174,7 @@ def plot_metric_curves(runs, metric: str, ylabel: str, *, algorithms=("dijkstra"
                 ]
                 finite = sorted((r.alpha, getattr(r.trajectory, metric)) for r in sel if math.isfinite(r.alpha))
                 if finite:
-                    a, v = zip(*finite)
+                    a, v = zip(*finite, strict=True)
                     # Metrics change in jumps between the alphas of the grid: steps, not slopes.
                     ax.plot(
                         a,
@@ -211,7 +211,7 @@ def plot_pair_panels(qm: QualityMap, panels, title: str | None = None):
     """Trajectories on the map, one panel per (subtitle, trajectories) item (Figs. 2-3)."""
     plt = _pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels), 6.6), squeeze=False)
-    for ax, (subtitle, trajectories) in zip(axes[0], panels):
+    for ax, (subtitle, trajectories) in zip(axes[0], panels, strict=True):
         plot_paths(qm, trajectories, ax=ax, title=subtitle)
     if title:
         fig.suptitle(title)
@@ -250,11 +250,11 @@ def plot_front(front, sweeps: dict | None = None, ax=None):
             markers[n % len(markers)],
             ms=7,
             mfc="none",
-            color=_PATH_COLOURS[n % len(_PATH_COLOURS)],
+            color=PATH_COLOURS[n % len(PATH_COLOURS)],
             label=label,
         )
         # One label per distinct point, listing every alpha that lands on it.
-        points = {}
+        points: dict[tuple[float, float], list[str]] = {}
         for t in trajs:
             points.setdefault((round(t.outage_s, 9), round(t.length_m, 9)), []).append(alpha_label(t.alpha))
         for (x, y), alphas in points.items():
@@ -264,7 +264,7 @@ def plot_front(front, sweeps: dict | None = None, ax=None):
                 xytext=(4, 3 + 8 * n),
                 textcoords="offset points",
                 fontsize=7,
-                color=_PATH_COLOURS[n % len(_PATH_COLOURS)],
+                color=PATH_COLOURS[n % len(PATH_COLOURS)],
             )
     ax.set_xlabel(f"time in outage (s) at {front[0].speed_mps:g} m/s" if front else "time in outage (s)")
     ax.set_ylabel("path length (m)")

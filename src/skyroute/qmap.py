@@ -13,6 +13,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -189,9 +190,8 @@ class QualityMap:
         """Return `cell` as a pair of ints, or raise if it is not inside the map."""
         try:
             i, j = cell
-            if isinstance(i, float) or isinstance(j, float):
-                if not (float(i).is_integer() and float(j).is_integer()):
-                    raise ValueError
+            if (isinstance(i, float) or isinstance(j, float)) and not (float(i).is_integer() and float(j).is_integer()):
+                raise ValueError
             i, j = int(i), int(j)
         except (TypeError, ValueError):
             raise InvalidInputError(f"the {name} must be a cell (i, j) of two integers, got {cell!r}.") from None
@@ -287,7 +287,7 @@ class QualityMap:
             raise InvalidMapError(f"{path}: not a readable .npz file.") from None
         with data:
             keys = set(data.files)
-            meta = {"source": str(path)}
+            meta: dict = {"source": str(path)}
             if "outage" in keys:
                 meta.update(json.loads(str(data["metadata"])) if "metadata" in keys else {})
                 res = float(data["resolution_m"])
@@ -330,7 +330,7 @@ class QualityMap:
         path = Path(path)
         suffix = path.suffix.lower()
         if suffix == ".npz":
-            arrays = {
+            arrays: dict[str, Any] = {
                 "format": np.array(_FORMAT),
                 "outage": self.outage,
                 "resolution_m": np.array(self.resolution_m),

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from ._options import ScenarioOption, load_scenario
+
+
+def _advance(bar, task, done: int, total: int) -> None:
+    bar.update(task, completed=done, total=total)
 
 
 def _out_path(out: Path, height_m: float, several: bool) -> Path:
@@ -51,7 +56,7 @@ def map_command(
     with Progress(console=console, transient=True) as bar:
         for h in heights:
             task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
-            radio_map = compute(s, height_m=h, progress=lambda done, total, t=task: bar.update(t, completed=done))
+            radio_map = compute(s, height_m=h, progress=partial(_advance, bar, task))
             path = _out_path(out, h, len(heights) > 1)
             radio_map.save(path)
             if png is not None:

@@ -35,10 +35,10 @@ def reproduce_command(
         study = run_study(out, progress=progress, seed=seed)
     cal = study.calibration
     console.print(
-        f"network at full load: {100 * cal['full_load_share']:.1f} % outage; load {cal['load']:.3f} gives "
-        f"{100 * cal['load_share']:.1f} %, but outage-free detours need a load of at most "
-        f"{cal['detour']['load']:.3f}; study load {cal['study_load']:.3f}, focus area "
-        f"{100 * cal['focus_share']:.1f} % in outage"
+        f"network at full load: {100 * cal.full_load_share:.1f} % outage; load {cal.load:.3f} gives "
+        f"{100 * cal.load_share:.1f} %, but outage-free detours need a load of at most "
+        f"{study.detour.load:.3f}; study load {study.study_load:.3f}, focus area "
+        f"{100 * study.focus_share:.1f} % in outage"
     )
     for p in study.pairs:
         console.print(f"{p.name}: {p.source} -> {p.destination}")
@@ -46,5 +46,5 @@ def reproduce_command(
         f"{len(study.runs)} runs in {study.seconds:.1f} s; wrote {out / 'report.md'} and "
         f"{len(study.files) - 1} more files"
     )
-    if study.checks["problems"]:
+    if study.checks.problems:
         raise typer.Exit(1)

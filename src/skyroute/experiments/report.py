@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 
 from ..config import SAME_METRIC_RTOL, TREND_SLACK
 from ..radio import describe
 from . import paper_values as paper
+from .reproduce import Study
 from .sweep import select
 
 _CHOICES = [
@@ -93,8 +95,8 @@ def _trends(look, pairs, metric):
 
 
 def _steps(values):
-    ups = sum(1 for a, b in zip(values, values[1:]) if b > a + TREND_SLACK)
-    downs = sum(1 for a, b in zip(values, values[1:]) if b < a - TREND_SLACK)
+    ups = sum(1 for a, b in pairwise(values) if b > a + TREND_SLACK)
+    downs = sum(1 for a, b in pairwise(values) if b < a - TREND_SLACK)
     return ups, downs
 
 
@@ -107,56 +109,78 @@ def _verdict(ours, theirs):
     return "reproduced (within 25 %)" if ok else "not reproduced: our map's holes are not the paper's"
 
 
-def render_report(study) -> str:
+def render_report(study: Study) -> str:
+    """The whole report, section by section, as Markdown."""
     look = _Lookup(study.runs)
-    cal = study.calibration
-    s = study.scenario
-    lines = ["# skyroute reproduce: Quality-aware trajectory planning of cellular-connected UAVs", ""]
-    lines += [
+    sections = [
+        _intro(study),
+        _findings(study),
+        _scenario_section(study),
+        _pairs_section(study),
+        _numbers_section(study, look),
+        ["", "## The paper's qualitative claims", "", "| claim | what this run shows | verdict |", "|---|---|---|"]
+        + _claims(look, study),
+        ["", "## Paper model and additive model", ""] + _model_comparison(look, study),
+        _checks_section(study),
+    ]
+    return "\n".join(line for section in sections for line in section) + "\n"
+
+
+def _intro(study: Study) -> list[str]:
+    return [
+        "# skyroute reproduce: Quality-aware trajectory planning of cellular-connected UAVs",
+        "",
         "Everything below was computed by this run (`skyroute reproduce`); the paper's numbers come from its",
         "section 5. Paths are planned on the quality map of the focus area with the paper's modified Dijkstra",
         "and A* (`model = paper`, eqs. 10-13) and, beside them, with skyroute's exact additive trade-off",
         "(`model = additive`: the optimum of L + (alpha - 1) L_out).",
+    ]
+
+
+def _findings(study: Study) -> list[str]:
+    cal = study.calibration
+    s = study.scenario
+    return [
         "",
         "## The radio map: two findings",
         "",
         "With every value of the paper's Table 1 and the choices below, at full load (every other cell at full power),",
-        f"**{100 * cal['full_load_share']:.1f} %** of a {_region_km(study)} region around the central site is in outage "
-        f"(SINR below {s.quality.threshold_db:g} dB), and **{100 * cal['full_load_share_focus_centred']:.1f} %** of a "
+        f"**{100 * cal.full_load_share:.1f} %** of a {_region_km(study)} region around the central site is in outage "
+        f"(SINR below {s.quality.threshold_db:g} dB), and **{100 * cal.full_load_share_focus_centred:.1f} %** of a "
         "focus area centred on the central site.",
         "The paper's maps (Figs. 2-3) show about 40-50 % outage, which the 41-51 % QOR of its straight paths confirms.",
         "",
         f"**1. One parameter brings the network to {100 * sum(paper.OUTAGE_SHARE) / 2:.0f} % outage.** Either the "
-        f"interference load, **{cal['load']:.3f}** (each interfering cell transmitting {100 * cal['load']:.1f} % of the "
-        f"time; {100 * cal['load_share']:.1f} %), or, at full load, the SINR threshold, **{cal['threshold_db']:.2f} dB** "
-        f"instead of -3 dB ({100 * cal['threshold_share']:.1f} %). For the focus area centred on the central site "
-        f"the same values are a load of **{cal['centred_load']:.3f}** or a threshold of "
-        f"**{cal['centred_threshold_db']:.2f} dB**. At 200 m every link is LOS and the UAV is "
+        f"interference load, **{cal.load:.3f}** (each interfering cell transmitting {100 * cal.load:.1f} % of the "
+        f"time; {100 * cal.load_share:.1f} %), or, at full load, the SINR threshold, **{cal.threshold_db:.2f} dB** "
+        f"instead of -3 dB ({100 * cal.threshold_share:.1f} %). For the focus area centred on the central site "
+        f"the same values are a load of **{cal.centred_load:.3f}** or a threshold of "
+        f"**{cal.centred_threshold_db:.2f} dB**. At 200 m every link is LOS and the UAV is "
         "interference-limited: the share of holes follows the load and the antenna's side lobes, not distance.",
         "",
-        f"**2. At that share the paper's detours cannot exist.** At load {cal['load']:.3f} the outage cells join into "
+        f"**2. At that share the paper's detours cannot exist.** At load {cal.load:.3f} the outage cells join into "
         "closed rings around every site; the largest served region spans only "
-        f"{cal['detour']['extent_at_target_m']:.0f} m (octile extent), so no outage-free path joins two cells 815 m "
+        f"{study.detour.extent_at_target_m:.0f} m (octile extent), so no outage-free path joins two cells 815 m "
         "apart, yet the paper reports outage-free detours of 945 m and 776 m. Served cells connect across the "
-        f"network only below load **{cal['detour']['load']:.3f}**, where {100 * cal['detour']['share']:.1f} % of the "
+        f"network only below load **{study.detour.load:.3f}**, where {100 * study.detour.share:.1f} % of the "
         "region is in outage. The paper's map has holes scattered in a connected served area, which a regular "
         "19-site layout under this model does not produce at 40-50 % outage.",
         "",
         f"This study keeps the paper's threshold (-3 dB, stated) and sets the load (not stated) to "
-        f"**{cal['study_load']:.3f}**, the highest at which pairs like the paper's exist, so that the paper's detours "
-        f"can be compared. The focus area is then {100 * cal['focus_share']:.1f} % in outage, below the paper's "
+        f"**{study.study_load:.3f}**, the highest at which pairs like the paper's exist, so that the paper's detours "
+        f"can be compared. The focus area is then {100 * study.focus_share:.1f} % in outage, below the paper's "
         "share: the straight paths cross fewer holes than the paper's, and numbers that depend on them are marked "
         "below.",
-        "",
-        "## Scenario",
-        "",
-        "Choices the paper leaves open:",
-        "",
     ]
+
+
+def _scenario_section(study: Study) -> list[str]:
+    s = study.scenario
+    lines = ["", "## Scenario", "", "Choices the paper leaves open:", ""]
     lines += [f"- **{k}**: {v}" for k, v in _CHOICES]
     ox, oy = s.area.origin_m
     lines += [
-        f"- **interference load**: {cal['study_load']:.3f}, from the findings above.",
+        f"- **interference load**: {study.study_load:.3f}, from the findings above.",
         f"- **focus area**: 61 x 61 cells of 10 m from ({ox:g}, {oy:g}) m. Chosen among the windows of the region "
         "around the central site (with wrap-around every site's surroundings are the same): the windows with the "
         "outage share nearest 45 % were searched for pairs, and the one whose pairs come nearest the paper's was "
@@ -165,7 +189,11 @@ def render_report(study) -> str:
     ]
     lines += ["| parameter | value |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in describe(s)]
-    lines += [
+    return lines
+
+
+def _pairs_section(study: Study) -> list[str]:
+    lines = [
         "",
         "## Source-destination pairs",
         "",
@@ -183,9 +211,13 @@ def render_report(study) -> str:
         dx, dy = study.qm.center_of(*p.destination)
         lines.append(
             f"| {p.name} | {p.source} | {p.destination} | ({sx:g}, {sy:g}) | ({dx:g}, {dy:g}) | "
-            f"{study.pair_notes[p.name]['candidates']} |"
+            f"{study.pair_notes[p.name].candidates} |"
         )
-    lines += [
+    return lines
+
+
+def _numbers_section(study: Study, look: _Lookup) -> list[str]:
+    lines = [
         "",
         "## The paper's numbers beside ours",
         "",
@@ -200,43 +232,35 @@ def render_report(study) -> str:
     ]
     for p in study.pairs:
         ref = paper.PAIRS[p.name]
-        pm = {
-            m: (look.t(p.name, m, "dijkstra", 1.0), look.t(p.name, m, "dijkstra", math.inf))
-            for m in ("paper", "additive")
-        }
-        for label, theirs, get, verdict in (
-            ("shortest length, Dijkstra (m)", ref["shortest_m"], lambda m: pm[m][0].length_m, "chosen within 2 %"),
-            (
-                "detour length, alpha = inf (m)",
-                ref["detour_m"],
-                lambda m: pm[m][1].length_m if pm[m][1] else math.nan,
-                "follows from the two chosen numbers",
-            ),
-            (
-                "detour lengthening (%)",
-                ref["detour_pct"],
-                lambda m: 100 * (pm[m][1].length_m / pm[m][0].length_m - 1) if pm[m][1] else math.nan,
-                "selection criterion, no evidence",
-            ),
+        rows = []
+        for m in ("paper", "additive"):
+            shortest, detour = look.t(p.name, m, "dijkstra", 1.0), look.t(p.name, m, "dijkstra", math.inf)
+            rows.append(
+                (
+                    shortest.length_m,
+                    detour.length_m if detour else math.nan,
+                    100 * (detour.length_m / shortest.length_m - 1) if detour else math.nan,
+                    shortest.qor_pct,
+                    look.t(p.name, m, "astar", 1.0).qor_pct,
+                )
+            )
+        quantities = (
+            ("shortest length, Dijkstra (m)", ref.shortest_m, "chosen within 2 %"),
+            ("detour length, alpha = inf (m)", ref.detour_m, "follows from the two chosen numbers"),
+            ("detour lengthening (%)", ref.detour_pct, "selection criterion, no evidence"),
             (
                 "QOR of the shortest path, Dijkstra (%)",
-                ref["qor_shortest_pct"]["dijkstra"],
-                lambda m: pm[m][0].qor_pct,
+                ref.qor_shortest_pct["dijkstra"],
                 "selection criterion, no evidence",
             ),
-            (
-                "QOR of the shortest path, A* (%)",
-                ref["qor_shortest_pct"]["astar"],
-                lambda m: look.t(p.name, m, "astar", 1.0).qor_pct,
-                None,
-            ),
-        ):
-            ours = {m: get(m) for m in ("paper", "additive")}
+            ("QOR of the shortest path, A* (%)", ref.qor_shortest_pct["astar"], None),
+        )
+        for (label, theirs, verdict), ours_paper, ours_additive in zip(quantities, *rows, strict=True):
             lines.append(
-                f"| {p.name} | {label} | {theirs:g} | {_fmt(ours['paper'])} | {_fmt(ours['additive'])} | "
-                f"{verdict or _verdict(ours['paper'], theirs)} |"
+                f"| {p.name} | {label} | {theirs:g} | {_fmt(ours_paper)} | {_fmt(ours_additive)} | "
+                f"{verdict or _verdict(ours_paper, theirs)} |"
             )
-        for (algorithm, alpha), (l_pct, q_pct) in ref["tradeoffs"].items():
+        for (algorithm, alpha), (l_pct, q_pct) in ref.tradeoffs.items():
             name = "Dijkstra" if algorithm == "dijkstra" else "A*"
             res = {m: tradeoff(look, p.name, m, algorithm, alpha) for m in ("paper", "additive")}
             lines.append(
@@ -249,20 +273,20 @@ def render_report(study) -> str:
                 f"{_fmt(res['additive'][1])} (reduction {_fmt(res['additive'][2])}) | "
                 f"{_verdict(res['paper'][1], q_pct)} |"
             )
-    lines += ["", "## The paper's qualitative claims", "", "| claim | what this run shows | verdict |", "|---|---|---|"]
-    lines += _claims(look, study)
-    lines += ["", "## Paper model and additive model", ""]
-    lines += _model_comparison(look, study)
+    return lines
+
+
+def _checks_section(study: Study) -> list[str]:
     checks = study.checks
-    lines += [
+    lines = [
         "",
         "## Checks",
         "",
-        f"- {checks['trajectories']} trajectories planned; each one re-evaluated with `skyroute.evaluate`: "
+        f"- {checks.trajectories} trajectories planned; each one re-evaluated with `skyroute.evaluate`: "
         + (
             "all connected, inside the map, with the same metrics, and none enters outage at alpha = inf."
-            if not checks["problems"]
-            else "PROBLEMS: " + "; ".join(checks["problems"])
+            if not checks.problems
+            else "PROBLEMS: " + "; ".join(checks.problems)
         ),
         f"- Alphas: `{_alpha_grid(study)}`.",
         f"- Run time: {study.seconds:.1f} s.",
@@ -271,11 +295,11 @@ def render_report(study) -> str:
         "",
     ]
     lines += [f"- `{f}`" for f in study.files]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def _region_km(study):
-    n = study.calibration.get("region_cells", 0)
+    n = study.calibration.region_cells
     return f"{n * study.scenario.area.resolution_m / 1000:.1f} km square" if n else "large"
 
 
@@ -298,12 +322,11 @@ def _claims(look, study):
         f"{'reproduced' if more else 'not reproduced: A* saturates as early or earlier here'} |"
     )
     paper_sat = "; ".join(
-        f"{p}: paper {paper.PAIRS[p]['dijkstra_saturation_alpha']:g}, ours {_fmt(sat[(p, 'dijkstra')], 2)}"
-        for p in pairs
+        f"{p}: paper {paper.PAIRS[p].dijkstra_saturation_alpha:g}, ours {_fmt(sat[(p, 'dijkstra')], 2)}" for p in pairs
     )
     close = all(
-        abs(sat[(p, "dijkstra")] - paper.PAIRS[p]["dijkstra_saturation_alpha"])
-        <= 0.25 * paper.PAIRS[p]["dijkstra_saturation_alpha"]
+        abs(sat[(p, "dijkstra")] - paper.PAIRS[p].dijkstra_saturation_alpha)
+        <= 0.25 * paper.PAIRS[p].dijkstra_saturation_alpha
         for p in pairs
     )
     rows.append(
@@ -349,7 +372,8 @@ def _model_comparison(look, study):
         "objective. The additive model returns, for each alpha, the path of least L + (alpha - 1) L_out, so",
         "its curves are monotone: length never falls and outage never rises as alpha grows.",
         "",
-        "| pair | algorithm | alpha | paper model: length m / QOR % / max QOD s | additive model: length m / QOR % / max QOD s |",
+        "| pair | algorithm | alpha | paper model: length m / QOR % / max QOD s "
+        "| additive model: length m / QOR % / max QOD s |",
         "|---|---|---|---|---|",
     ]
     for p in study.pairs:
@@ -365,8 +389,8 @@ def _model_comparison(look, study):
         for a in ("dijkstra", "astar"):
             lengths = [v for _, v in look.curve(p.name, "additive", a, "length_m")]
             outage = [v for _, v in look.curve(p.name, "additive", a, "outage_m")]
-            mono &= all(y >= x - TREND_SLACK for x, y in zip(lengths, lengths[1:]))
-            mono &= all(y <= x + TREND_SLACK for x, y in zip(outage, outage[1:]))
+            mono &= all(y >= x - TREND_SLACK for x, y in pairwise(lengths))
+            mono &= all(y <= x + TREND_SLACK for x, y in pairwise(outage))
     lines += [
         "",
         f"Additive model monotone in alpha on every pair and algorithm of this run: **{'yes' if mono else 'no'}**.",

@@ -24,9 +24,9 @@ from ..planning import plan
 from ..qmap import QualityMap
 from ..radio import RadioMap, Scenario, compute
 from . import paper_values as paper
-from .sweep import Pair, Run, parse_alphas, select, sweep, write_metrics
+from .sweep import Pair, Run, parse_alphas, sweep, write_metrics
 
-__all__ = ["Study", "run_study", "DENSE_ALPHAS"]
+__all__ = ["DENSE_ALPHAS", "Calibration", "Checks", "DetourLoad", "PairNote", "Study", "run_study", "study"]
 
 #: The alpha grid of the metric curves (Figs. 4-6).
 DENSE_ALPHAS = "1:3:0.05,3.5,4,5,6,8,10,15,20,50,100,inf"
@@ -46,19 +46,79 @@ _WINDOWS = 10
 _REGION_HALF_M = 650.0
 
 
+@dataclass(frozen=True)
+class Calibration:
+    """The single parameters that bring the network to the paper's outage share.
+
+    Shares are fractions (0 to 1) of the region around the central site
+    (`region_cells` cells a side), or of the focus area centred on the central
+    site where the name says so.
+    """
+
+    full_load_share: float
+    full_load_share_focus_centred: float
+    load: float
+    load_share: float
+    threshold_db: float
+    threshold_share: float
+    centred_load: float
+    centred_threshold_db: float
+    region_cells: int
+
+
+@dataclass(frozen=True)
+class DetourLoad:
+    """The highest interference load at which outage-free paths as long as the paper's exist.
+
+    `extent_at_target_m` is the octile extent of the largest served region at
+    the calibrated load, and the shares are those at `load` and at the
+    calibrated load.
+    """
+
+    load: float
+    extent_at_target_m: float
+    share: float
+    share_at_target: float
+
+
+@dataclass(frozen=True)
+class PairNote:
+    """How a pair was chosen: candidates checked, the score, and the chosen numbers."""
+
+    candidates: int
+    score: float
+    shortest_m: float
+    qor_pct: float
+    detour_pct: float
+
+
+@dataclass(frozen=True)
+class Checks:
+    """The re-evaluation of every trajectory: how many, and what failed."""
+
+    trajectories: int
+    problems: list[str]
+
+
 @dataclass
 class Study:
-    """Everything the reproduction computed; the report is written from it."""
+    """Everything the reproduction computed; the report is written from it.
+
+    `study_load` is the interference load of the study's map and
+    `focus_share` the outage share of its focus area (0 to 1).
+    """
 
     scenario: Scenario
-    full_load_share: float
-    calibration: dict
+    calibration: Calibration
+    detour: DetourLoad
+    study_load: float
+    focus_share: float
     radio_map: RadioMap
     qm: QualityMap
     pairs: list[Pair]
-    pair_notes: dict
+    pair_notes: dict[str, PairNote]
     runs: list[Run]
-    checks: dict
+    checks: Checks
     files: list[str] = field(default_factory=list)
     seconds: float = 0.0
 
@@ -89,7 +149,7 @@ def _region(scenario: Scenario) -> Scenario:
     return scenario.replace(area={"origin_m": (-n * res / 2, -n * res / 2), "cells": (n, n)})
 
 
-def calibrate(scenario: Scenario) -> dict:
+def calibrate(scenario: Scenario) -> Calibration:
     """The single parameters that bring the network to the paper's outage share.
 
     The share is taken over a region several site cells wide around the
@@ -109,17 +169,17 @@ def calibrate(scenario: Scenario) -> dict:
     centred = compute(scenario)
     load = _bisect(load_share, 0.0, 1.0, TARGET_OUTAGE, increasing=True, digits=3)
     threshold = _bisect(full.outage_share, -20.0, 0.0, TARGET_OUTAGE, increasing=True, digits=2)
-    return {
-        "full_load_share": full.outage_share(),
-        "full_load_share_focus_centred": centred.outage_share(),
-        "centred_load": _bisect(centred_load_share, 0.0, 1.0, TARGET_OUTAGE, increasing=True, digits=3),
-        "centred_threshold_db": _bisect(centred.outage_share, -20.0, 0.0, TARGET_OUTAGE, increasing=True, digits=2),
-        "load": load,
-        "load_share": load_share(load),
-        "threshold_db": threshold,
-        "threshold_share": full.outage_share(threshold),
-        "region_cells": region.area.cells[0],
-    }
+    return Calibration(
+        full_load_share=full.outage_share(),
+        full_load_share_focus_centred=centred.outage_share(),
+        centred_load=_bisect(centred_load_share, 0.0, 1.0, TARGET_OUTAGE, increasing=True, digits=3),
+        centred_threshold_db=_bisect(centred.outage_share, -20.0, 0.0, TARGET_OUTAGE, increasing=True, digits=2),
+        load=load,
+        load_share=load_share(load),
+        threshold_db=threshold,
+        threshold_share=full.outage_share(threshold),
+        region_cells=region.area.cells[0],
+    )
 
 
 def _largest_served_extent_m(qm: QualityMap) -> float:
@@ -135,7 +195,7 @@ def _largest_served_extent_m(qm: QualityMap) -> float:
     return best
 
 
-def detour_load(scenario: Scenario, upper: float) -> dict:
+def detour_load(scenario: Scenario, upper: float) -> DetourLoad:
     """The highest interference load at which outage-free paths as long as the paper's exist.
 
     Below some load the served cells join into one region across the network
@@ -144,7 +204,7 @@ def detour_load(scenario: Scenario, upper: float) -> dict:
     paper's longer pair (815 m less the 2 % tolerance).
     """
     region = _region(scenario)
-    need = paper.PAIRS["pair1"]["shortest_m"] * (1 - LENGTH_TOLERANCE)
+    need = paper.PAIRS["pair1"].shortest_m * (1 - LENGTH_TOLERANCE)
 
     def extent(load):
         return _largest_served_extent_m(compute(region.replace(propagation={"interference_load": load})).quality_map())
@@ -158,12 +218,12 @@ def detour_load(scenario: Scenario, upper: float) -> dict:
             hi = mid
     load = math.floor(lo * 1000) / 1000
     at_target = region.replace(propagation={"interference_load": upper})
-    return {
-        "load": load,
-        "extent_at_target_m": extent(upper),
-        "share": compute(region.replace(propagation={"interference_load": load})).outage_share(),
-        "share_at_target": compute(at_target).outage_share(),
-    }
+    return DetourLoad(
+        load=load,
+        extent_at_target_m=extent(upper),
+        share=compute(region.replace(propagation={"interference_load": load})).outage_share(),
+        share_at_target=compute(at_target).outage_share(),
+    )
 
 
 def choose_focus_area(scenario: Scenario, rng: np.random.Generator):
@@ -185,12 +245,14 @@ def choose_focus_area(scenario: Scenario, rng: np.random.Generator):
         origin = (big.origin_m[0] + i * big.resolution_m, big.origin_m[1] + j * big.resolution_m)
         qm = QualityMap.from_outage(big.outage[i : i + n, j : j + m], resolution_m=big.resolution_m, origin_m=origin)
         try:
-            found, used, total = [], set(), 0.0
+            found: list[tuple[Pair, PairNote]] = []
+            used: set[tuple[int, int]] = set()
+            total = 0.0
             for name in paper.PAIRS:
                 pair, note = choose_pair(qm, name, rng, used)
                 found.append((pair, note))
                 used |= {pair.source, pair.destination}
-                total += note["score"]
+                total += note.score
         except NoPathError:
             continue
         if best is None or total < best[0]:
@@ -200,7 +262,7 @@ def choose_focus_area(scenario: Scenario, rng: np.random.Generator):
     return best[1], best[2], best[3]
 
 
-def choose_pair(qm: QualityMap, name: str, rng: np.random.Generator, exclude: set) -> tuple[Pair, dict]:
+def choose_pair(qm: QualityMap, name: str, rng: np.random.Generator, exclude: set) -> tuple[Pair, PairNote]:
     """A pair like the paper's: alpha = 1 length within 2 %, crossing holes, with an outage-free detour.
 
     Among random served candidates that qualify, the one whose shortest-path
@@ -215,7 +277,7 @@ def choose_pair(qm: QualityMap, name: str, rng: np.random.Generator, exclude: se
     di = np.abs(served[:, None, 0] - served[None, :, 0])
     dj = np.abs(served[:, None, 1] - served[None, :, 1])
     octile = res * (np.maximum(di, dj) + (math.sqrt(2) - 1) * np.minimum(di, dj))
-    ok = np.abs(octile - target["shortest_m"]) <= LENGTH_TOLERANCE * target["shortest_m"]
+    ok = np.abs(octile - target.shortest_m) <= LENGTH_TOLERANCE * target.shortest_m
     # An outage-free path exists only inside one 8-connected served region.
     labels = label(~qm.outage, structure=np.ones((3, 3)))[0][served[:, 0], served[:, 1]]
     ok &= labels[:, None] == labels[None, :]
@@ -223,8 +285,8 @@ def choose_pair(qm: QualityMap, name: str, rng: np.random.Generator, exclude: se
     order = rng.permutation(a_idx.size)[:_CANDIDATES]
     best, best_score, tried = None, math.inf, 0
     for k in order:
-        a = tuple(int(v) for v in served[a_idx[k]])
-        b = tuple(int(v) for v in served[b_idx[k]])
+        a = (int(served[a_idx[k], 0]), int(served[a_idx[k], 1]))
+        b = (int(served[b_idx[k], 0]), int(served[b_idx[k], 1]))
         if {a, b} & exclude:
             continue
         tried += 1
@@ -236,22 +298,22 @@ def choose_pair(qm: QualityMap, name: str, rng: np.random.Generator, exclude: se
         except NoPathError:
             continue
         detour_pct = 100 * (detour.length_m / shortest.length_m - 1)
-        score = abs(shortest.qor_pct - target["qor_shortest_pct"]["dijkstra"]) + abs(detour_pct - target["detour_pct"])
+        score = abs(shortest.qor_pct - target.qor_shortest_pct["dijkstra"]) + abs(detour_pct - target.detour_pct)
         if score < best_score:
             best, best_score = (a, b, shortest, detour_pct), score
     if best is None:
         raise NoPathError(f"no source-destination pair like the paper's {name} exists on this map.")
     a, b, shortest, detour_pct = best
-    return Pair(name, a, b), {
-        "candidates": tried,
-        "score": best_score,
-        "shortest_m": shortest.length_m,
-        "qor_pct": shortest.qor_pct,
-        "detour_pct": detour_pct,
-    }
+    return Pair(name, a, b), PairNote(
+        candidates=tried,
+        score=best_score,
+        shortest_m=shortest.length_m,
+        qor_pct=shortest.qor_pct,
+        detour_pct=detour_pct,
+    )
 
 
-def validate(qm: QualityMap, runs: list[Run]) -> dict:
+def validate(qm: QualityMap, runs: list[Run]) -> Checks:
     """Check every trajectory: connected, inside the map, outage-free at alpha = inf, metrics as `evaluate`."""
     problems = []
     n = 0
@@ -270,7 +332,52 @@ def validate(qm: QualityMap, runs: list[Run]) -> dict:
             problems.append(f"{r.pair} {r.model} {r.algorithm} alpha={r.alpha}: metrics differ from evaluate")
         if math.isinf(r.alpha) and qm.outage[t.cells[:, 0], t.cells[:, 1]].any():
             problems.append(f"{r.pair} {r.model} {r.algorithm} alpha=inf enters outage")
-    return {"trajectories": n, "problems": problems}
+    return Checks(trajectories=n, problems=problems)
+
+
+def study(
+    *,
+    scenario: Scenario | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+    seed: int = 0,
+) -> Study:
+    """Compute the paper's study: calibration, focus area, pairs, alpha sweeps and checks (no files)."""
+    t0 = time.perf_counter()
+    step = progress or (lambda *_: None)
+    scenario = scenario or Scenario.paper()
+    step("calibrating the radio map", 0, 1)
+    cal = calibrate(scenario)
+    detour = detour_load(scenario, cal.load)
+    step("choosing the focus area and the pairs", 0, 1)
+    load = detour.load
+    for _ in range(20):
+        loaded = scenario.replace(propagation={"interference_load": load})
+        try:
+            origin, _, found = choose_focus_area(loaded, np.random.default_rng(seed))
+            break
+        except NoPathError:
+            load = round(load - 0.005, 3)
+    else:
+        raise NoPathError("no focus area holds pairs like the paper's at any load tried.")
+    studied = loaded.replace(area={"origin_m": origin})
+    radio_map = compute(studied)
+    qm = radio_map.quality_map()
+    pairs = [p for p, _ in found]
+    runs = sweep(qm, pairs, parse_alphas(DENSE_ALPHAS), progress=lambda d, t: step("planning", d, t))
+    return Study(
+        scenario=studied,
+        calibration=cal,
+        detour=detour,
+        study_load=load,
+        focus_share=radio_map.outage_share(),
+        radio_map=radio_map,
+        qm=qm,
+        pairs=pairs,
+        pair_notes={p.name: note for p, note in found},
+        runs=runs,
+        checks=validate(qm, runs),
+        seconds=time.perf_counter() - t0,
+    )
 
 
 def run_study(
@@ -281,113 +388,23 @@ def run_study(
     seed: int = 0,
 ) -> Study:
     """Run the paper's study and write report.md, metrics.csv, metrics.json and the figures to `out_dir`."""
-    from .. import plot
+    from .figures import write_figures
     from .report import render_report
 
     t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    step = progress or (lambda *_: None)
-    scenario = scenario or Scenario.paper()
-    step("calibrating the radio map", 0, 1)
-    cal = calibrate(scenario)
-    cal["detour"] = detour_load(scenario, cal["load"])
-    step("choosing the focus area and the pairs", 0, 1)
-    load = cal["detour"]["load"]
-    for _ in range(20):
-        loaded = scenario.replace(propagation={"interference_load": load})
-        try:
-            origin, window_share, found = choose_focus_area(loaded, np.random.default_rng(seed))
-            break
-        except NoPathError:
-            load = round(load - 0.005, 3)
-    else:
-        raise NoPathError("no focus area holds pairs like the paper's at any load tried.")
-    cal["study_load"] = load
-    studied = loaded.replace(area={"origin_m": origin})
-    radio_map = compute(studied)
-    qm = radio_map.quality_map()
-    pairs = [p for p, _ in found]
-    notes = {p.name: note for p, note in found}
-    cal["focus_share"] = radio_map.outage_share()
-    alphas = parse_alphas(DENSE_ALPHAS)
-    runs = sweep(qm, pairs, alphas, progress=lambda d, t: step("planning", d, t))
-    checks = validate(qm, runs)
-    study = Study(
-        scenario=studied,
-        full_load_share=cal["full_load_share"],
-        calibration=cal,
-        radio_map=radio_map,
-        qm=qm,
-        pairs=pairs,
-        pair_notes=notes,
-        runs=runs,
-        checks=checks,
-    )
-    step("drawing figures", 0, 1)
+    result = study(scenario=scenario, progress=progress, seed=seed)
+    (progress or (lambda *_: None))("drawing figures", 0, 1)
     write_metrics(
-        runs,
+        result.runs,
         out / "metrics.csv",
         out / "metrics.json",
-        extra={"scenario": studied.to_dict(), "pairs": [p.__dict__ for p in pairs]},
+        extra={"scenario": result.scenario.to_dict(), "pairs": [p.__dict__ for p in result.pairs]},
     )
-    study.files += ["metrics.csv", "metrics.json"]
-    fig = plot.plot_paths(
-        qm,
-        [],
-        title=f"Focus area at {studied.ue.height_m:g} m: "
-        f"{100 * qm.outage_share:.1f} % below {studied.quality.threshold_db:g} dB",
-    )
-    ax = fig.axes[0]
-    for k, p in enumerate(pairs):
-        for cell, marker in ((p.source, "o"), (p.destination, "*")):
-            x, y = qm.center_of(*cell)
-            ax.plot(x, y, marker, color=plot._PATH_COLOURS[k], mec="white", ms=11)
-        ax.annotate(p.name, qm.center_of(*p.source), xytext=(6, 6), textcoords="offset points", color="white")
-    plot.save_figure(fig, out / "fig_map.png")
-    study.files.append("fig_map.png")
-    for k, pair in enumerate(pairs, start=2):
-        for model in ("paper", "additive"):
-            panels = []
-            for algorithm in ("dijkstra", "astar"):
-                trajs = [
-                    r.trajectory
-                    for r in select(runs, pair=pair.name, model=model, algorithm=algorithm)
-                    if r.alpha in paper.FIGURE_ALPHAS and r.trajectory is not None
-                ]
-                label = "modified Dijkstra" if algorithm == "dijkstra" else "modified A*"
-                panels.append((f"({'ab'[len(panels)]}) {label}, {model} model", trajs))
-            name = f"fig{k}_{pair.name}_{model}.png"
-            plot.save_figure(plot.plot_pair_panels(qm, panels, title=f"UAV trajectories for {pair.name}"), out / name)
-            study.files.append(name)
-    for num, metric, label in (
-        (4, "length_m", "path length (m)"),
-        (5, "qor_pct", "QOR (%)"),
-        (6, "max_qod", "max QOD (states)"),
-        (7, "max_qod_s", "longest outage (s) at 10 m/s"),
-    ):
-        name = f"fig{num}_{metric}.png"
-        plot.save_figure(plot.plot_metric_curves(runs, metric, label), out / name)
-        study.files.append(name)
-    from ..tradeoffs import pareto
-
-    for pair in pairs:
-        front = pareto(qm, pair.source, pair.destination)
-        overlay = {
-            f"{m} model, {a}": [
-                r.trajectory
-                for r in select(runs, pair=pair.name, model=m, algorithm=a)
-                if r.trajectory is not None and r.alpha in (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0)
-            ]
-            for m in ("additive", "paper")
-            for a in ("dijkstra", "astar")
-        }
-        fig = plot.plot_front(front, overlay)
-        fig.axes[0].set_title(f"{pair.name}: the exact length-outage front and the alpha-swept paths")
-        name = f"fig8_front_{pair.name}.png"
-        plot.save_figure(fig, out / name)
-        study.files.append(name)
-    study.seconds = time.perf_counter() - t0
-    write_text(out / "report.md", render_report(study))
-    study.files.insert(0, "report.md")
-    return study
+    result.files += ["metrics.csv", "metrics.json"]
+    result.files += write_figures(result, out)
+    result.seconds = time.perf_counter() - t0
+    write_text(out / "report.md", render_report(result))
+    result.files.insert(0, "report.md")
+    return result

@@ -62,10 +62,15 @@ class Run:
     trajectory: Trajectory | None
     error: str | None = None
 
-    def row(self) -> dict:
+    def row(self) -> dict[str, str | int]:
         """The run as one row of ``metrics.csv`` (``inf`` written as ``inf``, no path as empty cells)."""
         alpha = "inf" if math.isinf(self.alpha) else f"{self.alpha:g}"
-        row = {"pair": self.pair, "algorithm": self.algorithm, "model": self.model, "alpha": alpha}
+        row: dict[str, str | int] = {
+            "pair": self.pair,
+            "algorithm": self.algorithm,
+            "model": self.model,
+            "alpha": alpha,
+        }
         t = self.trajectory
         if t is None:
             row.update({c: "" for c in METRIC_COLUMNS[4:]})

@@ -99,7 +99,7 @@ def read_movingai_scen(path: str | os.PathLike) -> list[MovingAIProblem]:
         lines = f.read().splitlines()
     if not lines or not lines[0].lower().startswith("version"):
         raise InvalidMapError(f"{path}: not a MovingAI scenario (no 'version' line).")
-    problems = []
+    problems: list[MovingAIProblem] = []
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue

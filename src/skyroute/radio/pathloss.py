@@ -133,10 +133,7 @@ def _rma_pl1(d3d, fc):
 def _rma_terrestrial(los, d2d, d3d, h_ut, h_bs, fc):
     d2d = max(d2d, 10.0)
     d_bp = 2.0 * math.pi * h_bs * h_ut * fc * 1e9 / SPEED_OF_LIGHT_MPS
-    if d2d <= d_bp:
-        pl_los = _rma_pl1(d3d, fc)
-    else:
-        pl_los = _rma_pl1(d_bp, fc) + 40.0 * _log10(d3d / d_bp)
+    pl_los = _rma_pl1(d3d, fc) if d2d <= d_bp else _rma_pl1(d_bp, fc) + 40.0 * _log10(d3d / d_bp)
     if los:
         return pl_los
     h, w = _RMA_BUILDING_M, _RMA_STREET_M

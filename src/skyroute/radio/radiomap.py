@@ -62,7 +62,8 @@ class RadioMap:
 
     @property
     def origin_m(self) -> tuple[float, float]:
-        return tuple(float(v) for v in self.scenario.area.origin_m)
+        x0, y0 = self.scenario.area.origin_m
+        return float(x0), float(y0)
 
     def outage_share(self, threshold_db: float | None = None) -> float:
         """Fraction of points below the threshold (the scenario's by default)."""

@@ -13,7 +13,7 @@ import math
 import os
 import tomllib
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -25,7 +25,10 @@ from .layout import DEFAULT_BORESIGHTS_DEG, LAYOUTS
 # The allowed names are the keys of the tables the kernel dispatches on, so
 # that a model added to one and not the other cannot exist.
 if TYPE_CHECKING:
-    LayoutName = PathLossName = AntennaName = LosName = str
+    LayoutName: TypeAlias = str
+    PathLossName: TypeAlias = str
+    AntennaName: TypeAlias = str
+    LosName: TypeAlias = str
 else:
     LayoutName = Literal[tuple(LAYOUTS)]
     PathLossName = Literal[tuple(pathloss.SCENARIOS)]
@@ -191,9 +194,9 @@ def _describe(err: ValidationError) -> str:
     kind = first["type"]
     if kind == "extra_forbidden":
         section = ".".join(str(p) for p in first["loc"][:-1])
-        model = Scenario
+        model: Any = Scenario
         for part in first["loc"][:-1]:
-            model = model.model_fields[part].annotation
+            model = model.model_fields[str(part)].annotation
         allowed = ", ".join(model.model_fields)
         return f"unknown key '{loc}'" + (
             f"; the [{section}] keys are: {allowed}." if section else f"; sections are: {allowed}."

@@ -1,0 +1,76 @@
+"""The figures of the paper's study (Figs. 2-8 and the focus-area map), drawn from a finished `Study`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import plot
+from ..tradeoffs import pareto
+from . import paper_values as paper
+from .reproduce import Study
+from .sweep import select
+
+__all__ = ["write_figures"]
+
+#: Alphas whose paths are overlaid on the Pareto fronts (Fig. 8).
+FRONT_OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0)
+
+
+def write_figures(study: Study, out: Path) -> list[str]:
+    """Draw every figure of `study` into `out`; returns the file names, in order."""
+    qm, pairs, runs, studied = study.qm, study.pairs, study.runs, study.scenario
+    files: list[str] = []
+    fig = plot.plot_paths(
+        qm,
+        [],
+        title=f"Focus area at {studied.ue.height_m:g} m: "
+        f"{100 * qm.outage_share:.1f} % below {studied.quality.threshold_db:g} dB",
+    )
+    ax = fig.axes[0]
+    for k, p in enumerate(pairs):
+        for cell, marker in ((p.source, "o"), (p.destination, "*")):
+            x, y = qm.center_of(*cell)
+            ax.plot(x, y, marker, color=plot.PATH_COLOURS[k], mec="white", ms=11)
+        ax.annotate(p.name, qm.center_of(*p.source), xytext=(6, 6), textcoords="offset points", color="white")
+    plot.save_figure(fig, out / "fig_map.png")
+    files.append("fig_map.png")
+    for k, pair in enumerate(pairs, start=2):
+        for model in ("paper", "additive"):
+            panels: list[tuple[str, list]] = []
+            for algorithm in ("dijkstra", "astar"):
+                trajs = [
+                    r.trajectory
+                    for r in select(runs, pair=pair.name, model=model, algorithm=algorithm)
+                    if r.alpha in paper.FIGURE_ALPHAS and r.trajectory is not None
+                ]
+                label = "modified Dijkstra" if algorithm == "dijkstra" else "modified A*"
+                panels.append((f"({'ab'[len(panels)]}) {label}, {model} model", trajs))
+            name = f"fig{k}_{pair.name}_{model}.png"
+            plot.save_figure(plot.plot_pair_panels(qm, panels, title=f"UAV trajectories for {pair.name}"), out / name)
+            files.append(name)
+    for num, metric, label in (
+        (4, "length_m", "path length (m)"),
+        (5, "qor_pct", "QOR (%)"),
+        (6, "max_qod", "max QOD (states)"),
+        (7, "max_qod_s", "longest outage (s) at 10 m/s"),
+    ):
+        name = f"fig{num}_{metric}.png"
+        plot.save_figure(plot.plot_metric_curves(runs, metric, label), out / name)
+        files.append(name)
+    for pair in pairs:
+        front = pareto(qm, pair.source, pair.destination)
+        overlay = {
+            f"{m} model, {a}": [
+                r.trajectory
+                for r in select(runs, pair=pair.name, model=m, algorithm=a)
+                if r.trajectory is not None and r.alpha in FRONT_OVERLAY_ALPHAS
+            ]
+            for m in ("additive", "paper")
+            for a in ("dijkstra", "astar")
+        }
+        fig = plot.plot_front(front, overlay)
+        fig.axes[0].set_title(f"{pair.name}: the exact length-outage front and the alpha-swept paths")
+        name = f"fig8_front_{pair.name}.png"
+        plot.save_figure(fig, out / name)
+        files.append(name)
+    return files
