@@ -246,3 +246,39 @@ def test_bad_scenario_files_name_the_key(tmp_path, toml, key):
 def test_a_radio_map_too_large_for_memory_is_refused():
     with pytest.raises(InvalidMapError, match="cells would need"):
         compute(Scenario.paper().replace(area={"cells": (100_000, 100_000)}))
+
+
+@pytest.mark.parametrize("name", sorted(pl.SCENARIOS))
+def test_the_aerial_formulas_start_above_the_switch_height_of_the_table(name):
+    row = pl.SCENARIOS[name]
+    h_bs, fc, d = row.bs_height_m, 2.0, 300.0
+    below, above = row.aerial_from_m, row.aerial_from_m + 1e-6
+    # TR 36.777 Table B-3: the terrestrial LOS shadow-fading std is 4 dB for every scenario; the aerial one is not.
+    assert pl.shadow_std_db(row.code, True, below) == 4.0
+    assert pl.shadow_std_db(row.code, True, above) != 4.0
+    # NLOS path loss jumps at the switch: TR 38.901's formula below, the annex's above.
+    d3_below = math.hypot(d, h_bs - below)
+    d3_above = math.hypot(d, h_bs - above)
+    assert pl.pathloss_db(row.code, False, d, d3_below, below, h_bs, fc) != pytest.approx(
+        pl.pathloss_db(row.code, False, d, d3_above, above, h_bs, fc), abs=1e-3
+    )
+
+
+def test_the_schema_accepts_exactly_the_kernels_models():
+    for name in pl.SCENARIOS:
+        assert Scenario.paper().replace(propagation={"scenario": name}).propagation.scenario == name
+    for name in ant.MODELS:
+        assert Scenario.paper().replace(antenna={"model": name}).antenna.model == name
+    with pytest.raises(ScenarioError, match="propagation.scenario"):
+        Scenario.paper().replace(propagation={"scenario": "UMa"})
+
+
+def test_public_patterns_are_the_kernels_parts():
+    # The kernel combines vertical_parts and pattern_dbi; the public gain must be the same numbers.
+    for model in ant.MODELS.values():
+        for theta, phi in ((0.0, 0.0), (95.0, 40.0), (120.0, -170.0), (179.0, 90.0)):
+            a_v, factor = ant.vertical_parts(
+                model, theta, math.cos(math.radians(theta)), 8, 0.5, 6.0, math.cos(math.radians(96.0))
+            )
+            kernel = ant.pattern_dbi(model, a_v, phi) + 10 * math.log10(factor)
+            assert ant.gain_dbi(model, theta, phi, 8, 0.5, 6.0) == pytest.approx(kernel, abs=1e-12)

@@ -7,7 +7,8 @@ row by row (``i`` the row, ``j`` the column), so that a neighbour is
 - ``SERVED`` (0) and ``OUTAGE`` (1): passable;
 - ``WALL`` (2): the padding and, with alpha = inf, outage cells;
 - a search may mark a closed cell by setting ``CLOSED`` (0x80) on its class;
-  ``cls & CLASS_MASK`` is the class without it.
+  ``cls & CLASS_MASK`` is the class without it, and ``cls >= WALL`` is true
+  of walls and closed cells alike.
 
 The moves and the corner-cutting rule are those of ``docs/planning.md``:
 the four straight moves (the paper's set H) of length ``res``, then the four
@@ -38,25 +39,20 @@ SQRT2 = math.sqrt(2.0)
 
 
 @njit(cache=True, inline="always")
-def neighbour(cls, u, k, width, corner_cutting):
-    """The node that move `k` reaches from `u`, or -1 where the move is not allowed.
+def move_blocked(cls, u, v, k, width, corner_cutting):
+    """True where move `k` from `u` to its neighbour `v` may not be taken.
 
-    A move is not allowed into an impassable cell, nor, without corner
-    cutting, diagonally past an impassable orthogonal neighbour (MovingAI's
-    rule). Closed marks are ignored: the caller decides what closed means.
+    Not into a wall or a node the caller has closed (``cls[v] >= WALL``
+    covers both), nor, without corner cutting, diagonally past an impassable
+    orthogonal neighbour (MovingAI's rule; a closed neighbour is passable).
     """
-    di = MOVES[k, 0]
-    dj = MOVES[k, 1]
-    v = u + di * width + dj
-    if (cls[v] & CLASS_MASK) >= WALL:
-        return -1
-    if (
+    if cls[v] >= WALL:
+        return True
+    return (
         k >= FIRST_DIAGONAL
         and not corner_cutting
-        and ((cls[u + di * width] & CLASS_MASK) == WALL or (cls[u + dj] & CLASS_MASK) == WALL)
-    ):
-        return -1
-    return v
+        and ((cls[u + MOVES[k, 0] * width] & CLASS_MASK) == WALL or (cls[u + MOVES[k, 1]] & CLASS_MASK) == WALL)
+    )
 
 
 @njit(cache=True, inline="always")

@@ -28,7 +28,7 @@ from ._grid import (
     OUTAGE,
     SQRT2,
     additive_step_cost,
-    neighbour,
+    move_blocked,
     step_m,
 )
 
@@ -84,14 +84,12 @@ def _expand(
         lo_u = min(abs(ui), abs(uj))
     n = 0
     for k in range(N_MOVES):
-        v = neighbour(cls, u, k, width, corner_cutting)
-        if v < 0:
-            continue
-        cv = cls[v]
-        if cv >= CLOSED:
-            continue
         di = MOVES[k, 0]
         dj = MOVES[k, 1]
+        v = u + di * width + dj
+        if move_blocked(cls, u, v, k, width, corner_cutting):
+            continue
+        cv = cls[v]
         diagonal = k >= FIRST_DIAGONAL
         step = step_m(k, res)
         n_out = cu + cv

@@ -26,7 +26,7 @@ from numba import njit
 
 from ..config import BOUND_SLACK
 from . import _queue as q
-from ._grid import CLASS_MASK, FIRST_DIAGONAL, MOVES, N_MOVES, OUTAGE, SQRT2, neighbour, outage_step_m, step_m
+from ._grid import CLASS_MASK, FIRST_DIAGONAL, MOVES, N_MOVES, OUTAGE, SQRT2, move_blocked, outage_step_m, step_m
 from ._kernel import EXHAUSTED, FOUND
 
 MODE_PARETO = 0  # g2 = outage distance, additive; every non-dominated (g1, g2) is a solution
@@ -60,8 +60,8 @@ def outage_distance_to(cls, width, dst, res, corner_cutting):
         done[u] = True
         cu = cls[u] & CLASS_MASK
         for m in range(N_MOVES):
-            v = neighbour(cls, u, m, width, corner_cutting)
-            if v < 0:
+            v = u + MOVES[m, 0] * width + MOVES[m, 1]
+            if move_blocked(cls, u, v, m, width, corner_cutting):
                 continue
             nd = dist[u] + outage_step_m(step_m(m, res), cu + (cls[v] & CLASS_MASK))
             if nd < dist[v]:
@@ -121,11 +121,11 @@ def _run(
         ui = row - i_dst
         uj = u - row * width - j_dst
         for m in range(N_MOVES):
-            v = neighbour(cls, u, m, width, corner_cutting)
-            if v < 0:
-                continue
             di = MOVES[m, 0]
             dj = MOVES[m, 1]
+            v = u + di * width + dj
+            if move_blocked(cls, u, v, m, width, corner_cutting):
+                continue
             cv = cls[v] & CLASS_MASK
             diagonal = m >= FIRST_DIAGONAL
             n1s, n1d = (s1, d1 + 1) if diagonal else (s1 + 1, d1)
