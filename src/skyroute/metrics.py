@@ -21,7 +21,7 @@ import numpy as np
 from .errors import InvalidInputError
 from .qmap import QualityMap
 
-__all__ = ["Trajectory", "evaluate", "path_metrics", "DEFAULT_SPEED_MPS"]
+__all__ = ["DEFAULT_SPEED_MPS", "Trajectory", "build_trajectory", "check_speed", "evaluate", "path_metrics"]
 
 #: Planning speed when none is given, m/s (a choice; see ``docs/planning.md``).
 DEFAULT_SPEED_MPS = 10.0

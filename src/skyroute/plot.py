@@ -16,7 +16,17 @@ from ._atomic import atomic_path
 from .metrics import Trajectory
 from .qmap import QualityMap
 
-__all__ = ["alpha_label", "draw_map", "plot_paths", "plot_radio_map", "save_figure"]
+__all__ = [
+    "PATH_COLOURS",
+    "alpha_label",
+    "draw_map",
+    "plot_front",
+    "plot_metric_curves",
+    "plot_pair_panels",
+    "plot_paths",
+    "plot_radio_map",
+    "save_figure",
+]
 
 # Served cells grey, outage cells black, as in the paper's Figs. 2-3.
 _SERVED_GREY = 0.78

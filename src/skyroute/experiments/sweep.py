@@ -21,7 +21,7 @@ from ..planning import plan
 from ..qmap import QualityMap
 from ..search import ALGORITHMS, MODELS, parse_alpha
 
-__all__ = ["Pair", "Run", "METRIC_COLUMNS", "parse_alphas", "read_pairs", "sweep", "write_metrics"]
+__all__ = ["Pair", "Run", "METRIC_COLUMNS", "parse_alphas", "read_pairs", "select", "sweep", "write_metrics"]
 
 #: Columns of ``metrics.csv``, in order.
 METRIC_COLUMNS = (

@@ -35,8 +35,10 @@ MODELS = {
 PATTERNS = {
     # TR 38.901 Table 7.3-1 (the same element as TR 36.873 Table 7.1-1).
     "38.901": {"G_max_dbi": 8.0, "theta_3dB_deg": 65.0, "phi_3dB_deg": 65.0, "SLA_V_db": 30.0, "A_max_db": 30.0},
-    # TR 36.814 Table A.2.1.1-2, the 3-D macro pattern (Gunnarsson et al., VTC 2008-Fall).
-    # Its maximum gain, 14 dBi, is the value TR 36.814's macro evaluations use.
+    # TR 36.814 Table A.2.1.1-2, the 3-D macro pattern: the two cuts added and
+    # the sum capped at A_max. (Gunnarsson et al.'s "extended" pattern, VTC
+    # 2008-Fall, adds the cuts with no cap; it is a different model.) Its
+    # maximum gain, 14 dBi, is the value TR 36.814's macro evaluations use.
     "36.814": {"G_max_dbi": 14.0, "theta_3dB_deg": 10.0, "phi_3dB_deg": 70.0, "SLA_V_db": 20.0, "A_max_db": 25.0},
 }
 

@@ -18,7 +18,7 @@ from .noise import noise_power_dbm
 from .scenario import Scenario
 from .shadowing import unit_fields
 
-__all__ = ["RadioMap", "compute", "compute_all"]
+__all__ = ["RadioMap", "compute", "compute_all", "describe"]
 
 # Output bytes per grid point: SINR (8), serving cell (2), received power (8).
 _BYTES_PER_POINT = 18
