@@ -1,8 +1,12 @@
-"""Grid planners: the paper's modified Dijkstra and A*, and the exact additive model.
+"""Grid planners: the paper's modified Dijkstra and A*, the exact additive model, and the label searches.
 
 :func:`grid_path` validates its inputs, lays the map out for the compiled
-kernel in :mod:`._kernel`, runs it and returns a :class:`SearchResult`. The
-user-facing :func:`skyroute.plan` adds the path metrics on top.
+kernel in :mod:`._kernel` (through :class:`._grid.PaddedGrid`), runs it and
+returns a :class:`SearchResult`; :func:`pareto_paths` and
+:func:`run_bounded_path` do the same for the label searches of
+:mod:`._labels` and return :class:`LabelPaths`. The user-facing
+:func:`skyroute.plan` and :func:`skyroute.pareto` add the path metrics on
+top. The models: ``docs/planning.md`` and ``docs/tradeoffs.md``.
 """
 
 from __future__ import annotations
