@@ -173,3 +173,10 @@ def test_map_with_a_bad_scenario_writes_nothing(capsys, tmp_path, toml, message)
     code, _, err = run(capsys, "map", "--scenario", path, "--out", tmp_path / "m.npz")
     assert code == 1 and message in err and "Traceback" not in err
     assert list(tmp_path.iterdir()) == [path]
+
+
+def test_version_prints_the_package_version(capsys):
+    import skyroute
+
+    code, out, _ = run(capsys, "--version")
+    assert code == 0 and out.strip() == f"skyroute {skyroute.__version__}"

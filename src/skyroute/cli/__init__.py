@@ -10,9 +10,11 @@ declared once, in :mod:`._options`.
 from __future__ import annotations
 
 import sys
+from typing import Annotated
 
 import typer
 
+from .._version import __version__
 from ..errors import SkyrouteError
 from ._map import map_command
 from ._pareto import pareto_command
@@ -31,8 +33,19 @@ app = typer.Typer(
 EXIT_BAD_INPUT = 1
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(f"skyroute {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
-def _root() -> None:
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", help="Print the version and exit.", callback=_print_version, is_eager=True),
+    ] = False,
+) -> None:
     """Quality-aware trajectory planning for cellular-connected UAVs."""
 
 
