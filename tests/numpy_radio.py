@@ -49,7 +49,7 @@ def sinr_map_numpy(scenario, height_m=None, chunk_points=20_000):
         scenario.area,
     )
     assert prop.scenario == "UMa-AV" and prop.los == "always" and not prop.shadow_fading
-    assert ant.mechanical_tilt_deg == 0 and ant.model in ("38.901-element", "38.901-column")
+    assert ant.mechanical_tilt_deg == 0 and ant.model in ("38.901-element", "38.901-column", "3gpp-extended")
     h = ue.heights_m[0] if height_m is None else height_m
     n, m = area.cells
     x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
@@ -82,9 +82,20 @@ def sinr_map_numpy(scenario, height_m=None, chunk_points=20_000):
         theta = np.degrees(np.arccos(dz / d3))
         az = np.degrees(np.arctan2(dy, dx))
         phi = (az[:, :, None] - bores[None, None, :] + 180.0) % 360.0 - 180.0  # (P, S, 3)
-        a_v = -np.minimum(12 * ((theta - 90) / 65) ** 2, 30)[:, :, None]
-        a_h = -np.minimum(12 * (phi / 65) ** 2, 30)
-        g = 8.0 - np.minimum(-(a_v + a_h), 30)
+        if ant.model == "3gpp-extended":
+            # Gunnarsson et al.: depression angle delta below the horizon, the two cuts added, no cap.
+            delta = (theta - 90.0)[:, :, None]
+            off = delta - ant.electrical_tilt_deg
+            sll = np.where(off < 0, ant.sll_upper_db, ant.sll_lower_db)
+            a_v = np.maximum(-12 * (off / ant.theta_3db_deg) ** 2, sll)
+            a_h = -np.minimum(12 * (phi / ant.phi_3db_deg) ** 2, ant.fbr_db)
+            g = ant.g_max_dbi + a_h + a_v
+            if ant.combine == "capped":
+                g = ant.g_max_dbi - np.minimum(-(a_v + a_h), ant.cap_db)
+        else:
+            a_v = -np.minimum(12 * ((theta - 90) / 65) ** 2, 30)[:, :, None]
+            a_h = -np.minimum(12 * (phi / 65) ** 2, 30)
+            g = 8.0 - np.minimum(-(a_v + a_h), 30)
         if ant.model == "38.901-column":
             k = np.arange(ant.elements)
             w = np.exp(-2j * np.pi * k * ant.spacing_wavelengths * np.cos(np.radians(90 + ant.electrical_tilt_deg)))

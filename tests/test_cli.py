@@ -155,7 +155,7 @@ def test_map_writes_npz_png_and_summary(capsys, tmp_path):
         data = np.load(tmp_path / f"m_h{h}m.npz")
         assert data["sinr_db"].shape == (12, 9) and float(data["height_m"]) == float(h)
         assert (tmp_path / f"m_h{h}m.png").exists()
-    assert "outage < -3 dB" in out and "38.901-column" in out
+    assert "outage < -3 dB" in out and "3gpp-extended" in out and "peak 18.0 dBi" in out
 
 
 @pytest.mark.parametrize(
@@ -180,3 +180,20 @@ def test_version_prints_the_package_version(capsys):
 
     code, out, _ = run(capsys, "--version")
     assert code == 0 and out.strip() == f"skyroute {skyroute.__version__}"
+
+
+def test_antenna_prints_the_pattern_and_draws_its_cuts(capsys, tmp_path):
+    code, out, err = run(capsys, "antenna", "--png", tmp_path / "pattern.png")
+    assert code == 0, err
+    assert "3gpp-extended (kathrein-742215)" in out and "18.00 dBi" in out
+    assert "65.0 deg" in out and "6.2 deg" in out and "30.0 dB" in out
+    assert (tmp_path / "pattern.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_antenna_of_a_scenario_file_and_a_bad_output(capsys, tmp_path):
+    toml = tmp_path / "capped.toml"
+    toml.write_text("[antenna]\ncombine = 'capped'\ncap_db = 25.0\n")
+    code, out, _ = run(capsys, "antenna", "--scenario", toml)
+    assert code == 0 and "capped at 25 dB" in out
+    code, _, err = run(capsys, "antenna", "--png", tmp_path / "pattern.txt")
+    assert code == 1 and "--png must name a .png" in err and not (tmp_path / "pattern.txt").exists()

@@ -1,6 +1,7 @@
 """The radio map against the check values of docs/radio.md, symmetry and an independent NumPy oracle."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -80,12 +81,14 @@ def test_element_gain_straight_above_the_bs_is_minus_15_dbi():
 @pytest.mark.parametrize("m", [1, 2, 4, 8, 10, 16])
 def test_peak_column_gain_is_8_plus_10_log10_m(m):
     steer = 90.0 + 12.0
-    gain = ant.gain_dbi(ant.COLUMN_38901, steer, 0.0, m, 0.5, 12.0)
+    element = ant.PRESETS["38.901-element"].pattern(0.0)
+    gain = ant.gain_dbi(ant.COLUMN, element, steer, 0.0, m, 0.5, 12.0)
     # The element is 12 degrees off its own peak there; the array adds 10 log10 M.
     assert gain - ant.element_gain_dbi(steer, 0.0) == pytest.approx(10 * math.log10(m), abs=DB)
-    boresight = ant.gain_dbi(ant.COLUMN_38901, 90.0, 0.0, m, 0.5, 0.0)
+    boresight = ant.gain_dbi(ant.COLUMN, element, 90.0, 0.0, m, 0.5, 0.0)
     assert boresight == pytest.approx(8 + 10 * math.log10(m), abs=DB)
-    assert ant.peak_gain_dbi("38.901-column", m) == pytest.approx(8 + 10 * math.log10(m))
+    column = Scenario.paper().replace(antenna={"model": "38.901-column", "elements": m}).antenna
+    assert column.peak_gain_dbi == pytest.approx(8 + 10 * math.log10(m))
 
 
 def test_column_matches_the_weighted_sum_of_the_spec():
@@ -164,10 +167,19 @@ def test_without_wrap_around_the_edge_differs():
     assert abs(_sinr_at(pts, s)[0] - _sinr_at(pts - shift, s)[0]) > 0.1
 
 
-@pytest.mark.parametrize("model", ["38.901-column", "38.901-element"])
-def test_kernel_agrees_with_the_numpy_implementation(model):
+@pytest.mark.parametrize(
+    "antenna",
+    [
+        {"model": "38.901-column"},
+        {"model": "38.901-element"},
+        {"model": "3gpp-extended"},
+        {"model": "3gpp-extended", "sll_upper_db": -25.0, "combine": "capped", "cap_db": 28.0},
+    ],
+    ids=["column", "element", "extended", "extended-capped"],
+)
+def test_kernel_agrees_with_the_numpy_implementation(antenna):
     s = Scenario.paper().replace(
-        area={"cells": (23, 17), "origin_m": (-800.0, 100.0), "resolution_m": 25.0}, antenna={"model": model}
+        area={"cells": (23, 17), "origin_m": (-800.0, 100.0), "resolution_m": 25.0}, antenna=antenna
     )
     m = compute(s)
     ref, serving = sinr_map_numpy(s)
@@ -176,9 +188,9 @@ def test_kernel_agrees_with_the_numpy_implementation(model):
 
 
 def test_paper_scenario_outage_share_and_quality_map():
-    m = compute(Scenario.paper())
+    m = compute(Scenario.paper().replace(antenna={"model": "38.901-column"}))
     share = m.outage_share()
-    assert 0.85 < share < 0.95  # about 91 % with the 10 x 1 column (docs/radio.md)
+    assert share == pytest.approx(0.907, abs=0.001)  # with the 10 x 1 column (docs/radio.md)
     qm = m.quality_map()
     assert qm.shape == (61, 61) and qm.outage_share == pytest.approx(share)
     assert qm.origin_m == (-305.0, -305.0) and qm.resolution_m == 10.0
@@ -228,7 +240,10 @@ def test_the_shipped_paper_toml_is_the_built_in_scenario():
         ("[network]\nisd = 500\n", "unknown key 'network.isd'"),
         ("[ue]\nheight_m = 450\n", "ue.height_m 450 is outside the UMa-AV model's range, 1.5 to 300 m"),
         ("[network]\nisd_m = -500\n", "network.isd_m: input should be greater than 0"),
-        ("[antenna]\nelements = 0\n", "antenna.elements: input should be greater than or equal to 1"),
+        (
+            "[antenna]\nmodel = '38.901-column'\nelements = 0\n",
+            "antenna.elements: input should be greater than or equal to 1",
+        ),
         ("[antenna]\nmodel = 'dipole'\n", "antenna.model"),
         ("[area]\ncells = [10]\n", "area.cells"),
         ("network = 3\n", "network"),
@@ -275,10 +290,106 @@ def test_the_schema_accepts_exactly_the_kernels_models():
 
 def test_public_patterns_are_the_kernels_parts():
     # The kernel combines vertical_parts and pattern_dbi; the public gain must be the same numbers.
-    for model in ant.MODELS.values():
+    for name in ant.MODELS:
+        a = Scenario.paper().replace(antenna={"model": name}).antenna
         for theta, phi in ((0.0, 0.0), (95.0, 40.0), (120.0, -170.0), (179.0, 90.0)):
+            cos_steer = math.cos(math.radians(90.0 + (a.electrical_tilt_deg or 0.0)))
             a_v, factor = ant.vertical_parts(
-                model, theta, math.cos(math.radians(theta)), 8, 0.5, 6.0, math.cos(math.radians(96.0))
+                a.kernel_model,
+                a.pattern(),
+                theta,
+                math.cos(math.radians(theta)),
+                a.elements or 1,
+                a.spacing_wavelengths or 0.5,
+                cos_steer,
             )
-            kernel = ant.pattern_dbi(model, a_v, phi) + 10 * math.log10(factor)
-            assert ant.gain_dbi(model, theta, phi, 8, 0.5, 6.0) == pytest.approx(kernel, abs=1e-12)
+            kernel = ant.pattern_dbi(a.kernel_model, a.pattern(), a_v, phi) + 10 * math.log10(factor)
+            assert a.gain_dbi(theta, phi) == pytest.approx(kernel, abs=1e-12)
+
+
+# -- The 3GPP extended (Gunnarsson) pattern, Kathrein 742215 defaults --------------------------------
+
+EXT = Scenario.paper().antenna  # G_m 18 dBi, phi_3dB 65, FBR 30, theta_3dB 6.2, tilt 6, SLL -18
+
+
+def test_the_paper_uses_the_extended_model_with_the_kathrein_defaults():
+    assert EXT.model == "3gpp-extended" and EXT.preset == "kathrein-742215"
+    assert (EXT.g_max_dbi, EXT.phi_3db_deg, EXT.fbr_db, EXT.theta_3db_deg) == (18.0, 65.0, 30.0, 6.2)
+    assert (EXT.electrical_tilt_deg, EXT.sll_upper_db, EXT.sll_lower_db, EXT.combine) == (6.0, -18.0, -18.0, "additive")
+    assert EXT.peak_gain_dbi == 18.0
+
+
+def test_extended_pattern_values_by_hand():
+    peak = 90.0 + 6.0  # zenith of the beam's peak: 6 degrees below the horizon
+    assert EXT.gain_dbi(peak, 0.0) == 18.0
+    # -3 dB points: 12 (x / x_3dB)^2 = 3 at x = x_3dB / 2.
+    assert EXT.gain_dbi(peak, 32.5) == pytest.approx(15.0, abs=1e-12)
+    assert EXT.gain_dbi(peak - 3.1, 0.0) == pytest.approx(15.0, abs=1e-12)
+    assert EXT.gain_dbi(peak + 3.1, 0.0) == pytest.approx(15.0, abs=1e-12)
+    # Front-to-back ratio behind, side-lobe floor far off the beam, both together with no cap.
+    assert EXT.gain_dbi(peak, 180.0) == 18.0 - 30.0
+    assert EXT.gain_dbi(0.0, 0.0) == 18.0 - 18.0
+    assert EXT.gain_dbi(0.0, 180.0) == 18.0 - 30.0 - 18.0
+    # A few angles typed in: phi = 40 deg, 10 deg above the horizon; phi = -100, 8 deg below.
+    assert EXT.gain_dbi(80.0, 40.0) == pytest.approx(18 - 12 * (40 / 65) ** 2 - 18, abs=1e-12)
+    assert EXT.gain_dbi(98.0, -100.0) == pytest.approx(18 - 12 * (100 / 65) ** 2 - 12 * (2 / 6.2) ** 2, abs=1e-12)
+
+
+def test_upper_and_lower_side_lobes_and_the_cap():
+    a = Scenario.paper().replace(antenna={"sll_upper_db": -25.0, "sll_lower_db": -15.0}).antenna
+    assert a.gain_dbi(60.0, 0.0) == 18.0 - 25.0  # above the beam
+    assert a.gain_dbi(150.0, 0.0) == 18.0 - 15.0  # below it
+    capped = Scenario.paper().replace(antenna={"combine": "capped", "cap_db": 30.0}).antenna
+    assert capped.gain_dbi(0.0, 180.0) == 18.0 - 30.0  # 48 dB of attenuation capped at 30
+
+
+def test_36814_is_the_extended_model_with_its_preset_and_a_cap():
+    preset = Scenario.paper().replace(antenna={"preset": "36.814", "electrical_tilt_deg": 8.0}).antenna
+    fixed = Scenario.paper().replace(antenna={"model": "36.814-3d", "electrical_tilt_deg": 8.0}).antenna
+    for theta, phi in ((98.0, 0.0), (0.0, 0.0), (95.0, 120.0), (130.0, -60.0)):
+        assert preset.gain_dbi(theta, phi) == fixed.gain_dbi(theta, phi) == ant.macro_3d_gain_dbi(theta, phi, 8.0)
+    # TR 36.814's cap: A_m = 25 dB bounds the sum of both cuts (20 + 25 would be 45).
+    assert fixed.gain_dbi(0.0, 180.0) == 14.0 - 25.0
+
+
+@pytest.mark.parametrize(
+    "antenna, sentence",
+    [
+        ({"g_max_dbi": 90.0}, "antenna.g_max_dbi"),
+        ({"sll_upper_db": 5.0}, "antenna.sll_upper_db"),
+        ({"combine": "max"}, "antenna.combine"),
+        ({"preset": "dipole"}, "antenna.preset"),
+        ({"theta_3db_deg": 0.0}, "antenna.theta_3db_deg"),
+        ({"model": "38.901-element", "g_max_dbi": 10.0}, "g_max_dbi applies to model '3gpp-extended' only"),
+        ({"model": "3gpp-extended", "elements": 8}, "elements applies to model '38.901-column' only"),
+        ({"model": "isotropic", "electrical_tilt_deg": 3.0}, "electrical_tilt_deg does not apply to 'isotropic'"),
+    ],
+)
+def test_bad_antenna_keys_get_one_sentence(antenna, sentence):
+    with pytest.raises(ScenarioError, match=re.escape(sentence)):
+        Scenario.paper().replace(antenna=antenna)
+
+
+def test_at_200_m_every_link_sits_on_the_side_lobe_floor():
+    # The UAV is 175 m above every BS; the nearest copies of the sites lie within about 1.25 km, so every
+    # link is more than 8 degrees above the horizon and so 14 degrees above the beam's peak (6 degrees
+    # below it), farther than the 7.6 degrees at which 12 (x / 6.2)^2 reaches the 18 dB floor. A_V is
+    # then the constant SLL for all 57 cells, and the map equals that of the horizontal cut alone.
+    s = Scenario.paper().replace(area={"origin_m": (-1000.0, -1000.0), "cells": (40, 40), "resolution_m": 50.0})
+    shifts = wrap_shifts(500.0, True)
+    sites = hex19_sites(500.0)
+    worst_elevation = 90.0
+    for x in np.linspace(-975, 975, 40):
+        for y in np.linspace(-975, 975, 40):
+            copies = (sites[:, None, :] + shifts[None, :, :]).reshape(-1, 2)
+            d = np.hypot(copies[:, 0] - x, copies[:, 1] - y).reshape(19, -1).min(axis=1)
+            worst_elevation = min(worst_elevation, float(np.degrees(np.arctan2(175.0, d.max()))))
+    assert worst_elevation + 6.0 > 6.2 * math.sqrt(18 / 12)
+    flat = s.replace(antenna={"theta_3db_deg": 1e-3})  # A_V on the floor at every angle but the peak itself
+    assert np.max(np.abs(compute(s).sinr_db - compute(flat).sinr_db)) < 0.01
+
+
+def test_outage_share_of_the_network_at_full_load_is_48_percent():
+    # 2 km x 2 km centred on the central site, wrap-around on, full load, -3 dB: 48.1 % (docs/radio.md).
+    s = Scenario.paper().replace(area={"origin_m": (-1000.0, -1000.0), "cells": (200, 200)})
+    assert compute(s).outage_share() == pytest.approx(0.481, abs=0.0005)

@@ -20,6 +20,7 @@ __all__ = [
     "PATH_COLOURS",
     "alpha_label",
     "draw_map",
+    "plot_antenna",
     "plot_front",
     "plot_metric_curves",
     "plot_pair_panels",
@@ -282,3 +283,63 @@ def plot_front(front, sweeps: dict | None = None, ax=None):
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def plot_antenna(antenna, title: str | None = None):
+    """Horizontal and vertical cuts of a BS antenna, polar and Cartesian; returns the figure.
+
+    `antenna` is a scenario's :class:`~skyroute.radio.scenario.Antenna`. The
+    horizontal cut is taken at the zenith angle of the beam's peak (``90 +
+    electrical tilt``), the vertical cut in the boresight plane, front
+    (``phi = 0``) and back (``phi = 180``), as gain in dBi against the angle.
+    """
+    plt = _pyplot()
+    tilt = antenna.electrical_tilt_deg or 0.0
+    phi = np.linspace(-180.0, 180.0, 721)
+    theta = np.linspace(0.0, 180.0, 361)
+    h_cut = np.array([antenna.gain_dbi(90.0 + tilt, p) for p in phi])
+    v_front = np.array([antenna.gain_dbi(t, 0.0) for t in theta])
+    v_back = np.array([antenna.gain_dbi(t, 180.0) for t in theta])
+    peak = antenna.peak_gain_dbi
+    floor = 10.0 * math.ceil((peak - 50.0) / 10.0)  # about 50 dB of range, on round numbers
+    fig = plt.figure(figsize=(11.0, 9.0))
+    ax = fig.add_subplot(2, 2, 1, projection="polar")
+    ax.plot(np.radians(phi), np.clip(h_cut - floor, 0, None), color=PATH_COLOURS[0])
+    ax.set_theta_zero_location("E")
+    ax.set_title(f"horizontal cut at {tilt:g} deg below the horizon", pad=14)
+    _polar_db_ticks(ax, floor, peak)
+    ax = fig.add_subplot(2, 2, 2)
+    ax.plot(phi, h_cut, color=PATH_COLOURS[0])
+    ax.axhline(peak - 3.0, color="grey", lw=0.8, ls=":", label="-3 dB")
+    ax.set_xlabel("azimuth from boresight (deg)")
+    ax.set_ylabel("gain (dBi)")
+    ax.set_xlim(-180, 180)
+    ax.legend(loc="lower center")
+    ax.grid(alpha=0.3)
+    # Vertical cut: elevation = 90 - theta, drawn with the front at 0 and the back at 180 degrees.
+    ax = fig.add_subplot(2, 2, 3, projection="polar")
+    elevation = 90.0 - theta
+    ax.plot(np.radians(elevation), np.clip(v_front - floor, 0, None), color=PATH_COLOURS[1], label="front")
+    ax.plot(np.radians(180.0 - elevation), np.clip(v_back - floor, 0, None), color=PATH_COLOURS[2], label="back")
+    ax.set_title("vertical cut (elevation; front right, back left)", pad=14)
+    _polar_db_ticks(ax, floor, peak)
+    ax.legend(loc="upper left", bbox_to_anchor=(-0.2, 1.12), fontsize="small")
+    ax = fig.add_subplot(2, 2, 4)
+    ax.plot(elevation, v_front, color=PATH_COLOURS[1], label="front (phi = 0)")
+    ax.plot(elevation, v_back, color=PATH_COLOURS[2], label="back (phi = 180)")
+    ax.axvline(-tilt, color="grey", lw=0.8, ls=":", label=f"beam peak, {-tilt:g} deg")
+    ax.set_xlabel("elevation (deg, negative below the horizon)")
+    ax.set_ylabel("gain (dBi)")
+    ax.set_xlim(-90, 90)
+    ax.legend(loc="lower center", fontsize="small")
+    ax.grid(alpha=0.3)
+    fig.suptitle(title or antenna.summary(), fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def _polar_db_ticks(ax, floor: float, peak: float) -> None:
+    ticks = np.arange(0.0, peak - floor + 1e-9, 10.0)
+    ax.set_ylim(0.0, peak - floor)
+    ax.set_yticks(ticks)
+    ax.set_yticklabels([f"{floor + t:g}" for t in ticks], fontsize="x-small")

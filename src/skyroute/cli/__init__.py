@@ -16,6 +16,7 @@ import typer
 
 from .._version import __version__
 from ..errors import SkyrouteError
+from ._antenna import antenna_command
 from ._map import map_command
 from ._pareto import pareto_command
 from ._plan import plan_command
@@ -50,6 +51,7 @@ def _root(
 
 
 app.command("map")(map_command)
+app.command("antenna")(antenna_command)
 app.command("plan")(plan_command)
 app.command("pareto")(pareto_command)
 app.command("sweep")(sweep_command)

@@ -73,9 +73,8 @@ def map_command(
                 str(path),
             )
     console.print(table)
-    ant = s.antenna
+    console.print(f"antenna: {s.antenna.summary()}")
     console.print(
-        f"antenna: {ant.model}, {ant.elements} element(s), {ant.spacing_wavelengths:g} wavelength, "
-        f"{ant.electrical_tilt_deg:g} deg electrical and {ant.mechanical_tilt_deg:g} deg mechanical tilt; "
-        f"{s.propagation.scenario}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}"
+        f"{s.propagation.scenario}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}, "
+        f"wrap-around {'on' if s.network.wrap_around else 'off'}"
     )

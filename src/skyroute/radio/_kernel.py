@@ -21,7 +21,8 @@ class MapParams(NamedTuple):
     Built by keyword (:func:`skyroute.radio.radiomap.compute`), so that two
     floats cannot trade places unnoticed. Units in the names; codes as in
     :mod:`.pathloss` (`scenario`), :mod:`.antenna` (`antenna_model`) and
-    `LOS_MODES` (`los_mode`).
+    `LOS_MODES` (`los_mode`). The element's :class:`.antenna.Pattern` travels
+    beside it (a record nested in a record does not survive Numba's parallel loops).
     """
 
     bs_height_m: float
@@ -70,12 +71,13 @@ def _into_central_cluster(px, py, shifts):
 
 
 @njit(cache=True, parallel=True)
-def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, sf_unit, params, sinr_db, serving, rx_dbm):
+def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, sf_unit, params, pattern, sinr_db, serving, rx_dbm):
     """Fill rows ``rows[0]:rows[1]`` (along i) of the output maps.
 
     For each point and site the copy of the site nearest the point is used
     (`shifts` holds the wrap-around shifts, the zero shift first), after the
-    point itself is brought into the central cluster. `params` is a `MapParams`.
+    point itself is brought into the central cluster. `params` is a `MapParams`,
+    `pattern` the element's :class:`.antenna.Pattern`.
     Received power of cell ``3 s + k``: ``P = P_tx + G_BS + G_UE - PL (- SF)``;
     the strongest cell serves, and
     ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
@@ -118,9 +120,7 @@ def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, sf_unit, params, si
                 cos_theta = min(1.0, max(-1.0, dz / d3d))
                 theta = math.degrees(math.acos(cos_theta))
                 azimuth = math.degrees(math.atan2(dy, dx))
-                a_v, factor = antenna.vertical_parts(
-                    ant_model, theta, cos_theta, elements, spacing, etilt_deg, cos_steer
-                )
+                a_v, factor = antenna.vertical_parts(ant_model, pattern, theta, cos_theta, elements, spacing, cos_steer)
                 base_db = params.tx_power_dbm + params.ue_gain_dbi - loss
                 for sector in range(3):
                     phi = azimuth - boresights_deg[sector]
@@ -131,10 +131,11 @@ def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, sf_unit, params, si
                     if mtilt_deg != 0.0:
                         th, ph = antenna.to_antenna_frame(theta, phi, mtilt_deg)
                         p = math.exp(
-                            (base_db + antenna.gain_dbi(ant_model, th, ph, elements, spacing, etilt_deg)) * _DB_TO_LN
+                            (base_db + antenna.gain_dbi(ant_model, pattern, th, ph, elements, spacing, etilt_deg))
+                            * _DB_TO_LN
                         )
                     else:
-                        p = math.exp((base_db + antenna.pattern_dbi(ant_model, a_v, phi)) * _DB_TO_LN) * factor
+                        p = math.exp((base_db + antenna.pattern_dbi(ant_model, pattern, a_v, phi)) * _DB_TO_LN) * factor
                     total += p
                     if p > best:
                         best = p

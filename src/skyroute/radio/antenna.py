@@ -1,79 +1,164 @@
-"""BS antenna patterns.
+"""BS antenna patterns: one parametric pattern, in a single element or a vertical column.
 
 Angles are in the antenna's local frame (TR 38.901 section 7.1): ``theta``
 the zenith angle (90 = horizon, above 90 = below it) and ``phi`` the azimuth
 from boresight in [-180, 180], both in degrees. :func:`to_antenna_frame`
 applies a mechanical downtilt.
 
-Pattern constants are data (the ``PATTERNS`` table), keyed by the symbols of
-the tables they come from.
+Every pattern here is one formula with parameters (a `Pattern`):
+
+- horizontal cut ``A_H(phi) = -min(12 (phi / phi_3dB)^2, FBR)``;
+- vertical cut ``A_V(theta) = max(-12 ((theta - 90 - tilt) / theta_3dB)^2, SLL)``,
+  with one side-lobe level above the beam's peak (``SLL_upper``) and one
+  below it (``SLL_lower``);
+- combined ``G = G_m + A_H + A_V`` (``combine = "additive"``: the "3GPP
+  extended" model of Gunnarsson et al., "Downtilted base station antennas - a
+  simulation model proposal and impact on HSPA and LTE performance", IEEE VTC
+  2008-Fall), or ``G = G_m - min(-(A_H + A_V), cap)`` (``"capped"``: TR 38.901
+  Table 7.3-1, and TR 36.814 Table A.2.1.1-2's adaptation of Gunnarsson's).
+
+The named parameter sets are `PRESETS`, each with its source. The map kernel
+and the public functions call the same compiled helpers.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from ..config import LINEAR_GAIN_FLOOR
 
+# Kernel codes: how the pattern is used.
 ISOTROPIC = 0
-ELEMENT_38901 = 1
-COLUMN_38901 = 2
-MACRO_3D_36814 = 3
+SINGLE = 1  # one element with the pattern
+COLUMN = 2  # the pattern's element in a vertical column (TR 38.901 section 7.3)
 
-MODELS = {
-    "isotropic": ISOTROPIC,
-    "38.901-element": ELEMENT_38901,
-    "38.901-column": COLUMN_38901,
-    "36.814-3d": MACRO_3D_36814,
-}
-
-#: Pattern constants: max gain G (dBi), half-power beamwidths (deg), vertical
-#: side-lobe level SLA_V and front-to-back ratio A_max (dB).
-PATTERNS = {
-    # TR 38.901 Table 7.3-1 (the same element as TR 36.873 Table 7.1-1).
-    "38.901": {"G_max_dbi": 8.0, "theta_3dB_deg": 65.0, "phi_3dB_deg": 65.0, "SLA_V_db": 30.0, "A_max_db": 30.0},
-    # TR 36.814 Table A.2.1.1-2, the 3-D macro pattern: the two cuts added and
-    # the sum capped at A_max. (Gunnarsson et al.'s "extended" pattern, VTC
-    # 2008-Fall, adds the cuts with no cap; it is a different model.) Its
-    # maximum gain, 14 dBi, is the value TR 36.814's macro evaluations use.
-    "36.814": {"G_max_dbi": 14.0, "theta_3dB_deg": 10.0, "phi_3dB_deg": 70.0, "SLA_V_db": 20.0, "A_max_db": 25.0},
-}
-
-_E = PATTERNS["38.901"]
-_M = PATTERNS["36.814"]
-_E_G, _E_T3, _E_P3, _E_SLA, _E_AMAX = (
-    _E[k] for k in ("G_max_dbi", "theta_3dB_deg", "phi_3dB_deg", "SLA_V_db", "A_max_db")
-)
-_M_G, _M_T3, _M_P3, _M_SLA, _M_AMAX = (
-    _M[k] for k in ("G_max_dbi", "theta_3dB_deg", "phi_3dB_deg", "SLA_V_db", "A_max_db")
-)
+#: The combination rules of the two cuts.
+COMBINES = ("additive", "capped")
 
 
-# -- The three formulas of TR 38.901 Table 7.3-1 (and TR 36.814 Table A.2.1.1-2) --
+class Pattern(NamedTuple):
+    """The parameters of one element pattern, as the kernel reads them.
 
-
-@njit(cache=True, inline="always")
-def vertical_cut_db(theta_off_deg, theta_3db_deg, sla_db):
-    """Vertical cut ``A_V = -min(12 (theta_off / theta_3dB)^2, SLA_V)``, dB.
-
-    `theta_off_deg` is the zenith angle's distance from the beam's peak.
+    Gains and levels in dB(i), angles in degrees; `tilt_deg` is the vertical
+    cut's peak below the horizon, the side-lobe levels are negative.
     """
-    return -min(12.0 * (theta_off_deg / theta_3db_deg) ** 2, sla_db)
+
+    g_max_dbi: float
+    phi_3db_deg: float
+    fbr_db: float
+    theta_3db_deg: float
+    tilt_deg: float
+    sll_upper_db: float
+    sll_lower_db: float
+    capped: bool
+    cap_db: float
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named parameter set of the pattern, with the document it comes from."""
+
+    g_max_dbi: float
+    phi_3db_deg: float
+    fbr_db: float
+    theta_3db_deg: float
+    sll_upper_db: float
+    sll_lower_db: float
+    combine: str
+    cap_db: float
+    source: str
+
+    def pattern(self, tilt_deg: float) -> Pattern:
+        """The kernel's `Pattern` of this preset with its vertical peak at `tilt_deg`."""
+        return Pattern(
+            float(self.g_max_dbi),
+            float(self.phi_3db_deg),
+            float(self.fbr_db),
+            float(self.theta_3db_deg),
+            float(tilt_deg),
+            float(self.sll_upper_db),
+            float(self.sll_lower_db),
+            self.combine == "capped",
+            float(self.cap_db),
+        )
+
+
+PRESETS = {
+    "38.901-element": Preset(
+        8.0, 65.0, 30.0, 65.0, -30.0, -30.0, "capped", 30.0, "TR 38.901 Table 7.3-1 (= TR 36.873 Table 7.1-1)"
+    ),
+    # The 14 dBi are the value TR 36.814's macro evaluations use; not checked against the document.
+    "36.814": Preset(14.0, 70.0, 25.0, 10.0, -20.0, -20.0, "capped", 25.0, "TR 36.814 Table A.2.1.1-2"),
+    "kathrein-742215": Preset(
+        18.0,
+        65.0,
+        30.0,
+        6.2,
+        -18.0,
+        -18.0,
+        "additive",
+        30.0,
+        "Gunnarsson et al., VTC 2008-Fall, with a Kathrein 742215 panel as open implementations that cite it use",
+    ),
+}
+
+
+@dataclass(frozen=True)
+class AntennaModel:
+    """A model name: how its pattern is used (`code`), its default preset, and whether its pattern tilts."""
+
+    code: int
+    preset: str | None
+    tilted_pattern: bool
+    configurable: bool
+
+
+#: Models by name. The element and the column use TR 38.901's fixed element;
+#: "36.814-3d" is the extended model with the TR 36.814 preset; "3gpp-extended"
+#: takes any preset and any parameter.
+MODELS = {
+    "isotropic": AntennaModel(ISOTROPIC, None, False, False),
+    "38.901-element": AntennaModel(SINGLE, "38.901-element", False, False),
+    "38.901-column": AntennaModel(COLUMN, "38.901-element", False, False),
+    "36.814-3d": AntennaModel(SINGLE, "36.814", True, False),
+    "3gpp-extended": AntennaModel(SINGLE, "kathrein-742215", True, True),
+}
+
+#: A `Pattern` for models without one (isotropic): never read.
+NO_PATTERN = Pattern(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, False, 0.0)
+
+
+# -- The formulas ------------------------------------------------------------
 
 
 @njit(cache=True, inline="always")
-def horizontal_cut_db(phi_deg, phi_3db_deg, a_max_db):
-    """Horizontal cut ``A_H = -min(12 (phi / phi_3dB)^2, A_max)``, dB."""
-    return -min(12.0 * (phi_deg / phi_3db_deg) ** 2, a_max_db)
+def vertical_cut_db(theta_off_deg, theta_3db_deg, sll_upper_db, sll_lower_db):
+    """Vertical cut ``A_V = max(-12 (theta_off / theta_3dB)^2, SLL)``, dB.
+
+    `theta_off_deg` is the zenith angle's distance from the beam's peak:
+    negative above the peak, where `sll_upper_db` applies, positive below it.
+    """
+    floor = sll_upper_db if theta_off_deg < 0.0 else sll_lower_db
+    return max(-12.0 * (theta_off_deg / theta_3db_deg) ** 2, floor)
 
 
 @njit(cache=True, inline="always")
-def combined_gain_dbi(g_max_dbi, a_v_db, a_h_db, a_max_db):
-    """``G_max - min(-(A_V + A_H), A_max)``: the two cuts added, the sum capped at A_max, dBi."""
-    return g_max_dbi - min(-(a_v_db + a_h_db), a_max_db)
+def horizontal_cut_db(phi_deg, phi_3db_deg, fbr_db):
+    """Horizontal cut ``A_H = -min(12 (phi / phi_3dB)^2, FBR)``, dB."""
+    return -min(12.0 * (phi_deg / phi_3db_deg) ** 2, fbr_db)
+
+
+@njit(cache=True, inline="always")
+def combined_gain_dbi(pattern, a_v_db, a_h_db):
+    """``G_m + A_V + A_H``, or with a cap ``G_m - min(-(A_V + A_H), cap)``, dBi."""
+    if pattern.capped:
+        return pattern.g_max_dbi - min(-(a_v_db + a_h_db), pattern.cap_db)
+    return pattern.g_max_dbi + (a_v_db + a_h_db)
 
 
 @njit(cache=True)
@@ -94,18 +179,6 @@ def to_antenna_frame(theta_deg, phi_deg, downtilt_deg):
         math.atan2(math.sin(t) * math.sin(p), math.cos(b) * math.sin(t) * math.cos(p) - math.sin(b) * math.cos(t))
     )
     return theta, phi
-
-
-@njit(cache=True)
-def element_gain_dbi(theta_deg, phi_deg):
-    """TR 38.901 Table 7.3-1 element: ``8 dBi + A(theta, phi)``.
-
-    Examples
-    --------
-    >>> element_gain_dbi(90.0, 0.0), round(element_gain_dbi(0.0, 0.0), 3)
-    (8.0, -15.006)
-    """
-    return gain_dbi(ELEMENT_38901, theta_deg, phi_deg, 1, 0.5, 0.0)
 
 
 @njit(cache=True)
@@ -139,78 +212,100 @@ def _column_factor(cos_theta, elements, spacing_wavelengths, cos_steer):
 
 
 @njit(cache=True)
-def macro_3d_gain_dbi(theta_deg, phi_deg, etilt_deg):
-    """TR 36.814 Table A.2.1.1-2 3-D macro pattern with electrical tilt, dBi.
-
-    The vertical angle there is measured below the horizon, so
-    ``A_V = -min(12 ((theta - 90 - tilt) / theta_3dB)^2, SLA_V)``.
-
-    Examples
-    --------
-    >>> macro_3d_gain_dbi(100.0, 0.0, 10.0)
-    14.0
-    """
-    return gain_dbi(MACRO_3D_36814, theta_deg, phi_deg, 1, 0.5, etilt_deg)
-
-
-@njit(cache=True)
-def vertical_parts(model, theta_deg, cos_theta, elements, spacing_wavelengths, etilt_deg, cos_steer):
+def vertical_parts(model, pattern, theta_deg, cos_theta, elements, spacing_wavelengths, cos_steer):
     """The parts of the gain that depend on the zenith angle only.
 
-    Returns ``(A_V, array factor)``: the vertical pattern in dB and the
-    column's linear array gain (1 for a single element). With no mechanical
-    tilt they are the same for the three sectors of a site, so the map kernel
-    computes them once per site. `cos_theta` and ``cos_steer = cos(90 +
-    etilt)`` come precomputed.
+    Returns ``(A_V, array factor)``: the vertical cut in dB and the column's
+    linear array gain (1 for a single element). With no mechanical tilt they
+    are the same for the three sectors of a site, so the map kernel computes
+    them once per site. `cos_theta` and ``cos_steer = cos(90 + etilt)`` come
+    precomputed.
     """
     if model == ISOTROPIC:
         return 0.0, 1.0
-    if model == MACRO_3D_36814:
-        return vertical_cut_db(theta_deg - 90.0 - etilt_deg, _M_T3, _M_SLA), 1.0
-    a_v = vertical_cut_db(theta_deg - 90.0, _E_T3, _E_SLA)
-    if model == COLUMN_38901:
+    a_v = vertical_cut_db(
+        theta_deg - 90.0 - pattern.tilt_deg, pattern.theta_3db_deg, pattern.sll_upper_db, pattern.sll_lower_db
+    )
+    if model == COLUMN:
         return a_v, _column_factor(cos_theta, elements, spacing_wavelengths, cos_steer)
     return a_v, 1.0
 
 
 @njit(cache=True)
-def pattern_dbi(model, a_v, phi_deg):
-    """Element (or 3-D macro) gain toward azimuth `phi_deg` given `A_V`, dBi, without the array."""
+def pattern_dbi(model, pattern, a_v, phi_deg):
+    """The element's gain toward azimuth `phi_deg` given its `A_V`, dBi, without the array."""
     if model == ISOTROPIC:
         return 0.0
-    if model == MACRO_3D_36814:
-        return combined_gain_dbi(_M_G, a_v, horizontal_cut_db(phi_deg, _M_P3, _M_AMAX), _M_AMAX)
-    return combined_gain_dbi(_E_G, a_v, horizontal_cut_db(phi_deg, _E_P3, _E_AMAX), _E_AMAX)
+    return combined_gain_dbi(pattern, a_v, horizontal_cut_db(phi_deg, pattern.phi_3db_deg, pattern.fbr_db))
 
 
 @njit(cache=True)
-def gain_dbi(model, theta_deg, phi_deg, elements, spacing_wavelengths, etilt_deg):
-    """Gain of a BS antenna `model` toward (theta, phi) of its own frame, dBi.
+def gain_dbi(model, pattern, theta_deg, phi_deg, elements, spacing_wavelengths, etilt_deg):
+    """Gain of an antenna toward (theta, phi) of its own frame, dBi.
+
+    `model` is a kernel code (``ISOTROPIC``, ``SINGLE``, ``COLUMN``), `pattern`
+    the element's `Pattern`; `elements`, `spacing_wavelengths` and `etilt_deg`
+    (the column's steering below the horizon) matter for ``COLUMN`` only.
 
     Examples
     --------
     At the steering angle the column adds 10 log10(10) dB to an element that is
     12 degrees off its own peak:
 
-    >>> round(gain_dbi(COLUMN_38901, 102.0, 0.0, 10, 0.5, 12.0), 2)
+    >>> e = PRESETS["38.901-element"].pattern(0.0)
+    >>> round(gain_dbi(COLUMN, e, 102.0, 0.0, 10, 0.5, 12.0), 2)
     17.59
     """
     a_v, factor = vertical_parts(
         model,
+        pattern,
         theta_deg,
         math.cos(math.radians(theta_deg)),
         elements,
         spacing_wavelengths,
-        etilt_deg,
         math.cos(math.radians(90.0 + etilt_deg)),
     )
-    return pattern_dbi(model, a_v, phi_deg) + 10.0 * math.log10(max(factor, LINEAR_GAIN_FLOOR))
+    return pattern_dbi(model, pattern, a_v, phi_deg) + 10.0 * math.log10(max(factor, LINEAR_GAIN_FLOOR))
 
 
-def peak_gain_dbi(model: str, elements: int = 1) -> float:
-    """Boresight gain of a model, dBi (``8 + 10 log10 M`` for the column)."""
-    if model == "isotropic":
+_ELEMENT = PRESETS["38.901-element"].pattern(0.0)
+
+
+def element_gain_dbi(theta_deg: float, phi_deg: float) -> float:
+    """TR 38.901 Table 7.3-1 element: ``8 dBi + A(theta, phi)``.
+
+    Examples
+    --------
+    >>> element_gain_dbi(90.0, 0.0), round(element_gain_dbi(0.0, 0.0), 3)
+    (8.0, -15.006)
+    """
+    return gain_dbi(SINGLE, _ELEMENT, theta_deg, phi_deg, 1, 0.5, 0.0)
+
+
+def macro_3d_gain_dbi(theta_deg: float, phi_deg: float, etilt_deg: float) -> float:
+    """TR 36.814 Table A.2.1.1-2 3-D pattern with electrical tilt, dBi (the extended model, capped).
+
+    Examples
+    --------
+    >>> macro_3d_gain_dbi(100.0, 0.0, 10.0)
+    14.0
+    """
+    return gain_dbi(SINGLE, PRESETS["36.814"].pattern(etilt_deg), theta_deg, phi_deg, 1, 0.5, 0.0)
+
+
+def extended_gain_dbi(theta_deg: float, phi_deg: float, etilt_deg: float, preset: str = "kathrein-742215") -> float:
+    """The 3GPP extended (Gunnarsson) pattern of a preset, tilted `etilt_deg` below the horizon, dBi.
+
+    Examples
+    --------
+    >>> extended_gain_dbi(96.0, 0.0, 6.0), extended_gain_dbi(96.0, 180.0, 6.0)
+    (18.0, -12.0)
+    """
+    return gain_dbi(SINGLE, PRESETS[preset].pattern(etilt_deg), theta_deg, phi_deg, 1, 0.5, 0.0)
+
+
+def peak_gain_dbi(model: int, pattern: Pattern, elements: int = 1) -> float:
+    """Peak gain of an antenna, dBi: ``G_m``, plus ``10 log10 M`` for a column of M elements."""
+    if model == ISOTROPIC:
         return 0.0
-    if model == "36.814-3d":
-        return _M_G
-    return _E_G + (10.0 * np.log10(elements) if model == "38.901-column" else 0.0)
+    return pattern.g_max_dbi + (10.0 * float(np.log10(elements)) if model == COLUMN else 0.0)

@@ -12,7 +12,7 @@ import numpy as np
 from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import ScenarioError
-from . import _kernel, antenna, pathloss
+from . import _kernel, pathloss
 from .layout import LAYOUTS, wrap_shifts
 from .noise import noise_power_dbm
 from .scenario import Scenario
@@ -179,16 +179,18 @@ def compute(
         los_mode=_kernel.LOS_MODES[prop.los],
         seed=int(prop.seed),
         shadow_fading=bool(prop.shadow_fading),
-        antenna_model=antenna.MODELS[ant.model],
-        elements=int(ant.elements),
-        spacing_wavelengths=float(ant.spacing_wavelengths),
-        electrical_tilt_deg=float(ant.electrical_tilt_deg),
+        antenna_model=ant.kernel_model,
+        elements=int(ant.elements or 1),
+        spacing_wavelengths=float(ant.spacing_wavelengths or 0.5),
+        electrical_tilt_deg=float(ant.electrical_tilt_deg or 0.0),
         mechanical_tilt_deg=float(ant.mechanical_tilt_deg),
     )
     boresights = np.array(net.sector_boresights_deg, dtype=float)
     for start in range(0, n, _ROWS_PER_CHUNK):
         stop = min(n, start + _ROWS_PER_CHUNK)
-        _kernel.sinr_rows(x, y, np.array([start, stop]), sites, shifts, boresights, sf, params, sinr, serving, rx)
+        _kernel.sinr_rows(
+            x, y, np.array([start, stop]), sites, shifts, boresights, sf, params, ant.pattern(), sinr, serving, rx
+        )
         if progress is not None:
             progress(stop, n)
     if not np.isfinite(sinr).all():

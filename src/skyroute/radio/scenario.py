@@ -29,11 +29,15 @@ if TYPE_CHECKING:
     PathLossName: TypeAlias = str
     AntennaName: TypeAlias = str
     LosName: TypeAlias = str
+    PresetName: TypeAlias = str
+    CombineName: TypeAlias = str
 else:
     LayoutName = Literal[tuple(LAYOUTS)]
     PathLossName = Literal[tuple(pathloss.SCENARIOS)]
     AntennaName = Literal[tuple(antenna.MODELS)]
     LosName = Literal[tuple(LOS_MODES)]
+    PresetName = Literal[tuple(antenna.PRESETS)]
+    CombineName = Literal[antenna.COMBINES]
 
 
 class _Section(BaseModel):
@@ -58,17 +62,142 @@ class Carrier(_Section):
     bandwidth_mhz: Annotated[float, Field(gt=0, le=2000)] = 20.0
 
 
-class Antenna(_Section):
-    """BS antenna (see :mod:`skyroute.radio.antenna`)."""
+# Keys that belong to one kind of antenna model.
+_COLUMN_KEYS = {"elements": 10, "spacing_wavelengths": 0.5}  # TR 38.901 section 7.8 calibration column
+_PATTERN_KEYS = (
+    "g_max_dbi",
+    "phi_3db_deg",
+    "fbr_db",
+    "theta_3db_deg",
+    "sll_upper_db",
+    "sll_lower_db",
+    "combine",
+    "cap_db",
+)
+# Electrical tilt when none is given: the calibration column's 12 degrees (TR
+# 38.901 section 7.8), and the Kathrein panel's 6 degrees for the extended model.
+_DEFAULT_TILT_DEG = {"38.901-column": 12.0, "36.814-3d": 12.0, "3gpp-extended": 6.0}
 
-    # The paper's "3GPP extended antenna model" names no array. Default: the
-    # TR 38.901 section 7.8 calibration column, 10 x 1 elements at 0.5
-    # wavelength, 12 degrees electrical downtilt; "36.814-3d" is the other reading.
-    model: AntennaName = "38.901-column"
-    elements: Annotated[int, Field(ge=1, le=256)] = 10
-    spacing_wavelengths: Annotated[float, Field(gt=0, le=4)] = 0.5
-    electrical_tilt_deg: Annotated[float, Field(ge=-90, le=90)] = 12.0
+
+class Antenna(_Section):
+    """BS antenna (see :mod:`skyroute.radio.antenna` and ``docs/radio.md``).
+
+    `model` picks the pattern. ``"3gpp-extended"`` takes a `preset` (default
+    ``"kathrein-742215"``) and any of its parameters, each overriding the
+    preset's; ``"36.814-3d"`` is that model with the TR 36.814 preset. Keys
+    that do not apply to the model are refused, and those left out are filled
+    from the model's defaults, so that a resolved scenario states every value.
+    """
+
+    # Table 1's "3GPP extended antenna model": Gunnarsson et al. (VTC 2008-Fall).
+    model: AntennaName = "3gpp-extended"
+    preset: PresetName | None = None
+    g_max_dbi: Annotated[float, Field(ge=-20, le=40)] | None = None
+    phi_3db_deg: Annotated[float, Field(gt=0, le=360)] | None = None
+    fbr_db: Annotated[float, Field(ge=0, le=80)] | None = None
+    theta_3db_deg: Annotated[float, Field(gt=0, le=180)] | None = None
+    sll_upper_db: Annotated[float, Field(ge=-80, le=0)] | None = None
+    sll_lower_db: Annotated[float, Field(ge=-80, le=0)] | None = None
+    combine: CombineName | None = None
+    cap_db: Annotated[float, Field(ge=0, le=100)] | None = None
+    elements: Annotated[int, Field(ge=1, le=256)] | None = None
+    spacing_wavelengths: Annotated[float, Field(gt=0, le=4)] | None = None
+    electrical_tilt_deg: Annotated[float, Field(ge=-90, le=90)] | None = None
     mechanical_tilt_deg: Annotated[float, Field(ge=-90, le=90)] = 0.0
+
+    @model_validator(mode="before")
+    @classmethod
+    def _resolve(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        data = dict(data)
+        model = data.get("model", "3gpp-extended")
+        if model not in antenna.MODELS:
+            return data  # the field's own check names the allowed models
+        spec = antenna.MODELS[model]
+        given = {k for k, v in data.items() if v is not None}
+        if spec.code != antenna.COLUMN and given & set(_COLUMN_KEYS):
+            key = sorted(given & set(_COLUMN_KEYS))[0]
+            raise ValueError(f"antenna.{key} applies to model '38.901-column' only, not to {model!r}")
+        if not spec.configurable and given & {"preset", *_PATTERN_KEYS}:
+            key = sorted(given & {"preset", *_PATTERN_KEYS})[0]
+            raise ValueError(f"antenna.{key} applies to model '3gpp-extended' only; {model!r} has a fixed pattern")
+        if model not in _DEFAULT_TILT_DEG and "electrical_tilt_deg" in given:
+            raise ValueError(f"antenna.electrical_tilt_deg does not apply to {model!r}, which has no electrical tilt")
+        if spec.code == antenna.COLUMN:
+            for key, default in _COLUMN_KEYS.items():
+                if data.get(key) is None:
+                    data[key] = default
+        if model in _DEFAULT_TILT_DEG and data.get("electrical_tilt_deg") is None:
+            data["electrical_tilt_deg"] = _DEFAULT_TILT_DEG[model]
+        if spec.configurable:
+            preset_name = data.get("preset") or spec.preset
+            data["preset"] = preset_name
+            preset = antenna.PRESETS.get(preset_name)
+            if preset is not None:
+                for key in _PATTERN_KEYS:
+                    if data.get(key) is None:
+                        data[key] = getattr(preset, key)
+        return data
+
+    @property
+    def kernel_model(self) -> int:
+        """The kernel's code for this model (:mod:`skyroute.radio.antenna`)."""
+        return antenna.MODELS[self.model].code
+
+    def pattern(self) -> antenna.Pattern:
+        """The element's pattern parameters, as the kernel reads them."""
+        spec = antenna.MODELS[self.model]
+        if spec.code == antenna.ISOTROPIC:
+            return antenna.NO_PATTERN
+        tilt = float(self.electrical_tilt_deg or 0.0) if spec.tilted_pattern else 0.0
+        if not spec.configurable:
+            assert spec.preset is not None
+            return antenna.PRESETS[spec.preset].pattern(tilt)
+        return antenna.Pattern(
+            float(self.g_max_dbi or 0.0),
+            float(self.phi_3db_deg or 0.0),
+            float(self.fbr_db or 0.0),
+            float(self.theta_3db_deg or 0.0),
+            tilt,
+            float(self.sll_upper_db or 0.0),
+            float(self.sll_lower_db or 0.0),
+            self.combine == "capped",
+            float(self.cap_db or 0.0),
+        )
+
+    @property
+    def peak_gain_dbi(self) -> float:
+        """Peak gain of the antenna, dBi (with the column's ``10 log10 M``)."""
+        return antenna.peak_gain_dbi(self.kernel_model, self.pattern(), self.elements or 1)
+
+    def gain_dbi(self, theta_deg: float, phi_deg: float) -> float:
+        """Gain toward zenith `theta_deg` and azimuth `phi_deg` of the antenna frame, dBi."""
+        return antenna.gain_dbi(
+            self.kernel_model,
+            self.pattern(),
+            float(theta_deg),
+            float(phi_deg),
+            int(self.elements or 1),
+            float(self.spacing_wavelengths or 0.5),
+            float(self.electrical_tilt_deg or 0.0),
+        )
+
+    def summary(self) -> str:
+        """One line naming the pattern, its parameters and its peak gain."""
+        p = self.pattern()
+        tilt = f", electrical tilt {self.electrical_tilt_deg:g} deg" if self.electrical_tilt_deg is not None else ""
+        mech = f", mechanical tilt {self.mechanical_tilt_deg:g} deg" if self.mechanical_tilt_deg else ""
+        if self.kernel_model == antenna.ISOTROPIC:
+            return f"isotropic, 0 dBi{mech}"
+        name = f"{self.model} ({self.preset})" if self.preset else self.model
+        column = f", {self.elements} x 1 column at {self.spacing_wavelengths:g} wavelength" if self.elements else ""
+        rule = f"capped at {p.cap_db:g} dB" if p.capped else "additive"
+        return (
+            f"{name}: G_m {p.g_max_dbi:g} dBi, phi_3dB {p.phi_3db_deg:g} deg, FBR {p.fbr_db:g} dB, theta_3dB "
+            f"{p.theta_3db_deg:g} deg, SLL {p.sll_upper_db:g} / {p.sll_lower_db:g} dB (above / below), {rule}"
+            f"{column}{tilt}{mech}; peak {self.peak_gain_dbi:.1f} dBi"
+        )
 
 
 class UE(_Section):
@@ -124,7 +253,7 @@ class Scenario(_Section):
     --------
     >>> s = Scenario.paper()
     >>> s.carrier.frequency_ghz, s.ue.height_m, s.antenna.model
-    (28.0, 200.0, '38.901-column')
+    (28.0, 200.0, '3gpp-extended')
     >>> s.replace(ue={"height_m": 100.0}).ue.height_m
     100.0
     """
@@ -180,6 +309,12 @@ class Scenario(_Section):
         for name, values in sections.items():
             if name not in data:
                 raise ScenarioError(f"unknown section {name!r}; sections: {', '.join(data)}.")
+            if name == "antenna" and values.get("model", data[name]["model"]) != data[name]["model"]:
+                # Another model: its own keys start from its defaults, not the old model's values.
+                data[name] = {"mechanical_tilt_deg": data[name]["mechanical_tilt_deg"]}
+            elif name == "antenna" and values.get("preset", data[name]["preset"]) != data[name]["preset"]:
+                # Another preset: the pattern's keys start from it.
+                data[name] = {k: v for k, v in data[name].items() if k not in _PATTERN_KEYS}
             data[name].update(values)
         return Scenario.from_dict(data)
 
@@ -204,6 +339,7 @@ def _describe(err: ValidationError) -> str:
     message = first["msg"]
     if kind == "value_error":
         message = message.removeprefix("Value error, ")
-        return f"{message}." if not loc else f"{loc}: {message}."
+        # A section's own check names its key in full already.
+        return f"{message}." if not loc or message.startswith(f"{loc}.") else f"{loc}: {message}."
     got = first.get("input")
     return f"{loc}: {message[0].lower() + message[1:]} (got {got!r})."
