@@ -133,7 +133,7 @@ class Antenna(_Section):
         if spec.configurable:
             preset_name = data.get("preset") or spec.preset
             data["preset"] = preset_name
-            preset = antenna.PRESETS.get(preset_name)
+            preset = antenna.PRESETS.get(str(preset_name))
             if preset is not None:
                 for key in _PATTERN_KEYS:
                     if data.get(key) is None:
