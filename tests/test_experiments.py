@@ -1,6 +1,5 @@
 import csv
 import math
-import re
 
 import numpy as np
 import pytest
@@ -8,7 +7,7 @@ import pytest
 from skyroute import InvalidInputError, QualityMap, evaluate
 from skyroute.cli import main
 from skyroute.experiments import Pair, parse_alphas, read_pairs, sweep, write_metrics
-from skyroute.experiments.reproduce import run_study
+from skyroute.experiments.reproduce import READINGS, run_study, study
 from skyroute.radio import Scenario
 
 
@@ -175,8 +174,15 @@ def test_report_table_is_filled_from_the_metrics(small_study):
         cell = table[(pair, "A*, alpha = 2: QOR improvement, ratio reading (%)")][4]
         expected = "inf" if q2 == 0 else f"{100 * (q1 / q2 - 1):.1f}"
         assert cell.startswith(expected)
-    # The calibration numbers in the text are the run's own.
-    assert re.search(r"interference load, \*\*0\.\d{3}\*\*", report)
+    # Every reading's numbers in the text are the run's own.
+    _, study = small_study
+    for r in study.readings:
+        assert (
+            f"{r.reading.name}**: {r.reading.title} |" in report or f"{r.reading.name}: {r.reading.title} |" in report
+        )
+        assert f"{r.reading.title} | {100 * r.region_share:.1f} % |" in report
+        assert f"{r.windows} of {r.searched}" in report
+    assert f"**{study.main.reading.name}**" in report
 
 
 def test_study_trajectories_are_valid(small_study):
@@ -189,3 +195,25 @@ def test_study_trajectories_are_valid(small_study):
         if math.isinf(r.alpha):
             assert not qm.outage[t.cells[:, 0], t.cells[:, 1]].any()
         assert evaluate(qm, t.cells).length_m == pytest.approx(t.length_m)
+
+
+def test_the_main_reading_is_the_nearest_one_with_pairs(small_study):
+    _, study = small_study
+    assert [r.reading.name for r in study.readings] == list(READINGS)
+    scored = [r.focus.score for r in study.readings if r.focus is not None]
+    assert study.main.focus is not None and study.main.focus.score == min(scored)
+    for r in study.readings:
+        if r.focus is None:
+            assert r.runs == [] and r.pairs == []
+        else:
+            assert r.checks is not None and r.checks.problems == []
+            assert len(r.runs) == len(study.runs) and r.scenario.area.origin_m == r.focus.origin_m
+
+
+def test_a_reading_can_be_chosen_and_an_unknown_one_is_refused(capsys, tmp_path):
+    scenario = Scenario.paper().replace(area={"resolution_m": 20.0, "cells": (31, 31)})
+    chosen = study(scenario=scenario, reading="column-0.407")
+    assert chosen.main.reading.name == "column-0.407" and chosen.chosen_by == "chosen with --reading"
+    code = main(["reproduce", "--out", str(tmp_path / "r"), "--reading", "nope"])
+    assert code == 1 and "unknown reading 'nope'" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()

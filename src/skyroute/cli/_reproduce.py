@@ -11,12 +11,25 @@ import typer
 def reproduce_command(
     out: Annotated[Path, typer.Option("--out", help="Output folder.", metavar="DIR")] = Path("skyroute-reproduce"),
     seed: Annotated[int, typer.Option("--seed", help="Seed of the pair search.", metavar="N")] = 0,
+    reading: Annotated[
+        str | None,
+        typer.Option(
+            "--reading",
+            help="Report this reading in full: extended-nowrap, extended-wrap or column-0.407 "
+            "(default: the one nearest the paper).",
+            metavar="NAME",
+        ),
+    ] = None,
 ) -> None:
-    """Reproduce the paper: calibrated map, pairs, alpha sweeps, Figs. 2-6 and report.md."""
+    """Reproduce the paper: readings of its scenario, pairs, alpha sweeps, Figs. 2-8 and report.md."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from ..experiments.reproduce import run_study
+    from ..errors import InvalidInputError
+    from ..experiments.reproduce import READINGS, run_study
+
+    if reading is not None and reading not in READINGS:
+        raise InvalidInputError(f"unknown reading {reading!r}; choose one of {', '.join(READINGS)}.")
 
     console = Console()
     with Progress(
@@ -32,14 +45,17 @@ def reproduce_command(
         def progress(what, done, total):
             bar.update(task, description=what, completed=done, total=max(total, 1))
 
-        study = run_study(out, progress=progress, seed=seed)
-    cal = study.calibration
-    console.print(
-        f"network at full load: {100 * cal.full_load_share:.1f} % outage; load {cal.load:.3f} gives "
-        f"{100 * cal.load_share:.1f} %, but outage-free detours need a load of at most "
-        f"{study.detour.load:.3f}; study load {study.study_load:.3f}, focus area "
-        f"{100 * study.focus_share:.1f} % in outage"
-    )
+        study = run_study(out, progress=progress, seed=seed, reading=reading)
+    for r in study.readings:
+        found = (
+            f"pairs in {r.windows} of {r.searched} windows, best score {r.focus.score:.1f}"
+            if r.focus
+            else f"no pairs (largest served region {r.regions.largest_extent_m:.0f} m)"
+        )
+        mark = "main" if r is study.main else "    "
+        console.print(f"{mark} {r.reading.name}: {100 * r.region_share:.1f} % outage over the region; {found}")
+    ox, oy = study.scenario.area.origin_m
+    console.print(f"focus area from ({ox:g}, {oy:g}) m: {100 * study.qm.outage_share:.1f} % in outage")
     for p in study.pairs:
         console.print(f"{p.name}: {p.source} -> {p.destination}")
     console.print(

@@ -10,15 +10,17 @@ from ..radio import describe
 from . import paper_values as paper
 from .reproduce import Study
 from .sweep import select
+from .windows import LENGTH_TOLERANCE
 
 _CHOICES = [
     (
         "antenna",
-        'The paper\'s "3GPP extended antenna model" names no array: the TR 38.901 section 7.8 '
-        "calibration column (10 x 1, 0.5 wavelength, 12 degrees electrical downtilt) is used. "
-        'TR 36.814\'s 3-D macro pattern is the other reading (`antenna.model = "36.814-3d"`).',
+        'Table 1\'s "3GPP extended antenna model": the pattern of Gunnarsson et al. (IEEE VTC 2008-Fall), the '
+        "3GPP horizontal cut extended with a vertical one and the two added with no cap, with the values of a "
+        "Kathrein 742215 panel (18 dBi, 65 / 6.2 degrees, 30 dB front-to-back, -18 dB side lobes, 6 degrees "
+        "electrical tilt) as open implementations that cite the paper use.",
     ),
-    ("wrap-around", "On: 3GPP system-level practice for a 19-site layout; every cell sees a full ring of interferers."),
+    ("interference load", "Full: every other cell transmits at full power, as the paper states no other."),
     ("UAV receiver", "Noise figure 9 dB and an omnidirectional 0 dBi antenna (TR 36.777 UAV assumptions)."),
     (
         "propagation",
@@ -121,6 +123,7 @@ def render_report(study: Study) -> str:
         ["", "## The paper's qualitative claims", "", "| claim | what this run shows | verdict |", "|---|---|---|"]
         + _claims(look, study),
         ["", "## Paper model and additive model", ""] + _model_comparison(look, study),
+        _other_readings(study),
         _checks_section(study),
     ]
     return "\n".join(line for section in sections for line in section) + "\n"
@@ -138,40 +141,72 @@ def _intro(study: Study) -> list[str]:
 
 
 def _findings(study: Study) -> list[str]:
-    cal = study.calibration
-    s = study.scenario
-    return [
+    lines = [
         "",
-        "## The radio map: two findings",
+        "## Readings of the paper's scenario",
         "",
-        "With every value of the paper's Table 1 and the choices below, at full load (every other cell at full power),",
-        f"**{100 * cal.full_load_share:.1f} %** of a {_region_km(study)} region around the central site is in outage "
-        f"(SINR below {s.quality.threshold_db:g} dB), and **{100 * cal.full_load_share_focus_centred:.1f} %** of a "
-        "focus area centred on the central site.",
-        "The paper's maps (Figs. 2-3) show about 40-50 % outage, which the 41-51 % QOR of its straight paths confirms.",
+        "Table 1 fixes every radio parameter but two: whether the 19-site network wraps around, and where the",
+        "61 x 61 focus area lies in it (the paper's Fig. 1 shows a rectangle, position not given). Each reading",
+        "below makes those choices one way; in each, every focus-area window of the searched region (every",
+        "100 m) was searched for pairs like the paper's (see *Source-destination pairs*). The main result is "
+        f"**{study.main.reading.name}**, {study.chosen_by}.",
         "",
-        f"**1. One parameter brings the network to {100 * sum(paper.OUTAGE_SHARE) / 2:.0f} % outage.** Either the "
-        f"interference load, **{cal.load:.3f}** (each interfering cell transmitting {100 * cal.load:.1f} % of the "
-        f"time; {100 * cal.load_share:.1f} %), or, at full load, the SINR threshold, **{cal.threshold_db:.2f} dB** "
-        f"instead of -3 dB ({100 * cal.threshold_share:.1f} %). For the focus area centred on the central site "
-        f"the same values are a load of **{cal.centred_load:.3f}** or a threshold of "
-        f"**{cal.centred_threshold_db:.2f} dB**. At 200 m every link is LOS and the UAV is "
-        "interference-limited: the share of holes follows the load and the antenna's side lobes, not distance.",
-        "",
-        f"**2. At that share the paper's detours cannot exist.** At load {cal.load:.3f} the outage cells join into "
-        "closed rings around every site; the largest served region spans only "
-        f"{study.detour.extent_at_target_m:.0f} m (octile extent), so no outage-free path joins two cells 815 m "
-        "apart, yet the paper reports outage-free detours of 945 m and 776 m. Served cells connect across the "
-        f"network only below load **{study.detour.load:.3f}**, where {100 * study.detour.share:.1f} % of the "
-        "region is in outage. The paper's map has holes scattered in a connected served area, which a regular "
-        "19-site layout under this model does not produce at 40-50 % outage.",
-        "",
-        f"This study keeps the paper's threshold (-3 dB, stated) and sets the load (not stated) to "
-        f"**{study.study_load:.3f}**, the highest at which pairs like the paper's exist, so that the paper's detours "
-        f"can be compared. The focus area is then {100 * study.focus_share:.1f} % in outage, below the paper's "
-        "share: the straight paths cross fewer holes than the paper's, and numbers that depend on them are marked "
-        "below.",
+        "| reading | outage share of the region | served regions (largest: cells, extent) | windows with pairs "
+        "| best window: origin, outage share | score |",
+        "|---|---|---|---|---|---|",
     ]
+    for r in study.readings:
+        reg = r.regions
+        best = (
+            "none"
+            if r.focus is None
+            else f"({r.focus.origin_m[0]:g}, {r.focus.origin_m[1]:g}) m, " + (f"{100 * r.focus.outage_share:.1f} %")
+        )
+        score = "n/a" if r.focus is None else f"{r.focus.score:.1f}"
+        name = f"**{r.reading.name}**" if r is study.main else r.reading.name
+        lines.append(
+            f"| {name}: {r.reading.title} | {100 * r.region_share:.1f} % | {reg.count} ({reg.largest_cells} cells, "
+            f"{reg.largest_extent_m:.0f} m) | {r.windows} of {r.searched} | {best} | {score} |"
+        )
+    lines.append("")
+    for r in study.readings:
+        lines.append(f"- **{r.reading.name}**: {r.reading.why} " + _pairs_verdict(r))
+    lines += [
+        "",
+        "The paper's maps (Figs. 2-3) show about 40-50 % outage, which the 41-51 % QOR of its straight paths "
+        "confirms. The score is the distance, in percentage points, of the pairs' shortest-path QOR and detour "
+        "lengthening from the paper's, summed over both pairs.",
+        "",
+        f"The best windows of {study.main.reading.name}, by score (the first is the focus area):",
+        "",
+        "| window origin (m) | outage share | pair1: QOR %, detour +% | pair2: QOR %, detour +% | score |",
+        "|---|---|---|---|---|",
+    ]
+    for w in study.main.top:
+        notes = [f"{note.qor_pct:.1f}, {note.detour_pct:.1f}" for _, note in w.pairs]
+        lines.append(
+            f"| ({w.origin_m[0]:g}, {w.origin_m[1]:g}) | {100 * w.outage_share:.1f} % | {notes[0]} | {notes[1]} "
+            f"| {w.score:.1f} |"
+        )
+    ref = [f"{paper.PAIRS[n].qor_shortest_pct['dijkstra']:g}, {paper.PAIRS[n].detour_pct:g}" for n in paper.PAIRS]
+    lines.append(f"| the paper | 40-50 % | {ref[0]} | {ref[1]} | 0 |")
+    return lines
+
+
+def _pairs_verdict(r) -> str:
+    need = (1 - LENGTH_TOLERANCE) * paper.PAIRS["pair1"].shortest_m
+    if r.focus is not None:
+        return (
+            f"Pairs like the paper's exist in {r.windows} of {r.searched} windows; the best window is "
+            f"{100 * r.focus.outage_share:.1f} % in outage."
+        )
+    if r.regions.largest_extent_m < need:
+        return (
+            f"**No window holds pairs like the paper's**: the outage cells enclose every served region, the largest "
+            f"of which has {r.regions.largest_cells} cells and spans {r.regions.largest_extent_m:.0f} m (octile "
+            f"extent), so no outage-free path joins two cells {paper.PAIRS['pair1'].shortest_m:g} m apart."
+        )
+    return f"**No window holds pairs like the paper's** among the {r.searched} searched."
 
 
 def _scenario_section(study: Study) -> list[str]:
@@ -180,11 +215,9 @@ def _scenario_section(study: Study) -> list[str]:
     lines += [f"- **{k}**: {v}" for k, v in _CHOICES]
     ox, oy = s.area.origin_m
     lines += [
-        f"- **interference load**: {study.study_load:.3f}, from the findings above.",
-        f"- **focus area**: 61 x 61 cells of 10 m from ({ox:g}, {oy:g}) m. Chosen among the windows of the region "
-        "around the central site (with wrap-around every site's surroundings are the same): the windows with the "
-        "outage share nearest 45 % were searched for pairs, and the one whose pairs come nearest the paper's was "
-        "taken.",
+        f"- **wrap-around and focus area** ({study.main.reading.name}): {study.main.reading.why} "
+        f"The focus area is 61 x 61 cells of {s.area.resolution_m:g} m from ({ox:g}, {oy:g}) m, the window whose "
+        "pairs come nearest the paper's.",
         "",
     ]
     lines += ["| parameter | value |", "|---|---|"]
@@ -197,11 +230,11 @@ def _pairs_section(study: Study) -> list[str]:
         "",
         "## Source-destination pairs",
         "",
-        "The paper does not give its pairs. Each pair here is drawn from random served cells (seeded) so that",
-        "its alpha = 1 length is within 2 % of the paper's, its straight path crosses holes, and an",
-        "outage-free path (alpha = inf) exists; among such candidates the one whose shortest-path QOR",
-        "(modified Dijkstra) and detour lengthening are nearest the paper's is taken. Those two numbers",
-        "are therefore **selection criteria**, and no evidence either way; so is the detour length that follows.",
+        "The paper does not give its pairs. In each window, pairs are drawn from random served sources (seeded)",
+        "so that the alpha = 1 length is within 2 % of the paper's, the straight path crosses holes, and an",
+        "outage-free path (alpha = inf) exists; among them the pair whose shortest-path QOR (modified Dijkstra)",
+        "and detour lengthening are nearest the paper's is taken. Those two numbers are therefore **selection",
+        "criteria**, and no evidence either way; so is the detour length that follows.",
         "",
         "| pair | source (i, j) | destination (i, j) | source (x, y) m | destination (x, y) m | candidates checked |",
         "|---|---|---|---|---|---|",
@@ -231,48 +264,86 @@ def _numbers_section(study: Study, look: _Lookup) -> list[str]:
         "|---|---|---|---|---|---|",
     ]
     for p in study.pairs:
-        ref = paper.PAIRS[p.name]
-        rows = []
-        for m in ("paper", "additive"):
-            shortest, detour = look.t(p.name, m, "dijkstra", 1.0), look.t(p.name, m, "dijkstra", math.inf)
-            rows.append(
-                (
-                    shortest.length_m,
-                    detour.length_m if detour else math.nan,
-                    100 * (detour.length_m / shortest.length_m - 1) if detour else math.nan,
-                    shortest.qor_pct,
-                    look.t(p.name, m, "astar", 1.0).qor_pct,
-                )
-            )
-        quantities = (
-            ("shortest length, Dijkstra (m)", ref.shortest_m, "chosen within 2 %"),
-            ("detour length, alpha = inf (m)", ref.detour_m, "follows from the two chosen numbers"),
-            ("detour lengthening (%)", ref.detour_pct, "selection criterion, no evidence"),
+        for label, theirs, ours_paper, ours_additive, verdict in _number_rows(look, p.name):
+            lines.append(f"| {p.name} | {label} | {theirs} | {ours_paper} | {ours_additive} | {verdict} |")
+    return lines
+
+
+def _number_rows(look: _Lookup, pair: str):
+    """(quantity, paper's value, ours in the paper model, ours in the additive model, verdict) of one pair."""
+    ref = paper.PAIRS[pair]
+    rows = []
+    for m in ("paper", "additive"):
+        shortest, detour = look.t(pair, m, "dijkstra", 1.0), look.t(pair, m, "dijkstra", math.inf)
+        rows.append(
             (
-                "QOR of the shortest path, Dijkstra (%)",
-                ref.qor_shortest_pct["dijkstra"],
-                "selection criterion, no evidence",
-            ),
-            ("QOR of the shortest path, A* (%)", ref.qor_shortest_pct["astar"], None),
+                shortest.length_m,
+                detour.length_m if detour else math.nan,
+                100 * (detour.length_m / shortest.length_m - 1) if detour else math.nan,
+                shortest.qor_pct,
+                look.t(pair, m, "astar", 1.0).qor_pct,
+            )
         )
-        for (label, theirs, verdict), ours_paper, ours_additive in zip(quantities, *rows, strict=True):
-            lines.append(
-                f"| {p.name} | {label} | {theirs:g} | {_fmt(ours_paper)} | {_fmt(ours_additive)} | "
-                f"{verdict or _verdict(ours_paper, theirs)} |"
-            )
-        for (algorithm, alpha), (l_pct, q_pct) in ref.tradeoffs.items():
-            name = "Dijkstra" if algorithm == "dijkstra" else "A*"
-            res = {m: tradeoff(look, p.name, m, algorithm, alpha) for m in ("paper", "additive")}
-            lines.append(
-                f"| {p.name} | {name}, alpha = {alpha:g}: length increase (%) | {l_pct:g} | "
-                f"{_fmt(res['paper'][0], 2)} | {_fmt(res['additive'][0], 2)} | {_verdict(res['paper'][0], l_pct)} |"
-            )
-            lines.append(
-                f"| {p.name} | {name}, alpha = {alpha:g}: QOR improvement, ratio reading (%) | {q_pct:g} | "
-                f"{_fmt(res['paper'][1])} (reduction {_fmt(res['paper'][2])}) | "
-                f"{_fmt(res['additive'][1])} (reduction {_fmt(res['additive'][2])}) | "
-                f"{_verdict(res['paper'][1], q_pct)} |"
-            )
+    quantities = (
+        ("shortest length, Dijkstra (m)", ref.shortest_m, "chosen within 2 %"),
+        ("detour length, alpha = inf (m)", ref.detour_m, "follows from the two chosen numbers"),
+        ("detour lengthening (%)", ref.detour_pct, "selection criterion, no evidence"),
+        (
+            "QOR of the shortest path, Dijkstra (%)",
+            ref.qor_shortest_pct["dijkstra"],
+            "selection criterion, no evidence",
+        ),
+        ("QOR of the shortest path, A* (%)", ref.qor_shortest_pct["astar"], None),
+    )
+    for (label, theirs, verdict), ours_paper, ours_additive in zip(quantities, *rows, strict=True):
+        yield label, f"{theirs:g}", _fmt(ours_paper), _fmt(ours_additive), verdict or _verdict(ours_paper, theirs)
+    for (algorithm, alpha), (l_pct, q_pct) in ref.tradeoffs.items():
+        name = "Dijkstra" if algorithm == "dijkstra" else "A*"
+        res = {m: tradeoff(look, pair, m, algorithm, alpha) for m in ("paper", "additive")}
+        yield (
+            f"{name}, alpha = {alpha:g}: length increase (%)",
+            f"{l_pct:g}",
+            _fmt(res["paper"][0], 2),
+            _fmt(res["additive"][0], 2),
+            _verdict(res["paper"][0], l_pct),
+        )
+        yield (
+            f"{name}, alpha = {alpha:g}: QOR improvement, ratio reading (%)",
+            f"{q_pct:g}",
+            f"{_fmt(res['paper'][1])} (reduction {_fmt(res['paper'][2])})",
+            f"{_fmt(res['additive'][1])} (reduction {_fmt(res['additive'][2])})",
+            _verdict(res["paper"][1], q_pct),
+        )
+
+
+def _other_readings(study: Study) -> list[str]:
+    others = [r for r in study.readings if r is not study.main]
+    lines = ["", "## The other readings, side by side", ""]
+    for r in others:
+        lines += [f"### {r.reading.name}: {r.reading.title}", "", _pairs_verdict(r), ""]
+        if r.focus is None:
+            continue
+        look = _Lookup(r.runs)
+        ox, oy = r.focus.origin_m
+        lines += [
+            f"Focus area from ({ox:g}, {oy:g}) m, {100 * r.focus.outage_share:.1f} % in outage; pairs "
+            + ", ".join(f"{p.name} {p.source} -> {p.destination}" for p in r.pairs)
+            + (
+                f"; {r.checks.trajectories} trajectories re-evaluated, "
+                + ("all valid." if not r.checks.problems else "PROBLEMS: " + "; ".join(r.checks.problems))
+                if r.checks
+                else ""
+            ),
+            "",
+            "| reading, pair | quantity | paper | ours, paper model | ours, additive model | verdict |",
+            "|---|---|---|---|---|---|",
+        ]
+        for p in r.pairs:
+            for label, theirs, ours_paper, ours_additive, verdict in _number_rows(look, p.name):
+                lines.append(
+                    f"| {r.reading.name}, {p.name} | {label} | {theirs} | {ours_paper} | {ours_additive} | {verdict} |"
+                )
+        lines.append("")
     return lines
 
 
@@ -296,11 +367,6 @@ def _checks_section(study: Study) -> list[str]:
     ]
     lines += [f"- `{f}`" for f in study.files]
     return lines
-
-
-def _region_km(study):
-    n = study.calibration.region_cells
-    return f"{n * study.scenario.area.resolution_m / 1000:.1f} km square" if n else "large"
 
 
 def _alpha_grid(study):
