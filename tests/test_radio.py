@@ -128,6 +128,10 @@ def test_layout_and_wrap_shifts():
     assert dd.min() == pytest.approx(500.0)
 
 
+# The paper scenario with wrap-around, whose map repeats on the site lattice.
+WRAPPED = Scenario.paper().replace(network={"wrap_around": True})
+
+
 def _sinr_at(points, scenario):
     """SINR at arbitrary points: a 1 x 1 map centred on each point."""
     res = scenario.area.resolution_m
@@ -146,7 +150,7 @@ def random_points():
 
 @pytest.mark.parametrize("site", [0, 3, 11])
 def test_sinr_is_invariant_under_120_degree_rotation_about_a_site(random_points, site):
-    s = Scenario.paper()
+    s = WRAPPED
     centre = hex19_sites(500.0)[site]
     c, r = math.cos(2 * math.pi / 3), math.sin(2 * math.pi / 3)
     rotated = centre + (random_points - centre) @ np.array([[c, r], [-r, c]])
@@ -155,7 +159,7 @@ def test_sinr_is_invariant_under_120_degree_rotation_about_a_site(random_points,
 
 @pytest.mark.parametrize("neighbour", [1, 2, 5])
 def test_sinr_is_invariant_under_a_shift_to_a_neighbouring_site(random_points, neighbour):
-    s = Scenario.paper()
+    s = WRAPPED
     shift = hex19_sites(500.0)[neighbour]
     assert np.max(np.abs(_sinr_at(random_points, s) - _sinr_at(random_points + shift, s))) < 1e-9
 
@@ -188,12 +192,14 @@ def test_kernel_agrees_with_the_numpy_implementation(antenna):
 
 
 def test_paper_scenario_outage_share_and_quality_map():
-    m = compute(Scenario.paper().replace(antenna={"model": "38.901-column"}))
+    centred = WRAPPED.replace(antenna={"model": "38.901-column"}, area={"origin_m": (-305.0, -305.0)})
+    assert compute(centred).outage_share() == pytest.approx(0.907, abs=0.001)  # the 10 x 1 column (docs/radio.md)
+    m = compute(Scenario.paper())
     share = m.outage_share()
-    assert share == pytest.approx(0.907, abs=0.001)  # with the 10 x 1 column (docs/radio.md)
+    assert 0.40 <= share <= 0.50  # the paper's maps show 40-50 % outage
     qm = m.quality_map()
     assert qm.shape == (61, 61) and qm.outage_share == pytest.approx(share)
-    assert qm.origin_m == (-305.0, -305.0) and qm.resolution_m == 10.0
+    assert qm.origin_m == (800.0, -1100.0) and qm.resolution_m == 10.0
     assert -10 < m.summary()["sinr_p50_db"] < 0
 
 
@@ -375,7 +381,7 @@ def test_at_200_m_every_link_sits_on_the_side_lobe_floor():
     # link is more than 8 degrees above the horizon and so 14 degrees above the beam's peak (6 degrees
     # below it), farther than the 7.6 degrees at which 12 (x / 6.2)^2 reaches the 18 dB floor. A_V is
     # then the constant SLL for all 57 cells, and the map equals that of the horizontal cut alone.
-    s = Scenario.paper().replace(area={"origin_m": (-1000.0, -1000.0), "cells": (40, 40), "resolution_m": 50.0})
+    s = WRAPPED.replace(area={"origin_m": (-1000.0, -1000.0), "cells": (40, 40), "resolution_m": 50.0})
     shifts = wrap_shifts(500.0, True)
     sites = hex19_sites(500.0)
     worst_elevation = 90.0
@@ -391,5 +397,5 @@ def test_at_200_m_every_link_sits_on_the_side_lobe_floor():
 
 def test_outage_share_of_the_network_at_full_load_is_48_percent():
     # 2 km x 2 km centred on the central site, wrap-around on, full load, -3 dB: 48.1 % (docs/radio.md).
-    s = Scenario.paper().replace(area={"origin_m": (-1000.0, -1000.0), "cells": (200, 200)})
+    s = WRAPPED.replace(area={"origin_m": (-1000.0, -1000.0), "cells": (200, 200)})
     assert compute(s).outage_share() == pytest.approx(0.481, abs=0.0005)

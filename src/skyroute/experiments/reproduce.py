@@ -72,7 +72,7 @@ READINGS = {
             "extended antenna, full load, wrap-around",
             "3GPP system-level practice: with wrap-around every site sees a full ring of interferers, so one "
             "period of the layout (a 1.3 km square) holds every distinct window.",
-            {},
+            {"network": {"wrap_around": True}},
             650.0,
         ),
         Reading(
@@ -81,7 +81,11 @@ READINGS = {
             "The reading this study used before the extended antenna: the TR 38.901 section 7.8 column, whose side "
             "lobes put most of the area in outage at full load, at an interference load of 0.407, a value the "
             "paper does not state.",
-            {"antenna": {"model": "38.901-column"}, "propagation": {"interference_load": 0.407}},
+            {
+                "network": {"wrap_around": True},
+                "antenna": {"model": "38.901-column"},
+                "propagation": {"interference_load": 0.407},
+            },
             650.0,
         ),
     )

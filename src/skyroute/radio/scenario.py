@@ -51,9 +51,10 @@ class Network(_Section):
     isd_m: Annotated[float, Field(gt=0, le=100_000)] = 500.0
     bs_height_m: Annotated[float, Field(gt=0, le=500)] = 25.0
     tx_power_dbm: Annotated[float, Field(ge=-50, le=80)] = 46.0
-    # Not stated in the paper; 3GPP system evaluations of a 19-site layout use
-    # wrap-around so that every cell sees a full ring of interferers.
-    wrap_around: bool = True
+    # Not stated in the paper. 3GPP system evaluations wrap a 19-site layout
+    # around; the paper's pairs exist only without it (docs/reproduction.md),
+    # as in a study of one 19-site cluster.
+    wrap_around: bool = False
     sector_boresights_deg: tuple[float, float, float] = DEFAULT_BORESIGHTS_DEG
 
 
@@ -236,8 +237,9 @@ class Area(_Section):
     """The mapped grid: N x M cells from the lower-left corner `origin_m`."""
 
     # The paper's focus area is 61 x 61 cells of 10 m; its position in the
-    # network is not given. Default: centred on the central site.
-    origin_m: tuple[float, float] = (-305.0, -305.0)
+    # network is not given. Default: the window whose pairs come nearest the
+    # paper's (`skyroute reproduce`, docs/reproduction.md), at the layout's edge.
+    origin_m: tuple[float, float] = (800.0, -1100.0)
     cells: tuple[Annotated[int, Field(ge=1, le=100_000)], Annotated[int, Field(ge=1, le=100_000)]] = (61, 61)
     resolution_m: Annotated[float, Field(gt=0, le=10_000)] = 10.0
 
