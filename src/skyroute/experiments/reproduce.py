@@ -70,8 +70,8 @@ READINGS = {
         Reading(
             "extended-wrap",
             "extended antenna, full load, wrap-around",
-            "3GPP system-level practice: with wrap-around every site sees a full ring of interferers, so one "
-            "period of the layout (a 1.3 km square) holds every distinct window.",
+            "3GPP system-level practice: with wrap-around every site sees a full ring of interferers and the map "
+            "repeats from site to site, so a 1.3 km square holds every distinct window.",
             {"network": {"wrap_around": True}},
             650.0,
         ),
