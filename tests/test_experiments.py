@@ -222,9 +222,9 @@ def test_a_reading_can_be_chosen_and_an_unknown_one_is_refused(capsys, tmp_path)
 def test_the_paper_scenario_holds_the_focus_area_its_own_search_finds():
     # Scenario.paper() and scenarios/paper.toml state the window that the main reading chooses; if the
     # search or the radio model changes, this says so instead of leaving the default stale.
-    from skyroute.experiments.reproduce import read
+    from skyroute.experiments.reproduce import run_reading
 
     paper = Scenario.paper()
-    found = read(READINGS["extended-nowrap"], paper)
+    found = run_reading(READINGS["extended-nowrap"], paper)
     assert found.focus is not None and found.focus.origin_m == paper.area.origin_m
     assert 0.40 <= found.focus.outage_share <= 0.50 and found.checks.problems == []

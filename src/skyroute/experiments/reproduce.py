@@ -27,7 +27,17 @@ from ..radio import RadioMap, Scenario, compute
 from .sweep import Pair, Run, parse_alphas, sweep, write_metrics
 from .windows import PairNote, ServedRegions, Window, search_windows, served_regions
 
-__all__ = ["DENSE_ALPHAS", "READINGS", "Checks", "Reading", "ReadingResult", "Study", "run_study", "study"]
+__all__ = [
+    "DENSE_ALPHAS",
+    "READINGS",
+    "Checks",
+    "Reading",
+    "ReadingResult",
+    "Study",
+    "run_reading",
+    "run_study",
+    "study",
+]
 
 #: The alpha grid of the metric curves (Figs. 4-6).
 DENSE_ALPHAS = "1:3:0.05,3.5,4,5,6,8,10,15,20,50,100,inf"
@@ -202,7 +212,13 @@ def validate(qm: QualityMap, runs: list[Run]) -> Checks:
     return Checks(trajectories=n, problems=problems)
 
 
-def read(reading: Reading, base: Scenario, *, seed: int = 0, progress=None) -> ReadingResult:
+def run_reading(
+    reading: Reading,
+    base: Scenario,
+    *,
+    seed: int = 0,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> ReadingResult:
     """Search one reading's windows for pairs like the paper's and, where it finds some, sweep them."""
     scenario = base
     for section, values in reading.changes.items():
@@ -267,7 +283,7 @@ def study(
     results = []
     for k, r in enumerate(READINGS.values()):
         step(f"searching windows: {r.name}", k, len(READINGS))
-        results.append(read(r, base, seed=seed, progress=progress))
+        results.append(run_reading(r, base, seed=seed, progress=progress))
     with_pairs = [r for r in results if r.focus is not None]
     if reading is not None:
         main = next(r for r in results if r.reading.name == reading)
