@@ -1,6 +1,6 @@
 """Radio-map speed and memory against a straightforward NumPy implementation.
 
-Both run in this process on the paper's scenario (wrap-around on) over
+Both run in this process on the paper's scenario with wrap-around over
 square areas of 61^2, 1000^2 and 2000^2 points, and must agree. Reports
 point-cells per second (points x 57 cells / seconds) and peak memory.
 Run: ``python benchmarks/bench_radio.py [--sizes 61 1000 2000]``.
@@ -42,7 +42,8 @@ def main(argv=None):
     parser.add_argument("--sizes", type=int, nargs="+", default=[61, 1000, 2000])
     parser.add_argument("--numpy-max", type=int, default=1000, help="largest size the NumPy baseline runs on")
     args = parser.parse_args(argv)
-    base = radio.Scenario.paper()
+    # The paper scenario with wrap-around, as in 3GPP system-level studies: every point sees all copies.
+    base = radio.Scenario.paper().replace(network={"wrap_around": True})
     radio.compute(base.replace(area={"cells": (4, 4)}))  # compile or load the cached kernel
     rows = []
     for size in args.sizes:
