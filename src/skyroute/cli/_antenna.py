@@ -8,8 +8,8 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from ..errors import ScenarioError
-from ._options import ScenarioOption, load_scenario
+from .._atomic import check_output
+from ._options import FIGURE_SUFFIXES, ScenarioOption, load_scenario
 
 
 def _beamwidth_deg(angles: np.ndarray, gains: np.ndarray, peak: float) -> float:
@@ -28,8 +28,7 @@ def antenna_command(
     from rich.console import Console
     from rich.table import Table
 
-    if png is not None and png.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ScenarioError(f"--png must name a .png, .svg or .pdf file, got {png}.")
+    png = check_output(png, FIGURE_SUFFIXES, "--png")
     ant = load_scenario(scenario).antenna
     tilt = ant.electrical_tilt_deg or 0.0
     peak = ant.peak_gain_dbi

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ._options import ScenarioOption, load_scenario
+from ._options import FIGURE_SUFFIXES, ScenarioOption, load_scenario
 
 
 def _advance(bar, task, done: int, total: int) -> None:
@@ -40,11 +40,12 @@ def map_command(
     from rich.progress import Progress
     from rich.table import Table
 
-    from ..errors import ScenarioError
+    from .._atomic import check_output
     from ..radio import compute
 
-    if out.suffix.lower() != ".npz":
-        raise ScenarioError(f"--out must name a .npz file, got {out}.")
+    checked = check_output(out, (".npz",), "--out")
+    assert checked is not None
+    png = check_output(png, FIGURE_SUFFIXES, "--png")
     s = load_scenario(scenario)
     heights = (height,) if height is not None else s.ue.heights_m
     if height is not None:

@@ -34,6 +34,18 @@ ScenarioOption = Annotated[
 
 DEFAULT_SPEED = DEFAULT_SPEED_MPS
 
+#: Suffixes of the figure outputs (matplotlib picks the format from the suffix).
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def console_for(*outputs):
+    """A Rich console on standard output, or on standard error when an output is ``-`` (standard output)."""
+    from rich.console import Console
+
+    from .._atomic import STDOUT
+
+    return Console(stderr=any(o is not None and str(o) == STDOUT for o in outputs))
+
 
 def load_scenario(name: str):
     """The scenario named on the command line: ``paper`` or a TOML file."""

@@ -11,7 +11,18 @@ from typing import Annotated
 
 import typer
 
-from ._options import DEFAULT_SPEED, CellsOption, FromOption, MapArgument, SpeedOption, ToOption, cell_arg
+from ..errors import InvalidInputError
+from ._options import (
+    DEFAULT_SPEED,
+    FIGURE_SUFFIXES,
+    CellsOption,
+    FromOption,
+    MapArgument,
+    SpeedOption,
+    ToOption,
+    cell_arg,
+    console_for,
+)
 
 _OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
 
@@ -32,15 +43,19 @@ def pareto_command(
     ] = None,
 ) -> None:
     """The Pareto front of (path length, outage) between two points, exact."""
-    from rich.console import Console
     from rich.table import Table
 
-    from .._atomic import write_text
+    from .._atomic import check_output, write_text
     from ..errors import NoPathError
     from ..planning import plan
     from ..qmap import QualityMap
     from ..tradeoffs import pareto
 
+    csv_file = check_output(csv_file, (".csv",), "--csv", allow_stdout=True)
+    json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
+    png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
+    if csv_file is not None and json_file is not None and str(csv_file) == str(json_file) == "-":
+        raise InvalidInputError("--csv and --json cannot both write to standard output.")
     qm = QualityMap.load(map_file)
     src = cell_arg(qm, source, cells, "source")
     dst = cell_arg(qm, destination, cells, "destination")
@@ -58,7 +73,7 @@ def pareto_command(
             f"{t.qor_pct:.1f}",
             str(t.max_qod),
         )
-    Console().print(table)
+    console_for(csv_file, json_file).print(table)
     columns = ("point", "length_m", "outage_m", "outage_s", "max_qod_s", "qor_pct", "max_qod", "n_states")
     if csv_file is not None:
         buf = io.StringIO()

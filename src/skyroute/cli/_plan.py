@@ -10,10 +10,20 @@ from typing import Annotated
 import typer
 
 from .. import plan as plan_flight
-from .._atomic import write_text
+from .._atomic import check_output, write_text
 from ..metrics import Trajectory
 from ..qmap import QualityMap
-from ._options import DEFAULT_SPEED, CellsOption, FromOption, MapArgument, SpeedOption, ToOption, cell_arg
+from ._options import (
+    DEFAULT_SPEED,
+    FIGURE_SUFFIXES,
+    CellsOption,
+    FromOption,
+    MapArgument,
+    SpeedOption,
+    ToOption,
+    cell_arg,
+    console_for,
+)
 
 
 def summary_table(t: Trajectory, title: str):
@@ -104,8 +114,8 @@ def plan_command(
 
     With a --max-* bound the flight is the shortest one that meets it.
     """
-    from rich.console import Console
-
+    json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
+    png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
     qm = QualityMap.load(map_file, threshold_db=threshold, resolution_m=resolution)
     src = cell_arg(qm, source, cells, "source")
     dst = cell_arg(qm, destination, cells, "destination")
@@ -124,7 +134,7 @@ def plan_command(
         max_outage_m=max_outage_m,
         max_qor_pct=max_qor_pct,
     )
-    Console().print(summary_table(t, f"skyroute plan: {map_file.name}"))
+    console_for(json_file).print(summary_table(t, f"skyroute plan: {map_file.name}"))
     if json_file is not None:
         doc = {"map": str(map_file), **t.to_dict()}
         write_text(json_file, json.dumps(doc, indent=2) + "\n")

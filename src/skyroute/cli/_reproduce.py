@@ -25,11 +25,13 @@ def reproduce_command(
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from .._atomic import check_output_dir
     from ..errors import InvalidInputError
     from ..experiments.reproduce import READINGS, run_study
 
     if reading is not None and reading not in READINGS:
         raise InvalidInputError(f"unknown reading {reading!r}; choose one of {', '.join(READINGS)}.")
+    out = check_output_dir(out, "--out")
 
     console = Console()
     with Progress(

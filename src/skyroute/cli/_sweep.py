@@ -40,10 +40,12 @@ def sweep_command(
     from rich.progress import Progress
 
     from .. import plot
+    from .._atomic import check_output_dir
     from ..experiments.sweep import parse_alphas, read_pairs, select, sweep, write_metrics
     from ..metrics import check_speed
     from ..qmap import QualityMap
 
+    out = check_output_dir(out, "--out")
     qm = QualityMap.load(map_file)
     pairs = read_pairs(pairs_file, qm)
     alpha_list = parse_alphas(alphas)
