@@ -197,3 +197,26 @@ def test_antenna_of_a_scenario_file_and_a_bad_output(capsys, tmp_path):
     assert code == 0 and "capped at 25 dB" in out
     code, _, err = run(capsys, "antenna", "--png", tmp_path / "pattern.txt")
     assert code == 1 and "--png must name a .png" in err and not (tmp_path / "pattern.txt").exists()
+
+
+def test_scenario_list_and_show_round_trip(capsys, tmp_path):
+    from skyroute.radio import Scenario
+    from skyroute.radio.scenario import packaged_scenarios
+
+    code, out, _ = run(capsys, "scenario", "list")
+    assert code == 0 and [line.split("\t")[0] for line in out.splitlines()] == packaged_scenarios()
+    assert "paper" in packaged_scenarios() and "paper-wraparound" in packaged_scenarios()
+    code, out, _ = run(capsys, "scenario", "show", "paper")
+    assert code == 0 and out.startswith("# The paper's scenario")
+    mine = tmp_path / "my.toml"
+    mine.write_text(out)
+    assert Scenario.from_toml(mine) == Scenario.paper()
+    wrapped = Scenario.packaged("paper-wraparound")
+    assert wrapped == Scenario.paper().replace(network={"wrap_around": True}, area={"origin_m": (-305.0, -305.0)})
+    code, _, err = run(capsys, "scenario", "show", "nope")
+    assert code == 1 and "no scenario named 'nope' is shipped; the packaged ones are: paper" in err
+
+
+def test_map_takes_a_shipped_scenario_by_name(capsys, tmp_path):
+    code, out, _ = run(capsys, "map", "--scenario", "paper-wraparound", "--out", tmp_path / "w.npz")
+    assert code == 0 and "wrap-around on" in out

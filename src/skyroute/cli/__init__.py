@@ -21,6 +21,7 @@ from ._map import map_command
 from ._pareto import pareto_command
 from ._plan import plan_command
 from ._reproduce import reproduce_command
+from ._scenario import scenario_app
 from ._sweep import sweep_command
 
 app = typer.Typer(
@@ -56,6 +57,7 @@ app.command("plan")(plan_command)
 app.command("pareto")(pareto_command)
 app.command("sweep")(sweep_command)
 app.command("reproduce")(reproduce_command)
+app.add_typer(scenario_app, name="scenario")
 
 
 def main(argv: list[str] | None = None) -> int:

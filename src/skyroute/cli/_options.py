@@ -12,7 +12,6 @@ from typing import Annotated
 
 import typer
 
-from ..errors import ScenarioError
 from ..metrics import DEFAULT_SPEED_MPS
 from ..qmap import QualityMap
 
@@ -29,7 +28,10 @@ ToOption = Annotated[
 CellsOption = Annotated[bool, typer.Option("--cells", help="Read --from and --to as cell indices i j.")]
 SpeedOption = Annotated[float, typer.Option("--speed", help="Flight speed for the time metrics, m/s.", metavar="M/S")]
 ScenarioOption = Annotated[
-    str, typer.Option("--scenario", help="'paper' or a scenario .toml file.", metavar="NAME|FILE")
+    str,
+    typer.Option(
+        "--scenario", help="A shipped scenario (skyroute scenario list) or a .toml file.", metavar="NAME|FILE"
+    ),
 ]
 
 DEFAULT_SPEED = DEFAULT_SPEED_MPS
@@ -48,15 +50,12 @@ def console_for(*outputs):
 
 
 def load_scenario(name: str):
-    """The scenario named on the command line: ``paper`` or a TOML file."""
+    """The scenario named on the command line: a shipped one by name, or a TOML file."""
     from ..radio import Scenario
 
-    if name == "paper":
-        return Scenario.paper()
-    path = Path(name)
-    if path.suffix.lower() != ".toml":
-        raise ScenarioError(f"--scenario takes 'paper' or a .toml file, got {name!r}.")
-    return Scenario.from_toml(path)
+    if name.lower().endswith(".toml"):
+        return Scenario.from_toml(Path(name))
+    return Scenario.packaged(name)
 
 
 def cell_arg(qm: QualityMap, values: tuple[float, float], as_cells: bool, name: str) -> tuple[int, int]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import os
 import tomllib
+from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias
 
@@ -292,6 +293,17 @@ class Scenario(_Section):
             raise ScenarioError(f"{source}: {_describe(err)}") from None
 
     @classmethod
+    def packaged(cls, name: str) -> Scenario:
+        """A scenario shipped with skyroute, by name (see :func:`packaged_scenarios`).
+
+        Raises
+        ------
+        ScenarioError
+            An unknown name; the message lists the known ones.
+        """
+        return cls.from_toml(packaged_scenario_path(name))
+
+    @classmethod
     def from_toml(cls, path: str | os.PathLike) -> Scenario:
         """Read and validate a TOML scenario file."""
         path = Path(path)
@@ -345,3 +357,23 @@ def _describe(err: ValidationError) -> str:
         return f"{message}." if not loc or message.startswith(f"{loc}.") else f"{loc}: {message}."
     got = first.get("input")
     return f"{loc}: {message[0].lower() + message[1:]} (got {got!r})."
+
+
+def packaged_scenarios() -> list[str]:
+    """Names of the scenarios shipped with skyroute (``src/skyroute/scenarios/*.toml``), sorted."""
+    folder = resources.files("skyroute") / "scenarios"
+    return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def packaged_scenario_path(name: str) -> Path:
+    """The file of a shipped scenario.
+
+    Raises
+    ------
+    ScenarioError
+        An unknown name; the message lists the known ones.
+    """
+    names = packaged_scenarios()
+    if name not in names:
+        raise ScenarioError(f"no scenario named {name!r} is shipped; the packaged ones are: {', '.join(names)}.")
+    return Path(str(resources.files("skyroute") / "scenarios" / f"{name}.toml"))

@@ -1,0 +1,35 @@
+"""``skyroute scenario``: the shipped scenarios, listed or printed as a TOML to start from."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+scenario_app = typer.Typer(
+    help="The scenarios shipped with skyroute: list them, or print one as a TOML file to edit.",
+    no_args_is_help=True,
+)
+
+
+@scenario_app.command("list")
+def list_command() -> None:
+    """List the shipped scenarios with the first line of their description."""
+    from ..radio.scenario import packaged_scenario_path, packaged_scenarios
+
+    for name in packaged_scenarios():
+        first = next(
+            (line.lstrip("# ").strip() for line in packaged_scenario_path(name).read_text().splitlines() if line),
+            "",
+        )
+        typer.echo(f"{name}\t{first}")
+
+
+@scenario_app.command("show")
+def show_command(
+    name: Annotated[str, typer.Argument(help="A shipped scenario (skyroute scenario list).", metavar="NAME")],
+) -> None:
+    """Print a shipped scenario as commented TOML: ``skyroute scenario show paper > my.toml``."""
+    from ..radio.scenario import packaged_scenario_path
+
+    typer.echo(packaged_scenario_path(name).read_text(encoding="utf-8"), nl=False)
