@@ -22,6 +22,13 @@ def available_bytes() -> int:
         return 1 << 62
 
 
+def check_file_size(path, limit_bytes: int, what: str, error: type[Exception] = InvalidMapError) -> None:
+    """Raise `error` if the file at `path` is larger than `limit_bytes` (a text input that cannot be that big)."""
+    size = os.path.getsize(path)
+    if size > limit_bytes:
+        raise error(f"{path}: {size / 2**20:.1f} MiB is too large for {what} (at most {limit_bytes / 2**20:.0f} MiB).")
+
+
 def check_allocation(shape: tuple[int, ...], bytes_per_cell: float, what: str) -> None:
     """Raise :class:`InvalidMapError` if `shape` cells of `bytes_per_cell` do not fit.
 

@@ -26,5 +26,9 @@ GRID_REGULARITY_RTOL = 1e-6
 #: Floor of a linear gain before it is taken in dB (a null of an array factor).
 LINEAR_GAIN_FLOOR = 1e-30
 
+#: Largest text inputs read whole: a scenario TOML and a pairs CSV, bytes.
+MAX_SCENARIO_BYTES = 1 << 20
+MAX_PAIRS_BYTES = 256 << 20
+
 #: Range-step rounding when an alpha range ``start:stop:step`` is expanded.
 RANGE_SLACK = 1e-9

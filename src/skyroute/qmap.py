@@ -8,9 +8,13 @@ outage when its SINR is below the threshold (``sinr_db < threshold_db``).
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
+import tokenize
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -27,6 +31,22 @@ __all__ = ["QualityMap", "DEFAULT_THRESHOLD_DB"]
 DEFAULT_THRESHOLD_DB = -3.0
 
 _FORMAT = "skyroute-quality-map-1"
+
+# What the format readers raise on truncated, damaged or foreign content.
+_MALFORMED = (
+    ValueError,
+    TypeError,
+    KeyError,
+    IndexError,
+    EOFError,
+    OSError,
+    OverflowError,
+    NotImplementedError,
+    zipfile.BadZipFile,
+    zlib.error,
+    tokenize.TokenError,
+    csv.Error,
+)
 
 
 def _check_resolution(resolution_m: float) -> float:
@@ -228,37 +248,48 @@ class QualityMap:
             Cell side for formats that carry none (``.npy``, a plain CSV
             matrix); default 10 m.
         """
-        from . import io as _io
-
         path = Path(path)
         if not path.is_file():
             raise InvalidMapError(f"{path}: no such map file.")
         suffix = path.suffix.lower()
-        res = 10.0 if resolution_m is None else resolution_m
         try:
-            if suffix == ".map":
-                return cls.from_outage(
-                    _io.read_movingai_map(path),
-                    resolution_m=1.0 if resolution_m is None else resolution_m,
-                    metadata={"source": str(path)},
-                )
-            if suffix == ".csv":
-                sinr, file_res, origin = _io.read_csv_grid(path)
-                return cls.from_sinr(
-                    sinr,
-                    resolution_m=file_res if file_res is not None and resolution_m is None else res,
-                    threshold_db=DEFAULT_THRESHOLD_DB if threshold_db is None else threshold_db,
-                    origin_m=origin or (0.0, 0.0),
-                    metadata={"source": str(path)},
-                )
-            if suffix == ".npy":
-                return cls._load_npy(path, res, threshold_db)
-            if suffix == ".npz":
-                return cls._load_npz(path, threshold_db)
+            return cls._load_by_suffix(path, suffix, threshold_db, resolution_m)
         except InvalidMapError as err:
             if str(path) in str(err):
                 raise
             raise InvalidMapError(f"{path}: {err}") from None
+        except _MALFORMED:
+            # Truncated, damaged or foreign content that the format's reader could not parse.
+            raise InvalidMapError(
+                f"{path}: not a readable {suffix} map (the file is damaged, truncated or of another kind)."
+            ) from None
+
+    @classmethod
+    def _load_by_suffix(
+        cls, path: Path, suffix: str, threshold_db: float | None, resolution_m: float | None
+    ) -> QualityMap:
+        from . import io as _io
+
+        res = 10.0 if resolution_m is None else resolution_m
+        if suffix == ".map":
+            return cls.from_outage(
+                _io.read_movingai_map(path),
+                resolution_m=1.0 if resolution_m is None else resolution_m,
+                metadata={"source": str(path)},
+            )
+        if suffix == ".csv":
+            sinr, file_res, origin = _io.read_csv_grid(path)
+            return cls.from_sinr(
+                sinr,
+                resolution_m=file_res if file_res is not None and resolution_m is None else res,
+                threshold_db=DEFAULT_THRESHOLD_DB if threshold_db is None else threshold_db,
+                origin_m=origin or (0.0, 0.0),
+                metadata={"source": str(path)},
+            )
+        if suffix == ".npy":
+            return cls._load_npy(path, res, threshold_db)
+        if suffix == ".npz":
+            return cls._load_npz(path, threshold_db)
         raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy, .csv or .map.")
 
     @classmethod
@@ -286,6 +317,8 @@ class QualityMap:
         except (ValueError, OSError):
             raise InvalidMapError(f"{path}: not a readable .npz file.") from None
         with data:
+            unpacked = sum(info.file_size for info in data.zip.infolist())
+            check_allocation((unpacked,), 1.0, f"{path}: the arrays")
             keys = set(data.files)
             meta: dict = {"source": str(path)}
             if "outage" in keys:

@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import write_text
-from ..config import RANGE_SLACK
+from .._memory import check_file_size
+from ..config import MAX_PAIRS_BYTES, RANGE_SLACK
 from ..errors import InvalidInputError, NoPathError
 from ..metrics import DEFAULT_SPEED_MPS, Trajectory
 from ..planning import plan
@@ -137,10 +138,16 @@ def read_pairs(path: str | os.PathLike, qm: QualityMap) -> list[Pair]:
     """
     path = Path(path)
     try:
+        check_file_size(path, MAX_PAIRS_BYTES, "a pairs file", InvalidInputError)
         text = path.read_text(encoding="utf-8")
     except OSError as err:
         raise InvalidInputError(f"{path}: cannot read the pairs file ({err.strerror}).") from None
-    rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)]
+    except UnicodeDecodeError:
+        raise InvalidInputError(f"{path}: not a text file in UTF-8, so not a pairs CSV.") from None
+    try:
+        rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)]
+    except csv.Error as err:
+        raise InvalidInputError(f"{path}: not a readable CSV file ({err}).") from None
     if len(rows) < 2:
         raise InvalidInputError(f"{path}: the pairs file needs a header and at least one pair.")
     header = [c.strip() for c in rows[0]]

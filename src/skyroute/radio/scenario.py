@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from .._memory import check_file_size
+from ..config import MAX_SCENARIO_BYTES
 from ..errors import ScenarioError
 from . import antenna, pathloss
 from ._kernel import LOS_MODES
@@ -308,9 +310,12 @@ class Scenario(_Section):
         """Read and validate a TOML scenario file."""
         path = Path(path)
         try:
+            check_file_size(path, MAX_SCENARIO_BYTES, "a scenario file", ScenarioError)
             text = path.read_text(encoding="utf-8")
         except OSError as err:
             raise ScenarioError(f"{path}: cannot read the scenario file ({err.strerror}).") from None
+        except UnicodeDecodeError:
+            raise ScenarioError(f"{path}: not a text file in UTF-8, so not a TOML scenario.") from None
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:
