@@ -30,5 +30,11 @@ LINEAR_GAIN_FLOOR = 1e-30
 MAX_SCENARIO_BYTES = 1 << 20
 MAX_PAIRS_BYTES = 256 << 20
 
+#: A sweep larger than any of these asks for ``--yes`` before it starts:
+#: runs, estimated seconds, and estimated memory as a share of what is available.
+SWEEP_MAX_RUNS = 20_000
+SWEEP_MAX_SECONDS = 3600.0
+SWEEP_MAX_MEMORY_SHARE = 0.5
+
 #: Range-step rounding when an alpha range ``start:stop:step`` is expanded.
 RANGE_SLACK = 1e-9

@@ -13,6 +13,7 @@ __all__ = [
     "NoPathError",
     "InfeasibleConstraintError",
     "ScenarioError",
+    "Interrupted",
 ]
 
 
@@ -38,3 +39,7 @@ class InfeasibleConstraintError(NoPathError):
 
 class ScenarioError(SkyrouteError):
     """A radio scenario (TOML file or object) is invalid."""
+
+
+class Interrupted(SkyrouteError):
+    """The user stopped a command (Ctrl-C); the message says what was kept."""

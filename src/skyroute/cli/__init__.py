@@ -15,7 +15,7 @@ from typing import Annotated
 import typer
 
 from .._version import __version__
-from ..errors import SkyrouteError
+from ..errors import Interrupted, SkyrouteError
 from ._antenna import antenna_command
 from ._map import map_command
 from ._pareto import pareto_command
@@ -33,6 +33,8 @@ app = typer.Typer(
 )
 
 EXIT_BAD_INPUT = 1
+# 128 + SIGINT, as a shell reports a command stopped by Ctrl-C.
+EXIT_INTERRUPTED = 130
 
 
 def _print_version(value: bool) -> None:
@@ -65,7 +67,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         app(args=argv, standalone_mode=True)
     except SystemExit as exit_:
-        return int(exit_.code or 0)
+        code = int(exit_.code or 0)
+        if code == EXIT_INTERRUPTED and _from_ctrl_c(exit_):
+            typer.echo("error: interrupted; no file was left half-written.", err=True)
+        return code
+    except Interrupted as err:
+        typer.echo(f"error: {err}", err=True)
+        return EXIT_INTERRUPTED
     except SkyrouteError as err:
         typer.echo(f"error: {err}", err=True)
         return EXIT_BAD_INPUT
@@ -73,6 +81,16 @@ def main(argv: list[str] | None = None) -> int:
         typer.echo("error: out of memory; use a smaller or coarser map.", err=True)
         return EXIT_BAD_INPUT
     return 0
+
+
+def _from_ctrl_c(exc: BaseException) -> bool:
+    """True when `exc` comes, through Typer's exit, from a KeyboardInterrupt (Typer exits with 130, silently)."""
+    seen = exc.__context__
+    while seen is not None:
+        if isinstance(seen, KeyboardInterrupt):
+            return True
+        seen = seen.__cause__ or seen.__context__
+    return False
 
 
 if __name__ == "__main__":

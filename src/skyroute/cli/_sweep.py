@@ -34,14 +34,21 @@ def sweep_command(
         str, typer.Option("--models", help="Comma-separated: paper, additive.", metavar="LIST")
     ] = "paper,additive",
     speed: SpeedOption = DEFAULT_SPEED,
+    yes: Annotated[bool, typer.Option("--yes", help="Run a sweep even when it is larger than the limits.")] = False,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Keep the runs already in --out/metrics.csv and plan only the rest.")
+    ] = False,
 ) -> None:
-    """Plan every combination; write metrics.csv, metrics.json and the figures."""
+    """Plan every combination; stream metrics.csv as runs complete, then write metrics.json and the figures."""
     from rich.console import Console
-    from rich.progress import Progress
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from .. import plot
     from .._atomic import check_output_dir
-    from ..experiments.sweep import parse_alphas, read_pairs, select, sweep, write_metrics
+    from .._memory import available_bytes
+    from ..config import SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
+    from ..errors import Interrupted, InvalidInputError
+    from ..experiments.sweep import RunLog, estimate, iter_runs, parse_alphas, read_pairs, select, write_metrics
     from ..metrics import check_speed
     from ..qmap import QualityMap
 
@@ -53,18 +60,52 @@ def sweep_command(
     mods = [m.strip() for m in models.split(",") if m.strip()]
     check_speed(speed)
     console = Console()
-    with Progress(console=console, transient=True) as bar:
-        task = bar.add_task("planning", total=len(pairs) * len(algos) * len(mods) * len(alpha_list))
-        runs = sweep(
-            qm,
-            pairs,
-            alpha_list,
-            algorithms=algos,
-            models=mods,
-            speed_mps=speed,
-            progress=lambda done, total: bar.update(task, completed=done),
+    cost = estimate(qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed)
+    memory_limit = SWEEP_MAX_MEMORY_SHARE * available_bytes()
+    console.print(
+        f"{cost.runs:,} runs ({len(pairs)} pairs x {len(mods)} models x {len(algos)} algorithms x "
+        f"{len(alpha_list)} alphas), estimated {_duration(cost.seconds)} and {cost.memory_bytes / 2**20:,.0f} MiB"
+    )
+    too_big = cost.runs > SWEEP_MAX_RUNS or cost.seconds > SWEEP_MAX_SECONDS or cost.memory_bytes > memory_limit
+    if too_big and not yes:
+        raise InvalidInputError(
+            f"the sweep is larger than the limits ({SWEEP_MAX_RUNS:,} runs, {_duration(SWEEP_MAX_SECONDS)}, "
+            f"{memory_limit / 2**30:.1f} GiB of memory); narrow --alphas, --pairs, --models or --algorithms, "
+            "or pass --yes."
         )
-    out.mkdir(parents=True, exist_ok=True)
+    manifest = {
+        "map": str(map_file),
+        "map_bytes": map_file.stat().st_size,
+        "pairs": [[p.name, list(p.source), list(p.destination)] for p in pairs],
+        "alphas": ["inf" if a == float("inf") else a for a in alpha_list],
+        "algorithms": algos,
+        "models": mods,
+        "speed_mps": speed,
+    }
+    log = RunLog(out, manifest, resume=resume)
+    done = log.done()
+    try:
+        with Progress(
+            TextColumn("planning"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=console,
+            transient=True,
+            disable=not console.is_terminal,
+        ) as bar:
+            task = bar.add_task("planning", total=cost.runs, completed=len(done))
+            for run in iter_runs(qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done):
+                log.add(run)
+                bar.advance(task)
+    except KeyboardInterrupt:
+        raise Interrupted(
+            f"interrupted; the runs done so far are in {out / RunLog.CSV}: run the same command with --resume "
+            "to plan the rest."
+        ) from None
+    finally:
+        log.close()
+    runs = log.runs(qm)
     write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
     for metric, label in (
         ("length_m", "path length (m)"),
@@ -86,4 +127,13 @@ def sweep_command(
         ]
         plot.save_figure(plot.plot_pair_panels(qm, panels, title=pair.name), out / f"paths_{pair.name}.png")
     missing = sum(r.trajectory is None for r in runs)
-    console.print(f"{len(runs)} runs ({missing} without a path) -> {out / 'metrics.csv'}")
+    resumed = f", {len(done)} of them from the earlier run" if done else ""
+    console.print(f"{len(runs)} runs ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"

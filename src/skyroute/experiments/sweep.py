@@ -7,7 +7,8 @@ import io
 import json
 import math
 import os
-from collections.abc import Callable, Iterable, Sequence
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,12 +18,27 @@ from .._atomic import write_text
 from .._memory import check_file_size
 from ..config import MAX_PAIRS_BYTES, RANGE_SLACK
 from ..errors import InvalidInputError, NoPathError
-from ..metrics import DEFAULT_SPEED_MPS, Trajectory
+from ..metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory
 from ..planning import plan
 from ..qmap import QualityMap
 from ..search import ALGORITHMS, MODELS, parse_alpha
 
-__all__ = ["Pair", "Run", "METRIC_COLUMNS", "parse_alphas", "read_pairs", "select", "sweep", "write_metrics"]
+__all__ = [
+    "RunLog",
+    "SweepEstimate",
+    "estimate",
+    "iter_runs",
+    "run_from_record",
+    "run_key",
+    "Pair",
+    "Run",
+    "METRIC_COLUMNS",
+    "parse_alphas",
+    "read_pairs",
+    "select",
+    "sweep",
+    "write_metrics",
+]
 
 #: Columns of ``metrics.csv``, in order.
 METRIC_COLUMNS = (
@@ -178,6 +194,61 @@ def read_pairs(path: str | os.PathLike, qm: QualityMap) -> list[Pair]:
     return pairs
 
 
+def check_choices(algorithms: Sequence[str], models: Sequence[str]) -> None:
+    """Raise :class:`InvalidInputError` for an unknown algorithm or model name."""
+    for a in algorithms:
+        if a not in ALGORITHMS:
+            raise InvalidInputError(f"unknown algorithm {a!r}; choose one of {', '.join(ALGORITHMS)}.")
+    for m in models:
+        if m not in MODELS:
+            raise InvalidInputError(f"unknown model {m!r}; choose one of {', '.join(MODELS)}.")
+
+
+def run_key(pair: str, algorithm: str, model: str, alpha: float) -> tuple[str, str, str, str]:
+    """The identity of a run, as ``metrics.csv`` writes it (alpha formatted as in the file)."""
+    return pair, algorithm, model, "inf" if math.isinf(alpha) else f"{alpha:g}"
+
+
+def iter_runs(
+    qm: QualityMap,
+    pairs: Sequence[Pair],
+    alphas: Iterable[float],
+    *,
+    algorithms: Sequence[str] = ALGORITHMS,
+    models: Sequence[str] = MODELS,
+    speed_mps: float = DEFAULT_SPEED_MPS,
+    corner_cutting: bool = True,
+    skip: frozenset[tuple[str, str, str, str]] | set[tuple[str, str, str, str]] = frozenset(),
+) -> Iterator[Run]:
+    """Plan every combination in the order pair, model, algorithm, alpha, one run at a time.
+
+    A missing outage-free path is recorded in the run, not raised. Runs whose
+    `run_key` is in `skip` (already done, for a resumed sweep) are left out.
+    """
+    alphas = [parse_alpha(a) for a in alphas]
+    check_choices(algorithms, models)
+    for pair in pairs:
+        for model in models:
+            for algorithm in algorithms:
+                for alpha in alphas:
+                    if run_key(pair.name, algorithm, model, alpha) in skip:
+                        continue
+                    try:
+                        t = plan(
+                            qm,
+                            pair.source,
+                            pair.destination,
+                            alpha=alpha,
+                            algorithm=algorithm,
+                            model=model,
+                            corner_cutting=corner_cutting,
+                            speed_mps=speed_mps,
+                        )
+                        yield Run(pair.name, algorithm, model, alpha, t)
+                    except NoPathError as err:
+                        yield Run(pair.name, algorithm, model, alpha, None, str(err))
+
+
 def sweep(
     qm: QualityMap,
     pairs: Sequence[Pair],
@@ -194,35 +265,164 @@ def sweep(
     Returns the runs in the order pair, model, algorithm, alpha.
     """
     alphas = [parse_alpha(a) for a in alphas]
-    for a in algorithms:
-        if a not in ALGORITHMS:
-            raise InvalidInputError(f"unknown algorithm {a!r}; choose one of {', '.join(ALGORITHMS)}.")
-    for m in models:
-        if m not in MODELS:
-            raise InvalidInputError(f"unknown model {m!r}; choose one of {', '.join(MODELS)}.")
     total = len(pairs) * len(models) * len(algorithms) * len(alphas)
     runs: list[Run] = []
-    for pair in pairs:
-        for model in models:
-            for algorithm in algorithms:
-                for alpha in alphas:
-                    try:
-                        t = plan(
-                            qm,
-                            pair.source,
-                            pair.destination,
-                            alpha=alpha,
-                            algorithm=algorithm,
-                            model=model,
-                            corner_cutting=corner_cutting,
-                            speed_mps=speed_mps,
-                        )
-                        runs.append(Run(pair.name, algorithm, model, alpha, t))
-                    except NoPathError as err:
-                        runs.append(Run(pair.name, algorithm, model, alpha, None, str(err)))
-                    if progress is not None:
-                        progress(len(runs), total)
+    for run in iter_runs(
+        qm, pairs, alphas, algorithms=algorithms, models=models, speed_mps=speed_mps, corner_cutting=corner_cutting
+    ):
+        runs.append(run)
+        if progress is not None:
+            progress(len(runs), total)
     return runs
+
+
+@dataclass(frozen=True)
+class SweepEstimate:
+    """What a sweep will cost, measured on its first pair before it starts.
+
+    `seconds` and `memory_bytes` extrapolate the timed runs and the size of
+    their trajectories to all `runs` (the figures keep every trajectory).
+    """
+
+    runs: int
+    seconds: float
+    memory_bytes: float
+
+
+def estimate(
+    qm: QualityMap,
+    pairs: Sequence[Pair],
+    alphas: Sequence[float],
+    *,
+    algorithms: Sequence[str],
+    models: Sequence[str],
+    speed_mps: float = DEFAULT_SPEED_MPS,
+) -> SweepEstimate:
+    """Time one plan per model and algorithm on the first pair (the middle alpha) and extrapolate."""
+    check_choices(algorithms, models)
+    runs = len(pairs) * len(models) * len(algorithms) * len(alphas)
+    if not runs:
+        return SweepEstimate(0, 0.0, 0.0)
+    alpha = sorted(alphas)[len(alphas) // 2]
+    per_run, states = [], []
+    for model in models:
+        for algorithm in algorithms:
+            for _ in range(2):  # the first call may compile or load the kernel
+                t0 = time.perf_counter()
+                try:
+                    t = plan(qm, pairs[0].source, pairs[0].destination, alpha=alpha, algorithm=algorithm, model=model)
+                    states.append(t.n_states)
+                except NoPathError:
+                    pass
+                elapsed = time.perf_counter() - t0
+            per_run.append(elapsed)
+    # A kept trajectory: cells and waypoints (32 bytes a state) and about 2 KiB of objects.
+    state_bytes = 32 * (sum(states) / len(states) if states else qm.shape[0] + qm.shape[1])
+    return SweepEstimate(runs, runs * sum(per_run) / len(per_run), runs * (state_bytes + 2048))
+
+
+def _record(r: Run) -> dict:
+    return {
+        "pair": r.pair,
+        "algorithm": r.algorithm,
+        "model": r.model,
+        "alpha": "inf" if math.isinf(r.alpha) else r.alpha,
+        **({"error": r.error} if r.trajectory is None else r.trajectory.to_dict()),
+    }
+
+
+def run_from_record(qm: QualityMap, record: dict) -> Run:
+    """The `Run` that `_record` wrote (its metrics recomputed from the cells, which gives the same numbers)."""
+    alpha = parse_alpha(record["alpha"])
+    if "error" in record:
+        return Run(record["pair"], record["algorithm"], record["model"], alpha, None, record["error"])
+    inputs, metrics = record["inputs"], record["metrics"]
+    t = build_trajectory(
+        qm,
+        np.asarray(record["cells"], dtype=np.int64).reshape(-1, 2),
+        speed_mps=float(inputs["speed_mps"]),
+        alpha=alpha,
+        cost=float(metrics["cost"]),
+        expanded=int(metrics["expanded"]),
+        algorithm=inputs["algorithm"],
+        model=inputs["model"],
+        corner_cutting=bool(inputs["corner_cutting"]),
+    )
+    return Run(record["pair"], record["algorithm"], record["model"], alpha, t)
+
+
+class RunLog:
+    """Runs streamed to ``metrics.csv`` (a row each) and ``runs.jsonl`` (the paths) as they complete.
+
+    Each row is written whole and flushed, so an interrupted sweep leaves
+    complete rows; :meth:`done` reads them back for ``--resume``. The
+    manifest (``sweep.json``) records the inputs, so that a sweep is resumed
+    only with the inputs it was started with.
+    """
+
+    CSV, JSONL, MANIFEST = "metrics.csv", "runs.jsonl", "sweep.json"
+
+    def __init__(self, folder: Path, manifest: dict, *, resume: bool):
+        self.folder = folder
+        folder.mkdir(parents=True, exist_ok=True)
+        keep = resume and (folder / self.CSV).exists()
+        if keep:
+            previous = self._read_manifest()
+            if previous != manifest:
+                raise InvalidInputError(
+                    f"{folder}: the sweep there was started with other inputs; resume it with the same map, "
+                    "pairs, alphas, models, algorithms and speed, or drop --resume."
+                )
+        self._done = self._read_done() if keep else []
+        write_text(folder / self.MANIFEST, json.dumps(manifest, indent=1) + "\n")
+        mode = "a" if keep else "w"
+        self._csv = open(folder / self.CSV, mode, newline="", encoding="utf-8")  # noqa: SIM115 (held open)
+        self._jsonl = open(folder / self.JSONL, mode, encoding="utf-8")  # noqa: SIM115
+        self._writer = csv.DictWriter(self._csv, fieldnames=METRIC_COLUMNS, lineterminator="\n")
+        if not keep:
+            self._writer.writeheader()
+            self._csv.flush()
+
+    def _read_manifest(self) -> dict | None:
+        try:
+            return json.loads((self.folder / self.MANIFEST).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+
+    def _read_done(self) -> list[dict]:
+        """The complete runs of an earlier, interrupted sweep; a torn last line is dropped."""
+        records = []
+        lines = (self.folder / self.JSONL).read_text(encoding="utf-8").splitlines(keepends=True)
+        for line in lines:
+            if not line.endswith("\n"):
+                break
+            records.append(json.loads(line))
+        rows = (self.folder / self.CSV).read_text(encoding="utf-8").splitlines(keepends=True)
+        complete = [r for r in rows[1:] if r.endswith("\n")]
+        n = min(len(records), len(complete))
+        # Keep both files to the runs that both hold whole.
+        (self.folder / self.CSV).write_text(rows[0] + "".join(complete[:n]), encoding="utf-8")
+        (self.folder / self.JSONL).write_text("".join(lines[:n]), encoding="utf-8")
+        return records[:n]
+
+    def done(self) -> set[tuple[str, str, str, str]]:
+        """The keys of the runs already in the log."""
+        return {run_key(r["pair"], r["algorithm"], r["model"], parse_alpha(r["alpha"])) for r in self._done}
+
+    def add(self, run: Run) -> None:
+        self._jsonl.write(json.dumps(_record(run), default=_json_default) + "\n")
+        self._jsonl.flush()
+        self._writer.writerow(run.row())
+        self._csv.flush()
+
+    def close(self) -> None:
+        self._csv.close()
+        self._jsonl.close()
+
+    def runs(self, qm: QualityMap) -> list[Run]:
+        """Every run in the log, in file order, rebuilt (call after :meth:`close`)."""
+        with open(self.folder / self.JSONL, encoding="utf-8") as f:
+            return [run_from_record(qm, json.loads(line)) for line in f]
 
 
 def write_metrics(
@@ -239,19 +439,7 @@ def write_metrics(
         writer.writerow(r.row())
     write_text(csv_path, buf.getvalue())
     if json_path is not None:
-        doc = {
-            **(extra or {}),
-            "runs": [
-                {
-                    "pair": r.pair,
-                    "algorithm": r.algorithm,
-                    "model": r.model,
-                    "alpha": "inf" if math.isinf(r.alpha) else r.alpha,
-                    **({"error": r.error} if r.trajectory is None else r.trajectory.to_dict()),
-                }
-                for r in runs
-            ],
-        }
+        doc = {**(extra or {}), "runs": [_record(r) for r in runs]}
         write_text(json_path, json.dumps(doc, indent=1, default=_json_default) + "\n")
 
 

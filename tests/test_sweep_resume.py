@@ -1,0 +1,79 @@
+"""A sweep stopped by Ctrl-C keeps its complete rows; resumed, it gives the same files as an unbroken run."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from skyroute.cli import main
+from skyroute.synthetic import correlated_outage
+
+ALPHAS = "1:3:0.01,inf"  # 202 alphas: 1616 runs with 2 pairs, 2 models, 2 algorithms
+
+
+@pytest.fixture
+def inputs(tmp_path):
+    map_file = tmp_path / "map.npz"
+    correlated_outage((90, 90), outage_share=0.3, seed=4, resolution_m=10.0).save(map_file)
+    pairs = tmp_path / "pairs.csv"
+    pairs.write_text("name,source_i,source_j,destination_i,destination_j\na,0,0,89,89\nb,5,80,85,3\n")
+    return map_file, pairs
+
+
+def _args(map_file, pairs, out, *extra):
+    return ["sweep", "--map", str(map_file), "--pairs", str(pairs), "--alphas", ALPHAS, "--out", str(out), *extra]
+
+
+def _rows(path):
+    return path.read_text().count("\n") - 1 if path.exists() else 0
+
+
+def test_interrupted_and_resumed_equals_unbroken(inputs, tmp_path, capsys):
+    map_file, pairs = inputs
+    assert main(_args(map_file, pairs, tmp_path / "whole")) == 0
+    capsys.readouterr()
+    broken = tmp_path / "broken"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "skyroute", *_args(map_file, pairs, broken)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    deadline = time.monotonic() + 60
+    while _rows(broken / "metrics.csv") < 100 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert proc.poll() is None, "the sweep ended before it could be interrupted"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert len(err.strip().splitlines()) == 1 and "interrupted" in err and "--resume" in err
+    kept = _rows(broken / "metrics.csv")
+    assert 100 <= kept < 1616
+    assert not (broken / "metrics.json").exists()  # written only at the end, never half
+    assert main(_args(map_file, pairs, broken, "--resume")) == 0
+    assert f"{kept} of them from the earlier run" in capsys.readouterr().out
+    for name in ("metrics.csv", "metrics.json"):
+        assert (broken / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+
+
+def test_resume_refuses_other_inputs(inputs, tmp_path, capsys):
+    map_file, pairs = inputs
+    out = tmp_path / "out"
+    assert main(_args(map_file, pairs, out)) == 0
+    code = main(
+        ["sweep", "--map", str(map_file), "--pairs", str(pairs), "--alphas", "1,2", "--out", str(out), "--resume"]
+    )
+    assert code == 1 and "started with other inputs" in capsys.readouterr().err
+
+
+def test_a_sweep_above_the_limits_is_refused_before_it_starts(inputs, tmp_path, capsys):
+    map_file, pairs = inputs
+    out = tmp_path / "big"
+    code = main(["sweep", "--map", str(map_file), "--pairs", str(pairs), "--alphas", "1:1000:0.001", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 1 and "7,992,008 runs" in captured.out and "pass --yes" in captured.err
+    assert not out.exists()
