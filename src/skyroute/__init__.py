@@ -11,6 +11,7 @@ from .errors import (
     InvalidMapError,
     NoPathError,
     ScenarioError,
+    SearchLimitError,
     SkyrouteError,
 )
 from .metrics import Trajectory, evaluate
@@ -26,6 +27,7 @@ __all__ = [
     "NoPathError",
     "QualityMap",
     "ScenarioError",
+    "SearchLimitError",
     "SkyrouteError",
     "Trajectory",
     "evaluate",

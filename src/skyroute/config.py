@@ -36,5 +36,8 @@ SWEEP_MAX_RUNS = 20_000
 SWEEP_MAX_SECONDS = 3600.0
 SWEEP_MAX_MEMORY_SHARE = 0.5
 
+#: Memory a label search may take when no budget is given, as a share of what is available.
+LABEL_MEMORY_SHARE = 0.5
+
 #: Range-step rounding when an alpha range ``start:stop:step`` is expanded.
 RANGE_SLACK = 1e-9

@@ -14,6 +14,7 @@ __all__ = [
     "InfeasibleConstraintError",
     "ScenarioError",
     "Interrupted",
+    "SearchLimitError",
 ]
 
 
@@ -39,6 +40,10 @@ class InfeasibleConstraintError(NoPathError):
 
 class ScenarioError(SkyrouteError):
     """A radio scenario (TOML file or object) is invalid."""
+
+
+class SearchLimitError(SkyrouteError):
+    """A search reached its memory budget or its deadline; the message says where it stopped."""
 
 
 class Interrupted(SkyrouteError):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from .errors import InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
-from .search import grid_path, parse_alpha
+from .search import SearchBudget, grid_path, parse_alpha
 
 __all__ = ["plan"]
 
@@ -25,6 +25,7 @@ def plan(
     max_outage_s: float | None = None,
     max_outage_m: float | None = None,
     max_qor_pct: float | None = None,
+    budget: SearchBudget | None = None,
 ) -> Trajectory:
     """Plan a flight from `source` to `destination`; with a ``max_*`` bound, the shortest flight that meets it.
 
@@ -64,6 +65,10 @@ def plan(
         the result is the shortest path that meets them
         (:func:`skyroute.tradeoffs.constrained_plan`, ``model="constrained"``);
         `alpha`, `algorithm` and `model` then do not apply.
+    budget : skyroute.search.SearchBudget, optional
+        Memory limit, deadline and progress of the label searches that a
+        ``max_*`` bound runs. The grid searches need no budget: their memory
+        is a fixed number of bytes a cell, checked before they start.
 
     Returns
     -------
@@ -109,7 +114,9 @@ def plan(
                 "with an outage bound the plan is the shortest path that meets it; "
                 "alpha does not apply (leave it at 1)."
             )
-        return constrained_plan(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed_mps, **bounds)
+        return constrained_plan(
+            qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed_mps, budget=budget, **bounds
+        )
     alpha = parse_alpha(alpha)
     speed = check_speed(speed_mps)
     result = grid_path(

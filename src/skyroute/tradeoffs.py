@@ -33,7 +33,7 @@ from .config import BOUND_SLACK
 from .errors import InfeasibleConstraintError, InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
-from .search import pareto_paths, run_bounded_path
+from .search import SearchBudget, pareto_paths, run_bounded_path
 
 __all__ = ["constrained_plan", "pareto"]
 
@@ -56,7 +56,13 @@ def _trajectory(qm: QualityMap, cells: np.ndarray, speed: float, model: str, cor
 
 
 def pareto(
-    qm: QualityMap, source, destination, *, corner_cutting: bool = True, speed_mps: float = DEFAULT_SPEED_MPS
+    qm: QualityMap,
+    source,
+    destination,
+    *,
+    corner_cutting: bool = True,
+    speed_mps: float = DEFAULT_SPEED_MPS,
+    budget: SearchBudget | None = None,
 ) -> list[Trajectory]:
     """The Pareto front of (path length, outage distance) from `source` to `destination`.
 
@@ -69,6 +75,9 @@ def pareto(
         As in :func:`skyroute.plan` (it matters only next to impassable cells).
     speed_mps : float, optional
         Flight speed for the time metrics, m/s.
+    budget : SearchBudget, optional
+        Memory limit, deadline and progress callback of the search (default:
+        half the available memory, no deadline).
 
     Returns
     -------
@@ -88,7 +97,7 @@ def pareto(
     [(40.0, 10.0), (96.6, 0.0)]
     """
     speed = check_speed(speed_mps)
-    found = pareto_paths(qm, source, destination, corner_cutting=corner_cutting)
+    found = pareto_paths(qm, source, destination, corner_cutting=corner_cutting, budget=budget)
     return [_trajectory(qm, cells, speed, "pareto", corner_cutting, found.labels) for cells in found.paths]
 
 
@@ -102,11 +111,15 @@ def _check_bound(name: str, value) -> float:
     return v
 
 
-def _least_run(qm: QualityMap, source, destination, unit: str, corner_cutting: bool, upper: float) -> float:
+def _least_run(
+    qm: QualityMap, source, destination, unit: str, corner_cutting: bool, upper: float, budget: SearchBudget | None
+) -> float:
     """The least bound on the outage run that some path meets (bisection on feasibility)."""
 
     def feasible(bound: float) -> bool:
-        found = run_bounded_path(qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting)
+        found = run_bounded_path(
+            qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting, budget=budget
+        )
         return bool(found.paths)
 
     if unit == "states":
@@ -140,8 +153,11 @@ def constrained_plan(
     max_qor_pct=None,
     corner_cutting: bool = True,
     speed_mps: float = DEFAULT_SPEED_MPS,
+    budget: SearchBudget | None = None,
 ) -> Trajectory:
     """The shortest path that meets every bound given; see the module docstring for the method.
+
+    `budget` limits every label search it runs (see :func:`pareto`).
 
     Raises
     ------
@@ -176,10 +192,12 @@ def constrained_plan(
             unit, bound = "states", float(math.floor(bounds[key] + BOUND_SLACK))
         else:
             unit, bound = "m", bounds[key] * speed
-        found = run_bounded_path(qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting)
+        found = run_bounded_path(
+            qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting, budget=budget
+        )
         if not found.paths:
             upper = qm.shape[0] * qm.shape[1] * (1 if key == "max_qod" else 2 * qm.resolution_m)
-            least = _least_run(qm, source, destination, unit, corner_cutting, upper)
+            least = _least_run(qm, source, destination, unit, corner_cutting, upper, budget)
             if key == "max_qod":
                 raise InfeasibleConstraintError(
                     f"no path keeps every outage run within {bounds[key]:g} states; the least reachable is "
@@ -190,7 +208,7 @@ def constrained_plan(
                 f"is {least / speed:.2f} s."
             )
         return _trajectory(qm, found.paths[0], speed, "constrained", corner_cutting, found.labels)
-    front = pareto(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed)
+    front = pareto(qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed, budget=budget)
     limit_m = min(bounds.get("max_outage_m", math.inf), bounds.get("max_outage_s", math.inf) * speed)
     for t in front:
         if t.outage_m <= limit_m + BOUND_SLACK and t.qor_pct <= bounds.get("max_qor_pct", math.inf) + BOUND_SLACK:

@@ -12,6 +12,7 @@ from typing import Annotated
 
 import typer
 
+from ..errors import InvalidInputError
 from ..metrics import DEFAULT_SPEED_MPS
 from ..qmap import QualityMap
 
@@ -35,6 +36,78 @@ ScenarioOption = Annotated[
 ]
 
 DEFAULT_SPEED = DEFAULT_SPEED_MPS
+
+MaxMemoryOption = Annotated[
+    str | None,
+    typer.Option(
+        "--max-memory",
+        help="Memory the label search may take, e.g. 2G or 500M (default: half the available memory).",
+        metavar="SIZE",
+    ),
+]
+TimeoutOption = Annotated[
+    float | None, typer.Option("--timeout", help="Stop with a message after this many seconds.", metavar="S")
+]
+QuietOption = Annotated[bool, typer.Option("--quiet", help="No progress display (none either off a terminal).")]
+
+_SIZE_UNITS = {
+    "": 1,
+    "B": 1,
+    "K": 2**10,
+    "KB": 2**10,
+    "KIB": 2**10,
+    "M": 2**20,
+    "MB": 2**20,
+    "MIB": 2**20,
+    "G": 2**30,
+    "GB": 2**30,
+    "GIB": 2**30,
+    "T": 2**40,
+    "TB": 2**40,
+    "TIB": 2**40,
+}
+
+
+def parse_size(text: str | None, option: str = "--max-memory") -> float | None:
+    """Bytes of a size such as ``2G``, ``500M`` or ``1.5GiB`` (binary units); None stays None."""
+    if text is None:
+        return None
+    raw = text.strip().upper().replace(" ", "")
+    number = raw.rstrip("BKMGTI")
+    unit = raw[len(number) :]
+    try:
+        value = float(number) * _SIZE_UNITS[unit]
+    except (KeyError, ValueError):
+        raise InvalidInputError(f"{option} takes a size such as 2G or 500M, got {text!r}.") from None
+    if not value > 0:
+        raise InvalidInputError(f"{option} must be a positive size, got {text!r}.")
+    return value
+
+
+def search_budget(max_memory: str | None, timeout: float | None, console, quiet: bool):
+    """The label searches' budget from the options, with a progress display on a terminal unless `quiet`."""
+    from contextlib import ExitStack
+
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    from ..search import SearchBudget
+
+    stack = ExitStack()
+    progress = None
+    if not quiet and console.is_terminal:
+        bar = stack.enter_context(
+            Progress(
+                SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console, transient=True
+            )
+        )
+        task = bar.add_task("label search", total=None)
+
+        def progress(labels: int, elapsed_s: float) -> None:
+            bar.update(task, description=f"label search: {labels:,} labels")
+
+    budget = SearchBudget.with_timeout(timeout, max_memory_bytes=parse_size(max_memory), progress=progress)
+    return budget, stack
+
 
 #: Suffixes of the figure outputs (matplotlib picks the format from the suffix).
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")

@@ -18,10 +18,14 @@ from ._options import (
     CellsOption,
     FromOption,
     MapArgument,
+    MaxMemoryOption,
+    QuietOption,
     SpeedOption,
+    TimeoutOption,
     ToOption,
     cell_arg,
     console_for,
+    search_budget,
 )
 
 _OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
@@ -41,6 +45,9 @@ def pareto_command(
         Path | None,
         typer.Option("--png", help="Plot length against outage time, alpha sweeps overlaid.", metavar="FILE"),
     ] = None,
+    max_memory: MaxMemoryOption = None,
+    timeout: TimeoutOption = None,
+    quiet: QuietOption = False,
 ) -> None:
     """The Pareto front of (path length, outage) between two points, exact."""
     from rich.table import Table
@@ -59,7 +66,10 @@ def pareto_command(
     qm = QualityMap.load(map_file)
     src = cell_arg(qm, source, cells, "source")
     dst = cell_arg(qm, destination, cells, "destination")
-    front = pareto(qm, src, dst, speed_mps=speed)
+    console = console_for(csv_file, json_file)
+    budget, progress = search_budget(max_memory, timeout, console, quiet)
+    with progress:
+        front = pareto(qm, src, dst, speed_mps=speed, budget=budget)
     table = Table(title=f"Pareto front {src} -> {dst}: {len(front)} points")
     for col in ("#", "length m", "outage m", "outage s", "longest outage s", "QOR %", "max QOD"):
         table.add_column(col, justify="right")
@@ -73,7 +83,7 @@ def pareto_command(
             f"{t.qor_pct:.1f}",
             str(t.max_qod),
         )
-    console_for(csv_file, json_file).print(table)
+    console.print(table)
     columns = ("point", "length_m", "outage_m", "outage_s", "max_qod_s", "qor_pct", "max_qod", "n_states")
     if csv_file is not None:
         buf = io.StringIO()

@@ -19,10 +19,14 @@ from ._options import (
     CellsOption,
     FromOption,
     MapArgument,
+    MaxMemoryOption,
+    QuietOption,
     SpeedOption,
+    TimeoutOption,
     ToOption,
     cell_arg,
     console_for,
+    search_budget,
 )
 
 
@@ -109,6 +113,9 @@ def plan_command(
             "--max-qor-pct", help="Shortest path (on the length-outage front) with QOR at most this, %.", metavar="PCT"
         ),
     ] = None,
+    max_memory: MaxMemoryOption = None,
+    timeout: TimeoutOption = None,
+    quiet: QuietOption = False,
 ) -> None:
     """Plan one quality-aware flight and print its metrics.
 
@@ -119,26 +126,45 @@ def plan_command(
     qm = QualityMap.load(map_file, threshold_db=threshold, resolution_m=resolution)
     src = cell_arg(qm, source, cells, "source")
     dst = cell_arg(qm, destination, cells, "destination")
-    t = plan_flight(
-        qm,
-        src,
-        dst,
-        alpha=alpha,
-        algorithm=algorithm,
-        model=model,
-        corner_cutting=not no_corner_cutting,
-        speed_mps=speed,
-        max_qod=max_qod,
-        max_qod_s=max_qod_s,
-        max_outage_s=max_outage_s,
-        max_outage_m=max_outage_m,
-        max_qor_pct=max_qor_pct,
+    console = console_for(json_file)
+    budget, progress = search_budget(max_memory, timeout, console, quiet)
+    with progress:
+        t = plan_flight(
+            qm,
+            src,
+            dst,
+            budget=budget,
+            alpha=alpha,
+            algorithm=algorithm,
+            model=model,
+            corner_cutting=not no_corner_cutting,
+            speed_mps=speed,
+            max_qod=max_qod,
+            max_qod_s=max_qod_s,
+            max_outage_s=max_outage_s,
+            max_outage_m=max_outage_m,
+            max_qor_pct=max_qor_pct,
+        )
+    bound = next(
+        (
+            f"{flag} {value:g}"
+            for flag, value in (
+                ("--max-qod", max_qod),
+                ("--max-qod-s", max_qod_s),
+                ("--max-outage-s", max_outage_s),
+                ("--max-outage-m", max_outage_m),
+                ("--max-qor-pct", max_qor_pct),
+            )
+            if value is not None
+        ),
+        None,
     )
-    console_for(json_file).print(summary_table(t, f"skyroute plan: {map_file.name}"))
+    console.print(summary_table(t, f"skyroute plan: {map_file.name}"))
     if json_file is not None:
         doc = {"map": str(map_file), **t.to_dict()}
         write_text(json_file, json.dumps(doc, indent=2) + "\n")
     if png_file is not None:
         from ..plot import alpha_label, plot_paths, save_figure
 
-        save_figure(plot_paths(qm, [t], title=f"{t.model} {t.algorithm}, alpha = {alpha_label(t.alpha)}"), png_file)
+        title = f"shortest path with {bound}" if bound else f"{t.model} {t.algorithm}, alpha = {alpha_label(t.alpha)}"
+        save_figure(plot_paths(qm, [t], title=title), png_file)

@@ -12,20 +12,26 @@ top. The models: ``docs/planning.md`` and ``docs/tradeoffs.md``.
 from __future__ import annotations
 
 import math
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from .._memory import check_allocation
-from ..errors import InvalidInputError, NoPathError
+from .._memory import available_bytes, check_allocation
+from ..config import BOUND_SLACK, LABEL_MEMORY_SHARE
+from ..errors import InvalidInputError, NoPathError, SearchLimitError
 from ..qmap import QualityMap
 from . import _kernel, _labels
-from ._grid import PaddedGrid
+from ._grid import CLASS_MASK, OUTAGE, SQRT2, PaddedGrid
 
 __all__ = [
     "ALGORITHMS",
     "MODELS",
     "RUN_UNITS",
+    "SearchBudget",
+    "check_timeout",
+    "label_search",
     "LabelPaths",
     "SearchResult",
     "grid_path",
@@ -223,7 +229,174 @@ def _label_paths(grid: PaddedGrid, sols, lnode, lparent, n_labels) -> LabelPaths
     return LabelPaths(paths=paths, labels=int(n_labels))
 
 
-def pareto_paths(qm: QualityMap, source, destination, *, corner_cutting: bool = True) -> LabelPaths:
+@dataclass(frozen=True)
+class SearchBudget:
+    """Limits of a label search, and a way to watch it.
+
+    Attributes
+    ----------
+    max_memory_bytes : float
+        Largest size of the search's arrays, bytes; reaching it stops the
+        search with :class:`SearchLimitError` before the memory is taken.
+        Default: `LABEL_MEMORY_SHARE` of the memory available at the start.
+    deadline_s : float
+        ``time.monotonic()`` after which the search stops with
+        :class:`SearchLimitError`; ``inf`` for none. :meth:`with_timeout`
+        makes one from a number of seconds.
+    progress : callable, optional
+        Called as ``progress(labels, elapsed_s)`` about every `PAUSE_POPS`
+        labels.
+    """
+
+    max_memory_bytes: float | None = None
+    deadline_s: float = math.inf
+    progress: Callable[[int, float], None] | None = None
+
+    @classmethod
+    def with_timeout(cls, timeout_s: float | None, **kwargs) -> SearchBudget:
+        """A budget whose deadline is `timeout_s` seconds from now (None: no deadline)."""
+        deadline = math.inf if timeout_s is None else time.monotonic() + check_timeout(timeout_s)
+        return cls(deadline_s=deadline, **kwargs)
+
+    def memory_limit(self) -> float:
+        if self.max_memory_bytes is not None:
+            return float(self.max_memory_bytes)
+        return LABEL_MEMORY_SHARE * available_bytes()
+
+
+def check_timeout(timeout_s) -> float:
+    """Return `timeout_s` as a positive number of seconds, or raise."""
+    try:
+        value = float(timeout_s)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"the timeout must be a number of seconds, got {timeout_s!r}.") from None
+    if not value > 0:
+        raise InvalidInputError(f"the timeout must be a positive number of seconds, got {timeout_s!r}.")
+    return value
+
+
+# Labels popped between two looks at the budget, and the bytes of one label:
+# node and parent (4 + 4), four step counts (4 x 4), and its heap entry (8 + 8 + 8).
+PAUSE_POPS = 1 << 20
+LABEL_BYTES = 48
+# Labels are numbered with int32.
+_MAX_LABELS = (1 << 31) - 64
+
+
+def label_search(
+    grid: PaddedGrid,
+    p_src: int,
+    p_dst: int,
+    res: float,
+    mode: int,
+    bound: float,
+    h2,
+    corner_cutting: bool,
+    budget: SearchBudget | None = None,
+):
+    """Drive the compiled label search (`._labels.run`) within `budget`.
+
+    Returns ``(sols, lnode, lparent, n_labels)``: the solutions' label ids by
+    increasing length, each label's node and parent (-1 for the start).
+
+    Raises
+    ------
+    SearchLimitError
+        The search would pass the memory budget, or its deadline passed.
+    """
+    budget = budget or SearchBudget()
+    limit = budget.memory_limit()
+    t0 = time.monotonic()
+    cls, width = grid.cls, grid.width
+    cap = 4096
+    lnode = np.empty(cap, dtype=np.int32)
+    lparent = np.empty(cap, dtype=np.int32)
+    lc = np.empty((cap, 4), dtype=np.int32)
+    hk, hg, hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
+    sols = np.empty(64, dtype=np.int64)
+    g2min = np.full(cls.size, np.inf)
+    start_run = 1 if mode == _labels.MODE_RUN_STATES and (cls[p_src] & CLASS_MASK) == OUTAGE else 0
+    lnode[0], lparent[0] = p_src, -1
+    lc[0] = (0, 0, start_run, 0)
+    di, dj = abs(p_src // width - p_dst // width), abs(p_src % width - p_dst % width)
+    lo = min(di, dj)
+    hk[0] = res * ((max(di, dj) - lo) + lo * SQRT2)  # the octile h1 of the start, as the kernel counts it
+    hg[0], hs[0] = -(float(start_run) + h2[p_src]), 0
+    state = np.array([1, 1, 0], dtype=np.int64)
+    if mode != _labels.MODE_PARETO and start_run > bound + BOUND_SLACK:
+        return sols[:0].copy(), lnode, lparent, 1
+
+    def used(*extra: np.ndarray) -> int:
+        arrays = (lnode, lparent, lc, hk, hg, hs, sols, g2min, h2, cls, *extra)
+        return sum(a.nbytes for a in arrays)
+
+    def stop(reason: str) -> SearchLimitError:
+        return SearchLimitError(
+            f"the label search stopped {reason}, at {int(state[0]):,} labels and {used() / 2**20:,.0f} MiB "
+            f"({LABEL_BYTES} bytes a label); raise the limit, or search a smaller or coarser map."
+        )
+
+    while True:
+        status = _labels.run(
+            cls,
+            width,
+            p_src,
+            p_dst,
+            res,
+            mode,
+            bound,
+            h2,
+            bool(corner_cutting),
+            g2min,
+            lnode,
+            lparent,
+            lc,
+            hk,
+            hg,
+            hs,
+            state,
+            sols,
+            PAUSE_POPS,
+        )
+        if status == _labels.PAUSE:
+            elapsed = time.monotonic() - t0
+            if budget.progress is not None:
+                budget.progress(int(state[0]), elapsed)
+            if time.monotonic() > budget.deadline_s:
+                raise stop(f"when its time ran out ({elapsed:.1f} s into the search)")
+            continue
+        if status != _labels.GROW:
+            break
+        # While an array grows, the old and the new one are both alive: count both before allocating.
+        grow_labels = state[0] + 8 > lnode.size
+        grow_heap = state[1] + 8 > hk.size
+        extra = (lnode.nbytes + lparent.nbytes + lc.nbytes) * 2 if grow_labels else 0
+        extra += (hk.nbytes + hg.nbytes + hs.nbytes) * 2 if grow_heap else 0
+        if used() + extra > limit:
+            raise stop(f"before passing the memory limit of {limit / 2**20:,.0f} MiB")
+        if grow_labels:
+            if 2 * lnode.size > _MAX_LABELS:
+                raise stop("at the largest number of labels it can number")
+            n = 2 * lnode.size
+            lnode, lparent = _grown(lnode, n), _grown(lparent, n)
+            lc = np.concatenate([lc, np.empty_like(lc)])
+        if grow_heap:
+            m = 2 * hk.size
+            hk, hg, hs = _grown(hk, m), _grown(hg, m), _grown(hs, m)
+        if state[2] + 1 > sols.size:
+            sols = _grown(sols, 2 * sols.size)
+    return sols[: state[2]].copy(), lnode, lparent, int(state[0])
+
+
+def _grown(a: np.ndarray, n: int) -> np.ndarray:
+    b = np.empty(n, dtype=a.dtype)
+    b[: a.size] = a
+    return b
+
+
+def pareto_paths(
+    qm: QualityMap, source, destination, *, corner_cutting: bool = True, budget: SearchBudget | None = None
+) -> LabelPaths:
     """One path per point of the Pareto front of (length, outage distance), by BOA*.
 
     See :func:`skyroute.pareto`, which adds the metrics; the search is
@@ -232,14 +405,21 @@ def pareto_paths(qm: QualityMap, source, destination, *, corner_cutting: bool = 
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     res = float(qm.resolution_m)
     h2 = _labels.outage_distance_to(grid.cls, grid.width, p_dst, res, bool(corner_cutting))
-    sols, lnode, lparent, _, n_labels = _labels.label_search(
-        grid.cls, grid.width, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, h2, bool(corner_cutting)
+    sols, lnode, lparent, n_labels = label_search(
+        grid, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, h2, corner_cutting, budget
     )
     return _label_paths(grid, sols, lnode, lparent, n_labels)
 
 
 def run_bounded_path(
-    qm: QualityMap, source, destination, *, bound: float, unit: str, corner_cutting: bool = True
+    qm: QualityMap,
+    source,
+    destination,
+    *,
+    bound: float,
+    unit: str,
+    corner_cutting: bool = True,
+    budget: SearchBudget | None = None,
 ) -> LabelPaths:
     """The shortest path whose every outage run is at most `bound`; no path if none is.
 
@@ -258,15 +438,7 @@ def run_bounded_path(
     _check_choice(unit, RUN_UNITS, "run unit")
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     mode = _labels.MODE_RUN_M if unit == "m" else _labels.MODE_RUN_STATES
-    sols, lnode, lparent, _, n_labels = _labels.label_search(
-        grid.cls,
-        grid.width,
-        p_src,
-        p_dst,
-        float(qm.resolution_m),
-        mode,
-        float(bound),
-        np.zeros(grid.cls.size),
-        bool(corner_cutting),
+    sols, lnode, lparent, n_labels = label_search(
+        grid, p_src, p_dst, float(qm.resolution_m), mode, float(bound), np.zeros(grid.cls.size), corner_cutting, budget
     )
     return _label_paths(grid, sols, lnode, lparent, n_labels)

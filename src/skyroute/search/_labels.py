@@ -33,7 +33,8 @@ MODE_PARETO = 0  # g2 = outage distance, additive; every non-dominated (g1, g2) 
 MODE_RUN_M = 1  # g2 = outage run in progress, metres (half-step rule); stop at the first solution
 MODE_RUN_STATES = 2  # g2 = outage run in progress, in states
 
-_GROW = 9
+GROW = 9
+PAUSE = 10  # `max_pops` labels popped: the driver checks its budget, then calls again
 # Slack of the dominance test (sums of the same steps in another order differ in the last bits).
 _EPS = BOUND_SLACK
 
@@ -82,10 +83,31 @@ def _length(res, straight, diagonal):
 
 
 @njit(cache=True, error_model="numpy")
-def _run(
-    cls, width, src, dst, res, mode, bound, h2, corner_cutting, g2min, lnode, lparent, lc, hk, hg, hs, state, sols
+def run(
+    cls,
+    width,
+    src,
+    dst,
+    res,
+    mode,
+    bound,
+    h2,
+    corner_cutting,
+    g2min,
+    lnode,
+    lparent,
+    lc,
+    hk,
+    hg,
+    hs,
+    state,
+    sols,
+    max_pops,
 ):
-    """Pop and expand labels until done or an array is full (see `label_search`).
+    """Pop and expand labels until done, an array is full (_GROW) or `max_pops` labels are popped (PAUSE).
+
+    `state` = (labels, heap size, solutions), kept between calls; the arrays
+    are described in :func:`skyroute.search.label_search`.
 
     ``lc[x]`` holds label x's counts: straight and diagonal steps (its length),
     and straight and diagonal half steps in outage (its outage distance, or its
@@ -95,10 +117,15 @@ def _run(
     i_dst = dst // width
     j_dst = dst % width
     status = EXHAUSTED
+    pops = 0
     while size > 0:
         if n_labels + 8 > lnode.size or size + 8 > hk.size or n_sols + 1 > sols.size:
-            status = _GROW
+            status = GROW
             break
+        if pops >= max_pops:
+            status = PAUSE
+            break
+        pops += 1
         x = hs[0] & q.NODE_MASK  # label id
         size -= 1
         if size > 0:
@@ -161,85 +188,6 @@ def _run(
             size += 1
     state[0], state[1], state[2] = n_labels, size, n_sols
     return status
-
-
-@njit(cache=True)
-def label_search(cls, width, src, dst, res, mode, bound, h2, corner_cutting):
-    """Run a bi-criteria label search from `src` to `dst`.
-
-    Parameters
-    ----------
-    mode : int
-        MODE_PARETO, MODE_RUN_M or MODE_RUN_STATES.
-    bound : float
-        Largest outage run allowed (metres or states); ignored for MODE_PARETO.
-    h2 : float64[:]
-        Lower bound of the second cost to the destination (zeros for the run modes).
-
-    Returns
-    -------
-    sols : int64[:]
-        Label ids of the solutions, in order of increasing length.
-    lnode, lparent : int64[:]
-        Each label's node and parent label (-1 for the start).
-    lc : int32[:, 4]
-        Each label's counts (see `_run`).
-    n_labels : int
-    """
-    cap = 4096
-    lnode = np.empty(cap, dtype=np.int64)
-    lparent = np.empty(cap, dtype=np.int64)
-    lc = np.empty((cap, 4), dtype=np.int32)
-    hk = np.empty(cap)
-    hg = np.empty(cap)
-    hs = np.empty(cap, dtype=np.int64)
-    sols = np.empty(64, dtype=np.int64)
-    g2min = np.full(cls.size, np.inf)
-    start_run = 1 if mode == MODE_RUN_STATES and (cls[src] & CLASS_MASK) == OUTAGE else 0
-    lnode[0], lparent[0] = src, -1
-    lc[0, 0], lc[0, 1], lc[0, 2], lc[0, 3] = 0, 0, start_run, 0
-    di = abs(src // width - dst // width)
-    dj = abs(src % width - dst % width)
-    lo = min(di, dj)
-    hk[0], hg[0], hs[0] = _length(res, max(di, dj) - lo, lo), -(float(start_run) + h2[src]), 0
-    state = np.array([1, 1, 0], dtype=np.int64)
-    if mode != MODE_PARETO and start_run > bound + _EPS:
-        return sols[:0].copy(), lnode, lparent, lc, 1
-    while True:
-        status = _run(
-            cls,
-            width,
-            src,
-            dst,
-            res,
-            mode,
-            bound,
-            h2,
-            corner_cutting,
-            g2min,
-            lnode,
-            lparent,
-            lc,
-            hk,
-            hg,
-            hs,
-            state,
-            sols,
-        )
-        if status != _GROW:
-            break
-        if state[0] + 8 > lnode.size:
-            n = 2 * lnode.size
-            lnode, lparent = q.grown(lnode, n), q.grown(lparent, n)
-            grown = np.empty((n, 4), dtype=np.int32)
-            grown[: lc.shape[0]] = lc
-            lc = grown
-        if state[1] + 8 > hk.size:
-            m = 2 * hk.size
-            hk, hg, hs = q.grown(hk, m), q.grown(hg, m), q.grown(hs, m)
-        if state[2] + 1 > sols.size:
-            sols = q.grown(sols, 2 * sols.size)
-    return sols[: state[2]].copy(), lnode, lparent, lc, state[0]
 
 
 @njit(cache=True)
