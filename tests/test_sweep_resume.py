@@ -77,3 +77,14 @@ def test_a_sweep_above_the_limits_is_refused_before_it_starts(inputs, tmp_path, 
     captured = capsys.readouterr()
     assert code == 1 and "7,992,008 runs" in captured.out and "pass --yes" in captured.err
     assert not out.exists()
+
+
+def test_a_sweep_stops_at_its_timeout_and_resumes(inputs, tmp_path, capsys):
+    map_file, pairs = inputs
+    out = tmp_path / "timed"
+    code = main(_args(map_file, pairs, out, "--timeout", "0.3"))
+    err = capsys.readouterr().err
+    assert code == 1 and "stopped at its --timeout of 0.3 s" in err and "--resume" in err
+    kept = _rows(out / "metrics.csv")
+    assert 0 < kept < 1616
+    assert main(_args(map_file, pairs, out, "--resume")) == 0 and _rows(out / "metrics.csv") == 1616

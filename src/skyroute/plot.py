@@ -26,6 +26,7 @@ __all__ = [
     "plot_pair_panels",
     "plot_paths",
     "plot_radio_map",
+    "readable",
     "save_figure",
 ]
 
@@ -49,13 +50,31 @@ def alpha_label(alpha: float) -> str:
 
 
 def draw_map(ax, qm: QualityMap) -> None:
-    """Draw `qm` on `ax`: served cells grey, outage cells black, axes in metres."""
+    """Draw `qm` on `ax`: served cells grey, outage cells black (with a key), axes in metres."""
+    from matplotlib.patches import Patch
+
     image = np.where(qm.outage, 0.0, _SERVED_GREY)
     x0, x1, y0, y1 = qm.extent_m
     ax.imshow(image.T, origin="lower", extent=(x0, x1, y0, y1), cmap="gray", vmin=0, vmax=1, interpolation="nearest")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
+    share = 100 * qm.outage_share
+    key = [
+        Patch(facecolor=str(_SERVED_GREY), edgecolor="black", lw=0.5, label=f"served ({100 - share:.0f} %)"),
+        Patch(facecolor="black", edgecolor="black", label=f"outage ({share:.0f} %)"),
+    ]
+    # The key sits under the axis label, where it hides no cell; add_artist keeps it beside the paths' legend.
+    ax.add_artist(
+        ax.legend(handles=key, loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, fontsize=7, frameon=False)
+    )
+
+
+def readable(text_artist) -> None:
+    """A dark outline, so that white labels read on grey served cells and black outage cells alike."""
+    from matplotlib import patheffects
+
+    text_artist.set_path_effects([patheffects.withStroke(linewidth=2.5, foreground="black")])
 
 
 def plot_paths(
@@ -77,7 +96,12 @@ def plot_paths(
         fig = ax.figure
     draw_map(ax, qm)
     for n, t in enumerate(trajectories):
-        label = labels[n] if labels else f"alpha = {alpha_label(t.alpha)}"
+        if labels:
+            label = labels[n]
+        elif t.model == "constrained":
+            label = f"shortest within the bound (longest outage {t.max_qod_s:.1f} s)"
+        else:
+            label = f"alpha = {alpha_label(t.alpha)}"
         style = ("-", "--", "-.", ":")[n % 4]
         ax.plot(
             t.waypoints_m[:, 0],
@@ -89,9 +113,10 @@ def plot_paths(
         )
     if trajectories:
         s, d = trajectories[0].waypoints_m[0], trajectories[0].waypoints_m[-1]
-        ax.plot(*s, "o", color="white", mec="black", ms=9, zorder=5)
-        ax.plot(*d, "*", color="white", mec="black", ms=13, zorder=5)
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=1, fontsize=8, frameon=False)
+        # Not clipped: a source or destination on the map's edge keeps its whole marker.
+        ax.plot(*s, "o", color="white", mec="black", ms=9, zorder=5, clip_on=False)
+        ax.plot(*d, "*", color="white", mec="black", ms=13, zorder=5, clip_on=False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, fontsize=8, frameon=False)
     if title:
         ax.set_title(title)
     fig.tight_layout()
@@ -140,7 +165,7 @@ def plot_radio_map(radio_map, ax=None):
     for shift in wrap_shifts(isd, s.network.wrap_around):
         for sx, sy in hex19_sites(isd) + shift:
             if extent[0] <= sx <= extent[1] and extent[2] <= sy <= extent[3]:
-                ax.plot(sx, sy, "^", color="red", mec="white", ms=9)
+                ax.plot(sx, sy, "^", color="red", mec="white", ms=9, clip_on=False, zorder=5)
                 for b in s.network.sector_boresights_deg:
                     ax.annotate(
                         "",
@@ -155,6 +180,20 @@ def plot_radio_map(radio_map, ax=None):
     ax.set_aspect("equal")
     share = 100 * radio_map.outage_share()
     ax.set_title(f"SINR at {radio_map.height_m:g} m; hatched: below {threshold:g} dB ({share:.1f} %)")
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    key = [
+        Patch(
+            facecolor="none", edgecolor="black", hatch="///", label=f"outage, below {threshold:g} dB ({share:.1f} %)"
+        ),
+        Patch(facecolor="none", edgecolor="black", label=f"served ({100 - share:.1f} %)"),
+        Line2D([], [], color="white", lw=1.0, label=f"{threshold:g} dB contour"),
+        Line2D([], [], marker="^", color="red", mec="white", ls="none", label="site, sector boresights"),
+    ]
+    ax.legend(
+        handles=key, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, fontsize=8, frameon=True, facecolor="0.6"
+    )
     fig.tight_layout()
     return fig
 
@@ -218,12 +257,17 @@ def plot_metric_curves(runs, metric: str, ylabel: str, *, algorithms=("dijkstra"
     return fig
 
 
-def plot_pair_panels(qm: QualityMap, panels, title: str | None = None):
-    """Trajectories on the map, one panel per (subtitle, trajectories) item (Figs. 2-3)."""
+def plot_pair_panels(qm: QualityMap, panels, title: str | None = None, note: str | None = None):
+    """Trajectories on the map, one panel per (subtitle, trajectories) item (Figs. 2-3).
+
+    `note` is printed under the panels, e.g. which alphas of a sweep they show.
+    """
     plt = _pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels), 6.6), squeeze=False)
     for ax, (subtitle, trajectories) in zip(axes[0], panels, strict=True):
         plot_paths(qm, trajectories, ax=ax, title=subtitle)
+    if note:
+        fig.text(0.5, 0.005, note, ha="center", va="bottom", fontsize=8, style="italic")
     if title:
         fig.suptitle(title)
     fig.tight_layout()

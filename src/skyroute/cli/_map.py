@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ._options import FIGURE_SUFFIXES, ScenarioOption, load_scenario
+from ._options import FIGURE_SUFFIXES, QuietOption, ScenarioOption, load_scenario
 
 
 def _advance(bar, task, done: int, total: int) -> None:
@@ -34,6 +34,7 @@ def map_command(
         Path | None,
         typer.Option("--png", help="Draw the SINR map, outage cells, sites and boresights.", metavar="FILE"),
     ] = None,
+    quiet: QuietOption = False,
 ) -> None:
     """Compute the aerial SINR map of a scenario and print its summary."""
     from rich.console import Console
@@ -54,7 +55,7 @@ def map_command(
     table = Table(title=f"skyroute map: {scenario}")
     for col in ("height", "SINR p5", "p50", "p95", f"outage < {s.quality.threshold_db:g} dB", "file"):
         table.add_column(col, justify="right")
-    with Progress(console=console, transient=True) as bar:
+    with Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar:
         for h in heights:
             task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
             radio_map = compute(s, height_m=h, progress=partial(_advance, bar, task))

@@ -7,6 +7,8 @@ from typing import Annotated
 
 import typer
 
+from ._options import QuietOption
+
 
 def reproduce_command(
     out: Annotated[Path, typer.Option("--out", help="Output folder.", metavar="DIR")] = Path("skyroute-reproduce"),
@@ -20,6 +22,7 @@ def reproduce_command(
             metavar="NAME",
         ),
     ] = None,
+    quiet: QuietOption = False,
 ) -> None:
     """Reproduce the paper: readings of its scenario, pairs, alpha sweeps, Figs. 2-8 and report.md."""
     from rich.console import Console
@@ -41,6 +44,7 @@ def reproduce_command(
         TimeElapsedColumn(),
         console=console,
         transient=True,
+        disable=quiet or not console.is_terminal,
     ) as bar:
         task = bar.add_task("starting", total=1)
 

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
+import time
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from ._options import DEFAULT_SPEED, MapOption, SpeedOption
+from ._options import DEFAULT_SPEED, MapOption, QuietOption, SpeedOption, TimeoutOption
 
 
 def sweep_command(
@@ -38,6 +40,8 @@ def sweep_command(
     resume: Annotated[
         bool, typer.Option("--resume", help="Keep the runs already in --out/metrics.csv and plan only the rest.")
     ] = False,
+    timeout: TimeoutOption = None,
+    quiet: QuietOption = False,
 ) -> None:
     """Plan every combination; stream metrics.csv as runs complete, then write metrics.json and the figures."""
     from rich.console import Console
@@ -47,11 +51,13 @@ def sweep_command(
     from .._atomic import check_output_dir
     from .._memory import available_bytes
     from ..config import SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
-    from ..errors import Interrupted, InvalidInputError
+    from ..errors import Interrupted, InvalidInputError, SearchLimitError
     from ..experiments.sweep import RunLog, estimate, iter_runs, parse_alphas, read_pairs, select, write_metrics
     from ..metrics import check_speed
     from ..qmap import QualityMap
+    from ..search import check_timeout
 
+    deadline = math.inf if timeout is None else time.monotonic() + check_timeout(timeout)
     out = check_output_dir(out, "--out")
     qm = QualityMap.load(map_file)
     pairs = read_pairs(pairs_file, qm)
@@ -92,12 +98,17 @@ def sweep_command(
             TimeElapsedColumn(),
             console=console,
             transient=True,
-            disable=not console.is_terminal,
+            disable=quiet or not console.is_terminal,
         ) as bar:
             task = bar.add_task("planning", total=cost.runs, completed=len(done))
             for run in iter_runs(qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done):
                 log.add(run)
                 bar.advance(task)
+                if time.monotonic() > deadline:
+                    raise SearchLimitError(
+                        f"the sweep stopped at its --timeout of {timeout:g} s with {bar.tasks[0].completed:,.0f} of "
+                        f"{cost.runs:,} runs in {out / RunLog.CSV}; run it again with --resume to plan the rest."
+                    )
     except KeyboardInterrupt:
         raise Interrupted(
             f"interrupted; the runs done so far are in {out / RunLog.CSV}: run the same command with --resume "
@@ -125,7 +136,11 @@ def sweep_command(
             for m in mods
             for a in algos
         ]
-        plot.save_figure(plot.plot_pair_panels(qm, panels, title=pair.name), out / f"paths_{pair.name}.png")
+        shown = sorted({t.alpha for _, trajs in panels for t in trajs})
+        note = None
+        if len(shown) < len(alpha_list):
+            note = f"{len(shown)} of {len(alpha_list)} alphas shown ({', '.join(plot.alpha_label(a) for a in shown)})"
+        plot.save_figure(plot.plot_pair_panels(qm, panels, title=pair.name, note=note), out / f"paths_{pair.name}.png")
     missing = sum(r.trajectory is None for r in runs)
     resumed = f", {len(done)} of them from the earlier run" if done else ""
     console.print(f"{len(runs)} runs ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")

@@ -30,8 +30,10 @@ def write_figures(study: Study, out: Path) -> list[str]:
     for k, p in enumerate(pairs):
         for cell, marker in ((p.source, "o"), (p.destination, "*")):
             x, y = qm.center_of(*cell)
-            ax.plot(x, y, marker, color=plot.PATH_COLOURS[k], mec="white", ms=11)
-        ax.annotate(p.name, qm.center_of(*p.source), xytext=(6, 6), textcoords="offset points", color="white")
+            ax.plot(x, y, marker, color=plot.PATH_COLOURS[k], mec="white", ms=11, clip_on=False, zorder=5)
+        plot.readable(
+            ax.annotate(p.name, qm.center_of(*p.source), xytext=(6, 6), textcoords="offset points", color="white")
+        )
     plot.save_figure(fig, out / "fig_map.png")
     files.append("fig_map.png")
     for k, pair in enumerate(pairs, start=2):
@@ -46,7 +48,16 @@ def write_figures(study: Study, out: Path) -> list[str]:
                 label = "modified Dijkstra" if algorithm == "dijkstra" else "modified A*"
                 panels.append((f"({'ab'[len(panels)]}) {label}, {model} model", trajs))
             name = f"fig{k}_{pair.name}_{model}.png"
-            plot.save_figure(plot.plot_pair_panels(qm, panels, title=f"UAV trajectories for {pair.name}"), out / name)
+            shown = ", ".join(plot.alpha_label(a) for a in paper.FIGURE_ALPHAS)
+            plot.save_figure(
+                plot.plot_pair_panels(
+                    qm,
+                    panels,
+                    title=f"UAV trajectories for {pair.name}",
+                    note=f"alphas shown: {shown} (the paper's Figs. 2-3); every alpha is in metrics.csv",
+                ),
+                out / name,
+            )
             files.append(name)
     for num, metric, label in (
         (4, "length_m", "path length (m)"),
