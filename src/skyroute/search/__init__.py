@@ -33,6 +33,7 @@ __all__ = [
     "check_timeout",
     "label_search",
     "LabelPaths",
+    "LabelRun",
     "SearchResult",
     "grid_path",
     "pareto_paths",
@@ -209,10 +210,20 @@ class LabelPaths:
         The cells of each path found, source first, by increasing length.
     labels : int
         Labels (partial paths) the search created.
+    kept : int
+        Labels expanded, and so kept for their paths (8 bytes each).
+    peak_open : int
+        Most labels waiting in the open list at once (48 bytes each), as seen
+        at the search's pauses.
+    memory_bytes : int
+        Size of the search's arrays when it ended, bytes.
     """
 
     paths: list[np.ndarray]
     labels: int
+    kept: int = 0
+    peak_open: int = 0
+    memory_bytes: int = 0
 
 
 def _label_problem(qm: QualityMap, source, destination) -> tuple[PaddedGrid, int, int]:
@@ -224,9 +235,28 @@ def _label_problem(qm: QualityMap, source, destination) -> tuple[PaddedGrid, int
     return grid, grid.node(src), grid.node(dst)
 
 
-def _label_paths(grid: PaddedGrid, sols, lnode, lparent, n_labels) -> LabelPaths:
-    paths = [grid.cells(_labels.label_path(lnode, lparent, x)) for x in sols]
-    return LabelPaths(paths=paths, labels=int(n_labels))
+def _label_paths(grid: PaddedGrid, found: LabelRun) -> LabelPaths:
+    paths = [grid.cells(_labels.label_path(found.lnode, found.lparent, x)) for x in found.sols]
+    return LabelPaths(
+        paths=paths,
+        labels=found.labels,
+        kept=found.kept,
+        peak_open=found.peak_open,
+        memory_bytes=found.memory_bytes,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class LabelRun:
+    """The raw result of :func:`label_search`: solutions as kept-label ids, and the kept labels."""
+
+    sols: np.ndarray
+    lnode: np.ndarray
+    lparent: np.ndarray
+    labels: int
+    kept: int
+    peak_open: int
+    memory_bytes: int
 
 
 @dataclass(frozen=True)
@@ -275,11 +305,13 @@ def check_timeout(timeout_s) -> float:
     return value
 
 
-# Labels popped between two looks at the budget, and the bytes of one label:
-# node and parent (4 + 4), four step counts (4 x 4), and its heap entry (8 + 8 + 8).
+# Labels popped between two looks at the budget. A label kept for its path
+# costs 8 bytes (node and parent); one waiting in the open list 48 (its node,
+# parent and four counts, 24, and its heap entry, 24), for as long as it waits.
 PAUSE_POPS = 1 << 20
-LABEL_BYTES = 48
-# Labels are numbered with int32.
+KEPT_LABEL_BYTES = 8
+OPEN_LABEL_BYTES = 48
+# Kept labels are numbered with int32, and the heap tag holds the creation count in 31 bits.
 _MAX_LABELS = (1 << 31) - 64
 
 
@@ -296,8 +328,9 @@ def label_search(
 ):
     """Drive the compiled label search (`._labels.run`) within `budget`.
 
-    Returns ``(sols, lnode, lparent, n_labels)``: the solutions' label ids by
-    increasing length, each label's node and parent (-1 for the start).
+    Returns a :class:`LabelRun`: the solutions' ids among the kept
+    (expanded) labels by increasing length, each kept label's node and parent
+    (-1 for the start), and the search's counts.
 
     Raises
     ------
@@ -309,55 +342,44 @@ def label_search(
     t0 = time.monotonic()
     cls, width = grid.cls, grid.width
     cap = 4096
-    lnode = np.empty(cap, dtype=np.int32)
-    lparent = np.empty(cap, dtype=np.int32)
-    lc = np.empty((cap, 4), dtype=np.int32)
+    pnode = np.empty(cap, dtype=np.int32)
+    pparent = np.empty(cap, dtype=np.int32)
+    pc = np.empty((cap, 4), dtype=np.int32)
+    free = np.empty(cap, dtype=np.int32)
+    enode = np.empty(cap, dtype=np.int32)
+    eparent = np.empty(cap, dtype=np.int32)
     hk, hg, hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
     sols = np.empty(64, dtype=np.int64)
     g2min = np.full(cls.size, np.inf)
     start_run = 1 if mode == _labels.MODE_RUN_STATES and (cls[p_src] & CLASS_MASK) == OUTAGE else 0
-    lnode[0], lparent[0] = p_src, -1
-    lc[0] = (0, 0, start_run, 0)
+    pnode[0], pparent[0] = p_src, -1
+    pc[0] = (0, 0, start_run, 0)
     di, dj = abs(p_src // width - p_dst // width), abs(p_src % width - p_dst % width)
     lo = min(di, dj)
     hk[0] = res * ((max(di, dj) - lo) + lo * SQRT2)  # the octile h1 of the start, as the kernel counts it
     hg[0], hs[0] = -(float(start_run) + h2[p_src]), 0
-    state = np.array([1, 1, 0], dtype=np.int64)
+    # (labels created, heap size, solutions, labels kept, pool slots in use, free slots)
+    state = np.array([1, 1, 0, 0, 1, 0], dtype=np.int64)
+    peak_heap = 1
     if mode != _labels.MODE_PARETO and start_run > bound + BOUND_SLACK:
-        return sols[:0].copy(), lnode, lparent, 1
+        return LabelRun(sols[:0].copy(), enode, eparent, 1, 0, 1, 0)
 
-    def used(*extra: np.ndarray) -> int:
-        arrays = (lnode, lparent, lc, hk, hg, hs, sols, g2min, h2, cls, *extra)
+    def used() -> int:
+        arrays = (pnode, pparent, pc, free, enode, eparent, hk, hg, hs, sols, g2min, h2, cls)
         return sum(a.nbytes for a in arrays)
 
     def stop(reason: str) -> SearchLimitError:
         return SearchLimitError(
-            f"the label search stopped {reason}, at {int(state[0]):,} labels and {used() / 2**20:,.0f} MiB "
-            f"({LABEL_BYTES} bytes a label); raise the limit, or search a smaller or coarser map."
+            f"the label search stopped {reason}, at {int(state[0]):,} labels ({int(state[3]):,} kept) and "
+            f"{used() / 2**20:,.0f} MiB; raise the limit, or search a smaller or coarser map."
         )
 
     while True:
         status = _labels.run(
-            cls,
-            width,
-            p_src,
-            p_dst,
-            res,
-            mode,
-            bound,
-            h2,
-            bool(corner_cutting),
-            g2min,
-            lnode,
-            lparent,
-            lc,
-            hk,
-            hg,
-            hs,
-            state,
-            sols,
-            PAUSE_POPS,
-        )
+            cls, width, p_src, p_dst, res, mode, bound, h2, bool(corner_cutting), g2min,
+            pnode, pparent, pc, free, enode, eparent, hk, hg, hs, state, sols, PAUSE_POPS,
+        )  # fmt: skip
+        peak_heap = max(peak_heap, int(state[1]))
         if status == _labels.PAUSE:
             elapsed = time.monotonic() - t0
             if budget.progress is not None:
@@ -367,25 +389,29 @@ def label_search(
             continue
         if status != _labels.GROW:
             break
-        # While an array grows, the old and the new one are both alive: count both before allocating.
-        grow_labels = state[0] + 8 > lnode.size
+        grow_kept = state[3] + 1 > enode.size
         grow_heap = state[1] + 8 > hk.size
-        extra = (lnode.nbytes + lparent.nbytes + lc.nbytes) * 2 if grow_labels else 0
-        extra += (hk.nbytes + hg.nbytes + hs.nbytes) * 2 if grow_heap else 0
+        grow_pool = state[5] < 8 and state[4] + 8 > pnode.size
+        # While an array grows, the old and the new one are both alive: count both before allocating.
+        extra = 2 * (enode.nbytes + eparent.nbytes) if grow_kept else 0
+        extra += 2 * (hk.nbytes + hg.nbytes + hs.nbytes) if grow_heap else 0
+        extra += 2 * (pnode.nbytes + pparent.nbytes + pc.nbytes + free.nbytes) if grow_pool else 0
         if used() + extra > limit:
             raise stop(f"before passing the memory limit of {limit / 2**20:,.0f} MiB")
-        if grow_labels:
-            if 2 * lnode.size > _MAX_LABELS:
-                raise stop("at the largest number of labels it can number")
-            n = 2 * lnode.size
-            lnode, lparent = _grown(lnode, n), _grown(lparent, n)
-            lc = np.concatenate([lc, np.empty_like(lc)])
+        if max(2 * enode.size, state[0]) > _MAX_LABELS:
+            raise stop("at the largest number of labels it can count")
+        if grow_kept:
+            enode, eparent = _grown(enode, 2 * enode.size), _grown(eparent, 2 * eparent.size)
         if grow_heap:
             m = 2 * hk.size
             hk, hg, hs = _grown(hk, m), _grown(hg, m), _grown(hs, m)
+        if grow_pool:
+            n = 2 * pnode.size
+            pnode, pparent, free = _grown(pnode, n), _grown(pparent, n), _grown(free, n)
+            pc = np.concatenate([pc, np.empty_like(pc)])
         if state[2] + 1 > sols.size:
             sols = _grown(sols, 2 * sols.size)
-    return sols[: state[2]].copy(), lnode, lparent, int(state[0])
+    return LabelRun(sols[: state[2]].copy(), enode, eparent, int(state[0]), int(state[3]), peak_heap, used())
 
 
 def _grown(a: np.ndarray, n: int) -> np.ndarray:
@@ -405,10 +431,8 @@ def pareto_paths(
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     res = float(qm.resolution_m)
     h2 = _labels.outage_distance_to(grid.cls, grid.width, p_dst, res, bool(corner_cutting))
-    sols, lnode, lparent, n_labels = label_search(
-        grid, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, h2, corner_cutting, budget
-    )
-    return _label_paths(grid, sols, lnode, lparent, n_labels)
+    found = label_search(grid, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, h2, corner_cutting, budget)
+    return _label_paths(grid, found)
 
 
 def run_bounded_path(
@@ -438,7 +462,7 @@ def run_bounded_path(
     _check_choice(unit, RUN_UNITS, "run unit")
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     mode = _labels.MODE_RUN_M if unit == "m" else _labels.MODE_RUN_STATES
-    sols, lnode, lparent, n_labels = label_search(
+    found = label_search(
         grid, p_src, p_dst, float(qm.resolution_m), mode, float(bound), np.zeros(grid.cls.size), corner_cutting, budget
     )
-    return _label_paths(grid, sols, lnode, lparent, n_labels)
+    return _label_paths(grid, found)

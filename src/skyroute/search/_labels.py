@@ -94,9 +94,12 @@ def run(
     h2,
     corner_cutting,
     g2min,
-    lnode,
-    lparent,
-    lc,
+    pnode,
+    pparent,
+    pc,
+    free,
+    enode,
+    eparent,
     hk,
     hg,
     hs,
@@ -104,40 +107,57 @@ def run(
     sols,
     max_pops,
 ):
-    """Pop and expand labels until done, an array is full (_GROW) or `max_pops` labels are popped (PAUSE).
+    """Pop and expand labels until done, an array is full (GROW) or `max_pops` labels are popped (PAUSE).
 
-    `state` = (labels, heap size, solutions), kept between calls; the arrays
-    are described in :func:`skyroute.search.label_search`.
+    A label waiting in the open list lives in a slot of the pool ``pnode``,
+    ``pparent``, ``pc`` (its node, its parent's expanded id, and its counts:
+    straight and diagonal steps, its length; straight and diagonal half steps
+    in outage, its outage distance or its run in progress, or for
+    MODE_RUN_STATES the run in states). Its heap tag is ``seq << 32 | slot``,
+    so that ties leave in creation order. A popped label frees its slot; only
+    a label that is expanded is kept, as ``enode``, ``eparent`` (its path).
+    Most labels are dominated when popped, so the kept ones are few and the
+    pool holds no more than the open list.
 
-    ``lc[x]`` holds label x's counts: straight and diagonal steps (its length),
-    and straight and diagonal half steps in outage (its outage distance, or its
-    run in progress) or, for MODE_RUN_STATES, the run in states.
+    `state` = (labels created, heap size, solutions, labels expanded, pool
+    slots in use, free slots on the `free` stack), kept between calls.
     """
-    n_labels, size, n_sols = state[0], state[1], state[2]
+    n_created, size, n_sols, n_exp, pool_top, n_free = state[0], state[1], state[2], state[3], state[4], state[5]
     i_dst = dst // width
     j_dst = dst % width
     status = EXHAUSTED
     pops = 0
     while size > 0:
-        if n_labels + 8 > lnode.size or size + 8 > hk.size or n_sols + 1 > sols.size:
+        if (
+            n_exp + 1 > enode.size
+            or size + 8 > hk.size
+            or n_sols + 1 > sols.size
+            or (n_free < 8 and pool_top + 8 > pnode.size)
+        ):
             status = GROW
             break
         if pops >= max_pops:
             status = PAUSE
             break
         pops += 1
-        x = hs[0] & q.NODE_MASK  # label id
+        x = hs[0] & q.NODE_MASK  # pool slot
         size -= 1
         if size > 0:
             q.heap_pop_root(hk, hg, hs, size)
-        u = lnode[x]
-        s1, d1, s2, d2 = lc[x, 0], lc[x, 1], lc[x, 2], lc[x, 3]
+        u = pnode[x]
+        parent = pparent[x]
+        s1, d1, s2, d2 = pc[x, 0], pc[x, 1], pc[x, 2], pc[x, 3]
+        free[n_free] = x
+        n_free += 1
         g2 = 0.5 * _length(res, s2, d2) if mode != MODE_RUN_STATES else float(s2)
         if g2 >= g2min[u] - _EPS or g2 + h2[u] >= g2min[dst] - _EPS:
             continue
         g2min[u] = g2
+        e = n_exp
+        enode[e], eparent[e] = u, parent
+        n_exp += 1
         if u == dst:
-            sols[n_sols] = x
+            sols[n_sols] = e
             n_sols += 1
             if mode != MODE_PARETO:
                 status = FOUND
@@ -179,20 +199,25 @@ def run(
             vj = abs(uj + dj)
             lo = min(vi, vj)
             nf1 = _length(res, n1s + max(vi, vj) - lo, n1d + lo)  # g1 + octile h1, from counts
-            y = n_labels
-            lnode[y], lparent[y] = v, x
-            lc[y, 0], lc[y, 1], lc[y, 2], lc[y, 3] = n1s, n1d, n2s, n2d
-            n_labels += 1
+            if n_free > 0:
+                n_free -= 1
+                y = free[n_free]
+            else:
+                y = pool_top
+                pool_top += 1
+            pnode[y], pparent[y] = v, e
+            pc[y, 0], pc[y, 1], pc[y, 2], pc[y, 3] = n1s, n1d, n2s, n2d
             # The heap breaks key ties by the larger g: give it -f2 so that the smaller f2 leaves first.
-            q.heap_push(hk, hg, hs, size, nf1, -nf2, y)
+            q.heap_push(hk, hg, hs, size, nf1, -nf2, (n_created << 32) | y)
+            n_created += 1
             size += 1
-    state[0], state[1], state[2] = n_labels, size, n_sols
+    state[0], state[1], state[2], state[3], state[4], state[5] = n_created, size, n_sols, n_exp, pool_top, n_free
     return status
 
 
 @njit(cache=True)
 def label_path(lnode, lparent, x):
-    """Nodes of label `x`'s path, start first."""
+    """Nodes of the path of expanded label `x` (``lnode``, ``lparent`` the expanded labels), start first."""
     n = 0
     y = x
     while y >= 0:
