@@ -1,14 +1,18 @@
 """Speed of the exact trade-offs: the Pareto front and an outage-run bound.
 
-Maps: the paper's scenario (61 x 61 cells of 10 m at 200 m, full load, and
-the reproduction's calibrated load), and a 512 x 512 spatially correlated
+Maps: the paper's scenario (61 x 61 cells of 10 m at 200 m, full load, with
+and without wrap-around), a 512 x 512 and a 1000 x 1000 spatially correlated
 outage map (45 % outage). Reports the median time, the number of front points
-and of labels created.
-Run: ``python benchmarks/bench_tradeoffs.py``.
+and of labels created and kept, the search's arrays and the process's peak
+memory, and a bound on the longest outage that no path meets (its answer is
+the least reachable value).
+Run: ``python benchmarks/bench_tradeoffs.py [--no-large]``.
 """
 
 from __future__ import annotations
 
+import argparse
+import resource
 import statistics
 import sys
 import time
@@ -17,6 +21,7 @@ import numpy as np
 
 import skyroute
 from skyroute import radio
+from skyroute.search import pareto_paths
 from skyroute.synthetic import correlated_outage
 
 
@@ -41,26 +46,36 @@ def main():
     from rich.console import Console
     from rich.table import Table
 
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--no-large", action="store_true", help="Leave out the 1000 x 1000 map (about a minute).")
+    args = parser.parse_args()
     skyroute.pareto(correlated_outage((8, 8)), (0, 0), (7, 7))  # compile or load the cache
     skyroute.plan(correlated_outage((8, 8)), (0, 0), (7, 7), max_qod_s=100)
     maps = {
-        "paper 61^2, full load": radio.compute(radio.Scenario.paper()).quality_map(),
-        "paper 61^2, load 0.407": radio.compute(
-            radio.Scenario.paper().replace(
-                propagation={"interference_load": 0.407}, area={"origin_m": (-290.0, -270.0)}
-            )
-        ).quality_map(),
+        "paper 61^2": radio.compute(radio.Scenario.paper()).quality_map(),
+        "paper 61^2, wrap-around": radio.compute(radio.Scenario.packaged("paper-wraparound")).quality_map(),
         "correlated 512^2": correlated_outage((512, 512), outage_share=0.45, correlation_cells=512 / 60, seed=512),
     }
+    if not args.no_large:
+        maps["correlated 1000^2"] = correlated_outage((1000, 1000), seed=0)
     table = Table(title="Exact trade-offs (median of repeats)")
-    for col in ("map", "query", "median s", "result", "labels"):
+    for col in ("map", "query", "median s", "result", "labels (kept)", "search MiB", "process peak MiB"):
         table.add_column(col, justify="right" if col not in ("map", "query") else "left")
     for name, qm in maps.items():
         src, dst = corners(qm)
-        repeats = 5 if qm.shape[0] < 100 else 3
-        sec, front = timed(lambda: skyroute.pareto(qm, src, dst), repeats)
-        table.add_row(name, f"full front {src} -> {dst}", f"{sec:.4f}", f"{len(front)} points", str(front[0].expanded))
-        shortest = front[0]
+        repeats = 5 if qm.shape[0] < 100 else (3 if qm.shape[0] < 600 else 1)
+        sec, found = timed(lambda: pareto_paths(qm, src, dst), repeats)
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        table.add_row(
+            name,
+            f"full front {src} -> {dst}",
+            f"{sec:.4f}",
+            f"{len(found.paths)} points",
+            f"{found.labels:,} ({found.kept:,})",
+            f"{found.memory_bytes / 2**20:,.0f}",
+            f"{peak:,.0f}",
+        )
+        shortest = skyroute.evaluate(qm, found.paths[0])
         for bound_s in (5.0, shortest.max_qod_s / 2):
 
             def query():
@@ -76,9 +91,11 @@ def main():
                 f"max_qod_s = {bound_s:.1f}",
                 f"{sec:.4f}",
                 result,
-                "-" if isinstance(t, Exception) else str(t.expanded),
+                "-" if isinstance(t, Exception) else f"{t.expanded:,}",
+                "",
+                "",
             )
-    Console(width=170).print(table)
+    Console(width=200).print(table)
     return 0
 
 

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from skyroute import InfeasibleConstraintError, InvalidInputError, QualityMap, pareto, plan
 from skyroute.cli import main
+from skyroute.search import least_run_bound
 
 SQ2 = math.sqrt(2)
 MOVES = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
@@ -101,6 +102,39 @@ def run_bounded_shortest(mask, res, src, dst, bound, in_states):
     return math.inf
 
 
+def least_run_oracle(mask, res, src, dst, in_states):
+    """The least longest outage run of any path: Dijkstra on (longest run so far) over (cell, run in progress)."""
+    start_run = (1, 0) if in_states and mask[src] else (0, 0)
+
+    def length(run):
+        return float(run[0]) if in_states else 0.5 * res * (run[0] + run[1] * SQ2)
+
+    seen = set()
+    heap = [(length(start_run), 0, src, start_run)]
+    tick = itertools.count(1)
+    while heap:
+        worst, _, u, run = heapq.heappop(heap)
+        if (u, run) in seen:
+            continue
+        seen.add((u, run))
+        if u == dst:
+            return worst
+        for v, step in neighbours(mask, u):
+            diag = step > 1
+            if in_states:
+                nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
+                peak = float(nrun[0])
+            else:
+                halves = int(mask[u]) + int(mask[v])
+                nrun = (run[0], run[1] + halves) if diag else (run[0] + halves, run[1])
+                peak = length(nrun)
+                if mask[u] and not mask[v]:
+                    nrun = (0, 0)
+            if (v, nrun) not in seen:
+                heapq.heappush(heap, (max(worst, peak), next(tick), v, nrun))
+    return math.inf
+
+
 @st.composite
 def small_case(draw, max_side=12):
     n = draw(st.integers(1, max_side))
@@ -164,6 +198,22 @@ def test_run_bounds_equal_the_exhaustive_optimum(case, states, seconds):
             assert t.max_qod <= states
         else:
             assert t.max_qod_s <= seconds + 1e-9
+
+
+@settings(max_examples=100, deadline=None)
+@given(small_case())
+def test_the_least_reachable_run_equals_the_exhaustive_minimax(case):
+    mask, src, dst = case
+    qm = QualityMap.from_outage(mask, resolution_m=10.0)
+    for unit, in_states in (("states", True), ("m", False)):
+        expected = least_run_oracle(mask, 10.0, src, dst, in_states)
+        assert least_run_bound(qm, src, dst, unit=unit) == pytest.approx(expected, abs=1e-9)
+    # An infeasible bound just below it names it; the bound at it is met.
+    least_m = least_run_oracle(mask, 10.0, src, dst, False)
+    if least_m > 0:
+        with pytest.raises(InfeasibleConstraintError, match=f"the least reachable is {least_m / 10.0:.2f} s"):
+            plan(qm, src, dst, max_qod_s=least_m / 10.0 - 0.01)
+    assert plan(qm, src, dst, max_qod_s=least_m / 10.0).max_qod_s <= least_m / 10.0 + 1e-9
 
 
 @settings(max_examples=100, deadline=None)

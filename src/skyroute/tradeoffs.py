@@ -33,12 +33,9 @@ from .config import BOUND_SLACK
 from .errors import InfeasibleConstraintError, InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
-from .search import SearchBudget, pareto_paths, run_bounded_path
+from .search import SearchBudget, least_run_bound, pareto_paths, run_bounded_path
 
 __all__ = ["constrained_plan", "pareto"]
-
-# Bisection steps for the least reachable outage run in metres.
-_BISECTION_STEPS = 30
 
 
 def _trajectory(qm: QualityMap, cells: np.ndarray, speed: float, model: str, corner_cutting: bool, labels: int):
@@ -111,36 +108,6 @@ def _check_bound(name: str, value) -> float:
     return v
 
 
-def _least_run(
-    qm: QualityMap, source, destination, unit: str, corner_cutting: bool, upper: float, budget: SearchBudget | None
-) -> float:
-    """The least bound on the outage run that some path meets (bisection on feasibility)."""
-
-    def feasible(bound: float) -> bool:
-        found = run_bounded_path(
-            qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting, budget=budget
-        )
-        return bool(found.paths)
-
-    if unit == "states":
-        lo, hi = 0, int(upper)
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if feasible(float(mid)):
-                hi = mid
-            else:
-                lo = mid + 1
-        return float(lo)
-    lo_m, hi_m = 0.0, float(upper)
-    for _ in range(_BISECTION_STEPS):
-        mid_m = (lo_m + hi_m) / 2
-        if feasible(mid_m):
-            hi_m = mid_m
-        else:
-            lo_m = mid_m
-    return hi_m
-
-
 def constrained_plan(
     qm: QualityMap,
     source,
@@ -192,12 +159,15 @@ def constrained_plan(
             unit, bound = "states", float(math.floor(bounds[key] + BOUND_SLACK))
         else:
             unit, bound = "m", bounds[key] * speed
-        found = run_bounded_path(
-            qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting, budget=budget
-        )
-        if not found.paths:
-            upper = qm.shape[0] * qm.shape[1] * (1 if key == "max_qod" else 2 * qm.resolution_m)
-            least = _least_run(qm, source, destination, unit, corner_cutting, upper, budget)
+        # The least reachable run first: one cheap search decides feasibility, and an infeasible bound
+        # then needs no search for the shortest path.
+        least = least_run_bound(qm, source, destination, unit=unit, corner_cutting=corner_cutting)
+        found = None
+        if least <= bound + BOUND_SLACK:
+            found = run_bounded_path(
+                qm, source, destination, bound=bound, unit=unit, corner_cutting=corner_cutting, budget=budget
+            )
+        if found is None or not found.paths:
             if key == "max_qod":
                 raise InfeasibleConstraintError(
                     f"no path keeps every outage run within {bounds[key]:g} states; the least reachable is "

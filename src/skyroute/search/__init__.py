@@ -38,6 +38,7 @@ __all__ = [
     "grid_path",
     "pareto_paths",
     "parse_alpha",
+    "least_run_bound",
     "run_bounded_path",
 ]
 
@@ -466,3 +467,17 @@ def run_bounded_path(
         grid, p_src, p_dst, float(qm.resolution_m), mode, float(bound), np.zeros(grid.cls.size), corner_cutting, budget
     )
     return _label_paths(grid, found)
+
+
+def least_run_bound(qm: QualityMap, source, destination, *, unit: str, corner_cutting: bool = True) -> float:
+    """The least bound on the longest outage run that some path meets, in `unit` (see :func:`run_bounded_path`).
+
+    Exact, by one label search on (longest run so far, run in progress); inf
+    when no path joins the two cells.
+    """
+    _check_choice(unit, RUN_UNITS, "run unit")
+    grid, p_src, p_dst = _label_problem(qm, source, destination)
+    mode = _labels.MODE_RUN_M if unit == "m" else _labels.MODE_RUN_STATES
+    return float(
+        _labels.least_run(grid.cls, grid.width, p_src, p_dst, float(qm.resolution_m), mode, bool(corner_cutting))
+    )

@@ -82,6 +82,94 @@ def _length(res, straight, diagonal):
     return res * (straight + diagonal * SQRT2)
 
 
+@njit(cache=True, inline="always")
+def _second_cost(mode, res, bound, cu, cv, diagonal, s2, d2):
+    """The second cost after a step from a cell of class `cu` into one of class `cv`.
+
+    `s2`, `d2` are the counts before the step (straight and diagonal outage
+    half steps, or for MODE_RUN_STATES the run in states). Returns (allowed,
+    new counts, new second cost, peak): the outage distance (MODE_PARETO),
+    or the run in progress, which grows by the step's halves that lie in
+    outage and closes, that half step its last part, when the path enters a
+    served cell (MODE_RUN_M), or counts outage states (MODE_RUN_STATES).
+    `peak` is the longest the run gets in the step (a closing run's length);
+    a step whose peak passes `bound` is not allowed.
+    """
+    n_out = cu + cv  # outage half steps of this step
+    if mode == MODE_RUN_STATES:
+        n2s, n2d = (s2 + 1 if cv == OUTAGE else 0), 0
+        ng2 = float(n2s)
+        return ng2 <= bound + _EPS, n2s, n2d, ng2, ng2
+    n2s, n2d = (s2, d2 + n_out) if diagonal else (s2 + n_out, d2)
+    ng2 = 0.5 * _length(res, n2s, n2d)
+    peak = ng2
+    if mode == MODE_RUN_M and cu == OUTAGE and cv != OUTAGE:
+        n2s, n2d = 0, 0
+        ng2 = 0.0
+    return mode == MODE_PARETO or peak <= bound + _EPS, n2s, n2d, ng2, peak
+
+
+@njit(cache=True)
+def least_run(cls, width, src, dst, res, mode, corner_cutting):
+    """The least longest outage run of any path from `src` to `dst` (MODE_RUN_M, metres, or MODE_RUN_STATES).
+
+    A bi-criteria label search on (longest run so far, run in progress):
+    labels leave in lexicographic order, and a label is dropped when an
+    earlier one at its cell had no longer a run in progress (as in BOA*). The
+    longest run never shrinks along a path, so the first label to reach
+    `dst` carries the answer. inf when `dst` cannot be reached.
+    """
+    cap = 1024
+    lnode = np.empty(cap, dtype=np.int32)
+    lc = np.empty((cap, 2), dtype=np.int32)
+    hk = np.empty(cap)
+    hg = np.empty(cap)
+    hs = np.empty(cap, dtype=np.int64)
+    rmin = np.full(cls.size, np.inf)
+    start = 1 if mode == MODE_RUN_STATES and (cls[src] & CLASS_MASK) == OUTAGE else 0
+    lnode[0] = src
+    lc[0, 0], lc[0, 1] = start, 0
+    hk[0], hg[0], hs[0] = float(start), -float(start), 0
+    n_labels, size = 1, 1
+    while size > 0:
+        worst = hk[0]
+        x = hs[0] & q.NODE_MASK
+        size -= 1
+        if size > 0:
+            q.heap_pop_root(hk, hg, hs, size)
+        u = lnode[x]
+        s2, d2 = lc[x, 0], lc[x, 1]
+        r = float(s2) if mode == MODE_RUN_STATES else 0.5 * _length(res, s2, d2)
+        if r >= rmin[u] - _EPS:
+            continue
+        rmin[u] = r
+        if u == dst:
+            return worst
+        cu = cls[u] & CLASS_MASK
+        for m in range(N_MOVES):
+            v = u + MOVES[m, 0] * width + MOVES[m, 1]
+            if move_blocked(cls, u, v, m, width, corner_cutting):
+                continue
+            _, n2s, n2d, ng2, peak = _second_cost(
+                mode, res, np.inf, cu, cls[v] & CLASS_MASK, m >= FIRST_DIAGONAL, s2, d2
+            )
+            if ng2 >= rmin[v] - _EPS:
+                continue
+            if n_labels + 1 > lnode.size or size + 1 > hk.size:
+                lnode = q.grown(lnode, 2 * lnode.size)
+                grown = np.empty((2 * lc.shape[0], 2), dtype=np.int32)
+                grown[: lc.shape[0]] = lc
+                lc = grown
+                hk, hg, hs = q.grown(hk, 2 * hk.size), q.grown(hg, 2 * hg.size), q.grown(hs, 2 * hs.size)
+            lnode[n_labels] = v
+            lc[n_labels, 0], lc[n_labels, 1] = n2s, n2d
+            # The heap breaks key ties by the larger g: give it -run so that the shorter run leaves first.
+            q.heap_push(hk, hg, hs, size, max(worst, peak), -ng2, n_labels)
+            n_labels += 1
+            size += 1
+    return np.inf
+
+
 @njit(cache=True, error_model="numpy")
 def run(
     cls,
@@ -176,21 +264,8 @@ def run(
             cv = cls[v] & CLASS_MASK
             diagonal = m >= FIRST_DIAGONAL
             n1s, n1d = (s1, d1 + 1) if diagonal else (s1 + 1, d1)
-            n_out = cu + cv  # outage half steps of this step
-            if mode == MODE_PARETO:
-                n2s, n2d = (s2, d2 + n_out) if diagonal else (s2 + n_out, d2)
-            elif mode == MODE_RUN_M:
-                # The run grows by the step's halves that lie in outage; it closes
-                # when the path enters a served cell, that half step its last part.
-                n2s, n2d = (s2, d2 + n_out) if diagonal else (s2 + n_out, d2)
-                if cu == OUTAGE and cv != OUTAGE:
-                    if 0.5 * _length(res, n2s, n2d) > bound + _EPS:
-                        continue
-                    n2s, n2d = 0, 0
-            else:
-                n2s, n2d = (s2 + 1 if cv == OUTAGE else 0), 0
-            ng2 = 0.5 * _length(res, n2s, n2d) if mode != MODE_RUN_STATES else float(n2s)
-            if mode != MODE_PARETO and ng2 > bound + _EPS:
+            ok, n2s, n2d, ng2, _ = _second_cost(mode, res, bound, cu, cv, diagonal, s2, d2)
+            if not ok:
                 continue
             nf2 = ng2 + h2[v]
             if ng2 >= g2min[v] - _EPS or nf2 >= g2min[dst] - _EPS:
