@@ -13,7 +13,12 @@ How each bound is solved, exactly:
 - ``max_qod`` / ``max_qod_s`` (longest contiguous outage, in states or in
   seconds at the planning speed): a label-setting search over (cell, outage
   run in progress), in which a label is dropped when another at the same
-  cell is no longer and has no longer a run; exact.
+  cell is no longer and has no longer a run; exact. The least reachable run
+  is found first, by one exact minimax search, so that an infeasible bound
+  is answered without it.
+
+Every search runs within a :class:`skyroute.search.SearchBudget` (memory,
+deadline, progress); ``docs/tradeoffs.md`` describes the searches.
 - ``max_qor_pct``: QOR counts visited states, a ratio that no additive cost
   expresses. skyroute restricts it to the Pareto front of (length, outage
   distance): the answer is the shortest front path whose QOR meets the bound.
