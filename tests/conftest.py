@@ -22,3 +22,23 @@ def wall_map():
     mask = np.zeros((5, 5), dtype=bool)
     mask[2, 0:4] = True
     return QualityMap.from_outage(mask, resolution_m=10.0)
+
+
+@pytest.fixture
+def map_file(tmp_path):
+    """A map file of 6 x 5 cells of 10 m: an outage wall at i = 3 for j = 0..3, a hole at (1, 4)."""
+    sinr = np.full((6, 5), 5.0)
+    sinr[3, 0:4] = -10.0
+    sinr[1, 4] = -8.0
+    path = tmp_path / "map.npz"
+    QualityMap.from_sinr(sinr, resolution_m=10.0).save(path)
+    return path
+
+
+def run_cli(capsys, *args):
+    """Run ``skyroute ARGS`` in-process: (exit code, standard output, standard error)."""
+    from skyroute.cli import main
+
+    code = main([str(a) for a in args])
+    out = capsys.readouterr()
+    return code, out.out, out.err

@@ -2,26 +2,9 @@ import json
 
 import numpy as np
 import pytest
+from conftest import run_cli as run
 
 from skyroute import QualityMap
-from skyroute.cli import main
-
-
-@pytest.fixture
-def map_file(tmp_path):
-    # 6 x 5 cells of 10 m; an outage wall at i = 3 for j = 0..3, a hole at (1, 4).
-    sinr = np.full((6, 5), 5.0)
-    sinr[3, 0:4] = -10.0
-    sinr[1, 4] = -8.0
-    path = tmp_path / "map.npz"
-    QualityMap.from_sinr(sinr, resolution_m=10.0).save(path)
-    return path
-
-
-def run(capsys, *args):
-    code = main([str(a) for a in args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_plan_on_a_saved_map_writes_json_and_png(capsys, tmp_path, map_file):

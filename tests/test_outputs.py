@@ -4,26 +4,8 @@ import json
 import os
 import stat
 
-import numpy as np
 import pytest
-
-from skyroute import QualityMap
-from skyroute.cli import main
-
-
-@pytest.fixture
-def map_file(tmp_path):
-    sinr = np.full((6, 5), 5.0)
-    sinr[3, 0:4] = -10.0
-    path = tmp_path / "map.npz"
-    QualityMap.from_sinr(sinr, resolution_m=10.0).save(path)
-    return path
-
-
-def run(capsys, *args):
-    code = main([str(a) for a in args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
+from conftest import run_cli as run
 
 
 def _plan(map_file, *extra):
