@@ -352,6 +352,8 @@ def label_search(
     hk, hg, hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
     sols = np.empty(64, dtype=np.int64)
     g2min = np.full(cls.size, np.inf)
+    pend_f1 = np.full(cls.size, np.inf)
+    pend_g2 = np.full(cls.size, np.inf)
     start_run = 1 if mode == _labels.MODE_RUN_STATES and (cls[p_src] & CLASS_MASK) == OUTAGE else 0
     pnode[0], pparent[0] = p_src, -1
     pc[0] = (0, 0, start_run, 0)
@@ -366,7 +368,7 @@ def label_search(
         return LabelRun(sols[:0].copy(), enode, eparent, 1, 0, 1, 0)
 
     def used() -> int:
-        arrays = (pnode, pparent, pc, free, enode, eparent, hk, hg, hs, sols, g2min, h2, cls)
+        arrays = (pnode, pparent, pc, free, enode, eparent, hk, hg, hs, sols, g2min, pend_f1, pend_g2, h2, cls)
         return sum(a.nbytes for a in arrays)
 
     def stop(reason: str) -> SearchLimitError:
@@ -377,7 +379,7 @@ def label_search(
 
     while True:
         status = _labels.run(
-            cls, width, p_src, p_dst, res, mode, bound, h2, bool(corner_cutting), g2min,
+            cls, width, p_src, p_dst, res, mode, bound, h2, bool(corner_cutting), g2min, pend_f1, pend_g2,
             pnode, pparent, pc, free, enode, eparent, hk, hg, hs, state, sols, PAUSE_POPS,
         )  # fmt: skip
         peak_heap = max(peak_heap, int(state[1]))
