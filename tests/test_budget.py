@@ -28,11 +28,11 @@ def test_a_small_memory_budget_stops_the_front_with_a_sentence():
 
 
 def test_a_deadline_stops_a_bounded_plan_and_progress_is_reported():
-    qm = correlated_outage((400, 400), seed=3)
+    qm = correlated_outage((600, 600), seed=3)
     seen = []
     budget = SearchBudget.with_timeout(0.05, progress=lambda labels, s: seen.append(labels))
     with pytest.raises(SearchLimitError, match="when its time ran out"):
-        pareto(qm, (0, 0), (399, 399), budget=budget)
+        pareto(qm, (0, 0), (599, 599), budget=budget)
     assert seen and seen == sorted(seen)
     with pytest.raises(InvalidInputError, match="positive number of seconds"):
         SearchBudget.with_timeout(0)

@@ -306,10 +306,10 @@ def check_timeout(timeout_s) -> float:
     return value
 
 
-# Labels popped between two looks at the budget. A label kept for its path
+# Labels popped between two looks at the budget (a few milliseconds). A label kept for its path
 # costs 8 bytes (node and parent); one waiting in the open list 48 (its node,
 # parent and four counts, 24, and its heap entry, 24), for as long as it waits.
-PAUSE_POPS = 1 << 20
+PAUSE_POPS = 1 << 18
 KEPT_LABEL_BYTES = 8
 OPEN_LABEL_BYTES = 48
 # Kept labels are numbered with int32, and the heap tag holds the creation count in 31 bits.
@@ -352,8 +352,7 @@ def label_search(
     hk, hg, hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
     sols = np.empty(64, dtype=np.int64)
     g2min = np.full(cls.size, np.inf)
-    pend_f1 = np.full(cls.size, np.inf)
-    pend_g2 = np.full(cls.size, np.inf)
+    pend = np.full((cls.size, 4), np.inf)  # (f1, g2) of the two labels last pushed at each node
     start_run = 1 if mode == _labels.MODE_RUN_STATES and (cls[p_src] & CLASS_MASK) == OUTAGE else 0
     pnode[0], pparent[0] = p_src, -1
     pc[0] = (0, 0, start_run, 0)
@@ -368,7 +367,7 @@ def label_search(
         return LabelRun(sols[:0].copy(), enode, eparent, 1, 0, 1, 0)
 
     def used() -> int:
-        arrays = (pnode, pparent, pc, free, enode, eparent, hk, hg, hs, sols, g2min, pend_f1, pend_g2, h2, cls)
+        arrays = (pnode, pparent, pc, free, enode, eparent, hk, hg, hs, sols, g2min, pend, h2, cls)
         return sum(a.nbytes for a in arrays)
 
     def stop(reason: str) -> SearchLimitError:
@@ -379,7 +378,7 @@ def label_search(
 
     while True:
         status = _labels.run(
-            cls, width, p_src, p_dst, res, mode, bound, h2, bool(corner_cutting), g2min, pend_f1, pend_g2,
+            cls, width, p_src, p_dst, res, mode, bound, h2, bool(corner_cutting), g2min, pend,
             pnode, pparent, pc, free, enode, eparent, hk, hg, hs, state, sols, PAUSE_POPS,
         )  # fmt: skip
         peak_heap = max(peak_heap, int(state[1]))

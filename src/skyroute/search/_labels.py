@@ -182,8 +182,7 @@ def run(
     h2,
     corner_cutting,
     g2min,
-    pend_f1,
-    pend_g2,
+    pend,
     pnode,
     pparent,
     pc,
@@ -207,9 +206,9 @@ def run(
     so that ties leave in creation order. A popped label frees its slot; only
     a label that is expanded is kept, as ``enode``, ``eparent`` (its path).
     Most labels are dominated when popped, so the kept ones are few and the
-    pool holds no more than the open list. ``pend_f1``, ``pend_g2`` hold, per
-    node, the costs of the label last pushed there, against which a new label
-    is checked before it is pushed.
+    pool holds no more than the open list. ``pend[v]`` holds the costs (f1,
+    g2) of the two labels last pushed at node v, against which a new label is
+    checked before it is pushed.
 
     `state` = (labels created, heap size, solutions, labels expanded, pool
     slots in use, free slots on the `free` stack), kept between calls.
@@ -280,9 +279,12 @@ def run(
             nf1 = _length(res, n1s + max(vi, vj) - lo, n1d + lo)  # g1 + octile h1, from counts
             # A label still waiting at v that is no longer and has no larger second cost makes this one
             # redundant: that label is expanded before it, or dropped for a reason that drops this one too.
-            if pend_f1[v] <= nf1 + _EPS and pend_g2[v] <= ng2 + _EPS:
+            if (pend[v, 0] <= nf1 + _EPS and pend[v, 1] <= ng2 + _EPS) or (
+                pend[v, 2] <= nf1 + _EPS and pend[v, 3] <= ng2 + _EPS
+            ):
                 continue
-            pend_f1[v], pend_g2[v] = nf1, ng2
+            pend[v, 2], pend[v, 3] = pend[v, 0], pend[v, 1]
+            pend[v, 0], pend[v, 1] = nf1, ng2
             if n_free > 0:
                 n_free -= 1
                 y = free[n_free]
