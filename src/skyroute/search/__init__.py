@@ -352,7 +352,7 @@ def label_search(
     hk, hg, hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
     sols = np.empty(64, dtype=np.int64)
     g2min = np.full(cls.size, np.inf)
-    pend = np.full((cls.size, 4), np.inf)  # (f1, g2) of the two labels last pushed at each node
+    pend = np.full((cls.size, 2 * _labels.PENDING), np.inf)  # (f1, g2) of the labels last pushed at each node
     start_run = 1 if mode == _labels.MODE_RUN_STATES and (cls[p_src] & CLASS_MASK) == OUTAGE else 0
     pnode[0], pparent[0] = p_src, -1
     pc[0] = (0, 0, start_run, 0)

@@ -34,6 +34,7 @@ MODE_RUN_M = 1  # g2 = outage run in progress, metres (half-step rule); stop at 
 MODE_RUN_STATES = 2  # g2 = outage run in progress, in states
 
 GROW = 9
+PENDING = 4  # waiting labels remembered a node
 PAUSE = 10  # `max_pops` labels popped: the driver checks its budget, then calls again
 # Slack of the dominance test (sums of the same steps in another order differ in the last bits).
 _EPS = BOUND_SLACK
@@ -207,7 +208,7 @@ def run(
     a label that is expanded is kept, as ``enode``, ``eparent`` (its path).
     Most labels are dominated when popped, so the kept ones are few and the
     pool holds no more than the open list. ``pend[v]`` holds the costs (f1,
-    g2) of the two labels last pushed at node v, against which a new label is
+    g2) of the `PENDING` labels last pushed at node v, against which a new label is
     checked before it is pushed.
 
     `state` = (labels created, heap size, solutions, labels expanded, pool
@@ -279,11 +280,15 @@ def run(
             nf1 = _length(res, n1s + max(vi, vj) - lo, n1d + lo)  # g1 + octile h1, from counts
             # A label still waiting at v that is no longer and has no larger second cost makes this one
             # redundant: that label is expanded before it, or dropped for a reason that drops this one too.
-            if (pend[v, 0] <= nf1 + _EPS and pend[v, 1] <= ng2 + _EPS) or (
-                pend[v, 2] <= nf1 + _EPS and pend[v, 3] <= ng2 + _EPS
-            ):
+            dominated = False
+            for r in range(PENDING):
+                if pend[v, 2 * r] <= nf1 + _EPS and pend[v, 2 * r + 1] <= ng2 + _EPS:
+                    dominated = True
+                    break
+            if dominated:
                 continue
-            pend[v, 2], pend[v, 3] = pend[v, 0], pend[v, 1]
+            for r in range(PENDING - 1, 0, -1):
+                pend[v, 2 * r], pend[v, 2 * r + 1] = pend[v, 2 * r - 2], pend[v, 2 * r - 1]
             pend[v, 0], pend[v, 1] = nf1, ng2
             if n_free > 0:
                 n_free -= 1
