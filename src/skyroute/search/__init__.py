@@ -193,9 +193,9 @@ def grid_path(
     )
 
 
-# Per cell of the padded grid in a label search: class (1), least outage
-# distance to the destination (8), best second cost so far (8).
-LABEL_BYTES_PER_CELL = 17
+# Per cell of the padded grid in a label search: class (1), least outage distance to the
+# destination (8), and the kernel's record (64: best second cost so far, h2, three pending labels).
+LABEL_BYTES_PER_CELL = 73
 
 #: Units of an outage-run bound: metres flown in outage (half-step rule) or states.
 RUN_UNITS = ("m", "states")
@@ -214,7 +214,7 @@ class LabelPaths:
     kept : int
         Labels expanded, and so kept for their paths (8 bytes each).
     peak_open : int
-        Most labels waiting in the open list at once (48 bytes each), as seen
+        Most labels waiting in the open list at once (`OPEN_LABEL_BYTES` each), as seen
         at the search's pauses.
     memory_bytes : int
         Size of the search's arrays when it ended, bytes.
@@ -307,11 +307,12 @@ def check_timeout(timeout_s) -> float:
 
 
 # Labels popped between two looks at the budget (a few milliseconds). A label kept for its path
-# costs 8 bytes (node and parent); one waiting in the open list 48 (its node,
-# parent and four counts, 24, and its heap entry, 24), for as long as it waits.
+# costs 8 bytes (node and parent); one waiting in the open list 52 (its node, parent and four
+# counts, 24, its open-list entry and bucket link, 24, its free-stack slot, 4), for as long as
+# it waits, and 24 more in the heap while its bucket is popped.
 PAUSE_POPS = 1 << 18
 KEPT_LABEL_BYTES = 8
-OPEN_LABEL_BYTES = 48
+OPEN_LABEL_BYTES = 52
 # Kept labels are numbered with int32, and the heap tag holds the creation count in 31 bits.
 _MAX_LABELS = (1 << 31) - 64
 
@@ -346,13 +347,17 @@ def label_search(
     pnode = np.empty(cap, dtype=np.int32)
     pparent = np.empty(cap, dtype=np.int32)
     pc = np.empty((cap, 4), dtype=np.int32)
+    pnext, pseq = np.empty(cap, dtype=np.int32), np.empty(cap, dtype=np.int32)
+    pkey, pg = np.empty(cap), np.empty(cap)
     free = np.empty(cap, dtype=np.int32)
+    head = np.full(_labels.N_BUCKETS, -1, dtype=np.int32)
+    count = np.zeros(_labels.N_BUCKETS, dtype=np.int64)
     enode = np.empty(cap, dtype=np.int32)
     eparent = np.empty(cap, dtype=np.int32)
     hk, hg, hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
     sols = np.empty(64, dtype=np.int64)
-    g2min = np.full(cls.size, np.inf)
-    pend = np.full((cls.size, 2 * _labels.PENDING), np.inf)  # (f1, g2) of the labels last pushed at each node
+    nodes = _node_records(cls.size)
+    nodes[:, _labels.H2] = h2
     start_run = 1 if mode == _labels.MODE_RUN_STATES and (cls[p_src] & CLASS_MASK) == OUTAGE else 0
     pnode[0], pparent[0] = p_src, -1
     pc[0] = (0, 0, start_run, 0)
@@ -360,14 +365,15 @@ def label_search(
     lo = min(di, dj)
     hk[0] = res * ((max(di, dj) - lo) + lo * SQRT2)  # the octile h1 of the start, as the kernel counts it
     hg[0], hs[0] = -(float(start_run) + h2[p_src]), 0
-    # (labels created, heap size, solutions, labels kept, pool slots in use, free slots)
-    state = np.array([1, 1, 0, 0, 1, 0], dtype=np.int64)
+    # (labels created, heap size, solutions, labels kept, pool slots in use, free slots,
+    #  labels in bucket lists, the bucket being popped, heap entries needed)
+    state = np.array([1, 1, 0, 0, 1, 0, 0, int(hk[0] * _labels.BUCKET_STEPS / res), 0], dtype=np.int64)
     peak_heap = 1
     if mode != _labels.MODE_PARETO and start_run > bound + BOUND_SLACK:
         return LabelRun(sols[:0].copy(), enode, eparent, 1, 0, 1, 0)
 
     def used() -> int:
-        arrays = (pnode, pparent, pc, free, enode, eparent, hk, hg, hs, sols, g2min, pend, h2, cls)
+        arrays = (pnode, pparent, pc, pnext, pkey, pg, pseq, free, enode, eparent, hk, hg, hs, sols, nodes, cls)
         return sum(a.nbytes for a in arrays)
 
     def stop(reason: str) -> SearchLimitError:
@@ -378,10 +384,11 @@ def label_search(
 
     while True:
         status = _labels.run(
-            cls, width, p_src, p_dst, res, mode, bound, h2, bool(corner_cutting), g2min, pend,
-            pnode, pparent, pc, free, enode, eparent, hk, hg, hs, state, sols, PAUSE_POPS,
+            cls, width, p_src, p_dst, res, mode, bound, bool(corner_cutting), nodes,
+            pnode, pparent, pc, pnext, pkey, pg, pseq, free, head, count, enode, eparent, hk, hg, hs,
+            state, sols, PAUSE_POPS,
         )  # fmt: skip
-        peak_heap = max(peak_heap, int(state[1]))
+        peak_heap = max(peak_heap, int(state[1] + state[6]))
         if status == _labels.PAUSE:
             elapsed = time.monotonic() - t0
             if budget.progress is not None:
@@ -392,12 +399,14 @@ def label_search(
         if status != _labels.GROW:
             break
         grow_kept = state[3] + 1 > enode.size
-        grow_heap = state[1] + 8 > hk.size
+        grow_heap = state[8] > hk.size
         grow_pool = state[5] < 8 and state[4] + 8 > pnode.size
         # While an array grows, the old and the new one are both alive: count both before allocating.
         extra = 2 * (enode.nbytes + eparent.nbytes) if grow_kept else 0
-        extra += 2 * (hk.nbytes + hg.nbytes + hs.nbytes) if grow_heap else 0
-        extra += 2 * (pnode.nbytes + pparent.nbytes + pc.nbytes + free.nbytes) if grow_pool else 0
+        heap_size = max(2 * hk.size, 1 << int(state[8] - 1).bit_length()) if grow_heap else hk.size
+        extra += (hk.nbytes + hg.nbytes + hs.nbytes) * (1 + heap_size // hk.size) if grow_heap else 0
+        pool = (pnode, pparent, pc, pnext, pkey, pg, pseq, free)
+        extra += 2 * sum(a.nbytes for a in pool) if grow_pool else 0
         if used() + extra > limit:
             raise stop(f"before passing the memory limit of {limit / 2**20:,.0f} MiB")
         if max(2 * enode.size, state[0]) > _MAX_LABELS:
@@ -405,15 +414,25 @@ def label_search(
         if grow_kept:
             enode, eparent = _grown(enode, 2 * enode.size), _grown(eparent, 2 * eparent.size)
         if grow_heap:
-            m = 2 * hk.size
-            hk, hg, hs = _grown(hk, m), _grown(hg, m), _grown(hs, m)
+            hk, hg, hs = _grown(hk, heap_size), _grown(hg, heap_size), _grown(hs, heap_size)
         if grow_pool:
             n = 2 * pnode.size
             pnode, pparent, free = _grown(pnode, n), _grown(pparent, n), _grown(free, n)
+            pnext, pkey, pg, pseq = _grown(pnext, n), _grown(pkey, n), _grown(pg, n), _grown(pseq, n)
             pc = np.concatenate([pc, np.empty_like(pc)])
         if state[2] + 1 > sols.size:
             sols = _grown(sols, 2 * sols.size)
     return LabelRun(sols[: state[2]].copy(), enode, eparent, int(state[0]), int(state[3]), peak_heap, used())
+
+
+def _node_records(n: int) -> np.ndarray:
+    """The kernel's per-node records (`._labels.G2MIN` ...), inf, each row on a cache line of its own."""
+    cols = _labels.NODE_COLUMNS
+    buf = np.empty(n * cols + 8)
+    first = (-buf.ctypes.data % 64) // 8
+    nodes = buf[first : first + n * cols].reshape(n, cols)
+    nodes.fill(np.inf)
+    return nodes
 
 
 def _grown(a: np.ndarray, n: int) -> np.ndarray:

@@ -34,8 +34,17 @@ MODE_RUN_M = 1  # g2 = outage run in progress, metres (half-step rule); stop at 
 MODE_RUN_STATES = 2  # g2 = outage run in progress, in states
 
 GROW = 9
-PENDING = 4  # waiting labels remembered a node
+PENDING = 3  # waiting labels remembered a node
+# Columns of the search's per-node record, one 64-byte cache line a node: the least second cost of
+# a label expanded there, the heuristic h2, and (f1, g2) of the last PENDING labels pushed there.
+G2MIN, H2, PEND = 0, 1, 2
+NODE_COLUMNS = 8
+assert PEND + 2 * PENDING <= NODE_COLUMNS
 PAUSE = 10  # `max_pops` labels popped: the driver checks its budget, then calls again
+# The open list's ring of f1 buckets (see `run`): a bucket is 1/BUCKET_STEPS of a cell wide, and the
+# ring spans 2 sqrt(2) cells, the largest rise of f1 in one step, with room to spare.
+BUCKET_STEPS = 32
+N_BUCKETS = 128
 # Slack of the dominance test (sums of the same steps in another order differ in the last bits).
 _EPS = BOUND_SLACK
 
@@ -180,14 +189,18 @@ def run(
     res,
     mode,
     bound,
-    h2,
     corner_cutting,
-    g2min,
-    pend,
+    nodes,
     pnode,
     pparent,
     pc,
+    pnext,
+    pkey,
+    pg,
+    pseq,
     free,
+    head,
+    count,
     enode,
     eparent,
     hk,
@@ -203,29 +216,61 @@ def run(
     ``pparent``, ``pc`` (its node, its parent's expanded id, and its counts:
     straight and diagonal steps, its length; straight and diagonal half steps
     in outage, its outage distance or its run in progress, or for
-    MODE_RUN_STATES the run in states). Its heap tag is ``seq << 32 | slot``,
-    so that ties leave in creation order. A popped label frees its slot; only
-    a label that is expanded is kept, as ``enode``, ``eparent`` (its path).
-    Most labels are dominated when popped, so the kept ones are few and the
-    pool holds no more than the open list. ``pend[v]`` holds the costs (f1,
-    g2) of the `PENDING` labels last pushed at node v, against which a new label is
-    checked before it is pushed.
+    MODE_RUN_STATES the run in states), with its open-list entry ``pkey``,
+    ``pg``, ``pseq`` (f1, -f2 and its creation number). A popped label frees
+    its slot; only a label that is expanded is kept, as ``enode``,
+    ``eparent`` (its path). Most labels are dominated when popped, so the kept
+    ones are few and the pool holds no more than the open list. ``pend[v]``
+    holds the costs (f1, g2) of the `PENDING` labels last pushed at node v,
+    against which a new label is checked before it is pushed.
+
+    The open list is a ring of `N_BUCKETS` buckets of f1, each `BUCKET_STEPS`
+    of a cell wide, and a heap (``hk``, ``hg``, ``hs``) of the labels in the
+    bucket being popped. A label's f1 exceeds its parent's by at most twice a
+    diagonal step (the octile heuristic is consistent), so every waiting label
+    lies within `N_BUCKETS` buckets of the one being popped. A label bound for
+    a later bucket waits in its bucket's list (``head``, ``pnext``, ``count``)
+    and enters the heap when its bucket's turn comes. The heap is small, and
+    the pops follow the order of one heap of all labels: f1, then the smaller
+    f2, then creation.
 
     `state` = (labels created, heap size, solutions, labels expanded, pool
-    slots in use, free slots on the `free` stack), kept between calls.
+    slots in use, free slots on the `free` stack, labels in bucket lists, the
+    bucket being popped, heap entries the next bucket needs), kept between calls.
     """
     n_created, size, n_sols, n_exp, pool_top, n_free = state[0], state[1], state[2], state[3], state[4], state[5]
+    n_listed, cur = state[6], state[7]
+    inv_width = BUCKET_STEPS / res
     i_dst = dst // width
     j_dst = dst % width
     status = EXHAUSTED
     pops = 0
-    while size > 0:
+    while True:
+        if size == 0:
+            if n_listed == 0:
+                break
+            r = cur & (N_BUCKETS - 1)
+            while head[r] < 0:
+                cur += 1
+                r = cur & (N_BUCKETS - 1)
+            if count[r] + 8 > hk.size:
+                state[8] = count[r] + 8
+                status = GROW
+                break
+            y = head[r]
+            while y >= 0:
+                q.heap_push(hk, hg, hs, size, pkey[y], pg[y], (np.int64(pseq[y]) << 32) | y)
+                size += 1
+                y = pnext[y]
+            n_listed -= count[r]
+            head[r], count[r] = -1, 0
         if (
             n_exp + 1 > enode.size
             or size + 8 > hk.size
             or n_sols + 1 > sols.size
             or (n_free < 8 and pool_top + 8 > pnode.size)
         ):
+            state[8] = size + 8
             status = GROW
             break
         if pops >= max_pops:
@@ -242,9 +287,9 @@ def run(
         free[n_free] = x
         n_free += 1
         g2 = 0.5 * _length(res, s2, d2) if mode != MODE_RUN_STATES else float(s2)
-        if g2 >= g2min[u] - _EPS or g2 + h2[u] >= g2min[dst] - _EPS:
+        if g2 >= nodes[u, G2MIN] - _EPS or g2 + nodes[u, H2] >= nodes[dst, G2MIN] - _EPS:
             continue
-        g2min[u] = g2
+        nodes[u, G2MIN] = g2
         e = n_exp
         enode[e], eparent[e] = u, parent
         n_exp += 1
@@ -271,8 +316,8 @@ def run(
             ok, n2s, n2d, ng2, _ = _second_cost(mode, res, bound, cu, cv, diagonal, s2, d2)
             if not ok:
                 continue
-            nf2 = ng2 + h2[v]
-            if ng2 >= g2min[v] - _EPS or nf2 >= g2min[dst] - _EPS:
+            nf2 = ng2 + nodes[v, H2]
+            if ng2 >= nodes[v, G2MIN] - _EPS or nf2 >= nodes[dst, G2MIN] - _EPS:
                 continue
             vi = abs(ui + di)
             vj = abs(uj + dj)
@@ -281,15 +326,15 @@ def run(
             # A label still waiting at v that is no longer and has no larger second cost makes this one
             # redundant: that label is expanded before it, or dropped for a reason that drops this one too.
             dominated = False
-            for r in range(PENDING):
-                if pend[v, 2 * r] <= nf1 + _EPS and pend[v, 2 * r + 1] <= ng2 + _EPS:
+            for r in range(PEND, PEND + 2 * PENDING, 2):
+                if nodes[v, r] <= nf1 + _EPS and nodes[v, r + 1] <= ng2 + _EPS:
                     dominated = True
                     break
             if dominated:
                 continue
-            for r in range(PENDING - 1, 0, -1):
-                pend[v, 2 * r], pend[v, 2 * r + 1] = pend[v, 2 * r - 2], pend[v, 2 * r - 1]
-            pend[v, 0], pend[v, 1] = nf1, ng2
+            for r in range(PEND + 2 * PENDING - 2, PEND, -2):
+                nodes[v, r], nodes[v, r + 1] = nodes[v, r - 2], nodes[v, r - 1]
+            nodes[v, PEND], nodes[v, PEND + 1] = nf1, ng2
             if n_free > 0:
                 n_free -= 1
                 y = free[n_free]
@@ -299,10 +344,20 @@ def run(
             pnode[y], pparent[y] = v, e
             pc[y, 0], pc[y, 1], pc[y, 2], pc[y, 3] = n1s, n1d, n2s, n2d
             # The heap breaks key ties by the larger g: give it -f2 so that the smaller f2 leaves first.
-            q.heap_push(hk, hg, hs, size, nf1, -nf2, (n_created << 32) | y)
+            bucket = np.int64(nf1 * inv_width)
+            if bucket <= cur:
+                q.heap_push(hk, hg, hs, size, nf1, -nf2, (n_created << 32) | y)
+                size += 1
+            else:
+                r = bucket & (N_BUCKETS - 1)
+                pkey[y], pg[y], pseq[y] = nf1, -nf2, n_created
+                pnext[y] = head[r]
+                head[r] = y
+                count[r] += 1
+                n_listed += 1
             n_created += 1
-            size += 1
     state[0], state[1], state[2], state[3], state[4], state[5] = n_created, size, n_sols, n_exp, pool_top, n_free
+    state[6], state[7] = n_listed, cur
     return status
 
 
