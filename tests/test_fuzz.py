@@ -6,6 +6,7 @@ but a :class:`skyroute.SkyrouteError` escapes.
 """
 
 import contextlib
+import json
 
 import numpy as np
 import pytest
@@ -13,8 +14,11 @@ from conftest import MOVINGAI, ROOT
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import skyroute
 from skyroute import QualityMap, SkyrouteError
 from skyroute.experiments import read_pairs
+from skyroute.export import flight_document, read_flight_document
+from skyroute.geo import GeoFrame
 from skyroute.io import read_movingai_scen
 from skyroute.radio import Scenario
 
@@ -31,6 +35,11 @@ def _seed_files(tmp_path_factory):
     seeds[".scen"] = (MOVINGAI / "arena.map.scen").read_bytes()[:400]
     seeds[".toml"] = (ROOT / "scenarios" / "paper.toml").read_bytes()
     seeds["pairs"] = b"name,source_i,source_j,destination_i,destination_j\np1,0,0,5,4\n"
+    framed = _QM.with_frame(GeoFrame.at(48.0, 11.0))
+    framed.save(d / "a.tif")
+    seeds[".tif"] = (d / "a.tif").read_bytes()
+    doc = flight_document(framed, skyroute.plan(framed, (0, 0), (5, 4)))
+    seeds["flight"] = json.dumps(doc).encode()
     return seeds
 
 
@@ -42,6 +51,8 @@ READERS = {
     ".scen": read_movingai_scen,
     ".toml": Scenario.from_toml,
     "pairs": lambda path: read_pairs(path, _QM),
+    ".tif": QualityMap.load,
+    "flight": read_flight_document,
 }
 
 
@@ -73,7 +84,7 @@ def _only_our_errors(reader, path, content: bytes):
 
 @pytest.mark.parametrize("kind", list(READERS))
 def test_random_and_mutated_bytes_give_only_skyroute_errors(kind, seeds, tmp_path):
-    suffix = ".csv" if kind == "pairs" else kind
+    suffix = {"pairs": ".csv", "flight": ".json"}.get(kind, kind)
     path = tmp_path / f"input{suffix}"
     reader = READERS[kind]
 

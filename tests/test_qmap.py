@@ -117,8 +117,11 @@ def test_a_movingai_header_too_large_for_memory_is_refused(tmp_path):
 def test_unknown_and_missing_files(tmp_path):
     with pytest.raises(InvalidMapError, match="no such map file"):
         QualityMap.load(tmp_path / "nope.npz")
+    (tmp_path / "m.bmp").write_bytes(b"BM")
+    with pytest.raises(InvalidMapError, match="unknown map format '.bmp'"):
+        QualityMap.load(tmp_path / "m.bmp")
     (tmp_path / "m.tif").write_bytes(b"II*")
-    with pytest.raises(InvalidMapError, match="unknown map format '.tif'"):
+    with pytest.raises(InvalidMapError, match="not a readable GeoTIFF"):
         QualityMap.load(tmp_path / "m.tif")
     (tmp_path / "m.npz").write_bytes(b"not a zip")
     with pytest.raises(InvalidMapError, match="not a readable .npz"):

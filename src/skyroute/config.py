@@ -29,6 +29,8 @@ LINEAR_GAIN_FLOOR = 1e-30
 #: Largest text inputs read whole: a scenario TOML and a pairs CSV, bytes.
 MAX_SCENARIO_BYTES = 1 << 20
 MAX_PAIRS_BYTES = 256 << 20
+MAX_FLIGHT_BYTES = 256 << 20
+MAX_SITES_BYTES = 256 << 20
 
 #: A sweep larger than any of these asks for ``--yes`` before it starts:
 #: runs, estimated seconds, and estimated memory as a share of what is available.

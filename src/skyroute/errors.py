@@ -15,6 +15,7 @@ __all__ = [
     "ScenarioError",
     "Interrupted",
     "SearchLimitError",
+    "MissingExtraError",
 ]
 
 
@@ -48,3 +49,7 @@ class SearchLimitError(SkyrouteError):
 
 class Interrupted(SkyrouteError):
     """The user stopped a command (Ctrl-C); the message says what was kept."""
+
+
+class MissingExtraError(SkyrouteError):
+    """A feature needs an optional dependency that is not installed; the message names the extra."""

@@ -9,6 +9,7 @@ outage when its SINR is below the threshold (``sinr_db < threshold_db``).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -24,6 +25,7 @@ import numpy as np
 from ._atomic import atomic_path
 from ._memory import check_allocation
 from .errors import InvalidInputError, InvalidMapError
+from .geo import GeoFrame
 
 __all__ = ["QualityMap", "DEFAULT_THRESHOLD_DB"]
 
@@ -31,6 +33,9 @@ __all__ = ["QualityMap", "DEFAULT_THRESHOLD_DB"]
 DEFAULT_THRESHOLD_DB = -3.0
 
 _FORMAT = "skyroute-quality-map-1"
+GEOTIFF_SUFFIXES = (".tif", ".tiff")
+#: What becomes of a GeoTIFF's no-data cells.
+NODATA_POLICIES = ("outage", "error")
 
 # What the format readers raise on truncated, damaged or foreign content.
 _MALFORMED = (
@@ -95,6 +100,8 @@ class QualityMap:
         The SINR of each cell in dB, where the map came from one.
     threshold_db : float or None
         The threshold that made `outage` from `sinr_db`.
+    frame : GeoFrame or None
+        Where the metric frame lies on the Earth, if known (:mod:`skyroute.geo`).
 
     Examples
     --------
@@ -113,6 +120,7 @@ class QualityMap:
     sinr_db: np.ndarray | None = None
     threshold_db: float | None = None
     metadata: dict = field(default_factory=dict)
+    frame: GeoFrame | None = None
 
     # -- construction -----------------------------------------------------
     @classmethod
@@ -123,20 +131,31 @@ class QualityMap:
         threshold_db: float = DEFAULT_THRESHOLD_DB,
         origin_m=(0.0, 0.0),
         metadata: dict | None = None,
+        frame: GeoFrame | None = None,
+        unknown=None,
     ) -> QualityMap:
         """Threshold a SINR map in dB: a cell is in outage when ``sinr_db < threshold_db``.
+
+        `unknown` (a boolean mask, optional) marks cells with no SINR (a
+        raster's no-data): they are outage, and NaN in `sinr_db`.
 
         Raises
         ------
         InvalidMapError
-            If the array is not a non-empty 2-D grid of finite numbers.
+            If the array is not a non-empty 2-D grid of finite numbers (outside `unknown`).
         """
         try:
             sinr = np.array(sinr_db, dtype=np.float64)
         except (TypeError, ValueError):
             raise InvalidMapError("the SINR map must be a numeric 2-D array.") from None
         _check_grid(sinr, "the SINR map")
-        bad = ~np.isfinite(sinr)
+        missing = np.zeros(sinr.shape, dtype=bool) if unknown is None else np.asarray(unknown, dtype=bool)
+        if missing.shape != sinr.shape:
+            raise InvalidMapError(f"the no-data mask has shape {missing.shape}, the SINR map {sinr.shape}.")
+        if missing.all():
+            raise InvalidMapError("the SINR map has no data at all (every cell is no-data).")
+        sinr[missing] = np.nan
+        bad = ~np.isfinite(sinr) & ~missing
         if bad.any():
             i, j = np.argwhere(bad)[0]
             raise InvalidMapError(
@@ -146,16 +165,19 @@ class QualityMap:
         if not math.isfinite(threshold):
             raise InvalidMapError(f"threshold_db must be finite, got {threshold_db!r}.")
         return cls(
-            outage=sinr < threshold,
+            outage=(sinr < threshold) | missing,
             resolution_m=_check_resolution(resolution_m),
             origin_m=_check_origin(origin_m),
             sinr_db=sinr,
             threshold_db=threshold,
             metadata=dict(metadata or {}),
+            frame=frame,
         )
 
     @classmethod
-    def from_outage(cls, mask, resolution_m: float = 10.0, origin_m=(0.0, 0.0), metadata=None) -> QualityMap:
+    def from_outage(
+        cls, mask, resolution_m: float = 10.0, origin_m=(0.0, 0.0), metadata=None, frame: GeoFrame | None = None
+    ) -> QualityMap:
         """Wrap a ready binary map: True (or non-zero) marks an outage cell."""
         array = np.asarray(mask)
         if array.dtype != bool:
@@ -168,7 +190,21 @@ class QualityMap:
             resolution_m=_check_resolution(resolution_m),
             origin_m=_check_origin(origin_m),
             metadata=dict(metadata or {}),
+            frame=frame,
         )
+
+    def with_frame(self, frame: GeoFrame | None) -> QualityMap:
+        """The same map in the geo frame `frame` (None: without one)."""
+        return dataclasses.replace(self, frame=frame)
+
+    def require_frame(self, why: str) -> GeoFrame:
+        """The map's geo frame; raise, naming the options that add one, if it has none."""
+        if self.frame is None:
+            raise InvalidInputError(
+                f"{why} needs the map's geo frame, and this map has none; give --anchor LAT LON or --crs CODE "
+                "(or [area] anchor / crs in the scenario)."
+            )
+        return self.frame
 
     # -- geometry ---------------------------------------------------------
     @property
@@ -222,6 +258,11 @@ class QualityMap:
             )
         return i, j
 
+    def cell_of_latlon(self, lat: float, lon: float) -> tuple[int, int]:
+        """The cell that holds the WGS84 point ``(lat, lon)``; the map needs a geo frame."""
+        x, y = self.require_frame("a point in latitude and longitude").from_latlon(lat, lon)
+        return self.cell_of(float(x), float(y))
+
     def center_of(self, i: int, j: int) -> tuple[float, float]:
         """Centre ``(x, y)`` in metres of cell ``(i, j)``."""
         i, j = self.check_cell((i, j))
@@ -231,7 +272,13 @@ class QualityMap:
     # -- files ------------------------------------------------------------
     @classmethod
     def load(
-        cls, path: str | os.PathLike, threshold_db: float | None = None, resolution_m: float | None = None
+        cls,
+        path: str | os.PathLike,
+        threshold_db: float | None = None,
+        resolution_m: float | None = None,
+        *,
+        band: int | None = None,
+        nodata: str = "outage",
     ) -> QualityMap:
         """Read a map file; the format follows the suffix.
 
@@ -241,18 +288,26 @@ class QualityMap:
             ``.npz`` (skyroute's own, or a radio map written by ``skyroute map``),
             ``.npy`` (a bool outage mask or a float SINR array, ``array[i, j]``),
             ``.csv`` (a plain SINR matrix, north row first, or ``x_m,y_m,sinr_db``
-            rows) or a MovingAI ``.map`` (blocked terrain is outage, 1 m cells).
+            rows), a MovingAI ``.map`` (blocked terrain is outage, 1 m cells), or a
+            GeoTIFF (``.tif``: SINR in dB in any projected CRS, north up).
         threshold_db : float, optional
             Threshold for maps that hold SINR; default: the file's own, else -3 dB.
         resolution_m : float, optional
             Cell side for formats that carry none (``.npy``, a plain CSV
             matrix); default 10 m.
+        band : int, optional
+            GeoTIFF band holding the SINR (default: the one named ``sinr_db``, else 1).
+        nodata : {"outage", "error"}
+            GeoTIFF no-data cells become outage (their count is in
+            ``metadata["nodata_cells"]``), or are refused.
         """
         path = Path(path)
         if not path.is_file():
             raise InvalidMapError(f"{path}: no such map file.")
         suffix = path.suffix.lower()
         try:
+            if suffix in GEOTIFF_SUFFIXES:
+                return cls._load_geotiff(path, threshold_db, band, nodata)
             return cls._load_by_suffix(path, suffix, threshold_db, resolution_m)
         except InvalidMapError as err:
             if str(path) in str(err):
@@ -290,7 +345,34 @@ class QualityMap:
             return cls._load_npy(path, res, threshold_db)
         if suffix == ".npz":
             return cls._load_npz(path, threshold_db)
-        raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy, .csv or .map.")
+        raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy, .csv, .tif or .map.")
+
+    @classmethod
+    def _load_geotiff(cls, path: Path, threshold_db: float | None, band: int | None, nodata: str) -> QualityMap:
+        from .io import read_geotiff
+
+        if nodata not in NODATA_POLICIES:
+            raise InvalidInputError(f"unknown no-data policy {nodata!r}; choose one of: {', '.join(NODATA_POLICIES)}.")
+        raster = read_geotiff(path, band)
+        count = int(raster.nodata.sum())
+        if count and nodata == "error":
+            raise InvalidMapError(f"{path}: {count:,} cells have no data (use --nodata outage to make them outage).")
+        stored = raster.tags.get("threshold_db")
+        threshold = float(stored) if threshold_db is None and stored is not None else threshold_db
+        meta: dict = {"source": str(path), "nodata_cells": count}
+        if "height_m" in raster.tags:
+            meta["height_m"] = float(raster.tags["height_m"])
+        if "scenario" in raster.tags:
+            meta["scenario"] = json.loads(raster.tags["scenario"])
+        return cls.from_sinr(
+            raster.values,
+            raster.resolution_m,
+            DEFAULT_THRESHOLD_DB if threshold is None else threshold,
+            raster.origin_m,
+            meta,
+            raster.frame,
+            unknown=raster.nodata,
+        )
 
     @classmethod
     def _load_npy(cls, path: Path, res: float, threshold_db: float | None) -> QualityMap:
@@ -325,12 +407,13 @@ class QualityMap:
                 meta.update(json.loads(str(data["metadata"])) if "metadata" in keys else {})
                 res = float(data["resolution_m"])
                 origin = tuple(float(v) for v in data["origin_m"])
+                frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in keys else None
                 if "sinr_db" in keys:
                     stored = float(data["threshold_db"])
                     return cls.from_sinr(
-                        data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta
+                        data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta, frame
                     )
-                return cls.from_outage(data["outage"], res, origin, meta)
+                return cls.from_outage(data["outage"], res, origin, meta, frame)
             if {"sinr_db", "x_m", "y_m"} <= keys:
                 # A radio map written by `skyroute map`: cell centres on regular axes.
                 x, y = np.asarray(data["x_m"], float), np.asarray(data["y_m"], float)
@@ -341,12 +424,15 @@ class QualityMap:
                 stored = scenario.get("quality", {}).get("threshold_db", DEFAULT_THRESHOLD_DB)
                 if "scenario" in keys:
                     meta["scenario"] = scenario
+                if "height_m" in keys:
+                    meta["height_m"] = float(data["height_m"])
                 return cls.from_sinr(
                     data["sinr_db"],
                     res,
                     stored if threshold_db is None else threshold_db,
                     (float(x[0]) - res / 2, float(y[0]) - res / 2),
                     meta,
+                    _scenario_frame(scenario.get("area", {})),
                 )
         raise InvalidMapError(f"{path}: the .npz holds neither a quality map nor a radio map.")
 
@@ -373,11 +459,24 @@ class QualityMap:
             if self.sinr_db is not None:
                 arrays["sinr_db"] = self.sinr_db
                 arrays["threshold_db"] = np.array(self.threshold_db)
+            if self.frame is not None:
+                arrays["frame"] = np.array(json.dumps(self.frame.to_dict()))
             with atomic_path(path) as tmp, open(tmp, "wb") as f:
                 np.savez_compressed(f, **arrays)
         elif suffix == ".npy":
             with atomic_path(path) as tmp, open(tmp, "wb") as f:
                 np.save(f, self.sinr_db if self.sinr_db is not None else self.outage)
+        elif suffix in GEOTIFF_SUFFIXES:
+            from .io import write_geotiff
+
+            frame = self.require_frame("a GeoTIFF")
+            bands = {"outage": self.outage.astype(float)}
+            if self.sinr_db is not None:
+                bands = {"sinr_db": self.sinr_db, **bands}
+            tags = {"quantity": "SINR", "unit": "dB"}
+            if self.threshold_db is not None:
+                tags["threshold_db"] = repr(self.threshold_db)
+            write_geotiff(path, bands, self.resolution_m, self.origin_m, frame, tags)
         elif suffix == ".csv":
             if self.sinr_db is None:
                 raise InvalidMapError(
@@ -386,4 +485,13 @@ class QualityMap:
                 )
             _io.write_csv_points(path, self.sinr_db, self.resolution_m, self.origin_m)
         else:
-            raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy or .csv.")
+            raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy, .csv or .tif.")
+
+
+def _scenario_frame(area: dict) -> GeoFrame | None:
+    """The geo frame of a scenario's ``[area]`` (``anchor`` or ``crs``), if it has one."""
+    if area.get("anchor") is not None:
+        return GeoFrame.at(*area["anchor"])
+    if area.get("crs") is not None:
+        return GeoFrame.of_crs(area["crs"])
+    return None

@@ -17,6 +17,7 @@ import typer
 from .._version import __version__
 from ..errors import Interrupted, SkyrouteError
 from ._antenna import antenna_command
+from ._export import export_command
 from ._map import map_command
 from ._pareto import pareto_command
 from ._plan import plan_command
@@ -57,6 +58,7 @@ app.command("map")(map_command)
 app.command("antenna")(antenna_command)
 app.command("plan")(plan_command)
 app.command("pareto")(pareto_command)
+app.command("export")(export_command)
 app.command("sweep")(sweep_command)
 app.command("reproduce")(reproduce_command)
 app.add_typer(scenario_app, name="scenario")

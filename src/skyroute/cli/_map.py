@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from ..errors import InvalidInputError
 from ._options import FIGURE_SUFFIXES, QuietOption, ScenarioOption, load_scenario
 
 
@@ -23,7 +24,10 @@ def map_command(
     out: Annotated[
         Path,
         typer.Option(
-            "--out", help="Output .npz (one per height, suffixed, if the scenario lists several).", metavar="FILE"
+            "--out",
+            help="Output .npz, or .tif (GeoTIFF: SINR, serving cell and outage; needs [area] anchor or crs); "
+            "one per height, suffixed, if the scenario lists several.",
+            metavar="FILE",
         ),
     ],
     scenario: ScenarioOption = "paper",
@@ -44,10 +48,16 @@ def map_command(
     from .._atomic import check_output
     from ..radio import compute
 
-    checked = check_output(out, (".npz",), "--out")
+    checked = check_output(out, (".npz", ".tif", ".tiff"), "--out")
     assert checked is not None
     png = check_output(png, FIGURE_SUFFIXES, "--png")
     s = load_scenario(scenario)
+    geotiff = checked.suffix.lower() in (".tif", ".tiff")
+    if geotiff and s.area.frame is None:
+        raise InvalidInputError(
+            f'{out}: a GeoTIFF needs the area\'s geo frame; add [area] anchor = [lat, lon] or crs = "EPSG:..." '
+            "to the scenario, or write .npz."
+        )
     heights = (height,) if height is not None else s.ue.heights_m
     if height is not None:
         s = s.replace(ue={"height_m": float(height)})
@@ -60,7 +70,10 @@ def map_command(
             task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
             radio_map = compute(s, height_m=h, progress=partial(_advance, bar, task))
             path = _out_path(out, h, len(heights) > 1)
-            radio_map.save(path)
+            if geotiff:
+                radio_map.save_geotiff(path)
+            else:
+                radio_map.save(path)
             if png is not None:
                 from ..plot import plot_radio_map, save_figure
 

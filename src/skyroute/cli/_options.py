@@ -27,6 +27,37 @@ ToOption = Annotated[
     typer.Option("--to", help="Destination x y in metres of the map frame (cells i j with --cells).", metavar="X Y"),
 ]
 CellsOption = Annotated[bool, typer.Option("--cells", help="Read --from and --to as cell indices i j.")]
+GeoOption = Annotated[
+    bool, typer.Option("--geo", help="Read --from and --to as WGS84 LAT LON (the map needs a frame).")
+]
+AnchorOption = Annotated[
+    tuple[float, float] | None,
+    typer.Option(
+        "--anchor", help="Geo frame: the map frame's (0, 0) m is this WGS84 point (azimuthal equidistant).",
+        metavar="LAT LON",
+    ),
+]  # fmt: skip
+CrsOption = Annotated[
+    str | None,
+    typer.Option(
+        "--crs", help="Geo frame: a projected CRS whose easting and northing are the map frame.", metavar="CODE"
+    ),
+]
+AltOption = Annotated[
+    float | None,
+    typer.Option(
+        "--alt-m", help="Flight height above the take-off point for exports (default: the map's).", metavar="M"
+    ),
+]
+FirmwareOption = Annotated[
+    str, typer.Option("--firmware", help="Autopilot of a .plan: px4 or ardupilot.", metavar="NAME")
+]
+TakeoffOption = Annotated[bool, typer.Option("--takeoff", help="Start the mission with a take-off item.")]
+LandOption = Annotated[bool, typer.Option("--land", help="End the mission with a landing item.")]
+SmoothOption = Annotated[
+    bool,
+    typer.Option("--smooth", help="Pull the string: fewer, straighter legs, never more outage than the grid path."),
+]
 SpeedOption = Annotated[float, typer.Option("--speed", help="Flight speed for the time metrics, m/s.", metavar="M/S")]
 ScenarioOption = Annotated[
     str,
@@ -131,8 +162,49 @@ def load_scenario(name: str):
     return Scenario.packaged(name)
 
 
-def cell_arg(qm: QualityMap, values: tuple[float, float], as_cells: bool, name: str) -> tuple[int, int]:
-    """The cell of a ``--from`` / ``--to`` value: metres of the map frame, or cells with ``--cells``."""
+def cell_arg(
+    qm: QualityMap, values: tuple[float, float], as_cells: bool, name: str, as_geo: bool = False
+) -> tuple[int, int]:
+    """The cell of a ``--from`` / ``--to`` value: metres, cells (``--cells``) or LAT LON (``--geo``)."""
+    if as_cells and as_geo:
+        raise InvalidInputError("--cells and --geo read --from and --to in two different ways; give one.")
     if as_cells:
         return qm.check_cell(values, name)
+    if as_geo:
+        return qm.cell_of_latlon(*values)
     return qm.cell_of(*values)
+
+
+def frame_of(anchor: tuple[float, float] | None, crs: str | None):
+    """The geo frame that ``--anchor`` or ``--crs`` give; None when neither is given."""
+    from ..geo import GeoFrame
+
+    if anchor is not None and crs is not None:
+        raise InvalidInputError("--anchor and --crs both give the geo frame; give one.")
+    if anchor is not None:
+        return GeoFrame.at(*anchor)
+    if crs is not None:
+        return GeoFrame.of_crs(crs)
+    return None
+
+
+def with_frame(qm: QualityMap, anchor: tuple[float, float] | None, crs: str | None) -> QualityMap:
+    """The map in the frame that ``--anchor`` or ``--crs`` give, else as loaded."""
+    frame = frame_of(anchor, crs)
+    return qm if frame is None else qm.with_frame(frame)
+
+
+def export_options(firmware: str, takeoff: bool, land: bool):
+    from ..export import ExportOptions
+
+    return ExportOptions(firmware=firmware.lower(), takeoff=takeoff, land=land)
+
+
+def report_flight(console, flight, path) -> None:
+    """One line on an exported flight: states -> waypoints, metres saved, outage."""
+    how = "smoothed" if flight.smoothed else "turns only"
+    console.print(
+        f"{path}: {flight.states} states -> {flight.n_waypoints} waypoints ({how}), {flight.length_m:.1f} m "
+        f"({flight.saved_m:.1f} m saved), {flight.outage_m:.1f} m in outage, at {flight.alt_m:g} m",
+        soft_wrap=True,
+    )

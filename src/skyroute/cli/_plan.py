@@ -11,22 +11,34 @@ import typer
 
 from .. import plan as plan_flight
 from .._atomic import check_output, write_text
+from ..errors import InvalidInputError
 from ..metrics import Trajectory
 from ..qmap import QualityMap
 from ._options import (
     DEFAULT_SPEED,
     FIGURE_SUFFIXES,
+    AltOption,
+    AnchorOption,
     CellsOption,
+    CrsOption,
+    FirmwareOption,
     FromOption,
+    GeoOption,
+    LandOption,
     MapArgument,
     MaxMemoryOption,
     QuietOption,
+    SmoothOption,
     SpeedOption,
+    TakeoffOption,
     TimeoutOption,
     ToOption,
     cell_arg,
     console_for,
+    export_options,
+    report_flight,
     search_budget,
+    with_frame,
 )
 
 
@@ -60,6 +72,9 @@ def plan_command(
     source: FromOption,
     destination: ToOption,
     cells: CellsOption = False,
+    geo: GeoOption = False,
+    anchor: AnchorOption = None,
+    crs: CrsOption = None,
     alpha: Annotated[
         str, typer.Option("--alpha", help="Biasing factor of outage cells, >= 1, or 'inf'.", metavar="ALPHA")
     ] = "1.0",
@@ -84,8 +99,26 @@ def plan_command(
         ),
     ] = None,
     json_file: Annotated[
-        Path | None, typer.Option("--json", help="Write the trajectory and its metrics as JSON.", metavar="FILE")
+        Path | None,
+        typer.Option(
+            "--json", help="Write the flight (trajectory, metrics, frame, SINR of each state) as JSON.", metavar="FILE"
+        ),
     ] = None,
+    export_file: Annotated[
+        Path | None,
+        typer.Option(
+            "--export", help="Write the mission: .plan, .waypoints, .geojson, .kml or .csv (by suffix).", metavar="FILE"
+        ),
+    ] = None,
+    smooth: SmoothOption = False,
+    alt_m: AltOption = None,
+    firmware: FirmwareOption = "px4",
+    takeoff: TakeoffOption = False,
+    land: LandOption = False,
+    band: Annotated[int | None, typer.Option("--band", help="GeoTIFF band holding the SINR.", metavar="N")] = None,
+    nodata: Annotated[
+        str, typer.Option("--nodata", help="GeoTIFF no-data cells: outage or error.", metavar="POLICY")
+    ] = "outage",
     png_file: Annotated[Path | None, typer.Option("--png", help="Draw the map with the path.", metavar="FILE")] = None,
     max_qod: Annotated[
         float | None,
@@ -121,12 +154,29 @@ def plan_command(
 
     With a --max-* bound the flight is the shortest one that meets it.
     """
+    from .. import export
+
     json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
     png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
-    qm = QualityMap.load(map_file, threshold_db=threshold, resolution_m=resolution)
-    src = cell_arg(qm, source, cells, "source")
-    dst = cell_arg(qm, destination, cells, "destination")
-    console = console_for(json_file)
+    export_file = check_output(export_file, export.suffixes(), "--export", allow_stdout=True)
+    fmt = export.format_of(export_file) if export_file is not None and str(export_file) != "-" else None
+    if export_file is not None and fmt is None:
+        raise InvalidInputError("--export to standard output needs a format; use skyroute export --format.")
+    options = export_options(firmware, takeoff, land)
+    if smooth and export_file is None:
+        raise InvalidInputError("--smooth shapes the exported waypoints; give --export FILE too.")
+    qm = with_frame(
+        QualityMap.load(map_file, threshold_db=threshold, resolution_m=resolution, band=band, nodata=nodata),
+        anchor,
+        crs,
+    )
+    if export_file is not None:
+        qm.require_frame("--export")
+    src = cell_arg(qm, source, cells, "source", geo)
+    dst = cell_arg(qm, destination, cells, "destination", geo)
+    console = console_for(json_file, export_file)
+    if qm.metadata.get("nodata_cells"):
+        console.print(f"{map_file}: {qm.metadata['nodata_cells']:,} no-data cells taken as outage")
     budget, progress = search_budget(max_memory, timeout, console, quiet)
     with progress:
         t = plan_flight(
@@ -161,8 +211,12 @@ def plan_command(
     )
     console.print(summary_table(t, f"skyroute plan: {map_file.name}"))
     if json_file is not None:
-        doc = {"map": str(map_file), **t.to_dict()}
+        doc = export.flight_document(qm, t, source=str(map_file))
         write_text(json_file, json.dumps(doc, indent=2) + "\n")
+    if export_file is not None:
+        flight = export.build_flight(export.plan_of(qm, t), qm=qm, smooth=smooth, alt_m=alt_m)
+        export.write(flight, export_file, fmt, options)
+        report_flight(console, flight, export_file)
     if png_file is not None:
         from ..plot import alpha_label, plot_paths, save_figure
 

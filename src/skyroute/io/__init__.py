@@ -7,12 +7,16 @@ nowhere else. :meth:`skyroute.QualityMap.load` builds on them.
 """
 
 from ._csv import read_csv_grid, write_csv_points
+from ._geotiff import GeoRaster, read_geotiff, write_geotiff
 from ._movingai import MovingAIProblem, read_movingai_map, read_movingai_scen
 
 __all__ = [
+    "GeoRaster",
     "MovingAIProblem",
     "read_csv_grid",
     "read_movingai_map",
     "read_movingai_scen",
+    "read_geotiff",
     "write_csv_points",
+    "write_geotiff",
 ]

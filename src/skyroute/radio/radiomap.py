@@ -95,7 +95,32 @@ class RadioMap:
             threshold_db=t,
             origin_m=self.origin_m,
             metadata={"scenario": self.scenario.to_dict(), "height_m": self.height_m},
+            frame=self.scenario.area.frame,
         )
+
+    def save_geotiff(self, path: str | os.PathLike) -> None:
+        """Write a GeoTIFF: bands ``sinr_db``, ``serving_cell`` and ``outage``, in the area's frame.
+
+        Tags: quantity, unit, threshold_db, height_m and the resolved scenario (JSON).
+        """
+        from ..io import write_geotiff
+
+        frame = self.scenario.area.frame
+        if frame is None:
+            raise ScenarioError(
+                'a GeoTIFF needs the area\'s geo frame; add [area] anchor = [lat, lon] or crs = "EPSG:..." '
+                "to the scenario."
+            )
+        threshold = self.scenario.quality.threshold_db
+        bands = {"sinr_db": self.sinr_db, "serving_cell": self.serving_cell, "outage": self.sinr_db < threshold}
+        tags = {
+            "quantity": "SINR",
+            "unit": "dB",
+            "threshold_db": repr(float(threshold)),
+            "height_m": repr(float(self.height_m)),
+            "scenario": json.dumps(self.scenario.to_dict()),
+        }
+        write_geotiff(path, bands, self.resolution_m, self.origin_m, frame, tags)
 
     def save(self, path: str | os.PathLike) -> None:
         """Write an ``.npz`` with the maps, the axes and the resolved scenario as JSON."""

@@ -20,7 +20,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .._memory import check_file_size
 from ..config import MAX_SCENARIO_BYTES
-from ..errors import ScenarioError
+from ..errors import InvalidInputError, ScenarioError
+from ..geo import GeoFrame
 from . import antenna, pathloss
 from ._kernel import LOS_MODES
 from .layout import DEFAULT_BORESIGHTS_DEG, LAYOUTS
@@ -245,6 +246,29 @@ class Area(_Section):
     origin_m: tuple[float, float] = (800.0, -1100.0)
     cells: tuple[Annotated[int, Field(ge=1, le=100_000)], Annotated[int, Field(ge=1, le=100_000)]] = (61, 61)
     resolution_m: Annotated[float, Field(gt=0, le=10_000)] = 10.0
+    # Where the metres lie on the Earth (skyroute.geo): the WGS84 [lat, lon] of the frame's (0, 0) m,
+    # or a projected CRS whose easting and northing are the frame. Neither: a local frame only.
+    anchor: tuple[float, float] | None = None
+    crs: str | None = None
+
+    @model_validator(mode="after")
+    def _one_frame(self):
+        if self.anchor is not None and self.crs is not None:
+            raise ValueError("area.anchor and area.crs both give the geo frame; keep one")
+        self.frame  # noqa: B018 -- checks the anchor's range and the CRS
+        return self
+
+    @property
+    def frame(self) -> GeoFrame | None:
+        """The area's :class:`~skyroute.geo.GeoFrame`, if it has one."""
+        try:
+            if self.anchor is not None:
+                return GeoFrame.at(*self.anchor)
+            if self.crs is not None:
+                return GeoFrame.from_dict({"crs": self.crs})
+        except InvalidInputError as err:
+            raise ValueError(str(err).rstrip(".")) from None
+        return None
 
 
 class Quality(_Section):

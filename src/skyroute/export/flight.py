@@ -1,0 +1,295 @@
+"""The flight to export: waypoints on the Earth with the quality along them, and the plan document.
+
+:func:`flight_document` is what ``skyroute plan --json`` writes: the
+trajectory with the map's frame, the flight height and the SINR and outage
+of every state. :func:`build_flight` turns a trajectory (with its map) or
+such a document into a :class:`Flight`, the one input of every format.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._memory import check_file_size
+from ..config import MAX_FLIGHT_BYTES
+from ..errors import InvalidInputError
+from ..geo import GeoFrame
+from ..metrics import Trajectory
+from ..qmap import QualityMap
+from . import waypoints as wp
+
+__all__ = ["Flight", "FlightPlan", "flight_document", "build_flight", "read_flight_document"]
+
+FORMAT = "skyroute-flight-1"
+
+
+@dataclass(frozen=True, eq=False)
+class FlightPlan:
+    """What a plan document holds: the grid states with their quality, in a geo frame."""
+
+    cells: np.ndarray
+    points_m: np.ndarray
+    outage: np.ndarray
+    sinr_db: np.ndarray
+    resolution_m: float
+    frame: GeoFrame | None
+    height_m: float | None
+    speed_mps: float
+    alpha: float
+    metrics: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class Flight:
+    """A flight ready for a ground station.
+
+    Attributes
+    ----------
+    x_m, y_m : ndarray
+        Waypoints in the map frame, metres.
+    lat, lon : ndarray
+        The same waypoints in WGS84 degrees.
+    alt_m : float
+        Flight height above the take-off point, metres.
+    sinr_db : ndarray
+        SINR of the waypoint's cell, dB (NaN where the map has none).
+    outage : ndarray of bool
+        Whether the waypoint's cell is in outage.
+    t_s : ndarray
+        Time at each waypoint from the start, s.
+    stretches_m : list of ndarray
+        The parts of the polyline flown in outage, ``(K, 2)`` metres each.
+    frame : GeoFrame
+    speed_mps : float
+    states : int
+        States of the grid path.
+    length_m, grid_length_m : float
+        Length of the flown polyline, and of the grid path.
+    outage_m : float
+        Outage flown along the polyline (sampled at a quarter cell).
+    smoothed : bool
+    metrics : dict
+        The grid path's metrics.
+    """
+
+    x_m: np.ndarray
+    y_m: np.ndarray
+    lat: np.ndarray
+    lon: np.ndarray
+    alt_m: float
+    sinr_db: np.ndarray
+    outage: np.ndarray
+    t_s: np.ndarray
+    stretches_m: list[np.ndarray]
+    frame: GeoFrame
+    speed_mps: float
+    states: int
+    length_m: float
+    grid_length_m: float
+    outage_m: float
+    smoothed: bool
+    metrics: dict
+
+    @property
+    def n_waypoints(self) -> int:
+        return int(self.x_m.size)
+
+    @property
+    def saved_m(self) -> float:
+        """Metres the waypoints save against the grid path."""
+        return self.grid_length_m - self.length_m
+
+    def stretches_latlon(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The outage stretches as ``(lat, lon)`` arrays."""
+        return [self.frame.to_latlon(s[:, 0], s[:, 1]) for s in self.stretches_m]
+
+    def properties(self) -> dict:
+        """The flight's numbers, JSON-ready (for GeoJSON properties and reports)."""
+        return {
+            **{k: v for k, v in self.metrics.items() if isinstance(v, int | float | str)},
+            "states": self.states,
+            "waypoints": self.n_waypoints,
+            "smoothed": self.smoothed,
+            "flown_length_m": self.length_m,
+            "flown_outage_m": self.outage_m,
+            "saved_m": self.saved_m,
+            "alt_m": self.alt_m,
+            "speed_mps": self.speed_mps,
+        }
+
+
+def _state_sinr(qm: QualityMap, cells: np.ndarray) -> np.ndarray:
+    if qm.sinr_db is None:
+        return np.full(cells.shape[0], np.nan)
+    return qm.sinr_db[cells[:, 0], cells[:, 1]]
+
+
+def flight_document(qm: QualityMap, t: Trajectory, source: str | None = None) -> dict:
+    """The plan's JSON document: the trajectory, the map's frame and height, and each state's SINR and outage."""
+    sinr = _state_sinr(qm, t.cells)
+    return {
+        "format": FORMAT,
+        "map": {
+            "source": source,
+            "shape": list(qm.shape),
+            "resolution_m": qm.resolution_m,
+            "origin_m": list(qm.origin_m),
+            "threshold_db": qm.threshold_db,
+        },
+        "frame": qm.frame.to_dict() if qm.frame is not None else None,
+        "height_m": _height_of(qm),
+        **t.to_dict(),
+        "sinr_db": [None if math.isnan(v) else float(v) for v in sinr],
+        "outage": qm.outage[t.cells[:, 0], t.cells[:, 1]].tolist(),
+    }
+
+
+def _height_of(qm: QualityMap) -> float | None:
+    h = qm.metadata.get("height_m")
+    return float(h) if isinstance(h, int | float) else None
+
+
+def read_flight_document(path: str | os.PathLike) -> FlightPlan:
+    """Read a plan document written by ``skyroute plan --json``; one sentence on anything else."""
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidInputError(f"{path}: no such flight file.")
+    check_file_size(path, MAX_FLIGHT_BYTES, "a flight document", InvalidInputError)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as err:
+        raise InvalidInputError(f"{path}: cannot read the flight ({err.strerror}).") from None
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        raise InvalidInputError(f"{path}: not a JSON flight written by skyroute plan --json.") from None
+    try:
+        return _plan_of(doc)
+    except (KeyError, TypeError, ValueError, IndexError) as err:
+        if isinstance(err, InvalidInputError):
+            raise InvalidInputError(f"{path}: {err}") from None
+        raise InvalidInputError(
+            f"{path}: not a flight written by skyroute plan --json (damaged or other JSON)."
+        ) from None
+
+
+def _plan_of(doc: Any) -> FlightPlan:
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise ValueError("no format")
+    cells = np.array(doc["cells"], dtype=np.int64)
+    points = np.array(doc["waypoints_m"], dtype=float)
+    n = cells.shape[0]
+    if cells.ndim != 2 or cells.shape[1] != 2 or n == 0 or points.shape != (n, 2):
+        raise ValueError("bad cells")
+    outage = np.array(doc["outage"], dtype=bool)
+    sinr = np.array([np.nan if v is None else float(v) for v in doc["sinr_db"]], dtype=float)
+    if outage.shape != (n,) or sinr.shape != (n,) or not np.isfinite(points).all():
+        raise ValueError("bad states")
+    frame = GeoFrame.from_dict(doc["frame"]) if doc.get("frame") is not None else None
+    height = doc.get("height_m")
+    inputs = doc["inputs"]
+    alpha = math.inf if inputs["alpha"] == "inf" else float(inputs["alpha"])
+    return FlightPlan(
+        cells=cells,
+        points_m=points,
+        outage=outage,
+        sinr_db=sinr,
+        resolution_m=float(doc["map"]["resolution_m"]),
+        frame=frame,
+        height_m=None if height is None else float(height),
+        speed_mps=float(inputs["speed_mps"]),
+        alpha=alpha,
+        metrics=dict(doc["metrics"]),
+    )
+
+
+def plan_of(qm: QualityMap, t: Trajectory) -> FlightPlan:
+    """The :class:`FlightPlan` of a trajectory on its map."""
+    return FlightPlan(
+        cells=t.cells,
+        points_m=t.waypoints_m,
+        outage=qm.outage[t.cells[:, 0], t.cells[:, 1]],
+        sinr_db=_state_sinr(qm, t.cells),
+        resolution_m=qm.resolution_m,
+        frame=qm.frame,
+        height_m=_height_of(qm),
+        speed_mps=t.speed_mps,
+        alpha=t.alpha,
+        metrics={**t.metrics(), "n_states": t.n_states},
+    )
+
+
+def build_flight(
+    plan: FlightPlan, *, qm: QualityMap | None = None, smooth: bool = False, alt_m: float | None = None
+) -> Flight:
+    """The :class:`Flight` of a plan: its turns, or with `smooth` its pulled string (which needs the map `qm`).
+
+    Raises
+    ------
+    InvalidInputError
+        No geo frame, no flight height (give `alt_m`), or `smooth` without the map.
+    """
+    if plan.frame is None:
+        raise InvalidInputError(
+            "exporting a flight needs the map's geo frame, and this map has none; give --anchor LAT LON or "
+            "--crs CODE (or [area] anchor / crs in the scenario)."
+        )
+    alt = plan.height_m if alt_m is None else float(alt_m)
+    if alt is None or not (math.isfinite(alt) and alt >= 0):
+        raise InvalidInputError(
+            "the flight height is unknown (the map came from no radio scenario); give it with --alt-m."
+            if alt is None
+            else f"the flight height must be a number of metres >= 0, got {alt_m!r}."
+        )
+    spacing = plan.resolution_m / 4.0
+    if smooth:
+        if qm is None:
+            raise InvalidInputError("--smooth needs the map the flight was planned on; give it with --map.")
+        blocked = qm.outage if math.isinf(plan.alpha) else np.zeros(qm.shape, dtype=bool)
+        keep = wp.smooth(qm, plan.cells, blocked)
+    else:
+        keep = wp.turns(plan.cells)
+    points = plan.points_m[keep]
+    stretches: list[np.ndarray] = []
+    outage_m = 0.0
+    if points.shape[0] > 1:
+        if smooth:
+            assert qm is not None
+            samples = wp.sample_polyline(points, spacing)
+            flags = wp.outage_flags(qm, samples)
+        else:
+            # The turns fly the grid polyline, on which the first half of a step's pieces lie in its
+            # first cell (the module text of .waypoints): the states' flags give the pieces'.
+            samples = wp.sample_polyline(plan.points_m, spacing)
+            pieces = np.bincount(samples.leg)
+            first = np.concatenate(([0], np.cumsum(pieces)[:-1]))
+            second = (np.arange(samples.leg.size) - first[samples.leg]) >= pieces[samples.leg] // 2
+            flags = plan.outage[samples.leg + second]
+        stretches = wp.outage_stretches(points if smooth else plan.points_m, samples, flags)
+        outage_m = float(samples.length_m[flags].sum())
+    arc = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))))
+    lat, lon = plan.frame.to_latlon(points[:, 0], points[:, 1])
+    return Flight(
+        x_m=points[:, 0].copy(),
+        y_m=points[:, 1].copy(),
+        lat=np.atleast_1d(lat),
+        lon=np.atleast_1d(lon),
+        alt_m=float(alt),
+        sinr_db=plan.sinr_db[keep],
+        outage=plan.outage[keep],
+        t_s=arc / plan.speed_mps,
+        stretches_m=stretches,
+        frame=plan.frame,
+        speed_mps=plan.speed_mps,
+        states=int(plan.cells.shape[0]),
+        length_m=float(arc[-1]),
+        grid_length_m=wp.polyline_length_m(plan.points_m),
+        outage_m=outage_m,
+        smoothed=bool(smooth),
+        metrics=dict(plan.metrics),
+    )

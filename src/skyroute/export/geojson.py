@@ -1,0 +1,57 @@
+"""GeoJSON (RFC 7946): the route, one point a waypoint, and the outage stretches; positions [lon, lat, alt]."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from .flight import Flight
+from .options import ExportOptions
+
+SUFFIXES = (".geojson",)
+
+
+def _position(lat: float, lon: float, alt: float) -> list[float]:
+    return [round(float(lon), 9), round(float(lat), 9), round(float(alt), 3)]
+
+
+def feature_collection(flight: Flight) -> dict:
+    alt = flight.alt_m
+    route = [_position(la, lo, alt) for la, lo in zip(flight.lat, flight.lon, strict=True)]
+    features: list[dict] = [
+        {
+            "type": "Feature",
+            "geometry": {"type": "LineString", "coordinates": route},
+            "properties": {"kind": "route", **flight.properties()},
+        }
+    ]
+    for k in range(flight.n_waypoints):
+        sinr = float(flight.sinr_db[k])
+        features.append(
+            {
+                "type": "Feature",
+                "geometry": {"type": "Point", "coordinates": route[k]},
+                "properties": {
+                    "kind": "waypoint",
+                    "seq": k,
+                    "sinr_db": None if math.isnan(sinr) else sinr,
+                    "outage": bool(flight.outage[k]),
+                    "t_s": float(flight.t_s[k]),
+                },
+            }
+        )
+    stretches = [
+        [_position(la, lo, alt) for la, lo in zip(lat, lon, strict=True)] for lat, lon in flight.stretches_latlon()
+    ]
+    features.append(
+        {
+            "type": "Feature",
+            "geometry": {"type": "MultiLineString", "coordinates": stretches},
+            "properties": {"kind": "outage", "outage_m": flight.outage_m},
+        }
+    )
+    return {"type": "FeatureCollection", "features": features}
+
+
+def render(flight: Flight, options: ExportOptions) -> str:
+    return json.dumps(feature_collection(flight), indent=1) + "\n"

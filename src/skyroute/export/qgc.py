@@ -1,0 +1,66 @@
+"""QGroundControl ``.plan`` files (JSON; QGroundControl's "Plan File Format", mission version 2)."""
+
+from __future__ import annotations
+
+import json
+
+from .flight import Flight
+from .options import (
+    MAV_CMD_NAV_LAND,
+    MAV_CMD_NAV_TAKEOFF,
+    MAV_CMD_NAV_WAYPOINT,
+    MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    MAV_TYPE_QUADROTOR,
+    ExportOptions,
+)
+
+SUFFIXES = (".plan",)
+
+
+def _item(jump_id: int, command: int, lat: float, lon: float, alt: float) -> dict:
+    return {
+        "AMSLAltAboveTerrain": None,
+        "Altitude": alt,
+        "AltitudeMode": 1,  # relative to home
+        "autoContinue": True,
+        "command": command,
+        "doJumpId": jump_id,
+        "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        "params": [0, 0, 0, None, lat, lon, alt],
+        "type": "SimpleItem",
+    }
+
+
+def plan_document(flight: Flight, options: ExportOptions) -> dict:
+    """The ``.plan`` document of `flight`: one SimpleItem a waypoint, with optional take-off and landing."""
+    lat = [float(v) for v in flight.lat]
+    lon = [float(v) for v in flight.lon]
+    alt = float(flight.alt_m)
+    items = []
+    if options.takeoff:
+        items.append(_item(1, MAV_CMD_NAV_TAKEOFF, lat[0], lon[0], alt))
+    for la, lo in zip(lat, lon, strict=True):
+        items.append(_item(len(items) + 1, MAV_CMD_NAV_WAYPOINT, la, lo, alt))
+    if options.land:
+        items.append(_item(len(items) + 1, MAV_CMD_NAV_LAND, lat[-1], lon[-1], 0.0))
+    return {
+        "fileType": "Plan",
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "groundStation": "QGroundControl",
+        "mission": {
+            "cruiseSpeed": float(flight.speed_mps),
+            "firmwareType": options.firmware_type,
+            "globalPlanAltitudeMode": 1,
+            "hoverSpeed": float(options.hover_speed_mps),
+            "items": items,
+            "plannedHomePosition": [lat[0], lon[0], float(options.home_amsl_m)],
+            "vehicleType": MAV_TYPE_QUADROTOR,
+            "version": 2,
+        },
+        "rallyPoints": {"points": [], "version": 2},
+        "version": 1,
+    }
+
+
+def render(flight: Flight, options: ExportOptions) -> str:
+    return json.dumps(plan_document(flight, options), indent=4) + "\n"

@@ -1,0 +1,131 @@
+"""GeoTIFF maps (rasterio, the ``geo`` extra): SINR in, SINR, serving cell and outage out.
+
+A GeoTIFF's rows run from north to south and its columns from west to
+east; skyroute's ``array[i, j]`` has i east and j north from the lower-left
+corner, so ``array = band[::-1, :].T`` for a north-up raster (and
+``band.T`` for a south-up one). Only north-up (or south-up) transforms with
+square pixels describe a skyroute grid: a rotated or sheared one is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._atomic import atomic_path
+from .._memory import check_allocation
+from ..errors import InvalidMapError, MissingExtraError
+from ..geo import GeoFrame
+
+#: Band names of the GeoTIFF that ``skyroute map`` writes, in band order.
+BANDS = ("sinr_db", "serving_cell", "outage")
+_PIXEL_RTOL = 1e-9
+
+
+def _rasterio():
+    try:
+        import rasterio
+    except ImportError:
+        raise MissingExtraError(
+            "GeoTIFF maps need rasterio, which is not installed: pip install 'skyroute[geo]'."
+        ) from None
+    return rasterio
+
+
+@dataclass(frozen=True, eq=False)
+class GeoRaster:
+    """A GeoTIFF band in skyroute's frame.
+
+    ``values[i, j]`` (NaN where the raster has no data), the cell side and
+    lower-left corner in metres of its CRS, the frame, the no-data mask and
+    the file's tags.
+    """
+
+    values: np.ndarray
+    nodata: np.ndarray
+    resolution_m: float
+    origin_m: tuple[float, float]
+    frame: GeoFrame | None
+    tags: dict = field(default_factory=dict)
+
+
+def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
+    """Read one band of a GeoTIFF (default: the ``sinr_db`` band, else band 1)."""
+    rasterio = _rasterio()
+    try:
+        with rasterio.open(path) as src:
+            return _read(src, band)
+    except rasterio.errors.RasterioError:
+        raise InvalidMapError("not a readable GeoTIFF (damaged, truncated or of another kind).") from None
+
+
+def _read(src, band: int | None) -> GeoRaster:
+    descriptions = list(src.descriptions or ())
+    if band is None:
+        band = descriptions.index("sinr_db") + 1 if "sinr_db" in descriptions else 1
+    if not 1 <= band <= src.count:
+        raise InvalidMapError(f"there is no band {band}; the file has {src.count}.")
+    t = src.transform
+    if t.b != 0 or t.d != 0:
+        raise InvalidMapError("the raster is rotated or sheared; skyroute needs a north-up grid (reproject it first).")
+    if t.a <= 0 or not math.isclose(abs(t.e), t.a, rel_tol=_PIXEL_RTOL):
+        raise InvalidMapError(
+            f"the raster's pixels are {t.a:g} x {abs(t.e):g}; skyroute needs square pixels with columns running east."
+        )
+    check_allocation((src.height, src.width), 8 + 1, "a map")
+    data = src.read(band, masked=True).astype(np.float64)
+    values = np.ma.filled(data, np.nan)
+    nodata = np.ma.getmaskarray(data) | ~np.isfinite(values)
+    values[nodata] = np.nan
+    res = float(t.a)
+    height = src.height
+    if t.e < 0:  # north-up: row 0 is the northern edge
+        values, nodata = values[::-1, :].T, nodata[::-1, :].T
+        origin = (float(t.c), float(t.f + t.e * height))
+    else:
+        values, nodata = values.T, nodata.T
+        origin = (float(t.c), float(t.f))
+    tags = dict(src.tags())
+    frame = None
+    if "skyroute_frame" in tags:
+        frame = GeoFrame.from_dict(json.loads(tags["skyroute_frame"]))
+    elif src.crs is not None:
+        frame = GeoFrame.of_crs(src.crs.to_wkt())
+    return GeoRaster(np.ascontiguousarray(values), np.ascontiguousarray(nodata), res, origin, frame, tags)
+
+
+def write_geotiff(
+    path: str | os.PathLike,
+    bands: dict[str, np.ndarray],
+    resolution_m: float,
+    origin_m: tuple[float, float],
+    frame: GeoFrame,
+    tags: dict[str, str],
+) -> None:
+    """Write ``array[i, j]`` bands (float64) as one north-up GeoTIFF in the frame's CRS, atomically."""
+    rasterio = _rasterio()
+    from affine import Affine
+
+    first = next(iter(bands.values()))
+    n, m = first.shape
+    x0, y0 = origin_m
+    transform = Affine(resolution_m, 0.0, x0, 0.0, -resolution_m, y0 + m * resolution_m)  # north-up
+    profile = {
+        "driver": "GTiff",
+        "width": n,
+        "height": m,
+        "count": len(bands),
+        "dtype": "float64",
+        "crs": rasterio.crs.CRS.from_wkt(frame.wkt()),
+        "transform": transform,
+        "compress": "deflate",
+    }
+    with atomic_path(path) as tmp, rasterio.open(tmp, "w", **profile) as dst:
+        for k, (name, array) in enumerate(bands.items(), start=1):
+            dst.write(np.asarray(array, dtype=np.float64)[:, ::-1].T, k)
+            dst.set_band_description(k, name)
+        dst.update_tags(skyroute_frame=json.dumps(frame.to_dict()), **tags)
