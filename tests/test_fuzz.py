@@ -21,6 +21,8 @@ from skyroute.export import flight_document, read_flight_document
 from skyroute.geo import GeoFrame
 from skyroute.io import read_movingai_scen
 from skyroute.radio import Scenario
+from skyroute.radio.opencellid import from_opencellid
+from skyroute.radio.sites import read_sites
 
 _QM = QualityMap.from_sinr(np.linspace(-10.0, 10.0, 30).reshape(6, 5), resolution_m=10.0)
 
@@ -40,6 +42,11 @@ def _seed_files(tmp_path_factory):
     seeds[".tif"] = (d / "a.tif").read_bytes()
     doc = flight_document(framed, skyroute.plan(framed, (0, 0), (5, 4)))
     seeds["flight"] = json.dumps(doc).encode()
+    seeds["sites"] = (
+        b"site,x_m,y_m,height_m,azimuth_deg,mechanical_tilt_deg,electrical_tilt_deg,tx_power_dbm,antenna_preset\n"
+        b"a,0,0,25,60,0,6,46,\na,0,0,25,180,0,6,46,36.814\n"
+    )
+    seeds["opencellid"] = (ROOT / "tests" / "data" / "opencellid" / "cell_towers.csv").read_bytes()
     return seeds
 
 
@@ -53,6 +60,8 @@ READERS = {
     "pairs": lambda path: read_pairs(path, _QM),
     ".tif": QualityMap.load,
     "flight": read_flight_document,
+    "sites": read_sites,
+    "opencellid": lambda path: from_opencellid(path, path.with_name("out.csv"), (48.0, 11.0, 48.5, 12.0)),
 }
 
 
@@ -84,7 +93,7 @@ def _only_our_errors(reader, path, content: bytes):
 
 @pytest.mark.parametrize("kind", list(READERS))
 def test_random_and_mutated_bytes_give_only_skyroute_errors(kind, seeds, tmp_path):
-    suffix = {"pairs": ".csv", "flight": ".json"}.get(kind, kind)
+    suffix = {"pairs": ".csv", "flight": ".json", "sites": ".csv", "opencellid": ".csv"}.get(kind, kind)
     path = tmp_path / f"input{suffix}"
     reader = READERS[kind]
 

@@ -133,7 +133,8 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = 150) -> None:
 
 def plot_radio_map(radio_map, ax=None):
     """SINR map with the outage cells hatched, the sites and their sector boresights."""
-    from .radio.layout import hex19_sites, wrap_shifts
+    from .radio.layout import wrap_shifts
+    from .radio.sites import network_cells
 
     plt = _pyplot()
     if ax is None:
@@ -159,14 +160,16 @@ def plot_radio_map(radio_map, ax=None):
         linewidths=1.0,
         linestyles="solid",
     )
-    # Sites, with their wrap-around copies, that fall inside the area.
-    isd = s.network.isd_m
-    arrow = 0.15 * isd
-    for shift in wrap_shifts(isd, s.network.wrap_around):
-        for sx, sy in hex19_sites(isd) + shift:
+    # Sites, with their wrap-around copies, that fall inside the area, and their cells' boresights.
+    cells = network_cells(s)
+    span = max(extent[1] - extent[0], extent[3] - extent[2])
+    arrow = 0.15 * s.network.isd_m if s.network.layout == "hex19" else 0.05 * span
+    site_of = cells.site_of_cell()
+    for shift in wrap_shifts(s.network.isd_m, s.network.wrap_around):
+        for k, (sx, sy) in enumerate(cells.site_xy_m + shift):
             if extent[0] <= sx <= extent[1] and extent[2] <= sy <= extent[3]:
                 ax.plot(sx, sy, "^", color="red", mec="white", ms=9, clip_on=False, zorder=5)
-                for b in s.network.sector_boresights_deg:
+                for b in cells.boresight_deg[site_of == k]:
                     ax.annotate(
                         "",
                         xy=(sx + arrow * math.cos(math.radians(b)), sy + arrow * math.sin(math.radians(b))),

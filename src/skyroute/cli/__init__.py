@@ -23,6 +23,7 @@ from ._pareto import pareto_command
 from ._plan import plan_command
 from ._reproduce import reproduce_command
 from ._scenario import scenario_app
+from ._sites import sites_app
 from ._sweep import sweep_command
 
 app = typer.Typer(
@@ -62,6 +63,7 @@ app.command("export")(export_command)
 app.command("sweep")(sweep_command)
 app.command("reproduce")(reproduce_command)
 app.add_typer(scenario_app, name="scenario")
+app.add_typer(sites_app, name="sites")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -21,14 +21,13 @@ class MapParams(NamedTuple):
     Built by keyword (:func:`skyroute.radio.radiomap.compute`), so that two
     floats cannot trade places unnoticed. Units in the names; codes as in
     :mod:`.pathloss` (`scenario`), :mod:`.antenna` (`antenna_model`) and
-    `LOS_MODES` (`los_mode`). The element's :class:`.antenna.Pattern` travels
-    beside it (a record nested in a record does not survive Numba's parallel loops).
+    `LOS_MODES` (`los_mode`). What differs from cell to cell (position,
+    height, boresight, tilts, power, pattern) travels in the cell tables of
+    :meth:`.sites.Cells.kernel_tables`.
     """
 
-    bs_height_m: float
     ue_height_m: float
     frequency_ghz: float
-    tx_power_dbm: float
     ue_gain_dbi: float
     noise_mw: float
     load: float
@@ -39,8 +38,6 @@ class MapParams(NamedTuple):
     antenna_model: int
     elements: int
     spacing_wavelengths: float
-    electrical_tilt_deg: float
-    mechanical_tilt_deg: float
 
 
 _DB_TO_LN = math.log(10.0) / 10.0
@@ -70,60 +67,96 @@ def _into_central_cluster(px, py, shifts):
         py -= shifts[best, 1]
 
 
+@njit(cache=True, inline="always")
+def _pattern(patterns, k):
+    row = patterns[k]
+    return antenna.Pattern(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7] != 0.0, row[8])
+
+
 @njit(cache=True, parallel=True)
-def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, sf_unit, params, pattern, sinr_db, serving, rx_dbm):
+def sinr_rows(
+    x_m,
+    y_m,
+    rows,
+    site_xy,
+    site_first,
+    cell_f,
+    cell_pattern,
+    patterns,
+    shifts,
+    sf_unit,
+    params,
+    sinr_db,
+    serving,
+    rx_dbm,
+):
     """Fill rows ``rows[0]:rows[1]`` (along i) of the output maps.
 
-    For each point and site the copy of the site nearest the point is used
-    (`shifts` holds the wrap-around shifts, the zero shift first), after the
-    point itself is brought into the central cluster. `params` is a `MapParams`,
-    `pattern` the element's :class:`.antenna.Pattern`.
-    Received power of cell ``3 s + k``: ``P = P_tx + G_BS + G_UE - PL (- SF)``;
-    the strongest cell serves, and
-    ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
+    Sites are ``site_xy`` with their cells ``site_first[s]:site_first[s + 1]``;
+    cell c has ``cell_f[c]`` = (boresight counterclockwise from x, mechanical
+    tilt, electrical tilt, transmit power dBm, height m, ``cos(90 + electrical
+    tilt)`` for the column's steering) and the pattern row
+    ``patterns[cell_pattern[c]]`` (an :class:`.antenna.Pattern`; cells with
+    one index share their electrical tilt too). For each
+    point and site the copy of the site nearest the point is used (`shifts`
+    holds the wrap-around shifts, the zero shift first), after the point
+    itself is brought into the central cluster. LOS is drawn once a site.
+    Received power of cell c: ``P = P_tx + G_BS + G_UE - PL (- SF)``; the
+    strongest cell serves, and ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
     """
-    h_bs = params.bs_height_m
     h_ue = params.ue_height_m
-    etilt_deg = params.electrical_tilt_deg
-    mtilt_deg = params.mechanical_tilt_deg
     ant_model = params.antenna_model
     elements = params.elements
     spacing = params.spacing_wavelengths
-    n_sites = sites.shape[0]
-    cos_steer = math.cos(math.radians(90.0 + etilt_deg))
+    n_sites = site_xy.shape[0]
     n_shifts = shifts.shape[0]
-    dz = h_ue - h_bs
     for i in prange(rows[0], rows[1]):
         for j in range(y_m.size):
             px, py = _into_central_cluster(x_m[i], y_m[j], shifts)
             total = 0.0
             best = -1.0
             best_cell = -1
+            pattern = _pattern(patterns, 0)  # a namedtuple made outside the parallel loop does not reach it
             for s in range(n_sites):
-                dx = px - sites[s, 0]
-                dy = py - sites[s, 1]
+                dx = px - site_xy[s, 0]
+                dy = py - site_xy[s, 1]
                 d2 = dx * dx + dy * dy
                 for k in range(1, n_shifts):
-                    ex = px - sites[s, 0] - shifts[k, 0]
-                    ey = py - sites[s, 1] - shifts[k, 1]
+                    ex = px - site_xy[s, 0] - shifts[k, 0]
+                    ey = py - site_xy[s, 1] - shifts[k, 1]
                     e2 = ex * ex + ey * ey
                     if e2 < d2:
                         dx, dy, d2 = ex, ey, e2
                 d2d = math.sqrt(d2)
-                d3d = math.sqrt(d2 + dz * dz)
                 los = True
                 if params.los_mode == LOS_PROBABILISTIC:
                     los = uniform_draw(params.seed, s, i, j) < pathloss.los_probability(params.scenario, d2d, h_ue)
-                loss = pathloss.pathloss_db(params.scenario, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
-                if params.shadow_fading:
-                    loss += pathloss.shadow_std_db(params.scenario, los, h_ue) * sf_unit[s, i, j]
-                cos_theta = min(1.0, max(-1.0, dz / d3d))
-                theta = math.degrees(math.acos(cos_theta))
                 azimuth = math.degrees(math.atan2(dy, dx))
-                a_v, factor = antenna.vertical_parts(ant_model, pattern, theta, cos_theta, elements, spacing, cos_steer)
-                base_db = params.tx_power_dbm + params.ue_gain_dbi - loss
-                for sector in range(3):
-                    phi = azimuth - boresights_deg[sector]
+                # What depends on the cell's height, and on its pattern, is reused while the next cell shares it.
+                h_bs = -1.0
+                last_pattern = -1
+                loss = d3d = theta = cos_theta = a_v = factor = 0.0
+                for c in range(site_first[s], site_first[s + 1]):
+                    if cell_f[c, 4] != h_bs:
+                        h_bs = cell_f[c, 4]
+                        dz = h_ue - h_bs
+                        d3d = math.sqrt(d2 + dz * dz)
+                        loss = pathloss.pathloss_db(params.scenario, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
+                        if params.shadow_fading:
+                            loss += pathloss.shadow_std_db(params.scenario, los, h_ue) * sf_unit[s, i, j]
+                        cos_theta = min(1.0, max(-1.0, dz / d3d))
+                        theta = math.degrees(math.acos(cos_theta))
+                        last_pattern = -1
+                    mtilt_deg = cell_f[c, 1]
+                    etilt_deg = cell_f[c, 2]
+                    if cell_pattern[c] != last_pattern:
+                        last_pattern = cell_pattern[c]
+                        pattern = _pattern(patterns, last_pattern)
+                        a_v, factor = antenna.vertical_parts(
+                            ant_model, pattern, theta, cos_theta, elements, spacing, cell_f[c, 5]
+                        )
+                    base_db = cell_f[c, 3] + params.ue_gain_dbi - loss
+                    phi = azimuth - cell_f[c, 0]
                     while phi > 180.0:
                         phi -= 360.0
                     while phi < -180.0:
@@ -139,7 +172,7 @@ def sinr_rows(x_m, y_m, rows, sites, shifts, boresights_deg, sf_unit, params, pa
                     total += p
                     if p > best:
                         best = p
-                        best_cell = 3 * s + sector
+                        best_cell = c
             sinr_db[i, j] = 10.0 * math.log10(best / (params.load * (total - best) + params.noise_mw))
             serving[i, j] = best_cell
             rx_dbm[i, j] = 10.0 * math.log10(best)

@@ -13,10 +13,11 @@ from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import ScenarioError
 from . import _kernel, pathloss
-from .layout import LAYOUTS, wrap_shifts
+from .layout import wrap_shifts
 from .noise import noise_power_dbm
 from .scenario import Scenario
 from .shadowing import unit_fields
+from .sites import network_cells
 
 __all__ = ["RadioMap", "compute", "compute_all", "describe"]
 
@@ -34,8 +35,10 @@ class RadioMap:
     sinr_db : ndarray of float64, shape (N, M)
         SINR of the serving cell, dB, ``array[i, j]`` with i along x.
     serving_cell : ndarray of int16, shape (N, M)
-        Index ``3 * site + sector`` of the strongest cell (sites as
-        :func:`~skyroute.radio.layout.hex19_sites`, sectors in boresight order).
+        Index of the strongest cell in :func:`~skyroute.radio.sites.network_cells`:
+        ``3 * site + sector`` for hex19 (sites as
+        :func:`~skyroute.radio.layout.hex19_sites`, sectors in boresight order),
+        the cell's place in the sites file, grouped by site, otherwise.
     rsrp_dbm : ndarray of float64, shape (N, M)
         Received power of the serving cell over the whole bandwidth, dBm (the
         per-resource-element RSRP of 3GPP is this minus ``10 log10`` of the
@@ -182,21 +185,20 @@ def compute(
     check_allocation((n, m), _BYTES_PER_POINT + (4 * 19 if prop.shadow_fading else 0), "a radio map")
     x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
     y = area.origin_m[1] + (np.arange(m) + 0.5) * area.resolution_m
-    sites = LAYOUTS[net.layout](net.isd_m)
+    cells = network_cells(scenario)
     shifts = wrap_shifts(net.isd_m, net.wrap_around)
+    n_sites = cells.site_xy_m.shape[0]
     if prop.shadow_fading:
-        sf = unit_fields(sites.shape[0], (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed)
+        sf = unit_fields(n_sites, (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed)
     else:
         sf = np.zeros((1, 1, 1), dtype=np.float32)
     sinr = np.empty((n, m))
-    serving = np.empty((n, m), dtype=np.int16)
+    serving = np.empty((n, m), dtype=np.int16 if cells.n_cells < 2**15 else np.int32)
     rx = np.empty((n, m))
     noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0)
     params = _kernel.MapParams(
-        bs_height_m=float(net.bs_height_m),
         ue_height_m=float(height_m),
         frequency_ghz=float(car.frequency_ghz),
-        tx_power_dbm=float(net.tx_power_dbm),
         ue_gain_dbi=float(ue.antenna_gain_dbi),
         noise_mw=float(noise_mw),
         load=float(prop.interference_load),
@@ -207,15 +209,14 @@ def compute(
         antenna_model=ant.kernel_model,
         elements=int(ant.elements or 1),
         spacing_wavelengths=float(ant.spacing_wavelengths or 0.5),
-        electrical_tilt_deg=float(ant.electrical_tilt_deg or 0.0),
-        mechanical_tilt_deg=float(ant.mechanical_tilt_deg),
     )
-    boresights = np.array(net.sector_boresights_deg, dtype=float)
+    cell_f, cell_pattern, patterns = cells.kernel_tables(ant)
     for start in range(0, n, _ROWS_PER_CHUNK):
         stop = min(n, start + _ROWS_PER_CHUNK)
         _kernel.sinr_rows(
-            x, y, np.array([start, stop]), sites, shifts, boresights, sf, params, ant.pattern(), sinr, serving, rx
-        )
+            x, y, np.array([start, stop]), cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns,
+            shifts, sf, params, sinr, serving, rx,
+        )  # fmt: skip
         if progress is not None:
             progress(stop, n)
     if not np.isfinite(sinr).all():

@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     PresetName: TypeAlias = str
     CombineName: TypeAlias = str
 else:
-    LayoutName = Literal[tuple(LAYOUTS)]
+    LayoutName = Literal[(*LAYOUTS, "sites")]
     PathLossName = Literal[tuple(pathloss.SCENARIOS)]
     AntennaName = Literal[tuple(antenna.MODELS)]
     LosName = Literal[tuple(LOS_MODES)]
@@ -60,6 +60,20 @@ class Network(_Section):
     # as in a study of one 19-site cluster.
     wrap_around: bool = False
     sector_boresights_deg: tuple[float, float, float] = DEFAULT_BORESIGHTS_DEG
+    # layout = "sites": the cells come from this CSV (skyroute.radio.sites), relative to the TOML's folder;
+    # its rows give each cell's height, azimuth, tilts and power, in place of the keys above.
+    sites_file: str | None = None
+
+    @model_validator(mode="after")
+    def _sites_file_with_sites(self):
+        if self.layout == "sites":
+            if self.sites_file is None:
+                raise ValueError('network.layout = "sites" needs network.sites_file, a CSV of the cells')
+            if self.wrap_around:
+                raise ValueError("network.wrap_around repeats the hex19 layout and cannot apply to a sites file")
+        elif self.sites_file is not None:
+            raise ValueError(f'network.sites_file is read only with layout = "sites", not {self.layout!r}')
+        return self
 
 
 class Carrier(_Section):
@@ -150,15 +164,21 @@ class Antenna(_Section):
         """The kernel's code for this model (:mod:`skyroute.radio.antenna`)."""
         return antenna.MODELS[self.model].code
 
-    def pattern(self) -> antenna.Pattern:
-        """The element's pattern parameters, as the kernel reads them."""
+    def pattern(self, electrical_tilt_deg: float | None = None, preset: str | None = None) -> antenna.Pattern:
+        """The element's pattern parameters, as the kernel reads them.
+
+        `electrical_tilt_deg` (default: this antenna's) and `preset` (a cell
+        of a sites file with a panel of its own) override the scenario's.
+        """
         spec = antenna.MODELS[self.model]
         if spec.code == antenna.ISOTROPIC:
             return antenna.NO_PATTERN
-        tilt = float(self.electrical_tilt_deg or 0.0) if spec.tilted_pattern else 0.0
-        if not spec.configurable:
-            assert spec.preset is not None
-            return antenna.PRESETS[spec.preset].pattern(tilt)
+        etilt = self.electrical_tilt_deg if electrical_tilt_deg is None else electrical_tilt_deg
+        tilt = float(etilt or 0.0) if spec.tilted_pattern else 0.0
+        if preset is not None or not spec.configurable:
+            chosen = preset if preset is not None else spec.preset
+            assert chosen is not None
+            return antenna.PRESETS[chosen].pattern(tilt)
         return antenna.Pattern(
             float(self.g_max_dbi or 0.0),
             float(self.phi_3db_deg or 0.0),
@@ -344,7 +364,16 @@ class Scenario(_Section):
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:
             raise ScenarioError(f"{path}: not valid TOML ({err}).") from None
-        return cls.from_dict(data, str(path))
+        network = data.get("network")
+        if isinstance(network, dict) and isinstance(network.get("sites_file"), str):
+            # A sites file is named relative to the scenario's own folder.
+            network["sites_file"] = str((path.parent / network["sites_file"]).resolve())
+        scenario = cls.from_dict(data, str(path))
+        if scenario.network.layout == "sites":
+            from .sites import network_cells
+
+            network_cells(scenario)  # a bad sites file is refused with the scenario, before any work
+        return scenario
 
     def replace(self, **sections) -> Scenario:
         """A copy with some keys changed: ``s.replace(ue={"height_m": 100})``."""
