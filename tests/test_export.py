@@ -214,6 +214,14 @@ def test_bad_geotiffs_are_one_sentence(capsys, tmp_path, transform, data, messag
     assert code == 1 and message in err and err.count("\n") == 1 and not out.exists()
 
 
+@pytest.mark.filterwarnings("ignore::rasterio.errors.NotGeoreferencedWarning")  # writing one, on purpose
+def test_a_raster_without_a_transform_is_refused(tmp_path):
+    with rasterio.open(tmp_path / "r.tif", "w", driver="GTiff", width=3, height=2, count=1, dtype="float64") as dst:
+        dst.write(np.zeros((2, 3)), 1)
+    with pytest.raises(skyroute.InvalidMapError, match="not geo-referenced"):
+        QualityMap.load(tmp_path / "r.tif")
+
+
 def test_exporting_a_frameless_map_names_the_option_and_writes_nothing(capsys, tmp_path, map_file):
     out = tmp_path / "f.plan"
     code, _, err = run(capsys, "plan", map_file, "--cells", "--from", 0, 0, "--to", 5, 0, "--export", out)

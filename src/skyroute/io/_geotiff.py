@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,11 +58,25 @@ class GeoRaster:
 def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
     """Read one band of a GeoTIFF (default: the ``sinr_db`` band, else band 1)."""
     rasterio = _rasterio()
+    # GDAL's messages about a damaged file may not be UTF-8; rasterio's logger then reports an
+    # exception of its own on standard error, which says nothing to a user: keep it quiet here.
+    hook = sys.unraisablehook
+    sys.unraisablehook = _ignore
     try:
-        with rasterio.open(path) as src:
-            return _read(src, band)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", rasterio.errors.NotGeoreferencedWarning)
+            with rasterio.open(path) as src:
+                return _read(src, band)
+    except rasterio.errors.NotGeoreferencedWarning:
+        raise InvalidMapError("the raster is not geo-referenced (it has no transform); skyroute needs one.") from None
     except rasterio.errors.RasterioError:
         raise InvalidMapError("not a readable GeoTIFF (damaged, truncated or of another kind).") from None
+    finally:
+        sys.unraisablehook = hook
+
+
+def _ignore(_unraisable) -> None:
+    return None
 
 
 def _read(src, band: int | None) -> GeoRaster:
