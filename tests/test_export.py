@@ -146,7 +146,7 @@ def test_smoothing_never_adds_outage_or_enters_a_forbidden_cell(mask, alpha):
     points = np.column_stack([flight.x_m, flight.y_m])
     assert flight.outage_m <= t.outage_m + 1e-9
     assert wp.flown_outage_m(qm, points, 10.0 / 16) <= t.outage_m + 1e-6 or flight.outage_m <= t.outage_m
-    assert flight.length_m <= t.length_m + 1e-9
+    assert flight.length_m <= t.length_m + 1e-9 and flight.n_waypoints <= wp.turns(t.cells).size
     if math.isinf(alpha):
         # Dense samples along every leg (1/200 of a cell) meet no outage cell.
         for a, b in zip(points[:-1], points[1:], strict=True):

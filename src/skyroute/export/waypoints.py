@@ -3,9 +3,11 @@
 A grid path of K + 1 states is a polyline through cell centres. Its
 waypoints are the states where the heading changes (the same polyline,
 fewer points). :func:`smooth` goes further and pulls the string: from each
-kept state it jumps to the farthest later state that a straight leg reaches
+kept turn it jumps to the farthest later turn that a straight leg reaches
 without touching a cell the plan may not enter and without flying more
-outage than the grid path does between the two. So the smoothed polyline
+outage than the grid path does between the two (looking `SMOOTH_LOOKAHEAD`
+turns past the last one reached, so that a blocked leg does not end the
+search). It keeps at most as many waypoints as the turns. So the smoothed polyline
 never enters a forbidden cell, and its outage, sampled at a quarter cell or
 finer (:func:`flown_outage_m`), is at most the grid path's.
 
@@ -88,6 +90,10 @@ def turns(cells: np.ndarray) -> np.ndarray:
     return np.concatenate(([0], np.flatnonzero(change) + 1, [c.shape[0] - 1]))
 
 
+#: Turns tried past the last one a leg reached before the pulled string settles for that one.
+SMOOTH_LOOKAHEAD = 32
+
+
 def smooth(qm: QualityMap, cells: np.ndarray, blocked: np.ndarray) -> np.ndarray:
     """Indices of the states a pulled string keeps (see the module's text).
 
@@ -111,17 +117,23 @@ def smooth(qm: QualityMap, cells: np.ndarray, blocked: np.ndarray) -> np.ndarray
         flags = outage_flags(qm, samples)
         per_leg[1:] = np.bincount(samples.leg, weights=samples.length_m * flags, minlength=c.shape[0] - 1)
     grid_outage = np.cumsum(per_leg)
+    # Legs join turns of the grid path: two consecutive turns are joined by the grid path itself, so
+    # the pulled string never has more waypoints than the turns.
+    corners = turns(c)
     keep = [0]
-    a = 0
-    last = c.shape[0] - 1
-    while a < last:
-        best = a + 1
-        for b in range(a + 2, last + 1):
-            if not _leg_allowed(qm, c, centres, blocked, a, b, grid_outage[b] - grid_outage[a], spacing):
-                break
-            best = b
-        keep.append(best)
-        a = best
+    p = 0
+    while p < corners.size - 1:
+        best, misses = p + 1, 0
+        for q in range(p + 2, corners.size):
+            a, b = corners[p], corners[q]
+            if _leg_allowed(qm, c, centres, blocked, a, b, grid_outage[b] - grid_outage[a], spacing):
+                best, misses = q, 0
+            else:
+                misses += 1
+                if misses == SMOOTH_LOOKAHEAD:
+                    break
+        keep.append(int(corners[best]))
+        p = best
     return np.array(keep, dtype=np.int64)
 
 
