@@ -130,10 +130,10 @@ def test_turns_keep_the_grid_polyline_and_its_outage_exactly():
     assert flight.outage_m == pytest.approx(t.outage_m, abs=1e-9)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(
-    mask=arrays(bool, st.tuples(st.integers(3, 14), st.integers(3, 14))),
-    alpha=st.sampled_from([1.0, 3.0, math.inf]),
+    mask=arrays(bool, st.tuples(st.integers(3, 16), st.integers(3, 16))),
+    alpha=st.sampled_from([1.0, 2.0, 3.0, math.inf]),
 )
 def test_smoothing_never_adds_outage_or_enters_a_forbidden_cell(mask, alpha):
     mask[0, 0] = mask[-1, -1] = False
@@ -145,7 +145,16 @@ def test_smoothing_never_adds_outage_or_enters_a_forbidden_cell(mask, alpha):
     flight = export.build_flight(export.plan_of(qm, t), qm=qm, smooth=True, alt_m=50.0)
     points = np.column_stack([flight.x_m, flight.y_m])
     assert flight.outage_m <= t.outage_m + 1e-9
-    assert wp.flown_outage_m(qm, points, 10.0 / 16) <= t.outage_m + 1e-6 or flight.outage_m <= t.outage_m
+    assert wp.flown_outage_m(qm, points) == pytest.approx(flight.outage_m, abs=1e-9)
+    # Against an independent measure: dense midpoint samples along each leg.
+    dense = 0.0
+    for a, b in zip(points[:-1], points[1:], strict=True):
+        s = (np.arange(4000) + 0.5) / 4000
+        xy = a + s[:, None] * (b - a)
+        i = np.clip((xy[:, 0] // 10).astype(int), 0, mask.shape[0] - 1)
+        j = np.clip((xy[:, 1] // 10).astype(int), 0, mask.shape[1] - 1)
+        dense += float(np.hypot(*(b - a))) * mask[i, j].mean()
+    assert dense <= t.outage_m + 0.05
     assert flight.length_m <= t.length_m + 1e-9 and flight.n_waypoints <= wp.turns(t.cells).size
     if math.isinf(alpha):
         # Dense samples along every leg (1/200 of a cell) meet no outage cell.

@@ -246,7 +246,6 @@ def build_flight(
             if alt is None
             else f"the flight height must be a number of metres >= 0, got {alt_m!r}."
         )
-    spacing = plan.resolution_m / 4.0
     if smooth:
         if qm is None:
             raise InvalidInputError("--smooth needs the map the flight was planned on; give it with --map.")
@@ -258,18 +257,18 @@ def build_flight(
     stretches: list[np.ndarray] = []
     outage_m = 0.0
     if points.shape[0] > 1:
+        spacing = plan.resolution_m / 4.0
         if smooth:
             assert qm is not None
-            samples = wp.sample_polyline(points, spacing)
+            samples = wp.samples_on(qm, points)
             flags = wp.outage_flags(qm, samples)
         else:
-            # The turns fly the grid polyline, on which the first half of a step's pieces lie in its
-            # first cell (the module text of .waypoints): the states' flags give the pieces'.
-            samples = wp.sample_polyline(plan.points_m, spacing)
-            pieces = np.bincount(samples.leg)
-            first = np.concatenate(([0], np.cumsum(pieces)[:-1]))
-            second = (np.arange(samples.leg.size) - first[samples.leg]) >= pieces[samples.leg] // 2
-            flags = plan.outage[samples.leg + second]
+            # The turns fly the grid polyline, whose pieces lie in a step's first cell up to its middle and
+            # in the next cell after it (the module text of .waypoints): the states' flags are the pieces'.
+            origin = (float(plan.points_m[0, 0] - (plan.cells[0, 0] + 0.5) * plan.resolution_m),
+                      float(plan.points_m[0, 1] - (plan.cells[0, 1] + 0.5) * plan.resolution_m))  # fmt: skip
+            samples = wp.sample_polyline(plan.points_m, spacing, plan.resolution_m, origin)
+            flags = plan.outage[samples.leg + (samples.frac >= 0.5)]
         stretches = wp.outage_stretches(points if smooth else plan.points_m, samples, flags)
         outage_m = float(samples.length_m[flags].sum())
     arc = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))))

@@ -7,16 +7,16 @@ kept turn it jumps to the farthest later turn that a straight leg reaches
 without touching a cell the plan may not enter and without flying more
 outage than the grid path does between the two (looking `SMOOTH_LOOKAHEAD`
 turns past the last one reached, so that a blocked leg does not end the
-search). It keeps at most as many waypoints as the turns. So the smoothed polyline
-never enters a forbidden cell, and its outage, sampled at a quarter cell or
-finer (:func:`flown_outage_m`), is at most the grid path's.
+search). It keeps at most as many waypoints as the turns. So the smoothed
+polyline never enters a forbidden cell, and its outage (:func:`flown_outage_m`)
+is at most the grid path's.
 
 Outage along any polyline is measured one way (:func:`sample_polyline`):
-each leg is cut into an even number of equal pieces no longer than the
-spacing, and each piece counts as outage when the cell under its midpoint
-is. On a grid step the first half of the pieces lies in the first cell and
-the second half in the next, so on the grid polyline this is the half-step
-rule of ``docs/planning.md`` exactly.
+each leg is cut where it crosses a cell edge, so that every piece lies in
+one cell, and the pieces are cut further to a quarter cell or less; a piece
+counts as outage when its cell is. This is the exact length flown over
+outage cells. On a grid step the one edge crossed is at the step's middle,
+so on the grid polyline it is the half-step rule of ``docs/planning.md``.
 """
 
 from __future__ import annotations
@@ -28,36 +28,80 @@ import numpy as np
 from ..qmap import QualityMap
 from ._lineofsight import segment_clear
 
-__all__ = ["Samples", "sample_polyline", "flown_outage_m", "turns", "smooth", "outage_stretches"]
+__all__ = ["Samples", "sample_polyline", "samples_on", "flown_outage_m", "turns", "smooth", "outage_stretches"]
 
 
 @dataclass(frozen=True, eq=False)
 class Samples:
-    """Pieces of a polyline: midpoints ``x_m``, ``y_m``, lengths, where each starts (arc length) and its leg."""
+    """Pieces of a polyline, each inside one cell.
+
+    Midpoints ``x_m``, ``y_m``; lengths ``length_m``; where each starts along
+    the polyline ``start_m``; its leg ``leg`` and the midpoint's fraction of
+    that leg ``frac``.
+    """
 
     x_m: np.ndarray
     y_m: np.ndarray
     length_m: np.ndarray
     start_m: np.ndarray
     leg: np.ndarray
+    frac: np.ndarray
 
 
-def sample_polyline(points_m: np.ndarray, spacing_m: float) -> Samples:
-    """Cut each leg of `points_m` (``(K, 2)``, metres) into an even number of pieces of at most `spacing_m`."""
+# Edge crossings closer than this (a fraction of the leg) are one: a leg through a cell's corner.
+_SAME_CUT = 1e-12
+
+
+def _leg_cuts(a: np.ndarray, b: np.ndarray, resolution_m: float, origin_m: tuple[float, float]) -> np.ndarray:
+    """Fractions of the leg a -> b where it crosses a cell edge, with 0 and 1, sorted."""
+    cuts = [np.array([0.0, 1.0])]
+    for axis in (0, 1):
+        d = b[axis] - a[axis]
+        if d == 0.0:
+            continue
+        lo, hi = sorted((a[axis], b[axis]))
+        k0 = np.floor((lo - origin_m[axis]) / resolution_m) + 1
+        k1 = np.ceil((hi - origin_m[axis]) / resolution_m) - 1
+        lines = origin_m[axis] + resolution_m * np.arange(k0, k1 + 1)
+        cuts.append((lines - a[axis]) / d)
+    t = np.unique(np.clip(np.concatenate(cuts), 0.0, 1.0))
+    return t[np.concatenate(([True], np.diff(t) > _SAME_CUT))] if t.size > 2 else t
+
+
+def sample_polyline(
+    points_m: np.ndarray, spacing_m: float, resolution_m: float, origin_m: tuple[float, float] = (0.0, 0.0)
+) -> Samples:
+    """Cut each leg of `points_m` (``(K, 2)``, m) at the cell edges, then to pieces of at most `spacing_m`."""
     p = np.asarray(points_m, dtype=float)
+    parts: list[tuple[np.ndarray, np.ndarray]] = []
+    for k in range(p.shape[0] - 1):
+        t = _leg_cuts(p[k], p[k + 1], resolution_m, origin_m)
+        leg_m = float(np.hypot(*(p[k + 1] - p[k])))
+        span = np.diff(t)
+        n = np.maximum(1, np.ceil(span * leg_m / spacing_m)).astype(np.int64)
+        start = np.repeat(t[:-1], n) + np.concatenate([np.arange(c) * (w / c) for c, w in zip(n, span, strict=True)])
+        width = np.repeat(span / n, n)
+        parts.append((start, width))
     legs = np.diff(p, axis=0)
     leg_m = np.hypot(legs[:, 0], legs[:, 1])
-    pieces = 2 * np.maximum(1, np.ceil(leg_m / (2.0 * spacing_m))).astype(np.int64)
-    leg_of = np.repeat(np.arange(legs.shape[0]), pieces)
-    first = np.concatenate(([0], np.cumsum(pieces)[:-1]))
-    k = np.arange(leg_of.size) - first[leg_of]
-    frac = (k + 0.5) / pieces[leg_of]
-    x = p[leg_of, 0] + frac * legs[leg_of, 0]
-    y = p[leg_of, 1] + frac * legs[leg_of, 1]
-    piece_m = leg_m[leg_of] / pieces[leg_of]
+    leg_of = np.concatenate([np.full(s.size, k) for k, (s, _) in enumerate(parts)]).astype(np.int64)
+    t0 = np.concatenate([s for s, _ in parts])
+    w = np.concatenate([w for _, w in parts])
+    frac = t0 + w / 2
     leg_start = np.concatenate(([0.0], np.cumsum(leg_m)[:-1]))
-    start = leg_start[leg_of] + k * piece_m
-    return Samples(x, y, piece_m, start, leg_of)
+    return Samples(
+        x_m=p[leg_of, 0] + frac * legs[leg_of, 0],
+        y_m=p[leg_of, 1] + frac * legs[leg_of, 1],
+        length_m=w * leg_m[leg_of],
+        start_m=leg_start[leg_of] + t0 * leg_m[leg_of],
+        leg=leg_of,
+        frac=frac,
+    )
+
+
+def samples_on(qm: QualityMap, points_m: np.ndarray) -> Samples:
+    """:func:`sample_polyline` on the grid of `qm`, pieces of at most a quarter cell."""
+    return sample_polyline(points_m, qm.resolution_m / 4.0, qm.resolution_m, qm.origin_m)
 
 
 def _cells_of(qm: QualityMap, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -74,9 +118,9 @@ def outage_flags(qm: QualityMap, samples: Samples) -> np.ndarray:
     return qm.outage[i, j]
 
 
-def flown_outage_m(qm: QualityMap, points_m: np.ndarray, spacing_m: float | None = None) -> float:
-    """Metres of the polyline `points_m` flown over outage cells, sampled at `spacing_m` (default: a quarter cell)."""
-    samples = sample_polyline(points_m, spacing_m or qm.resolution_m / 4.0)
+def flown_outage_m(qm: QualityMap, points_m: np.ndarray) -> float:
+    """Metres of the polyline `points_m` flown over outage cells of `qm` (exact; see the module's text)."""
+    samples = samples_on(qm, points_m)
     return float(samples.length_m[outage_flags(qm, samples)].sum())
 
 
@@ -109,11 +153,10 @@ def smooth(qm: QualityMap, cells: np.ndarray, blocked: np.ndarray) -> np.ndarray
     centres = np.column_stack(
         [qm.origin_m[0] + (c[:, 0] + 0.5) * qm.resolution_m, qm.origin_m[1] + (c[:, 1] + 0.5) * qm.resolution_m]
     )
-    spacing = qm.resolution_m / 4.0
-    # Grid outage between states, cumulative, by the same sampling (exactly the half-step rule).
+    # Grid outage between states, cumulative, measured as any leg's is (exactly the half-step rule).
     per_leg = np.zeros(c.shape[0])
     if c.shape[0] > 1:
-        samples = sample_polyline(centres, spacing)
+        samples = samples_on(qm, centres)
         flags = outage_flags(qm, samples)
         per_leg[1:] = np.bincount(samples.leg, weights=samples.length_m * flags, minlength=c.shape[0] - 1)
     grid_outage = np.cumsum(per_leg)
@@ -126,7 +169,7 @@ def smooth(qm: QualityMap, cells: np.ndarray, blocked: np.ndarray) -> np.ndarray
         best, misses = p + 1, 0
         for q in range(p + 2, corners.size):
             a, b = corners[p], corners[q]
-            if _leg_allowed(qm, c, centres, blocked, a, b, grid_outage[b] - grid_outage[a], spacing):
+            if _leg_allowed(qm, c, centres, blocked, a, b, grid_outage[b] - grid_outage[a]):
                 best, misses = q, 0
             else:
                 misses += 1
@@ -142,12 +185,11 @@ def _leg_lengths(points: np.ndarray) -> np.ndarray:
     return np.hypot(d[:, 0], d[:, 1])
 
 
-def _leg_allowed(qm, cells, centres, blocked, a, b, grid_outage_m, spacing) -> bool:
+def _leg_allowed(qm, cells, centres, blocked, a, b, grid_outage_m) -> bool:
     if not segment_clear(blocked, cells[a, 0] + 0.5, cells[a, 1] + 0.5, cells[b, 0] + 0.5, cells[b, 1] + 0.5):
         return False
-    leg = centres[[a, b]]
     # A slack of a nanometre a metre: sums of the same pieces in another order differ in the last bits.
-    return flown_outage_m(qm, leg, spacing) <= grid_outage_m + 1e-9 * max(1.0, grid_outage_m)
+    return flown_outage_m(qm, centres[[a, b]]) <= grid_outage_m + 1e-9 * max(1.0, grid_outage_m)
 
 
 def outage_stretches(points_m: np.ndarray, samples: Samples, flags: np.ndarray) -> list[np.ndarray]:
