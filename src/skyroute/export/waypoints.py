@@ -73,12 +73,15 @@ def sample_polyline(
 ) -> Samples:
     """Cut each leg of `points_m` (``(K, 2)``, m) at the cell edges, then to pieces of at most `spacing_m`."""
     p = np.asarray(points_m, dtype=float)
+    if p.shape[0] < 2:
+        empty = np.zeros(0)
+        return Samples(empty, empty, empty, empty, np.zeros(0, dtype=np.int64), empty)
     parts: list[tuple[np.ndarray, np.ndarray]] = []
     for k in range(p.shape[0] - 1):
         t = _leg_cuts(p[k], p[k + 1], resolution_m, origin_m)
-        leg_m = float(np.hypot(*(p[k + 1] - p[k])))
+        length = float(np.hypot(*(p[k + 1] - p[k])))
         span = np.diff(t)
-        n = np.maximum(1, np.ceil(span * leg_m / spacing_m)).astype(np.int64)
+        n = np.maximum(1, np.ceil(span * length / spacing_m)).astype(np.int64)
         start = np.repeat(t[:-1], n) + np.concatenate([np.arange(c) * (w / c) for c, w in zip(n, span, strict=True)])
         width = np.repeat(span / n, n)
         parts.append((start, width))
