@@ -326,15 +326,23 @@ def run(
             # A label still waiting at v that is no longer and has no larger second cost makes this one
             # redundant: that label is expanded before it, or dropped for a reason that drops this one too.
             dominated = False
+            dead = -1
+            g2v = nodes[v, G2MIN]
             for r in range(PEND, PEND + 2 * PENDING, 2):
                 if nodes[v, r] <= nf1 + _EPS and nodes[v, r + 1] <= ng2 + _EPS:
                     dominated = True
                     break
+                if nodes[v, r + 1] >= g2v - _EPS:
+                    dead = r
             if dominated:
                 continue
-            for r in range(PEND + 2 * PENDING - 2, PEND, -2):
-                nodes[v, r], nodes[v, r + 1] = nodes[v, r - 2], nodes[v, r - 1]
-            nodes[v, PEND], nodes[v, PEND + 1] = nf1, ng2
+            if dead < 0:
+                for r in range(PEND + 2 * PENDING - 2, PEND, -2):
+                    nodes[v, r], nodes[v, r + 1] = nodes[v, r - 2], nodes[v, r - 1]
+                dead = PEND
+            # A remembered label whose second cost is no less than an expanded one's can no longer make
+            # a new label redundant (the expanded one does): its slot is reused first.
+            nodes[v, dead], nodes[v, dead + 1] = nf1, ng2
             if n_free > 0:
                 n_free -= 1
                 y = free[n_free]
