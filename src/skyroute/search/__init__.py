@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -317,6 +318,176 @@ OPEN_LABEL_BYTES = 52
 _MAX_LABELS = (1 << 31) - 64
 
 
+class _Search:
+    """One compiled label search (`._labels.run`) and its arrays, run a chunk of pops at a time.
+
+    `swap` makes it the outage-first half of a bidirectional Pareto search;
+    `stop_key` (set between chunks) ends it when its keys pass the other half's.
+    """
+
+    def __init__(self, grid: PaddedGrid, p_src, p_dst, res, mode, bound, h2, corner_cutting, *, swap=False):
+        cls, width = grid.cls, grid.width
+        self.args = (cls, width, p_src, p_dst, float(res), mode, float(bound), bool(corner_cutting))
+        self.res, self.swap, self.stop_key = float(res), bool(swap), math.inf
+        cap = 4096
+        self.pnode = np.empty(cap, dtype=np.int32)
+        self.pparent = np.empty(cap, dtype=np.int32)
+        self.pc = np.empty((cap, 4), dtype=np.int32)
+        self.pnext, self.pseq = np.empty(cap, dtype=np.int32), np.empty(cap, dtype=np.int32)
+        self.pkey, self.pg = np.empty(cap), np.empty(cap)
+        self.free = np.empty(cap, dtype=np.int32)
+        self.head = np.full(_labels.N_BUCKETS, -1, dtype=np.int32)
+        self.count = np.zeros(_labels.N_BUCKETS, dtype=np.int64)
+        self.enode = np.empty(cap, dtype=np.int32)
+        self.eparent = np.empty(cap, dtype=np.int32)
+        self.hk, self.hg, self.hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
+        self.sols = np.empty(64, dtype=np.int64)
+        self.nodes = _node_records(cls.size)
+        self.nodes[:, _labels.H2] = h2
+        self.cls = cls
+        start_run = 1 if mode == _labels.MODE_RUN_STATES and (cls[p_src] & CLASS_MASK) == OUTAGE else 0
+        self.pnode[0], self.pparent[0] = p_src, -1
+        self.pc[0] = (0, 0, start_run, 0)
+        di, dj = abs(p_src // width - p_dst // width), abs(p_src % width - p_dst % width)
+        lo = min(di, dj)
+        octile = res * ((max(di, dj) - lo) + lo * SQRT2)  # the start's octile h1, as the kernel counts it
+        key, second = (float(h2[p_src]), octile) if swap else (octile, float(start_run) + float(h2[p_src]))
+        self.hk[0], self.hg[0], self.hs[0] = key, -second, 0
+        # (labels created, heap size, solutions, labels kept, pool slots in use, free slots,
+        #  labels in bucket lists, the bucket being popped, heap entries needed)
+        self.state = np.array([1, 1, 0, 0, 1, 0, 0, int(key * _labels.BUCKET_STEPS / res), 0], dtype=np.int64)
+        self.peak_open = 1
+        self.done = mode != _labels.MODE_PARETO and start_run > bound + BOUND_SLACK
+        self.status = _labels.EXHAUSTED if self.done else _labels.PAUSE
+
+    def used(self) -> int:
+        arrays = (self.pnode, self.pparent, self.pc, self.pnext, self.pkey, self.pg, self.pseq, self.free,
+                  self.enode, self.eparent, self.hk, self.hg, self.hs, self.sols, self.nodes)  # fmt: skip
+        return sum(a.nbytes for a in arrays)
+
+    def chunk(self, max_pops: int) -> None:
+        """Run up to `max_pops` pops (no Python objects touched: callable from a second thread)."""
+        if self.done:
+            return
+        self.status = _labels.run(
+            *self.args, self.nodes, self.pnode, self.pparent, self.pc, self.pnext, self.pkey, self.pg, self.pseq,
+            self.free, self.head, self.count, self.enode, self.eparent, self.hk, self.hg, self.hs,
+            self.state, self.sols, max_pops, self.swap, self.stop_key,
+        )  # fmt: skip
+        self.peak_open = max(self.peak_open, int(self.state[1] + self.state[6]))
+        self.done = self.status not in (_labels.PAUSE, _labels.GROW)
+
+    def grow_bytes(self) -> int:
+        """Bytes the arrays that are full need to grow, old and new both alive; 0 if none is full."""
+        st = self.state
+        extra = 2 * (self.enode.nbytes + self.eparent.nbytes) if st[3] + 1 > self.enode.size else 0
+        if st[8] > self.hk.size:
+            extra += (self.hk.nbytes + self.hg.nbytes + self.hs.nbytes) * (1 + self._heap_size() // self.hk.size)
+        if st[5] < 8 and st[4] + 8 > self.pnode.size:
+            pool = (self.pnode, self.pparent, self.pc, self.pnext, self.pkey, self.pg, self.pseq, self.free)
+            extra += 2 * sum(a.nbytes for a in pool)
+        return extra
+
+    def _heap_size(self) -> int:
+        return max(2 * self.hk.size, 1 << int(self.state[8] - 1).bit_length())
+
+    def grow(self) -> None:
+        st = self.state
+        if max(2 * self.enode.size, st[0]) > _MAX_LABELS:
+            raise SearchLimitError("the label search stopped at the largest number of labels it can count.")
+        if st[3] + 1 > self.enode.size:
+            self.enode, self.eparent = (
+                _grown(self.enode, 2 * self.enode.size),
+                _grown(self.eparent, 2 * self.enode.size),
+            )
+        if st[8] > self.hk.size:
+            m = self._heap_size()
+            self.hk, self.hg, self.hs = _grown(self.hk, m), _grown(self.hg, m), _grown(self.hs, m)
+        if st[5] < 8 and st[4] + 8 > self.pnode.size:
+            n = 2 * self.pnode.size
+            self.pnode, self.pparent, self.free = _grown(self.pnode, n), _grown(self.pparent, n), _grown(self.free, n)
+            self.pnext, self.pkey = _grown(self.pnext, n), _grown(self.pkey, n)
+            self.pg, self.pseq = _grown(self.pg, n), _grown(self.pseq, n)
+            self.pc = np.concatenate([self.pc, np.empty_like(self.pc)])
+        if st[2] + 1 > self.sols.size:
+            self.sols = _grown(self.sols, 2 * self.sols.size)
+        st[8] = 0
+
+    def last_solution(self) -> tuple[float, float] | None:
+        """(length, outage) of the last solution found, or None."""
+        if self.state[2] == 0:
+            return None
+        e = int(self.sols[self.state[2] - 1])
+        return self.solution_costs(e)
+
+    def solution_costs(self, e: int) -> tuple[float, float]:
+        """(length, outage) of the kept label `e` at the destination, summed along its path."""
+        nodes = _labels.label_path(self.enode, self.eparent, e)
+        cls = (self.cls & CLASS_MASK).astype(np.int64)
+        width = self.args[1]
+        step = np.abs(np.diff(nodes))
+        diagonal = (step != 1) & (step != width)
+        halves = cls[nodes[:-1]] + cls[nodes[1:]]
+        # From step counts, as the kernel computes its costs, so that equal costs are equal floats.
+        straight, diag = int((~diagonal).sum()), int(diagonal.sum())
+        out_straight, out_diag = int(halves[~diagonal].sum()), int(halves[diagonal].sum())
+        length = self.res * (straight + diag * SQRT2)
+        outage = 0.5 * (self.res * (out_straight + out_diag * SQRT2))
+        return float(length), float(outage)
+
+
+def _drive(searches: list[_Search], budget: SearchBudget | None) -> None:
+    """Run `searches` in rounds of `PAUSE_POPS` pops, side by side, within `budget`.
+
+    Two searches run at once on two threads; between rounds the budget is
+    checked, full arrays grow, and the halves of a bidirectional search
+    exchange their stop keys. Each round's work depends only on the state at
+    its start, so the result does not depend on the threads' timing.
+    """
+    budget = budget or SearchBudget()
+    limit = budget.memory_limit()
+    t0 = time.monotonic()
+
+    def used() -> int:
+        return sum(s.used() for s in searches) + searches[0].cls.nbytes
+
+    def stop(reason: str) -> SearchLimitError:
+        labels = sum(int(s.state[0]) for s in searches)
+        kept = sum(int(s.state[3]) for s in searches)
+        return SearchLimitError(
+            f"the label search stopped {reason}, at {labels:,} labels ({kept:,} kept) and "
+            f"{used() / 2**20:,.0f} MiB; raise the limit, or search a smaller or coarser map."
+        )
+
+    pool = ThreadPoolExecutor(max_workers=2) if len(searches) > 1 else None
+    try:
+        while not all(s.done for s in searches):
+            if pool is None:
+                searches[0].chunk(PAUSE_POPS)
+            else:
+                for future in [pool.submit(s.chunk, PAUSE_POPS) for s in searches]:
+                    future.result()
+            for s in searches:
+                if s.status == _labels.GROW:
+                    if used() + s.grow_bytes() > limit:
+                        raise stop(f"before passing the memory limit of {limit / 2**20:,.0f} MiB")
+                    s.grow()
+            if len(searches) == 2:
+                forward, backward = searches
+                last_f, last_b = forward.last_solution(), backward.last_solution()
+                # Each half stops where the other's solutions begin (docs/tradeoffs.md).
+                forward.stop_key = math.inf if last_b is None else last_b[0]
+                backward.stop_key = math.inf if last_f is None else last_f[1]
+            elapsed = time.monotonic() - t0
+            if budget.progress is not None:
+                budget.progress(sum(int(s.state[0]) for s in searches), elapsed)
+            if time.monotonic() > budget.deadline_s:
+                raise stop(f"when its time ran out ({elapsed:.1f} s into the search)")
+    finally:
+        if pool is not None:
+            pool.shutdown()
+
+
 def label_search(
     grid: PaddedGrid,
     p_src: int,
@@ -328,7 +499,7 @@ def label_search(
     corner_cutting: bool,
     budget: SearchBudget | None = None,
 ):
-    """Drive the compiled label search (`._labels.run`) within `budget`.
+    """Drive one compiled label search (`._labels.run`) within `budget`.
 
     Returns a :class:`LabelRun`: the solutions' ids among the kept
     (expanded) labels by increasing length, each kept label's node and parent
@@ -339,90 +510,13 @@ def label_search(
     SearchLimitError
         The search would pass the memory budget, or its deadline passed.
     """
-    budget = budget or SearchBudget()
-    limit = budget.memory_limit()
-    t0 = time.monotonic()
-    cls, width = grid.cls, grid.width
-    cap = 4096
-    pnode = np.empty(cap, dtype=np.int32)
-    pparent = np.empty(cap, dtype=np.int32)
-    pc = np.empty((cap, 4), dtype=np.int32)
-    pnext, pseq = np.empty(cap, dtype=np.int32), np.empty(cap, dtype=np.int32)
-    pkey, pg = np.empty(cap), np.empty(cap)
-    free = np.empty(cap, dtype=np.int32)
-    head = np.full(_labels.N_BUCKETS, -1, dtype=np.int32)
-    count = np.zeros(_labels.N_BUCKETS, dtype=np.int64)
-    enode = np.empty(cap, dtype=np.int32)
-    eparent = np.empty(cap, dtype=np.int32)
-    hk, hg, hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
-    sols = np.empty(64, dtype=np.int64)
-    nodes = _node_records(cls.size)
-    nodes[:, _labels.H2] = h2
-    start_run = 1 if mode == _labels.MODE_RUN_STATES and (cls[p_src] & CLASS_MASK) == OUTAGE else 0
-    pnode[0], pparent[0] = p_src, -1
-    pc[0] = (0, 0, start_run, 0)
-    di, dj = abs(p_src // width - p_dst // width), abs(p_src % width - p_dst % width)
-    lo = min(di, dj)
-    hk[0] = res * ((max(di, dj) - lo) + lo * SQRT2)  # the octile h1 of the start, as the kernel counts it
-    hg[0], hs[0] = -(float(start_run) + h2[p_src]), 0
-    # (labels created, heap size, solutions, labels kept, pool slots in use, free slots,
-    #  labels in bucket lists, the bucket being popped, heap entries needed)
-    state = np.array([1, 1, 0, 0, 1, 0, 0, int(hk[0] * _labels.BUCKET_STEPS / res), 0], dtype=np.int64)
-    peak_heap = 1
-    if mode != _labels.MODE_PARETO and start_run > bound + BOUND_SLACK:
-        return LabelRun(sols[:0].copy(), enode, eparent, 1, 0, 1, 0)
-
-    def used() -> int:
-        arrays = (pnode, pparent, pc, pnext, pkey, pg, pseq, free, enode, eparent, hk, hg, hs, sols, nodes, cls)
-        return sum(a.nbytes for a in arrays)
-
-    def stop(reason: str) -> SearchLimitError:
-        return SearchLimitError(
-            f"the label search stopped {reason}, at {int(state[0]):,} labels ({int(state[3]):,} kept) and "
-            f"{used() / 2**20:,.0f} MiB; raise the limit, or search a smaller or coarser map."
-        )
-
-    while True:
-        status = _labels.run(
-            cls, width, p_src, p_dst, res, mode, bound, bool(corner_cutting), nodes,
-            pnode, pparent, pc, pnext, pkey, pg, pseq, free, head, count, enode, eparent, hk, hg, hs,
-            state, sols, PAUSE_POPS,
-        )  # fmt: skip
-        peak_heap = max(peak_heap, int(state[1] + state[6]))
-        if status == _labels.PAUSE:
-            elapsed = time.monotonic() - t0
-            if budget.progress is not None:
-                budget.progress(int(state[0]), elapsed)
-            if time.monotonic() > budget.deadline_s:
-                raise stop(f"when its time ran out ({elapsed:.1f} s into the search)")
-            continue
-        if status != _labels.GROW:
-            break
-        grow_kept = state[3] + 1 > enode.size
-        grow_heap = state[8] > hk.size
-        grow_pool = state[5] < 8 and state[4] + 8 > pnode.size
-        # While an array grows, the old and the new one are both alive: count both before allocating.
-        extra = 2 * (enode.nbytes + eparent.nbytes) if grow_kept else 0
-        heap_size = max(2 * hk.size, 1 << int(state[8] - 1).bit_length()) if grow_heap else hk.size
-        extra += (hk.nbytes + hg.nbytes + hs.nbytes) * (1 + heap_size // hk.size) if grow_heap else 0
-        pool = (pnode, pparent, pc, pnext, pkey, pg, pseq, free)
-        extra += 2 * sum(a.nbytes for a in pool) if grow_pool else 0
-        if used() + extra > limit:
-            raise stop(f"before passing the memory limit of {limit / 2**20:,.0f} MiB")
-        if max(2 * enode.size, state[0]) > _MAX_LABELS:
-            raise stop("at the largest number of labels it can count")
-        if grow_kept:
-            enode, eparent = _grown(enode, 2 * enode.size), _grown(eparent, 2 * eparent.size)
-        if grow_heap:
-            hk, hg, hs = _grown(hk, heap_size), _grown(hg, heap_size), _grown(hs, heap_size)
-        if grow_pool:
-            n = 2 * pnode.size
-            pnode, pparent, free = _grown(pnode, n), _grown(pparent, n), _grown(free, n)
-            pnext, pkey, pg, pseq = _grown(pnext, n), _grown(pkey, n), _grown(pg, n), _grown(pseq, n)
-            pc = np.concatenate([pc, np.empty_like(pc)])
-        if state[2] + 1 > sols.size:
-            sols = _grown(sols, 2 * sols.size)
-    return LabelRun(sols[: state[2]].copy(), enode, eparent, int(state[0]), int(state[3]), peak_heap, used())
+    search = _Search(grid, p_src, p_dst, res, mode, bound, h2, corner_cutting)
+    _drive([search], budget)
+    st = search.state
+    return LabelRun(
+        search.sols[: st[2]].copy(), search.enode, search.eparent, int(st[0]), int(st[3]), search.peak_open,
+        search.used() + grid.cls.nbytes,
+    )  # fmt: skip
 
 
 def _node_records(n: int) -> np.ndarray:
@@ -444,16 +538,43 @@ def _grown(a: np.ndarray, n: int) -> np.ndarray:
 def pareto_paths(
     qm: QualityMap, source, destination, *, corner_cutting: bool = True, budget: SearchBudget | None = None
 ) -> LabelPaths:
-    """One path per point of the Pareto front of (length, outage distance), by BOA*.
+    """One path per point of the Pareto front of (length, outage distance), by bidirectional BOA*.
 
-    See :func:`skyroute.pareto`, which adds the metrics; the search is
-    described in ``docs/tradeoffs.md``.
+    A forward search finds the front from its shortest end and a backward
+    one, outage first, from its least-outage end, side by side; each stops
+    where the other's solutions begin. See :func:`skyroute.pareto`, which adds
+    the metrics; the search is described in ``docs/tradeoffs.md``.
     """
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     res = float(qm.resolution_m)
-    h2 = _labels.outage_distance_to(grid.cls, grid.width, p_dst, res, bool(corner_cutting))
-    found = label_search(grid, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, h2, corner_cutting, budget)
-    return _label_paths(grid, found)
+    cc = bool(corner_cutting)
+    to_dst = _labels.outage_distance_to(grid.cls, grid.width, p_dst, res, cc)
+    to_src = _labels.outage_distance_to(grid.cls, grid.width, p_src, res, cc)
+    forward = _Search(grid, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, to_dst, cc)
+    backward = _Search(grid, p_dst, p_src, res, _labels.MODE_PARETO, 0.0, to_src, cc, swap=True)
+    _drive([forward, backward], budget)
+    found: list[tuple[float, float, np.ndarray]] = []
+    for search in (forward, backward):
+        for e in search.sols[: search.state[2]]:
+            length, outage = search.solution_costs(int(e))
+            path = _labels.label_path(search.enode, search.eparent, int(e))
+            found.append((length, outage, path if search is forward else path[::-1]))
+    # Both halves may find the point where they meet: keep one of each cost pair, the forward's
+    # (listed first, and the sort is stable), and drop what another point dominates.
+    found.sort(key=lambda f: (f[0], f[1]))
+    front: list[tuple[float, float, np.ndarray]] = []
+    for length, outage, path in found:
+        if front and outage >= front[-1][1] - BOUND_SLACK:
+            continue
+        front.append((length, outage, path))
+    searches = (forward, backward)
+    return LabelPaths(
+        paths=[grid.cells(path) for _, _, path in front],
+        labels=sum(int(s.state[0]) for s in searches),
+        kept=sum(int(s.state[3]) for s in searches),
+        peak_open=sum(s.peak_open for s in searches),
+        memory_bytes=sum(s.used() for s in searches) + grid.cls.nbytes,
+    )
 
 
 def run_bounded_path(

@@ -180,7 +180,7 @@ def least_run(cls, width, src, dst, res, mode, corner_cutting):
     return np.inf
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def run(
     cls,
     width,
@@ -209,8 +209,18 @@ def run(
     state,
     sols,
     max_pops,
+    swap,
+    stop_key,
 ):
     """Pop and expand labels until done, an array is full (GROW) or `max_pops` labels are popped (PAUSE).
+
+    With `swap` (MODE_PARETO only) the two costs trade roles: labels leave in
+    order of (outage f, length f), the dominance test is on the length, and
+    ``nodes[:, H2]`` holds the outage heuristic while the length's is the
+    octile distance; the search then finds the front from its least-outage
+    end (the backward half of a bidirectional search, see `.pareto_paths`).
+    The search also ends (EXHAUSTED) when the next label's key passes
+    `stop_key`: the other half has found every solution beyond it.
 
     A label waiting in the open list lives in a slot of the pool ``pnode``,
     ``pparent``, ``pc`` (its node, its parent's expanded id, and its counts:
@@ -276,6 +286,8 @@ def run(
         if pops >= max_pops:
             status = PAUSE
             break
+        if hk[0] > stop_key + _EPS:
+            break
         pops += 1
         x = hs[0] & q.NODE_MASK  # pool slot
         size -= 1
@@ -287,7 +299,15 @@ def run(
         free[n_free] = x
         n_free += 1
         g2 = 0.5 * _length(res, s2, d2) if mode != MODE_RUN_STATES else float(s2)
-        if g2 >= nodes[u, G2MIN] - _EPS or g2 + nodes[u, H2] >= nodes[dst, G2MIN] - _EPS:
+        if swap:
+            # The length is the second cost: compared at u, and bounded by the octile distance to dst.
+            g2 = _length(res, s1, d1)
+            ou = abs(u // width - i_dst)
+            ov = abs(u % width - j_dst)
+            h_second = _length(res, max(ou, ov) - min(ou, ov), min(ou, ov))
+        else:
+            h_second = nodes[u, H2]
+        if g2 >= nodes[u, G2MIN] - _EPS or g2 + h_second >= nodes[dst, G2MIN] - _EPS:
             continue
         nodes[u, G2MIN] = g2
         e = n_exp
@@ -316,13 +336,17 @@ def run(
             ok, n2s, n2d, ng2, _ = _second_cost(mode, res, bound, cu, cv, diagonal, s2, d2)
             if not ok:
                 continue
-            nf2 = ng2 + nodes[v, H2]
-            if ng2 >= nodes[v, G2MIN] - _EPS or nf2 >= nodes[dst, G2MIN] - _EPS:
-                continue
             vi = abs(ui + di)
             vj = abs(uj + dj)
             lo = min(vi, vj)
             nf1 = _length(res, n1s + max(vi, vj) - lo, n1d + lo)  # g1 + octile h1, from counts
+            nf2 = ng2 + nodes[v, H2]
+            if swap:
+                # Key on the outage, compare and bound the length.
+                nf1, nf2 = nf2, nf1
+                ng2 = _length(res, n1s, n1d)
+            if ng2 >= nodes[v, G2MIN] - _EPS or nf2 >= nodes[dst, G2MIN] - _EPS:
+                continue
             # A label still waiting at v that is no longer and has no larger second cost makes this one
             # redundant: that label is expanded before it, or dropped for a reason that drops this one too.
             dominated = False
