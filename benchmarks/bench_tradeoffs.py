@@ -5,7 +5,8 @@ and without wrap-around), a 512 x 512 and a 1000 x 1000 spatially correlated
 outage map (45 % outage). Reports the median time, the number of front points
 and of labels created and kept, the search's arrays and the process's peak
 memory, and a bound on the longest outage that no path meets (its answer is
-the least reachable value).
+the least reachable value). On the two large maps the front is also found by
+the forward search alone, on the same input, for the ratio.
 Run: ``python benchmarks/bench_tradeoffs.py [--no-large]``.
 """
 
@@ -47,7 +48,9 @@ def main():
     from rich.table import Table
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--no-large", action="store_true", help="Leave out the 1000 x 1000 map (about a minute).")
+    parser.add_argument(
+        "--no-large", action="store_true", help="Leave out the 1000 x 1000 map (about a minute and a half)."
+    )
     args = parser.parse_args()
     skyroute.pareto(correlated_outage((8, 8)), (0, 0), (7, 7))  # compile or load the cache
     skyroute.plan(correlated_outage((8, 8)), (0, 0), (7, 7), max_qod_s=100)
@@ -75,6 +78,20 @@ def main():
             f"{found.memory_bytes / 2**20:,.0f}",
             f"{peak:,.0f}",
         )
+        if qm.shape[0] >= 500:
+            # The same front by the forward search alone, on the same input: the two halves' gain.
+            one_sec, one = timed(lambda: pareto_paths(qm, src, dst, bidirectional=False), repeats)
+            same = len(one.paths) == len(found.paths)
+            table.add_row(
+                name,
+                "full front, forward search alone",
+                f"{one_sec:.4f}",
+                f"{len(one.paths)} points ({'same front' if same else 'A DIFFERENT FRONT'}); "
+                f"bidirectional {one_sec / sec:.2f}x faster",
+                f"{one.labels:,} ({one.kept:,})",
+                f"{one.memory_bytes / 2**20:,.0f}",
+                "",
+            )
         shortest = skyroute.evaluate(qm, found.paths[0])
         for bound_s in (5.0, shortest.max_qod_s / 2):
 

@@ -384,3 +384,18 @@ def test_front_equals_brute_force_on_4_by_4_maps(seed):
     brute = sorted(p for p in costs if not any(q != p and q[0] <= p[0] and q[1] <= p[1] for q in costs))
     front = pareto(QualityMap.from_outage(mask, resolution_m=1.0), src, dst)
     assert _same(_points(front), brute)
+
+
+@settings(max_examples=60, deadline=None)
+@given(small_case(max_side=25), st.booleans())
+def test_bidirectional_front_equals_the_forward_search_and_its_paths_score_their_points(case, corner_cutting):
+    from skyroute.metrics import evaluate
+    from skyroute.search import pareto_paths
+
+    mask, src, dst = case
+    qm = QualityMap.from_outage(mask, resolution_m=10.0)
+    both = pareto_paths(qm, src, dst, corner_cutting=corner_cutting)
+    one = pareto_paths(qm, src, dst, corner_cutting=corner_cutting, bidirectional=False)
+    scored = [(evaluate(qm, p).length_m, evaluate(qm, p).outage_m) for p in both.paths]
+    assert _same(scored, [(evaluate(qm, p).length_m, evaluate(qm, p).outage_m) for p in one.paths])
+    assert all(tuple(p[0]) == src and tuple(p[-1]) == dst for p in both.paths)

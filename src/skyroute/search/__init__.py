@@ -536,25 +536,34 @@ def _grown(a: np.ndarray, n: int) -> np.ndarray:
 
 
 def pareto_paths(
-    qm: QualityMap, source, destination, *, corner_cutting: bool = True, budget: SearchBudget | None = None
+    qm: QualityMap,
+    source,
+    destination,
+    *,
+    corner_cutting: bool = True,
+    budget: SearchBudget | None = None,
+    bidirectional: bool = True,
 ) -> LabelPaths:
     """One path per point of the Pareto front of (length, outage distance), by bidirectional BOA*.
 
     A forward search finds the front from its shortest end and a backward
     one, outage first, from its least-outage end, side by side; each stops
-    where the other's solutions begin. See :func:`skyroute.pareto`, which adds
-    the metrics; the search is described in ``docs/tradeoffs.md``.
+    where the other's solutions begin. ``bidirectional=False`` runs the
+    forward search alone (the same front). See :func:`skyroute.pareto`, which
+    adds the metrics; the search is described in ``docs/tradeoffs.md``.
     """
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     res = float(qm.resolution_m)
     cc = bool(corner_cutting)
     to_dst = _labels.outage_distance_to(grid.cls, grid.width, p_dst, res, cc)
-    to_src = _labels.outage_distance_to(grid.cls, grid.width, p_src, res, cc)
+    to_src = _labels.outage_distance_to(grid.cls, grid.width, p_src, res, cc) if bidirectional else None
     forward = _Search(grid, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, to_dst, cc)
-    backward = _Search(grid, p_dst, p_src, res, _labels.MODE_PARETO, 0.0, to_src, cc, swap=True)
-    _drive([forward, backward], budget)
+    searches = [forward]
+    if bidirectional:
+        searches.append(_Search(grid, p_dst, p_src, res, _labels.MODE_PARETO, 0.0, to_src, cc, swap=True))
+    _drive(searches, budget)
     found: list[tuple[float, float, np.ndarray]] = []
-    for search in (forward, backward):
+    for search in searches:
         for e in search.sols[: search.state[2]]:
             length, outage = search.solution_costs(int(e))
             path = _labels.label_path(search.enode, search.eparent, int(e))
@@ -567,7 +576,6 @@ def pareto_paths(
         if front and outage >= front[-1][1] - BOUND_SLACK:
             continue
         front.append((length, outage, path))
-    searches = (forward, backward)
     return LabelPaths(
         paths=[grid.cells(path) for _, _, path in front],
         labels=sum(int(s.state[0]) for s in searches),
