@@ -203,3 +203,29 @@ def test_scenario_list_and_show_round_trip(capsys, tmp_path):
 def test_map_takes_a_shipped_scenario_by_name(capsys, tmp_path):
     code, out, _ = run(capsys, "map", "--scenario", "paper-wraparound", "--out", tmp_path / "w.npz")
     assert code == 0 and "wrap-around on" in out
+
+
+def _commands():
+    import typer.main
+
+    from skyroute.cli import app
+
+    def walk(command, path=()):
+        yield path, command
+        for name, sub in getattr(command, "commands", {}).items():
+            yield from walk(sub, path + (name,))
+
+    return list(walk(typer.main.get_command(app)))
+
+
+@pytest.mark.parametrize("path", [p for p, _ in _commands()], ids=lambda p: " ".join(p) or "skyroute")
+def test_help_shows_what_to_type(capsys, monkeypatch, path):
+    monkeypatch.setenv("COLUMNS", "160")
+    code, out, _ = run(capsys, *path, "--help")
+    assert code == 0
+    # A flag takes no value, and no option shows a bare Python type for its value.
+    assert (
+        "<bool>" not in out and "<float" not in out and "<int>" not in out and "<str>" not in out.split("Options")[-1]
+    )
+    if path in (("plan",), ("pareto",)):
+        assert "X Y" in out

@@ -19,6 +19,7 @@ from ..errors import Interrupted, SkyrouteError
 from ._antenna import antenna_command
 from ._export import export_command
 from ._map import map_command
+from ._options import Command, Group
 from ._pareto import pareto_command
 from ._plan import plan_command
 from ._reproduce import reproduce_command
@@ -27,6 +28,7 @@ from ._sites import sites_app
 from ._sweep import sweep_command
 
 app = typer.Typer(
+    cls=Group,
     name="skyroute",
     help="Quality-aware trajectory planning for cellular-connected UAVs.",
     no_args_is_help=True,
@@ -49,19 +51,21 @@ def _print_version(value: bool) -> None:
 def _root(
     version: Annotated[
         bool,
-        typer.Option("--version", help="Print the version and exit.", callback=_print_version, is_eager=True),
+        typer.Option(
+            "--version", help="Print the version and exit.", callback=_print_version, is_eager=True, metavar=""
+        ),
     ] = False,
 ) -> None:
     """Quality-aware trajectory planning for cellular-connected UAVs."""
 
 
-app.command("map")(map_command)
-app.command("antenna")(antenna_command)
-app.command("plan")(plan_command)
-app.command("pareto")(pareto_command)
-app.command("export")(export_command)
-app.command("sweep")(sweep_command)
-app.command("reproduce")(reproduce_command)
+app.command("map", cls=Command)(map_command)
+app.command("antenna", cls=Command)(antenna_command)
+app.command("plan", cls=Command)(plan_command)
+app.command("pareto", cls=Command)(pareto_command)
+app.command("export", cls=Command)(export_command)
+app.command("sweep", cls=Command)(sweep_command)
+app.command("reproduce", cls=Command)(reproduce_command)
 app.add_typer(scenario_app, name="scenario")
 app.add_typer(sites_app, name="sites")
 

@@ -11,13 +11,18 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+import typer.core
 
 from ..errors import InvalidInputError
 from ..metrics import DEFAULT_SPEED_MPS
 from ..qmap import QualityMap
 
-MapArgument = Annotated[Path, typer.Argument(help="Map file: .npz, .npy, .csv or MovingAI .map.", metavar="MAP")]
-MapOption = Annotated[Path, typer.Option("--map", help="Map file: .npz, .npy, .csv or MovingAI .map.", metavar="FILE")]
+MapArgument = Annotated[
+    Path, typer.Argument(help="Map file: .npz, .npy, .csv, GeoTIFF .tif or MovingAI .map.", metavar="MAP")
+]
+MapOption = Annotated[
+    Path, typer.Option("--map", help="Map file: .npz, .npy, .csv, GeoTIFF .tif or MovingAI .map.", metavar="FILE")
+]
 FromOption = Annotated[
     tuple[float, float],
     typer.Option("--from", help="Source x y in metres of the map frame (cells i j with --cells).", metavar="X Y"),
@@ -26,9 +31,9 @@ ToOption = Annotated[
     tuple[float, float],
     typer.Option("--to", help="Destination x y in metres of the map frame (cells i j with --cells).", metavar="X Y"),
 ]
-CellsOption = Annotated[bool, typer.Option("--cells", help="Read --from and --to as cell indices i j.")]
+CellsOption = Annotated[bool, typer.Option("--cells", help="Read --from and --to as cell indices i j.", metavar="")]
 GeoOption = Annotated[
-    bool, typer.Option("--geo", help="Read --from and --to as WGS84 LAT LON (the map needs a frame).")
+    bool, typer.Option("--geo", help="Read --from and --to as WGS84 LAT LON (the map needs a frame).", metavar="")
 ]
 AnchorOption = Annotated[
     tuple[float, float] | None,
@@ -52,11 +57,13 @@ AltOption = Annotated[
 FirmwareOption = Annotated[
     str, typer.Option("--firmware", help="Autopilot of a .plan: px4 or ardupilot.", metavar="NAME")
 ]
-TakeoffOption = Annotated[bool, typer.Option("--takeoff", help="Start the mission with a take-off item.")]
-LandOption = Annotated[bool, typer.Option("--land", help="End the mission with a landing item.")]
+TakeoffOption = Annotated[bool, typer.Option("--takeoff", help="Start the mission with a take-off item.", metavar="")]
+LandOption = Annotated[bool, typer.Option("--land", help="End the mission with a landing item.", metavar="")]
 SmoothOption = Annotated[
     bool,
-    typer.Option("--smooth", help="Pull the string: fewer, straighter legs, never more outage than the grid path."),
+    typer.Option(
+        "--smooth", help="Pull the string: fewer, straighter legs, never more outage than the grid path.", metavar=""
+    ),
 ]
 SpeedOption = Annotated[float, typer.Option("--speed", help="Flight speed for the time metrics, m/s.", metavar="M/S")]
 ScenarioOption = Annotated[
@@ -67,6 +74,28 @@ ScenarioOption = Annotated[
 ]
 
 DEFAULT_SPEED = DEFAULT_SPEED_MPS
+
+
+def _no_value_column(option):
+    # A flag takes no value: its help row shows none (Typer would write "<bool>").
+    if option is not None:
+        option.metavar = ""
+    return option
+
+
+class Command(typer.core.TyperCommand):
+    """A command whose ``--help`` row, like every flag's, shows no value to type."""
+
+    def get_help_option(self, ctx):
+        return _no_value_column(super().get_help_option(ctx))
+
+
+class Group(typer.core.TyperGroup):
+    """A command group whose ``--help`` row shows no value to type."""
+
+    def get_help_option(self, ctx):
+        return _no_value_column(super().get_help_option(ctx))
+
 
 MaxMemoryOption = Annotated[
     str | None,
@@ -79,7 +108,9 @@ MaxMemoryOption = Annotated[
 TimeoutOption = Annotated[
     float | None, typer.Option("--timeout", help="Stop with a message after this many seconds.", metavar="S")
 ]
-QuietOption = Annotated[bool, typer.Option("--quiet", help="No progress display (none either off a terminal).")]
+QuietOption = Annotated[
+    bool, typer.Option("--quiet", help="No progress display (none either off a terminal).", metavar="")
+]
 
 _SIZE_UNITS = {
     "": 1,
@@ -131,7 +162,7 @@ def search_budget(max_memory: str | None, timeout: float | None, console, quiet:
                 SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console, transient=True
             )
         )
-        task = bar.add_task("label search", total=None)
+        task = bar.add_task("searching", total=None)
 
         def progress(labels: int, elapsed_s: float) -> None:
             bar.update(task, description=f"label search: {labels:,} labels")

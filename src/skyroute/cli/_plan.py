@@ -83,7 +83,7 @@ def plan_command(
         str, typer.Option("--model", help="additive (exact trade-off) or paper (eqs. 10-13).", metavar="NAME")
     ] = "additive",
     no_corner_cutting: Annotated[
-        bool, typer.Option("--no-corner-cutting", help="Forbid diagonal steps next to impassable cells.")
+        bool, typer.Option("--no-corner-cutting", help="Forbid diagonal steps next to impassable cells.", metavar="")
     ] = False,
     speed: SpeedOption = DEFAULT_SPEED,
     threshold: Annotated[

@@ -6,13 +6,16 @@ from typing import Annotated
 
 import typer
 
+from ._options import Command, Group
+
 scenario_app = typer.Typer(
+    cls=Group,
     help="The scenarios shipped with skyroute: list them, or print one as a TOML file to edit.",
     no_args_is_help=True,
 )
 
 
-@scenario_app.command("list")
+@scenario_app.command("list", cls=Command)
 def list_command() -> None:
     """List the shipped scenarios with the first line of their description."""
     from ..radio.scenario import packaged_scenario_path, packaged_scenarios
@@ -25,7 +28,7 @@ def list_command() -> None:
         typer.echo(f"{name}\t{first}")
 
 
-@scenario_app.command("show")
+@scenario_app.command("show", cls=Command)
 def show_command(
     name: Annotated[str, typer.Argument(help="A shipped scenario (skyroute scenario list).", metavar="NAME")],
 ) -> None:

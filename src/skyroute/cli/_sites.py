@@ -7,9 +7,10 @@ from typing import Annotated
 
 import typer
 
-from ._options import ScenarioOption, load_scenario
+from ._options import Command, Group, ScenarioOption, load_scenario
 
 sites_app = typer.Typer(
+    cls=Group,
     help='Sites files (one row per cell) for [network] layout = "sites": write a scenario\'s, or import OpenCelliD.',
     no_args_is_help=True,
 )
@@ -17,7 +18,7 @@ sites_app = typer.Typer(
 _OUT = Annotated[Path, typer.Option("--out", help="The sites CSV to write.", metavar="FILE")]
 
 
-@sites_app.command("export")
+@sites_app.command("export", cls=Command)
 def export_sites_command(out: _OUT, scenario: ScenarioOption = "paper") -> None:
     """Write the cells of a scenario's network as a sites file to edit (positions in metres, x_m and y_m)."""
     from .._atomic import check_output
@@ -30,7 +31,7 @@ def export_sites_command(out: _OUT, scenario: ScenarioOption = "paper") -> None:
     typer.echo(f"{target}: {cells.n_cells} cells at {len(cells.site_names)} sites")
 
 
-@sites_app.command("from-opencellid")
+@sites_app.command("from-opencellid", cls=Command)
 def from_opencellid_command(
     source: Annotated[Path, typer.Argument(help="An OpenCelliD export (cell_towers.csv).", metavar="FILE")],
     box: Annotated[
@@ -39,7 +40,10 @@ def from_opencellid_command(
     ],
     out: _OUT,
     radio: Annotated[
-        str, typer.Option("--radio", help="Technologies to keep, comma-separated (GSM, UMTS, CDMA, LTE, NR).")
+        str,
+        typer.Option(
+            "--radio", help="Technologies to keep, comma-separated (GSM, UMTS, CDMA, LTE, NR).", metavar="LIST"
+        ),
     ] = "LTE,NR",
     height: Annotated[float, typer.Option("--height-m", help="Antenna height of every cell, m.", metavar="M")] = 25.0,
     tilt: Annotated[

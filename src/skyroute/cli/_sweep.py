@@ -36,9 +36,12 @@ def sweep_command(
         str, typer.Option("--models", help="Comma-separated: paper, additive.", metavar="LIST")
     ] = "paper,additive",
     speed: SpeedOption = DEFAULT_SPEED,
-    yes: Annotated[bool, typer.Option("--yes", help="Run a sweep even when it is larger than the limits.")] = False,
+    yes: Annotated[
+        bool, typer.Option("--yes", help="Run a sweep even when it is larger than the limits.", metavar="")
+    ] = False,
     resume: Annotated[
-        bool, typer.Option("--resume", help="Keep the runs already in --out/metrics.csv and plan only the rest.")
+        bool,
+        typer.Option("--resume", help="Keep the runs already in --out/metrics.csv and plan only the rest.", metavar=""),
     ] = False,
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,

@@ -274,7 +274,8 @@ def _run_fifo(
     return status
 
 
-@njit(cache=True)
+# nogil: a progress display's thread keeps its clock running while a long search runs.
+@njit(cache=True, nogil=True)
 def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutting, g, parent):
     """Search the padded flat grid from `src` to `dst`.
 
