@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Annotated
 
@@ -64,7 +65,11 @@ def from_opencellid_command(
     assert target is not None
     assumptions = CellAssumptions(height_m=height, electrical_tilt_deg=tilt, tx_power_dbm=power, site_radius_m=radius)
     radios = tuple(r.strip() for r in radio.split(",") if r.strip())
-    report = from_opencellid(source, target, box, radios=radios, assumptions=assumptions)
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    with console.status(f"importing {source}", spinner="dots") if console.is_terminal else nullcontext():
+        report = from_opencellid(source, target, box, radios=radios, assumptions=assumptions)
     typer.echo(
         f"{target}: {report.cells:,} cells at {report.sites:,} sites from {report.rows:,} rows"
         + (f" ({report.skipped:,} unreadable rows skipped)" if report.skipped else "")

@@ -159,6 +159,9 @@ def _group(cells, x, y, radius_m: float) -> list[list[int]]:
     """Cells of each site, sites in order of their first cell."""
     sites: list[list[int]] = []
     by_enb: dict[tuple, int] = {}
+    # Non-LTE sites by operator and a grid of `radius_m` squares, so that a cell is compared only
+    # with the sites whose first cell lies in its square or the eight around it.
+    by_square: dict[tuple, list[int]] = {}
     for k, (radio, mcc, net, _area, cell, *_rest) in enumerate(cells):
         if radio == "LTE":
             key = (mcc, net, cell >> 8)
@@ -167,13 +170,18 @@ def _group(cells, x, y, radius_m: float) -> list[list[int]]:
                 sites.append([])
             sites[by_enb[key]].append(k)
             continue
-        for members in sites:
-            first = members[0]
-            same_operator = cells[first][0] == radio and cells[first][1:3] == (mcc, net)
-            if same_operator and math.hypot(x[k] - x[first], y[k] - y[first]) <= radius_m:
-                members.append(k)
-                break
+        sx, sy = int(math.floor(x[k] / radius_m)), int(math.floor(y[k] / radius_m))
+        near = [
+            s
+            for dx in (-1, 0, 1)
+            for dy in (-1, 0, 1)
+            for s in by_square.get((radio, mcc, net, sx + dx, sy + dy), ())
+            if math.hypot(x[k] - x[sites[s][0]], y[k] - y[sites[s][0]]) <= radius_m
+        ]
+        if near:
+            sites[min(near)].append(k)  # the earliest such site, as a scan in file order would pick
         else:
+            by_square.setdefault((radio, mcc, net, sx, sy), []).append(len(sites))
             sites.append([k])
     return sites
 
@@ -184,8 +192,11 @@ def _write(out, cells, sites, x, y, frame: GeoFrame, a: CellAssumptions) -> None
     with atomic_path(out) as tmp, open(tmp, "w", encoding="utf-8", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(columns)
+        centre_x = np.array([np.mean(x[members]) for members in sites])
+        centre_y = np.array([np.mean(y[members]) for members in sites])
+        site_lat, site_lon = frame.to_latlon(centre_x, centre_y)
         for s, members in enumerate(sites):
-            lat, lon = frame.to_latlon(float(np.mean(x[members])), float(np.mean(y[members])))
+            lat, lon = site_lat[s], site_lon[s]
             ordered = sorted(members, key=lambda k: cells[k][4])
             for k_in_site, k in enumerate(ordered):
                 radio, mcc, net, area, cell, _lat, _lon, samples = cells[k]

@@ -182,12 +182,13 @@ def compute(
         scenario.area,
     )
     n, m = area.cells
-    check_allocation((n, m), _BYTES_PER_POINT + (4 * 19 if prop.shadow_fading else 0), "a radio map")
+    cells = network_cells(scenario)
+    n_sites = cells.site_xy_m.shape[0]
+    # The outputs, and with shadow fading one float32 field a site.
+    check_allocation((n, m), _BYTES_PER_POINT + (4 * n_sites if prop.shadow_fading else 0), "a radio map")
     x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
     y = area.origin_m[1] + (np.arange(m) + 0.5) * area.resolution_m
-    cells = network_cells(scenario)
     shifts = wrap_shifts(net.isd_m, net.wrap_around)
-    n_sites = cells.site_xy_m.shape[0]
     if prop.shadow_fading:
         sf = unit_fields(n_sites, (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed)
     else:

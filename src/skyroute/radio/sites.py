@@ -199,16 +199,19 @@ def read_sites(path: str | os.PathLike, frame: GeoFrame | None = None) -> Cells:
     site_of = [str(r["site"]).strip() for r in rows]
     if any(not s for s in site_of):
         raise ScenarioError(f"{p}: row {site_of.index('') + 2}: the site has no name.")
-    names = list(dict.fromkeys(site_of))
-    order = sorted(range(len(rows)), key=lambda k: names.index(site_of[k]))
+    rows_of: dict[str, list[int]] = {}
+    for k, name in enumerate(site_of):
+        rows_of.setdefault(name, []).append(k)
+    names = list(rows_of)
+    order = [k for name in names for k in rows_of[name]]
     site_xy = np.empty((len(names), 2))
     for s, name in enumerate(names):
-        members = [k for k in order if site_of[k] == name]
+        members = rows_of[name]
         pos = np.column_stack([x[members], y[members]])
         if np.ptp(pos, axis=0).max() > 1.0:
             raise ScenarioError(f"{p}: the cells of site {name!r} are more than 1 m apart; one site, one position.")
         site_xy[s] = pos[0]
-    counts = np.array([site_of.count(n) for n in names])
+    counts = np.array([len(rows_of[n]) for n in names])
     cell_names = [(rows[k].get("cell") or "").strip() or f"{site_of[k]}:{k}" for k in order]
     o = np.array(order)
     return Cells(
