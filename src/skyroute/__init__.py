@@ -18,6 +18,7 @@ from .metrics import Trajectory, evaluate
 from .planning import plan
 from .qmap import QualityMap
 from .tradeoffs import pareto
+from .volume import QualityVolume
 
 __all__ = [
     "__version__",
@@ -26,6 +27,7 @@ __all__ = [
     "InvalidMapError",
     "NoPathError",
     "QualityMap",
+    "QualityVolume",
     "ScenarioError",
     "SearchLimitError",
     "SkyrouteError",

@@ -69,6 +69,11 @@ class Trajectory:
         ``"pareto"`` for a point of the Pareto front.
     corner_cutting : bool
     speed_mps : float
+    climb_m, descent_m : float
+        Metres climbed and descended (a path through a volume; 0 in 2-D).
+    handovers : int or None
+        Changes of serving cell between consecutive states, where the map
+        knows the serving cells; `handover_rate_per_km` the same per km flown.
     """
 
     cells: np.ndarray
@@ -91,6 +96,10 @@ class Trajectory:
     corner_cutting: bool
     speed_mps: float
     extra: dict = field(default_factory=dict)
+    climb_m: float = 0.0
+    descent_m: float = 0.0
+    handovers: int | None = None
+    handover_rate_per_km: float | None = None
 
     @property
     def n_states(self) -> int:
@@ -98,8 +107,8 @@ class Trajectory:
         return int(self.cells.shape[0])
 
     def metrics(self) -> dict:
-        """The scalar metrics as a dict (``alpha = inf`` kept as ``math.inf``)."""
-        return {
+        """The scalar metrics (``alpha = inf`` kept as ``math.inf``; the 3-D and handover ones where they apply)."""
+        out: dict[str, float | int | None] = {
             "length_m": self.length_m,
             "qor_pct": self.qor_pct,
             "max_qod": self.max_qod,
@@ -110,6 +119,11 @@ class Trajectory:
             "cost": self.cost,
             "expanded": self.expanded,
         }
+        if self.cells.shape[1] == 3:
+            out["climb_m"], out["descent_m"] = self.climb_m, self.descent_m
+        if self.handovers is not None:
+            out["handovers"], out["handover_rate_per_km"] = self.handovers, self.handover_rate_per_km
+        return out
 
     def to_dict(self) -> dict:
         """A JSON-ready description: inputs, metrics and the path itself."""
@@ -284,5 +298,45 @@ def build_trajectory(qm, path, *, speed_mps, alpha, cost, expanded, algorithm, m
         corner_cutting=bool(corner_cutting),
         speed_mps=float(speed_mps),
         extra=dict(extra or {}),
+        **m,
+    )
+
+
+def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algorithm, corner_cutting, extra=None):
+    """Assemble a :class:`Trajectory` for a path of cells ``(i, j, k)`` through a :class:`~skyroute.QualityVolume`.
+
+    Steps are the Euclidean distances between cell centres (the layers'
+    altitudes for z); outage follows the half-step rule along them.
+    """
+    i, j, k = path[:, 0], path[:, 1], path[:, 2]
+    x0, y0 = qv.origin_m
+    z = qv.altitudes_m[k]
+    waypoints = np.column_stack([x0 + (i + 0.5) * qv.resolution_m, y0 + (j + 0.5) * qv.resolution_m, z])
+    d = np.diff(waypoints, axis=0)
+    step_m = np.sqrt((d**2).sum(axis=1))
+    m = path_metrics(qv.outage[i, j, k], step_m, speed_mps)
+    dz = np.diff(z)
+    handovers = rate = None
+    if qv.serving_cell is not None:
+        s = qv.serving_cell[i, j, k]
+        handovers = int(((s[1:] != s[:-1]) & (s[1:] >= 0) & (s[:-1] >= 0)).sum())
+        rate = handovers / (m["length_m"] / 1000.0) if m["length_m"] > 0 else 0.0
+    return Trajectory(
+        cells=path,
+        waypoints_m=waypoints,
+        cost=float(cost),
+        expanded=int(expanded),
+        source=tuple(int(v) for v in path[0]),  # type: ignore[arg-type]
+        destination=tuple(int(v) for v in path[-1]),  # type: ignore[arg-type]
+        alpha=float(alpha),
+        algorithm=algorithm,
+        model="additive",
+        corner_cutting=bool(corner_cutting),
+        speed_mps=float(speed_mps),
+        extra=dict(extra or {}),
+        climb_m=float(dz[dz > 0].sum()),
+        descent_m=float(-dz[dz < 0].sum()),
+        handovers=handovers,
+        handover_rate_per_km=rate,
         **m,
     )

@@ -6,12 +6,13 @@ from .errors import InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
 from .search import SearchBudget, grid_path, parse_alpha
+from .volume import QualityVolume
 
 __all__ = ["plan"]
 
 
 def plan(
-    qm: QualityMap,
+    qm: QualityMap | QualityVolume,
     source,
     destination,
     *,
@@ -26,6 +27,12 @@ def plan(
     max_outage_m: float | None = None,
     max_qor_pct: float | None = None,
     budget: SearchBudget | None = None,
+    climb_cost: float = 0.0,
+    descent_cost: float = 0.0,
+    handover_cost: float = 0.0,
+    vertical: str = "any",
+    min_altitude_m: float | None = None,
+    max_altitude_m: float | None = None,
 ) -> Trajectory:
     """Plan a flight from `source` to `destination`; with a ``max_*`` bound, the shortest flight that meets it.
 
@@ -69,6 +76,14 @@ def plan(
         Memory limit, deadline and progress of the label searches that a
         ``max_*`` bound runs. The grid searches need no budget: their memory
         is a fixed number of bytes a cell, checked before they start.
+    climb_cost, descent_cost, handover_cost : float, optional
+        On a :class:`~skyroute.QualityVolume` (cells ``(i, j, k)``): metres of
+        cost per metre climbed or descended, and per change of serving cell
+        (which needs the volume's serving cells). Default 0.
+    vertical : {"any", "column"}, optional
+        On a volume: the 26 moves, or straight climbs and descents only.
+    min_altitude_m, max_altitude_m : float, optional
+        On a volume: the layers a path may use.
 
     Returns
     -------
@@ -109,6 +124,9 @@ def plan(
     if any(v is not None for v in bounds.values()):
         from .tradeoffs import constrained_plan
 
+        if isinstance(qm, QualityVolume):
+            raise InvalidInputError("the max_* bounds apply to a QualityMap; a volume is planned by its costs.")
+
         if parse_alpha(alpha) != 1.0:
             raise InvalidInputError(
                 "with an outage bound the plan is the shortest path that meets it; "
@@ -119,6 +137,21 @@ def plan(
         )
     alpha = parse_alpha(alpha)
     speed = check_speed(speed_mps)
+    if isinstance(qm, QualityVolume):
+        return _plan_volume(
+            qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, corner_cutting=corner_cutting,
+            speed=speed, climb_cost=climb_cost, descent_cost=descent_cost, handover_cost=handover_cost,
+            vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
+        )  # fmt: skip
+    volume_only = {"climb_cost": climb_cost, "descent_cost": descent_cost, "handover_cost": handover_cost}
+    if (
+        any(v != 0.0 for v in volume_only.values())
+        or vertical != "any"
+        or (min_altitude_m, max_altitude_m) != (None, None)
+    ):
+        raise InvalidInputError(
+            "climb, descent and handover costs, vertical and the altitude limits apply to a QualityVolume, not a map."
+        )
     result = grid_path(
         qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, corner_cutting=corner_cutting
     )
@@ -133,4 +166,26 @@ def plan(
         model=model,
         corner_cutting=corner_cutting,
         extra={"heap_bytes": result.heap_bytes, "work_bytes": result.work_bytes},
+    )
+
+
+def _plan_volume(qv: QualityVolume, source, destination, *, alpha, algorithm, model, corner_cutting, speed, **costs):
+    from .metrics import build_volume_trajectory
+    from .search.volume import volume_path
+
+    if model != "additive":
+        raise InvalidInputError("a volume is planned with the additive model; the paper's model is 2-D only.")
+    result = volume_path(
+        qv, source, destination, alpha=alpha, algorithm=algorithm, corner_cutting=corner_cutting, **costs
+    )
+    return build_volume_trajectory(
+        qv,
+        result.cells,
+        speed_mps=speed,
+        alpha=alpha,
+        cost=result.cost,
+        expanded=result.expanded,
+        algorithm=algorithm,
+        corner_cutting=corner_cutting,
+        extra={"work_bytes": result.work_bytes},
     )

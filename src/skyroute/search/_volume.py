@@ -1,0 +1,146 @@
+"""Compiled search over a quality volume: K layers of one grid, 26 (or 10) moves.
+
+The volume is padded with one wall cell on every side and flattened as
+``node = (k * (N + 2) + i) * (M + 2) + j`` (padded indices), so that every
+move is a fixed offset. The additive cost of a step u -> v is (``docs/planning.md``)
+
+    l (w(u) + w(v)) / 2 + climb max(dz, 0) + descent max(-dz, 0) + handover [s(u) != s(v)]
+
+with l the Euclidean distance between the cell centres, w the cell's cost
+per metre (1 served, alpha in outage, or ``1 + (alpha - 1) p`` for an outage
+probability p), dz the altitude change and s the serving cell (-1 unknown,
+never a handover).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import _queue as q
+
+WALL = np.uint8(2)
+FOUND = 1
+EXHAUSTED = 2
+
+
+def moves(vertical: str) -> np.ndarray:
+    """Moves ``(dk, di, dj)``: the 8 in-layer ones, then straight up and down, then (``"any"``) the 16 others."""
+    flat = [(0, di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
+    column = [(1, 0, 0), (-1, 0, 0)]
+    slanted = [(dk, di, dj) for dk in (1, -1) for di, dj in ((m[1], m[2]) for m in flat)]
+    return np.array(flat + column + (slanted if vertical == "any" else []), dtype=np.int64)
+
+
+@njit(cache=True, inline="always")
+def _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
+    """An in-layer diagonal component next to a wall, when corners may not be cut (in both layers)."""
+    if corner_cutting or di == 0 or dj == 0:
+        return False
+    for layer in (0, dk):
+        base = u + layer * sk
+        if cls[base + di * si] == WALL or cls[base + dj] == WALL:
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def volume_search(
+    cls, weight, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, astar, corner_cutting, g,
+    parent,
+):  # fmt: skip
+    """Dijkstra, or A* with the admissible 3-D heuristic, from `src` to `dst`.
+
+    `shape` = (K + 2, N + 2, M + 2) padded; `altitude[k]` of padded layer k;
+    `g` (inf) receives the costs, `parent` the move index into each closed
+    node. The heuristic is the straight-line distance plus the climb or
+    descent cost of the net altitude change: each is a lower bound of its
+    part of the cost and never falls by more than a step costs, so A* stays
+    exact. Returns (status, nodes expanded).
+    """
+    sk = shape[1] * shape[2]
+    si = shape[2]
+    kd = dst // sk
+    id_ = (dst % sk) // si
+    jd = dst % si
+    n_moves = moves.shape[0]
+    offsets = np.empty(n_moves, dtype=np.int64)
+    for m in range(n_moves):
+        offsets[m] = moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
+    closed = np.zeros(cls.size, dtype=np.bool_)
+    hk = np.empty(4096)
+    hg = np.empty(4096)
+    hs = np.empty(4096, dtype=np.int64)
+    g[src] = 0.0
+    hk[0], hg[0], hs[0] = 0.0, 0.0, src
+    size, seq, expanded = 1, 1, 0
+    while size > 0:
+        u = hs[0] & q.NODE_MASK
+        size -= 1
+        if size > 0:
+            q.heap_pop_root(hk, hg, hs, size)
+        if closed[u]:
+            continue
+        closed[u] = True
+        expanded += 1
+        if u == dst:
+            return FOUND, expanded
+        ku = u // sk
+        iu = (u % sk) // si
+        ju = u % si
+        for m in range(n_moves):
+            v = u + offsets[m]
+            if cls[v] == WALL or closed[v]:
+                continue
+            dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
+            if _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
+                continue
+            dz = altitude[ku + dk] - altitude[ku]
+            step = math.sqrt((di * di + dj * dj) * res * res + dz * dz)
+            cost = 0.5 * step * (weight[u] + weight[v])
+            if dz > 0.0:
+                cost += climb * dz
+            elif dz < 0.0:
+                cost -= descent * dz
+            if serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
+                cost += handover
+            nd = g[u] + cost
+            if nd < g[v]:
+                g[v] = nd
+                parent[v] = m
+                h = 0.0
+                if astar:
+                    ex = (iu + di - id_) * res
+                    ey = (ju + dj - jd) * res
+                    ez = altitude[kd] - altitude[ku + dk]
+                    h = math.sqrt(ex * ex + ey * ey + ez * ez)
+                    h += climb * ez if ez > 0.0 else -descent * ez
+                if size + 1 > hk.size:
+                    hk, hg, hs = q.grown(hk, 2 * hk.size), q.grown(hg, 2 * hg.size), q.grown(hs, 2 * hs.size)
+                q.heap_push(hk, hg, hs, size, nd + h, nd, (seq << 32) | v)
+                size += 1
+                seq += 1
+    return EXHAUSTED, expanded
+
+
+@njit(cache=True)
+def trace_back(parent, moves, shape, src, dst):
+    """Padded nodes of the path from `src` to `dst` along the `parent` moves."""
+    sk = shape[1] * shape[2]
+    si = shape[2]
+    n = 1
+    v = dst
+    while v != src:
+        m = parent[v]
+        v -= moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
+        n += 1
+    out = np.empty(n, dtype=np.int64)
+    v = dst
+    for k in range(n - 1, -1, -1):
+        out[k] = v
+        if k > 0:
+            m = parent[v]
+            v -= moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
+    return out

@@ -1,0 +1,277 @@
+"""The quality volume: K layers at ascending altitudes over one N x M grid.
+
+Cell ``(i, j, k)`` is cell ``(i, j)`` of the grid (``docs/planning.md``) at
+altitude ``altitudes_m[k]``. Each cell has a cost per metre flown
+(``weight``: 1 served, alpha in outage; see :mod:`skyroute.search._volume`),
+and where known its SINR and serving cell. A :class:`~skyroute.QualityMap`
+is the one-layer case (:meth:`QualityVolume.from_map`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import zipfile
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._atomic import atomic_path
+from ._memory import check_allocation
+from .errors import InvalidMapError
+from .geo import GeoFrame
+from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution
+
+__all__ = ["QualityVolume"]
+
+_FORMAT = "skyroute-quality-volume-1"
+
+
+def _check_altitudes(altitudes_m, k: int) -> np.ndarray:
+    try:
+        alt = np.array(altitudes_m, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise InvalidMapError(f"altitudes_m must be numbers of metres, got {altitudes_m!r}.") from None
+    if alt.size != k:
+        raise InvalidMapError(f"the volume has {k} layers but {alt.size} altitudes.")
+    if not np.isfinite(alt).all():
+        raise InvalidMapError("the altitudes must be finite numbers of metres.")
+    if alt.size > 1 and not (np.diff(alt) > 0).all():
+        raise InvalidMapError(f"the altitudes must ascend strictly, got {alt.tolist()}.")
+    return alt
+
+
+def _check_volume(array: np.ndarray, what: str) -> None:
+    if array.ndim != 3 or 0 in array.shape:
+        raise InvalidMapError(f"{what} must be a non-empty N x M x K array, got shape {array.shape}.")
+
+
+@dataclass(frozen=True, eq=False)
+class QualityVolume:
+    """An N x M x K volume of served and outage cells at `altitudes_m`.
+
+    Build one with :meth:`from_outage`, :meth:`from_sinr`,
+    :meth:`from_radio_maps`, :meth:`from_map` or :meth:`load`.
+
+    Attributes
+    ----------
+    outage : ndarray of bool, shape (N, M, K)
+    altitudes_m : ndarray of float, shape (K,)
+        Ascending layer altitudes, metres.
+    resolution_m : float
+    origin_m : tuple of float
+    sinr_db : ndarray or None
+        SINR of each cell, dB, where the volume came from one.
+    serving_cell : ndarray of int or None
+        The serving cell of each cell (-1 unknown), where known.
+    threshold_db : float or None
+    frame : GeoFrame or None
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> qv = QualityVolume.from_outage(np.zeros((4, 3, 2), bool), 10.0, [60.0, 120.0])
+    >>> qv.shape, qv.layer(1).shape
+    ((4, 3, 2), (4, 3))
+    """
+
+    outage: np.ndarray
+    altitudes_m: np.ndarray
+    resolution_m: float = 10.0
+    origin_m: tuple[float, float] = (0.0, 0.0)
+    sinr_db: np.ndarray | None = None
+    serving_cell: np.ndarray | None = None
+    threshold_db: float | None = None
+    frame: GeoFrame | None = None
+    metadata: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_outage(
+        cls, mask, resolution_m: float = 10.0, altitudes_m=(0.0,), origin_m=(0.0, 0.0), *, serving_cell=None,
+        frame: GeoFrame | None = None,
+    ) -> QualityVolume:  # fmt: skip
+        """Wrap a boolean N x M x K outage mask."""
+        array = np.asarray(mask)
+        if array.dtype != bool:
+            if not np.issubdtype(array.dtype, np.number) or not np.isfinite(array).all():
+                raise InvalidMapError("the outage mask must be a boolean or finite numeric N x M x K array.")
+            array = array != 0
+        _check_volume(array, "the outage mask")
+        return cls(
+            outage=np.array(array, dtype=bool),
+            altitudes_m=_check_altitudes(altitudes_m, array.shape[2]),
+            resolution_m=_check_resolution(resolution_m),
+            origin_m=_check_origin(origin_m),
+            serving_cell=_check_serving(serving_cell, array.shape),
+            frame=frame,
+        )
+
+    @classmethod
+    def from_sinr(
+        cls, sinr_db, resolution_m: float = 10.0, altitudes_m=(0.0,), threshold_db: float = DEFAULT_THRESHOLD_DB,
+        origin_m=(0.0, 0.0), *, serving_cell=None, frame: GeoFrame | None = None, metadata: dict | None = None,
+    ) -> QualityVolume:  # fmt: skip
+        """Threshold an N x M x K SINR volume in dB: outage where ``sinr_db < threshold_db``."""
+        try:
+            sinr = np.array(sinr_db, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidMapError("the SINR volume must be a numeric N x M x K array.") from None
+        _check_volume(sinr, "the SINR volume")
+        if not np.isfinite(sinr).all():
+            raise InvalidMapError(f"the SINR volume has {int((~np.isfinite(sinr)).sum())} NaN or infinite values.")
+        threshold = float(threshold_db)
+        if not math.isfinite(threshold):
+            raise InvalidMapError(f"threshold_db must be finite, got {threshold_db!r}.")
+        return cls(
+            outage=sinr < threshold,
+            altitudes_m=_check_altitudes(altitudes_m, sinr.shape[2]),
+            resolution_m=_check_resolution(resolution_m),
+            origin_m=_check_origin(origin_m),
+            sinr_db=sinr,
+            serving_cell=_check_serving(serving_cell, sinr.shape),
+            threshold_db=threshold,
+            frame=frame,
+            metadata=dict(metadata or {}),
+        )
+
+    @classmethod
+    def from_radio_maps(cls, maps, threshold_db: float | None = None) -> QualityVolume:
+        """Stack :class:`~skyroute.radio.RadioMap` s of one area at several heights (any order)."""
+        maps = sorted(maps, key=lambda r: r.height_m)
+        if not maps:
+            raise InvalidMapError("a volume needs at least one radio map.")
+        first = maps[0]
+        for r in maps[1:]:
+            if r.sinr_db.shape != first.sinr_db.shape or r.origin_m != first.origin_m:
+                raise InvalidMapError("the radio maps of a volume must cover one area on one grid.")
+        t = first.scenario.quality.threshold_db if threshold_db is None else threshold_db
+        return cls.from_sinr(
+            np.stack([r.sinr_db for r in maps], axis=2),
+            first.resolution_m,
+            [r.height_m for r in maps],
+            t,
+            first.origin_m,
+            serving_cell=np.stack([r.serving_cell for r in maps], axis=2),
+            frame=first.scenario.area.frame,
+            metadata={"scenario": first.scenario.to_dict()},
+        )
+
+    @classmethod
+    def from_map(cls, qm: QualityMap, altitude_m: float = 0.0) -> QualityVolume:
+        """The one-layer volume of a quality map."""
+        return cls(
+            outage=qm.outage[:, :, None].copy(),
+            altitudes_m=np.array([float(altitude_m)]),
+            resolution_m=qm.resolution_m,
+            origin_m=qm.origin_m,
+            sinr_db=None if qm.sinr_db is None else qm.sinr_db[:, :, None].copy(),
+            threshold_db=qm.threshold_db,
+            frame=qm.frame,
+        )
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return self.outage.shape
+
+    def layer(self, k: int) -> QualityMap:
+        """Layer `k` as a :class:`~skyroute.QualityMap`."""
+        meta = {"height_m": float(self.altitudes_m[k])}
+        if self.sinr_db is not None:
+            assert self.threshold_db is not None
+            return QualityMap.from_sinr(
+                self.sinr_db[:, :, k], self.resolution_m, self.threshold_db, self.origin_m, meta, self.frame
+            )
+        return QualityMap.from_outage(self.outage[:, :, k], self.resolution_m, self.origin_m, meta, self.frame)
+
+    def check_cell(self, cell, name: str = "cell") -> tuple[int, int, int]:
+        """Return `cell` as three ints inside the volume, or raise naming it."""
+        from .errors import InvalidInputError
+
+        try:
+            i, j, k = (int(v) for v in cell)
+            if any(float(v) != int(v) for v in cell):
+                raise ValueError
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"the {name} must be a cell (i, j, k) of three integers, got {cell!r}.") from None
+        n, m, nk = self.shape
+        if not (0 <= i < n and 0 <= j < m):
+            raise InvalidInputError(
+                f"the {name} ({i}, {j}, {k}) is outside the grid, whose cells are (0..{n - 1}, 0..{m - 1})."
+            )
+        if not 0 <= k < nk:
+            raise InvalidInputError(f"the {name}'s layer {k} is outside the volume, whose layers are 0..{nk - 1}.")
+        return i, j, k
+
+    def cell_of(self, x_m: float, y_m: float, altitude_m: float) -> tuple[int, int, int]:
+        """The cell holding ``(x_m, y_m)`` at the layer whose altitude is `altitude_m` (to 1 mm)."""
+        from .errors import InvalidInputError
+
+        i, j = QualityMap.from_outage(self.outage[:, :, 0], self.resolution_m, self.origin_m).cell_of(x_m, y_m)
+        near = np.flatnonzero(np.abs(self.altitudes_m - float(altitude_m)) < 1e-3)
+        if near.size == 0:
+            raise InvalidInputError(
+                f"no layer at {altitude_m:g} m; the layers are at {', '.join(f'{a:g}' for a in self.altitudes_m)} m."
+            )
+        return i, j, int(near[0])
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write an ``.npz`` with every array and the metadata."""
+        arrays: dict[str, Any] = {
+            "format": np.array(_FORMAT),
+            "outage": self.outage,
+            "altitudes_m": self.altitudes_m,
+            "resolution_m": np.array(self.resolution_m),
+            "origin_m": np.array(self.origin_m),
+            "metadata": np.array(json.dumps(self.metadata, default=str)),
+        }
+        if self.sinr_db is not None:
+            arrays["sinr_db"] = self.sinr_db
+            arrays["threshold_db"] = np.array(self.threshold_db)
+        if self.serving_cell is not None:
+            arrays["serving_cell"] = self.serving_cell
+        if self.frame is not None:
+            arrays["frame"] = np.array(json.dumps(self.frame.to_dict()))
+        with atomic_path(path) as tmp, open(tmp, "wb") as f:
+            np.savez_compressed(f, **arrays)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> QualityVolume:
+        """Read a volume written by :meth:`save` (``skyroute map --heights``)."""
+        p = Path(path)
+        if not p.is_file():
+            raise InvalidMapError(f"{p}: no such volume file.")
+        try:
+            with np.load(p, allow_pickle=False) as data:
+                unpacked = sum(info.file_size for info in data.zip.infolist())
+                check_allocation((unpacked,), 1.0, f"{p}: the arrays")
+                if str(data["format"]) != _FORMAT:
+                    raise InvalidMapError(f"{p}: not a skyroute volume.")
+                frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in data.files else None
+                serving = data["serving_cell"] if "serving_cell" in data.files else None
+                res, altitudes = float(data["resolution_m"]), data["altitudes_m"]
+                origin = tuple(float(v) for v in data["origin_m"])
+                if "sinr_db" in data.files:
+                    meta = json.loads(str(data["metadata"]))
+                    threshold = float(data["threshold_db"])
+                    return cls.from_sinr(
+                        data["sinr_db"], res, altitudes, threshold, origin, serving_cell=serving, frame=frame,
+                        metadata=meta,
+                    )  # fmt: skip
+                return cls.from_outage(data["outage"], res, altitudes, origin, serving_cell=serving, frame=frame)
+        except InvalidMapError as err:
+            raise InvalidMapError(str(err) if str(p) in str(err) else f"{p}: {err}") from None
+        except (ValueError, KeyError, OSError, EOFError, TypeError, zipfile.BadZipFile, zlib.error):
+            raise InvalidMapError(f"{p}: not a readable volume (damaged, truncated or of another kind).") from None
+
+
+def _check_serving(serving, shape) -> np.ndarray | None:
+    if serving is None:
+        return None
+    s = np.asarray(serving)
+    if s.shape != tuple(shape) or not np.issubdtype(s.dtype, np.integer):
+        raise InvalidMapError(f"the serving cells must be integers of the volume's shape {tuple(shape)}.")
+    return s.astype(np.int32)

@@ -1,0 +1,187 @@
+"""Planning through a quality volume: against scipy's Dijkstra on a graph built here from the definition."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+import skyroute
+from skyroute import InvalidInputError, InvalidMapError, NoPathError, QualityMap, QualityVolume
+
+
+def _moves(vertical):
+    flat = [(di, dj, 0) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
+    up_down = [(0, 0, 1), (0, 0, -1)]
+    slanted = [(di, dj, dk) for dk in (1, -1) for di, dj, _ in flat]
+    return flat + up_down + (slanted if vertical == "any" else [])
+
+
+def reference_cost(outage, serving, altitudes, res, src, dst, alpha, climb, descent, handover, vertical, cc):
+    """The least cost by the definition of docs/planning.md, through scipy's Dijkstra on an explicit graph."""
+    n, m, nk = outage.shape
+    blocked = outage if math.isinf(alpha) else np.zeros_like(outage)
+    weight = np.where(outage, 1.0 if math.isinf(alpha) else alpha, 1.0)
+    index = np.arange(n * m * nk).reshape(n, m, nk)
+    rows, cols, costs = [], [], []
+    for i in range(n):
+        for j in range(m):
+            for k in range(nk):
+                if blocked[i, j, k]:
+                    continue
+                for di, dj, dk in _moves(vertical):
+                    a, b, c = i + di, j + dj, k + dk
+                    if not (0 <= a < n and 0 <= b < m and 0 <= c < nk) or blocked[a, b, c]:
+                        continue
+                    if not cc and di and dj:
+                        corners = [(i + di, j, k), (i, j + dj, k), (i + di, j, c), (i, j + dj, c)]
+                        if any(blocked[x] for x in corners):
+                            continue
+                    dz = altitudes[c] - altitudes[k]
+                    step = math.sqrt((di * di + dj * dj) * res * res + dz * dz)
+                    cost = step * (weight[i, j, k] + weight[a, b, c]) / 2
+                    cost += climb * max(dz, 0.0) + descent * max(-dz, 0.0)
+                    if serving is not None and serving[i, j, k] != serving[a, b, c]:
+                        cost += handover
+                    rows.append(index[i, j, k])
+                    cols.append(index[a, b, c])
+                    costs.append(cost + 1e-300)  # scipy drops explicit zeros; costs here are > 0 anyway
+    graph = csr_matrix((costs, (rows, cols)), shape=(index.size, index.size))
+    return float(dijkstra(graph, indices=index[src])[index[dst]])
+
+
+@st.composite
+def volume_case(draw):
+    n, m, nk = draw(st.integers(1, 10)), draw(st.integers(1, 10)), draw(st.integers(1, 4))
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    outage = rng.random((n, m, nk)) < draw(st.floats(0.0, 0.6))
+    altitudes = np.cumsum(rng.uniform(5.0, 80.0, nk)) + 30.0
+    serving = rng.integers(0, 4, (n, m, nk)) if draw(st.booleans()) else None
+    src = tuple(int(rng.integers(0, s)) for s in (n, m, nk))
+    dst = tuple(int(rng.integers(0, s)) for s in (n, m, nk))
+    alpha = draw(st.sampled_from([1.0, 1.7, 4.0, math.inf]))
+    costs = [draw(st.sampled_from([0.0, 0.4, 2.5])) for _ in range(3)]
+    return (
+        outage,
+        serving,
+        altitudes,
+        src,
+        dst,
+        alpha,
+        costs,
+        draw(st.sampled_from(["any", "column"])),
+        draw(st.booleans()),
+    )
+
+
+def _recount(qv, t, speed=10.0):
+    c = t.cells
+    z = qv.altitudes_m[c[:, 2]]
+    xy = (c[:, :2] + 0.5) * qv.resolution_m
+    step = np.sqrt((np.diff(xy, axis=0) ** 2).sum(1) + np.diff(z) ** 2)
+    out = qv.outage[c[:, 0], c[:, 1], c[:, 2]]
+    outage_m = float((0.5 * step * (out[:-1].astype(float) + out[1:])).sum())
+    climb = float(np.clip(np.diff(z), 0, None).sum())
+    descent = float(np.clip(-np.diff(z), 0, None).sum())
+    moves_ok = bool((np.abs(np.diff(c, axis=0)).max(axis=1, initial=1) == 1).all()) if len(c) > 1 else True
+    return float(step.sum()), outage_m, climb, descent, moves_ok
+
+
+@settings(max_examples=150, deadline=None)
+@given(volume_case())
+def test_dijkstra_and_astar_equal_scipy_on_the_explicit_graph(case):
+    outage, serving, altitudes, src, dst, alpha, (climb, descent, handover), vertical, cc = case
+    if serving is None:
+        handover = 0.0
+    qv = QualityVolume.from_outage(outage, 10.0, altitudes, serving_cell=serving)
+    ref = reference_cost(outage, serving, altitudes, 10.0, src, dst, alpha, climb, descent, handover, vertical, cc)
+    kwargs = dict(alpha=alpha, climb_cost=climb, descent_cost=descent, handover_cost=handover, vertical=vertical,
+                  corner_cutting=cc)  # fmt: skip
+    for algorithm in ("dijkstra", "astar"):
+        if math.isinf(ref) or (math.isinf(alpha) and (outage[src] or outage[dst])):
+            with pytest.raises(NoPathError):
+                skyroute.plan(qv, src, dst, algorithm=algorithm, **kwargs)
+            continue
+        t = skyroute.plan(qv, src, dst, algorithm=algorithm, **kwargs)
+        assert t.cost == pytest.approx(ref, rel=1e-9, abs=1e-9)
+        length, outage_m, climb_m, descent_m, moves_ok = _recount(qv, t)
+        assert moves_ok and tuple(t.cells[0]) == src and tuple(t.cells[-1]) == dst
+        assert t.length_m == pytest.approx(length) and t.outage_m == pytest.approx(outage_m, abs=1e-9)
+        assert (t.climb_m, t.descent_m) == (pytest.approx(climb_m), pytest.approx(descent_m))
+        if vertical == "column":
+            assert all(d[2] == 0 or (d[0] == 0 and d[1] == 0) for d in np.diff(t.cells, axis=0))
+        if serving is not None:
+            s = serving[t.cells[:, 0], t.cells[:, 1], t.cells[:, 2]]
+            assert t.handovers == int((s[1:] != s[:-1]).sum())
+        model = length + (alpha - 1) * outage_m if not math.isinf(alpha) else length
+        model += climb * climb_m + descent * descent_m + (handover * t.handovers if serving is not None else 0.0)
+        assert t.cost == pytest.approx(model, rel=1e-9, abs=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(2, 12), st.integers(2, 12), st.integers(0, 2**31), st.sampled_from([1.0, 2.0, math.inf]))
+def test_a_one_layer_volume_plans_as_the_map(n, m, seed, alpha):
+    mask = np.random.default_rng(seed).random((n, m)) < 0.3
+    mask[0, 0] = mask[-1, -1] = False
+    qm = QualityMap.from_outage(mask, 10.0)
+    qv = QualityVolume.from_map(qm, 120.0)
+    try:
+        flat = skyroute.plan(qm, (0, 0), (n - 1, m - 1), alpha=alpha)
+    except NoPathError:
+        with pytest.raises(NoPathError):
+            skyroute.plan(qv, (0, 0, 0), (n - 1, m - 1, 0), alpha=alpha)
+        return
+    deep = skyroute.plan(qv, (0, 0, 0), (n - 1, m - 1, 0), alpha=alpha)
+    # Equal costs, not necessarily the same path: ties may break apart (alpha = 1 ties every outage split).
+    assert deep.cost == pytest.approx(flat.cost, rel=1e-12) and deep.climb_m == 0.0 and deep.cells.shape[1] == 3
+
+
+def test_a_climb_over_a_hole_when_it_pays():
+    mask = np.zeros((9, 3, 2), bool)
+    mask[3:6, :, 0] = True  # a hole across the low layer only
+    qv = QualityVolume.from_outage(mask, 10.0, [60.0, 120.0])
+    low = skyroute.plan(qv, (0, 1, 0), (8, 1, 0), alpha=10.0, climb_cost=0.0)
+    assert low.climb_m == 60.0 and low.descent_m == 60.0 and low.outage_m == 0.0
+    stay = skyroute.plan(qv, (0, 1, 0), (8, 1, 0), alpha=10.0, climb_cost=100.0)
+    assert stay.climb_m == 0.0 and stay.outage_m > 0
+
+
+def test_volume_files_round_trip(tmp_path):
+    rng = np.random.default_rng(1)
+    qv = QualityVolume.from_sinr(
+        rng.normal(0, 5, (5, 4, 3)), 10.0, [60, 90, 150], serving_cell=rng.integers(0, 9, (5, 4, 3))
+    )
+    qv.save(tmp_path / "v.npz")
+    back = QualityVolume.load(tmp_path / "v.npz")
+    assert np.array_equal(back.sinr_db, qv.sinr_db) and np.array_equal(back.serving_cell, qv.serving_cell)
+    assert np.array_equal(back.altitudes_m, qv.altitudes_m) and back.threshold_db == qv.threshold_db
+    (tmp_path / "bad.npz").write_bytes(b"PK\x03\x04junk")
+    with pytest.raises(InvalidMapError, match="not a readable volume"):
+        QualityVolume.load(tmp_path / "bad.npz")
+
+
+@pytest.mark.parametrize(
+    ("make", "error", "message"),
+    [
+        (lambda: QualityVolume.from_outage(np.zeros((2, 2, 2), bool), 10.0, [100, 50]), InvalidMapError,
+         "must ascend strictly"),
+        (lambda: QualityVolume.from_outage(np.zeros((2, 2, 2), bool), 10.0, [50]), InvalidMapError, "2 layers but 1"),
+        (lambda: QualityVolume.from_sinr(np.full((2, 2, 1), np.nan), 10.0, [50]), InvalidMapError, "NaN"),
+        (lambda: skyroute.plan(QualityVolume.from_outage(np.zeros((2, 2, 2), bool), 10.0, [50, 80]), (0, 0, 2),
+                               (1, 1, 0)), InvalidInputError, "layer 2 is outside the volume"),
+        (lambda: skyroute.plan(QualityVolume.from_outage(np.zeros((2, 2, 2), bool), 10.0, [50, 80]), (0, 0, 0),
+                               (1, 1, 0), handover_cost=5), InvalidInputError, "needs the serving cells"),
+        (lambda: skyroute.plan(QualityVolume.from_outage(np.zeros((2, 2, 2), bool), 10.0, [50, 80]), (0, 0, 0),
+                               (1, 1, 0), climb_cost=-1), InvalidInputError, "climb_cost must be a finite number >= 0"),
+        (lambda: skyroute.plan(QualityVolume.from_outage(np.zeros((2, 2, 2), bool), 10.0, [50, 80]), (0, 0, 0),
+                               (1, 1, 1), max_altitude_m=60), InvalidInputError, "outside the allowed altitudes"),
+        (lambda: skyroute.plan(QualityMap.from_outage(np.zeros((2, 2), bool)), (0, 0), (1, 1), climb_cost=1),
+         InvalidInputError, "apply to a QualityVolume"),
+    ],
+)  # fmt: skip
+def test_bad_volume_input_is_one_sentence(make, error, message):
+    with pytest.raises(error, match=message):
+        make()
