@@ -21,7 +21,9 @@ from numba import njit
 
 from . import _queue as q
 
+OPEN = np.uint8(0)
 WALL = np.uint8(2)
+CLOSED = np.uint8(3)  # set by the search on the nodes it closes
 FOUND = 1
 EXHAUSTED = 2
 
@@ -54,11 +56,13 @@ def volume_search(
     """Dijkstra, or A* with the admissible 3-D heuristic, from `src` to `dst`.
 
     `shape` = (K + 2, N + 2, M + 2) padded; `altitude[k]` of padded layer k;
-    `g` (inf) receives the costs, `parent` the move index into each closed
-    node. The heuristic is the straight-line distance plus the climb or
-    descent cost of the net altitude change: each is a lower bound of its
-    part of the cost and never falls by more than a step costs, so A* stays
-    exact. Returns (status, nodes expanded).
+    `cls` is OPEN or WALL (the search marks the nodes it closes CLOSED);
+    `serving` has one entry per node, or one (no handovers counted); `g`
+    (inf) receives the costs, `parent` the move index into each closed node.
+    The heuristic is the straight-line distance plus the climb or descent
+    cost of the net altitude change: each is a lower bound of its part of the
+    cost and never falls by more than a step costs, so A* stays exact.
+    Returns (status, nodes expanded).
     """
     sk = shape[1] * shape[2]
     si = shape[2]
@@ -69,7 +73,16 @@ def volume_search(
     offsets = np.empty(n_moves, dtype=np.int64)
     for m in range(n_moves):
         offsets[m] = moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
-    closed = np.zeros(cls.size, dtype=np.bool_)
+    # A step's length and its climb or descent cost depend on its layer and move only.
+    n_layers = shape[0]
+    step_m = np.zeros((n_layers, n_moves))
+    vertical_cost = np.zeros((n_layers, n_moves))
+    for k in range(1, n_layers - 1):
+        for m in range(n_moves):
+            dz = altitude[k + moves[m, 0]] - altitude[k]
+            step_m[k, m] = math.sqrt((moves[m, 1] ** 2 + moves[m, 2] ** 2) * res * res + dz * dz)
+            vertical_cost[k, m] = climb * dz if dz > 0.0 else -descent * dz
+    has_serving = serving.size == cls.size
     hk = np.empty(4096)
     hg = np.empty(4096)
     hs = np.empty(4096, dtype=np.int64)
@@ -81,9 +94,9 @@ def volume_search(
         size -= 1
         if size > 0:
             q.heap_pop_root(hk, hg, hs, size)
-        if closed[u]:
+        if cls[u] == CLOSED:
             continue
-        closed[u] = True
+        cls[u] = CLOSED
         expanded += 1
         if u == dst:
             return FOUND, expanded
@@ -92,19 +105,13 @@ def volume_search(
         ju = u % si
         for m in range(n_moves):
             v = u + offsets[m]
-            if cls[v] == WALL or closed[v]:
+            if cls[v] != OPEN:
                 continue
             dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
             if _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
                 continue
-            dz = altitude[ku + dk] - altitude[ku]
-            step = math.sqrt((di * di + dj * dj) * res * res + dz * dz)
-            cost = 0.5 * step * (weight[u] + weight[v])
-            if dz > 0.0:
-                cost += climb * dz
-            elif dz < 0.0:
-                cost -= descent * dz
-            if serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
+            cost = 0.5 * step_m[ku, m] * (weight[u] + weight[v]) + vertical_cost[ku, m]
+            if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
                 cost += handover
             nd = g[u] + cost
             if nd < g[v]:

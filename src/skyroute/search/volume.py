@@ -15,8 +15,9 @@ __all__ = ["VERTICAL_MODES", "volume_path", "check_cost"]
 
 #: How a path may change layer: any of the 26 moves, or straight up and down only.
 VERTICAL_MODES = ("any", "column")
-# Per cell of the padded volume: class (1), cost per metre (8), serving cell (4), g (8), parent (1), closed (1).
-VOLUME_BYTES_PER_CELL = 23
+# Per cell of the padded volume: class (1), cost per metre (8), g (8), parent (1), and the serving
+# cell (4) when handovers cost.
+VOLUME_BYTES_PER_CELL = 22
 
 
 def check_cost(name: str, value) -> float:
@@ -90,8 +91,10 @@ def volume_path(
     weight = np.ones(shape)
     if not math.isinf(alpha):
         weight[1:-1, 1:-1, 1:-1] = np.where(outage, alpha, 1.0)
-    serving = np.full(shape, -1, dtype=np.int32)
-    if qv.serving_cell is not None:
+    serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
+    if handover > 0:
+        assert qv.serving_cell is not None
+        serving = np.full(shape, -1, dtype=np.int32)
         serving[1:-1, 1:-1, 1:-1] = np.moveaxis(qv.serving_cell, 2, 0)
     altitude = np.concatenate(([qv.altitudes_m[0]], qv.altitudes_m, [qv.altitudes_m[-1]]))
     moves = _volume.moves(vertical)
@@ -118,7 +121,7 @@ def volume_path(
         cost=float(g[p_dst]),
         expanded=int(expanded),
         heap_bytes=0,
-        work_bytes=flat.nbytes + weight.nbytes + serving.nbytes + g.nbytes + parent.nbytes + flat.size,
+        work_bytes=flat.nbytes + weight.nbytes + serving.nbytes + g.nbytes + parent.nbytes,
     )
 
 
