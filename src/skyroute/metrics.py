@@ -74,6 +74,10 @@ class Trajectory:
     handovers : int or None
         Changes of serving cell between consecutive states, where the map
         knows the serving cells; `handover_rate_per_km` the same per km flown.
+    expected_outage_m, expected_outage_s : float or None
+        Expected outage distance and time under shadow fading, where the map
+        keeps outage probabilities: each step's halves weighted by their
+        cells' probabilities.
     """
 
     cells: np.ndarray
@@ -100,6 +104,8 @@ class Trajectory:
     descent_m: float = 0.0
     handovers: int | None = None
     handover_rate_per_km: float | None = None
+    expected_outage_m: float | None = None
+    expected_outage_s: float | None = None
 
     @property
     def n_states(self) -> int:
@@ -123,6 +129,8 @@ class Trajectory:
             out["climb_m"], out["descent_m"] = self.climb_m, self.descent_m
         if self.handovers is not None:
             out["handovers"], out["handover_rate_per_km"] = self.handovers, self.handover_rate_per_km
+        if self.expected_outage_m is not None:
+            out["expected_outage_m"], out["expected_outage_s"] = self.expected_outage_m, self.expected_outage_s
         return out
 
     def to_dict(self) -> dict:
@@ -285,7 +293,10 @@ def build_trajectory(qm, path, *, speed_mps, alpha, cost, expanded, algorithm, m
         cost = m["length_m"] if m["outage_m"] == 0 else m["length_m"] + (alpha - 1.0) * m["outage_m"]
     x0, y0 = qm.origin_m
     waypoints = np.column_stack([x0 + (path[:, 0] + 0.5) * qm.resolution_m, y0 + (path[:, 1] + 0.5) * qm.resolution_m])
+    expected = _expected_outage(getattr(qm, "outage_probability", None), path, step_m, speed_mps)
     return Trajectory(
+        expected_outage_m=expected[0],
+        expected_outage_s=expected[1],
         cells=path,
         waypoints_m=waypoints,
         cost=float(cost),
@@ -321,7 +332,10 @@ def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algor
         s = qv.serving_cell[i, j, k]
         handovers = int(((s[1:] != s[:-1]) & (s[1:] >= 0) & (s[:-1] >= 0)).sum())
         rate = handovers / (m["length_m"] / 1000.0) if m["length_m"] > 0 else 0.0
+    expected = _expected_outage(qv.outage_probability, path, step_m, speed_mps)
     return Trajectory(
+        expected_outage_m=expected[0],
+        expected_outage_s=expected[1],
         cells=path,
         waypoints_m=waypoints,
         cost=float(cost),
@@ -340,3 +354,12 @@ def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algor
         handover_rate_per_km=rate,
         **m,
     )
+
+
+def _expected_outage(probability, path, step_m, speed_mps) -> tuple[float | None, float | None]:
+    """Expected outage metres and seconds of a path (half-step rule, halves weighted by probability)."""
+    if probability is None:
+        return None, None
+    p = probability[tuple(path.T)]
+    metres = float((0.5 * step_m * (p[:-1] + p[1:])).sum()) if len(p) > 1 else 0.0
+    return metres, metres / speed_mps

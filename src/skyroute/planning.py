@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from .errors import InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
@@ -124,8 +126,10 @@ def plan(
     if any(v is not None for v in bounds.values()):
         from .tradeoffs import constrained_plan
 
-        if isinstance(qm, QualityVolume):
-            raise InvalidInputError("the max_* bounds apply to a QualityMap; a volume is planned by its costs.")
+        if isinstance(qm, QualityVolume) or qm.is_weighted:
+            raise InvalidInputError(
+                "the max_* bounds apply to a binary QualityMap; a volume, a soft or a cost map is planned by its costs."
+            )
 
         if parse_alpha(alpha) != 1.0:
             raise InvalidInputError(
@@ -143,6 +147,8 @@ def plan(
             speed=speed, climb_cost=climb_cost, descent_cost=descent_cost, handover_cost=handover_cost,
             vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
         )  # fmt: skip
+    if qm.is_weighted:
+        return _plan_weighted(qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, speed=speed)
     volume_only = {"climb_cost": climb_cost, "descent_cost": descent_cost, "handover_cost": handover_cost}
     if (
         any(v != 0.0 for v in volume_only.values())
@@ -175,9 +181,13 @@ def _plan_volume(qv: QualityVolume, source, destination, *, alpha, algorithm, mo
 
     if model != "additive":
         raise InvalidInputError("a volume is planned with the additive model; the paper's model is 2-D only.")
+    weight = qv.cell_cost_per_m(alpha)
+    if weight is not None and math.isinf(alpha):
+        raise InvalidInputError(_SOFT_INF)
     result = volume_path(
-        qv, source, destination, alpha=alpha, algorithm=algorithm, corner_cutting=corner_cutting, **costs
-    )
+        qv, source, destination, alpha=alpha, algorithm=algorithm, corner_cutting=corner_cutting, weight=weight,
+        **costs,
+    )  # fmt: skip
     return build_volume_trajectory(
         qv,
         result.cells,
@@ -188,4 +198,38 @@ def _plan_volume(qv: QualityVolume, source, destination, *, alpha, algorithm, mo
         algorithm=algorithm,
         corner_cutting=corner_cutting,
         extra={"work_bytes": result.work_bytes},
+    )
+
+
+_SOFT_INF = (
+    "alpha = inf would forbid every cell with an outage probability above 0, that is every cell of a soft map; "
+    "give a finite alpha."
+)
+
+
+def _plan_weighted(qm: QualityMap, source, destination, *, alpha, algorithm, model, speed) -> Trajectory:
+    """A map whose cells cost by a probability or a cost map: the one-layer volume search with those costs."""
+    from .search.volume import volume_path
+
+    if model != "additive":
+        raise InvalidInputError("a soft or a cost map is planned with the additive model.")
+    if qm.cost_per_m is not None and alpha != 1.0:
+        raise InvalidInputError("a cost map sets each cell's cost itself; alpha does not apply (leave it at 1).")
+    if math.isinf(alpha):
+        raise InvalidInputError(_SOFT_INF)
+    src, dst = qm.check_cell(source, "source"), qm.check_cell(destination, "destination")
+    result = volume_path(
+        QualityVolume.from_map(qm), (*src, 0), (*dst, 0), alpha=alpha, algorithm=algorithm,
+        weight=qm.cell_cost_per_m(alpha)[:, :, None],
+    )  # fmt: skip
+    return build_trajectory(
+        qm,
+        result.cells[:, :2],
+        speed_mps=speed,
+        alpha=alpha,
+        cost=result.cost,
+        expanded=result.expanded,
+        algorithm=algorithm,
+        model=model,
+        corner_cutting=True,
     )

@@ -102,6 +102,12 @@ class QualityMap:
         The threshold that made `outage` from `sinr_db`.
     frame : GeoFrame or None
         Where the metric frame lies on the Earth, if known (:mod:`skyroute.geo`).
+    outage_probability : ndarray of float or None
+        Each cell's probability of outage under shadow fading,
+        ``Phi((threshold - SINR) / sigma)`` (:meth:`from_sinr` with `sigma_db`).
+    cost_per_m : ndarray of float or None
+        A cost per metre flown of each cell, >= 1, that replaces the outage
+        model (:meth:`from_cost`).
 
     Examples
     --------
@@ -121,6 +127,8 @@ class QualityMap:
     threshold_db: float | None = None
     metadata: dict = field(default_factory=dict)
     frame: GeoFrame | None = None
+    outage_probability: np.ndarray | None = None
+    cost_per_m: np.ndarray | None = None
 
     # -- construction -----------------------------------------------------
     @classmethod
@@ -133,11 +141,15 @@ class QualityMap:
         metadata: dict | None = None,
         frame: GeoFrame | None = None,
         unknown=None,
+        sigma_db: float | None = None,
     ) -> QualityMap:
         """Threshold a SINR map in dB: a cell is in outage when ``sinr_db < threshold_db``.
 
         `unknown` (a boolean mask, optional) marks cells with no SINR (a
         raster's no-data): they are outage, and NaN in `sinr_db`.
+        `sigma_db` (shadow fading's standard deviation, dB) keeps each cell's
+        outage probability ``Phi((threshold - SINR) / sigma)``, which the
+        planner then charges (``docs/planning.md``); 0 is the binary map.
 
         Raises
         ------
@@ -164,13 +176,20 @@ class QualityMap:
         threshold = float(threshold_db)
         if not math.isfinite(threshold):
             raise InvalidMapError(f"threshold_db must be finite, got {threshold_db!r}.")
+        probability = None
+        meta = dict(metadata or {})
+        if sigma_db is not None:
+            probability = outage_probability(sinr, threshold, sigma_db)
+            probability[missing] = 1.0
+            meta["sigma_db"] = float(sigma_db)
         return cls(
+            outage_probability=probability,
             outage=(sinr < threshold) | missing,
             resolution_m=_check_resolution(resolution_m),
             origin_m=_check_origin(origin_m),
             sinr_db=sinr,
             threshold_db=threshold,
-            metadata=dict(metadata or {}),
+            metadata=meta,
             frame=frame,
         )
 
@@ -192,6 +211,55 @@ class QualityMap:
             metadata=dict(metadata or {}),
             frame=frame,
         )
+
+    @classmethod
+    def from_cost(
+        cls, cost_per_m, resolution_m: float = 10.0, origin_m=(0.0, 0.0), metadata=None, frame: GeoFrame | None = None
+    ) -> QualityMap:
+        """A map of any cost per metre flown, >= 1 in every cell (a rate, a risk, noise...).
+
+        The planner's step cost is then ``l (c(u) + c(v)) / 2``; the map has no
+        outage cells, so the outage metrics are 0.
+
+        Raises
+        ------
+        InvalidMapError
+            If the array is not a 2-D grid of finite numbers >= 1.
+        """
+        try:
+            cost = np.array(cost_per_m, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidMapError("the cost map must be a numeric 2-D array.") from None
+        _check_grid(cost, "the cost map")
+        if not np.isfinite(cost).all():
+            raise InvalidMapError(f"the cost map has {int((~np.isfinite(cost)).sum())} NaN or infinite values.")
+        if cost.min() < 1.0:
+            i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+            raise InvalidMapError(
+                f"a cost map must be at least 1 per metre everywhere (the length itself); cell ({i}, {j}) has "
+                f"{cost.min():g}."
+            )
+        return cls(
+            outage=np.zeros(cost.shape, dtype=bool),
+            resolution_m=_check_resolution(resolution_m),
+            origin_m=_check_origin(origin_m),
+            metadata=dict(metadata or {}),
+            frame=frame,
+            cost_per_m=cost,
+        )
+
+    @property
+    def is_weighted(self) -> bool:
+        """True when cells cost by a probability or a cost map, not by the binary outage."""
+        return self.outage_probability is not None or self.cost_per_m is not None
+
+    def cell_cost_per_m(self, alpha: float) -> np.ndarray:
+        """Each cell's cost per metre: the cost map, ``1 + (alpha - 1) p``, or 1 and alpha by outage."""
+        if self.cost_per_m is not None:
+            return self.cost_per_m
+        if self.outage_probability is not None:
+            return 1.0 + (alpha - 1.0) * self.outage_probability
+        return np.where(self.outage, alpha, 1.0)
 
     def with_frame(self, frame: GeoFrame | None) -> QualityMap:
         """The same map in the geo frame `frame` (None: without one)."""
@@ -408,6 +476,17 @@ class QualityMap:
                 res = float(data["resolution_m"])
                 origin = tuple(float(v) for v in data["origin_m"])
                 frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in keys else None
+                if "cost_per_m" in keys:
+                    return cls.from_cost(data["cost_per_m"], res, origin, meta, frame)
+                if "outage_probability" in keys and "sinr_db" not in keys:
+                    raise InvalidMapError(f"{path}: an outage probability needs the SINR it came from.")
+                if "sinr_db" in keys and "outage_probability" in keys:
+                    sigma = float(meta.get("sigma_db", math.nan))
+                    stored = float(data["threshold_db"])
+                    return cls.from_sinr(
+                        data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta, frame,
+                        sigma_db=sigma,
+                    )  # fmt: skip
                 if "sinr_db" in keys:
                     stored = float(data["threshold_db"])
                     return cls.from_sinr(
@@ -461,6 +540,10 @@ class QualityMap:
                 arrays["threshold_db"] = np.array(self.threshold_db)
             if self.frame is not None:
                 arrays["frame"] = np.array(json.dumps(self.frame.to_dict()))
+            if self.outage_probability is not None:
+                arrays["outage_probability"] = self.outage_probability
+            if self.cost_per_m is not None:
+                arrays["cost_per_m"] = self.cost_per_m
             with atomic_path(path) as tmp, open(tmp, "wb") as f:
                 np.savez_compressed(f, **arrays)
         elif suffix == ".npy":
@@ -495,3 +578,26 @@ def _scenario_frame(area: dict) -> GeoFrame | None:
     if area.get("crs") is not None:
         return GeoFrame.of_crs(area["crs"])
     return None
+
+
+def outage_probability(sinr_db: np.ndarray, threshold_db: float, sigma_db) -> np.ndarray:
+    """``Phi((threshold - SINR) / sigma)``: the chance that shadow fading of `sigma_db` puts a cell in outage.
+
+    ``sigma_db = 0`` gives the binary outage (1 below the threshold, else 0).
+
+    Examples
+    --------
+    >>> outage_probability(np.array([-3.0, 0.0]), -3.0, 3.0).round(4)
+    array([0.5   , 0.1587])
+    """
+    from scipy.special import ndtr
+
+    try:
+        sigma = float(sigma_db)
+    except (TypeError, ValueError):
+        raise InvalidMapError(f"sigma_db must be a number of dB, got {sigma_db!r}.") from None
+    if not (math.isfinite(sigma) and sigma >= 0):
+        raise InvalidMapError(f"sigma_db must be a finite number of dB >= 0, got {sigma_db!r}.")
+    if sigma == 0.0:
+        return (sinr_db < threshold_db).astype(np.float64)
+    return ndtr((threshold_db - sinr_db) / sigma)

@@ -24,7 +24,7 @@ from ._atomic import atomic_path
 from ._memory import check_allocation
 from .errors import InvalidMapError
 from .geo import GeoFrame
-from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution
+from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution, outage_probability
 
 __all__ = ["QualityVolume"]
 
@@ -88,6 +88,13 @@ class QualityVolume:
     threshold_db: float | None = None
     frame: GeoFrame | None = None
     metadata: dict = field(default_factory=dict)
+    outage_probability: np.ndarray | None = None
+
+    def cell_cost_per_m(self, alpha: float) -> np.ndarray | None:
+        """``1 + (alpha - 1) p`` where the volume keeps outage probabilities; None for the binary model."""
+        if self.outage_probability is None:
+            return None
+        return 1.0 + (alpha - 1.0) * self.outage_probability
 
     @classmethod
     def from_outage(
@@ -114,8 +121,13 @@ class QualityVolume:
     def from_sinr(
         cls, sinr_db, resolution_m: float = 10.0, altitudes_m=(0.0,), threshold_db: float = DEFAULT_THRESHOLD_DB,
         origin_m=(0.0, 0.0), *, serving_cell=None, frame: GeoFrame | None = None, metadata: dict | None = None,
+        sigma_db: float | None = None,
     ) -> QualityVolume:  # fmt: skip
-        """Threshold an N x M x K SINR volume in dB: outage where ``sinr_db < threshold_db``."""
+        """Threshold an N x M x K SINR volume in dB: outage where ``sinr_db < threshold_db``.
+
+        With `sigma_db` each cell keeps its outage probability under shadow
+        fading, as :meth:`QualityMap.from_sinr` does.
+        """
         try:
             sinr = np.array(sinr_db, dtype=np.float64)
         except (TypeError, ValueError):
@@ -126,7 +138,13 @@ class QualityVolume:
         threshold = float(threshold_db)
         if not math.isfinite(threshold):
             raise InvalidMapError(f"threshold_db must be finite, got {threshold_db!r}.")
+        meta = dict(metadata or {})
+        probability = None
+        if sigma_db is not None:
+            probability = outage_probability(sinr, threshold, sigma_db)
+            meta["sigma_db"] = float(sigma_db)
         return cls(
+            outage_probability=probability,
             outage=sinr < threshold,
             altitudes_m=_check_altitudes(altitudes_m, sinr.shape[2]),
             resolution_m=_check_resolution(resolution_m),
@@ -135,7 +153,7 @@ class QualityVolume:
             serving_cell=_check_serving(serving_cell, sinr.shape),
             threshold_db=threshold,
             frame=frame,
-            metadata=dict(metadata or {}),
+            metadata=meta,
         )
 
     @classmethod
@@ -163,7 +181,9 @@ class QualityVolume:
     @classmethod
     def from_map(cls, qm: QualityMap, altitude_m: float = 0.0) -> QualityVolume:
         """The one-layer volume of a quality map."""
+        p = qm.outage_probability
         return cls(
+            outage_probability=None if p is None else p[:, :, None].copy(),
             outage=qm.outage[:, :, None].copy(),
             altitudes_m=np.array([float(altitude_m)]),
             resolution_m=qm.resolution_m,
@@ -259,7 +279,7 @@ class QualityVolume:
                     threshold = float(data["threshold_db"])
                     return cls.from_sinr(
                         data["sinr_db"], res, altitudes, threshold, origin, serving_cell=serving, frame=frame,
-                        metadata=meta,
+                        metadata=meta, sigma_db=meta.get("sigma_db"),
                     )  # fmt: skip
                 return cls.from_outage(data["outage"], res, altitudes, origin, serving_cell=serving, frame=frame)
         except InvalidMapError as err:

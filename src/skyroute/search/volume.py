@@ -45,8 +45,13 @@ def volume_path(
     corner_cutting: bool = True,
     min_altitude_m: float | None = None,
     max_altitude_m: float | None = None,
+    weight: np.ndarray | None = None,
 ) -> SearchResult:
     """Plan the least-cost path between two cells ``(i, j, k)`` of `qv`; see :func:`skyroute.plan`.
+
+    `weight` (N x M x K, >= 1), when given, is each cell's cost per metre in
+    place of 1 and alpha by outage (a soft or a custom cost; alpha must then
+    be finite).
 
     Raises
     ------
@@ -88,9 +93,11 @@ def volume_path(
     blocked = ~allowed[:, None, None] | (outage if math.isinf(alpha) else False)
     cls = np.full(shape, _volume.WALL, dtype=np.uint8)
     cls[1:-1, 1:-1, 1:-1] = np.where(blocked, _volume.WALL, np.uint8(0))
-    weight = np.ones(shape)
-    if not math.isinf(alpha):
-        weight[1:-1, 1:-1, 1:-1] = np.where(outage, alpha, 1.0)
+    per_m = np.ones(shape)
+    if weight is not None:
+        per_m[1:-1, 1:-1, 1:-1] = np.moveaxis(weight, 2, 0)
+    elif not math.isinf(alpha):
+        per_m[1:-1, 1:-1, 1:-1] = np.where(outage, alpha, 1.0)
     serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
     if handover > 0:
         assert qv.serving_cell is not None
@@ -103,7 +110,7 @@ def volume_path(
     parent = np.zeros(flat.size, dtype=np.int8)
     p_src, p_dst = _node(src, shape), _node(dst, shape)
     status, expanded = _volume.volume_search(
-        flat, weight.ravel(), serving.ravel(), altitude, np.array(shape, dtype=np.int64), p_src, p_dst,
+        flat, per_m.ravel(), serving.ravel(), altitude, np.array(shape, dtype=np.int64), p_src, p_dst,
         float(qv.resolution_m), moves, climb, descent, handover, algorithm == "astar", bool(corner_cutting), g, parent,
     )  # fmt: skip
     if status != _volume.FOUND:
@@ -121,7 +128,7 @@ def volume_path(
         cost=float(g[p_dst]),
         expanded=int(expanded),
         heap_bytes=0,
-        work_bytes=flat.nbytes + weight.nbytes + serving.nbytes + g.nbytes + parent.nbytes,
+        work_bytes=flat.nbytes + per_m.nbytes + serving.nbytes + g.nbytes + parent.nbytes,
     )
 
 
