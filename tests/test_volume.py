@@ -185,3 +185,35 @@ def test_volume_files_round_trip(tmp_path):
 def test_bad_volume_input_is_one_sentence(make, error, message):
     with pytest.raises(error, match=message):
         make()
+
+
+def test_map_heights_and_plan_on_the_volume(capsys, tmp_path):
+    import json
+
+    from conftest import run_cli as run
+
+    scenario = tmp_path / "s.toml"
+    scenario.write_text("[area]\norigin_m = [800.0, -1100.0]\ncells = [14, 12]\nresolution_m = 40.0\n")
+    vol = tmp_path / "vol.npz"
+    code, out, err = run(capsys, "map", "--scenario", scenario, "--heights", "200,60,120", "--out", vol, "--quiet")
+    assert code == 0, err
+    qv = QualityVolume.load(vol)
+    assert qv.shape == (14, 12, 3) and qv.altitudes_m.tolist() == [60.0, 120.0, 200.0] and qv.serving_cell is not None
+    plan = ("plan", vol, "--cells", "--from", 0, 0, "--to", 13, 11)
+    code, out, err = run(capsys, *plan, "--from-alt", 60, "--to-alt", 200, "--alpha", 3, "--climb-cost", 0.2,
+                         "--handover-cost", 10, "--json", tmp_path / "f.json", "--png", tmp_path / "f.png")  # fmt: skip
+    assert code == 0, err
+    doc = json.loads((tmp_path / "f.json").read_text())
+    assert doc["cells"][0] == [0, 0, 0] and doc["cells"][-1] == [13, 11, 2] and doc["metrics"]["climb_m"] >= 140.0
+    assert "handovers" in doc["metrics"] and (tmp_path / "f.png").stat().st_size > 0
+    for extra, message in [
+        ((), "give the endpoints' layers with --from-alt"),
+        (("--from-alt", 70, "--to-alt", 60), "no layer at 70 m"),
+        (("--from-alt", 60, "--to-alt", 60, "--vertical", "up"), "unknown vertical mode"),
+    ]:
+        code, _, err = run(capsys, *plan, *extra)
+        assert code == 1 and message in err and err.count("\n") == 1
+    code, _, err = run(capsys, "map", "--scenario", scenario, "--heights", "60", "--out", tmp_path / "v2.npz")
+    assert code == 1 and "at least two different heights" in err and not (tmp_path / "v2.npz").exists()
+    code, _, err = run(capsys, "map", "--scenario", scenario, "--heights", "60,1000", "--out", tmp_path / "v3.npz")
+    assert code == 1 and "outside the UMa-AV model's range" in err and not (tmp_path / "v3.npz").exists()

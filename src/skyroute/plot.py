@@ -390,3 +390,53 @@ def _polar_db_ticks(ax, floor: float, peak: float) -> None:
     ax.set_ylim(0.0, peak - floor)
     ax.set_yticks(ticks)
     ax.set_yticklabels([f"{floor + t:g}" for t in ticks], fontsize="x-small")
+
+
+def plot_volume_path(qv, t: Trajectory, title: str | None = None):
+    """A 3-D flight: the top view over the layer it flies most, coloured by altitude, and its altitude profile.
+
+    The profile is altitude against distance flown, with the stretches flown
+    in outage shaded (half-step rule) and each change of serving cell marked.
+    """
+    plt = _pyplot()
+    fig, (top, side) = plt.subplots(1, 2, figsize=(12.0, 5.2), gridspec_kw={"width_ratios": [1.0, 1.3]})
+    k_most = int(np.bincount(t.cells[:, 2]).argmax())
+    draw_map(top, qv.layer(k_most))
+    xyz = t.waypoints_m
+    top.plot(xyz[:, 0], xyz[:, 1], "-", color="white", lw=1.0, zorder=3)
+    lo, hi = float(qv.altitudes_m[0]), float(qv.altitudes_m[-1])
+    dots = top.scatter(
+        xyz[:, 0], xyz[:, 1], c=xyz[:, 2], cmap="plasma", vmin=lo, vmax=max(hi, lo + 1.0), s=10, zorder=4, clip_on=False
+    )
+    fig.colorbar(dots, ax=top, label="altitude (m)", shrink=0.8)
+    top.plot(*xyz[0, :2], "o", color="white", mec="black", ms=8, zorder=5, clip_on=False)
+    top.plot(*xyz[-1, :2], "*", color="white", mec="black", ms=12, zorder=5, clip_on=False)
+    top.set_title(f"top view over the {qv.altitudes_m[k_most]:g} m layer (outage shown for it)", fontsize=9)
+    step = np.sqrt((np.diff(xyz, axis=0) ** 2).sum(axis=1))
+    flown = np.concatenate(([0.0], np.cumsum(step)))
+    side.plot(flown, xyz[:, 2], "-", color=PATH_COLOURS[0], lw=1.6, label="altitude")
+    out = qv.outage[t.cells[:, 0], t.cells[:, 1], t.cells[:, 2]]
+    mid = np.concatenate(([0.0], (flown[:-1] + flown[1:]) / 2, [flown[-1]]))
+    for n in np.flatnonzero(out):
+        side.axvspan(mid[n], mid[n + 1], color="#d62728", alpha=0.25, lw=0)
+    from matplotlib.patches import Patch
+
+    handles = [side.lines[0], Patch(color="#d62728", alpha=0.25, label="flown in outage")]
+    if qv.serving_cell is not None:
+        s = qv.serving_cell[t.cells[:, 0], t.cells[:, 1], t.cells[:, 2]]
+        change = np.flatnonzero(s[1:] != s[:-1])
+        if change.size:
+            marks = side.plot(mid[change + 1], xyz[change + 1, 2], "|", color="black", ms=14, mew=1.5, label="handover")
+            handles.append(marks[0])
+    side.set_xlabel("distance flown (m)")
+    side.set_ylabel("altitude (m)")
+    side.set_ylim(qv.altitudes_m[0] - 10.0, qv.altitudes_m[-1] + 10.0)
+    for a in qv.altitudes_m:
+        side.axhline(a, color="0.85", lw=0.6, zorder=0)
+    side.legend(handles=handles, loc="upper right", fontsize=8)
+    handover = "" if t.handovers is None else f", {t.handovers} handovers"
+    side.set_title(f"{t.length_m:.0f} m, {t.outage_m:.0f} m in outage, climb {t.climb_m:.0f} m{handover}", fontsize=9)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig

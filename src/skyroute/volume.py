@@ -226,17 +226,21 @@ class QualityVolume:
             raise InvalidInputError(f"the {name}'s layer {k} is outside the volume, whose layers are 0..{nk - 1}.")
         return i, j, k
 
-    def cell_of(self, x_m: float, y_m: float, altitude_m: float) -> tuple[int, int, int]:
-        """The cell holding ``(x_m, y_m)`` at the layer whose altitude is `altitude_m` (to 1 mm)."""
+    def layer_at(self, altitude_m: float) -> int:
+        """The layer whose altitude is `altitude_m` (to 1 mm); raise, listing the layers, if none is."""
         from .errors import InvalidInputError
 
-        i, j = QualityMap.from_outage(self.outage[:, :, 0], self.resolution_m, self.origin_m).cell_of(x_m, y_m)
         near = np.flatnonzero(np.abs(self.altitudes_m - float(altitude_m)) < 1e-3)
         if near.size == 0:
             raise InvalidInputError(
                 f"no layer at {altitude_m:g} m; the layers are at {', '.join(f'{a:g}' for a in self.altitudes_m)} m."
             )
-        return i, j, int(near[0])
+        return int(near[0])
+
+    def cell_of(self, x_m: float, y_m: float, altitude_m: float) -> tuple[int, int, int]:
+        """The cell holding ``(x_m, y_m)`` at the layer whose altitude is `altitude_m`."""
+        i, j = QualityMap.from_outage(self.outage[:, :, 0], self.resolution_m, self.origin_m).cell_of(x_m, y_m)
+        return i, j, self.layer_at(altitude_m)
 
     def save(self, path: str | os.PathLike) -> None:
         """Write an ``.npz`` with every array and the metadata."""
@@ -295,3 +299,15 @@ def _check_serving(serving, shape) -> np.ndarray | None:
     if s.shape != tuple(shape) or not np.issubdtype(s.dtype, np.integer):
         raise InvalidMapError(f"the serving cells must be integers of the volume's shape {tuple(shape)}.")
     return s.astype(np.int32)
+
+
+def is_volume_file(path: str | os.PathLike) -> bool:
+    """True if `path` is an ``.npz`` written by :meth:`QualityVolume.save` (False for anything unreadable)."""
+    p = Path(path)
+    if p.suffix.lower() != ".npz" or not p.is_file():
+        return False
+    try:
+        with np.load(p, allow_pickle=False) as data:
+            return "format" in data.files and str(data["format"]) == _FORMAT
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile, zlib.error):
+        return False

@@ -34,6 +34,14 @@ def map_command(
     height: Annotated[
         float | None, typer.Option("--height", help="UAV height in metres (default: the scenario's).", metavar="M")
     ] = None,
+    layer_heights: Annotated[
+        str | None,
+        typer.Option(
+            "--heights",
+            help="Several heights, comma-separated (60,90,120): one QualityVolume .npz of their layers.",
+            metavar="M,M,...",
+        ),
+    ] = None,
     png: Annotated[
         Path | None,
         typer.Option("--png", help="Draw the SINR map, outage cells, sites and boresights.", metavar="FILE"),
@@ -52,6 +60,13 @@ def map_command(
     assert checked is not None
     png = check_output(png, FIGURE_SUFFIXES, "--png")
     s = load_scenario(scenario)
+    if layer_heights is not None:
+        if height is not None:
+            raise InvalidInputError("--height and --heights both choose the heights; give one.")
+        if checked.suffix.lower() != ".npz":
+            raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
+        _volume(s, _parse_heights(layer_heights), checked, quiet)
+        return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
         raise InvalidInputError(
@@ -93,3 +108,36 @@ def map_command(
         f"{s.propagation.scenario}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}, "
         f"wrap-around {'on' if s.network.wrap_around else 'off'}"
     )
+
+
+def _parse_heights(text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InvalidInputError(
+            f"--heights takes metres separated by commas, such as 60,90,120; got {text!r}."
+        ) from None
+    if len(values) < 2 or len(set(values)) != len(values):
+        raise InvalidInputError(f"--heights needs at least two different heights, got {text!r}.")
+    return sorted(values)
+
+
+def _volume(s, heights: list[float], out: Path, quiet: bool) -> None:
+    """Compute the scenario at each height and write the QualityVolume."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from ..radio import compute
+    from ..volume import QualityVolume
+
+    s.replace(ue={"height_m": tuple(heights)})  # every height within the model's range, before any work
+    console = Console()
+    maps = []
+    with Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar:
+        for h in heights:
+            task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
+            maps.append(compute(s, height_m=h, progress=partial(_advance, bar, task)))
+    qv = QualityVolume.from_radio_maps(maps)
+    qv.save(out)
+    shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
+    console.print(f"{out}: {qv.shape[0]} x {qv.shape[1]} cells x {qv.shape[2]} layers; outage {shares}")

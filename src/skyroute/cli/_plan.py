@@ -62,9 +62,56 @@ def summary_table(t: Trajectory, title: str):
         ("model cost", f"{t.cost:.3f}"),
         ("nodes expanded", str(t.expanded)),
     ]
+    if t.cells.shape[1] == 3:
+        rows[4:4] = [("climb / descent", f"{t.climb_m:.1f} m / {t.descent_m:.1f} m")]
+    if t.handovers is not None:
+        rows.append(("handovers", f"{t.handovers} ({t.handover_rate_per_km:.2f} per km)"))
+    if t.expected_outage_m is not None:
+        rows.append(("expected outage", f"{t.expected_outage_m:.1f} m = {t.expected_outage_s:.1f} s"))
     for name, value in rows:
         table.add_row(name, value)
     return table
+
+
+def _plan_volume(
+    path, source, destination, as_cells, from_alt, to_alt, alpha, algorithm, speed, json_file, png_file, export_file,
+    quiet, *, sigma_db, **costs,
+) -> None:  # fmt: skip
+    """``skyroute plan`` on a QualityVolume file."""
+    import dataclasses
+
+    from ..qmap import outage_probability
+    from ..volume import QualityVolume
+
+    if export_file is not None:
+        raise InvalidInputError("--export writes flights of one height; a 3-D flight goes out as --json for now.")
+    if from_alt is None or to_alt is None:
+        raise InvalidInputError(f"{path} is a volume: give the endpoints' layers with --from-alt M and --to-alt M.")
+    qv = QualityVolume.load(path)
+    if sigma_db is not None:
+        if qv.sinr_db is None or qv.threshold_db is None:
+            raise InvalidInputError(f"--sigma-db needs a volume of SINR values, and {path} holds only outage.")
+        p = outage_probability(qv.sinr_db, qv.threshold_db, sigma_db)
+        qv = dataclasses.replace(qv, outage_probability=p)
+    src = _volume_cell(qv, source, from_alt, as_cells, "source")
+    dst = _volume_cell(qv, destination, to_alt, as_cells, "destination")
+    console = console_for(json_file)
+    _, progress = search_budget(None, None, console, quiet)
+    with progress:
+        t = plan_flight(qv, src, dst, alpha=alpha, algorithm=algorithm, speed_mps=speed, **costs)
+    console.print(summary_table(t, f"skyroute plan: {path.name}"))
+    if json_file is not None:
+        write_text(json_file, json.dumps({"map": str(path), **t.to_dict()}, indent=2) + "\n")
+    if png_file is not None:
+        from ..plot import plot_volume_path, save_figure
+
+        save_figure(plot_volume_path(qv, t), png_file)
+
+
+def _volume_cell(qv, values, altitude_m: float, as_cells: bool, name: str) -> tuple[int, int, int]:
+    if as_cells:
+        return qv.check_cell((*values, qv.layer_at(altitude_m)), name)
+    return qv.cell_of(values[0], values[1], altitude_m)
 
 
 def plan_command(
@@ -149,12 +196,56 @@ def plan_command(
     max_memory: MaxMemoryOption = None,
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
+    from_alt: Annotated[
+        float | None, typer.Option("--from-alt", help="Volume: the source's layer altitude, m.", metavar="M")
+    ] = None,
+    to_alt: Annotated[
+        float | None, typer.Option("--to-alt", help="Volume: the destination's layer altitude, m.", metavar="M")
+    ] = None,
+    climb_cost: Annotated[
+        float, typer.Option("--climb-cost", help="Volume: metres of cost per metre climbed.", metavar="X")
+    ] = 0.0,
+    descent_cost: Annotated[
+        float, typer.Option("--descent-cost", help="Volume: metres of cost per metre descended.", metavar="X")
+    ] = 0.0,
+    handover_cost: Annotated[
+        float, typer.Option("--handover-cost", help="Volume: metres of cost per change of serving cell.", metavar="M")
+    ] = 0.0,
+    vertical: Annotated[
+        str, typer.Option("--vertical", help="Volume: any (26 moves) or column (straight climbs only).", metavar="MODE")
+    ] = "any",
+    min_altitude: Annotated[
+        float | None, typer.Option("--min-altitude-m", help="Volume: the lowest layer to use, m.", metavar="M")
+    ] = None,
+    max_altitude: Annotated[
+        float | None, typer.Option("--max-altitude-m", help="Volume: the highest layer to use, m.", metavar="M")
+    ] = None,
+    sigma_db: Annotated[
+        float | None,
+        typer.Option(
+            "--sigma-db",
+            help="Soft outage: charge each cell's outage probability under this shadow fading, dB.",
+            metavar="DB",
+        ),
+    ] = None,
 ) -> None:
     """Plan one quality-aware flight and print its metrics.
 
-    With a --max-* bound the flight is the shortest one that meets it.
+    With a --max-* bound the flight is the shortest one that meets it. On a
+    volume (skyroute map --heights) the endpoints take --from-alt and --to-alt.
     """
     from .. import export
+    from ..volume import is_volume_file
+
+    if is_volume_file(map_file):
+        _plan_volume(
+            map_file, source, destination, cells, from_alt, to_alt, alpha, algorithm, speed, json_file, png_file,
+            export_file, quiet, climb_cost=climb_cost, descent_cost=descent_cost, handover_cost=handover_cost,
+            vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude, sigma_db=sigma_db,
+        )  # fmt: skip
+        return
+    if from_alt is not None or to_alt is not None:
+        raise InvalidInputError(f"{map_file} is a map of one height; --from-alt and --to-alt apply to a volume.")
 
     json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
     png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
@@ -170,6 +261,13 @@ def plan_command(
         anchor,
         crs,
     )
+    if sigma_db is not None:
+        if qm.sinr_db is None:
+            raise InvalidInputError(f"--sigma-db needs a map of SINR values, and {map_file} holds only outage.")
+        qm = QualityMap.from_sinr(
+            qm.sinr_db, qm.resolution_m, qm.threshold_db or -3.0, qm.origin_m, qm.metadata, qm.frame,
+            sigma_db=sigma_db,
+        )  # fmt: skip
     if export_file is not None:
         qm.require_frame("--export")
     src = cell_arg(qm, source, cells, "source", geo)
