@@ -217,3 +217,21 @@ def test_map_heights_and_plan_on_the_volume(capsys, tmp_path):
     assert code == 1 and "at least two different heights" in err and not (tmp_path / "v2.npz").exists()
     code, _, err = run(capsys, "map", "--scenario", scenario, "--heights", "60,1000", "--out", tmp_path / "v3.npz")
     assert code == 1 and "outside the UMa-AV model's range" in err and not (tmp_path / "v3.npz").exists()
+
+
+def test_plans_on_a_radio_map_count_their_handovers(tmp_path):
+    from skyroute import radio
+
+    s = radio.Scenario.paper().replace(area={"cells": (30, 24), "resolution_m": 20.0, "anchor": (48.1, 11.5)})
+    rm = radio.compute(s)
+    qm = rm.quality_map()
+    t = skyroute.plan(qm, (0, 0), (29, 23), alpha=3)
+    served_by = rm.serving_cell[t.cells[:, 0], t.cells[:, 1]]
+    assert t.handovers == int((served_by[1:] != served_by[:-1]).sum())
+    assert t.handover_rate_per_km == pytest.approx(t.handovers / (t.length_m / 1000))
+    rm.save(tmp_path / "r.npz")
+    rm.save_geotiff(tmp_path / "r.tif")
+    qm.save(tmp_path / "q.npz")
+    for name in ("r.npz", "r.tif", "q.npz"):
+        assert np.array_equal(QualityMap.load(tmp_path / name).serving_cell, rm.serving_cell), name
+    assert skyroute.plan(QualityMap.from_outage(qm.outage), (0, 0), (29, 23)).handovers is None

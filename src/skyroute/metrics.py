@@ -294,7 +294,10 @@ def build_trajectory(qm, path, *, speed_mps, alpha, cost, expanded, algorithm, m
     x0, y0 = qm.origin_m
     waypoints = np.column_stack([x0 + (path[:, 0] + 0.5) * qm.resolution_m, y0 + (path[:, 1] + 0.5) * qm.resolution_m])
     expected = _expected_outage(getattr(qm, "outage_probability", None), path, step_m, speed_mps)
+    handovers, rate = _handovers(getattr(qm, "serving_cell", None), path, m["length_m"])
     return Trajectory(
+        handovers=handovers,
+        handover_rate_per_km=rate,
         expected_outage_m=expected[0],
         expected_outage_s=expected[1],
         cells=path,
@@ -327,11 +330,7 @@ def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algor
     step_m = np.sqrt((d**2).sum(axis=1))
     m = path_metrics(qv.outage[i, j, k], step_m, speed_mps)
     dz = np.diff(z)
-    handovers = rate = None
-    if qv.serving_cell is not None:
-        s = qv.serving_cell[i, j, k]
-        handovers = int(((s[1:] != s[:-1]) & (s[1:] >= 0) & (s[:-1] >= 0)).sum())
-        rate = handovers / (m["length_m"] / 1000.0) if m["length_m"] > 0 else 0.0
+    handovers, rate = _handovers(qv.serving_cell, path, m["length_m"])
     expected = _expected_outage(qv.outage_probability, path, step_m, speed_mps)
     return Trajectory(
         expected_outage_m=expected[0],
@@ -363,3 +362,12 @@ def _expected_outage(probability, path, step_m, speed_mps) -> tuple[float | None
     p = probability[tuple(path.T)]
     metres = float((0.5 * step_m * (p[:-1] + p[1:])).sum()) if len(p) > 1 else 0.0
     return metres, metres / speed_mps
+
+
+def _handovers(serving, path, length_m: float) -> tuple[int | None, float | None]:
+    """Changes of serving cell between consecutive states (where both are known), and per km flown."""
+    if serving is None:
+        return None, None
+    s = serving[tuple(path.T)]
+    count = int(((s[1:] != s[:-1]) & (s[1:] >= 0) & (s[:-1] >= 0)).sum())
+    return count, (count / (length_m / 1000.0) if length_m > 0 else 0.0)

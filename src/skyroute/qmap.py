@@ -14,6 +14,7 @@ import json
 import math
 import os
 import tokenize
+import warnings
 import zipfile
 import zlib
 from dataclasses import dataclass, field
@@ -108,6 +109,9 @@ class QualityMap:
     cost_per_m : ndarray of float or None
         A cost per metre flown of each cell, >= 1, that replaces the outage
         model (:meth:`from_cost`).
+    serving_cell : ndarray of int or None
+        Each cell's serving cell, where the map came from a radio map; plans
+        on it count their handovers.
 
     Examples
     --------
@@ -129,6 +133,14 @@ class QualityMap:
     frame: GeoFrame | None = None
     outage_probability: np.ndarray | None = None
     cost_per_m: np.ndarray | None = None
+    serving_cell: np.ndarray | None = None
+
+    def with_serving_cells(self, serving_cell) -> QualityMap:
+        """The same map with each cell's serving cell (integers of the map's shape)."""
+        s = np.asarray(serving_cell)
+        if s.shape != self.shape or not np.issubdtype(s.dtype, np.integer):
+            raise InvalidMapError(f"the serving cells must be integers of the map's shape {self.shape}.")
+        return dataclasses.replace(self, serving_cell=s.astype(np.int32))
 
     # -- construction -----------------------------------------------------
     @classmethod
@@ -432,7 +444,7 @@ class QualityMap:
             meta["height_m"] = float(raster.tags["height_m"])
         if "scenario" in raster.tags:
             meta["scenario"] = json.loads(raster.tags["scenario"])
-        return cls.from_sinr(
+        qm = cls.from_sinr(
             raster.values,
             raster.resolution_m,
             DEFAULT_THRESHOLD_DB if threshold is None else threshold,
@@ -441,11 +453,18 @@ class QualityMap:
             raster.frame,
             unknown=raster.nodata,
         )
+        if raster.serving_cell is not None:
+            qm = qm.with_serving_cells(raster.serving_cell)
+        return qm
 
     @classmethod
     def _load_npy(cls, path: Path, res: float, threshold_db: float | None) -> QualityMap:
         try:
-            header = np.load(path, mmap_mode="r", allow_pickle=False)
+            with warnings.catch_warnings():
+                # A damaged header is parsed as a Python literal; its warnings say nothing to a user.
+                warnings.simplefilter("ignore", DeprecationWarning)
+                warnings.simplefilter("ignore", SyntaxWarning)
+                header = np.load(path, mmap_mode="r", allow_pickle=False)
         except (ValueError, OSError):
             raise InvalidMapError(f"{path}: not a readable .npy file.") from None
         check_allocation(header.shape, header.dtype.itemsize, f"{path}: a map")
@@ -462,6 +481,17 @@ class QualityMap:
 
     @classmethod
     def _load_npz(cls, path: Path, threshold_db: float | None) -> QualityMap:
+        qm = cls._load_npz_arrays(path, threshold_db)
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                if "serving_cell" in data.files:
+                    return qm.with_serving_cells(data["serving_cell"])
+        except (ValueError, OSError):
+            raise InvalidMapError(f"{path}: not a readable .npz file.") from None
+        return qm
+
+    @classmethod
+    def _load_npz_arrays(cls, path: Path, threshold_db: float | None) -> QualityMap:
         try:
             data = np.load(path, allow_pickle=False)
         except (ValueError, OSError):
@@ -540,6 +570,8 @@ class QualityMap:
                 arrays["threshold_db"] = np.array(self.threshold_db)
             if self.frame is not None:
                 arrays["frame"] = np.array(json.dumps(self.frame.to_dict()))
+            if self.serving_cell is not None:
+                arrays["serving_cell"] = self.serving_cell
             if self.outage_probability is not None:
                 arrays["outage_probability"] = self.outage_probability
             if self.cost_per_m is not None:

@@ -53,6 +53,7 @@ class GeoRaster:
     origin_m: tuple[float, float]
     frame: GeoFrame | None
     tags: dict = field(default_factory=dict)
+    serving_cell: np.ndarray | None = None
 
 
 def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
@@ -111,7 +112,13 @@ def _read(src, band: int | None) -> GeoRaster:
         frame = GeoFrame.from_dict(json.loads(tags["skyroute_frame"]))
     elif src.crs is not None:
         frame = GeoFrame.of_crs(src.crs.to_wkt())
-    return GeoRaster(np.ascontiguousarray(values), np.ascontiguousarray(nodata), res, origin, frame, tags)
+    serving = None
+    if "serving_cell" in descriptions:
+        # skyroute's own band of serving cells, turned like the values (no data: -1, unknown).
+        band_s = np.ma.filled(src.read(descriptions.index("serving_cell") + 1, masked=True).astype(np.float64), -1.0)
+        turned = band_s[::-1, :].T if t.e < 0 else band_s.T
+        serving = np.ascontiguousarray(np.nan_to_num(turned, nan=-1.0)).astype(np.int32)
+    return GeoRaster(np.ascontiguousarray(values), np.ascontiguousarray(nodata), res, origin, frame, tags, serving)
 
 
 def write_geotiff(

@@ -99,7 +99,7 @@ class RadioMap:
             origin_m=self.origin_m,
             metadata={"scenario": self.scenario.to_dict(), "height_m": self.height_m},
             frame=self.scenario.area.frame,
-        )
+        ).with_serving_cells(self.serving_cell)
 
     def save_geotiff(self, path: str | os.PathLike) -> None:
         """Write a GeoTIFF: bands ``sinr_db``, ``serving_cell`` and ``outage``, in the area's frame.
