@@ -440,3 +440,52 @@ def plot_volume_path(qv, t: Trajectory, title: str | None = None):
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def plot_altitude_study(study, title: str | None = None):
+    """The cost of a pair at each constant height, and the best one beside the path that may climb."""
+    plt = _pyplot()
+    fig, (costs, top, side) = plt.subplots(1, 3, figsize=(16.0, 5.0), gridspec_kw={"width_ratios": [0.8, 1.0, 1.2]})
+    heights = [h for h, _ in study.constant]
+    costs.plot(heights, [t.cost for _, t in study.constant], "o-", color=PATH_COLOURS[0], label="constant height")
+    low = study.volume.altitudes_m[0]
+    costs.axhline(
+        study.through.cost, color=PATH_COLOURS[1], ls="--", label=f"through the layers, from and to {low:g} m"
+    )
+    costs.set_xlabel("flight height (m)")
+    costs.set_ylabel("additive cost (m)")
+    costs.legend(fontsize=8)
+    costs.set_title(f"cost at alpha = {alpha_label(study.best.alpha)}", fontsize=9)
+    k = study.volume.layer_at(study.best_height_m)
+    draw_map(top, study.volume.layer(k))
+    for n, (t, label) in enumerate(
+        (
+            (study.best, f"best constant height, {study.best_height_m:g} m"),
+            (study.through, f"through the layers, from {low:g} m"),
+        )
+    ):
+        top.plot(t.waypoints_m[:, 0], t.waypoints_m[:, 1], ("-", "--")[n], color=PATH_COLOURS[n], lw=1.8, label=label)
+    top.plot(*study.best.waypoints_m[0, :2], "o", color="white", mec="black", ms=8, clip_on=False, zorder=5)
+    top.plot(*study.best.waypoints_m[-1, :2], "*", color="white", mec="black", ms=12, clip_on=False, zorder=5)
+    top.legend(fontsize=7, loc="upper left")
+    top.set_title(f"top view over the {study.best_height_m:g} m layer (its outage)", fontsize=9)
+    for n, t in enumerate((study.best, study.through)):
+        xyz = t.waypoints_m if t.waypoints_m.shape[1] == 3 else None
+        step = np.sqrt((np.diff(t.waypoints_m[:, :2], axis=0) ** 2).sum(axis=1))
+        flown = np.concatenate(([0.0], np.cumsum(step)))
+        z = xyz[:, 2] if xyz is not None else np.full(flown.size, study.best_height_m)
+        side.plot(flown, z, ("-", "--")[n], color=PATH_COLOURS[n], lw=1.6)
+    side.set_xlabel("distance flown over the ground (m)")
+    side.set_ylabel("altitude (m)")
+    for a in study.volume.altitudes_m:
+        side.axhline(a, color="0.85", lw=0.6, zorder=0)
+    t3 = study.through
+    side.set_title(
+        f"constant: {study.best.length_m:.0f} m, {study.best.outage_m:.0f} m in outage; through the layers: "
+        f"{t3.length_m:.0f} m, {t3.outage_m:.0f} m in outage, climb {t3.climb_m:.0f} m",
+        fontsize=9,
+    )
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig

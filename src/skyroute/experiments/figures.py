@@ -7,6 +7,7 @@ from pathlib import Path
 from .. import plot
 from ..tradeoffs import pareto
 from . import paper_values as paper
+from .altitudes import CLIMB_COST, plan_across_altitudes
 from .reproduce import Study
 from .sweep import select
 
@@ -83,5 +84,15 @@ def write_figures(study: Study, out: Path) -> list[str]:
         fig.axes[0].set_title(f"{pair.name}: the exact length-outage front and the alpha-swept paths")
         name = f"fig8_front_{pair.name}.png"
         plot.save_figure(fig, out / name)
+        files.append(name)
+    if pairs:
+        first = pairs[0]
+        altitudes = plan_across_altitudes(studied, first.source, first.destination)
+        name = f"fig9_altitudes_{first.name}.png"
+        title = (
+            f"{first.name} from {altitudes.volume.altitudes_m[0]:g} to {altitudes.volume.altitudes_m[-1]:g} m: "
+            f"climbing costs {CLIMB_COST:g} m a metre"
+        )
+        plot.save_figure(plot.plot_altitude_study(altitudes, title), out / name)
         files.append(name)
     return files
