@@ -151,3 +151,96 @@ def trace_back(parent, moves, shape, src, dst):
             m = parent[v]
             v -= moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
     return out
+
+
+@njit(cache=True, nogil=True)
+def volume_dijkstra_fifo(
+    cls, wclass, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, alpha, corner_cutting, g,
+    parent,
+):  # fmt: skip
+    """Dijkstra over a binary volume with increment-class FIFOs instead of a heap (see `._queue`).
+
+    A step's cost depends only on its layer, its move, the classes of its two
+    cells (`wclass`: 0 served, 1 outage) and whether it hands over: a few
+    thousand increments, each computed once. Children pushed with one
+    increment arrive in key order, so each FIFO stays sorted and a pop takes
+    the least of their heads. The costs are those of `volume_search`.
+    Returns (status, nodes expanded).
+    """
+    sk = shape[1] * shape[2]
+    si = shape[2]
+    n_moves = moves.shape[0]
+    n_layers = shape[0]
+    offsets = np.empty(n_moves, dtype=np.int64)
+    for m in range(n_moves):
+        offsets[m] = moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
+    n_classes = n_layers * n_moves * 3 * 2
+    inc = np.zeros(n_classes)
+    for k in range(1, n_layers - 1):
+        for m in range(n_moves):
+            dz = altitude[k + moves[m, 0]] - altitude[k]
+            step = math.sqrt((moves[m, 1] ** 2 + moves[m, 2] ** 2) * res * res + dz * dz)
+            vertical = climb * dz if dz > 0.0 else -descent * dz
+            for w in range(3):
+                weights = (2.0, 1.0 + alpha, 2.0 * alpha)[w]
+                for hand in range(2):
+                    inc[((k * n_moves + m) * 3 + w) * 2 + hand] = 0.5 * step * weights + vertical + hand * handover
+    has_serving = serving.size == cls.size
+    cap = np.full(n_classes, 16, dtype=np.int64)
+    base = np.arange(n_classes, dtype=np.int64) * 16
+    first = np.zeros(n_classes, dtype=np.int64)
+    last = np.zeros(n_classes, dtype=np.int64)
+    grow = np.zeros(n_classes, dtype=np.bool_)
+    fk = np.empty(16 * n_classes)
+    fg = np.empty(16 * n_classes)
+    fs = np.empty(16 * n_classes, dtype=np.int64)
+    hh = np.empty(n_classes, dtype=np.int64)
+    g[src] = 0.0
+    # The source enters through class 0 with key 0 (its increment is never read).
+    fk[0], fg[0], fs[0] = 0.0, 0.0, src
+    last[0] = 1
+    hh[0] = 0
+    nh, seq, expanded = 1, 1, 0
+    while nh > 0:
+        c = hh[0]
+        u = fs[base[c] + first[c]] & q.NODE_MASK
+        first[c] = (first[c] + 1) & (cap[c] - 1)
+        if first[c] == last[c]:
+            nh -= 1
+            hh[0] = hh[nh]
+        if nh > 0:
+            q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
+        if cls[u] == CLOSED:
+            continue
+        cls[u] = CLOSED
+        expanded += 1
+        if u == dst:
+            return FOUND, expanded
+        ku = u // sk
+        full = False
+        for m in range(n_moves):
+            v = u + offsets[m]
+            if cls[v] != OPEN:
+                continue
+            if _corner_blocked(cls, u, v, moves[m, 0], moves[m, 1], moves[m, 2], sk, si, corner_cutting):
+                continue
+            hand = 1 if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v] else 0
+            cc = ((ku * n_moves + m) * 3 + wclass[u] + wclass[v]) * 2 + hand
+            nd = g[u] + inc[cc]
+            if nd < g[v]:
+                g[v] = nd
+                parent[v] = m
+                at = last[cc]
+                slot = base[cc] + at
+                fk[slot], fg[slot], fs[slot] = nd, nd, (seq << 32) | v
+                last[cc] = (at + 1) & (cap[cc] - 1)
+                seq += 1
+                if first[cc] == at:
+                    q.heads_push(hh, nh, fk, fg, fs, base, first, cc)
+                    nh += 1
+                if ((last[cc] - first[cc]) & (cap[cc] - 1)) > cap[cc] - 2 * n_moves - 2:
+                    grow[cc] = True
+                    full = True
+        if full:
+            fk, fg, fs = q.fifo_grown(fk, fg, fs, base, cap, first, last, grow)
+    return EXHAUSTED, expanded

@@ -93,11 +93,6 @@ def volume_path(
     blocked = ~allowed[:, None, None] | (outage if math.isinf(alpha) else False)
     cls = np.full(shape, _volume.WALL, dtype=np.uint8)
     cls[1:-1, 1:-1, 1:-1] = np.where(blocked, _volume.WALL, np.uint8(0))
-    per_m = np.ones(shape)
-    if weight is not None:
-        per_m[1:-1, 1:-1, 1:-1] = np.moveaxis(weight, 2, 0)
-    elif not math.isinf(alpha):
-        per_m[1:-1, 1:-1, 1:-1] = np.where(outage, alpha, 1.0)
     serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
     if handover > 0:
         assert qv.serving_cell is not None
@@ -109,10 +104,28 @@ def volume_path(
     g = np.full(flat.size, np.inf)
     parent = np.zeros(flat.size, dtype=np.int8)
     p_src, p_dst = _node(src, shape), _node(dst, shape)
-    status, expanded = _volume.volume_search(
-        flat, per_m.ravel(), serving.ravel(), altitude, np.array(shape, dtype=np.int64), p_src, p_dst,
-        float(qv.resolution_m), moves, climb, descent, handover, algorithm == "astar", bool(corner_cutting), g, parent,
-    )  # fmt: skip
+    dims = np.array(shape, dtype=np.int64)
+    if algorithm == "dijkstra" and weight is None:
+        # Binary costs take a few thousand values: FIFOs of increments replace the heap. With
+        # alpha = inf the outage cells are walls, and every cell left is served.
+        in_outage = np.zeros(shape, dtype=np.uint8)
+        in_outage[1:-1, 1:-1, 1:-1] = outage & (not math.isinf(alpha))
+        work = in_outage.nbytes
+        status, expanded = _volume.volume_dijkstra_fifo(
+            flat, in_outage.ravel(), serving.ravel(), altitude, dims, p_src, p_dst, float(qv.resolution_m), moves,
+            climb, descent, handover, 1.0 if math.isinf(alpha) else float(alpha), bool(corner_cutting), g, parent,
+        )  # fmt: skip
+    else:
+        per_m = np.ones(shape)
+        if weight is not None:
+            per_m[1:-1, 1:-1, 1:-1] = np.moveaxis(weight, 2, 0)
+        elif not math.isinf(alpha):
+            per_m[1:-1, 1:-1, 1:-1] = np.where(outage, alpha, 1.0)
+        work = per_m.nbytes
+        status, expanded = _volume.volume_search(
+            flat, per_m.ravel(), serving.ravel(), altitude, dims, p_src, p_dst, float(qv.resolution_m), moves,
+            climb, descent, handover, algorithm == "astar", bool(corner_cutting), g, parent,
+        )  # fmt: skip
     if status != _volume.FOUND:
         raise NoPathError(
             f"no path from {src} to {dst}: every path crosses outage or leaves the allowed altitudes"
@@ -128,7 +141,7 @@ def volume_path(
         cost=float(g[p_dst]),
         expanded=int(expanded),
         heap_bytes=0,
-        work_bytes=flat.nbytes + per_m.nbytes + serving.nbytes + g.nbytes + parent.nbytes,
+        work_bytes=flat.nbytes + work + serving.nbytes + g.nbytes + parent.nbytes,
     )
 
 
