@@ -64,7 +64,8 @@ def measure_memory(size: int, layers: int, algorithm: str) -> float:
     code = (
         "import gc, sys; sys.path.insert(0, 'benchmarks'); import bench_volume as b, skyroute; "
         f"qv = b.volume({size}, {layers}); n, m, k = qv.shape; "
-        "skyroute.plan(b.volume(4, 2), (0, 0, 0), (3, 3, 0), alpha=b.ALPHA, climb_cost=b.CLIMB); gc.collect(); "
+        "skyroute.plan(b.volume(4, 2), (0, 0, 0), (3, 3, 0), alpha=b.ALPHA, climb_cost=b.CLIMB, "
+        f"algorithm='{algorithm}'); gc.collect(); "
         "kb = lambda key: int(next(l for l in open('/proc/self/status') if l.startswith(key)).split()[1]); "
         "open('/proc/self/clear_refs', 'w').write('5'); base = kb('VmRSS:'); "
         f"skyroute.plan(qv, (0, 0, 0), (n - 1, m - 1, 0), alpha=b.ALPHA, climb_cost=b.CLIMB, algorithm='{algorithm}'); "
@@ -85,7 +86,8 @@ def main() -> int:
     qv = volume(args.size, args.layers)
     n, m, nk = qv.shape
     src, dst = (0, 0, 0), (n - 1, m - 1, 0)
-    skyroute.plan(volume(4, 2), (0, 0, 0), (3, 3, 0), alpha=ALPHA, climb_cost=CLIMB)  # compile or load the cache
+    for algorithm in ("dijkstra", "astar"):  # compile or load the cache
+        skyroute.plan(volume(4, 2), (0, 0, 0), (3, 3, 0), alpha=ALPHA, climb_cost=CLIMB, algorithm=algorithm)
     times, costs = {}, {}
     for algorithm in ("dijkstra", "astar"):
         t0 = time.perf_counter()

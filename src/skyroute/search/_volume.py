@@ -24,6 +24,7 @@ from . import _queue as q
 OPEN = np.uint8(0)
 WALL = np.uint8(2)
 CLOSED = np.uint8(3)  # set by the search on the nodes it closes
+IN_OUTAGE = np.uint8(0x10)  # above the class, for the FIFO search: the cell's cost class
 FOUND = 1
 EXHAUSTED = 2
 
@@ -155,13 +156,13 @@ def trace_back(parent, moves, shape, src, dst):
 
 @njit(cache=True, nogil=True)
 def volume_dijkstra_fifo(
-    cls, wclass, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, alpha, corner_cutting, g,
-    parent,
+    cls, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, alpha, corner_cutting, g, parent
 ):  # fmt: skip
     """Dijkstra over a binary volume with increment-class FIFOs instead of a heap (see `._queue`).
 
-    A step's cost depends only on its layer, its move, the classes of its two
-    cells (`wclass`: 0 served, 1 outage) and whether it hands over: a few
+    `cls` marks outage cells with the bit `IN_OUTAGE` above their class. A
+    step's cost depends only on its layer, its move, whether its two cells
+    are in outage and whether it hands over: a few
     thousand increments, each computed once. Children pushed with one
     increment arrive in key order, so each FIFO stays sorted and a pop takes
     the least of their heads. The costs are those of `volume_search`.
@@ -212,21 +213,29 @@ def volume_dijkstra_fifo(
             q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
         if cls[u] == CLOSED:
             continue
+        wu = cls[u] >> 4
         cls[u] = CLOSED
         expanded += 1
         if u == dst:
             return FOUND, expanded
         ku = u // sk
         full = False
+        gu = g[u]
+        row = ku * n_moves
         for m in range(n_moves):
             v = u + offsets[m]
-            if cls[v] != OPEN:
+            cv = cls[v]
+            if cv & 0x0F != OPEN:
                 continue
-            if _corner_blocked(cls, u, v, moves[m, 0], moves[m, 1], moves[m, 2], sk, si, corner_cutting):
+            if not corner_cutting and _corner_blocked(
+                cls, u, v, moves[m, 0], moves[m, 1], moves[m, 2], sk, si, corner_cutting
+            ):
                 continue
-            hand = 1 if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v] else 0
-            cc = ((ku * n_moves + m) * 3 + wclass[u] + wclass[v]) * 2 + hand
-            nd = g[u] + inc[cc]
+            hand = 0
+            if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
+                hand = 1
+            cc = ((row + m) * 3 + wu + (cv >> 4)) * 2 + hand
+            nd = gu + inc[cc]
             if nd < g[v]:
                 g[v] = nd
                 parent[v] = m

@@ -108,11 +108,11 @@ def volume_path(
     if algorithm == "dijkstra" and weight is None:
         # Binary costs take a few thousand values: FIFOs of increments replace the heap. With
         # alpha = inf the outage cells are walls, and every cell left is served.
-        in_outage = np.zeros(shape, dtype=np.uint8)
-        in_outage[1:-1, 1:-1, 1:-1] = outage & (not math.isinf(alpha))
-        work = in_outage.nbytes
+        if not math.isinf(alpha):
+            cls[1:-1, 1:-1, 1:-1] |= np.where(outage, _volume.IN_OUTAGE, np.uint8(0))
+        work = 0
         status, expanded = _volume.volume_dijkstra_fifo(
-            flat, in_outage.ravel(), serving.ravel(), altitude, dims, p_src, p_dst, float(qv.resolution_m), moves,
+            flat, serving.ravel(), altitude, dims, p_src, p_dst, float(qv.resolution_m), moves,
             climb, descent, handover, 1.0 if math.isinf(alpha) else float(alpha), bool(corner_cutting), g, parent,
         )  # fmt: skip
     else:
