@@ -287,33 +287,12 @@ def build_trajectory(qm, path, *, speed_mps, alpha, cost, expanded, algorithm, m
     steps = np.diff(path, axis=0)
     diagonal = (steps[:, 0] != 0) & (steps[:, 1] != 0)
     step_m = np.where(diagonal, math.sqrt(2.0), 1.0) * qm.resolution_m
-    outage = qm.outage[path[:, 0], path[:, 1]]
-    m = path_metrics(outage, step_m, speed_mps)
-    if cost is None:
-        cost = m["length_m"] if m["outage_m"] == 0 else m["length_m"] + (alpha - 1.0) * m["outage_m"]
     x0, y0 = qm.origin_m
     waypoints = np.column_stack([x0 + (path[:, 0] + 0.5) * qm.resolution_m, y0 + (path[:, 1] + 0.5) * qm.resolution_m])
-    expected = _expected_outage(getattr(qm, "outage_probability", None), path, step_m, speed_mps)
-    handovers, rate = _handovers(getattr(qm, "serving_cell", None), path, m["length_m"])
-    return Trajectory(
-        handovers=handovers,
-        handover_rate_per_km=rate,
-        expected_outage_m=expected[0],
-        expected_outage_s=expected[1],
-        cells=path,
-        waypoints_m=waypoints,
-        cost=float(cost),
-        expanded=int(expanded),
-        source=(int(path[0, 0]), int(path[0, 1])),
-        destination=(int(path[-1, 0]), int(path[-1, 1])),
-        alpha=float(alpha),
-        algorithm=algorithm,
-        model=model,
-        corner_cutting=bool(corner_cutting),
-        speed_mps=float(speed_mps),
-        extra=dict(extra or {}),
-        **m,
-    )
+    return _assemble(
+        qm, path, waypoints, step_m, qm.outage[path[:, 0], path[:, 1]], speed_mps=speed_mps, alpha=alpha, cost=cost,
+        expanded=expanded, algorithm=algorithm, model=model, corner_cutting=corner_cutting, extra=extra,
+    )  # fmt: skip
 
 
 def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algorithm, corner_cutting, extra=None):
@@ -326,15 +305,26 @@ def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algor
     x0, y0 = qv.origin_m
     z = qv.altitudes_m[k]
     waypoints = np.column_stack([x0 + (i + 0.5) * qv.resolution_m, y0 + (j + 0.5) * qv.resolution_m, z])
-    d = np.diff(waypoints, axis=0)
-    step_m = np.sqrt((d**2).sum(axis=1))
-    m = path_metrics(qv.outage[i, j, k], step_m, speed_mps)
+    step_m = np.sqrt((np.diff(waypoints, axis=0) ** 2).sum(axis=1))
     dz = np.diff(z)
-    handovers, rate = _handovers(qv.serving_cell, path, m["length_m"])
-    expected = _expected_outage(qv.outage_probability, path, step_m, speed_mps)
+    return _assemble(
+        qv, path, waypoints, step_m, qv.outage[i, j, k], speed_mps=speed_mps, alpha=alpha, cost=cost,
+        expanded=expanded, algorithm=algorithm, model="additive", corner_cutting=corner_cutting, extra=extra,
+        climb_m=float(np.clip(dz, 0.0, None).sum()), descent_m=float(np.clip(-dz, 0.0, None).sum()),
+    )  # fmt: skip
+
+
+def _assemble(
+    grid, path, waypoints, step_m, outage, *, speed_mps, alpha, cost, expanded, algorithm, model, corner_cutting,
+    extra, climb_m=0.0, descent_m=0.0,
+) -> Trajectory:  # fmt: skip
+    """The :class:`Trajectory` of a path on a map or a volume (`grid`), from its steps and outage flags."""
+    m = path_metrics(outage, step_m, speed_mps)
+    if cost is None:
+        cost = m["length_m"] if m["outage_m"] == 0 else m["length_m"] + (alpha - 1.0) * m["outage_m"]
+    expected = _expected_outage(getattr(grid, "outage_probability", None), path, step_m, speed_mps)
+    handovers, rate = _handovers(getattr(grid, "serving_cell", None), path, m["length_m"])
     return Trajectory(
-        expected_outage_m=expected[0],
-        expected_outage_s=expected[1],
         cells=path,
         waypoints_m=waypoints,
         cost=float(cost),
@@ -343,14 +333,16 @@ def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algor
         destination=tuple(int(v) for v in path[-1]),  # type: ignore[arg-type]
         alpha=float(alpha),
         algorithm=algorithm,
-        model="additive",
+        model=model,
         corner_cutting=bool(corner_cutting),
         speed_mps=float(speed_mps),
         extra=dict(extra or {}),
-        climb_m=float(np.clip(dz, 0.0, None).sum()),
-        descent_m=float(np.clip(-dz, 0.0, None).sum()),
+        climb_m=climb_m,
+        descent_m=descent_m,
         handovers=handovers,
         handover_rate_per_km=rate,
+        expected_outage_m=expected[0],
+        expected_outage_s=expected[1],
         **m,
     )
 

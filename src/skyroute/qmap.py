@@ -558,18 +558,7 @@ class QualityMap:
         path = Path(path)
         suffix = path.suffix.lower()
         if suffix == ".npz":
-            arrays: dict[str, Any] = {
-                "format": np.array(_FORMAT),
-                "outage": self.outage,
-                "resolution_m": np.array(self.resolution_m),
-                "origin_m": np.array(self.origin_m),
-                "metadata": np.array(json.dumps(self.metadata, default=str)),
-            }
-            if self.sinr_db is not None:
-                arrays["sinr_db"] = self.sinr_db
-                arrays["threshold_db"] = np.array(self.threshold_db)
-            if self.frame is not None:
-                arrays["frame"] = np.array(json.dumps(self.frame.to_dict()))
+            arrays = npz_arrays(_FORMAT, self)
             if self.serving_cell is not None:
                 arrays["serving_cell"] = self.serving_cell
             if self.outage_probability is not None:
@@ -633,3 +622,20 @@ def outage_probability(sinr_db: np.ndarray, threshold_db: float, sigma_db) -> np
     if sigma == 0.0:
         return (sinr_db < threshold_db).astype(np.float64)
     return ndtr((threshold_db - sinr_db) / sigma)
+
+
+def npz_arrays(fmt: str, grid) -> dict[str, Any]:
+    """The ``.npz`` arrays a map and a volume share: format, outage, grid, metadata, SINR, frame."""
+    arrays: dict[str, Any] = {
+        "format": np.array(fmt),
+        "outage": grid.outage,
+        "resolution_m": np.array(grid.resolution_m),
+        "origin_m": np.array(grid.origin_m),
+        "metadata": np.array(json.dumps(grid.metadata, default=str)),
+    }
+    if grid.sinr_db is not None:
+        arrays["sinr_db"] = grid.sinr_db
+        arrays["threshold_db"] = np.array(grid.threshold_db)
+    if grid.frame is not None:
+        arrays["frame"] = np.array(json.dumps(grid.frame.to_dict()))
+    return arrays

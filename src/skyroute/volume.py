@@ -16,7 +16,6 @@ import zipfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -24,7 +23,7 @@ from ._atomic import atomic_path
 from ._memory import check_allocation
 from .errors import InvalidMapError
 from .geo import GeoFrame
-from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution, outage_probability
+from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution, npz_arrays, outage_probability
 
 __all__ = ["QualityVolume"]
 
@@ -244,21 +243,10 @@ class QualityVolume:
 
     def save(self, path: str | os.PathLike) -> None:
         """Write an ``.npz`` with every array and the metadata."""
-        arrays: dict[str, Any] = {
-            "format": np.array(_FORMAT),
-            "outage": self.outage,
-            "altitudes_m": self.altitudes_m,
-            "resolution_m": np.array(self.resolution_m),
-            "origin_m": np.array(self.origin_m),
-            "metadata": np.array(json.dumps(self.metadata, default=str)),
-        }
-        if self.sinr_db is not None:
-            arrays["sinr_db"] = self.sinr_db
-            arrays["threshold_db"] = np.array(self.threshold_db)
+        arrays = npz_arrays(_FORMAT, self)
+        arrays["altitudes_m"] = self.altitudes_m
         if self.serving_cell is not None:
             arrays["serving_cell"] = self.serving_cell
-        if self.frame is not None:
-            arrays["frame"] = np.array(json.dumps(self.frame.to_dict()))
         with atomic_path(path) as tmp, open(tmp, "wb") as f:
             np.savez_compressed(f, **arrays)
 
