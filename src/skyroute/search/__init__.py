@@ -24,7 +24,7 @@ from ..config import BOUND_SLACK, LABEL_MEMORY_SHARE
 from ..errors import InvalidInputError, NoPathError, SearchLimitError
 from ..qmap import QualityMap
 from . import _kernel, _labels
-from ._grid import CLASS_MASK, OUTAGE, SQRT2, PaddedGrid
+from ._grid import CLASS_MASK, MOVES, OUTAGE, SQRT2, PaddedGrid
 
 __all__ = [
     "ALGORITHMS",
@@ -181,7 +181,8 @@ def grid_path(
             + ("" if corner_cutting else " or cuts a corner of it")
             + "; alpha = inf forbids it."
         )
-    cells = grid.cells(_kernel.trace_back(parent, width, p_src, p_dst))
+    offsets = MOVES[:, 0] * width + MOVES[:, 1]
+    cells = grid.cells(_kernel.trace_back(parent, offsets, p_src, p_dst))
     cost = float(g[p_dst])
     if model == "paper" and qm.outage[dst]:
         cost *= alpha

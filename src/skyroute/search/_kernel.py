@@ -377,17 +377,21 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
 
 
 @njit(cache=True)
-def trace_back(parent, width, src, dst):
-    """Flat indices of the path from `src` to `dst`, following `parent` moves."""
+def trace_back(parent, offsets, src, dst):
+    """Flat indices of the path from `src` to `dst`, following the `parent` moves (`offsets[move]` apart).
+
+    One routine for every grid: the 2-D kernels pass their moves' offsets in
+    the padded grid, the volume search its 26.
+    """
     n = 1
     p = dst
     while p != src:
-        p -= MOVES[parent[p], 0] * width + MOVES[parent[p], 1]
+        p -= offsets[parent[p]]
         n += 1
     path = np.empty(n, dtype=np.int64)
     p = dst
     for idx in range(n - 1, -1, -1):
         path[idx] = p
         if idx > 0:
-            p -= MOVES[parent[p], 0] * width + MOVES[parent[p], 1]
+            p -= offsets[parent[p]]
     return path

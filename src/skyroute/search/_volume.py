@@ -133,25 +133,9 @@ def volume_search(
     return EXHAUSTED, expanded
 
 
-@njit(cache=True)
-def trace_back(parent, moves, shape, src, dst):
-    """Padded nodes of the path from `src` to `dst` along the `parent` moves."""
-    sk = shape[1] * shape[2]
-    si = shape[2]
-    n = 1
-    v = dst
-    while v != src:
-        m = parent[v]
-        v -= moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
-        n += 1
-    out = np.empty(n, dtype=np.int64)
-    v = dst
-    for k in range(n - 1, -1, -1):
-        out[k] = v
-        if k > 0:
-            m = parent[v]
-            v -= moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
-    return out
+def offsets(moves: np.ndarray, shape) -> np.ndarray:
+    """Each move's offset in the flattened padded volume of `shape` (K + 2, N + 2, M + 2)."""
+    return moves[:, 0] * (shape[1] * shape[2]) + moves[:, 1] * shape[2] + moves[:, 2]
 
 
 @njit(cache=True, nogil=True)

@@ -9,7 +9,7 @@ import numpy as np
 from .._memory import check_allocation
 from ..errors import InvalidInputError, NoPathError
 from ..volume import QualityVolume
-from . import ALGORITHMS, SearchResult, _check_choice, _volume, parse_alpha
+from . import ALGORITHMS, SearchResult, _check_choice, _kernel, _volume, parse_alpha
 
 __all__ = ["VERTICAL_MODES", "volume_path", "check_cost"]
 
@@ -132,7 +132,7 @@ def volume_path(
             + ("" if corner_cutting else " or cuts a corner of outage")
             + "."
         )
-    nodes = _volume.trace_back(parent, moves, np.array(shape, dtype=np.int64), p_src, p_dst)
+    nodes = _kernel.trace_back(parent, _volume.offsets(moves, shape), p_src, p_dst)
     k, rest = np.divmod(nodes, shape[1] * shape[2])
     i, j = np.divmod(rest, shape[2])
     cells = np.column_stack([i - 1, j - 1, k - 1]).astype(np.int64)
