@@ -251,3 +251,14 @@ def test_export_command_from_a_plan_document(capsys, tmp_path, map_file):
     (tmp_path / "bad.json").write_text('{"format": "skyroute-flight-1", "cells": [[0, 0]]}')
     code, _, err = run(capsys, "export", tmp_path / "bad.json", "--out", tmp_path / "h.csv", "--alt-m", 80)
     assert code == 1 and "not a flight written by skyroute plan" in err and not (tmp_path / "h.csv").exists()
+
+
+def test_export_to_standard_output_needs_a_format(capsys, tmp_path, map_file):
+    doc = tmp_path / "f.json"
+    args = ("plan", map_file, "--cells", "--from", 0, 0, "--to", 5, 0, "--anchor", 48.0, 11.0, "--json", doc)
+    assert run(capsys, *args)[0] == 0
+    code, out, err = run(capsys, "export", doc, "--out", "-", "--format", "geojson", "--alt-m", 50)
+    assert code == 0, err
+    assert geojson.loads(out).is_valid and "states ->" in err
+    code, _, err = run(capsys, "export", doc, "--out", "-", "--alt-m", 50)
+    assert code == 1 and "needs --format" in err

@@ -115,3 +115,22 @@ def test_soft_and_cost_maps_round_trip(tmp_path):
 def test_bad_soft_input_is_one_sentence(make, error, message):
     with pytest.raises(error, match=message):
         make()
+
+
+def test_plan_sigma_db_on_the_command_line(capsys, tmp_path):
+    import json
+
+    from conftest import run_cli as run
+
+    sinr = np.random.default_rng(6).normal(-2.0, 5.0, (12, 10))
+    QualityMap.from_sinr(sinr, 10.0).save(tmp_path / "m.npz")
+    args = ("plan", tmp_path / "m.npz", "--cells", "--from", 0, 0, "--to", 11, 9, "--alpha", 4)
+    code, out, err = run(capsys, *args, "--sigma-db", 3, "--json", tmp_path / "f.json")
+    assert code == 0, err
+    assert "expected outage" in out
+    doc = json.loads((tmp_path / "f.json").read_text())
+    direct = skyroute.plan(QualityMap.from_sinr(sinr, 10.0, sigma_db=3.0), (0, 0), (11, 9), alpha=4)
+    assert doc["metrics"]["cost"] == pytest.approx(direct.cost) and "expected_outage_m" in doc["metrics"]
+    QualityMap.from_outage(sinr < -3).save(tmp_path / "o.npz")
+    code, _, err = run(capsys, "plan", tmp_path / "o.npz", *args[2:], "--sigma-db", 3)
+    assert code == 1 and "needs a map of SINR values" in err

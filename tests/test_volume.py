@@ -235,3 +235,15 @@ def test_plans_on_a_radio_map_count_their_handovers(tmp_path):
     for name in ("r.npz", "r.tif", "q.npz"):
         assert np.array_equal(QualityMap.load(tmp_path / name).serving_cell, rm.serving_cell), name
     assert skyroute.plan(QualityMap.from_outage(qm.outage), (0, 0), (29, 23)).handovers is None
+
+
+def test_altitude_limits_keep_the_path_in_its_layers():
+    mask = np.zeros((9, 3, 3), bool)
+    mask[3:6, :, 0] = True  # a hole across the lowest layer
+    qv = QualityVolume.from_outage(mask, 10.0, [60.0, 120.0, 180.0])
+    free = skyroute.plan(qv, (0, 1, 0), (8, 1, 0), alpha=20.0)
+    assert free.climb_m > 0 and free.outage_m == 0.0
+    low = skyroute.plan(qv, (0, 1, 0), (8, 1, 0), alpha=20.0, max_altitude_m=100.0)
+    assert low.climb_m == 0.0 and low.outage_m > 0 and (low.cells[:, 2] == 0).all()
+    mid = skyroute.plan(qv, (0, 1, 1), (8, 1, 1), alpha=20.0, min_altitude_m=100.0, max_altitude_m=150.0)
+    assert (mid.cells[:, 2] == 1).all()

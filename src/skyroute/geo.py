@@ -157,11 +157,6 @@ class GeoFrame:
         """The frame's CRS as WKT (for GeoTIFF)."""
         return _pyproj().CRS.from_user_input(self.proj_text).to_wkt()
 
-    def describe(self) -> str:
-        if self.anchor is not None:
-            return f"anchored at {self.anchor[0]:.6f}, {self.anchor[1]:.6f} (azimuthal equidistant)"
-        return f"CRS {self.crs}"
-
     def to_latlon(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         """WGS84 ``(lat, lon)`` in degrees of map-frame points ``(x_m, y_m)``."""
         inverse, _ = _transformers(self.proj_text)

@@ -218,10 +218,11 @@ def _plan_weighted(qm: QualityMap, source, destination, *, alpha, algorithm, mod
     if math.isinf(alpha):
         raise InvalidInputError(_SOFT_INF)
     src, dst = qm.check_cell(source, "source"), qm.check_cell(destination, "destination")
+    weight = qm.cell_cost_per_m(alpha)
+    assert weight is not None
     result = volume_path(
-        QualityVolume.from_map(qm), (*src, 0), (*dst, 0), alpha=alpha, algorithm=algorithm,
-        weight=qm.cell_cost_per_m(alpha)[:, :, None],
-    )  # fmt: skip
+        QualityVolume.from_map(qm), (*src, 0), (*dst, 0), alpha=alpha, algorithm=algorithm, weight=weight[:, :, None]
+    )
     return build_trajectory(
         qm,
         result.cells[:, :2],

@@ -265,13 +265,13 @@ class QualityMap:
         """True when cells cost by a probability or a cost map, not by the binary outage."""
         return self.outage_probability is not None or self.cost_per_m is not None
 
-    def cell_cost_per_m(self, alpha: float) -> np.ndarray:
-        """Each cell's cost per metre: the cost map, ``1 + (alpha - 1) p``, or 1 and alpha by outage."""
+    def cell_cost_per_m(self, alpha: float) -> np.ndarray | None:
+        """Each cell's cost per metre, the cost map or ``1 + (alpha - 1) p``; None for the binary model."""
         if self.cost_per_m is not None:
             return self.cost_per_m
         if self.outage_probability is not None:
             return 1.0 + (alpha - 1.0) * self.outage_probability
-        return np.where(self.outage, alpha, 1.0)
+        return None
 
     def with_frame(self, frame: GeoFrame | None) -> QualityMap:
         """The same map in the geo frame `frame` (None: without one)."""
@@ -481,68 +481,60 @@ class QualityMap:
 
     @classmethod
     def _load_npz(cls, path: Path, threshold_db: float | None) -> QualityMap:
-        qm = cls._load_npz_arrays(path, threshold_db)
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                if "serving_cell" in data.files:
-                    return qm.with_serving_cells(data["serving_cell"])
-        except (ValueError, OSError):
-            raise InvalidMapError(f"{path}: not a readable .npz file.") from None
-        return qm
-
-    @classmethod
-    def _load_npz_arrays(cls, path: Path, threshold_db: float | None) -> QualityMap:
         try:
             data = np.load(path, allow_pickle=False)
         except (ValueError, OSError):
             raise InvalidMapError(f"{path}: not a readable .npz file.") from None
         with data:
-            unpacked = sum(info.file_size for info in data.zip.infolist())
-            check_allocation((unpacked,), 1.0, f"{path}: the arrays")
-            keys = set(data.files)
-            meta: dict = {"source": str(path)}
-            if "outage" in keys:
-                meta.update(json.loads(str(data["metadata"])) if "metadata" in keys else {})
-                res = float(data["resolution_m"])
-                origin = tuple(float(v) for v in data["origin_m"])
-                frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in keys else None
-                if "cost_per_m" in keys:
-                    return cls.from_cost(data["cost_per_m"], res, origin, meta, frame)
-                if "outage_probability" in keys and "sinr_db" not in keys:
-                    raise InvalidMapError(f"{path}: an outage probability needs the SINR it came from.")
-                if "sinr_db" in keys and "outage_probability" in keys:
-                    sigma = float(meta.get("sigma_db", math.nan))
-                    stored = float(data["threshold_db"])
-                    return cls.from_sinr(
-                        data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta, frame,
-                        sigma_db=sigma,
-                    )  # fmt: skip
-                if "sinr_db" in keys:
-                    stored = float(data["threshold_db"])
-                    return cls.from_sinr(
-                        data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta, frame
-                    )
-                return cls.from_outage(data["outage"], res, origin, meta, frame)
-            if {"sinr_db", "x_m", "y_m"} <= keys:
-                # A radio map written by `skyroute map`: cell centres on regular axes.
-                x, y = np.asarray(data["x_m"], float), np.asarray(data["y_m"], float)
-                if x.size < 2 or y.size < 2:
-                    raise InvalidMapError(f"{path}: a radio map needs at least 2 x 2 cells.")
-                res = float(x[1] - x[0])
-                scenario = json.loads(str(data["scenario"])) if "scenario" in keys else {}
-                stored = scenario.get("quality", {}).get("threshold_db", DEFAULT_THRESHOLD_DB)
-                if "scenario" in keys:
-                    meta["scenario"] = scenario
-                if "height_m" in keys:
-                    meta["height_m"] = float(data["height_m"])
+            qm = cls._npz_map(path, data, threshold_db)
+            # A radio map's, or a quality map's kept from one.
+            return qm.with_serving_cells(data["serving_cell"]) if "serving_cell" in data.files else qm
+
+    @classmethod
+    def _npz_map(cls, path: Path, data, threshold_db: float | None) -> QualityMap:
+        """A quality map, or a radio map written by ``skyroute map``, from the open `data`."""
+        unpacked = sum(info.file_size for info in data.zip.infolist())
+        check_allocation((unpacked,), 1.0, f"{path}: the arrays")
+        keys = set(data.files)
+        meta: dict = {"source": str(path)}
+        if "outage" in keys:
+            meta.update(json.loads(str(data["metadata"])) if "metadata" in keys else {})
+            res = float(data["resolution_m"])
+            origin = tuple(float(v) for v in data["origin_m"])
+            frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in keys else None
+            if "cost_per_m" in keys:
+                return cls.from_cost(data["cost_per_m"], res, origin, meta, frame)
+            if "outage_probability" in keys and "sinr_db" not in keys:
+                raise InvalidMapError(f"{path}: an outage probability needs the SINR it came from.")
+            if "sinr_db" in keys:
+                stored = float(data["threshold_db"])
+                # A soft map's probabilities are made again from its SINR and sigma.
+                sigma = float(meta.get("sigma_db", math.nan)) if "outage_probability" in keys else None
                 return cls.from_sinr(
-                    data["sinr_db"],
-                    res,
-                    stored if threshold_db is None else threshold_db,
-                    (float(x[0]) - res / 2, float(y[0]) - res / 2),
-                    meta,
-                    _scenario_frame(scenario.get("area", {})),
-                )
+                    data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta, frame,
+                    sigma_db=sigma,
+                )  # fmt: skip
+            return cls.from_outage(data["outage"], res, origin, meta, frame)
+        if {"sinr_db", "x_m", "y_m"} <= keys:
+            # A radio map written by `skyroute map`: cell centres on regular axes.
+            x, y = np.asarray(data["x_m"], float), np.asarray(data["y_m"], float)
+            if x.size < 2 or y.size < 2:
+                raise InvalidMapError(f"{path}: a radio map needs at least 2 x 2 cells.")
+            res = float(x[1] - x[0])
+            scenario = json.loads(str(data["scenario"])) if "scenario" in keys else {}
+            stored = scenario.get("quality", {}).get("threshold_db", DEFAULT_THRESHOLD_DB)
+            if "scenario" in keys:
+                meta["scenario"] = scenario
+            if "height_m" in keys:
+                meta["height_m"] = float(data["height_m"])
+            return cls.from_sinr(
+                data["sinr_db"],
+                res,
+                stored if threshold_db is None else threshold_db,
+                (float(x[0]) - res / 2, float(y[0]) - res / 2),
+                meta,
+                _scenario_frame(scenario.get("area", {})),
+            )
         raise InvalidMapError(f"{path}: the .npz holds neither a quality map nor a radio map.")
 
     def save(self, path: str | os.PathLike) -> None:

@@ -39,6 +39,7 @@ class FlightPlan:
     outage: np.ndarray
     sinr_db: np.ndarray
     resolution_m: float
+    origin_m: tuple[float, float]
     frame: GeoFrame | None
     height_m: float | None
     speed_mps: float
@@ -200,6 +201,7 @@ def _plan_of(doc: Any) -> FlightPlan:
         outage=outage,
         sinr_db=sinr,
         resolution_m=float(doc["map"]["resolution_m"]),
+        origin_m=(float(doc["map"]["origin_m"][0]), float(doc["map"]["origin_m"][1])),
         frame=frame,
         height_m=None if height is None else float(height),
         speed_mps=float(inputs["speed_mps"]),
@@ -216,6 +218,7 @@ def plan_of(qm: QualityMap, t: Trajectory) -> FlightPlan:
         outage=qm.outage[t.cells[:, 0], t.cells[:, 1]],
         sinr_db=_state_sinr(qm, t.cells),
         resolution_m=qm.resolution_m,
+        origin_m=qm.origin_m,
         frame=qm.frame,
         height_m=_height_of(qm),
         speed_mps=t.speed_mps,
@@ -265,9 +268,7 @@ def build_flight(
         else:
             # The turns fly the grid polyline, whose pieces lie in a step's first cell up to its middle and
             # in the next cell after it (the module text of .waypoints): the states' flags are the pieces'.
-            origin = (float(plan.points_m[0, 0] - (plan.cells[0, 0] + 0.5) * plan.resolution_m),
-                      float(plan.points_m[0, 1] - (plan.cells[0, 1] + 0.5) * plan.resolution_m))  # fmt: skip
-            samples = wp.sample_polyline(plan.points_m, spacing, plan.resolution_m, origin)
+            samples = wp.sample_polyline(plan.points_m, spacing, plan.resolution_m, plan.origin_m)
             flags = plan.outage[samples.leg + (samples.frac >= 0.5)]
         stretches = wp.outage_stretches(points if smooth else plan.points_m, samples, flags)
         outage_m = float(samples.length_m[flags].sum())

@@ -71,18 +71,8 @@ def volume_search(
     id_ = (dst % sk) // si
     jd = dst % si
     n_moves = moves.shape[0]
-    offsets = np.empty(n_moves, dtype=np.int64)
-    for m in range(n_moves):
-        offsets[m] = moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
-    # A step's length and its climb or descent cost depend on its layer and move only.
-    n_layers = shape[0]
-    step_m = np.zeros((n_layers, n_moves))
-    vertical_cost = np.zeros((n_layers, n_moves))
-    for k in range(1, n_layers - 1):
-        for m in range(n_moves):
-            dz = altitude[k + moves[m, 0]] - altitude[k]
-            step_m[k, m] = math.sqrt((moves[m, 1] ** 2 + moves[m, 2] ** 2) * res * res + dz * dz)
-            vertical_cost[k, m] = climb * dz if dz > 0.0 else -descent * dz
+    offsets = _offsets(moves, sk, si)
+    step_m, vertical_cost = _step_tables(altitude, moves, res, climb, descent)
     has_serving = serving.size == cls.size
     hk = np.empty(4096)
     hg = np.empty(4096)
@@ -135,7 +125,26 @@ def volume_search(
 
 def offsets(moves: np.ndarray, shape) -> np.ndarray:
     """Each move's offset in the flattened padded volume of `shape` (K + 2, N + 2, M + 2)."""
-    return moves[:, 0] * (shape[1] * shape[2]) + moves[:, 1] * shape[2] + moves[:, 2]
+    return _offsets(moves, shape[1] * shape[2], shape[2])
+
+
+@njit(cache=True)
+def _offsets(moves, layer_stride, row_stride):
+    return moves[:, 0] * layer_stride + moves[:, 1] * row_stride + moves[:, 2]
+
+
+@njit(cache=True)
+def _step_tables(altitude, moves, res, climb, descent):
+    """A step's length and its climb or descent cost, by padded layer and move (they depend on nothing else)."""
+    n_layers, n_moves = altitude.size, moves.shape[0]
+    step_m = np.zeros((n_layers, n_moves))
+    vertical_cost = np.zeros((n_layers, n_moves))
+    for k in range(1, n_layers - 1):
+        for m in range(n_moves):
+            dz = altitude[k + moves[m, 0]] - altitude[k]
+            step_m[k, m] = math.sqrt((moves[m, 1] ** 2 + moves[m, 2] ** 2) * res * res + dz * dz)
+            vertical_cost[k, m] = climb * dz if dz > 0.0 else -descent * dz
+    return step_m, vertical_cost
 
 
 @njit(cache=True, nogil=True)
@@ -156,20 +165,18 @@ def volume_dijkstra_fifo(
     si = shape[2]
     n_moves = moves.shape[0]
     n_layers = shape[0]
-    offsets = np.empty(n_moves, dtype=np.int64)
-    for m in range(n_moves):
-        offsets[m] = moves[m, 0] * sk + moves[m, 1] * si + moves[m, 2]
+    offsets = _offsets(moves, sk, si)
+    step_m, vertical_cost = _step_tables(altitude, moves, res, climb, descent)
     n_classes = n_layers * n_moves * 3 * 2
     inc = np.zeros(n_classes)
-    for k in range(1, n_layers - 1):
+    for k in range(n_layers):
         for m in range(n_moves):
-            dz = altitude[k + moves[m, 0]] - altitude[k]
-            step = math.sqrt((moves[m, 1] ** 2 + moves[m, 2] ** 2) * res * res + dz * dz)
-            vertical = climb * dz if dz > 0.0 else -descent * dz
             for w in range(3):
-                weights = (2.0, 1.0 + alpha, 2.0 * alpha)[w]
+                weights = (2.0, 1.0 + alpha, 2.0 * alpha)[w]  # served + served, one of each, both in outage
                 for hand in range(2):
-                    inc[((k * n_moves + m) * 3 + w) * 2 + hand] = 0.5 * step * weights + vertical + hand * handover
+                    # The same sum as volume_search's, so that both searches give equal floats.
+                    cost = 0.5 * step_m[k, m] * weights + vertical_cost[k, m]
+                    inc[((k * n_moves + m) * 3 + w) * 2 + hand] = cost + handover if hand else cost
     has_serving = serving.size == cls.size
     cap = np.full(n_classes, 16, dtype=np.int64)
     base = np.arange(n_classes, dtype=np.int64) * 16
