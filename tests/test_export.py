@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import rasterio
 from conftest import run_cli as run
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from pymavlink import mavwp
@@ -130,11 +130,19 @@ def test_turns_keep_the_grid_polyline_and_its_outage_exactly():
     assert flight.outage_m == pytest.approx(t.outage_m, abs=1e-9)
 
 
+def _almost_all_outage():
+    mask = np.ones((16, 16), bool)
+    mask[3, 3] = False
+    return mask
+
+
 @settings(max_examples=60, deadline=None)
 @given(
     mask=arrays(bool, st.tuples(st.integers(3, 16), st.integers(3, 16))),
     alpha=st.sampled_from([1.0, 2.0, 3.0, math.inf]),
 )
+# Long legs across outage: the case that showed the dense check's own sampling error.
+@example(mask=_almost_all_outage(), alpha=1.0)
 def test_smoothing_never_adds_outage_or_enters_a_forbidden_cell(mask, alpha):
     mask[0, 0] = mask[-1, -1] = False
     qm = QualityMap.from_outage(mask, 10.0).with_frame(ANCHOR)
@@ -146,15 +154,19 @@ def test_smoothing_never_adds_outage_or_enters_a_forbidden_cell(mask, alpha):
     points = np.column_stack([flight.x_m, flight.y_m])
     assert flight.outage_m <= t.outage_m + 1e-9
     assert wp.flown_outage_m(qm, points) == pytest.approx(flight.outage_m, abs=1e-9)
-    # Against an independent measure: dense midpoint samples along each leg.
-    dense = 0.0
+    # Against an independent measure: dense midpoint samples along each leg. Each sample stands for
+    # length / n, and only those next to a cell edge (at most two a cell crossed) can be misread.
+    dense, slack = 0.0, 1e-9
+    n = 20000
     for a, b in zip(points[:-1], points[1:], strict=True):
-        s = (np.arange(4000) + 0.5) / 4000
+        s = (np.arange(n) + 0.5) / n
         xy = a + s[:, None] * (b - a)
         i = np.clip((xy[:, 0] // 10).astype(int), 0, mask.shape[0] - 1)
         j = np.clip((xy[:, 1] // 10).astype(int), 0, mask.shape[1] - 1)
-        dense += float(np.hypot(*(b - a))) * mask[i, j].mean()
-    assert dense <= t.outage_m + 0.05
+        length = float(np.hypot(*(b - a)))
+        dense += length * mask[i, j].mean()
+        slack += (2 * (abs(b - a).sum() / 10 + 2)) * length / n
+    assert dense <= t.outage_m + slack
     assert flight.length_m <= t.length_m + 1e-9 and flight.n_waypoints <= wp.turns(t.cells).size
     if math.isinf(alpha):
         # Dense samples along every leg (1/200 of a cell) meet no outage cell.
