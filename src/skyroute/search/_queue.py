@@ -134,7 +134,8 @@ def fifo_grown(fk, fg, fs, base, cap, first, last, grow):
     FIFO c is the ring ``pool[base[c] : base[c] + cap[c]]`` (cap a power of
     two) from ``first[c]`` (included) to ``last[c]`` (excluded). Each FIFO is
     unwrapped to start at 0; `base`, `cap`, `first`, `last` are updated and
-    `grow` cleared.
+    `grow` cleared. An empty `fg` stands for FIFOs whose keys are their g
+    (no heuristic) and stays empty.
     """
     n_fifo = base.size
     new_cap = cap.copy()
@@ -145,14 +146,17 @@ def fifo_grown(fk, fg, fs, base, cap, first, last, grow):
     for c in range(n_fifo):
         total += new_cap[c]
     nk = np.empty(total, dtype=fk.dtype)
-    ng = np.empty(total, dtype=fg.dtype)
+    has_g = fg.size > 0
+    ng = np.empty(total if has_g else 0, dtype=fg.dtype)
     ns = np.empty(total, dtype=fs.dtype)
     at = 0
     for c in range(n_fifo):
         n = (last[c] - first[c]) & (cap[c] - 1)
         for e in range(n):
             old = base[c] + ((first[c] + e) & (cap[c] - 1))
-            nk[at + e], ng[at + e], ns[at + e] = fk[old], fg[old], fs[old]
+            nk[at + e], ns[at + e] = fk[old], fs[old]
+            if has_g:
+                ng[at + e] = fg[old]
         base[c] = at
         first[c] = 0
         last[c] = n

@@ -167,8 +167,8 @@ def volume_dijkstra_fifo(
     n_layers = shape[0]
     offsets = _offsets(moves, sk, si)
     step_m, vertical_cost = _step_tables(altitude, moves, res, climb, descent)
-    n_classes = n_layers * n_moves * 3 * 2
-    inc = np.zeros(n_classes)
+    n_steps = n_layers * n_moves * 3 * 2
+    inc = np.zeros(n_steps)
     for k in range(n_layers):
         for m in range(n_moves):
             for w in range(3):
@@ -177,19 +177,24 @@ def volume_dijkstra_fifo(
                     # The same sum as volume_search's, so that both searches give equal floats.
                     cost = 0.5 * step_m[k, m] * weights + vertical_cost[k, m]
                     inc[((k * n_moves + m) * 3 + w) * 2 + hand] = cost + handover if hand else cost
+    # Steps of equal cost share one FIFO: layers equally spaced repeat the same few dozen
+    # increments, and fewer FIFOs make a shallower heap of heads.
+    increments = np.unique(inc)
+    fifo_of = np.searchsorted(increments, inc)
+    n_classes = increments.size
     has_serving = serving.size == cls.size
     cap = np.full(n_classes, 16, dtype=np.int64)
     base = np.arange(n_classes, dtype=np.int64) * 16
     first = np.zeros(n_classes, dtype=np.int64)
     last = np.zeros(n_classes, dtype=np.int64)
     grow = np.zeros(n_classes, dtype=np.bool_)
+    # A FIFO entry's key is its g (no heuristic): one array serves as both.
     fk = np.empty(16 * n_classes)
-    fg = np.empty(16 * n_classes)
     fs = np.empty(16 * n_classes, dtype=np.int64)
     hh = np.empty(n_classes, dtype=np.int64)
     g[src] = 0.0
     # The source enters through class 0 with key 0 (its increment is never read).
-    fk[0], fg[0], fs[0] = 0.0, 0.0, src
+    fk[0], fs[0] = 0.0, src
     last[0] = 1
     hh[0] = 0
     nh, seq, expanded = 1, 1, 0
@@ -201,7 +206,7 @@ def volume_dijkstra_fifo(
             nh -= 1
             hh[0] = hh[nh]
         if nh > 0:
-            q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
+            q.heads_sift_down(hh, nh, fk, fk, fs, base, first)
         if cls[u] == CLOSED:
             continue
         wu = cls[u] >> 4
@@ -225,22 +230,23 @@ def volume_dijkstra_fifo(
             hand = 0
             if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
                 hand = 1
-            cc = ((row + m) * 3 + wu + (cv >> 4)) * 2 + hand
-            nd = gu + inc[cc]
+            step = ((row + m) * 3 + wu + (cv >> 4)) * 2 + hand
+            nd = gu + inc[step]
             if nd < g[v]:
                 g[v] = nd
                 parent[v] = m
+                cc = fifo_of[step]
                 at = last[cc]
                 slot = base[cc] + at
-                fk[slot], fg[slot], fs[slot] = nd, nd, (seq << 32) | v
+                fk[slot], fs[slot] = nd, (seq << 32) | v
                 last[cc] = (at + 1) & (cap[cc] - 1)
                 seq += 1
                 if first[cc] == at:
-                    q.heads_push(hh, nh, fk, fg, fs, base, first, cc)
+                    q.heads_push(hh, nh, fk, fk, fs, base, first, cc)
                     nh += 1
                 if ((last[cc] - first[cc]) & (cap[cc] - 1)) > cap[cc] - 2 * n_moves - 2:
                     grow[cc] = True
                     full = True
         if full:
-            fk, fg, fs = q.fifo_grown(fk, fg, fs, base, cap, first, last, grow)
+            fk, _, fs = q.fifo_grown(fk, fk[:0], fs, base, cap, first, last, grow)
     return EXHAUSTED, expanded
