@@ -199,17 +199,25 @@ def test_map_heights_and_plan_on_the_volume(capsys, tmp_path):
     assert code == 0, err
     qv = QualityVolume.load(vol)
     assert qv.shape == (14, 12, 3) and qv.altitudes_m.tolist() == [60.0, 120.0, 200.0] and qv.serving_cell is not None
-    plan = ("plan", vol, "--cells", "--from", 0, 0, "--to", 13, 11)
-    code, out, err = run(capsys, *plan, "--from-alt", 60, "--to-alt", 200, "--alpha", 3, "--climb-cost", 0.2,
-                         "--handover-cost", 10, "--json", tmp_path / "f.json", "--png", tmp_path / "f.png")  # fmt: skip
+    code, out, err = run(capsys, "plan", vol, "--cells", "--from", 0, 0, 60, "--to", 13, 11, 200, "--alpha", 3,
+                         "--climb-cost", 0.2, "--handover-cost", 10, "--json", tmp_path / "f.json", "--png",
+                         tmp_path / "f.png")  # fmt: skip
     assert code == 0, err
     doc = json.loads((tmp_path / "f.json").read_text())
     assert doc["cells"][0] == [0, 0, 0] and doc["cells"][-1] == [13, 11, 2] and doc["metrics"]["climb_m"] >= 140.0
     assert "handovers" in doc["metrics"] and (tmp_path / "f.png").stat().st_size > 0
+    # The long form of the altitudes gives the same flight.
+    long_form = ("--from", 0, 0, "--to", 13, 11, "--from-alt", 60, "--to-alt", 200)
+    costs = ("--alpha", 3, "--climb-cost", 0.2, "--handover-cost", 10)
+    code, _, err = run(capsys, "plan", vol, "--cells", *long_form, *costs, "--json", tmp_path / "g.json")
+    assert code == 0, err
+    assert json.loads((tmp_path / "g.json").read_text())["cells"] == doc["cells"]
+    plan = ("plan", vol, "--cells")
     for extra, message in [
-        ((), "give the endpoints' layers with --from-alt"),
-        (("--from-alt", 70, "--to-alt", 60), "no layer at 70 m"),
-        (("--from-alt", 60, "--to-alt", 60, "--vertical", "up"), "unknown vertical mode"),
+        (("--from", 0, 0, "--to", 13, 11), "give the source's altitude as a third value, --from X Y H"),
+        (("--from", 0, 0, 60, "--to", 13, 11), "give the destination's altitude as a third value, --to X Y H"),
+        (("--from", 0, 0, 70, "--to", 13, 11, 60), "no layer at 70 m"),
+        (("--from", 0, 0, 60, "--to", 13, 11, 60, "--vertical", "up"), "unknown vertical mode"),
     ]:
         code, _, err = run(capsys, *plan, *extra)
         assert code == 1 and message in err and err.count("\n") == 1

@@ -295,7 +295,9 @@ def build_trajectory(qm, path, *, speed_mps, alpha, cost, expanded, algorithm, m
     )  # fmt: skip
 
 
-def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algorithm, corner_cutting, extra=None):
+def build_volume_trajectory(
+    qv, path, *, speed_mps, alpha, cost, expanded, algorithm, corner_cutting, extra=None, model="additive"
+):
     """Assemble a :class:`Trajectory` for a path of cells ``(i, j, k)`` through a :class:`~skyroute.QualityVolume`.
 
     Steps are the Euclidean distances between cell centres (the layers'
@@ -309,7 +311,7 @@ def build_volume_trajectory(qv, path, *, speed_mps, alpha, cost, expanded, algor
     dz = np.diff(z)
     return _assemble(
         qv, path, waypoints, step_m, qv.outage[i, j, k], speed_mps=speed_mps, alpha=alpha, cost=cost,
-        expanded=expanded, algorithm=algorithm, model="additive", corner_cutting=corner_cutting, extra=extra,
+        expanded=expanded, algorithm=algorithm, model=model, corner_cutting=corner_cutting, extra=extra,
         climb_m=float(np.clip(dz, 0.0, None).sum()), descent_m=float(np.clip(-dz, 0.0, None).sum()),
     )  # fmt: skip
 

@@ -8,6 +8,7 @@ from .errors import InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
 from .search import SearchBudget, grid_path, parse_alpha
+from .search.volume import check_cost
 from .volume import QualityVolume
 
 __all__ = ["plan"]
@@ -81,7 +82,9 @@ def plan(
     climb_cost, descent_cost, handover_cost : float, optional
         On a :class:`~skyroute.QualityVolume` (cells ``(i, j, k)``): metres of
         cost per metre climbed or descended, and per change of serving cell
-        (which needs the volume's serving cells). Default 0.
+        (which needs the volume's serving cells). Default 0. `handover_cost`
+        also applies to a map with serving cells (a radio map), with the
+        additive model.
     vertical : {"any", "column"}, optional
         On a volume: the 26 moves, or straight climbs and descents only.
     min_altitude_m, max_altitude_m : float, optional
@@ -147,16 +150,20 @@ def plan(
             speed=speed, climb_cost=climb_cost, descent_cost=descent_cost, handover_cost=handover_cost,
             vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
         )  # fmt: skip
-    if qm.is_weighted:
-        return _plan_weighted(qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, speed=speed)
-    volume_only = {"climb_cost": climb_cost, "descent_cost": descent_cost, "handover_cost": handover_cost}
+    handover = check_cost("handover_cost", handover_cost)
+    if qm.is_weighted or handover > 0:
+        return _plan_weighted(
+            qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, speed=speed,
+            handover_cost=handover, corner_cutting=corner_cutting,
+        )  # fmt: skip
+    volume_only = {"climb_cost": climb_cost, "descent_cost": descent_cost}
     if (
         any(v != 0.0 for v in volume_only.values())
         or vertical != "any"
         or (min_altitude_m, max_altitude_m) != (None, None)
     ):
         raise InvalidInputError(
-            "climb, descent and handover costs, vertical and the altitude limits apply to a QualityVolume, not a map."
+            "climb and descent costs, vertical and the altitude limits apply to a QualityVolume, not a map."
         )
     result = grid_path(
         qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, corner_cutting=corner_cutting
@@ -207,22 +214,31 @@ _SOFT_INF = (
 )
 
 
-def _plan_weighted(qm: QualityMap, source, destination, *, alpha, algorithm, model, speed) -> Trajectory:
-    """A map whose cells cost by a probability or a cost map: the one-layer volume search with those costs."""
+def _plan_weighted(
+    qm: QualityMap, source, destination, *, alpha, algorithm, model, speed, handover_cost, corner_cutting
+) -> Trajectory:
+    """A map whose cells cost by a probability or a cost map, or whose handovers cost: the one-layer volume search."""
     from .search.volume import volume_path
 
+    what = "a map planned with a handover cost" if handover_cost > 0 else "a soft or a cost map"
     if model != "additive":
-        raise InvalidInputError("a soft or a cost map is planned with the additive model.")
+        raise InvalidInputError(f"{what} is planned with the additive model.")
     if qm.cost_per_m is not None and alpha != 1.0:
         raise InvalidInputError("a cost map sets each cell's cost itself; alpha does not apply (leave it at 1).")
-    if math.isinf(alpha):
+    if math.isinf(alpha) and qm.is_weighted:
         raise InvalidInputError(_SOFT_INF)
+    if handover_cost > 0 and qm.serving_cell is None:
+        raise InvalidInputError(
+            "handover_cost needs the serving cells, and this map has none; use a radio map (skyroute map) or a "
+            "GeoTIFF with a serving-cell band."
+        )
     src, dst = qm.check_cell(source, "source"), qm.check_cell(destination, "destination")
     weight = qm.cell_cost_per_m(alpha)
-    assert weight is not None
     result = volume_path(
-        QualityVolume.from_map(qm), (*src, 0), (*dst, 0), alpha=alpha, algorithm=algorithm, weight=weight[:, :, None]
-    )
+        QualityVolume.from_map(qm), (*src, 0), (*dst, 0), alpha=alpha, algorithm=algorithm,
+        weight=None if weight is None else weight[:, :, None], handover_cost=handover_cost,
+        corner_cutting=corner_cutting,
+    )  # fmt: skip
     return build_trajectory(
         qm,
         result.cells[:, :2],
@@ -232,5 +248,5 @@ def _plan_weighted(qm: QualityMap, source, destination, *, alpha, algorithm, mod
         expanded=result.expanded,
         algorithm=algorithm,
         model=model,
-        corner_cutting=True,
+        corner_cutting=corner_cutting,
     )

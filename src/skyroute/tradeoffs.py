@@ -36,9 +36,11 @@ import numpy as np
 
 from .config import BOUND_SLACK
 from .errors import InfeasibleConstraintError, InvalidInputError
-from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
+from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, build_volume_trajectory, check_speed
 from .qmap import QualityMap
 from .search import SearchBudget, least_run_bound, pareto_paths, run_bounded_path
+from .search.volume import volume_front
+from .volume import QualityVolume
 
 __all__ = ["constrained_plan", "pareto"]
 
@@ -58,23 +60,30 @@ def _trajectory(qm: QualityMap, cells: np.ndarray, speed: float, model: str, cor
 
 
 def pareto(
-    qm: QualityMap,
+    qm: QualityMap | QualityVolume,
     source,
     destination,
     *,
     corner_cutting: bool = True,
     speed_mps: float = DEFAULT_SPEED_MPS,
     budget: SearchBudget | None = None,
+    vertical: str = "any",
+    min_altitude_m: float | None = None,
+    max_altitude_m: float | None = None,
 ) -> list[Trajectory]:
     """The Pareto front of (path length, outage distance) from `source` to `destination`.
 
     Parameters
     ----------
-    qm : QualityMap
+    qm : QualityMap or QualityVolume
+        On a volume, lengths are 3-D (the steps of :func:`skyroute.plan` on a
+        volume) and climbs, descents and handovers carry no cost of their own.
     source, destination : tuple of int
-        Cells ``(i, j)``.
+        Cells ``(i, j)``, or ``(i, j, k)`` on a volume.
     corner_cutting : bool, optional
         As in :func:`skyroute.plan` (it matters only next to impassable cells).
+    vertical, min_altitude_m, max_altitude_m : optional
+        On a volume, as in :func:`skyroute.plan`.
     speed_mps : float, optional
         Flight speed for the time metrics, m/s.
     budget : SearchBudget, optional
@@ -99,6 +108,27 @@ def pareto(
     [(40.0, 10.0), (96.6, 0.0)]
     """
     speed = check_speed(speed_mps)
+    if isinstance(qm, QualityVolume):
+        front = volume_front(
+            qm, source, destination, vertical=vertical, corner_cutting=corner_cutting, min_altitude_m=min_altitude_m,
+            max_altitude_m=max_altitude_m, budget=budget,
+        )  # fmt: skip
+        return [
+            build_volume_trajectory(
+                qm,
+                cells,
+                speed_mps=speed,
+                alpha=1.0,
+                cost=None,
+                expanded=front.labels,
+                algorithm="boa*",
+                corner_cutting=corner_cutting,
+                model="pareto",
+            )  # fmt: skip
+            for cells in front.paths
+        ]
+    if (vertical, min_altitude_m, max_altitude_m) != ("any", None, None):
+        raise InvalidInputError("vertical and the altitude limits apply to a QualityVolume, not a map.")
     found = pareto_paths(qm, source, destination, corner_cutting=corner_cutting, budget=budget)
     return [_trajectory(qm, cells, speed, "pareto", corner_cutting, found.labels) for cells in found.paths]
 

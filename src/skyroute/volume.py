@@ -9,6 +9,7 @@ is the one-layer case (:meth:`QualityVolume.from_map`).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -190,6 +191,7 @@ class QualityVolume:
             sinr_db=None if qm.sinr_db is None else qm.sinr_db[:, :, None].copy(),
             threshold_db=qm.threshold_db,
             frame=qm.frame,
+            serving_cell=None if qm.serving_cell is None else qm.serving_cell[:, :, None].copy(),
         )
 
     @property
@@ -201,10 +203,14 @@ class QualityVolume:
         meta = {"height_m": float(self.altitudes_m[k])}
         if self.sinr_db is not None:
             assert self.threshold_db is not None
-            return QualityMap.from_sinr(
+            qm = QualityMap.from_sinr(
                 self.sinr_db[:, :, k], self.resolution_m, self.threshold_db, self.origin_m, meta, self.frame
             )
-        return QualityMap.from_outage(self.outage[:, :, k], self.resolution_m, self.origin_m, meta, self.frame)
+        else:
+            qm = QualityMap.from_outage(self.outage[:, :, k], self.resolution_m, self.origin_m, meta, self.frame)
+        if self.outage_probability is not None:
+            qm = dataclasses.replace(qm, outage_probability=self.outage_probability[:, :, k].copy())
+        return qm if self.serving_cell is None else qm.with_serving_cells(self.serving_cell[:, :, k])
 
     def check_cell(self, cell, name: str = "cell") -> tuple[int, int, int]:
         """Return `cell` as three ints inside the volume, or raise naming it."""

@@ -19,7 +19,7 @@ from ..errors import Interrupted, SkyrouteError
 from ._antenna import antenna_command
 from ._export import export_command
 from ._map import map_command
-from ._options import Command, Group
+from ._options import Command, Group, altitude_triples
 from ._pareto import pareto_command
 from ._plan import plan_command
 from ._reproduce import reproduce_command
@@ -73,7 +73,7 @@ app.add_typer(sites_app, name="sites")
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``skyroute`` script."""
     try:
-        app(args=argv, standalone_mode=True)
+        app(args=altitude_triples(sys.argv[1:] if argv is None else list(argv)), standalone_mode=True)
     except SystemExit as exit_:
         code = int(exit_.code or 0)
         if code == EXIT_INTERRUPTED and _from_ctrl_c(exit_):

@@ -25,11 +25,35 @@ MapOption = Annotated[
 ]
 FromOption = Annotated[
     tuple[float, float],
-    typer.Option("--from", help="Source x y in metres of the map frame (cells i j with --cells).", metavar="X Y"),
+    typer.Option(
+        "--from",
+        help="Source x y in metres of the map frame (cells i j with --cells); on a volume, then its altitude H.",
+        metavar="X Y [H]",
+    ),
 ]
 ToOption = Annotated[
     tuple[float, float],
-    typer.Option("--to", help="Destination x y in metres of the map frame (cells i j with --cells).", metavar="X Y"),
+    typer.Option(
+        "--to",
+        help="Destination x y in metres of the map frame (cells i j with --cells); on a volume, then its altitude H.",
+        metavar="X Y [H]",
+    ),
+]
+# ``--from X Y H`` reaches the command as ``--from X Y --from-alt H`` (see `altitude_triples`).
+FromAltOption = Annotated[
+    float | None, typer.Option("--from-alt", help="Volume: the source's layer altitude, m.", metavar="M")
+]
+ToAltOption = Annotated[
+    float | None, typer.Option("--to-alt", help="Volume: the destination's layer altitude, m.", metavar="M")
+]
+VerticalOption = Annotated[
+    str, typer.Option("--vertical", help="Volume: any (26 moves) or column (straight climbs only).", metavar="MODE")
+]
+MinAltitudeOption = Annotated[
+    float | None, typer.Option("--min-altitude-m", help="Volume: the lowest layer to use, m.", metavar="M")
+]
+MaxAltitudeOption = Annotated[
+    float | None, typer.Option("--max-altitude-m", help="Volume: the highest layer to use, m.", metavar="M")
 ]
 CellsOption = Annotated[bool, typer.Option("--cells", help="Read --from and --to as cell indices i j.", metavar="")]
 GeoOption = Annotated[
@@ -204,6 +228,45 @@ def cell_arg(
     if as_geo:
         return qm.cell_of_latlon(*values)
     return qm.cell_of(*values)
+
+
+def altitude_triples(argv: list[str]) -> list[str]:
+    """`argv` with each ``--from X Y H`` / ``--to X Y H`` written as ``--from X Y --from-alt H``.
+
+    A Typer option takes a fixed number of values; a volume's endpoints take a
+    third, so three numbers after ``--from`` or ``--to`` carry the altitude.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        token = argv[i]
+        if token == "--":
+            return out + argv[i:]
+        out.append(token)
+        if token in ("--from", "--to") and len(argv) > i + 3 and all(_is_number(t) for t in argv[i + 1 : i + 4]):
+            out += [argv[i + 1], argv[i + 2], f"{token}-alt", argv[i + 3]]
+            i += 4
+        else:
+            i += 1
+    return out
+
+
+def _is_number(token: str) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
+def volume_cell_arg(qv, values: tuple[float, float], altitude_m: float | None, as_cells: bool, name: str):
+    """The volume cell ``(i, j, k)`` of ``--from X Y H``: metres (cells i j with ``--cells``), H a layer's altitude."""
+    flag = "--from" if name == "source" else "--to"
+    if altitude_m is None:
+        raise InvalidInputError(f"the map is a volume: give the {name}'s altitude as a third value, {flag} X Y H.")
+    if as_cells:
+        return qv.check_cell((*values, qv.layer_at(altitude_m)), name)
+    return qv.cell_of(values[0], values[1], altitude_m)
 
 
 def frame_of(anchor: tuple[float, float] | None, crs: str | None):

@@ -16,16 +16,22 @@ from ._options import (
     DEFAULT_SPEED,
     FIGURE_SUFFIXES,
     CellsOption,
+    FromAltOption,
     FromOption,
     MapArgument,
+    MaxAltitudeOption,
     MaxMemoryOption,
+    MinAltitudeOption,
     QuietOption,
     SpeedOption,
     TimeoutOption,
+    ToAltOption,
     ToOption,
+    VerticalOption,
     cell_arg,
     console_for,
     search_budget,
+    volume_cell_arg,
 )
 
 _OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
@@ -48,8 +54,17 @@ def pareto_command(
     max_memory: MaxMemoryOption = None,
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
+    from_alt: FromAltOption = None,
+    to_alt: ToAltOption = None,
+    vertical: VerticalOption = "any",
+    min_altitude: MinAltitudeOption = None,
+    max_altitude: MaxAltitudeOption = None,
 ) -> None:
-    """The Pareto front of (path length, outage) between two points, exact."""
+    """The Pareto front of (path length, outage) between two points, exact.
+
+    On a volume (skyroute map --heights) the endpoints take their altitude,
+    --from X Y H, and the lengths are 3-D.
+    """
     from rich.table import Table
 
     from .._atomic import check_output, write_text
@@ -57,24 +72,38 @@ def pareto_command(
     from ..planning import plan
     from ..qmap import QualityMap
     from ..tradeoffs import pareto
+    from ..volume import QualityVolume, is_volume_file
 
     csv_file = check_output(csv_file, (".csv",), "--csv", allow_stdout=True)
     json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
     png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
     if csv_file is not None and json_file is not None and str(csv_file) == str(json_file) == "-":
         raise InvalidInputError("--csv and --json cannot both write to standard output.")
-    qm = QualityMap.load(map_file)
-    src = cell_arg(qm, source, cells, "source")
-    dst = cell_arg(qm, destination, cells, "destination")
+    qm: QualityMap | QualityVolume
+    volume_options = dict(vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude)
+    if is_volume_file(map_file):
+        qm = QualityVolume.load(map_file)
+        src: tuple[int, ...] = volume_cell_arg(qm, source, from_alt, cells, "source")
+        dst: tuple[int, ...] = volume_cell_arg(qm, destination, to_alt, cells, "destination")
+    else:
+        if from_alt is not None or to_alt is not None:
+            raise InvalidInputError(
+                f"{map_file} is a map of one height; an altitude for --from and --to needs a volume."
+            )
+        qm = QualityMap.load(map_file)
+        src = cell_arg(qm, source, cells, "source")
+        dst = cell_arg(qm, destination, cells, "destination")
     console = console_for(csv_file, json_file)
     budget, progress = search_budget(max_memory, timeout, console, quiet)
     with progress:
-        front = pareto(qm, src, dst, speed_mps=speed, budget=budget)
+        front = pareto(qm, src, dst, speed_mps=speed, budget=budget, **volume_options)  # type: ignore[arg-type]
+    deep = isinstance(qm, QualityVolume)
     table = Table(title=f"Pareto front {src} -> {dst}: {len(front)} points")
-    for col in ("#", "length m", "outage m", "outage s", "longest outage s", "QOR %", "max QOD"):
+    heads = ["#", "length m", "outage m", "outage s", "longest outage s", "QOR %", "max QOD"]
+    for col in heads + (["climb m", "descent m"] if deep else []):
         table.add_column(col, justify="right")
     for n, t in enumerate(front):
-        table.add_row(
+        cells_shown = [
             str(n),
             f"{t.length_m:.1f}",
             f"{t.outage_m:.1f}",
@@ -82,7 +111,8 @@ def pareto_command(
             f"{t.max_qod_s:.1f}",
             f"{t.qor_pct:.1f}",
             str(t.max_qod),
-        )
+        ]
+        table.add_row(*cells_shown, *([f"{t.climb_m:.1f}", f"{t.descent_m:.1f}"] if deep else []))
     console.print(table)
     columns = ("point", "length_m", "outage_m", "outage_s", "max_qod_s", "qor_pct", "max_qod", "n_states")
     if csv_file is not None:
@@ -111,13 +141,22 @@ def pareto_command(
         from ..plot import plot_front, save_figure
 
         sweeps = {}
-        for model in ("additive", "paper"):
+        for model in ("additive",) if deep else ("additive", "paper"):
             for algorithm in ("dijkstra", "astar"):
                 points = []
                 for alpha in _OVERLAY_ALPHAS:
                     with contextlib.suppress(NoPathError):
                         points.append(
-                            plan(qm, src, dst, alpha=alpha, model=model, algorithm=algorithm, speed_mps=speed)
+                            plan(
+                                qm,
+                                src,
+                                dst,
+                                alpha=alpha,
+                                model=model,
+                                algorithm=algorithm,
+                                speed_mps=speed,
+                                **volume_options,  # type: ignore[arg-type]
+                            )  # fmt: skip
                         )
                 sweeps[f"{model} model, {algorithm}"] = points
         save_figure(plot_front(front, sweeps), png_file)

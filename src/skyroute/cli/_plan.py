@@ -22,22 +22,28 @@ from ._options import (
     CellsOption,
     CrsOption,
     FirmwareOption,
+    FromAltOption,
     FromOption,
     GeoOption,
     LandOption,
     MapArgument,
+    MaxAltitudeOption,
     MaxMemoryOption,
+    MinAltitudeOption,
     QuietOption,
     SmoothOption,
     SpeedOption,
     TakeoffOption,
     TimeoutOption,
+    ToAltOption,
     ToOption,
+    VerticalOption,
     cell_arg,
     console_for,
     export_options,
     report_flight,
     search_budget,
+    volume_cell_arg,
     with_frame,
 )
 
@@ -85,16 +91,14 @@ def _plan_volume(
 
     if export_file is not None:
         raise InvalidInputError("--export writes flights of one height; a 3-D flight goes out as --json for now.")
-    if from_alt is None or to_alt is None:
-        raise InvalidInputError(f"{path} is a volume: give the endpoints' layers with --from-alt M and --to-alt M.")
     qv = QualityVolume.load(path)
     if sigma_db is not None:
         if qv.sinr_db is None or qv.threshold_db is None:
             raise InvalidInputError(f"--sigma-db needs a volume of SINR values, and {path} holds only outage.")
         p = outage_probability(qv.sinr_db, qv.threshold_db, sigma_db)
         qv = dataclasses.replace(qv, outage_probability=p)
-    src = _volume_cell(qv, source, from_alt, as_cells, "source")
-    dst = _volume_cell(qv, destination, to_alt, as_cells, "destination")
+    src = volume_cell_arg(qv, source, from_alt, as_cells, "source")
+    dst = volume_cell_arg(qv, destination, to_alt, as_cells, "destination")
     console = console_for(json_file)
     _, progress = search_budget(None, None, console, quiet)
     with progress:
@@ -106,12 +110,6 @@ def _plan_volume(
         from ..plot import plot_volume_path, save_figure
 
         save_figure(plot_volume_path(qv, t), png_file)
-
-
-def _volume_cell(qv, values, altitude_m: float, as_cells: bool, name: str) -> tuple[int, int, int]:
-    if as_cells:
-        return qv.check_cell((*values, qv.layer_at(altitude_m)), name)
-    return qv.cell_of(values[0], values[1], altitude_m)
 
 
 def plan_command(
@@ -196,12 +194,8 @@ def plan_command(
     max_memory: MaxMemoryOption = None,
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
-    from_alt: Annotated[
-        float | None, typer.Option("--from-alt", help="Volume: the source's layer altitude, m.", metavar="M")
-    ] = None,
-    to_alt: Annotated[
-        float | None, typer.Option("--to-alt", help="Volume: the destination's layer altitude, m.", metavar="M")
-    ] = None,
+    from_alt: FromAltOption = None,
+    to_alt: ToAltOption = None,
     climb_cost: Annotated[
         float, typer.Option("--climb-cost", help="Volume: metres of cost per metre climbed.", metavar="X")
     ] = 0.0,
@@ -211,15 +205,9 @@ def plan_command(
     handover_cost: Annotated[
         float, typer.Option("--handover-cost", help="Volume: metres of cost per change of serving cell.", metavar="M")
     ] = 0.0,
-    vertical: Annotated[
-        str, typer.Option("--vertical", help="Volume: any (26 moves) or column (straight climbs only).", metavar="MODE")
-    ] = "any",
-    min_altitude: Annotated[
-        float | None, typer.Option("--min-altitude-m", help="Volume: the lowest layer to use, m.", metavar="M")
-    ] = None,
-    max_altitude: Annotated[
-        float | None, typer.Option("--max-altitude-m", help="Volume: the highest layer to use, m.", metavar="M")
-    ] = None,
+    vertical: VerticalOption = "any",
+    min_altitude: MinAltitudeOption = None,
+    max_altitude: MaxAltitudeOption = None,
     sigma_db: Annotated[
         float | None,
         typer.Option(
@@ -232,7 +220,7 @@ def plan_command(
     """Plan one quality-aware flight and print its metrics.
 
     With a --max-* bound the flight is the shortest one that meets it. On a
-    volume (skyroute map --heights) the endpoints take --from-alt and --to-alt.
+    volume (skyroute map --heights) the endpoints take their altitude: --from X Y H.
     """
     from .. import export
     from ..volume import is_volume_file
@@ -245,7 +233,7 @@ def plan_command(
         )  # fmt: skip
         return
     if from_alt is not None or to_alt is not None:
-        raise InvalidInputError(f"{map_file} is a map of one height; --from-alt and --to-alt apply to a volume.")
+        raise InvalidInputError(f"{map_file} is a map of one height; an altitude for --from and --to needs a volume.")
 
     json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
     png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")

@@ -1,4 +1,4 @@
-"""``skyroute sweep``: every pair, model, algorithm and alpha on one map."""
+"""``skyroute sweep``: every pair, height, handover cost, model, algorithm and alpha on one map or volume."""
 
 from __future__ import annotations
 
@@ -43,37 +43,83 @@ def sweep_command(
         bool,
         typer.Option("--resume", help="Keep the runs already in --out/metrics.csv and plan only the rest.", metavar=""),
     ] = False,
+    heights: Annotated[
+        str | None,
+        typer.Option(
+            "--heights", help="Volume: the heights to fly, m, comma-separated (default: every layer).", metavar="LIST"
+        ),
+    ] = None,
+    handover_costs: Annotated[
+        str,
+        typer.Option(
+            "--handover-costs",
+            help="Metres of cost per change of serving cell, comma-separated (additive model; needs serving cells).",
+            metavar="LIST",
+        ),
+    ] = "0",
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
 ) -> None:
-    """Plan every combination; stream metrics.csv as runs complete, then write metrics.json and the figures."""
+    """Plan every combination; stream metrics.csv as runs complete, then write metrics.json and the figures.
+
+    On a volume (skyroute map --heights) each height is flown as a constant-height flight on its layer.
+    """
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from .. import plot
     from .._atomic import check_output_dir
     from .._memory import available_bytes
     from ..config import SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
     from ..errors import Interrupted, InvalidInputError, SearchLimitError
-    from ..experiments.sweep import RunLog, estimate, iter_runs, parse_alphas, read_pairs, select, write_metrics
+    from ..experiments.sweep import (
+        RunLog,
+        estimate,
+        iter_runs,
+        parse_alphas,
+        parse_costs,
+        parse_heights,
+        read_pairs,
+        settings_of,
+        write_metrics,
+    )
     from ..metrics import check_speed
     from ..qmap import QualityMap
     from ..search import check_timeout
+    from ..volume import QualityVolume, is_volume_file
 
     deadline = math.inf if timeout is None else time.monotonic() + check_timeout(timeout)
     out = check_output_dir(out, "--out")
-    qm = QualityMap.load(map_file)
-    pairs = read_pairs(pairs_file, qm)
+    qm: QualityMap | QualityVolume = (
+        QualityVolume.load(map_file) if is_volume_file(map_file) else QualityMap.load(map_file)
+    )
+    height_list = parse_heights(heights)
+    settings = settings_of(qm, height_list)
+    cost_list = parse_costs(handover_costs)
+    pairs = read_pairs(pairs_file, settings[0].grid)
     alpha_list = parse_alphas(alphas)
     algos = [a.strip() for a in algorithms.split(",") if a.strip()]
     mods = [m.strip() for m in models.split(",") if m.strip()]
     check_speed(speed)
     console = Console()
-    cost = estimate(qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed)
+    cost = estimate(
+        qm,
+        pairs,
+        alpha_list,
+        algorithms=algos,
+        models=mods,
+        speed_mps=speed,
+        heights=height_list,
+        handover_costs=cost_list,
+    )
     memory_limit = SWEEP_MAX_MEMORY_SHARE * available_bytes()
+    extra_axes = "".join(
+        f" x {n} {what}" for n, what in ((len(settings), "heights"), (len(cost_list), "handover costs")) if n > 1
+    )
+    paper_note = ", the paper's model at handover cost 0 only" if "paper" in mods and max(cost_list) > 0 else ""
     console.print(
-        f"{cost.runs:,} runs ({len(pairs)} pairs x {len(mods)} models x {len(algos)} algorithms x "
-        f"{len(alpha_list)} alphas), estimated {_duration(cost.seconds)} and {cost.memory_bytes / 2**20:,.0f} MiB"
+        f"{cost.runs:,} runs ({len(pairs)} pairs{extra_axes} x {len(mods)} models x {len(algos)} algorithms x "
+        f"{len(alpha_list)} alphas{paper_note}), estimated {_duration(cost.seconds)} and "
+        f"{cost.memory_bytes / 2**20:,.0f} MiB"
     )
     too_big = cost.runs > SWEEP_MAX_RUNS or cost.seconds > SWEEP_MAX_SECONDS or cost.memory_bytes > memory_limit
     if too_big and not yes:
@@ -90,6 +136,8 @@ def sweep_command(
         "algorithms": algos,
         "models": mods,
         "speed_mps": speed,
+        "heights_m": [s.height_m for s in settings],
+        "handover_costs": cost_list,
     }
     log = RunLog(out, manifest, resume=resume)
     done = log.done()
@@ -104,7 +152,10 @@ def sweep_command(
             disable=quiet or not console.is_terminal,
         ) as bar:
             task = bar.add_task("planning", total=cost.runs, completed=len(done))
-            for run in iter_runs(qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done):
+            for run in iter_runs(
+                qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done, heights=height_list,
+                handover_costs=cost_list,
+            ):  # fmt: skip
                 log.add(run)
                 bar.advance(task)
                 if time.monotonic() > deadline:
@@ -119,15 +170,42 @@ def sweep_command(
         ) from None
     finally:
         log.close()
-    runs = log.runs(qm)
+    runs = log.runs(settings)
     write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
+    groups = [(s, c) for s in settings for c in cost_list]
+    for setting, handover in groups:
+        group = [r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover]
+        suffix = "" if len(groups) == 1 else _suffix(setting.height_m, handover, len(settings), len(cost_list))
+        _figures(group, pairs, setting.grid, algos, mods, alpha_list, speed, out, suffix)
+    missing = sum(r.trajectory is None for r in runs)
+    resumed = f", {len(done)} of them from the earlier run" if done else ""
+    console.print(f"{len(runs)} runs ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")
+
+
+def _suffix(height_m: float | None, handover_cost: float, n_heights: int, n_costs: int) -> str:
+    """The file-name tag of one (height, handover cost) of a sweep over several."""
+    parts = []
+    if n_heights > 1:
+        parts.append(f"h{height_m:g}m")
+    if n_costs > 1:
+        parts.append(f"ho{handover_cost:g}")
+    return "_" + "_".join(parts)
+
+
+def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffix: str) -> None:
+    """The metric curves and the path panels of one (height, handover cost) of a sweep."""
+    from .. import plot
+    from ..experiments.sweep import select
+
+    models_here = [m for m in mods if any(r.model == m for r in runs)]
     for metric, label in (
         ("length_m", "path length (m)"),
         ("qor_pct", "QOR (%)"),
         ("max_qod", "max QOD (states)"),
         ("max_qod_s", f"longest outage (s) at {speed:g} m/s"),
     ):
-        plot.save_figure(plot.plot_metric_curves(runs, metric, label, algorithms=algos), out / f"{metric}.png")
+        figure = plot.plot_metric_curves(runs, metric, label, algorithms=algos)
+        plot.save_figure(figure, out / f"{metric}{suffix}.png")
     for pair in pairs:
         panels = [
             (
@@ -136,17 +214,15 @@ def sweep_command(
                     :8
                 ],
             )
-            for m in mods
+            for m in models_here
             for a in algos
         ]
         shown = sorted({t.alpha for _, trajs in panels for t in trajs})
         note = None
         if len(shown) < len(alpha_list):
             note = f"{len(shown)} of {len(alpha_list)} alphas shown ({', '.join(plot.alpha_label(a) for a in shown)})"
-        plot.save_figure(plot.plot_pair_panels(qm, panels, title=pair.name, note=note), out / f"paths_{pair.name}.png")
-    missing = sum(r.trajectory is None for r in runs)
-    resumed = f", {len(done)} of them from the earlier run" if done else ""
-    console.print(f"{len(runs)} runs ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")
+        figure = plot.plot_pair_panels(grid, panels, title=pair.name + suffix.replace("_", " "), note=note)
+        plot.save_figure(figure, out / f"paths_{pair.name}{suffix}.png")
 
 
 def _duration(seconds: float) -> str:

@@ -1,4 +1,10 @@
-"""Alpha sweeps: every (pair, model, algorithm, alpha) planned, metrics tabulated."""
+"""Sweeps: every (pair, height, handover cost, model, algorithm, alpha) planned, metrics tabulated.
+
+On a :class:`~skyroute.QualityVolume` each height is one of its layers, and a
+pair is flown at that constant height on the layer's map. A handover cost
+(metres of cost per change of serving cell) needs serving cells and the
+additive model: the paper's model runs at handover cost 0 only.
+"""
 
 from __future__ import annotations
 
@@ -22,9 +28,12 @@ from ..metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory
 from ..planning import plan
 from ..qmap import QualityMap
 from ..search import ALGORITHMS, MODELS, parse_alpha
+from ..search.volume import check_cost
+from ..volume import QualityVolume
 
 __all__ = [
     "RunLog",
+    "Setting",
     "SweepEstimate",
     "estimate",
     "iter_runs",
@@ -33,9 +42,13 @@ __all__ = [
     "Pair",
     "Run",
     "METRIC_COLUMNS",
+    "count_runs",
     "parse_alphas",
+    "parse_costs",
+    "parse_heights",
     "read_pairs",
     "select",
+    "settings_of",
     "sweep",
     "write_metrics",
 ]
@@ -46,6 +59,8 @@ METRIC_COLUMNS = (
     "algorithm",
     "model",
     "alpha",
+    "height_m",
+    "handover_cost",
     "length_m",
     "qor_pct",
     "max_qod",
@@ -56,6 +71,7 @@ METRIC_COLUMNS = (
     "n_states",
     "cost",
     "expanded",
+    "handovers",
 )
 
 
@@ -78,19 +94,27 @@ class Run:
     alpha: float
     trajectory: Trajectory | None
     error: str | None = None
+    height_m: float | None = None
+    handover_cost: float = 0.0
+
+    @property
+    def key(self) -> tuple[str, str, str, str, str, str]:
+        return run_key(self.pair, self.algorithm, self.model, self.alpha, self.height_m, self.handover_cost)
 
     def row(self) -> dict[str, str | int]:
         """The run as one row of ``metrics.csv`` (``inf`` written as ``inf``, no path as empty cells)."""
-        alpha = "inf" if math.isinf(self.alpha) else f"{self.alpha:g}"
+        pair, algorithm, model, alpha, height, handover = self.key
         row: dict[str, str | int] = {
-            "pair": self.pair,
-            "algorithm": self.algorithm,
-            "model": self.model,
+            "pair": pair,
+            "algorithm": algorithm,
+            "model": model,
             "alpha": alpha,
+            "height_m": height,
+            "handover_cost": handover,
         }
         t = self.trajectory
         if t is None:
-            row.update({c: "" for c in METRIC_COLUMNS[4:]})
+            row.update({c: "" for c in METRIC_COLUMNS[6:]})
             return row
         row.update(
             length_m=f"{t.length_m:.6f}",
@@ -103,6 +127,7 @@ class Run:
             n_states=t.n_states,
             cost=f"{t.cost:.6f}",
             expanded=t.expanded,
+            handovers="" if t.handovers is None else t.handovers,
         )
         return row
 
@@ -204,13 +229,92 @@ def check_choices(algorithms: Sequence[str], models: Sequence[str]) -> None:
             raise InvalidInputError(f"unknown model {m!r}; choose one of {', '.join(MODELS)}.")
 
 
-def run_key(pair: str, algorithm: str, model: str, alpha: float) -> tuple[str, str, str, str]:
-    """The identity of a run, as ``metrics.csv`` writes it (alpha formatted as in the file)."""
-    return pair, algorithm, model, "inf" if math.isinf(alpha) else f"{alpha:g}"
+def run_key(
+    pair: str, algorithm: str, model: str, alpha: float, height_m: float | None = None, handover_cost: float = 0.0
+) -> tuple[str, str, str, str, str, str]:
+    """The identity of a run, as ``metrics.csv`` writes it (numbers formatted as in the file)."""
+    return (
+        pair,
+        algorithm,
+        model,
+        "inf" if math.isinf(alpha) else f"{alpha:g}",
+        "" if height_m is None else f"{height_m:g}",
+        f"{handover_cost:g}",
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Setting:
+    """One height of a sweep: the map flown there (`height_m` None for a map of unknown height)."""
+
+    height_m: float | None
+    grid: QualityMap
+
+
+def settings_of(qm: QualityMap | QualityVolume, heights: Sequence[float] | None = None) -> list[Setting]:
+    """The maps a sweep flies: `qm` itself, or the layers of a volume at `heights` (default: every layer)."""
+    if isinstance(qm, QualityVolume):
+        chosen = list(qm.altitudes_m) if heights is None else list(heights)
+        if not chosen:
+            raise InvalidInputError("the list of heights is empty.")
+        layers = [qm.layer_at(h) for h in chosen]
+        if len(set(layers)) != len(layers):
+            raise InvalidInputError("a height is listed twice.")
+        return [Setting(float(qm.altitudes_m[k]), qm.layer(k)) for k in layers]
+    if heights is not None:
+        raise InvalidInputError("sweeping heights needs a volume (skyroute map --heights); this map has one height.")
+    height = qm.metadata.get("height_m") if isinstance(qm.metadata, dict) else None
+    return [Setting(None if height is None else float(height), qm)]
+
+
+def parse_heights(text: str | None) -> list[float] | None:
+    """Parse a comma-separated list of heights, m (None or empty: every layer)."""
+    if text is None or not text.strip():
+        return None
+    try:
+        return [float(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise InvalidInputError(f"the heights must be numbers of metres separated by commas, got {text!r}.") from None
+
+
+def parse_costs(text: str) -> list[float]:
+    """Parse a comma-separated list of handover costs, metres a handover (each >= 0)."""
+    values = sorted({check_cost("a handover cost", part.strip()) for part in str(text).split(",") if part.strip()})
+    if not values:
+        raise InvalidInputError("the list of handover costs is empty.")
+    return values
+
+
+def _combinations(settings, handover_costs, models, algorithms, alphas):
+    """(setting, handover cost, model, algorithm, alpha) in sweep order; the paper's model only at cost 0."""
+    for setting in settings:
+        for handover in handover_costs:
+            for model in models:
+                if handover > 0 and model != "additive":
+                    continue
+                for algorithm in algorithms:
+                    for alpha in alphas:
+                        yield setting, handover, model, algorithm, alpha
+
+
+def count_runs(pairs, settings, handover_costs, models, algorithms, alphas) -> int:
+    """How many runs a sweep plans."""
+    return len(pairs) * sum(1 for _ in _combinations(settings, handover_costs, models, algorithms, alphas))
+
+
+def _check_handovers(settings: Sequence[Setting], handover_costs: Sequence[float], models: Sequence[str]) -> None:
+    if any(c > 0 for c in handover_costs):
+        if any(s.grid.serving_cell is None for s in settings):
+            raise InvalidInputError(
+                "a handover cost needs the serving cells, and this map has none; use a radio map or a volume from "
+                "skyroute map."
+            )
+        if "additive" not in models:
+            raise InvalidInputError("handover costs apply to the additive model; add it to --models.")
 
 
 def iter_runs(
-    qm: QualityMap,
+    qm: QualityMap | QualityVolume,
     pairs: Sequence[Pair],
     alphas: Iterable[float],
     *,
@@ -218,39 +322,49 @@ def iter_runs(
     models: Sequence[str] = MODELS,
     speed_mps: float = DEFAULT_SPEED_MPS,
     corner_cutting: bool = True,
-    skip: frozenset[tuple[str, str, str, str]] | set[tuple[str, str, str, str]] = frozenset(),
+    skip: frozenset[tuple] | set[tuple] = frozenset(),
+    heights: Sequence[float] | None = None,
+    handover_costs: Sequence[float] = (0.0,),
 ) -> Iterator[Run]:
-    """Plan every combination in the order pair, model, algorithm, alpha, one run at a time.
+    """Plan every combination in the order pair, height, handover cost, model, algorithm, alpha, one at a time.
 
     A missing outage-free path is recorded in the run, not raised. Runs whose
     `run_key` is in `skip` (already done, for a resumed sweep) are left out.
     """
     alphas = [parse_alpha(a) for a in alphas]
     check_choices(algorithms, models)
+    settings = settings_of(qm, heights)
+    handover_costs = [check_cost("a handover cost", c) for c in handover_costs]
+    _check_handovers(settings, handover_costs, models)
     for pair in pairs:
-        for model in models:
-            for algorithm in algorithms:
-                for alpha in alphas:
-                    if run_key(pair.name, algorithm, model, alpha) in skip:
-                        continue
-                    try:
-                        t = plan(
-                            qm,
-                            pair.source,
-                            pair.destination,
-                            alpha=alpha,
-                            algorithm=algorithm,
-                            model=model,
-                            corner_cutting=corner_cutting,
-                            speed_mps=speed_mps,
-                        )
-                        yield Run(pair.name, algorithm, model, alpha, t)
-                    except NoPathError as err:
-                        yield Run(pair.name, algorithm, model, alpha, None, str(err))
+        for setting, handover, model, algorithm, alpha in _combinations(
+            settings, handover_costs, models, algorithms, alphas
+        ):
+            key = run_key(pair.name, algorithm, model, alpha, setting.height_m, handover)
+            if key in skip:
+                continue
+            try:
+                t = plan(
+                    setting.grid,
+                    pair.source,
+                    pair.destination,
+                    alpha=alpha,
+                    algorithm=algorithm,
+                    model=model,
+                    corner_cutting=corner_cutting,
+                    speed_mps=speed_mps,
+                    handover_cost=handover,
+                )
+                yield Run(pair.name, algorithm, model, alpha, t, height_m=setting.height_m, handover_cost=handover)
+            except NoPathError as err:
+                yield Run(
+                    pair.name, algorithm, model, alpha, None, str(err), height_m=setting.height_m,
+                    handover_cost=handover,
+                )  # fmt: skip
 
 
 def sweep(
-    qm: QualityMap,
+    qm: QualityMap | QualityVolume,
     pairs: Sequence[Pair],
     alphas: Iterable[float],
     *,
@@ -259,17 +373,20 @@ def sweep(
     speed_mps: float = DEFAULT_SPEED_MPS,
     corner_cutting: bool = True,
     progress: Callable[[int, int], None] | None = None,
+    heights: Sequence[float] | None = None,
+    handover_costs: Sequence[float] = (0.0,),
 ) -> list[Run]:
     """Plan every combination; a missing outage-free path is recorded, not raised.
 
-    Returns the runs in the order pair, model, algorithm, alpha.
+    Returns the runs in the order pair, height, handover cost, model, algorithm, alpha.
     """
     alphas = [parse_alpha(a) for a in alphas]
-    total = len(pairs) * len(models) * len(algorithms) * len(alphas)
+    total = count_runs(pairs, settings_of(qm, heights), handover_costs, models, algorithms, alphas)
     runs: list[Run] = []
     for run in iter_runs(
-        qm, pairs, alphas, algorithms=algorithms, models=models, speed_mps=speed_mps, corner_cutting=corner_cutting
-    ):
+        qm, pairs, alphas, algorithms=algorithms, models=models, speed_mps=speed_mps, corner_cutting=corner_cutting,
+        heights=heights, handover_costs=handover_costs,
+    ):  # fmt: skip
         runs.append(run)
         if progress is not None:
             progress(len(runs), total)
@@ -290,17 +407,21 @@ class SweepEstimate:
 
 
 def estimate(
-    qm: QualityMap,
+    qm: QualityMap | QualityVolume,
     pairs: Sequence[Pair],
     alphas: Sequence[float],
     *,
     algorithms: Sequence[str],
     models: Sequence[str],
     speed_mps: float = DEFAULT_SPEED_MPS,
+    heights: Sequence[float] | None = None,
+    handover_costs: Sequence[float] = (0.0,),
 ) -> SweepEstimate:
-    """Time one plan per model and algorithm on the first pair (the middle alpha) and extrapolate."""
+    """Time one plan per model and algorithm on the first pair and height (the middle alpha) and extrapolate."""
     check_choices(algorithms, models)
-    runs = len(pairs) * len(models) * len(algorithms) * len(alphas)
+    settings = settings_of(qm, heights)
+    runs = count_runs(pairs, settings, handover_costs, models, algorithms, alphas)
+    qm = settings[0].grid
     if not runs:
         return SweepEstimate(0, 0.0, 0.0)
     alpha = sorted(alphas)[len(alphas) // 2]
@@ -327,18 +448,26 @@ def _record(r: Run) -> dict:
         "algorithm": r.algorithm,
         "model": r.model,
         "alpha": "inf" if math.isinf(r.alpha) else r.alpha,
+        "height_m": r.height_m,
+        "handover_cost": r.handover_cost,
         **({"error": r.error} if r.trajectory is None else r.trajectory.to_dict()),
     }
 
 
-def run_from_record(qm: QualityMap, record: dict) -> Run:
+def run_from_record(settings: Sequence[Setting], record: dict) -> Run:
     """The `Run` that `_record` wrote (its metrics recomputed from the cells, which gives the same numbers)."""
     alpha = parse_alpha(record["alpha"])
+    height = record.get("height_m")
+    height_m = None if height is None else float(height)
+    handover = float(record["handover_cost"])
     if "error" in record:
-        return Run(record["pair"], record["algorithm"], record["model"], alpha, None, record["error"])
+        return Run(
+            record["pair"], record["algorithm"], record["model"], alpha, None, record["error"], height_m, handover
+        )
+    grid = next(s.grid for s in settings if s.height_m == height_m)
     inputs, metrics = record["inputs"], record["metrics"]
     t = build_trajectory(
-        qm,
+        grid,
         np.asarray(record["cells"], dtype=np.int64).reshape(-1, 2),
         speed_mps=float(inputs["speed_mps"]),
         alpha=alpha,
@@ -348,7 +477,7 @@ def run_from_record(qm: QualityMap, record: dict) -> Run:
         model=inputs["model"],
         corner_cutting=bool(inputs["corner_cutting"]),
     )
-    return Run(record["pair"], record["algorithm"], record["model"], alpha, t)
+    return Run(record["pair"], record["algorithm"], record["model"], alpha, t, None, height_m, handover)
 
 
 class RunLog:
@@ -405,9 +534,19 @@ class RunLog:
         (self.folder / self.JSONL).write_text("".join(lines[:n]), encoding="utf-8")
         return records[:n]
 
-    def done(self) -> set[tuple[str, str, str, str]]:
+    def done(self) -> set[tuple]:
         """The keys of the runs already in the log."""
-        return {run_key(r["pair"], r["algorithm"], r["model"], parse_alpha(r["alpha"])) for r in self._done}
+        return {
+            run_key(
+                r["pair"],
+                r["algorithm"],
+                r["model"],
+                parse_alpha(r["alpha"]),
+                None if r.get("height_m") is None else float(r["height_m"]),
+                float(r["handover_cost"]),
+            )  # fmt: skip
+            for r in self._done
+        }
 
     def add(self, run: Run) -> None:
         self._jsonl.write(json.dumps(_record(run), default=_json_default) + "\n")
@@ -419,10 +558,10 @@ class RunLog:
         self._csv.close()
         self._jsonl.close()
 
-    def runs(self, qm: QualityMap) -> list[Run]:
-        """Every run in the log, in file order, rebuilt (call after :meth:`close`)."""
+    def runs(self, settings: Sequence[Setting]) -> list[Run]:
+        """Every run in the log, in file order, rebuilt on the maps of `settings` (call after :meth:`close`)."""
         with open(self.folder / self.JSONL, encoding="utf-8") as f:
-            return [run_from_record(qm, json.loads(line)) for line in f]
+            return [run_from_record(settings, json.loads(line)) for line in f]
 
 
 def write_metrics(

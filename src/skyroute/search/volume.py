@@ -1,17 +1,33 @@
-"""`volume_path`: the exact additive plan through a quality volume (3-D), by Dijkstra or A*."""
+"""Plans through a quality volume (3-D): `volume_path` (Dijkstra or A*) and `volume_front` (BOA*)."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from .._memory import check_allocation
-from ..errors import InvalidInputError, NoPathError
+from ..config import BOUND_SLACK
+from ..errors import InvalidInputError, NoPathError, SearchLimitError
 from ..volume import QualityVolume
-from . import ALGORITHMS, SearchResult, _check_choice, _kernel, _volume, parse_alpha
+from . import (
+    _MAX_LABELS,
+    ALGORITHMS,
+    PAUSE_POPS,
+    LabelPaths,
+    SearchBudget,
+    SearchResult,
+    _check_choice,
+    _drive,
+    _grown,
+    _kernel,
+    _volume,
+    _volume_front,
+    parse_alpha,
+)
 
-__all__ = ["VERTICAL_MODES", "volume_path", "check_cost"]
+__all__ = ["VERTICAL_MODES", "volume_path", "volume_front", "check_cost"]
 
 #: How a path may change layer: any of the 26 moves, or straight up and down only.
 VERTICAL_MODES = ("any", "column")
@@ -29,6 +45,77 @@ def check_cost(name: str, value) -> float:
     if not (math.isfinite(v) and v >= 0):
         raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}.")
     return v
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """A search over a volume, set up: the padded layer-major volume (walls around) and its endpoints."""
+
+    cls: np.ndarray  # (K + 2, N + 2, M + 2), OPEN or WALL
+    outage: np.ndarray  # (K, N, M), the volume's outage in the kernel's layout
+    blocked: np.ndarray  # broadcast to (K, N, M): cells a path may not enter
+    altitude: np.ndarray  # (K + 2,), the padding layers repeating the ends
+    moves: np.ndarray
+    src: tuple[int, int, int]
+    dst: tuple[int, int, int]
+    p_src: int
+    p_dst: int
+
+    @property
+    def dims(self) -> np.ndarray:
+        return np.array(self.cls.shape, dtype=np.int64)
+
+    def cells(self, nodes: np.ndarray) -> np.ndarray:
+        """Padded nodes as cells ``(i, j, k)``."""
+        shape = self.cls.shape
+        k, rest = np.divmod(nodes, shape[1] * shape[2])
+        i, j = np.divmod(rest, shape[2])
+        return np.column_stack([i - 1, j - 1, k - 1]).astype(np.int64)
+
+    def with_outage_bits(self) -> np.ndarray:
+        """`cls` with the bit `IN_OUTAGE` on the outage cells a path may enter."""
+        cls = self.cls.copy()
+        cls[1:-1, 1:-1, 1:-1] |= np.where(self.outage & ~self.blocked, _volume.IN_OUTAGE, np.uint8(0))
+        return cls
+
+
+def _problem(
+    qv: QualityVolume, source, destination, *, vertical, min_altitude_m, max_altitude_m, walls_in_outage: bool,
+    what: str, bytes_per_cell: int,
+) -> _Problem:  # fmt: skip
+    """Check the endpoints, modes and limits of a search over `qv`, and lay the volume out for the kernels."""
+    _check_choice(vertical, VERTICAL_MODES, "vertical mode")
+    src = qv.check_cell(source, "source")
+    dst = qv.check_cell(destination, "destination")
+    n, m, nk = qv.shape
+    check_allocation((n + 2, m + 2, nk + 2), bytes_per_cell, what)
+    lo = -math.inf if min_altitude_m is None else float(min_altitude_m)
+    hi = math.inf if max_altitude_m is None else float(max_altitude_m)
+    allowed = (qv.altitudes_m >= lo) & (qv.altitudes_m <= hi)
+    for name, cell in (("source", src), ("destination", dst)):
+        if not allowed[cell[2]]:
+            raise InvalidInputError(
+                f"the {name}'s layer {cell[2]} ({qv.altitudes_m[cell[2]]:g} m) is outside the allowed altitudes "
+                f"{lo:g} to {hi:g} m."
+            )
+        if walls_in_outage and qv.outage[cell]:
+            raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
+    shape = (nk + 2, n + 2, m + 2)
+    outage = np.moveaxis(qv.outage, 2, 0)
+    blocked = ~allowed[:, None, None] | (outage if walls_in_outage else np.zeros((1, 1, 1), dtype=bool))
+    cls = np.full(shape, _volume.WALL, dtype=np.uint8)
+    cls[1:-1, 1:-1, 1:-1] = np.where(blocked, _volume.WALL, np.uint8(0))
+    return _Problem(
+        cls=cls,
+        outage=outage,
+        blocked=blocked,
+        altitude=np.concatenate(([qv.altitudes_m[0]], qv.altitudes_m, [qv.altitudes_m[-1]])),
+        moves=_volume.moves(vertical),
+        src=src,
+        dst=dst,
+        p_src=_node(src, shape),
+        p_dst=_node(dst, shape),
+    )
 
 
 def volume_path(
@@ -63,7 +150,6 @@ def volume_path(
     """
     alpha = parse_alpha(alpha)
     _check_choice(algorithm, ALGORITHMS, "algorithm")
-    _check_choice(vertical, VERTICAL_MODES, "vertical mode")
     climb = check_cost("climb_cost", climb_cost)
     descent = check_cost("descent_cost", descent_cost)
     handover = check_cost("handover_cost", handover_cost)
@@ -72,77 +158,191 @@ def volume_path(
             "handover_cost needs the serving cells, and this volume has none; build it from radio maps "
             "(skyroute map --heights)."
         )
-    src = qv.check_cell(source, "source")
-    dst = qv.check_cell(destination, "destination")
-    n, m, nk = qv.shape
-    check_allocation((n + 2, m + 2, nk + 2), VOLUME_BYTES_PER_CELL, "a search over a volume")
-    lo = -math.inf if min_altitude_m is None else float(min_altitude_m)
-    hi = math.inf if max_altitude_m is None else float(max_altitude_m)
-    allowed = (qv.altitudes_m >= lo) & (qv.altitudes_m <= hi)
-    for name, cell in (("source", src), ("destination", dst)):
-        if not allowed[cell[2]]:
-            raise InvalidInputError(
-                f"the {name}'s layer {cell[2]} ({qv.altitudes_m[cell[2]]:g} m) is outside the allowed altitudes "
-                f"{lo:g} to {hi:g} m."
-            )
-        if math.isinf(alpha) and qv.outage[cell]:
-            raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
-    # The kernel's layout is layer-major, (K + 2, N + 2, M + 2), walls around.
-    shape = (nk + 2, n + 2, m + 2)
-    outage = np.moveaxis(qv.outage, 2, 0)
-    blocked = ~allowed[:, None, None] | (outage if math.isinf(alpha) else False)
-    cls = np.full(shape, _volume.WALL, dtype=np.uint8)
-    cls[1:-1, 1:-1, 1:-1] = np.where(blocked, _volume.WALL, np.uint8(0))
+    pb = _problem(
+        qv, source, destination, vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
+        walls_in_outage=math.isinf(alpha), what="a search over a volume", bytes_per_cell=VOLUME_BYTES_PER_CELL,
+    )  # fmt: skip
+    shape = pb.cls.shape
     serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
     if handover > 0:
         assert qv.serving_cell is not None
         serving = np.full(shape, -1, dtype=np.int32)
         serving[1:-1, 1:-1, 1:-1] = np.moveaxis(qv.serving_cell, 2, 0)
-    altitude = np.concatenate(([qv.altitudes_m[0]], qv.altitudes_m, [qv.altitudes_m[-1]]))
-    moves = _volume.moves(vertical)
-    flat = cls.ravel()
-    g = np.full(flat.size, np.inf)
-    parent = np.zeros(flat.size, dtype=np.int8)
-    p_src, p_dst = _node(src, shape), _node(dst, shape)
-    dims = np.array(shape, dtype=np.int64)
+    g = np.full(pb.cls.size, np.inf)
+    parent = np.zeros(pb.cls.size, dtype=np.int8)
+    res = float(qv.resolution_m)
     if algorithm == "dijkstra" and weight is None:
         # Binary costs take a few thousand values: FIFOs of increments replace the heap. With
         # alpha = inf the outage cells are walls, and every cell left is served.
-        if not math.isinf(alpha):
-            cls[1:-1, 1:-1, 1:-1] |= np.where(outage, _volume.IN_OUTAGE, np.uint8(0))
+        flat = pb.with_outage_bits().ravel()
         work = 0
         status, expanded = _volume.volume_dijkstra_fifo(
-            flat, serving.ravel(), altitude, dims, p_src, p_dst, float(qv.resolution_m), moves,
+            flat, serving.ravel(), pb.altitude, pb.dims, pb.p_src, pb.p_dst, res, pb.moves,
             climb, descent, handover, 1.0 if math.isinf(alpha) else float(alpha), bool(corner_cutting), g, parent,
         )  # fmt: skip
     else:
+        flat = pb.cls.ravel()
         per_m = np.ones(shape)
         if weight is not None:
             per_m[1:-1, 1:-1, 1:-1] = np.moveaxis(weight, 2, 0)
         elif not math.isinf(alpha):
-            per_m[1:-1, 1:-1, 1:-1] = np.where(outage, alpha, 1.0)
+            per_m[1:-1, 1:-1, 1:-1] = np.where(pb.outage, alpha, 1.0)
         work = per_m.nbytes
         status, expanded = _volume.volume_search(
-            flat, per_m.ravel(), serving.ravel(), altitude, dims, p_src, p_dst, float(qv.resolution_m), moves,
+            flat, per_m.ravel(), serving.ravel(), pb.altitude, pb.dims, pb.p_src, pb.p_dst, res, pb.moves,
             climb, descent, handover, algorithm == "astar", bool(corner_cutting), g, parent,
         )  # fmt: skip
     if status != _volume.FOUND:
-        raise NoPathError(
-            f"no path from {src} to {dst}: every path crosses outage or leaves the allowed altitudes"
-            + ("" if corner_cutting else " or cuts a corner of outage")
-            + "."
-        )
-    nodes = _kernel.trace_back(parent, _volume.offsets(moves, shape), p_src, p_dst)
-    k, rest = np.divmod(nodes, shape[1] * shape[2])
-    i, j = np.divmod(rest, shape[2])
-    cells = np.column_stack([i - 1, j - 1, k - 1]).astype(np.int64)
+        raise _no_path(pb, corner_cutting)
+    nodes = _kernel.trace_back(parent, _volume.offsets(pb.moves, shape), pb.p_src, pb.p_dst)
     return SearchResult(
-        cells=cells,
-        cost=float(g[p_dst]),
+        cells=pb.cells(nodes),
+        cost=float(g[pb.p_dst]),
         expanded=int(expanded),
         heap_bytes=0,
         work_bytes=flat.nbytes + work + serving.nbytes + g.nbytes + parent.nbytes,
     )
+
+
+def _no_path(pb: _Problem, corner_cutting: bool) -> NoPathError:
+    return NoPathError(
+        f"no path from {pb.src} to {pb.dst}: every path crosses outage or leaves the allowed altitudes"
+        + ("" if corner_cutting else " or cuts a corner of outage")
+        + "."
+    )
+
+
+def volume_front(
+    qv: QualityVolume,
+    source,
+    destination,
+    *,
+    vertical: str = "any",
+    corner_cutting: bool = True,
+    min_altitude_m: float | None = None,
+    max_altitude_m: float | None = None,
+    budget: SearchBudget | None = None,
+) -> LabelPaths:
+    """One path per point of the Pareto front of (length, outage distance) through `qv`, by BOA*.
+
+    Lengths are 3-D (the Euclidean steps of `volume_path`), outage distances
+    follow the half-step rule; climbs, descents and handovers carry no cost
+    of their own here. See :func:`skyroute.pareto`, which adds the metrics.
+    The paths of the result are cells ``(i, j, k)``.
+    """
+    pb = _problem(
+        qv, source, destination, vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
+        walls_in_outage=False, what="a front search over a volume", bytes_per_cell=_FRONT_BYTES_PER_CELL,
+    )  # fmt: skip
+    res = float(qv.resolution_m)
+    # h2: the least outage distance to the destination, by Dijkstra from it (the moves are symmetric).
+    h2 = np.full(pb.cls.size, np.inf)
+    in_outage = np.zeros(pb.cls.shape)
+    in_outage[1:-1, 1:-1, 1:-1] = pb.outage
+    _volume.volume_search(
+        pb.cls.ravel().copy(), in_outage.ravel(), np.full(1, -1, dtype=np.int32), pb.altitude, pb.dims, pb.p_dst, -1,
+        res, pb.moves, 0.0, 0.0, 0.0, False, bool(corner_cutting), h2, np.zeros(pb.cls.size, dtype=np.int8),
+    )  # fmt: skip
+    del in_outage
+    if not math.isfinite(h2[pb.p_src]):
+        raise _no_path(pb, corner_cutting)
+    search = _FrontSearch(pb, res, bool(corner_cutting), h2)
+    _drive([search], budget)  # type: ignore[list-item]
+    found = [(float(search.lg1[e]), float(search.lg2[e]), int(e)) for e in search.sols[: search.state[2]]]
+    return LabelPaths(
+        paths=[
+            pb.cells(_volume_front.label_nodes(search.lnode, search.lparent, e)) for _, _, e in _nondominated(found)
+        ],
+        labels=int(search.state[0]),
+        kept=int(search.state[3]),
+        peak_open=search.peak_open,
+        memory_bytes=search.used() + search.cls.nbytes,
+    )
+
+
+# The front search's arrays per cell: class (1), h2 (8), least second cost expanded (8).
+_FRONT_BYTES_PER_CELL = 17
+
+
+def _nondominated(found: list[tuple[float, float, int]]) -> list[tuple[float, float, int]]:
+    """The points of `found` (length, outage, label) that no other dominates beyond `BOUND_SLACK`, by length.
+
+    The search's float sums may order two paths of equal length by their last
+    bits; this drops the one that is then dominated, and repeats of a point.
+    """
+    found = sorted(found)
+    kept: list[tuple[float, float, int]] = []
+    for length, outage, e in found:
+        dominated = any(
+            lo <= length + BOUND_SLACK and oo <= outage + BOUND_SLACK
+            for lo, oo, _ in found
+            if (lo, oo) < (length, outage)
+        )
+        if not dominated:
+            kept.append((length, outage, e))
+    return kept
+
+
+class _FrontSearch:
+    """The state of one BOA* over a volume, run in rounds by `._drive` within a budget."""
+
+    def __init__(self, pb: _Problem, res: float, corner_cutting: bool, h2: np.ndarray):
+        self.cls = pb.with_outage_bits().ravel()
+        self.args = (self.cls, pb.altitude, pb.dims, pb.p_dst, res, pb.moves, corner_cutting, h2)
+        self.g2min = np.full(self.cls.size, np.inf)
+        self.h2 = h2
+        cap = 4096
+        self.lnode, self.lparent = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
+        self.lg1, self.lg2 = np.empty(cap), np.empty(cap)
+        self.hk, self.hf, self.hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
+        self.sols = np.empty(64, dtype=np.int64)
+        self.lnode[0], self.lparent[0], self.lg1[0], self.lg2[0] = pb.p_src, -1, 0.0, 0.0
+        self.hk[0], self.hf[0], self.hs[0] = 0.0, -float(h2[pb.p_src]), 0
+        self.state = np.array([1, 1, 0, 0], dtype=np.int64)  # labels, heap size, solutions, expanded
+        self.peak_open = 1
+        self.status = _volume_front.PAUSE
+        self.done = False
+
+    def used(self) -> int:
+        arrays = (self.lnode, self.lparent, self.lg1, self.lg2, self.hk, self.hf, self.hs, self.sols, self.g2min)
+        return sum(a.nbytes for a in arrays) + self.h2.nbytes
+
+    def chunk(self, max_pops: int = PAUSE_POPS) -> None:
+        self.status = _volume_front.front_run(
+            *self.args, self.g2min, self.lnode, self.lparent, self.lg1, self.lg2, self.hk, self.hf, self.hs,
+            self.sols, self.state, max_pops,
+        )  # fmt: skip
+        self.peak_open = max(self.peak_open, int(self.state[1]))
+        self.done = self.status not in (_volume_front.PAUSE, _volume_front.GROW)
+
+    def _full(self) -> tuple[bool, bool, bool]:
+        """Which of the labels, the heap and the solutions have no room for one more expansion."""
+        n_moves = self.args[5].shape[0]
+        labels, size, sols = (int(v) for v in self.state[:3])
+        return labels + n_moves > self.lnode.size, size + n_moves > self.hk.size, sols + 1 > self.sols.size
+
+    def grow_bytes(self) -> int:
+        labels, heap, sols = self._full()
+        label_arrays, heap_arrays = (self.lnode, self.lparent, self.lg1, self.lg2), (self.hk, self.hf, self.hs)
+        return 2 * (
+            labels * sum(a.nbytes for a in label_arrays)
+            + heap * sum(a.nbytes for a in heap_arrays)
+            + sols * self.sols.nbytes
+        )
+
+    def grow(self) -> None:
+        labels, heap, sols = self._full()
+        if labels:
+            n = 2 * self.lnode.size
+            if n > _MAX_LABELS:
+                raise SearchLimitError("the label search stopped at the largest number of labels it can count.")
+            self.lnode, self.lparent = _grown(self.lnode, n), _grown(self.lparent, n)
+            self.lg1, self.lg2 = _grown(self.lg1, n), _grown(self.lg2, n)
+        if heap:
+            n = 2 * self.hk.size
+            self.hk, self.hf, self.hs = _grown(self.hk, n), _grown(self.hf, n), _grown(self.hs, n)
+        if sols:
+            self.sols = _grown(self.sols, 2 * self.sols.size)
 
 
 def _node(cell: tuple[int, int, int], shape: tuple[int, int, int]) -> int:

@@ -1,0 +1,126 @@
+"""Compiled BOA* over a quality volume: the Pareto front of (length, outage distance) in 3-D.
+
+The volume is the padded, flattened layout of `._volume` (``cls`` OPEN or
+WALL, with the bit `IN_OUTAGE` on outage cells). A label is a partial path
+with its length ``g1`` (the sum of the Euclidean steps) and its outage
+distance ``g2`` (half-step rule: a step of length l costs ``l (o(u) + o(v)) / 2``
+with o = 1 in outage). Labels leave a binary heap in lexicographic order of
+``(g1 + h1, g2 + h2)``, ``h1`` the straight-line distance to the destination
+and ``h2`` the least outage distance to it; a popped label is dropped when an
+earlier label at its node had a second cost no larger (BOA*, Hernandez et
+al., 2023). Lengths are float sums here (steps between unequally spaced
+layers have no common unit), so comparisons of second costs use the slack
+`BOUND_SLACK`, and the caller filters the solutions once more.
+
+Every created label is kept (its node, its parent, its two costs): the
+search is meant for volumes of moderate size, within the caller's memory
+budget.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..config import BOUND_SLACK
+from . import _queue as q
+from ._kernel import EXHAUSTED
+from ._labels import GROW, PAUSE
+from ._volume import IN_OUTAGE, WALL, _corner_blocked, _offsets, _step_tables
+
+__all__ = ["EXHAUSTED", "GROW", "PAUSE", "front_run", "label_nodes"]
+# (labels created, heap size, solutions, labels expanded)
+N_STATE = 4
+_EPS = BOUND_SLACK
+
+
+@njit(cache=True, nogil=True)
+def front_run(
+    cls, altitude, shape, dst, res, moves, corner_cutting, h2, g2min, lnode, lparent, lg1, lg2, hk, hf, hs, sols,
+    state, max_pops,
+):  # fmt: skip
+    """Pop and expand labels until the open list is empty (EXHAUSTED), an array is full (GROW) or `max_pops` pops.
+
+    `h2` and `g2min` (inf at the start) have one entry per node; ``lnode``,
+    ``lparent``, ``lg1``, ``lg2`` hold the labels (label 0 the source's),
+    ``hk``, ``hf``, ``hs`` the heap (f1, -f2, label), ``sols`` the labels
+    that reached `dst`, by increasing length. `state` is kept between calls.
+    """
+    sk = shape[1] * shape[2]
+    si = shape[2]
+    kd = dst // sk
+    id_ = (dst % sk) // si
+    jd = dst % si
+    n_moves = moves.shape[0]
+    offsets = _offsets(moves, sk, si)
+    step_m, _ = _step_tables(altitude, moves, res, 0.0, 0.0)
+    n_lab, size, n_sols, n_exp = state[0], state[1], state[2], state[3]
+    status = EXHAUSTED
+    pops = 0
+    while size > 0:
+        if pops >= max_pops:
+            status = PAUSE
+            break
+        if n_lab + n_moves > lnode.size or size + n_moves > hk.size or n_sols + 1 > sols.size:
+            status = GROW
+            break
+        e = hs[0]
+        size -= 1
+        if size > 0:
+            q.heap_pop_root(hk, hf, hs, size)
+        pops += 1
+        u = lnode[e]
+        g2 = lg2[e]
+        if g2 >= g2min[u] - _EPS or g2 + h2[u] >= g2min[dst] - _EPS:
+            continue
+        g2min[u] = g2
+        if u == dst:
+            sols[n_sols] = e
+            n_sols += 1
+            continue
+        n_exp += 1
+        g1 = lg1[e]
+        ku = u // sk
+        iu = (u % sk) // si
+        ju = u % si
+        ou = 1.0 if cls[u] & IN_OUTAGE else 0.0
+        for m in range(n_moves):
+            v = u + offsets[m]
+            if cls[v] & 0x0F == WALL:
+                continue
+            dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
+            if _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
+                continue
+            length = step_m[ku, m]
+            ov = 1.0 if cls[v] & IN_OUTAGE else 0.0
+            ng2 = g2 + 0.5 * length * (ou + ov)
+            if ng2 >= g2min[v] - _EPS or ng2 + h2[v] >= g2min[dst] - _EPS:
+                continue
+            ng1 = g1 + length
+            ex = (iu + di - id_) * res
+            ey = (ju + dj - jd) * res
+            ez = altitude[kd] - altitude[ku + dk]
+            lnode[n_lab], lparent[n_lab], lg1[n_lab], lg2[n_lab] = v, e, ng1, ng2
+            q.heap_push(hk, hf, hs, size, ng1 + math.sqrt(ex * ex + ey * ey + ez * ez), -(ng2 + h2[v]), n_lab)
+            size += 1
+            n_lab += 1
+    state[0], state[1], state[2], state[3] = n_lab, size, n_sols, n_exp
+    return status
+
+
+@njit(cache=True)
+def label_nodes(lnode, lparent, e):
+    """The nodes of label `e`'s path, source first."""
+    n = 0
+    x = e
+    while x >= 0:
+        n += 1
+        x = lparent[x]
+    out = np.empty(n, dtype=np.int64)
+    x = e
+    for t in range(n - 1, -1, -1):
+        out[t] = lnode[x]
+        x = lparent[x]
+    return out
