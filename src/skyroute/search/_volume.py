@@ -65,11 +65,7 @@ def volume_search(
     cost and never falls by more than a step costs, so A* stays exact.
     Returns (status, nodes expanded).
     """
-    sk = shape[1] * shape[2]
-    si = shape[2]
-    kd = dst // sk
-    id_ = (dst % sk) // si
-    jd = dst % si
+    sk, si, kd, id_, jd = _strides_and_cell(shape, dst)
     n_moves = moves.shape[0]
     offsets = _offsets(moves, sk, si)
     step_m, vertical_cost = _step_tables(altitude, moves, res, climb, descent)
@@ -131,6 +127,14 @@ def offsets(moves: np.ndarray, shape) -> np.ndarray:
 @njit(cache=True)
 def _offsets(moves, layer_stride, row_stride):
     return moves[:, 0] * layer_stride + moves[:, 1] * row_stride + moves[:, 2]
+
+
+@njit(cache=True, inline="always")
+def _strides_and_cell(shape, node):
+    """The layer and row strides of the padded volume of `shape`, and `node`'s padded (k, i, j)."""
+    sk = shape[1] * shape[2]
+    si = shape[2]
+    return sk, si, node // sk, (node % sk) // si, node % si
 
 
 @njit(cache=True)

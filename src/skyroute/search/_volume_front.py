@@ -21,16 +21,15 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 from ..config import BOUND_SLACK
 from . import _queue as q
 from ._kernel import EXHAUSTED
 from ._labels import GROW, PAUSE
-from ._volume import IN_OUTAGE, WALL, _corner_blocked, _offsets, _step_tables
+from ._volume import IN_OUTAGE, WALL, _corner_blocked, _offsets, _step_tables, _strides_and_cell
 
-__all__ = ["EXHAUSTED", "GROW", "PAUSE", "front_run", "label_nodes"]
+__all__ = ["EXHAUSTED", "GROW", "PAUSE", "front_run"]
 # (labels created, heap size, solutions, labels expanded)
 N_STATE = 4
 _EPS = BOUND_SLACK
@@ -48,11 +47,7 @@ def front_run(
     ``hk``, ``hf``, ``hs`` the heap (f1, -f2, label), ``sols`` the labels
     that reached `dst`, by increasing length. `state` is kept between calls.
     """
-    sk = shape[1] * shape[2]
-    si = shape[2]
-    kd = dst // sk
-    id_ = (dst % sk) // si
-    jd = dst % si
+    sk, si, kd, id_, jd = _strides_and_cell(shape, dst)
     n_moves = moves.shape[0]
     offsets = _offsets(moves, sk, si)
     step_m, _ = _step_tables(altitude, moves, res, 0.0, 0.0)
@@ -108,19 +103,3 @@ def front_run(
             n_lab += 1
     state[0], state[1], state[2], state[3] = n_lab, size, n_sols, n_exp
     return status
-
-
-@njit(cache=True)
-def label_nodes(lnode, lparent, e):
-    """The nodes of label `e`'s path, source first."""
-    n = 0
-    x = e
-    while x >= 0:
-        n += 1
-        x = lparent[x]
-    out = np.empty(n, dtype=np.int64)
-    x = e
-    for t in range(n - 1, -1, -1):
-        out[t] = lnode[x]
-        x = lparent[x]
-    return out

@@ -22,6 +22,7 @@ from . import (
     _drive,
     _grown,
     _kernel,
+    _labels,
     _volume,
     _volume_front,
     parse_alpha,
@@ -250,9 +251,7 @@ def volume_front(
     _drive([search], budget)  # type: ignore[list-item]
     found = [(float(search.lg1[e]), float(search.lg2[e]), int(e)) for e in search.sols[: search.state[2]]]
     return LabelPaths(
-        paths=[
-            pb.cells(_volume_front.label_nodes(search.lnode, search.lparent, e)) for _, _, e in _nondominated(found)
-        ],
+        paths=[pb.cells(_labels.label_path(search.lnode, search.lparent, e)) for _, _, e in _nondominated(found)],
         labels=int(search.state[0]),
         kept=int(search.state[3]),
         peak_open=search.peak_open,
