@@ -274,3 +274,63 @@ def test_export_to_standard_output_needs_a_format(capsys, tmp_path, map_file):
     assert geojson.loads(out).is_valid and "states ->" in err
     code, _, err = run(capsys, "export", doc, "--out", "-", "--alt-m", 50)
     assert code == 1 and "needs --format" in err
+
+
+def _volume_with_a_hole():
+    outage = np.zeros((14, 12, 3), dtype=bool)
+    outage[6:9, :, 0] = True  # a band of outage across the lowest layer, none above
+    outage[:, 5:7, 1] = True
+    return skyroute.QualityVolume.from_outage(outage, 10.0, [40.0, 80.0, 120.0], frame=ANCHOR)
+
+
+def test_a_flight_through_a_volume_exports_each_waypoint_at_its_altitude(capsys, tmp_path):
+    qv = _volume_with_a_hole()
+    t = skyroute.plan(qv, (0, 3, 0), (13, 3, 0), alpha=4.0, climb_cost=0.1)
+    assert t.climb_m > 0  # the flight climbs over the band
+    flight = export.build_flight(export.plan_of(qv, t))
+    keep = wp.turns(t.cells)
+    assert np.array_equal(flight.alt_m, qv.altitudes_m[t.cells[keep, 2]]) and flight.height_m is None
+    assert flight.outage_m == pytest.approx(t.outage_m, abs=1e-9)  # the states' half-step rule
+    assert flight.length_m == pytest.approx(t.length_m)  # turns keep the 3-D polyline
+    doc = json.loads(export.render(flight, "plan", export.ExportOptions(takeoff=True)))
+    items = doc["mission"]["items"]
+    assert [it["Altitude"] for it in items[1:]] == pytest.approx(flight.alt_m.tolist())
+    assert items[0]["Altitude"] == flight.alt_m[0]
+    path = tmp_path / "f.waypoints"
+    export.write(flight, path, "wpl")
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(path)) == flight.n_waypoints + 1
+    assert [loader.wp(k).z for k in range(1, loader.count())] == pytest.approx(flight.alt_m.tolist(), abs=1e-3)
+    gj = geojson.loads(export.render(flight, "geojson"))
+    assert gj.is_valid
+    route = gj["features"][0]["geometry"]["coordinates"]
+    assert [p[2] for p in route] == pytest.approx(flight.alt_m.tolist())
+    assert gj["features"][0]["properties"]["max_alt_m"] == 80.0
+    rows = list(csv.DictReader(export.render(flight, "csv").splitlines()))
+    assert [float(r["alt_m"]) for r in rows] == pytest.approx(flight.alt_m.tolist())
+    kml = ET.fromstring(export.render(flight, "kml").split("\n", 1)[1])
+    coords = kml.find(".//{http://www.opengis.net/kml/2.2}coordinates").text.split()
+    assert [float(c.split(",")[2]) for c in coords] == pytest.approx(flight.alt_m.tolist())
+
+    vol = tmp_path / "vol.npz"
+    qv.save(vol)
+    outputs = ("--json", tmp_path / "f.json", "--export", tmp_path / "f.plan")
+    ends = ("--from", 0, 3, 40, "--to", 13, 3, 40)
+    code, out, err = run(capsys, "plan", vol, "--cells", *ends, "--alpha", 4, "--climb-cost", 0.1, *outputs)
+    assert code == 0, err
+    assert "40 to 80 m" in out
+    direct = json.loads((tmp_path / "f.plan").read_text())
+    code, _, err = run(capsys, "export", tmp_path / "f.json", "--out", tmp_path / "g.plan")
+    assert code == 0, err
+    assert json.loads((tmp_path / "g.plan").read_text()) == direct
+    for extra, message in [
+        (("--smooth",), "--smooth shapes flights of one height"),
+        (("--alt-m", 50), "carries its altitudes"),
+    ]:
+        code, _, err = run(capsys, "export", tmp_path / "f.json", "--out", tmp_path / "h.plan", *extra)
+        assert code == 1 and message in err and err.count("\n") == 1 and not (tmp_path / "h.plan").exists()
+    frameless = tmp_path / "bare.npz"
+    skyroute.QualityVolume.from_outage(qv.outage, 10.0, qv.altitudes_m).save(frameless)
+    code, _, err = run(capsys, "plan", frameless, "--cells", "--from", 0, 3, 40, "--to", 13, 3, 40, "--export",
+                       tmp_path / "b.plan")  # fmt: skip
+    assert code == 1 and "needs the map's geo frame" in err and not (tmp_path / "b.plan").exists()

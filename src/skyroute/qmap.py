@@ -279,12 +279,7 @@ class QualityMap:
 
     def require_frame(self, why: str) -> GeoFrame:
         """The map's geo frame; raise, naming the options that add one, if it has none."""
-        if self.frame is None:
-            raise InvalidInputError(
-                f"{why} needs the map's geo frame, and this map has none; give --anchor LAT LON or --crs CODE "
-                "(or [area] anchor / crs in the scenario)."
-            )
-        return self.frame
+        return require_frame(self.frame, why)
 
     # -- geometry ---------------------------------------------------------
     @property
@@ -614,6 +609,16 @@ def outage_probability(sinr_db: np.ndarray, threshold_db: float, sigma_db) -> np
     if sigma == 0.0:
         return (sinr_db < threshold_db).astype(np.float64)
     return ndtr((threshold_db - sinr_db) / sigma)
+
+
+def require_frame(frame: GeoFrame | None, why: str) -> GeoFrame:
+    """`frame`, or raise naming the options that give a map or a volume one."""
+    if frame is None:
+        raise InvalidInputError(
+            f"{why} needs the map's geo frame, and this map has none; give --anchor LAT LON or --crs CODE "
+            "(or [area] anchor / crs in the scenario)."
+        )
+    return frame
 
 
 def npz_arrays(fmt: str, grid) -> dict[str, Any]:

@@ -294,11 +294,17 @@ def export_options(firmware: str, takeoff: bool, land: bool):
     return ExportOptions(firmware=firmware.lower(), takeoff=takeoff, land=land)
 
 
+def _heights(flight) -> str:
+    if flight.height_m is not None:
+        return f"{flight.height_m:g} m"
+    return f"{flight.alt_m.min():g} to {flight.alt_m.max():g} m"
+
+
 def report_flight(console, flight, path) -> None:
     """One line on an exported flight: states -> waypoints, metres saved, outage."""
     how = "smoothed" if flight.smoothed else "turns only"
     console.print(
         f"{path}: {flight.states} states -> {flight.n_waypoints} waypoints ({how}), {flight.length_m:.1f} m "
-        f"({flight.saved_m:.1f} m saved), {flight.outage_m:.1f} m in outage, at {flight.alt_m:g} m",
+        f"({flight.saved_m:.1f} m saved), {flight.outage_m:.1f} m in outage, at {_heights(flight)}",
         soft_wrap=True,
     )

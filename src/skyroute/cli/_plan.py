@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -41,11 +42,15 @@ from ._options import (
     cell_arg,
     console_for,
     export_options,
+    frame_of,
     report_flight,
     search_budget,
     volume_cell_arg,
     with_frame,
 )
+
+if TYPE_CHECKING:
+    from ..export import ExportOptions
 
 
 def summary_table(t: Trajectory, title: str):
@@ -79,19 +84,61 @@ def summary_table(t: Trajectory, title: str):
     return table
 
 
+@dataclass(frozen=True)
+class _Outputs:
+    """The files ``skyroute plan`` writes, checked before it plans."""
+
+    json_file: Path | None
+    png_file: Path | None
+    export_file: Path | None
+    fmt: str | None
+    options: ExportOptions
+    smooth: bool
+    alt_m: float | None
+
+    @classmethod
+    def check(cls, json_file, png_file, export_file, firmware, takeoff, land, smooth, alt_m) -> _Outputs:
+        from .. import export
+
+        json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
+        png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
+        export_file = check_output(export_file, export.suffixes(), "--export", allow_stdout=True)
+        fmt = export.format_of(export_file) if export_file is not None and str(export_file) != "-" else None
+        if export_file is not None and fmt is None:
+            raise InvalidInputError("--export to standard output needs a format; use skyroute export --format.")
+        if smooth and export_file is None:
+            raise InvalidInputError("--smooth shapes the exported waypoints; give --export FILE too.")
+        return cls(json_file, png_file, export_file, fmt, export_options(firmware, takeoff, land), smooth, alt_m)
+
+    def write(self, grid, t: Trajectory, map_file: Path, console) -> None:
+        """The plan document and the exported flight of `t` on `grid` (a map or a volume)."""
+        from .. import export
+
+        if self.json_file is not None:
+            doc = export.flight_document(grid, t, source=str(map_file))
+            write_text(self.json_file, json.dumps(doc, indent=2) + "\n")
+        if self.export_file is not None:
+            qm = grid if isinstance(grid, QualityMap) else None
+            flight = export.build_flight(export.plan_of(grid, t), qm=qm, smooth=self.smooth, alt_m=self.alt_m)
+            export.write(flight, self.export_file, self.fmt, self.options)
+            report_flight(console, flight, self.export_file)
+
+
 def _plan_volume(
-    path, source, destination, as_cells, from_alt, to_alt, alpha, algorithm, speed, json_file, png_file, export_file,
-    quiet, *, sigma_db, **costs,
+    path, source, destination, as_cells, from_alt, to_alt, alpha, algorithm, speed, outputs: _Outputs, frame, quiet,
+    *, sigma_db, **costs,
 ) -> None:  # fmt: skip
     """``skyroute plan`` on a QualityVolume file."""
     import dataclasses
 
-    from ..qmap import outage_probability
+    from ..qmap import outage_probability, require_frame
     from ..volume import QualityVolume
 
-    if export_file is not None:
-        raise InvalidInputError("--export writes flights of one height; a 3-D flight goes out as --json for now.")
     qv = QualityVolume.load(path)
+    if frame is not None:
+        qv = dataclasses.replace(qv, frame=frame)
+    if outputs.export_file is not None:
+        require_frame(qv.frame, "--export")
     if sigma_db is not None:
         if qv.sinr_db is None or qv.threshold_db is None:
             raise InvalidInputError(f"--sigma-db needs a volume of SINR values, and {path} holds only outage.")
@@ -99,17 +146,16 @@ def _plan_volume(
         qv = dataclasses.replace(qv, outage_probability=p)
     src = volume_cell_arg(qv, source, from_alt, as_cells, "source")
     dst = volume_cell_arg(qv, destination, to_alt, as_cells, "destination")
-    console = console_for(json_file)
+    console = console_for(outputs.json_file, outputs.export_file)
     _, progress = search_budget(None, None, console, quiet)
     with progress:
         t = plan_flight(qv, src, dst, alpha=alpha, algorithm=algorithm, speed_mps=speed, **costs)
     console.print(summary_table(t, f"skyroute plan: {path.name}"))
-    if json_file is not None:
-        write_text(json_file, json.dumps({"map": str(path), **t.to_dict()}, indent=2) + "\n")
-    if png_file is not None:
+    outputs.write(qv, t, path, console)
+    if outputs.png_file is not None:
         from ..plot import plot_volume_path, save_figure
 
-        save_figure(plot_volume_path(qv, t), png_file)
+        save_figure(plot_volume_path(qv, t), outputs.png_file)
 
 
 def plan_command(
@@ -222,28 +268,19 @@ def plan_command(
     With a --max-* bound the flight is the shortest one that meets it. On a
     volume (skyroute map --heights) the endpoints take their altitude: --from X Y H.
     """
-    from .. import export
     from ..volume import is_volume_file
 
+    outputs = _Outputs.check(json_file, png_file, export_file, firmware, takeoff, land, smooth, alt_m)
     if is_volume_file(map_file):
         _plan_volume(
-            map_file, source, destination, cells, from_alt, to_alt, alpha, algorithm, speed, json_file, png_file,
-            export_file, quiet, climb_cost=climb_cost, descent_cost=descent_cost, handover_cost=handover_cost,
-            vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude, sigma_db=sigma_db,
+            map_file, source, destination, cells, from_alt, to_alt, alpha, algorithm, speed, outputs,
+            frame_of(anchor, crs), quiet, climb_cost=climb_cost, descent_cost=descent_cost,
+            handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude,
+            sigma_db=sigma_db,
         )  # fmt: skip
         return
     if from_alt is not None or to_alt is not None:
         raise InvalidInputError(f"{map_file} is a map of one height; an altitude for --from and --to needs a volume.")
-
-    json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
-    png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
-    export_file = check_output(export_file, export.suffixes(), "--export", allow_stdout=True)
-    fmt = export.format_of(export_file) if export_file is not None and str(export_file) != "-" else None
-    if export_file is not None and fmt is None:
-        raise InvalidInputError("--export to standard output needs a format; use skyroute export --format.")
-    options = export_options(firmware, takeoff, land)
-    if smooth and export_file is None:
-        raise InvalidInputError("--smooth shapes the exported waypoints; give --export FILE too.")
     qm = with_frame(
         QualityMap.load(map_file, threshold_db=threshold, resolution_m=resolution, band=band, nodata=nodata),
         anchor,
@@ -256,11 +293,11 @@ def plan_command(
             qm.sinr_db, qm.resolution_m, qm.threshold_db or -3.0, qm.origin_m, qm.metadata, qm.frame,
             sigma_db=sigma_db,
         )  # fmt: skip
-    if export_file is not None:
+    if outputs.export_file is not None:
         qm.require_frame("--export")
     src = cell_arg(qm, source, cells, "source", geo)
     dst = cell_arg(qm, destination, cells, "destination", geo)
-    console = console_for(json_file, export_file)
+    console = console_for(outputs.json_file, outputs.export_file)
     if qm.metadata.get("nodata_cells"):
         console.print(f"{map_file}: {qm.metadata['nodata_cells']:,} no-data cells taken as outage")
     budget, progress = search_budget(max_memory, timeout, console, quiet)
@@ -296,15 +333,9 @@ def plan_command(
         None,
     )
     console.print(summary_table(t, f"skyroute plan: {map_file.name}"))
-    if json_file is not None:
-        doc = export.flight_document(qm, t, source=str(map_file))
-        write_text(json_file, json.dumps(doc, indent=2) + "\n")
-    if export_file is not None:
-        flight = export.build_flight(export.plan_of(qm, t), qm=qm, smooth=smooth, alt_m=alt_m)
-        export.write(flight, export_file, fmt, options)
-        report_flight(console, flight, export_file)
-    if png_file is not None:
+    outputs.write(qm, t, map_file, console)
+    if outputs.png_file is not None:
         from ..plot import alpha_label, plot_paths, save_figure
 
         title = f"shortest path with {bound}" if bound else f"{t.model} {t.algorithm}, alpha = {alpha_label(t.alpha)}"
-        save_figure(plot_paths(qm, [t], title=title), png_file)
+        save_figure(plot_paths(qm, [t], title=title), outputs.png_file)

@@ -24,7 +24,7 @@ def render(flight: Flight, options: ExportOptions) -> str:
                 k,
                 f"{flight.lat[k]:.9f}",
                 f"{flight.lon[k]:.9f}",
-                f"{flight.alt_m:.3f}",
+                f"{flight.alt_m[k]:.3f}",
                 f"{flight.x_m[k]:.3f}",
                 f"{flight.y_m[k]:.3f}",
                 "" if math.isnan(sinr) else f"{sinr:.3f}",

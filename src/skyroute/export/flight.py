@@ -23,6 +23,7 @@ from ..errors import InvalidInputError
 from ..geo import GeoFrame
 from ..metrics import Trajectory
 from ..qmap import QualityMap
+from ..volume import QualityVolume
 from . import waypoints as wp
 
 __all__ = ["Flight", "FlightPlan", "flight_document", "build_flight", "read_flight_document"]
@@ -34,8 +35,8 @@ FORMAT = "skyroute-flight-1"
 class FlightPlan:
     """What a plan document holds: the grid states with their quality, in a geo frame."""
 
-    cells: np.ndarray
-    points_m: np.ndarray
+    cells: np.ndarray  # (K + 1, 2), or (K + 1, 3) through a volume
+    points_m: np.ndarray  # (K + 1, 2) metres, or (K + 1, 3) with the altitude
     outage: np.ndarray
     sinr_db: np.ndarray
     resolution_m: float
@@ -57,8 +58,9 @@ class Flight:
         Waypoints in the map frame, metres.
     lat, lon : ndarray
         The same waypoints in WGS84 degrees.
-    alt_m : float
-        Flight height above the take-off point, metres.
+    alt_m : ndarray
+        Each waypoint's height above the take-off point, metres (one value
+        repeated for a flight of one height).
     sinr_db : ndarray
         SINR of the waypoint's cell, dB (NaN where the map has none).
     outage : ndarray of bool
@@ -66,7 +68,8 @@ class Flight:
     t_s : ndarray
         Time at each waypoint from the start, s.
     stretches_m : list of ndarray
-        The parts of the polyline flown in outage, ``(K, 2)`` metres each.
+        The parts of the polyline flown in outage, ``(K, 3)`` each: x, y in
+        the map frame and the height, metres.
     frame : GeoFrame
     speed_mps : float
     states : int
@@ -74,7 +77,9 @@ class Flight:
     length_m, grid_length_m : float
         Length of the flown polyline, and of the grid path.
     outage_m : float
-        Outage flown along the polyline (sampled at a quarter cell).
+        Outage flown along the polyline: exact over the cells it crosses for a
+        flight of one height, by the half-step rule of the states for a 3-D
+        flight.
     smoothed : bool
     metrics : dict
         The grid path's metrics.
@@ -84,7 +89,7 @@ class Flight:
     y_m: np.ndarray
     lat: np.ndarray
     lon: np.ndarray
-    alt_m: float
+    alt_m: np.ndarray
     sinr_db: np.ndarray
     outage: np.ndarray
     t_s: np.ndarray
@@ -107,9 +112,14 @@ class Flight:
         """Metres the waypoints save against the grid path."""
         return self.grid_length_m - self.length_m
 
-    def stretches_latlon(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        """The outage stretches as ``(lat, lon)`` arrays."""
-        return [self.frame.to_latlon(s[:, 0], s[:, 1]) for s in self.stretches_m]
+    @property
+    def height_m(self) -> float | None:
+        """The flight's one height, or None when it changes altitude."""
+        return float(self.alt_m[0]) if np.all(self.alt_m == self.alt_m[0]) else None
+
+    def stretches_latlon(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """The outage stretches as ``(lat, lon, alt_m)`` arrays."""
+        return [(*self.frame.to_latlon(s[:, 0], s[:, 1]), s[:, 2]) for s in self.stretches_m]
 
     def properties(self) -> dict:
         """The flight's numbers, JSON-ready (for GeoJSON properties and reports)."""
@@ -121,39 +131,52 @@ class Flight:
             "flown_length_m": self.length_m,
             "flown_outage_m": self.outage_m,
             "saved_m": self.saved_m,
-            "alt_m": self.alt_m,
+            **(
+                {"alt_m": self.height_m}
+                if self.height_m is not None
+                else {"min_alt_m": float(self.alt_m.min()), "max_alt_m": float(self.alt_m.max())}
+            ),
             "speed_mps": self.speed_mps,
         }
 
 
-def _state_sinr(qm: QualityMap, cells: np.ndarray) -> np.ndarray:
-    if qm.sinr_db is None:
+def _state_sinr(grid: QualityMap | QualityVolume, cells: np.ndarray) -> np.ndarray:
+    if grid.sinr_db is None:
         return np.full(cells.shape[0], np.nan)
-    return qm.sinr_db[cells[:, 0], cells[:, 1]]
+    return grid.sinr_db[tuple(cells.T)]
 
 
-def flight_document(qm: QualityMap, t: Trajectory, source: str | None = None) -> dict:
-    """The plan's JSON document: the trajectory, the map's frame and height, and each state's SINR and outage."""
-    sinr = _state_sinr(qm, t.cells)
+def flight_document(grid: QualityMap | QualityVolume, t: Trajectory, source: str | None = None) -> dict:
+    """The plan's JSON document: the trajectory, the map's frame and height, and each state's SINR and outage.
+
+    Through a volume the cells are ``(i, j, k)``, the waypoints carry their
+    altitude and the document lists the volume's layers (``height_m`` null).
+    """
+    sinr = _state_sinr(grid, t.cells)
+    layers = {"altitudes_m": grid.altitudes_m.tolist()} if isinstance(grid, QualityVolume) else {}
     return {
         "format": FORMAT,
         "map": {
             "source": source,
-            "shape": list(qm.shape),
-            "resolution_m": qm.resolution_m,
-            "origin_m": list(qm.origin_m),
-            "threshold_db": qm.threshold_db,
+            "shape": list(grid.shape),
+            "resolution_m": grid.resolution_m,
+            "origin_m": list(grid.origin_m),
+            "threshold_db": grid.threshold_db,
+            **layers,
         },
-        "frame": qm.frame.to_dict() if qm.frame is not None else None,
-        "height_m": _height_of(qm),
+        "frame": grid.frame.to_dict() if grid.frame is not None else None,
+        "height_m": _height_of(grid),
         **t.to_dict(),
         "sinr_db": [None if math.isnan(v) else float(v) for v in sinr],
-        "outage": qm.outage[t.cells[:, 0], t.cells[:, 1]].tolist(),
+        "outage": grid.outage[tuple(t.cells.T)].tolist(),
     }
 
 
-def _height_of(qm: QualityMap) -> float | None:
-    h = qm.metadata.get("height_m")
+def _height_of(grid: QualityMap | QualityVolume) -> float | None:
+    """The map's one flight height, if known; None through a volume."""
+    if isinstance(grid, QualityVolume):
+        return None
+    h = grid.metadata.get("height_m")
     return float(h) if isinstance(h, int | float) else None
 
 
@@ -185,7 +208,7 @@ def _plan_of(doc: Any) -> FlightPlan:
     cells = np.array(doc["cells"], dtype=np.int64)
     points = np.array(doc["waypoints_m"], dtype=float)
     n = cells.shape[0]
-    if cells.ndim != 2 or cells.shape[1] != 2 or n == 0 or points.shape != (n, 2):
+    if cells.ndim != 2 or cells.shape[1] not in (2, 3) or n == 0 or points.shape != cells.shape:
         raise ValueError("bad cells")
     outage = np.array(doc["outage"], dtype=bool)
     sinr = np.array([np.nan if v is None else float(v) for v in doc["sinr_db"]], dtype=float)
@@ -210,17 +233,17 @@ def _plan_of(doc: Any) -> FlightPlan:
     )
 
 
-def plan_of(qm: QualityMap, t: Trajectory) -> FlightPlan:
-    """The :class:`FlightPlan` of a trajectory on its map."""
+def plan_of(grid: QualityMap | QualityVolume, t: Trajectory) -> FlightPlan:
+    """The :class:`FlightPlan` of a trajectory on its map or volume."""
     return FlightPlan(
         cells=t.cells,
         points_m=t.waypoints_m,
-        outage=qm.outage[t.cells[:, 0], t.cells[:, 1]],
-        sinr_db=_state_sinr(qm, t.cells),
-        resolution_m=qm.resolution_m,
-        origin_m=qm.origin_m,
-        frame=qm.frame,
-        height_m=_height_of(qm),
+        outage=grid.outage[tuple(t.cells.T)],
+        sinr_db=_state_sinr(grid, t.cells),
+        resolution_m=grid.resolution_m,
+        origin_m=grid.origin_m,
+        frame=grid.frame,
+        height_m=_height_of(grid),
         speed_mps=t.speed_mps,
         alpha=t.alpha,
         metrics={**t.metrics(), "n_states": t.n_states},
@@ -242,6 +265,8 @@ def build_flight(
             "exporting a flight needs the map's geo frame, and this map has none; give --anchor LAT LON or "
             "--crs CODE (or [area] anchor / crs in the scenario)."
         )
+    if plan.cells.shape[1] == 3:
+        return _flight_3d(plan, smooth=smooth, alt_m=alt_m)
     alt = plan.height_m if alt_m is None else float(alt_m)
     if alt is None or not (math.isfinite(alt) and alt >= 0):
         raise InvalidInputError(
@@ -270,16 +295,24 @@ def build_flight(
             # in the next cell after it (the module text of .waypoints): the states' flags are the pieces'.
             samples = wp.sample_polyline(plan.points_m, spacing, plan.resolution_m, plan.origin_m)
             flags = plan.outage[samples.leg + (samples.frac >= 0.5)]
-        stretches = wp.outage_stretches(points if smooth else plan.points_m, samples, flags)
+        flat = wp.outage_stretches(points if smooth else plan.points_m, samples, flags)
+        stretches = [np.column_stack([s, np.full(s.shape[0], alt)]) for s in flat]
         outage_m = float(samples.length_m[flags].sum())
-    arc = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))))
+    return _flight(plan, keep, np.full(keep.size, float(alt)), stretches, outage_m, smooth)
+
+
+def _flight(plan: FlightPlan, keep: np.ndarray, alt_m: np.ndarray, stretches, outage_m: float, smooth: bool) -> Flight:
+    """The :class:`Flight` of the states `keep` of `plan`, flown at `alt_m`."""
+    assert plan.frame is not None
+    points = plan.points_m[keep]
+    arc = np.concatenate(([0.0], np.cumsum(np.sqrt((np.diff(points, axis=0) ** 2).sum(axis=1)))))
     lat, lon = plan.frame.to_latlon(points[:, 0], points[:, 1])
     return Flight(
         x_m=points[:, 0].copy(),
         y_m=points[:, 1].copy(),
         lat=np.atleast_1d(lat),
         lon=np.atleast_1d(lon),
-        alt_m=float(alt),
+        alt_m=alt_m,
         sinr_db=plan.sinr_db[keep],
         outage=plan.outage[keep],
         t_s=arc / plan.speed_mps,
@@ -293,3 +326,35 @@ def build_flight(
         smoothed=bool(smooth),
         metrics=dict(plan.metrics),
     )
+
+
+def _flight_3d(plan: FlightPlan, *, smooth: bool, alt_m: float | None) -> Flight:
+    """A flight through a volume: its turns in 3-D, each waypoint at its layer's altitude.
+
+    Outage follows the states' half-step rule, as the plan's metrics do: the
+    first half of a step is flown in the cell it leaves, the second in the
+    cell it enters.
+    """
+    if alt_m is not None:
+        raise InvalidInputError("a flight through a volume carries its altitudes; --alt-m applies to one height.")
+    if smooth:
+        raise InvalidInputError("--smooth shapes flights of one height; a flight through a volume keeps its turns.")
+    if not (plan.points_m[:, 2] >= 0).all():
+        raise InvalidInputError("the flight's altitudes must be >= 0 m above the take-off point.")
+    keep = wp.turns(plan.cells)
+    pts = plan.points_m
+    stretches: list[np.ndarray] = []
+    outage_m = 0.0
+    run: list[np.ndarray] = []
+    for a in range(pts.shape[0] - 1):
+        mid = 0.5 * (pts[a] + pts[a + 1])
+        for (p, q), flag in (((pts[a], mid), plan.outage[a]), ((mid, pts[a + 1]), plan.outage[a + 1])):
+            if flag:
+                outage_m += float(np.sqrt(((q - p) ** 2).sum()))
+                run = [*run, q] if run else [p, q]
+            elif run:
+                stretches.append(np.array(run))
+                run = []
+    if run:
+        stretches.append(np.array(run))
+    return _flight(plan, keep, plan.points_m[keep, 2].copy(), stretches, outage_m, False)

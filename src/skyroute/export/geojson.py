@@ -16,8 +16,7 @@ def _position(lat: float, lon: float, alt: float) -> list[float]:
 
 
 def feature_collection(flight: Flight) -> dict:
-    alt = flight.alt_m
-    route = [_position(la, lo, alt) for la, lo in zip(flight.lat, flight.lon, strict=True)]
+    route = [_position(la, lo, al) for la, lo, al in zip(flight.lat, flight.lon, flight.alt_m, strict=True)]
     features: list[dict] = [
         {
             "type": "Feature",
@@ -41,7 +40,8 @@ def feature_collection(flight: Flight) -> dict:
             }
         )
     stretches = [
-        [_position(la, lo, alt) for la, lo in zip(lat, lon, strict=True)] for lat, lon in flight.stretches_latlon()
+        [_position(la, lo, al) for la, lo, al in zip(lat, lon, alt, strict=True)]
+        for lat, lon, alt in flight.stretches_latlon()
     ]
     features.append(
         {

@@ -13,11 +13,11 @@ _NS = "http://www.opengis.net/kml/2.2"
 _STYLES = {"route": "ff00aa00", "outage": "ff0000ff"}
 
 
-def _coordinates(lat, lon, alt: float) -> str:
-    return " ".join(f"{lo:.9f},{la:.9f},{alt:.3f}" for la, lo in zip(lat, lon, strict=True))
+def _coordinates(lat, lon, alt) -> str:
+    return " ".join(f"{lo:.9f},{la:.9f},{al:.3f}" for la, lo, al in zip(lat, lon, alt, strict=True))
 
 
-def _line(parent: ET.Element, lat, lon, alt: float) -> None:
+def _line(parent: ET.Element, lat, lon, alt) -> None:
     line = ET.SubElement(parent, "LineString")
     ET.SubElement(line, "altitudeMode").text = "relativeToGround"
     ET.SubElement(line, "coordinates").text = _coordinates(lat, lon, alt)
@@ -45,7 +45,7 @@ def render(flight: Flight, options: ExportOptions) -> str:
         ET.SubElement(outage, "name").text = f"outage: {len(stretches)} stretches"
         ET.SubElement(outage, "styleUrl").text = "#outage"
         multi = ET.SubElement(outage, "MultiGeometry")
-        for lat, lon in stretches:
-            _line(multi, lat, lon, flight.alt_m)
+        for lat, lon, alt in stretches:
+            _line(multi, lat, lon, alt)
     ET.indent(kml)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(kml, encoding="unicode") + "\n"

@@ -35,12 +35,12 @@ def plan_document(flight: Flight, options: ExportOptions) -> dict:
     """The ``.plan`` document of `flight`: one SimpleItem a waypoint, with optional take-off and landing."""
     lat = [float(v) for v in flight.lat]
     lon = [float(v) for v in flight.lon]
-    alt = float(flight.alt_m)
+    alt = [float(v) for v in flight.alt_m]
     items = []
     if options.takeoff:
-        items.append(_item(1, MAV_CMD_NAV_TAKEOFF, lat[0], lon[0], alt))
-    for la, lo in zip(lat, lon, strict=True):
-        items.append(_item(len(items) + 1, MAV_CMD_NAV_WAYPOINT, la, lo, alt))
+        items.append(_item(1, MAV_CMD_NAV_TAKEOFF, lat[0], lon[0], alt[0]))
+    for la, lo, al in zip(lat, lon, alt, strict=True):
+        items.append(_item(len(items) + 1, MAV_CMD_NAV_WAYPOINT, la, lo, al))
     if options.land:
         items.append(_item(len(items) + 1, MAV_CMD_NAV_LAND, lat[-1], lon[-1], 0.0))
     return {

@@ -24,12 +24,13 @@ def _line(seq: int, current: int, frame: int, command: int, lat: float, lon: flo
 def render(flight: Flight, options: ExportOptions) -> str:
     lat = [float(v) for v in flight.lat]
     lon = [float(v) for v in flight.lon]
-    alt = float(flight.alt_m)
+    alt = [float(v) for v in flight.alt_m]
     lines = ["QGC WPL 110", _line(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, lat[0], lon[0], options.home_amsl_m)]
+    frame = MAV_FRAME_GLOBAL_RELATIVE_ALT
     if options.takeoff:
-        lines.append(_line(len(lines) - 1, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_TAKEOFF, lat[0], lon[0], alt))
-    for la, lo in zip(lat, lon, strict=True):
-        lines.append(_line(len(lines) - 1, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_WAYPOINT, la, lo, alt))
+        lines.append(_line(len(lines) - 1, 0, frame, MAV_CMD_NAV_TAKEOFF, lat[0], lon[0], alt[0]))
+    for la, lo, al in zip(lat, lon, alt, strict=True):
+        lines.append(_line(len(lines) - 1, 0, frame, MAV_CMD_NAV_WAYPOINT, la, lo, al))
     if options.land:
         lines.append(_line(len(lines) - 1, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_LAND, lat[-1], lon[-1], 0.0))
     return "\n".join(lines) + "\n"
