@@ -6,51 +6,16 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
+from oracles import volume_field
 
 import skyroute
 from skyroute import InvalidInputError, InvalidMapError, NoPathError, QualityMap, QualityVolume
 
 
-def _moves(vertical):
-    flat = [(di, dj, 0) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
-    up_down = [(0, 0, 1), (0, 0, -1)]
-    slanted = [(di, dj, dk) for dk in (1, -1) for di, dj, _ in flat]
-    return flat + up_down + (slanted if vertical == "any" else [])
-
-
 def reference_cost(outage, serving, altitudes, res, src, dst, alpha, climb, descent, handover, vertical, cc):
     """The least cost by the definition of docs/planning.md, through scipy's Dijkstra on an explicit graph."""
-    n, m, nk = outage.shape
-    blocked = outage if math.isinf(alpha) else np.zeros_like(outage)
-    weight = np.where(outage, 1.0 if math.isinf(alpha) else alpha, 1.0)
-    index = np.arange(n * m * nk).reshape(n, m, nk)
-    rows, cols, costs = [], [], []
-    for i in range(n):
-        for j in range(m):
-            for k in range(nk):
-                if blocked[i, j, k]:
-                    continue
-                for di, dj, dk in _moves(vertical):
-                    a, b, c = i + di, j + dj, k + dk
-                    if not (0 <= a < n and 0 <= b < m and 0 <= c < nk) or blocked[a, b, c]:
-                        continue
-                    if not cc and di and dj:
-                        corners = [(i + di, j, k), (i, j + dj, k), (i + di, j, c), (i, j + dj, c)]
-                        if any(blocked[x] for x in corners):
-                            continue
-                    dz = altitudes[c] - altitudes[k]
-                    step = math.sqrt((di * di + dj * dj) * res * res + dz * dz)
-                    cost = step * (weight[i, j, k] + weight[a, b, c]) / 2
-                    cost += climb * max(dz, 0.0) + descent * max(-dz, 0.0)
-                    if serving is not None and serving[i, j, k] != serving[a, b, c]:
-                        cost += handover
-                    rows.append(index[i, j, k])
-                    cols.append(index[a, b, c])
-                    costs.append(cost + 1e-300)  # scipy drops explicit zeros; costs here are > 0 anyway
-    graph = csr_matrix((costs, (rows, cols)), shape=(index.size, index.size))
-    return float(dijkstra(graph, indices=index[src])[index[dst]])
+    field = volume_field(outage, serving, altitudes, res, src, alpha, climb, descent, handover, vertical, cc)
+    return float(field[dst])
 
 
 @st.composite

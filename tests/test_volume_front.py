@@ -6,18 +6,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from oracles import volume_moves
 
 import skyroute
 from skyroute import InvalidInputError, QualityMap, QualityVolume, SearchLimitError
 from skyroute.search import SearchBudget
 
 TOL = 1e-7
-
-
-def _moves(vertical):
-    flat = [(di, dj, 0) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
-    slanted = [(di, dj, dk) for dk in (1, -1) for di, dj, _ in flat]
-    return flat + [(0, 0, 1), (0, 0, -1)] + (slanted if vertical == "any" else [])
 
 
 def reference_front(outage, altitudes, res, src, dst, vertical, allowed):
@@ -28,7 +23,7 @@ def reference_front(outage, altitudes, res, src, dst, vertical, allowed):
         for j in range(m):
             for k in range(nk):
                 out = []
-                for di, dj, dk in _moves(vertical):
+                for di, dj, dk in volume_moves(vertical):
                     a, b, c = i + di, j + dj, k + dk
                     if 0 <= a < n and 0 <= b < m and 0 <= c < nk and allowed[c]:
                         dz = altitudes[c] - altitudes[k]

@@ -14,14 +14,16 @@ from .errors import (
     SearchLimitError,
     SkyrouteError,
 )
+from .fields import DistanceField, distance_field
 from .metrics import Trajectory, evaluate
-from .planning import plan
+from .planning import plan, plan_many
 from .qmap import QualityMap
 from .tradeoffs import pareto
 from .volume import QualityVolume
 
 __all__ = [
     "__version__",
+    "DistanceField",
     "InfeasibleConstraintError",
     "InvalidInputError",
     "InvalidMapError",
@@ -32,7 +34,9 @@ __all__ = [
     "SearchLimitError",
     "SkyrouteError",
     "Trajectory",
+    "distance_field",
     "evaluate",
     "pareto",
     "plan",
+    "plan_many",
 ]

@@ -1,17 +1,21 @@
-"""`plan`: one quality-aware flight between two cells of a quality map."""
+"""`plan`: one quality-aware flight between two cells of a quality map or volume; `plan_many`: many."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 
-from .errors import InvalidInputError
+import numpy as np
+
+from .errors import InvalidInputError, NoPathError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
-from .search import SearchBudget, grid_path, parse_alpha
-from .search.volume import check_cost
+from .search import ALGORITHMS, MODELS, GridRun, SearchBudget, _check_choice, parse_alpha
+from .search.volume import VolumeRun, check_cost
 from .volume import QualityVolume
 
-__all__ = ["plan"]
+__all__ = ["plan", "plan_many"]
 
 
 def plan(
@@ -142,111 +146,244 @@ def plan(
         return constrained_plan(
             qm, source, destination, corner_cutting=corner_cutting, speed_mps=speed_mps, budget=budget, **bounds
         )
-    alpha = parse_alpha(alpha)
     speed = check_speed(speed_mps)
-    if isinstance(qm, QualityVolume):
-        return _plan_volume(
-            qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, corner_cutting=corner_cutting,
-            speed=speed, climb_cost=climb_cost, descent_cost=descent_cost, handover_cost=handover_cost,
-            vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
-        )  # fmt: skip
-    handover = check_cost("handover_cost", handover_cost)
-    if qm.is_weighted or handover > 0:
-        return _plan_weighted(
-            qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, speed=speed,
-            handover_cost=handover, corner_cutting=corner_cutting,
-        )  # fmt: skip
-    volume_only = {"climb_cost": climb_cost, "descent_cost": descent_cost}
-    if (
-        any(v != 0.0 for v in volume_only.values())
-        or vertical != "any"
-        or (min_altitude_m, max_altitude_m) != (None, None)
-    ):
-        raise InvalidInputError(
-            "climb and descent costs, vertical and the altitude limits apply to a QualityVolume, not a map."
-        )
-    result = grid_path(
-        qm, source, destination, alpha=alpha, algorithm=algorithm, model=model, corner_cutting=corner_cutting
-    )
-    return build_trajectory(
-        qm,
-        result.cells,
-        speed_mps=speed,
-        alpha=alpha,
-        cost=result.cost,
-        expanded=result.expanded,
-        algorithm=algorithm,
-        model=model,
-        corner_cutting=corner_cutting,
-        extra={"heap_bytes": result.heap_bytes, "work_bytes": result.work_bytes},
-    )
-
-
-def _plan_volume(qv: QualityVolume, source, destination, *, alpha, algorithm, model, corner_cutting, speed, **costs):
-    from .metrics import build_volume_trajectory
-    from .search.volume import volume_path
-
-    if model != "additive":
-        raise InvalidInputError("a volume is planned with the additive model; the paper's model is 2-D only.")
-    weight = qv.cell_cost_per_m(alpha)
-    if weight is not None and math.isinf(alpha):
-        raise InvalidInputError(_SOFT_INF)
-    result = volume_path(
-        qv, source, destination, alpha=alpha, algorithm=algorithm, corner_cutting=corner_cutting, weight=weight,
-        **costs,
+    route = _Route.of(
+        qm, source, [destination], alpha=alpha, model=model, corner_cutting=corner_cutting, climb_cost=climb_cost,
+        descent_cost=descent_cost, handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude_m,
+        max_altitude_m=max_altitude_m,
     )  # fmt: skip
-    return build_volume_trajectory(
-        qv,
-        result.cells,
-        speed_mps=speed,
-        alpha=alpha,
-        cost=result.cost,
-        expanded=result.expanded,
-        algorithm=algorithm,
-        corner_cutting=corner_cutting,
-        extra={"work_bytes": result.work_bytes},
-    )
+    _check_choice(algorithm, ALGORITHMS, "algorithm")
+    route.search(algorithm, route.destinations[0])
+    return route.trajectory(route.destinations[0], algorithm=algorithm, speed_mps=speed)
+
+
+def plan_many(
+    qm: QualityMap | QualityVolume,
+    pairs: Sequence[tuple[Sequence[int], Sequence[int]]],
+    *,
+    alpha=1.0,
+    algorithm: str = "dijkstra",
+    model: str = "additive",
+    corner_cutting: bool = True,
+    speed_mps: float = DEFAULT_SPEED_MPS,
+    climb_cost: float = 0.0,
+    descent_cost: float = 0.0,
+    handover_cost: float = 0.0,
+    vertical: str = "any",
+    min_altitude_m: float | None = None,
+    max_altitude_m: float | None = None,
+    return_errors: bool = False,
+) -> list[Trajectory | NoPathError]:
+    """Plan many flights, one search per source: :func:`plan` for each ``(source, destination)`` of `pairs`.
+
+    With ``algorithm="dijkstra"`` the pairs are grouped by source, and one
+    search runs from each source until all its destinations are closed.
+    Dijkstra's order of expansion does not depend on the destination, and a
+    closed cell's predecessor never changes, so each result is the one
+    :func:`plan` gives: the same cost and the same path, cell for cell. Its
+    ``expanded`` counts the cells the shared search closed. A* aims at one
+    destination, so ``algorithm="astar"`` plans each pair on its own.
+
+    Parameters
+    ----------
+    pairs : sequence of (source, destination)
+        Cells ``(i, j)``, or ``(i, j, k)`` on a volume.
+    return_errors : bool, optional
+        False (default): a pair without a path raises its
+        :class:`~skyroute.errors.NoPathError`. True: the error takes the
+        pair's place in the list, as ``asyncio.gather(return_exceptions=True)``
+        does.
+    Other parameters as in :func:`plan`.
+
+    Returns
+    -------
+    list of Trajectory (or NoPathError with `return_errors`), in the order of `pairs`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skyroute import QualityMap
+    >>> qm = QualityMap.from_outage(np.zeros((6, 6), dtype=bool))
+    >>> [round(t.length_m, 1) for t in plan_many(qm, [((0, 0), (5, 0)), ((0, 0), (5, 5))])]
+    [50.0, 70.7]
+    """
+    _check_choice(algorithm, ALGORITHMS, "algorithm")
+    speed = check_speed(speed_mps)
+    options: dict = dict(
+        alpha=alpha, model=model, corner_cutting=corner_cutting, climb_cost=climb_cost, descent_cost=descent_cost,
+        handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
+    )  # fmt: skip
+    pairs = [_pair(p, n) for n, p in enumerate(pairs)]
+    out: list[Trajectory | NoPathError | None] = [None] * len(pairs)
+    groups: dict[tuple, list[int]] = {}
+    for n, (src, _) in enumerate(pairs):
+        groups.setdefault(tuple(src), []).append(n)
+    for src, members in groups.items():
+        if algorithm != "dijkstra":
+            for n in members:
+                out[n] = _or_error(plan, qm, *pairs[n], algorithm=algorithm, speed_mps=speed, **options)
+            continue
+        try:
+            route = _Route.of(qm, src, [pairs[n][1] for n in members], lenient=True, **options)
+        except NoPathError as err:
+            for n in members:
+                out[n] = err
+            continue
+        route.search("dijkstra", None)
+        for n in members:
+            out[n] = _or_error(route.trajectory, pairs[n][1], algorithm="dijkstra", speed_mps=speed)
+    if not return_errors:
+        for result in out:
+            if isinstance(result, NoPathError):
+                raise result
+    return out  # type: ignore[return-value]
+
+
+def _pair(pair, n: int):
+    try:
+        source, destination = pair
+        return tuple(source), tuple(destination)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"pair {n} must be (source, destination), two cells, got {pair!r}.") from None
+
+
+def _or_error(make, *args, **kwargs):
+    """``make(*args, **kwargs)``, or the NoPathError it raises."""
+    try:
+        return make(*args, **kwargs)
+    except NoPathError as err:
+        return err
+
+
+@dataclass(eq=False)
+class _Route:
+    """How a map or a volume is searched from one source, and how its results become trajectories.
+
+    A binary map goes to the grid kernel; a soft or cost map, or a map whose
+    handovers cost, to the one-layer volume search; a volume to the volume
+    search. `destinations` are the cells the search serves, in its own terms.
+    """
+
+    grid: QualityMap | QualityVolume
+    run: GridRun | VolumeRun
+    destinations: list  # cells of the search: (i, j), or (i, j, k) on a volume or a map's one-layer volume
+    reachable: list  # those the search can close (with alpha = inf, not in outage)
+    alpha: float
+    model: str
+    corner_cutting: bool
+    flat: bool  # a map searched as its one-layer volume
+
+    @classmethod
+    def of(
+        cls, qm, source, destinations, *, alpha, model, corner_cutting, climb_cost, descent_cost, handover_cost,
+        vertical, min_altitude_m, max_altitude_m, lenient: bool = False,
+    ) -> _Route:  # fmt: skip
+        """Check the inputs as :func:`plan` does and set up the search (`lenient`: skip endpoint outage checks)."""
+        from .search.volume import VolumeRun
+
+        alpha = parse_alpha(alpha)
+        _check_choice(model, MODELS, "model")
+        costs = dict(climb_cost=climb_cost, descent_cost=descent_cost, handover_cost=handover_cost)
+        limits = dict(vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m)
+        if isinstance(qm, QualityVolume):
+            if model != "additive":
+                raise InvalidInputError("a volume is planned with the additive model; the paper's model is 2-D only.")
+            weight = qm.cell_cost_per_m(alpha)
+            if weight is not None and math.isinf(alpha):
+                raise InvalidInputError(_SOFT_INF)
+            dsts = [qm.check_cell(d, "destination") for d in destinations]
+            src = qm.check_cell(source, "source")
+            checked = dsts if not lenient else _reachable_ends(qm, alpha, dsts)
+            run = VolumeRun.start(
+                qm, src, checked, alpha=alpha, corner_cutting=corner_cutting, weight=weight, **costs, **limits
+            )
+            return cls(qm, run, dsts, checked, alpha, model, bool(corner_cutting), False)
+        handover = check_cost("handover_cost", handover_cost)
+        if any(v != 0.0 for v in (climb_cost, descent_cost)) or limits != dict(
+            vertical="any", min_altitude_m=None, max_altitude_m=None
+        ):
+            raise InvalidInputError(
+                "climb and descent costs, vertical and the altitude limits apply to a QualityVolume, not a map."
+            )
+        src2 = qm.check_cell(source, "source")
+        dsts2 = [qm.check_cell(d, "destination") for d in destinations]
+        if qm.is_weighted or handover > 0:
+            what = "a map planned with a handover cost" if handover > 0 else "a soft or a cost map"
+            if model != "additive":
+                raise InvalidInputError(f"{what} is planned with the additive model.")
+            if qm.cost_per_m is not None and alpha != 1.0:
+                raise InvalidInputError(
+                    "a cost map sets each cell's cost itself; alpha does not apply (leave it at 1)."
+                )
+            if math.isinf(alpha) and qm.is_weighted:
+                raise InvalidInputError(_SOFT_INF)
+            if handover > 0 and qm.serving_cell is None:
+                raise InvalidInputError(
+                    "handover_cost needs the serving cells, and this map has none; use a radio map (skyroute map) "
+                    "or a GeoTIFF with a serving-cell band."
+                )
+            weight = qm.cell_cost_per_m(alpha)
+            ends = [(*d, 0) for d in (dsts2 if not lenient else _reachable_ends(qm, alpha, dsts2))]
+            run = VolumeRun.start(
+                QualityVolume.from_map(qm), (*src2, 0), ends, alpha=alpha, corner_cutting=corner_cutting,
+                weight=None if weight is None else weight[:, :, None], climb_cost=0.0, descent_cost=0.0,
+                handover_cost=handover, vertical="any", min_altitude_m=None, max_altitude_m=None,
+            )  # fmt: skip
+            return cls(qm, run, [(*d, 0) for d in dsts2], ends, alpha, model, bool(corner_cutting), True)
+        ends2 = dsts2 if not lenient else _reachable_ends(qm, alpha, dsts2)
+        _check_endpoints(qm, alpha, (("source", src2), *(("destination", d) for d in ends2)))
+        run2 = GridRun.start(qm, src2, alpha, model, corner_cutting)
+        return cls(qm, run2, dsts2, ends2, alpha, model, bool(corner_cutting), False)
+
+    def search(self, algorithm: str, destination) -> None:
+        """Search to `destination`, or (None) until every reachable destination of the route is closed."""
+        if destination is not None:
+            self.run.search(algorithm, self.run.node(destination))
+            return
+        if not self.reachable:
+            return  # every destination fails on its own (alpha = inf, in outage)
+        marks = np.zeros(self.run.n_nodes, dtype=np.uint8)
+        for d in self.reachable:
+            marks[self.run.node(d)] = 1
+        self.run.search(algorithm, -1, marks)
+
+    def trajectory(self, destination, *, algorithm: str, speed_mps: float) -> Trajectory:
+        """The flight to `destination` (in the caller's terms for a map: ``(i, j)``)."""
+        from .metrics import build_volume_trajectory
+
+        if self.flat:
+            destination = (*destination[:2], 0)
+        if math.isinf(self.alpha) and self.grid.outage[tuple(destination[: self.grid.outage.ndim])]:
+            raise NoPathError(
+                f"the destination {tuple(destination[: self.grid.outage.ndim])} is in outage, and alpha = inf "
+                "forbids entering outage cells."
+            )
+        result = self.run.result(destination)
+        common: dict = dict(speed_mps=speed_mps, alpha=self.alpha, cost=result.cost, expanded=result.expanded,
+                            algorithm=algorithm, corner_cutting=self.corner_cutting)  # fmt: skip
+        if isinstance(self.grid, QualityVolume):
+            return build_volume_trajectory(self.grid, result.cells, extra={"work_bytes": result.work_bytes}, **common)
+        if self.flat:
+            return build_trajectory(self.grid, result.cells[:, :2], model=self.model, **common)
+        extra = {"heap_bytes": result.heap_bytes, "work_bytes": result.work_bytes}
+        return build_trajectory(self.grid, result.cells, model=self.model, extra=extra, **common)
+
+
+def _reachable_ends(grid, alpha: float, cells: list) -> list:
+    """The destinations a search can close: with alpha = inf, those not in outage (the others fail one by one)."""
+    if not math.isinf(alpha):
+        return cells
+    return [c for c in cells if not grid.outage[tuple(c)]]
+
+
+def _check_endpoints(qm: QualityMap, alpha: float, cells) -> None:
+    if math.isinf(alpha):
+        for name, cell in cells:
+            if qm.outage[cell]:
+                raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
 
 
 _SOFT_INF = (
     "alpha = inf would forbid every cell with an outage probability above 0, that is every cell of a soft map; "
     "give a finite alpha."
 )
-
-
-def _plan_weighted(
-    qm: QualityMap, source, destination, *, alpha, algorithm, model, speed, handover_cost, corner_cutting
-) -> Trajectory:
-    """A map whose cells cost by a probability or a cost map, or whose handovers cost: the one-layer volume search."""
-    from .search.volume import volume_path
-
-    what = "a map planned with a handover cost" if handover_cost > 0 else "a soft or a cost map"
-    if model != "additive":
-        raise InvalidInputError(f"{what} is planned with the additive model.")
-    if qm.cost_per_m is not None and alpha != 1.0:
-        raise InvalidInputError("a cost map sets each cell's cost itself; alpha does not apply (leave it at 1).")
-    if math.isinf(alpha) and qm.is_weighted:
-        raise InvalidInputError(_SOFT_INF)
-    if handover_cost > 0 and qm.serving_cell is None:
-        raise InvalidInputError(
-            "handover_cost needs the serving cells, and this map has none; use a radio map (skyroute map) or a "
-            "GeoTIFF with a serving-cell band."
-        )
-    src, dst = qm.check_cell(source, "source"), qm.check_cell(destination, "destination")
-    weight = qm.cell_cost_per_m(alpha)
-    result = volume_path(
-        QualityVolume.from_map(qm), (*src, 0), (*dst, 0), alpha=alpha, algorithm=algorithm,
-        weight=None if weight is None else weight[:, :, None], handover_cost=handover_cost,
-        corner_cutting=corner_cutting,
-    )  # fmt: skip
-    return build_trajectory(
-        qm,
-        result.cells[:, :2],
-        speed_mps=speed,
-        alpha=alpha,
-        cost=result.cost,
-        expanded=result.expanded,
-        algorithm=algorithm,
-        model=model,
-        corner_cutting=corner_cutting,
-    )

@@ -37,6 +37,7 @@ __all__ = [
     "LabelRun",
     "SearchResult",
     "grid_path",
+    "GridRun",
     "pareto_paths",
     "parse_alpha",
     "least_run_bound",
@@ -137,62 +138,112 @@ def grid_path(
     _check_choice(model, MODELS, "model")
     src = qm.check_cell(source, "source")
     dst = qm.check_cell(destination, "destination")
+    _check_endpoints(qm, alpha, (("source", src), ("destination", dst)))
+    run = GridRun.start(qm, src, alpha, model, corner_cutting)
+    run.search(algorithm, run.grid.node(dst))
+    return run.result(dst)
+
+
+def _check_endpoints(qm: QualityMap, alpha: float, cells) -> None:
     if math.isinf(alpha):
-        for name, cell in (("source", src), ("destination", dst)):
+        for name, cell in cells:
             if qm.outage[cell]:
                 raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
-    n, m = qm.shape
-    check_allocation((n + 2, m + 2), SEARCH_BYTES_PER_CELL + 4, "a search over a map")
-    grid = PaddedGrid.of(qm, outage_impassable=math.isinf(alpha))
-    cls, width = grid.cls, grid.width
-    g = np.full(cls.size, np.inf)
-    parent = np.empty(cls.size, dtype=np.int8)  # read only along the found path
-    p_src, p_dst = grid.node(src), grid.node(dst)
-    if algorithm == "dijkstra":
-        heuristic = _kernel.HEURISTIC_NONE
-    elif model == "paper":
-        heuristic = _kernel.HEURISTIC_EUCLIDEAN  # the paper's eq. 13
-    else:
-        # Octile distance: admissible and consistent for 8-connected moves with
-        # costs >= length, and tighter than the Euclidean one.
-        heuristic = _kernel.HEURISTIC_OCTILE
-    model_id = _kernel.MODEL_PAPER if model == "paper" else _kernel.MODEL_ADDITIVE
-    finite_alpha = 1.0 if math.isinf(alpha) else alpha
-    status, expanded, queue_bytes = _kernel.grid_search(
-        cls,
-        width,
-        p_src,
-        p_dst,
-        float(qm.resolution_m),
-        finite_alpha,
-        model_id,
-        heuristic,
-        bool(corner_cutting),
-        g,
-        parent,
-    )
-    if status == _kernel.SEQ_OVERFLOW:
-        raise InvalidInputError(
-            f"the search on the {n} x {m} map needed more than 2**31 open-list insertions; use a coarser map."
+
+
+@dataclass(eq=False)
+class GridRun:
+    """One search of the grid kernel from a source: its arrays, to read one or many paths from.
+
+    :meth:`search` runs to one destination, to every marked target, or (no
+    destination) over every reachable cell; :meth:`result` reads a path off.
+    """
+
+    qm: QualityMap
+    grid: PaddedGrid
+    p_src: int
+    alpha: float
+    model: str
+    corner_cutting: bool
+    g: np.ndarray
+    parent: np.ndarray
+    expanded: int = 0
+    queue_bytes: int = 0
+
+    @classmethod
+    def start(cls, qm: QualityMap, src: tuple[int, int], alpha: float, model: str, corner_cutting: bool) -> GridRun:
+        n, m = qm.shape
+        check_allocation((n + 2, m + 2), SEARCH_BYTES_PER_CELL + 4, "a search over a map")
+        grid = PaddedGrid.of(qm, outage_impassable=math.isinf(alpha))
+        g = np.full(grid.cls.size, np.inf)
+        parent = np.zeros(grid.cls.size, dtype=np.int8)  # read only along the found paths
+        return cls(qm, grid, grid.node(src), alpha, model, bool(corner_cutting), g, parent)
+
+    def search(self, algorithm: str, p_dst: int = -1, targets: np.ndarray | None = None) -> int:
+        """Run the kernel to `p_dst`, or with ``p_dst = -1`` to every node marked in `targets` (or all)."""
+        if algorithm == "dijkstra":
+            heuristic = _kernel.HEURISTIC_NONE
+        elif self.model == "paper":
+            heuristic = _kernel.HEURISTIC_EUCLIDEAN  # the paper's eq. 13
+        else:
+            # Octile distance: admissible and consistent for 8-connected moves with
+            # costs >= length, and tighter than the Euclidean one.
+            heuristic = _kernel.HEURISTIC_OCTILE
+        marks = np.zeros(1, dtype=np.uint8) if targets is None else targets
+        status, expanded, queue_bytes = _kernel.grid_search(
+            self.grid.cls,
+            self.grid.width,
+            self.p_src,
+            p_dst,
+            float(self.qm.resolution_m),
+            1.0 if math.isinf(self.alpha) else self.alpha,
+            _kernel.MODEL_PAPER if self.model == "paper" else _kernel.MODEL_ADDITIVE,
+            heuristic,
+            self.corner_cutting,
+            self.g,
+            self.parent,
+            marks,
+            int(np.count_nonzero(marks)) if targets is not None else 0,
         )
-    if status != _kernel.FOUND:
-        raise NoPathError(
-            f"no path from {src} to {dst}: every path crosses outage"
-            + ("" if corner_cutting else " or cuts a corner of it")
-            + "; alpha = inf forbids it."
+        if status == _kernel.SEQ_OVERFLOW:
+            n, m = self.qm.shape
+            raise InvalidInputError(
+                f"the search on the {n} x {m} map needed more than 2**31 open-list insertions; use a coarser map."
+            )
+        self.expanded, self.queue_bytes = int(expanded), int(queue_bytes)
+        return int(status)
+
+    def result(self, dst) -> SearchResult:
+        """The path to `dst` the search found; NoPathError if it reached none."""
+        p_dst = self.grid.node(dst)
+        if not math.isfinite(self.g[p_dst]):
+            src = self.grid.cells(np.array([self.p_src]))[0]
+            raise NoPathError(
+                f"no path from {tuple(int(v) for v in src)} to {dst}: every path crosses outage"
+                + ("" if self.corner_cutting else " or cuts a corner of it")
+                + "; alpha = inf forbids it."
+            )
+        cells = self.grid.cells(_kernel.trace_back(self.parent, self.offsets(), self.p_src, p_dst))
+        cost = float(self.g[p_dst])
+        if self.model == "paper" and self.qm.outage[dst]:
+            cost *= self.alpha
+        return SearchResult(
+            cells=cells,
+            cost=cost,
+            expanded=self.expanded,
+            heap_bytes=self.queue_bytes,
+            work_bytes=self.grid.cls.nbytes + self.g.nbytes + self.parent.nbytes,
         )
-    offsets = MOVES[:, 0] * width + MOVES[:, 1]
-    cells = grid.cells(_kernel.trace_back(parent, offsets, p_src, p_dst))
-    cost = float(g[p_dst])
-    if model == "paper" and qm.outage[dst]:
-        cost *= alpha
-    return SearchResult(
-        cells=cells,
-        cost=cost,
-        expanded=int(expanded),
-        heap_bytes=int(queue_bytes),
-        work_bytes=cls.nbytes + g.nbytes + parent.nbytes,
-    )
+
+    def offsets(self) -> np.ndarray:
+        return MOVES[:, 0] * self.grid.width + MOVES[:, 1]
+
+    def node(self, cell) -> int:
+        return self.grid.node(cell)
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.grid.cls.size)
 
 
 # Per cell of the padded grid in a label search: class (1), least outage distance to the

@@ -116,11 +116,22 @@ def _expand(
     return n
 
 
+@njit(cache=True, inline="always")
+def _reached(u, dst, targets, state):
+    """Whether closing `u` ends the search: it is `dst`, or the last of the `targets` still open (in ``state[3]``)."""
+    if u == dst:
+        return True
+    if targets.size > 1 and targets[u]:
+        state[3] -= 1
+        return state[3] == 0
+    return False
+
+
 @njit(cache=True, error_model="numpy")
-def _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state):
+def _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state, targets):
     """Search with the heap until done or the heap is nearly full.
 
-    `state` = (next push number, nodes expanded, heap size), kept between calls.
+    `state` = (next push number, nodes expanded, heap size, targets still open), kept between calls.
     """
     out_v = np.empty(8, dtype=np.int64)
     out_key = np.empty(8, dtype=np.float64)
@@ -143,7 +154,7 @@ def _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, 
             continue  # stale: the node was closed through a better entry
         cls[u] |= CLOSED
         expanded += 1
-        if u == dst:
+        if _reached(u, dst, targets, state):
             status = FOUND
             break
         n = _expand(
@@ -192,11 +203,13 @@ def _run_fifo(
     grow,
     hh,
     state,
+    targets,
 ):
     """The additive model with increment-class FIFOs (see `._queue`).
 
-    `state` = (next push number, nodes expanded, non-empty FIFOs), kept
-    between calls; `hh` holds the non-empty FIFOs as a heap of their heads.
+    `state` = (next push number, nodes expanded, non-empty FIFOs, targets
+    still open), kept between calls; `hh` holds the non-empty FIFOs as a heap
+    of their heads.
     Returns _GROW with `grow` marking the FIFOs to enlarge.
     """
     out_v = np.empty(8, dtype=np.int64)
@@ -229,7 +242,7 @@ def _run_fifo(
             continue
         cls[u] |= CLOSED
         expanded += 1
-        if u == dst:
+        if _reached(u, dst, targets, state):
             status = FOUND
             break
         n = _expand(
@@ -276,8 +289,8 @@ def _run_fifo(
 
 # nogil: a progress display's thread keeps its clock running while a long search runs.
 @njit(cache=True, nogil=True)
-def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutting, g, parent):
-    """Search the padded flat grid from `src` to `dst`.
+def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutting, g, parent, targets, n_targets):
+    """Search the padded flat grid from `src` to `dst`, or to every node marked in `targets`.
 
     Parameters
     ----------
@@ -302,11 +315,17 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
         (metres flown for the paper model, the additive cost otherwise).
     parent : int8[:]
         On return, for each reached node the move k that entered it.
+    targets : uint8[:]
+        One entry: search to `dst`. One per node: with ``dst = -1`` and
+        heuristic NONE, the search stops once the `n_targets` nodes marked
+        non-zero are all closed (one search for many destinations), or with
+        ``n_targets = 0`` once every reachable node is closed (a distance field).
 
     Returns
     -------
     status : int
-        FOUND, EXHAUSTED (no path) or SEQ_OVERFLOW (2**31 pushes).
+        FOUND (`dst` or every target closed), EXHAUSTED (nothing left to
+        close) or SEQ_OVERFLOW (2**31 pushes).
     expanded : int
         Nodes closed.
     queue_bytes : int
@@ -328,7 +347,7 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
         at = base[c0]
         fk[at], fg[at], fs[at], last[c0] = key, 0.0, src, 1
         hh[0] = c0
-        state = np.array([1, 0, 1], dtype=np.int64)
+        state = np.array([1, 0, 1, n_targets], dtype=np.int64)
         peak = 0
         while True:
             status = _run_fifo(
@@ -351,6 +370,7 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
                 grow,
                 hh,
                 state,
+                targets,
             )
             if status != _GROW:
                 return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes)
@@ -364,10 +384,12 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
     if model == MODEL_PAPER and cls[src] == OUTAGE:
         key *= alpha
     hk[0], hg[0], hs[0] = key, 0.0, src
-    state = np.array([1, 0, 1], dtype=np.int64)
+    state = np.array([1, 0, 1, n_targets], dtype=np.int64)
     peak = 0
     while True:
-        status = _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state)
+        status = _run_heap(
+            cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state, targets
+        )
         if status != _GROW:
             return status, state[1], max(peak, hk.nbytes + hg.nbytes + hs.nbytes)
         # While growing, the old and the new arrays are both alive.

@@ -52,9 +52,9 @@ def _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
 @njit(cache=True, nogil=True)
 def volume_search(
     cls, weight, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, astar, corner_cutting, g,
-    parent,
+    parent, targets, n_targets,
 ):  # fmt: skip
-    """Dijkstra, or A* with the admissible 3-D heuristic, from `src` to `dst`.
+    """Dijkstra, or A* with the admissible 3-D heuristic, from `src` to `dst` (or to `targets`, as in `._kernel`).
 
     `shape` = (K + 2, N + 2, M + 2) padded; `altitude[k]` of padded layer k;
     `cls` is OPEN or WALL (the search marks the nodes it closes CLOSED);
@@ -75,7 +75,7 @@ def volume_search(
     hs = np.empty(4096, dtype=np.int64)
     g[src] = 0.0
     hk[0], hg[0], hs[0] = 0.0, 0.0, src
-    size, seq, expanded = 1, 1, 0
+    size, seq, expanded, remaining = 1, 1, 0, n_targets
     while size > 0:
         u = hs[0] & q.NODE_MASK
         size -= 1
@@ -87,6 +87,10 @@ def volume_search(
         expanded += 1
         if u == dst:
             return FOUND, expanded
+        if targets.size > 1 and targets[u]:
+            remaining -= 1
+            if remaining == 0:
+                return FOUND, expanded
         ku = u // sk
         iu = (u % sk) // si
         ju = u % si
@@ -153,7 +157,8 @@ def _step_tables(altitude, moves, res, climb, descent):
 
 @njit(cache=True, nogil=True)
 def volume_dijkstra_fifo(
-    cls, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, alpha, corner_cutting, g, parent
+    cls, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, alpha, corner_cutting, g, parent,
+    targets, n_targets,
 ):  # fmt: skip
     """Dijkstra over a binary volume with increment-class FIFOs instead of a heap (see `._queue`).
 
@@ -201,7 +206,7 @@ def volume_dijkstra_fifo(
     fk[0], fs[0] = 0.0, src
     last[0] = 1
     hh[0] = 0
-    nh, seq, expanded = 1, 1, 0
+    nh, seq, expanded, remaining = 1, 1, 0, n_targets
     while nh > 0:
         c = hh[0]
         u = fs[base[c] + first[c]] & q.NODE_MASK
@@ -218,6 +223,10 @@ def volume_dijkstra_fifo(
         expanded += 1
         if u == dst:
             return FOUND, expanded
+        if targets.size > 1 and targets[u]:
+            remaining -= 1
+            if remaining == 0:
+                return FOUND, expanded
         ku = u // sk
         full = False
         gu = g[u]

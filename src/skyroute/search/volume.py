@@ -58,9 +58,19 @@ class _Problem:
     altitude: np.ndarray  # (K + 2,), the padding layers repeating the ends
     moves: np.ndarray
     src: tuple[int, int, int]
-    dst: tuple[int, int, int]
+    dsts: list[tuple[int, int, int]]
     p_src: int
-    p_dst: int
+
+    @property
+    def dst(self) -> tuple[int, int, int]:
+        return self.dsts[0]
+
+    @property
+    def p_dst(self) -> int:
+        return self.node(self.dst)
+
+    def node(self, cell) -> int:
+        return _node(cell, self.cls.shape)
 
     @property
     def dims(self) -> np.ndarray:
@@ -81,19 +91,19 @@ class _Problem:
 
 
 def _problem(
-    qv: QualityVolume, source, destination, *, vertical, min_altitude_m, max_altitude_m, walls_in_outage: bool,
+    qv: QualityVolume, source, destinations, *, vertical, min_altitude_m, max_altitude_m, walls_in_outage: bool,
     what: str, bytes_per_cell: int,
 ) -> _Problem:  # fmt: skip
     """Check the endpoints, modes and limits of a search over `qv`, and lay the volume out for the kernels."""
     _check_choice(vertical, VERTICAL_MODES, "vertical mode")
     src = qv.check_cell(source, "source")
-    dst = qv.check_cell(destination, "destination")
+    dsts = [qv.check_cell(d, "destination") for d in destinations]
     n, m, nk = qv.shape
     check_allocation((n + 2, m + 2, nk + 2), bytes_per_cell, what)
     lo = -math.inf if min_altitude_m is None else float(min_altitude_m)
     hi = math.inf if max_altitude_m is None else float(max_altitude_m)
     allowed = (qv.altitudes_m >= lo) & (qv.altitudes_m <= hi)
-    for name, cell in (("source", src), ("destination", dst)):
+    for name, cell in (("source", src), *(("destination", d) for d in dsts)):
         if not allowed[cell[2]]:
             raise InvalidInputError(
                 f"the {name}'s layer {cell[2]} ({qv.altitudes_m[cell[2]]:g} m) is outside the allowed altitudes "
@@ -113,9 +123,8 @@ def _problem(
         altitude=np.concatenate(([qv.altitudes_m[0]], qv.altitudes_m, [qv.altitudes_m[-1]])),
         moves=_volume.moves(vertical),
         src=src,
-        dst=dst,
+        dsts=dsts,
         p_src=_node(src, shape),
-        p_dst=_node(dst, shape),
     )
 
 
@@ -149,65 +158,118 @@ def volume_path(
     NoPathError
         No path joins the cells (with alpha = inf or altitude limits).
     """
-    alpha = parse_alpha(alpha)
-    _check_choice(algorithm, ALGORITHMS, "algorithm")
-    climb = check_cost("climb_cost", climb_cost)
-    descent = check_cost("descent_cost", descent_cost)
-    handover = check_cost("handover_cost", handover_cost)
-    if handover > 0 and qv.serving_cell is None:
-        raise InvalidInputError(
-            "handover_cost needs the serving cells, and this volume has none; build it from radio maps "
-            "(skyroute map --heights)."
-        )
-    pb = _problem(
-        qv, source, destination, vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
-        walls_in_outage=math.isinf(alpha), what="a search over a volume", bytes_per_cell=VOLUME_BYTES_PER_CELL,
+    run = VolumeRun.start(
+        qv, source, [destination], alpha=alpha, climb_cost=climb_cost, descent_cost=descent_cost,
+        handover_cost=handover_cost, vertical=vertical, corner_cutting=corner_cutting, min_altitude_m=min_altitude_m,
+        max_altitude_m=max_altitude_m, weight=weight,
     )  # fmt: skip
-    shape = pb.cls.shape
-    serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
-    if handover > 0:
-        assert qv.serving_cell is not None
-        serving = np.full(shape, -1, dtype=np.int32)
-        serving[1:-1, 1:-1, 1:-1] = np.moveaxis(qv.serving_cell, 2, 0)
-    g = np.full(pb.cls.size, np.inf)
-    parent = np.zeros(pb.cls.size, dtype=np.int8)
-    res = float(qv.resolution_m)
-    if algorithm == "dijkstra" and weight is None:
-        # Binary costs take a few thousand values: FIFOs of increments replace the heap. With
-        # alpha = inf the outage cells are walls, and every cell left is served.
-        flat = pb.with_outage_bits().ravel()
-        work = 0
-        status, expanded = _volume.volume_dijkstra_fifo(
-            flat, serving.ravel(), pb.altitude, pb.dims, pb.p_src, pb.p_dst, res, pb.moves,
-            climb, descent, handover, 1.0 if math.isinf(alpha) else float(alpha), bool(corner_cutting), g, parent,
-        )  # fmt: skip
-    else:
-        flat = pb.cls.ravel()
-        per_m = np.ones(shape)
-        if weight is not None:
-            per_m[1:-1, 1:-1, 1:-1] = np.moveaxis(weight, 2, 0)
-        elif not math.isinf(alpha):
-            per_m[1:-1, 1:-1, 1:-1] = np.where(pb.outage, alpha, 1.0)
-        work = per_m.nbytes
-        status, expanded = _volume.volume_search(
-            flat, per_m.ravel(), serving.ravel(), pb.altitude, pb.dims, pb.p_src, pb.p_dst, res, pb.moves,
-            climb, descent, handover, algorithm == "astar", bool(corner_cutting), g, parent,
-        )  # fmt: skip
-    if status != _volume.FOUND:
-        raise _no_path(pb, corner_cutting)
-    nodes = _kernel.trace_back(parent, _volume.offsets(pb.moves, shape), pb.p_src, pb.p_dst)
-    return SearchResult(
-        cells=pb.cells(nodes),
-        cost=float(g[pb.p_dst]),
-        expanded=int(expanded),
-        heap_bytes=0,
-        work_bytes=flat.nbytes + work + serving.nbytes + g.nbytes + parent.nbytes,
-    )
+    run.search(algorithm, run.pb.p_dst)
+    return run.result(run.pb.dst)
 
 
-def _no_path(pb: _Problem, corner_cutting: bool) -> NoPathError:
+@dataclass(eq=False)
+class VolumeRun:
+    """One search of a volume from a source, to one destination, to many, or over every reachable cell."""
+
+    pb: _Problem
+    alpha: float
+    costs: tuple[float, float, float]  # climb, descent, handover
+    corner_cutting: bool
+    res: float
+    weight: np.ndarray | None
+    serving: np.ndarray
+    g: np.ndarray
+    parent: np.ndarray
+    expanded: int = 0
+    work_bytes: int = 0
+
+    @classmethod
+    def start(
+        cls, qv: QualityVolume, source, destinations, *, alpha, climb_cost, descent_cost, handover_cost, vertical,
+        corner_cutting, min_altitude_m, max_altitude_m, weight,
+    ) -> VolumeRun:  # fmt: skip
+        alpha = parse_alpha(alpha)
+        climb = check_cost("climb_cost", climb_cost)
+        descent = check_cost("descent_cost", descent_cost)
+        handover = check_cost("handover_cost", handover_cost)
+        if handover > 0 and qv.serving_cell is None:
+            raise InvalidInputError(
+                "handover_cost needs the serving cells, and this volume has none; build it from radio maps "
+                "(skyroute map --heights)."
+            )
+        pb = _problem(
+            qv, source, destinations, vertical=vertical, min_altitude_m=min_altitude_m,
+            max_altitude_m=max_altitude_m, walls_in_outage=math.isinf(alpha), what="a search over a volume",
+            bytes_per_cell=VOLUME_BYTES_PER_CELL,
+        )  # fmt: skip
+        serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
+        if handover > 0:
+            assert qv.serving_cell is not None
+            serving = np.full(pb.cls.shape, -1, dtype=np.int32)
+            serving[1:-1, 1:-1, 1:-1] = np.moveaxis(qv.serving_cell, 2, 0)
+        g = np.full(pb.cls.size, np.inf)
+        parent = np.zeros(pb.cls.size, dtype=np.int8)
+        return cls(
+            pb, alpha, (climb, descent, handover), bool(corner_cutting), float(qv.resolution_m), weight,
+            serving.ravel(), g, parent,
+        )  # fmt: skip
+
+    def search(self, algorithm: str, p_dst: int = -1, targets: np.ndarray | None = None) -> None:
+        """Run a kernel to `p_dst`, or with ``p_dst = -1`` to every node marked in `targets` (or all)."""
+        _check_choice(algorithm, ALGORITHMS, "algorithm")
+        pb, alpha = self.pb, self.alpha
+        marks = np.zeros(1, dtype=np.uint8) if targets is None else targets
+        n_targets = int(np.count_nonzero(marks)) if targets is not None else 0
+        if algorithm == "dijkstra" and self.weight is None:
+            # Binary costs take a few thousand values: FIFOs of increments replace the heap. With
+            # alpha = inf the outage cells are walls, and every cell left is served.
+            flat = pb.with_outage_bits().ravel()
+            work = 0
+            _, expanded = _volume.volume_dijkstra_fifo(
+                flat, self.serving, pb.altitude, pb.dims, pb.p_src, p_dst, self.res, pb.moves, *self.costs,
+                1.0 if math.isinf(alpha) else float(alpha), self.corner_cutting, self.g, self.parent, marks, n_targets,
+            )  # fmt: skip
+        else:
+            flat = pb.cls.ravel()
+            per_m = np.ones(pb.cls.shape)
+            if self.weight is not None:
+                per_m[1:-1, 1:-1, 1:-1] = np.moveaxis(self.weight, 2, 0)
+            elif not math.isinf(alpha):
+                per_m[1:-1, 1:-1, 1:-1] = np.where(pb.outage, alpha, 1.0)
+            work = per_m.nbytes
+            _, expanded = _volume.volume_search(
+                flat, per_m.ravel(), self.serving, pb.altitude, pb.dims, pb.p_src, p_dst, self.res, pb.moves,
+                *self.costs, algorithm == "astar", self.corner_cutting, self.g, self.parent, marks, n_targets,
+            )  # fmt: skip
+        self.expanded = int(expanded)
+        self.work_bytes = flat.nbytes + work + self.serving.nbytes + self.g.nbytes + self.parent.nbytes
+
+    def node(self, cell) -> int:
+        return self.pb.node(cell)
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.pb.cls.size)
+
+    def result(self, dst) -> SearchResult:
+        """The path to `dst` the search found; NoPathError if it reached none."""
+        pb = self.pb
+        p_dst = pb.node(dst)
+        if not math.isfinite(self.g[p_dst]):
+            raise _no_path(pb.src, dst, self.corner_cutting)
+        nodes = _kernel.trace_back(self.parent, _volume.offsets(pb.moves, pb.cls.shape), pb.p_src, p_dst)
+        return SearchResult(
+            cells=pb.cells(nodes),
+            cost=float(self.g[p_dst]),
+            expanded=self.expanded,
+            heap_bytes=0,
+            work_bytes=self.work_bytes,
+        )
+
+
+def _no_path(src, dst, corner_cutting: bool) -> NoPathError:
     return NoPathError(
-        f"no path from {pb.src} to {pb.dst}: every path crosses outage or leaves the allowed altitudes"
+        f"no path from {src} to {dst}: every path crosses outage or leaves the allowed altitudes"
         + ("" if corner_cutting else " or cuts a corner of outage")
         + "."
     )
@@ -232,7 +294,7 @@ def volume_front(
     The paths of the result are cells ``(i, j, k)``.
     """
     pb = _problem(
-        qv, source, destination, vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
+        qv, source, [destination], vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
         walls_in_outage=False, what="a front search over a volume", bytes_per_cell=_FRONT_BYTES_PER_CELL,
     )  # fmt: skip
     res = float(qv.resolution_m)
@@ -243,10 +305,11 @@ def volume_front(
     _volume.volume_search(
         pb.cls.ravel().copy(), in_outage.ravel(), np.full(1, -1, dtype=np.int32), pb.altitude, pb.dims, pb.p_dst, -1,
         res, pb.moves, 0.0, 0.0, 0.0, False, bool(corner_cutting), h2, np.zeros(pb.cls.size, dtype=np.int8),
+        np.zeros(1, dtype=np.uint8), 0,
     )  # fmt: skip
     del in_outage
     if not math.isfinite(h2[pb.p_src]):
-        raise _no_path(pb, corner_cutting)
+        raise _no_path(pb.src, pb.dst, corner_cutting)
     search = _FrontSearch(pb, res, bool(corner_cutting), h2)
     _drive([search], budget)  # type: ignore[list-item]
     found = [(float(search.lg1[e]), float(search.lg2[e]), int(e)) for e in search.sols[: search.state[2]]]
