@@ -228,3 +228,21 @@ def test_the_paper_scenario_holds_the_focus_area_its_own_search_finds():
     found = run_reading(READINGS["extended-nowrap"], paper)
     assert found.focus is not None and found.focus.origin_m == paper.area.origin_m
     assert 0.40 <= found.focus.outage_share <= 0.50 and found.checks.problems == []
+
+
+def test_sweep_jobs_keep_a_sources_consecutive_pairs_together_and_cover_every_pair():
+    from skyroute.config import SWEEP_JOB_PAIRS
+    from skyroute.experiments.sweep import Pair, jobs_of, settings_of
+
+    qm = QualityMap.from_outage(np.zeros((50, 50), dtype=bool))
+    sources = [(0, 0)] * (SWEEP_JOB_PAIRS + 8) + [(1, 1)] * 5 + [(2, 2)] * (SWEEP_JOB_PAIRS + 3) + [(0, 0)] * 2
+    pairs = [Pair(f"p{k}", s, (k % 50, 49)) for k, s in enumerate(sources)]
+    jobs = jobs_of(pairs, settings_of(qm), [0.0], ["additive"], ["dijkstra"], [1.0, 2.0])
+    for alpha in (1.0, 2.0):
+        mine = [j for j in jobs if j.alpha == alpha]
+        assert [n for j in mine for n in j.pairs] == list(range(len(pairs)))  # every pair once, in order
+        # Cuts only at a change of source past SWEEP_JOB_PAIRS: (0, 0) x 40 | (1, 1) x 5, (2, 2) x 35 | (0, 0) x 2.
+        first, second = SWEEP_JOB_PAIRS + 8, 2 * SWEEP_JOB_PAIRS + 16
+        assert [j.pairs for j in mine] == [tuple(range(first)), tuple(range(first, second)), (second, second + 1)]
+    skip = {("p0", "dijkstra", "additive", "1", "", "0")}
+    assert 0 not in jobs_of(pairs, settings_of(qm), [0.0], ["additive"], ["dijkstra"], [1.0], skip)[0].pairs

@@ -37,6 +37,11 @@ MAX_SITES_BYTES = 256 << 20
 SWEEP_MAX_RUNS = 20_000
 SWEEP_MAX_SECONDS = 3600.0
 SWEEP_MAX_MEMORY_SHARE = 0.5
+#: Pairs a sweep job holds before the next change of source starts a new one: the unit of work of a
+#: cluster's task. Consecutive pairs from one source stay in one job, so they share one search.
+SWEEP_JOB_PAIRS = 32
+#: Pairs a sweep draws (metric curves, one path figure each); metrics.csv holds them all.
+SWEEP_FIGURE_PAIRS = 12
 
 #: Memory a label search may take when no budget is given, as a share of what is available.
 LABEL_MEMORY_SHARE = 0.5

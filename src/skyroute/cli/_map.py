@@ -9,11 +9,26 @@ from typing import Annotated
 import typer
 
 from ..errors import InvalidInputError
-from ._options import FIGURE_SUFFIXES, QuietOption, ScenarioOption, load_scenario
+from ._options import FIGURE_SUFFIXES, QuietOption, ScenarioOption, SchedulerOption, WorkersOption, load_scenario
 
 
 def _advance(bar, task, done: int, total: int) -> None:
     bar.update(task, completed=done, total=total)
+
+
+def _computed(s, heights, client, bar):
+    """The radio map at each of `heights`, in order: in-process, or as row tiles on a Dask cluster."""
+    from ..radio import compute
+
+    if client is None:
+        for h in heights:
+            task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
+            yield compute(s, height_m=h, progress=partial(_advance, bar, task))
+        return
+    from ..experiments.cluster import compute_maps
+
+    task = bar.add_task("tiles on the cluster", total=None)
+    yield from compute_maps(client, s, heights, progress=partial(_advance, bar, task))
 
 
 def _out_path(out: Path, height_m: float, several: bool) -> Path:
@@ -47,14 +62,19 @@ def map_command(
         typer.Option("--png", help="Draw the SINR map, outage cells, sites and boresights.", metavar="FILE"),
     ] = None,
     quiet: QuietOption = False,
+    workers: WorkersOption = None,
+    scheduler: SchedulerOption = None,
 ) -> None:
-    """Compute the aerial SINR map of a scenario and print its summary."""
+    """Compute the aerial SINR map of a scenario and print its summary.
+
+    With --workers or --scheduler the rows are computed in tiles as tasks on a Dask cluster (the same values).
+    """
     from rich.console import Console
     from rich.progress import Progress
     from rich.table import Table
 
     from .._atomic import check_output
-    from ..radio import compute
+    from ..experiments.cluster import connect
 
     checked = check_output(out, (".npz", ".tif", ".tiff"), "--out")
     assert checked is not None
@@ -65,7 +85,8 @@ def map_command(
             raise InvalidInputError("--height and --heights both choose the heights; give one.")
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
-        _volume(s, _parse_heights(layer_heights), checked, quiet)
+        with connect(workers, scheduler) as client:
+            _volume(s, _parse_heights(layer_heights), checked, quiet, client)
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -80,10 +101,11 @@ def map_command(
     table = Table(title=f"skyroute map: {scenario}")
     for col in ("height", "SINR p5", "p50", "p95", f"outage < {s.quality.threshold_db:g} dB", "file"):
         table.add_column(col, justify="right")
-    with Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar:
-        for h in heights:
-            task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
-            radio_map = compute(s, height_m=h, progress=partial(_advance, bar, task))
+    with (
+        connect(workers, scheduler) as client,
+        Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar,
+    ):
+        for h, radio_map in zip(heights, _computed(s, heights, client, bar), strict=True):
             path = _out_path(out, h, len(heights) > 1)
             if geotiff:
                 radio_map.save_geotiff(path)
@@ -122,21 +144,17 @@ def _parse_heights(text: str) -> list[float]:
     return sorted(values)
 
 
-def _volume(s, heights: list[float], out: Path, quiet: bool) -> None:
+def _volume(s, heights: list[float], out: Path, quiet: bool, client) -> None:
     """Compute the scenario at each height and write the QualityVolume."""
     from rich.console import Console
     from rich.progress import Progress
 
-    from ..radio import compute
     from ..volume import QualityVolume
 
     s.replace(ue={"height_m": tuple(heights)})  # every height within the model's range, before any work
     console = Console()
-    maps = []
     with Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar:
-        for h in heights:
-            task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
-            maps.append(compute(s, height_m=h, progress=partial(_advance, bar, task)))
+        maps = list(_computed(s, heights, client, bar))
     qv = QualityVolume.from_radio_maps(maps)
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))

@@ -39,6 +39,17 @@ ToOption = Annotated[
         metavar="X Y [H]",
     ),
 ]
+WorkersOption = Annotated[
+    int | None,
+    typer.Option(
+        "--workers", help="Run the tasks on a local Dask cluster of this many processes (skyroute[cluster]).",
+        metavar="N",
+    ),
+]  # fmt: skip
+SchedulerOption = Annotated[
+    str | None,
+    typer.Option("--scheduler", help="Run the tasks on the Dask cluster of this scheduler.", metavar="ADDRESS"),
+]
 # ``--from X Y H`` reaches the command as ``--from X Y --from-alt H`` (see `altitude_triples`).
 FromAltOption = Annotated[
     float | None, typer.Option("--from-alt", help="Volume: the source's layer altitude, m.", metavar="M")

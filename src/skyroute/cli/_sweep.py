@@ -9,7 +9,15 @@ from typing import Annotated
 
 import typer
 
-from ._options import DEFAULT_SPEED, MapOption, QuietOption, SpeedOption, TimeoutOption
+from ._options import (
+    DEFAULT_SPEED,
+    MapOption,
+    QuietOption,
+    SchedulerOption,
+    SpeedOption,
+    TimeoutOption,
+    WorkersOption,
+)
 
 
 def sweep_command(
@@ -59,6 +67,8 @@ def sweep_command(
     ] = "0",
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
+    workers: WorkersOption = None,
+    scheduler: SchedulerOption = None,
 ) -> None:
     """Plan every combination; stream metrics.csv as runs complete, then write metrics.json and the figures.
 
@@ -69,8 +79,9 @@ def sweep_command(
 
     from .._atomic import check_output_dir
     from .._memory import available_bytes
-    from ..config import SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
+    from ..config import SWEEP_FIGURE_PAIRS, SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
     from ..errors import Interrupted, InvalidInputError, SearchLimitError
+    from ..experiments.cluster import connect
     from ..experiments.sweep import (
         RunLog,
         estimate,
@@ -139,44 +150,52 @@ def sweep_command(
         "heights_m": [s.height_m for s in settings],
         "handover_costs": cost_list,
     }
-    log = RunLog(out, manifest, resume=resume)
-    done = log.done()
-    try:
-        with Progress(
-            TextColumn("planning"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=console,
-            transient=True,
-            disable=quiet or not console.is_terminal,
-        ) as bar:
-            task = bar.add_task("planning", total=cost.runs, completed=len(done))
-            for run in iter_runs(
-                qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done, heights=height_list,
-                handover_costs=cost_list,
-            ):  # fmt: skip
-                log.add(run)
-                bar.advance(task)
-                if time.monotonic() > deadline:
-                    raise SearchLimitError(
-                        f"the sweep stopped at its --timeout of {timeout:g} s with {bar.tasks[0].completed:,.0f} of "
-                        f"{cost.runs:,} runs in {out / RunLog.CSV}; run it again with --resume to plan the rest."
-                    )
-    except KeyboardInterrupt:
-        raise Interrupted(
-            f"interrupted; the runs done so far are in {out / RunLog.CSV}: run the same command with --resume "
-            "to plan the rest."
-        ) from None
-    finally:
-        log.close()
+    # The cluster is checked and started before any file is opened.
+    with connect(workers, scheduler) as client:
+        log = RunLog(out, manifest, resume=resume)
+        done = log.done()
+        try:
+            with Progress(
+                TextColumn("planning"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                console=console,
+                transient=True,
+                disable=quiet or not console.is_terminal,
+            ) as bar:
+                task = bar.add_task("planning", total=cost.runs, completed=len(done))
+                runs_in = iter_runs(
+                    qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done,
+                    heights=height_list, handover_costs=cost_list, client=client,
+                )  # fmt: skip
+                for run in runs_in:
+                    log.add(run)
+                    bar.advance(task)
+                    if time.monotonic() > deadline:
+                        done_now = bar.tasks[0].completed
+                        raise SearchLimitError(
+                            f"the sweep stopped at its --timeout of {timeout:g} s with {done_now:,.0f} of "
+                            f"{cost.runs:,} runs in {out / RunLog.CSV}; run it again with --resume to plan the rest."
+                        )
+        except KeyboardInterrupt:
+            raise Interrupted(
+                f"interrupted; the runs done so far are in {out / RunLog.CSV}: run the same command with --resume "
+                "to plan the rest."
+            ) from None
+        finally:
+            log.close()
     runs = log.runs(settings)
     write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
     groups = [(s, c) for s in settings for c in cost_list]
+    drawn = pairs[:SWEEP_FIGURE_PAIRS]
+    names = {p.name for p in drawn}
     for setting, handover in groups:
-        group = [r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover]
+        group = [r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover and r.pair in names]
         suffix = "" if len(groups) == 1 else _suffix(setting.height_m, handover, len(settings), len(cost_list))
-        _figures(group, pairs, setting.grid, algos, mods, alpha_list, speed, out, suffix)
+        _figures(group, drawn, setting.grid, algos, mods, alpha_list, speed, out, suffix)
+    if len(pairs) > len(drawn):
+        console.print(f"figures of the first {len(drawn)} of {len(pairs)} pairs; metrics.csv holds every run")
     missing = sum(r.trajectory is None for r in runs)
     resumed = f", {len(done)} of them from the earlier run" if done else ""
     console.print(f"{len(runs)} runs ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")

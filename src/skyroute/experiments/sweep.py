@@ -22,10 +22,10 @@ import numpy as np
 
 from .._atomic import write_text
 from .._memory import check_file_size
-from ..config import MAX_PAIRS_BYTES, RANGE_SLACK
+from ..config import MAX_PAIRS_BYTES, RANGE_SLACK, SWEEP_JOB_PAIRS
 from ..errors import InvalidInputError, NoPathError
 from ..metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory
-from ..planning import plan
+from ..planning import plan, plan_many
 from ..qmap import QualityMap
 from ..search import ALGORITHMS, MODELS, parse_alpha
 from ..search.volume import check_cost
@@ -42,7 +42,10 @@ __all__ = [
     "Pair",
     "Run",
     "METRIC_COLUMNS",
+    "Job",
     "count_runs",
+    "jobs_of",
+    "run_job",
     "parse_alphas",
     "parse_costs",
     "parse_heights",
@@ -313,6 +316,83 @@ def _check_handovers(settings: Sequence[Setting], handover_costs: Sequence[float
             raise InvalidInputError("handover costs apply to the additive model; add it to --models.")
 
 
+@dataclass(frozen=True)
+class Job:
+    """One task of a sweep: a (height, handover cost, model, algorithm, alpha) over the pairs it lists.
+
+    Its pairs are planned by one :func:`skyroute.plan_many` call, so pairs
+    that share a source share one Dijkstra search.
+    """
+
+    setting: int  # index into the sweep's settings
+    handover_cost: float
+    model: str
+    algorithm: str
+    alpha: float
+    pairs: tuple[int, ...]  # indices into the sweep's pairs
+
+
+def jobs_of(
+    pairs: Sequence[Pair],
+    settings: Sequence[Setting],
+    handover_costs: Sequence[float],
+    models: Sequence[str],
+    algorithms: Sequence[str],
+    alphas: Sequence[float],
+    skip: frozenset[tuple] | set[tuple] = frozenset(),
+) -> list[Job]:
+    """The sweep's jobs in order, over the pairs not in `skip`.
+
+    Each combination's pairs are cut, in their order, into jobs of about
+    `SWEEP_JOB_PAIRS`: a job ends at the first change of source past that
+    many, so that consecutive pairs from one source share one search.
+    """
+    jobs = []
+    for setting, handover, model, algorithm, alpha in _combinations(
+        settings, handover_costs, models, algorithms, alphas
+    ):
+        todo = [
+            n
+            for n, p in enumerate(pairs)
+            if run_key(p.name, algorithm, model, alpha, setting.height_m, handover) not in skip
+        ]
+        chunk: list[int] = []
+        for n in todo:
+            if len(chunk) >= SWEEP_JOB_PAIRS and pairs[n].source != pairs[chunk[-1]].source:
+                jobs.append(Job(settings.index(setting), handover, model, algorithm, alpha, tuple(chunk)))
+                chunk = []
+            chunk.append(n)
+        if chunk:
+            jobs.append(Job(settings.index(setting), handover, model, algorithm, alpha, tuple(chunk)))
+    return jobs
+
+
+def run_job(
+    grid: QualityMap, pairs: Sequence[Pair], job: Job, height_m: float | None, speed_mps: float, corner_cutting: bool
+) -> list[Run]:
+    """Plan one job on the map of its height: the same runs in-process and on a cluster's worker."""
+    chosen = [pairs[n] for n in job.pairs]
+    results = plan_many(
+        grid,
+        [(p.source, p.destination) for p in chosen],
+        alpha=job.alpha,
+        algorithm=job.algorithm,
+        model=job.model,
+        corner_cutting=corner_cutting,
+        speed_mps=speed_mps,
+        handover_cost=job.handover_cost,
+        return_errors=True,
+    )
+    runs = []
+    for p, t in zip(chosen, results, strict=True):
+        where = dict(height_m=height_m, handover_cost=job.handover_cost)
+        if isinstance(t, NoPathError):
+            runs.append(Run(p.name, job.algorithm, job.model, job.alpha, None, str(t), **where))  # type: ignore[arg-type]
+        else:
+            runs.append(Run(p.name, job.algorithm, job.model, job.alpha, t, **where))  # type: ignore[arg-type]
+    return runs
+
+
 def iter_runs(
     qm: QualityMap | QualityVolume,
     pairs: Sequence[Pair],
@@ -325,42 +405,31 @@ def iter_runs(
     skip: frozenset[tuple] | set[tuple] = frozenset(),
     heights: Sequence[float] | None = None,
     handover_costs: Sequence[float] = (0.0,),
+    client=None,
 ) -> Iterator[Run]:
-    """Plan every combination in the order pair, height, handover cost, model, algorithm, alpha, one at a time.
+    """Plan every combination in the order height, handover cost, model, algorithm, alpha, pair.
 
     A missing outage-free path is recorded in the run, not raised. Runs whose
     `run_key` is in `skip` (already done, for a resumed sweep) are left out.
+    With a Dask `client` the jobs run as tasks on its cluster
+    (:mod:`skyroute.experiments.cluster`), and the runs come back in the
+    same order with the same values.
     """
     alphas = [parse_alpha(a) for a in alphas]
     check_choices(algorithms, models)
     settings = settings_of(qm, heights)
     handover_costs = [check_cost("a handover cost", c) for c in handover_costs]
     _check_handovers(settings, handover_costs, models)
-    for pair in pairs:
-        for setting, handover, model, algorithm, alpha in _combinations(
-            settings, handover_costs, models, algorithms, alphas
-        ):
-            key = run_key(pair.name, algorithm, model, alpha, setting.height_m, handover)
-            if key in skip:
-                continue
-            try:
-                t = plan(
-                    setting.grid,
-                    pair.source,
-                    pair.destination,
-                    alpha=alpha,
-                    algorithm=algorithm,
-                    model=model,
-                    corner_cutting=corner_cutting,
-                    speed_mps=speed_mps,
-                    handover_cost=handover,
-                )
-                yield Run(pair.name, algorithm, model, alpha, t, height_m=setting.height_m, handover_cost=handover)
-            except NoPathError as err:
-                yield Run(
-                    pair.name, algorithm, model, alpha, None, str(err), height_m=setting.height_m,
-                    handover_cost=handover,
-                )  # fmt: skip
+    jobs = jobs_of(pairs, settings, handover_costs, models, algorithms, alphas, skip)
+    if client is not None:
+        from .cluster import run_jobs
+
+        for runs in run_jobs(client, settings, pairs, jobs, speed_mps, corner_cutting):
+            yield from runs
+        return
+    for job in jobs:
+        setting = settings[job.setting]
+        yield from run_job(setting.grid, pairs, job, setting.height_m, speed_mps, corner_cutting)
 
 
 def sweep(
@@ -378,7 +447,7 @@ def sweep(
 ) -> list[Run]:
     """Plan every combination; a missing outage-free path is recorded, not raised.
 
-    Returns the runs in the order pair, height, handover cost, model, algorithm, alpha.
+    Returns the runs in the order height, handover cost, model, algorithm, alpha, pair.
     """
     alphas = [parse_alpha(a) for a in alphas]
     total = count_runs(pairs, settings_of(qm, heights), handover_costs, models, algorithms, alphas)

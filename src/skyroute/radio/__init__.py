@@ -14,7 +14,7 @@ Examples
 (8, 8)
 """
 
-from .radiomap import RadioMap, compute, compute_all, describe
+from .radiomap import MapInputs, RadioMap, compute, compute_all, describe, prepare
 from .scenario import Scenario
 
-__all__ = ["RadioMap", "Scenario", "compute", "compute_all", "describe"]
+__all__ = ["MapInputs", "RadioMap", "Scenario", "compute", "compute_all", "describe", "prepare"]

@@ -90,7 +90,7 @@ def sinr_rows(
     serving,
     rx_dbm,
 ):
-    """Fill rows ``rows[0]:rows[1]`` (along i) of the output maps.
+    """Fill rows ``rows[0]:rows[1]`` (along i) of the map into the outputs, whose row 0 is map row ``rows[2]``.
 
     Sites are ``site_xy`` with their cells ``site_first[s]:site_first[s + 1]``;
     cell c has ``cell_f[c]`` = (boresight counterclockwise from x, mechanical
@@ -173,6 +173,6 @@ def sinr_rows(
                     if p > best:
                         best = p
                         best_cell = c
-            sinr_db[i, j] = 10.0 * math.log10(best / (params.load * (total - best) + params.noise_mw))
-            serving[i, j] = best_cell
-            rx_dbm[i, j] = 10.0 * math.log10(best)
+            sinr_db[i - rows[2], j] = 10.0 * math.log10(best / (params.load * (total - best) + params.noise_mw))
+            serving[i - rows[2], j] = best_cell
+            rx_dbm[i - rows[2], j] = 10.0 * math.log10(best)

@@ -19,7 +19,7 @@ from .scenario import Scenario
 from .shadowing import unit_fields
 from .sites import network_cells
 
-__all__ = ["RadioMap", "compute", "compute_all", "describe"]
+__all__ = ["MapInputs", "RadioMap", "compute", "compute_all", "describe", "prepare"]
 
 # Output bytes per grid point: SINR (8), serving cell (2), received power (8).
 _BYTES_PER_POINT = 18
@@ -142,30 +142,56 @@ class RadioMap:
             )
 
 
-def compute(
-    scenario: Scenario, *, height_m: float | None = None, progress: Callable[[int, int], None] | None = None
-) -> RadioMap:
-    """Compute the SINR map of `scenario` at one UAV height.
+@dataclass(frozen=True, eq=False)
+class MapInputs:
+    """Everything the radio kernel needs for the map of one scenario at one height, rows apart.
 
-    Parameters
-    ----------
-    scenario : Scenario
-    height_m : float, optional
-        The UAV height; required when the scenario lists several.
-    progress : callable, optional
-        Called as ``progress(rows_done, rows_total)`` after each chunk of rows.
-
-    Returns
-    -------
-    RadioMap
-
-    Examples
-    --------
-    >>> s = Scenario.paper().replace(area={"cells": (4, 3)})
-    >>> m = compute(s)
-    >>> m.sinr_db.shape, m.serving_cell.dtype.name
-    ((4, 3), 'int16')
+    :func:`compute` runs :meth:`rows` over the whole map; a cluster runs it
+    on tiles of rows as tasks (:mod:`skyroute.experiments.cluster`). A
+    point's value depends only on the point, so tiles give the same values.
     """
+
+    scenario: Scenario
+    height_m: float
+    x_m: np.ndarray
+    y_m: np.ndarray
+    tables: tuple  # site_xy, site_first, cell_f, cell_pattern, patterns, shifts, shadow fields
+    params: _kernel.MapParams
+    serving_dtype: np.dtype
+
+    @property
+    def n_rows(self) -> int:
+        return int(self.x_m.size)
+
+    def empty(self, n_rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Outputs for `n_rows` rows: SINR dB, serving cell, received power dBm."""
+        shape = (n_rows, self.y_m.size)
+        return np.empty(shape), np.empty(shape, dtype=self.serving_dtype), np.empty(shape)
+
+    def fill(self, start: int, stop: int, out: tuple[np.ndarray, np.ndarray, np.ndarray], row0: int = 0) -> None:
+        """Compute map rows ``start:stop`` into `out`, whose row 0 is map row `row0`."""
+        _kernel.sinr_rows(self.x_m, self.y_m, np.array([start, stop, row0]), *self.tables, self.params, *out)
+
+    def rows(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(SINR dB, serving cell, received power dBm) of map rows ``start:stop``, a tile of their own."""
+        out = self.empty(stop - start)
+        self.fill(start, stop, out, row0=start)
+        return out
+
+    def assemble(self, parts) -> RadioMap:
+        """The :class:`RadioMap` of the row tiles `parts` (outputs of :meth:`rows`), in row order."""
+        return self.finish(tuple(np.concatenate([p[k] for p in parts]) for k in range(3)))  # type: ignore[arg-type]
+
+    def finish(self, out: tuple[np.ndarray, np.ndarray, np.ndarray]) -> RadioMap:
+        """The :class:`RadioMap` of the whole map's outputs."""
+        sinr, serving, rx = out
+        if not np.isfinite(sinr).all():
+            raise ScenarioError("the scenario gives no finite SINR somewhere (all received powers zero).")
+        return RadioMap(sinr, serving, rx, self.x_m, self.y_m, float(self.height_m), self.scenario)
+
+
+def prepare(scenario: Scenario, *, height_m: float | None = None) -> MapInputs:
+    """The kernel's inputs for `scenario`'s map at `height_m` (required when it lists several)."""
     heights = scenario.ue.heights_m
     if height_m is None:
         if len(heights) != 1:
@@ -193,9 +219,6 @@ def compute(
         sf = unit_fields(n_sites, (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed)
     else:
         sf = np.zeros((1, 1, 1), dtype=np.float32)
-    sinr = np.empty((n, m))
-    serving = np.empty((n, m), dtype=np.int16 if cells.n_cells < 2**15 else np.int32)
-    rx = np.empty((n, m))
     noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0)
     params = _kernel.MapParams(
         ue_height_m=float(height_m),
@@ -212,17 +235,44 @@ def compute(
         spacing_wavelengths=float(ant.spacing_wavelengths or 0.5),
     )
     cell_f, cell_pattern, patterns = cells.kernel_tables(ant)
+    tables = (cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns, shifts, sf)
+    dtype = np.dtype(np.int16 if cells.n_cells < 2**15 else np.int32)
+    return MapInputs(scenario, float(height_m), x, y, tables, params, dtype)
+
+
+def compute(
+    scenario: Scenario, *, height_m: float | None = None, progress: Callable[[int, int], None] | None = None
+) -> RadioMap:
+    """Compute the SINR map of `scenario` at one UAV height.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    height_m : float, optional
+        The UAV height; required when the scenario lists several.
+    progress : callable, optional
+        Called as ``progress(rows_done, rows_total)`` after each chunk of rows.
+
+    Returns
+    -------
+    RadioMap
+
+    Examples
+    --------
+    >>> s = Scenario.paper().replace(area={"cells": (4, 3)})
+    >>> m = compute(s)
+    >>> m.sinr_db.shape, m.serving_cell.dtype.name
+    ((4, 3), 'int16')
+    """
+    inputs = prepare(scenario, height_m=height_m)
+    n = inputs.n_rows
+    out = inputs.empty(n)
     for start in range(0, n, _ROWS_PER_CHUNK):
         stop = min(n, start + _ROWS_PER_CHUNK)
-        _kernel.sinr_rows(
-            x, y, np.array([start, stop]), cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns,
-            shifts, sf, params, sinr, serving, rx,
-        )  # fmt: skip
+        inputs.fill(start, stop, out)
         if progress is not None:
             progress(stop, n)
-    if not np.isfinite(sinr).all():
-        raise ScenarioError("the scenario gives no finite SINR somewhere (all received powers zero).")
-    return RadioMap(sinr, serving, rx, x, y, float(height_m), scenario)
+    return inputs.finish(out)
 
 
 def compute_all(scenario: Scenario, progress: Callable[[int, int], None] | None = None) -> list[RadioMap]:
