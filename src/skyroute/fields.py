@@ -54,7 +54,7 @@ class DistanceField:
         """The moves, ``(di, dj)`` or ``(di, dj, dk)``, that :attr:`predecessor` indexes."""
         route = self._need_route()
         if isinstance(route.run, GridRun):
-            return MOVES.copy()
+            return MOVES[: route.run.neighbours].copy()
         moves = route.run.pb.moves[:, [1, 2, 0]]  # the kernel's (dk, di, dj) as (di, dj, dk)
         return moves[:, :2].copy() if route.flat else moves.copy()
 
@@ -113,6 +113,7 @@ def distance_field(
     vertical: str = "any",
     min_altitude_m: float | None = None,
     max_altitude_m: float | None = None,
+    neighbours: int = 8,
 ) -> DistanceField:
     """The additive cost from `source` to every cell of a map or a volume (and, with `predecessors`, the paths).
 
@@ -133,7 +134,7 @@ def distance_field(
     route = _Route.of(
         qm, source, [], alpha=alpha, model="additive", corner_cutting=corner_cutting, climb_cost=climb_cost,
         descent_cost=descent_cost, handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude_m,
-        max_altitude_m=max_altitude_m,
+        max_altitude_m=max_altitude_m, neighbours=neighbours,
     )  # fmt: skip
     route.run.search("dijkstra", -1, None)
     cost = _interior(route, route.run.g)

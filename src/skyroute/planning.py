@@ -40,6 +40,7 @@ def plan(
     vertical: str = "any",
     min_altitude_m: float | None = None,
     max_altitude_m: float | None = None,
+    neighbours: int = 8,
 ) -> Trajectory:
     """Plan a flight from `source` to `destination`; with a ``max_*`` bound, the shortest flight that meets it.
 
@@ -93,6 +94,9 @@ def plan(
         On a volume: the 26 moves, or straight climbs and descents only.
     min_altitude_m, max_altitude_m : float, optional
         On a volume: the layers a path may use.
+    neighbours : {8, 4}, optional
+        The in-layer moves: the 8 king's moves (default), or the 4 straight
+        ones (the move set of grid-world studies such as SNARM's).
 
     Returns
     -------
@@ -150,7 +154,7 @@ def plan(
     route = _Route.of(
         qm, source, [destination], alpha=alpha, model=model, corner_cutting=corner_cutting, climb_cost=climb_cost,
         descent_cost=descent_cost, handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude_m,
-        max_altitude_m=max_altitude_m,
+        max_altitude_m=max_altitude_m, neighbours=neighbours,
     )  # fmt: skip
     _check_choice(algorithm, ALGORITHMS, "algorithm")
     route.search(algorithm, route.destinations[0])
@@ -172,6 +176,7 @@ def plan_many(
     vertical: str = "any",
     min_altitude_m: float | None = None,
     max_altitude_m: float | None = None,
+    neighbours: int = 8,
     return_errors: bool = False,
 ) -> list[Trajectory | NoPathError]:
     """Plan many flights, one search per source: :func:`plan` for each ``(source, destination)`` of `pairs`.
@@ -212,6 +217,7 @@ def plan_many(
     options: dict = dict(
         alpha=alpha, model=model, corner_cutting=corner_cutting, climb_cost=climb_cost, descent_cost=descent_cost,
         handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
+        neighbours=neighbours,
     )  # fmt: skip
     pairs = [_pair(p, n) for n, p in enumerate(pairs)]
     out: list[Trajectory | NoPathError | None] = [None] * len(pairs)
@@ -276,7 +282,7 @@ class _Route:
     @classmethod
     def of(
         cls, qm, source, destinations, *, alpha, model, corner_cutting, climb_cost, descent_cost, handover_cost,
-        vertical, min_altitude_m, max_altitude_m, lenient: bool = False,
+        vertical, min_altitude_m, max_altitude_m, neighbours: int = 8, lenient: bool = False,
     ) -> _Route:  # fmt: skip
         """Check the inputs as :func:`plan` does and set up the search (`lenient`: skip endpoint outage checks)."""
         from .search.volume import VolumeRun
@@ -295,8 +301,9 @@ class _Route:
             src = qm.check_cell(source, "source")
             checked = dsts if not lenient else _reachable_ends(qm, alpha, dsts)
             run = VolumeRun.start(
-                qm, src, checked, alpha=alpha, corner_cutting=corner_cutting, weight=weight, **costs, **limits
-            )
+                qm, src, checked, alpha=alpha, corner_cutting=corner_cutting, weight=weight, neighbours=neighbours,
+                **costs, **limits,
+            )  # fmt: skip
             return cls(qm, run, dsts, checked, alpha, model, bool(corner_cutting), False)
         handover = check_cost("handover_cost", handover_cost)
         if any(v != 0.0 for v in (climb_cost, descent_cost)) or limits != dict(
@@ -328,11 +335,12 @@ class _Route:
                 QualityVolume.from_map(qm), (*src2, 0), ends, alpha=alpha, corner_cutting=corner_cutting,
                 weight=None if weight is None else weight[:, :, None], climb_cost=0.0, descent_cost=0.0,
                 handover_cost=handover, vertical="any", min_altitude_m=None, max_altitude_m=None,
+                neighbours=neighbours,
             )  # fmt: skip
             return cls(qm, run, [(*d, 0) for d in dsts2], ends, alpha, model, bool(corner_cutting), True)
         ends2 = dsts2 if not lenient else _reachable_ends(qm, alpha, dsts2)
         _check_endpoints(qm, alpha, (("source", src2), *(("destination", d) for d in ends2)))
-        run2 = GridRun.start(qm, src2, alpha, model, corner_cutting)
+        run2 = GridRun.start(qm, src2, alpha, model, corner_cutting, neighbours)
         return cls(qm, run2, dsts2, ends2, alpha, model, bool(corner_cutting), False)
 
     def search(self, algorithm: str, destination) -> None:

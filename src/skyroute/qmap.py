@@ -225,6 +225,32 @@ class QualityMap:
         )
 
     @classmethod
+    def from_probability(
+        cls, probability, resolution_m: float = 10.0, origin_m=(0.0, 0.0), metadata=None, frame: GeoFrame | None = None
+    ) -> QualityMap:
+        """A soft map of given outage probabilities in [0, 1] (a fading map, a measured one...).
+
+        The planner charges ``c = 1 + (alpha - 1) p`` per metre; the binary
+        outage mask (for the outage metrics and binary planners) is ``p > 0.5``.
+        """
+        try:
+            p = np.array(probability, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidMapError("the outage probabilities must be a numeric 2-D array.") from None
+        _check_grid(p, "the outage probabilities")
+        if not np.isfinite(p).all() or p.min() < 0.0 or p.max() > 1.0:
+            raise InvalidMapError("outage probabilities must be finite numbers between 0 and 1.")
+        meta = {**(metadata or {}), "probability": "given"}
+        return cls(
+            outage=p > 0.5,
+            outage_probability=p,
+            resolution_m=_check_resolution(resolution_m),
+            origin_m=_check_origin(origin_m),
+            metadata=meta,
+            frame=frame,
+        )
+
+    @classmethod
     def from_cost(
         cls, cost_per_m, resolution_m: float = 10.0, origin_m=(0.0, 0.0), metadata=None, frame: GeoFrame | None = None
     ) -> QualityMap:
@@ -499,6 +525,8 @@ class QualityMap:
             frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in keys else None
             if "cost_per_m" in keys:
                 return cls.from_cost(data["cost_per_m"], res, origin, meta, frame)
+            if "outage_probability" in keys and meta.get("probability") == "given":
+                return cls.from_probability(data["outage_probability"], res, origin, meta, frame)
             if "outage_probability" in keys and "sinr_db" not in keys:
                 raise InvalidMapError(f"{path}: an outage probability needs the SINR it came from.")
             if "sinr_db" in keys:

@@ -5,14 +5,17 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit, prange
 
 from . import antenna, pathloss
+from .buildings import segment_blocked
 from .shadowing import uniform_draw
 
 #: LOS modes by name, as the scenario schema and the kernel share them.
-LOS_MODES = {"always": 0, "probabilistic": 1}
+LOS_MODES = {"always": 0, "probabilistic": 1, "buildings": 2}
 LOS_PROBABILISTIC = LOS_MODES["probabilistic"]
+LOS_BUILDINGS = LOS_MODES["buildings"]
 
 
 class MapParams(NamedTuple):
@@ -38,6 +41,7 @@ class MapParams(NamedTuple):
     antenna_model: int
     elements: int
     spacing_wavelengths: float
+    ray_z_scale: float = 1.0  # 0.001 reproduces the SNARM code's heights in km against buildings in m
 
 
 _DB_TO_LN = math.log(10.0) / 10.0
@@ -73,24 +77,12 @@ def _pattern(patterns, k):
     return antenna.Pattern(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7] != 0.0, row[8])
 
 
-@njit(cache=True, parallel=True)
-def sinr_rows(
-    x_m,
-    y_m,
-    rows,
-    site_xy,
-    site_first,
-    cell_f,
-    cell_pattern,
-    patterns,
-    shifts,
-    sf_unit,
-    params,
-    sinr_db,
-    serving,
-    rx_dbm,
-):
-    """Fill rows ``rows[0]:rows[1]`` (along i) of the map into the outputs, whose row 0 is map row ``rows[2]``.
+@njit(cache=True, inline="always")
+def cell_powers(
+    i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, buildings, params, p_mw,
+    los_out,
+):  # fmt: skip
+    """The mean received power of every cell at map point (i, j), mW, into `p_mw`, and each cell's LOS into `los_out`.
 
     Sites are ``site_xy`` with their cells ``site_first[s]:site_first[s + 1]``;
     cell c has ``cell_f[c]`` = (boresight counterclockwise from x, mechanical
@@ -100,79 +92,105 @@ def sinr_rows(
     one index share their electrical tilt too). For each
     point and site the copy of the site nearest the point is used (`shifts`
     holds the wrap-around shifts, the zero shift first), after the point
-    itself is brought into the central cluster. LOS is drawn once a site.
-    Received power of cell c: ``P = P_tx + G_BS + G_UE - PL (- SF)``; the
-    strongest cell serves, and ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
+    itself is brought into the central cluster. LOS is drawn once a site
+    (``probabilistic``), or tested against the `buildings` boxes once a site
+    and antenna height (``buildings``; the ray's heights times
+    ``params.ray_z_scale``). Received power of cell c:
+    ``P = P_tx + G_BS + G_UE - PL (- SF)``.
     """
     h_ue = params.ue_height_m
     ant_model = params.antenna_model
     elements = params.elements
     spacing = params.spacing_wavelengths
-    n_sites = site_xy.shape[0]
     n_shifts = shifts.shape[0]
+    px, py = _into_central_cluster(x_m[i], y_m[j], shifts)
+    pattern = _pattern(patterns, 0)  # a namedtuple made outside the parallel loop does not reach it
+    for s in range(site_xy.shape[0]):
+        dx = px - site_xy[s, 0]
+        dy = py - site_xy[s, 1]
+        d2 = dx * dx + dy * dy
+        for k in range(1, n_shifts):
+            ex = px - site_xy[s, 0] - shifts[k, 0]
+            ey = py - site_xy[s, 1] - shifts[k, 1]
+            e2 = ex * ex + ey * ey
+            if e2 < d2:
+                dx, dy, d2 = ex, ey, e2
+        d2d = math.sqrt(d2)
+        los = True
+        if params.los_mode == LOS_PROBABILISTIC:
+            los = uniform_draw(params.seed, s, i, j) < pathloss.los_probability(params.scenario, d2d, h_ue)
+        azimuth = math.degrees(math.atan2(dy, dx))
+        # What depends on the cell's height, and on its pattern, is reused while the next cell shares it.
+        h_bs = -1.0
+        last_pattern = -1
+        loss = d3d = theta = cos_theta = a_v = factor = 0.0
+        for c in range(site_first[s], site_first[s + 1]):
+            if cell_f[c, 4] != h_bs:
+                h_bs = cell_f[c, 4]
+                if params.los_mode == LOS_BUILDINGS:
+                    zs = params.ray_z_scale
+                    los = not segment_blocked(
+                        buildings, site_xy[s, 0], site_xy[s, 1], h_bs * zs, x_m[i], y_m[j], h_ue * zs
+                    )
+                dz = h_ue - h_bs
+                d3d = math.sqrt(d2 + dz * dz)
+                loss = pathloss.pathloss_db(params.scenario, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
+                if params.shadow_fading:
+                    loss += pathloss.shadow_std_db(params.scenario, los, h_ue) * sf_unit[s, i, j]
+                cos_theta = min(1.0, max(-1.0, dz / d3d))
+                theta = math.degrees(math.acos(cos_theta))
+                last_pattern = -1
+            mtilt_deg = cell_f[c, 1]
+            etilt_deg = cell_f[c, 2]
+            if cell_pattern[c] != last_pattern:
+                last_pattern = cell_pattern[c]
+                pattern = _pattern(patterns, last_pattern)
+                a_v, factor = antenna.vertical_parts(
+                    ant_model, pattern, theta, cos_theta, elements, spacing, cell_f[c, 5]
+                )
+            base_db = cell_f[c, 3] + params.ue_gain_dbi - loss
+            phi = azimuth - cell_f[c, 0]
+            while phi > 180.0:
+                phi -= 360.0
+            while phi < -180.0:
+                phi += 360.0
+            if mtilt_deg != 0.0:
+                th, ph = antenna.to_antenna_frame(theta, phi, mtilt_deg)
+                p_mw[c] = math.exp(
+                    (base_db + antenna.gain_dbi(ant_model, pattern, th, ph, elements, spacing, etilt_deg)) * _DB_TO_LN
+                )
+            else:
+                p_mw[c] = math.exp((base_db + antenna.pattern_dbi(ant_model, pattern, a_v, phi)) * _DB_TO_LN) * factor
+            los_out[c] = los
+
+
+@njit(cache=True, parallel=True)
+def sinr_rows(
+    x_m, y_m, rows, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, buildings, params, sinr_db,
+    serving, rx_dbm,
+):  # fmt: skip
+    """Fill rows ``rows[0]:rows[1]`` (along i) of the map into the outputs, whose row 0 is map row ``rows[2]``.
+
+    Each cell's power comes from `cell_powers`; the strongest cell serves, and
+    ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
+    """
+    n_cells = cell_f.shape[0]
     for i in prange(rows[0], rows[1]):
+        p_mw = np.empty(n_cells)
+        los = np.empty(n_cells, dtype=np.bool_)
         for j in range(y_m.size):
-            px, py = _into_central_cluster(x_m[i], y_m[j], shifts)
+            cell_powers(
+                i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, buildings,
+                params, p_mw, los,
+            )  # fmt: skip
             total = 0.0
             best = -1.0
             best_cell = -1
-            pattern = _pattern(patterns, 0)  # a namedtuple made outside the parallel loop does not reach it
-            for s in range(n_sites):
-                dx = px - site_xy[s, 0]
-                dy = py - site_xy[s, 1]
-                d2 = dx * dx + dy * dy
-                for k in range(1, n_shifts):
-                    ex = px - site_xy[s, 0] - shifts[k, 0]
-                    ey = py - site_xy[s, 1] - shifts[k, 1]
-                    e2 = ex * ex + ey * ey
-                    if e2 < d2:
-                        dx, dy, d2 = ex, ey, e2
-                d2d = math.sqrt(d2)
-                los = True
-                if params.los_mode == LOS_PROBABILISTIC:
-                    los = uniform_draw(params.seed, s, i, j) < pathloss.los_probability(params.scenario, d2d, h_ue)
-                azimuth = math.degrees(math.atan2(dy, dx))
-                # What depends on the cell's height, and on its pattern, is reused while the next cell shares it.
-                h_bs = -1.0
-                last_pattern = -1
-                loss = d3d = theta = cos_theta = a_v = factor = 0.0
-                for c in range(site_first[s], site_first[s + 1]):
-                    if cell_f[c, 4] != h_bs:
-                        h_bs = cell_f[c, 4]
-                        dz = h_ue - h_bs
-                        d3d = math.sqrt(d2 + dz * dz)
-                        loss = pathloss.pathloss_db(params.scenario, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
-                        if params.shadow_fading:
-                            loss += pathloss.shadow_std_db(params.scenario, los, h_ue) * sf_unit[s, i, j]
-                        cos_theta = min(1.0, max(-1.0, dz / d3d))
-                        theta = math.degrees(math.acos(cos_theta))
-                        last_pattern = -1
-                    mtilt_deg = cell_f[c, 1]
-                    etilt_deg = cell_f[c, 2]
-                    if cell_pattern[c] != last_pattern:
-                        last_pattern = cell_pattern[c]
-                        pattern = _pattern(patterns, last_pattern)
-                        a_v, factor = antenna.vertical_parts(
-                            ant_model, pattern, theta, cos_theta, elements, spacing, cell_f[c, 5]
-                        )
-                    base_db = cell_f[c, 3] + params.ue_gain_dbi - loss
-                    phi = azimuth - cell_f[c, 0]
-                    while phi > 180.0:
-                        phi -= 360.0
-                    while phi < -180.0:
-                        phi += 360.0
-                    if mtilt_deg != 0.0:
-                        th, ph = antenna.to_antenna_frame(theta, phi, mtilt_deg)
-                        p = math.exp(
-                            (base_db + antenna.gain_dbi(ant_model, pattern, th, ph, elements, spacing, etilt_deg))
-                            * _DB_TO_LN
-                        )
-                    else:
-                        p = math.exp((base_db + antenna.pattern_dbi(ant_model, pattern, a_v, phi)) * _DB_TO_LN) * factor
-                    total += p
-                    if p > best:
-                        best = p
-                        best_cell = c
+            for c in range(n_cells):
+                total += p_mw[c]
+                if p_mw[c] > best:
+                    best = p_mw[c]
+                    best_cell = c
             sinr_db[i - rows[2], j] = 10.0 * math.log10(best / (params.load * (total - best) + params.noise_mw))
             serving[i - rows[2], j] = best_cell
             rx_dbm[i - rows[2], j] = 10.0 * math.log10(best)

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import ScenarioError
-from . import _kernel, pathloss
+from . import _kernel, fading, pathloss
 from .layout import wrap_shifts
 from .noise import noise_power_dbm
 from .scenario import Scenario
@@ -49,6 +51,9 @@ class RadioMap:
         UAV height, metres.
     scenario : Scenario
         Everything that produced the map.
+    outage_probability, outage_se : ndarray of float64, shape (N, M), or None
+        With ``propagation.fading``: each point's outage probability under
+        fading and its standard error (:mod:`skyroute.radio.fading`).
     """
 
     sinr_db: np.ndarray
@@ -58,6 +63,8 @@ class RadioMap:
     y_m: np.ndarray
     height_m: float
     scenario: Scenario
+    outage_probability: np.ndarray | None = None
+    outage_se: np.ndarray | None = None
 
     @property
     def resolution_m(self) -> float:
@@ -92,6 +99,12 @@ class RadioMap:
         from ..qmap import QualityMap  # the map layer sits above the physics
 
         t = self.scenario.quality.threshold_db if threshold_db is None else threshold_db
+        if self.outage_probability is not None:
+            meta = {"scenario": self.scenario.to_dict(), "height_m": self.height_m, "fading": True}
+            qm = QualityMap.from_probability(
+                self.outage_probability, self.resolution_m, self.origin_m, meta, self.scenario.area.frame
+            )
+            return qm.with_serving_cells(self.serving_cell)
         return QualityMap.from_sinr(
             self.sinr_db,
             resolution_m=self.resolution_m,
@@ -125,13 +138,17 @@ class RadioMap:
         }
         write_geotiff(path, bands, self.resolution_m, self.origin_m, frame, tags)
 
+    def _fading_arrays(self) -> dict[str, np.ndarray]:
+        if self.outage_probability is None or self.outage_se is None:
+            return {}
+        return {"outage_probability": self.outage_probability, "outage_se": self.outage_se}
+
     def save(self, path: str | os.PathLike) -> None:
         """Write an ``.npz`` with the maps, the axes and the resolved scenario as JSON."""
         scenario = self.scenario.to_dict()
         scenario["ue"]["height_m"] = self.height_m
         with atomic_path(path) as tmp, open(tmp, "wb") as f:
-            np.savez_compressed(
-                f,
+            arrays: dict[str, Any] = dict(
                 sinr_db=self.sinr_db,
                 serving_cell=self.serving_cell,
                 rsrp_dbm=self.rsrp_dbm,
@@ -140,6 +157,8 @@ class RadioMap:
                 height_m=np.array(self.height_m),
                 scenario=np.array(json.dumps(scenario)),
             )
+            arrays.update(self._fading_arrays())
+            np.savez_compressed(f, **arrays)
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,7 +174,7 @@ class MapInputs:
     height_m: float
     x_m: np.ndarray
     y_m: np.ndarray
-    tables: tuple  # site_xy, site_first, cell_f, cell_pattern, patterns, shifts, shadow fields
+    tables: tuple  # site_xy, site_first, cell_f, cell_pattern, patterns, shifts, shadow fields, building boxes
     params: _kernel.MapParams
     serving_dtype: np.dtype
 
@@ -178,6 +197,18 @@ class MapInputs:
         self.fill(start, stop, out, row0=start)
         return out
 
+    def outage(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
+        """Outage probability under fading, and its standard error, of map rows ``start:stop``."""
+        prop = self.scenario.propagation
+        shape = (stop - start, self.y_m.size)
+        p, se = np.empty(shape), np.empty(shape)
+        fading.outage_rows(  # type: ignore[call-arg]
+            self.x_m, self.y_m, np.array([start, stop, start]), *self.tables, self.params,
+            10.0 ** (prop.rician_k_db / 10.0), 10.0 ** (self.scenario.quality.threshold_db / 10.0),
+            int(prop.fading_samples), p, se,
+        )  # fmt: skip
+        return p, se
+
     def assemble(self, parts) -> RadioMap:
         """The :class:`RadioMap` of the row tiles `parts` (outputs of :meth:`rows`), in row order."""
         return self.finish(tuple(np.concatenate([p[k] for p in parts]) for k in range(3)))  # type: ignore[arg-type]
@@ -188,6 +219,26 @@ class MapInputs:
         if not np.isfinite(sinr).all():
             raise ScenarioError("the scenario gives no finite SINR somewhere (all received powers zero).")
         return RadioMap(sinr, serving, rx, self.x_m, self.y_m, float(self.height_m), self.scenario)
+
+
+def _buildings_for_kernel(scenario: Scenario) -> tuple[np.ndarray, float]:
+    """The boxes the LOS test reads (none unless ``los = "buildings"``), and the factor on the ray's heights.
+
+    ``compat = "snarm-code"`` reproduces two defects of the published SNARM
+    code (docs/snarm.md): it compares building heights in metres with ray
+    heights in kilometres, so any building under the ray blocks it (the
+    factor 0.001), and it looks its 1/101 km raster of buildings up at
+    1/100 km, which moves every building out from the origin by 1 %.
+    """
+    if scenario.propagation.los != "buildings":
+        return np.zeros((0, 5)), 1.0
+    city = scenario.city()
+    assert city is not None
+    boxes = city.boxes.copy()
+    if scenario.buildings.compat == "snarm-code":
+        boxes[:, :4] *= 1.01
+        return boxes, 0.001
+    return boxes, 1.0
 
 
 def prepare(scenario: Scenario, *, height_m: float | None = None) -> MapInputs:
@@ -219,7 +270,8 @@ def prepare(scenario: Scenario, *, height_m: float | None = None) -> MapInputs:
         sf = unit_fields(n_sites, (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed)
     else:
         sf = np.zeros((1, 1, 1), dtype=np.float32)
-    noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0)
+    noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0) if prop.noise else 0.0
+    boxes, z_scale = _buildings_for_kernel(scenario)
     params = _kernel.MapParams(
         ue_height_m=float(height_m),
         frequency_ghz=float(car.frequency_ghz),
@@ -233,9 +285,10 @@ def prepare(scenario: Scenario, *, height_m: float | None = None) -> MapInputs:
         antenna_model=ant.kernel_model,
         elements=int(ant.elements or 1),
         spacing_wavelengths=float(ant.spacing_wavelengths or 0.5),
+        ray_z_scale=z_scale,
     )
     cell_f, cell_pattern, patterns = cells.kernel_tables(ant)
-    tables = (cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns, shifts, sf)
+    tables = (cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns, shifts, sf, boxes)
     dtype = np.dtype(np.int16 if cells.n_cells < 2**15 else np.int32)
     return MapInputs(scenario, float(height_m), x, y, tables, params, dtype)
 
@@ -267,12 +320,20 @@ def compute(
     inputs = prepare(scenario, height_m=height_m)
     n = inputs.n_rows
     out = inputs.empty(n)
+    faded = scenario.propagation.fading != "none"
+    parts = []
     for start in range(0, n, _ROWS_PER_CHUNK):
         stop = min(n, start + _ROWS_PER_CHUNK)
         inputs.fill(start, stop, out)
+        if faded:
+            parts.append(inputs.outage(start, stop))
         if progress is not None:
             progress(stop, n)
-    return inputs.finish(out)
+    radio_map = inputs.finish(out)
+    if not faded:
+        return radio_map
+    p, se = (np.concatenate([part[k] for part in parts]) for k in range(2))
+    return dataclasses.replace(radio_map, outage_probability=p, outage_se=se)
 
 
 def compute_all(scenario: Scenario, progress: Callable[[int, int], None] | None = None) -> list[RadioMap]:

@@ -247,7 +247,8 @@ class UE(_Section):
 
 class Propagation(_Section):
     scenario: PathLossName = "UMa-AV"
-    # The paper assumes LOS at 200 m, which TR 36.777 Table B-1 also gives.
+    # The paper assumes LOS at 200 m, which TR 36.777 Table B-1 also gives. "buildings": each link's
+    # LOS from the [buildings] section, by the exact 3-D segment test of radio/buildings.py.
     los: LosName = "always"
     # Not mentioned by the paper: off, for a deterministic map.
     shadow_fading: bool = False
@@ -255,6 +256,41 @@ class Propagation(_Section):
     seed: Annotated[int, Field(ge=0)] = 0
     # 1.0: every other cell transmits at full power (the usual full-buffer load).
     interference_load: Annotated[float, Field(ge=0, le=1)] = 1.0
+    # false: the SIR, without thermal noise (as the SNARM study states its quality).
+    noise: bool = True
+    # Small-scale fading for the outage probability map (radio/fading.py): "none", or Rician with
+    # `rician_k_db` on LOS links and Rayleigh on NLOS links, by `fading_samples` seeded draws.
+    fading: Literal["none", "rician-rayleigh"] = "none"
+    rician_k_db: Annotated[float, Field(ge=-50, le=50)] = 15.0
+    fading_samples: Annotated[int, Field(ge=10, le=1_000_000)] = 1000
+
+
+class BuildingsSection(_Section):
+    """Buildings for ``propagation.los = "buildings"`` (:mod:`skyroute.radio.buildings`).
+
+    `source` ``"p1410"`` generates the seeded ITU-R P.1410 city over
+    ``[0, side_m]^2``; ``"file"`` reads boxes from `file`, a CSV relative to
+    the scenario's folder. `compat` ``"snarm-code"`` reproduces the published
+    SNARM code's line-of-sight test (docs/snarm.md), off by default.
+    """
+
+    source: Literal["none", "p1410", "file"] = "none"
+    file: str | None = None
+    side_m: Annotated[float, Field(gt=0, le=100_000)] = 2000.0
+    alpha: Annotated[float, Field(gt=0, lt=1)] = 0.3
+    beta_per_km2: Annotated[float, Field(gt=0, le=100_000)] = 300.0
+    gamma_m: Annotated[float, Field(gt=0, le=1000)] = 50.0
+    max_height_m: Annotated[float, Field(gt=0, le=1000)] = 90.0
+    clusters: Annotated[int, Field(ge=1, le=100)] = 3
+    road_m: Annotated[float, Field(ge=0, le=1000)] = 20.0
+    seed: Annotated[int, Field(ge=0)] = 0
+    compat: Literal["none", "snarm-code"] = "none"
+
+    @model_validator(mode="after")
+    def _file_with_file(self):
+        if (self.source == "file") != (self.file is not None):
+            raise ValueError('buildings.file is given exactly when buildings.source = "file"')
+        return self
 
 
 class Area(_Section):
@@ -314,6 +350,16 @@ class Scenario(_Section):
     propagation: Propagation = Propagation()
     area: Area = Area()
     quality: Quality = Quality()
+    buildings: BuildingsSection = BuildingsSection()
+
+    @model_validator(mode="after")
+    def _buildings_for_los(self):
+        if self.propagation.los == "buildings":
+            if self.buildings.source == "none":
+                raise ValueError('propagation.los = "buildings" needs a [buildings] section with a source')
+            if self.network.wrap_around:
+                raise ValueError("network.wrap_around repeats the sites but not the buildings; turn it off")
+        return self
 
     @model_validator(mode="after")
     def _heights_in_model_range(self):
@@ -368,12 +414,30 @@ class Scenario(_Section):
         if isinstance(network, dict) and isinstance(network.get("sites_file"), str):
             # A sites file is named relative to the scenario's own folder.
             network["sites_file"] = str((path.parent / network["sites_file"]).resolve())
+        buildings = data.get("buildings")
+        if isinstance(buildings, dict) and isinstance(buildings.get("file"), str):
+            buildings["file"] = str((path.parent / buildings["file"]).resolve())
         scenario = cls.from_dict(data, str(path))
         if scenario.network.layout == "sites":
             from .sites import network_cells
 
             network_cells(scenario)  # a bad sites file is refused with the scenario, before any work
         return scenario
+
+    def city(self):
+        """The scenario's :class:`~skyroute.radio.buildings.Buildings`, or None without a [buildings] source."""
+        from .buildings import p1410_city, read_buildings
+
+        b = self.buildings
+        if b.source == "none":
+            return None
+        if b.source == "file":
+            assert b.file is not None
+            return read_buildings(b.file)
+        return p1410_city(
+            side_m=b.side_m, alpha=b.alpha, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m,
+            max_height_m=b.max_height_m, clusters=b.clusters, road_m=b.road_m, seed=b.seed,
+        )  # fmt: skip
 
     def replace(self, **sections) -> Scenario:
         """A copy with some keys changed: ``s.replace(ue={"height_m": 100})``."""

@@ -144,6 +144,17 @@ def grid_path(
     return run.result(dst)
 
 
+#: The move sets of a grid: the 8 king's moves, or the 4 straight ones.
+NEIGHBOURS = (8, 4)
+
+
+def check_neighbours(neighbours) -> int:
+    """`neighbours` as 4 or 8, or raise."""
+    if neighbours not in NEIGHBOURS or isinstance(neighbours, bool):
+        raise InvalidInputError(f"neighbours must be 8 or 4, got {neighbours!r}.")
+    return int(neighbours)
+
+
 def _check_endpoints(qm: QualityMap, alpha: float, cells) -> None:
     if math.isinf(alpha):
         for name, cell in cells:
@@ -167,17 +178,22 @@ class GridRun:
     corner_cutting: bool
     g: np.ndarray
     parent: np.ndarray
+    neighbours: int = 8
     expanded: int = 0
     queue_bytes: int = 0
 
     @classmethod
-    def start(cls, qm: QualityMap, src: tuple[int, int], alpha: float, model: str, corner_cutting: bool) -> GridRun:
+    def start(
+        cls, qm: QualityMap, src: tuple[int, int], alpha: float, model: str, corner_cutting: bool, neighbours: int = 8
+    ) -> GridRun:
         n, m = qm.shape
         check_allocation((n + 2, m + 2), SEARCH_BYTES_PER_CELL + 4, "a search over a map")
         grid = PaddedGrid.of(qm, outage_impassable=math.isinf(alpha))
         g = np.full(grid.cls.size, np.inf)
         parent = np.zeros(grid.cls.size, dtype=np.int8)  # read only along the found paths
-        return cls(qm, grid, grid.node(src), alpha, model, bool(corner_cutting), g, parent)
+        return cls(
+            qm, grid, grid.node(src), alpha, model, bool(corner_cutting), g, parent, check_neighbours(neighbours)
+        )
 
     def search(self, algorithm: str, p_dst: int = -1, targets: np.ndarray | None = None) -> int:
         """Run the kernel to `p_dst`, or with ``p_dst = -1`` to every node marked in `targets` (or all)."""
@@ -204,6 +220,7 @@ class GridRun:
             self.parent,
             marks,
             int(np.count_nonzero(marks)) if targets is not None else 0,
+            self.neighbours,
         )
         if status == _kernel.SEQ_OVERFLOW:
             n, m = self.qm.shape

@@ -24,7 +24,6 @@ from ._grid import (
     CLOSED,
     FIRST_DIAGONAL,
     MOVES,
-    N_MOVES,
     OUTAGE,
     SQRT2,
     additive_step_cost,
@@ -64,9 +63,10 @@ def _heuristic(kind, di, dj, res):
 
 @njit(cache=True, inline="always")
 def _expand(
-    u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, out_v, out_key, out_g, out_class
-):
-    """Relax the 8 neighbours of the closed node `u`; returns how many improved.
+    u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, out_v, out_key, out_g, out_class,
+    n_moves,
+):  # fmt: skip
+    """Relax the first `n_moves` neighbours of the closed node `u` (8, or the 4 straight); returns how many improved.
 
     For each improved child: its node, key, g and key-increment class (see
     `._queue`: ``9 * (3 * diagonal + outage cells among u and v)`` plus the
@@ -83,7 +83,7 @@ def _expand(
         hi_u = max(abs(ui), abs(uj))
         lo_u = min(abs(ui), abs(uj))
     n = 0
-    for k in range(N_MOVES):
+    for k in range(n_moves):
         di = MOVES[k, 0]
         dj = MOVES[k, 1]
         v = u + di * width + dj
@@ -128,7 +128,9 @@ def _reached(u, dst, targets, state):
 
 
 @njit(cache=True, error_model="numpy")
-def _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state, targets):
+def _run_heap(
+    cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state, targets, n_moves
+):  # fmt: skip
     """Search with the heap until done or the heap is nearly full.
 
     `state` = (next push number, nodes expanded, heap size, targets still open), kept between calls.
@@ -173,6 +175,7 @@ def _run_heap(cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, 
             out_key,
             out_g,
             out_class,
+            n_moves,
         )
         for e in range(n):
             q.heap_push(hk, hg, hs, size, out_key[e], out_g[e], (seq << 32) | out_v[e])
@@ -204,6 +207,7 @@ def _run_fifo(
     hh,
     state,
     targets,
+    n_moves,
 ):
     """The additive model with increment-class FIFOs (see `._queue`).
 
@@ -261,6 +265,7 @@ def _run_fifo(
             out_key,
             out_g,
             out_class,
+            n_moves,
         )
         full = False
         for e in range(n):
@@ -289,7 +294,9 @@ def _run_fifo(
 
 # nogil: a progress display's thread keeps its clock running while a long search runs.
 @njit(cache=True, nogil=True)
-def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutting, g, parent, targets, n_targets):
+def grid_search(
+    cls, width, src, dst, res, alpha, model, heuristic, corner_cutting, g, parent, targets, n_targets, n_moves
+):  # fmt: skip
     """Search the padded flat grid from `src` to `dst`, or to every node marked in `targets`.
 
     Parameters
@@ -320,6 +327,8 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
         heuristic NONE, the search stops once the `n_targets` nodes marked
         non-zero are all closed (one search for many destinations), or with
         ``n_targets = 0`` once every reachable node is closed (a distance field).
+    n_moves : int
+        8 (the king's moves) or 4 (the straight ones, `MOVES`' first four).
 
     Returns
     -------
@@ -371,6 +380,7 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
                 hh,
                 state,
                 targets,
+                n_moves,
             )
             if status != _GROW:
                 return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes)
@@ -388,7 +398,22 @@ def grid_search(cls, width, src, dst, res, alpha, model, heuristic, corner_cutti
     peak = 0
     while True:
         status = _run_heap(
-            cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state, targets
+            cls,
+            width,
+            dst,
+            res,
+            alpha,
+            model,
+            heuristic,
+            corner_cutting,
+            g,
+            parent,
+            hk,
+            hg,
+            hs,
+            state,
+            targets,
+            n_moves,
         )
         if status != _GROW:
             return status, state[1], max(peak, hk.nbytes + hg.nbytes + hs.nbytes)

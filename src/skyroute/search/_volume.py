@@ -29,9 +29,18 @@ FOUND = 1
 EXHAUSTED = 2
 
 
-def moves(vertical: str) -> np.ndarray:
-    """Moves ``(dk, di, dj)``: the 8 in-layer ones, then straight up and down, then (``"any"``) the 16 others."""
-    flat = [(0, di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
+def moves(vertical: str, neighbours: int = 8) -> np.ndarray:
+    """Moves ``(dk, di, dj)``: the in-layer ones, then straight up and down, then (``"any"``) those that do both.
+
+    `neighbours` 8: the 8 in-layer moves and 16 that change layer too; 4: the
+    4 straight in-layer moves and 8 that change layer too.
+    """
+    flat = [
+        (0, di, dj)
+        for di in (-1, 0, 1)
+        for dj in (-1, 0, 1)
+        if (di, dj) != (0, 0) and (neighbours == 8 or di == 0 or dj == 0)
+    ]
     column = [(1, 0, 0), (-1, 0, 0)]
     slanted = [(dk, di, dj) for dk in (1, -1) for di, dj in ((m[1], m[2]) for m in flat)]
     return np.array(flat + column + (slanted if vertical == "any" else []), dtype=np.int64)

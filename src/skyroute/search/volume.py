@@ -25,6 +25,7 @@ from . import (
     _labels,
     _volume,
     _volume_front,
+    check_neighbours,
     parse_alpha,
 )
 
@@ -92,7 +93,7 @@ class _Problem:
 
 def _problem(
     qv: QualityVolume, source, destinations, *, vertical, min_altitude_m, max_altitude_m, walls_in_outage: bool,
-    what: str, bytes_per_cell: int,
+    what: str, bytes_per_cell: int, neighbours: int = 8,
 ) -> _Problem:  # fmt: skip
     """Check the endpoints, modes and limits of a search over `qv`, and lay the volume out for the kernels."""
     _check_choice(vertical, VERTICAL_MODES, "vertical mode")
@@ -121,7 +122,7 @@ def _problem(
         outage=outage,
         blocked=blocked,
         altitude=np.concatenate(([qv.altitudes_m[0]], qv.altitudes_m, [qv.altitudes_m[-1]])),
-        moves=_volume.moves(vertical),
+        moves=_volume.moves(vertical, check_neighbours(neighbours)),
         src=src,
         dsts=dsts,
         p_src=_node(src, shape),
@@ -186,7 +187,7 @@ class VolumeRun:
     @classmethod
     def start(
         cls, qv: QualityVolume, source, destinations, *, alpha, climb_cost, descent_cost, handover_cost, vertical,
-        corner_cutting, min_altitude_m, max_altitude_m, weight,
+        corner_cutting, min_altitude_m, max_altitude_m, weight, neighbours: int = 8,
     ) -> VolumeRun:  # fmt: skip
         alpha = parse_alpha(alpha)
         climb = check_cost("climb_cost", climb_cost)
@@ -200,7 +201,7 @@ class VolumeRun:
         pb = _problem(
             qv, source, destinations, vertical=vertical, min_altitude_m=min_altitude_m,
             max_altitude_m=max_altitude_m, walls_in_outage=math.isinf(alpha), what="a search over a volume",
-            bytes_per_cell=VOLUME_BYTES_PER_CELL,
+            bytes_per_cell=VOLUME_BYTES_PER_CELL, neighbours=neighbours,
         )  # fmt: skip
         serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
         if handover > 0:

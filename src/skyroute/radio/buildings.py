@@ -1,0 +1,207 @@
+"""Buildings for line of sight: boxes, a seeded ITU-R P.1410 city, and the exact segment test.
+
+A building is a box ``[x0, x1] x [y0, y1] x [0, h]`` in metres of the map
+frame (:class:`Buildings`, one row ``x0, y0, x1, y1, height_m`` each). A link
+is in line of sight when the straight 3-D segment from the BS antenna to the
+UAV passes through no box (``los = "buildings"`` in a scenario); the test
+(`segment_blocked`) is the slab method, exact: it clips the segment's
+parameter interval to each pair of faces in turn.
+
+The P.1410 city (:func:`p1410_city`) follows the statistical model of
+ITU-R P.1410 (alpha: the share of the area built on, beta: buildings per
+km^2, gamma: the scale of the Rayleigh distribution of heights) laid out as
+Zeng et al. describe their SNARM city (IEEE TWC 2021, Section VI): square
+buildings of side ``sqrt(alpha / beta)`` on a square lattice in each of
+``clusters x clusters`` square clusters separated by roads, the first
+clusters holding one building fewer when the count does not divide, heights
+Rayleigh-distributed and clipped.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numba import njit, prange
+
+from .._atomic import write_text
+from .._memory import check_file_size
+from ..config import MAX_SITES_BYTES
+from ..errors import ScenarioError
+
+__all__ = ["Buildings", "p1410_city", "read_buildings", "segment_blocked", "line_of_sight", "COLUMNS"]
+
+#: Columns of a buildings CSV file.
+COLUMNS = ("x0_m", "y0_m", "x1_m", "y1_m", "height_m")
+
+
+@dataclass(frozen=True, eq=False)
+class Buildings:
+    """Axis-aligned boxes standing on the ground, ``boxes[b] = (x0, y0, x1, y1, height_m)``."""
+
+    boxes: np.ndarray
+
+    def __post_init__(self):
+        b = np.asarray(self.boxes, dtype=np.float64).reshape(-1, 5)
+        if not np.isfinite(b).all():
+            raise ScenarioError("building coordinates and heights must be finite numbers.")
+        if ((b[:, 2] <= b[:, 0]) | (b[:, 3] <= b[:, 1])).any():
+            raise ScenarioError("a building needs x1 > x0 and y1 > y0.")
+        if (b[:, 4] < 0).any():
+            raise ScenarioError("building heights must be >= 0 m.")
+        object.__setattr__(self, "boxes", np.ascontiguousarray(b))
+
+    def __len__(self) -> int:
+        return int(self.boxes.shape[0])
+
+    def line_of_sight(self, a_m, b_m) -> np.ndarray:
+        """For each pair of points (rows of `a_m`, `b_m`, ``(K, 3)`` metres), whether the segment clears every box."""
+        return line_of_sight(self.boxes, a_m, b_m)
+
+    def save(self, path: str | os.PathLike) -> None:
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(COLUMNS)
+        for row in self.boxes:
+            w.writerow([f"{v:.3f}" for v in row])
+        write_text(path, buf.getvalue())
+
+    @property
+    def coverage(self) -> float:
+        """The built-on area, m^2."""
+        b = self.boxes
+        return float(((b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])).sum())
+
+
+def p1410_city(
+    *,
+    side_m: float = 2000.0,
+    alpha: float = 0.3,
+    beta_per_km2: float = 300.0,
+    gamma_m: float = 50.0,
+    max_height_m: float = 90.0,
+    clusters: int = 3,
+    road_m: float = 20.0,
+    seed: int = 0,
+) -> Buildings:
+    """A seeded P.1410 city over ``[0, side_m]^2`` (see the module's text).
+
+    With the defaults: 1200 buildings of side 31.6 m, 3 x 3 clusters of
+    653.3 m, a 12 x 12 lattice at 53.64 m in each, the first six clusters
+    with 133 buildings and the last three with 134.
+
+    Examples
+    --------
+    >>> city = p1410_city(seed=1)
+    >>> len(city), round(float(city.boxes[0, 2] - city.boxes[0, 0]), 2), float(city.boxes[:, 4].max()) <= 90.0
+    (1200, 31.62, True)
+    """
+    area_km2 = (side_m / 1000.0) ** 2
+    n = int(round(beta_per_km2 * area_km2))
+    side = 1000.0 * math.sqrt(alpha * area_km2 / n)
+    n_clusters = clusters * clusters
+    per = math.ceil(n / n_clusters)
+    counts = [per] * n_clusters
+    for k in range(per * n_clusters - n):  # the first clusters hold one fewer
+        counts[k] -= 1
+    size = (side_m - (clusters - 1) * road_m) / clusters
+    centres = np.arange(clusters) * (size + road_m) + size / 2
+    heights = np.minimum(np.random.default_rng(seed).rayleigh(gamma_m, n), max_height_m)
+    boxes: list[tuple[float, ...]] = []
+    for ci in range(clusters):
+        for cj in range(clusters):
+            count = counts[ci * clusters + cj]
+            per_row = math.ceil(math.sqrt(count))
+            offsets = np.linspace(-(size - 2 * side) / 2, (size - 2 * side) / 2, per_row)
+            for k in range(count):  # row-major: x along a row, then the next y
+                x, y = centres[ci] + offsets[k % per_row], centres[cj] + offsets[k // per_row]
+                boxes.append((x - side / 2, y - side / 2, x + side / 2, y + side / 2, heights[len(boxes)]))
+    return Buildings(np.array(boxes))
+
+
+def read_buildings(path: str | os.PathLike) -> Buildings:
+    """Read a buildings CSV (``x0_m, y0_m, x1_m, y1_m, height_m``, metres of the map frame)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ScenarioError(f"{p}: no such buildings file.")
+    check_file_size(p, MAX_SITES_BYTES, "a buildings file", ScenarioError)
+    try:
+        with open(p, encoding="utf-8", newline="") as f:
+            rows = list(csv.DictReader(f))
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{p}: not a text file in UTF-8, so not a buildings CSV.") from None
+    except (OSError, csv.Error) as err:
+        raise ScenarioError(f"{p}: not a readable buildings CSV ({err}).") from None
+    if not rows or any(c not in rows[0] for c in COLUMNS):
+        raise ScenarioError(f"{p}: a buildings CSV needs the columns {', '.join(COLUMNS)} and one row a building.")
+    values = []
+    for n, row in enumerate(rows, start=2):
+        try:
+            values.append([float(row[c]) for c in COLUMNS])
+        except (TypeError, ValueError):
+            raise ScenarioError(f"{p}:{n}: a value is not a number.") from None
+    try:
+        return Buildings(np.array(values))
+    except ScenarioError as err:
+        raise ScenarioError(f"{p}: {err}") from None
+
+
+@njit(cache=True, inline="always")
+def _clip(lo, hi, p, d, t0, t1):
+    """The segment's parameter interval [t0, t1] clipped to the slab lo <= p + t d <= hi (t0 > t1: empty)."""
+    if d == 0.0:
+        if p < lo or p > hi:
+            return 1.0, 0.0
+        return t0, t1
+    a = (lo - p) / d
+    b = (hi - p) / d
+    if a > b:
+        a, b = b, a
+    return max(t0, a), min(t1, b)
+
+
+@njit(cache=True)
+def segment_blocked(boxes, ax, ay, az, bx, by, bz):
+    """Whether the segment from (ax, ay, az) to (bx, by, bz) passes through the inside of a box.
+
+    A segment that only grazes a face, an edge or a corner (the clipped
+    interval of zero length) is not blocked.
+    """
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    lo_x, hi_x = min(ax, bx), max(ax, bx)
+    lo_y, hi_y = min(ay, by), max(ay, by)
+    for k in range(boxes.shape[0]):
+        if boxes[k, 0] > hi_x or boxes[k, 2] < lo_x or boxes[k, 1] > hi_y or boxes[k, 3] < lo_y:
+            continue
+        t0, t1 = _clip(boxes[k, 0], boxes[k, 2], ax, dx, 0.0, 1.0)
+        if t0 >= t1:
+            continue
+        t0, t1 = _clip(boxes[k, 1], boxes[k, 3], ay, dy, t0, t1)
+        if t0 >= t1:
+            continue
+        t0, t1 = _clip(0.0, boxes[k, 4], az, dz, t0, t1)
+        if t0 < t1:
+            return True
+    return False
+
+
+@njit(cache=True, parallel=True)
+def _line_of_sight(boxes, a, b, out):
+    for k in prange(a.shape[0]):
+        out[k] = not segment_blocked(boxes, a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2])
+
+
+def line_of_sight(boxes: np.ndarray, a_m, b_m) -> np.ndarray:
+    """For each row pair of `a_m`, `b_m` (``(K, 3)`` metres), whether the segment clears every box of `boxes`."""
+    a = np.ascontiguousarray(np.asarray(a_m, dtype=np.float64).reshape(-1, 3))
+    b = np.ascontiguousarray(np.asarray(b_m, dtype=np.float64).reshape(-1, 3))
+    if a.shape != b.shape:
+        raise ScenarioError("line_of_sight needs as many end points as start points.")
+    out = np.empty(a.shape[0], dtype=np.bool_)
+    _line_of_sight(np.ascontiguousarray(boxes, dtype=np.float64), a, b, out)
+    return out
