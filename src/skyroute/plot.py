@@ -489,3 +489,80 @@ def plot_altitude_study(study, title: str | None = None):
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def plot_snarm_city(study, title: str | None = None):
+    """The SNARM city: building footprints shaded by height, the sites, the destination disk."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle, Rectangle
+
+    from .radio.sites import network_cells
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.0, 6.2))
+    city = study.scenario.city()
+    boxes = city.boxes
+    patches = [Rectangle((b[0], b[1]), b[2] - b[0], b[3] - b[1]) for b in boxes]
+    coll = PatchCollection(patches, cmap="copper_r", edgecolor="none")
+    coll.set_array(boxes[:, 4])
+    ax.add_collection(coll)
+    fig.colorbar(coll, ax=ax, label="building height (m)")
+    cells = network_cells(study.scenario)
+    ax.plot(cells.site_xy_m[:, 0], cells.site_xy_m[:, 1], "^", color="red", mec="white", ms=10, label="sites")
+    from .experiments.snarm import DESTINATION_M, GOAL_RADIUS_M
+
+    ax.add_patch(Circle(DESTINATION_M, GOAL_RADIUS_M, fill=False, color="blue", lw=2, label="destination"))
+    side = study.scenario.buildings.side_m
+    ax.set(xlim=(0, side), ylim=(0, side), xlabel="x (m)", ylabel="y (m)", aspect="equal")
+    ax.set_title(title or f"P.1410 city: {len(boxes)} buildings, {cells.site_xy_m.shape[0]} sites")
+    ax.legend(loc="upper left", fontsize=8)
+    return fig
+
+
+def plot_snarm_map(study, title: str | None = None):
+    """The outage probability map with the optimal paths of a few starts, and the shortest ones dashed."""
+    from matplotlib.patches import Circle
+
+    from .experiments.snarm import DESTINATION_M, GOAL_RADIUS_M
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.0, 6.2))
+    qm = study.quality_map
+    p = qm.outage_probability
+    n, m = qm.shape
+    x0, y0 = qm.origin_m
+    res = qm.resolution_m
+    extent = (x0, x0 + n * res, y0, y0 + m * res)
+    # The published code drew its maps transposed; compat = "snarm-code" draws this one the same way.
+    transposed = study.scenario.buildings.compat == "snarm-code"
+    image = ax.imshow(p if transposed else p.T, origin="lower", extent=extent, cmap="magma_r", vmin=0, vmax=1)
+    fig.colorbar(image, ax=ax, label="outage probability")
+    for k, (opt, short) in enumerate(zip(study.examples["optimal"], study.examples["shortest"], strict=True)):
+        w_o, w_s = opt.waypoints_m, short.waypoints_m
+        ax.plot(w_s[:, 0], w_s[:, 1], "--", color="0.7", lw=1.2, label="shortest" if k == 0 else None)
+        ax.plot(w_o[:, 0], w_o[:, 1], "-", color="cyan", lw=1.8, label="optimal, T + 40 T_out" if k == 0 else None)
+        ax.plot(w_o[0, 0], w_o[0, 1], "o", color="cyan", mec="black", ms=6)
+    ax.add_patch(Circle(DESTINATION_M, GOAL_RADIUS_M, fill=False, color="blue", lw=2))
+    ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal")
+    default = f"outage probability at {study.scenario.ue.height_m:g} m, {study.samples} fading draws"
+    if transposed:
+        default = "outage probability (transposed, as the SNARM code drew it)"
+    ax.set_title(title or default)
+    ax.legend(loc="lower left", fontsize=8)
+    return fig
+
+
+def plot_snarm_returns(study, paper_returns: dict[str, float], title: str | None = None):
+    """The distribution of SNARM's return over the starts, for each planner, beside the paper's learned returns."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    lo = min(float(m.returns.min()) for m in study.methods)
+    bins = np.linspace(min(lo, min(paper_returns.values())) - 50, 0, 60)
+    for m, colour in zip(study.methods, ("0.6", "tab:orange", "tab:cyan"), strict=True):
+        ax.hist(m.returns, bins=bins, histtype="step", lw=2, color=colour, label=f"{m.name}: mean {m.mean_return:.0f}")
+    for (name, value), style in zip(paper_returns.items(), ("-", ":"), strict=True):
+        ax.axvline(value, color="black", ls=style, lw=1.5, label=f"{name}: {value:.0f}")
+    ax.set(xlabel="return, -(T + 40 T_out) / 0.5 s", ylabel="starts")
+    ax.set_title(title or f"SNARM's return over {len(study.starts)} starts")
+    ax.legend(fontsize=8)
+    return fig

@@ -25,6 +25,7 @@ from ._plan import plan_command
 from ._reproduce import reproduce_command
 from ._scenario import scenario_app
 from ._sites import sites_app
+from ._snarm import snarm_command
 from ._sweep import sweep_command
 
 app = typer.Typer(
@@ -66,6 +67,7 @@ app.command("pareto", cls=Command)(pareto_command)
 app.command("export", cls=Command)(export_command)
 app.command("sweep", cls=Command)(sweep_command)
 app.command("reproduce", cls=Command)(reproduce_command)
+app.command("snarm", cls=Command)(snarm_command)
 app.add_typer(scenario_app, name="scenario")
 app.add_typer(sites_app, name="sites")
 

@@ -194,3 +194,19 @@ def sinr_rows(
             sinr_db[i - rows[2], j] = 10.0 * math.log10(best / (params.load * (total - best) + params.noise_mw))
             serving[i - rows[2], j] = best_cell
             rx_dbm[i - rows[2], j] = 10.0 * math.log10(best)
+
+
+@njit(cache=True)
+def powers_at(
+    points, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, buildings, params
+):
+    """Mean received powers (mW) and LOS of every cell at the map points ``points[k] = (i, j)``: (K, C) each."""
+    n_cells = cell_f.shape[0]
+    p_mw = np.empty((points.shape[0], n_cells))
+    los = np.empty((points.shape[0], n_cells), dtype=np.bool_)
+    for k in range(points.shape[0]):
+        cell_powers(
+            points[k, 0], points[k, 1], x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit,
+            buildings, params, p_mw[k], los[k],
+        )  # fmt: skip
+    return p_mw, los

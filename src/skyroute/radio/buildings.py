@@ -155,7 +155,7 @@ def read_buildings(path: str | os.PathLike) -> Buildings:
 def _clip(lo, hi, p, d, t0, t1):
     """The segment's parameter interval [t0, t1] clipped to the slab lo <= p + t d <= hi (t0 > t1: empty)."""
     if d == 0.0:
-        if p < lo or p > hi:
+        if p <= lo or p >= hi:  # in the slab's plane or outside it: not inside the box
             return 1.0, 0.0
         return t0, t1
     a = (lo - p) / d

@@ -197,6 +197,11 @@ class MapInputs:
         self.fill(start, stop, out, row0=start)
         return out
 
+    def powers(self, cells) -> tuple[np.ndarray, np.ndarray]:
+        """Each cell's mean received power (mW) and LOS at the map points `cells` (``(K, 2)`` indices): (K, C) each."""
+        points = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).reshape(-1, 2))
+        return _kernel.powers_at(points, self.x_m, self.y_m, *self.tables, self.params)
+
     def outage(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
         """Outage probability under fading, and its standard error, of map rows ``start:stop``."""
         prop = self.scenario.propagation

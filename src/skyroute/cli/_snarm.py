@@ -1,0 +1,61 @@
+"""``skyroute snarm``: the SNARM city rebuilt, and the exact optimum of its objective beside the learned returns."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ._options import QuietOption
+
+
+def snarm_command(
+    out: Annotated[Path, typer.Option("--out", help="Folder for report.md, the tables and figures.", metavar="DIR")],
+    starts: Annotated[int, typer.Option("--starts", help="Starts drawn uniformly (seeded).", metavar="N")] = 2000,
+    samples: Annotated[
+        int | None, typer.Option("--samples", help="Fading draws a point (default: the scenario's 1000).", metavar="N")
+    ] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the starts.", metavar="S")] = 0,
+    compat: Annotated[
+        str,
+        typer.Option(
+            "--compat", help="none, or snarm-code: the published code's LOS defects (docs/snarm.md).", metavar="MODE"
+        ),
+    ] = "none",  # fmt: skip
+    quiet: QuietOption = False,
+) -> None:
+    """Rebuild the SNARM city and plan its task: shortest, binary-map and optimal paths against the learned returns."""
+    from rich.console import Console
+
+    from .._atomic import check_output_dir
+    from ..errors import InvalidInputError
+    from ..experiments.snarm import report_markdown, run_snarm, write_outputs
+    from ..radio import Scenario
+
+    out = check_output_dir(out, "--out")
+    if starts < 1:
+        raise InvalidInputError(f"--starts must be at least 1, got {starts}.")
+    if compat not in ("none", "snarm-code"):
+        raise InvalidInputError(f"--compat is none or snarm-code, got {compat!r}.")
+    s = Scenario.packaged("snarm").replace(buildings={"compat": compat})
+    if samples is not None:
+        s = s.replace(propagation={"fading_samples": samples})
+    console = Console()
+    with console.status("", spinner="dots") if not quiet and console.is_terminal else _nothing() as status:
+        study = run_snarm(
+            s, starts=starts, seed=seed, progress=(lambda msg: status.update(msg)) if status is not None else None
+        )
+        write_outputs(study, out)
+    console.print(report_markdown(study), markup=False)
+    console.print(
+        f"-> {out / 'report.md'}, methods.csv, returns.csv, outage_map.npz, city.png, outage_map.png, returns.png"
+    )
+
+
+class _nothing:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
