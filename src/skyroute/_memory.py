@@ -29,6 +29,24 @@ def check_file_size(path, limit_bytes: int, what: str, error: type[Exception] = 
         raise error(f"{path}: {size / 2**20:.1f} MiB is too large for {what} (at most {limit_bytes / 2**20:.0f} MiB).")
 
 
+def read_csv_rows(path, limit_bytes: int, what: str, error: type[Exception]) -> list[dict[str, str]]:
+    """The rows of a CSV file with a header (`what`: "a sites CSV"), within `limit_bytes`; `error` for a bad file."""
+    import csv
+    from pathlib import Path
+
+    p = Path(path)
+    if not p.is_file():
+        raise error(f"{p}: no such file for {what}.")
+    check_file_size(p, limit_bytes, what, error)
+    try:
+        with open(p, encoding="utf-8", newline="") as f:
+            return list(csv.DictReader(f))
+    except UnicodeDecodeError:
+        raise error(f"{p}: not a text file in UTF-8, so not {what}.") from None
+    except (OSError, csv.Error) as err:
+        raise error(f"{p}: not readable as {what} ({err}).") from None
+
+
 def check_allocation(shape: tuple[int, ...], bytes_per_cell: float, what: str) -> None:
     """Raise :class:`InvalidMapError` if `shape` cells of `bytes_per_cell` do not fit.
 

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit, prange
 
 from .._atomic import write_text
-from .._memory import check_file_size
+from .._memory import read_csv_rows
 from ..config import MAX_SITES_BYTES
 from ..errors import ScenarioError
 
@@ -127,16 +127,7 @@ def p1410_city(
 def read_buildings(path: str | os.PathLike) -> Buildings:
     """Read a buildings CSV (``x0_m, y0_m, x1_m, y1_m, height_m``, metres of the map frame)."""
     p = Path(path)
-    if not p.is_file():
-        raise ScenarioError(f"{p}: no such buildings file.")
-    check_file_size(p, MAX_SITES_BYTES, "a buildings file", ScenarioError)
-    try:
-        with open(p, encoding="utf-8", newline="") as f:
-            rows = list(csv.DictReader(f))
-    except UnicodeDecodeError:
-        raise ScenarioError(f"{p}: not a text file in UTF-8, so not a buildings CSV.") from None
-    except (OSError, csv.Error) as err:
-        raise ScenarioError(f"{p}: not a readable buildings CSV ({err}).") from None
+    rows = read_csv_rows(p, MAX_SITES_BYTES, "a buildings CSV", ScenarioError)
     if not rows or any(c not in rows[0] for c in COLUMNS):
         raise ScenarioError(f"{p}: a buildings CSV needs the columns {', '.join(COLUMNS)} and one row a building.")
     values = []

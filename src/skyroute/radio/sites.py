@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._memory import check_file_size
+from .._memory import read_csv_rows
 from ..config import MAX_SITES_BYTES
 from ..errors import InvalidInputError, ScenarioError
 from ..geo import GeoFrame
@@ -152,16 +152,7 @@ def read_sites(path: str | os.PathLike, frame: GeoFrame | None = None) -> Cells:
         names the row and the column.
     """
     p = Path(path)
-    if not p.is_file():
-        raise ScenarioError(f"{p}: no such sites file.")
-    check_file_size(p, MAX_SITES_BYTES, "a sites file", ScenarioError)
-    try:
-        with open(p, encoding="utf-8", newline="") as f:
-            rows = list(csv.DictReader(f))
-    except UnicodeDecodeError:
-        raise ScenarioError(f"{p}: not a text file in UTF-8, so not a sites CSV.") from None
-    except (OSError, csv.Error) as err:
-        raise ScenarioError(f"{p}: not a readable sites CSV ({err}).") from None
+    rows = read_csv_rows(p, MAX_SITES_BYTES, "a sites CSV", ScenarioError)
     if not rows:
         raise ScenarioError(f"{p}: the sites file lists no cells.")
     header = set(rows[0])
