@@ -24,6 +24,7 @@ from ._pareto import pareto_command
 from ._plan import plan_command
 from ._reproduce import reproduce_command
 from ._scenario import scenario_app
+from ._serve import serve_command
 from ._sites import sites_app
 from ._snarm import snarm_command
 from ._sweep import sweep_command
@@ -68,6 +69,7 @@ app.command("export", cls=Command)(export_command)
 app.command("sweep", cls=Command)(sweep_command)
 app.command("reproduce", cls=Command)(reproduce_command)
 app.command("snarm", cls=Command)(snarm_command)
+app.command("serve", cls=Command)(serve_command)
 app.add_typer(scenario_app, name="scenario")
 app.add_typer(sites_app, name="sites")
 

@@ -1,0 +1,74 @@
+"""``skyroute serve``: the map in a browser, planned by clicks, on this machine."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..errors import InvalidInputError
+from ._options import QuietOption, load_scenario
+
+WEB_HINT = 'skyroute serve needs the web extra; install it with pip install "skyroute[web]".'
+
+
+def load_source(what: str, tile_url: str | None = None):
+    """The :class:`~skyroute.web.MapSource` of a map file, a scenario file or a shipped scenario's name."""
+    from ..qmap import QualityMap
+    from ..web import MapSource
+
+    path = Path(what)
+    if path.suffix.lower() != ".toml" and path.exists():
+        return MapSource.of(QualityMap.load(path), path.name, tile_url=tile_url)
+    if path.suffix.lower() not in ("", ".toml"):
+        raise InvalidInputError(f"{what}: no such map file.")
+    from ..radio import compute
+
+    radio_map = compute(load_scenario(what))
+    return MapSource.of(radio_map.quality_map(), path.stem or what, radio_map, tile_url)
+
+
+def warm_up(source) -> None:
+    """One plan of each kind, so that the first request finds the kernels compiled."""
+    from .. import plan
+
+    qm = source.qm
+    n, m = qm.shape
+    for model in ("additive", "paper"):
+        for algorithm in ("astar", "dijkstra"):
+            plan(qm, (0, 0), (n - 1, m - 1), alpha=1.3, model=model, algorithm=algorithm)
+
+
+def serve_command(
+    source: Annotated[
+        str,
+        typer.Argument(help="A map file, a scenario .toml, or a shipped scenario's name.", metavar="MAP_OR_SCENARIO"),
+    ] = "paper",
+    host: Annotated[
+        str, typer.Option("--host", help="Address to listen on (default: this machine only).", metavar="HOST")
+    ] = "127.0.0.1",
+    port: Annotated[int, typer.Option("--port", help="Port to listen on.", metavar="PORT")] = 8000,
+    tile_url: Annotated[
+        str | None,
+        typer.Option("--tile-url", help="A tile server's URL template, for a map with a geo frame.", metavar="URL"),
+    ] = None,
+    quiet: QuietOption = False,
+) -> None:
+    """Serve the map's page and its JSON API: click two points, see the flight, its metrics and front."""
+    try:
+        import uvicorn
+
+        from ..web import create_app
+    except ImportError:
+        raise InvalidInputError(WEB_HINT) from None
+    if not 0 < port < 65536:
+        raise InvalidInputError(f"--port must be between 1 and 65535, got {port}.")
+    src = load_source(source, tile_url)
+    if tile_url is not None and src.qm.frame is None:
+        raise InvalidInputError("--tile-url draws a map in its place on the Earth, and this map has no geo frame.")
+    warm_up(src)
+    app = create_app(src)
+    if not quiet:
+        typer.echo(f"skyroute serve: {src.name} at http://{host}:{port}/ (Ctrl-C stops it)")
+    uvicorn.run(app, host=host, port=port, log_level="warning")
