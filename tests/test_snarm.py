@@ -211,3 +211,82 @@ def test_the_snarm_study_is_the_exact_optimum_and_its_report_is_the_run(capsys, 
         assert (out / name).stat().st_size > 0
     code, _, err = run(capsys, "snarm", "--out", tmp_path / "x", "--compat", "sloppy")
     assert code == 1 and "--compat is none or snarm-code" in err and err.count("\n") == 1
+
+
+def _inside(poly, x, y):
+    inside = np.zeros(x.shape, dtype=bool)
+    n = len(poly)
+    for k in range(n):
+        (xi, yi), (xj, yj) = poly[k], poly[k - 1]
+        cross = (yi > y) != (yj > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xs = xi + (y - yi) * (xj - xi) / (yj - yi)
+        inside ^= cross & (x < xs)
+    return inside
+
+
+def _segment_distance(p0, p1, q0, q1):
+    """Least distance between two 2-D segments (by dense sampling of one against the exact point distance)."""
+    t = np.linspace(0, 1, 2001)[:, None]
+    pts = p0 + t * (p1 - p0)
+    d = q1 - q0
+    s = np.clip(((pts - q0) @ d) / max(d @ d, 1e-300), 0, 1)[:, None]
+    return float(np.min(np.linalg.norm(pts - (q0 + s * d), axis=1)))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**31))
+def test_footprint_prisms_equal_one_cm_sampling_and_a_rectangle_equals_its_box(seed):
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(3, 9))
+    angles = np.sort(rng.uniform(0, 2 * np.pi, k))
+    radii = rng.uniform(5, 30, k)  # star-shaped about (50, 50), often concave
+    poly = np.column_stack([50 + radii * np.cos(angles), 50 + radii * np.sin(angles)])
+    h = float(rng.uniform(5, 60))
+    city = Buildings(np.zeros((0, 5)), poly, np.array([0, k]), np.array([h]))
+    a = np.column_stack([rng.uniform(0, 100, (15, 2)), rng.uniform(0, 70, 15)])
+    b = np.column_stack([rng.uniform(0, 100, (15, 2)), rng.uniform(0, 70, 15)])
+    exact = ~city.line_of_sight(a, b)
+    for n in range(len(a)):
+        if min(_segment_distance(a[n, :2], b[n, :2], poly[e], poly[e - 1]) for e in range(k)) < 1e-3:
+            continue
+        length = float(np.linalg.norm(b[n] - a[n]))
+        t = np.linspace(0, 1, max(2, int(length / 0.01) + 1))[:, None]
+        pts = a[n] + t * (b[n] - a[n])
+        brute = bool((_inside(poly, pts[:, 0], pts[:, 1]) & (pts[:, 2] < h)).any())
+        assert exact[n] == brute, (a[n], b[n])
+    x0, y0, x1, y1 = 20.0, 30.0, 45.0, 70.0
+    rect = Buildings(np.zeros((0, 5)), [[x0, y0], [x1, y0], [x1, y1], [x0, y1]], np.array([0, 4]), np.array([h]))
+    box = Buildings(np.array([[x0, y0, x1, y1, h]]))
+    assert np.array_equal(rect.line_of_sight(a, b), box.line_of_sight(a, b))
+
+
+def test_geojson_footprints_in_a_scenario(tmp_path):
+    import json
+
+    from skyroute.geo import GeoFrame
+
+    frame = GeoFrame.at(48.137, 11.575)
+    square = [(-40.0, -40.0), (40.0, -40.0), (40.0, 40.0), (-40.0, 40.0)]
+    lat, lon = frame.to_latlon(np.array([p[0] for p in square]), np.array([p[1] for p in square]))
+    ring = [[float(b), float(a)] for a, b in zip(lat, lon, strict=True)]
+    geometry = {"type": "Polygon", "coordinates": [ring + ring[:1]]}
+    doc = {"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {"height_m": 300},
+                                                      "geometry": geometry}]}  # fmt: skip
+    (tmp_path / "city.geojson").write_text(json.dumps(doc))
+    city = read_buildings(tmp_path / "city.geojson", frame)
+    assert len(city) == 1 and city.coverage == pytest.approx(6400.0, rel=1e-6)
+    s = Scenario.paper().replace(
+        area={"cells": (8, 8), "resolution_m": 25.0, "origin_m": (-100.0, -100.0), "anchor": (48.137, 11.575)},
+        ue={"height_m": 60.0}, propagation={"los": "buildings"},
+        buildings={"source": "file", "file": str(tmp_path / "city.geojson")},
+    )  # fmt: skip
+    _, los = prepare(s).powers([(0, 0), (7, 7)])
+    site = skyroute.radio.sites.network_cells(s).site_of_cell()
+    assert not los[:, site == 0].any()  # the central site stands inside the 300 m block
+    doc["features"][0]["properties"] = {}
+    (tmp_path / "bad.geojson").write_text(json.dumps(doc))
+    with pytest.raises(ScenarioError, match="feature 0 is not a Polygon or MultiPolygon with a height_m"):
+        read_buildings(tmp_path / "bad.geojson", frame)
+    with pytest.raises(ScenarioError, match="needs a geo frame"):
+        read_buildings(tmp_path / "city.geojson")

@@ -79,8 +79,8 @@ def _pattern(patterns, k):
 
 @njit(cache=True, inline="always")
 def cell_powers(
-    i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, buildings, params, p_mw,
-    los_out,
+    i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
+    poly_h, params, p_mw, los_out,
 ):  # fmt: skip
     """The mean received power of every cell at map point (i, j), mW, into `p_mw`, and each cell's LOS into `los_out`.
 
@@ -95,7 +95,8 @@ def cell_powers(
     itself is brought into the central cluster. LOS is drawn once a site
     (``probabilistic``), or tested against the `buildings` boxes once a site
     and antenna height (``buildings``; the ray's heights times
-    ``params.ray_z_scale``). Received power of cell c:
+    ``params.ray_z_scale``; `boxes` and the footprints of
+    :class:`.buildings.Buildings`). Received power of cell c:
     ``P = P_tx + G_BS + G_UE - PL (- SF)``.
     """
     h_ue = params.ue_height_m
@@ -130,8 +131,9 @@ def cell_powers(
                 if params.los_mode == LOS_BUILDINGS:
                     zs = params.ray_z_scale
                     los = not segment_blocked(
-                        buildings, site_xy[s, 0], site_xy[s, 1], h_bs * zs, x_m[i], y_m[j], h_ue * zs
-                    )
+                        boxes, poly_xy, poly_start, poly_h, site_xy[s, 0], site_xy[s, 1], h_bs * zs, x_m[i], y_m[j],
+                        h_ue * zs,
+                    )  # fmt: skip
                 dz = h_ue - h_bs
                 d3d = math.sqrt(d2 + dz * dz)
                 loss = pathloss.pathloss_db(params.scenario, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
@@ -166,8 +168,8 @@ def cell_powers(
 
 @njit(cache=True, parallel=True)
 def sinr_rows(
-    x_m, y_m, rows, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, buildings, params, sinr_db,
-    serving, rx_dbm,
+    x_m, y_m, rows, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
+    poly_h, params, sinr_db, serving, rx_dbm,
 ):  # fmt: skip
     """Fill rows ``rows[0]:rows[1]`` (along i) of the map into the outputs, whose row 0 is map row ``rows[2]``.
 
@@ -180,8 +182,8 @@ def sinr_rows(
         los = np.empty(n_cells, dtype=np.bool_)
         for j in range(y_m.size):
             cell_powers(
-                i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, buildings,
-                params, p_mw, los,
+                i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy,
+                poly_start, poly_h, params, p_mw, los,
             )  # fmt: skip
             total = 0.0
             best = -1.0
@@ -198,8 +200,9 @@ def sinr_rows(
 
 @njit(cache=True)
 def powers_at(
-    points, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, buildings, params
-):
+    points, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
+    poly_h, params,
+):  # fmt: skip
     """Mean received powers (mW) and LOS of every cell at the map points ``points[k] = (i, j)``: (K, C) each."""
     n_cells = cell_f.shape[0]
     p_mw = np.empty((points.shape[0], n_cells))
@@ -207,6 +210,6 @@ def powers_at(
     for k in range(points.shape[0]):
         cell_powers(
             points[k, 0], points[k, 1], x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit,
-            buildings, params, p_mw[k], los[k],
+            boxes, poly_xy, poly_start, poly_h, params, p_mw[k], los[k],
         )  # fmt: skip
     return p_mw, los

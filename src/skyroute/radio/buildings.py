@@ -23,14 +23,14 @@ import csv
 import io
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from numba import njit, prange
 
 from .._atomic import write_text
-from .._memory import read_csv_rows
+from .._memory import check_file_size, read_csv_rows
 from ..config import MAX_SITES_BYTES
 from ..errors import ScenarioError
 
@@ -42,9 +42,17 @@ COLUMNS = ("x0_m", "y0_m", "x1_m", "y1_m", "height_m")
 
 @dataclass(frozen=True, eq=False)
 class Buildings:
-    """Axis-aligned boxes standing on the ground, ``boxes[b] = (x0, y0, x1, y1, height_m)``."""
+    """Buildings standing on the ground: axis-aligned boxes, and prisms over polygon footprints.
+
+    ``boxes[b] = (x0, y0, x1, y1, height_m)``. Footprint k is the simple
+    polygon ``poly_xy[poly_start[k]:poly_start[k + 1]]`` (its outer ring,
+    vertices in order, not closed), of height ``poly_h[k]``.
+    """
 
     boxes: np.ndarray
+    poly_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    poly_start: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=np.int64))
+    poly_h: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self):
         b = np.asarray(self.boxes, dtype=np.float64).reshape(-1, 5)
@@ -52,16 +60,31 @@ class Buildings:
             raise ScenarioError("building coordinates and heights must be finite numbers.")
         if ((b[:, 2] <= b[:, 0]) | (b[:, 3] <= b[:, 1])).any():
             raise ScenarioError("a building needs x1 > x0 and y1 > y0.")
-        if (b[:, 4] < 0).any():
+        xy = np.ascontiguousarray(np.asarray(self.poly_xy, dtype=np.float64).reshape(-1, 2))
+        start = np.ascontiguousarray(np.asarray(self.poly_start, dtype=np.int64).ravel())
+        h = np.ascontiguousarray(np.asarray(self.poly_h, dtype=np.float64).ravel())
+        if start.size != h.size + 1 or start[0] != 0 or start[-1] != xy.shape[0] or (np.diff(start) < 3).any():
+            raise ScenarioError("a building footprint needs at least 3 vertices.")
+        if not (np.isfinite(xy).all() and np.isfinite(h).all()):
+            raise ScenarioError("building coordinates and heights must be finite numbers.")
+        if (b[:, 4] < 0).any() or (h < 0).any():
             raise ScenarioError("building heights must be >= 0 m.")
         object.__setattr__(self, "boxes", np.ascontiguousarray(b))
+        object.__setattr__(self, "poly_xy", xy)
+        object.__setattr__(self, "poly_start", start)
+        object.__setattr__(self, "poly_h", h)
 
     def __len__(self) -> int:
-        return int(self.boxes.shape[0])
+        return int(self.boxes.shape[0] + self.poly_h.size)
+
+    @property
+    def tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """What the kernels read: boxes, footprint vertices, their starts, heights."""
+        return self.boxes, self.poly_xy, self.poly_start, self.poly_h
 
     def line_of_sight(self, a_m, b_m) -> np.ndarray:
-        """For each pair of points (rows of `a_m`, `b_m`, ``(K, 3)`` metres), whether the segment clears every box."""
-        return line_of_sight(self.boxes, a_m, b_m)
+        """Per pair of points (rows of `a_m`, `b_m`, ``(K, 3)`` metres): whether the segment clears all buildings."""
+        return line_of_sight(self, a_m, b_m)
 
     def save(self, path: str | os.PathLike) -> None:
         buf = io.StringIO()
@@ -75,7 +98,11 @@ class Buildings:
     def coverage(self) -> float:
         """The built-on area, m^2."""
         b = self.boxes
-        return float(((b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])).sum())
+        area = float(((b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])).sum())
+        for k in range(self.poly_h.size):
+            x, y = self.poly_xy[self.poly_start[k] : self.poly_start[k + 1]].T
+            area += 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+        return area
 
 
 def p1410_city(
@@ -124,9 +151,18 @@ def p1410_city(
     return Buildings(np.array(boxes))
 
 
-def read_buildings(path: str | os.PathLike) -> Buildings:
-    """Read a buildings CSV (``x0_m, y0_m, x1_m, y1_m, height_m``, metres of the map frame)."""
+def read_buildings(path: str | os.PathLike, frame=None) -> Buildings:
+    """Read buildings: a CSV of boxes (``x0_m, y0_m, x1_m, y1_m, height_m``, metres of the map frame), or GeoJSON.
+
+    A GeoJSON file (``.geojson`` / ``.json``, RFC 7946: WGS84 lon/lat) holds
+    Polygon or MultiPolygon features, each with a ``height_m`` (or ``height``)
+    property in metres; their outer rings become footprints, in the map frame
+    through `frame` (:class:`~skyroute.geo.GeoFrame`, required). Holes are
+    not kept: a courtyard counts as built.
+    """
     p = Path(path)
+    if p.suffix.lower() in (".geojson", ".json"):
+        return _read_geojson(p, frame)
     rows = read_csv_rows(p, MAX_SITES_BYTES, "a buildings CSV", ScenarioError)
     if not rows or any(c not in rows[0] for c in COLUMNS):
         raise ScenarioError(f"{p}: a buildings CSV needs the columns {', '.join(COLUMNS)} and one row a building.")
@@ -138,6 +174,49 @@ def read_buildings(path: str | os.PathLike) -> Buildings:
             raise ScenarioError(f"{p}:{n}: a value is not a number.") from None
     try:
         return Buildings(np.array(values))
+    except ScenarioError as err:
+        raise ScenarioError(f"{p}: {err}") from None
+
+
+def _read_geojson(p: Path, frame) -> Buildings:
+    import json
+
+    if frame is None:
+        raise ScenarioError(
+            f"{p}: GeoJSON footprints are in lon/lat; the area needs a geo frame ([area] anchor or crs)."
+        )
+    if not p.is_file():
+        raise ScenarioError(f"{p}: no such buildings file.")
+    check_file_size(p, MAX_SITES_BYTES, "a buildings file", ScenarioError)
+    try:
+        doc = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        raise ScenarioError(f"{p}: not a readable GeoJSON file.") from None
+    features = doc.get("features") if isinstance(doc, dict) else None
+    if not isinstance(features, list) or not features:
+        raise ScenarioError(f"{p}: a buildings GeoJSON is a FeatureCollection of Polygon footprints.")
+    rings, heights = [], []
+    for n, feat in enumerate(features):
+        try:
+            geom, props = feat["geometry"], feat.get("properties") or {}
+            height = float(props["height_m"] if "height_m" in props else props["height"])
+            parts = [geom["coordinates"]] if geom["type"] == "Polygon" else list(geom["coordinates"])
+            if geom["type"] not in ("Polygon", "MultiPolygon"):
+                raise ValueError
+            for part in parts:
+                ring = np.asarray(part[0], dtype=np.float64)[:, :2]
+                if ring.shape[0] > 1 and np.array_equal(ring[0], ring[-1]):
+                    ring = ring[:-1]
+                x, y = frame.from_latlon(ring[:, 1], ring[:, 0])
+                rings.append(np.column_stack([x, y]))
+                heights.append(height)
+        except (KeyError, TypeError, ValueError, IndexError):
+            raise ScenarioError(
+                f"{p}: feature {n} is not a Polygon or MultiPolygon with a height_m (or height) in metres."
+            ) from None
+    start = np.concatenate(([0], np.cumsum([r.shape[0] for r in rings])))
+    try:
+        return Buildings(np.zeros((0, 5)), np.concatenate(rings), start, np.array(heights))
     except ScenarioError as err:
         raise ScenarioError(f"{p}: {err}") from None
 
@@ -156,13 +235,63 @@ def _clip(lo, hi, p, d, t0, t1):
     return max(t0, a), min(t1, b)
 
 
+@njit(cache=True, inline="always")
+def _inside(xy, a, b, px, py):
+    """Whether (px, py) lies inside the polygon ``xy[a:b]`` (even-odd rule)."""
+    inside = False
+    j = b - 1
+    for i in range(a, b):
+        xi, yi, xj, yj = xy[i, 0], xy[i, 1], xy[j, 0], xy[j, 1]
+        if (yi > py) != (yj > py) and px < xi + (py - yi) * (xj - xi) / (yj - yi):
+            inside = not inside
+        j = i
+    return inside
+
+
+@njit(cache=True, inline="always")
+def _crosses(x0, y0, x1, y1, ex0, ey0, ex1, ey1):
+    """Whether the segments (x0, y0)-(x1, y1) and (ex0, ey0)-(ex1, ey1) cross at one point inside both."""
+    d1 = (ex1 - ex0) * (y0 - ey0) - (ey1 - ey0) * (x0 - ex0)
+    d2 = (ex1 - ex0) * (y1 - ey0) - (ey1 - ey0) * (x1 - ex0)
+    d3 = (x1 - x0) * (ey0 - y0) - (y1 - y0) * (ex0 - x0)
+    d4 = (x1 - x0) * (ey1 - y0) - (y1 - y0) * (ex1 - x0)
+    return d1 * d2 < 0.0 and d3 * d4 < 0.0
+
+
 @njit(cache=True)
-def segment_blocked(boxes, ax, ay, az, bx, by, bz):
-    """Whether the segment from (ax, ay, az) to (bx, by, bz) passes through the inside of a box.
+def _footprint_blocked(poly_xy, poly_start, poly_h, ax, ay, az, bx, by, bz):
+    """Whether the segment passes through a prism over a footprint.
+
+    The part of the segment below the roof (z < h) is one sub-segment, z being
+    linear; it enters the prism's inside when one of its ends lies inside the
+    footprint or it crosses an edge of it.
+    """
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    for k in range(poly_h.size):
+        t0, t1 = _clip(0.0, poly_h[k], az, dz, 0.0, 1.0)
+        if t0 >= t1:
+            continue
+        x0, y0, x1, y1 = ax + t0 * dx, ay + t0 * dy, ax + t1 * dx, ay + t1 * dy
+        a, b = poly_start[k], poly_start[k + 1]
+        if _inside(poly_xy, a, b, x0, y0) or _inside(poly_xy, a, b, x1, y1):
+            return True
+        j = b - 1
+        for i in range(a, b):
+            if _crosses(x0, y0, x1, y1, poly_xy[j, 0], poly_xy[j, 1], poly_xy[i, 0], poly_xy[i, 1]):
+                return True
+            j = i
+    return False
+
+
+@njit(cache=True)
+def segment_blocked(boxes, poly_xy, poly_start, poly_h, ax, ay, az, bx, by, bz):
+    """Whether the segment from (ax, ay, az) to (bx, by, bz) passes through the inside of a building.
 
     A segment that only grazes a face, an edge or a corner (the clipped
     interval of zero length) is not blocked.
     """
+    if poly_h.size and _footprint_blocked(poly_xy, poly_start, poly_h, ax, ay, az, bx, by, bz):
+        return True
     dx, dy, dz = bx - ax, by - ay, bz - az
     lo_x, hi_x = min(ax, bx), max(ax, bx)
     lo_y, hi_y = min(ay, by), max(ay, by)
@@ -182,17 +311,19 @@ def segment_blocked(boxes, ax, ay, az, bx, by, bz):
 
 
 @njit(cache=True, parallel=True)
-def _line_of_sight(boxes, a, b, out):
+def _line_of_sight(boxes, poly_xy, poly_start, poly_h, a, b, out):
     for k in prange(a.shape[0]):
-        out[k] = not segment_blocked(boxes, a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2])
+        out[k] = not segment_blocked(
+            boxes, poly_xy, poly_start, poly_h, a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2]
+        )
 
 
-def line_of_sight(boxes: np.ndarray, a_m, b_m) -> np.ndarray:
-    """For each row pair of `a_m`, `b_m` (``(K, 3)`` metres), whether the segment clears every box of `boxes`."""
+def line_of_sight(buildings: Buildings, a_m, b_m) -> np.ndarray:
+    """For each row pair of `a_m`, `b_m` (``(K, 3)`` metres), whether the segment clears every building."""
     a = np.ascontiguousarray(np.asarray(a_m, dtype=np.float64).reshape(-1, 3))
     b = np.ascontiguousarray(np.asarray(b_m, dtype=np.float64).reshape(-1, 3))
     if a.shape != b.shape:
         raise ScenarioError("line_of_sight needs as many end points as start points.")
     out = np.empty(a.shape[0], dtype=np.bool_)
-    _line_of_sight(np.ascontiguousarray(boxes, dtype=np.float64), a, b, out)
+    _line_of_sight(*buildings.tables, a, b, out)
     return out

@@ -174,7 +174,7 @@ class MapInputs:
     height_m: float
     x_m: np.ndarray
     y_m: np.ndarray
-    tables: tuple  # site_xy, site_first, cell_f, cell_pattern, patterns, shifts, shadow fields, building boxes
+    tables: tuple  # site_xy, site_first, cell_f, cell_pattern, patterns, shifts, shadow fields, the buildings' tables
     params: _kernel.MapParams
     serving_dtype: np.dtype
 
@@ -226,7 +226,7 @@ class MapInputs:
         return RadioMap(sinr, serving, rx, self.x_m, self.y_m, float(self.height_m), self.scenario)
 
 
-def _buildings_for_kernel(scenario: Scenario) -> tuple[np.ndarray, float]:
+def _buildings_for_kernel(scenario: Scenario) -> tuple[tuple, float]:
     """The boxes the LOS test reads (none unless ``los = "buildings"``), and the factor on the ray's heights.
 
     ``compat = "snarm-code"`` reproduces two defects of the published SNARM
@@ -235,15 +235,17 @@ def _buildings_for_kernel(scenario: Scenario) -> tuple[np.ndarray, float]:
     factor 0.001), and it looks its 1/101 km raster of buildings up at
     1/100 km, which moves every building out from the origin by 1 %.
     """
+    from .buildings import Buildings
+
     if scenario.propagation.los != "buildings":
-        return np.zeros((0, 5)), 1.0
+        return Buildings(np.zeros((0, 5))).tables, 1.0
     city = scenario.city()
     assert city is not None
-    boxes = city.boxes.copy()
     if scenario.buildings.compat == "snarm-code":
+        boxes = city.boxes.copy()
         boxes[:, :4] *= 1.01
-        return boxes, 0.001
-    return boxes, 1.0
+        return Buildings(boxes, city.poly_xy * 1.01, city.poly_start, city.poly_h).tables, 0.001
+    return city.tables, 1.0
 
 
 def prepare(scenario: Scenario, *, height_m: float | None = None) -> MapInputs:
@@ -293,7 +295,7 @@ def prepare(scenario: Scenario, *, height_m: float | None = None) -> MapInputs:
         ray_z_scale=z_scale,
     )
     cell_f, cell_pattern, patterns = cells.kernel_tables(ant)
-    tables = (cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns, shifts, sf, boxes)
+    tables = (cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns, shifts, sf, *boxes)
     dtype = np.dtype(np.int16 if cells.n_cells < 2**15 else np.int32)
     return MapInputs(scenario, float(height_m), x, y, tables, params, dtype)
 

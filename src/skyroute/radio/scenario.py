@@ -433,7 +433,7 @@ class Scenario(_Section):
             return None
         if b.source == "file":
             assert b.file is not None
-            return read_buildings(b.file)
+            return read_buildings(b.file, self.area.frame)
         return p1410_city(
             side_m=b.side_m, alpha=b.alpha, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m,
             max_height_m=b.max_height_m, clusters=b.clusters, road_m=b.road_m, seed=b.seed,

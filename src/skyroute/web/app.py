@@ -176,6 +176,7 @@ class MapInfo(_Model):
     bounds_m: tuple[float, float, float, float]  # x0, y0, x1, y1
     bounds_latlon: tuple[float, float, float, float] | None  # south, west, north, east
     threshold_db: float | None
+    sinr_range_db: tuple[float, float] | None  # the image's colour scale, viridis from the first to the second
     outage_share: float
     sites: list[dict]
     tile_url: str | None
@@ -217,13 +218,22 @@ def _budget() -> SearchBudget:
     return SearchBudget.with_timeout(REQUEST_TIMEOUT_S, max_memory_bytes=REQUEST_MEMORY_BYTES)
 
 
+def _sinr_range(qm: QualityMap) -> tuple[float, float] | None:
+    """The SINR range of the image's colour scale: the 1st to the 99th percentile, dB."""
+    if qm.sinr_db is None:
+        return None
+    lo, hi = np.percentile(qm.sinr_db, [1, 99])
+    return float(lo), float(hi)
+
+
 def map_image(qm: QualityMap) -> bytes:
     """The map as a PNG: SINR in viridis (or served cells light), outage cells red, north up."""
     from matplotlib import colormaps
     from matplotlib.image import imsave
 
-    if qm.sinr_db is not None:
-        lo, hi = np.percentile(qm.sinr_db, [1, 99])
+    scale = _sinr_range(qm)
+    if qm.sinr_db is not None and scale is not None:
+        lo, hi = scale
         rgba = colormaps["viridis"](np.clip((qm.sinr_db - lo) / max(hi - lo, 1e-9), 0, 1))
     else:
         rgba = np.ones(qm.shape + (4,))
@@ -285,6 +295,7 @@ def create_app(source: MapSource, *, max_body_bytes: int = MAX_BODY_BYTES) -> Fa
             bounds_m=(x0, y0, x1, y1),
             bounds_latlon=bounds_latlon,
             threshold_db=qm.threshold_db,
+            sinr_range_db=_sinr_range(qm),
             outage_share=float(qm.outage.mean()),
             sites=sites,
             tile_url=source.tile_url,

@@ -149,6 +149,11 @@ async function main() {
   const info = await (await fetch("/api/map")).json();
   state.info = info;
   $("map-name").textContent = info.name;
+  const share = `${(100 * info.outage_share).toFixed(1)} % in outage`;
+  $("legend").textContent = info.sinr_range_db
+    ? `SINR ${info.sinr_range_db[0].toFixed(0)} to ${info.sinr_range_db[1].toFixed(0)} dB (dark to light); outage`
+      + ` cells (below ${info.threshold_db} dB) tinted red, ${share}.`
+    : `Outage cells in red, ${share}.`;
   const [x0, y0, x1, y1] = info.bounds_m;
   geo = Boolean(info.tile_url && info.bounds_latlon);
   $("src").placeholder = $("dst").placeholder = geo ? "lat lon" : "x y (m)";
