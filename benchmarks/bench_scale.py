@@ -22,12 +22,13 @@ import argparse
 import math
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
+from bench_many import timed
 
 import skyroute
+from skyroute.cli._options import duration_text
 from skyroute.experiments import cluster
 from skyroute.experiments.sweep import Pair, RunLog, jobs_of, run_job, settings_of
 from skyroute.radio import Scenario, prepare
@@ -53,12 +54,6 @@ def sites_file(folder: Path) -> tuple[Path, int]:
     path = folder / "cells.csv"
     path.write_text("\n".join(rows) + "\n")
     return path, n_sites
-
-
-def timed(fn):
-    t0 = time.perf_counter()
-    out = fn()
-    return time.perf_counter() - t0, out
 
 
 def main() -> int:
@@ -139,22 +134,27 @@ def main() -> int:
     est = Table(title=f"The study: {n} x {n}, {n_sites} sites, {HEIGHTS} heights, {PAIRS:,} pairs ({DEPOTS} depots)")
     for col in ("part", "1 process", "2 workers", "100 workers (estimate)"):
         est.add_column(col, justify="left" if col == "part" else "right")
-    est.add_row("radio maps", _t(radio_total), _t(two_radio), _t(radio_total / 100 * 1.1))
-    est.add_row("searches (plan_many per depot)", _t(search_total), _t(two_search), _t(search_total / 100 * 1.1))
-    est.add_row("I/O (client only)", _t(io_total), _t(io_total), _t(io_total))
-    est.add_row("all", _t(one), _t(two_radio + two_search + io_total), _t((radio_total + search_total) / 90 + io_total))
+    est.add_row(
+        "radio maps", duration_text(radio_total), duration_text(two_radio), duration_text(radio_total / 100 * 1.1)
+    )
+    est.add_row(
+        "searches (plan_many per depot)",
+        duration_text(search_total),
+        duration_text(two_search),
+        duration_text(search_total / 100 * 1.1),
+    )
+    est.add_row("I/O (client only)", duration_text(io_total), duration_text(io_total), duration_text(io_total))
+    est.add_row(
+        "all",
+        duration_text(one),
+        duration_text(two_radio + two_search + io_total),
+        duration_text((radio_total + search_total) / 90 + io_total),
+    )
     console.print(est)
-    print(f"A* per pair instead of plan_many per depot: {_t(HEIGHTS * PAIRS * astar_s)} of search in one process")
+    astar_total = duration_text(HEIGHTS * PAIRS * astar_s)
+    print(f"A* per pair instead of plan_many per depot: {astar_total} of search in one process")
     print(f"runs.jsonl and metrics.csv of the study: {HEIGHTS * PAIRS * io_run_b / 2**30:.1f} GiB")
     return 0
-
-
-def _t(seconds: float) -> str:
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 7200:
-        return f"{seconds / 60:.0f} min"
-    return f"{seconds / 3600:.1f} h"
 
 
 if __name__ == "__main__":

@@ -319,3 +319,12 @@ def report_flight(console, flight, path) -> None:
         f"({flight.saved_m:.1f} m saved), {flight.outage_m:.1f} m in outage, at {_heights(flight)}",
         soft_wrap=True,
     )
+
+
+def duration_text(seconds: float) -> str:
+    """A duration as people read it: seconds below 2 min, minutes below 2 h, then hours."""
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"

@@ -17,6 +17,7 @@ from ._options import (
     SpeedOption,
     TimeoutOption,
     WorkersOption,
+    duration_text,
 )
 
 
@@ -129,13 +130,13 @@ def sweep_command(
     paper_note = ", the paper's model at handover cost 0 only" if "paper" in mods and max(cost_list) > 0 else ""
     console.print(
         f"{cost.runs:,} runs ({len(pairs)} pairs{extra_axes} x {len(mods)} models x {len(algos)} algorithms x "
-        f"{len(alpha_list)} alphas{paper_note}), estimated {_duration(cost.seconds)} and "
+        f"{len(alpha_list)} alphas{paper_note}), estimated {duration_text(cost.seconds)} and "
         f"{cost.memory_bytes / 2**20:,.0f} MiB"
     )
     too_big = cost.runs > SWEEP_MAX_RUNS or cost.seconds > SWEEP_MAX_SECONDS or cost.memory_bytes > memory_limit
     if too_big and not yes:
         raise InvalidInputError(
-            f"the sweep is larger than the limits ({SWEEP_MAX_RUNS:,} runs, {_duration(SWEEP_MAX_SECONDS)}, "
+            f"the sweep is larger than the limits ({SWEEP_MAX_RUNS:,} runs, {duration_text(SWEEP_MAX_SECONDS)}, "
             f"{memory_limit / 2**30:.1f} GiB of memory); narrow --alphas, --pairs, --models or --algorithms, "
             "or pass --yes."
         )
@@ -242,11 +243,3 @@ def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffi
             note = f"{len(shown)} of {len(alpha_list)} alphas shown ({', '.join(plot.alpha_label(a) for a in shown)})"
         figure = plot.plot_pair_panels(grid, panels, title=pair.name + suffix.replace("_", " "), note=note)
         plot.save_figure(figure, out / f"paths_{pair.name}{suffix}.png")
-
-
-def _duration(seconds: float) -> str:
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 7200:
-        return f"{seconds / 60:.0f} min"
-    return f"{seconds / 3600:.1f} h"
