@@ -208,3 +208,54 @@ def test_the_page_plans_with_two_clicks_and_the_slider_and_downloads_a_plan(serv
         page.screenshot(path=str(ARTEFACTS / "serve.png"))
         browser.close()
     assert (ARTEFACTS / "serve.png").stat().st_size > 10_000
+
+
+@pytest.fixture(scope="module")
+def geo_server(paper):
+    uvicorn = pytest.importorskip("uvicorn")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    # Tiles from a port where nothing listens: the page must work without them, and nothing leaves the machine.
+    source = MapSource(paper.qm, "paper on the Earth", paper.sites_m, "http://127.0.0.1:9/{z}/{x}/{y}.png")
+    srv = uvicorn.Server(uvicorn.Config(create_app(source), host="127.0.0.1", port=port, log_level="warning"))
+    thread = threading.Thread(target=srv.run, daemon=True)
+    thread.start()
+    for _ in range(200):
+        if srv.started:
+            break
+        time.sleep(0.05)
+    yield f"http://127.0.0.1:{port}"
+    srv.should_exit = True
+    thread.join(timeout=10)
+
+
+@pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_with_a_tile_url_the_page_plans_in_latitude_and_longitude(geo_server, client, paper):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(
+            executable_path=_chromium(), headless=True,
+            args=["--disable-background-networking", "--no-first-run", "--disable-gpu"]
+            + (["--no-sandbox"] if os.geteuid() == 0 else []),
+        )  # fmt: skip
+        page = browser.new_page(viewport={"width": 1200, "height": 800})
+        page.goto(geo_server + "/")
+        page.wait_for_function("window.skyroute && window.skyroute.ready === true")
+        lat, lon = paper.qm.frame.to_latlon(np.array([805.0, 1395.0]), np.array([-1015.0, -495.0]))
+        for a, b in zip(lat, lon, strict=True):
+            pt = page.evaluate(
+                "([a, b]) => { const p = window.skyroute.map.latLngToContainerPoint(L.latLng(a, b));"
+                " const r = document.getElementById('map').getBoundingClientRect();"
+                " return [p.x + r.left, p.y + r.top]; }",
+                [float(a), float(b)],
+            )
+            page.mouse.click(pt[0], pt[1])
+        page.wait_for_function("window.skyroute.planCount >= 1 && window.skyroute.pending === 0")
+        sent = page.evaluate("window.skyroute.lastRequest")
+        assert set(sent["source"]) == {"lat", "lon"}
+        shown = page.evaluate("window.skyroute.lastPlan")
+        assert shown["cells"] == client.post("/api/plan", json=sent).json()["cells"]
+        assert shown["cells"][0] == list(paper.qm.cell_of(805.0, -1015.0))
+        assert page.locator("path.leaflet-interactive").count() >= 1
+        browser.close()
