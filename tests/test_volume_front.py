@@ -189,3 +189,10 @@ def test_a_handover_cost_on_a_map_with_serving_cells_equals_the_one_layer_volume
         skyroute.plan(qm, (0, 0), (19, 19), handover_cost=3.0, model="paper")
     with pytest.raises(InvalidInputError, match="needs the serving cells"):
         skyroute.plan(QualityMap.from_outage(outage), (0, 0), (19, 19), handover_cost=3.0)
+
+
+def test_equal_lengths_that_differ_in_the_last_bit_keep_only_the_point_with_less_outage():
+    from skyroute.search.volume import _nondominated
+
+    found = [(59.4360648540116, 48.83, 0), (59.436064854011605, 10.0, 1), (70.0, 0.0, 2), (70.0 + 1e-12, 0.0, 3)]
+    assert [e for _, _, e in _nondominated(found)] == [1, 2]

@@ -333,15 +333,17 @@ def _nondominated(found: list[tuple[float, float, int]]) -> list[tuple[float, fl
     The search's float sums may order two paths of equal length by their last
     bits; this drops the one that is then dominated, and repeats of a point.
     """
+    eps = BOUND_SLACK
     found = sorted(found)
     kept: list[tuple[float, float, int]] = []
     for length, outage, e in found:
+        # Another point no worse in both (within the slack) and better in one beyond it, or a repeat of a kept one.
         dominated = any(
-            lo <= length + BOUND_SLACK and oo <= outage + BOUND_SLACK
+            lo <= length + eps and oo <= outage + eps and (lo < length - eps or oo < outage - eps)
             for lo, oo, _ in found
-            if (lo, oo) < (length, outage)
         )
-        if not dominated:
+        repeat = any(abs(lo - length) <= eps and abs(oo - outage) <= eps for lo, oo, _ in kept)
+        if not (dominated or repeat):
             kept.append((length, outage, e))
     return kept
 
