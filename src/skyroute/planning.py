@@ -11,7 +11,7 @@ import numpy as np
 from .errors import InvalidInputError, NoPathError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory, check_speed
 from .qmap import QualityMap
-from .search import ALGORITHMS, MODELS, GridRun, SearchBudget, _check_choice, parse_alpha
+from .search import ALGORITHMS, MODELS, GridRun, SearchBudget, _check_choice, outage_endpoint, parse_alpha
 from .search.volume import VolumeRun, check_cost
 from .volume import QualityVolume
 
@@ -361,11 +361,9 @@ class _Route:
 
         if self.flat:
             destination = (*destination[:2], 0)
-        if math.isinf(self.alpha) and self.grid.outage[tuple(destination[: self.grid.outage.ndim])]:
-            raise NoPathError(
-                f"the destination {tuple(destination[: self.grid.outage.ndim])} is in outage, and alpha = inf "
-                "forbids entering outage cells."
-            )
+        cell = tuple(destination[: self.grid.outage.ndim])
+        if math.isinf(self.alpha) and self.grid.outage[cell]:
+            raise outage_endpoint("destination", cell)
         result = self.run.result(destination)
         common: dict = dict(speed_mps=speed_mps, alpha=self.alpha, cost=result.cost, expanded=result.expanded,
                             algorithm=algorithm, corner_cutting=self.corner_cutting)  # fmt: skip
@@ -388,7 +386,7 @@ def _check_endpoints(qm: QualityMap, alpha: float, cells) -> None:
     if math.isinf(alpha):
         for name, cell in cells:
             if qm.outage[cell]:
-                raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
+                raise outage_endpoint(name, cell)
 
 
 _SOFT_INF = (

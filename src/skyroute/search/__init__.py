@@ -1,8 +1,8 @@
 """Grid planners: the paper's modified Dijkstra and A*, the exact additive model, and the label searches.
 
-:func:`grid_path` validates its inputs, lays the map out for the compiled
-kernel in :mod:`._kernel` (through :class:`._grid.PaddedGrid`), runs it and
-returns a :class:`SearchResult`; :func:`pareto_paths` and
+:class:`GridRun` lays a map out for the compiled kernel in :mod:`._kernel`
+(through :class:`._grid.PaddedGrid`), runs it to one destination, to many or
+over every cell, and reads :class:`SearchResult` paths off it; :func:`pareto_paths` and
 :func:`run_bounded_path` do the same for the label searches of
 :mod:`._labels` and return :class:`LabelPaths`. The user-facing
 :func:`skyroute.plan` and :func:`skyroute.pareto` add the path metrics on
@@ -36,8 +36,8 @@ __all__ = [
     "LabelPaths",
     "LabelRun",
     "SearchResult",
-    "grid_path",
     "GridRun",
+    "outage_endpoint",
     "pareto_paths",
     "parse_alpha",
     "least_run_bound",
@@ -114,35 +114,8 @@ def _check_choice(value: str, allowed: tuple[str, ...], what: str) -> str:
     return value
 
 
-def grid_path(
-    qm: QualityMap,
-    source,
-    destination,
-    *,
-    alpha=1.0,
-    algorithm: str = "astar",
-    model: str = "additive",
-    corner_cutting: bool = True,
-) -> SearchResult:
-    """Plan one path on `qm`; see :func:`skyroute.plan` for the parameters.
-
-    Raises
-    ------
-    InvalidInputError
-        For a cell outside the map, a bad alpha, algorithm or model.
-    NoPathError
-        If the destination cannot be reached (only possible with alpha = inf).
-    """
-    alpha = parse_alpha(alpha)
-    _check_choice(algorithm, ALGORITHMS, "algorithm")
-    _check_choice(model, MODELS, "model")
-    src = qm.check_cell(source, "source")
-    dst = qm.check_cell(destination, "destination")
-    _check_endpoints(qm, alpha, (("source", src), ("destination", dst)))
-    run = GridRun.start(qm, src, alpha, model, corner_cutting)
-    run.search(algorithm, run.grid.node(dst))
-    return run.result(dst)
-
+# One entry: a search with no marked targets (see `_kernel.last_target`).
+_NO_TARGETS = np.zeros(1, dtype=np.uint8)
 
 #: The move sets of a grid: the 8 king's moves, or the 4 straight ones.
 NEIGHBOURS = (8, 4)
@@ -155,11 +128,11 @@ def check_neighbours(neighbours) -> int:
     return int(neighbours)
 
 
-def _check_endpoints(qm: QualityMap, alpha: float, cells) -> None:
-    if math.isinf(alpha):
-        for name, cell in cells:
-            if qm.outage[cell]:
-                raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
+def outage_endpoint(name: str, cell) -> NoPathError:
+    """The sentence for an endpoint in outage when alpha = inf makes outage impassable."""
+    return NoPathError(
+        f"the {name} {tuple(int(v) for v in cell)} is in outage, and alpha = inf forbids entering outage cells."
+    )
 
 
 @dataclass(eq=False)
@@ -205,7 +178,7 @@ class GridRun:
             # Octile distance: admissible and consistent for 8-connected moves with
             # costs >= length, and tighter than the Euclidean one.
             heuristic = _kernel.HEURISTIC_OCTILE
-        marks = np.zeros(1, dtype=np.uint8) if targets is None else targets
+        marks = _NO_TARGETS if targets is None else targets
         status, expanded, queue_bytes = _kernel.grid_search(
             self.grid.cls,
             self.grid.width,
@@ -219,7 +192,7 @@ class GridRun:
             self.g,
             self.parent,
             marks,
-            int(np.count_nonzero(marks)) if targets is not None else 0,
+            0 if targets is None else int(np.count_nonzero(targets)),
             self.neighbours,
         )
         if status == _kernel.SEQ_OVERFLOW:

@@ -117,13 +117,16 @@ def _expand(
 
 
 @njit(cache=True, inline="always")
-def _reached(u, dst, targets, state):
-    """Whether closing `u` ends the search: it is `dst`, or the last of the `targets` still open (in ``state[3]``)."""
-    if u == dst:
-        return True
-    if targets.size > 1 and targets[u]:
-        state[3] -= 1
-        return state[3] == 0
+def last_target(targets, u, left, k):
+    """Whether closing `u` closes the last of the marked `targets` still open (``left[k]`` counts them).
+
+    `targets` has one entry (no targets: the search runs to its `dst`, or over
+    every reachable node) or one mark per node. Callers test ``targets.size > 1``
+    once, before their loop: a search to one node then pays nothing.
+    """
+    if targets[u]:
+        left[k] -= 1
+        return left[k] == 0
     return False
 
 
@@ -140,6 +143,7 @@ def _run_heap(
     out_g = np.empty(8, dtype=np.float64)
     out_class = np.empty(8, dtype=np.int64)
     seq, expanded, size = state[0], state[1], state[2]
+    multi = targets.size > 1  # targets marked: stop when the last closes
     status = EXHAUSTED
     while size > 0:
         if size + 8 > hk.size:
@@ -156,7 +160,7 @@ def _run_heap(
             continue  # stale: the node was closed through a better entry
         cls[u] |= CLOSED
         expanded += 1
-        if _reached(u, dst, targets, state):
+        if u == dst or (multi and last_target(targets, u, state, 3)):
             status = FOUND
             break
         n = _expand(
@@ -221,6 +225,7 @@ def _run_fifo(
     out_g = np.empty(8, dtype=np.float64)
     out_class = np.empty(8, dtype=np.int64)
     seq, expanded, nh = state[0], state[1], state[2]
+    multi = targets.size > 1  # targets marked: stop when the last closes
     status = EXHAUSTED
     while nh > 0:
         if seq + 8 >= _SEQ_LIMIT:
@@ -246,7 +251,7 @@ def _run_fifo(
             continue
         cls[u] |= CLOSED
         expanded += 1
-        if _reached(u, dst, targets, state):
+        if u == dst or (multi and last_target(targets, u, state, 3)):
             status = FOUND
             break
         n = _expand(
@@ -323,10 +328,10 @@ def grid_search(
     parent : int8[:]
         On return, for each reached node the move k that entered it.
     targets : uint8[:]
-        One entry: search to `dst`. One per node: with ``dst = -1`` and
-        heuristic NONE, the search stops once the `n_targets` nodes marked
-        non-zero are all closed (one search for many destinations), or with
-        ``n_targets = 0`` once every reachable node is closed (a distance field).
+        One entry: search to `dst`, or with ``dst = -1`` until every reachable
+        node is closed (a distance field). One mark per node: with ``dst = -1``
+        and heuristic NONE, the search stops once the `n_targets` marked nodes
+        are all closed (one search for many destinations).
     n_moves : int
         8 (the king's moves) or 4 (the straight ones, `MOVES`' first four).
 

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from . import _queue as q
+from ._kernel import last_target
 
 OPEN = np.uint8(0)
 WALL = np.uint8(2)
@@ -84,7 +85,9 @@ def volume_search(
     hs = np.empty(4096, dtype=np.int64)
     g[src] = 0.0
     hk[0], hg[0], hs[0] = 0.0, 0.0, src
-    size, seq, expanded, remaining = 1, 1, 0, n_targets
+    size, seq, expanded = 1, 1, 0
+    left = np.array([n_targets], dtype=np.int64)
+    multi = targets.size > 1  # targets marked: stop when the last closes
     while size > 0:
         u = hs[0] & q.NODE_MASK
         size -= 1
@@ -94,12 +97,8 @@ def volume_search(
             continue
         cls[u] = CLOSED
         expanded += 1
-        if u == dst:
+        if u == dst or (multi and last_target(targets, u, left, 0)):
             return FOUND, expanded
-        if targets.size > 1 and targets[u]:
-            remaining -= 1
-            if remaining == 0:
-                return FOUND, expanded
         ku = u // sk
         iu = (u % sk) // si
         ju = u % si
@@ -215,7 +214,9 @@ def volume_dijkstra_fifo(
     fk[0], fs[0] = 0.0, src
     last[0] = 1
     hh[0] = 0
-    nh, seq, expanded, remaining = 1, 1, 0, n_targets
+    nh, seq, expanded = 1, 1, 0
+    left = np.array([n_targets], dtype=np.int64)
+    multi = targets.size > 1  # targets marked: stop when the last closes
     while nh > 0:
         c = hh[0]
         u = fs[base[c] + first[c]] & q.NODE_MASK
@@ -230,12 +231,8 @@ def volume_dijkstra_fifo(
         wu = cls[u] >> 4
         cls[u] = CLOSED
         expanded += 1
-        if u == dst:
+        if u == dst or (multi and last_target(targets, u, left, 0)):
             return FOUND, expanded
-        if targets.size > 1 and targets[u]:
-            remaining -= 1
-            if remaining == 0:
-                return FOUND, expanded
         ku = u // sk
         full = False
         gu = g[u]

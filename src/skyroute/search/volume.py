@@ -1,4 +1,4 @@
-"""Plans through a quality volume (3-D): `volume_path` (Dijkstra or A*) and `volume_front` (BOA*)."""
+"""Searches through a quality volume (3-D): `VolumeRun` (Dijkstra or A*) and `volume_front` (BOA*)."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from ..errors import InvalidInputError, NoPathError, SearchLimitError
 from ..volume import QualityVolume
 from . import (
     _MAX_LABELS,
+    _NO_TARGETS,
     ALGORITHMS,
     PAUSE_POPS,
     LabelPaths,
@@ -26,10 +27,11 @@ from . import (
     _volume,
     _volume_front,
     check_neighbours,
+    outage_endpoint,
     parse_alpha,
 )
 
-__all__ = ["VERTICAL_MODES", "volume_path", "volume_front", "check_cost"]
+__all__ = ["VERTICAL_MODES", "VolumeRun", "volume_front", "check_cost"]
 
 #: How a path may change layer: any of the 26 moves, or straight up and down only.
 VERTICAL_MODES = ("any", "column")
@@ -111,7 +113,7 @@ def _problem(
                 f"{lo:g} to {hi:g} m."
             )
         if walls_in_outage and qv.outage[cell]:
-            raise NoPathError(f"the {name} {cell} is in outage, and alpha = inf forbids entering outage cells.")
+            raise outage_endpoint(name, cell)
     shape = (nk + 2, n + 2, m + 2)
     outage = np.moveaxis(qv.outage, 2, 0)
     blocked = ~allowed[:, None, None] | (outage if walls_in_outage else np.zeros((1, 1, 1), dtype=bool))
@@ -127,45 +129,6 @@ def _problem(
         dsts=dsts,
         p_src=_node(src, shape),
     )
-
-
-def volume_path(
-    qv: QualityVolume,
-    source,
-    destination,
-    *,
-    alpha=1.0,
-    algorithm: str = "astar",
-    climb_cost: float = 0.0,
-    descent_cost: float = 0.0,
-    handover_cost: float = 0.0,
-    vertical: str = "any",
-    corner_cutting: bool = True,
-    min_altitude_m: float | None = None,
-    max_altitude_m: float | None = None,
-    weight: np.ndarray | None = None,
-) -> SearchResult:
-    """Plan the least-cost path between two cells ``(i, j, k)`` of `qv`; see :func:`skyroute.plan`.
-
-    `weight` (N x M x K, >= 1), when given, is each cell's cost per metre in
-    place of 1 and alpha by outage (a soft or a custom cost; alpha must then
-    be finite).
-
-    Raises
-    ------
-    InvalidInputError
-        A cell outside the volume, a bad alpha, cost or mode, a handover cost
-        without serving cells, or an endpoint outside the allowed altitudes.
-    NoPathError
-        No path joins the cells (with alpha = inf or altitude limits).
-    """
-    run = VolumeRun.start(
-        qv, source, [destination], alpha=alpha, climb_cost=climb_cost, descent_cost=descent_cost,
-        handover_cost=handover_cost, vertical=vertical, corner_cutting=corner_cutting, min_altitude_m=min_altitude_m,
-        max_altitude_m=max_altitude_m, weight=weight,
-    )  # fmt: skip
-    run.search(algorithm, run.pb.p_dst)
-    return run.result(run.pb.dst)
 
 
 @dataclass(eq=False)
@@ -219,8 +182,8 @@ class VolumeRun:
         """Run a kernel to `p_dst`, or with ``p_dst = -1`` to every node marked in `targets` (or all)."""
         _check_choice(algorithm, ALGORITHMS, "algorithm")
         pb, alpha = self.pb, self.alpha
-        marks = np.zeros(1, dtype=np.uint8) if targets is None else targets
-        n_targets = int(np.count_nonzero(marks)) if targets is not None else 0
+        n_targets = 0 if targets is None else int(np.count_nonzero(targets))
+        marks = _NO_TARGETS if targets is None else targets
         if algorithm == "dijkstra" and self.weight is None:
             # Binary costs take a few thousand values: FIFOs of increments replace the heap. With
             # alpha = inf the outage cells are walls, and every cell left is served.
@@ -228,7 +191,8 @@ class VolumeRun:
             work = 0
             _, expanded = _volume.volume_dijkstra_fifo(
                 flat, self.serving, pb.altitude, pb.dims, pb.p_src, p_dst, self.res, pb.moves, *self.costs,
-                1.0 if math.isinf(alpha) else float(alpha), self.corner_cutting, self.g, self.parent, marks, n_targets,
+                1.0 if math.isinf(alpha) else float(alpha), self.corner_cutting, self.g, self.parent, marks,
+                n_targets,
             )  # fmt: skip
         else:
             flat = pb.cls.ravel()
@@ -289,7 +253,7 @@ def volume_front(
 ) -> LabelPaths:
     """One path per point of the Pareto front of (length, outage distance) through `qv`, by BOA*.
 
-    Lengths are 3-D (the Euclidean steps of `volume_path`), outage distances
+    Lengths are 3-D (the Euclidean steps of `VolumeRun`), outage distances
     follow the half-step rule; climbs, descents and handovers carry no cost
     of their own here. See :func:`skyroute.pareto`, which adds the metrics.
     The paths of the result are cells ``(i, j, k)``.
@@ -306,7 +270,7 @@ def volume_front(
     _volume.volume_search(
         pb.cls.ravel().copy(), in_outage.ravel(), np.full(1, -1, dtype=np.int32), pb.altitude, pb.dims, pb.p_dst, -1,
         res, pb.moves, 0.0, 0.0, 0.0, False, bool(corner_cutting), h2, np.zeros(pb.cls.size, dtype=np.int8),
-        np.zeros(1, dtype=np.uint8), 0,
+        _NO_TARGETS, 0,
     )  # fmt: skip
     del in_outage
     if not math.isfinite(h2[pb.p_src]):
