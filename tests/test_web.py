@@ -140,14 +140,13 @@ def _chromium() -> str | None:
     return next((p for p in (shutil.which("chromium"), shutil.which("chromium-browser")) if p), None)
 
 
-@pytest.fixture(scope="module")
-def server(paper):
+def _serving(source):
+    """Serve `source` on a free local port in a thread: yields its base URL."""
     uvicorn = pytest.importorskip("uvicorn")
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    config = uvicorn.Config(create_app(paper), host="127.0.0.1", port=port, log_level="warning")
-    srv = uvicorn.Server(config)
+    srv = uvicorn.Server(uvicorn.Config(create_app(source), host="127.0.0.1", port=port, log_level="warning"))
     thread = threading.Thread(target=srv.run, daemon=True)
     thread.start()
     for _ in range(200):
@@ -159,31 +158,43 @@ def server(paper):
     thread.join(timeout=10)
 
 
+def _launch(p):
+    """Debian's Chromium, headless, with no background traffic."""
+    return p.chromium.launch(
+        executable_path=_chromium(), headless=True,
+        args=["--disable-background-networking", "--no-first-run", "--disable-gpu"]
+        + (["--no-sandbox"] if os.geteuid() == 0 else []),
+    )  # fmt: skip
+
+
+def _click(page, lat, lng):
+    """Click the map at Leaflet coordinates (lat, lng): metres (y, x) in CRS.Simple, degrees on the Earth."""
+    pt = page.evaluate(
+        "([a, b]) => { const p = window.skyroute.map.latLngToContainerPoint(L.latLng(a, b));"
+        " const r = document.getElementById('map').getBoundingClientRect();"
+        " return [p.x + r.left, p.y + r.top]; }",
+        [float(lat), float(lng)],
+    )
+    page.mouse.click(pt[0], pt[1])
+
+
+@pytest.fixture(scope="module")
+def server(paper):
+    yield from _serving(paper)
+
+
 @pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (apt-get install chromium)")
 def test_the_page_plans_with_two_clicks_and_the_slider_and_downloads_a_plan(server, client):
     sync_api = pytest.importorskip("playwright.sync_api")
     ARTEFACTS.mkdir(exist_ok=True)
     with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(
-            executable_path=_chromium(), headless=True,
-            args=["--disable-background-networking", "--no-first-run", "--disable-gpu"]
-            + (["--no-sandbox"] if os.geteuid() == 0 else []),
-        )  # fmt: skip
+        browser = _launch(p)
         page = browser.new_page(viewport={"width": 1200, "height": 800}, accept_downloads=True)
         page.goto(server + "/")
         page.wait_for_function("window.skyroute && window.skyroute.ready === true")
 
-        def click_at(x_m, y_m):
-            pt = page.evaluate(
-                "([x, y]) => { const p = window.skyroute.map.latLngToContainerPoint(L.latLng(y, x));"
-                " const r = document.getElementById('map').getBoundingClientRect();"
-                " return [p.x + r.left, p.y + r.top]; }",
-                [x_m, y_m],
-            )
-            page.mouse.click(pt[0], pt[1])
-
-        click_at(805.0, -1015.0)
-        click_at(1395.0, -495.0)
+        _click(page, -1015.0, 805.0)
+        _click(page, -495.0, 1395.0)
         page.wait_for_function("window.skyroute.planCount >= 1 && window.skyroute.pending === 0")
         sent = page.evaluate("window.skyroute.lastRequest")
         shown = page.evaluate("window.skyroute.lastPlan")
@@ -212,45 +223,21 @@ def test_the_page_plans_with_two_clicks_and_the_slider_and_downloads_a_plan(serv
 
 @pytest.fixture(scope="module")
 def geo_server(paper):
-    uvicorn = pytest.importorskip("uvicorn")
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
     # Tiles from a port where nothing listens: the page must work without them, and nothing leaves the machine.
-    source = MapSource(paper.qm, "paper on the Earth", paper.sites_m, "http://127.0.0.1:9/{z}/{x}/{y}.png")
-    srv = uvicorn.Server(uvicorn.Config(create_app(source), host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=srv.run, daemon=True)
-    thread.start()
-    for _ in range(200):
-        if srv.started:
-            break
-        time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}"
-    srv.should_exit = True
-    thread.join(timeout=10)
+    yield from _serving(MapSource(paper.qm, "paper on the Earth", paper.sites_m, "http://127.0.0.1:9/{z}/{x}/{y}.png"))
 
 
 @pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (apt-get install chromium)")
 def test_with_a_tile_url_the_page_plans_in_latitude_and_longitude(geo_server, client, paper):
     sync_api = pytest.importorskip("playwright.sync_api")
     with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(
-            executable_path=_chromium(), headless=True,
-            args=["--disable-background-networking", "--no-first-run", "--disable-gpu"]
-            + (["--no-sandbox"] if os.geteuid() == 0 else []),
-        )  # fmt: skip
+        browser = _launch(p)
         page = browser.new_page(viewport={"width": 1200, "height": 800})
         page.goto(geo_server + "/")
         page.wait_for_function("window.skyroute && window.skyroute.ready === true")
         lat, lon = paper.qm.frame.to_latlon(np.array([805.0, 1395.0]), np.array([-1015.0, -495.0]))
         for a, b in zip(lat, lon, strict=True):
-            pt = page.evaluate(
-                "([a, b]) => { const p = window.skyroute.map.latLngToContainerPoint(L.latLng(a, b));"
-                " const r = document.getElementById('map').getBoundingClientRect();"
-                " return [p.x + r.left, p.y + r.top]; }",
-                [float(a), float(b)],
-            )
-            page.mouse.click(pt[0], pt[1])
+            _click(page, a, b)
         page.wait_for_function("window.skyroute.planCount >= 1 && window.skyroute.pending === 0")
         sent = page.evaluate("window.skyroute.lastRequest")
         assert set(sent["source"]) == {"lat", "lon"}
