@@ -58,8 +58,16 @@ def test_radio_maps_in_tiles_on_the_cluster_equal_the_in_process_maps(capsys, tm
 
     s = Scenario.paper().replace(area={"cells": (40, 33), "resolution_m": 50.0})
     inputs = prepare(s, height_m=60.0)
-    tiled = inputs.assemble([inputs.rows(a, min(40, a + 7)) for a in range(0, 40, 7)])
+    tiled = inputs.assemble([inputs.tile(a, min(40, a + 7)) for a in range(0, 40, 7)])
     assert np.array_equal(tiled.sinr_db, compute(s, height_m=60.0).sinr_db)
+    # Tiles of a fading map carry its outage probability, the same on the cluster as in-process.
+    faded = Scenario.packaged("snarm").replace(area={"cells": (30, 20), "resolution_m": 50.0},
+                                               propagation={"fading_samples": 50})  # fmt: skip
+    with cluster.connect(workers=2) as client:
+        there = cluster.compute_maps(client, faded, [100.0], rows_per_task=8)[0]
+    here = compute(faded)
+    assert np.array_equal(there.outage_probability, here.outage_probability)
+    assert np.array_equal(there.outage_se, here.outage_se) and np.array_equal(there.sinr_db, here.sinr_db)
 
 
 def _signatures():

@@ -118,7 +118,8 @@ def test_the_fading_outage_probability_agrees_with_an_independent_monte_carlo():
     s = Scenario.packaged("snarm").replace(area={"cells": (40, 40), "resolution_m": 50.0},
                                            propagation={"fading_samples": 4000})  # fmt: skip
     inputs = prepare(s)
-    p, se = inputs.outage(0, 40)
+    tile = inputs.tile(0, 40)
+    p, se = tile.outage_probability, tile.outage_se
     rng = np.random.default_rng(11)
     points = np.column_stack([rng.integers(0, 40, 50), rng.integers(0, 40, 50)])
     mean_mw, los = inputs.powers(points)

@@ -8,7 +8,8 @@ cluster computes the same values:
 
 - a sweep's :class:`~skyroute.experiments.sweep.Job` (one ``plan_many``
   call), by :func:`~skyroute.experiments.sweep.run_job`;
-- a tile of rows of a radio map, by :meth:`skyroute.radio.MapInputs.rows`.
+- a tile of rows of a radio map (with its fading outage probability), by
+  :meth:`skyroute.radio.MapInputs.tile`.
 
 Results are gathered in task order, whatever order the workers finish in,
 so the output is the in-process output, row for row.
@@ -196,11 +197,11 @@ def compute_maps(
 
     for inputs, tiles in plans:
         shared = client.scatter(inputs, broadcast=True)
-        futures = [client.submit(_rows, shared, a, b, pure=False) for a, b in tiles]
+        futures = [client.submit(_tile, shared, a, b, pure=False) for a, b in tiles]
         parts = list(_gather_in_order(client, futures, advance))
         maps.append(inputs.assemble(parts))
     return maps
 
 
-def _rows(inputs, start: int, stop: int):
-    return inputs.rows(start, stop)
+def _tile(inputs, start: int, stop: int):
+    return inputs.tile(start, stop)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 from collections.abc import Callable
@@ -21,10 +20,10 @@ from .scenario import Scenario
 from .shadowing import unit_fields
 from .sites import network_cells
 
-__all__ = ["MapInputs", "RadioMap", "compute", "compute_all", "describe", "prepare"]
+__all__ = ["MapInputs", "RadioMap", "Tile", "compute", "compute_all", "describe", "prepare"]
 
-# Output bytes per grid point: SINR (8), serving cell (2), received power (8).
-_BYTES_PER_POINT = 18
+# Output bytes per grid point: SINR (8), serving cell (2), received power (8), twice while the tiles are joined.
+_BYTES_PER_POINT = 36
 _ROWS_PER_CHUNK = 64
 
 
@@ -165,8 +164,8 @@ class RadioMap:
 class MapInputs:
     """Everything the radio kernel needs for the map of one scenario at one height, rows apart.
 
-    :func:`compute` runs :meth:`rows` over the whole map; a cluster runs it
-    on tiles of rows as tasks (:mod:`skyroute.experiments.cluster`). A
+    :func:`compute` runs :meth:`tile` over the whole map; a cluster runs it
+    on the same tiles as tasks (:mod:`skyroute.experiments.cluster`). A
     point's value depends only on the point, so tiles give the same values.
     """
 
@@ -182,48 +181,53 @@ class MapInputs:
     def n_rows(self) -> int:
         return int(self.x_m.size)
 
-    def empty(self, n_rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Outputs for `n_rows` rows: SINR dB, serving cell, received power dBm."""
-        shape = (n_rows, self.y_m.size)
-        return np.empty(shape), np.empty(shape, dtype=self.serving_dtype), np.empty(shape)
-
-    def fill(self, start: int, stop: int, out: tuple[np.ndarray, np.ndarray, np.ndarray], row0: int = 0) -> None:
-        """Compute map rows ``start:stop`` into `out`, whose row 0 is map row `row0`."""
-        _kernel.sinr_rows(self.x_m, self.y_m, np.array([start, stop, row0]), *self.tables, self.params, *out)
-
-    def rows(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(SINR dB, serving cell, received power dBm) of map rows ``start:stop``, a tile of their own."""
-        out = self.empty(stop - start)
-        self.fill(start, stop, out, row0=start)
-        return out
+    def tile(self, start: int, stop: int) -> Tile:
+        """Map rows ``start:stop``: SINR, serving cell, received power and, with fading, the outage probability."""
+        shape = (stop - start, self.y_m.size)
+        sinr, serving, rx = np.empty(shape), np.empty(shape, dtype=self.serving_dtype), np.empty(shape)
+        rows = np.array([start, stop, start])
+        _kernel.sinr_rows(self.x_m, self.y_m, rows, *self.tables, self.params, sinr, serving, rx)
+        tile = Tile(sinr, serving, rx)
+        prop = self.scenario.propagation
+        if prop.fading != "none":
+            tile.outage_probability, tile.outage_se = np.empty(shape), np.empty(shape)
+            fading.outage_rows(  # type: ignore[call-arg]
+                self.x_m, self.y_m, rows, *self.tables, self.params, 10.0 ** (prop.rician_k_db / 10.0),
+                10.0 ** (self.scenario.quality.threshold_db / 10.0), int(prop.fading_samples),
+                tile.outage_probability, tile.outage_se,
+            )  # fmt: skip
+        return tile
 
     def powers(self, cells) -> tuple[np.ndarray, np.ndarray]:
         """Each cell's mean received power (mW) and LOS at the map points `cells` (``(K, 2)`` indices): (K, C) each."""
         points = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).reshape(-1, 2))
         return _kernel.powers_at(points, self.x_m, self.y_m, *self.tables, self.params)
 
-    def outage(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
-        """Outage probability under fading, and its standard error, of map rows ``start:stop``."""
-        prop = self.scenario.propagation
-        shape = (stop - start, self.y_m.size)
-        p, se = np.empty(shape), np.empty(shape)
-        fading.outage_rows(  # type: ignore[call-arg]
-            self.x_m, self.y_m, np.array([start, stop, start]), *self.tables, self.params,
-            10.0 ** (prop.rician_k_db / 10.0), 10.0 ** (self.scenario.quality.threshold_db / 10.0),
-            int(prop.fading_samples), p, se,
-        )  # fmt: skip
-        return p, se
+    def assemble(self, tiles: list[Tile]) -> RadioMap:
+        """The :class:`RadioMap` of the row tiles `tiles`, in row order."""
 
-    def assemble(self, parts) -> RadioMap:
-        """The :class:`RadioMap` of the row tiles `parts` (outputs of :meth:`rows`), in row order."""
-        return self.finish(tuple(np.concatenate([p[k] for p in parts]) for k in range(3)))  # type: ignore[arg-type]
+        def joined(name):
+            parts = [getattr(t, name) for t in tiles]
+            return None if parts[0] is None else np.concatenate(parts)
 
-    def finish(self, out: tuple[np.ndarray, np.ndarray, np.ndarray]) -> RadioMap:
-        """The :class:`RadioMap` of the whole map's outputs."""
-        sinr, serving, rx = out
+        sinr = joined("sinr_db")
         if not np.isfinite(sinr).all():
             raise ScenarioError("the scenario gives no finite SINR somewhere (all received powers zero).")
-        return RadioMap(sinr, serving, rx, self.x_m, self.y_m, float(self.height_m), self.scenario)
+        return RadioMap(
+            sinr, joined("serving_cell"), joined("rsrp_dbm"), self.x_m, self.y_m, float(self.height_m), self.scenario,
+            joined("outage_probability"), joined("outage_se"),
+        )  # fmt: skip
+
+
+@dataclass(eq=False)
+class Tile:
+    """The outputs of a band of map rows (see :meth:`MapInputs.tile`)."""
+
+    sinr_db: np.ndarray
+    serving_cell: np.ndarray
+    rsrp_dbm: np.ndarray
+    outage_probability: np.ndarray | None = None
+    outage_se: np.ndarray | None = None
 
 
 def _buildings_for_kernel(scenario: Scenario) -> tuple[tuple, float]:
@@ -326,21 +330,13 @@ def compute(
     """
     inputs = prepare(scenario, height_m=height_m)
     n = inputs.n_rows
-    out = inputs.empty(n)
-    faded = scenario.propagation.fading != "none"
-    parts = []
+    tiles = []
     for start in range(0, n, _ROWS_PER_CHUNK):
         stop = min(n, start + _ROWS_PER_CHUNK)
-        inputs.fill(start, stop, out)
-        if faded:
-            parts.append(inputs.outage(start, stop))
+        tiles.append(inputs.tile(start, stop))
         if progress is not None:
             progress(stop, n)
-    radio_map = inputs.finish(out)
-    if not faded:
-        return radio_map
-    p, se = (np.concatenate([part[k] for part in parts]) for k in range(2))
-    return dataclasses.replace(radio_map, outage_probability=p, outage_se=se)
+    return inputs.assemble(tiles)
 
 
 def compute_all(scenario: Scenario, progress: Callable[[int, int], None] | None = None) -> list[RadioMap]:
