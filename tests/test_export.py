@@ -50,10 +50,8 @@ _ITEM_KEYS = {"type": str, "autoContinue": bool, "command": int, "frame": int, "
               "Altitude": float, "AltitudeMode": int}  # fmt: skip
 
 
-@pytest.mark.parametrize("firmware", ["px4", "ardupilot"])
-def test_plan_file_follows_qgroundcontrols_rules(firmware):
-    _, _, flight = _flight()
-    doc = json.loads(export.render(flight, "plan", export.ExportOptions(firmware=firmware)))
+def check_qgc_plan(doc: dict, firmware: str = "px4") -> list[dict]:
+    """Assert QGroundControl's rules for a ``.plan`` document; return its mission items."""
     for keys, obj in ((_PLAN_KEYS, doc), (_MISSION_KEYS, doc["mission"])):
         for key, kind in keys.items():
             assert isinstance(obj[key], kind) and not isinstance(obj[key], bool) or kind is bool, key
@@ -61,16 +59,26 @@ def test_plan_file_follows_qgroundcontrols_rules(firmware):
     assert doc["mission"]["firmwareType"] == {"px4": 12, "ardupilot": 3}[firmware]
     assert doc["geoFence"] == {"circles": [], "polygons": [], "version": 2}
     assert doc["rallyPoints"] == {"points": [], "version": 2}
-    home = doc["mission"]["plannedHomePosition"]
-    assert len(home) == 3 and home[:2] == [flight.lat[0], flight.lon[0]]
+    assert len(doc["mission"]["plannedHomePosition"]) == 3
     items = doc["mission"]["items"]
-    assert len(items) == flight.n_waypoints
     for k, item in enumerate(items):
         for key, kind in _ITEM_KEYS.items():
             assert isinstance(item[key], kind), key
-        assert item["type"] == "SimpleItem" and item["command"] == 16 and item["frame"] == 3
-        assert item["doJumpId"] == k + 1 and item["autoContinue"] is True and item["AltitudeMode"] == 1
-        assert len(item["params"]) == 7 and item["params"][3] is None
+        assert item["type"] == "SimpleItem" and item["doJumpId"] == k + 1 and item["autoContinue"] is True
+        assert item["AltitudeMode"] == 1 and len(item["params"]) == 7
+    return items
+
+
+@pytest.mark.parametrize("firmware", ["px4", "ardupilot"])
+def test_plan_file_follows_qgroundcontrols_rules(firmware):
+    _, _, flight = _flight()
+    doc = json.loads(export.render(flight, "plan", export.ExportOptions(firmware=firmware)))
+    items = check_qgc_plan(doc, firmware)
+    home = doc["mission"]["plannedHomePosition"]
+    assert home[:2] == [flight.lat[0], flight.lon[0]]
+    assert len(items) == flight.n_waypoints
+    for k, item in enumerate(items):
+        assert item["command"] == 16 and item["frame"] == 3 and item["params"][3] is None
         assert item["params"][4:] == [flight.lat[k], flight.lon[k], 100.0]
 
 

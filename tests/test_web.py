@@ -71,17 +71,19 @@ def test_map_plan_pareto_and_export_answer_as_the_library_does(client, paper):
 @pytest.mark.parametrize(
     "body, message",
     [
-        ({**PLAN, "alpha": 0.5}, "alpha"),
-        ({**PLAN, "alpha": "big"}, "alpha"),
+        ({**PLAN, "alpha": 0.5}, "alpha must be at least 1 (1 = shortest path), got 0.5."),
+        ({**PLAN, "alpha": "big"}, "alpha must be a number >= 1 or 'inf', got 'big'."),
         ({**PLAN, "source": {"i": 0}}, "one pair"),
         ({**PLAN, "source": {"i": 0, "j": 1, "x_m": 3.0, "y_m": 1.0}}, "one pair"),
         ({**PLAN, "source": {"i": 500, "j": 8}}, "the source (500, 8) is outside"),
         ({**PLAN, "source": {"x_m": 1e7, "y_m": 0.0}}, "outside"),
-        ({**PLAN, "model": "magic"}, "model"),
-        ({**PLAN, "speed_mps": -1}, "speed_mps"),
+        ({**PLAN, "model": "magic"}, "unknown model 'magic'; choose one of additive, paper."),
+        ({**PLAN, "speed_mps": -1}, "the speed must be a positive number of m/s, got -1.0."),
+        ({**PLAN, "max_qod_s": -1}, "max_qod_s must be a number >= 0, got -1.0."),
         ({**PLAN, "alpha": "inf", "source": {"i": 30, "j": 30}}, ""),
-        ({**PLAN, "format": "docx"}, "format: Extra inputs"),
-        ({"destination": PLAN["destination"]}, "source"),
+        ({**PLAN, "format": "docx"}, "format is not a field of this request."),
+        ({"destination": PLAN["destination"]}, "the request needs source."),
+        ([1, 2], "the request body must be a JSON object."),
     ],
 )
 def test_bad_requests_get_422_and_one_sentence(client, body, message):
@@ -92,6 +94,113 @@ def test_bad_requests_get_422_and_one_sentence(client, body, message):
     assert res.status_code == 422
     detail = res.json()["detail"]
     assert isinstance(detail, str) and message in detail and detail.endswith(".") and "\n" not in detail
+
+
+def test_the_api_says_what_the_command_line_says_from_the_same_checks(client, capsys, map_file):
+    from conftest import run_cli
+
+    from skyroute.search import parse_alpha
+
+    code, _, err = run_cli(capsys, "plan", map_file, "--from", 5, 5, "--to", 45, 5, "--alpha", "0.5")
+    with pytest.raises(skyroute.InvalidInputError) as library:
+        parse_alpha(0.5)
+    api = client.post("/api/plan", json={**PLAN, "alpha": 0.5}).json()["detail"]
+    assert code == 1 and err.strip() == f"error: {api}" and api == str(library.value)
+    assert api == "alpha must be at least 1 (1 = shortest path), got 0.5."
+    for bad in (b'{"source": {"i": 0, "j": 8}, "destination": }', b"{", b"not json"):
+        res = client.post("/api/plan", content=bad, headers={"content-type": "application/json"})
+        detail = res.json()["detail"]
+        assert res.status_code == 422 and detail.startswith("the request body is not valid JSON (")
+        assert detail.endswith(").") and "\n" not in detail and detail.count(". ") == 0
+    res = client.post("/api/export", json={**PLAN, "format": "docx"})
+    assert res.status_code == 422 and res.json()["detail"] == (
+        "unknown export format 'docx'; choose one of json, plan, wpl, geojson, kml, csv."
+    )
+    res = client.post("/api/export", json={**PLAN, "firmware": "betaflight"})
+    assert res.json()["detail"] == "unknown firmware 'betaflight'; choose one of: px4, ardupilot."
+
+
+def test_export_takes_the_command_lines_smooth_takeoff_and_land(client, paper):
+    from skyroute import export
+
+    t = skyroute.plan(paper.qm, (0, 8), (59, 60), alpha=1.3)
+    for fmt in ("plan", "wpl", "kml"):
+        for options in ({}, {"smooth": True}, {"takeoff": True, "land": True}, {"smooth": True, "land": True}):
+            flight = export.build_flight(export.plan_of(paper.qm, t), qm=paper.qm, smooth=options.get("smooth", False))
+            want = export.render(
+                flight, fmt, export.ExportOptions(**{k: v for k, v in options.items() if k != "smooth"})
+            )
+            res = client.post("/api/export", json={**PLAN, "format": fmt, **options})
+            assert res.status_code == 200 and res.text == want, (fmt, options)
+    smooth = json.loads(client.post("/api/export", json={**PLAN, "smooth": True}).text)["mission"]["items"]
+    turns = json.loads(client.post("/api/export", json=PLAN).text)["mission"]["items"]
+    assert len(smooth) < len(turns)  # the smoothing reached the file
+    both = json.loads(client.post("/api/export", json={**PLAN, "takeoff": True, "land": True}).text)["mission"]
+    assert [both["items"][0]["command"], both["items"][-1]["command"]] == [22, 21]
+
+
+def test_the_map_says_which_downloads_it_supports_and_how_to_get_the_rest(client):
+    plain = TestClient(create_app(MapSource.of(skyroute.QualityMap.from_outage(np.zeros((10, 10), bool)), "plain")))
+    info = plain.get("/api/map").json()
+    assert [d["format"] for d in info["downloads"]] == ["json", "plan", "wpl", "geojson", "kml", "csv"]
+    assert [d["available"] for d in info["downloads"]] == [True] + [False] * 5
+    assert info["downloads_note"] == (
+        "This map has no geo frame, so only JSON downloads; .plan, WPL, GeoJSON, KML, CSV need one: "
+        "restart with skyroute serve --anchor LAT LON or --crs CODE."
+    )
+    framed = client.get("/api/map").json()
+    assert all(d["available"] for d in framed["downloads"]) and framed["downloads_note"] is None
+    assert framed["latlon_grid"] is not None and info["latlon_grid"] is None
+
+
+def test_the_favicon_is_served(client):
+    from PIL import Image
+
+    res = client.get("/favicon.ico")
+    assert res.status_code == 200 and res.headers["content-type"] == "image/vnd.microsoft.icon"
+    import io
+
+    icon = Image.open(io.BytesIO(res.content))
+    assert icon.format == "ICO" and (32, 32) in icon.info["sizes"]
+    assert '<link rel="icon" href="/favicon.ico">' in client.get("/").text
+
+
+def test_a_search_that_would_pass_the_limits_is_stopped_with_one_sentence():
+    rng = np.random.default_rng(0)
+    big = MapSource.of(skyroute.QualityMap.from_outage(rng.random((300, 300)) < 0.3), "big")
+    body = {"source": {"i": 0, "j": 0}, "destination": {"i": 299, "j": 299}}
+    small = TestClient(create_app(big, max_memory_bytes=2**20))
+    res = small.post("/api/pareto", json=body)
+    assert res.status_code == 422 and "memory" in res.json()["detail"] and res.json()["detail"].endswith(".")
+    # A deadline that has passed before the search starts: it stops at its first look at the clock.
+    late = TestClient(create_app(big, timeout_s=1e-9))
+    res = late.post("/api/plan", json={**body, "max_outage_s": 10.0})
+    assert res.status_code == 422 and "time ran out" in res.json()["detail"]
+    assert late.get("/api/map").json()["limits"]["timeout_s"] == 1e-9
+    for kwargs, message in (({"timeout_s": 0}, "positive number of seconds"), ({"max_memory_bytes": -1}, "positive")):
+        with pytest.raises(skyroute.InvalidInputError, match=message):
+            create_app(big, **kwargs)
+
+
+def test_serve_takes_the_frame_options_of_plan_and_refuses_a_volume_in_one_sentence(capsys, tmp_path, paper):
+    from conftest import run_cli
+
+    from skyroute.cli._serve import load_source
+    from skyroute.volume import QualityVolume
+
+    framed = load_source("paper", frame=GeoFrame.at(48.137, 11.575))
+    assert framed.qm.frame == GeoFrame.at(48.137, 11.575) and np.array_equal(framed.qm.outage, paper.qm.outage)
+    assert load_source("paper").qm.frame is None
+    QualityVolume.from_outage(np.zeros((4, 4, 2), bool), 10.0, [60.0, 90.0]).save(tmp_path / "vol.npz")
+    for args, message in (
+        ([tmp_path / "vol.npz"], "the page takes 2-D maps only"),
+        (["paper", "--anchor", 48, 11, "--crs", "EPSG:32632"], "--anchor and --crs both give the geo frame"),
+        (["paper", "--timeout", 0], "the timeout must be a positive number of seconds"),
+        (["paper", "--max-memory", "lots"], "--max-memory takes a size such as 2G"),
+        (["paper", "--tile-url", "http://127.0.0.1:9/{z}/{x}/{y}.png"], "give --anchor LAT LON or --crs CODE"),
+    ):
+        code, out, err = run_cli(capsys, "serve", *args)
+        assert code == 1 and message in err and err.count("\n") == 1 and not out, args
 
 
 def test_a_body_over_the_limit_is_refused_and_no_request_opens_a_file(paper):

@@ -8,25 +8,38 @@ from typing import Annotated
 import typer
 
 from ..errors import InvalidInputError
-from ._options import QuietOption, load_scenario
+from ._options import AnchorOption, CrsOption, QuietOption, frame_of, load_scenario, parse_size
 
 WEB_HINT = 'skyroute serve needs the web extra; install it with pip install "skyroute[web]".'
 
 
-def load_source(what: str, tile_url: str | None = None):
-    """The :class:`~skyroute.web.MapSource` of a map file, a scenario file or a shipped scenario's name."""
+def load_source(what: str, tile_url: str | None = None, frame=None):
+    """The :class:`~skyroute.web.MapSource` of a map file, a scenario file or a shipped scenario's name.
+
+    `frame` (from ``--anchor`` or ``--crs``) replaces the map's geo frame, as in ``skyroute plan``.
+    """
     from ..qmap import QualityMap
+    from ..volume import is_volume_file
     from ..web import MapSource
 
+    def framed(qm):
+        return qm if frame is None else qm.with_frame(frame)
+
     path = Path(what)
+    if is_volume_file(path):
+        raise InvalidInputError(
+            f"{what} is a volume (a map of several heights), and the page takes 2-D maps only: serve a map of one "
+            f"height (skyroute map --scenario NAME --height M --out map.npz), or plan the volume with "
+            f"skyroute plan {what} --from X Y H --to X Y H."
+        )
     if path.suffix.lower() != ".toml" and path.exists():
-        return MapSource.of(QualityMap.load(path), path.name, tile_url=tile_url)
+        return MapSource.of(framed(QualityMap.load(path)), path.name, tile_url=tile_url)
     if path.suffix.lower() not in ("", ".toml"):
         raise InvalidInputError(f"{what}: no such map file.")
     from ..radio import compute
 
     radio_map = compute(load_scenario(what))
-    return MapSource.of(radio_map.quality_map(), path.stem or what, radio_map, tile_url)
+    return MapSource.of(framed(radio_map.quality_map()), path.stem or what, radio_map, tile_url)
 
 
 def warm_up(source) -> None:
@@ -53,9 +66,29 @@ def serve_command(
         str | None,
         typer.Option("--tile-url", help="A tile server's URL template, for a map with a geo frame.", metavar="URL"),
     ] = None,
+    anchor: AnchorOption = None,
+    crs: CrsOption = None,
+    max_memory: Annotated[
+        str,
+        typer.Option(
+            "--max-memory",
+            help="Memory a request's label search may take, e.g. 2G or 500M; more is refused.",
+            metavar="SIZE",
+        ),
+    ] = "512M",
+    timeout: Annotated[
+        float,
+        typer.Option(
+            "--timeout", help="Seconds a request may take from its arrival; a longer one is refused.", metavar="S"
+        ),
+    ] = 20.0,
     quiet: QuietOption = False,
 ) -> None:
-    """Serve the map's page and its JSON API: click two points, see the flight, its metrics and front."""
+    """Serve the map's page and its JSON API: click two points, see the flight, its metrics and front.
+
+    The downloads (.plan, WPL, GeoJSON, KML, CSV) need the map's geo frame: a
+    GeoTIFF's, a scenario's area anchor, or --anchor LAT LON / --crs CODE.
+    """
     try:
         import uvicorn
 
@@ -64,11 +97,17 @@ def serve_command(
         raise InvalidInputError(WEB_HINT) from None
     if not 0 < port < 65536:
         raise InvalidInputError(f"--port must be between 1 and 65535, got {port}.")
-    src = load_source(source, tile_url)
+    from ..search import check_timeout
+
+    limits = {"timeout_s": check_timeout(timeout), "max_memory_bytes": parse_size(max_memory)}
+    src = load_source(source, tile_url, frame_of(anchor, crs))
     if tile_url is not None and src.qm.frame is None:
-        raise InvalidInputError("--tile-url draws a map in its place on the Earth, and this map has no geo frame.")
+        raise InvalidInputError(
+            "--tile-url draws a map in its place on the Earth, and this map has no geo frame; "
+            "give --anchor LAT LON or --crs CODE."
+        )
     warm_up(src)
-    app = create_app(src)
+    app = create_app(src, **limits)
     if not quiet:
         typer.echo(f"skyroute serve: {src.name} at http://{host}:{port}/ (Ctrl-C stops it)")
     uvicorn.run(app, host=host, port=port, log_level="warning")

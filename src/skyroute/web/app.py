@@ -1,18 +1,25 @@
 """The FastAPI app of ``skyroute serve``: one page and a JSON API over one map.
 
 The map is chosen when the app is made (:func:`create_app`); no request
-names a file. Every request is checked by pydantic models and then by the
-same functions as the command line, whose one-sentence errors come back as
-HTTP 422 ``{"detail": sentence}``. A request body above `max_body_bytes` is
-refused (413) before it is read, and every label search runs within a
-per-request :class:`~skyroute.search.SearchBudget` (time and memory). CORS
-is off: the page is served by the app itself.
+names a file. pydantic checks a request's shape (its fields and their JSON
+types); its values go to the same functions as the command line's, whose
+one-sentence errors come back as HTTP 422 ``{"detail": sentence}``, word for
+word (alpha 0.5: "alpha must be at least 1 (1 = shortest path), got 0.5.").
+A request body above `max_body_bytes` is refused (413) before it is read, one
+that has not arrived within the request's time gets 408, and every label
+search runs within a per-request :class:`~skyroute.search.SearchBudget`: the
+time left of `timeout_s` from the request's arrival, and `max_memory_bytes`.
+A search that would pass either stops before it does, with a 422 sentence.
+CORS is off: the page is served by the app itself.
 """
 
 from __future__ import annotations
 
+import asyncio
 import io
+import json
 import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
@@ -22,13 +29,14 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, WithJsonSchema, model_validator
 
+from .. import export
 from .. import plan as plan_flight
-from ..errors import SkyrouteError
+from ..errors import InvalidInputError, SkyrouteError
 from ..metrics import Trajectory
 from ..qmap import QualityMap
-from ..search import SearchBudget
+from ..search import ALGORITHMS, MODELS, SearchBudget, _check_choice, check_timeout, parse_alpha
 from ..tradeoffs import pareto
 
 __all__ = ["MapSource", "create_app", "STATIC"]
@@ -36,10 +44,13 @@ __all__ = ["MapSource", "create_app", "STATIC"]
 STATIC = Path(__file__).parent / "static"
 #: Largest request body, bytes.
 MAX_BODY_BYTES = 64 * 1024
-#: Per-request limits of the label searches (Pareto front, outage bounds).
+#: Per-request limits (``skyroute serve --timeout`` and ``--max-memory``): the time from a request's
+#: arrival to its answer, and the memory of its label searches (Pareto front, outage bounds).
 REQUEST_TIMEOUT_S = 20.0
 REQUEST_MEMORY_BYTES = 512 * 2**20
-EXPORT_FORMATS = ("json", "plan", "wpl", "geojson", "kml", "csv")
+#: The downloads: the plan document, then the mission formats of :data:`skyroute.export.FORMATS`.
+EXPORT_FORMATS = ("json", *export.FORMATS)
+_LABELS = {"json": "JSON", "plan": ".plan", "geojson": "GeoJSON"}  # the others: the name in capitals
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,7 +119,14 @@ class Point(_Model):
         return qm.cell_of(self.x_m, self.y_m)
 
 
-Alpha = Annotated[float, Field(ge=1.0)] | Literal["inf"]
+# The values go to the library's checks (parse_alpha, check_speed, the bounds' and the export's), whose
+# sentences the CLI prints; the schemas say what those checks accept.
+Alpha = Annotated[
+    float | str,
+    WithJsonSchema({"anyOf": [{"type": "number", "minimum": 1}, {"const": "inf"}], "default": 1.0}),
+]
+Seconds = Annotated[float | None, WithJsonSchema({"type": "number", "minimum": 0})]
+Speed = Annotated[float, WithJsonSchema({"type": "number", "exclusiveMinimum": 0, "default": 10.0})]
 
 
 class PlanRequest(_Model):
@@ -116,23 +134,29 @@ class PlanRequest(_Model):
 
     source: Point
     destination: Point
-    model: Literal["additive", "paper"] = "additive"
-    algorithm: Literal["dijkstra", "astar"] = "astar"
+    model: Annotated[str, WithJsonSchema({"enum": list(MODELS), "default": "additive"})] = "additive"
+    algorithm: Annotated[str, WithJsonSchema({"enum": list(ALGORITHMS), "default": "astar"})] = "astar"
     alpha: Alpha = 1.0
-    max_qod_s: Annotated[float, Field(gt=0, le=1e6)] | None = None
-    max_outage_s: Annotated[float, Field(ge=0, le=1e6)] | None = None
-    speed_mps: Annotated[float, Field(gt=0, le=1000)] = 10.0
+    max_qod_s: Seconds = None
+    max_outage_s: Seconds = None
+    speed_mps: Speed = 10.0
 
 
 class ExportRequest(PlanRequest):
-    format: Literal["json", "plan", "wpl", "geojson", "kml", "csv"] = "plan"
-    alt_m: Annotated[float, Field(ge=0, le=10_000)] | None = None
+    """A flight as a download; `smooth`, `takeoff`, `land`, `firmware` and `alt_m` as in ``skyroute plan --export``."""
+
+    format: Annotated[str, WithJsonSchema({"enum": list(EXPORT_FORMATS), "default": "plan"})] = "plan"
+    alt_m: Annotated[float | None, WithJsonSchema({"type": "number", "minimum": 0})] = None
+    smooth: bool = False
+    takeoff: bool = False
+    land: bool = False
+    firmware: Annotated[str, WithJsonSchema({"enum": list(export.FIRMWARES), "default": "px4"})] = "px4"
 
 
 class ParetoRequest(_Model):
     source: Point
     destination: Point
-    speed_mps: Annotated[float, Field(gt=0, le=1000)] = 10.0
+    speed_mps: Speed = 10.0
 
 
 class Metrics(_Model):
@@ -169,6 +193,12 @@ class FrontResponse(_Model):
     points: list[FrontPoint]
 
 
+class Download(_Model):
+    format: str
+    label: str
+    available: bool
+
+
 class MapInfo(_Model):
     name: str
     shape: tuple[int, int]
@@ -182,6 +212,9 @@ class MapInfo(_Model):
     tile_url: str | None
     image: str
     limits: dict
+    downloads: list[Download]
+    downloads_note: str | None  # why some downloads are off, and how to turn them on
+    latlon_grid: list[list[tuple[float, float]]] | None  # lat, lon at GRID_STEPS + 1 points a side (see `_latlon_grid`)
 
 
 # -- The app ------------------------------------------------------------------------------
@@ -214,10 +247,6 @@ def _path(qm: QualityMap, t: Trajectory) -> Path_:
     )
 
 
-def _budget() -> SearchBudget:
-    return SearchBudget.with_timeout(REQUEST_TIMEOUT_S, max_memory_bytes=REQUEST_MEMORY_BYTES)
-
-
 def _sinr_range(qm: QualityMap) -> tuple[float, float] | None:
     """The SINR range of the image's colour scale: the 1st to the 99th percentile, dB."""
     if qm.sinr_db is None:
@@ -244,37 +273,177 @@ def map_image(qm: QualityMap) -> bytes:
     return buf.getvalue()
 
 
-def create_app(source: MapSource, *, max_body_bytes: int = MAX_BODY_BYTES) -> FastAPI:
-    """The app for `source`; see the module's text."""
+#: Points a side of the lat/lon grid the page interpolates the cursor's lat/lon in (a map of 100 km has
+#: 6.25 km between two points, where the bilinear interpolation of a projection errs by about 1 m).
+GRID_STEPS = 16
+
+
+def _latlon_grid(qm: QualityMap) -> list[list[tuple[float, float]]] | None:
+    """Lat, lon of ``(GRID_STEPS + 1)**2`` points evenly over the map's bounds: ``grid[a][b]`` at x = a, y = b steps."""
+    if qm.frame is None:
+        return None
+    x0, x1, y0, y1 = qm.extent_m
+    x, y = np.meshgrid(np.linspace(x0, x1, GRID_STEPS + 1), np.linspace(y0, y1, GRID_STEPS + 1), indexing="ij")
+    lat, lon = qm.frame.to_latlon(x.ravel(), y.ravel())
+    lat, lon = np.reshape(lat, x.shape), np.reshape(lon, x.shape)
+    return [[(float(lat[a, b]), float(lon[a, b])) for b in range(x.shape[1])] for a in range(x.shape[0])]
+
+
+def _downloads(qm: QualityMap) -> tuple[list[Download], str | None]:
+    """The page's download buttons, each on or off, and the sentence that says how to turn on those that are off."""
+    framed = qm.frame is not None
+    downloads = [
+        Download(format=f, label=_LABELS.get(f, f.upper()), available=framed or f == "json") for f in EXPORT_FORMATS
+    ]
+    if framed:
+        return downloads, None
+    off = ", ".join(d.label for d in downloads if not d.available)
+    return downloads, (
+        f"This map has no geo frame, so only JSON downloads; {off} need one: "
+        "restart with skyroute serve --anchor LAT LON or --crs CODE."
+    )
+
+
+def _sentence(error: dict) -> str:
+    """One sentence for a request that pydantic refused (its first error), in the command line's words."""
+    loc = [str(p) for p in error.get("loc", ()) if p != "body"]
+    where = ".".join(loc)
+    kind = error.get("type", "")
+    cause = (error.get("ctx") or {}).get("error")
+    if isinstance(cause, SkyrouteError):  # a skyroute check ran inside a validator: its own sentence
+        return str(cause)
+    if kind == "json_invalid":
+        at = f" at character {loc[0]}" if loc else ""
+        return f"the request body is not valid JSON ({cause or 'decode error'}{at})."
+    if kind == "missing":
+        return f"the request needs {where}." if where else "the request needs a JSON body."
+    if kind == "extra_forbidden":
+        return f"{where} is not a field of this request."
+    if kind in ("model_attributes_type", "dict_type", "model_type"):
+        return f"{where} must be a JSON object." if where else "the request body must be a JSON object."
+    msg = str(error.get("msg", "invalid value")).removeprefix("Value error, ").rstrip(".")
+    return f"{where}: {msg}." if where else f"{msg}."
+
+
+def _json_refusal(status: int, detail: str):
+    return JSONResponse({"detail": detail}, status)
+
+
+class _Limits:
+    """ASGI middleware: the body's size (413) and arrival (408) limits, and the request's arrival time.
+
+    A body is read here, within `max_body_bytes` and the time left of the
+    request's `timeout_s`, and replayed to the app: a body that announces no
+    length (chunked) is counted as it comes, so no request holds more.
+    """
+
+    def __init__(self, app, max_body_bytes: int, timeout_s: float):
+        self.app, self.max_body_bytes, self.timeout_s = app, max_body_bytes, timeout_s
+
+    def _too_large(self):
+        return _json_refusal(413, f"the request body is larger than {self.max_body_bytes} bytes.")
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        scope[ARRIVED] = time.monotonic()
+        length = dict(scope["headers"]).get(b"content-length")
+        if length is not None and (not length.isdigit() or int(length) > self.max_body_bytes):
+            return await self._too_large()(scope, receive, send)
+        if scope["method"] not in ("POST", "PUT", "PATCH"):
+            return await self.app(scope, receive, send)
+        chunks: list[bytes] = []
+        size = 0
+
+        async def read() -> bool:
+            nonlocal size
+            while True:
+                message = await receive()
+                if message["type"] == "http.disconnect":
+                    return False
+                chunks.append(message.get("body", b""))
+                size += len(chunks[-1])
+                if size > self.max_body_bytes:
+                    return False
+                if not message.get("more_body", False):
+                    return True
+
+        try:
+            complete = await asyncio.wait_for(read(), self.timeout_s)
+        except TimeoutError:
+            detail = f"the request body did not arrive within {self.timeout_s:g} s."
+            return await _json_refusal(408, detail)(scope, receive, send)
+        if size > self.max_body_bytes:
+            return await self._too_large()(scope, receive, send)
+        if not complete:
+            return None  # the client has gone
+        body, sent = b"".join(chunks), False
+
+        async def replay():
+            nonlocal sent
+            if sent:
+                return await receive()
+            sent = True
+            return {"type": "http.request", "body": body, "more_body": False}
+
+        return await self.app(scope, replay, send)
+
+
+#: The scope key of a request's arrival, ``time.monotonic()``.
+ARRIVED = "skyroute.arrived_s"
+
+
+def create_app(
+    source: MapSource,
+    *,
+    max_body_bytes: int = MAX_BODY_BYTES,
+    timeout_s: float = REQUEST_TIMEOUT_S,
+    max_memory_bytes: float = REQUEST_MEMORY_BYTES,
+) -> FastAPI:
+    """The app for `source`; see the module's text.
+
+    Parameters
+    ----------
+    max_body_bytes : int
+        Largest request body, bytes (413 above).
+    timeout_s : float
+        Seconds from a request's arrival to its answer: a body not read by
+        then gets 408, and a label search that would run past it stops with
+        a 422 sentence.
+    max_memory_bytes : float
+        Memory of a request's label searches, bytes; a search stops with a
+        422 sentence before it would take more.
+    """
+    timeout_s = check_timeout(timeout_s)
+    if not max_memory_bytes > 0:
+        raise InvalidInputError(f"the memory limit must be a positive number of bytes, got {max_memory_bytes!r}.")
     qm = source.qm
     image = map_image(qm)
+    downloads, downloads_note = _downloads(qm)
+    latlon_grid = _latlon_grid(qm)
     app = FastAPI(title="skyroute", version="1", description="Quality-aware UAV flights over one map.")
+    app.add_middleware(_Limits, max_body_bytes=max_body_bytes, timeout_s=timeout_s)
 
-    @app.middleware("http")
-    async def _limit_body(request: Request, call_next):
-        length = request.headers.get("content-length")
-        if length is not None and (not length.isdigit() or int(length) > max_body_bytes):
-            return JSONResponse({"detail": f"the request body is larger than {max_body_bytes} bytes."}, 413)
-        if request.method in ("POST", "PUT") and length is None:
-            body = await request.body()
-            if len(body) > max_body_bytes:
-                return JSONResponse({"detail": f"the request body is larger than {max_body_bytes} bytes."}, 413)
-        return await call_next(request)
+    def budget(request: Request) -> SearchBudget:
+        arrived = request.scope.get(ARRIVED, time.monotonic())
+        return SearchBudget(max_memory_bytes=max_memory_bytes, deadline_s=arrived + timeout_s)
 
     @app.exception_handler(SkyrouteError)
-    async def _sentence(_request: Request, err: SkyrouteError):
+    async def _sentence_of(_request: Request, err: SkyrouteError):
         return JSONResponse({"detail": str(err)}, 422)
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(_request: Request, err: RequestValidationError):
-        first = err.errors()[0] if err.errors() else {"loc": (), "msg": "invalid request"}
-        where = ".".join(str(p) for p in first.get("loc", ()) if p != "body")
-        msg = str(first.get("msg", "invalid value")).removeprefix("Value error, ")
-        return JSONResponse({"detail": f"{where}: {msg}." if where else f"{msg}."}, 422)
+        errors = err.errors()
+        return JSONResponse({"detail": _sentence(errors[0]) if errors else "invalid request."}, 422)
 
     @app.get("/", include_in_schema=False)
     def page() -> FileResponse:
         return FileResponse(STATIC / "index.html")
+
+    @app.get("/favicon.ico", include_in_schema=False)
+    def favicon() -> FileResponse:
+        return FileResponse(STATIC / "favicon.ico", media_type="image/vnd.microsoft.icon")
 
     @app.get("/api/map", response_model=MapInfo)
     def get_map() -> MapInfo:
@@ -300,33 +469,40 @@ def create_app(source: MapSource, *, max_body_bytes: int = MAX_BODY_BYTES) -> Fa
             sites=sites,
             tile_url=source.tile_url,
             image="/api/map.png",
-            limits={"timeout_s": REQUEST_TIMEOUT_S, "memory_bytes": REQUEST_MEMORY_BYTES, "body_bytes": max_body_bytes},
+            limits={"timeout_s": timeout_s, "memory_bytes": max_memory_bytes, "body_bytes": max_body_bytes},
+            downloads=downloads,
+            downloads_note=downloads_note,
+            latlon_grid=latlon_grid,
         )
 
     @app.get("/api/map.png", include_in_schema=False)
     def get_image() -> Response:
         return Response(image, media_type="image/png")
 
-    def _plan(req: PlanRequest) -> Trajectory:
+    def _plan(req: PlanRequest, request: Request) -> Trajectory:
+        # Checked with or without a bound (which makes them moot), by the library's own checks.
+        parse_alpha(req.alpha)
+        _check_choice(req.model, MODELS, "model")
+        _check_choice(req.algorithm, ALGORITHMS, "algorithm")
         bounded = req.max_qod_s is not None or req.max_outage_s is not None
         src, dst = req.source.cell(qm, "source"), req.destination.cell(qm, "destination")
         return plan_flight(
             qm, src, dst, alpha=1.0 if bounded else req.alpha, model=req.model, algorithm=req.algorithm,
-            speed_mps=req.speed_mps, budget=_budget(), max_qod_s=req.max_qod_s, max_outage_s=req.max_outage_s,
+            speed_mps=req.speed_mps, budget=budget(request), max_qod_s=req.max_qod_s, max_outage_s=req.max_outage_s,
         )  # fmt: skip
 
     @app.post("/api/plan", response_model=Path_)
-    def post_plan(req: PlanRequest) -> Path_:
-        return _path(qm, _plan(req))
+    def post_plan(req: PlanRequest, request: Request) -> Path_:
+        return _path(qm, _plan(req, request))
 
     @app.post("/api/pareto", response_model=FrontResponse)
-    def post_pareto(req: ParetoRequest) -> FrontResponse:
+    def post_pareto(req: ParetoRequest, request: Request) -> FrontResponse:
         front = pareto(
             qm,
             req.source.cell(qm, "source"),
             req.destination.cell(qm, "destination"),
             speed_mps=req.speed_mps,
-            budget=_budget(),
+            budget=budget(request),
         )
         return FrontResponse(
             points=[
@@ -341,22 +517,18 @@ def create_app(source: MapSource, *, max_body_bytes: int = MAX_BODY_BYTES) -> Fa
         )
 
     @app.post("/api/export")
-    def post_export(req: ExportRequest) -> Response:
-        import json
-
-        from .. import export
-
-        t = _plan(req)
+    def post_export(req: ExportRequest, request: Request) -> Response:
+        _check_choice(req.format, EXPORT_FORMATS, "export format")
+        options = export.ExportOptions(firmware=req.firmware, takeoff=req.takeoff, land=req.land)
+        t = _plan(req, request)
         if req.format == "json":
             text = json.dumps(export.flight_document(qm, t, source=source.name), indent=2) + "\n"
             media, suffix = "application/json", ".json"
         else:
-            qm.require_frame("an export to a mission format")
-            flight = export.build_flight(export.plan_of(qm, t), qm=qm, alt_m=req.alt_m)
-            text = export.render(flight, req.format, export.ExportOptions())
-            suffix = {"plan": ".plan", "wpl": ".waypoints", "geojson": ".geojson", "kml": ".kml", "csv": ".csv"}[
-                req.format
-            ]
+            qm.require_frame(f"the {_LABELS.get(req.format, req.format.upper())} download")
+            flight = export.build_flight(export.plan_of(qm, t), qm=qm, smooth=req.smooth, alt_m=req.alt_m)
+            text = export.render(flight, req.format, options)
+            suffix = export.FORMATS[req.format].SUFFIXES[0]
             media = "application/json" if req.format in ("plan", "geojson") else "text/plain"
         headers = {"Content-Disposition": f'attachment; filename="skyroute-flight{suffix}"'}
         return Response(text, media_type=media, headers=headers)
