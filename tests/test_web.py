@@ -293,14 +293,18 @@ def server(paper):
 
 
 @pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (apt-get install chromium)")
-def test_the_page_plans_with_two_clicks_and_the_slider_and_downloads_a_plan(server, client):
+def test_the_page_plans_with_two_clicks_and_the_slider_and_downloads_a_plan(server, client, paper):
     sync_api = pytest.importorskip("playwright.sync_api")
     ARTEFACTS.mkdir(exist_ok=True)
     with sync_api.sync_playwright() as p:
         browser = _launch(p)
         page = browser.new_page(viewport={"width": 1200, "height": 800}, accept_downloads=True)
+        failed = []
+        page.on("response", lambda r: failed.append(r.url) if r.status >= 400 else None)
         page.goto(server + "/")
         page.wait_for_function("window.skyroute && window.skyroute.ready === true")
+        assert not page.locator("#front-chart").is_visible()  # no empty box before a front is asked for
+        assert not page.locator("#bound-value").is_visible()
 
         _click(page, -1015.0, 805.0)
         _click(page, -495.0, 1395.0)
@@ -312,6 +316,22 @@ def test_the_page_plans_with_two_clicks_and_the_slider_and_downloads_a_plan(serv
         table = page.inner_text("#metrics")
         assert f"{direct['metrics']['length_m']:.1f} m" in table
         assert page.locator("path.leaflet-interactive").count() >= 1  # the drawn path
+        # The from/to fields and the cursor's readout in lat/lon on a map with a frame, as the frame converts.
+        frame = paper.qm.frame
+        x, y = sent["source"]["x_m"], sent["source"]["y_m"]
+        lat, lon = (float(v[0]) for v in frame.to_latlon(np.array([x]), np.array([y])))
+        field = [float(v) for v in page.input_value("#src").split()]
+        assert field == pytest.approx([lat, lon], abs=2e-6)
+        _move(page, -700.0, 1000.0)
+        readout = page.inner_text("#cursor")
+        lat, lon = (float(v[0]) for v in frame.to_latlon(np.array([1000.0]), np.array([-700.0])))
+        assert f"{lat:.5f}" in readout and f"{lon:.5f}" in readout and "x 1000 m, y -700 m" in readout
+        # The scale bar: its label in metres over its width in pixels is the map's scale (CRS.Simple: 2**zoom px a m).
+        scale = page.locator(".leaflet-control-scale-line")
+        text, width = scale.inner_text(), scale.evaluate("e => e.getBoundingClientRect().width")
+        metres = float(text.split()[0]) * (1000 if text.endswith(" km") else 1)
+        zoom = page.evaluate("window.skyroute.map.getZoom()")
+        assert metres * 2**zoom == pytest.approx(width, abs=1.5) and text.endswith("m")
         before = page.evaluate("window.skyroute.lastPlan.cells")
         page.evaluate("""() => { const s = document.getElementById('alpha'); s.value = String(s.max);
                                  s.dispatchEvent(new Event('input')); }""")
@@ -320,14 +340,42 @@ def test_the_page_plans_with_two_clicks_and_the_slider_and_downloads_a_plan(serv
         assert after["alpha"] == "inf" and after["cells"] != before
         page.click("#front")
         page.wait_for_function("window.skyroute.front !== null && window.skyroute.pending === 0")
-        assert page.locator("#front-current").count() == 1
+        assert page.locator("#front-current").count() == 1 and page.locator("#front-chart").is_visible()
+        # Tick values on both axes, round numbers that span the front's outage times and lengths.
+        front = page.evaluate("window.skyroute.front")
+        for cls, key in (("tick-x", "outage_s"), ("tick-y", "length_m")):
+            ticks = [float(t) for t in page.locator(f"#front-chart text.{cls}").all_text_contents()]
+            values = [q[key] for q in front] + [after["metrics"][key]]
+            step = ticks[1] - ticks[0]
+            assert len(ticks) >= 2 and ticks == sorted(ticks) and min(values) - step < ticks[0], cls
+            assert ticks[-1] < max(values) + step and ticks[0] <= max(values) and ticks[-1] >= min(values), cls
+        # The bound's value box has a label, and shows only with a bound.
+        page.select_option("#bound", "max_qod_s")
+        assert page.locator("#bound-value").is_visible()
+        assert page.inner_text("#bound-value-label").startswith("at most")
+        page.wait_for_function("window.skyroute.pending === 0")
+        page.select_option("#bound", "")
+        page.wait_for_function("window.skyroute.pending === 0")
         with page.expect_download() as download:
             page.click("#downloads button[data-format='plan']")
         doc = json.loads(Path(download.value.path()).read_text())
         assert doc["fileType"] == "Plan" and len(doc["mission"]["items"]) >= 2
+        _move(page, -760.0, 1150.0)  # the cursor's readout in the picture (docs/images/serve.png)
         page.screenshot(path=str(ARTEFACTS / "serve.png"))
         browser.close()
+    assert not failed  # the favicon included: no request of the page went unanswered
     assert (ARTEFACTS / "serve.png").stat().st_size > 10_000
+
+
+def _move(page, lat, lng):
+    """Move the mouse over the map to Leaflet coordinates (lat, lng)."""
+    pt = page.evaluate(
+        "([a, b]) => { const p = window.skyroute.map.latLngToContainerPoint(L.latLng(a, b));"
+        " const r = document.getElementById('map').getBoundingClientRect();"
+        " return [p.x + r.left, p.y + r.top]; }",
+        [float(lat), float(lng)],
+    )
+    page.mouse.move(pt[0], pt[1])
 
 
 @pytest.fixture(scope="module")
@@ -355,3 +403,146 @@ def test_with_a_tile_url_the_page_plans_in_latitude_and_longitude(geo_server, cl
         assert shown["cells"][0] == list(paper.qm.cell_of(805.0, -1015.0))
         assert page.locator("path.leaflet-interactive").count() >= 1
         browser.close()
+
+
+KML = "{http://www.opengis.net/kml/2.2}"
+
+
+def _check_download(fmt: str, path: Path, shown: dict, oracle) -> None:
+    """The file of the `fmt` download of the flight `shown` (the page's plan): its reader's rules, and its ends
+    where `oracle` (x_m, y_m -> lat, lon, by pyproj) puts the flight's first and last waypoints."""
+    import csv
+    import xml.etree.ElementTree as ET
+
+    import geojson
+    from pymavlink import mavwp
+    from test_export import check_qgc_plan
+
+    first, last = oracle(*shown["waypoints_m"][0]), oracle(*shown["waypoints_m"][-1])
+    text = path.read_text()
+    if fmt == "json":
+        assert json.loads(text)["cells"] == shown["cells"]
+        return
+    if fmt == "plan":
+        items = [i for i in check_qgc_plan(json.loads(text)) if i["command"] == 16]
+        ends = [items[0]["params"][4:6], items[-1]["params"][4:6]]
+    elif fmt == "wpl":
+        loader = mavwp.MAVWPLoader()
+        n = loader.load(str(path))
+        points = [loader.wp(k) for k in range(1, n) if loader.wp(k).command == 16]
+        ends = [[points[0].x, points[0].y], [points[-1].x, points[-1].y]]
+    elif fmt == "geojson":
+        doc = geojson.loads(text)
+        assert doc.is_valid, doc.errors()
+        route = doc["features"][0]["geometry"]["coordinates"]
+        ends = [route[0][1::-1], route[-1][1::-1]]
+    elif fmt == "kml":
+        root = ET.fromstring(text)
+        assert root.tag == KML + "kml"
+        line = root.find(f".//{KML}LineString/{KML}coordinates").text.split()
+        ends = [[float(v) for v in c.split(",")[1::-1]] for c in (line[0], line[-1])]
+    else:
+        rows = list(csv.DictReader(text.splitlines()))
+        ends = [[float(r["lat"]), float(r["lon"])] for r in (rows[0], rows[-1])]
+    assert np.allclose(ends, [first, last], atol=1e-7), fmt  # 1e-7 degree: about a centimetre
+
+
+@pytest.fixture(scope="module")
+def geotiff(tmp_path_factory):
+    """A GeoTIFF map in UTM zone 32N (its frame from the file), 40 x 30 cells of 25 m, an outage band across."""
+    rasterio = pytest.importorskip("rasterio")
+    from rasterio.transform import Affine
+
+    sinr = np.full((30, 40), 6.0)  # rows north to south
+    sinr[10:18, 5:35] = -9.0
+    path = tmp_path_factory.mktemp("tif") / "munich.tif"
+    transform = Affine(25.0, 0, 690_000.0, 0, -25.0, 5_336_000.0)
+    with rasterio.open(path, "w", driver="GTiff", width=40, height=30, count=1, dtype="float64",
+                       crs="EPSG:32632", transform=transform) as dst:  # fmt: skip
+        dst.write(sinr, 1)
+    return path
+
+
+@pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_every_download_of_the_page_opens_in_its_reader(geotiff):
+    """skyroute serve (the default map with --anchor, and a GeoTIFF), each download button clicked, each file read."""
+    sync_api = pytest.importorskip("playwright.sync_api")
+    pyproj = pytest.importorskip("pyproj")
+    from serving import cli_server
+
+    anchor = "+proj=aeqd +lat_0=48.137 +lon_0=11.575 +x_0=0 +y_0=0 +ellps=WGS84 +units=m +no_defs"
+    cases = [  # the default map flies at its scenario's height; a GeoTIFF knows none: the page asks for one
+        (["paper", "--anchor", "48.137", "11.575"], anchor, [], None),
+        ([str(geotiff)], "EPSG:32632", ["takeoff", "land", "smooth"], 80.0),
+    ]
+    with sync_api.sync_playwright() as p:
+        browser = _launch(p)
+        for args, crs, boxes, height_m in cases:
+            to_latlon = pyproj.Transformer.from_crs(crs, "EPSG:4326", always_xy=True)
+
+            def oracle(x, y, to_latlon=to_latlon):
+                lon, lat = to_latlon.transform(x, y)
+                return lat, lon
+
+            with cli_server(*args) as (base, _):
+                page = browser.new_page(viewport={"width": 1200, "height": 800}, accept_downloads=True)
+                page.goto(base + "/")
+                page.wait_for_function("window.skyroute && window.skyroute.ready === true")
+                info = page.evaluate("window.skyroute.info")
+                off = page.eval_on_selector_all("#downloads button", "bs => bs.filter(b => b.disabled).length")
+                if height_m is None:
+                    assert info["downloads_note"] is None and page.inner_text("#downloads-note") == "" and off == 0
+                    assert float(page.input_value("#alt")) == info["height_m"]
+                    height_m = info["height_m"]
+                else:
+                    assert off == 5 and page.inner_text("#downloads-note") == info["downloads_note"]
+                    assert info["downloads_note"].startswith("This map gives no flight height: type one")
+                    page.fill("#alt", f"{height_m:g}")
+                    assert page.inner_text("#downloads-note") == ""
+                x0, y0, x1, y1 = info["bounds_m"]
+                _click(page, y0 + 0.1 * (y1 - y0), x0 + 0.1 * (x1 - x0))
+                _click(page, y0 + 0.9 * (y1 - y0), x0 + 0.85 * (x1 - x0))
+                page.wait_for_function("window.skyroute.planCount >= 1 && window.skyroute.pending === 0")
+                for box in boxes:
+                    page.check(f"#{box}")
+                shown = page.evaluate("window.skyroute.lastPlan")
+                buttons = page.locator("#downloads button")
+                formats = [buttons.nth(k).get_attribute("data-format") for k in range(buttons.count())]
+                assert formats == ["json", "plan", "wpl", "geojson", "kml", "csv"]
+                for fmt in formats:
+                    with page.expect_download() as download:
+                        page.click(f"#downloads button[data-format='{fmt}']")
+                    path = Path(download.value.path())
+                    _check_download(fmt, path, shown, oracle)
+                    if fmt == "plan":
+                        items = json.loads(path.read_text())["mission"]["items"]
+                        assert all(i["params"][6] == height_m for i in items if i["command"] == 16)
+                        assert ([items[0]["command"], items[-1]["command"]] == [22, 21]) == bool(boxes)
+                page.close()
+        browser.close()
+
+
+@pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_on_a_map_without_a_frame_the_page_says_how_to_turn_the_downloads_on(paper):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    plain = MapSource(paper.qm.with_frame(None), "paper without a frame", paper.sites_m)
+    for base in _serving(plain):
+        with sync_api.sync_playwright() as p:
+            browser = _launch(p)
+            page = browser.new_page(viewport={"width": 1200, "height": 800})
+            page.goto(base + "/")
+            page.wait_for_function("window.skyroute && window.skyroute.ready === true")
+            note = page.inner_text("#downloads-note")
+            assert "--anchor LAT LON or --crs CODE" in note and page.locator("#downloads-note").is_visible()
+            enabled = page.eval_on_selector_all(
+                "#downloads button", "bs => bs.map(b => [b.dataset.format, !b.disabled])"
+            )
+            assert enabled == [["json", True]] + [[f, False] for f in ("plan", "wpl", "geojson", "kml", "csv")]
+            assert page.get_attribute("#downloads button[data-format='kml']", "title") == note
+            _click(page, -1015.0, 805.0)
+            _click(page, -495.0, 1395.0)
+            page.wait_for_function("window.skyroute.planCount >= 1 && window.skyroute.pending === 0")
+            assert page.input_value("#src") == "805 -1015"  # metres, on a map without a frame
+            _move(page, -700.0, 1000.0)
+            assert page.inner_text("#cursor") == "x 1000 m, y -700 m"
+            browser.close()

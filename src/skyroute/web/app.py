@@ -34,6 +34,7 @@ from pydantic import BaseModel, ConfigDict, WithJsonSchema, model_validator
 from .. import export
 from .. import plan as plan_flight
 from ..errors import InvalidInputError, SkyrouteError
+from ..export.flight import _height_of
 from ..metrics import Trajectory
 from ..qmap import QualityMap
 from ..search import ALGORITHMS, MODELS, SearchBudget, _check_choice, check_timeout, parse_alpha
@@ -214,6 +215,7 @@ class MapInfo(_Model):
     limits: dict
     downloads: list[Download]
     downloads_note: str | None  # why some downloads are off, and how to turn them on
+    height_m: float | None  # the flight height of the mission downloads, if the map knows it
     latlon_grid: list[list[tuple[float, float]]] | None  # lat, lon at GRID_STEPS + 1 points a side (see `_latlon_grid`)
 
 
@@ -290,18 +292,24 @@ def _latlon_grid(qm: QualityMap) -> list[list[tuple[float, float]]] | None:
 
 
 def _downloads(qm: QualityMap) -> tuple[list[Download], str | None]:
-    """The page's download buttons, each on or off, and the sentence that says how to turn on those that are off."""
+    """The page's download buttons, each on or off, and the sentence that says how to turn on those that are off.
+
+    The mission formats need the map's geo frame (else they are off), and a flight height: the map's, or the
+    one typed in the page's height box (the page keeps them off while a map without one has an empty box).
+    """
     framed = qm.frame is not None
     downloads = [
         Download(format=f, label=_LABELS.get(f, f.upper()), available=framed or f == "json") for f in EXPORT_FORMATS
     ]
-    if framed:
-        return downloads, None
-    off = ", ".join(d.label for d in downloads if not d.available)
-    return downloads, (
-        f"This map has no geo frame, so only JSON downloads; {off} need one: "
-        "restart with skyroute serve --anchor LAT LON or --crs CODE."
-    )
+    missions = ", ".join(d.label for d in downloads if d.format != "json")
+    if not framed:
+        return downloads, (
+            f"This map has no geo frame, so only JSON downloads; {missions} need one: "
+            "restart with skyroute serve --anchor LAT LON or --crs CODE."
+        )
+    if _height_of(qm) is None:
+        return downloads, f"This map gives no flight height: type one in the height box for {missions}."
+    return downloads, None
 
 
 def _sentence(error: dict) -> str:
@@ -472,6 +480,7 @@ def create_app(
             limits={"timeout_s": timeout_s, "memory_bytes": max_memory_bytes, "body_bytes": max_body_bytes},
             downloads=downloads,
             downloads_note=downloads_note,
+            height_m=_height_of(qm),
             latlon_grid=latlon_grid,
         )
 

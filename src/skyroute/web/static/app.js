@@ -159,7 +159,7 @@ function drawFront() {
   const xs = pts.map((p) => p.outage_s), ys = pts.map((p) => p.length_m);
   const cur = state.lastPlan ? state.lastPlan.metrics : null;
   if (cur) { xs.push(cur.outage_s); ys.push(cur.length_m); }
-  const tx = niceTicks(Math.min(...xs), Math.max(...xs), 4), ty = niceTicks(Math.min(...ys), Math.max(...ys), 4);
+  const tx = niceTicks(Math.min(...xs), Math.max(...xs), 4), ty = niceTicks(Math.min(...ys), Math.max(...ys), 5);
   const sx = (v) => left + ((w - left - right) * (v - tx.lo)) / (tx.hi - tx.lo);
   const sy = (v) => h - bottom - ((h - top - bottom) * (v - ty.lo)) / (ty.hi - ty.lo);
   const ns = "http://www.w3.org/2000/svg";
@@ -198,6 +198,7 @@ async function showFront() {
 async function download(fmt) {
   if (!state.source || !state.destination) return;
   const options = { smooth: $("smooth").checked, takeoff: $("takeoff").checked, land: $("land").checked };
+  if ($("alt").value !== "") options.alt_m = Number($("alt").value);
   const res = await fetch("/api/export", { method: "POST", headers: { "Content-Type": "application/json" },
     body: JSON.stringify({ ...request(), ...options, format: fmt }) });
   if (!res.ok) { status((await res.json()).detail); return; }
@@ -289,17 +290,29 @@ async function main() {
     replan();
   });
   $("front").addEventListener("click", showFront);
-  // The downloads the map supports are buttons; the others are off, and the note says how to turn them on.
-  for (const d of info.downloads) {
+  // The downloads the map supports are buttons; the others are off, and the note says how to turn them on. A
+  // mission needs a flight height: the map's (in the box), or one typed in the box on a map without one.
+  if (info.height_m !== null) $("alt").value = String(info.height_m);
+  else $("alt").placeholder = "needed";
+  const buttons = info.downloads.map((d) => {
     const b = document.createElement("button");
     b.textContent = d.label;
     b.dataset.format = d.format;
-    b.disabled = !d.available;
-    if (!d.available) b.title = info.downloads_note;
     b.addEventListener("click", () => download(d.format));
     $("downloads").appendChild(b);
-  }
-  $("downloads-note").textContent = info.downloads_note || "";
+    return [b, d];
+  });
+  const note = () => info.downloads_note || "Type a flight height in the height box for the mission downloads.";
+  const enable = () => {
+    const height = $("alt").value !== "";
+    for (const [b, d] of buttons) {
+      b.disabled = !d.available || (d.format !== "json" && !height);
+      b.title = b.disabled ? note() : "";
+    }
+    $("downloads-note").textContent = buttons.some(([b]) => b.disabled) ? note() : "";
+  };
+  $("alt").addEventListener("input", enable);
+  enable();
   state.ready = true;
 }
 
