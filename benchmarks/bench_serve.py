@@ -86,8 +86,11 @@ def main() -> int:
         rng = random.Random(7)
         bodies = [
             [
-                {"source": {"i": rng.randrange(N), "j": rng.randrange(N)},
-                 "destination": {"i": rng.randrange(N), "j": rng.randrange(N)}, "alpha": 1.3}  # fmt: skip
+                {
+                    "source": {"i": rng.randrange(N), "j": rng.randrange(N)},
+                    "destination": {"i": rng.randrange(N), "j": rng.randrange(N)},
+                    "alpha": 1.3,
+                }  # fmt: skip
                 for _ in range(PER_CLIENT)
             ]
             for _ in range(CLIENTS)

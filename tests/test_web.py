@@ -276,15 +276,24 @@ def _launch(p):
     )  # fmt: skip
 
 
-def _click(page, lat, lng):
-    """Click the map at Leaflet coordinates (lat, lng): metres (y, x) in CRS.Simple, degrees on the Earth."""
-    pt = page.evaluate(
+def _on_page(page, lat, lng):
+    """The page's pixel of Leaflet coordinates (lat, lng): metres (y, x) in CRS.Simple, degrees on the Earth."""
+    return page.evaluate(
         "([a, b]) => { const p = window.skyroute.map.latLngToContainerPoint(L.latLng(a, b));"
         " const r = document.getElementById('map').getBoundingClientRect();"
         " return [p.x + r.left, p.y + r.top]; }",
         [float(lat), float(lng)],
     )
-    page.mouse.click(pt[0], pt[1])
+
+
+def _click(page, lat, lng):
+    """Click the map at Leaflet coordinates (lat, lng)."""
+    page.mouse.click(*_on_page(page, lat, lng))
+
+
+def _move(page, lat, lng):
+    """Move the mouse over the map to Leaflet coordinates (lat, lng)."""
+    page.mouse.move(*_on_page(page, lat, lng))
 
 
 @pytest.fixture(scope="module")
@@ -365,17 +374,6 @@ def test_the_page_plans_with_two_clicks_and_the_slider_and_downloads_a_plan(serv
         browser.close()
     assert not failed  # the favicon included: no request of the page went unanswered
     assert (ARTEFACTS / "serve.png").stat().st_size > 10_000
-
-
-def _move(page, lat, lng):
-    """Move the mouse over the map to Leaflet coordinates (lat, lng)."""
-    pt = page.evaluate(
-        "([a, b]) => { const p = window.skyroute.map.latLngToContainerPoint(L.latLng(a, b));"
-        " const r = document.getElementById('map').getBoundingClientRect();"
-        " return [p.x + r.left, p.y + r.top]; }",
-        [float(lat), float(lng)],
-    )
-    page.mouse.move(pt[0], pt[1])
 
 
 @pytest.fixture(scope="module")

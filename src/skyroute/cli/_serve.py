@@ -99,7 +99,8 @@ def serve_command(
         raise InvalidInputError(f"--port must be between 1 and 65535, got {port}.")
     from ..search import check_timeout
 
-    limits = {"timeout_s": check_timeout(timeout), "max_memory_bytes": parse_size(max_memory)}
+    timeout_s, max_memory_bytes = check_timeout(timeout), parse_size(max_memory)
+    assert max_memory_bytes is not None  # a size was given: the option has a default
     src = load_source(source, tile_url, frame_of(anchor, crs))
     if tile_url is not None and src.qm.frame is None:
         raise InvalidInputError(
@@ -107,7 +108,7 @@ def serve_command(
             "give --anchor LAT LON or --crs CODE."
         )
     warm_up(src)
-    app = create_app(src, **limits)
+    app = create_app(src, timeout_s=timeout_s, max_memory_bytes=max_memory_bytes)
     if not quiet:
         typer.echo(f"skyroute serve: {src.name} at http://{host}:{port}/ (Ctrl-C stops it)")
     uvicorn.run(app, host=host, port=port, log_level="warning")
