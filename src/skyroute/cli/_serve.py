@@ -72,14 +72,16 @@ def serve_command(
         str,
         typer.Option(
             "--max-memory",
-            help="Memory a request's label search may take, e.g. 2G or 500M; more is refused.",
+            help="A request's label search memory, e.g. 2G or 500M; one that would need more stops with a sentence.",
             metavar="SIZE",
         ),
     ] = "512M",
     timeout: Annotated[
         float,
         typer.Option(
-            "--timeout", help="Seconds a request may take from its arrival; a longer one is refused.", metavar="S"
+            "--timeout",
+            help="Seconds a request may take from its arrival; one that would take longer stops with a sentence.",
+            metavar="S",
         ),
     ] = 20.0,
     quiet: QuietOption = False,
