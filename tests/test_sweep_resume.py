@@ -44,19 +44,20 @@ def test_interrupted_and_resumed_equals_unbroken(inputs, tmp_path, capsys):
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
     )
     deadline = time.monotonic() + 60
-    while _rows(broken / "metrics.csv") < 100 and proc.poll() is None and time.monotonic() < deadline:
+    while _rows(broken / "metrics.partial.csv") < 100 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
     assert proc.poll() is None, "the sweep ended before it could be interrupted"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
     assert len(err.strip().splitlines()) == 1 and "interrupted" in err and "--resume" in err
-    kept = _rows(broken / "metrics.csv")
+    kept = _rows(broken / "metrics.partial.csv")
     assert 100 <= kept < 1616
     assert not (broken / "metrics.json").exists()  # written only at the end, never half
+    assert not (broken / "metrics.csv").exists() and not (broken / "runs.jsonl").exists()
     assert main(_args(map_file, pairs, broken, "--resume")) == 0
     assert f"{kept} of them from the earlier run" in capsys.readouterr().out
-    for name in ("metrics.csv", "metrics.json"):
+    for name in ("metrics.csv", "metrics.json", "runs.jsonl"):
         assert (broken / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
 
 
@@ -85,6 +86,7 @@ def test_a_sweep_stops_at_its_timeout_and_resumes(inputs, tmp_path, capsys):
     code = main(_args(map_file, pairs, out, "--timeout", "0.3"))
     err = capsys.readouterr().err
     assert code == 1 and "stopped at its --timeout of 0.3 s" in err and "--resume" in err
-    kept = _rows(out / "metrics.csv")
+    kept = _rows(out / "metrics.partial.csv")
     assert 0 < kept < 1616
     assert main(_args(map_file, pairs, out, "--resume")) == 0 and _rows(out / "metrics.csv") == 1616
+    assert not (out / "metrics.partial.csv").exists() and not (out / "runs.partial.jsonl").exists()

@@ -8,12 +8,16 @@
   failure or an interrupt never leaves a half-written file. The result gets
   the permissions a plain ``open()`` would give it: those of the file it
   replaces, or ``0666`` less the umask for a new one.
+- A process killed outright (``kill -9``) leaves its temporary file, named
+  ``.NAME.XXXXXXXX.tmp.SUFFIX``; :func:`remove_leftovers` clears them from an
+  output folder when the command is run there again.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
 import stat
 import sys
 import tempfile
@@ -22,7 +26,7 @@ from pathlib import Path
 
 from .errors import InvalidInputError
 
-__all__ = ["STDOUT", "atomic_path", "check_output", "check_output_dir", "write_text"]
+__all__ = ["STDOUT", "atomic_path", "check_output", "check_output_dir", "remove_leftovers", "write_bytes", "write_text"]
 
 #: The output name that means standard output (text formats only).
 STDOUT = "-"
@@ -130,7 +134,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     _check_target(target)
     _check_folder(target.parent)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f"{_TMP}{target.suffix}", dir=target.parent)
     os.close(fd)
     tmp_path = Path(tmp)
     try:
@@ -142,11 +146,60 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
             tmp_path.unlink()
 
 
-def write_text(path: str | os.PathLike, text: str) -> None:
-    """Write `text` to `path` atomically (UTF-8); ``"-"`` writes it to standard output."""
+def write_bytes(path: str | os.PathLike, data: bytes, *, keep_same: bool = False) -> bool:
+    """Write `data` to `path` atomically; returns whether the file was written.
+
+    With `keep_same`, a regular file that already holds exactly `data` is
+    left as it is (its inode and modification time unchanged).
+    """
+    target = Path(path)
+    if keep_same and _holds(target, data):
+        return False
+    with atomic_path(target) as tmp:
+        tmp.write_bytes(data)
+    return True
+
+
+def write_text(path: str | os.PathLike, text: str, *, keep_same: bool = False) -> bool:
+    """Write `text` to `path` atomically (UTF-8); ``"-"`` writes it to standard output.
+
+    Returns whether the file was written (see :func:`write_bytes` for `keep_same`).
+    """
     if str(path) == STDOUT:
         sys.stdout.write(text)
         sys.stdout.flush()
-        return
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
+        return True
+    return write_bytes(path, text.encode("utf-8"), keep_same=keep_same)
+
+
+def _holds(target: Path, data: bytes) -> bool:
+    try:
+        st = target.stat()
+        if not stat.S_ISREG(st.st_mode) or st.st_size != len(data):
+            return False
+        return target.read_bytes() == data
+    except OSError:
+        return False
+
+
+# The temporary files of atomic_path: "." + stem + "." + mkstemp's 8 characters + ".tmp" + suffix.
+_TMP = ".tmp"
+_LEFTOVER = re.compile(r"\..+\.[a-z0-9_]{8}\.tmp(\.[^.]*)?")
+
+
+def remove_leftovers(folder: str | os.PathLike) -> int:
+    """Delete the temporary files that killed writers left in `folder`; returns how many.
+
+    Only names of the form :func:`atomic_path` gives are touched.
+    """
+    removed = 0
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return 0
+    for entry in entries:
+        if _LEFTOVER.fullmatch(entry.name) and entry.is_file(follow_symlinks=False):
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(entry.path)
+                removed += 1
+    return removed

@@ -6,13 +6,15 @@ importing skyroute stays fast and works without a display.
 
 from __future__ import annotations
 
+import io
 import math
 import os
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
-from ._atomic import atomic_path
+from ._atomic import write_bytes
 from .metrics import Trajectory
 from .qmap import QualityMap
 
@@ -123,12 +125,17 @@ def plot_paths(
     return fig
 
 
-def save_figure(fig, path: str | os.PathLike, dpi: int = 150) -> None:
-    """Write `fig` atomically (format from the suffix) and close it."""
+def save_figure(fig, path: str | os.PathLike, dpi: int = 150) -> bool:
+    """Write `fig` atomically (format from the suffix) and close it.
+
+    A file that already holds the same bytes is left untouched; returns
+    whether the file was written.
+    """
     plt = _pyplot()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+    buf = io.BytesIO()
+    fig.savefig(buf, format=Path(path).suffix.lstrip(".").lower() or None, dpi=dpi, bbox_inches="tight")
     plt.close(fig)
+    return write_bytes(path, buf.getvalue(), keep_same=True)
 
 
 def plot_radio_map(radio_map, ax=None):

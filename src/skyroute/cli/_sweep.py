@@ -50,7 +50,12 @@ def sweep_command(
     ] = False,
     resume: Annotated[
         bool,
-        typer.Option("--resume", help="Keep the runs already in --out/metrics.csv and plan only the rest.", metavar=""),
+        typer.Option(
+            "--resume",
+            help="Keep the runs already logged in --out and plan only the rest; a finished sweep rewrites only "
+            "what changed.",
+            metavar="",
+        ),
     ] = False,
     heights: Annotated[
         str | None,
@@ -71,14 +76,14 @@ def sweep_command(
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
 ) -> None:
-    """Plan every combination; stream metrics.csv as runs complete, then write metrics.json and the figures.
+    """Plan every combination, logging each run as it completes; then write metrics.csv, metrics.json, figures.
 
     On a volume (skyroute map --heights) each height is flown as a constant-height flight on its layer.
     """
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from .._atomic import check_output_dir
+    from .._atomic import check_output_dir, remove_leftovers
     from .._memory import available_bytes
     from ..config import SWEEP_FIGURE_PAIRS, SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
     from ..errors import Interrupted, InvalidInputError, SearchLimitError
@@ -113,33 +118,6 @@ def sweep_command(
     mods = [m.strip() for m in models.split(",") if m.strip()]
     check_speed(speed)
     console = Console()
-    cost = estimate(
-        qm,
-        pairs,
-        alpha_list,
-        algorithms=algos,
-        models=mods,
-        speed_mps=speed,
-        heights=height_list,
-        handover_costs=cost_list,
-    )
-    memory_limit = SWEEP_MAX_MEMORY_SHARE * available_bytes()
-    extra_axes = "".join(
-        f" x {n} {what}" for n, what in ((len(settings), "heights"), (len(cost_list), "handover costs")) if n > 1
-    )
-    paper_note = ", the paper's model at handover cost 0 only" if "paper" in mods and max(cost_list) > 0 else ""
-    console.print(
-        f"{cost.runs:,} runs ({len(pairs)} pairs{extra_axes} x {len(mods)} models x {len(algos)} algorithms x "
-        f"{len(alpha_list)} alphas{paper_note}), estimated {duration_text(cost.seconds)} and "
-        f"{cost.memory_bytes / 2**20:,.0f} MiB"
-    )
-    too_big = cost.runs > SWEEP_MAX_RUNS or cost.seconds > SWEEP_MAX_SECONDS or cost.memory_bytes > memory_limit
-    if too_big and not yes:
-        raise InvalidInputError(
-            f"the sweep is larger than the limits ({SWEEP_MAX_RUNS:,} runs, {duration_text(SWEEP_MAX_SECONDS)}, "
-            f"{memory_limit / 2**30:.1f} GiB of memory); narrow --alphas, --pairs, --models or --algorithms, "
-            "or pass --yes."
-        )
     manifest = {
         "map": str(map_file),
         "map_bytes": map_file.stat().st_size,
@@ -151,55 +129,98 @@ def sweep_command(
         "heights_m": [s.height_m for s in settings],
         "handover_costs": cost_list,
     }
-    # The cluster is checked and started before any file is opened.
-    with connect(workers, scheduler) as client:
-        log = RunLog(out, manifest, resume=resume)
-        done = log.done()
-        try:
-            with Progress(
-                TextColumn("planning"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TimeElapsedColumn(),
-                console=console,
-                transient=True,
-                disable=quiet or not console.is_terminal,
-            ) as bar:
-                task = bar.add_task("planning", total=cost.runs, completed=len(done))
-                runs_in = iter_runs(
-                    qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done,
-                    heights=height_list, handover_costs=cost_list, client=client,
-                )  # fmt: skip
-                for run in runs_in:
-                    log.add(run)
-                    bar.advance(task)
-                    if time.monotonic() > deadline:
-                        done_now = bar.tasks[0].completed
-                        raise SearchLimitError(
-                            f"the sweep stopped at its --timeout of {timeout:g} s with {done_now:,.0f} of "
-                            f"{cost.runs:,} runs in {out / RunLog.CSV}; run it again with --resume to plan the rest."
-                        )
-        except KeyboardInterrupt:
-            raise Interrupted(
-                f"interrupted; the runs done so far are in {out / RunLog.CSV}: run the same command with --resume "
-                "to plan the rest."
-            ) from None
-        finally:
-            log.close()
-    runs = log.runs(settings)
-    write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
-    groups = [(s, c) for s in settings for c in cost_list]
+    log = RunLog(out, manifest, resume=resume)
+    done = log.done()
+    cost = estimate(
+        qm,
+        pairs,
+        alpha_list,
+        algorithms=algos,
+        models=mods,
+        speed_mps=speed,
+        heights=height_list,
+        handover_costs=cost_list,
+        done=len(done),
+    )
+    memory_limit = SWEEP_MAX_MEMORY_SHARE * available_bytes()
+    extra_axes = "".join(
+        f" x {n} {what}" for n, what in ((len(settings), "heights"), (len(cost_list), "handover costs")) if n > 1
+    )
+    paper_note = ", the paper's model at handover cost 0 only" if "paper" in mods and max(cost_list) > 0 else ""
+    done_note = f"{len(done):,} done earlier, " if done else ""
+    console.print(
+        f"{cost.runs:,} runs ({len(pairs)} pairs{extra_axes} x {len(mods)} models x {len(algos)} algorithms x "
+        f"{len(alpha_list)} alphas{paper_note}), {done_note}estimated {duration_text(cost.seconds)} and "
+        f"{cost.memory_bytes / 2**20:,.0f} MiB"
+    )
+    too_big = cost.runs > SWEEP_MAX_RUNS or cost.seconds > SWEEP_MAX_SECONDS or cost.memory_bytes > memory_limit
+    if too_big and not yes:
+        raise InvalidInputError(
+            f"the sweep is larger than the limits ({SWEEP_MAX_RUNS:,} runs, {duration_text(SWEEP_MAX_SECONDS)}, "
+            f"{memory_limit / 2**30:.1f} GiB of memory); narrow --alphas, --pairs, --models or --algorithms, "
+            "or pass --yes."
+        )
+    remove_leftovers(out)  # the temporary files of a killed run
+    if len(done) < cost.runs:
+        # The cluster is checked and started before any file is opened.
+        with connect(workers, scheduler) as client:
+            log.start(settings)
+            try:
+                with Progress(
+                    TextColumn("planning"),
+                    BarColumn(),
+                    MofNCompleteColumn(),
+                    TimeElapsedColumn(),
+                    console=console,
+                    transient=True,
+                    disable=quiet or not console.is_terminal,
+                ) as bar:
+                    task = bar.add_task("planning", total=cost.runs, completed=len(done))
+                    runs_in = iter_runs(
+                        qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done,
+                        heights=height_list, handover_costs=cost_list, client=client,
+                    )  # fmt: skip
+                    for run in runs_in:
+                        log.add(run)
+                        bar.advance(task)
+                        if time.monotonic() > deadline:
+                            done_now = bar.tasks[0].completed
+                            raise SearchLimitError(
+                                f"the sweep stopped at its --timeout of {timeout:g} s with {done_now:,.0f} of "
+                                f"{cost.runs:,} runs in {out / RunLog.PARTIAL_CSV}; run it again with --resume to "
+                                "plan the rest."
+                            )
+            except KeyboardInterrupt:
+                raise Interrupted(
+                    f"interrupted; the runs done so far are in {out / RunLog.PARTIAL_CSV}: run the same command "
+                    "with --resume to plan the rest."
+                ) from None
+            finally:
+                log.close()
+    elif workers is not None or scheduler is not None:
+        console.print("every run was done earlier: no cluster started")
+    log.finish()
     drawn = pairs[:SWEEP_FIGURE_PAIRS]
-    names = {p.name for p in drawn}
-    for setting, handover in groups:
-        group = [r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover and r.pair in names]
-        suffix = "" if len(groups) == 1 else _suffix(setting.height_m, handover, len(settings), len(cost_list))
-        _figures(group, drawn, setting.grid, algos, mods, alpha_list, speed, out, suffix)
+    if log.outputs_current():
+        missing = log.missing
+    else:
+        runs = log.runs(settings)
+        write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
+        written = ["metrics.csv", "metrics.json"]
+        groups = [(s, c) for s in settings for c in cost_list]
+        names = {p.name for p in drawn}
+        for setting, handover in groups:
+            group = [
+                r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover and r.pair in names
+            ]
+            suffix = "" if len(groups) == 1 else _suffix(setting.height_m, handover, len(settings), len(cost_list))
+            written += _figures(group, drawn, setting.grid, algos, mods, alpha_list, speed, out, suffix)
+        log.record_outputs(written)
+        missing = sum(r.trajectory is None for r in runs)
     if len(pairs) > len(drawn):
         console.print(f"figures of the first {len(drawn)} of {len(pairs)} pairs; metrics.csv holds every run")
-    missing = sum(r.trajectory is None for r in runs)
     resumed = f", {len(done)} of them from the earlier run" if done else ""
-    console.print(f"{len(runs)} runs ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")
+    console.print(f"{cost.runs} runs ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")
 
 
 def _suffix(height_m: float | None, handover_cost: float, n_heights: int, n_costs: int) -> str:
@@ -212,12 +233,13 @@ def _suffix(height_m: float | None, handover_cost: float, n_heights: int, n_cost
     return "_" + "_".join(parts)
 
 
-def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffix: str) -> None:
-    """The metric curves and the path panels of one (height, handover cost) of a sweep."""
+def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffix: str) -> list[str]:
+    """The metric curves and the path panels of one (height, handover cost) of a sweep; returns their names."""
     from .. import plot
     from ..experiments.sweep import select
 
     models_here = [m for m in mods if any(r.model == m for r in runs)]
+    names: list[str] = []
     for metric, label in (
         ("length_m", "path length (m)"),
         ("qor_pct", "QOR (%)"),
@@ -225,7 +247,8 @@ def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffi
         ("max_qod_s", f"longest outage (s) at {speed:g} m/s"),
     ):
         figure = plot.plot_metric_curves(runs, metric, label, algorithms=algos)
-        plot.save_figure(figure, out / f"{metric}{suffix}.png")
+        names.append(f"{metric}{suffix}.png")
+        plot.save_figure(figure, out / names[-1])
     for pair in pairs:
         panels = [
             (
@@ -242,4 +265,6 @@ def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffi
         if len(shown) < len(alpha_list):
             note = f"{len(shown)} of {len(alpha_list)} alphas shown ({', '.join(plot.alpha_label(a) for a in shown)})"
         figure = plot.plot_pair_panels(grid, panels, title=pair.name + suffix.replace("_", " "), note=note)
-        plot.save_figure(figure, out / f"paths_{pair.name}{suffix}.png")
+        names.append(f"paths_{pair.name}{suffix}.png")
+        plot.save_figure(figure, out / names[-1])
+    return names

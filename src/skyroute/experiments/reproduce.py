@@ -18,7 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._atomic import write_text
+from .._atomic import remove_leftovers, write_text
 from ..config import SAME_METRIC_ATOL, SAME_METRIC_RTOL
 from ..errors import InvalidInputError, NoPathError
 from ..metrics import evaluate
@@ -309,13 +309,19 @@ def run_study(
     seed: int = 0,
     reading: str | None = None,
 ) -> Study:
-    """Run the paper's study and write report.md, metrics.csv, metrics.json and the figures to `out_dir`."""
+    """Run the paper's study and write report.md, metrics.csv, metrics.json and the figures to `out_dir`.
+
+    Every file is written whole or not at all, and one that already holds the
+    same bytes is left untouched, so a run killed at any moment and run again
+    gives the files of an unbroken run.
+    """
     from .figures import write_figures
     from .report import render_report
 
     t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    remove_leftovers(out)  # the temporary files of a killed run
     result = study(scenario=scenario, progress=progress, seed=seed, reading=reading)
     (progress or (lambda *_: None))("drawing figures", 0, 1)
     write_metrics(

@@ -9,6 +9,7 @@ additive model: the paper's model runs at handover cost 0 only.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -22,6 +23,7 @@ import numpy as np
 
 from .._atomic import write_text
 from .._memory import check_file_size
+from .._version import __version__
 from ..config import MAX_PAIRS_BYTES, RANGE_SLACK, SWEEP_JOB_PAIRS
 from ..errors import InvalidInputError, NoPathError
 from ..metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory
@@ -56,7 +58,9 @@ __all__ = [
     "write_metrics",
 ]
 
-#: Columns of ``metrics.csv``, in order.
+#: Columns of ``metrics.csv``, in order: the run (pair to handover cost), its metrics (empty
+#: cells for a run without a path), and ``reason``, the sentence saying why a run has no path
+#: (empty where it has one).
 METRIC_COLUMNS = (
     "pair",
     "algorithm",
@@ -75,6 +79,7 @@ METRIC_COLUMNS = (
     "cost",
     "expanded",
     "handovers",
+    "reason",
 )
 
 
@@ -105,7 +110,11 @@ class Run:
         return run_key(self.pair, self.algorithm, self.model, self.alpha, self.height_m, self.handover_cost)
 
     def row(self) -> dict[str, str | int]:
-        """The run as one row of ``metrics.csv`` (``inf`` written as ``inf``, no path as empty cells)."""
+        """The run as one row of ``metrics.csv`` (``inf`` written as ``inf``).
+
+        A run without a path has empty metric cells and, in ``reason``, the
+        sentence that says why (the :class:`~skyroute.NoPathError`'s).
+        """
         pair, algorithm, model, alpha, height, handover = self.key
         row: dict[str, str | int] = {
             "pair": pair,
@@ -118,6 +127,7 @@ class Run:
         t = self.trajectory
         if t is None:
             row.update({c: "" for c in METRIC_COLUMNS[6:]})
+            row["reason"] = self.error or "no path"
             return row
         row.update(
             length_m=f"{t.length_m:.6f}",
@@ -131,6 +141,7 @@ class Run:
             cost=f"{t.cost:.6f}",
             expanded=t.expanded,
             handovers="" if t.handovers is None else t.handovers,
+            reason="",
         )
         return row
 
@@ -485,14 +496,20 @@ def estimate(
     speed_mps: float = DEFAULT_SPEED_MPS,
     heights: Sequence[float] | None = None,
     handover_costs: Sequence[float] = (0.0,),
+    done: int = 0,
 ) -> SweepEstimate:
-    """Time one plan per model and algorithm on the first pair and height (the middle alpha) and extrapolate."""
+    """Time one plan per model and algorithm on the first pair and height (the middle alpha) and extrapolate.
+
+    `done` runs (of a resumed sweep) take no time; with nothing left to plan nothing is timed.
+    """
     check_choices(algorithms, models)
     settings = settings_of(qm, heights)
     runs = count_runs(pairs, settings, handover_costs, models, algorithms, alphas)
     qm = settings[0].grid
     if not runs:
         return SweepEstimate(0, 0.0, 0.0)
+    if done >= runs:
+        return SweepEstimate(runs, 0.0, runs * (32 * (qm.shape[0] + qm.shape[1]) + 2048))
     alpha = sorted(alphas)[len(alphas) // 2]
     per_run, states = [], []
     for model in models:
@@ -508,7 +525,7 @@ def estimate(
             per_run.append(elapsed)
     # A kept trajectory: cells and waypoints (32 bytes a state) and about 2 KiB of objects.
     state_bytes = 32 * (sum(states) / len(states) if states else qm.shape[0] + qm.shape[1])
-    return SweepEstimate(runs, runs * sum(per_run) / len(per_run), runs * (state_bytes + 2048))
+    return SweepEstimate(runs, (runs - done) * sum(per_run) / len(per_run), runs * (state_bytes + 2048))
 
 
 def _record(r: Run) -> dict:
@@ -550,58 +567,50 @@ def run_from_record(settings: Sequence[Setting], record: dict) -> Run:
 
 
 class RunLog:
-    """Runs streamed to ``metrics.csv`` (a row each) and ``runs.jsonl`` (the paths) as they complete.
+    """The log of a sweep's runs, streamed as they complete, for ``--resume``.
 
-    Each row is written whole and flushed, so an interrupted sweep leaves
-    complete rows; :meth:`done` reads them back for ``--resume``. The
+    While the sweep runs, each run is appended to ``runs.partial.jsonl`` (its
+    record, with the path) and ``metrics.partial.csv`` (its row), both flushed
+    a line at a time; an interrupted or killed sweep leaves complete lines
+    there, and at most one torn last line, which a resume drops. When every
+    run is in, :meth:`finish` renames the log to ``runs.jsonl`` and removes
+    the partial CSV: no file under a final name is ever half-written. The
     manifest (``sweep.json``) records the inputs, so that a sweep is resumed
-    only with the inputs it was started with.
+    only with the inputs it was started with, and, once the outputs are
+    written, their SHA-256 (:meth:`record_outputs`), so that a resume of a
+    finished sweep finds them up to date without redrawing them.
     """
 
-    CSV, JSONL, MANIFEST = "metrics.csv", "runs.jsonl", "sweep.json"
+    PARTIAL_CSV, PARTIAL_JSONL, JSONL, MANIFEST = "metrics.partial.csv", "runs.partial.jsonl", "runs.jsonl", "sweep.json"
 
     def __init__(self, folder: Path, manifest: dict, *, resume: bool):
+        """Read back the log in `folder` where `resume` (nothing is written until :meth:`start`)."""
         self.folder = folder
-        folder.mkdir(parents=True, exist_ok=True)
-        keep = resume and (folder / self.CSV).exists()
-        if keep:
+        self.manifest = manifest
+        partial, final = folder / self.PARTIAL_JSONL, folder / self.JSONL
+        #: Whether the runs read back came from a finished log (``runs.jsonl``).
+        self.finished = False
+        self._lines: list[str] = []
+        self._outputs: dict | None = None
+        if resume and (partial.exists() or final.exists()):
             previous = self._read_manifest()
+            self._outputs = previous.pop("outputs", None) if isinstance(previous, dict) else None
             if previous != manifest:
                 raise InvalidInputError(
                     f"{folder}: the sweep there was started with other inputs; resume it with the same map, "
                     "pairs, alphas, models, algorithms and speed, or drop --resume."
                 )
-        self._done = self._read_done() if keep else []
-        write_text(folder / self.MANIFEST, json.dumps(manifest, indent=1) + "\n")
-        mode = "a" if keep else "w"
-        self._csv = open(folder / self.CSV, mode, newline="", encoding="utf-8")  # noqa: SIM115 (held open)
-        self._jsonl = open(folder / self.JSONL, mode, encoding="utf-8")  # noqa: SIM115
-        self._writer = csv.DictWriter(self._csv, fieldnames=METRIC_COLUMNS, lineterminator="\n")
-        if not keep:
-            self._writer.writeheader()
-            self._csv.flush()
+            self.finished = not partial.exists()
+            self._lines = _complete_lines(final if self.finished else partial)
+        self._records = [json.loads(line) for line in self._lines]
+        self._csv = self._jsonl = None
+        self._writer: csv.DictWriter | None = None
 
     def _read_manifest(self) -> dict | None:
         try:
             return json.loads((self.folder / self.MANIFEST).read_text(encoding="utf-8"))
         except (OSError, ValueError):
             return None
-
-    def _read_done(self) -> list[dict]:
-        """The complete runs of an earlier, interrupted sweep; a torn last line is dropped."""
-        records = []
-        lines = (self.folder / self.JSONL).read_text(encoding="utf-8").splitlines(keepends=True)
-        for line in lines:
-            if not line.endswith("\n"):
-                break
-            records.append(json.loads(line))
-        rows = (self.folder / self.CSV).read_text(encoding="utf-8").splitlines(keepends=True)
-        complete = [r for r in rows[1:] if r.endswith("\n")]
-        n = min(len(records), len(complete))
-        # Keep both files to the runs that both hold whole.
-        (self.folder / self.CSV).write_text(rows[0] + "".join(complete[:n]), encoding="utf-8")
-        (self.folder / self.JSONL).write_text("".join(lines[:n]), encoding="utf-8")
-        return records[:n]
 
     def done(self) -> set[tuple]:
         """The keys of the runs already in the log."""
@@ -614,23 +623,113 @@ class RunLog:
                 None if r.get("height_m") is None else float(r["height_m"]),
                 float(r["handover_cost"]),
             )  # fmt: skip
-            for r in self._done
+            for r in self._records
         }
 
+    @property
+    def missing(self) -> int:
+        """How many runs in the log have no path."""
+        return sum("error" in r for r in self._records)
+
+    def start(self, settings: Sequence[Setting]) -> None:
+        """Open the partial log for more runs: the runs read back are kept, each with its row."""
+        folder = self.folder
+        folder.mkdir(parents=True, exist_ok=True)
+        write_text(folder / self.MANIFEST, json.dumps(self.manifest, indent=1) + "\n", keep_same=True)
+        header = ",".join(METRIC_COLUMNS) + "\n"
+        if self._lines:
+            kept = _complete_lines(folder / self.PARTIAL_CSV) if not self.finished else []
+            rows = kept[1 : len(self._lines) + 1] if kept[:1] == [header] else []
+            if len(rows) < len(self._lines):  # rows rebuilt from the records they lack
+                buf = io.StringIO()
+                writer = csv.DictWriter(buf, fieldnames=METRIC_COLUMNS, lineterminator="\n")
+                for record in self._records[len(rows) :]:
+                    writer.writerow(run_from_record(settings, record).row())
+                rows.append(buf.getvalue())
+            # Each file is replaced whole, so a kill here leaves the old log or the new one.
+            write_text(folder / self.PARTIAL_JSONL, "".join(self._lines), keep_same=True)
+            write_text(folder / self.PARTIAL_CSV, header + "".join(rows), keep_same=True)
+        else:
+            write_text(folder / self.PARTIAL_JSONL, "")
+            write_text(folder / self.PARTIAL_CSV, header)
+        (folder / self.JSONL).unlink(missing_ok=True)  # the partial log holds its runs now
+        self.finished = False
+        self._csv = open(folder / self.PARTIAL_CSV, "a", newline="", encoding="utf-8")  # noqa: SIM115 (held open)
+        self._jsonl = open(folder / self.PARTIAL_JSONL, "a", encoding="utf-8")  # noqa: SIM115
+        self._writer = csv.DictWriter(self._csv, fieldnames=METRIC_COLUMNS, lineterminator="\n")
+
     def add(self, run: Run) -> None:
-        self._jsonl.write(json.dumps(_record(run), default=_json_default) + "\n")
+        assert self._jsonl is not None and self._csv is not None and self._writer is not None, "call start() first"
+        line = json.dumps(_record(run), default=_json_default) + "\n"
+        self._jsonl.write(line)
         self._jsonl.flush()
         self._writer.writerow(run.row())
         self._csv.flush()
+        self._lines.append(line)
 
     def close(self) -> None:
-        self._csv.close()
-        self._jsonl.close()
+        for f in (self._csv, self._jsonl):
+            if f is not None:
+                f.close()
+
+    def finish(self) -> None:
+        """Close the log and, every run being in, make it ``runs.jsonl`` (call once the sweep is done)."""
+        self.close()
+        if self.finished:
+            return
+        partial, final = self.folder / self.PARTIAL_JSONL, self.folder / self.JSONL
+        if self._jsonl is None:  # nothing planned here: the complete lines read back are the log
+            write_text(final, "".join(self._lines))
+            partial.unlink()
+        else:
+            os.replace(partial, final)
+        (self.folder / self.PARTIAL_CSV).unlink(missing_ok=True)
+        self.finished = True
 
     def runs(self, settings: Sequence[Setting]) -> list[Run]:
-        """Every run in the log, in file order, rebuilt on the maps of `settings` (call after :meth:`close`)."""
+        """Every run in the log, in file order, rebuilt on the maps of `settings` (call after :meth:`finish`)."""
         with open(self.folder / self.JSONL, encoding="utf-8") as f:
             return [run_from_record(settings, json.loads(line)) for line in f]
+
+    def outputs_current(self) -> bool:
+        """Whether the log is finished and the files :meth:`record_outputs` wrote down are unchanged."""
+        recorded = self._outputs
+        if not (
+            self.finished
+            and isinstance(recorded, dict)
+            and recorded.get("skyroute") == __version__
+            and isinstance(recorded.get("files"), dict)
+            and self.JSONL in recorded["files"]
+        ):
+            return False
+        return all(_sha256(self.folder / n) == digest for n, digest in recorded["files"].items())
+
+    def record_outputs(self, names: Iterable[str]) -> None:
+        """Write down, in the manifest, the SHA-256 of the files `names` and of the log."""
+        files = {n: _sha256(self.folder / n) for n in sorted({*names, self.JSONL})}
+        self._outputs = {"skyroute": __version__, "files": files}
+        doc = {**self.manifest, "outputs": self._outputs}
+        write_text(self.folder / self.MANIFEST, json.dumps(doc, indent=1) + "\n", keep_same=True)
+
+
+def _complete_lines(path: Path) -> list[str]:
+    """The lines of `path` that end in a newline (a torn last line is dropped); none for a missing file."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+    except FileNotFoundError:
+        return []
+    except UnicodeDecodeError:  # a multi-byte character torn at the end
+        data = path.read_bytes()
+        lines = data[: data.rfind(b"\n") + 1].decode("utf-8").splitlines(keepends=True)
+    return [line for line in lines if line.endswith("\n")]
+
+
+def _sha256(path: Path) -> str | None:
+    try:
+        with open(path, "rb") as f:
+            return hashlib.file_digest(f, "sha256").hexdigest()
+    except OSError:
+        return None
 
 
 def write_metrics(
@@ -639,16 +738,19 @@ def write_metrics(
     json_path: str | os.PathLike | None = None,
     extra: dict | None = None,
 ) -> None:
-    """Write the runs' metrics as CSV (one row a run) and, optionally, JSON with the paths."""
+    """Write the runs' metrics as CSV (one row a run) and, optionally, JSON with the paths.
+
+    A file that already holds the same bytes is left untouched.
+    """
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=METRIC_COLUMNS, lineterminator="\n")
     writer.writeheader()
     for r in runs:
         writer.writerow(r.row())
-    write_text(csv_path, buf.getvalue())
+    write_text(csv_path, buf.getvalue(), keep_same=True)
     if json_path is not None:
         doc = {**(extra or {}), "runs": [_record(r) for r in runs]}
-        write_text(json_path, json.dumps(doc, indent=1, default=_json_default) + "\n")
+        write_text(json_path, json.dumps(doc, indent=1, default=_json_default) + "\n", keep_same=True)
 
 
 def _json_default(value):
