@@ -90,6 +90,8 @@ def sweep_command(
     from ..experiments.cluster import connect
     from ..experiments.sweep import (
         RunLog,
+        check_choices,
+        count_runs,
         estimate,
         iter_runs,
         parse_alphas,
@@ -130,6 +132,13 @@ def sweep_command(
         "handover_costs": cost_list,
     }
     log = RunLog(out, manifest, resume=resume)
+    check_choices(algos, mods)
+    total = count_runs(pairs, settings, cost_list, mods, algos, alpha_list)
+    if log.outputs_current(total):  # a finished sweep whose files are as it wrote them: nothing to do
+        remove_leftovers(out)
+        console.print(f"{total:,} runs, every one done earlier and every file unchanged: nothing to plan or write")
+        console.print(f"{total} runs ({log.recorded_missing} without a path) -> {out / 'metrics.csv'}")
+        return
     done = log.done()
     cost = estimate(
         qm,
@@ -201,22 +210,19 @@ def sweep_command(
         console.print("every run was done earlier: no cluster started")
     log.finish()
     drawn = pairs[:SWEEP_FIGURE_PAIRS]
-    if log.outputs_current():
-        missing = log.missing
-    else:
-        runs = log.runs(settings)
-        write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
-        written = ["metrics.csv", "metrics.json"]
-        groups = [(s, c) for s in settings for c in cost_list]
-        names = {p.name for p in drawn}
-        for setting, handover in groups:
-            group = [
-                r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover and r.pair in names
-            ]
-            suffix = "" if len(groups) == 1 else _suffix(setting.height_m, handover, len(settings), len(cost_list))
-            written += _figures(group, drawn, setting.grid, algos, mods, alpha_list, speed, out, suffix)
-        log.record_outputs(written)
-        missing = sum(r.trajectory is None for r in runs)
+    runs = log.runs(settings)
+    write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
+    written = ["metrics.csv", "metrics.json"]
+    groups = [(s, c) for s in settings for c in cost_list]
+    names = {p.name for p in drawn}
+    for setting, handover in groups:
+        group = [
+            r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover and r.pair in names
+        ]
+        suffix = "" if len(groups) == 1 else _suffix(setting.height_m, handover, len(settings), len(cost_list))
+        written += _figures(group, drawn, setting.grid, algos, mods, alpha_list, speed, out, suffix)
+    log.record_outputs(written, runs)
+    missing = sum(r.trajectory is None for r in runs)
     if len(pairs) > len(drawn):
         console.print(f"figures of the first {len(drawn)} of {len(pairs)} pairs; metrics.csv holds every run")
     resumed = f", {len(done)} of them from the earlier run" if done else ""

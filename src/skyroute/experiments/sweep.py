@@ -9,6 +9,7 @@ additive model: the paper's model runs at handover cost 0 only.
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import io
 import json
@@ -588,9 +589,9 @@ class RunLog:
         self.folder = folder
         self.manifest = manifest
         partial, final = folder / self.PARTIAL_JSONL, folder / self.JSONL
-        #: Whether the runs read back came from a finished log (``runs.jsonl``).
+        #: Whether the runs read back come from a finished log (``runs.jsonl``).
         self.finished = False
-        self._lines: list[str] = []
+        self._source: Path | None = None  # the log read back, when first needed
         self._outputs: dict | None = None
         if resume and (partial.exists() or final.exists()):
             previous = self._read_manifest()
@@ -601,10 +602,17 @@ class RunLog:
                     "pairs, alphas, models, algorithms and speed, or drop --resume."
                 )
             self.finished = not partial.exists()
-            self._lines = _complete_lines(final if self.finished else partial)
-        self._records = [json.loads(line) for line in self._lines]
+            self._source = final if self.finished else partial
         self._csv = self._jsonl = None
         self._writer: csv.DictWriter | None = None
+
+    @functools.cached_property
+    def _lines(self) -> list[str]:
+        return [] if self._source is None else _complete_lines(self._source)
+
+    @functools.cached_property
+    def _records(self) -> list[dict]:
+        return [json.loads(line) for line in self._lines]
 
     def _read_manifest(self) -> dict | None:
         try:
@@ -691,23 +699,38 @@ class RunLog:
         with open(self.folder / self.JSONL, encoding="utf-8") as f:
             return [run_from_record(settings, json.loads(line)) for line in f]
 
-    def outputs_current(self) -> bool:
-        """Whether the log is finished and the files :meth:`record_outputs` wrote down are unchanged."""
+    def outputs_current(self, runs: int) -> bool:
+        """Whether the log is finished, with its `runs`, and the files :meth:`record_outputs` listed are unchanged.
+
+        The log's own SHA-256 is among them, so a finished sweep is found
+        complete without parsing its log.
+        """
         recorded = self._outputs
         if not (
             self.finished
+            and self._source is not None
             and isinstance(recorded, dict)
             and recorded.get("skyroute") == __version__
+            and recorded.get("runs") == runs
             and isinstance(recorded.get("files"), dict)
             and self.JSONL in recorded["files"]
         ):
             return False
         return all(_sha256(self.folder / n) == digest for n, digest in recorded["files"].items())
 
-    def record_outputs(self, names: Iterable[str]) -> None:
-        """Write down, in the manifest, the SHA-256 of the files `names` and of the log."""
-        files = {n: _sha256(self.folder / n) for n in sorted({*names, self.JSONL})}
-        self._outputs = {"skyroute": __version__, "files": files}
+    @property
+    def recorded_missing(self) -> int:
+        """How many runs have no path, as :meth:`record_outputs` wrote down."""
+        return int((self._outputs or {}).get("without_path", 0))
+
+    def record_outputs(self, names: Iterable[str], runs: Sequence[Run]) -> None:
+        """Write down, in the manifest, the SHA-256 of the files `names` and of the log, and the runs' count."""
+        self._outputs = {
+            "skyroute": __version__,
+            "runs": len(runs),
+            "without_path": sum(r.trajectory is None for r in runs),
+            "files": {n: _sha256(self.folder / n) for n in sorted({*names, self.JSONL})},
+        }
         doc = {**self.manifest, "outputs": self._outputs}
         write_text(self.folder / self.MANIFEST, json.dumps(doc, indent=1) + "\n", keep_same=True)
 
