@@ -246,3 +246,29 @@ def test_sweep_jobs_keep_a_sources_consecutive_pairs_together_and_cover_every_pa
         assert [j.pairs for j in mine] == [tuple(range(first)), tuple(range(first, second)), (second, second + 1)]
     skip = {("p0", "dijkstra", "additive", "1", "", "0")}
     assert 0 not in jobs_of(pairs, settings_of(qm), [0.0], ["additive"], ["dijkstra"], [1.0], skip)[0].pairs
+
+
+def test_a_run_without_a_path_gives_its_reason_in_metrics_csv(tmp_path, wall_map):
+    from skyroute import NoPathError, plan
+
+    # "c" starts in outage: no outage-free path at alpha = inf; "a" has one (around the wall).
+    pairs = [Pair("a", (0, 0), (7, 0)), Pair("c", (4, 0), (7, 0))]
+    runs = sweep(wall_map, pairs, [1, "inf"], algorithms=["dijkstra"], models=["additive"])
+    write_metrics(runs, tmp_path / "m.csv")
+    rows = {(r["pair"], r["alpha"]): r for r in csv.DictReader((tmp_path / "m.csv").open())}
+    with pytest.raises(NoPathError) as why:
+        plan(wall_map, (4, 0), (7, 0), alpha=math.inf, algorithm="dijkstra", model="additive")
+    assert rows[("c", "inf")]["reason"] == str(why.value) and str(why.value)
+    assert rows[("c", "inf")]["length_m"] == "" and rows[("c", "inf")]["qor_pct"] == ""
+    assert all(rows[k]["reason"] == "" and rows[k]["length_m"] for k in (("a", "1"), ("a", "inf"), ("c", "1")))
+
+
+def test_the_metrics_csv_columns_are_documented_in_order():
+    from pathlib import Path
+
+    from skyroute.experiments.sweep import METRIC_COLUMNS
+
+    paragraphs = (Path(__file__).parents[1] / "docs" / "planning.md").read_text().split("\n\n")
+    paragraph = next(p for p in paragraphs if "`metrics.csv` has one row a run" in " ".join(p.split()))
+    named = [c for c in paragraph.split("`")[1::2] if c in METRIC_COLUMNS]
+    assert list(dict.fromkeys(named)) == list(METRIC_COLUMNS)

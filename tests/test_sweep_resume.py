@@ -90,3 +90,75 @@ def test_a_sweep_stops_at_its_timeout_and_resumes(inputs, tmp_path, capsys):
     assert 0 < kept < 1616
     assert main(_args(map_file, pairs, out, "--resume")) == 0 and _rows(out / "metrics.csv") == 1616
     assert not (out / "metrics.partial.csv").exists() and not (out / "runs.partial.jsonl").exists()
+
+
+def _stats(folder):
+    return {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in folder.iterdir()}
+
+
+@pytest.fixture
+def work(monkeypatch):
+    """Counts of the work a command does: plans (each pair of a plan_many call) and figures drawn."""
+    import importlib
+
+    import matplotlib.figure
+
+    sweep_module = importlib.import_module("skyroute.experiments.sweep")  # the module, not the function
+
+    counts = {"planned": 0, "drawn": 0}
+    real_plan, real_many, real_savefig = sweep_module.plan, sweep_module.plan_many, matplotlib.figure.Figure.savefig
+
+    def plan(*args, **kwargs):
+        counts["planned"] += 1
+        return real_plan(*args, **kwargs)
+
+    def plan_many(grid, pairs, **kwargs):
+        counts["planned"] += len(pairs)
+        return real_many(grid, pairs, **kwargs)
+
+    def savefig(self, *args, **kwargs):
+        counts["drawn"] += 1
+        return real_savefig(self, *args, **kwargs)
+
+    monkeypatch.setattr(sweep_module, "plan", plan)
+    monkeypatch.setattr(sweep_module, "plan_many", plan_many)
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
+    return counts
+
+
+SHORT = "1:2:0.25,inf"  # 6 alphas: 48 runs
+
+
+def test_a_second_resume_of_a_finished_sweep_plans_draws_and_writes_nothing(inputs, tmp_path, capsys, work):
+    map_file, pairs = inputs
+    out = tmp_path / "out"
+    args = ["sweep", "--map", str(map_file), "--pairs", str(pairs), "--alphas", SHORT, "--out", str(out), "--resume"]
+    assert main(args) == 0
+    assert work["planned"] >= 48 and work["drawn"] == 6  # 4 metric curves and 2 path figures
+    files = {p.name: p.read_bytes() for p in out.iterdir()}
+    before = _stats(out)
+    capsys.readouterr()
+    work.update(planned=0, drawn=0)
+    assert main(args) == 0
+    assert work == {"planned": 0, "drawn": 0}
+    assert _stats(out) == before  # not one file rewritten, nor one added or removed
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == files
+    assert "48 runs, every one done earlier and every file unchanged" in " ".join(capsys.readouterr().out.split())
+
+
+def test_a_resume_of_a_finished_sweep_rewrites_only_the_files_that_changed(inputs, tmp_path, work):
+    map_file, pairs = inputs
+    out = tmp_path / "out"
+    args = ["sweep", "--map", str(map_file), "--pairs", str(pairs), "--alphas", SHORT, "--out", str(out), "--resume"]
+    assert main(args) == 0
+    files = {p.name: p.read_bytes() for p in out.iterdir()}
+    (out / "paths_a.png").unlink()
+    (out / "metrics.csv").write_text("edited\n")
+    before = _stats(out)
+    work.update(planned=0, drawn=0)
+    assert main(args) == 0
+    assert work["planned"] == 0
+    after = _stats(out)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == files
+    rewritten = {name for name in after if before.get(name) != after[name]}
+    assert rewritten == {"metrics.csv", "paths_a.png"}
