@@ -10,7 +10,7 @@ points), one alpha. What is measured here, on this machine:
 - search: on a 2000 x 2000 correlated outage map (the search's time does not
   depend on where the outage is), one ``plan_many`` from a depot to 100
   delivery points, and A* plans between random pairs;
-- I/O: a sweep's ``metrics.csv`` and ``runs.jsonl``, per run.
+- I/O: a sweep's run log (``metrics.partial.csv`` and ``runs.partial.jsonl``), per run.
 
 The per-unit figures are then scaled to the whole study. Run:
 ``python benchmarks/bench_scale.py [--rows 16]``.
@@ -104,6 +104,7 @@ def main() -> int:
         radio_speedup = here_band_s / cluster_s
         search_speedup = here_jobs_s / jobs_s
         log = RunLog(folder / "sweep", {"bench": True}, resume=False)
+        log.start(settings)
         io_s, _ = timed(lambda: [log.add(r) for r in runs])
         log.close()
         io_bytes = sum(p.stat().st_size for p in (folder / "sweep").iterdir())
@@ -122,7 +123,7 @@ def main() -> int:
     table.add_row(f"search: 4 depots' jobs on a 2-worker LocalCluster ({here_jobs_s:.2f} s in-process)",
                   f"{jobs_s:.2f} s", f"{search_speedup:.2f}x in-process")  # fmt: skip
     table.add_row(f"search: A*, mean of {len(starts)} random pairs", f"{astar_s:.3f} s", "a pair")
-    table.add_row(f"I/O: metrics.csv + runs.jsonl, {len(runs)} runs of {mean_states:.0f} states", f"{io_s:.3f} s",
+    table.add_row(f"I/O: the run log, {len(runs)} runs of {mean_states:.0f} states", f"{io_s:.3f} s",
                   f"{1e3 * io_run_s:.2f} ms, {io_run_b / 1024:.1f} KiB a run")  # fmt: skip
     console.print(table)
 

@@ -100,8 +100,13 @@ def test_a_sweep_killed_at_five_points_and_resumed_equals_an_unbroken_one(sweep_
     # In the middle of the log, twice (the second time in a resumed run), then inside the writes of
     # metrics.json, of the last figure and of the manifest's record of the outputs.
     for k, (point, resume) in enumerate(
-        [("runs:10", ()), ("runs:30", ("--resume",)), ("write:metrics.json", ("--resume",)),
-         ("write:paths_b.png", ("--resume",)), ("write:sweep.json", ("--resume",))]  # fmt: skip
+        [
+            ("runs:10", ()),
+            ("runs:30", ("--resume",)),
+            ("write:metrics.json", ("--resume",)),
+            ("write:paths_b.png", ("--resume",)),
+            ("write:sweep.json", ("--resume",)),
+        ]  # fmt: skip
     ):
         _run(point, sweep_args(broken, *resume), marker)
         temporaries = _no_half_written_file(broken, whole, _same_inputs)

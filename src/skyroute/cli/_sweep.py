@@ -216,9 +216,7 @@ def sweep_command(
     groups = [(s, c) for s in settings for c in cost_list]
     names = {p.name for p in drawn}
     for setting, handover in groups:
-        group = [
-            r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover and r.pair in names
-        ]
+        group = [r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover and r.pair in names]
         suffix = "" if len(groups) == 1 else _suffix(setting.height_m, handover, len(settings), len(cost_list))
         written += _figures(group, drawn, setting.grid, algos, mods, alpha_list, speed, out, suffix)
     log.record_outputs(written, runs)

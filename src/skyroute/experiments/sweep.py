@@ -582,7 +582,12 @@ class RunLog:
     finished sweep finds them up to date without redrawing them.
     """
 
-    PARTIAL_CSV, PARTIAL_JSONL, JSONL, MANIFEST = "metrics.partial.csv", "runs.partial.jsonl", "runs.jsonl", "sweep.json"
+    PARTIAL_CSV, PARTIAL_JSONL, JSONL, MANIFEST = (
+        "metrics.partial.csv",
+        "runs.partial.jsonl",
+        "runs.jsonl",
+        "sweep.json",
+    )
 
     def __init__(self, folder: Path, manifest: dict, *, resume: bool):
         """Read back the log in `folder` where `resume` (nothing is written until :meth:`start`)."""
@@ -603,7 +608,8 @@ class RunLog:
                 )
             self.finished = not partial.exists()
             self._source = final if self.finished else partial
-        self._csv = self._jsonl = None
+        self._csv: io.TextIOWrapper | None = None
+        self._jsonl: io.TextIOWrapper | None = None
         self._writer: csv.DictWriter | None = None
 
     @functools.cached_property
@@ -688,7 +694,7 @@ class RunLog:
         partial, final = self.folder / self.PARTIAL_JSONL, self.folder / self.JSONL
         if self._jsonl is None:  # nothing planned here: the complete lines read back are the log
             write_text(final, "".join(self._lines))
-            partial.unlink()
+            partial.unlink(missing_ok=True)
         else:
             os.replace(partial, final)
         (self.folder / self.PARTIAL_CSV).unlink(missing_ok=True)
