@@ -35,6 +35,18 @@ def map_file(tmp_path):
     return path
 
 
+@pytest.fixture
+def sweep_inputs(tmp_path):
+    """A sweep's map (90 x 90 cells of 10 m, 30 % outage) and pairs file (pairs a and b, some runs without a path)."""
+    from skyroute.synthetic import correlated_outage
+
+    map_file = tmp_path / "map.npz"
+    correlated_outage((90, 90), outage_share=0.3, seed=4, resolution_m=10.0).save(map_file)
+    pairs = tmp_path / "pairs.csv"
+    pairs.write_text("name,source_i,source_j,destination_i,destination_j\na,0,0,89,89\nb,5,80,85,3\n")
+    return map_file, pairs
+
+
 def run_cli(capsys, *args):
     """Run ``skyroute ARGS`` in-process: (exit code, standard output, standard error)."""
     from skyroute.cli import main

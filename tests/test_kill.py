@@ -22,7 +22,6 @@ from pathlib import Path
 import pytest
 
 from skyroute.experiments.sweep import RunLog
-from skyroute.synthetic import correlated_outage
 
 DRIVER = Path(__file__).with_name("killpoints.py")
 ALPHAS = "1:2:0.1,inf"  # 12 alphas: 96 runs with 2 pairs, 2 models, 2 algorithms
@@ -82,11 +81,8 @@ def _same_inputs(name: str, data: bytes, ref: bytes) -> bool:
 
 
 @pytest.fixture
-def sweep_args(tmp_path):
-    map_file = tmp_path / "map.npz"
-    correlated_outage((40, 40), outage_share=0.3, seed=4, resolution_m=10.0).save(map_file)
-    pairs = tmp_path / "pairs.csv"
-    pairs.write_text("name,source_i,source_j,destination_i,destination_j\na,0,0,39,39\nb,3,35,36,2\n")
+def sweep_args(sweep_inputs):
+    map_file, pairs = sweep_inputs
     return lambda out, *extra: ["sweep", "--map", str(map_file), "--pairs", str(pairs), "--alphas", ALPHAS,
                                 "--out", str(out), *extra]  # fmt: skip
 

@@ -9,18 +9,13 @@ import time
 import pytest
 
 from skyroute.cli import main
-from skyroute.synthetic import correlated_outage
 
 ALPHAS = "1:3:0.01,inf"  # 202 alphas: 1616 runs with 2 pairs, 2 models, 2 algorithms
 
 
 @pytest.fixture
-def inputs(tmp_path):
-    map_file = tmp_path / "map.npz"
-    correlated_outage((90, 90), outage_share=0.3, seed=4, resolution_m=10.0).save(map_file)
-    pairs = tmp_path / "pairs.csv"
-    pairs.write_text("name,source_i,source_j,destination_i,destination_j\na,0,0,89,89\nb,5,80,85,3\n")
-    return map_file, pairs
+def inputs(sweep_inputs):
+    return sweep_inputs
 
 
 def _args(map_file, pairs, out, *extra):

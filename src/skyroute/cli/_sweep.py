@@ -134,8 +134,11 @@ def sweep_command(
     log = RunLog(out, manifest, resume=resume)
     check_choices(algos, mods)
     total = count_runs(pairs, settings, cost_list, mods, algos, alpha_list)
+    no_cluster = "every run was done earlier: no cluster started"
     if log.outputs_current(total):  # a finished sweep whose files are as it wrote them: nothing to do
         remove_leftovers(out)
+        if workers is not None or scheduler is not None:
+            console.print(no_cluster)
         console.print(f"{total:,} runs, every one done earlier and every file unchanged: nothing to plan or write")
         console.print(f"{total} runs ({log.recorded_missing} without a path) -> {out / 'metrics.csv'}")
         return
@@ -207,7 +210,7 @@ def sweep_command(
             finally:
                 log.close()
     elif workers is not None or scheduler is not None:
-        console.print("every run was done earlier: no cluster started")
+        console.print(no_cluster)
     log.finish()
     drawn = pairs[:SWEEP_FIGURE_PAIRS]
     runs = log.runs(settings)
