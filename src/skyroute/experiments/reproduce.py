@@ -337,6 +337,6 @@ def run_study(
     result.files += ["metrics.csv", "metrics.json"]
     result.files += write_figures(result, out)
     result.seconds = time.perf_counter() - t0
-    write_text(out / "report.md", render_report(result))
+    write_text(out / "report.md", render_report(result), keep_same=True)
     result.files.insert(0, "report.md")
     return result
