@@ -42,3 +42,17 @@ def run_cli(capsys, *args):
     code = main([str(a) for a in args])
     out = capsys.readouterr()
     return code, out.out, out.err
+
+
+@pytest.fixture(scope="session")
+def small_study(tmp_path_factory):
+    """The whole study on a coarse map (20 m cells, 31 x 31): the same code path, quicker.
+
+    One per test session: the study's tests and the figures' test share it.
+    """
+    from skyroute.experiments.reproduce import run_study
+    from skyroute.radio import Scenario
+
+    out = tmp_path_factory.mktemp("study")
+    scenario = Scenario.paper().replace(area={"resolution_m": 20.0, "cells": (31, 31)})
+    return out, run_study(out, scenario=scenario)

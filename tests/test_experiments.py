@@ -7,7 +7,7 @@ import pytest
 from skyroute import InvalidInputError, QualityMap, evaluate
 from skyroute.cli import main
 from skyroute.experiments import Pair, parse_alphas, read_pairs, sweep, write_metrics
-from skyroute.experiments.reproduce import READINGS, run_study, study
+from skyroute.experiments.reproduce import READINGS, study
 from skyroute.radio import Scenario
 
 
@@ -93,14 +93,6 @@ def test_sweep_cli(tmp_path, wall_map, capsys):
         ]
     )
     assert code == 1 and "alpha must be at least 1" in capsys.readouterr().err
-
-
-@pytest.fixture(scope="module")
-def small_study(tmp_path_factory):
-    """The whole study on a coarse map (20 m cells, 31 x 31): the same code path, quicker."""
-    out = tmp_path_factory.mktemp("study")
-    scenario = Scenario.paper().replace(area={"resolution_m": 20.0, "cells": (31, 31)})
-    return out, run_study(out, scenario=scenario)
 
 
 def _table(report):

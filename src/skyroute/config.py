@@ -42,6 +42,9 @@ SWEEP_MAX_MEMORY_SHARE = 0.5
 SWEEP_JOB_PAIRS = 32
 #: Pairs a sweep draws (metric curves, one path figure each); metrics.csv holds them all.
 SWEEP_FIGURE_PAIRS = 12
+#: Distinct paths a panel of a sweep's path figure draws at most: those of the smallest and the
+#: largest alpha and evenly between (beyond 8 the lines' colours repeat).
+SWEEP_FIGURE_PATHS = 8
 
 #: Memory a label search may take when no budget is given, as a share of what is available.
 LABEL_MEMORY_SHARE = 0.5

@@ -2,6 +2,12 @@
 
 matplotlib is imported lazily, with the non-interactive Agg backend, so that
 importing skyroute stays fast and works without a display.
+
+Every figure keeps its text apart and its markers whole: keys sit under the
+axis labels (a fixed distance in points below the axes, whatever their
+size), view limits are widened where a marker sits on the map's edge
+(:func:`keep_markers_whole`), and labels of points are placed beside their
+markers without overlap (:func:`place_labels`).
 """
 
 from __future__ import annotations
@@ -19,8 +25,15 @@ from .qmap import QualityMap
 __all__ = [
     "PATH_COLOURS",
     "alpha_label",
+    "alphas_label",
+    "choose_paths",
+    "distinct_paths",
+    "grid_label",
     "draw_map",
+    "keep_markers_whole",
+    "place_labels",
     "plot_antenna",
+    "plot_focus_area",
     "plot_front",
     "plot_metric_curves",
     "plot_pair_panels",
@@ -28,11 +41,20 @@ __all__ = [
     "plot_radio_map",
     "readable",
     "save_figure",
+    "sweep_paths_note",
 ]
 
 # Served cells grey, outage cells black, as in the paper's Figs. 2-3.
 _SERVED_GREY = 0.78
 PATH_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#17becf", "#e377c2", "#8c564b")
+#: Points between the axes' bottom edge and a key under them: the tick labels and the axis label
+#: (10 pt text, ticks 3.5 pt, pads 3.5 and 4 pt) take about 37 pt.
+_UNDER_AXES_PT = 42.0
+#: Height, in points, of one row of the map's key (7 pt text, no frame), and the gap under it.
+_KEY_ROW_PT = 16.0
+#: Source and destination markers of the map figures: style and size (points).
+_SOURCE = {"marker": "o", "color": "white", "mec": "black", "ms": 9}
+_DESTINATION = {"marker": "*", "color": "white", "mec": "black", "ms": 13}
 
 
 def _pyplot():
@@ -49,24 +71,158 @@ def alpha_label(alpha: float) -> str:
     return "inf" if math.isinf(alpha) else f"{alpha:g}"
 
 
-def draw_map(ax, qm: QualityMap) -> None:
-    """Draw `qm` on `ax`: served cells grey, outage cells black (with a key), axes in metres."""
+def alphas_label(alphas: Sequence[float], among: Sequence[float] | None = None) -> str:
+    """`alphas` in a few words: runs of three or more neighbours in `among` as ``"1.5 to 1.9"``.
+
+    Examples
+    --------
+    >>> alphas_label([1.5, 1.6, 1.7, 3.0], among=[1.4, 1.5, 1.6, 1.7, 2.0, 3.0])
+    '1.5 to 1.7, 3'
+    >>> alphas_label([2.0, float("inf")])
+    '2, inf'
+    """
+    order = sorted(set(among if among is not None else alphas))
+    position = {a: n for n, a in enumerate(order)}
+    runs: list[list[float]] = []
+    for a in sorted(set(alphas)):
+        if runs and position[a] == position[runs[-1][-1]] + 1:
+            runs[-1].append(a)
+        else:
+            runs.append([a])
+    words = []
+    for run in runs:
+        if len(run) >= 3:
+            words.append(f"{alpha_label(run[0])} to {alpha_label(run[-1])}")
+        else:
+            words += [alpha_label(a) for a in run]
+    return ", ".join(words)
+
+
+def grid_label(alphas: Sequence[float]) -> str:
+    """A grid of alphas in a few words: evenly spaced runs of four or more as ``"1 to 3 by 0.1"``.
+
+    Examples
+    --------
+    >>> grid_label([1.0, 1.1, 1.2, 1.3, 5.0, 10.0, float("inf")])
+    '1 to 1.3 by 0.1, 5, 10, inf'
+    """
+    values = sorted(set(alphas))
+    words: list[str] = []
+    k = 0
+    while k < len(values):
+        end = k
+        if k + 3 < len(values) and math.isfinite(values[k + 1]):
+            step = values[k + 1] - values[k]
+            end = k + 1
+            while end + 1 < len(values) and math.isfinite(values[end + 1]):
+                if not math.isclose(values[end + 1] - values[end], step, rel_tol=1e-6, abs_tol=1e-9):
+                    break
+                end += 1
+        if end - k >= 3:
+            words.append(f"{alpha_label(values[k])} to {alpha_label(values[end])} by {step:.6g}")
+            k = end + 1
+        else:
+            words.append(alpha_label(values[k]))
+            k += 1
+    return ", ".join(words)
+
+
+def distinct_paths(trajectories: Sequence[Trajectory]) -> list[list[Trajectory]]:
+    """The trajectories grouped by path (the same cells in the same order), by their least alpha.
+
+    Two alphas that give the same path would draw one line exactly over the
+    other; a figure draws each group once and names all its alphas.
+    """
+    groups: dict[bytes, list[Trajectory]] = {}
+    for t in sorted(trajectories, key=lambda t: t.alpha):
+        key = np.ascontiguousarray(t.cells).tobytes() + str(t.cells.shape).encode()
+        groups.setdefault(key, []).append(t)
+    return list(groups.values())
+
+
+def choose_paths(groups: Sequence[list[Trajectory]], limit: int) -> list[list[Trajectory]]:
+    """At most `limit` of the `groups` (from :func:`distinct_paths`): the first, the last, evenly between.
+
+    The first holds the smallest alpha and the last the largest, so a
+    figure of the chosen paths always spans the whole range swept.
+    """
+    if len(groups) <= limit:
+        return list(groups)
+    if limit < 2:
+        return list(groups[:limit])
+    picks = sorted({round(k * (len(groups) - 1) / (limit - 1)) for k in range(limit)})
+    return [groups[k] for k in picks]
+
+
+def sweep_paths_note(panels: Sequence[Sequence[Trajectory]], alphas: Sequence[float], limit: int) -> str:
+    """The line under a sweep's path panels: which alphas they show, and how.
+
+    `panels` are each panel's trajectories, `alphas` the alphas swept,
+    `limit` the distinct paths a panel draws at most (:func:`choose_paths`).
+    """
+    swept = sorted(set(alphas))
+    words = [f"one line per distinct path, named by the alphas that give it ({len(swept)} alphas swept: "
+             f"{grid_label(swept)})"]  # fmt: skip
+    if any(len(distinct_paths(trajs)) > limit for trajs in panels):
+        words.append(
+            f"a panel with more than {limit} distinct paths draws those of the smallest and the largest alpha "
+            f"and {limit - 2} evenly between"
+        )
+    if any(len({t.alpha for t in trajs}) < len(swept) for trajs in panels):
+        words.append("alphas without a path are not drawn")
+    return "; ".join(words) + "; every run is in metrics.csv"
+
+
+def _key_handles(qm: QualityMap, endpoints: bool) -> list:
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
+    share = 100 * qm.outage_share
+    key = [
+        Patch(facecolor=str(_SERVED_GREY), edgecolor="black", lw=0.5, label=f"served ({100 - share:.0f} %)"),
+        Patch(facecolor="black", edgecolor="black", label=f"outage ({share:.0f} %)"),
+    ]
+    if endpoints:
+        key += [
+            Line2D([], [], ls="none", **{**_SOURCE, "ms": 7}, label="source"),
+            Line2D([], [], ls="none", **{**_DESTINATION, "ms": 10}, label="destination"),
+        ]
+    return key
+
+
+def _under_axes(ax, offset_pt: float):
+    """A transform whose origin is `offset_pt` points under the axes' bottom edge (x in axes fractions)."""
+    from matplotlib.transforms import ScaledTranslation
+
+    return ax.transAxes + ScaledTranslation(0.0, -offset_pt / 72.0, ax.figure.dpi_scale_trans)
+
+
+def draw_map(ax, qm: QualityMap, endpoints: bool = False) -> None:
+    """Draw `qm` on `ax`: served cells grey, outage cells black (with a key), axes in metres.
+
+    The key sits under the axis label; with `endpoints` it also shows the
+    source (circle) and destination (star) markers the caller draws.
+    """
     image = np.where(qm.outage, 0.0, _SERVED_GREY)
     x0, x1, y0, y1 = qm.extent_m
     ax.imshow(image.T, origin="lower", extent=(x0, x1, y0, y1), cmap="gray", vmin=0, vmax=1, interpolation="nearest")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
-    share = 100 * qm.outage_share
-    key = [
-        Patch(facecolor=str(_SERVED_GREY), edgecolor="black", lw=0.5, label=f"served ({100 - share:.0f} %)"),
-        Patch(facecolor="black", edgecolor="black", label=f"outage ({share:.0f} %)"),
-    ]
-    # The key sits under the axis label, where it hides no cell; add_artist keeps it beside the paths' legend.
+    key = _key_handles(qm, endpoints)
+    # add_artist keeps the key beside the paths' legend.
     ax.add_artist(
-        ax.legend(handles=key, loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, fontsize=7, frameon=False)
+        ax.legend(
+            handles=key,
+            loc="upper center",
+            bbox_to_anchor=(0.5, 0.0),
+            bbox_transform=_under_axes(ax, _UNDER_AXES_PT),
+            ncol=len(key),
+            fontsize=7,
+            frameon=False,
+            borderaxespad=0.0,
+            columnspacing=1.2,
+        )
     )
 
 
@@ -77,31 +233,84 @@ def readable(text_artist) -> None:
     text_artist.set_path_effects([patheffects.withStroke(linewidth=2.5, foreground="black")])
 
 
+def _markers(ax):
+    """(points in data coordinates, radius in points) of every marker and scatter dot drawn on `ax`."""
+    for line in ax.get_lines():
+        if not line.get_visible() or line.get_marker() in (None, "None", "none", "", " "):
+            continue
+        xy = np.column_stack([np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)])
+        yield xy[np.isfinite(xy).all(axis=1)], line.get_markersize() / 2 + line.get_markeredgewidth() / 2
+    for coll in ax.collections:
+        sizes = coll.get_sizes() if hasattr(coll, "get_sizes") else []
+        offsets = np.asarray(coll.get_offsets(), float)
+        if coll.get_visible() and len(sizes) and offsets.size and coll.get_offset_transform() is ax.transData:
+            # A scatter's sizes are areas in points squared.
+            yield offsets[np.isfinite(offsets).all(axis=1)], float(np.sqrt(np.max(sizes))) / 2 + 0.5
+
+
+def keep_markers_whole(ax, slack: float = 1.6) -> None:
+    """Widen the view limits of `ax` where a marker would stick out of it (a start on the map's edge).
+
+    The margin is the marker's radius in data units at the axes' current
+    size, times `slack` for the layout still to come (tight_layout may
+    shrink the axes a little). Linear axes only; call after drawing.
+    """
+    fig = ax.figure
+    pos = ax.get_position()
+    w_pt = max(pos.width * fig.get_figwidth() * 72.0, 1.0)
+    h_pt = max(pos.height * fig.get_figheight() * 72.0, 1.0)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    per_x, per_y = (x1 - x0) / w_pt, (y1 - y0) / h_pt
+    if ax.get_aspect() == 1.0:
+        # Equal aspect: the box shrinks in one direction, so both scales are the larger one.
+        per_x = per_y = max(per_x, per_y)
+    lo_x, hi_x, lo_y, hi_y = x0, x1, y0, y1
+    for xy, radius_pt in _markers(ax):
+        if not xy.size:
+            continue
+        rx, ry = slack * radius_pt * per_x, slack * radius_pt * per_y
+        lo_x, hi_x = min(lo_x, float(xy[:, 0].min()) - rx), max(hi_x, float(xy[:, 0].max()) + rx)
+        lo_y, hi_y = min(lo_y, float(xy[:, 1].min()) - ry), max(hi_y, float(xy[:, 1].max()) + ry)
+    ax.set_xlim(lo_x, hi_x)
+    ax.set_ylim(lo_y, hi_y)
+
+
+def _endpoints(ax, source_xy, destination_xy) -> None:
+    """The source circle and the destination star (whole, on top; keyed by :func:`draw_map`)."""
+    ax.plot(*source_xy, ls="none", zorder=5, **_SOURCE)
+    ax.plot(*destination_xy, ls="none", zorder=5, **_DESTINATION)
+
+
 def plot_paths(
     qm: QualityMap,
     trajectories: Sequence[Trajectory],
     labels: Sequence[str] | None = None,
     title: str | None = None,
     ax=None,
+    max_paths: int | None = None,
 ):
     """Draw trajectories over the map; returns the figure.
 
     Each path is a line through its cell centres, with the source marked by a
-    circle and the destination by a star.
+    circle and the destination by a star. Without `labels`, alphas that give
+    the same path share one line, labelled with all of them; `max_paths`
+    keeps that many of the distinct paths (:func:`choose_paths`).
     """
     plt = _pyplot()
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.4, 6.0))
     else:
         fig = ax.figure
-    draw_map(ax, qm)
-    for n, t in enumerate(trajectories):
-        if labels:
-            label = labels[n]
-        elif t.model == "constrained":
-            label = f"shortest within the bound (longest outage {t.max_qod_s:.1f} s)"
-        else:
-            label = f"alpha = {alpha_label(t.alpha)}"
+    draw_map(ax, qm, endpoints=bool(trajectories))
+    if labels:
+        lines = [(label, t) for label, t in zip(labels, trajectories, strict=True)]
+    else:
+        groups = distinct_paths(trajectories)
+        if max_paths is not None:
+            groups = choose_paths(groups, max_paths)
+        every = [t.alpha for t in trajectories]
+        lines = [(_group_label(g, every), g[0]) for g in groups]
+    for n, (label, t) in enumerate(lines):
         style = ("-", "--", "-.", ":")[n % 4]
         ax.plot(
             t.waypoints_m[:, 0],
@@ -112,13 +321,49 @@ def plot_paths(
             label=f"{label}: {t.length_m:.0f} m, QOR {t.qor_pct:.1f} %",
         )
     if trajectories:
-        s, d = trajectories[0].waypoints_m[0], trajectories[0].waypoints_m[-1]
-        # Not clipped: a source or destination on the map's edge keeps its whole marker.
-        ax.plot(*s, "o", color="white", mec="black", ms=9, zorder=5, clip_on=False)
-        ax.plot(*d, "*", color="white", mec="black", ms=13, zorder=5, clip_on=False)
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, fontsize=8, frameon=False)
+        _endpoints(ax, trajectories[0].waypoints_m[0], trajectories[0].waypoints_m[-1])
+        keep_markers_whole(ax)
+        ax.legend(
+            loc="upper center",
+            bbox_to_anchor=(0.5, 0.0),
+            bbox_transform=_under_axes(ax, _UNDER_AXES_PT + _KEY_ROW_PT),
+            ncol=1,
+            fontsize=8,
+            frameon=False,
+            borderaxespad=0.0,
+        )
     if title:
         ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def _group_label(group: Sequence[Trajectory], every: Sequence[float]) -> str:
+    """The legend's name of one distinct path: its alphas (or the bound it was planned within)."""
+    t = group[0]
+    if len(group) == 1:
+        if t.model == "constrained":
+            return f"shortest within the bound (longest outage {t.max_qod_s:.1f} s)"
+        return f"alpha = {alpha_label(t.alpha)}"
+    return f"alpha = {alphas_label([g.alpha for g in group], every)} (same path)"
+
+
+def plot_focus_area(qm: QualityMap, pairs, title: str | None = None):
+    """The map with each pair's source (circle, named) and destination (star) in the pair's colour.
+
+    `pairs` have ``name``, ``source`` and ``destination`` (cells).
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 6.0))
+    draw_map(ax, qm, endpoints=bool(pairs))
+    for k, p in enumerate(pairs):
+        colour = PATH_COLOURS[k % len(PATH_COLOURS)]
+        for cell, style in ((p.source, _SOURCE), (p.destination, _DESTINATION)):
+            ax.plot(*qm.center_of(*cell), ls="none", zorder=5, **{**style, "color": colour, "mec": "white"})
+        readable(ax.annotate(p.name, qm.center_of(*p.source), xytext=(6, 6), textcoords="offset points", color="white"))
+    if title:
+        ax.set_title(title)
+    keep_markers_whole(ax)
     fig.tight_layout()
     return fig
 
@@ -168,7 +413,7 @@ def plot_radio_map(radio_map, ax=None):
     for shift in wrap_shifts(s.network.isd_m, s.network.wrap_around):
         for k, (sx, sy) in enumerate(cells.site_xy_m + shift):
             if extent[0] <= sx <= extent[1] and extent[2] <= sy <= extent[3]:
-                ax.plot(sx, sy, "^", color="red", mec="white", ms=9, clip_on=False, zorder=5)
+                ax.plot(sx, sy, "^", color="red", mec="white", ms=9, zorder=5)
                 for b in cells.boresight_deg[site_of == k]:
                     ax.annotate(
                         "",
@@ -178,9 +423,10 @@ def plot_radio_map(radio_map, ax=None):
                     )
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal")
+    keep_markers_whole(ax)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_aspect("equal")
     share = 100 * radio_map.outage_share()
     ax.set_title(f"SINR at {radio_map.height_m:g} m; hatched: below {threshold:g} dB ({share:.1f} %)")
     from matplotlib.lines import Line2D
@@ -195,7 +441,15 @@ def plot_radio_map(radio_map, ax=None):
         Line2D([], [], marker="^", color="red", mec="white", ls="none", label="site, sector boresights"),
     ]
     ax.legend(
-        handles=key, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, fontsize=8, frameon=True, facecolor="0.6"
+        handles=key,
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.0),
+        bbox_transform=_under_axes(ax, _UNDER_AXES_PT),
+        borderaxespad=0.0,
+        ncol=2,
+        fontsize=8,
+        frameon=True,
+        facecolor="0.6",
     )
     fig.tight_layout()
     return fig
@@ -260,32 +514,41 @@ def plot_metric_curves(runs, metric: str, ylabel: str, *, algorithms=("dijkstra"
     return fig
 
 
-def plot_pair_panels(qm: QualityMap, panels, title: str | None = None, note: str | None = None):
+def plot_pair_panels(
+    qm: QualityMap, panels, title: str | None = None, note: str | None = None, max_paths: int | None = None
+):
     """Trajectories on the map, one panel per (subtitle, trajectories) item (Figs. 2-3).
 
-    `note` is printed under the panels, e.g. which alphas of a sweep they show.
+    `note` is printed under the panels, e.g. which alphas of a sweep they show;
+    `max_paths` is :func:`plot_paths`'s, for each panel.
     """
     plt = _pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels), 6.6), squeeze=False)
     for ax, (subtitle, trajectories) in zip(axes[0], panels, strict=True):
-        plot_paths(qm, trajectories, ax=ax, title=subtitle)
-    if note:
-        fig.text(0.5, 0.005, note, ha="center", va="bottom", fontsize=8, style="italic")
+        plot_paths(qm, trajectories, ax=ax, title=subtitle, max_paths=max_paths)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    if note:
+        # Under everything the panels draw (their keys and legends hang below the axes).
+        renderer = fig.canvas.get_renderer()
+        bottom_px = min(ax.get_tightbbox(renderer).y0 for ax in fig.axes) - 6.0 * fig.dpi / 72.0
+        y = fig.transFigure.inverted().transform((0.0, bottom_px))[1]
+        fig.text(0.5, y, note, ha="center", va="top", fontsize=8, style="italic")
     return fig
 
 
-def plot_front(front, sweeps: dict | None = None, ax=None):
+def plot_front(front, sweeps: dict | None = None, ax=None, title: str | None = None):
     """Length against outage time: the Pareto front, with alpha-swept paths overlaid.
 
     `sweeps` maps a label to trajectories planned at several alphas; each is
-    drawn as markers annotated with alpha, so the gap to the front shows.
+    drawn as markers, and each distinct point of a sweep is labelled with
+    the alphas that land on it (:func:`place_labels`), so the gap to the
+    front shows. The legend sits right of the axes, off the points.
     """
     plt = _pyplot()
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7.0, 5.0))
+        fig, ax = plt.subplots(figsize=(8.6, 5.0))
     else:
         fig = ax.figure
     ax.step(
@@ -299,37 +562,128 @@ def plot_front(front, sweeps: dict | None = None, ax=None):
         label=f"Pareto front ({len(front)} points)",
     )
     markers = ("s", "^", "D", "v", "P", "X")
+    labels: list[tuple[float, float, str, str]] = []
     for n, (label, trajs) in enumerate((sweeps or {}).items()):
         if not trajs:
             continue
+        colour = PATH_COLOURS[n % len(PATH_COLOURS)]
         ax.plot(
             [t.outage_s for t in trajs],
             [t.length_m for t in trajs],
             markers[n % len(markers)],
             ms=7,
             mfc="none",
-            color=PATH_COLOURS[n % len(PATH_COLOURS)],
+            color=colour,
             label=label,
         )
         # One label per distinct point, listing every alpha that lands on it.
-        points: dict[tuple[float, float], list[str]] = {}
+        points: dict[tuple[float, float], list[float]] = {}
         for t in trajs:
-            points.setdefault((round(t.outage_s, 9), round(t.length_m, 9)), []).append(alpha_label(t.alpha))
-        for (x, y), alphas in points.items():
-            ax.annotate(
-                ", ".join(alphas),
-                (x, y),
-                xytext=(4, 3 + 8 * n),
-                textcoords="offset points",
-                fontsize=7,
-                color=PATH_COLOURS[n % len(PATH_COLOURS)],
-            )
+            points.setdefault((round(t.outage_s, 9), round(t.length_m, 9)), []).append(t.alpha)
+        every = [t.alpha for t in trajs]
+        labels += [(x, y, alphas_label(alphas, every), colour) for (x, y), alphas in points.items()]
     ax.set_xlabel(f"time in outage (s) at {front[0].speed_mps:g} m/s" if front else "time in outage (s)")
     ax.set_ylabel("path length (m)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    # Room inside the axes for the labels of the points at the ends.
+    ax.margins(x=0.12, y=0.12)
+    if labels:
+        ax.legend(
+            fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+            title="numbers at the points: alpha", title_fontsize=8,
+        )  # fmt: skip
+    else:
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    if title:
+        ax.set_title(title)
+    ax.set(xlim=ax.get_xlim(), ylim=ax.get_ylim())
     fig.tight_layout()
+    place_labels(ax, labels, fontsize=7)
     return fig
+
+
+#: Distances (points) from a point at which :func:`place_labels` tries a label, nearest first.
+_LABEL_RADII_PT = (3.0, 6.0, 10.0, 15.0, 21.0, 28.0, 36.0, 45.0, 56.0, 70.0, 90.0)
+#: Directions tried at each distance, degrees anticlockwise from the right, in order of preference.
+_LABEL_DIRECTIONS_DEG = (30, 0, 60, -30, 90, -60, 120, -90, 150, -120, 180, -150)
+#: A label whose box lies farther than this from its point (points) gets a leader line.
+_LEADER_FROM_PT = 8.0
+
+
+def place_labels(ax, labels: Sequence[tuple[float, float, str, str]], fontsize: float = 7) -> list:
+    """Label points of `ax` near their markers, no label on another, on a marker, a legend or off the axes.
+
+    `labels` are ``(x, y, text, colour)`` in data coordinates. Each label
+    tries positions around its point, nearest first; one that lands farther
+    than a few points from its point gets a thin leader line to it. Call it
+    when the layout is final (after ``tight_layout``): the positions are
+    worked out in display space. Returns the annotations.
+    """
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    px = fig.dpi / 72.0
+    frame = ax.get_window_extent(renderer)
+    taken = [leg.get_window_extent(renderer) for leg in ax.get_children() if leg.__class__.__name__ == "Legend"]
+    taken += [t.get_window_extent(renderer) for t in ax.texts]
+    for xy, radius_pt in _markers(ax):
+        r = radius_pt * px
+        for x, y in ax.transData.transform(xy) if xy.size else ():
+            taken.append(_box(x - r, y - r, x + r, y + r))
+    gap = 1.0 * px
+    out = []
+    for x, y, text, colour in labels:
+        px_x, px_y = ax.transData.transform((x, y))
+        probe = ax.text(0, 0, text, fontsize=fontsize)
+        size = probe.get_window_extent(renderer)
+        probe.remove()
+        w, h = size.width, size.height
+        choice = None
+        for r in _LABEL_RADII_PT:
+            for deg in _LABEL_DIRECTIONS_DEG:
+                c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+                ha = "left" if c > 0.3 else "right" if c < -0.3 else "center"
+                va = "bottom" if s > 0.3 else "top" if s < -0.3 else "center"
+                ax_x, ax_y = px_x + r * c * px, px_y + r * s * px
+                x0 = {"left": ax_x, "right": ax_x - w, "center": ax_x - w / 2}[ha]
+                y0 = {"bottom": ax_y, "top": ax_y - h, "center": ax_y - h / 2}[va]
+                box = _box(x0 - gap, y0 - gap, x0 + w + gap, y0 + h + gap)
+                inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+                if inside and not any(_overlaps(box, other) for other in taken):
+                    choice = (r, c, s, ha, va, box)
+                    break
+            if choice:
+                break
+        if choice is None:  # nowhere free: beside the point, as before
+            choice = (_LABEL_RADII_PT[0], 1.0, 0.0, "left", "center", _box(px_x, px_y - h / 2, px_x + w, px_y + h / 2))
+        r, c, s, ha, va, box = choice
+        taken.append(box)
+        far = math.hypot(max(box.x0 - px_x, 0.0, px_x - box.x1), max(box.y0 - px_y, 0.0, px_y - box.y1)) / px
+        arrow = {"arrowstyle": "-", "color": colour, "lw": 0.6, "shrinkA": 0.0, "shrinkB": 3.0}
+        out.append(
+            ax.annotate(
+                text,
+                (x, y),
+                xytext=(r * c, r * s),
+                textcoords="offset points",
+                ha=ha,
+                va=va,
+                fontsize=fontsize,
+                color=colour,
+                arrowprops=arrow if far > _LEADER_FROM_PT else None,
+                annotation_clip=False,
+            )
+        )
+    return out
+
+
+def _box(x0: float, y0: float, x1: float, y1: float):
+    from matplotlib.transforms import Bbox
+
+    return Bbox([[x0, y0], [x1, y1]])
+
+
+def _overlaps(a, b) -> bool:
+    return min(a.x1, b.x1) > max(a.x0, b.x0) and min(a.y1, b.y1) > max(a.y0, b.y0)
 
 
 def plot_antenna(antenna, title: str | None = None):
@@ -401,16 +755,16 @@ def plot_volume_path(qv, t: Trajectory, title: str | None = None):
     plt = _pyplot()
     fig, (top, side) = plt.subplots(1, 2, figsize=(12.0, 5.2), gridspec_kw={"width_ratios": [1.0, 1.3]})
     k_most = int(np.bincount(t.cells[:, 2]).argmax())
-    draw_map(top, qv.layer(k_most))
+    draw_map(top, qv.layer(k_most), endpoints=True)
     xyz = t.waypoints_m
     top.plot(xyz[:, 0], xyz[:, 1], "-", color="white", lw=1.0, zorder=3)
     lo, hi = float(qv.altitudes_m[0]), float(qv.altitudes_m[-1])
     dots = top.scatter(
-        xyz[:, 0], xyz[:, 1], c=xyz[:, 2], cmap="plasma", vmin=lo, vmax=max(hi, lo + 1.0), s=10, zorder=4, clip_on=False
+        xyz[:, 0], xyz[:, 1], c=xyz[:, 2], cmap="plasma", vmin=lo, vmax=max(hi, lo + 1.0), s=10, zorder=4
     )
     fig.colorbar(dots, ax=top, label="altitude (m)", shrink=0.8)
-    top.plot(*xyz[0, :2], "o", color="white", mec="black", ms=8, zorder=5, clip_on=False)
-    top.plot(*xyz[-1, :2], "*", color="white", mec="black", ms=12, zorder=5, clip_on=False)
+    _endpoints(top, xyz[0, :2], xyz[-1, :2])
+    keep_markers_whole(top)
     top.set_title(f"top view over the {qv.altitudes_m[k_most]:g} m layer (outage shown for it)", fontsize=9)
     step = np.sqrt((np.diff(xyz, axis=0) ** 2).sum(axis=1))
     flown = np.concatenate(([0.0], np.cumsum(step)))
@@ -443,9 +797,17 @@ def plot_volume_path(qv, t: Trajectory, title: str | None = None):
 
 
 def plot_altitude_study(study, title: str | None = None):
-    """The cost of a pair at each constant height, and the best one beside the path that may climb."""
+    """The cost of a pair at each constant height, and the best one beside the path that may climb.
+
+    Top: the cost at each height, and both flights' altitude profiles.
+    Bottom: each flight over its own layer's outage (the best constant
+    height, and the layer the path through the volume flies most), so that
+    the black cells under a path are those it flies through.
+    """
     plt = _pyplot()
-    fig, (costs, top, side) = plt.subplots(1, 3, figsize=(16.0, 5.0), gridspec_kw={"width_ratios": [0.8, 1.0, 1.2]})
+    fig, ((costs, side), (top_best, top_through)) = plt.subplots(
+        2, 2, figsize=(13.0, 11.5), gridspec_kw={"height_ratios": [0.75, 1.0]}
+    )
     heights = [h for h, _ in study.constant]
     costs.plot(heights, [t.cost for _, t in study.constant], "o-", color=PATH_COLOURS[0], label="constant height")
     low = study.volume.altitudes_m[0]
@@ -456,30 +818,42 @@ def plot_altitude_study(study, title: str | None = None):
     costs.set_ylabel("additive cost (m)")
     costs.legend(fontsize=8)
     costs.set_title(f"cost at alpha = {alpha_label(study.best.alpha)}", fontsize=9)
-    k = study.volume.layer_at(study.best_height_m)
-    draw_map(top, study.volume.layer(k))
-    for n, (t, label) in enumerate(
-        (
-            (study.best, f"best constant height, {study.best_height_m:g} m"),
-            (study.through, f"through the layers, from {low:g} m"),
+    t3 = study.through
+    k_most = int(np.bincount(t3.cells[:, 2]).argmax())
+    through_height = float(study.volume.altitudes_m[k_most])
+    flights = (
+        (study.best, study.volume.layer_at(study.best_height_m), f"best constant height, {study.best_height_m:g} m"),
+        (t3, k_most, f"through the layers, from {low:g} m"),
+    )
+    for n, (ax, (t, k, label)) in enumerate(zip((top_best, top_through), flights, strict=True)):
+        draw_map(ax, study.volume.layer(k), endpoints=True)
+        ax.plot(t.waypoints_m[:, 0], t.waypoints_m[:, 1], ("-", "--")[n], color=PATH_COLOURS[n], lw=1.8, label=label)
+        _endpoints(ax, t.waypoints_m[0, :2], t.waypoints_m[-1, :2])
+        keep_markers_whole(ax)
+        ax.legend(
+            loc="upper center",
+            bbox_to_anchor=(0.5, 0.0),
+            bbox_transform=_under_axes(ax, _UNDER_AXES_PT + _KEY_ROW_PT),
+            fontsize=8,
+            frameon=False,
+            borderaxespad=0.0,
         )
-    ):
-        top.plot(t.waypoints_m[:, 0], t.waypoints_m[:, 1], ("-", "--")[n], color=PATH_COLOURS[n], lw=1.8, label=label)
-    top.plot(*study.best.waypoints_m[0, :2], "o", color="white", mec="black", ms=8, clip_on=False, zorder=5)
-    top.plot(*study.best.waypoints_m[-1, :2], "*", color="white", mec="black", ms=12, clip_on=False, zorder=5)
-    top.legend(fontsize=7, loc="upper left")
-    top.set_title(f"top view over the {study.best_height_m:g} m layer (its outage)", fontsize=9)
-    for n, t in enumerate((study.best, study.through)):
+    top_best.set_title(f"best constant height over the {study.best_height_m:g} m layer (its outage)", fontsize=9)
+    climbs = f", climbs {t3.climb_m:.0f} m" if t3.climb_m > 0 else f", stays at {through_height:g} m"
+    top_through.set_title(
+        f"through the layers over the {through_height:g} m layer, where it flies most{climbs}", fontsize=9
+    )
+    for n, t in enumerate((study.best, t3)):
         xyz = t.waypoints_m if t.waypoints_m.shape[1] == 3 else None
         step = np.sqrt((np.diff(t.waypoints_m[:, :2], axis=0) ** 2).sum(axis=1))
         flown = np.concatenate(([0.0], np.cumsum(step)))
         z = xyz[:, 2] if xyz is not None else np.full(flown.size, study.best_height_m)
-        side.plot(flown, z, ("-", "--")[n], color=PATH_COLOURS[n], lw=1.6)
+        side.plot(flown, z, ("-", "--")[n], color=PATH_COLOURS[n], lw=1.6, label=flights[n][2])
     side.set_xlabel("distance flown over the ground (m)")
     side.set_ylabel("altitude (m)")
+    side.legend(fontsize=8, loc="upper right")
     for a in study.volume.altitudes_m:
         side.axhline(a, color="0.85", lw=0.6, zorder=0)
-    t3 = study.through
     side.set_title(
         f"constant: {study.best.length_m:.0f} m, {study.best.outage_m:.0f} m in outage; through the layers: "
         f"{t3.length_m:.0f} m, {t3.outage_m:.0f} m in outage, climb {t3.climb_m:.0f} m",
@@ -511,12 +885,37 @@ def plot_snarm_city(study, title: str | None = None):
     ax.plot(cells.site_xy_m[:, 0], cells.site_xy_m[:, 1], "^", color="red", mec="white", ms=10, label="sites")
     from .experiments.snarm import DESTINATION_M, GOAL_RADIUS_M
 
-    ax.add_patch(Circle(DESTINATION_M, GOAL_RADIUS_M, fill=False, color="blue", lw=2, label="destination"))
+    ax.add_patch(Circle(DESTINATION_M, GOAL_RADIUS_M, fill=False, color="blue", lw=2))
     side = study.scenario.buildings.side_m
     ax.set(xlim=(0, side), ylim=(0, side), xlabel="x (m)", ylabel="y (m)", aspect="equal")
+    keep_markers_whole(ax)
     ax.set_title(title or f"P.1410 city: {len(boxes)} buildings, {cells.site_xy_m.shape[0]} sites")
-    ax.legend(loc="upper left", fontsize=8)
+    handles = [ax.lines[0], _destination_disk_handle()]
+    ax.legend(handles=handles, ncol=2, fontsize=8, **_legend_under(ax))
     return fig
+
+
+def _destination_disk_handle():
+    """The legend's picture of the SNARM destination disk: a blue ring, as the map draws it."""
+    from matplotlib.lines import Line2D
+
+    from .experiments.snarm import GOAL_RADIUS_M
+
+    return Line2D(
+        [], [], ls="none", marker="o", ms=10, mfc="none", mec="blue", mew=2,
+        label=f"destination, within {GOAL_RADIUS_M:g} m",
+    )  # fmt: skip
+
+
+def _legend_under(ax, below_pt: float = _UNDER_AXES_PT) -> dict:
+    """Legend options that hang it `below_pt` points under the axes, clear of the tick and axis labels."""
+    return {
+        "loc": "upper center",
+        "bbox_to_anchor": (0.5, 0.0),
+        "bbox_transform": _under_axes(ax, below_pt),
+        "borderaxespad": 0.0,
+        "frameon": False,
+    }
 
 
 def plot_snarm_map(study, title: str | None = None):
@@ -537,18 +936,29 @@ def plot_snarm_map(study, title: str | None = None):
     transposed = study.scenario.buildings.compat == "snarm-code"
     image = ax.imshow(p if transposed else p.T, origin="lower", extent=extent, cmap="magma_r", vmin=0, vmax=1)
     fig.colorbar(image, ax=ax, label="outage probability")
-    for k, (opt, short) in enumerate(zip(study.examples["optimal"], study.examples["shortest"], strict=True)):
-        w_o, w_s = opt.waypoints_m, short.waypoints_m
-        ax.plot(w_s[:, 0], w_s[:, 1], "--", color="0.7", lw=1.2, label="shortest" if k == 0 else None)
-        ax.plot(w_o[:, 0], w_o[:, 1], "-", color="cyan", lw=1.8, label="optimal, T + 40 T_out" if k == 0 else None)
-        ax.plot(w_o[0, 0], w_o[0, 1], "o", color="cyan", mec="black", ms=6)
+    # The three planners the report compares, in the colours of the returns' figure.
+    styles = {
+        "shortest": ("--", "0.7", 1.2, "shortest"),
+        "binary": (":", "tab:orange", 1.8, "binary map (P_out > 0.5), same alpha"),
+        "optimal": ("-", "cyan", 1.8, "optimal, T + 40 T_out"),
+    }
+    for name, (style, colour, lw, label) in styles.items():
+        for k, t in enumerate(study.examples.get(name, [])):
+            w = t.waypoints_m
+            ax.plot(w[:, 0], w[:, 1], style, color=colour, lw=lw, label=label if k == 0 else None)
+    starts = np.array([t.waypoints_m[0, :2] for t in study.examples["optimal"]])
+    if starts.size:
+        ax.plot(starts[:, 0], starts[:, 1], "o", color="white", mec="black", ms=6, zorder=5, label="start")
     ax.add_patch(Circle(DESTINATION_M, GOAL_RADIUS_M, fill=False, color="blue", lw=2))
     ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal")
+    ax.set(xlim=(extent[0], extent[1]), ylim=(extent[2], extent[3]))
+    keep_markers_whole(ax)
     default = f"outage probability at {study.scenario.ue.height_m:g} m, {study.samples} fading draws"
     if transposed:
         default = "outage probability (transposed, as the SNARM code drew it)"
     ax.set_title(title or default)
-    ax.legend(loc="lower left", fontsize=8)
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=[*handles, _destination_disk_handle()], ncol=2, fontsize=8, **_legend_under(ax))
     return fig
 
 

@@ -215,6 +215,7 @@ def _suffix(height_m: float | None, handover_cost: float, n_heights: int, n_cost
 def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffix: str) -> None:
     """The metric curves and the path panels of one (height, handover cost) of a sweep."""
     from .. import plot
+    from ..config import SWEEP_FIGURE_PATHS
     from ..experiments.sweep import select
 
     models_here = [m for m in mods if any(r.model == m for r in runs)]
@@ -228,18 +229,13 @@ def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffi
         plot.save_figure(figure, out / f"{metric}{suffix}.png")
     for pair in pairs:
         panels = [
-            (
-                f"{m} model, {a}",
-                [r.trajectory for r in select(runs, pair=pair.name, model=m, algorithm=a) if r.trajectory is not None][
-                    :8
-                ],
-            )
+            (f"{m} model, {a}", [r.trajectory for r in select(runs, pair=pair.name, model=m, algorithm=a)
+                                 if r.trajectory is not None])
             for m in models_here
             for a in algos
-        ]
-        shown = sorted({t.alpha for _, trajs in panels for t in trajs})
-        note = None
-        if len(shown) < len(alpha_list):
-            note = f"{len(shown)} of {len(alpha_list)} alphas shown ({', '.join(plot.alpha_label(a) for a in shown)})"
-        figure = plot.plot_pair_panels(grid, panels, title=pair.name + suffix.replace("_", " "), note=note)
+        ]  # fmt: skip
+        note = plot.sweep_paths_note([trajs for _, trajs in panels], alpha_list, SWEEP_FIGURE_PATHS)
+        figure = plot.plot_pair_panels(
+            grid, panels, title=pair.name + suffix.replace("_", " "), note=note, max_paths=SWEEP_FIGURE_PATHS
+        )
         plot.save_figure(figure, out / f"paths_{pair.name}{suffix}.png")

@@ -21,20 +21,12 @@ def write_figures(study: Study, out: Path) -> list[str]:
     """Draw every figure of `study` into `out`; returns the file names, in order."""
     qm, pairs, runs, studied = study.qm, study.pairs, study.runs, study.scenario
     files: list[str] = []
-    fig = plot.plot_paths(
+    fig = plot.plot_focus_area(
         qm,
-        [],
+        pairs,
         title=f"Focus area at {studied.ue.height_m:g} m: "
         f"{100 * qm.outage_share:.1f} % below {studied.quality.threshold_db:g} dB",
     )
-    ax = fig.axes[0]
-    for k, p in enumerate(pairs):
-        for cell, marker in ((p.source, "o"), (p.destination, "*")):
-            x, y = qm.center_of(*cell)
-            ax.plot(x, y, marker, color=plot.PATH_COLOURS[k], mec="white", ms=11, clip_on=False, zorder=5)
-        plot.readable(
-            ax.annotate(p.name, qm.center_of(*p.source), xytext=(6, 6), textcoords="offset points", color="white")
-        )
     plot.save_figure(fig, out / "fig_map.png")
     files.append("fig_map.png")
     for k, pair in enumerate(pairs, start=2):
@@ -55,7 +47,8 @@ def write_figures(study: Study, out: Path) -> list[str]:
                     qm,
                     panels,
                     title=f"UAV trajectories for {pair.name}",
-                    note=f"alphas shown: {shown} (the paper's Figs. 2-3); every alpha is in metrics.csv",
+                    note=f"alphas shown: {shown} (the paper's Figs. 2-3; alphas with the same path share a line); "
+                    "every alpha is in metrics.csv",
                 ),
                 out / name,
             )
@@ -80,8 +73,9 @@ def write_figures(study: Study, out: Path) -> list[str]:
             for m in ("additive", "paper")
             for a in ("dijkstra", "astar")
         }
-        fig = plot.plot_front(front, overlay)
-        fig.axes[0].set_title(f"{pair.name}: the exact length-outage front and the alpha-swept paths")
+        fig = plot.plot_front(
+            front, overlay, title=f"{pair.name}: the exact length-outage front and the alpha-swept paths"
+        )
         name = f"fig8_front_{pair.name}.png"
         plot.save_figure(fig, out / name)
         files.append(name)

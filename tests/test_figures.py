@@ -1,0 +1,170 @@
+"""Every figure the commands write reads: no text on text, no legend on a label, every marker whole.
+
+One small run of each command that draws (``map``, ``plan`` and ``pareto`` in 2-D and 3-D,
+``sweep``, ``reproduce``'s figures, ``snarm``), every figure checked from matplotlib's own extents
+where it is saved (tests/figure_checks.py says what is checked).
+"""
+
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from conftest import run_cli
+from figure_checks import layout_problems
+
+from skyroute import QualityMap, QualityVolume, plan
+from skyroute.plot import alphas_label, choose_paths, distinct_paths, plot_paths
+from skyroute.radio import Scenario
+
+
+@pytest.fixture
+def checked(monkeypatch):
+    """The layout problems of every figure the commands save, by file name.
+
+    Each figure is checked where it would be saved, then closed unwritten: the
+    writing is the other tests' (and takes as long as the drawing).
+    """
+    import skyroute.plot as plot
+
+    problems: dict[str, list[str]] = {}
+
+    def check(fig, path, dpi=150):
+        problems[Path(path).name] = layout_problems(fig)
+        plt.close(fig)
+
+    monkeypatch.setattr(plot, "save_figure", check)
+    return problems
+
+
+def _small_paper_scenario(path: Path) -> Path:
+    """The top of the paper's focus area (31 x 31 cells of 10 m): a site in the top row, an outage wall."""
+    path.write_text("[area]\norigin_m = [800.0, -800.0]\ncells = [31, 31]\nresolution_m = 10.0\n")
+    return path
+
+
+def test_every_figure_of_every_command_reads(checked, small_study, capsys, tmp_path):
+    from skyroute.experiments.figures import write_figures
+    from skyroute.experiments.snarm import run_snarm, write_outputs
+
+    toml = _small_paper_scenario(tmp_path / "small.toml")
+    run = lambda *args: run_cli(capsys, *args)  # noqa: E731
+    code, _, err = run("map", "--scenario", toml, "--out", tmp_path / "map.npz", "--png", tmp_path / "map.png")
+    assert code == 0, err
+    code, _, err = run("map", "--scenario", toml, "--heights", "60,120", "--out", tmp_path / "vol.npz")
+    assert code == 0, err
+    grid = ("--cells", "--from", 0, 4, "--to", 29, 30)
+    code, _, err = run("plan", tmp_path / "map.npz", *grid, "--alpha", 1.3, "--png", tmp_path / "flight.png")
+    assert code == 0, err
+    code, _, err = run("pareto", tmp_path / "map.npz", *grid, "--png", tmp_path / "front.png")
+    assert code == 0, err
+    ends = ("--from", 815, -785, 120, "--to", 1095, -505, 120)
+    code, _, err = run(
+        "plan", tmp_path / "vol.npz", *ends, "--alpha", 5, "--climb-cost", 0.2, "--handover-cost", 20,
+        "--png", tmp_path / "vol.png",
+    )  # fmt: skip
+    assert code == 0, err
+    code, _, err = run("pareto", tmp_path / "vol.npz", *ends, "--png", tmp_path / "vol-front.png")
+    assert code == 0, err
+    pairs = tmp_path / "pairs.csv"
+    pairs.write_text("name,source_i,source_j,destination_i,destination_j\np1,0,4,29,30\n")
+    alphas = "1:3:0.1,5,10,inf"
+    code, _, err = run("sweep", "--map", tmp_path / "map.npz", "--pairs", pairs, "--alphas", alphas,
+                       "--out", tmp_path / "sweep")  # fmt: skip
+    assert code == 0, err
+    write_figures(small_study[1], tmp_path)  # what reproduce draws, of the study the study's tests share
+    snarm = Scenario.packaged("snarm").replace(
+        propagation={"fading_samples": 10}, area={"resolution_m": 40.0, "cells": (50, 50)}
+    )
+    study = run_snarm(snarm, starts=6, seed=0)
+    write_outputs(study, tmp_path / "snarm")
+
+    expected = {
+        "map.png", "flight.png", "front.png", "vol.png", "vol-front.png",
+        "paths_p1.png", "length_m.png", "qor_pct.png", "max_qod.png", "max_qod_s.png",
+        "fig_map.png", "fig2_pair1_paper.png", "fig3_pair2_additive.png", "fig4_length_m.png",
+        "fig7_max_qod_s.png", "fig8_front_pair1.png", "fig8_front_pair2.png", "fig9_altitudes_pair1.png",
+        "city.png", "outage_map.png", "returns.png",
+    }  # fmt: skip
+    assert expected <= set(checked), sorted(expected - set(checked))
+    bad = {name: found for name, found in checked.items() if found}
+    assert not bad, "\n".join(f"{name}: {p}" for name, found in sorted(bad.items()) for p in found)
+
+    # The keys say what the maps draw: the destination disk as a ring, every planner the report compares.
+    from matplotlib.lines import Line2D
+
+    from skyroute.experiments.snarm import METHODS
+    from skyroute.plot import plot_snarm_city, plot_snarm_map
+
+    for fig in (plot_snarm_city(study), plot_snarm_map(study)):
+        legend = fig.axes[0].get_legend()
+        texts = [t.get_text() for t in legend.get_texts()]
+        disk = legend.legend_handles[next(k for k, t in enumerate(texts) if t.startswith("destination"))]
+        assert isinstance(disk, Line2D) and disk.get_marker() == "o" and disk.get_markerfacecolor() == "none"
+        plt.close(fig)
+    assert all(any(t.startswith(m) for t in texts) for m in METHODS), texts
+
+
+def _wall_map():
+    """40 x 20 cells of 10 m, an outage wall across x = 20 with a gap at the top."""
+    mask = np.zeros((40, 20), dtype=bool)
+    mask[20, :16] = True
+    return QualityMap.from_outage(mask, resolution_m=10.0)
+
+
+def _path_lines(ax):
+    return [line for line in ax.get_lines() if line.get_label().startswith("alpha")]
+
+
+def test_alphas_with_one_path_share_a_line_and_a_sweep_draws_its_whole_range():
+    qm = _wall_map()
+    alphas = [1.0, 1.05, 1.1, 1.2, 1.5, 2.0, 3.0, 5.0, 10.0, math.inf]
+    trajectories = [plan(qm, (0, 0), (39, 0), alpha=a, model="additive") for a in alphas]
+    groups = distinct_paths(trajectories)
+    assert 2 <= len(groups) < len(alphas)
+    assert sum(len(g) for g in groups) == len(alphas)
+    for g in groups:  # each group is one path, and no two groups are
+        assert all(np.array_equal(t.cells, g[0].cells) for t in g)
+    assert len({g[0].cells.tobytes() for g in groups}) == len(groups)
+
+    ax = plot_paths(qm, trajectories).axes[0]
+    lines = _path_lines(ax)
+    assert len(lines) == len(groups)
+    named = " ".join(line.get_label() for line in lines)
+    assert "inf" in named and "alpha = 1" in named and "(same path)" in named
+    plt.close(ax.figure)
+
+    # Fewer lines than paths: the smallest and the largest alpha are always among them.
+    ax = plot_paths(qm, trajectories, max_paths=2).axes[0]
+    lines = _path_lines(ax)
+    assert len(lines) == 2
+    assert lines[0].get_label().startswith("alpha = 1") and "inf" in lines[-1].get_label()
+    plt.close(ax.figure)
+    assert choose_paths(groups, 2) == [groups[0], groups[-1]]
+    assert alphas_label([2.0, 3.0, 5.0, 10.0, math.inf], among=alphas) == "2 to inf"
+    assert alphas_label([2.0, 3.0, 5.0, math.inf], among=alphas) == "2 to 5, inf"
+    assert alphas_label([1.0, 1.1, 2.0], among=alphas) == "1, 1.1, 2"
+
+
+def test_each_top_view_shows_the_layer_its_flight_flies():
+    from skyroute.experiments.altitudes import AltitudeStudy
+    from skyroute.plot import plot_altitude_study
+
+    low = _wall_map().outage
+    high = np.zeros_like(low)
+    high[10:12, 4:] = True
+    qv = QualityVolume.from_outage(np.stack([low, high], axis=2), resolution_m=10.0, altitudes_m=(60.0, 90.0))
+    best = plan(qv.layer(1), (0, 0), (39, 0), alpha=5.0)
+    through = plan(qv, (0, 0, 0), (39, 0, 0), alpha=5.0, climb_cost=100.0)  # too dear to climb: stays at 60 m
+    assert (through.cells[:, 2] == 0).all()
+    study = AltitudeStudy(
+        qv, [(60.0, plan(qv.layer(0), (0, 0), (39, 0), alpha=5.0)), (90.0, best)], 90.0, best, through
+    )
+    fig = plot_altitude_study(study)
+    tops = [ax for ax in fig.axes if ax.images]
+    assert len(tops) == 2
+    for ax, layer, height in zip(tops, (high, low), ("90 m", "60 m"), strict=True):
+        shown = np.asarray(ax.images[0].get_array()).T == 0.0  # outage cells are drawn black
+        assert np.array_equal(shown, layer) and height in ax.get_title()
+    plt.close(fig)
