@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.axis import Axis
 from matplotlib.legend import Legend
+from matplotlib.markers import MarkerStyle
 from matplotlib.text import Annotation, Text
 from matplotlib.transforms import Bbox
 
@@ -86,6 +87,14 @@ def _inside(point_px, radius_px: float, box: Bbox) -> bool:
     )  # fmt: skip
 
 
+def _marker_radius_pt(line) -> float:
+    """How far a line's marker reaches from its point, in points: its path's extent, its edge and a
+    miter's tip (a full edge width covers the miter of a triangle's or a star's points)."""
+    style = MarkerStyle(line.get_marker())
+    reach = float(np.abs(style.get_path().transformed(style.get_transform()).vertices).max())
+    return reach * line.get_markersize() + line.get_markeredgewidth()
+
+
 def _marker_problems(fig, name_of_axes) -> list[str]:
     problems = []
     px_per_pt = fig.dpi / 72.0
@@ -102,7 +111,7 @@ def _marker_problems(fig, name_of_axes) -> list[str]:
             xy = xy[np.isfinite(xy).all(axis=1)]
             if not xy.size:
                 continue
-            radius = (line.get_markersize() / 2 + line.get_markeredgewidth() / 2) * px_per_pt
+            radius = _marker_radius_pt(line) * px_per_pt
             for p in line.get_transform().transform(xy):
                 if not _inside(p, radius, box):
                     problems.append(
@@ -136,7 +145,11 @@ def layout_problems(fig) -> list[str]:
     def name_of_axes(ax) -> str:
         return f"axes {index[id(ax)]} ({ax.get_title()!r})"
 
-    texts = [(name, artist, artist.get_window_extent(renderer)) for name, artist in _texts(fig)]
+    # An annotation's own extent takes in its leader line: the text's box is Text's.
+    texts = [
+        (name, a, (Text.get_window_extent(a, renderer) if isinstance(a, Text) else a.get_window_extent(renderer)))
+        for name, a in _texts(fig)
+    ]
     texts = [(n, a, b) for n, a, b in texts if b.width > 0 and b.height > 0]
     problems = []
     for i in range(len(texts)):
@@ -152,7 +165,7 @@ def layout_problems(fig) -> list[str]:
             if point not in ("data", None):
                 continue
             x, y = ax.transData.transform(t.xy)
-            box = t.get_window_extent(renderer)
+            box = Text.get_window_extent(t, renderer)
             dx = max(box.x0 - x, 0.0, x - box.x1)
             dy = max(box.y0 - y, 0.0, y - box.y1)
             if np.hypot(dx, dy) > NEAR_PT * fig.dpi / 72.0:

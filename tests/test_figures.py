@@ -39,8 +39,8 @@ def checked(monkeypatch):
 
 
 def _small_paper_scenario(path: Path) -> Path:
-    """The top of the paper's focus area (31 x 31 cells of 10 m): a site in the top row, an outage wall."""
-    path.write_text("[area]\norigin_m = [800.0, -800.0]\ncells = [31, 31]\nresolution_m = 10.0\n")
+    """The top of the paper's focus area (31 x 31 cells of 10 m): a site 3 m from the top edge, an outage wall."""
+    path.write_text("[area]\norigin_m = [800.0, -807.0]\ncells = [31, 31]\nresolution_m = 10.0\n")
     return path
 
 
@@ -59,7 +59,7 @@ def test_every_figure_of_every_command_reads(checked, small_study, capsys, tmp_p
     assert code == 0, err
     code, _, err = run("pareto", tmp_path / "map.npz", *grid, "--png", tmp_path / "front.png")
     assert code == 0, err
-    ends = ("--from", 815, -785, 120, "--to", 1095, -505, 120)
+    ends = ("--from", 815, -795, 120, "--to", 1095, -500, 120)  # the destination in the top row
     code, _, err = run(
         "plan", tmp_path / "vol.npz", *ends, "--alpha", 5, "--climb-cost", 0.2, "--handover-cost", 20,
         "--png", tmp_path / "vol.png",

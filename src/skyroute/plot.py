@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -53,8 +54,8 @@ _UNDER_AXES_PT = 42.0
 #: Height, in points, of one row of the map's key (7 pt text, no frame), and the gap under it.
 _KEY_ROW_PT = 16.0
 #: Source and destination markers of the map figures: style and size (points).
-_SOURCE = {"marker": "o", "color": "white", "mec": "black", "ms": 9}
-_DESTINATION = {"marker": "*", "color": "white", "mec": "black", "ms": 13}
+_SOURCE: dict[str, Any] = {"marker": "o", "color": "white", "mec": "black", "ms": 9}
+_DESTINATION: dict[str, Any] = {"marker": "*", "color": "white", "mec": "black", "ms": 13}
 
 
 def _pyplot():
@@ -178,7 +179,7 @@ def _key_handles(qm: QualityMap, endpoints: bool) -> list:
     from matplotlib.patches import Patch
 
     share = 100 * qm.outage_share
-    key = [
+    key: list[Any] = [
         Patch(facecolor=str(_SERVED_GREY), edgecolor="black", lw=0.5, label=f"served ({100 - share:.0f} %)"),
         Patch(facecolor="black", edgecolor="black", label=f"outage ({share:.0f} %)"),
     ]
@@ -197,6 +198,17 @@ def _under_axes(ax, offset_pt: float):
     return ax.transAxes + ScaledTranslation(0.0, -offset_pt / 72.0, ax.figure.dpi_scale_trans)
 
 
+def _legend_under(ax, below_pt: float = _UNDER_AXES_PT) -> dict:
+    """Legend options that hang it `below_pt` points under the axes, clear of the tick and axis labels."""
+    return {
+        "loc": "upper center",
+        "bbox_to_anchor": (0.5, 0.0),
+        "bbox_transform": _under_axes(ax, below_pt),
+        "borderaxespad": 0.0,
+        "frameon": False,
+    }
+
+
 def draw_map(ax, qm: QualityMap, endpoints: bool = False) -> None:
     """Draw `qm` on `ax`: served cells grey, outage cells black (with a key), axes in metres.
 
@@ -211,19 +223,7 @@ def draw_map(ax, qm: QualityMap, endpoints: bool = False) -> None:
     ax.set_aspect("equal")
     key = _key_handles(qm, endpoints)
     # add_artist keeps the key beside the paths' legend.
-    ax.add_artist(
-        ax.legend(
-            handles=key,
-            loc="upper center",
-            bbox_to_anchor=(0.5, 0.0),
-            bbox_transform=_under_axes(ax, _UNDER_AXES_PT),
-            ncol=len(key),
-            fontsize=7,
-            frameon=False,
-            borderaxespad=0.0,
-            columnspacing=1.2,
-        )
-    )
+    ax.add_artist(ax.legend(handles=key, ncol=len(key), fontsize=7, columnspacing=1.2, **_legend_under(ax)))
 
 
 def readable(text_artist) -> None:
@@ -239,7 +239,8 @@ def _markers(ax):
         if not line.get_visible() or line.get_marker() in (None, "None", "none", "", " "):
             continue
         xy = np.column_stack([np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)])
-        yield xy[np.isfinite(xy).all(axis=1)], line.get_markersize() / 2 + line.get_markeredgewidth() / 2
+        # Half the size, and a whole edge width for the stroke and the miter of a pointed marker.
+        yield xy[np.isfinite(xy).all(axis=1)], line.get_markersize() / 2 + line.get_markeredgewidth()
     for coll in ax.collections:
         sizes = coll.get_sizes() if hasattr(coll, "get_sizes") else []
         offsets = np.asarray(coll.get_offsets(), float)
@@ -277,8 +278,9 @@ def keep_markers_whole(ax, slack: float = 1.6) -> None:
 
 def _endpoints(ax, source_xy, destination_xy) -> None:
     """The source circle and the destination star (whole, on top; keyed by :func:`draw_map`)."""
-    ax.plot(*source_xy, ls="none", zorder=5, **_SOURCE)
-    ax.plot(*destination_xy, ls="none", zorder=5, **_DESTINATION)
+    # Not clipped either: keep_markers_whole makes room, and a marker drawn whole says so at once.
+    ax.plot(*source_xy, ls="none", zorder=5, clip_on=False, **_SOURCE)
+    ax.plot(*destination_xy, ls="none", zorder=5, clip_on=False, **_DESTINATION)
 
 
 def plot_paths(
@@ -323,15 +325,7 @@ def plot_paths(
     if trajectories:
         _endpoints(ax, trajectories[0].waypoints_m[0], trajectories[0].waypoints_m[-1])
         keep_markers_whole(ax)
-        ax.legend(
-            loc="upper center",
-            bbox_to_anchor=(0.5, 0.0),
-            bbox_transform=_under_axes(ax, _UNDER_AXES_PT + _KEY_ROW_PT),
-            ncol=1,
-            fontsize=8,
-            frameon=False,
-            borderaxespad=0.0,
-        )
+        ax.legend(fontsize=8, **_legend_under(ax, _UNDER_AXES_PT + _KEY_ROW_PT))
     if title:
         ax.set_title(title)
     fig.tight_layout()
@@ -440,17 +434,7 @@ def plot_radio_map(radio_map, ax=None):
         Line2D([], [], color="white", lw=1.0, label=f"{threshold:g} dB contour"),
         Line2D([], [], marker="^", color="red", mec="white", ls="none", label="site, sector boresights"),
     ]
-    ax.legend(
-        handles=key,
-        loc="upper center",
-        bbox_to_anchor=(0.5, 0.0),
-        bbox_transform=_under_axes(ax, _UNDER_AXES_PT),
-        borderaxespad=0.0,
-        ncol=2,
-        fontsize=8,
-        frameon=True,
-        facecolor="0.6",
-    )
+    ax.legend(handles=key, ncol=2, fontsize=8, **{**_legend_under(ax), "frameon": True}, facecolor="0.6")
     fig.tight_layout()
     return fig
 
@@ -830,14 +814,7 @@ def plot_altitude_study(study, title: str | None = None):
         ax.plot(t.waypoints_m[:, 0], t.waypoints_m[:, 1], ("-", "--")[n], color=PATH_COLOURS[n], lw=1.8, label=label)
         _endpoints(ax, t.waypoints_m[0, :2], t.waypoints_m[-1, :2])
         keep_markers_whole(ax)
-        ax.legend(
-            loc="upper center",
-            bbox_to_anchor=(0.5, 0.0),
-            bbox_transform=_under_axes(ax, _UNDER_AXES_PT + _KEY_ROW_PT),
-            fontsize=8,
-            frameon=False,
-            borderaxespad=0.0,
-        )
+        ax.legend(fontsize=8, **_legend_under(ax, _UNDER_AXES_PT + _KEY_ROW_PT))
     top_best.set_title(f"best constant height over the {study.best_height_m:g} m layer (its outage)", fontsize=9)
     climbs = f", climbs {t3.climb_m:.0f} m" if t3.climb_m > 0 else f", stays at {through_height:g} m"
     top_through.set_title(
@@ -905,17 +882,6 @@ def _destination_disk_handle():
         [], [], ls="none", marker="o", ms=10, mfc="none", mec="blue", mew=2,
         label=f"destination, within {GOAL_RADIUS_M:g} m",
     )  # fmt: skip
-
-
-def _legend_under(ax, below_pt: float = _UNDER_AXES_PT) -> dict:
-    """Legend options that hang it `below_pt` points under the axes, clear of the tick and axis labels."""
-    return {
-        "loc": "upper center",
-        "bbox_to_anchor": (0.5, 0.0),
-        "bbox_transform": _under_axes(ax, below_pt),
-        "borderaxespad": 0.0,
-        "frameon": False,
-    }
 
 
 def plot_snarm_map(study, title: str | None = None):
