@@ -168,3 +168,20 @@ def test_each_top_view_shows_the_layer_its_flight_flies():
         shown = np.asarray(ax.images[0].get_array()).T == 0.0  # outage cells are drawn black
         assert np.array_equal(shown, layer) and height in ax.get_title()
     plt.close(fig)
+
+
+def test_the_check_finds_text_on_text_a_covered_label_and_a_marker_out_of_its_axes():
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.set(xlim=(0, 10), ylim=(0, 10), xlabel="x (m)")
+    assert layout_problems(fig) == []
+    ax.plot([5], [10], "*", ms=12, clip_on=False)  # half above the top edge
+    ax.text(2, 2, "first label")
+    ax.text(2.2, 2.1, "second label")
+    ax.legend(handles=ax.lines, labels=["star"], loc="upper center", bbox_to_anchor=(0.5, -0.05))
+    ax.annotate("far", (8, 8), xytext=(30, -30), textcoords="offset points")
+    problems = layout_problems(fig)
+    plt.close(fig)
+    assert any("'first label' overlaps" in p and "'second label'" in p for p in problems), problems
+    assert any("x label 'x (m)' overlaps axes 0 legend" in p for p in problems), problems
+    assert any("'*' marker" in p and "not inside its axes" in p for p in problems), problems
+    assert any("the label 'far' is" in p for p in problems), problems
