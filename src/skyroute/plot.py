@@ -571,13 +571,14 @@ def plot_front(front, sweeps: dict | None = None, ax=None, title: str | None = N
     ax.grid(alpha=0.3)
     # Room inside the axes for the labels of the points at the ends.
     ax.margins(x=0.12, y=0.12)
-    if labels:
-        ax.legend(
-            fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
-            title="numbers at the points: alpha", title_fontsize=8,
-        )  # fmt: skip
-    else:
-        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    ax.legend(
+        fontsize=8,
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        borderaxespad=0.0,
+        title="numbers at the points: alpha" if labels else None,
+        title_fontsize=8,
+    )
     if title:
         ax.set_title(title)
     ax.set(xlim=ax.get_xlim(), ylim=ax.get_ylim())
@@ -607,7 +608,9 @@ def place_labels(ax, labels: Sequence[tuple[float, float, str, str]], fontsize: 
     renderer = fig.canvas.get_renderer()
     px = fig.dpi / 72.0
     frame = ax.get_window_extent(renderer)
-    taken = [leg.get_window_extent(renderer) for leg in ax.get_children() if leg.__class__.__name__ == "Legend"]
+    from matplotlib.legend import Legend
+
+    taken = [leg.get_window_extent(renderer) for leg in ax.get_children() if isinstance(leg, Legend)]
     taken += [t.get_window_extent(renderer) for t in ax.texts]
     for xy, radius_pt in _markers(ax):
         r = radius_pt * px

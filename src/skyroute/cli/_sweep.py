@@ -228,12 +228,11 @@ def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffi
         figure = plot.plot_metric_curves(runs, metric, label, algorithms=algos)
         plot.save_figure(figure, out / f"{metric}{suffix}.png")
     for pair in pairs:
-        panels = [
-            (f"{m} model, {a}", [r.trajectory for r in select(runs, pair=pair.name, model=m, algorithm=a)
-                                 if r.trajectory is not None])
-            for m in models_here
-            for a in algos
-        ]  # fmt: skip
+        panels = []
+        for m in models_here:
+            for a in algos:
+                here = select(runs, pair=pair.name, model=m, algorithm=a)
+                panels.append((f"{m} model, {a}", [r.trajectory for r in here if r.trajectory is not None]))
         note = plot.sweep_paths_note([trajs for _, trajs in panels], alpha_list, SWEEP_FIGURE_PATHS)
         figure = plot.plot_pair_panels(
             grid, panels, title=pair.name + suffix.replace("_", " "), note=note, max_paths=SWEEP_FIGURE_PATHS
