@@ -48,3 +48,7 @@ LABEL_MEMORY_SHARE = 0.5
 
 #: Range-step rounding when an alpha range ``start:stop:step`` is expanded.
 RANGE_SLACK = 1e-9
+
+#: Seconds between two progress lines that ``--progress`` writes to a standard error that is not a
+#: terminal (a log file): often enough to show a long run is alive, rarely enough to stay readable.
+PROGRESS_EVERY_S = 5.0

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._atomic import atomic_path
+from ._text import plural
 from .metrics import Trajectory
 from .qmap import QualityMap
 
@@ -434,7 +435,7 @@ def plot_volume_path(qv, t: Trajectory, title: str | None = None):
     for a in qv.altitudes_m:
         side.axhline(a, color="0.85", lw=0.6, zorder=0)
     side.legend(handles=handles, loc="upper right", fontsize=8)
-    handover = "" if t.handovers is None else f", {t.handovers} handovers"
+    handover = "" if t.handovers is None else f", {plural(t.handovers, 'handover')}"
     side.set_title(f"{t.length_m:.0f} m, {t.outage_m:.0f} m in outage, climb {t.climb_m:.0f} m{handover}", fontsize=9)
     if title:
         fig.suptitle(title)

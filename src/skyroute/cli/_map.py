@@ -9,32 +9,47 @@ from typing import Annotated
 import typer
 
 from ..errors import InvalidInputError
-from ._options import FIGURE_SUFFIXES, QuietOption, ScenarioOption, SchedulerOption, WorkersOption, load_scenario
+from ._options import (
+    FIGURE_SUFFIXES,
+    ProgressOption,
+    QuietOption,
+    ScenarioOption,
+    SchedulerOption,
+    WorkersOption,
+    help_panels,
+    load_scenario,
+)
+from ._progress import Progress, make_console
 
 
-def _advance(bar, task, done: int, total: int) -> None:
-    bar.update(task, completed=done, total=total)
+def _advance(progress: Progress, stage: str, done: int, total: int) -> None:
+    progress.update(stage, done, total)
 
 
-def _computed(s, heights, client, bar):
+def _computed(s, heights, client, progress: Progress):
     """The radio map at each of `heights`, in order: in-process, or as row tiles on a Dask cluster."""
     from ..radio import compute
 
     if client is None:
         for h in heights:
-            task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
-            yield compute(s, height_m=h, progress=partial(_advance, bar, task))
+            yield compute(s, height_m=h, progress=partial(_advance, progress, f"rows of the {h:g} m map"))
         return
     from ..experiments.cluster import compute_maps
 
-    task = bar.add_task("tiles on the cluster", total=None)
-    yield from compute_maps(client, s, heights, progress=partial(_advance, bar, task))
+    yield from compute_maps(client, s, heights, progress=partial(_advance, progress, "tiles on the cluster"))
 
 
 def _out_path(out: Path, height_m: float, several: bool) -> Path:
     return out.with_name(f"{out.stem}_h{height_m:g}m{out.suffix}") if several else out
 
 
+@help_panels(
+    {
+        "Scenario": ("scenario", "height", "layer_heights"),
+        "Output": ("out", "png", "quiet", "show_progress"),
+        "Cluster": ("workers", "scheduler"),
+    }
+)
 def map_command(
     out: Annotated[
         Path,
@@ -59,9 +74,14 @@ def map_command(
     ] = None,
     png: Annotated[
         Path | None,
-        typer.Option("--png", help="Draw the SINR map, outage cells, sites and boresights.", metavar="FILE"),
+        typer.Option(
+            "--png",
+            help="Draw the SINR map, outage cells, sites and boresights (one per height, suffixed, for several).",
+            metavar="FILE",
+        ),
     ] = None,
     quiet: QuietOption = False,
+    show_progress: ProgressOption = False,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
 ) -> None:
@@ -69,8 +89,6 @@ def map_command(
 
     With --workers or --scheduler the rows are computed in tiles as tasks on a Dask cluster (the same values).
     """
-    from rich.console import Console
-    from rich.progress import Progress
     from rich.table import Table
 
     from .._atomic import check_output
@@ -86,7 +104,7 @@ def map_command(
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
         with connect(workers, scheduler) as client:
-            _volume(s, _parse_heights(layer_heights), checked, quiet, client)
+            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client)
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -97,24 +115,23 @@ def map_command(
     heights = (height,) if height is not None else s.ue.heights_m
     if height is not None:
         s = s.replace(ue={"height_m": float(height)})
-    console = Console()
+    console = make_console()
     table = Table(title=f"skyroute map: {scenario}")
     for col in ("height", "SINR p5", "p50", "p95", f"outage < {s.quality.threshold_db:g} dB", "file"):
         table.add_column(col, justify="right")
+    figures = []
     with (
         connect(workers, scheduler) as client,
-        Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar,
+        Progress("skyroute map", console, quiet=quiet, lines=show_progress) as progress,
     ):
-        for h, radio_map in zip(heights, _computed(s, heights, client, bar), strict=True):
+        for h, radio_map in zip(heights, _computed(s, heights, client, progress), strict=True):
             path = _out_path(out, h, len(heights) > 1)
             if geotiff:
                 radio_map.save_geotiff(path)
             else:
                 radio_map.save(path)
             if png is not None:
-                from ..plot import plot_radio_map, save_figure
-
-                save_figure(plot_radio_map(radio_map), _out_path(png, h, len(heights) > 1))
+                figures.append(_draw(radio_map, _out_path(png, h, len(heights) > 1)))
             sm = radio_map.summary()
             table.add_row(
                 f"{h:g} m",
@@ -125,6 +142,8 @@ def map_command(
                 str(path),
             )
     console.print(table)
+    for figure in figures:
+        console.print(f"wrote {figure}: the SINR map, outage cells, sites and boresights")
     console.print(f"antenna: {s.antenna.summary()}")
     console.print(
         f"{s.propagation.scenario}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}, "
@@ -144,18 +163,26 @@ def _parse_heights(text: str) -> list[float]:
     return sorted(values)
 
 
-def _volume(s, heights: list[float], out: Path, quiet: bool, client) -> None:
-    """Compute the scenario at each height and write the QualityVolume."""
-    from rich.console import Console
-    from rich.progress import Progress
+def _draw(radio_map, png: Path) -> Path:
+    from ..plot import plot_radio_map, save_figure
 
+    save_figure(plot_radio_map(radio_map), png)
+    return png
+
+
+def _volume(s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client) -> None:
+    """Compute the scenario at each height and write the QualityVolume."""
     from ..volume import QualityVolume
 
     s.replace(ue={"height_m": tuple(heights)})  # every height within the model's range, before any work
-    console = Console()
-    with Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar:
-        maps = list(_computed(s, heights, client, bar))
+    console = make_console()
+    with Progress("skyroute map", console, quiet=quiet, lines=show_progress) as progress:
+        maps = list(_computed(s, heights, client, progress))
     qv = QualityVolume.from_radio_maps(maps)
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
     console.print(f"{out}: {qv.shape[0]} x {qv.shape[1]} cells x {qv.shape[2]} layers; outage {shares}")
+    if png is not None:
+        for h, radio_map in zip(heights, maps, strict=True):
+            figure = _draw(radio_map, _out_path(png, h, True))
+            console.print(f"wrote {figure}: the SINR map of the {h:g} m layer, outage cells, sites and boresights")

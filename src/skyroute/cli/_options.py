@@ -16,6 +16,10 @@ import typer.core
 from ..errors import InvalidInputError
 from ..metrics import DEFAULT_SPEED_MPS
 from ..qmap import QualityMap
+from ._progress import ProgressOption as ProgressOption  # shared options live here for every command
+from ._progress import QuietOption as QuietOption
+from ._progress import duration_text as duration_text
+from ._progress import make_console
 
 MapArgument = Annotated[
     Path, typer.Argument(help="Map file: .npz, .npy, .csv, GeoTIFF .tif or MovingAI .map.", metavar="MAP")
@@ -118,8 +122,45 @@ def _no_value_column(option):
     return option
 
 
+#: Where :func:`help_panels` keeps a command's panels, on the command's function.
+_PANELS_ATTRIBUTE = "skyroute_help_panels"
+
+
+def help_panels(panels: dict[str, tuple[str, ...]]):
+    """Decorator: group a command's options in these ``--help`` panels (typer's ``rich_help_panel``), in order.
+
+    `panels` maps each panel's title to the parameter names of its options;
+    :class:`Command` checks that every name is an option of the command and
+    lists the panels in the order given.
+    """
+
+    def mark(command):
+        setattr(command, _PANELS_ATTRIBUTE, panels)
+        return command
+
+    return mark
+
+
 class Command(typer.core.TyperCommand):
-    """A command whose ``--help`` row, like every flag's, shows no value to type."""
+    """A command whose ``--help`` row, like every flag's, shows no value to type, its options in panels."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        panels: dict[str, tuple[str, ...]] = getattr(self.callback, _PANELS_ATTRIBUTE, {})
+        where = {name: panel for panel, names in panels.items() for name in names}
+        options = [p for p in self.params if p.param_type_name == "option"]
+        unknown = set(where) - {p.name for p in options}
+        if unknown:
+            raise TypeError(f"{self.name}: help panels name no option {', '.join(sorted(unknown))}")
+        order = list(panels)
+        for p in options:
+            if p.name in where:
+                p.rich_help_panel = where[p.name]  # type: ignore[attr-defined]
+        # Typer lists the panels in the order of their first option: the order `panels` gives.
+        arguments = [p for p in self.params if p not in options]
+        self.params = arguments + sorted(
+            options, key=lambda p: order.index(where[p.name]) if p.name in where else len(order)
+        )
 
     def get_help_option(self, ctx):
         return _no_value_column(super().get_help_option(ctx))
@@ -142,9 +183,6 @@ MaxMemoryOption = Annotated[
 ]
 TimeoutOption = Annotated[
     float | None, typer.Option("--timeout", help="Stop with a message after this many seconds.", metavar="S")
-]
-QuietOption = Annotated[
-    bool, typer.Option("--quiet", help="No progress display (none either off a terminal).", metavar="")
 ]
 
 _SIZE_UNITS = {
@@ -181,29 +219,13 @@ def parse_size(text: str | None, option: str = "--max-memory") -> float | None:
     return value
 
 
-def search_budget(max_memory: str | None, timeout: float | None, console, quiet: bool):
-    """The label searches' budget from the options, with a progress display on a terminal unless `quiet`."""
-    from contextlib import ExitStack
-
-    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
-
+def search_budget(max_memory: str | None, timeout: float | None, progress=None):
+    """The label searches' budget from the options, reporting to `progress` (a :class:`._progress.Progress`)."""
     from ..search import SearchBudget
 
-    stack = ExitStack()
-    progress = None
-    if not quiet and console.is_terminal:
-        bar = stack.enter_context(
-            Progress(
-                SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console, transient=True
-            )
-        )
-        task = bar.add_task("searching", total=None)
-
-        def progress(labels: int, elapsed_s: float) -> None:
-            bar.update(task, description=f"label search: {labels:,} labels")
-
-    budget = SearchBudget.with_timeout(timeout, max_memory_bytes=parse_size(max_memory), progress=progress)
-    return budget, stack
+    return SearchBudget.with_timeout(
+        timeout, max_memory_bytes=parse_size(max_memory), progress=None if progress is None else progress.searching
+    )
 
 
 #: Suffixes of the figure outputs (matplotlib picks the format from the suffix).
@@ -212,11 +234,9 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 def console_for(*outputs):
     """A Rich console on standard output, or on standard error when an output is ``-`` (standard output)."""
-    from rich.console import Console
-
     from .._atomic import STDOUT
 
-    return Console(stderr=any(o is not None and str(o) == STDOUT for o in outputs))
+    return make_console(stderr=any(o is not None and str(o) == STDOUT for o in outputs))
 
 
 def load_scenario(name: str):
@@ -319,12 +339,3 @@ def report_flight(console, flight, path) -> None:
         f"({flight.saved_m:.1f} m saved), {flight.outage_m:.1f} m in outage, at {_heights(flight)}",
         soft_wrap=True,
     )
-
-
-def duration_text(seconds: float) -> str:
-    """A duration as people read it: seconds below 2 min, minutes below 2 h, then hours."""
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 7200:
-        return f"{seconds / 60:.0f} min"
-    return f"{seconds / 3600:.1f} h"

@@ -22,6 +22,7 @@ from ._options import (
     MaxAltitudeOption,
     MaxMemoryOption,
     MinAltitudeOption,
+    ProgressOption,
     QuietOption,
     SpeedOption,
     TimeoutOption,
@@ -30,13 +31,24 @@ from ._options import (
     VerticalOption,
     cell_arg,
     console_for,
+    help_panels,
     search_budget,
     volume_cell_arg,
 )
+from ._progress import Progress, plural
 
 _OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
 
 
+@help_panels(
+    {
+        "Endpoints": ("source", "destination", "cells", "from_alt", "to_alt"),
+        "Cost model": ("speed",),
+        "3-D": ("vertical", "min_altitude", "max_altitude"),
+        "Output": ("csv_file", "json_file", "png_file", "quiet", "show_progress"),
+        "Limits": ("max_memory", "timeout"),
+    }
+)
 def pareto_command(
     map_file: MapArgument,
     source: FromOption,
@@ -54,6 +66,7 @@ def pareto_command(
     max_memory: MaxMemoryOption = None,
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
+    show_progress: ProgressOption = False,
     from_alt: FromAltOption = None,
     to_alt: ToAltOption = None,
     vertical: VerticalOption = "any",
@@ -68,8 +81,6 @@ def pareto_command(
     from rich.table import Table
 
     from .._atomic import check_output, write_text
-    from ..errors import NoPathError
-    from ..planning import plan
     from ..qmap import QualityMap
     from ..tradeoffs import pareto
     from ..volume import QualityVolume, is_volume_file
@@ -94,11 +105,13 @@ def pareto_command(
         src = cell_arg(qm, source, cells, "source")
         dst = cell_arg(qm, destination, cells, "destination")
     console = console_for(csv_file, json_file)
-    budget, progress = search_budget(max_memory, timeout, console, quiet)
-    with progress:
+    with Progress("skyroute pareto", console, quiet=quiet, lines=show_progress) as progress:
+        progress.update("Pareto front")
+        budget = search_budget(max_memory, timeout, progress)
         front = pareto(qm, src, dst, speed_mps=speed, budget=budget, **volume_options)  # type: ignore[arg-type]
+        sweeps = _overlay(qm, src, dst, speed, volume_options, progress) if png_file is not None else {}
     deep = isinstance(qm, QualityVolume)
-    table = Table(title=f"Pareto front {src} -> {dst}: {len(front)} points")
+    table = Table(title=f"Pareto front {src} -> {dst}: {plural(len(front), 'point')}")
     heads = ["#", "length m", "outage m", "outage s", "longest outage s", "QOR %", "max QOD"]
     for col in heads + (["climb m", "descent m"] if deep else []):
         table.add_column(col, justify="right")
@@ -140,23 +153,27 @@ def pareto_command(
     if png_file is not None:
         from ..plot import plot_front, save_figure
 
-        sweeps = {}
-        for model in ("additive",) if deep else ("additive", "paper"):
-            for algorithm in ("dijkstra", "astar"):
-                points = []
-                for alpha in _OVERLAY_ALPHAS:
-                    with contextlib.suppress(NoPathError):
-                        points.append(
-                            plan(
-                                qm,
-                                src,
-                                dst,
-                                alpha=alpha,
-                                model=model,
-                                algorithm=algorithm,
-                                speed_mps=speed,
-                                **volume_options,  # type: ignore[arg-type]
-                            )  # fmt: skip
-                        )
-                sweeps[f"{model} model, {algorithm}"] = points
         save_figure(plot_front(front, sweeps), png_file)
+        console.print(f"wrote {png_file}: length against outage time, the alpha sweeps overlaid")
+
+
+def _overlay(qm, src, dst, speed: float, volume_options: dict, progress: Progress) -> dict:
+    """The alpha sweeps drawn over the front: each model and algorithm at :data:`_OVERLAY_ALPHAS`."""
+    from ..errors import NoPathError
+    from ..planning import plan
+    from ..volume import QualityVolume
+
+    models = ("additive",) if isinstance(qm, QualityVolume) else ("additive", "paper")
+    sweeps = {}
+    for model in models:
+        for algorithm in ("dijkstra", "astar"):
+            points = []
+            for alpha in _OVERLAY_ALPHAS:
+                progress.update(f"alpha sweeps over the front, {model} {algorithm}")
+                with contextlib.suppress(NoPathError):
+                    points.append(
+                        plan(qm, src, dst, alpha=alpha, model=model, algorithm=algorithm, speed_mps=speed,
+                             **volume_options)
+                    )  # fmt: skip
+            sweeps[f"{model} model, {algorithm}"] = points
+    return sweeps

@@ -31,6 +31,7 @@ from ._options import (
     MaxAltitudeOption,
     MaxMemoryOption,
     MinAltitudeOption,
+    ProgressOption,
     QuietOption,
     SmoothOption,
     SpeedOption,
@@ -43,11 +44,13 @@ from ._options import (
     console_for,
     export_options,
     frame_of,
+    help_panels,
     report_flight,
     search_budget,
     volume_cell_arg,
     with_frame,
 )
+from ._progress import Progress
 
 if TYPE_CHECKING:
     from ..export import ExportOptions
@@ -125,7 +128,7 @@ class _Outputs:
 
 
 def _plan_volume(
-    path, source, destination, as_cells, from_alt, to_alt, alpha, algorithm, speed, outputs: _Outputs, frame, quiet,
+    path, source, destination, as_cells, from_alt, to_alt, alpha, algorithm, speed, outputs: _Outputs, frame, shown,
     *, sigma_db, **costs,
 ) -> None:  # fmt: skip
     """``skyroute plan`` on a QualityVolume file."""
@@ -147,8 +150,8 @@ def _plan_volume(
     src = volume_cell_arg(qv, source, from_alt, as_cells, "source")
     dst = volume_cell_arg(qv, destination, to_alt, as_cells, "destination")
     console = console_for(outputs.json_file, outputs.export_file)
-    _, progress = search_budget(None, None, console, quiet)
-    with progress:
+    with Progress("skyroute plan", console, **shown) as progress:
+        progress.update("planning")
         t = plan_flight(qv, src, dst, alpha=alpha, algorithm=algorithm, speed_mps=speed, **costs)
     console.print(summary_table(t, f"skyroute plan: {path.name}"))
     outputs.write(qv, t, path, console)
@@ -156,8 +159,22 @@ def _plan_volume(
         from ..plot import plot_volume_path, save_figure
 
         save_figure(plot_volume_path(qv, t), outputs.png_file)
+        console.print(f"wrote {outputs.png_file}: the flight over the volume's layers")
 
 
+@help_panels(
+    {
+        "Map": ("threshold", "resolution", "band", "nodata", "anchor", "crs"),
+        "Endpoints": ("source", "destination", "cells", "geo", "from_alt", "to_alt"),
+        "Cost model": ("alpha", "algorithm", "model", "no_corner_cutting", "speed"),
+        "Bounds": ("max_qod", "max_qod_s", "max_outage_s", "max_outage_m", "max_qor_pct"),
+        "3-D": ("climb_cost", "descent_cost", "handover_cost", "vertical", "min_altitude", "max_altitude"),
+        "Soft outage": ("sigma_db",),
+        "Output": ("json_file", "png_file", "quiet", "show_progress"),
+        "Export": ("export_file", "smooth", "alt_m", "firmware", "takeoff", "land"),
+        "Limits": ("max_memory", "timeout"),
+    }
+)
 def plan_command(
     map_file: MapArgument,
     source: FromOption,
@@ -240,6 +257,7 @@ def plan_command(
     max_memory: MaxMemoryOption = None,
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
+    show_progress: ProgressOption = False,
     from_alt: FromAltOption = None,
     to_alt: ToAltOption = None,
     climb_cost: Annotated[
@@ -274,9 +292,9 @@ def plan_command(
     if is_volume_file(map_file):
         _plan_volume(
             map_file, source, destination, cells, from_alt, to_alt, alpha, algorithm, speed, outputs,
-            frame_of(anchor, crs), quiet, climb_cost=climb_cost, descent_cost=descent_cost,
-            handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude,
-            sigma_db=sigma_db,
+            frame_of(anchor, crs), {"quiet": quiet, "lines": show_progress}, climb_cost=climb_cost,
+            descent_cost=descent_cost, handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude,
+            max_altitude_m=max_altitude, sigma_db=sigma_db,
         )  # fmt: skip
         return
     if from_alt is not None or to_alt is not None:
@@ -300,8 +318,9 @@ def plan_command(
     console = console_for(outputs.json_file, outputs.export_file)
     if qm.metadata.get("nodata_cells"):
         console.print(f"{map_file}: {qm.metadata['nodata_cells']:,} no-data cells taken as outage")
-    budget, progress = search_budget(max_memory, timeout, console, quiet)
-    with progress:
+    with Progress("skyroute plan", console, quiet=quiet, lines=show_progress) as progress:
+        progress.update("planning")
+        budget = search_budget(max_memory, timeout, progress)
         t = plan_flight(
             qm,
             src,
@@ -339,3 +358,4 @@ def plan_command(
 
         title = f"shortest path with {bound}" if bound else f"{t.model} {t.algorithm}, alpha = {alpha_label(t.alpha)}"
         save_figure(plot_paths(qm, [t], title=title), outputs.png_file)
+        console.print(f"wrote {outputs.png_file}: the map with the path")

@@ -7,9 +7,11 @@ from typing import Annotated
 
 import typer
 
-from ._options import QuietOption
+from ._options import ProgressOption, QuietOption, help_panels
+from ._progress import Progress, make_console, plural
 
 
+@help_panels({"Study": ("seed", "reading"), "Output": ("out", "quiet", "show_progress")})
 def reproduce_command(
     out: Annotated[Path, typer.Option("--out", help="Output folder.", metavar="DIR")] = Path("skyroute-reproduce"),
     seed: Annotated[int, typer.Option("--seed", help="Seed of the pair search.", metavar="N")] = 0,
@@ -23,11 +25,14 @@ def reproduce_command(
         ),
     ] = None,
     quiet: QuietOption = False,
+    show_progress: ProgressOption = False,
 ) -> None:
-    """Reproduce the paper: readings of its scenario, pairs, alpha sweeps, Figs. 2-8 and report.md."""
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    """Reproduce the paper: readings of its scenario, pairs, alpha sweeps, report.md, Figs. 2-8 and fig9.
 
+    Figs. 2-8 are the paper's (trajectories, metric curves, and the exact
+    front beside the alpha sweeps); fig_map.png shows the focus area and its
+    pairs, and fig9 the first pair's flight across altitudes.
+    """
     from .._atomic import check_output_dir
     from ..errors import InvalidInputError
     from ..experiments.reproduce import READINGS, run_study
@@ -36,37 +41,30 @@ def reproduce_command(
         raise InvalidInputError(f"unknown reading {reading!r}; choose one of {', '.join(READINGS)}.")
     out = check_output_dir(out, "--out")
 
-    console = Console()
-    with Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total}"),
-        TimeElapsedColumn(),
-        console=console,
-        transient=True,
-        disable=quiet or not console.is_terminal,
-    ) as bar:
-        task = bar.add_task("starting", total=1)
-
-        def progress(what, done, total):
-            bar.update(task, description=what, completed=done, total=max(total, 1))
-
-        study = run_study(out, progress=progress, seed=seed, reading=reading)
+    console = make_console()
+    with Progress("skyroute reproduce", console, quiet=quiet, lines=show_progress) as progress:
+        study = run_study(out, progress=progress.update, seed=seed, reading=reading)
+    why = "chosen with --reading" if reading is not None else "its pairs come nearest the paper's"
     for r in study.readings:
         found = (
-            f"pairs in {r.windows} of {r.searched} windows, best score {r.focus.score:.1f}"
+            f"pairs like the paper's in {plural(r.windows, 'window')} of {r.searched:,}, best score {r.focus.score:.1f}"
             if r.focus
-            else f"no pairs (largest served region {r.regions.largest_extent_m:.0f} m)"
+            else f"no pairs like the paper's (its largest served region spans {r.regions.largest_extent_m:.0f} m)"
         )
-        mark = "main" if r is study.main else "    "
-        console.print(f"{mark} {r.reading.name}: {100 * r.region_share:.1f} % outage over the region; {found}")
+        role = f", reported in full ({why})" if r is study.main else ""
+        console.print(
+            f"reading {r.reading.name}{role}: {100 * r.region_share:.1f} % of the searched region in outage; {found}"
+        )
     ox, oy = study.scenario.area.origin_m
-    console.print(f"focus area from ({ox:g}, {oy:g}) m: {100 * study.qm.outage_share:.1f} % in outage")
-    for p in study.pairs:
-        console.print(f"{p.name}: {p.source} -> {p.destination}")
     console.print(
-        f"{len(study.runs)} runs in {study.seconds:.1f} s; wrote {out / 'report.md'} and "
-        f"{len(study.files) - 1} more files"
+        f"focus area of {study.main.reading.name}, from ({ox:g}, {oy:g}) m: {100 * study.qm.outage_share:.1f} % "
+        "in outage"
+    )
+    for p in study.pairs:
+        console.print(f"pair {p.name}: cells {p.source} -> {p.destination}")
+    console.print(
+        f"{plural(len(study.runs), 'run')} in {study.seconds:.1f} s; wrote {out / 'report.md'} and "
+        f"{plural(len(study.files) - 1, 'more file')}"
     )
     if study.checks.problems:
         raise typer.Exit(1)

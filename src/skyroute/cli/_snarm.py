@@ -7,7 +7,8 @@ from typing import Annotated
 
 import typer
 
-from ._options import QuietOption
+from ._options import ProgressOption, QuietOption
+from ._progress import Progress, make_console
 
 
 def snarm_command(
@@ -24,10 +25,9 @@ def snarm_command(
         ),
     ] = "none",  # fmt: skip
     quiet: QuietOption = False,
+    show_progress: ProgressOption = False,
 ) -> None:
     """Rebuild the SNARM city and plan its task: shortest, binary-map and optimal paths against the learned returns."""
-    from rich.console import Console
-
     from .._atomic import check_output_dir
     from ..errors import InvalidInputError
     from ..experiments.snarm import report_markdown, run_snarm, write_outputs
@@ -41,21 +41,12 @@ def snarm_command(
     s = Scenario.packaged("snarm").replace(buildings={"compat": compat})
     if samples is not None:
         s = s.replace(propagation={"fading_samples": samples})
-    console = Console()
-    with console.status("", spinner="dots") if not quiet and console.is_terminal else _nothing() as status:
-        study = run_snarm(
-            s, starts=starts, seed=seed, progress=(lambda msg: status.update(msg)) if status is not None else None
-        )
+    console = make_console()
+    with Progress("skyroute snarm", console, quiet=quiet, lines=show_progress) as progress:
+        study = run_snarm(s, starts=starts, seed=seed, progress=progress.update)
+        progress.update("writing the tables and figures")
         write_outputs(study, out)
     console.print(report_markdown(study), markup=False)
     console.print(
         f"-> {out / 'report.md'}, methods.csv, returns.csv, outage_map.npz, city.png, outage_map.png, returns.png"
     )
-
-
-class _nothing:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False

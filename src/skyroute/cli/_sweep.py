@@ -12,15 +12,27 @@ import typer
 from ._options import (
     DEFAULT_SPEED,
     MapOption,
+    ProgressOption,
     QuietOption,
     SchedulerOption,
     SpeedOption,
     TimeoutOption,
     WorkersOption,
     duration_text,
+    help_panels,
 )
+from ._progress import Progress, make_console, plural
 
 
+@help_panels(
+    {
+        "Map and pairs": ("map_file", "pairs_file"),
+        "Study": ("alphas", "algorithms", "models", "speed", "heights", "handover_costs"),
+        "Output": ("out", "resume", "quiet", "show_progress"),
+        "Limits": ("yes", "timeout"),
+        "Cluster": ("workers", "scheduler"),
+    }
+)
 def sweep_command(
     map_file: MapOption,
     pairs_file: Annotated[
@@ -68,6 +80,7 @@ def sweep_command(
     ] = "0",
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
+    show_progress: ProgressOption = False,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
 ) -> None:
@@ -75,9 +88,6 @@ def sweep_command(
 
     On a volume (skyroute map --heights) each height is flown as a constant-height flight on its layer.
     """
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
     from .._atomic import check_output_dir
     from .._memory import available_bytes
     from ..config import SWEEP_FIGURE_PAIRS, SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
@@ -112,7 +122,7 @@ def sweep_command(
     algos = [a.strip() for a in algorithms.split(",") if a.strip()]
     mods = [m.strip() for m in models.split(",") if m.strip()]
     check_speed(speed)
-    console = Console()
+    console = make_console()
     cost = estimate(
         qm,
         pairs,
@@ -129,9 +139,9 @@ def sweep_command(
     )
     paper_note = ", the paper's model at handover cost 0 only" if "paper" in mods and max(cost_list) > 0 else ""
     console.print(
-        f"{cost.runs:,} runs ({len(pairs)} pairs{extra_axes} x {len(mods)} models x {len(algos)} algorithms x "
-        f"{len(alpha_list)} alphas{paper_note}), estimated {duration_text(cost.seconds)} and "
-        f"{cost.memory_bytes / 2**20:,.0f} MiB"
+        f"{plural(cost.runs, 'run')} ({plural(len(pairs), 'pair')}{extra_axes} x {plural(len(mods), 'model')} x "
+        f"{plural(len(algos), 'algorithm')} x {plural(len(alpha_list), 'alpha')}{paper_note}), "
+        f"estimated {duration_text(cost.seconds)} and {cost.memory_bytes / 2**20:,.0f} MiB"
     )
     too_big = cost.runs > SWEEP_MAX_RUNS or cost.seconds > SWEEP_MAX_SECONDS or cost.memory_bytes > memory_limit
     if too_big and not yes:
@@ -156,27 +166,20 @@ def sweep_command(
         log = RunLog(out, manifest, resume=resume)
         done = log.done()
         try:
-            with Progress(
-                TextColumn("planning"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TimeElapsedColumn(),
-                console=console,
-                transient=True,
-                disable=quiet or not console.is_terminal,
-            ) as bar:
-                task = bar.add_task("planning", total=cost.runs, completed=len(done))
+            with Progress("skyroute sweep", console, quiet=quiet, lines=show_progress) as progress:
+                done_now = len(done)
+                progress.update("planning", done_now, cost.runs)
                 runs_in = iter_runs(
                     qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done,
                     heights=height_list, handover_costs=cost_list, client=client,
                 )  # fmt: skip
                 for run in runs_in:
                     log.add(run)
-                    bar.advance(task)
+                    done_now += 1
+                    progress.update("planning", done_now, cost.runs)
                     if time.monotonic() > deadline:
-                        done_now = bar.tasks[0].completed
                         raise SearchLimitError(
-                            f"the sweep stopped at its --timeout of {timeout:g} s with {done_now:,.0f} of "
+                            f"the sweep stopped at its --timeout of {timeout:g} s with {done_now:,} of "
                             f"{cost.runs:,} runs in {out / RunLog.CSV}; run it again with --resume to plan the rest."
                         )
         except KeyboardInterrupt:
@@ -199,7 +202,7 @@ def sweep_command(
         console.print(f"figures of the first {len(drawn)} of {len(pairs)} pairs; metrics.csv holds every run")
     missing = sum(r.trajectory is None for r in runs)
     resumed = f", {len(done)} of them from the earlier run" if done else ""
-    console.print(f"{len(runs)} runs ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")
+    console.print(f"{plural(len(runs), 'run')} ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")
 
 
 def _suffix(height_m: float | None, handover_cost: float, n_heights: int, n_costs: int) -> str:
