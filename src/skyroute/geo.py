@@ -168,7 +168,7 @@ class GeoFrame:
         lat_a = np.atleast_1d(np.asarray(lat, dtype=float))
         lon_a = np.atleast_1d(np.asarray(lon, dtype=float))
         for la, lo in zip(lat_a.ravel(), lon_a.ravel(), strict=True):
-            check_latlon(la, lo)
+            check_latlon(float(la), float(lo))
         _, forward = _transformers(self.proj_text)
         x, y = forward.transform(lon_a, lat_a)
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)

@@ -334,7 +334,7 @@ class QualityMap:
             If the point lies outside the map.
         """
         x_lo, x_hi, y_lo, y_hi = self.extent_m
-        if not (x_lo <= x_m < x_hi and y_lo <= y_m < y_hi):
+        if not self._holds(x_m, y_m):
             raise InvalidInputError(
                 f"the point ({x_m:g}, {y_m:g}) m lies outside the map, which spans "
                 f"x {x_lo:g} to {x_hi:g} m and y {y_lo:g} to {y_hi:g} m."
@@ -360,9 +360,35 @@ class QualityMap:
         return i, j
 
     def cell_of_latlon(self, lat: float, lon: float) -> tuple[int, int]:
-        """The cell that holds the WGS84 point ``(lat, lon)``; the map needs a geo frame."""
-        x, y = self.require_frame("a point in latitude and longitude").from_latlon(lat, lon)
-        return self.cell_of(float(x), float(y))
+        """The cell that holds the WGS84 point ``(lat, lon)``; the map needs a geo frame.
+
+        Raises
+        ------
+        InvalidInputError
+            If the point lies outside the map: the message gives the map's
+            span in latitude and longitude, and asks whether the two were
+            swapped when the swapped point lies inside.
+        """
+        frame = self.require_frame("a point in latitude and longitude")
+        x, y = (float(v) for v in frame.from_latlon(lat, lon))
+        if self._holds(x, y):
+            return self.cell_of(x, y)
+        x_lo, x_hi, y_lo, y_hi = self.extent_m
+        lats, lons = frame.to_latlon([x_lo, x_hi, x_hi, x_lo], [y_lo, y_lo, y_hi, y_hi])
+        swapped = ""
+        if -90.0 <= lon <= 90.0:
+            sx, sy = (float(v) for v in frame.from_latlon(lon, lat))
+            if self._holds(sx, sy):
+                swapped = f"; did you swap latitude and longitude? ({lon:g}, {lat:g}) lies inside"
+        raise InvalidInputError(
+            f"the point ({lat:g}, {lon:g}) (lat, lon), at ({x:.0f}, {y:.0f}) m of the map frame, lies outside the "
+            f"map, which spans latitude {lats.min():.5f} to {lats.max():.5f} and longitude {lons.min():.5f} to "
+            f"{lons.max():.5f}{swapped}."
+        )
+
+    def _holds(self, x_m: float, y_m: float) -> bool:
+        x_lo, x_hi, y_lo, y_hi = self.extent_m
+        return bool(x_lo <= x_m < x_hi and y_lo <= y_m < y_hi)
 
     def center_of(self, i: int, j: int) -> tuple[float, float]:
         """Centre ``(x, y)`` in metres of cell ``(i, j)``."""

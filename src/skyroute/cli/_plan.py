@@ -50,7 +50,7 @@ from ._options import (
     volume_cell_arg,
     with_frame,
 )
-from ._progress import Progress
+from ._progress import Progress, plural
 
 if TYPE_CHECKING:
     from ..export import ExportOptions
@@ -69,7 +69,7 @@ def summary_table(t: Trajectory, title: str):
         ("length", f"{t.length_m:.1f} m"),
         ("states (K + 1)", str(t.n_states)),
         ("QOR", f"{t.qor_pct:.2f} %"),
-        ("max QOD", f"{t.max_qod} states"),
+        ("max QOD", plural(t.max_qod, "state")),
         ("outage", f"{t.outage_m:.1f} m = {t.outage_s:.1f} s"),
         ("longest outage", f"{t.max_qod_s:.1f} s"),
         ("flight time", f"{t.flight_s:.1f} s at {t.speed_mps:g} m/s"),

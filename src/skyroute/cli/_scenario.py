@@ -17,15 +17,11 @@ scenario_app = typer.Typer(
 
 @scenario_app.command("list", cls=Command)
 def list_command() -> None:
-    """List the shipped scenarios with the first line of their description."""
-    from ..radio.scenario import packaged_scenario_path, packaged_scenarios
+    """List the shipped scenarios, each with its one-line description."""
+    from ..radio.scenario import packaged_scenario_description, packaged_scenarios
 
     for name in packaged_scenarios():
-        first = next(
-            (line.lstrip("# ").strip() for line in packaged_scenario_path(name).read_text().splitlines() if line),
-            "",
-        )
-        typer.echo(f"{name}\t{first}")
+        typer.echo(f"{name}\t{packaged_scenario_description(name)}")
 
 
 @scenario_app.command("show", cls=Command)

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ._options import Command, Group, ScenarioOption, load_scenario
+from ._progress import plural
 
 sites_app = typer.Typer(
     cls=Group,
@@ -29,7 +30,7 @@ def export_sites_command(out: _OUT, scenario: ScenarioOption = "paper") -> None:
     assert target is not None
     cells = network_cells(load_scenario(scenario))
     write_sites(target, cells)
-    typer.echo(f"{target}: {cells.n_cells} cells at {len(cells.site_names)} sites")
+    typer.echo(f"{target}: {plural(cells.n_cells, 'cell')} at {plural(len(cells.site_names), 'site')}")
 
 
 @sites_app.command("from-opencellid", cls=Command)
@@ -70,9 +71,12 @@ def from_opencellid_command(
     console = Console(stderr=True)
     with console.status(f"importing {source}", spinner="dots") if console.is_terminal else nullcontext():
         report = from_opencellid(source, target, box, radios=radios, assumptions=assumptions)
+    notes = [report.left_out_text(radios)] if report.left_out else []
+    if report.skipped:
+        notes.append(f"{plural(report.skipped, 'unreadable row')} skipped")
     typer.echo(
-        f"{target}: {report.cells:,} cells at {report.sites:,} sites from {report.rows:,} rows"
-        + (f" ({report.skipped:,} unreadable rows skipped)" if report.skipped else "")
+        f"{target}: {plural(report.cells, 'cell')} at {plural(report.sites, 'site')} from "
+        f"{plural(report.rows, 'row')}" + (f" ({'; '.join(notes)})" if notes else "")
     )
     typer.echo(
         f"assumed, since OpenCelliD has none of it: height {height:g} m, azimuths 360 k / n over each site's n cells, "

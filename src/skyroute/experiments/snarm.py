@@ -147,7 +147,8 @@ def run_snarm(
         "binary": _plans(binary, soft, goals, cells, alpha),
         "optimal": _plans(soft, soft, goals, cells, alpha),
     }
-    seconds["searches and metrics (3 x distance fields from the disk)"] = time.perf_counter() - t1
+    fields, paths = len(planned) * len(goals), len(planned) * starts
+    seconds[f"searches and metrics ({fields} distance fields, {paths} paths)"] = time.perf_counter() - t1
     return SnarmStudy(
         scenario=s,
         radio_map=radio_map,

@@ -23,7 +23,7 @@ from __future__ import annotations
 import csv
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -55,13 +55,33 @@ class CellAssumptions:
 
 @dataclass(frozen=True)
 class ImportReport:
-    """What an import read and wrote."""
+    """What an import read and wrote.
+
+    `in_box` counts the cells inside the box, `cells` those of the
+    technologies asked for, and `left_out` the others, by technology
+    (``{"UMTS": 2}``); `skipped` counts the unreadable rows.
+    """
 
     rows: int
     in_box: int
     cells: int
     sites: int
     skipped: int
+    left_out: dict[str, int] = field(default_factory=dict)
+
+    def left_out_text(self, kept: tuple[str, ...]) -> str:
+        """``2 GSM/UMTS cells left out; --radio GSM,UMTS,LTE,NR to keep them`` ('' when none was).
+
+        >>> ImportReport(9, 9, 9, 3, 0, {"UMTS": 1, "GSM": 1}).left_out_text(("LTE", "NR"))
+        '2 GSM/UMTS cells left out; --radio GSM,UMTS,LTE,NR to keep them'
+        """
+        n = sum(self.left_out.values())
+        if not n:
+            return ""
+        names = [r for r in RADIOS if r in self.left_out]
+        every = [r for r in RADIOS if r in self.left_out or r in {k.upper() for k in kept}]
+        them = "it" if n == 1 else "them"
+        return f"{n:,} {'/'.join(names)} cell{'' if n == 1 else 's'} left out; --radio {','.join(every)} to keep {them}"
 
 
 def _check_box(box) -> tuple[float, float, float, float]:
@@ -123,6 +143,7 @@ def from_opencellid(
         raise InvalidInputError(f"{p}: no such OpenCelliD file.")
     check_file_size(p, MAX_SITES_BYTES, "an OpenCelliD export", InvalidInputError)
     cells = []
+    left_out: dict[str, int] = {}
     n_rows = skipped = 0
     try:
         for _, row in _rows(p):
@@ -131,28 +152,43 @@ def from_opencellid(
                 skipped += 1
                 continue
             radio = row[0].strip().upper()
+            if radio not in RADIOS:
+                skipped += 1  # not a technology of OpenCelliD's: a damaged row
+                continue
             try:
                 mcc, net, area, cell = (int(v) for v in row[1:5])
                 lon, lat = float(row[6]), float(row[7])
             except ValueError:
                 skipped += 1
                 continue
-            if radio in kept_radios and south <= lat <= north and west <= lon <= east:
+            if not (south <= lat <= north and west <= lon <= east):
+                continue
+            if radio in kept_radios:
                 cells.append((radio, mcc, net, area, cell, lat, lon, row[9].strip() if len(row) > 9 else ""))
+            else:
+                left_out[radio] = left_out.get(radio, 0) + 1
     except UnicodeDecodeError:
         raise InvalidInputError(f"{p}: not a text file in UTF-8, so not an OpenCelliD CSV.") from None
     except csv.Error as err:
         raise InvalidInputError(f"{p}: not a readable CSV ({err}).") from None
     if not cells:
+        others = ImportReport(n_rows, 0, 0, 0, skipped, left_out).left_out_text(kept_radios)
         raise InvalidInputError(
             f"{p}: none of its {n_rows:,} rows is a {'/'.join(kept_radios)} cell inside the box "
-            f"{south:g}, {west:g} to {north:g}, {east:g}."
+            f"{south:g}, {west:g} to {north:g}, {east:g}" + (f" ({others})." if others else ".")
         )
     frame = GeoFrame.at((south + north) / 2, (west + east) / 2)
     x, y = frame.from_latlon(np.array([c[5] for c in cells]), np.array([c[6] for c in cells]))
     sites = _group(cells, x, y, a.site_radius_m)
     _write(out, cells, sites, x, y, frame, a)
-    return ImportReport(rows=n_rows, in_box=len(cells), cells=len(cells), sites=len(sites), skipped=skipped)
+    return ImportReport(
+        rows=n_rows,
+        in_box=len(cells) + sum(left_out.values()),
+        cells=len(cells),
+        sites=len(sites),
+        skipped=skipped,
+        left_out=left_out,
+    )
 
 
 def _group(cells, x, y, radius_m: float) -> list[list[int]]:

@@ -403,7 +403,10 @@ class Scenario(_Section):
             check_file_size(path, MAX_SCENARIO_BYTES, "a scenario file", ScenarioError)
             text = path.read_text(encoding="utf-8")
         except OSError as err:
-            raise ScenarioError(f"{path}: cannot read the scenario file ({err.strerror}).") from None
+            raise ScenarioError(
+                f"{path}: cannot read the scenario file ({err.strerror}); a shipped scenario is named without a "
+                f"path or suffix: {', '.join(packaged_scenarios())} (skyroute scenario show NAME prints one)."
+            ) from None
         except UnicodeDecodeError:
             raise ScenarioError(f"{path}: not a text file in UTF-8, so not a TOML scenario.") from None
         try:
@@ -485,6 +488,18 @@ def packaged_scenarios() -> list[str]:
     """Names of the scenarios shipped with skyroute (``src/skyroute/scenarios/*.toml``), sorted."""
     folder = resources.files("skyroute") / "scenarios"
     return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def packaged_scenario_description(name: str) -> str:
+    """The one-line description of a shipped scenario: its file's first line, a comment, before an empty ``#``.
+
+    >>> packaged_scenario_description("paper-wraparound")
+    "The paper's scenario with its 19 sites wrapped around, as 3GPP system-level studies run them."
+    """
+    lines = packaged_scenario_path(name).read_text(encoding="utf-8").splitlines()
+    if len(lines) >= 2 and lines[0].startswith("# ") and lines[1].strip() == "#":
+        return lines[0].removeprefix("# ").strip()
+    return ""
 
 
 def packaged_scenario_path(name: str) -> Path:
