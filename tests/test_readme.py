@@ -47,3 +47,37 @@ def test_real_flights_example_runs(capsys, tmp_path, monkeypatch):
         assert code == 0, f"{command}: {err}"
     plan = json.loads((tmp_path / "flight.plan").read_text())
     assert plan["fileType"] == "Plan" and plan["mission"]["items"][0]["command"] == 22
+
+
+def _command_line_block() -> list[str]:
+    """The commands of the README's "Command line" section, continuation lines joined."""
+    section = re.search(r"## Command line\n(.*?)\n## ", README, re.S).group(1)
+    blocks = re.findall(r"```bash\n(.*?)```", section, re.S)
+    return "".join(blocks).replace("\\\n", " ").splitlines()
+
+
+def test_the_flight_that_may_climb_does_climb(capsys, tmp_path, monkeypatch):
+    """The README's volume and its 3-D flight, run as written: the flight climbs, and its figure is written."""
+    import shlex
+
+    from conftest import run_cli
+
+    lines = _command_line_block()
+    volume = next(line for line in lines if line.startswith("skyroute map --heights"))
+    flight = next(line for line in lines if line.startswith("skyroute plan vol.npz"))
+    monkeypatch.chdir(tmp_path)
+    for command in (volume, flight):
+        code, out, err = run_cli(capsys, *shlex.split(command)[1:])
+        assert code == 0, f"{command}: {err}"
+    climb_m, descent_m = (float(v) for v in re.search(r"climb / descent\s*│\s*([\d.]+) m / ([\d.]+) m", out).groups())
+    said = re.search(r"\(climb (\d+) m in its table\)", README)
+    assert climb_m > 0 and said and climb_m == float(said.group(1))
+    assert (tmp_path / "vol.png").read_bytes()[:4] == b"\x89PNG" and "wrote vol.png" in out
+
+
+def test_scenarios_are_named_as_shipped_or_written_by_the_readme():
+    from skyroute.radio.scenario import packaged_scenarios
+
+    named = re.findall(r"--scenario (\S+)", README)
+    written = set(re.findall(r"cat > (\S+\.toml)", README)) | set(re.findall(r"> (\S+\.toml)", README))
+    assert named and all(name in packaged_scenarios() or name in written for name in named), named

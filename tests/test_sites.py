@@ -108,7 +108,11 @@ def test_opencellid_import_groups_sites_and_states_its_assumptions(capsys, tmp_p
     out = tmp_path / "cells.csv"
     code, text, err = run(capsys, "sites", "from-opencellid", OPENCELLID, "--bbox", *BOX, "--out", out)
     assert code == 0, err
-    assert "11 cells at 6 sites from 14 rows (1 unreadable rows skipped)" in text and "assumed" in text
+    assert (
+        "11 cells at 6 sites from 14 rows (1 UMTS cell left out; --radio UMTS,LTE,NR to keep it; "
+        "1 unreadable row skipped)" in text
+    )
+    assert "assumed" in text
     with open(out) as f:
         rows = list(csv.DictReader(f))
     by_site: dict[str, list[dict]] = {}
@@ -127,6 +131,22 @@ def test_opencellid_import_groups_sites_and_states_its_assumptions(capsys, tmp_p
                     'resolution_m = 50.0\n[ue]\nheight_m = 120.0\n')  # fmt: skip
     m = compute(Scenario.from_toml(toml))
     assert np.isfinite(m.sinr_db).all() and m.serving_cell.max() < 11
+
+
+def test_opencellid_import_keeps_the_technologies_asked_for_and_counts_the_rest(capsys, tmp_path):
+    out = tmp_path / "cells.csv"
+    code, text, err = run(
+        capsys, "sites", "from-opencellid", OPENCELLID, "--bbox", *BOX, "--out", out, "--radio", "umts,LTE,NR"
+    )
+    assert code == 0, err
+    assert "12 cells at 7 sites from 14 rows (1 unreadable row skipped)" in text and "left out" not in text
+    with open(out) as f:
+        assert sorted({r["radio"] for r in csv.DictReader(f)}) == ["LTE", "NR", "UMTS"]
+    report = from_opencellid(OPENCELLID, tmp_path / "lte.csv", BOX, radios=("LTE",))
+    assert report.left_out == {"NR": 3, "UMTS": 1} and report.in_box == report.cells + 4
+    assert report.left_out_text(("LTE",)) == "4 UMTS/NR cells left out; --radio UMTS,LTE,NR to keep them"
+    with pytest.raises(Exception, match=r"none of its 14 rows is a GSM cell .* \(12 UMTS/LTE/NR cells left out"):
+        from_opencellid(OPENCELLID, tmp_path / "gsm.csv", BOX, radios=("GSM",))
 
 
 def test_opencellid_bad_input(tmp_path):

@@ -10,6 +10,7 @@ import typer
 
 from .._atomic import check_output
 from ._options import FIGURE_SUFFIXES, ScenarioOption, load_scenario
+from ._progress import make_console
 
 
 def _beamwidth_deg(angles: np.ndarray, gains: np.ndarray, peak: float) -> float:
@@ -25,7 +26,6 @@ def antenna_command(
     ] = None,
 ) -> None:
     """Show the BS antenna pattern of a scenario: its parameters, key values and cuts."""
-    from rich.console import Console
     from rich.table import Table
 
     png = check_output(png, FIGURE_SUFFIXES, "--png")
@@ -49,7 +49,7 @@ def antenna_command(
     ]
     for name, value in rows:
         table.add_row(name, value)
-    console = Console()
+    console = make_console()
     console.print(table)
     console.print(f"antenna: {ant.summary()}")
     if png is not None:

@@ -55,7 +55,7 @@ def map_command(
         Path,
         typer.Option(
             "--out",
-            help="Output .npz, or .tif (GeoTIFF: SINR, serving cell and outage; needs [area] anchor or crs); "
+            help="Output .npz, or .tif (GeoTIFF: SINR, serving cell and outage; needs \\[area] anchor or crs); "
             "one per height, suffixed, if the scenario lists several.",
             metavar="FILE",
         ),

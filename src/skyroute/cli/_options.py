@@ -46,7 +46,7 @@ ToOption = Annotated[
 WorkersOption = Annotated[
     int | None,
     typer.Option(
-        "--workers", help="Run the tasks on a local Dask cluster of this many processes (skyroute[cluster]).",
+        "--workers", help="Run the tasks on a local Dask cluster of this many processes (skyroute\\[cluster]).",
         metavar="N",
     ),
 ]  # fmt: skip

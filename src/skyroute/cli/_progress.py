@@ -43,10 +43,13 @@ FULL_LINE_WIDTH = 100_000
 
 
 def make_console(stderr: bool = False):
-    """A Rich console on standard output (or error) that, off a terminal, prints full lines."""
+    """A Rich console on standard output (or error) that, off a terminal, prints full lines.
+
+    Its text is never Rich markup: a file name such as ``run[2].png`` prints as it is.
+    """
     from rich.console import Console
 
-    console = Console(stderr=stderr)
+    console = Console(stderr=stderr, markup=False)
     if not console.is_terminal:
         console.width = FULL_LINE_WIDTH
     return console

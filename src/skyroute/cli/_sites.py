@@ -13,7 +13,7 @@ from ._progress import plural
 
 sites_app = typer.Typer(
     cls=Group,
-    help='Sites files (one row per cell) for [network] layout = "sites": write a scenario\'s, or import OpenCelliD.',
+    help='Sites files (one row per cell) for \\[network] layout = "sites": write a scenario\'s, or import OpenCelliD.',
     no_args_is_help=True,
 )
 
