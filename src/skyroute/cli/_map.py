@@ -122,7 +122,7 @@ def map_command(
     figures = []
     with (
         connect(workers, scheduler) as client,
-        Progress("skyroute map", console, quiet=quiet, lines=show_progress) as progress,
+        Progress("skyroute map", quiet=quiet, lines=show_progress) as progress,
     ):
         for h, radio_map in zip(heights, _computed(s, heights, client, progress), strict=True):
             path = _out_path(out, h, len(heights) > 1)
@@ -176,7 +176,7 @@ def _volume(s, heights: list[float], out: Path, png: Path | None, quiet: bool, s
 
     s.replace(ue={"height_m": tuple(heights)})  # every height within the model's range, before any work
     console = make_console()
-    with Progress("skyroute map", console, quiet=quiet, lines=show_progress) as progress:
+    with Progress("skyroute map", quiet=quiet, lines=show_progress) as progress:
         maps = list(_computed(s, heights, client, progress))
     qv = QualityVolume.from_radio_maps(maps)
     qv.save(out)

@@ -105,7 +105,7 @@ def pareto_command(
         src = cell_arg(qm, source, cells, "source")
         dst = cell_arg(qm, destination, cells, "destination")
     console = console_for(csv_file, json_file)
-    with Progress("skyroute pareto", console, quiet=quiet, lines=show_progress) as progress:
+    with Progress("skyroute pareto", quiet=quiet, lines=show_progress) as progress:
         progress.update("Pareto front")
         budget = search_budget(max_memory, timeout, progress)
         front = pareto(qm, src, dst, speed_mps=speed, budget=budget, **volume_options)  # type: ignore[arg-type]

@@ -150,7 +150,7 @@ def _plan_volume(
     src = volume_cell_arg(qv, source, from_alt, as_cells, "source")
     dst = volume_cell_arg(qv, destination, to_alt, as_cells, "destination")
     console = console_for(outputs.json_file, outputs.export_file)
-    with Progress("skyroute plan", console, **shown) as progress:
+    with Progress("skyroute plan", **shown) as progress:
         progress.update("planning")
         t = plan_flight(qv, src, dst, alpha=alpha, algorithm=algorithm, speed_mps=speed, **costs)
     console.print(summary_table(t, f"skyroute plan: {path.name}"))
@@ -318,7 +318,7 @@ def plan_command(
     console = console_for(outputs.json_file, outputs.export_file)
     if qm.metadata.get("nodata_cells"):
         console.print(f"{map_file}: {qm.metadata['nodata_cells']:,} no-data cells taken as outage")
-    with Progress("skyroute plan", console, quiet=quiet, lines=show_progress) as progress:
+    with Progress("skyroute plan", quiet=quiet, lines=show_progress) as progress:
         progress.update("planning")
         budget = search_budget(max_memory, timeout, progress)
         t = plan_flight(

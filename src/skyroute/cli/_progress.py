@@ -1,12 +1,12 @@
 """Progress of a long command and the console it prints on: the one helper every command uses.
 
-On a terminal a long command shows a Rich display that vanishes when it ends
-(unless ``--quiet``). Off a terminal it shows nothing, unless ``--progress``
-asks for plain lines on standard error, one every few seconds
-(:data:`~skyroute.config.PROGRESS_EVERY_S`), each naming the stage, the work
-done out of the total and the time elapsed, so that a log of a long run is
-not silent. Off a terminal the console prints full lines: Rich would wrap
-them at 80 columns.
+When standard error is a terminal, a long command shows a Rich display there
+that vanishes when it ends (unless ``--quiet``). When it is not (a log), the
+command shows nothing, unless ``--progress`` asks for plain lines on standard
+error, one every few seconds (:data:`~skyroute.config.PROGRESS_EVERY_S`),
+each naming the stage, the work done out of the total and the time elapsed,
+so that a log of a long run is not silent. Off a terminal the console prints
+full lines: Rich would wrap them at 80 columns.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from typing import Annotated
+from typing import Annotated, Any, Literal
 
 import typer
 
@@ -25,7 +25,7 @@ from ..config import PROGRESS_EVERY_S
 QuietOption = Annotated[
     bool,
     typer.Option(
-        "--quiet", help="No progress display on a terminal (off a terminal there is none unless --progress).",
+        "--quiet", help="No progress display on a terminal (when standard error is not one, none unless --progress).",
         metavar="",
     ),
 ]  # fmt: skip
@@ -33,7 +33,8 @@ ProgressOption = Annotated[
     bool,
     typer.Option(
         "--progress",
-        help="Off a terminal too: a progress line on standard error every few seconds (stage, done/total, elapsed).",
+        help="When standard error is not a terminal (a log): a progress line there every few seconds "
+        "(stage, done/total, elapsed).",
         metavar="",
     ),
 ]
@@ -77,8 +78,10 @@ class Progress:
     ----------
     command : str
         The command's name, which starts each line (``skyroute sweep: ...``).
-    console : rich.console.Console
-        Where the terminal display goes, when `console` is a terminal.
+    console : rich.console.Console, optional
+        The console of the display, standard error by default: a terminal
+        display there, lines (with `lines`) when it is not a terminal, so that
+        a command whose output is redirected still shows its progress.
     quiet : bool
         ``--quiet``: no display on a terminal.
     lines : bool
@@ -112,9 +115,10 @@ class Progress:
     """
 
     def __init__(
-        self, command: str, console, *, quiet: bool = False, lines: bool = False, every_s: float | None = None,
+        self, command: str, console=None, *, quiet: bool = False, lines: bool = False, every_s: float | None = None,
         clock: Callable[[], float] = time.monotonic, stream=None, heartbeat: bool = True,
     ) -> None:  # fmt: skip
+        console = make_console(stderr=True) if console is None else console
         self.command = command
         self._stream = stream
         self._clock = clock
@@ -126,8 +130,8 @@ class Progress:
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self._bar = None
-        self._task = None
+        self._bar: Any = None
+        self._task: Any = None
         self._lines = False
         if console.is_terminal and not quiet:
             from rich.progress import BarColumn, SpinnerColumn, TextColumn, TimeElapsedColumn
@@ -135,7 +139,7 @@ class Progress:
 
             self._bar = RichProgress(
                 SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[count]}"),
-                TimeElapsedColumn(), console=console, transient=True,
+                TimeElapsedColumn(), console=console, transient=True, redirect_stdout=False, redirect_stderr=False,
             )  # fmt: skip
         elif not console.is_terminal and lines:
             self._lines = True
@@ -151,7 +155,7 @@ class Progress:
             self._thread.start()
         return self
 
-    def __exit__(self, kind, value, tb) -> bool:
+    def __exit__(self, kind, value, tb) -> Literal[False]:
         if self._bar is not None:
             self._bar.__exit__(kind, value, tb)
         if self._thread is not None:

@@ -42,7 +42,7 @@ def reproduce_command(
     out = check_output_dir(out, "--out")
 
     console = make_console()
-    with Progress("skyroute reproduce", console, quiet=quiet, lines=show_progress) as progress:
+    with Progress("skyroute reproduce", quiet=quiet, lines=show_progress) as progress:
         study = run_study(out, progress=progress.update, seed=seed, reading=reading)
     why = "chosen with --reading" if reading is not None else "its pairs come nearest the paper's"
     for r in study.readings:

@@ -42,7 +42,7 @@ def snarm_command(
     if samples is not None:
         s = s.replace(propagation={"fading_samples": samples})
     console = make_console()
-    with Progress("skyroute snarm", console, quiet=quiet, lines=show_progress) as progress:
+    with Progress("skyroute snarm", quiet=quiet, lines=show_progress) as progress:
         study = run_snarm(s, starts=starts, seed=seed, progress=progress.update)
         progress.update("writing the tables and figures")
         write_outputs(study, out)

@@ -166,7 +166,7 @@ def sweep_command(
         log = RunLog(out, manifest, resume=resume)
         done = log.done()
         try:
-            with Progress("skyroute sweep", console, quiet=quiet, lines=show_progress) as progress:
+            with Progress("skyroute sweep", quiet=quiet, lines=show_progress) as progress:
                 done_now = len(done)
                 progress.update("planning", done_now, cost.runs)
                 runs_in = iter_runs(
