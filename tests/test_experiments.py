@@ -246,3 +246,27 @@ def test_sweep_jobs_keep_a_sources_consecutive_pairs_together_and_cover_every_pa
         assert [j.pairs for j in mine] == [tuple(range(first)), tuple(range(first, second)), (second, second + 1)]
     skip = {("p0", "dijkstra", "additive", "1", "", "0")}
     assert 0 not in jobs_of(pairs, settings_of(qm), [0.0], ["additive"], ["dijkstra"], [1.0], skip)[0].pairs
+
+
+def test_reproduce_summary_says_in_words_which_reading_it_reports_in_full(capsys, monkeypatch, small_study, tmp_path):
+    """The command's summary of a finished study: one line a reading, the main one named so, full lines."""
+    from skyroute.experiments import reproduce
+
+    _, finished = small_study
+    monkeypatch.setattr(reproduce, "run_study", lambda out, **kwargs: finished)
+    code = main(["reproduce", "--out", str(tmp_path / "r")])
+    lines = capsys.readouterr().out.splitlines()
+    assert code == 0
+    readings = [line for line in lines if line.startswith("reading ")]
+    assert len(readings) == len(READINGS) == len(finished.readings)
+    main_line = f"reading {finished.main.reading.name}, reported in full (its pairs come nearest the paper's): "
+    assert [line for line in readings if line.startswith(main_line)] == [
+        line for line in readings if "reported in full" in line
+    ]
+    assert any(main_line in line and "pairs like the paper's in " in line for line in readings)
+    assert not any(line.startswith(("main ", "     ")) for line in lines)
+    names = tuple(f"{p.name}: " for p in finished.pairs)
+    assert [line for line in lines if line.startswith(names)] == [
+        f"{p.name}: cells {p.source} -> {p.destination}" for p in finished.pairs
+    ]
+    assert lines[-1].startswith(f"{len(finished.runs):,} runs in ") and "more files" in lines[-1]

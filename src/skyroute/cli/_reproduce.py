@@ -61,7 +61,7 @@ def reproduce_command(
         "in outage"
     )
     for p in study.pairs:
-        console.print(f"pair {p.name}: cells {p.source} -> {p.destination}")
+        console.print(f"{p.name}: cells {p.source} -> {p.destination}")
     console.print(
         f"{plural(len(study.runs), 'run')} in {study.seconds:.1f} s; wrote {out / 'report.md'} and "
         f"{plural(len(study.files) - 1, 'more file')}"
