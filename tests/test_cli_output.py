@@ -334,3 +334,17 @@ def test_a_geo_point_with_latitude_and_longitude_swapped_is_asked_about(capsys, 
     code, _, err = run(capsys, "plan", path, "--geo", "--from", lon, lat, "--to", lat, lon)
     assert code == 1 and err.count("\n") == 1
     assert "did you swap latitude and longitude?" in err and f"({lat:g}, {lon:g}) lies inside" in err
+
+
+def test_a_flight_with_one_handover_says_so_in_the_singular():
+    import skyroute
+    from skyroute.plot import plot_volume_path
+
+    serving = np.zeros((8, 1, 2), dtype=np.int64)
+    serving[4:] = 1
+    qv = QualityVolume(np.zeros((8, 1, 2), dtype=bool), np.array([60.0, 90.0]), serving_cell=serving)
+    t = skyroute.plan(qv, (0, 0, 0), (7, 0, 0))
+    assert t.handovers == 1
+    figure = plot_volume_path(qv, t)
+    texts = [a.get_title() for a in figure.axes] + [t.get_text() for t in figure.texts]
+    assert any(", 1 handover" in text and "1 handovers" not in text for text in texts), texts
