@@ -94,10 +94,11 @@ def test_every_figure_of_every_command_reads(checked, small_study, capsys, tmp_p
     # The keys say what the maps draw: the destination disk as a ring, every planner the report compares.
     from matplotlib.lines import Line2D
 
-    from skyroute.experiments.snarm import METHODS
+    from skyroute.experiments.snarm import DESTINATION_M, GOAL_RADIUS_M, METHODS
     from skyroute.plot import plot_snarm_city, plot_snarm_map
 
-    for fig in (plot_snarm_city(study), plot_snarm_map(study)):
+    goal = (DESTINATION_M, GOAL_RADIUS_M)
+    for fig in (plot_snarm_city(study, *goal), plot_snarm_map(study, *goal)):
         legend = fig.axes[0].get_legend()
         texts = [t.get_text() for t in legend.get_texts()]
         disk = legend.legend_handles[next(k for k, t in enumerate(texts) if t.startswith("destination"))]

@@ -853,7 +853,7 @@ def plot_altitude_study(study, title: str | None = None):
     return fig
 
 
-def plot_snarm_city(study, title: str | None = None):
+def plot_snarm_city(study, goal_m: tuple[float, float], goal_radius_m: float, title: str | None = None):
     """The SNARM city: building footprints shaded by height, the sites, the destination disk."""
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle, Rectangle
@@ -871,35 +871,29 @@ def plot_snarm_city(study, title: str | None = None):
     fig.colorbar(coll, ax=ax, label="building height (m)")
     cells = network_cells(study.scenario)
     ax.plot(cells.site_xy_m[:, 0], cells.site_xy_m[:, 1], "^", color="red", mec="white", ms=10, label="sites")
-    from .experiments.snarm import DESTINATION_M, GOAL_RADIUS_M
-
-    ax.add_patch(Circle(DESTINATION_M, GOAL_RADIUS_M, fill=False, color="blue", lw=2))
+    ax.add_patch(Circle(goal_m, goal_radius_m, fill=False, color="blue", lw=2))
     side = study.scenario.buildings.side_m
     ax.set(xlim=(0, side), ylim=(0, side), xlabel="x (m)", ylabel="y (m)", aspect="equal")
     keep_markers_whole(ax)
     ax.set_title(title or f"P.1410 city: {len(boxes)} buildings, {cells.site_xy_m.shape[0]} sites")
-    handles = [ax.lines[0], _destination_disk_handle()]
+    handles = [ax.lines[0], _destination_disk_handle(goal_radius_m)]
     ax.legend(handles=handles, ncol=2, fontsize=8, **_legend_under(ax))
     return fig
 
 
-def _destination_disk_handle():
+def _destination_disk_handle(goal_radius_m: float):
     """The legend's picture of the SNARM destination disk: a blue ring, as the map draws it."""
     from matplotlib.lines import Line2D
 
-    from .experiments.snarm import GOAL_RADIUS_M
-
     return Line2D(
         [], [], ls="none", marker="o", ms=10, mfc="none", mec="blue", mew=2,
-        label=f"destination, within {GOAL_RADIUS_M:g} m",
+        label=f"destination, within {goal_radius_m:g} m",
     )  # fmt: skip
 
 
-def plot_snarm_map(study, title: str | None = None):
+def plot_snarm_map(study, goal_m: tuple[float, float], goal_radius_m: float, title: str | None = None):
     """The outage probability map with the optimal paths of a few starts, and the shortest ones dashed."""
     from matplotlib.patches import Circle
-
-    from .experiments.snarm import DESTINATION_M, GOAL_RADIUS_M
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.0, 6.2))
@@ -926,7 +920,7 @@ def plot_snarm_map(study, title: str | None = None):
     starts = np.array([t.waypoints_m[0, :2] for t in study.examples["optimal"]])
     if starts.size:
         ax.plot(starts[:, 0], starts[:, 1], "o", color="white", mec="black", ms=6, zorder=5, label="start")
-    ax.add_patch(Circle(DESTINATION_M, GOAL_RADIUS_M, fill=False, color="blue", lw=2))
+    ax.add_patch(Circle(goal_m, goal_radius_m, fill=False, color="blue", lw=2))
     ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal")
     ax.set(xlim=(extent[0], extent[1]), ylim=(extent[2], extent[3]))
     keep_markers_whole(ax)
@@ -935,7 +929,7 @@ def plot_snarm_map(study, title: str | None = None):
         default = "outage probability (transposed, as the SNARM code drew it)"
     ax.set_title(title or default)
     handles, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=[*handles, _destination_disk_handle()], ncol=2, fontsize=8, **_legend_under(ax))
+    ax.legend(handles=[*handles, _destination_disk_handle(goal_radius_m)], ncol=2, fontsize=8, **_legend_under(ax))
     return fig
 
 

@@ -239,7 +239,7 @@ def write_outputs(study: SnarmStudy, out) -> list:
         w.writerow([k, int(i), int(j), *(f"{m.returns[k]:.6f}" for m in study.methods)])
     write_text(out / "returns.csv", buf.getvalue())
     study.radio_map.save(out / "outage_map.npz")
-    save_figure(plot_snarm_city(study), out / "city.png")
-    save_figure(plot_snarm_map(study), out / "outage_map.png")
+    save_figure(plot_snarm_city(study, DESTINATION_M, GOAL_RADIUS_M), out / "city.png")
+    save_figure(plot_snarm_map(study, DESTINATION_M, GOAL_RADIUS_M), out / "outage_map.png")
     save_figure(plot_snarm_returns(study, PAPER_RETURNS), out / "returns.png")
     return [out / name for name in names]
