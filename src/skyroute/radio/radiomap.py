@@ -13,7 +13,7 @@ import numpy as np
 from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import ScenarioError
-from . import _kernel, fading, pathloss
+from . import _fast, _kernel, fading, pathloss
 from .layout import wrap_shifts
 from .noise import noise_power_dbm
 from .scenario import Scenario
@@ -176,6 +176,12 @@ class MapInputs:
     tables: tuple  # site_xy, site_first, cell_f, cell_pattern, patterns, shifts, shadow fields, the buildings' tables
     params: _kernel.MapParams
     serving_dtype: np.dtype
+    fast: _fast.FastTables | None = None  # the float32 kernel's tables, when the scenario is one it covers
+
+    @property
+    def kernel(self) -> str:
+        """Which kernel fills the map: ``"fast"`` (float32, :mod:`._fast`) or ``"exact"`` (float64)."""
+        return "exact" if self.fast is None else "fast"
 
     @property
     def n_rows(self) -> int:
@@ -186,7 +192,10 @@ class MapInputs:
         shape = (stop - start, self.y_m.size)
         sinr, serving, rx = np.empty(shape), np.empty(shape, dtype=self.serving_dtype), np.empty(shape)
         rows = np.array([start, stop, start])
-        _kernel.sinr_rows(self.x_m, self.y_m, rows, *self.tables, self.params, sinr, serving, rx)
+        if self.fast is not None:
+            _fast.run_rows(self.fast, self.x_m, self.y_m, rows, sinr, serving, rx)
+        else:
+            _kernel.sinr_rows(self.x_m, self.y_m, rows, *self.tables, self.params, sinr, serving, rx)
         tile = Tile(sinr, serving, rx)
         prop = self.scenario.propagation
         if prop.fading != "none":
@@ -252,8 +261,13 @@ def _buildings_for_kernel(scenario: Scenario) -> tuple[tuple, float]:
     return city.tables, 1.0
 
 
-def prepare(scenario: Scenario, *, height_m: float | None = None) -> MapInputs:
-    """The kernel's inputs for `scenario`'s map at `height_m` (required when it lists several)."""
+def prepare(scenario: Scenario, *, height_m: float | None = None, exact: bool = False) -> MapInputs:
+    """The kernel's inputs for `scenario`'s map at `height_m` (required when it lists several).
+
+    The kernel is chosen here, once per map: the float32 kernel of
+    :mod:`._fast` (within ``1e-4`` dB of the float64 one) when it covers the
+    scenario and `exact` is false, the float64 kernel otherwise.
+    """
     heights = scenario.ue.heights_m
     if height_m is None:
         if len(heights) != 1:
@@ -301,11 +315,16 @@ def prepare(scenario: Scenario, *, height_m: float | None = None) -> MapInputs:
     cell_f, cell_pattern, patterns = cells.kernel_tables(ant)
     tables = (cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns, shifts, sf, *boxes)
     dtype = np.dtype(np.int16 if cells.n_cells < 2**15 else np.int32)
-    return MapInputs(scenario, float(height_m), x, y, tables, params, dtype)
+    fast = None if exact else _fast.plan(params, *tables[:7])
+    return MapInputs(scenario, float(height_m), x, y, tables, params, dtype, fast)
 
 
 def compute(
-    scenario: Scenario, *, height_m: float | None = None, progress: Callable[[int, int], None] | None = None
+    scenario: Scenario,
+    *,
+    height_m: float | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    exact: bool = False,
 ) -> RadioMap:
     """Compute the SINR map of `scenario` at one UAV height.
 
@@ -316,6 +335,11 @@ def compute(
         The UAV height; required when the scenario lists several.
     progress : callable, optional
         Called as ``progress(rows_done, rows_total)`` after each chunk of rows.
+    exact : bool
+        Always use the float64 kernel. By default a scenario the float32
+        kernel covers (LOS on every link, aerial heights, no mechanical tilt:
+        :func:`._fast.plan`) runs there, with SINR and received power within
+        ``1e-4`` dB of the float64 values.
 
     Returns
     -------
@@ -328,7 +352,7 @@ def compute(
     >>> m.sinr_db.shape, m.serving_cell.dtype.name
     ((4, 3), 'int16')
     """
-    inputs = prepare(scenario, height_m=height_m)
+    inputs = prepare(scenario, height_m=height_m, exact=exact)
     n = inputs.n_rows
     tiles = []
     for start in range(0, n, _ROWS_PER_CHUNK):
@@ -339,9 +363,11 @@ def compute(
     return inputs.assemble(tiles)
 
 
-def compute_all(scenario: Scenario, progress: Callable[[int, int], None] | None = None) -> list[RadioMap]:
+def compute_all(
+    scenario: Scenario, progress: Callable[[int, int], None] | None = None, exact: bool = False
+) -> list[RadioMap]:
     """One :class:`RadioMap` per UAV height of the scenario, in its order."""
-    return [compute(scenario, height_m=h, progress=progress) for h in scenario.ue.heights_m]
+    return [compute(scenario, height_m=h, progress=progress, exact=exact) for h in scenario.ue.heights_m]
 
 
 def describe(scenario: Scenario) -> list[tuple[str, str]]:

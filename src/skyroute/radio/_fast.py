@@ -1,0 +1,482 @@
+"""The fast SINR map: float32, vectorised over the points of a row, for the scenarios it covers.
+
+:func:`.radiomap.prepare` chooses it once per map (:func:`plan`) when the
+scenario needs nothing beyond it: LOS on every link (``los = "always"``), a
+UAV above the height where TR 36.777's aerial formulas apply, no mechanical
+tilt. Any antenna model, path-loss scenario, wrap-around and shadow fading
+are covered. Everything else (buildings, probabilistic LOS, the terrestrial
+formulas, a tilted panel, the fading pass) runs in the float64 kernel of
+:mod:`._kernel`, which is also the path of ``exact=True``.
+
+The work per point and cell is rearranged, not changed:
+
+- the path loss of an aerial LOS link is ``max(a1 + b1 L, a2 + b2 L)`` in
+  ``L = log10(d3D)`` (one line for UMa-AV, free space against the annex's line
+  for UMi-AV, a clamped slope for RMa-AV); the two lines are read off
+  :func:`.pathloss.pathloss_db` itself and checked against it (:func:`_lines`);
+- the column's array factor depends on the elevation only: it is read from a
+  table in ``cos(theta)`` (:func:`column_table`) filled from
+  :func:`.antenna._column_factor`, with linear interpolation;
+- the angles come from a branch-free arctangent and the one logarithm (a
+  site) and one exponential (a cell) from branch-free polynomials, so that
+  each loop over the points of a row compiles to vector instructions;
+- each cell's power is accumulated into the strongest and the sum of the
+  others at once, so no difference of two large sums is taken.
+
+Tolerance (tested against the float64 NumPy oracle and the float64 kernel):
+SINR and received power within ``FAST_TOLERANCE_DB`` of the float64 kernel.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from . import antenna, pathloss
+
+#: The fast path's stated error bound on SINR and received power, dB.
+FAST_TOLERANCE_DB = 1e-4
+
+#: Entries of the array-factor table over ``cos(theta)`` in [-1, 1].
+COLUMN_TABLE_SIZE = 1 << 16
+
+_F = np.float32
+_LOG2_10_OVER_10 = _F(math.log2(10.0) / 10.0)  # dB to log2 units
+_LN2 = _F(math.log(2.0))
+_DB_PER_NEPER = 10.0 / math.log(10.0)  # float64: the outputs are float64
+_INV_2LN10 = _F(1.0 / (2.0 * math.log(10.0)))  # ln(d^2) to log10(d)
+_SQRT2 = _F(math.sqrt(2.0))
+_TAN_PI_8 = _F(math.tan(math.pi / 8.0))
+_PI_4 = _F(math.pi / 4.0)
+_PI_2 = _F(math.pi / 2.0)
+_PI = _F(math.pi)
+_DEG = _F(180.0 / math.pi)
+_ONE = _F(1.0)
+_HALF = _F(0.5)
+_TWO = _F(2.0)
+_ZERO = _F(0.0)
+_TINY = _F(1e-30)
+_360 = _F(360.0)
+_INV_360 = _F(1.0 / 360.0)
+_EXP_LO = _F(-125.0)
+_EXP_HI = _F(127.0)
+_OFFSET = _F(128.5)  # int(y + 128.5) - 128 = round(y) for y > -128
+# atanh series for ln(m) = 2 (s + s^3/3 + s^5/5 + ...), |s| <= 0.172
+_L3, _L5, _L7, _L9, _L11 = (_F(1.0 / k) for k in (3, 5, 7, 9, 11))
+# arctan series z - z^3/3 + ..., |z| <= tan(pi/8): truncated after z^19 (error below 1e-9 rad)
+_A = tuple(_F((-1.0) ** k / (2 * k + 1)) for k in range(10))
+# 2^f = exp(f ln 2), |f| <= 1/2: Taylor to degree 7 (relative error below 1e-8)
+_E = tuple(_F(math.log(2.0) ** k / math.factorial(k)) for k in range(8))
+
+
+@njit(cache=True, inline="always", fastmath=True, error_model="numpy")
+def _mn(a, b):
+    return a if a < b else b  # a select; the builtin min's NaN handling keeps loops from vectorising
+
+
+@njit(cache=True, inline="always", fastmath=True, error_model="numpy")
+def _mx(a, b):
+    return a if a > b else b
+
+
+@njit(cache=True, inline="always", fastmath=True, error_model="numpy")
+def _atan2_rad(y, x):
+    """``atan2(y, x)`` in radians, float32, without a branch (selects only)."""
+    ax = abs(x)
+    ay = abs(y)
+    hi = _mx(ax, ay)
+    lo = _mn(ax, ay)
+    z = lo / _mx(hi, _TINY)
+    big = z > _TAN_PI_8
+    zr = (z - _ONE) / (z + _ONE) if big else z
+    z2 = zr * zr
+    p = _A[9]
+    p = p * z2 + _A[8]
+    p = p * z2 + _A[7]
+    p = p * z2 + _A[6]
+    p = p * z2 + _A[5]
+    p = p * z2 + _A[4]
+    p = p * z2 + _A[3]
+    p = p * z2 + _A[2]
+    p = p * z2 + _A[1]
+    p = p * z2 + _A[0]
+    r = zr * p + (_PI_4 if big else _ZERO)
+    r = _PI_2 - r if ay > ax else r
+    r = _PI - r if x < _ZERO else r
+    return -r if y < _ZERO else r
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def _ln_into(x, out, ebuf, mbuf):
+    """``out[j] = ln(x[j])`` for positive normal float32 `x`, through the bits (two vector loops)."""
+    xi = x.view(np.int32)
+    mi = mbuf.view(np.int32)
+    for j in range(x.size):
+        b = xi[j]
+        ebuf[j] = ((b >> 23) & 0xFF) - 127
+        mi[j] = (b & 0x7FFFFF) | 0x3F800000
+    for j in range(x.size):
+        m = mbuf[j]
+        big = m > _SQRT2
+        m = m * _HALF if big else m
+        e = _F(ebuf[j]) + (_ONE if big else _ZERO)
+        s = (m - _ONE) / (m + _ONE)
+        s2 = s * s
+        p = (((_L11 * s2 + _L9) * s2 + _L7) * s2 + _L5) * s2 + _L3
+        out[j] = e * _LN2 + _TWO * s * (_ONE + s2 * p)
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def _exp2_into(y, out, ebuf, fbuf):
+    """``out[j] = 2^y[j]`` (float32; `y` clamped to the normal range), through the bits (int32 `ebuf`)."""
+    ef = ebuf.view(np.float32)
+    for j in range(y.size):
+        v = _mn(_mx(y[j], _EXP_LO), _EXP_HI)
+        n = np.int32(v + _OFFSET) - 128
+        u = v - _F(n)  # in [-1/2, 1/2]
+        p = _E[7]
+        p = p * u + _E[6]
+        p = p * u + _E[5]
+        p = p * u + _E[4]
+        p = p * u + _E[3]
+        p = p * u + _E[2]
+        p = p * u + _E[1]
+        fbuf[j] = p * u + _E[0]
+        ebuf[j] = (n + 127) << 23
+    for j in range(y.size):
+        out[j] = fbuf[j] * ef[j]
+
+
+@njit(cache=True)
+def _into_central(px, py, shifts):
+    """The point equivalent to (px, py) nearest the central cluster (as :func:`._kernel._into_central_cluster`)."""
+    while True:
+        best = 0
+        best_d2 = px * px + py * py
+        for k in range(1, shifts.shape[0]):
+            ex = px - shifts[k, 0]
+            ey = py - shifts[k, 1]
+            e2 = ex * ex + ey * ey
+            if e2 < best_d2:
+                best, best_d2 = k, e2
+        if best == 0:
+            return px, py
+        px -= shifts[best, 0]
+        py -= shifts[best, 1]
+
+
+# Columns of the fast kernel's cell table (float32).
+_C_BORE, _C_BASE, _C_KH, _C_FBR, _C_KV, _C_TILT, _C_SLLU, _C_SLLL, _C_CAP, _C_GMAX, _C_TABLE = range(11)
+_N_CELL_COLS = 11
+# Columns of its group table (cells of one site at one height; float64), and the site's candidate copies.
+_G_SITE, _G_FIRST, _G_STOP, _G_DZ, _G_A1, _G_B1, _G_A2, _G_B2, _G_SHADOW, _G_COPY0, _G_COPY1 = range(11)
+_N_GROUP_COLS = 11
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving, rx_dbm, r):
+    """Map row `i` into row `r` of the outputs; every loop over the row's points is branch-free."""
+    m = y_m.size
+    n_table = tables.shape[1]
+    scale = _F((n_table - 1) / 2.0)
+    qx = np.empty(m)
+    qy = np.empty(m)
+    d2 = np.empty(m)
+    dx = np.empty(m)
+    dy = np.empty(m)
+    d2f = np.empty(m, np.float32)
+    lnd = np.empty(m, np.float32)
+    az = np.empty(m, np.float32)
+    dep = np.empty(m, np.float32)
+    base = np.empty(m, np.float32)
+    af = np.ones(m, np.float32)
+    ebuf = np.empty(m, np.int32)
+    ef = ebuf.view(np.float32)
+    fbuf = np.empty(m, np.float32)
+    best = np.zeros(m, np.float32)
+    interf = np.zeros(m, np.float32)
+    serv = np.zeros(m, np.int32)
+    for j in range(m):
+        qx[j], qy[j] = _into_central(x_m[i], y_m[j], shifts)
+    for g in range(groups.shape[0]):
+        s = np.int64(groups[g, _G_SITE])
+        dz = groups[g, _G_DZ]
+        dzf = _F(dz)
+        k0 = np.int64(groups[g, _G_COPY0])
+        k1 = np.int64(groups[g, _G_COPY1])
+        ox = copies[k0, 0]
+        oy = copies[k0, 1]
+        for j in range(m):
+            ex = qx[j] - ox
+            ey = qy[j] - oy
+            d2[j] = ex * ex + ey * ey
+            dx[j] = ex
+            dy[j] = ey
+        for k in range(k0 + 1, k1):  # only the copies that can be nearest to a point of the central cluster
+            ox = copies[k, 0]
+            oy = copies[k, 1]
+            for j in range(m):
+                ex = qx[j] - ox
+                ey = qy[j] - oy
+                e2 = ex * ex + ey * ey
+                d = d2[j]
+                closer = e2 < d
+                d2[j] = e2 if closer else d
+                dx[j] = ex if closer else dx[j]
+                dy[j] = ey if closer else dy[j]
+        for j in range(m):
+            d2f[j] = _F(d2[j] + dz * dz)
+        _ln_into(d2f, lnd, ebuf, fbuf)
+        a1 = _F(groups[g, _G_A1])
+        b1 = _F(groups[g, _G_B1]) * _INV_2LN10
+        a2 = _F(groups[g, _G_A2])
+        b2 = _F(groups[g, _G_B2]) * _INV_2LN10
+        for j in range(m):
+            ln2 = lnd[j]
+            base[j] = -_mx(a1 + b1 * ln2, a2 + b2 * ln2)
+            d2d = _F(math.sqrt(d2[j]))
+            az[j] = _atan2_rad(_F(dy[j]), _F(dx[j])) * _DEG
+            dep[j] = _atan2_rad(-dzf, d2d) * _DEG
+        if shadow:
+            std = _F(groups[g, _G_SHADOW])
+            for j in range(m):
+                base[j] -= std * sf_unit[s, i, j]
+        last_table = -1
+        for c in range(np.int64(groups[g, _G_FIRST]), np.int64(groups[g, _G_STOP])):
+            t = np.int64(cells[c, _C_TABLE])
+            if t >= 0 and t != last_table:
+                last_table = t
+                tab = tables[t]
+                for j in range(m):
+                    u = (dzf / _F(math.sqrt(d2f[j])) + _ONE) * scale  # cos(theta) on the table's grid
+                    kk = _mn(np.int32(u), n_table - 2)
+                    w = u - _F(kk)
+                    af[j] = tab[kk] + w * (tab[kk + 1] - tab[kk])
+            bore = cells[c, _C_BORE]
+            cbase = cells[c, _C_BASE]
+            kh = cells[c, _C_KH]
+            fbr = cells[c, _C_FBR]
+            kv = cells[c, _C_KV]
+            tilt = cells[c, _C_TILT]
+            sllu = cells[c, _C_SLLU]
+            slll = cells[c, _C_SLLL]
+            cap = cells[c, _C_CAP]
+            gmax = cells[c, _C_GMAX]
+            for j in range(m):
+                phi = az[j] - bore
+                turns = np.int32(phi * _INV_360 + _OFFSET) - 128  # the nearest whole turn
+                phi = phi - _F(turns) * _360
+                a_h = -_mn(kh * phi * phi, fbr)
+                off = dep[j] - tilt
+                a_v = _mx(-kv * off * off, sllu if off < _ZERO else slll)
+                gain = gmax + _mx(a_v + a_h, -cap)
+                # 2^v by the bits: 2^n from the exponent field, 2^f from a polynomial
+                v = _mn(_mx((cbase + gain + base[j]) * _LOG2_10_OVER_10, _EXP_LO), _EXP_HI)
+                n = np.int32(v + _OFFSET) - 128
+                f = v - _F(n)
+                q = _E[7]
+                q = q * f + _E[6]
+                q = q * f + _E[5]
+                q = q * f + _E[4]
+                q = q * f + _E[3]
+                q = q * f + _E[2]
+                q = q * f + _E[1]
+                fbuf[j] = (q * f + _E[0]) * af[j]
+                ebuf[j] = (n + 127) << 23
+            for j in range(m):
+                pj = fbuf[j] * ef[j]
+                b = best[j]
+                interf[j] += _mn(pj, b)
+                serv[j] = c if pj > b else serv[j]
+                best[j] = _mx(pj, b)
+        if t >= 0:
+            af[:] = _ONE
+    for j in range(m):
+        d2f[j] = _F(np.float64(best[j]) / (load * np.float64(interf[j]) + noise_mw))
+    _ln_into(d2f, lnd, ebuf, fbuf)
+    _ln_into(best, base, ebuf, fbuf)
+    for j in range(m):
+        sinr_db[r, j] = _DB_PER_NEPER * lnd[j]
+        serving[r, j] = serv[j]
+        rx_dbm[r, j] = _DB_PER_NEPER * base[j]
+
+
+@njit(cache=True, parallel=True)
+def fast_rows(x_m, y_m, rows, shifts, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving,
+              rx_dbm):  # fmt: skip
+    """Rows ``rows[0]:rows[1]`` of the map into the outputs (row 0 = map row ``rows[2]``), rows in parallel."""
+    for i in prange(rows[0], rows[1]):
+        _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving, rx_dbm,
+             i - rows[2])  # fmt: skip
+
+
+def _candidate_copies(site_xy: np.ndarray, shifts: np.ndarray) -> list[list[int]]:
+    """For each site, the shifts whose copy can be the site's nearest to a point of the central cluster.
+
+    A point brought into the central cluster lies in the Voronoi cell of
+    the zero shift among the cluster shifts (the hexagon whose corners are
+    the circumcentres of 0 and two neighbouring shifts). A copy is dropped
+    only when another copy is nearer over the whole hexagon (a linear test,
+    so its corners decide): an earlier copy at least as near (the kernels
+    keep the first of equals), a later one nearer by a margin. The nearest
+    copy of every point is therefore among those kept.
+    """
+    if shifts.shape[0] == 1:
+        return [[0] for _ in range(site_xy.shape[0])]
+    nb = shifts[1:]
+    nb = nb[np.argsort(np.arctan2(nb[:, 1], nb[:, 0]))]
+    corners = []
+    for a, b in zip(nb, np.roll(nb, -1, axis=0), strict=True):
+        corners.append(np.linalg.solve(2.0 * np.array([a, b]), np.array([a @ a, b @ b])))
+    corners_arr = np.array(corners)
+    scale = float(np.max(np.abs(shifts))) ** 2
+    out = []
+    for s in range(site_xy.shape[0]):
+        copies = site_xy[s] + shifts
+        d2 = ((corners_arr[:, None, :] - copies[None, :, :]) ** 2).sum(axis=2)  # (corner, copy)
+        keep = []
+        for k in range(copies.shape[0]):
+            # an earlier copy wins ties (the kernels compare with <), a later one must be closer by the margin
+            margin = np.where(np.arange(copies.shape[0]) < k, -1e-9, 1e-9) * scale
+            beaten = np.all(d2[:, k : k + 1] - d2 > margin, axis=0)
+            beaten[k] = False
+            if not beaten.any():
+                keep.append(k)
+        out.append(keep)
+    return out
+
+
+def column_table(elements: int, spacing_wavelengths: float, cos_steer: float, size: int = COLUMN_TABLE_SIZE):
+    """The column's linear array factor at ``cos(theta)`` = ``linspace(-1, 1, size)``, float32.
+
+    Filled from the kernel's own formula (:func:`.antenna._column_factor`);
+    read with linear interpolation, its error is below ``1e-7`` times the
+    peak ``M`` everywhere (tests/test_fast_radio.py checks it against the
+    weighted sum of TR 38.901 section 7.3).
+    """
+    c = np.linspace(-1.0, 1.0, size)
+    return np.array([antenna._column_factor(v, elements, spacing_wavelengths, cos_steer) for v in c], dtype=np.float32)
+
+
+def _lines(scenario: int, h_ue: float, h_bs: float, fc: float) -> tuple[float, float, float, float] | None:
+    """``(a1, b1, a2, b2)`` with LOS path loss ``max(a1 + b1 L, a2 + b2 L)``, ``L = log10(d3D)``; None if not so.
+
+    Read off :func:`.pathloss.pathloss_db` at distances far below and far
+    above any kink, then checked at distances between.
+    """
+
+    def pl(d):
+        return pathloss.pathloss_db(scenario, True, d, d, h_ue, h_bs, fc)
+
+    b1 = pl(1e-2) - pl(1e-3)
+    a1 = pl(1e-3) + 3.0 * b1
+    b2 = pl(1e8) - pl(1e7)
+    a2 = pl(1e7) - 7.0 * b2
+    for d in np.geomspace(1.0, 1e6, 61):
+        lg = math.log10(d)
+        if abs(max(a1 + b1 * lg, a2 + b2 * lg) - pl(float(d))) > 1e-9:
+            return None
+    return a1, b1, a2, b2
+
+
+@dataclass(frozen=True, eq=False)
+class FastTables:
+    """The fast kernel's inputs besides the grid (see :func:`plan`)."""
+
+    shifts: np.ndarray
+    copies: np.ndarray
+    groups: np.ndarray
+    cells: np.ndarray
+    tables: np.ndarray
+    sf_unit: np.ndarray
+    shadow: bool
+    noise_mw: float
+    load: float
+
+
+def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit) -> FastTables | None:
+    """The fast kernel's tables for a map, or None when the scenario needs the float64 kernel.
+
+    `params` is the map's :class:`._kernel.MapParams`, the rest the cell
+    tables of :meth:`.sites.Cells.kernel_tables`.
+    """
+    from ._kernel import LOS_MODES
+
+    h_ue = params.ue_height_m
+    if params.los_mode != LOS_MODES["always"] or np.any(cell_f[:, 1] != 0.0):
+        return None
+    if h_ue <= pathloss._AERIAL_FROM_M[params.scenario]:
+        return None  # the terrestrial formulas depend on the 2-D distance and a breakpoint
+    std = pathloss.shadow_std_db(params.scenario, True, h_ue) if params.shadow_fading else 0.0
+    cand = _candidate_copies(site_xy, shifts)
+    first_copy = np.cumsum([0] + [len(k) for k in cand])
+    n_copies = int(first_copy[-1])
+    copies = np.array([site_xy[s] + shifts[k] for s in range(site_xy.shape[0]) for k in cand[s]]).reshape(-1, 2)
+    groups = []
+    lines_at: dict[float, tuple | None] = {}
+    for s in range(site_xy.shape[0]):
+        c = int(site_first[s])
+        while c < site_first[s + 1]:
+            h_bs = float(cell_f[c, 4])
+            stop = c
+            while stop < site_first[s + 1] and cell_f[stop, 4] == h_bs:
+                stop += 1
+            if h_bs not in lines_at:
+                lines_at[h_bs] = _lines(params.scenario, h_ue, h_bs, params.frequency_ghz)
+            lines = lines_at[h_bs]
+            if lines is None:
+                return None
+            groups.append((s, c, stop, h_ue - h_bs, *lines, std, first_copy[s], first_copy[s] + len(cand[s])))
+            c = stop
+    model = params.antenna_model
+    column = model == antenna.COLUMN
+    table_of: dict[int, int] = {}
+    tables = []
+    cells = np.zeros((cell_f.shape[0], _N_CELL_COLS))
+    for c in range(cell_f.shape[0]):
+        row = cells[c]
+        row[_C_BORE] = cell_f[c, 0]
+        row[_C_BASE] = cell_f[c, 3] + params.ue_gain_dbi
+        if model == antenna.ISOTROPIC:
+            row[[_C_KH, _C_FBR, _C_KV, _C_SLLU, _C_SLLL, _C_GMAX]] = 0.0
+            row[_C_CAP] = 1e30
+            row[_C_TABLE] = -1
+            continue
+        pat = antenna.Pattern(*patterns[cell_pattern[c]])
+        row[_C_KH] = 12.0 / pat.phi_3db_deg**2
+        row[_C_FBR] = pat.fbr_db
+        row[_C_KV] = 12.0 / pat.theta_3db_deg**2
+        row[_C_TILT] = pat.tilt_deg
+        row[_C_SLLU] = pat.sll_upper_db
+        row[_C_SLLL] = pat.sll_lower_db
+        row[_C_CAP] = pat.cap_db if pat.capped else 1e30
+        row[_C_GMAX] = pat.g_max_dbi
+        if column:
+            k = int(cell_pattern[c])
+            if k not in table_of:
+                table_of[k] = len(tables)
+                tables.append(column_table(params.elements, params.spacing_wavelengths, float(cell_f[c, 5])))
+            row[_C_TABLE] = table_of[k]
+        else:
+            row[_C_TABLE] = -1
+    table_arr = np.stack(tables) if tables else np.zeros((1, 2), dtype=np.float32)
+    return FastTables(
+        np.ascontiguousarray(shifts, dtype=float),
+        copies,
+        np.array(groups, dtype=float).reshape(-1, _N_GROUP_COLS),
+        cells.astype(np.float32),
+        table_arr,
+        sf_unit if params.shadow_fading else np.zeros((1, 1, 1), dtype=np.float32),
+        bool(params.shadow_fading),
+        float(params.noise_mw),
+        float(params.load),
+    )
+
+
+def run_rows(ft: FastTables, x_m, y_m, rows, sinr_db, serving, rx_dbm) -> None:
+    """Fill map rows with the fast kernel (see :func:`fast_rows`)."""
+    fast_rows(x_m, y_m, rows, ft.shifts, ft.copies, ft.groups, ft.cells, ft.tables, ft.sf_unit, ft.shadow,
+              ft.noise_mw, ft.load, sinr_db, serving, rx_dbm)  # fmt: skip
