@@ -133,12 +133,12 @@ WRAPPED = Scenario.paper().replace(network={"wrap_around": True})
 
 
 def _sinr_at(points, scenario):
-    """SINR at arbitrary points: a 1 x 1 map centred on each point."""
+    """SINR at arbitrary points: a 1 x 1 map centred on each point (the float64 kernel)."""
     res = scenario.area.resolution_m
     out = []
     for x, y in points:
         s = scenario.replace(area={"cells": (1, 1), "origin_m": (x - res / 2, y - res / 2)})
-        out.append(compute(s).sinr_db[0, 0])
+        out.append(compute(s, exact=True).sinr_db[0, 0])
     return np.array(out)
 
 
@@ -185,7 +185,7 @@ def test_kernel_agrees_with_the_numpy_implementation(antenna):
     s = Scenario.paper().replace(
         area={"cells": (23, 17), "origin_m": (-800.0, 100.0), "resolution_m": 25.0}, antenna=antenna
     )
-    m = compute(s)
+    m = compute(s, exact=True)
     ref, serving = sinr_map_numpy(s)
     assert np.max(np.abs(m.sinr_db - ref)) < 1e-9
     assert np.array_equal(m.serving_cell, serving)

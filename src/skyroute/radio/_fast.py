@@ -40,8 +40,9 @@ from . import antenna, pathloss
 #: The fast path's stated error bound on SINR and received power, dB.
 FAST_TOLERANCE_DB = 1e-4
 
-#: Entries of the array-factor table over ``cos(theta)`` in [-1, 1].
-COLUMN_TABLE_SIZE = 1 << 16
+#: The array-factor table's interpolation error, relative to the column's peak gain M (linear): 1e-4 dB
+#: at 30 dB below the peak.
+COLUMN_TABLE_ERROR = 2e-8
 
 _F = np.float32
 _LOG2_10_OVER_10 = _F(math.log2(10.0) / 10.0)  # dB to log2 units
@@ -349,16 +350,40 @@ def _candidate_copies(site_xy: np.ndarray, shifts: np.ndarray) -> list[list[int]
     return out
 
 
-def column_table(elements: int, spacing_wavelengths: float, cos_steer: float, size: int = COLUMN_TABLE_SIZE):
+def column_table_size(elements: int, spacing_wavelengths: float) -> int:
+    """Entries of the column's table: linear interpolation within ``COLUMN_TABLE_ERROR`` times the peak ``M``.
+
+    The interpolation error is at most ``h^2 / 8`` times the largest
+    curvature of the factor in ``cos(theta)``, that of its peak,
+    ``(pi d)^2 2 M (M^2 - 1) / 3``; `h` is the table's step.
+    """
+    m = max(int(elements), 2)
+    curvature_per_peak = (math.pi * spacing_wavelengths) ** 2 * 2 * (m * m - 1) / 3
+    h = math.sqrt(8.0 * COLUMN_TABLE_ERROR / curvature_per_peak)
+    return int(min(max(2 ** math.ceil(math.log2(2.0 / h + 1.0)), 4096), 1 << 22))
+
+
+def column_table(elements: int, spacing_wavelengths: float, cos_steer: float, size: int | None = None):
     """The column's linear array factor at ``cos(theta)`` = ``linspace(-1, 1, size)``, float32.
 
-    Filled from the kernel's own formula (:func:`.antenna._column_factor`);
-    read with linear interpolation, its error is below ``1e-7`` times the
-    peak ``M`` everywhere (tests/test_fast_radio.py checks it against the
-    weighted sum of TR 38.901 section 7.3).
+    Filled from the kernel's own formula (:func:`.antenna._column_factor`)
+    and read with linear interpolation; the size by default from
+    :func:`column_table_size`, so that the error is below
+    ``COLUMN_TABLE_ERROR`` times the peak, that is below ``1e-4`` dB wherever
+    the factor is within 30 dB of its peak (tests/test_fast_radio.py checks
+    both against the weighted sum of TR 38.901 section 7.3).
     """
-    c = np.linspace(-1.0, 1.0, size)
-    return np.array([antenna._column_factor(v, elements, spacing_wavelengths, cos_steer) for v in c], dtype=np.float32)
+    if size is None:
+        size = column_table_size(elements, spacing_wavelengths)
+    out = np.empty(size, dtype=np.float32)
+    _fill_column(np.linspace(-1.0, 1.0, size), int(elements), float(spacing_wavelengths), float(cos_steer), out)
+    return out
+
+
+@njit(cache=True)
+def _fill_column(cos_theta, elements, spacing_wavelengths, cos_steer, out):
+    for k in range(cos_theta.size):
+        out[k] = antenna._column_factor(cos_theta[k], elements, spacing_wavelengths, cos_steer)
 
 
 def _lines(scenario: int, h_ue: float, h_bs: float, fc: float) -> tuple[float, float, float, float] | None:
