@@ -213,3 +213,25 @@ def test_path_loss_lines_are_read_off_the_formulas():
         for d in (50.0, 300.0, 4000.0):
             lg = math.log10(d)
             assert max(a1 + b1 * lg, a2 + b2 * lg) == pytest.approx(pl.pathloss_db(code, True, d, d, 120.0, 25.0, 2.0))
+
+
+def test_map_threads_and_exact_options(capsys, tmp_path):
+    import numba
+    from conftest import run_cli
+
+    toml = tmp_path / "s.toml"
+    toml.write_text("[area]\ncells = [14, 11]\n[network]\nwrap_around = true\n")
+    code, _, err = run_cli(capsys, "map", "--scenario", toml, "--out", tmp_path / "a.npz", "--threads", "1")
+    assert code == 0, err
+    assert numba.get_num_threads() == 1
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    code, _, err = run_cli(capsys, "map", "--scenario", toml, "--out", tmp_path / "b.npz")
+    assert code == 0, err
+    code, _, err = run_cli(capsys, "map", "--scenario", toml, "--out", tmp_path / "c.npz", "--exact")
+    assert code == 0, err
+    a, b, c = (np.load(tmp_path / f"{k}.npz")["sinr_db"] for k in "abc")
+    assert np.array_equal(a, b)  # the threads share the rows, not the values
+    assert 0 < np.max(np.abs(a - c)) < TOL_DB  # the float32 kernel by default, the float64 one with --exact
+    code, _, err = run_cli(capsys, "map", "--scenario", toml, "--out", tmp_path / "d.npz", "--threads", "0")
+    assert code == 1 and "--threads 0: choose 1 to" in err and "Traceback" not in err
+    assert not (tmp_path / "d.npz").exists()

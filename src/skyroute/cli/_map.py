@@ -16,19 +16,33 @@ def _advance(bar, task, done: int, total: int) -> None:
     bar.update(task, completed=done, total=total)
 
 
-def _computed(s, heights, client, bar):
+def _computed(s, heights, client, bar, exact=False):
     """The radio map at each of `heights`, in order: in-process, or as row tiles on a Dask cluster."""
     from ..radio import compute
 
     if client is None:
         for h in heights:
             task = bar.add_task(f"{h:g} m", total=s.area.cells[0])
-            yield compute(s, height_m=h, progress=partial(_advance, bar, task))
+            yield compute(s, height_m=h, progress=partial(_advance, bar, task), exact=exact)
         return
     from ..experiments.cluster import compute_maps
 
     task = bar.add_task("tiles on the cluster", total=None)
     yield from compute_maps(client, s, heights, progress=partial(_advance, bar, task))
+
+
+def _set_threads(threads: int | None, cluster: bool) -> None:
+    """Run the radio kernel on `threads` threads, or refuse the number in one sentence."""
+    if threads is None:
+        return
+    import numba
+
+    most = int(numba.config.NUMBA_NUM_THREADS)
+    if cluster:
+        raise InvalidInputError("--threads sets the in-process kernel's threads; a cluster's workers set their own.")
+    if not 1 <= threads <= most:
+        raise InvalidInputError(f"--threads {threads}: choose 1 to {most} (the threads Numba was started with).")
+    numba.set_num_threads(threads)
 
 
 def _out_path(out: Path, height_m: float, several: bool) -> Path:
@@ -64,6 +78,21 @@ def map_command(
     quiet: QuietOption = False,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
+    threads: Annotated[
+        int | None,
+        typer.Option(
+            "--threads",
+            help="Threads of the in-process radio kernel (default: every core Numba sees, NUMBA_NUM_THREADS).",
+            metavar="N",
+        ),
+    ] = None,
+    exact: Annotated[
+        bool,
+        typer.Option(
+            "--exact",
+            help="Always the float64 kernel (by default the float32 one, within 1e-4 dB, where it covers the scenario).",
+        ),
+    ] = False,
 ) -> None:
     """Compute the aerial SINR map of a scenario and print its summary.
 
@@ -79,6 +108,10 @@ def map_command(
     checked = check_output(out, (".npz", ".tif", ".tiff"), "--out")
     assert checked is not None
     png = check_output(png, FIGURE_SUFFIXES, "--png")
+    cluster = workers is not None or scheduler is not None
+    _set_threads(threads, cluster)
+    if exact and cluster:
+        raise InvalidInputError("--exact runs the map in-process; give it without --workers or --scheduler.")
     s = load_scenario(scenario)
     if layer_heights is not None:
         if height is not None:
@@ -86,7 +119,7 @@ def map_command(
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
         with connect(workers, scheduler) as client:
-            _volume(s, _parse_heights(layer_heights), checked, quiet, client)
+            _volume(s, _parse_heights(layer_heights), checked, quiet, client, exact)
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -105,7 +138,7 @@ def map_command(
         connect(workers, scheduler) as client,
         Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar,
     ):
-        for h, radio_map in zip(heights, _computed(s, heights, client, bar), strict=True):
+        for h, radio_map in zip(heights, _computed(s, heights, client, bar, exact), strict=True):
             path = _out_path(out, h, len(heights) > 1)
             if geotiff:
                 radio_map.save_geotiff(path)
@@ -144,7 +177,7 @@ def _parse_heights(text: str) -> list[float]:
     return sorted(values)
 
 
-def _volume(s, heights: list[float], out: Path, quiet: bool, client) -> None:
+def _volume(s, heights: list[float], out: Path, quiet: bool, client, exact: bool = False) -> None:
     """Compute the scenario at each height and write the QualityVolume."""
     from rich.console import Console
     from rich.progress import Progress
@@ -154,7 +187,7 @@ def _volume(s, heights: list[float], out: Path, quiet: bool, client) -> None:
     s.replace(ue={"height_m": tuple(heights)})  # every height within the model's range, before any work
     console = Console()
     with Progress(console=console, transient=True, disable=quiet or not console.is_terminal) as bar:
-        maps = list(_computed(s, heights, client, bar))
+        maps = list(_computed(s, heights, client, bar, exact))
     qv = QualityVolume.from_radio_maps(maps)
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
