@@ -329,25 +329,16 @@ def _candidate_copies(site_xy: np.ndarray, shifts: np.ndarray) -> list[list[int]
         return [[0] for _ in range(site_xy.shape[0])]
     nb = shifts[1:]
     nb = nb[np.argsort(np.arctan2(nb[:, 1], nb[:, 0]))]
-    corners = []
-    for a, b in zip(nb, np.roll(nb, -1, axis=0), strict=True):
-        corners.append(np.linalg.solve(2.0 * np.array([a, b]), np.array([a @ a, b @ b])))
-    corners_arr = np.array(corners)
+    corners = [np.linalg.solve(2.0 * np.array([a, b]), np.array([a @ a, b @ b])) for a, b in zip(nb, np.roll(nb, -1, axis=0), strict=True)]
     scale = float(np.max(np.abs(shifts))) ** 2
-    out = []
-    for s in range(site_xy.shape[0]):
-        copies = site_xy[s] + shifts
-        d2 = ((corners_arr[:, None, :] - copies[None, :, :]) ** 2).sum(axis=2)  # (corner, copy)
-        keep = []
-        for k in range(copies.shape[0]):
-            # an earlier copy wins ties (the kernels compare with <), a later one must be closer by the margin
-            margin = np.where(np.arange(copies.shape[0]) < k, -1e-9, 1e-9) * scale
-            beaten = np.all(d2[:, k : k + 1] - d2 > margin, axis=0)
-            beaten[k] = False
-            if not beaten.any():
-                keep.append(k)
-        out.append(keep)
-    return out
+    copies = site_xy[:, None, :] + shifts[None, :, :]  # (site, copy, 2)
+    d2 = ((np.array(corners)[None, :, None, :] - copies[:, None, :, :]) ** 2).sum(axis=3)  # (site, corner, copy)
+    k = np.arange(shifts.shape[0])
+    # An earlier copy wins ties (the kernels compare with <); a later one must be nearer by the margin.
+    margin = np.where(k[None, :] < k[:, None], -1e-9, 1e-9) * scale  # (copy k, rival j)
+    beaten = np.all(d2[:, :, :, None] - d2[:, :, None, :] > margin[None, None], axis=1)  # (site, k, j)
+    beaten[:, k, k] = False
+    return [[int(c) for c in np.flatnonzero(~beaten[s].any(axis=1))] for s in range(site_xy.shape[0])]
 
 
 def column_table_size(elements: int, spacing_wavelengths: float) -> int:
