@@ -10,6 +10,7 @@ from numpy_radio import sinr_map_numpy
 
 from skyroute.radio import Scenario, compute
 from skyroute.radio import _fast as fast
+from skyroute.radio._kernel import _into_central_cluster
 from skyroute.radio.layout import hex19_sites, wrap_shifts
 from skyroute.radio.radiomap import prepare
 
@@ -74,7 +75,7 @@ def test_candidate_copies_hold_every_nearest_copy(wrap):
     rng = np.random.default_rng(1)
     pts = rng.uniform(-6000, 6000, (3000, 2))
     for p in pts:
-        q = np.array(fast._into_central(p[0], p[1], shifts))
+        q = np.array(_into_central_cluster(p[0], p[1], shifts))
         for s in range(sites.shape[0]):
             d2 = (((sites[s] + shifts) - q) ** 2).sum(axis=1)
             assert int(np.argmin(d2)) in cand[s]

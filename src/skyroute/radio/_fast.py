@@ -36,6 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import antenna, pathloss
+from ._kernel import _into_central_cluster
 
 #: The fast path's stated error bound on SINR and received power, dB.
 FAST_TOLERANCE_DB = 1e-4
@@ -64,7 +65,8 @@ _360 = _F(360.0)
 _INV_360 = _F(1.0 / 360.0)
 _EXP_LO = _F(-125.0)
 _EXP_HI = _F(127.0)
-_OFFSET = _F(128.5)  # int(y + 128.5) - 128 = round(y) for y > -128
+_127 = _F(127.0)
+_MANTISSA = _F(2.0**23)  # float32 integers times 2^23 are the exponent field, exactly
 # atanh series for ln(m) = 2 (s + s^3/3 + s^5/5 + ...), |s| <= 0.172
 _L3, _L5, _L7, _L9, _L11 = (_F(1.0 / k) for k in (3, 5, 7, 9, 11))
 # arctan series z - z^3/3 + ..., |z| <= tan(pi/8): truncated after z^19 (error below 1e-9 rad)
@@ -81,6 +83,12 @@ def _mn(a, b):
 @njit(cache=True, inline="always", fastmath=True, error_model="numpy")
 def _mx(a, b):
     return a if a > b else b
+
+
+@njit(cache=True, inline="always", fastmath=True, error_model="numpy")
+def _round(v):
+    """The float32 integer nearest `v` (halves away from zero), in 32-bit lanes: int32 and back, no offset."""
+    return _F(np.int32(v + (_HALF if v > _ZERO else -_HALF)))
 
 
 @njit(cache=True, inline="always", fastmath=True, error_model="numpy")
@@ -136,8 +144,8 @@ def _exp2_into(y, out, ebuf, fbuf):
     ef = ebuf.view(np.float32)
     for j in range(y.size):
         v = _mn(_mx(y[j], _EXP_LO), _EXP_HI)
-        n = np.int32(v + _OFFSET) - 128
-        u = v - _F(n)  # in [-1/2, 1/2]
+        n = _round(v)
+        u = v - n  # in [-1/2, 1/2]
         p = _E[7]
         p = p * u + _E[6]
         p = p * u + _E[5]
@@ -146,27 +154,48 @@ def _exp2_into(y, out, ebuf, fbuf):
         p = p * u + _E[2]
         p = p * u + _E[1]
         fbuf[j] = p * u + _E[0]
-        ebuf[j] = (n + 127) << 23
+        ebuf[j] = np.int32((n + _127) * _MANTISSA)
     for j in range(y.size):
         out[j] = fbuf[j] * ef[j]
 
 
-@njit(cache=True)
-def _into_central(px, py, shifts):
-    """The point equivalent to (px, py) nearest the central cluster (as :func:`._kernel._into_central_cluster`)."""
-    while True:
-        best = 0
-        best_d2 = px * px + py * py
-        for k in range(1, shifts.shape[0]):
-            ex = px - shifts[k, 0]
-            ey = py - shifts[k, 1]
+@njit(cache=True, error_model="numpy")
+def _nearest(qx, qy, sx, sy, shifts, d2, kbest, dx, dy):
+    """The offsets (dx, dy) and squared distance from each point to the nearest copy of the site at (sx, sy).
+
+    `shifts` are the site's candidate shifts in order. The arithmetic and the
+    order of the comparisons are the float64 kernel's (no fast-math
+    contraction), so that ties between copies resolve alike. The distance
+    and the copy's index come first, the offsets after: each loop writes at
+    most two arrays, so that the compiler's aliasing checks stay few enough
+    for it to vectorise the loop.
+    """
+    m = qx.size
+    for j in range(m):
+        ex = qx[j] - sx - shifts[0, 0]
+        ey = qy[j] - sy - shifts[0, 1]
+        d2[j] = ex * ex + ey * ey
+        kbest[j] = 0.0
+    for k in range(1, shifts.shape[0]):
+        ox = shifts[k, 0]
+        oy = shifts[k, 1]
+        kf = np.float64(k)
+        for j in range(m):
+            ex = qx[j] - sx - ox
+            ey = qy[j] - sy - oy
             e2 = ex * ex + ey * ey
-            if e2 < best_d2:
-                best, best_d2 = k, e2
-        if best == 0:
-            return px, py
-        px -= shifts[best, 0]
-        py -= shifts[best, 1]
+            d = d2[j]
+            closer = e2 < d  # the first of equals stays
+            d2[j] = e2 if closer else d
+            kbest[j] = kf if closer else kbest[j]
+    for k in range(shifts.shape[0]):
+        ox = shifts[k, 0]
+        oy = shifts[k, 1]
+        kf = np.float64(k)
+        for j in range(m):
+            here = kbest[j] == kf
+            dx[j] = qx[j] - sx - ox if here else dx[j]
+            dy[j] = qy[j] - sy - oy if here else dy[j]
 
 
 # Columns of the fast kernel's cell table (float32).
@@ -178,16 +207,18 @@ _N_GROUP_COLS = 11
 
 
 @njit(cache=True, fastmath=True, error_model="numpy")
-def _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving, rx_dbm, r):
+def _row(i, x_m, y_m, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving, rx_dbm, r):
     """Map row `i` into row `r` of the outputs; every loop over the row's points is branch-free."""
     m = y_m.size
     n_table = tables.shape[1]
     scale = _F((n_table - 1) / 2.0)
+    k_last = np.int32(n_table - 2)
     qx = np.empty(m)
     qy = np.empty(m)
     d2 = np.empty(m)
     dx = np.empty(m)
     dy = np.empty(m)
+    kbest = np.empty(m)
     d2f = np.empty(m, np.float32)
     lnd = np.empty(m, np.float32)
     az = np.empty(m, np.float32)
@@ -201,33 +232,14 @@ def _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, no
     interf = np.zeros(m, np.float32)
     serv = np.zeros(m, np.int32)
     for j in range(m):
-        qx[j], qy[j] = _into_central(x_m[i], y_m[j], shifts)
+        qx[j], qy[j] = _into_central_cluster(x_m[i], y_m[j], shifts)
     for g in range(groups.shape[0]):
         s = np.int64(groups[g, _G_SITE])
         dz = groups[g, _G_DZ]
         dzf = _F(dz)
         k0 = np.int64(groups[g, _G_COPY0])
         k1 = np.int64(groups[g, _G_COPY1])
-        ox = copies[k0, 0]
-        oy = copies[k0, 1]
-        for j in range(m):
-            ex = qx[j] - ox
-            ey = qy[j] - oy
-            d2[j] = ex * ex + ey * ey
-            dx[j] = ex
-            dy[j] = ey
-        for k in range(k0 + 1, k1):  # only the copies that can be nearest to a point of the central cluster
-            ox = copies[k, 0]
-            oy = copies[k, 1]
-            for j in range(m):
-                ex = qx[j] - ox
-                ey = qy[j] - oy
-                e2 = ex * ex + ey * ey
-                d = d2[j]
-                closer = e2 < d
-                d2[j] = e2 if closer else d
-                dx[j] = ex if closer else dx[j]
-                dy[j] = ey if closer else dy[j]
+        _nearest(qx, qy, site_xy[s, 0], site_xy[s, 1], copies[k0:k1], d2, kbest, dx, dy)
         for j in range(m):
             d2f[j] = _F(d2[j] + dz * dz)
         _ln_into(d2f, lnd, ebuf, fbuf)
@@ -238,7 +250,7 @@ def _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, no
         for j in range(m):
             ln2 = lnd[j]
             base[j] = -_mx(a1 + b1 * ln2, a2 + b2 * ln2)
-            d2d = _F(math.sqrt(d2[j]))
+            d2d = math.sqrt(_F(d2[j]))
             az[j] = _atan2_rad(_F(dy[j]), _F(dx[j])) * _DEG
             dep[j] = _atan2_rad(-dzf, d2d) * _DEG
         if shadow:
@@ -253,7 +265,7 @@ def _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, no
                 tab = tables[t]
                 for j in range(m):
                     u = (dzf / _F(math.sqrt(d2f[j])) + _ONE) * scale  # cos(theta) on the table's grid
-                    kk = _mn(np.int32(u), n_table - 2)
+                    kk = _mn(np.int32(u), k_last)
                     w = u - _F(kk)
                     af[j] = tab[kk] + w * (tab[kk + 1] - tab[kk])
             bore = cells[c, _C_BORE]
@@ -266,18 +278,19 @@ def _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, no
             slll = cells[c, _C_SLLL]
             cap = cells[c, _C_CAP]
             gmax = cells[c, _C_GMAX]
+            ci = np.int32(c)
             for j in range(m):
                 phi = az[j] - bore
-                turns = np.int32(phi * _INV_360 + _OFFSET) - 128  # the nearest whole turn
-                phi = phi - _F(turns) * _360
+                turns = _round(phi * _INV_360)  # the nearest whole turn
+                phi = phi - turns * _360
                 a_h = -_mn(kh * phi * phi, fbr)
                 off = dep[j] - tilt
                 a_v = _mx(-kv * off * off, sllu if off < _ZERO else slll)
                 gain = gmax + _mx(a_v + a_h, -cap)
                 # 2^v by the bits: 2^n from the exponent field, 2^f from a polynomial
                 v = _mn(_mx((cbase + gain + base[j]) * _LOG2_10_OVER_10, _EXP_LO), _EXP_HI)
-                n = np.int32(v + _OFFSET) - 128
-                f = v - _F(n)
+                n = _round(v)
+                f = v - n
                 q = _E[7]
                 q = q * f + _E[6]
                 q = q * f + _E[5]
@@ -286,15 +299,13 @@ def _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, no
                 q = q * f + _E[2]
                 q = q * f + _E[1]
                 fbuf[j] = (q * f + _E[0]) * af[j]
-                ebuf[j] = (n + 127) << 23
+                ebuf[j] = np.int32((n + _127) * _MANTISSA)  # (n + 127) << 23, in 32-bit lanes
             for j in range(m):
                 pj = fbuf[j] * ef[j]
                 b = best[j]
                 interf[j] += _mn(pj, b)
-                serv[j] = c if pj > b else serv[j]
+                serv[j] = ci if pj > b else serv[j]
                 best[j] = _mx(pj, b)
-        if t >= 0:
-            af[:] = _ONE
     for j in range(m):
         d2f[j] = _F(np.float64(best[j]) / (load * np.float64(interf[j]) + noise_mw))
     _ln_into(d2f, lnd, ebuf, fbuf)
@@ -306,11 +317,11 @@ def _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, no
 
 
 @njit(cache=True, parallel=True)
-def fast_rows(x_m, y_m, rows, shifts, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving,
+def fast_rows(x_m, y_m, rows, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving,
               rx_dbm):  # fmt: skip
     """Rows ``rows[0]:rows[1]`` of the map into the outputs (row 0 = map row ``rows[2]``), rows in parallel."""
     for i in prange(rows[0], rows[1]):
-        _row(i, x_m, y_m, shifts, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving, rx_dbm,
+        _row(i, x_m, y_m, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving, rx_dbm,
              i - rows[2])  # fmt: skip
 
 
@@ -403,7 +414,8 @@ class FastTables:
     """The fast kernel's inputs besides the grid (see :func:`plan`)."""
 
     shifts: np.ndarray
-    copies: np.ndarray
+    site_xy: np.ndarray
+    copies: np.ndarray  # the candidate shifts of each site in turn (groups hold their ranges)
     groups: np.ndarray
     cells: np.ndarray
     tables: np.ndarray
@@ -430,7 +442,7 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
     cand = _candidate_copies(site_xy, shifts)
     first_copy = np.cumsum([0] + [len(k) for k in cand])
     n_copies = int(first_copy[-1])
-    copies = np.array([site_xy[s] + shifts[k] for s in range(site_xy.shape[0]) for k in cand[s]]).reshape(-1, 2)
+    copies = np.array([shifts[k] for s in range(site_xy.shape[0]) for k in cand[s]]).reshape(-1, 2)
     groups = []
     lines_at: dict[float, tuple | None] = {}
     for s in range(site_xy.shape[0]):
@@ -481,6 +493,7 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
     table_arr = np.stack(tables) if tables else np.zeros((1, 2), dtype=np.float32)
     return FastTables(
         np.ascontiguousarray(shifts, dtype=float),
+        np.ascontiguousarray(site_xy, dtype=float),
         copies,
         np.array(groups, dtype=float).reshape(-1, _N_GROUP_COLS),
         cells.astype(np.float32),
@@ -494,5 +507,5 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
 
 def run_rows(ft: FastTables, x_m, y_m, rows, sinr_db, serving, rx_dbm) -> None:
     """Fill map rows with the fast kernel (see :func:`fast_rows`)."""
-    fast_rows(x_m, y_m, rows, ft.shifts, ft.copies, ft.groups, ft.cells, ft.tables, ft.sf_unit, ft.shadow,
+    fast_rows(x_m, y_m, rows, ft.shifts, ft.site_xy, ft.copies, ft.groups, ft.cells, ft.tables, ft.sf_unit, ft.shadow,
               ft.noise_mw, ft.load, sinr_db, serving, rx_dbm)  # fmt: skip

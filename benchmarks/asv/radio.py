@@ -1,0 +1,136 @@
+"""Radio maps: the pinned paper map of b76e915, the scenario's options, and the NumPy implementation as peer."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ._paired import missing, ratio, seconds
+
+BENCH = Path(__file__).resolve().parents[1]
+REPO = BENCH.parent
+#: The pinned scenario: valid, and the same map, at b76e915 and today.
+PINNED = BENCH / "paper_b76e915.toml"
+N_CELLS = 57
+
+
+def pinned(cells: int | None = None):
+    """The pinned scenario, or its central `cells` x `cells` points."""
+    from skyroute.radio import Scenario
+
+    s = Scenario.from_toml(PINNED)
+    if cells is not None:
+        half = cells * s.area.resolution_m / 2
+        s = s.replace(area={"cells": (cells, cells), "origin_m": (-half, -half)})
+    return s
+
+
+class PinnedMap:
+    """The pinned 2000 x 2000 map: seconds, and point-cells per second."""
+
+    timeout = 900
+    number = 1
+    repeat = (1, 3, 120.0)
+    warmup_time = 0.0
+
+    def setup(self):
+        from skyroute.radio import compute
+
+        self.compute = compute
+        self.scenario = pinned()
+        compute(pinned(8))  # compiled, or loaded from Numba's cache, outside the timing
+
+    def time_map(self):
+        self.compute(self.scenario)
+
+    def track_point_cells_per_s(self):
+        n, m = self.scenario.area.cells
+        return n * m * N_CELLS / seconds(lambda: self.compute(self.scenario))
+
+    track_point_cells_per_s.unit = "point-cells/s"  # type: ignore[attr-defined]
+
+
+def _variant(name: str):
+    """A 300 x 300 map of the pinned scenario with one option on, or a shipped scenario (buildings)."""
+    from skyroute.radio import Scenario
+
+    base = pinned(300)
+    try:
+        if name == "plain":
+            return base
+        if name == "shadowing":
+            return base.replace(propagation={"shadow_fading": True})
+        if name == "fading":
+            return base.replace(propagation={"fading": "rician-rayleigh"})
+        snarm = Scenario.from_toml(REPO / "scenarios" / "snarm.toml")
+        return snarm if name == "buildings" else snarm.replace(buildings={"compat": "snarm-code"})
+    except Exception as err:  # the option or the scenario file is not in this version
+        raise missing(f"the scenario option {name!r}") from err
+
+
+class MapOptions:
+    """A map with each option that adds work: shadowing, fading, buildings (SNARM city; its compat mode)."""
+
+    params = ["plain", "shadowing", "fading", "buildings", "buildings-compat"]
+    param_names = ["option"]
+    timeout = 900
+    number = 1
+    repeat = (1, 3, 60.0)
+    warmup_time = 0.0
+
+    def setup(self, option):
+        from skyroute.radio import compute
+
+        self.compute = compute
+        self.scenario = _variant(option)
+        compute(self.scenario.replace(area={"cells": (4, 4)}))
+
+    def time_map(self, option):
+        self.compute(self.scenario)
+
+
+class BuildingsCompat:
+    """The SNARM city's map in the SNARM code's compat mode against the default mode (issue: at most 2x)."""
+
+    timeout = 900
+    number = 1
+    repeat = 1
+    warmup_time = 0.0
+
+    def setup(self):
+        from skyroute.radio import compute
+
+        self.compute = compute
+        self.default = _variant("buildings")
+        self.compat = _variant("buildings-compat")
+        compute(self.default.replace(area={"cells": (4, 4)}))
+
+    def track_compat_over_default(self):
+        return ratio(lambda: self.compute(self.compat), lambda: self.compute(self.default), repeats=3)
+
+    track_compat_over_default.unit = "ratio"  # type: ignore[attr-defined]
+
+
+class AgainstNumPy:
+    """The pinned scenario's central 200 x 200 points against the straightforward NumPy implementation."""
+
+    timeout = 900
+    number = 1
+    repeat = 1
+    warmup_time = 0.0
+
+    def setup(self):
+        sys.path.insert(0, str(REPO / "tests"))
+        from numpy_radio import sinr_map_numpy
+
+        from skyroute.radio import compute
+
+        self.compute = compute
+        self.numpy = sinr_map_numpy
+        self.scenario = pinned(200)
+        compute(pinned(8))
+
+    def track_skyroute_over_numpy(self):
+        return ratio(lambda: self.compute(self.scenario), lambda: self.numpy(self.scenario), repeats=3)
+
+    track_skyroute_over_numpy.unit = "ratio"  # type: ignore[attr-defined]
