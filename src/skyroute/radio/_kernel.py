@@ -80,7 +80,7 @@ def _pattern(patterns, k):
 @njit(cache=True, inline="always")
 def cell_powers(
     i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
-    poly_h, params, p_mw, los_out,
+    poly_h, grid, grid_items, params, p_mw, los_out,
 ):  # fmt: skip
     """The mean received power of every cell at map point (i, j), mW, into `p_mw`, and each cell's LOS into `los_out`.
 
@@ -131,7 +131,7 @@ def cell_powers(
                 if params.los_mode == LOS_BUILDINGS:
                     zs = params.ray_z_scale
                     los = not segment_blocked(
-                        boxes, poly_xy, poly_start, poly_h, site_xy[s, 0], site_xy[s, 1], h_bs * zs, x_m[i], y_m[j],
+                        boxes, poly_xy, poly_start, poly_h, grid, grid_items, site_xy[s, 0], site_xy[s, 1], h_bs * zs, x_m[i], y_m[j],
                         h_ue * zs,
                     )  # fmt: skip
                 dz = h_ue - h_bs
@@ -169,7 +169,7 @@ def cell_powers(
 @njit(cache=True, parallel=True)
 def sinr_rows(
     x_m, y_m, rows, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
-    poly_h, params, sinr_db, serving, rx_dbm,
+    poly_h, grid, grid_items, params, sinr_db, serving, rx_dbm,
 ):  # fmt: skip
     """Fill rows ``rows[0]:rows[1]`` (along i) of the map into the outputs, whose row 0 is map row ``rows[2]``.
 
@@ -183,7 +183,7 @@ def sinr_rows(
         for j in range(y_m.size):
             cell_powers(
                 i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy,
-                poly_start, poly_h, params, p_mw, los,
+                poly_start, poly_h, grid, grid_items, params, p_mw, los,
             )  # fmt: skip
             total = 0.0
             best = -1.0
@@ -201,7 +201,7 @@ def sinr_rows(
 @njit(cache=True)
 def powers_at(
     points, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
-    poly_h, params,
+    poly_h, grid, grid_items, params,
 ):  # fmt: skip
     """Mean received powers (mW) and LOS of every cell at the map points ``points[k] = (i, j)``: (K, C) each."""
     n_cells = cell_f.shape[0]
@@ -210,6 +210,6 @@ def powers_at(
     for k in range(points.shape[0]):
         cell_powers(
             points[k, 0], points[k, 1], x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit,
-            boxes, poly_xy, poly_start, poly_h, params, p_mw[k], los[k],
+            boxes, poly_xy, poly_start, poly_h, grid, grid_items, params, p_mw[k], los[k],
         )  # fmt: skip
     return p_mw, los

@@ -53,6 +53,8 @@ class Buildings:
     poly_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     poly_start: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=np.int64))
     poly_h: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    grid: np.ndarray = field(init=False, repr=False)  # the boxes' spatial index (:func:`box_grid`)
+    grid_items: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
         b = np.asarray(self.boxes, dtype=np.float64).reshape(-1, 5)
@@ -73,14 +75,17 @@ class Buildings:
         object.__setattr__(self, "poly_xy", xy)
         object.__setattr__(self, "poly_start", start)
         object.__setattr__(self, "poly_h", h)
+        grid, items = box_grid(b)
+        object.__setattr__(self, "grid", grid)
+        object.__setattr__(self, "grid_items", items)
 
     def __len__(self) -> int:
         return int(self.boxes.shape[0] + self.poly_h.size)
 
     @property
-    def tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """What the kernels read: boxes, footprint vertices, their starts, heights."""
-        return self.boxes, self.poly_xy, self.poly_start, self.poly_h
+    def tables(self) -> tuple[np.ndarray, ...]:
+        """What the kernels read: boxes, footprint vertices, their starts, heights, and the boxes' grid."""
+        return self.boxes, self.poly_xy, self.poly_start, self.poly_h, self.grid, self.grid_items
 
     def line_of_sight(self, a_m, b_m) -> np.ndarray:
         """Per pair of points (rows of `a_m`, `b_m`, ``(K, 3)`` metres): whether the segment clears all buildings."""
@@ -283,38 +288,156 @@ def _footprint_blocked(poly_xy, poly_start, poly_h, ax, ay, az, bx, by, bz):
     return False
 
 
+
+#: Header of a box grid: origin x, origin y, cell side, cells along x, cells along y; then each cell's tallest box.
+_GRID_HEADER = 5
+#: Boxes are registered in every cell their footprint comes within this share of a cell of, so that rounding in
+#: the walk cannot step past a box.
+_GRID_MARGIN = 1e-6
+
+
+def box_grid(boxes: np.ndarray, *, boxes_per_cell: float = 2.0, max_cells: int = 1 << 20) -> tuple[np.ndarray, np.ndarray]:
+    """A uniform grid over the boxes' footprints: ``(grid, items)`` for :func:`segment_blocked`.
+
+    ``grid`` = origin x, origin y, cell side (m), cells along x and y, then
+    the height of the tallest box of each cell (row-major, x first);
+    ``items`` = the CSR offsets of the cells' box lists, then the lists.
+    About `boxes_per_cell` boxes' worth of area a cell. No boxes: an empty grid.
+    """
+    b = np.asarray(boxes, dtype=np.float64).reshape(-1, 5)
+    if b.shape[0] == 0:
+        return np.zeros(_GRID_HEADER), np.zeros(1, dtype=np.int64)
+    x0, y0 = float(b[:, 0].min()), float(b[:, 1].min())
+    w = max(float(b[:, 2].max()) - x0, 1e-9)
+    h = max(float(b[:, 3].max()) - y0, 1e-9)
+    side = max(math.sqrt(w * h * boxes_per_cell / b.shape[0]), math.sqrt(w * h / max_cells), 1e-9)
+    nx, ny = max(1, math.ceil(w / side)), max(1, math.ceil(h / side))
+    pad = _GRID_MARGIN * side
+    lo_i = np.clip(np.floor((b[:, 0] - pad - x0) / side).astype(np.int64), 0, nx - 1)
+    hi_i = np.clip(np.floor((b[:, 2] + pad - x0) / side).astype(np.int64), 0, nx - 1)
+    lo_j = np.clip(np.floor((b[:, 1] - pad - y0) / side).astype(np.int64), 0, ny - 1)
+    hi_j = np.clip(np.floor((b[:, 3] + pad - y0) / side).astype(np.int64), 0, ny - 1)
+    cells: list[list[int]] = [[] for _ in range(nx * ny)]
+    for k in range(b.shape[0]):
+        for i in range(lo_i[k], hi_i[k] + 1):
+            for j in range(lo_j[k], hi_j[k] + 1):
+                cells[j * nx + i].append(k)
+    hmax = np.array([max((b[k, 4] for k in c), default=-np.inf) for c in cells])
+    starts = np.concatenate(([0], np.cumsum([len(c) for c in cells])))
+    items = np.concatenate([starts + (nx * ny + 1), np.array([k for c in cells for k in c], dtype=np.int64)])
+    grid = np.concatenate(([x0, y0, side, float(nx), float(ny)], hmax))
+    return grid, items.astype(np.int64)
+
+
+@njit(cache=True, inline="always")
+def _box_blocked(boxes, k, ax, ay, az, dx, dy, dz):
+    """Whether the segment ``a + t d``, t in [0, 1], passes through the inside of box k (the slab method)."""
+    t0, t1 = _clip(boxes[k, 0], boxes[k, 2], ax, dx, 0.0, 1.0)
+    if t0 >= t1:
+        return False
+    t0, t1 = _clip(boxes[k, 1], boxes[k, 3], ay, dy, t0, t1)
+    if t0 >= t1:
+        return False
+    t0, t1 = _clip(0.0, boxes[k, 4], az, dz, t0, t1)
+    return t0 < t1
+
+
 @njit(cache=True)
-def segment_blocked(boxes, poly_xy, poly_start, poly_h, ax, ay, az, bx, by, bz):
+def _grid_blocked(boxes, grid, items, ax, ay, az, bx, by, bz):
+    """Whether the segment passes through a box, visiting only the grid cells under it (a 2-D DDA walk).
+
+    A cell is skipped when the segment stays at or above its tallest box
+    over the stretch of it above the cell (z is linear in t, so the stretch's
+    ends decide); each box is tested exactly, as :func:`_boxes_blocked`.
+    """
+    nx = np.int64(grid[3])
+    ny = np.int64(grid[4])
+    if nx == 0:
+        return False
+    gx, gy, side = grid[0], grid[1], grid[2]
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    # The stretch of t over the grid's rectangle.
+    t0, t1 = _clip(gx - side, gx + (nx + 1) * side, ax, dx, 0.0, 1.0)
+    t0, t1 = _clip(gy - side, gy + (ny + 1) * side, ay, dy, t0, t1)
+    if t0 > t1:
+        return False
+    px = ax + t0 * dx
+    py = ay + t0 * dy
+    i = min(max(np.int64(math.floor((px - gx) / side)), 0), nx - 1)
+    j = min(max(np.int64(math.floor((py - gy) / side)), 0), ny - 1)
+    step_i = 1 if dx > 0.0 else -1
+    step_j = 1 if dy > 0.0 else -1
+    inf = math.inf
+    # t at the next cell boundary along x and y, and t per cell.
+    if dx != 0.0:
+        t_next_i = (gx + (i + (1 if dx > 0.0 else 0)) * side - ax) / dx
+        dt_i = side / abs(dx)
+    else:
+        t_next_i, dt_i = inf, inf
+    if dy != 0.0:
+        t_next_j = (gy + (j + (1 if dy > 0.0 else 0)) * side - ay) / dy
+        dt_j = side / abs(dy)
+    else:
+        t_next_j, dt_j = inf, inf
+    t = t0
+    n_cells = nx * ny
+    while True:
+        t_out = min(t_next_i, t_next_j, t1)
+        c = j * nx + i
+        # Lowest point of the segment over this cell, with a little slack on both ends of the stretch.
+        slack = 1e-9
+        z_lo = min(az + max(t - slack, 0.0) * dz, az + min(t_out + slack, 1.0) * dz)
+        if z_lo < grid[_GRID_HEADER + c] + 1e-9 * (1.0 + abs(grid[_GRID_HEADER + c])):
+            for q in range(items[c], items[c + 1]):
+                if _box_blocked(boxes, items[q], ax, ay, az, dx, dy, dz):
+                    return True
+        if t_out >= t1:
+            return False
+        if t_next_i < t_next_j:
+            i += step_i
+            t = t_next_i
+            t_next_i += dt_i
+            if i < 0 or i >= nx:
+                return False
+        else:
+            j += step_j
+            t = t_next_j
+            t_next_j += dt_j
+            if j < 0 or j >= ny:
+                return False
+
+@njit(cache=True)
+def segment_blocked(boxes, poly_xy, poly_start, poly_h, grid, grid_items, ax, ay, az, bx, by, bz):
     """Whether the segment from (ax, ay, az) to (bx, by, bz) passes through the inside of a building.
 
     A segment that only grazes a face, an edge or a corner (the clipped
-    interval of zero length) is not blocked.
+    interval of zero length) is not blocked. The boxes are looked up in their
+    grid (:func:`box_grid`), footprints one by one.
     """
     if poly_h.size and _footprint_blocked(poly_xy, poly_start, poly_h, ax, ay, az, bx, by, bz):
         return True
+    return _grid_blocked(boxes, grid, grid_items, ax, ay, az, bx, by, bz)
+
+
+@njit(cache=True)
+def _boxes_blocked(boxes, ax, ay, az, bx, by, bz):
+    """The boxes' test without the grid: every box whose footprint's bounds meet the segment's (tests' oracle)."""
     dx, dy, dz = bx - ax, by - ay, bz - az
     lo_x, hi_x = min(ax, bx), max(ax, bx)
     lo_y, hi_y = min(ay, by), max(ay, by)
     for k in range(boxes.shape[0]):
         if boxes[k, 0] > hi_x or boxes[k, 2] < lo_x or boxes[k, 1] > hi_y or boxes[k, 3] < lo_y:
             continue
-        t0, t1 = _clip(boxes[k, 0], boxes[k, 2], ax, dx, 0.0, 1.0)
-        if t0 >= t1:
-            continue
-        t0, t1 = _clip(boxes[k, 1], boxes[k, 3], ay, dy, t0, t1)
-        if t0 >= t1:
-            continue
-        t0, t1 = _clip(0.0, boxes[k, 4], az, dz, t0, t1)
-        if t0 < t1:
+        if _box_blocked(boxes, k, ax, ay, az, dx, dy, dz):
             return True
     return False
 
 
 @njit(cache=True, parallel=True)
-def _line_of_sight(boxes, poly_xy, poly_start, poly_h, a, b, out):
+def _line_of_sight(boxes, poly_xy, poly_start, poly_h, grid, grid_items, a, b, out):
     for k in prange(a.shape[0]):
         out[k] = not segment_blocked(
-            boxes, poly_xy, poly_start, poly_h, a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2]
+            boxes, poly_xy, poly_start, poly_h, grid, grid_items, a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2]
         )
 
 

@@ -73,7 +73,7 @@ def rayleigh_gain(state):
 @njit(cache=True, parallel=True)
 def outage_rows(
     x_m, y_m, rows, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
-    poly_h, params, k_linear, threshold_linear, samples, p_out, se_out,
+    poly_h, grid, grid_items, params, k_linear, threshold_linear, samples, p_out, se_out,
 ):  # fmt: skip
     """The outage probability and its standard error of map rows ``rows[0]:rows[1]`` (outputs' row 0: ``rows[2]``)."""
     n_cells = cell_f.shape[0]
@@ -85,7 +85,7 @@ def outage_rows(
         for j in range(y_m.size):
             cell_powers(
                 i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy,
-                poly_start, poly_h, params, p_mw, los,
+                poly_start, poly_h, grid, grid_items, params, p_mw, los,
             )  # fmt: skip
             state = _mix(np.uint64(params.seed) * _GOLDEN ^ np.uint64(i) * np.uint64(0xD6E8FEB86659FD93) ^ np.uint64(j))
             below[:] = 0
