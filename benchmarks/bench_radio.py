@@ -142,11 +142,7 @@ def main(argv=None):
         )
     Console(width=200).print(table)
     compared = [r for r in rows if "np_s" in r]
-    bad = [
-        r
-        for r in compared
-        if r["exact_diff_db"] > EXACT_TOLERANCE_DB or r["fast_diff_db"] > FAST_TOLERANCE_DB
-    ]
+    bad = [r for r in compared if r["exact_diff_db"] > EXACT_TOLERANCE_DB or r["fast_diff_db"] > FAST_TOLERANCE_DB]
     bad_pair = [r for r in rows if r["fast_vs_exact_db"] > FAST_TOLERANCE_DB]
     print(
         f"agreement with the NumPy implementation: {len(compared) - len(bad)} of {len(compared)} compared maps "

@@ -32,7 +32,9 @@ def _table_lookup(tab, c):
     return tab[k] + w * (tab[k + 1].astype(float) - tab[k])
 
 
-@pytest.mark.parametrize(("elements", "spacing", "etilt"), [(10, 0.5, 12.0), (8, 0.8, 3.0), (4, 0.5, -5.0), (16, 0.7, 0.0)])
+@pytest.mark.parametrize(
+    ("elements", "spacing", "etilt"), [(10, 0.5, 12.0), (8, 0.8, 3.0), (4, 0.5, -5.0), (16, 0.7, 0.0)]
+)
 def test_column_table_agrees_with_the_weighted_sum(elements, spacing, etilt):
     tab = fast.column_table(elements, spacing, math.cos(math.radians(90.0 + etilt)))
     c = np.random.default_rng(elements).uniform(-1.0, 1.0, 400_000)

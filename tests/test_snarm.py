@@ -91,7 +91,8 @@ def test_buildings_in_a_scenario_set_each_links_los(tmp_path):
     far = base.replace(
         propagation={"los": "buildings"}, buildings={"source": "file", "file": str(tmp_path / "far.csv")}
     )
-    assert np.array_equal(compute(far).sinr_db, compute(base).sinr_db)  # no building in the way: LOS everywhere
+    # no building in the way: LOS everywhere (both in the float64 kernel, which buildings need)
+    assert np.array_equal(compute(far).sinr_db, compute(base, exact=True).sinr_db)
     # A tall ring around the central site: every link that crosses it is NLOS, every other one LOS.
     (tmp_path / "ring.csv").write_text(
         "x0_m,y0_m,x1_m,y1_m,height_m\n-30,-30,30,-25,200\n-30,25,30,30,200\n-30,-25,-25,25,200\n25,-25,30,25,200\n"

@@ -7,7 +7,7 @@ SciPy's ``csgraph.dijkstra`` (its query, graph built in setup), scikit-image's
 
 from __future__ import annotations
 
-import math
+import contextlib
 import sys
 from pathlib import Path
 
@@ -43,8 +43,9 @@ class Search2D:
     warmup_time = 0.0
 
     def setup(self):
-        import skyroute
         from bench_planners import additive_graph, cell_costs
+
+        import skyroute
 
         self.qm, self.src, self.dst = _map(SIZE)
         self.plan = skyroute.plan
@@ -119,7 +120,9 @@ class Search3D:
             raise missing("QualityVolume")
         from skyroute.synthetic import correlated_outage
 
-        layers = [correlated_outage((128, 128), outage_share=0.4, correlation_cells=3.0, seed=k).outage for k in range(8)]
+        layers = [
+            correlated_outage((128, 128), outage_share=0.4, correlation_cells=3.0, seed=k).outage for k in range(8)
+        ]
         self.qv = skyroute.QualityVolume.from_outage(np.stack(layers, axis=2), 10.0, tuple(30.0 * k for k in range(8)))
         self.plan = skyroute.plan
         self.src, self.dst = (0, 0, 0), (127, 127, 7)
@@ -155,8 +158,9 @@ class Fields:
     warmup_time = 0.0
 
     def setup(self):
-        import skyroute
         from bench_planners import additive_graph
+
+        import skyroute
 
         if not hasattr(skyroute, "distance_field"):
             raise missing("distance_field")
@@ -198,7 +202,9 @@ class PlanMany:
         served = np.argwhere(~self.qm.outage)
         rng = np.random.default_rng(0)
         picks = served[rng.choice(len(served), 32, replace=False)]
-        self.pairs = [(tuple(int(v) for v in a), tuple(int(v) for v in b)) for a, b in zip(picks[:16], picks[16:], strict=True)]
+        self.pairs = [
+            (tuple(int(v) for v in a), tuple(int(v) for v in b)) for a, b in zip(picks[:16], picks[16:], strict=True)
+        ]
         self.plan, self.plan_many = skyroute.plan, skyroute.plan_many
         self.many()
 
@@ -207,10 +213,8 @@ class PlanMany:
 
     def one_by_one(self):
         for a, b in self.pairs:
-            try:
+            with contextlib.suppress(Exception):  # an unreachable pair counts as done, as with return_errors
                 self.plan(self.qm, a, b, alpha=ALPHA, algorithm="dijkstra")
-            except Exception:  # noqa: S110 - unreachable pairs count as done, as in plan_many's return_errors
-                pass
 
     def time_plan_many(self):
         self.many()

@@ -50,11 +50,11 @@ class PinnedMap:
     track_point_cells_per_s.unit = "point-cells/s"  # type: ignore[attr-defined]
 
 
-def _variant(name: str):
-    """A 300 x 300 map of the pinned scenario with one option on, or a shipped scenario (buildings)."""
+def _variant(name: str, cells: int = 64):
+    """A `cells` x `cells` map of the pinned scenario with one option on, or of the SNARM city (buildings)."""
     from skyroute.radio import Scenario
 
-    base = pinned(300)
+    base = pinned(cells)
     try:
         if name == "plain":
             return base
@@ -62,7 +62,7 @@ def _variant(name: str):
             return base.replace(propagation={"shadow_fading": True})
         if name == "fading":
             return base.replace(propagation={"fading": "rician-rayleigh"})
-        snarm = Scenario.from_toml(REPO / "scenarios" / "snarm.toml")
+        snarm = Scenario.from_toml(REPO / "scenarios" / "snarm.toml").replace(area={"cells": (cells, cells)})
         return snarm if name == "buildings" else snarm.replace(buildings={"compat": "snarm-code"})
     except Exception as err:  # the option or the scenario file is not in this version
         raise missing(f"the scenario option {name!r}") from err
@@ -90,7 +90,7 @@ class MapOptions:
 
 
 class BuildingsCompat:
-    """The SNARM city's map in the SNARM code's compat mode against the default mode (issue: at most 2x)."""
+    """The SNARM city's map (100 x 100 points) in the SNARM code's compat mode against the default mode."""
 
     timeout = 900
     number = 1
@@ -101,8 +101,8 @@ class BuildingsCompat:
         from skyroute.radio import compute
 
         self.compute = compute
-        self.default = _variant("buildings")
-        self.compat = _variant("buildings-compat")
+        self.default = _variant("buildings", 100)
+        self.compat = _variant("buildings-compat", 100)
         compute(self.default.replace(area={"cells": (4, 4)}))
 
     def track_compat_over_default(self):

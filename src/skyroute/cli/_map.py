@@ -37,7 +37,7 @@ def _set_threads(threads: int | None, cluster: bool) -> None:
         return
     import numba
 
-    most = int(numba.config.NUMBA_NUM_THREADS)
+    most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     if cluster:
         raise InvalidInputError("--threads sets the in-process kernel's threads; a cluster's workers set their own.")
     if not 1 <= threads <= most:
@@ -90,7 +90,7 @@ def map_command(
         bool,
         typer.Option(
             "--exact",
-            help="Always the float64 kernel (by default the float32 one, within 1e-4 dB, where it covers the scenario).",
+            help="Always the float64 kernel (by default the float32 one, within 1e-4 dB, wherever it applies).",
         ),
     ] = False,
 ) -> None:

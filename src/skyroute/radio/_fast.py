@@ -207,7 +207,25 @@ _N_GROUP_COLS = 11
 
 
 @njit(cache=True, fastmath=True, error_model="numpy")
-def _row(i, x_m, y_m, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving, rx_dbm, r):
+def _row(
+    i,
+    x_m,
+    y_m,
+    shifts,
+    site_xy,
+    copies,
+    groups,
+    cells,
+    tables,
+    sf_unit,
+    shadow,
+    noise_mw,
+    load,
+    sinr_db,
+    serving,
+    rx_dbm,
+    r,
+):
     """Map row `i` into row `r` of the outputs; every loop over the row's points is branch-free."""
     m = y_m.size
     n_table = tables.shape[1]
@@ -259,7 +277,7 @@ def _row(i, x_m, y_m, shifts, site_xy, copies, groups, cells, tables, sf_unit, s
                 base[j] -= std * sf_unit[s, i, j]
         last_table = -1
         for c in range(np.int64(groups[g, _G_FIRST]), np.int64(groups[g, _G_STOP])):
-            t = np.int64(cells[c, _C_TABLE])
+            t = int(cells[c, _C_TABLE])
             if t >= 0 and t != last_table:
                 last_table = t
                 tab = tables[t]
@@ -317,12 +335,12 @@ def _row(i, x_m, y_m, shifts, site_xy, copies, groups, cells, tables, sf_unit, s
 
 
 @njit(cache=True, parallel=True)
-def fast_rows(x_m, y_m, rows, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving,
-              rx_dbm):  # fmt: skip
+def fast_rows(x_m, y_m, rows, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load,
+              sinr_db, serving, rx_dbm):  # fmt: skip
     """Rows ``rows[0]:rows[1]`` of the map into the outputs (row 0 = map row ``rows[2]``), rows in parallel."""
     for i in prange(rows[0], rows[1]):
-        _row(i, x_m, y_m, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db, serving, rx_dbm,
-             i - rows[2])  # fmt: skip
+        _row(i, x_m, y_m, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db,
+             serving, rx_dbm, i - rows[2])  # fmt: skip
 
 
 def _candidate_copies(site_xy: np.ndarray, shifts: np.ndarray) -> list[list[int]]:
@@ -340,7 +358,10 @@ def _candidate_copies(site_xy: np.ndarray, shifts: np.ndarray) -> list[list[int]
         return [[0] for _ in range(site_xy.shape[0])]
     nb = shifts[1:]
     nb = nb[np.argsort(np.arctan2(nb[:, 1], nb[:, 0]))]
-    corners = [np.linalg.solve(2.0 * np.array([a, b]), np.array([a @ a, b @ b])) for a, b in zip(nb, np.roll(nb, -1, axis=0), strict=True)]
+    corners = [
+        np.linalg.solve(2.0 * np.array([a, b]), np.array([a @ a, b @ b]))
+        for a, b in zip(nb, np.roll(nb, -1, axis=0), strict=True)
+    ]
     scale = float(np.max(np.abs(shifts))) ** 2
     copies = site_xy[:, None, :] + shifts[None, :, :]  # (site, copy, 2)
     d2 = ((np.array(corners)[None, :, None, :] - copies[:, None, :, :]) ** 2).sum(axis=3)  # (site, corner, copy)
@@ -441,7 +462,6 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
     std = pathloss.shadow_std_db(params.scenario, True, h_ue) if params.shadow_fading else 0.0
     cand = _candidate_copies(site_xy, shifts)
     first_copy = np.cumsum([0] + [len(k) for k in cand])
-    n_copies = int(first_copy[-1])
     copies = np.array([shifts[k] for s in range(site_xy.shape[0]) for k in cand[s]]).reshape(-1, 2)
     groups = []
     lines_at: dict[float, tuple | None] = {}
@@ -462,7 +482,7 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
     model = params.antenna_model
     column = model == antenna.COLUMN
     table_of: dict[int, int] = {}
-    tables = []
+    tables: list[np.ndarray] = []
     cells = np.zeros((cell_f.shape[0], _N_CELL_COLS))
     for c in range(cell_f.shape[0]):
         row = cells[c]

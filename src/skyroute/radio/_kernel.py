@@ -131,8 +131,8 @@ def cell_powers(
                 if params.los_mode == LOS_BUILDINGS:
                     zs = params.ray_z_scale
                     los = not segment_blocked(
-                        boxes, poly_xy, poly_start, poly_h, grid, grid_items, site_xy[s, 0], site_xy[s, 1], h_bs * zs, x_m[i], y_m[j],
-                        h_ue * zs,
+                        boxes, poly_xy, poly_start, poly_h, grid, grid_items, site_xy[s, 0], site_xy[s, 1], h_bs * zs,
+                        x_m[i], y_m[j], h_ue * zs,
                     )  # fmt: skip
                 dz = h_ue - h_bs
                 d3d = math.sqrt(d2 + dz * dz)

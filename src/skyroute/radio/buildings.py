@@ -288,7 +288,6 @@ def _footprint_blocked(poly_xy, poly_start, poly_h, ax, ay, az, bx, by, bz):
     return False
 
 
-
 #: Header of a box grid: origin x, origin y, cell side, cells along x, cells along y; then each cell's tallest box.
 _GRID_HEADER = 5
 #: Boxes are registered in every cell their footprint comes within this share of a cell of, so that rounding in
@@ -296,7 +295,9 @@ _GRID_HEADER = 5
 _GRID_MARGIN = 1e-6
 
 
-def box_grid(boxes: np.ndarray, *, boxes_per_cell: float = 2.0, max_cells: int = 1 << 20) -> tuple[np.ndarray, np.ndarray]:
+def box_grid(
+    boxes: np.ndarray, *, boxes_per_cell: float = 2.0, max_cells: int = 1 << 20
+) -> tuple[np.ndarray, np.ndarray]:
     """A uniform grid over the boxes' footprints: ``(grid, items)`` for :func:`segment_blocked`.
 
     ``grid`` = origin x, origin y, cell side (m), cells along x and y, then
@@ -350,8 +351,8 @@ def _grid_blocked(boxes, grid, items, ax, ay, az, bx, by, bz):
     over the stretch of it above the cell (z is linear in t, so the stretch's
     ends decide); each box is tested exactly, as :func:`_boxes_blocked`.
     """
-    nx = np.int64(grid[3])
-    ny = np.int64(grid[4])
+    nx = int(grid[3])
+    ny = int(grid[4])
     if nx == 0:
         return False
     gx, gy, side = grid[0], grid[1], grid[2]
@@ -363,8 +364,8 @@ def _grid_blocked(boxes, grid, items, ax, ay, az, bx, by, bz):
         return False
     px = ax + t0 * dx
     py = ay + t0 * dy
-    i = min(max(np.int64(math.floor((px - gx) / side)), 0), nx - 1)
-    j = min(max(np.int64(math.floor((py - gy) / side)), 0), ny - 1)
+    i: int = min(max(int(math.floor((px - gx) / side)), 0), nx - 1)
+    j: int = min(max(int(math.floor((py - gy) / side)), 0), ny - 1)
     step_i = 1 if dx > 0.0 else -1
     step_j = 1 if dy > 0.0 else -1
     inf = math.inf
@@ -380,7 +381,6 @@ def _grid_blocked(boxes, grid, items, ax, ay, az, bx, by, bz):
     else:
         t_next_j, dt_j = inf, inf
     t = t0
-    n_cells = nx * ny
     while True:
         t_out = min(t_next_i, t_next_j, t1)
         c = j * nx + i
@@ -405,6 +405,7 @@ def _grid_blocked(boxes, grid, items, ax, ay, az, bx, by, bz):
             t_next_j += dt_j
             if j < 0 or j >= ny:
                 return False
+
 
 @njit(cache=True)
 def segment_blocked(boxes, poly_xy, poly_start, poly_h, grid, grid_items, ax, ay, az, bx, by, bz):
@@ -448,5 +449,5 @@ def line_of_sight(buildings: Buildings, a_m, b_m) -> np.ndarray:
     if a.shape != b.shape:
         raise ScenarioError("line_of_sight needs as many end points as start points.")
     out = np.empty(a.shape[0], dtype=np.bool_)
-    _line_of_sight(*buildings.tables, a, b, out)
+    _line_of_sight(*buildings.tables, a, b, out)  # type: ignore[call-arg]
     return out
