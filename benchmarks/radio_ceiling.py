@@ -42,18 +42,7 @@ def _one_site(dx, dy, d2f, lnd, az, dep, base, ebuf, fbuf, best, interf, dzf):
             off = dep[j] - _F(6.0)
             a_v = fk._mx(_F(-0.312) * off * off, _F(-18.0) if off < fk._ZERO else _F(-18.0))
             gain = _F(18.0) + fk._mx(a_v + a_h, _F(-1e30))
-            v = fk._mn(fk._mx((_F(46.0) + gain + base[j]) * fk._LOG2_10_OVER_10, fk._EXP_LO), fk._EXP_HI)
-            n = fk._round(v)
-            f = v - n
-            q = fk._E[7]
-            q = q * f + fk._E[6]
-            q = q * f + fk._E[5]
-            q = q * f + fk._E[4]
-            q = q * f + fk._E[3]
-            q = q * f + fk._E[2]
-            q = q * f + fk._E[1]
-            fbuf[j] = q * f + fk._E[0]
-            ebuf[j] = np.int32((n + fk._127) * fk._MANTISSA)  # (n + 127) << 23, in 32-bit lanes
+            fbuf[j], ebuf[j] = fk._exp2_parts((_F(46.0) + gain + base[j]) * fk._LOG2_10_OVER_10)
         for j in range(dx.size):
             pj = fbuf[j] * ef[j]
             b = best[j]

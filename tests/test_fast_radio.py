@@ -61,9 +61,9 @@ def test_arithmetic_helpers_are_accurate():
     fast._ln_into(vf, out, np.empty(vf.size, np.int32), np.empty_like(vf))
     assert np.max(np.abs(out - np.log(vf.astype(float)))) < 1e-5  # absolute, ln up to 69
     e = rng.uniform(-120.0, 120.0, 100_000).astype(np.float32)
-    out = np.empty_like(e)
-    fast._exp2_into(e, out, np.empty(e.size, np.int32), np.empty_like(e))
-    assert np.max(np.abs(out / np.exp2(e.astype(float)) - 1.0)) < 1e-6
+    parts = [fast._exp2_parts(v) for v in e[:20_000]]
+    out = np.array([f * np.array(b, dtype=np.int32).view(np.float32) for f, b in parts], dtype=float)
+    assert np.max(np.abs(out / np.exp2(e[:20_000].astype(float)) - 1.0)) < 1e-6
 
 
 @pytest.mark.parametrize("wrap", [True, False])

@@ -138,25 +138,25 @@ def _ln_into(x, out, ebuf, mbuf):
         out[j] = e * _LN2 + _TWO * s * (_ONE + s2 * p)
 
 
-@njit(cache=True, fastmath=True, error_model="numpy")
-def _exp2_into(y, out, ebuf, fbuf):
-    """``out[j] = 2^y[j]`` (float32; `y` clamped to the normal range), through the bits (int32 `ebuf`)."""
-    ef = ebuf.view(np.float32)
-    for j in range(y.size):
-        v = _mn(_mx(y[j], _EXP_LO), _EXP_HI)
-        n = _round(v)
-        u = v - n  # in [-1/2, 1/2]
-        p = _E[7]
-        p = p * u + _E[6]
-        p = p * u + _E[5]
-        p = p * u + _E[4]
-        p = p * u + _E[3]
-        p = p * u + _E[2]
-        p = p * u + _E[1]
-        fbuf[j] = p * u + _E[0]
-        ebuf[j] = np.int32((n + _127) * _MANTISSA)
-    for j in range(y.size):
-        out[j] = fbuf[j] * ef[j]
+@njit(cache=True, inline="always", fastmath=True, error_model="numpy")
+def _exp2_parts(v):
+    """``2^v`` as ``(2^f, bits of 2^n)``, ``v = n + f``, ``|f| <= 1/2``, `v` clamped to the normal range.
+
+    The product of the first and the second read as a float32 is ``2^v``
+    (the caller stores the bits in an int32 array and reads a float32 view
+    of it in a second loop, so that both loops vectorise).
+    """
+    v = _mn(_mx(v, _EXP_LO), _EXP_HI)
+    n = _round(v)
+    f = v - n
+    q = _E[7]
+    q = q * f + _E[6]
+    q = q * f + _E[5]
+    q = q * f + _E[4]
+    q = q * f + _E[3]
+    q = q * f + _E[2]
+    q = q * f + _E[1]
+    return q * f + _E[0], np.int32((n + _127) * _MANTISSA)  # (n + 127) << 23, in 32-bit lanes
 
 
 @njit(cache=True, error_model="numpy")
@@ -306,18 +306,9 @@ def _row(
                 a_v = _mx(-kv * off * off, sllu if off < _ZERO else slll)
                 gain = gmax + _mx(a_v + a_h, -cap)
                 # 2^v by the bits: 2^n from the exponent field, 2^f from a polynomial
-                v = _mn(_mx((cbase + gain + base[j]) * _LOG2_10_OVER_10, _EXP_LO), _EXP_HI)
-                n = _round(v)
-                f = v - n
-                q = _E[7]
-                q = q * f + _E[6]
-                q = q * f + _E[5]
-                q = q * f + _E[4]
-                q = q * f + _E[3]
-                q = q * f + _E[2]
-                q = q * f + _E[1]
-                fbuf[j] = (q * f + _E[0]) * af[j]
-                ebuf[j] = np.int32((n + _127) * _MANTISSA)  # (n + 127) << 23, in 32-bit lanes
+                frac, bits = _exp2_parts((cbase + gain + base[j]) * _LOG2_10_OVER_10)
+                fbuf[j] = frac * af[j]
+                ebuf[j] = bits
             for j in range(m):
                 pj = fbuf[j] * ef[j]
                 b = best[j]
