@@ -34,14 +34,17 @@ def _one_site(dx, dy, d2f, lnd, az, dep, base, ebuf, fbuf, best, interf, dzf):
         dep[j] = fk._atan2_rad(-dzf, math.sqrt(dx[j] * dx[j] + dy[j] * dy[j])) * fk._DEG
     for c in range(3):
         bore = _F(30.0 + 120.0 * c)
+        kh, fbr, kv, tilt, sll, cap, gmax = (
+            _F(12.0 / 65.0**2),
+            _F(30.0),
+            _F(12.0 / 6.2**2),
+            _F(6.0),
+            _F(-18.0),
+            _F(1e30),
+            _F(18.0),
+        )
         for j in range(dx.size):
-            phi = az[j] - bore
-            turns = fk._round(phi * fk._INV_360)
-            phi = phi - turns * fk._360
-            a_h = -fk._mn(_F(0.00284) * phi * phi, _F(30.0))
-            off = dep[j] - _F(6.0)
-            a_v = fk._mx(_F(-0.312) * off * off, _F(-18.0) if off < fk._ZERO else _F(-18.0))
-            gain = _F(18.0) + fk._mx(a_v + a_h, _F(-1e30))
+            gain = fk._gain_db(az[j], dep[j], bore, kh, fbr, kv, tilt, sll, sll, cap, gmax)
             fbuf[j], ebuf[j] = fk._exp2_parts((_F(46.0) + gain + base[j]) * fk._LOG2_10_OVER_10)
         for j in range(dx.size):
             pj = fbuf[j] * ef[j]

@@ -139,6 +139,21 @@ def _ln_into(x, out, ebuf, mbuf):
 
 
 @njit(cache=True, inline="always", fastmath=True, error_model="numpy")
+def _gain_db(az_deg, dep_deg, bore, kh, fbr, kv, tilt, sllu, slll, cap, gmax):
+    """The element's gain toward azimuth `az_deg` and depression `dep_deg`, dBi (:mod:`.antenna`'s formulas).
+
+    ``kh = 12 / phi_3dB^2``, ``kv = 12 / theta_3dB^2``; `cap` is the cap of a
+    capped combination, 1e30 for the additive one.
+    """
+    phi = az_deg - bore
+    phi = phi - _round(phi * _INV_360) * _360  # the nearest whole turn off: phi in [-180, 180]
+    a_h = -_mn(kh * phi * phi, fbr)
+    off = dep_deg - tilt
+    a_v = _mx(-kv * off * off, sllu if off < _ZERO else slll)
+    return gmax + _mx(a_v + a_h, -cap)
+
+
+@njit(cache=True, inline="always", fastmath=True, error_model="numpy")
 def _exp2_parts(v):
     """``2^v`` as ``(2^f, bits of 2^n)``, ``v = n + f``, ``|f| <= 1/2``, `v` clamped to the normal range.
 
@@ -298,13 +313,7 @@ def _row(
             gmax = cells[c, _C_GMAX]
             ci = np.int32(c)
             for j in range(m):
-                phi = az[j] - bore
-                turns = _round(phi * _INV_360)  # the nearest whole turn
-                phi = phi - turns * _360
-                a_h = -_mn(kh * phi * phi, fbr)
-                off = dep[j] - tilt
-                a_v = _mx(-kv * off * off, sllu if off < _ZERO else slll)
-                gain = gmax + _mx(a_v + a_h, -cap)
+                gain = _gain_db(az[j], dep[j], bore, kh, fbr, kv, tilt, sllu, slll, cap, gmax)
                 # 2^v by the bits: 2^n from the exponent field, 2^f from a polynomial
                 frac, bits = _exp2_parts((cbase + gain + base[j]) * _LOG2_10_OVER_10)
                 fbuf[j] = frac * af[j]
