@@ -60,8 +60,8 @@ def _variant(name: str, cells: int = 64):
             return base
         if name == "shadowing":
             return base.replace(propagation={"shadow_fading": True})
-        if name == "fading":
-            return base.replace(propagation={"fading": "rician-rayleigh"})
+        if name == "fading":  # a thousand fading draws a point and cell: a smaller map
+            return pinned(24).replace(propagation={"fading": "rician-rayleigh"})
         snarm = Scenario.from_toml(REPO / "scenarios" / "snarm.toml").replace(area={"cells": (cells, cells)})
         return snarm if name == "buildings" else snarm.replace(buildings={"compat": "snarm-code"})
     except Exception as err:  # the option or the scenario file is not in this version
