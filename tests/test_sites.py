@@ -33,7 +33,7 @@ def test_a_sites_file_of_the_hex19_layout_gives_the_hex19_map(tmp_path, model):
     toml = tmp_path / "s.toml"
     toml.write_text(f'[network]\nlayout = "sites"\nsites_file = "cells.csv"\n[antenna]\nmodel = "{model}"\n'
                     '[area]\ncells = [30, 24]\norigin_m = [-700.0, -500.0]\n')  # fmt: skip
-    a, b = compute(base), compute(Scenario.from_toml(toml))
+    a, b = compute(base, exact=True), compute(Scenario.from_toml(toml), exact=True)  # the float64 kernel
     assert np.max(np.abs(a.sinr_db - b.sinr_db)) < 1e-9
     assert np.array_equal(a.serving_cell, b.serving_cell)
 
@@ -53,7 +53,7 @@ def test_sites_in_degrees_give_the_same_map_through_the_frame(tmp_path):
         w.writeheader()
         w.writerows(rows)
     framed = _sites_scenario(tmp_path, base, area="[area]\ncells = [20, 20]\nanchor = [48.137, 11.575]\n")
-    assert np.max(np.abs(compute(base).sinr_db - compute(framed).sinr_db)) < 1e-6
+    assert np.max(np.abs(compute(base, exact=True).sinr_db - compute(framed, exact=True).sinr_db)) < 1e-6
 
 
 def test_one_isotropic_cell_without_interference_is_the_link_budget(tmp_path):
@@ -64,7 +64,7 @@ def test_one_isotropic_cell_without_interference_is_the_link_budget(tmp_path):
     toml.write_text('[network]\nlayout = "sites"\nsites_file = "cells.csv"\n[antenna]\nmodel = "isotropic"\n'
                     '[area]\ncells = [5, 4]\norigin_m = [100.0, 200.0]\n')  # fmt: skip
     s = Scenario.from_toml(toml)
-    m = compute(s)
+    m = compute(s, exact=True)  # the float64 kernel, to 1e-9 dB
     x, y = np.meshgrid(m.x_m, m.y_m, indexing="ij")
     d2 = np.hypot(x, y)
     d3 = np.hypot(d2, 200.0 - 30.0)

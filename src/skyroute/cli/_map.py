@@ -91,6 +91,7 @@ def map_command(
         typer.Option(
             "--exact",
             help="Always the float64 kernel (by default the float32 one, within 1e-4 dB, wherever it applies).",
+            metavar="",
         ),
     ] = False,
 ) -> None:

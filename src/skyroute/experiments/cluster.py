@@ -68,7 +68,9 @@ def warm_up() -> int:
     qv = QualityVolume.from_outage(np.stack([mask, mask], axis=2), 10.0, [60.0, 90.0])
     for algorithm in ("dijkstra", "astar"):
         plan(qv, (0, 0, 0), (3, 3, 1), alpha=2.0, algorithm=algorithm)
-    compute(Scenario.paper().replace(area={"cells": (2, 2)}))
+    tiny = Scenario.paper().replace(area={"cells": (2, 2)})
+    compute(tiny)  # the float32 kernel
+    compute(tiny, exact=True)  # the float64 one, which buildings, fading and the terrestrial formulas use
     return os.getpid()
 
 
