@@ -66,7 +66,7 @@ PANELS = {
     "plan": ["Map", "Endpoints", "Cost model", "Bounds", "3-D", "Soft outage", "Output", "Export", "Limits"],
     "pareto": ["Endpoints", "Cost model", "3-D", "Output", "Limits"],
     "sweep": ["Map and pairs", "Study", "Output", "Limits", "Cluster"],
-    "map": ["Scenario", "Output", "Cluster"],
+    "map": ["Scenario", "Output", "Computation"],
     "reproduce": ["Study", "Output"],
 }
 

@@ -26,17 +26,31 @@ def _advance(progress: Progress, stage: str, done: int, total: int) -> None:
     progress.update(stage, done, total)
 
 
-def _computed(s, heights, client, progress: Progress):
+def _computed(s, heights, client, progress: Progress, exact: bool = False):
     """The radio map at each of `heights`, in order: in-process, or as row tiles on a Dask cluster."""
     from ..radio import compute
 
     if client is None:
         for h in heights:
-            yield compute(s, height_m=h, progress=partial(_advance, progress, f"rows of the {h:g} m map"))
+            yield compute(s, height_m=h, progress=partial(_advance, progress, f"rows of the {h:g} m map"), exact=exact)
         return
     from ..experiments.cluster import compute_maps
 
     yield from compute_maps(client, s, heights, progress=partial(_advance, progress, "tiles on the cluster"))
+
+
+def _set_threads(threads: int | None, cluster: bool) -> None:
+    """Run the radio kernel on `threads` threads, or refuse the number in one sentence."""
+    if threads is None:
+        return
+    import numba
+
+    most = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+    if cluster:
+        raise InvalidInputError("--threads sets the in-process kernel's threads; a cluster's workers set their own.")
+    if not 1 <= threads <= most:
+        raise InvalidInputError(f"--threads {threads}: choose 1 to {most} (the threads Numba was started with).")
+    numba.set_num_threads(threads)
 
 
 def _out_path(out: Path, height_m: float, several: bool) -> Path:
@@ -47,7 +61,7 @@ def _out_path(out: Path, height_m: float, several: bool) -> Path:
     {
         "Scenario": ("scenario", "height", "layer_heights"),
         "Output": ("out", "png", "quiet", "show_progress"),
-        "Cluster": ("workers", "scheduler"),
+        "Computation": ("workers", "scheduler", "threads", "exact"),
     }
 )
 def map_command(
@@ -84,6 +98,22 @@ def map_command(
     show_progress: ProgressOption = False,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
+    threads: Annotated[
+        int | None,
+        typer.Option(
+            "--threads",
+            help="Threads of the in-process radio kernel (default: every core Numba sees, NUMBA_NUM_THREADS).",
+            metavar="N",
+        ),
+    ] = None,
+    exact: Annotated[
+        bool,
+        typer.Option(
+            "--exact",
+            help="Always the float64 kernel (by default the float32 one, within 1e-4 dB, wherever it applies).",
+            metavar="",
+        ),
+    ] = False,
 ) -> None:
     """Compute the aerial SINR map of a scenario and print its summary.
 
@@ -97,6 +127,10 @@ def map_command(
     checked = check_output(out, (".npz", ".tif", ".tiff"), "--out")
     assert checked is not None
     png = check_output(png, FIGURE_SUFFIXES, "--png")
+    cluster = workers is not None or scheduler is not None
+    _set_threads(threads, cluster)
+    if exact and cluster:
+        raise InvalidInputError("--exact runs the map in-process; give it without --workers or --scheduler.")
     s = load_scenario(scenario)
     if layer_heights is not None:
         if height is not None:
@@ -104,7 +138,7 @@ def map_command(
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
         with connect(workers, scheduler) as client:
-            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client)
+            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact)
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -124,7 +158,7 @@ def map_command(
         connect(workers, scheduler) as client,
         Progress("skyroute map", quiet=quiet, lines=show_progress) as progress,
     ):
-        for h, radio_map in zip(heights, _computed(s, heights, client, progress), strict=True):
+        for h, radio_map in zip(heights, _computed(s, heights, client, progress, exact), strict=True):
             path = _out_path(out, h, len(heights) > 1)
             if geotiff:
                 radio_map.save_geotiff(path)
@@ -170,14 +204,16 @@ def _draw(radio_map, png: Path) -> Path:
     return png
 
 
-def _volume(s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client) -> None:
+def _volume(
+    s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client, exact: bool = False
+) -> None:
     """Compute the scenario at each height and write the QualityVolume."""
     from ..volume import QualityVolume
 
     s.replace(ue={"height_m": tuple(heights)})  # every height within the model's range, before any work
     console = make_console()
     with Progress("skyroute map", quiet=quiet, lines=show_progress) as progress:
-        maps = list(_computed(s, heights, client, progress))
+        maps = list(_computed(s, heights, client, progress, exact))
     qv = QualityVolume.from_radio_maps(maps)
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
