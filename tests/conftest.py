@@ -2,8 +2,26 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from skyroute import QualityMap
+
+#: Examples per property test in the default run; a test may ask for fewer or more with
+#: ``@settings(max_examples=...)``, except the fuzz tests, which take theirs from the profile.
+DETERMINISTIC_EXAMPLES = 100
+#: Examples per fuzz test in a run before a release (CONTRIBUTING.md, "Fuzzing before a release").
+EXPLORE_EXAMPLES = 20_000
+
+# The suite runs the same examples on every clone, with or without the CI variable (under which
+# Hypothesis would load its own "ci" profile): derandomized, and with no example database, so that a
+# failure once seen is not replayed on every later run. `--hypothesis-profile=explore` chooses the
+# long randomised run, which keeps what it finds in .hypothesis/ to replay while it is being fixed.
+settings.register_profile(
+    "deterministic", derandomize=True, database=None, max_examples=DETERMINISTIC_EXAMPLES, deadline=None,
+    print_blob=True,
+)  # fmt: skip
+settings.register_profile("explore", derandomize=False, max_examples=EXPLORE_EXAMPLES, deadline=None, print_blob=True)
+settings.load_profile("deterministic")
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).resolve().parent / "data"

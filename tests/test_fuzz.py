@@ -1,12 +1,30 @@
-"""Every reader turns truncated, binary, wrongly encoded or mutated input into skyroute's own error.
+"""Every reader turns damaged input into its own skyroute error: one sentence that names the file.
 
-Hypothesis feeds each reader random bytes and valid files mutated at random
-(cut short, bytes overwritten, bytes inserted); the property is that nothing
-but a :class:`skyroute.SkyrouteError` escapes.
+Hypothesis feeds each reader random bytes and valid files damaged at random:
+cut short, bits flipped, bytes overwritten or inserted, and header edits that
+rewrite a field the format parses (a ``.npy`` header's dtype, shape or
+fortran_order, also inside an ``.npz``, whose members may be dropped or
+renamed; a TIFF tag's type, count or value; a CSV column name or value; a TOML
+key or value; a JSON field; a MovingAI header line). The property: the only
+exception that escapes is the reader's own :class:`skyroute.SkyrouteError`
+subclass, its message names the file, and no warning escapes.
+
+The default run replays the deterministic profile's examples (tests/conftest.py);
+before a release, ``pytest -m fuzz --hypothesis-profile=explore`` runs 20 000
+a reader (CONTRIBUTING.md, "Fuzzing before a release").
 """
 
-import contextlib
+from __future__ import annotations
+
+import io
 import json
+import re
+import struct
+import warnings
+import zipfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,94 +33,280 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import skyroute
-from skyroute import QualityMap, SkyrouteError
+from skyroute import InvalidInputError, InvalidMapError, QualityMap, ScenarioError, SkyrouteError
 from skyroute.experiments import read_pairs
 from skyroute.export import flight_document, read_flight_document
 from skyroute.geo import GeoFrame
 from skyroute.io import read_movingai_scen
 from skyroute.radio import Scenario
+from skyroute.radio.buildings import Buildings, read_buildings
 from skyroute.radio.opencellid import from_opencellid
 from skyroute.radio.sites import read_sites
+from skyroute.volume import QualityVolume, is_volume_file
+
+pytestmark = pytest.mark.fuzz
 
 _QM = QualityMap.from_sinr(np.linspace(-10.0, 10.0, 30).reshape(6, 5), resolution_m=10.0)
+_FRAME = GeoFrame.at(48.0, 11.0)
 
 
-def _seed_files(tmp_path_factory):
-    d = tmp_path_factory.mktemp("seeds")
-    seeds = {}
-    for suffix in (".npz", ".npy", ".csv"):
-        _QM.save(d / f"a{suffix}")
-        seeds[suffix] = (d / f"a{suffix}").read_bytes()
-    seeds[".map"] = b"type octile\nheight 2\nwidth 3\nmap\n@..\n..T\n"
-    seeds[".scen"] = (MOVINGAI / "arena.map.scen").read_bytes()[:400]
-    seeds[".toml"] = (ROOT / "scenarios" / "paper.toml").read_bytes()
-    seeds["pairs"] = b"name,source_i,source_j,destination_i,destination_j\np1,0,0,5,4\n"
-    framed = _QM.with_frame(GeoFrame.at(48.0, 11.0))
-    framed.save(d / "a.tif")
-    seeds[".tif"] = (d / "a.tif").read_bytes()
+def _load_grid(path: Path):
+    """A map file as the CLI reads it: a volume if it is one, else a map."""
+    return QualityVolume.load(path) if is_volume_file(path) else QualityMap.load(path)
+
+
+# -- the seeds: one valid file of each kind -------------------------------------------------
+
+
+def _saved(save: Callable[[Path], object], path: Path) -> bytes:
+    save(path)
+    return path.read_bytes()
+
+
+def _seed_files(d: Path) -> dict[str, bytes]:
+    framed = _QM.with_frame(_FRAME).with_serving_cells(np.arange(30, dtype=np.int32).reshape(6, 5) % 3)
+    volume = QualityVolume.from_sinr(np.linspace(-10.0, 10.0, 60).reshape(6, 5, 2), 10.0, [30.0, 60.0], -3.0)
     doc = flight_document(framed, skyroute.plan(framed, (0, 0), (5, 4)))
-    seeds["flight"] = json.dumps(doc).encode()
-    seeds["sites"] = (
-        b"site,x_m,y_m,height_m,azimuth_deg,mechanical_tilt_deg,electrical_tilt_deg,tx_power_dbm,antenna_preset\n"
-        b"a,0,0,25,60,0,6,46,\na,0,0,25,180,0,6,46,36.814\n"
+    square = [[11.0, 48.0], [11.001, 48.0], [11.001, 48.001], [11.0, 48.001], [11.0, 48.0]]
+    geojson = {
+        "type": "FeatureCollection",
+        "features": [
+            {
+                "type": "Feature",
+                "properties": {"height_m": 20},
+                "geometry": {"type": "Polygon", "coordinates": [square]},
+            }
+        ],
+    }
+    return {
+        "npz": _saved(framed.save, d / "a.npz"),
+        "volume": _saved(volume.save, d / "v.npz"),
+        "npy": _saved(lambda p: np.save(p, np.linspace(-10.0, 10.0, 30).reshape(6, 5)), d / "a.npy"),
+        "npy-mask": _saved(lambda p: np.save(p, np.eye(6, 5, dtype=bool)), d / "m.npy"),
+        "csv": _saved(_QM.save, d / "a.csv"),
+        "csv-matrix": b"1,2,3\n-4,5,-6\n7,-8,9\n",
+        "tif": _saved(framed.save, d / "a.tif"),
+        "map": b"type octile\nheight 2\nwidth 3\nmap\n@..\n..T\n",
+        "scen": b"".join((MOVINGAI / "arena.map.scen").read_bytes().splitlines(keepends=True)[:8]),
+        "toml": (ROOT / "scenarios" / "paper.toml").read_bytes(),
+        "pairs": b"name,source_i,source_j,destination_i,destination_j\np1,0,0,5,4\np2,1,1,4,3\n",
+        "flight": json.dumps(doc).encode(),
+        "sites": (
+            b"site,x_m,y_m,height_m,azimuth_deg,mechanical_tilt_deg,electrical_tilt_deg,tx_power_dbm,antenna_preset\n"
+            b"a,0,0,25,60,0,6,46,\na,0,0,25,180,0,6,46,36.814\n"
+        ),
+        "buildings": _saved(Buildings(np.array([[0.0, 0.0, 10.0, 20.0, 15.0]])).save, d / "b.csv"),
+        "buildings-geojson": json.dumps(geojson).encode(),
+        "opencellid": (ROOT / "tests" / "data" / "opencellid" / "cell_towers.csv").read_bytes(),
+    }
+
+
+# -- damage -----------------------------------------------------------------------------------
+
+
+@st.composite
+def _bytes_damaged(draw, seed: bytes) -> bytes:
+    """`seed` cut short, with bits flipped, bytes overwritten or inserted (1 to 4 times)."""
+    data = bytearray(seed)
+    for _ in range(draw(st.integers(1, 4))):
+        kind = draw(st.sampled_from(["cut", "flip", "overwrite", "insert"]))
+        at = draw(st.integers(0, max(len(data) - 1, 0)))
+        if kind == "cut":
+            data = data[:at]
+        elif kind == "insert":
+            data[at:at] = draw(st.binary(min_size=1, max_size=16))
+        elif data and kind == "flip":
+            data[at] ^= 1 << draw(st.integers(0, 7))
+        elif data:
+            data[at] = draw(st.integers(0, 255))
+    return bytes(data)
+
+
+#: Values a field of a text format may be edited to: other types, edges of ranges, non-numbers.
+_TOKENS = (
+    "", " ", "0", "-1", "1", "2", "-0", "1e400", "-1e400", "1e-400", "nan", "NaN", "inf", "-inf", "9" * 5000,
+    "0x10", "1_000", "true", "false", "null", "None", "[]", "{}", "[[[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]]",
+    "[" * 2000, "{" * 2000, '"', "'", '""', "\\", "\t", "\n", "#", "=", ",", ":", "\x00", "\ufeff", "é", "EPSG:0",
+    "EPSG:4326", "1979-05-27", "2147483648", "-2147483649", "4294967296", "18446744073709551616", "1.5", "1e9",
+    "height_m", "x_m", "sinr_db", "site", "radio", "LTE", "GSM", "format", "cells", "map", "type", "width", "height",
+    "version", "inputs", "alpha",
+)  # fmt: skip
+_SEPARATORS = re.compile(r"([,\t \n=:\[\]{}\"']+)")
+
+
+@st.composite
+def _text_edited(draw, seed: bytes) -> bytes:
+    """`seed` with 1 to 3 of its fields (a CSV column name or value, a TOML key or value, a JSON field) rewritten.
+
+    Half the edits fall in the first line, where CSV and MovingAI files keep their header.
+    """
+    parts = _SEPARATORS.split(seed.decode("utf-8"))
+    fields = [k for k, part in enumerate(parts) if k % 2 == 0 and part]
+    first_line = [k for k in fields if "\n" not in "".join(parts[:k])] or fields
+    for _ in range(draw(st.integers(1, 3))):
+        k = draw(st.sampled_from(first_line if draw(st.booleans()) else fields))
+        parts[k] = draw(
+            st.one_of(
+                st.sampled_from(_TOKENS),
+                st.sampled_from([parts[f] for f in fields]),
+                st.text(max_size=12),
+            )
+        )
+    return "".join(parts).encode("utf-8", "surrogatepass")
+
+
+#: Values a .npy header field may be edited to: Python literals that are not what numpy expects.
+_NPY_VALUES = (
+    "',  '", "','", "'O'", "'V0'", "'S0'", "'<U0'", "'M8[ns]'", "'<c16'", "'|b1'", "'<i8'", "'>f4'", "'<f2'",
+    "'f8,f8'", "'(2)f8'", "'<f8', (100000000,)", "('<f8', (100000000,))", "[('a', '<f8')]", "[('', '|V8')]",
+    "{'names': ['a'], 'formats': ['<f8']}", "'<q16'", "(-1, 5)", "(6,)", "()", "(0, 5)", "(5, 6)", "(6, 5, 2)",
+    "(99999999999, 99999999)", "(2**62, 2)", "(6.0, 5.0)", "(True, 5)", "1", "None", "True", "False", "0", "'x'",
+    "((((((((((((1,),),),),),),),),),),)", "(" * 300, "[" * 300, "b'<f8'", "u'<f8'", "1j", "...", "-0",
+)  # fmt: skip
+_NPY_FIELD = re.compile(rb"'(descr|fortran_order|shape)': ('[^']*'|True|False|\([^)]*\))")
+
+
+@st.composite
+def _npy_edited(draw, seed: bytes) -> bytes:
+    """A .npy file with its header's dtype, shape or fortran_order rewritten, in place or at another length."""
+    version = seed[6]
+    size_format = "<H" if version == 1 else "<I"
+    start = 8 + struct.calcsize(size_format)
+    header_length = struct.unpack(size_format, seed[8:start])[0]
+    header, data = seed[start : start + header_length], seed[start + header_length :]
+    fields = list(_NPY_FIELD.finditer(header))
+    match = draw(st.sampled_from(fields))
+    value = draw(
+        st.one_of(st.sampled_from(_NPY_VALUES), st.text("'\",()[]{}<>|=0123456789fibuSUOVcmMq?: -eEjJ.", max_size=24))
     )
-    seeds["opencellid"] = (ROOT / "tests" / "data" / "opencellid" / "cell_towers.csv").read_bytes()
-    return seeds
+    value_bytes = value.encode("latin-1", "replace")
+    old = match.group(2)
+    if draw(st.booleans()):  # the same length, as an editor overwriting the dtype would leave it
+        value_bytes = value_bytes[: len(old)].ljust(len(old))
+    header = header[: match.start(2)] + value_bytes + header[match.end(2) :]
+    if len(header) >= 256 ** struct.calcsize(size_format):
+        header = header[: 256 ** struct.calcsize(size_format) - 1]
+    return seed[:8] + struct.pack(size_format, len(header)) + header + data
+
+
+@st.composite
+def _npz_edited(draw, seed: bytes) -> bytes:
+    """An .npz with one member's .npy header edited, or a member dropped or renamed."""
+    with zipfile.ZipFile(io.BytesIO(seed)) as z:
+        members = {info.filename: z.read(info) for info in z.infolist()}
+    name = draw(st.sampled_from(sorted(members)))
+    kind = draw(st.sampled_from(["header", "header", "drop", "rename"]))
+    if kind == "header":
+        members[name] = draw(_npy_edited(members[name]))
+    elif kind == "drop":
+        del members[name]
+    else:
+        members[draw(st.sampled_from([*sorted(members), "x.npy", "sinr_db", "outage.npy", "dir/format.npy"]))] = (
+            members.pop(name)
+        )
+    out = io.BytesIO()
+    compression = draw(st.sampled_from([zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED]))
+    with zipfile.ZipFile(out, "w", compression) as z:
+        for member, content in members.items():
+            z.writestr(zipfile.ZipInfo(member, date_time=(2020, 1, 1, 0, 0, 0)), content, compression)
+    return out.getvalue()
+
+
+@st.composite
+def _tiff_edited(draw, seed: bytes) -> bytes:
+    """A TIFF with one tag of its first directory given another code, type, count or value."""
+    order = "<" if seed[:2] == b"II" else ">"
+    (ifd,) = struct.unpack(order + "I", seed[4:8])
+    (n,) = struct.unpack(order + "H", seed[ifd : ifd + 2])
+    entry = ifd + 2 + 12 * draw(st.integers(0, n - 1))
+    data = bytearray(seed)
+    field, fmt, at = draw(st.sampled_from([("tag", "H", 0), ("type", "H", 2), ("count", "I", 4), ("value", "I", 8)]))
+    top = 2**16 - 1 if fmt == "H" else 2**32 - 1
+    edges = [0, 1, 2, 3, 7, 12, 16, 17, 255, 256, 2**15, top // 2, top]
+    new = draw(st.one_of(st.sampled_from(edges), st.integers(0, top)))
+    if field == "type":
+        new = draw(st.one_of(st.integers(0, 20), st.just(new)))
+    struct.pack_into(order + fmt, data, entry + at, new)
+    return bytes(data)
+
+
+@dataclass(frozen=True)
+class Reader:
+    """A reader under test: its file suffix, the call, the one error it may raise, the edits its format invites."""
+
+    suffix: str
+    read: Callable[[Path], object]
+    error: type[SkyrouteError]
+    edited: Callable[[bytes], st.SearchStrategy[bytes]] = _text_edited
 
 
 READERS = {
-    ".npz": QualityMap.load,
-    ".npy": QualityMap.load,
-    ".csv": QualityMap.load,
-    ".map": QualityMap.load,
-    ".scen": read_movingai_scen,
-    ".toml": Scenario.from_toml,
-    "pairs": lambda path: read_pairs(path, _QM),
-    ".tif": QualityMap.load,
-    "flight": read_flight_document,
-    "sites": read_sites,
-    "opencellid": lambda path: from_opencellid(path, path.with_name("out.csv"), (48.0, 11.0, 48.5, 12.0)),
+    "npz": Reader(".npz", _load_grid, InvalidMapError, _npz_edited),
+    "volume": Reader(".npz", _load_grid, InvalidMapError, _npz_edited),
+    "npy": Reader(".npy", QualityMap.load, InvalidMapError, _npy_edited),
+    "npy-mask": Reader(".npy", QualityMap.load, InvalidMapError, _npy_edited),
+    "csv": Reader(".csv", QualityMap.load, InvalidMapError),
+    "csv-matrix": Reader(".csv", QualityMap.load, InvalidMapError),
+    "tif": Reader(".tif", QualityMap.load, InvalidMapError, _tiff_edited),
+    "map": Reader(".map", QualityMap.load, InvalidMapError),
+    "scen": Reader(".scen", read_movingai_scen, InvalidMapError),
+    "toml": Reader(".toml", Scenario.from_toml, ScenarioError),
+    "pairs": Reader(".csv", lambda path: read_pairs(path, _QM), InvalidInputError),
+    "flight": Reader(".json", read_flight_document, InvalidInputError),
+    "sites": Reader(".csv", read_sites, ScenarioError),
+    "buildings": Reader(".csv", read_buildings, ScenarioError),
+    "buildings-geojson": Reader(".geojson", lambda path: read_buildings(path, _FRAME), ScenarioError),
+    "opencellid": Reader(
+        ".csv",
+        lambda path: from_opencellid(path, path.with_name("out.csv"), (48.0, 11.0, 48.5, 12.0)),
+        InvalidInputError,
+    ),
 }
 
 
 @pytest.fixture(scope="module")
 def seeds(tmp_path_factory):
-    return _seed_files(tmp_path_factory)
+    return _seed_files(tmp_path_factory.mktemp("seeds"))
 
 
-@st.composite
-def mutated(draw, seed: bytes):
-    data = bytearray(seed)
-    for _ in range(draw(st.integers(1, 4))):
-        kind = draw(st.sampled_from(["cut", "overwrite", "insert"]))
-        at = draw(st.integers(0, len(data)))
-        if kind == "cut":
-            data = data[:at]
-        elif kind == "overwrite" and data:
-            data[min(at, len(data) - 1)] = draw(st.integers(0, 255))
-        else:
-            data[at:at] = draw(st.binary(min_size=1, max_size=16))
-    return bytes(data)
+def _damaged(reader: Reader, seed: bytes) -> st.SearchStrategy[bytes]:
+    edited = reader.edited(seed)
+    return st.one_of(st.binary(max_size=400), _bytes_damaged(seed), edited, edited.flatmap(_bytes_damaged))
 
 
-def _only_our_errors(reader, path, content: bytes):
+def _reads_or_refuses(reader: Reader, path: Path, content: bytes) -> None:
+    """Read `content` from `path`: it loads, or the reader's own error names the file; no warning escapes."""
     path.write_bytes(content)
-    with contextlib.suppress(SkyrouteError):
-        reader(path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            reader.read(path)
+        except reader.error as err:
+            assert str(path) in str(err), f"the message does not name the file: {err}"
+            assert "\n" not in str(err), f"the message is not one line: {err!r}"
 
 
 @pytest.mark.parametrize("kind", list(READERS))
-def test_random_and_mutated_bytes_give_only_skyroute_errors(kind, seeds, tmp_path):
-    suffix = {"pairs": ".csv", "flight": ".json", "sites": ".csv", "opencellid": ".csv"}.get(kind, kind)
-    path = tmp_path / f"input{suffix}"
+def test_damaged_files_give_the_readers_own_error(kind, seeds, tmp_path):
     reader = READERS[kind]
+    path = tmp_path / f"input{reader.suffix}"
 
-    @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-    @given(content=st.one_of(st.binary(max_size=400), mutated(seeds[kind])))
+    # The example count comes from the profile (tests/conftest.py): no max_examples here.
+    @settings(suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+    @given(content=_damaged(reader, seeds[kind]))
     def check(content):
-        _only_our_errors(reader, path, content)
+        _reads_or_refuses(reader, path, content)
 
     check()
+
+
+def test_every_seed_reads(seeds, tmp_path):
+    """The seeds are valid files, so that each damage starts from something the reader accepts."""
+    for kind, reader in READERS.items():
+        path = tmp_path / kind / f"input{reader.suffix}"
+        path.parent.mkdir()
+        path.write_bytes(seeds[kind])
+        reader.read(path)
 
 
 def test_a_binary_scenario_and_pairs_file_get_one_sentence(tmp_path):

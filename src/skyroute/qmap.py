@@ -8,15 +8,10 @@ outage when its SINR is below the threshold (``sinr_db < threshold_db``).
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import json
 import math
 import os
-import tokenize
-import warnings
-import zipfile
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ._atomic import atomic_path
+from ._damage import DAMAGED, open_npz, quiet_numpy_header
 from ._memory import check_allocation
 from .errors import InvalidInputError, InvalidMapError
 from .geo import GeoFrame
@@ -37,22 +33,6 @@ _FORMAT = "skyroute-quality-map-1"
 GEOTIFF_SUFFIXES = (".tif", ".tiff")
 #: What becomes of a GeoTIFF's no-data cells.
 NODATA_POLICIES = ("outage", "error")
-
-# What the format readers raise on truncated, damaged or foreign content.
-_MALFORMED = (
-    ValueError,
-    TypeError,
-    KeyError,
-    IndexError,
-    EOFError,
-    OSError,
-    OverflowError,
-    NotImplementedError,
-    zipfile.BadZipFile,
-    zlib.error,
-    tokenize.TokenError,
-    csv.Error,
-)
 
 
 def _check_resolution(resolution_m: float) -> float:
@@ -414,7 +394,7 @@ class QualityMap:
             if str(path) in str(err):
                 raise
             raise InvalidMapError(f"{path}: {err}") from None
-        except _MALFORMED:
+        except DAMAGED:
             # Truncated, damaged or foreign content that the format's reader could not parse.
             raise InvalidMapError(
                 f"{path}: not a readable {suffix} map (the file is damaged, truncated or of another kind)."
@@ -481,13 +461,12 @@ class QualityMap:
     @classmethod
     def _load_npy(cls, path: Path, res: float, threshold_db: float | None) -> QualityMap:
         try:
-            with warnings.catch_warnings():
-                # A damaged header is parsed as a Python literal; its warnings say nothing to a user.
-                warnings.simplefilter("ignore", DeprecationWarning)
-                warnings.simplefilter("ignore", SyntaxWarning)
+            with quiet_numpy_header():
                 header = np.load(path, mmap_mode="r", allow_pickle=False)
-        except (ValueError, OSError):
-            raise InvalidMapError(f"{path}: not a readable .npy file.") from None
+        except DAMAGED:
+            raise InvalidMapError(
+                f"{path}: not a readable .npy file (its header or data is damaged or truncated)."
+            ) from None
         check_allocation(header.shape, header.dtype.itemsize, f"{path}: a map")
         array = np.array(header)
         meta = {"source": str(path)}
@@ -502,11 +481,7 @@ class QualityMap:
 
     @classmethod
     def _load_npz(cls, path: Path, threshold_db: float | None) -> QualityMap:
-        try:
-            data = np.load(path, allow_pickle=False)
-        except (ValueError, OSError):
-            raise InvalidMapError(f"{path}: not a readable .npz file.") from None
-        with data:
+        with open_npz(path, "an .npz file") as data:
             qm = cls._npz_map(path, data, threshold_db)
             # A radio map's, or a quality map's kept from one.
             return qm.with_serving_cells(data["serving_cell"]) if "serving_cell" in data.files else qm
@@ -514,8 +489,6 @@ class QualityMap:
     @classmethod
     def _npz_map(cls, path: Path, data, threshold_db: float | None) -> QualityMap:
         """A quality map, or a radio map written by ``skyroute map``, from the open `data`."""
-        unpacked = sum(info.file_size for info in data.zip.infolist())
-        check_allocation((unpacked,), 1.0, f"{path}: the arrays")
         keys = set(data.files)
         meta: dict = {"source": str(path)}
         if "outage" in keys:

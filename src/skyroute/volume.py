@@ -13,15 +13,13 @@ import dataclasses
 import json
 import math
 import os
-import zipfile
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ._atomic import atomic_path
-from ._memory import check_allocation
+from ._damage import DAMAGED, NpzArrays, open_npz
 from .errors import InvalidMapError
 from .geo import GeoFrame
 from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution, npz_arrays, outage_probability
@@ -263,27 +261,29 @@ class QualityVolume:
         if not p.is_file():
             raise InvalidMapError(f"{p}: no such volume file.")
         try:
-            with np.load(p, allow_pickle=False) as data:
-                unpacked = sum(info.file_size for info in data.zip.infolist())
-                check_allocation((unpacked,), 1.0, f"{p}: the arrays")
-                if str(data["format"]) != _FORMAT:
-                    raise InvalidMapError(f"{p}: not a skyroute volume.")
-                frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in data.files else None
-                serving = data["serving_cell"] if "serving_cell" in data.files else None
-                res, altitudes = float(data["resolution_m"]), data["altitudes_m"]
-                origin = tuple(float(v) for v in data["origin_m"])
-                if "sinr_db" in data.files:
-                    meta = json.loads(str(data["metadata"]))
-                    threshold = float(data["threshold_db"])
-                    return cls.from_sinr(
-                        data["sinr_db"], res, altitudes, threshold, origin, serving_cell=serving, frame=frame,
-                        metadata=meta, sigma_db=meta.get("sigma_db"),
-                    )  # fmt: skip
-                return cls.from_outage(data["outage"], res, altitudes, origin, serving_cell=serving, frame=frame)
+            with open_npz(p, "volume") as data:
+                return cls._from_npz(data)
         except InvalidMapError as err:
             raise InvalidMapError(str(err) if str(p) in str(err) else f"{p}: {err}") from None
-        except (ValueError, KeyError, OSError, EOFError, TypeError, zipfile.BadZipFile, zlib.error):
+        except DAMAGED:
             raise InvalidMapError(f"{p}: not a readable volume (damaged, truncated or of another kind).") from None
+
+    @classmethod
+    def _from_npz(cls, data: NpzArrays) -> QualityVolume:
+        if str(data["format"]) != _FORMAT:
+            raise InvalidMapError("not a skyroute volume.")
+        frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in data.files else None
+        serving = data["serving_cell"] if "serving_cell" in data.files else None
+        res, altitudes = float(data["resolution_m"]), data["altitudes_m"]
+        origin = tuple(float(v) for v in data["origin_m"])
+        if "sinr_db" in data.files:
+            meta = json.loads(str(data["metadata"]))
+            threshold = float(data["threshold_db"])
+            return cls.from_sinr(
+                data["sinr_db"], res, altitudes, threshold, origin, serving_cell=serving, frame=frame,
+                metadata=meta, sigma_db=meta.get("sigma_db"),
+            )  # fmt: skip
+        return cls.from_outage(data["outage"], res, altitudes, origin, serving_cell=serving, frame=frame)
 
 
 def _check_serving(serving, shape) -> np.ndarray | None:
@@ -301,7 +301,7 @@ def is_volume_file(path: str | os.PathLike) -> bool:
     if p.suffix.lower() != ".npz" or not p.is_file():
         return False
     try:
-        with np.load(p, allow_pickle=False) as data:
+        with open_npz(p) as data:
             return "format" in data.files and str(data["format"]) == _FORMAT
-    except (ValueError, OSError, EOFError, zipfile.BadZipFile, zlib.error):
+    except InvalidMapError:
         return False
