@@ -1,4 +1,7 @@
+import io
 import json
+import warnings
+import zipfile
 
 import numpy as np
 import pytest
@@ -114,6 +117,84 @@ def test_bad_map_files(capsys, tmp_path, name, content, message):
     path.write_text(content)
     code, _, err = run(capsys, "plan", path, "--cells", "--from", 0, 0, "--to", 1, 1)
     assert code == 1 and message in err and "Traceback" not in err
+
+
+def _npy_with_bad_dtype(array) -> bytes:
+    """A .npy of `array` whose header's dtype '<f8' is overwritten by ',  ' (same length), as an editor might."""
+    buf = io.BytesIO()
+    np.save(buf, np.asarray(array, dtype="<f8"))
+    return buf.getvalue().replace(b"'<f8'", b"',  '", 1)
+
+
+def _npz_with_member(path, member: str, content: bytes) -> None:
+    """Rewrite the .npz at `path` with `member` replaced by `content`."""
+    with zipfile.ZipFile(path) as z:
+        members = {info.filename: z.read(info) for info in z.infolist()}
+    members[member] = content
+    with zipfile.ZipFile(path, "w") as z:
+        for name, data in members.items():
+            z.writestr(name, data)
+
+
+def _damaged_npy(tmp_path):
+    path = tmp_path / "damaged.npy"
+    path.write_bytes(_npy_with_bad_dtype(np.zeros((6, 5))))
+    return path, "damaged.npy: not a readable .npy file"
+
+
+def _damaged_npz(tmp_path):
+    path = tmp_path / "damaged.npz"
+    QualityMap.from_sinr(np.zeros((6, 5))).save(path)
+    _npz_with_member(path, "sinr_db.npy", _npy_with_bad_dtype(np.zeros((6, 5))))
+    return path, "damaged.npz: its array 'sinr_db' is damaged or truncated"
+
+
+def _damaged_volume(tmp_path):
+    from skyroute import QualityVolume
+
+    path = tmp_path / "volume.npz"
+    QualityVolume.from_sinr(np.zeros((6, 5, 2)), 10.0, [30.0, 60.0]).save(path)
+    _npz_with_member(path, "sinr_db.npy", _npy_with_bad_dtype(np.zeros((6, 5, 2))))
+    return path, "volume.npz: its array 'sinr_db' is damaged or truncated"
+
+
+def _damaged_geotiff_band(tmp_path):
+    pytest.importorskip("rasterio")
+    from skyroute.geo import GeoFrame
+    from skyroute.io import write_geotiff
+
+    path = tmp_path / "damaged.tif"
+    serving = np.full((6, 5), 1e30)  # a band of cell numbers, overwritten with values no cell has
+    bands = {"sinr_db": np.zeros((6, 5)), "serving_cell": serving, "outage": np.zeros((6, 5))}
+    write_geotiff(path, bands, 10.0, (0.0, 0.0), GeoFrame.at(48.0, 11.0), {})
+    return path, "damaged.tif: the serving_cell band holds values that are not cell numbers"
+
+
+@pytest.mark.parametrize(
+    "damaged", [_damaged_npy, _damaged_npz, _damaged_volume, _damaged_geotiff_band], ids=lambda f: f.__name__[9:]
+)
+def test_plan_on_a_damaged_map_file_gets_one_sentence_and_exit_1(capsys, tmp_path, damaged):
+    path, message = damaged(tmp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's warnings about the damaged data must not reach the user either
+        code, out, err = run(capsys, "plan", path, "--cells", "--from", 0, 0, "--to", 5, 4)
+    assert code == 1 and out == ""
+    assert err.startswith("error: ") and message in err and err.count("\n") == 1, err
+
+
+def test_export_of_a_damaged_flight_and_map_of_a_damaged_scenario_get_one_sentence(capsys, tmp_path, map_file):
+    doc = tmp_path / "flight.json"
+    code, _, err = run(capsys, "plan", map_file, "--cells", "--from", 0, 0, "--to", 5, 4, "--json", doc)
+    assert code == 0, err
+    # A number too large for a float, and nesting deeper than Python's recursion limit.
+    doc.write_text(doc.read_text().replace('"speed_mps": 10.0', '"speed_mps": ' + "9" * 400))
+    code, out, err = run(capsys, "export", doc, "--out", tmp_path / "f.kml", "--alt-m", 80)
+    assert code == 1 and "flight.json: not a flight written by skyroute plan --json" in err and err.count("\n") == 1
+    scenario = tmp_path / "deep.toml"
+    scenario.write_text("[ue]\nheight_m = " + "[" * 3000 + "]" * 3000 + "\n")
+    code, out, err = run(capsys, "map", "--scenario", scenario, "--out", tmp_path / "m.npz")
+    assert code == 1 and "deep.toml: not a TOML scenario (its arrays or tables are nested too deeply)" in err
+    assert err.count("\n") == 1 and not (tmp_path / "m.npz").exists()
 
 
 def test_nan_in_a_sinr_map(capsys, tmp_path):

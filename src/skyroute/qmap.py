@@ -390,8 +390,9 @@ class QualityMap:
             if suffix in GEOTIFF_SUFFIXES:
                 return cls._load_geotiff(path, threshold_db, band, nodata)
             return cls._load_by_suffix(path, suffix, threshold_db, resolution_m)
-        except InvalidMapError as err:
-            if str(path) in str(err):
+        except (InvalidMapError, InvalidInputError) as err:
+            # InvalidInputError: a value read from the file (a frame, a CRS) that is out of range.
+            if isinstance(err, InvalidMapError) and str(path) in str(err):
                 raise
             raise InvalidMapError(f"{path}: {err}") from None
         except DAMAGED:

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .._damage import DAMAGED
 from .._memory import check_file_size
 from ..config import MAX_FLIGHT_BYTES
 from ..errors import InvalidInputError
@@ -190,13 +191,13 @@ def read_flight_document(path: str | os.PathLike) -> FlightPlan:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except OSError as err:
         raise InvalidInputError(f"{path}: cannot read the flight ({err.strerror}).") from None
-    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+    except DAMAGED:
         raise InvalidInputError(f"{path}: not a JSON flight written by skyroute plan --json.") from None
     try:
         return _plan_of(doc)
-    except (KeyError, TypeError, ValueError, IndexError) as err:
-        if isinstance(err, InvalidInputError):
-            raise InvalidInputError(f"{path}: {err}") from None
+    except InvalidInputError as err:
+        raise InvalidInputError(f"{path}: {err}") from None
+    except DAMAGED:
         raise InvalidInputError(
             f"{path}: not a flight written by skyroute plan --json (damaged or other JSON)."
         ) from None

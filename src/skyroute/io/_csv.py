@@ -59,6 +59,9 @@ def _floats(rows: list[list[str]], path: Path, first_line: int) -> np.ndarray:
 
 def _grid_index(values: np.ndarray, axis: str, path: Path) -> tuple[np.ndarray, float, float]:
     """Integer positions of coordinates on a regular axis, its spacing and first centre."""
+    if not np.isfinite(values).all():
+        k = int(np.flatnonzero(~np.isfinite(values))[0])
+        raise InvalidMapError(f"{path}: line {k + 2}: {axis} must be a finite number, got {values[k]:g}.")
     unique = np.unique(values)
     if unique.size < 2:
         raise InvalidMapError(f"{path}: {axis} takes a single value; the grid spacing is unknown.")

@@ -116,8 +116,11 @@ def _read(src, band: int | None) -> GeoRaster:
     if "serving_cell" in descriptions:
         # skyroute's own band of serving cells, turned like the values (no data: -1, unknown).
         band_s = np.ma.filled(src.read(descriptions.index("serving_cell") + 1, masked=True).astype(np.float64), -1.0)
-        turned = band_s[::-1, :].T if t.e < 0 else band_s.T
-        serving = np.ascontiguousarray(np.nan_to_num(turned, nan=-1.0)).astype(np.int32)
+        turned = np.nan_to_num(band_s[::-1, :].T if t.e < 0 else band_s.T, nan=-1.0, posinf=-2.0, neginf=-2.0)
+        if not ((turned >= -1) & (turned <= np.iinfo(np.int32).max) & (turned == np.floor(turned))).all():
+            # A damaged band: refused here, before a cast to integers that would make up cell numbers.
+            raise InvalidMapError("the serving_cell band holds values that are not cell numbers (whole, from -1).")
+        serving = np.ascontiguousarray(turned).astype(np.int32)
     return GeoRaster(np.ascontiguousarray(values), np.ascontiguousarray(nodata), res, origin, frame, tags, serving)
 
 

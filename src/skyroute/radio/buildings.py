@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit, prange
 
 from .._atomic import write_text
+from .._damage import DAMAGED
 from .._memory import check_file_size, read_csv_rows
 from ..config import MAX_SITES_BYTES
 from ..errors import ScenarioError
@@ -190,7 +191,7 @@ def _read_geojson(p: Path, frame) -> Buildings:
     check_file_size(p, MAX_SITES_BYTES, "a buildings file", ScenarioError)
     try:
         doc = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
+    except DAMAGED:
         raise ScenarioError(f"{p}: not a readable GeoJSON file.") from None
     features = doc.get("features") if isinstance(doc, dict) else None
     if not isinstance(features, list) or not features:
@@ -210,7 +211,7 @@ def _read_geojson(p: Path, frame) -> Buildings:
                 x, y = frame.from_latlon(ring[:, 1], ring[:, 0])
                 rings.append(np.column_stack([x, y]))
                 heights.append(height)
-        except (KeyError, TypeError, ValueError, IndexError):
+        except DAMAGED:
             raise ScenarioError(
                 f"{p}: feature {n} is not a Polygon or MultiPolygon with a height_m (or height) in metres."
             ) from None

@@ -410,6 +410,9 @@ class Scenario(_Section):
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:
             raise ScenarioError(f"{path}: not valid TOML ({err}).") from None
+        except RecursionError:
+            # tomllib parses nested arrays and inline tables by recursion, with no depth limit of its own.
+            raise ScenarioError(f"{path}: not a TOML scenario (its arrays or tables are nested too deeply).") from None
         network = data.get("network")
         if isinstance(network, dict) and isinstance(network.get("sites_file"), str):
             # A sites file is named relative to the scenario's own folder.
