@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import math
+import os
 import tokenize
 import warnings
 import zipfile
@@ -20,28 +22,32 @@ import numpy as np
 from ._memory import check_allocation
 from .errors import InvalidMapError, SkyrouteError
 
-#: The exceptions a parser raises on truncated, damaged or foreign content. Beyond the usual
-#: ValueError (UnicodeDecodeError and json's decode error among them), TypeError, KeyError and
-#: IndexError of a well-formed file with the wrong content: numpy parses a .npy header as a Python
-#: literal and its dtype string (a comma string such as ",  ") with ``ast.literal_eval``, which raise
-#: SyntaxError and, nested deeply, RecursionError; an .npz is a zip (BadZipFile, zlib.error,
-#: EOFError); a number too large for a float raises OverflowError; csv raises csv.Error; tokenize's
-#: TokenError and NotImplementedError come from numpy's reading of old headers and rare dtypes.
+#: The exceptions a parser raises on truncated, damaged or foreign content:
+#:
+#: - ValueError (UnicodeDecodeError and json's decode error among them), TypeError, KeyError,
+#:   IndexError: a well-formed file with the wrong content;
+#: - SyntaxError: numpy parses a .npy header, and a dtype string such as ",  ", with
+#:   ``ast.literal_eval``;
+#: - RuntimeError: RecursionError from a header, JSON or TOML nested too deeply; zipfile's
+#:   error for an .npz member whose flags say it is encrypted; NotImplementedError for a
+#:   compression or dtype that is not supported;
+#: - EOFError, OSError, zipfile.BadZipFile, zlib.error: an archive cut short or garbled;
+#: - OverflowError: a number too large for a float; csv.Error, tokenize.TokenError: a CSV,
+#:   an old .npy header that cannot be tokenised.
 DAMAGED = (
     ValueError,
     TypeError,
     KeyError,
     IndexError,
+    SyntaxError,
+    RuntimeError,
     EOFError,
     OSError,
-    OverflowError,
-    NotImplementedError,
-    SyntaxError,
-    RecursionError,
     zipfile.BadZipFile,
     zlib.error,
-    tokenize.TokenError,
+    OverflowError,
     csv.Error,
+    tokenize.TokenError,
 )
 
 
@@ -57,6 +63,38 @@ def quiet_numpy_header() -> Iterator[None]:
         warnings.simplefilter("ignore", SyntaxWarning)
         warnings.simplefilter("ignore", UserWarning)
         yield
+
+
+def open_npy(path, error: type[SkyrouteError] = InvalidMapError) -> np.ndarray:
+    """The array of the ``.npy`` at `path`, memory-mapped, once its header is checked against the file's size.
+
+    numpy maps a file by the shape its header states, multiplying the dimensions in fixed-width
+    integers: a damaged shape overflows (with a warning) before numpy finds the file too short.
+    The header is read first here, and a file shorter than its header says is refused.
+    """
+    with open(path, "rb") as f:
+        try:
+            with quiet_numpy_header():
+                version = np.lib.format.read_magic(f)
+                # Versions 2 and 3 differ only in the header's encoding (latin-1, UTF-8), which for
+                # the ASCII keys and the numeric dtypes that a map may have reads the same.
+                read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+                shape, _, dtype = read(f)
+        except DAMAGED:
+            raise error(f"{path}: not a readable .npy file (its header is damaged or truncated).") from None
+        cells = math.prod(shape)
+        data_bytes = os.fstat(f.fileno()).st_size - f.tell()
+    if cells * dtype.itemsize > data_bytes:
+        raise error(
+            f"{path}: the header says {' x '.join(map(str, shape))} values of {dtype.itemsize} bytes, "
+            f"but the file holds {data_bytes} bytes of data (truncated or damaged)."
+        )
+    check_allocation(shape, dtype.itemsize, f"{path}: a map")
+    try:
+        with quiet_numpy_header():
+            return np.load(path, mmap_mode="r", allow_pickle=False)
+    except DAMAGED:
+        raise error(f"{path}: not a readable .npy file (its header or data is damaged or truncated).") from None
 
 
 class NpzArrays:
@@ -88,7 +126,7 @@ class NpzArrays:
 
 
 @contextlib.contextmanager
-def open_npz(path, what: str = "an .npz file", error: type[SkyrouteError] = InvalidMapError) -> Iterator[NpzArrays]:
+def open_npz(path, what: str = ".npz file", error: type[SkyrouteError] = InvalidMapError) -> Iterator[NpzArrays]:
     """The arrays of the ``.npz`` at `path`, refused in one sentence if it is no archive or unpacks too large.
 
     The file is opened here, not by numpy, so that it is closed when numpy finds no archive in it.

@@ -7,6 +7,7 @@ turns each into one sentence and a non-zero exit code.
 from __future__ import annotations
 
 __all__ = [
+    "shown",
     "SkyrouteError",
     "InvalidMapError",
     "InvalidInputError",
@@ -53,3 +54,30 @@ class Interrupted(SkyrouteError):
 
 class MissingExtraError(SkyrouteError):
     """A feature needs an optional dependency that is not installed; the message names the extra."""
+
+
+def shown(value, limit: int = 60) -> str:
+    """`value` as a message shows it: its repr on one line, cut to `limit` characters.
+
+    A value read from a damaged file may be a long array, whose repr spans lines; an error stays
+    one sentence.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> shown(np.arange(100.0))
+    'array([ 0., 1., 2., ..., 97., 98., 99.])'
+    >>> shown("x" * 100, limit=10)
+    "'xxxxxx..."
+    """
+    import numpy as np
+
+    text = (
+        np.array2string(value, separator=", ", threshold=6, max_line_width=10**6)
+        if isinstance(value, np.ndarray)
+        else repr(value)
+    )
+    if isinstance(value, np.ndarray):
+        text = f"array({text})"
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."

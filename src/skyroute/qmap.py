@@ -19,9 +19,8 @@ from typing import Any
 import numpy as np
 
 from ._atomic import atomic_path
-from ._damage import DAMAGED, open_npz, quiet_numpy_header
-from ._memory import check_allocation
-from .errors import InvalidInputError, InvalidMapError
+from ._damage import DAMAGED, open_npy, open_npz
+from .errors import InvalidInputError, InvalidMapError, shown
 from .geo import GeoFrame
 
 __all__ = ["QualityMap", "DEFAULT_THRESHOLD_DB"]
@@ -39,9 +38,9 @@ def _check_resolution(resolution_m: float) -> float:
     try:
         res = float(resolution_m)
     except (TypeError, ValueError):
-        raise InvalidMapError(f"resolution_m must be a number, got {resolution_m!r}.") from None
+        raise InvalidMapError(f"resolution_m must be a number, got {shown(resolution_m)}.") from None
     if not math.isfinite(res) or res <= 0:
-        raise InvalidMapError(f"resolution_m must be a positive number of metres, got {resolution_m!r}.")
+        raise InvalidMapError(f"resolution_m must be a positive number of metres, got {shown(resolution_m)}.")
     return res
 
 
@@ -49,9 +48,9 @@ def _check_origin(origin_m) -> tuple[float, float]:
     try:
         x0, y0 = (float(v) for v in origin_m)
     except (TypeError, ValueError):
-        raise InvalidMapError(f"origin_m must be a pair (x, y) in metres, got {origin_m!r}.") from None
+        raise InvalidMapError(f"origin_m must be a pair (x, y) in metres, got {shown(origin_m)}.") from None
     if not (math.isfinite(x0) and math.isfinite(y0)):
-        raise InvalidMapError(f"origin_m must be finite, got {origin_m!r}.")
+        raise InvalidMapError(f"origin_m must be finite, got {shown(origin_m)}.")
     return x0, y0
 
 
@@ -167,7 +166,7 @@ class QualityMap:
             )
         threshold = float(threshold_db)
         if not math.isfinite(threshold):
-            raise InvalidMapError(f"threshold_db must be finite, got {threshold_db!r}.")
+            raise InvalidMapError(f"threshold_db must be finite, got {shown(threshold_db)}.")
         probability = None
         meta = dict(metadata or {})
         if sigma_db is not None:
@@ -461,15 +460,7 @@ class QualityMap:
 
     @classmethod
     def _load_npy(cls, path: Path, res: float, threshold_db: float | None) -> QualityMap:
-        try:
-            with quiet_numpy_header():
-                header = np.load(path, mmap_mode="r", allow_pickle=False)
-        except DAMAGED:
-            raise InvalidMapError(
-                f"{path}: not a readable .npy file (its header or data is damaged or truncated)."
-            ) from None
-        check_allocation(header.shape, header.dtype.itemsize, f"{path}: a map")
-        array = np.array(header)
+        array = np.array(open_npy(path))
         meta = {"source": str(path)}
         if array.dtype == bool:
             return cls.from_outage(array, resolution_m=res, metadata=meta)
@@ -482,7 +473,7 @@ class QualityMap:
 
     @classmethod
     def _load_npz(cls, path: Path, threshold_db: float | None) -> QualityMap:
-        with open_npz(path, "an .npz file") as data:
+        with open_npz(path) as data:
             qm = cls._npz_map(path, data, threshold_db)
             # A radio map's, or a quality map's kept from one.
             return qm.with_serving_cells(data["serving_cell"]) if "serving_cell" in data.files else qm
@@ -605,9 +596,9 @@ def outage_probability(sinr_db: np.ndarray, threshold_db: float, sigma_db) -> np
     try:
         sigma = float(sigma_db)
     except (TypeError, ValueError):
-        raise InvalidMapError(f"sigma_db must be a number of dB, got {sigma_db!r}.") from None
+        raise InvalidMapError(f"sigma_db must be a number of dB, got {shown(sigma_db)}.") from None
     if not (math.isfinite(sigma) and sigma >= 0):
-        raise InvalidMapError(f"sigma_db must be a finite number of dB >= 0, got {sigma_db!r}.")
+        raise InvalidMapError(f"sigma_db must be a finite number of dB >= 0, got {shown(sigma_db)}.")
     if sigma == 0.0:
         return (sinr_db < threshold_db).astype(np.float64)
     return ndtr((threshold_db - sinr_db) / sigma)

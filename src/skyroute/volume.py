@@ -20,7 +20,7 @@ import numpy as np
 
 from ._atomic import atomic_path
 from ._damage import DAMAGED, NpzArrays, open_npz
-from .errors import InvalidMapError
+from .errors import InvalidMapError, shown
 from .geo import GeoFrame
 from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution, npz_arrays, outage_probability
 
@@ -33,7 +33,7 @@ def _check_altitudes(altitudes_m, k: int) -> np.ndarray:
     try:
         alt = np.array(altitudes_m, dtype=np.float64).ravel()
     except (TypeError, ValueError):
-        raise InvalidMapError(f"altitudes_m must be numbers of metres, got {altitudes_m!r}.") from None
+        raise InvalidMapError(f"altitudes_m must be numbers of metres, got {shown(altitudes_m)}.") from None
     if alt.size != k:
         raise InvalidMapError(f"the volume has {k} layers but {alt.size} altitudes.")
     if not np.isfinite(alt).all():
@@ -135,7 +135,7 @@ class QualityVolume:
             raise InvalidMapError(f"the SINR volume has {int((~np.isfinite(sinr)).sum())} NaN or infinite values.")
         threshold = float(threshold_db)
         if not math.isfinite(threshold):
-            raise InvalidMapError(f"threshold_db must be finite, got {threshold_db!r}.")
+            raise InvalidMapError(f"threshold_db must be finite, got {shown(threshold_db)}.")
         meta = dict(metadata or {})
         probability = None
         if sigma_db is not None:
@@ -278,6 +278,8 @@ class QualityVolume:
         origin = tuple(float(v) for v in data["origin_m"])
         if "sinr_db" in data.files:
             meta = json.loads(str(data["metadata"]))
+            if not isinstance(meta, dict):
+                raise InvalidMapError("its metadata is not a JSON object.")
             threshold = float(data["threshold_db"])
             return cls.from_sinr(
                 data["sinr_db"], res, altitudes, threshold, origin, serving_cell=serving, frame=frame,
