@@ -182,6 +182,21 @@ def test_plan_on_a_damaged_map_file_gets_one_sentence_and_exit_1(capsys, tmp_pat
     assert err.startswith("error: ") and message in err and err.count("\n") == 1, err
 
 
+def test_a_geotiff_whose_metadata_is_not_utf8_prints_nothing_of_gdals(capfd, tmp_path):
+    pytest.importorskip("rasterio")
+    from skyroute.cli import main
+    from skyroute.geo import GeoFrame
+
+    path = tmp_path / "m.tif"
+    QualityMap.from_sinr(np.zeros((6, 5))).with_frame(GeoFrame.at(48.0, 11.0)).save(path)
+    data = path.read_bytes()
+    assert data.count(b"<GDALMetadata>") == 1
+    # GDAL reports the damaged metadata in a message that is not UTF-8, which rasterio fails to decode.
+    path.write_bytes(data.replace(b"<GDALMetadata>", b"<GDAL\x97etadata>"))
+    code = main(["plan", str(path), "--cells", "--from", "0", "0", "--to", "5", "4"])
+    assert code == 0 and capfd.readouterr().err == ""
+
+
 def test_export_of_a_damaged_flight_and_map_of_a_damaged_scenario_get_one_sentence(capsys, tmp_path, map_file):
     doc = tmp_path / "flight.json"
     code, _, err = run(capsys, "plan", map_file, "--cells", "--from", 0, 0, "--to", 5, 4, "--json", doc)

@@ -274,8 +274,11 @@ def _damaged(reader: Reader, seed: bytes) -> st.SearchStrategy[bytes]:
     return st.one_of(st.binary(max_size=400), _bytes_damaged(seed), edited, edited.flatmap(_bytes_damaged))
 
 
-def _reads_or_refuses(reader: Reader, path: Path, content: bytes) -> None:
-    """Read `content` from `path`: it loads, or the reader's own error names the file; no warning escapes."""
+def _reads_or_refuses(reader: Reader, path: Path, content: bytes, capfd=None) -> None:
+    """Read `content` from `path`: it loads, or the reader's own error names the file; no warning escapes.
+
+    With `capfd`, nothing may reach standard error either (a library's own report of the damage).
+    """
     path.write_bytes(content)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -284,10 +287,12 @@ def _reads_or_refuses(reader: Reader, path: Path, content: bytes) -> None:
         except reader.error as err:
             assert str(path) in str(err), f"the message does not name the file: {err}"
             assert "\n" not in str(err), f"the message is not one line: {err!r}"
+    if capfd is not None:
+        assert capfd.readouterr().err == ""
 
 
 @pytest.mark.parametrize("kind", list(READERS))
-def test_damaged_files_give_the_readers_own_error(kind, seeds, tmp_path):
+def test_damaged_files_give_the_readers_own_error(kind, seeds, tmp_path, capfd):
     reader = READERS[kind]
     path = tmp_path / f"input{reader.suffix}"
 
@@ -295,7 +300,7 @@ def test_damaged_files_give_the_readers_own_error(kind, seeds, tmp_path):
     @settings(suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
     @given(content=_damaged(reader, seeds[kind]))
     def check(content):
-        _reads_or_refuses(reader, path, content)
+        _reads_or_refuses(reader, path, content, capfd)
 
     check()
 

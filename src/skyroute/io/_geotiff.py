@@ -60,9 +60,10 @@ def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
     """Read one band of a GeoTIFF (default: the ``sinr_db`` band, else band 1)."""
     rasterio = _rasterio()
     # GDAL's messages about a damaged file may not be UTF-8; rasterio's logger then reports an
-    # exception of its own on standard error, which says nothing to a user: keep it quiet here.
-    hook = sys.unraisablehook
-    sys.unraisablehook = _ignore
+    # exception of its own on standard error (through sys.unraisablehook, or sys.excepthook when its
+    # callback prints the error), which says nothing to a user: keep it quiet here.
+    hooks = sys.unraisablehook, sys.excepthook
+    sys.unraisablehook, sys.excepthook = _ignore, _ignore
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", rasterio.errors.NotGeoreferencedWarning)
@@ -73,10 +74,10 @@ def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
     except rasterio.errors.RasterioError:
         raise InvalidMapError("not a readable GeoTIFF (damaged, truncated or of another kind).") from None
     finally:
-        sys.unraisablehook = hook
+        sys.unraisablehook, sys.excepthook = hooks
 
 
-def _ignore(_unraisable) -> None:
+def _ignore(*_what) -> None:
     return None
 
 
