@@ -274,12 +274,13 @@ def _damaged(reader: Reader, seed: bytes) -> st.SearchStrategy[bytes]:
     return st.one_of(st.binary(max_size=400), _bytes_damaged(seed), edited, edited.flatmap(_bytes_damaged))
 
 
-def _reads_or_refuses(reader: Reader, path: Path, content: bytes, capfd=None) -> None:
-    """Read `content` from `path`: it loads, or the reader's own error names the file; no warning escapes.
+def _reads_or_refuses(reader: Reader, path: Path, content: bytes, capfd=None) -> SkyrouteError | None:
+    """Read `content` from `path`: it loads (None), or the reader's own error names the file (the error).
 
-    With `capfd`, nothing may reach standard error either (a library's own report of the damage).
+    No warning escapes; with `capfd`, nothing reaches standard error either (a library's own report).
     """
     path.write_bytes(content)
+    refused = None
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         try:
@@ -287,8 +288,10 @@ def _reads_or_refuses(reader: Reader, path: Path, content: bytes, capfd=None) ->
         except reader.error as err:
             assert str(path) in str(err), f"the message does not name the file: {err}"
             assert "\n" not in str(err), f"the message is not one line: {err!r}"
+            refused = err
     if capfd is not None:
         assert capfd.readouterr().err == ""
+    return refused
 
 
 @pytest.mark.parametrize("kind", list(READERS))
@@ -303,6 +306,101 @@ def test_damaged_files_give_the_readers_own_error(kind, seeds, tmp_path, capfd):
         _reads_or_refuses(reader, path, content, capfd)
 
     check()
+
+
+def _npy_header_edit(seed: bytes, old: bytes, new: bytes) -> bytes:
+    """`seed` (a .npy) with `old` replaced by `new` in its header, and the header's length stated again."""
+    header_length = struct.unpack("<H", seed[8:10])[0]
+    header = seed[10 : 10 + header_length].replace(old, new, 1)
+    return seed[:8] + struct.pack("<H", len(header)) + header + seed[10 + header_length :]
+
+
+def _npz_member_edit(seed: bytes, member: str, edit: Callable[[bytes], bytes], flag_bits: int = 0) -> bytes:
+    """`seed` (an .npz) with `member` edited, and `flag_bits` set in its central directory entry."""
+    with zipfile.ZipFile(io.BytesIO(seed)) as z:
+        members = {info.filename: z.read(info) for info in z.infolist()}
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as z:
+        for name, content in members.items():
+            z.writestr(
+                zipfile.ZipInfo(name, date_time=(2020, 1, 1, 0, 0, 0)), edit(content) if name == member else content
+            )
+    data = bytearray(out.getvalue())
+    entry = data.index(b"PK\x01\x02")  # the central directory: its entries name their member at offset 46
+    while data[entry + 46 : entry + 46 + len(member)] != member.encode():
+        entry = data.index(b"PK\x01\x02", entry + 4)
+    struct.pack_into("<H", data, entry + 8, struct.unpack_from("<H", data, entry + 8)[0] | flag_bits)
+    return bytes(data)
+
+
+#: Damage the fuzz test found, each pinned: (reader, the damaged file from the seeds, what the message says).
+KNOWN_DAMAGE = {
+    "npy dtype not Python": ("npy", lambda s: s["npy"].replace(b"'<f8'", b"',  '", 1), "not a readable .npy file"),
+    "npy shape past 64 bits": (
+        "npy",
+        lambda s: _npy_header_edit(s["npy"], b"(6, 5)", b"(99999999999, 99999999)"),
+        "the header says 99999999999 x 99999999 values of 8 bytes, but the file holds 240 bytes",
+    ),
+    "npz member dtype not Python": (
+        "npz",
+        lambda s: _npz_member_edit(s["npz"], "sinr_db.npy", lambda m: m.replace(b"'<f8'", b"',  '", 1)),
+        "its array 'sinr_db' is damaged or truncated",
+    ),
+    "npz member flagged encrypted": (
+        "npz",
+        lambda s: _npz_member_edit(s["npz"], "sinr_db.npy", lambda m: m, flag_bits=0x1),
+        "its array 'sinr_db' is damaged or truncated",
+    ),
+    "volume metadata not an object": (
+        "volume",
+        lambda s: _npz_member_edit(s["volume"], "metadata.npy", lambda m: io_npy(np.array("[1, 2]"))),
+        "its metadata is not a JSON object",
+    ),
+    "csv coordinate infinite": (
+        "csv",
+        lambda s: s["csv"].replace(b"\n5,", b"\ninf,", 1),
+        "x_m must be a finite number, got inf",
+    ),
+    "flight number past a float": (
+        "flight",
+        lambda s: s["flight"].replace(b'"speed_mps": 10.0', b'"speed_mps": ' + b"9" * 400),
+        "not a flight written by skyroute plan --json",
+    ),
+    "flight number past Python's digits": (
+        "flight",
+        lambda s: s["flight"].replace(b'"speed_mps": 10.0', b'"speed_mps": ' + b"9" * 5000),
+        "not a JSON flight written by skyroute plan --json",
+    ),
+    "geojson nested too deeply": (
+        "buildings-geojson",
+        lambda s: s["buildings-geojson"].replace(
+            b'"properties"', b'"x": ' + b"[" * 5000 + b"]" * 5000 + b', "properties"'
+        ),
+        "not a readable GeoJSON file",
+    ),
+    "toml nested too deeply": (
+        "toml",
+        lambda s: s["toml"] + b"\nextra = " + b"[" * 5000 + b"]" * 5000 + b"\n",
+        "its arrays or tables are nested too deeply",
+    ),
+}
+
+
+def io_npy(array) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, array)
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("case", list(KNOWN_DAMAGE))
+def test_known_damage_gives_the_readers_own_error(case, seeds, tmp_path):
+    kind, damage, message = KNOWN_DAMAGE[case]
+    reader = READERS[kind]
+    path = tmp_path / f"input{reader.suffix}"
+    content = damage(seeds)
+    assert content != seeds[kind]
+    refused = _reads_or_refuses(reader, path, content)
+    assert refused is not None and message in str(refused), refused
 
 
 def test_every_seed_reads(seeds, tmp_path):
