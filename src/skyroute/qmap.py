@@ -382,6 +382,8 @@ class QualityMap:
             ``metadata["nodata_cells"]``), or are refused.
         """
         path = Path(path)
+        if nodata not in NODATA_POLICIES:
+            raise InvalidInputError(f"unknown no-data policy {nodata!r}; choose one of: {', '.join(NODATA_POLICIES)}.")
         if not path.is_file():
             raise InvalidMapError(f"{path}: no such map file.")
         suffix = path.suffix.lower()
@@ -432,8 +434,6 @@ class QualityMap:
     def _load_geotiff(cls, path: Path, threshold_db: float | None, band: int | None, nodata: str) -> QualityMap:
         from .io import read_geotiff
 
-        if nodata not in NODATA_POLICIES:
-            raise InvalidInputError(f"unknown no-data policy {nodata!r}; choose one of: {', '.join(NODATA_POLICIES)}.")
         raster = read_geotiff(path, band)
         count = int(raster.nodata.sum())
         if count and nodata == "error":
