@@ -16,6 +16,7 @@ a reader (CONTRIBUTING.md, "Fuzzing before a release").
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import re
@@ -134,24 +135,36 @@ _TOKENS = (
 _SEPARATORS = re.compile(r"([,\t \n=:\[\]{}\"']+)")
 
 
+@functools.cache
+def _fields(seed: bytes) -> tuple[tuple[str, ...], tuple[int, ...], tuple[int, ...]]:
+    """`seed` cut at separators, the indices of its fields, and of those on its first line."""
+    parts = tuple(_SEPARATORS.split(seed.decode("utf-8")))
+    fields = tuple(k for k in range(0, len(parts), 2) if parts[k])
+    newline = next((k for k in range(1, len(parts), 2) if "\n" in parts[k]), len(parts))
+    return parts, fields, tuple(k for k in fields if k < newline) or fields
+
+
+_TOKEN = st.sampled_from(_TOKENS)
+
+
 @st.composite
 def _text_edited(draw, seed: bytes) -> bytes:
     """`seed` with 1 to 3 of its fields (a CSV column name or value, a TOML key or value, a JSON field) rewritten.
 
     Half the edits fall in the first line, where CSV and MovingAI files keep their header.
     """
-    parts = _SEPARATORS.split(seed.decode("utf-8"))
-    fields = [k for k, part in enumerate(parts) if k % 2 == 0 and part]
-    first_line = [k for k in fields if "\n" not in "".join(parts[:k])] or fields
+    original, fields, first_line = _fields(seed)
+    parts = list(original)
     for _ in range(draw(st.integers(1, 3))):
-        k = draw(st.sampled_from(first_line if draw(st.booleans()) else fields))
-        parts[k] = draw(
-            st.one_of(
-                st.sampled_from(_TOKENS),
-                st.sampled_from([parts[f] for f in fields]),
-                st.text(max_size=12),
-            )
-        )
+        among = first_line if draw(st.booleans()) else fields
+        k = among[draw(st.integers(0, len(among) - 1))]
+        how = draw(st.integers(0, 2))
+        if how == 0:
+            parts[k] = draw(_TOKEN)
+        elif how == 1:  # another field of the file: a column name twice, a key where a value was
+            parts[k] = original[fields[draw(st.integers(0, len(fields) - 1))]]
+        else:
+            parts[k] = draw(st.text(max_size=12))
     return "".join(parts).encode("utf-8", "surrogatepass")
 
 
@@ -189,11 +202,16 @@ def _npy_edited(draw, seed: bytes) -> bytes:
     return seed[:8] + struct.pack(size_format, len(header)) + header + data
 
 
+@functools.cache
+def _members(seed: bytes) -> tuple[tuple[str, bytes], ...]:
+    with zipfile.ZipFile(io.BytesIO(seed)) as z:
+        return tuple((info.filename, z.read(info)) for info in z.infolist())
+
+
 @st.composite
 def _npz_edited(draw, seed: bytes) -> bytes:
     """An .npz with one member's .npy header edited, or a member dropped or renamed."""
-    with zipfile.ZipFile(io.BytesIO(seed)) as z:
-        members = {info.filename: z.read(info) for info in z.infolist()}
+    members = dict(_members(seed))
     name = draw(st.sampled_from(sorted(members)))
     kind = draw(st.sampled_from(["header", "header", "drop", "rename"]))
     if kind == "header":
