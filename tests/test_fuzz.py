@@ -379,6 +379,11 @@ KNOWN_DAMAGE = {
         lambda s: s["csv"].replace(b"\n5,", b"\ninf,", 1),
         "x_m must be a finite number, got inf",
     ),
+    "csv header quoted across lines": (
+        "csv",
+        lambda s: s["csv"].replace(b"x_m", b'"x_m', 1),
+        "a CSV with a header must have the columns x_m,y_m,sinr_db, found '",
+    ),
     "flight number past a float": (
         "flight",
         lambda s: s["flight"].replace(b'"speed_mps": 10.0', b'"speed_mps": ' + b"9" * 400),

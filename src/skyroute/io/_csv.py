@@ -19,7 +19,7 @@ import numpy as np
 from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..config import GRID_REGULARITY_RTOL
-from ..errors import InvalidMapError
+from ..errors import InvalidMapError, shown
 
 _POINT_COLUMNS = ("x_m", "y_m", "sinr_db")
 
@@ -99,7 +99,7 @@ def read_csv_grid(path: str | os.PathLike) -> tuple[np.ndarray, float | None, tu
         return np.ascontiguousarray(matrix[::-1, :].T), None, None
     if tuple(header) != _POINT_COLUMNS:
         raise InvalidMapError(
-            f"{path}: a CSV with a header must have the columns x_m,y_m,sinr_db, found {','.join(header)}."
+            f"{path}: a CSV with a header must have the columns x_m,y_m,sinr_db, found {shown(','.join(header))}."
         )
     if len(rows) < 2:
         raise InvalidMapError(f"{path}: the CSV has a header but no data rows.")
