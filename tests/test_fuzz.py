@@ -7,7 +7,9 @@ fortran_order, also inside an ``.npz``, whose members may be dropped or
 renamed; a TIFF tag's type, count or value; a CSV column name or value; a TOML
 key or value; a JSON field; a MovingAI header line). The property: the only
 exception that escapes is the reader's own :class:`skyroute.SkyrouteError`
-subclass, its message names the file, and no warning escapes.
+subclass, its message is one line that names the file, and no warning escapes
+nor anything reaches standard error. Each damage it has found is pinned in
+``KNOWN_DAMAGE``.
 
 The default run replays the deterministic profile's examples (tests/conftest.py);
 before a release, ``pytest -m fuzz --hypothesis-profile=explore`` runs 20 000
