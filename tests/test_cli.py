@@ -197,6 +197,24 @@ def test_a_geotiff_whose_metadata_is_not_utf8_prints_nothing_of_gdals(capfd, tmp
     assert code == 0 and capfd.readouterr().err == ""
 
 
+def test_a_geotiff_turned_bigtiff_by_one_bit_prints_nothing_of_libtiffs(capfd, tmp_path):
+    pytest.importorskip("rasterio")
+    from skyroute.cli import main
+    from skyroute.geo import GeoFrame
+
+    path = tmp_path / "m.tif"
+    QualityMap.from_sinr(np.zeros((6, 5))).with_frame(GeoFrame.at(48.0, 11.0)).save(path)
+    data = path.read_bytes()
+    assert data[:4] == b"II*\x00"
+    # 42 -> 43: a BigTIFF, whose first directory offset is then read from bytes past 2**63.
+    path.write_bytes(b"II+\x00" + data[4:])
+    code = main(["plan", str(path), "--cells", "--from", "0", "0", "--to", "5", "4"])
+    err = capfd.readouterr().err
+    assert (
+        code == 1 and err.startswith("error: ") and "m.tif: not a readable GeoTIFF" in err and err.count("\n") == 1
+    ), err
+
+
 def test_export_of_a_damaged_flight_and_map_of_a_damaged_scenario_get_one_sentence(capsys, tmp_path, map_file):
     doc = tmp_path / "flight.json"
     code, _, err = run(capsys, "plan", map_file, "--cells", "--from", 0, 0, "--to", 5, 4, "--json", doc)

@@ -9,11 +9,13 @@ square pixels describe a skyroute grid: a rotated or sheared one is refused.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import sys
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -65,7 +67,7 @@ def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
     hooks = sys.unraisablehook, sys.excepthook
     sys.unraisablehook, sys.excepthook = _ignore, _ignore
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _libtiff_stderr_closed():
             warnings.simplefilter("error", rasterio.errors.NotGeoreferencedWarning)
             with rasterio.open(path) as src:
                 return _read(src, band)
@@ -79,6 +81,30 @@ def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
 
 def _ignore(*_what) -> None:
     return None
+
+
+@contextlib.contextmanager
+def _libtiff_stderr_closed() -> Iterator[None]:
+    """Send what C code writes to file descriptor 2 to the null device while a GeoTIFF is read.
+
+    libtiff reports some damage through its own handler, not GDAL's, straight to file descriptor
+    2 ("_tiffSeekProc: Invalid argument." for a BigTIFF offset past 2**63); the reader's own
+    sentence says it instead. Descriptor 2 is the process's: readers run before any other thread
+    writes (the CLI, and ``skyroute serve`` before it serves).
+    """
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no descriptor 2, or a closed sys.stderr: nothing to guard
+        yield
+        return
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def _read(src, band: int | None) -> GeoRaster:
