@@ -8,15 +8,10 @@ outage when its SINR is below the threshold (``sinr_db < threshold_db``).
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import json
 import math
 import os
-import tokenize
-import warnings
-import zipfile
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,8 +19,8 @@ from typing import Any
 import numpy as np
 
 from ._atomic import atomic_path
-from ._memory import check_allocation
-from .errors import InvalidInputError, InvalidMapError
+from ._damage import DAMAGED, open_npy, open_npz
+from .errors import InvalidInputError, InvalidMapError, shown
 from .geo import GeoFrame
 
 __all__ = ["QualityMap", "DEFAULT_THRESHOLD_DB"]
@@ -38,30 +33,14 @@ GEOTIFF_SUFFIXES = (".tif", ".tiff")
 #: What becomes of a GeoTIFF's no-data cells.
 NODATA_POLICIES = ("outage", "error")
 
-# What the format readers raise on truncated, damaged or foreign content.
-_MALFORMED = (
-    ValueError,
-    TypeError,
-    KeyError,
-    IndexError,
-    EOFError,
-    OSError,
-    OverflowError,
-    NotImplementedError,
-    zipfile.BadZipFile,
-    zlib.error,
-    tokenize.TokenError,
-    csv.Error,
-)
-
 
 def _check_resolution(resolution_m: float) -> float:
     try:
         res = float(resolution_m)
     except (TypeError, ValueError):
-        raise InvalidMapError(f"resolution_m must be a number, got {resolution_m!r}.") from None
+        raise InvalidMapError(f"resolution_m must be a number, got {shown(resolution_m)}.") from None
     if not math.isfinite(res) or res <= 0:
-        raise InvalidMapError(f"resolution_m must be a positive number of metres, got {resolution_m!r}.")
+        raise InvalidMapError(f"resolution_m must be a positive number of metres, got {shown(resolution_m)}.")
     return res
 
 
@@ -69,9 +48,9 @@ def _check_origin(origin_m) -> tuple[float, float]:
     try:
         x0, y0 = (float(v) for v in origin_m)
     except (TypeError, ValueError):
-        raise InvalidMapError(f"origin_m must be a pair (x, y) in metres, got {origin_m!r}.") from None
+        raise InvalidMapError(f"origin_m must be a pair (x, y) in metres, got {shown(origin_m)}.") from None
     if not (math.isfinite(x0) and math.isfinite(y0)):
-        raise InvalidMapError(f"origin_m must be finite, got {origin_m!r}.")
+        raise InvalidMapError(f"origin_m must be finite, got {shown(origin_m)}.")
     return x0, y0
 
 
@@ -187,7 +166,7 @@ class QualityMap:
             )
         threshold = float(threshold_db)
         if not math.isfinite(threshold):
-            raise InvalidMapError(f"threshold_db must be finite, got {threshold_db!r}.")
+            raise InvalidMapError(f"threshold_db must be finite, got {shown(threshold_db)}.")
         probability = None
         meta = dict(metadata or {})
         if sigma_db is not None:
@@ -429,6 +408,8 @@ class QualityMap:
             ``metadata["nodata_cells"]``), or are refused.
         """
         path = Path(path)
+        if nodata not in NODATA_POLICIES:
+            raise InvalidInputError(f"unknown no-data policy {nodata!r}; choose one of: {', '.join(NODATA_POLICIES)}.")
         if not path.is_file():
             raise InvalidMapError(f"{path}: no such map file.")
         suffix = path.suffix.lower()
@@ -436,11 +417,12 @@ class QualityMap:
             if suffix in GEOTIFF_SUFFIXES:
                 return cls._load_geotiff(path, threshold_db, band, nodata)
             return cls._load_by_suffix(path, suffix, threshold_db, resolution_m)
-        except InvalidMapError as err:
-            if str(path) in str(err):
+        except (InvalidMapError, InvalidInputError) as err:
+            # InvalidInputError: a value read from the file (a frame, a CRS) that is out of range.
+            if isinstance(err, InvalidMapError) and str(path) in str(err):
                 raise
             raise InvalidMapError(f"{path}: {err}") from None
-        except _MALFORMED:
+        except DAMAGED:
             # Truncated, damaged or foreign content that the format's reader could not parse.
             raise InvalidMapError(
                 f"{path}: not a readable {suffix} map (the file is damaged, truncated or of another kind)."
@@ -478,8 +460,6 @@ class QualityMap:
     def _load_geotiff(cls, path: Path, threshold_db: float | None, band: int | None, nodata: str) -> QualityMap:
         from .io import read_geotiff
 
-        if nodata not in NODATA_POLICIES:
-            raise InvalidInputError(f"unknown no-data policy {nodata!r}; choose one of: {', '.join(NODATA_POLICIES)}.")
         raster = read_geotiff(path, band)
         count = int(raster.nodata.sum())
         if count and nodata == "error":
@@ -506,16 +486,7 @@ class QualityMap:
 
     @classmethod
     def _load_npy(cls, path: Path, res: float, threshold_db: float | None) -> QualityMap:
-        try:
-            with warnings.catch_warnings():
-                # A damaged header is parsed as a Python literal; its warnings say nothing to a user.
-                warnings.simplefilter("ignore", DeprecationWarning)
-                warnings.simplefilter("ignore", SyntaxWarning)
-                header = np.load(path, mmap_mode="r", allow_pickle=False)
-        except (ValueError, OSError):
-            raise InvalidMapError(f"{path}: not a readable .npy file.") from None
-        check_allocation(header.shape, header.dtype.itemsize, f"{path}: a map")
-        array = np.array(header)
+        array = np.array(open_npy(path))
         meta = {"source": str(path)}
         if array.dtype == bool:
             return cls.from_outage(array, resolution_m=res, metadata=meta)
@@ -528,11 +499,7 @@ class QualityMap:
 
     @classmethod
     def _load_npz(cls, path: Path, threshold_db: float | None) -> QualityMap:
-        try:
-            data = np.load(path, allow_pickle=False)
-        except (ValueError, OSError):
-            raise InvalidMapError(f"{path}: not a readable .npz file.") from None
-        with data:
+        with open_npz(path) as data:
             qm = cls._npz_map(path, data, threshold_db)
             # A radio map's, or a quality map's kept from one.
             return qm.with_serving_cells(data["serving_cell"]) if "serving_cell" in data.files else qm
@@ -540,8 +507,6 @@ class QualityMap:
     @classmethod
     def _npz_map(cls, path: Path, data, threshold_db: float | None) -> QualityMap:
         """A quality map, or a radio map written by ``skyroute map``, from the open `data`."""
-        unpacked = sum(info.file_size for info in data.zip.infolist())
-        check_allocation((unpacked,), 1.0, f"{path}: the arrays")
         keys = set(data.files)
         meta: dict = {"source": str(path)}
         if "outage" in keys:
@@ -657,9 +622,9 @@ def outage_probability(sinr_db: np.ndarray, threshold_db: float, sigma_db) -> np
     try:
         sigma = float(sigma_db)
     except (TypeError, ValueError):
-        raise InvalidMapError(f"sigma_db must be a number of dB, got {sigma_db!r}.") from None
+        raise InvalidMapError(f"sigma_db must be a number of dB, got {shown(sigma_db)}.") from None
     if not (math.isfinite(sigma) and sigma >= 0):
-        raise InvalidMapError(f"sigma_db must be a finite number of dB >= 0, got {sigma_db!r}.")
+        raise InvalidMapError(f"sigma_db must be a finite number of dB >= 0, got {shown(sigma_db)}.")
     if sigma == 0.0:
         return (sinr_db < threshold_db).astype(np.float64)
     return ndtr((threshold_db - sinr_db) / sigma)

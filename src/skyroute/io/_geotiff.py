@@ -9,11 +9,13 @@ square pixels describe a skyroute grid: a rotated or sheared one is refused.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import sys
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -60,11 +62,12 @@ def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
     """Read one band of a GeoTIFF (default: the ``sinr_db`` band, else band 1)."""
     rasterio = _rasterio()
     # GDAL's messages about a damaged file may not be UTF-8; rasterio's logger then reports an
-    # exception of its own on standard error, which says nothing to a user: keep it quiet here.
-    hook = sys.unraisablehook
-    sys.unraisablehook = _ignore
+    # exception of its own on standard error (through sys.unraisablehook, or sys.excepthook when its
+    # callback prints the error), which says nothing to a user: keep it quiet here.
+    hooks = sys.unraisablehook, sys.excepthook
+    sys.unraisablehook, sys.excepthook = _ignore, _ignore
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _libtiff_stderr_closed():
             warnings.simplefilter("error", rasterio.errors.NotGeoreferencedWarning)
             with rasterio.open(path) as src:
                 return _read(src, band)
@@ -73,11 +76,35 @@ def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
     except rasterio.errors.RasterioError:
         raise InvalidMapError("not a readable GeoTIFF (damaged, truncated or of another kind).") from None
     finally:
-        sys.unraisablehook = hook
+        sys.unraisablehook, sys.excepthook = hooks
 
 
-def _ignore(_unraisable) -> None:
+def _ignore(*_what) -> None:
     return None
+
+
+@contextlib.contextmanager
+def _libtiff_stderr_closed() -> Iterator[None]:
+    """Send what C code writes to file descriptor 2 to the null device while a GeoTIFF is read.
+
+    libtiff reports some damage through its own handler, not GDAL's, straight to file descriptor
+    2 ("_tiffSeekProc: Invalid argument." for a BigTIFF offset past 2**63); the reader's own
+    sentence says it instead. Descriptor 2 is the process's: readers run before any other thread
+    writes (the CLI, and ``skyroute serve`` before it serves).
+    """
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no descriptor 2, or a closed sys.stderr: nothing to guard
+        yield
+        return
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def _read(src, band: int | None) -> GeoRaster:
@@ -116,8 +143,11 @@ def _read(src, band: int | None) -> GeoRaster:
     if "serving_cell" in descriptions:
         # skyroute's own band of serving cells, turned like the values (no data: -1, unknown).
         band_s = np.ma.filled(src.read(descriptions.index("serving_cell") + 1, masked=True).astype(np.float64), -1.0)
-        turned = band_s[::-1, :].T if t.e < 0 else band_s.T
-        serving = np.ascontiguousarray(np.nan_to_num(turned, nan=-1.0)).astype(np.int32)
+        turned = np.nan_to_num(band_s[::-1, :].T if t.e < 0 else band_s.T, nan=-1.0, posinf=-2.0, neginf=-2.0)
+        if not ((turned >= -1) & (turned <= np.iinfo(np.int32).max) & (turned == np.floor(turned))).all():
+            # A damaged band: refused here, before a cast to integers that would make up cell numbers.
+            raise InvalidMapError("the serving_cell band holds values that are not cell numbers (whole, from -1).")
+        serving = np.ascontiguousarray(turned).astype(np.int32)
     return GeoRaster(np.ascontiguousarray(values), np.ascontiguousarray(nodata), res, origin, frame, tags, serving)
 
 
