@@ -94,14 +94,12 @@ def _stats(folder):
 @pytest.fixture
 def work(monkeypatch):
     """Counts of the work a command does: plans (each pair of a plan_many call) and figures drawn."""
-    import importlib
-
     import matplotlib.figure
 
-    sweep_module = importlib.import_module("skyroute.experiments.sweep")  # the module, not the function
+    import skyroute.planning as planning  # a sweep imports plan and plan_many from here when it plans
 
     counts = {"planned": 0, "drawn": 0}
-    real_plan, real_many, real_savefig = sweep_module.plan, sweep_module.plan_many, matplotlib.figure.Figure.savefig
+    real_plan, real_many, real_savefig = planning.plan, planning.plan_many, matplotlib.figure.Figure.savefig
 
     def plan(*args, **kwargs):
         counts["planned"] += 1
@@ -115,8 +113,8 @@ def work(monkeypatch):
         counts["drawn"] += 1
         return real_savefig(self, *args, **kwargs)
 
-    monkeypatch.setattr(sweep_module, "plan", plan)
-    monkeypatch.setattr(sweep_module, "plan_many", plan_many)
+    monkeypatch.setattr(planning, "plan", plan)
+    monkeypatch.setattr(planning, "plan_many", plan_many)
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
     return counts
 

@@ -55,3 +55,6 @@ RANGE_SLACK = 1e-9
 #: Seconds between two progress lines that ``--progress`` writes to a standard error that is not a
 #: terminal (a log file): often enough to show a long run is alive, rarely enough to stay readable.
 PROGRESS_EVERY_S = 5.0
+
+#: Planning speed when none is given, m/s (a choice; see ``docs/planning.md``).
+DEFAULT_SPEED_MPS = 10.0

@@ -18,13 +18,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._checks import parse_alpha
+from .config import DEFAULT_SPEED_MPS
 from .errors import InvalidInputError
 from .qmap import QualityMap
 
 __all__ = ["DEFAULT_SPEED_MPS", "Trajectory", "build_trajectory", "check_speed", "evaluate", "path_metrics"]
-
-#: Planning speed when none is given, m/s (a choice; see ``docs/planning.md``).
-DEFAULT_SPEED_MPS = 10.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -264,8 +263,6 @@ def evaluate(qm: QualityMap, cells, *, speed_mps: float = DEFAULT_SPEED_MPS, alp
     >>> t.length_m, t.outage_m, t.outage_s, t.cost
     (20.0, 10.0, 1.0, 40.0)
     """
-    from .search import parse_alpha
-
     alpha = parse_alpha(alpha)
     speed = check_speed(speed_mps)
     path = _check_path(qm, cells)

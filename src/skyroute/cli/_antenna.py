@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
-import numpy as np
 import typer
 
 from .._atomic import check_output
 from ._options import FIGURE_SUFFIXES, ScenarioOption, load_scenario
 from ._progress import make_console
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 def _beamwidth_deg(angles: np.ndarray, gains: np.ndarray, peak: float) -> float:
@@ -26,6 +28,7 @@ def antenna_command(
     ] = None,
 ) -> None:
     """Show the BS antenna pattern of a scenario: its parameters, key values and cuts."""
+    import numpy as np
     from rich.table import Table
 
     png = check_output(png, FIGURE_SUFFIXES, "--png")

@@ -8,18 +8,20 @@ the help text, the flag and the metavar live here, so that ``--speed`` or
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 import typer.core
 
+from ..config import DEFAULT_SPEED_MPS
 from ..errors import InvalidInputError
-from ..metrics import DEFAULT_SPEED_MPS
-from ..qmap import QualityMap
 from ._progress import ProgressOption as ProgressOption  # shared options live here for every command
 from ._progress import QuietOption as QuietOption
 from ._progress import duration_text as duration_text
 from ._progress import make_console
+
+if TYPE_CHECKING:  # the maps are imported where a command loads one, so that --help needs no NumPy
+    from ..qmap import QualityMap
 
 MapArgument = Annotated[
     Path, typer.Argument(help="Map file: .npz, .npy, .csv, GeoTIFF .tif or MovingAI .map.", metavar="MAP")

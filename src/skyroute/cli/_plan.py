@@ -10,11 +10,8 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from .. import plan as plan_flight
 from .._atomic import check_output, write_text
 from ..errors import InvalidInputError
-from ..metrics import Trajectory
-from ..qmap import QualityMap
 from ._options import (
     DEFAULT_SPEED,
     FIGURE_SUFFIXES,
@@ -54,6 +51,7 @@ from ._progress import Progress, plural
 
 if TYPE_CHECKING:
     from ..export import ExportOptions
+    from ..metrics import Trajectory
 
 
 def summary_table(t: Trajectory, title: str):
@@ -116,6 +114,7 @@ class _Outputs:
     def write(self, grid, t: Trajectory, map_file: Path, console) -> None:
         """The plan document and the exported flight of `t` on `grid` (a map or a volume)."""
         from .. import export
+        from ..qmap import QualityMap
 
         if self.json_file is not None:
             doc = export.flight_document(grid, t, source=str(map_file))
@@ -134,6 +133,7 @@ def _plan_volume(
     """``skyroute plan`` on a QualityVolume file."""
     import dataclasses
 
+    from ..planning import plan as plan_flight
     from ..qmap import outage_probability, require_frame
     from ..volume import QualityVolume
 
@@ -286,6 +286,8 @@ def plan_command(
     With a --max-* bound the flight is the shortest one that meets it. On a
     volume (skyroute map --heights) the endpoints take their altitude: --from X Y H.
     """
+    from ..planning import plan as plan_flight
+    from ..qmap import QualityMap
     from ..volume import is_volume_file
 
     outputs = _Outputs.check(json_file, png_file, export_file, firmware, takeoff, land, smooth, alt_m)

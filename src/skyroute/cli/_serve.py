@@ -99,7 +99,7 @@ def serve_command(
         raise InvalidInputError(WEB_HINT) from None
     if not 0 < port < 65536:
         raise InvalidInputError(f"--port must be between 1 and 65535, got {port}.")
-    from ..search import check_timeout
+    from .._checks import check_timeout
 
     timeout_s, max_memory_bytes = check_timeout(timeout), parse_size(max_memory)
     assert max_memory_bytes is not None  # a size was given: the option has a default

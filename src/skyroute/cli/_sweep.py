@@ -94,6 +94,7 @@ def sweep_command(
     On a volume (skyroute map --heights) each height is flown as a constant-height flight on its layer.
     """
     from .._atomic import check_output_dir, remove_leftovers
+    from .._checks import check_timeout
     from .._memory import available_bytes
     from ..config import SWEEP_FIGURE_PAIRS, SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
     from ..errors import Interrupted, InvalidInputError, SearchLimitError
@@ -113,7 +114,6 @@ def sweep_command(
     )
     from ..metrics import check_speed
     from ..qmap import QualityMap
-    from ..search import check_timeout
     from ..volume import QualityVolume, is_volume_file
 
     deadline = math.inf if timeout is None else time.monotonic() + check_timeout(timeout)

@@ -23,15 +23,13 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import write_text
+from .._checks import ALGORITHMS, MODELS, check_choice, check_cost, parse_alpha
 from .._memory import check_file_size
 from .._version import __version__
 from ..config import MAX_PAIRS_BYTES, RANGE_SLACK, SWEEP_JOB_PAIRS
 from ..errors import InvalidInputError, NoPathError
 from ..metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory
-from ..planning import plan, plan_many
 from ..qmap import QualityMap
-from ..search import ALGORITHMS, MODELS, parse_alpha
-from ..search.volume import check_cost
 from ..volume import QualityVolume
 
 __all__ = [
@@ -237,11 +235,9 @@ def read_pairs(path: str | os.PathLike, qm: QualityMap) -> list[Pair]:
 def check_choices(algorithms: Sequence[str], models: Sequence[str]) -> None:
     """Raise :class:`InvalidInputError` for an unknown algorithm or model name."""
     for a in algorithms:
-        if a not in ALGORITHMS:
-            raise InvalidInputError(f"unknown algorithm {a!r}; choose one of {', '.join(ALGORITHMS)}.")
+        check_choice(a, ALGORITHMS, "algorithm")
     for m in models:
-        if m not in MODELS:
-            raise InvalidInputError(f"unknown model {m!r}; choose one of {', '.join(MODELS)}.")
+        check_choice(m, MODELS, "model")
 
 
 def run_key(
@@ -383,6 +379,8 @@ def run_job(
     grid: QualityMap, pairs: Sequence[Pair], job: Job, height_m: float | None, speed_mps: float, corner_cutting: bool
 ) -> list[Run]:
     """Plan one job on the map of its height: the same runs in-process and on a cluster's worker."""
+    from ..planning import plan_many  # here, not at the top: a finished sweep is checked without the kernels
+
     chosen = [pairs[n] for n in job.pairs]
     results = plan_many(
         grid,
@@ -511,6 +509,8 @@ def estimate(
         return SweepEstimate(0, 0.0, 0.0)
     if done >= runs:
         return SweepEstimate(runs, 0.0, runs * (32 * (qm.shape[0] + qm.shape[1]) + 2048))
+    from ..planning import plan
+
     alpha = sorted(alphas)[len(alphas) // 2]
     per_run, states = [], []
     for model in models:

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import ALGORITHMS, MODELS, check_timeout, parse_alpha
+from .._checks import check_choice as _check_choice
 from .._memory import available_bytes, check_allocation
 from ..config import BOUND_SLACK, LABEL_MEMORY_SHARE
 from ..errors import InvalidInputError, NoPathError, SearchLimitError
@@ -43,9 +45,6 @@ __all__ = [
     "least_run_bound",
     "run_bounded_path",
 ]
-
-ALGORITHMS = ("dijkstra", "astar")
-MODELS = ("additive", "paper")
 
 # Per cell of the padded grid: class (1 byte), g (8), entering move (1).
 SEARCH_BYTES_PER_CELL = 10
@@ -76,42 +75,6 @@ class SearchResult:
     expanded: int
     heap_bytes: int
     work_bytes: int
-
-
-def parse_alpha(alpha) -> float:
-    """Return `alpha` as a float in ``[1, inf]``; accepts "inf" and "infinity".
-
-    Raises
-    ------
-    InvalidInputError
-        If alpha is not a number, is NaN, or is below 1.
-    """
-    if isinstance(alpha, str):
-        text = alpha.strip().lower()
-        if text in ("inf", "infinity", "+inf"):
-            return math.inf
-        try:
-            value = float(text)
-        except ValueError:
-            raise InvalidInputError(f"alpha must be a number >= 1 or 'inf', got {alpha!r}.") from None
-    elif isinstance(alpha, bool):
-        raise InvalidInputError(f"alpha must be a number >= 1 or 'inf', got {alpha!r}.")
-    else:
-        try:
-            value = float(alpha)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"alpha must be a number >= 1 or 'inf', got {alpha!r}.") from None
-    if math.isnan(value):
-        raise InvalidInputError("alpha must be a number >= 1 or 'inf', got NaN.")
-    if value < 1.0:
-        raise InvalidInputError(f"alpha must be at least 1 (1 = shortest path), got {value:g}.")
-    return value
-
-
-def _check_choice(value: str, allowed: tuple[str, ...], what: str) -> str:
-    if value not in allowed:
-        raise InvalidInputError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}.")
-    return value
 
 
 # One entry: a search with no marked targets (see `_kernel.last_target`).
@@ -336,17 +299,6 @@ class SearchBudget:
         if self.max_memory_bytes is not None:
             return float(self.max_memory_bytes)
         return LABEL_MEMORY_SHARE * available_bytes()
-
-
-def check_timeout(timeout_s) -> float:
-    """Return `timeout_s` as a positive number of seconds, or raise."""
-    try:
-        value = float(timeout_s)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"the timeout must be a number of seconds, got {timeout_s!r}.") from None
-    if not value > 0:
-        raise InvalidInputError(f"the timeout must be a positive number of seconds, got {timeout_s!r}.")
-    return value
 
 
 # Labels popped between two looks at the budget (a few milliseconds). A label kept for its path

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import check_cost
 from .._memory import check_allocation
 from ..config import BOUND_SLACK
 from ..errors import InvalidInputError, NoPathError, SearchLimitError
@@ -38,17 +39,6 @@ VERTICAL_MODES = ("any", "column")
 # Per cell of the padded volume: class (1), cost per metre (8), g (8), parent (1), and the serving
 # cell (4) when handovers cost.
 VOLUME_BYTES_PER_CELL = 22
-
-
-def check_cost(name: str, value) -> float:
-    """A cost per metre or per handover: a finite number >= 0."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{name} must be a number, got {value!r}.") from None
-    if not (math.isfinite(v) and v >= 0):
-        raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}.")
-    return v
 
 
 @dataclass(frozen=True)
