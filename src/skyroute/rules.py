@@ -1,0 +1,246 @@
+"""How a flight may move and what it pays besides length (`FlightRules`), and the bounds on its outage (`Bounds`).
+
+Both are frozen and checked once, in their constructors: the searches below
+them only search. Each rule and each bound is declared once, in `RULES` and
+`BOUNDS`, with the map kinds and the searches that honour it; a planner asks
+:meth:`FlightRules.check_for` before it runs, so a rule that a search cannot
+honour is refused by name instead of being dropped.
+
+The map kinds are ``"map"`` (a 2-D :class:`~skyroute.QualityMap`) and
+``"volume"`` (a :class:`~skyroute.QualityVolume`); the searches are
+``"plan"`` (one path at a fixed alpha, :func:`skyroute.plan`), ``"bounded"``
+(the shortest path within `Bounds`), ``"pareto"`` (the exact front) and
+``"field"`` (a distance field, :func:`skyroute.distance_field`).
+
+Adding a cost term: a field here, a line in `RULES`, its use in the kernels
+and its share in the metrics; nothing between them lists the rules.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from ._checks import check_cost
+from .errors import InvalidInputError
+
+__all__ = ["BOUNDS", "KINDS", "RULES", "SEARCHES", "Bound", "Bounds", "FlightRules", "Rule"]
+
+KINDS = ("map", "volume")
+SEARCHES = ("plan", "bounded", "pareto", "field")
+NEIGHBOURS = (8, 4)
+VERTICAL = ("any", "column")
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One rule of movement: its name (a field of `FlightRules`), what it means, and who honours it."""
+
+    name: str
+    help: str
+    kinds: tuple[str, ...]
+    searches: tuple[str, ...]
+
+
+# Who honours what. A search not listed refuses a rule that differs from its default.
+RULES: tuple[Rule, ...] = (
+    Rule(
+        "corner_cutting",
+        "allow a diagonal step between two impassable cells (the paper's rule); "
+        "False forbids a diagonal step next to any impassable cell (MovingAI's rule)",
+        KINDS,
+        SEARCHES,
+    ),
+    Rule("neighbours", "in-layer moves: 8 (king's moves) or 4 (straight moves only)", KINDS, ("plan", "field")),
+    Rule(
+        "vertical",
+        "on a volume: 'any' (26 moves) or 'column' (straight climbs and descents only)",
+        ("volume",),
+        ("plan", "pareto", "field"),
+    ),  # fmt: skip
+    Rule("min_altitude_m", "the lowest altitude a flight may use, m", ("volume",), ("plan", "pareto", "field")),
+    Rule("max_altitude_m", "the highest altitude a flight may use, m", ("volume",), ("plan", "pareto", "field")),
+    Rule("climb_cost", "metres of cost per metre climbed", ("volume",), ("plan", "field")),
+    Rule("descent_cost", "metres of cost per metre descended", ("volume",), ("plan", "field")),
+    Rule("handover_cost", "metres of cost per change of serving cell (needs serving cells)", KINDS, ("plan", "field")),
+)
+
+
+@dataclass(frozen=True)
+class FlightRules:
+    """How a flight may move and what it pays besides its length; checked once, here.
+
+    Parameters
+    ----------
+    corner_cutting : bool
+        Allow a diagonal step between two impassable cells (default True).
+    neighbours : {8, 4}
+        The in-layer moves.
+    vertical : {"any", "column"}
+        On a volume: the 26 moves, or straight climbs and descents only.
+    min_altitude_m, max_altitude_m : float or None
+        On a volume: the floor and the ceiling of the flight, m.
+    climb_cost, descent_cost : float
+        On a volume: metres of cost per metre climbed or descended, >= 0.
+    handover_cost : float
+        Metres of cost per change of serving cell, >= 0.
+
+    Examples
+    --------
+    >>> FlightRules(neighbours=4)
+    FlightRules(neighbours=4)
+    >>> FlightRules(climb_cost=2).check_for("map", "plan")
+    Traceback (most recent call last):
+    ...
+    skyroute.errors.InvalidInputError: climb_cost applies to a volume, not to a map.
+    """
+
+    corner_cutting: bool = True
+    neighbours: int = 8
+    vertical: str = "any"
+    min_altitude_m: float | None = None
+    max_altitude_m: float | None = None
+    climb_cost: float = 0.0
+    descent_cost: float = 0.0
+    handover_cost: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.corner_cutting, bool | int) or self.corner_cutting not in (True, False):
+            raise InvalidInputError(f"corner_cutting must be True or False, got {self.corner_cutting!r}.")
+        object.__setattr__(self, "corner_cutting", bool(self.corner_cutting))
+        if isinstance(self.neighbours, bool) or self.neighbours not in NEIGHBOURS:
+            raise InvalidInputError(f"neighbours must be 8 or 4, got {self.neighbours!r}.")
+        object.__setattr__(self, "neighbours", int(self.neighbours))
+        if self.vertical not in VERTICAL:
+            raise InvalidInputError(f"vertical must be one of {', '.join(VERTICAL)}, got {self.vertical!r}.")
+        for name in ("min_altitude_m", "max_altitude_m"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _finite(name, value))
+        low, high = self.min_altitude_m, self.max_altitude_m
+        if low is not None and high is not None and low > high:
+            raise InvalidInputError(f"min_altitude_m ({low:g}) is above max_altitude_m ({high:g}).")
+        for name in ("climb_cost", "descent_cost", "handover_cost"):
+            object.__setattr__(self, name, check_cost(name, getattr(self, name)))
+
+    def __repr__(self) -> str:
+        changed = ", ".join(f"{n}={getattr(self, n)!r}" for n in self.changed())
+        return f"FlightRules({changed})"
+
+    def changed(self) -> tuple[str, ...]:
+        """The names of the rules that differ from their defaults, in `RULES` order."""
+        default = _DEFAULT_RULES
+        return tuple(r.name for r in RULES if getattr(self, r.name) != getattr(default, r.name))
+
+    def replace(self, **changes) -> FlightRules:
+        """A copy with `changes`, checked again."""
+        return replace(self, **changes)
+
+    def check_for(self, kind: str, search: str) -> FlightRules:
+        """`self` when every rule that differs from its default is honoured by `search` on `kind`, or raise.
+
+        Raises
+        ------
+        InvalidInputError
+            Naming the first rule that `search` on a `kind` would drop.
+        """
+        for name in self.changed():
+            rule = _RULE[name]
+            if kind not in rule.kinds:
+                other = " or ".join(f"a {k}" for k in rule.kinds)
+                raise InvalidInputError(f"{name} applies to {other}, not to a {kind}.")
+            if search not in rule.searches:
+                raise InvalidInputError(
+                    f"{name} is not honoured by {_SEARCH_NAMES[search]}; leave it at its default "
+                    f"({getattr(_DEFAULT_RULES, name)!r}) there."
+                )
+        return self
+
+
+_RULE = {r.name: r for r in RULES}
+_DEFAULT_RULES = FlightRules()
+_SEARCH_NAMES = {
+    "plan": "a plan at a fixed alpha",
+    "bounded": "a bounded plan (max_*)",
+    "pareto": "the Pareto front",
+    "field": "a distance field",
+}
+
+
+@dataclass(frozen=True)
+class Bound:
+    """One bound on a flight's outage: its name (a field of `Bounds`), unit and meaning."""
+
+    name: str
+    unit: str
+    help: str
+    run: bool  # a bound on the longest contiguous outage (solved by its own search), not on the total
+
+
+BOUNDS: tuple[Bound, ...] = (
+    Bound("max_qod", "states", "the longest contiguous outage, in states", True),
+    Bound("max_qod_s", "s", "the longest contiguous outage, in seconds at the planning speed", True),
+    Bound("max_outage_s", "s", "the total time in outage, at the planning speed", False),
+    Bound("max_outage_m", "m", "the total distance flown in outage", False),
+    Bound("max_qor_pct", "%", "the share of the path's states in outage (QOR)", False),
+)
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Bounds on a flight's outage; the plan is then the shortest flight that meets them. Checked once, here.
+
+    A run bound (``max_qod`` or ``max_qod_s``) is given alone.
+
+    Examples
+    --------
+    >>> Bounds(max_outage_m=100)
+    Bounds(max_outage_m=100.0)
+    >>> bool(Bounds()), Bounds(max_qor_pct=5).given()
+    (False, {'max_qor_pct': 5.0})
+    """
+
+    max_qod: float | None = None
+    max_qod_s: float | None = None
+    max_outage_s: float | None = None
+    max_outage_m: float | None = None
+    max_qor_pct: float | None = None
+
+    def __post_init__(self) -> None:
+        for b in BOUNDS:
+            value = getattr(self, b.name)
+            if value is None:
+                continue
+            v = _finite(b.name, value)
+            if v < 0:
+                raise InvalidInputError(f"{b.name} must be >= 0 ({b.unit}), got {value!r}.")
+            object.__setattr__(self, b.name, v)
+        given = self.given()
+        runs = [b.name for b in BOUNDS if b.run and b.name in given]
+        if runs and len(given) > 1:
+            raise InvalidInputError(
+                "a bound on the longest outage (max_qod or max_qod_s) cannot be combined with another bound; "
+                "give it alone."
+            )
+
+    def __bool__(self) -> bool:
+        return bool(self.given())
+
+    def __repr__(self) -> str:
+        return "Bounds(" + ", ".join(f"{k}={v!r}" for k, v in self.given().items()) + ")"
+
+    def given(self) -> dict[str, float]:
+        """The bounds that are set, by name, in `BOUNDS` order."""
+        return {b.name: getattr(self, b.name) for b in BOUNDS if getattr(self, b.name) is not None}
+
+
+def _finite(name: str, value) -> float:
+    if isinstance(value, bool):
+        raise InvalidInputError(f"{name} must be a number, got {value!r}.")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be a number, got {value!r}.") from None
+    if not math.isfinite(v):
+        raise InvalidInputError(f"{name} must be a finite number, got {value!r}.")
+    return v
