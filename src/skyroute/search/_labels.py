@@ -181,37 +181,7 @@ def least_run(cls, width, src, dst, res, mode, corner_cutting):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def run(
-    cls,
-    width,
-    src,
-    dst,
-    res,
-    mode,
-    bound,
-    corner_cutting,
-    nodes,
-    pnode,
-    pparent,
-    pc,
-    pnext,
-    pkey,
-    pg,
-    pseq,
-    free,
-    head,
-    count,
-    enode,
-    eparent,
-    hk,
-    hg,
-    hs,
-    state,
-    sols,
-    max_pops,
-    swap,
-    stop_key,
-):
+def run(problem, nodes, pool, lists, kept, heap, state, sols, max_pops, swap, stop_key):
     """Pop and expand labels until done, an array is full (GROW) or `max_pops` labels are popped (PAUSE).
 
     With `swap` (MODE_PARETO only) the two costs trade roles: labels leave in
@@ -247,7 +217,19 @@ def run(
     `state` = (labels created, heap size, solutions, labels expanded, pool
     slots in use, free slots on the `free` stack, labels in bucket lists, the
     bucket being popped, heap entries the next bucket needs), kept between calls.
+
+    The arrays arrive in bundles (tuples, unpacked here): `problem` =
+    (``cls``, ``width``, ``src``, ``dst``, ``res``, ``mode``, ``bound``,
+    ``corner_cutting``), `pool` = (``pnode``, ``pparent``, ``pc``, ``pnext``,
+    ``pkey``, ``pg``, ``pseq``, ``free``), `lists` = (``head``, ``count``),
+    `kept` = (``enode``, ``eparent``), `heap` = (``hk``, ``hg``, ``hs``):
+    what grows together travels together (`._driver._Search`).
     """
+    cls, width, src, dst, res, mode, bound, corner_cutting = problem
+    pnode, pparent, pc, pnext, pkey, pg, pseq, free = pool
+    head, count = lists
+    enode, eparent = kept
+    hk, hg, hs = heap
     n_created, size, n_sols, n_exp, pool_top, n_free = state[0], state[1], state[2], state[3], state[4], state[5]
     n_listed, cur = state[6], state[7]
     inv_width = BUCKET_STEPS / res

@@ -1,0 +1,155 @@
+"""The 2-D run: one search of the grid kernel (`._kernel`) from a source, and the paths read off it.
+
+:class:`GridRun` lays a map out for the kernel (through :class:`._grid.PaddedGrid`),
+runs it to one destination, to many or over every cell, and reads
+:class:`SearchResult` paths off it. The models: ``docs/planning.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._memory import check_allocation
+from ..errors import InvalidInputError, NoPathError
+from ..qmap import QualityMap
+from . import _kernel
+from ._checks import check_neighbours
+from ._grid import MOVES, PaddedGrid
+
+# Per cell of the padded grid: class (1 byte), g (8), entering move (1).
+SEARCH_BYTES_PER_CELL = 10
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """What one search found, before any metric is computed.
+
+    Attributes
+    ----------
+    cells : ndarray of int64, shape (K + 1, 2)
+        The path's cells ``(i, j)`` from source to destination.
+    cost : float
+        The model's objective at the destination: ``L + (alpha - 1) L_out``
+        in metres for the additive model; the paper model's key
+        ``m(d) g(d)`` (eq. 10 with ``h(d) = 0``) for the paper model.
+    expanded : int
+        Nodes closed.
+    heap_bytes : int
+        Peak size of the open list, bytes.
+    work_bytes : int
+        Per-cell working arrays of the search, bytes.
+    """
+
+    cells: np.ndarray
+    cost: float
+    expanded: int
+    heap_bytes: int
+    work_bytes: int
+
+
+# One entry: a search with no marked targets (see `_kernel.last_target`).
+_NO_TARGETS = np.zeros(1, dtype=np.uint8)
+
+
+@dataclass(eq=False)
+class GridRun:
+    """One search of the grid kernel from a source: its arrays, to read one or many paths from.
+
+    :meth:`search` runs to one destination, to every marked target, or (no
+    destination) over every reachable cell; :meth:`result` reads a path off.
+    """
+
+    qm: QualityMap
+    grid: PaddedGrid
+    p_src: int
+    alpha: float
+    model: str
+    corner_cutting: bool
+    g: np.ndarray
+    parent: np.ndarray
+    neighbours: int = 8
+    expanded: int = 0
+    queue_bytes: int = 0
+
+    @classmethod
+    def start(
+        cls, qm: QualityMap, src: tuple[int, int], alpha: float, model: str, corner_cutting: bool, neighbours: int = 8
+    ) -> GridRun:
+        n, m = qm.shape
+        check_allocation((n + 2, m + 2), SEARCH_BYTES_PER_CELL + 4, "a search over a map")
+        grid = PaddedGrid.of(qm, outage_impassable=math.isinf(alpha))
+        g = np.full(grid.cls.size, np.inf)
+        parent = np.zeros(grid.cls.size, dtype=np.int8)  # read only along the found paths
+        return cls(
+            qm, grid, grid.node(src), alpha, model, bool(corner_cutting), g, parent, check_neighbours(neighbours)
+        )
+
+    def search(self, algorithm: str, p_dst: int = -1, targets: np.ndarray | None = None) -> int:
+        """Run the kernel to `p_dst`, or with ``p_dst = -1`` to every node marked in `targets` (or all)."""
+        if algorithm == "dijkstra":
+            heuristic = _kernel.HEURISTIC_NONE
+        elif self.model == "paper":
+            heuristic = _kernel.HEURISTIC_EUCLIDEAN  # the paper's eq. 13
+        else:
+            # Octile distance: admissible and consistent for 8-connected moves with
+            # costs >= length, and tighter than the Euclidean one.
+            heuristic = _kernel.HEURISTIC_OCTILE
+        marks = _NO_TARGETS if targets is None else targets
+        status, expanded, queue_bytes = _kernel.grid_search(
+            self.grid.cls,
+            self.grid.width,
+            self.p_src,
+            p_dst,
+            float(self.qm.resolution_m),
+            1.0 if math.isinf(self.alpha) else self.alpha,
+            _kernel.MODEL_PAPER if self.model == "paper" else _kernel.MODEL_ADDITIVE,
+            heuristic,
+            self.corner_cutting,
+            self.g,
+            self.parent,
+            marks,
+            0 if targets is None else int(np.count_nonzero(targets)),
+            self.neighbours,
+        )
+        if status == _kernel.SEQ_OVERFLOW:
+            n, m = self.qm.shape
+            raise InvalidInputError(
+                f"the search on the {n} x {m} map needed more than 2**31 open-list insertions; use a coarser map."
+            )
+        self.expanded, self.queue_bytes = int(expanded), int(queue_bytes)
+        return int(status)
+
+    def result(self, dst) -> SearchResult:
+        """The path to `dst` the search found; NoPathError if it reached none."""
+        p_dst = self.grid.node(dst)
+        if not math.isfinite(self.g[p_dst]):
+            src = self.grid.cells(np.array([self.p_src]))[0]
+            raise NoPathError(
+                f"no path from {tuple(int(v) for v in src)} to {dst}: every path crosses outage"
+                + ("" if self.corner_cutting else " or cuts a corner of it")
+                + "; alpha = inf forbids it."
+            )
+        cells = self.grid.cells(_kernel.trace_back(self.parent, self.offsets(), self.p_src, p_dst))
+        cost = float(self.g[p_dst])
+        if self.model == "paper" and self.qm.outage[dst]:
+            cost *= self.alpha
+        return SearchResult(
+            cells=cells,
+            cost=cost,
+            expanded=self.expanded,
+            heap_bytes=self.queue_bytes,
+            work_bytes=self.grid.cls.nbytes + self.g.nbytes + self.parent.nbytes,
+        )
+
+    def offsets(self) -> np.ndarray:
+        return MOVES[:, 0] * self.grid.width + MOVES[:, 1]
+
+    def node(self, cell) -> int:
+        return self.grid.node(cell)
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.grid.cls.size)
