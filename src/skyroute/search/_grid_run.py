@@ -98,22 +98,20 @@ class GridRun:
             # costs >= length, and tighter than the Euclidean one.
             heuristic = _kernel.HEURISTIC_OCTILE
         marks = _NO_TARGETS if targets is None else targets
-        status, expanded, queue_bytes = _kernel.grid_search(
+        problem = (
             self.grid.cls,
             self.grid.width,
-            self.p_src,
             p_dst,
             float(self.qm.resolution_m),
             1.0 if math.isinf(self.alpha) else self.alpha,
             _kernel.MODEL_PAPER if self.model == "paper" else _kernel.MODEL_ADDITIVE,
             heuristic,
             self.corner_cutting,
-            self.g,
-            self.parent,
-            marks,
-            0 if targets is None else int(np.count_nonzero(targets)),
             self.neighbours,
         )
+        n_targets = 0 if targets is None else int(np.count_nonzero(targets))
+        found = (self.g, self.parent)
+        status, expanded, queue_bytes = _kernel.grid_search(problem, self.p_src, found, marks, n_targets)
         if status == _kernel.SEQ_OVERFLOW:
             n, m = self.qm.shape
             raise InvalidInputError(

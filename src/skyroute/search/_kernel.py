@@ -62,17 +62,19 @@ def _heuristic(kind, di, dj, res):
 
 
 @njit(cache=True, inline="always")
-def _expand(
-    u, cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, out_v, out_key, out_g, out_class,
-    n_moves,
-):  # fmt: skip
+def _expand(u, problem, found, out):
     """Relax the first `n_moves` neighbours of the closed node `u` (8, or the 4 straight); returns how many improved.
 
     For each improved child: its node, key, g and key-increment class (see
     `._queue`: ``9 * (3 * diagonal + outage cells among u and v)`` plus the
     change of the octile heuristic's max and min parts) go to the ``out_*``
-    arrays, and its g and entering move are stored.
+    arrays, and its g and entering move are stored. `problem` and `found`
+    are the bundles of `grid_search`; `out` = (``out_v``, ``out_key``,
+    ``out_g``, ``out_class``).
     """
+    cls, width, dst, res, alpha, model, heuristic, corner_cutting, n_moves = problem
+    g, parent = found
+    out_v, out_key, out_g, out_class = out
     cu = cls[u] & CLASS_MASK
     gu = g[u]
     ui = uj = hi_u = lo_u = 0
@@ -117,6 +119,12 @@ def _expand(
 
 
 @njit(cache=True, inline="always")
+def _children():
+    """The `_expand` output arrays (``out_v``, ``out_key``, ``out_g``, ``out_class``), room for 8 children."""
+    return np.empty(8, dtype=np.int64), np.empty(8), np.empty(8), np.empty(8, dtype=np.int64)
+
+
+@njit(cache=True, inline="always")
 def last_target(targets, u, left, k):
     """Whether closing `u` closes the last of the marked `targets` still open (``left[k]`` counts them).
 
@@ -131,17 +139,16 @@ def last_target(targets, u, left, k):
 
 
 @njit(cache=True, error_model="numpy")
-def _run_heap(
-    cls, width, dst, res, alpha, model, heuristic, corner_cutting, g, parent, hk, hg, hs, state, targets, n_moves
-):  # fmt: skip
+def _run_heap(problem, found, heap, state, targets):
     """Search with the heap until done or the heap is nearly full.
 
-    `state` = (next push number, nodes expanded, heap size, targets still open), kept between calls.
+    `state` = (next push number, nodes expanded, heap size, targets still open), kept between calls;
+    `heap` = (``hk``, ``hg``, ``hs``), `problem` and `found` the bundles of `grid_search`.
     """
-    out_v = np.empty(8, dtype=np.int64)
-    out_key = np.empty(8, dtype=np.float64)
-    out_g = np.empty(8, dtype=np.float64)
-    out_class = np.empty(8, dtype=np.int64)
+    cls, _, dst, _, _, _, _, _, _ = problem
+    hk, hg, hs = heap
+    out = _children()
+    out_v, out_key, out_g, out_class = out
     seq, expanded, size = state[0], state[1], state[2]
     multi = targets.size > 1  # targets marked: stop when the last closes
     status = EXHAUSTED
@@ -163,24 +170,7 @@ def _run_heap(
         if u == dst or (multi and last_target(targets, u, state, 3)):
             status = FOUND
             break
-        n = _expand(
-            u,
-            cls,
-            width,
-            dst,
-            res,
-            alpha,
-            model,
-            heuristic,
-            corner_cutting,
-            g,
-            parent,
-            out_v,
-            out_key,
-            out_g,
-            out_class,
-            n_moves,
-        )
+        n = _expand(u, problem, found, out)
         for e in range(n):
             q.heap_push(hk, hg, hs, size, out_key[e], out_g[e], (seq << 32) | out_v[e])
             size += 1
@@ -190,40 +180,22 @@ def _run_heap(
 
 
 @njit(cache=True, error_model="numpy")
-def _run_fifo(
-    cls,
-    width,
-    dst,
-    res,
-    alpha,
-    heuristic,
-    corner_cutting,
-    g,
-    parent,
-    fk,
-    fg,
-    fs,
-    base,
-    cap,
-    first,
-    last,
-    grow,
-    hh,
-    state,
-    targets,
-    n_moves,
-):
+def _run_fifo(problem, found, fifo, state, targets):
     """The additive model with increment-class FIFOs (see `._queue`).
 
     `state` = (next push number, nodes expanded, non-empty FIFOs, targets
     still open), kept between calls; `hh` holds the non-empty FIFOs as a heap
     of their heads.
-    Returns _GROW with `grow` marking the FIFOs to enlarge.
+    Returns _GROW with `grow` marking the FIFOs to enlarge. `fifo` =
+    (``fk``, ``fg``, ``fs``, ``base``, ``cap``, ``first``, ``last``,
+    ``grow``, ``hh``); `problem` and `found` the bundles of `grid_search`.
     """
-    out_v = np.empty(8, dtype=np.int64)
-    out_key = np.empty(8, dtype=np.float64)
-    out_g = np.empty(8, dtype=np.float64)
-    out_class = np.empty(8, dtype=np.int64)
+    cls, width, dst, res, alpha, _, heuristic, corner_cutting, n_moves = problem
+    # The model is the additive one here: said as a constant, so that the compiler drops the other branch.
+    additive = (cls, width, dst, res, alpha, MODEL_ADDITIVE, heuristic, corner_cutting, n_moves)
+    fk, fg, fs, base, cap, first, last, grow, hh = fifo
+    out = _children()
+    out_v, out_key, out_g, out_class = out
     seq, expanded, nh = state[0], state[1], state[2]
     multi = targets.size > 1  # targets marked: stop when the last closes
     status = EXHAUSTED
@@ -254,24 +226,7 @@ def _run_fifo(
         if u == dst or (multi and last_target(targets, u, state, 3)):
             status = FOUND
             break
-        n = _expand(
-            u,
-            cls,
-            width,
-            dst,
-            res,
-            alpha,
-            MODEL_ADDITIVE,
-            heuristic,
-            corner_cutting,
-            g,
-            parent,
-            out_v,
-            out_key,
-            out_g,
-            out_class,
-            n_moves,
-        )
+        n = _expand(u, additive, found, out)
         full = False
         for e in range(n):
             c = out_class[e]
@@ -299,10 +254,13 @@ def _run_fifo(
 
 # nogil: a progress display's thread keeps its clock running while a long search runs.
 @njit(cache=True, nogil=True)
-def grid_search(
-    cls, width, src, dst, res, alpha, model, heuristic, corner_cutting, g, parent, targets, n_targets, n_moves
-):  # fmt: skip
+def grid_search(problem, src, found, targets, n_targets):
     """Search the padded flat grid from `src` to `dst`, or to every node marked in `targets`.
+
+    The arguments that every loop of the search reads travel as two bundles
+    (tuples): `problem` = (`cls`, `width`, `dst`, `res`, `alpha`, `model`,
+    `heuristic`, `corner_cutting`, `n_moves`), what is searched and how, and
+    `found` = (`g`, `parent`), what the search writes.
 
     Parameters
     ----------
@@ -311,7 +269,8 @@ def grid_search(
     width : int
         Row length of the padded grid (``M + 2``).
     src, dst : int
-        Flat indices of source and destination in the padded grid.
+        Flat indices of source and destination in the padded grid (`src`
+        beside the bundles, `dst` in `problem`).
     res : float
         Cell side, metres.
     alpha : float
@@ -345,6 +304,8 @@ def grid_search(
     queue_bytes : int
         Peak size of the open list's arrays, bytes.
     """
+    cls, width, dst, res, alpha, model, heuristic, corner_cutting, n_moves = problem
+    g = found[0]
     g[src] = 0.0
     if model == MODEL_ADDITIVE and heuristic != HEURISTIC_EUCLIDEAN:
         cap = np.full(q.N_CLASSES, 64, dtype=np.int64)
@@ -364,29 +325,7 @@ def grid_search(
         state = np.array([1, 0, 1, n_targets], dtype=np.int64)
         peak = 0
         while True:
-            status = _run_fifo(
-                cls,
-                width,
-                dst,
-                res,
-                alpha,
-                heuristic,
-                corner_cutting,
-                g,
-                parent,
-                fk,
-                fg,
-                fs,
-                base,
-                cap,
-                first,
-                last,
-                grow,
-                hh,
-                state,
-                targets,
-                n_moves,
-            )
+            status = _run_fifo(problem, found, (fk, fg, fs, base, cap, first, last, grow, hh), state, targets)
             if status != _GROW:
                 return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes)
             old_bytes = fk.nbytes + fg.nbytes + fs.nbytes
@@ -402,24 +341,7 @@ def grid_search(
     state = np.array([1, 0, 1, n_targets], dtype=np.int64)
     peak = 0
     while True:
-        status = _run_heap(
-            cls,
-            width,
-            dst,
-            res,
-            alpha,
-            model,
-            heuristic,
-            corner_cutting,
-            g,
-            parent,
-            hk,
-            hg,
-            hs,
-            state,
-            targets,
-            n_moves,
-        )
+        status = _run_heap(problem, found, (hk, hg, hs), state, targets)
         if status != _GROW:
             return status, state[1], max(peak, hk.nbytes + hg.nbytes + hs.nbytes)
         # While growing, the old and the new arrays are both alive.
