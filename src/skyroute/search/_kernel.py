@@ -145,7 +145,7 @@ def _run_heap(problem, found, heap, state, targets):
     `state` = (next push number, nodes expanded, heap size, targets still open), kept between calls;
     `heap` = (``hk``, ``hg``, ``hs``), `problem` and `found` the bundles of `grid_search`.
     """
-    cls, _, dst, _, _, _, _, _, _ = problem
+    cls, dst = problem[0], problem[2]
     hk, hg, hs = heap
     out = _children()
     out_v, out_key, out_g, out_class = out
@@ -190,7 +190,7 @@ def _run_fifo(problem, found, fifo, state, targets):
     (``fk``, ``fg``, ``fs``, ``base``, ``cap``, ``first``, ``last``,
     ``grow``, ``hh``); `problem` and `found` the bundles of `grid_search`.
     """
-    cls, width, dst, res, alpha, _, heuristic, corner_cutting, n_moves = problem
+    cls, width, dst, res, alpha, model, heuristic, corner_cutting, n_moves = problem
     # The model is the additive one here: said as a constant, so that the compiler drops the other branch.
     additive = (cls, width, dst, res, alpha, MODEL_ADDITIVE, heuristic, corner_cutting, n_moves)
     fk, fg, fs, base, cap, first, last, grow, hh = fifo
