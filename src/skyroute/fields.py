@@ -10,15 +10,15 @@ order of expansion does not depend on the destination).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from .errors import InvalidInputError
 from .metrics import DEFAULT_SPEED_MPS, Trajectory, check_speed
-from .planning import _Route
 from .qmap import QualityMap
-from .search import GridRun
-from .search._grid import MOVES
+from .route import _Route
+from .rules import FlightRules, fold
 from .volume import QualityVolume
 
 __all__ = ["DistanceField", "distance_field"]
@@ -52,37 +52,25 @@ class DistanceField:
     @property
     def moves(self) -> np.ndarray:
         """The moves, ``(di, dj)`` or ``(di, dj, dk)``, that :attr:`predecessor` indexes."""
-        route = self._need_route()
-        if isinstance(route.run, GridRun):
-            return MOVES[: route.run.neighbours].copy()
-        moves = route.run.pb.moves[:, [1, 2, 0]]  # the kernel's (dk, di, dj) as (di, dj, dk)
-        return moves[:, :2].copy() if route.flat else moves.copy()
+        return self._need_route().moves()
 
     @property
     def predecessor(self) -> np.ndarray:
         """For each cell the index into :attr:`moves` of the move that entered it; -1 at the source and off paths."""
         route = self._need_route()
-        parent = _interior(route, route.run.parent)
+        parent = route.interior(route.run.parent)
         parent[~np.isfinite(self.cost)] = -1
         parent[self.source] = -1
         return parent
 
     def path_to(self, cell) -> np.ndarray:
         """The cells of the least-cost path from the source to `cell`, source first."""
-        route = self._need_route()
-        target = self._cell(cell)
-        return route.run.result(target).cells[:, :2] if route.flat else route.run.result(target).cells
+        return self._need_route().path_cells(cell)
 
     def trajectory_to(self, cell, *, speed_mps: float = DEFAULT_SPEED_MPS) -> Trajectory:
         """The flight to `cell` with its metrics, as :func:`skyroute.plan` with Dijkstra gives it."""
         route = self._need_route()
         return route.trajectory(tuple(cell), algorithm="dijkstra", speed_mps=check_speed(speed_mps))
-
-    def _cell(self, cell) -> tuple[int, ...]:
-        route = self._need_route()
-        grid = route.grid
-        checked = grid.check_cell(cell, "cell")
-        return (*checked, 0) if route.flat else checked
 
     def _need_route(self) -> _Route:
         if self._route is None:
@@ -90,36 +78,21 @@ class DistanceField:
         return self._route
 
 
-def _interior(route: _Route, padded: np.ndarray) -> np.ndarray:
-    """A per-node array of the padded search as the map's N x M (or the volume's N x M x K)."""
-    if isinstance(route.run, GridRun):
-        n2, m2 = route.run.grid.cls.size // route.run.grid.width, route.run.grid.width
-        return padded.reshape(n2, m2)[1:-1, 1:-1].copy()
-    k2, n2, m2 = route.run.pb.cls.shape
-    inner = np.moveaxis(padded.reshape(k2, n2, m2)[1:-1, 1:-1, 1:-1], 0, 2)
-    return inner[:, :, 0].copy() if route.flat else inner.copy()
-
-
 def distance_field(
-    qm: QualityMap | QualityVolume,
+    grid: QualityMap | QualityVolume,
     source,
     *,
     alpha=1.0,
-    corner_cutting: bool = True,
+    rules: FlightRules | None = None,
     predecessors: bool = True,
-    climb_cost: float = 0.0,
-    descent_cost: float = 0.0,
-    handover_cost: float = 0.0,
-    vertical: str = "any",
-    min_altitude_m: float | None = None,
-    max_altitude_m: float | None = None,
-    neighbours: int = 8,
+    **flat: Any,
 ) -> DistanceField:
     """The additive cost from `source` to every cell of a map or a volume (and, with `predecessors`, the paths).
 
     The cost model is :func:`skyroute.plan`'s additive one, with the same
-    parameters; the search is Dijkstra, run until every reachable cell is
-    closed. With ``predecessors=False`` only the costs are kept.
+    `rules` (or their fields by name); the search is Dijkstra, run until
+    every reachable cell is closed. With ``predecessors=False`` only the
+    costs are kept.
 
     Examples
     --------
@@ -131,13 +104,10 @@ def distance_field(
     >>> round(float(field.cost[3, 0]), 3), field.path_to((3, 0)).tolist()
     (50.0, [[0, 0], [1, 0], [2, 0], [3, 0]])
     """
-    route = _Route.of(
-        qm, source, [], alpha=alpha, model="additive", corner_cutting=corner_cutting, climb_cost=climb_cost,
-        descent_cost=descent_cost, handover_cost=handover_cost, vertical=vertical, min_altitude_m=min_altitude_m,
-        max_altitude_m=max_altitude_m, neighbours=neighbours,
-    )  # fmt: skip
+    rules, _ = fold(rules, None, flat, where="distance_field", bounded=False)
+    route = _Route.of(grid, source, [], alpha=alpha, model="additive", rules=rules, search="field")
     route.run.search("dijkstra", -1, None)
-    cost = _interior(route, route.run.g)
+    cost = route.interior(route.run.g)
     src = tuple(int(v) for v in (route.grid.check_cell(source, "source")))
     return DistanceField(
         source=src,

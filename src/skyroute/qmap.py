@@ -22,6 +22,7 @@ from ._atomic import atomic_path
 from ._damage import DAMAGED, open_npy, open_npz
 from .errors import InvalidInputError, InvalidMapError, shown
 from .geo import GeoFrame
+from .grid import cell_cost_per_m
 
 __all__ = ["QualityMap", "DEFAULT_THRESHOLD_DB"]
 
@@ -272,10 +273,11 @@ class QualityMap:
 
     def cell_cost_per_m(self, alpha: float) -> np.ndarray | None:
         """Each cell's cost per metre, the cost map or ``1 + (alpha - 1) p``; None for the binary model."""
-        if self.cost_per_m is not None:
-            return self.cost_per_m
-        if self.outage_probability is not None:
-            return 1.0 + (alpha - 1.0) * self.outage_probability
+        return cell_cost_per_m(alpha, self.outage_probability, self.cost_per_m)
+
+    @property
+    def blocked(self) -> np.ndarray | None:
+        """Cells no flight may enter (the `~skyroute.grid.Grid` slot); None: none."""
         return None
 
     def with_frame(self, frame: GeoFrame | None) -> QualityMap:

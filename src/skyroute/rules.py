@@ -20,11 +20,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 from ._checks import check_cost
 from .errors import InvalidInputError
 
-__all__ = ["BOUNDS", "KINDS", "RULES", "SEARCHES", "Bound", "Bounds", "FlightRules", "Rule"]
+__all__ = ["BOUNDS", "KINDS", "RULES", "SEARCHES", "Bound", "Bounds", "FlightRules", "Rule", "fold"]
 
 KINDS = ("map", "volume")
 SEARCHES = ("plan", "bounded", "pareto", "field")
@@ -234,6 +235,54 @@ class Bounds:
         return {b.name: getattr(self, b.name) for b in BOUNDS if getattr(self, b.name) is not None}
 
 
+def fold(
+    rules: FlightRules | None, bounds: Bounds | None, flat: dict[str, Any], *, where: str, bounded: bool = True
+) -> tuple[FlightRules, Bounds]:
+    """The rules and the bounds of a call, with its flat keywords (exactly the fields' names) folded in.
+
+    `flat` holds the keywords a caller gave beside `rules` and `bounds`
+    (``neighbours=4``, ``max_qod=2``): each must be the name of a field of
+    `FlightRules`, or (when `bounded`) of `Bounds`. A field given both in an
+    object and on its own is refused by name, so that neither silently wins.
+
+    Raises
+    ------
+    TypeError
+        A keyword that is no field (as Python's own message for `where`).
+    InvalidInputError
+        A field given twice, a bound where `bounded` is False, or a value its
+        constructor refuses.
+
+    Examples
+    --------
+    >>> fold(None, None, {"neighbours": 4, "max_qod": 1}, where="plan")
+    (FlightRules(neighbours=4), Bounds(max_qod=1.0))
+    >>> fold(FlightRules(), None, {"neighbours": 4}, where="plan")
+    Traceback (most recent call last):
+    ...
+    skyroute.errors.InvalidInputError: neighbours is given both in rules and on its own; give it once.
+    """
+    known = _RULE_NAMES + (_BOUND_NAMES if bounded else ())
+    for name in flat:
+        if name in _BOUND_NAMES and not bounded:
+            raise InvalidInputError(f"{name} bounds one plan (skyroute.plan); {where} takes no bound.")
+        if name not in known:
+            raise TypeError(f"{where}() got an unexpected keyword argument {name!r}")
+    rule_kw = {k: v for k, v in flat.items() if k in _RULE_NAMES}
+    bound_kw = {k: v for k, v in flat.items() if k in _BOUND_NAMES}
+    for given, extra, what in ((rules, rule_kw, "rules"), (bounds, bound_kw, "bounds")):
+        if given is not None and extra:
+            raise InvalidInputError(f"{next(iter(extra))} is given both in {what} and on its own; give it once.")
+    if rules is not None and not isinstance(rules, FlightRules):
+        raise InvalidInputError(f"rules must be a FlightRules, got {type(rules).__name__}.")
+    if bounds is not None and not isinstance(bounds, Bounds):
+        raise InvalidInputError(f"bounds must be a Bounds, got {type(bounds).__name__}.")
+    return (
+        FlightRules(**rule_kw) if rules is None else rules,
+        Bounds(**bound_kw) if bounds is None else bounds,
+    )
+
+
 def _finite(name: str, value) -> float:
     if isinstance(value, bool):
         raise InvalidInputError(f"{name} must be a number, got {value!r}.")
@@ -244,3 +293,7 @@ def _finite(name: str, value) -> float:
     if not math.isfinite(v):
         raise InvalidInputError(f"{name} must be a finite number, got {value!r}.")
     return v
+
+
+_RULE_NAMES = tuple(r.name for r in RULES)
+_BOUND_NAMES = tuple(b.name for b in BOUNDS)

@@ -22,6 +22,7 @@ from ._atomic import atomic_path
 from ._damage import DAMAGED, NpzArrays, open_npz
 from .errors import InvalidMapError, shown
 from .geo import GeoFrame
+from .grid import cell_cost_per_m
 from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution, npz_arrays, outage_probability
 
 __all__ = ["QualityVolume"]
@@ -90,9 +91,12 @@ class QualityVolume:
 
     def cell_cost_per_m(self, alpha: float) -> np.ndarray | None:
         """``1 + (alpha - 1) p`` where the volume keeps outage probabilities; None for the binary model."""
-        if self.outage_probability is None:
-            return None
-        return 1.0 + (alpha - 1.0) * self.outage_probability
+        return cell_cost_per_m(alpha, self.outage_probability)
+
+    @property
+    def blocked(self) -> np.ndarray | None:
+        """Cells no flight may enter (the `~skyroute.grid.Grid` slot); None: none."""
+        return None
 
     @classmethod
     def from_outage(

@@ -7,10 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import check_cost
 from .._memory import check_allocation
 from ..config import BOUND_SLACK
 from ..errors import InvalidInputError, NoPathError, SearchLimitError
+from ..rules import VERTICAL, FlightRules
 from ..volume import QualityVolume
 from . import (
     _MAX_LABELS,
@@ -27,15 +27,14 @@ from . import (
     _labels,
     _volume,
     _volume_front,
-    check_neighbours,
     outage_endpoint,
     parse_alpha,
 )
 
-__all__ = ["VERTICAL_MODES", "VolumeRun", "volume_front", "check_cost"]
+__all__ = ["VERTICAL_MODES", "VolumeRun", "volume_front"]
 
 #: How a path may change layer: any of the 26 moves, or straight up and down only.
-VERTICAL_MODES = ("any", "column")
+VERTICAL_MODES = VERTICAL  # declared with the rule, in skyroute.rules
 # Per cell of the padded volume: class (1), cost per metre (8), g (8), parent (1), and the serving
 # cell (4) when handovers cost.
 VOLUME_BYTES_PER_CELL = 22
@@ -84,17 +83,16 @@ class _Problem:
 
 
 def _problem(
-    qv: QualityVolume, source, destinations, *, vertical, min_altitude_m, max_altitude_m, walls_in_outage: bool,
-    what: str, bytes_per_cell: int, neighbours: int = 8,
+    qv: QualityVolume, source, destinations, *, rules: FlightRules, walls_in_outage: bool, what: str,
+    bytes_per_cell: int,
 ) -> _Problem:  # fmt: skip
-    """Check the endpoints, modes and limits of a search over `qv`, and lay the volume out for the kernels."""
-    _check_choice(vertical, VERTICAL_MODES, "vertical mode")
+    """Check the endpoints and limits of a search over `qv` under `rules`, and lay the volume out for the kernels."""
     src = qv.check_cell(source, "source")
     dsts = [qv.check_cell(d, "destination") for d in destinations]
     n, m, nk = qv.shape
     check_allocation((n + 2, m + 2, nk + 2), bytes_per_cell, what)
-    lo = -math.inf if min_altitude_m is None else float(min_altitude_m)
-    hi = math.inf if max_altitude_m is None else float(max_altitude_m)
+    lo = -math.inf if rules.min_altitude_m is None else rules.min_altitude_m
+    hi = math.inf if rules.max_altitude_m is None else rules.max_altitude_m
     allowed = (qv.altitudes_m >= lo) & (qv.altitudes_m <= hi)
     for name, cell in (("source", src), *(("destination", d) for d in dsts)):
         if not allowed[cell[2]]:
@@ -114,7 +112,7 @@ def _problem(
         outage=outage,
         blocked=blocked,
         altitude=np.concatenate(([qv.altitudes_m[0]], qv.altitudes_m, [qv.altitudes_m[-1]])),
-        moves=_volume.moves(vertical, check_neighbours(neighbours)),
+        moves=_volume.moves(rules.vertical, rules.neighbours),
         src=src,
         dsts=dsts,
         p_src=_node(src, shape),
@@ -138,23 +136,18 @@ class VolumeRun:
     work_bytes: int = 0
 
     @classmethod
-    def start(
-        cls, qv: QualityVolume, source, destinations, *, alpha, climb_cost, descent_cost, handover_cost, vertical,
-        corner_cutting, min_altitude_m, max_altitude_m, weight, neighbours: int = 8,
-    ) -> VolumeRun:  # fmt: skip
+    def start(cls, qv: QualityVolume, source, destinations, *, alpha, rules: FlightRules, weight) -> VolumeRun:
+        """Set up a search from `source` under `rules` (`weight`: each cell's cost per metre, or None: binary)."""
         alpha = parse_alpha(alpha)
-        climb = check_cost("climb_cost", climb_cost)
-        descent = check_cost("descent_cost", descent_cost)
-        handover = check_cost("handover_cost", handover_cost)
+        climb, descent, handover = rules.climb_cost, rules.descent_cost, rules.handover_cost
         if handover > 0 and qv.serving_cell is None:
             raise InvalidInputError(
                 "handover_cost needs the serving cells, and this volume has none; build it from radio maps "
                 "(skyroute map --heights)."
             )
         pb = _problem(
-            qv, source, destinations, vertical=vertical, min_altitude_m=min_altitude_m,
-            max_altitude_m=max_altitude_m, walls_in_outage=math.isinf(alpha), what="a search over a volume",
-            bytes_per_cell=VOLUME_BYTES_PER_CELL, neighbours=neighbours,
+            qv, source, destinations, rules=rules, walls_in_outage=math.isinf(alpha), what="a search over a volume",
+            bytes_per_cell=VOLUME_BYTES_PER_CELL,
         )  # fmt: skip
         serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
         if handover > 0:
@@ -164,7 +157,7 @@ class VolumeRun:
         g = np.full(pb.cls.size, np.inf)
         parent = np.zeros(pb.cls.size, dtype=np.int8)
         return cls(
-            pb, alpha, (climb, descent, handover), bool(corner_cutting), float(qv.resolution_m), weight,
+            pb, alpha, (climb, descent, handover), rules.corner_cutting, float(qv.resolution_m), weight,
             serving.ravel(), g, parent,
         )  # fmt: skip
 
@@ -231,26 +224,21 @@ def _no_path(src, dst, corner_cutting: bool) -> NoPathError:
 
 
 def volume_front(
-    qv: QualityVolume,
-    source,
-    destination,
-    *,
-    vertical: str = "any",
-    corner_cutting: bool = True,
-    min_altitude_m: float | None = None,
-    max_altitude_m: float | None = None,
-    budget: SearchBudget | None = None,
+    qv: QualityVolume, source, destination, *, rules: FlightRules, budget: SearchBudget | None = None
 ) -> LabelPaths:
     """One path per point of the Pareto front of (length, outage distance) through `qv`, by BOA*.
 
     Lengths are 3-D (the Euclidean steps of `VolumeRun`), outage distances
-    follow the half-step rule; climbs, descents and handovers carry no cost
-    of their own here. See :func:`skyroute.pareto`, which adds the metrics.
+    follow the half-step rule; the moves are those of `rules` (corner
+    cutting, neighbours, vertical mode, altitude limits), and climbs,
+    descents and handovers carry no cost of their own here. See
+    :func:`skyroute.pareto`, which adds the metrics and checks the rules.
     The paths of the result are cells ``(i, j, k)``.
     """
+    corner_cutting = rules.corner_cutting
     pb = _problem(
-        qv, source, [destination], vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
-        walls_in_outage=False, what="a front search over a volume", bytes_per_cell=_FRONT_BYTES_PER_CELL,
+        qv, source, [destination], rules=rules, walls_in_outage=False, what="a front search over a volume",
+        bytes_per_cell=_FRONT_BYTES_PER_CELL,
     )  # fmt: skip
     res = float(qv.resolution_m)
     # h2: the least outage distance to the destination, by Dijkstra from it (the moves are symmetric).

@@ -1,0 +1,335 @@
+"""Which search a request runs: the one place that tells a map from a volume and a bounded plan from one at an alpha.
+
+The faces (:func:`skyroute.plan`, :func:`skyroute.plan_many`,
+:func:`skyroute.distance_field`, :func:`skyroute.pareto`,
+:func:`skyroute.tradeoffs.constrained_plan`) fold their keywords into a
+:class:`~skyroute.rules.FlightRules` and a :class:`~skyroute.rules.Bounds`
+and come here. Each entry asks :meth:`FlightRules.check_for` with the grid's
+kind and its search before anything runs, so that a rule a search cannot
+honour is refused by name:
+
+- :func:`plan`: with a bound, :func:`bounded`; without, one search at a
+  fixed alpha, set up by `_Route`;
+- :func:`front`: the Pareto front of (length, outage distance), by the 2-D
+  label search or the volume's BOA*;
+- :func:`bounded`: the shortest path within the bounds (the methods are
+  those of :mod:`skyroute.tradeoffs`);
+- `_Route`: how a map or a volume is searched from one source at an alpha
+  (a plan, many plans, a distance field) and how its results become
+  trajectories.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import BOUND_SLACK
+from .errors import InfeasibleConstraintError, InvalidInputError
+from .metrics import Trajectory, build_trajectory, build_volume_trajectory, check_speed
+from .qmap import QualityMap
+from .rules import Bounds, FlightRules
+from .search import (
+    ALGORITHMS,
+    MODELS,
+    GridRun,
+    SearchBudget,
+    _check_choice,
+    least_run_bound,
+    outage_endpoint,
+    pareto_paths,
+    parse_alpha,
+    run_bounded_path,
+)
+from .search._grid import MOVES
+from .search.volume import VolumeRun, volume_front
+from .volume import QualityVolume
+
+__all__ = ["bounded", "front", "kind_of", "plan"]
+
+
+def kind_of(grid: QualityMap | QualityVolume) -> str:
+    """The kind of `grid` in the terms of :mod:`skyroute.rules`: ``"volume"`` or ``"map"``."""
+    return "volume" if isinstance(grid, QualityVolume) else "map"
+
+
+def plan(
+    grid: QualityMap | QualityVolume, source, destination, *, alpha, algorithm: str, model: str, rules: FlightRules,
+    bounds: Bounds, budget: SearchBudget | None, speed_mps: float,
+) -> Trajectory:  # fmt: skip
+    """One flight: with `bounds`, the shortest within them (:func:`bounded`); else the search at `alpha`."""
+    speed = check_speed(speed_mps)
+    if bounds:
+        if parse_alpha(alpha) != 1.0:
+            raise InvalidInputError(
+                "with an outage bound the plan is the shortest path that meets it; "
+                "alpha does not apply (leave it at 1)."
+            )
+        return bounded(grid, source, destination, rules=rules, bounds=bounds, budget=budget, speed_mps=speed)
+    route = _Route.of(grid, source, [destination], alpha=alpha, model=model, rules=rules)
+    _check_choice(algorithm, ALGORITHMS, "algorithm")
+    route.search(algorithm, route.destinations[0])
+    return route.trajectory(route.destinations[0], algorithm=algorithm, speed_mps=speed)
+
+
+def front(
+    grid: QualityMap | QualityVolume, source, destination, *, rules: FlightRules, budget: SearchBudget | None,
+    speed_mps: float,
+) -> list[Trajectory]:  # fmt: skip
+    """The Pareto front of (length, outage distance), one trajectory a point (see :func:`skyroute.pareto`)."""
+    speed = check_speed(speed_mps)
+    kind = kind_of(grid)
+    rules.check_for(kind, "pareto")
+    if isinstance(grid, QualityVolume):
+        found = volume_front(grid, source, destination, rules=rules, budget=budget)
+        return [
+            build_volume_trajectory(
+                grid,
+                cells,
+                speed_mps=speed,
+                alpha=1.0,
+                cost=None,
+                expanded=found.labels,
+                algorithm="boa*",
+                corner_cutting=rules.corner_cutting,
+                model="pareto",
+            )  # fmt: skip
+            for cells in found.paths
+        ]
+    found = pareto_paths(grid, source, destination, corner_cutting=rules.corner_cutting, budget=budget)
+    return [_label_trajectory(grid, cells, speed, rules, found.labels, "pareto") for cells in found.paths]
+
+
+def bounded(
+    grid: QualityMap | QualityVolume, source, destination, *, rules: FlightRules, bounds: Bounds,
+    budget: SearchBudget | None, speed_mps: float,
+) -> Trajectory:  # fmt: skip
+    """The shortest path that meets every bound of `bounds`, ``model="constrained"`` (see :mod:`skyroute.tradeoffs`).
+
+    Raises
+    ------
+    InvalidInputError
+        No bound; a grid other than a binary map (naming the first bound); a
+        rule the bounded searches do not honour (naming it).
+    InfeasibleConstraintError
+        No path meets the bound; the message names the best value reachable.
+    """
+    speed = check_speed(speed_mps)
+    given = bounds.given()
+    if not given:
+        raise InvalidInputError("a bounded plan needs at least one bound.")
+    if isinstance(grid, QualityVolume) or grid.is_weighted:
+        raise InvalidInputError(
+            f"{next(iter(given))} applies to a binary QualityMap; a volume, a soft or a cost map is planned by "
+            "its costs."
+        )
+    rules.check_for(kind_of(grid), "bounded")
+    if "max_qod" in given or "max_qod_s" in given:
+        return _run_bounded(grid, source, destination, rules=rules, given=given, budget=budget, speed=speed)
+    points = front(grid, source, destination, rules=rules, budget=budget, speed_mps=speed)
+    limit_m = min(given.get("max_outage_m", math.inf), given.get("max_outage_s", math.inf) * speed)
+    for t in points:
+        if t.outage_m <= limit_m + BOUND_SLACK and t.qor_pct <= given.get("max_qor_pct", math.inf) + BOUND_SLACK:
+            return dataclasses.replace(t, model="constrained")
+    least_out = points[-1].outage_m
+    if least_out > limit_m + BOUND_SLACK:
+        if "max_outage_s" in given and given["max_outage_s"] * speed <= given.get("max_outage_m", math.inf):
+            raise InfeasibleConstraintError(
+                f"no path keeps the outage within {given['max_outage_s']:g} s at {speed:g} m/s; the least reachable "
+                f"is {least_out / speed:.2f} s."
+            )
+        raise InfeasibleConstraintError(
+            f"no path keeps the outage within {limit_m:g} m; the least reachable is {least_out:.1f} m."
+        )
+    best_qor = min(t.qor_pct for t in points if t.outage_m <= limit_m + BOUND_SLACK)
+    raise InfeasibleConstraintError(
+        f"no path on the length-outage Pareto front keeps the QOR within {given['max_qor_pct']:g} %; the least "
+        f"reachable there is {best_qor:.2f} %."
+    )
+
+
+def _run_bounded(
+    qm: QualityMap, source, destination, *, rules: FlightRules, given: dict[str, float], budget, speed: float
+) -> Trajectory:
+    """The shortest path whose longest outage run meets the one run bound of `given` (``max_qod`` or ``max_qod_s``)."""
+    key = "max_qod" if "max_qod" in given else "max_qod_s"
+    if key == "max_qod":
+        unit, bound = "states", float(math.floor(given[key] + BOUND_SLACK))
+    else:
+        unit, bound = "m", given[key] * speed
+    cc = rules.corner_cutting
+    # The least reachable run first: one cheap search decides feasibility, and an infeasible bound
+    # then needs no search for the shortest path.
+    least = least_run_bound(qm, source, destination, unit=unit, corner_cutting=cc)
+    found = None
+    if least <= bound + BOUND_SLACK:
+        found = run_bounded_path(qm, source, destination, bound=bound, unit=unit, corner_cutting=cc, budget=budget)
+    if found is None or not found.paths:
+        if key == "max_qod":
+            raise InfeasibleConstraintError(
+                f"no path keeps every outage run within {given[key]:g} states; the least reachable is {least:g} states."
+            )
+        raise InfeasibleConstraintError(
+            f"no path keeps every outage run within {given[key]:g} s at {speed:g} m/s; the least reachable "
+            f"is {least / speed:.2f} s."
+        )
+    return _label_trajectory(qm, found.paths[0], speed, rules, found.labels, "constrained")
+
+
+def _label_trajectory(qm: QualityMap, cells: np.ndarray, speed: float, rules: FlightRules, labels: int, model: str):
+    """The trajectory of a path found by a label search (BOA*): alpha 1, its cost its length plus nothing."""
+    return build_trajectory(
+        qm, cells, speed_mps=speed, alpha=1.0, cost=None, expanded=labels, algorithm="boa*", model=model,
+        corner_cutting=rules.corner_cutting,
+    )  # fmt: skip
+
+
+@dataclass(eq=False)
+class _Route:
+    """How a map or a volume is searched from one source, and how its results become trajectories.
+
+    A binary map goes to the grid kernel; a soft or cost map, or a map whose
+    handovers cost, to the one-layer volume search; a volume to the volume
+    search. `destinations` are the cells the search serves, in its own terms.
+    """
+
+    grid: QualityMap | QualityVolume
+    run: GridRun | VolumeRun
+    destinations: list  # cells of the search: (i, j), or (i, j, k) on a volume or a map's one-layer volume
+    reachable: list  # those the search can close (with alpha = inf, not in outage)
+    alpha: float
+    model: str
+    corner_cutting: bool
+    flat: bool  # a map searched as its one-layer volume
+
+    @classmethod
+    def of(
+        cls, grid, source, destinations, *, alpha, model: str, rules: FlightRules, search: str = "plan",
+        lenient: bool = False,
+    ) -> _Route:  # fmt: skip
+        """Check the inputs for `search` (``"plan"`` or ``"field"``) and set up the search.
+
+        `lenient`: a destination in outage with alpha = inf fails on its own
+        later (:meth:`trajectory`), not here.
+        """
+        alpha = parse_alpha(alpha)
+        _check_choice(model, MODELS, "model")
+        rules.check_for(kind_of(grid), search)
+        cc = rules.corner_cutting
+        if isinstance(grid, QualityVolume):
+            if model != "additive":
+                raise InvalidInputError("a volume is planned with the additive model; the paper's model is 2-D only.")
+            weight = grid.cell_cost_per_m(alpha)
+            if weight is not None and math.isinf(alpha):
+                raise InvalidInputError(_SOFT_INF)
+            dsts = [grid.check_cell(d, "destination") for d in destinations]
+            src = grid.check_cell(source, "source")
+            checked = dsts if not lenient else _reachable_ends(grid, alpha, dsts)
+            run = VolumeRun.start(grid, src, checked, alpha=alpha, rules=rules, weight=weight)
+            return cls(grid, run, dsts, checked, alpha, model, cc, False)
+        handover = rules.handover_cost
+        src2 = grid.check_cell(source, "source")
+        dsts2 = [grid.check_cell(d, "destination") for d in destinations]
+        if grid.is_weighted or handover > 0:
+            what = "a map planned with a handover cost" if handover > 0 else "a soft or a cost map"
+            if model != "additive":
+                raise InvalidInputError(f"{what} is planned with the additive model.")
+            if grid.cost_per_m is not None and alpha != 1.0:
+                raise InvalidInputError(
+                    "a cost map sets each cell's cost itself; alpha does not apply (leave it at 1)."
+                )
+            if math.isinf(alpha) and grid.is_weighted:
+                raise InvalidInputError(_SOFT_INF)
+            if handover > 0 and grid.serving_cell is None:
+                raise InvalidInputError(
+                    "handover_cost needs the serving cells, and this map has none; use a radio map (skyroute map) "
+                    "or a GeoTIFF with a serving-cell band."
+                )
+            weight = grid.cell_cost_per_m(alpha)
+            ends = [(*d, 0) for d in (dsts2 if not lenient else _reachable_ends(grid, alpha, dsts2))]
+            # The map's rules are the volume's (check_for kept the volume-only ones at their defaults).
+            run = VolumeRun.start(
+                QualityVolume.from_map(grid), (*src2, 0), ends, alpha=alpha, rules=rules,
+                weight=None if weight is None else weight[:, :, None],
+            )  # fmt: skip
+            return cls(grid, run, [(*d, 0) for d in dsts2], ends, alpha, model, cc, True)
+        ends2 = dsts2 if not lenient else _reachable_ends(grid, alpha, dsts2)
+        _check_endpoints(grid, alpha, (("source", src2), *(("destination", d) for d in ends2)))
+        run2 = GridRun.start(grid, src2, alpha, model, cc, rules.neighbours)
+        return cls(grid, run2, dsts2, ends2, alpha, model, cc, False)
+
+    def search(self, algorithm: str, destination) -> None:
+        """Search to `destination`, or (None) until every reachable destination of the route is closed."""
+        if destination is not None:
+            self.run.search(algorithm, self.run.node(destination))
+            return
+        if not self.reachable:
+            return  # every destination fails on its own (alpha = inf, in outage)
+        marks = np.zeros(self.run.n_nodes, dtype=np.uint8)
+        for d in self.reachable:
+            marks[self.run.node(d)] = 1
+        self.run.search(algorithm, -1, marks)
+
+    def trajectory(self, destination, *, algorithm: str, speed_mps: float) -> Trajectory:
+        """The flight to `destination` (in the caller's terms for a map: ``(i, j)``)."""
+        if self.flat:
+            destination = (*destination[:2], 0)
+        cell = tuple(destination[: self.grid.outage.ndim])
+        if math.isinf(self.alpha) and self.grid.outage[cell]:
+            raise outage_endpoint("destination", cell)
+        result = self.run.result(destination)
+        common: dict = dict(speed_mps=speed_mps, alpha=self.alpha, cost=result.cost, expanded=result.expanded,
+                            algorithm=algorithm, corner_cutting=self.corner_cutting)  # fmt: skip
+        if isinstance(self.grid, QualityVolume):
+            return build_volume_trajectory(self.grid, result.cells, extra={"work_bytes": result.work_bytes}, **common)
+        if self.flat:
+            return build_trajectory(self.grid, result.cells[:, :2], model=self.model, **common)
+        extra = {"heap_bytes": result.heap_bytes, "work_bytes": result.work_bytes}
+        return build_trajectory(self.grid, result.cells, model=self.model, extra=extra, **common)
+
+    # -- what a distance field reads off the search ---------------------------------------------
+    def moves(self) -> np.ndarray:
+        """The moves, ``(di, dj)`` or ``(di, dj, dk)``, that the search's parent indices index."""
+        if isinstance(self.run, GridRun):
+            return MOVES[: self.run.neighbours].copy()
+        moves = self.run.pb.moves[:, [1, 2, 0]]  # the kernel's (dk, di, dj) as (di, dj, dk)
+        return moves[:, :2].copy() if self.flat else moves.copy()
+
+    def interior(self, padded: np.ndarray) -> np.ndarray:
+        """A per-node array of the padded search as the map's N x M (or the volume's N x M x K)."""
+        if isinstance(self.run, GridRun):
+            n2, m2 = self.run.grid.cls.size // self.run.grid.width, self.run.grid.width
+            return padded.reshape(n2, m2)[1:-1, 1:-1].copy()
+        k2, n2, m2 = self.run.pb.cls.shape
+        inner = np.moveaxis(padded.reshape(k2, n2, m2)[1:-1, 1:-1, 1:-1], 0, 2)
+        return inner[:, :, 0].copy() if self.flat else inner.copy()
+
+    def path_cells(self, cell) -> np.ndarray:
+        """The cells of the least-cost path to `cell` (checked, in the caller's terms), source first."""
+        checked = self.grid.check_cell(cell, "cell")
+        if self.flat:
+            return self.run.result((*checked, 0)).cells[:, :2]
+        return self.run.result(checked).cells
+
+
+def _reachable_ends(grid, alpha: float, cells: list) -> list:
+    """The destinations a search can close: with alpha = inf, those not in outage (the others fail one by one)."""
+    if not math.isinf(alpha):
+        return cells
+    return [c for c in cells if not grid.outage[tuple(c)]]
+
+
+def _check_endpoints(qm: QualityMap, alpha: float, cells) -> None:
+    if math.isinf(alpha):
+        for name, cell in cells:
+            if qm.outage[cell]:
+                raise outage_endpoint(name, cell)
+
+
+_SOFT_INF = (
+    "alpha = inf would forbid every cell with an outage probability above 0, that is every cell of a soft map; "
+    "give a finite alpha."
+)
