@@ -109,7 +109,7 @@ def test_soft_and_cost_maps_round_trip(tmp_path):
         (lambda: skyroute.plan(QualityMap.from_cost(np.full((2, 2), 2.0)), (0, 0), (1, 1), alpha=3),
          InvalidInputError, "alpha does not apply"),
         (lambda: skyroute.plan(QualityMap.from_sinr(np.zeros((2, 2)), sigma_db=1.0), (0, 0), (1, 1), max_qod=1),
-         InvalidInputError, "bounds apply to a binary QualityMap"),
+         InvalidInputError, "max_qod applies to a binary QualityMap"),
     ],
 )  # fmt: skip
 def test_bad_soft_input_is_one_sentence(make, error, message):

@@ -111,7 +111,7 @@ def test_the_front_climbs_over_a_hole_and_keeps_to_the_allowed_layers():
     assert low[-1].outage_m > 0  # the wall cannot be avoided on one layer
     with pytest.raises(InvalidInputError, match="outside the allowed altitudes"):
         skyroute.pareto(qv, (0, 0, 2), (8, 8, 0), max_altitude_m=100.0)
-    with pytest.raises(InvalidInputError, match="apply to a QualityVolume"):
+    with pytest.raises(InvalidInputError, match="vertical applies to a volume, not to a map"):
         skyroute.pareto(qv.layer(0), (0, 0), (8, 8), vertical="column")
 
 

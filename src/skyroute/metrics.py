@@ -21,7 +21,9 @@ import numpy as np
 from ._checks import parse_alpha
 from .config import DEFAULT_SPEED_MPS
 from .errors import InvalidInputError
+from .grid import Grid
 from .qmap import QualityMap
+from .volume import QualityVolume
 
 __all__ = ["DEFAULT_SPEED_MPS", "Trajectory", "build_trajectory", "check_speed", "evaluate", "path_metrics"]
 
@@ -279,21 +281,20 @@ def evaluate(qm: QualityMap, cells, *, speed_mps: float = DEFAULT_SPEED_MPS, alp
     )
 
 
-def build_trajectory(qm, path, *, speed_mps, alpha, cost, expanded, algorithm, model, corner_cutting, extra=None):
+def build_trajectory(qm: Grid, path, *, speed_mps, alpha, cost, expanded, algorithm, model, corner_cutting, extra=None):
     """Assemble a :class:`Trajectory` for a validated path (cells as int64 K+1 x 2)."""
     steps = np.diff(path, axis=0)
     diagonal = (steps[:, 0] != 0) & (steps[:, 1] != 0)
     step_m = np.where(diagonal, math.sqrt(2.0), 1.0) * qm.resolution_m
     x0, y0 = qm.origin_m
     waypoints = np.column_stack([x0 + (path[:, 0] + 0.5) * qm.resolution_m, y0 + (path[:, 1] + 0.5) * qm.resolution_m])
-    return _assemble(
-        qm, path, waypoints, step_m, qm.outage[path[:, 0], path[:, 1]], speed_mps=speed_mps, alpha=alpha, cost=cost,
-        expanded=expanded, algorithm=algorithm, model=model, corner_cutting=corner_cutting, extra=extra,
-    )  # fmt: skip
+    inputs = dict(speed_mps=speed_mps, alpha=alpha, cost=cost, expanded=expanded, algorithm=algorithm, model=model,
+                  corner_cutting=corner_cutting, extra=extra)  # fmt: skip
+    return _assemble(qm, path, waypoints, step_m, qm.outage[path[:, 0], path[:, 1]], inputs)
 
 
 def build_volume_trajectory(
-    qv, path, *, speed_mps, alpha, cost, expanded, algorithm, corner_cutting, extra=None, model="additive"
+    qv: QualityVolume, path, *, speed_mps, alpha, cost, expanded, algorithm, corner_cutting, extra=None, model="additive"
 ):
     """Assemble a :class:`Trajectory` for a path of cells ``(i, j, k)`` through a :class:`~skyroute.QualityVolume`.
 
@@ -306,38 +307,41 @@ def build_volume_trajectory(
     waypoints = np.column_stack([x0 + (i + 0.5) * qv.resolution_m, y0 + (j + 0.5) * qv.resolution_m, z])
     step_m = np.sqrt((np.diff(waypoints, axis=0) ** 2).sum(axis=1))
     dz = np.diff(z)
-    return _assemble(
-        qv, path, waypoints, step_m, qv.outage[i, j, k], speed_mps=speed_mps, alpha=alpha, cost=cost,
-        expanded=expanded, algorithm=algorithm, model=model, corner_cutting=corner_cutting, extra=extra,
-        climb_m=float(np.clip(dz, 0.0, None).sum()), descent_m=float(np.clip(-dz, 0.0, None).sum()),
-    )  # fmt: skip
+    inputs = dict(speed_mps=speed_mps, alpha=alpha, cost=cost, expanded=expanded, algorithm=algorithm, model=model,
+                  corner_cutting=corner_cutting, extra=extra)  # fmt: skip
+    climbed = (float(np.clip(dz, 0.0, None).sum()), float(np.clip(-dz, 0.0, None).sum()))
+    return _assemble(qv, path, waypoints, step_m, qv.outage[i, j, k], inputs, climbed)
 
 
 def _assemble(
-    grid, path, waypoints, step_m, outage, *, speed_mps, alpha, cost, expanded, algorithm, model, corner_cutting,
-    extra, climb_m=0.0, descent_m=0.0,
-) -> Trajectory:  # fmt: skip
-    """The :class:`Trajectory` of a path on a map or a volume (`grid`), from its steps and outage flags."""
-    m = path_metrics(outage, step_m, speed_mps)
+    grid: Grid, path, waypoints, step_m, outage, inputs: dict, climbed: tuple[float, float] = (0.0, 0.0)
+) -> Trajectory:
+    """The :class:`Trajectory` of a path on a map or a volume (`grid`), from its steps and outage flags.
+
+    `inputs` are the keywords of :func:`build_trajectory` that describe how
+    the path was found; `climbed` the metres climbed and descended.
+    """
+    m = path_metrics(outage, step_m, inputs["speed_mps"])
+    cost, alpha = inputs["cost"], inputs["alpha"]
     if cost is None:
         cost = m["length_m"] if m["outage_m"] == 0 else m["length_m"] + (alpha - 1.0) * m["outage_m"]
-    expected = _expected_outage(getattr(grid, "outage_probability", None), path, step_m, speed_mps)
-    handovers, rate = _handovers(getattr(grid, "serving_cell", None), path, m["length_m"])
+    expected = _expected_outage(grid.outage_probability, path, step_m, inputs["speed_mps"])
+    handovers, rate = _handovers(grid.serving_cell, path, m["length_m"])
     return Trajectory(
         cells=path,
         waypoints_m=waypoints,
         cost=float(cost),
-        expanded=int(expanded),
+        expanded=int(inputs["expanded"]),
         source=tuple(int(v) for v in path[0]),  # type: ignore[arg-type]
         destination=tuple(int(v) for v in path[-1]),  # type: ignore[arg-type]
         alpha=float(alpha),
-        algorithm=algorithm,
-        model=model,
-        corner_cutting=bool(corner_cutting),
-        speed_mps=float(speed_mps),
-        extra=dict(extra or {}),
-        climb_m=climb_m,
-        descent_m=descent_m,
+        algorithm=inputs["algorithm"],
+        model=inputs["model"],
+        corner_cutting=bool(inputs["corner_cutting"]),
+        speed_mps=float(inputs["speed_mps"]),
+        extra=dict(inputs["extra"] or {}),
+        climb_m=climbed[0],
+        descent_m=climbed[1],
         handovers=handovers,
         handover_rate_per_km=rate,
         expected_outage_m=expected[0],

@@ -48,12 +48,17 @@ from .search._grid import MOVES
 from .search.volume import VolumeRun, volume_front
 from .volume import QualityVolume
 
-__all__ = ["bounded", "front", "kind_of", "plan"]
+__all__ = ["altitudes_of", "bounded", "front", "kind_of", "plan"]
 
 
 def kind_of(grid: QualityMap | QualityVolume) -> str:
     """The kind of `grid` in the terms of :mod:`skyroute.rules`: ``"volume"`` or ``"map"``."""
     return "volume" if isinstance(grid, QualityVolume) else "map"
+
+
+def altitudes_of(grid: QualityMap | QualityVolume) -> np.ndarray | None:
+    """The layers' altitudes of a volume, m; None for a map (one flight height, if any, in its metadata)."""
+    return grid.altitudes_m if isinstance(grid, QualityVolume) else None
 
 
 def plan(

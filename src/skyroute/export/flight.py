@@ -24,6 +24,7 @@ from ..errors import InvalidInputError
 from ..geo import GeoFrame
 from ..metrics import Trajectory
 from ..qmap import QualityMap
+from ..route import altitudes_of
 from ..volume import QualityVolume
 from . import waypoints as wp
 
@@ -154,7 +155,8 @@ def flight_document(grid: QualityMap | QualityVolume, t: Trajectory, source: str
     altitude and the document lists the volume's layers (``height_m`` null).
     """
     sinr = _state_sinr(grid, t.cells)
-    layers = {"altitudes_m": grid.altitudes_m.tolist()} if isinstance(grid, QualityVolume) else {}
+    altitudes = altitudes_of(grid)
+    layers = {"altitudes_m": altitudes.tolist()} if altitudes is not None else {}
     return {
         "format": FORMAT,
         "map": {
@@ -175,7 +177,7 @@ def flight_document(grid: QualityMap | QualityVolume, t: Trajectory, source: str
 
 def _height_of(grid: QualityMap | QualityVolume) -> float | None:
     """The map's one flight height, if known; None through a volume."""
-    if isinstance(grid, QualityVolume):
+    if altitudes_of(grid) is not None:
         return None
     h = grid.metadata.get("height_m")
     return float(h) if isinstance(h, int | float) else None
