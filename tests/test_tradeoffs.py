@@ -399,3 +399,25 @@ def test_bidirectional_front_equals_the_forward_search_and_its_paths_score_their
     scored = [(evaluate(qm, p).length_m, evaluate(qm, p).outage_m) for p in both.paths]
     assert _same(scored, [(evaluate(qm, p).length_m, evaluate(qm, p).outage_m) for p in one.paths])
     assert all(tuple(p[0]) == src and tuple(p[-1]) == dst for p in both.paths)
+
+
+@pytest.mark.parametrize(
+    ("rule", "value"), [("neighbours", 4), ("handover_cost", 5.0), ("climb_cost", 1.0), ("descent_cost", 1.0)]
+)
+def test_a_bounded_plan_refuses_the_rules_it_cannot_honour_by_name(rule, value):
+    # Issue 21, defect 3: a bounded plan dropped these rules and returned the 8-neighbour shortest path.
+    serving = np.zeros((5, 5), dtype=np.int32)
+    serving[:, 2:] = 1
+    qm = QualityMap.from_outage(np.zeros((5, 5), dtype=bool)).with_serving_cells(serving)
+    assert plan(qm, (0, 0), (4, 4), max_qor_pct=50).n_states == 5  # the diagonal
+    with pytest.raises(InvalidInputError, match=rule):
+        plan(qm, (0, 0), (4, 4), max_qor_pct=50, **{rule: value})
+
+
+@pytest.mark.parametrize("bound", ["max_qod", "max_qod_s", "max_outage_s", "max_outage_m", "max_qor_pct"])
+def test_every_bound_gives_a_constrained_plan(bound):
+    # Issue 21, defect 4: the bounds read off the front returned model "pareto".
+    mask = np.zeros((5, 5), dtype=bool)
+    mask[2, 0:4] = True
+    t = plan(QualityMap.from_outage(mask), (0, 0), (4, 0), **{bound: 0})
+    assert (t.model, t.algorithm, t.outage_m) == ("constrained", "boa*", 0.0)

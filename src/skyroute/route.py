@@ -126,12 +126,12 @@ def bounded(
     given = bounds.given()
     if not given:
         raise InvalidInputError("a bounded plan needs at least one bound.")
+    rules.check_for(kind_of(grid), "bounded")
     if isinstance(grid, QualityVolume) or grid.is_weighted:
         raise InvalidInputError(
             f"{next(iter(given))} applies to a binary QualityMap; a volume, a soft or a cost map is planned by "
             "its costs."
         )
-    rules.check_for(kind_of(grid), "bounded")
     if "max_qod" in given or "max_qod_s" in given:
         return _run_bounded(grid, source, destination, rules=rules, given=given, budget=budget, speed=speed)
     points = front(grid, source, destination, rules=rules, budget=budget, speed_mps=speed)
