@@ -28,6 +28,9 @@ CLOSED = np.uint8(3)  # set by the search on the nodes it closes
 IN_OUTAGE = np.uint8(0x10)  # above the class, for the FIFO search: the cell's cost class
 FOUND = 1
 EXHAUSTED = 2
+#: The laid-out volume the kernels take as one bundle: the class of each padded node, the padded layers'
+#: altitudes, the padded shape (K + 2, N + 2, M + 2), the cell side in metres and the moves.
+SPACE = ("cls", "altitude", "shape", "res", "moves")
 
 
 def moves(vertical: str, neighbours: int = 8) -> np.ndarray:
@@ -60,12 +63,12 @@ def _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
 
 
 @njit(cache=True, nogil=True)
-def volume_search(
-    cls, weight, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, astar, corner_cutting, g,
-    parent, targets, n_targets,
-):  # fmt: skip
+def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, out):
     """Dijkstra, or A* with the admissible 3-D heuristic, from `src` to `dst` (or to `targets`, as in `._kernel`).
 
+    The bundles: `space` = ``(cls, altitude, shape, res, moves)`` (see
+    `SPACE`), `costs` = ``(climb, descent, handover)``, `ends` =
+    ``(src, dst, targets, n_targets)``, `out` = ``(g, parent)``.
     `shape` = (K + 2, N + 2, M + 2) padded; `altitude[k]` of padded layer k;
     `cls` is OPEN or WALL (the search marks the nodes it closes CLOSED);
     `serving` has one entry per node, or one (no handovers counted); `g`
@@ -75,6 +78,10 @@ def volume_search(
     cost and never falls by more than a step costs, so A* stays exact.
     Returns (status, nodes expanded).
     """
+    cls, altitude, shape, res, moves = space
+    climb, descent, handover = costs
+    src, dst, targets, n_targets = ends
+    g, parent = out
     sk, si, kd, id_, jd = _strides_and_cell(shape, dst)
     n_moves = moves.shape[0]
     offsets = _offsets(moves, sk, si)
@@ -164,11 +171,10 @@ def _step_tables(altitude, moves, res, climb, descent):
 
 
 @njit(cache=True, nogil=True)
-def volume_dijkstra_fifo(
-    cls, serving, altitude, shape, src, dst, res, moves, climb, descent, handover, alpha, corner_cutting, g, parent,
-    targets, n_targets,
-):  # fmt: skip
+def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out):
     """Dijkstra over a binary volume with increment-class FIFOs instead of a heap (see `._queue`).
+
+    The bundles are those of `volume_search`.
 
     `cls` marks outage cells with the bit `IN_OUTAGE` above their class. A
     step's cost depends only on its layer, its move, whether its two cells
@@ -178,6 +184,10 @@ def volume_dijkstra_fifo(
     the least of their heads. The costs are those of `volume_search`.
     Returns (status, nodes expanded).
     """
+    cls, altitude, shape, res, moves = space
+    climb, descent, handover = costs
+    src, dst, targets, n_targets = ends
+    g, parent = out
     sk = shape[1] * shape[2]
     si = shape[2]
     n_moves = moves.shape[0]

@@ -36,17 +36,19 @@ _EPS = BOUND_SLACK
 
 
 @njit(cache=True, nogil=True)
-def front_run(
-    cls, altitude, shape, dst, res, moves, corner_cutting, h2, g2min, lnode, lparent, lg1, lg2, hk, hf, hs, sols,
-    state, max_pops,
-):  # fmt: skip
+def front_run(space, dst, corner_cutting, h2, g2min, labels, heap, sols, state, max_pops):
     """Pop and expand labels until the open list is empty (EXHAUSTED), an array is full (GROW) or `max_pops` pops.
 
-    `h2` and `g2min` (inf at the start) have one entry per node; ``lnode``,
-    ``lparent``, ``lg1``, ``lg2`` hold the labels (label 0 the source's),
-    ``hk``, ``hf``, ``hs`` the heap (f1, -f2, label), ``sols`` the labels
-    that reached `dst`, by increasing length. `state` is kept between calls.
+    `space` is the volume's bundle (``._volume.SPACE``, with the bit
+    `IN_OUTAGE` in its classes). `h2` and `g2min` (inf at the start) have
+    one entry per node; `labels` = ``(lnode, lparent, lg1, lg2)`` hold the
+    labels (label 0 the source's), `heap` = ``(hk, hf, hs)`` the heap
+    (f1, -f2, label), ``sols`` the labels that reached `dst`, by increasing
+    length. `state` is kept between calls.
     """
+    cls, altitude, shape, res, moves = space
+    lnode, lparent, lg1, lg2 = labels
+    hk, hf, hs = heap
     sk, si, kd, id_, jd = _strides_and_cell(shape, dst)
     n_moves = moves.shape[0]
     offsets = _offsets(moves, sk, si)

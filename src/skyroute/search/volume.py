@@ -75,6 +75,10 @@ class _Problem:
         i, j = np.divmod(rest, shape[2])
         return np.column_stack([i - 1, j - 1, k - 1]).astype(np.int64)
 
+    def space(self, flat_cls: np.ndarray, res: float) -> tuple:
+        """The kernels' bundle of the laid-out volume (``_volume.SPACE``), with `flat_cls` for its classes."""
+        return (flat_cls, self.altitude, self.dims, float(res), self.moves)
+
     def with_outage_bits(self) -> np.ndarray:
         """`cls` with the bit `IN_OUTAGE` on the outage cells a path may enter."""
         cls = self.cls.copy()
@@ -173,9 +177,8 @@ class VolumeRun:
             flat = pb.with_outage_bits().ravel()
             work = 0
             _, expanded = _volume.volume_dijkstra_fifo(
-                flat, self.serving, pb.altitude, pb.dims, pb.p_src, p_dst, self.res, pb.moves, *self.costs,
-                1.0 if math.isinf(alpha) else float(alpha), self.corner_cutting, self.g, self.parent, marks,
-                n_targets,
+                pb.space(flat, self.res), self.serving, self.costs, (pb.p_src, p_dst, marks, n_targets),
+                1.0 if math.isinf(alpha) else float(alpha), self.corner_cutting, (self.g, self.parent),
             )  # fmt: skip
         else:
             flat = pb.cls.ravel()
@@ -186,8 +189,8 @@ class VolumeRun:
                 per_m[1:-1, 1:-1, 1:-1] = np.where(pb.outage, alpha, 1.0)
             work = per_m.nbytes
             _, expanded = _volume.volume_search(
-                flat, per_m.ravel(), self.serving, pb.altitude, pb.dims, pb.p_src, p_dst, self.res, pb.moves,
-                *self.costs, algorithm == "astar", self.corner_cutting, self.g, self.parent, marks, n_targets,
+                pb.space(flat, self.res), per_m.ravel(), self.serving, self.costs, (pb.p_src, p_dst, marks, n_targets),
+                algorithm == "astar", self.corner_cutting, (self.g, self.parent),
             )  # fmt: skip
         self.expanded = int(expanded)
         self.work_bytes = flat.nbytes + work + self.serving.nbytes + self.g.nbytes + self.parent.nbytes
@@ -246,9 +249,8 @@ def volume_front(
     in_outage = np.zeros(pb.cls.shape)
     in_outage[1:-1, 1:-1, 1:-1] = pb.outage
     _volume.volume_search(
-        pb.cls.ravel().copy(), in_outage.ravel(), np.full(1, -1, dtype=np.int32), pb.altitude, pb.dims, pb.p_dst, -1,
-        res, pb.moves, 0.0, 0.0, 0.0, False, bool(corner_cutting), h2, np.zeros(pb.cls.size, dtype=np.int8),
-        _NO_TARGETS, 0,
+        pb.space(pb.cls.ravel().copy(), res), in_outage.ravel(), np.full(1, -1, dtype=np.int32), (0.0, 0.0, 0.0),
+        (pb.p_dst, -1, _NO_TARGETS, 0), False, bool(corner_cutting), (h2, np.zeros(pb.cls.size, dtype=np.int8)),
     )  # fmt: skip
     del in_outage
     if not math.isfinite(h2[pb.p_src]):
@@ -295,7 +297,8 @@ class _FrontSearch:
 
     def __init__(self, pb: _Problem, res: float, corner_cutting: bool, h2: np.ndarray):
         self.cls = pb.with_outage_bits().ravel()
-        self.args = (self.cls, pb.altitude, pb.dims, pb.p_dst, res, pb.moves, corner_cutting, h2)
+        self.args = (pb.space(self.cls, res), pb.p_dst, corner_cutting, h2)
+        self.n_moves = int(pb.moves.shape[0])
         self.g2min = np.full(self.cls.size, np.inf)
         self.h2 = h2
         cap = 4096
@@ -316,7 +319,7 @@ class _FrontSearch:
 
     def chunk(self, max_pops: int = PAUSE_POPS) -> None:
         self.status = _volume_front.front_run(
-            *self.args, self.g2min, self.lnode, self.lparent, self.lg1, self.lg2, self.hk, self.hf, self.hs,
+            *self.args, self.g2min, (self.lnode, self.lparent, self.lg1, self.lg2), (self.hk, self.hf, self.hs),
             self.sols, self.state, max_pops,
         )  # fmt: skip
         self.peak_open = max(self.peak_open, int(self.state[1]))
@@ -324,7 +327,7 @@ class _FrontSearch:
 
     def _full(self) -> tuple[bool, bool, bool]:
         """Which of the labels, the heap and the solutions have no room for one more expansion."""
-        n_moves = self.args[5].shape[0]
+        n_moves = self.n_moves
         labels, size, sols = (int(v) for v in self.state[:3])
         return labels + n_moves > self.lnode.size, size + n_moves > self.hk.size, sols + 1 > self.sols.size
 
