@@ -40,7 +40,7 @@ def test_a_rule_a_search_cannot_honour_is_refused_by_name():
 
 def test_bounds_are_checked_once():
     assert not Bounds() and Bounds(max_qod=0)
-    with pytest.raises(InvalidInputError, match="max_outage_m must be >= 0"):
+    with pytest.raises(InvalidInputError, match="max_outage_m must be a number >= 0"):
         Bounds(max_outage_m=-1)
     with pytest.raises(InvalidInputError, match="cannot be combined"):
         Bounds(max_qod=1, max_outage_m=10)

@@ -294,8 +294,9 @@ def build_trajectory(qm: Grid, path, *, speed_mps, alpha, cost, expanded, algori
 
 
 def build_volume_trajectory(
-    qv: QualityVolume, path, *, speed_mps, alpha, cost, expanded, algorithm, corner_cutting, extra=None, model="additive"
-):
+    qv: QualityVolume, path, *, speed_mps, alpha, cost, expanded, algorithm, corner_cutting, extra=None,
+    model="additive",
+):  # fmt: skip
     """Assemble a :class:`Trajectory` for a path of cells ``(i, j, k)`` through a :class:`~skyroute.QualityVolume`.
 
     Steps are the Euclidean distances between cell centres (the layers'

@@ -214,7 +214,7 @@ class Bounds:
                 continue
             v = _finite(b.name, value)
             if v < 0:
-                raise InvalidInputError(f"{b.name} must be >= 0 ({b.unit}), got {value!r}.")
+                raise InvalidInputError(f"{b.name} must be a number >= 0, got {value!r}.")
             object.__setattr__(self, b.name, v)
         given = self.given()
         runs = [b.name for b in BOUNDS if b.run and b.name in given]
