@@ -7,10 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import check_cost
 from .._memory import check_allocation
 from ..config import BOUND_SLACK
 from ..errors import InvalidInputError, NoPathError, SearchLimitError
+from ..rules import VERTICAL, FlightRules
 from ..volume import QualityVolume
 from . import (
     _MAX_LABELS,
@@ -27,15 +27,14 @@ from . import (
     _labels,
     _volume,
     _volume_front,
-    check_neighbours,
     outage_endpoint,
     parse_alpha,
 )
 
-__all__ = ["VERTICAL_MODES", "VolumeRun", "volume_front", "check_cost"]
+__all__ = ["VERTICAL_MODES", "VolumeRun", "volume_front"]
 
 #: How a path may change layer: any of the 26 moves, or straight up and down only.
-VERTICAL_MODES = ("any", "column")
+VERTICAL_MODES = VERTICAL  # declared with the rule, in skyroute.rules
 # Per cell of the padded volume: class (1), cost per metre (8), g (8), parent (1), and the serving
 # cell (4) when handovers cost.
 VOLUME_BYTES_PER_CELL = 22
@@ -76,6 +75,10 @@ class _Problem:
         i, j = np.divmod(rest, shape[2])
         return np.column_stack([i - 1, j - 1, k - 1]).astype(np.int64)
 
+    def space(self, flat_cls: np.ndarray, res: float) -> tuple:
+        """The kernels' bundle of the laid-out volume (``_volume.SPACE``), with `flat_cls` for its classes."""
+        return (flat_cls, self.altitude, self.dims, float(res), self.moves)
+
     def with_outage_bits(self) -> np.ndarray:
         """`cls` with the bit `IN_OUTAGE` on the outage cells a path may enter."""
         cls = self.cls.copy()
@@ -84,17 +87,16 @@ class _Problem:
 
 
 def _problem(
-    qv: QualityVolume, source, destinations, *, vertical, min_altitude_m, max_altitude_m, walls_in_outage: bool,
-    what: str, bytes_per_cell: int, neighbours: int = 8,
+    qv: QualityVolume, source, destinations, *, rules: FlightRules, walls_in_outage: bool, what: str,
+    bytes_per_cell: int,
 ) -> _Problem:  # fmt: skip
-    """Check the endpoints, modes and limits of a search over `qv`, and lay the volume out for the kernels."""
-    _check_choice(vertical, VERTICAL_MODES, "vertical mode")
+    """Check the endpoints and limits of a search over `qv` under `rules`, and lay the volume out for the kernels."""
     src = qv.check_cell(source, "source")
     dsts = [qv.check_cell(d, "destination") for d in destinations]
     n, m, nk = qv.shape
     check_allocation((n + 2, m + 2, nk + 2), bytes_per_cell, what)
-    lo = -math.inf if min_altitude_m is None else float(min_altitude_m)
-    hi = math.inf if max_altitude_m is None else float(max_altitude_m)
+    lo = -math.inf if rules.min_altitude_m is None else rules.min_altitude_m
+    hi = math.inf if rules.max_altitude_m is None else rules.max_altitude_m
     allowed = (qv.altitudes_m >= lo) & (qv.altitudes_m <= hi)
     for name, cell in (("source", src), *(("destination", d) for d in dsts)):
         if not allowed[cell[2]]:
@@ -114,7 +116,7 @@ def _problem(
         outage=outage,
         blocked=blocked,
         altitude=np.concatenate(([qv.altitudes_m[0]], qv.altitudes_m, [qv.altitudes_m[-1]])),
-        moves=_volume.moves(vertical, check_neighbours(neighbours)),
+        moves=_volume.moves(rules.vertical, rules.neighbours),
         src=src,
         dsts=dsts,
         p_src=_node(src, shape),
@@ -138,23 +140,18 @@ class VolumeRun:
     work_bytes: int = 0
 
     @classmethod
-    def start(
-        cls, qv: QualityVolume, source, destinations, *, alpha, climb_cost, descent_cost, handover_cost, vertical,
-        corner_cutting, min_altitude_m, max_altitude_m, weight, neighbours: int = 8,
-    ) -> VolumeRun:  # fmt: skip
+    def start(cls, qv: QualityVolume, source, destinations, *, alpha, rules: FlightRules, weight) -> VolumeRun:
+        """Set up a search from `source` under `rules` (`weight`: each cell's cost per metre, or None: binary)."""
         alpha = parse_alpha(alpha)
-        climb = check_cost("climb_cost", climb_cost)
-        descent = check_cost("descent_cost", descent_cost)
-        handover = check_cost("handover_cost", handover_cost)
+        climb, descent, handover = rules.climb_cost, rules.descent_cost, rules.handover_cost
         if handover > 0 and qv.serving_cell is None:
             raise InvalidInputError(
                 "handover_cost needs the serving cells, and this volume has none; build it from radio maps "
                 "(skyroute map --heights)."
             )
         pb = _problem(
-            qv, source, destinations, vertical=vertical, min_altitude_m=min_altitude_m,
-            max_altitude_m=max_altitude_m, walls_in_outage=math.isinf(alpha), what="a search over a volume",
-            bytes_per_cell=VOLUME_BYTES_PER_CELL, neighbours=neighbours,
+            qv, source, destinations, rules=rules, walls_in_outage=math.isinf(alpha), what="a search over a volume",
+            bytes_per_cell=VOLUME_BYTES_PER_CELL,
         )  # fmt: skip
         serving = np.full(1, -1, dtype=np.int32)  # one entry: no handovers to count
         if handover > 0:
@@ -164,7 +161,7 @@ class VolumeRun:
         g = np.full(pb.cls.size, np.inf)
         parent = np.zeros(pb.cls.size, dtype=np.int8)
         return cls(
-            pb, alpha, (climb, descent, handover), bool(corner_cutting), float(qv.resolution_m), weight,
+            pb, alpha, (climb, descent, handover), rules.corner_cutting, float(qv.resolution_m), weight,
             serving.ravel(), g, parent,
         )  # fmt: skip
 
@@ -180,9 +177,8 @@ class VolumeRun:
             flat = pb.with_outage_bits().ravel()
             work = 0
             _, expanded = _volume.volume_dijkstra_fifo(
-                flat, self.serving, pb.altitude, pb.dims, pb.p_src, p_dst, self.res, pb.moves, *self.costs,
-                1.0 if math.isinf(alpha) else float(alpha), self.corner_cutting, self.g, self.parent, marks,
-                n_targets,
+                pb.space(flat, self.res), self.serving, self.costs, (pb.p_src, p_dst, marks, n_targets),
+                1.0 if math.isinf(alpha) else float(alpha), self.corner_cutting, (self.g, self.parent),
             )  # fmt: skip
         else:
             flat = pb.cls.ravel()
@@ -193,8 +189,8 @@ class VolumeRun:
                 per_m[1:-1, 1:-1, 1:-1] = np.where(pb.outage, alpha, 1.0)
             work = per_m.nbytes
             _, expanded = _volume.volume_search(
-                flat, per_m.ravel(), self.serving, pb.altitude, pb.dims, pb.p_src, p_dst, self.res, pb.moves,
-                *self.costs, algorithm == "astar", self.corner_cutting, self.g, self.parent, marks, n_targets,
+                pb.space(flat, self.res), per_m.ravel(), self.serving, self.costs, (pb.p_src, p_dst, marks, n_targets),
+                algorithm == "astar", self.corner_cutting, (self.g, self.parent),
             )  # fmt: skip
         self.expanded = int(expanded)
         self.work_bytes = flat.nbytes + work + self.serving.nbytes + self.g.nbytes + self.parent.nbytes
@@ -231,26 +227,21 @@ def _no_path(src, dst, corner_cutting: bool) -> NoPathError:
 
 
 def volume_front(
-    qv: QualityVolume,
-    source,
-    destination,
-    *,
-    vertical: str = "any",
-    corner_cutting: bool = True,
-    min_altitude_m: float | None = None,
-    max_altitude_m: float | None = None,
-    budget: SearchBudget | None = None,
+    qv: QualityVolume, source, destination, *, rules: FlightRules, budget: SearchBudget | None = None
 ) -> LabelPaths:
     """One path per point of the Pareto front of (length, outage distance) through `qv`, by BOA*.
 
     Lengths are 3-D (the Euclidean steps of `VolumeRun`), outage distances
-    follow the half-step rule; climbs, descents and handovers carry no cost
-    of their own here. See :func:`skyroute.pareto`, which adds the metrics.
+    follow the half-step rule; the moves are those of `rules` (corner
+    cutting, neighbours, vertical mode, altitude limits), and climbs,
+    descents and handovers carry no cost of their own here. See
+    :func:`skyroute.pareto`, which adds the metrics and checks the rules.
     The paths of the result are cells ``(i, j, k)``.
     """
+    corner_cutting = rules.corner_cutting
     pb = _problem(
-        qv, source, [destination], vertical=vertical, min_altitude_m=min_altitude_m, max_altitude_m=max_altitude_m,
-        walls_in_outage=False, what="a front search over a volume", bytes_per_cell=_FRONT_BYTES_PER_CELL,
+        qv, source, [destination], rules=rules, walls_in_outage=False, what="a front search over a volume",
+        bytes_per_cell=_FRONT_BYTES_PER_CELL,
     )  # fmt: skip
     res = float(qv.resolution_m)
     # h2: the least outage distance to the destination, by Dijkstra from it (the moves are symmetric).
@@ -258,9 +249,8 @@ def volume_front(
     in_outage = np.zeros(pb.cls.shape)
     in_outage[1:-1, 1:-1, 1:-1] = pb.outage
     _volume.volume_search(
-        pb.cls.ravel().copy(), in_outage.ravel(), np.full(1, -1, dtype=np.int32), pb.altitude, pb.dims, pb.p_dst, -1,
-        res, pb.moves, 0.0, 0.0, 0.0, False, bool(corner_cutting), h2, np.zeros(pb.cls.size, dtype=np.int8),
-        _NO_TARGETS, 0,
+        pb.space(pb.cls.ravel().copy(), res), in_outage.ravel(), np.full(1, -1, dtype=np.int32), (0.0, 0.0, 0.0),
+        (pb.p_dst, -1, _NO_TARGETS, 0), False, bool(corner_cutting), (h2, np.zeros(pb.cls.size, dtype=np.int8)),
     )  # fmt: skip
     del in_outage
     if not math.isfinite(h2[pb.p_src]):
@@ -307,7 +297,8 @@ class _FrontSearch:
 
     def __init__(self, pb: _Problem, res: float, corner_cutting: bool, h2: np.ndarray):
         self.cls = pb.with_outage_bits().ravel()
-        self.args = (self.cls, pb.altitude, pb.dims, pb.p_dst, res, pb.moves, corner_cutting, h2)
+        self.args = (pb.space(self.cls, res), pb.p_dst, corner_cutting, h2)
+        self.n_moves = int(pb.moves.shape[0])
         self.g2min = np.full(self.cls.size, np.inf)
         self.h2 = h2
         cap = 4096
@@ -328,7 +319,7 @@ class _FrontSearch:
 
     def chunk(self, max_pops: int = PAUSE_POPS) -> None:
         self.status = _volume_front.front_run(
-            *self.args, self.g2min, self.lnode, self.lparent, self.lg1, self.lg2, self.hk, self.hf, self.hs,
+            *self.args, self.g2min, (self.lnode, self.lparent, self.lg1, self.lg2), (self.hk, self.hf, self.hs),
             self.sols, self.state, max_pops,
         )  # fmt: skip
         self.peak_open = max(self.peak_open, int(self.state[1]))
@@ -336,7 +327,7 @@ class _FrontSearch:
 
     def _full(self) -> tuple[bool, bool, bool]:
         """Which of the labels, the heap and the solutions have no room for one more expansion."""
-        n_moves = self.args[5].shape[0]
+        n_moves = self.n_moves
         labels, size, sols = (int(v) for v in self.state[:3])
         return labels + n_moves > self.lnode.size, size + n_moves > self.hk.size, sols + 1 > self.sols.size
 
