@@ -30,13 +30,13 @@ SINR and received power within ``FAST_TOLERANCE_DB`` of the float64 kernel.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
 
 from . import antenna, pathloss
-from ._kernel import _into_central_cluster
+from ._kernel import LOS_MODES, MapParams, RadioTables, _into_central_cluster
 
 #: The fast path's stated error bound on SINR and received power, dB.
 FAST_TOLERANCE_DB = 1e-4
@@ -222,26 +222,10 @@ _N_GROUP_COLS = 11
 
 
 @njit(cache=True, fastmath=True, error_model="numpy")
-def _row(
-    i,
-    x_m,
-    y_m,
-    shifts,
-    site_xy,
-    copies,
-    groups,
-    cells,
-    tables,
-    sf_unit,
-    shadow,
-    noise_mw,
-    load,
-    sinr_db,
-    serving,
-    rx_dbm,
-    r,
-):
-    """Map row `i` into row `r` of the outputs; every loop over the row's points is branch-free."""
+def _row(i, x_m, y_m, ft, sinr_db, serving, rx_dbm, r):
+    """Map row `i` into row `r` of the outputs (`ft`: the :class:`FastTables`); every loop over the points is branch-free."""
+    shifts, site_xy, copies, groups, cells, tables = ft.shifts, ft.site_xy, ft.copies, ft.groups, ft.cells, ft.tables
+    sf_unit, shadow, noise_mw, load = ft.sf_unit, ft.shadow, ft.noise_mw, ft.load
     m = y_m.size
     n_table = tables.shape[1]
     scale = _F((n_table - 1) / 2.0)
@@ -335,12 +319,13 @@ def _row(
 
 
 @njit(cache=True, parallel=True)
-def fast_rows(x_m, y_m, rows, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load,
-              sinr_db, serving, rx_dbm):  # fmt: skip
-    """Rows ``rows[0]:rows[1]`` of the map into the outputs (row 0 = map row ``rows[2]``), rows in parallel."""
+def fast_rows(x_m, y_m, rows, ft, sinr_db, serving, rx_dbm):
+    """Rows ``rows[0]:rows[1]`` of the map into the outputs (row 0 = map row ``rows[2]``), rows in parallel.
+
+    `ft` is the map's :class:`FastTables` (:func:`plan`).
+    """
     for i in prange(rows[0], rows[1]):
-        _row(i, x_m, y_m, shifts, site_xy, copies, groups, cells, tables, sf_unit, shadow, noise_mw, load, sinr_db,
-             serving, rx_dbm, i - rows[2])  # fmt: skip
+        _row(i, x_m, y_m, ft, sinr_db, serving, rx_dbm, i - rows[2])
 
 
 def _candidate_copies(site_xy: np.ndarray, shifts: np.ndarray) -> list[list[int]]:
@@ -409,7 +394,7 @@ def _fill_column(cos_theta, elements, spacing_wavelengths, cos_steer, out):
         out[k] = antenna._column_factor(cos_theta[k], elements, spacing_wavelengths, cos_steer)
 
 
-def _lines(scenario: int, h_ue: float, h_bs: float, fc: float) -> tuple[float, float, float, float] | None:
+def _lines(pathloss_code: int, h_ue: float, h_bs: float, fc: float) -> tuple[float, float, float, float] | None:
     """``(a1, b1, a2, b2)`` with LOS path loss ``max(a1 + b1 L, a2 + b2 L)``, ``L = log10(d3D)``; None if not so.
 
     Read off :func:`.pathloss.pathloss_db` at distances far below and far
@@ -417,7 +402,7 @@ def _lines(scenario: int, h_ue: float, h_bs: float, fc: float) -> tuple[float, f
     """
 
     def pl(d):
-        return pathloss.pathloss_db(scenario, True, d, d, h_ue, h_bs, fc)
+        return pathloss.pathloss_db(pathloss_code, True, d, d, h_ue, h_bs, fc)
 
     b1 = pl(1e-2) - pl(1e-3)
     a1 = pl(1e-3) + 3.0 * b1
@@ -430,9 +415,8 @@ def _lines(scenario: int, h_ue: float, h_bs: float, fc: float) -> tuple[float, f
     return a1, b1, a2, b2
 
 
-@dataclass(frozen=True, eq=False)
-class FastTables:
-    """The fast kernel's inputs besides the grid (see :func:`plan`)."""
+class FastTables(NamedTuple):
+    """The fast kernel's inputs besides the grid, passed to it as one argument (see :func:`plan`)."""
 
     shifts: np.ndarray
     site_xy: np.ndarray
@@ -446,20 +430,20 @@ class FastTables:
     load: float
 
 
-def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit) -> FastTables | None:
+def plan(params: MapParams, radio: RadioTables) -> FastTables | None:
     """The fast kernel's tables for a map, or None when the scenario needs the float64 kernel.
 
-    `params` is the map's :class:`._kernel.MapParams`, the rest the cell
-    tables of :meth:`.sites.Cells.kernel_tables`.
+    `params` and `radio` are the map's :class:`._kernel.MapParams` and
+    :class:`._kernel.RadioTables`.
     """
-    from ._kernel import LOS_MODES
-
-    h_ue = params.ue_height_m
+    site_xy, site_first, cell_f, shifts = radio.site_xy, radio.site_first, radio.cell_f, radio.shifts
+    h_ue = params.altitude_m
+    code = params.pathloss_code
     if params.los_mode != LOS_MODES["always"] or np.any(cell_f[:, 1] != 0.0):
         return None
-    if h_ue <= pathloss._AERIAL_FROM_M[params.scenario]:
+    if h_ue <= pathloss.SCENARIOS_BY_CODE[code].aerial_from_m:
         return None  # the terrestrial formulas depend on the 2-D distance and a breakpoint
-    std = pathloss.shadow_std_db(params.scenario, True, h_ue) if params.shadow_fading else 0.0
+    std = pathloss.shadow_std_db(code, True, h_ue) if params.shadow_fading else 0.0
     cand = _candidate_copies(site_xy, shifts)
     first_copy = np.cumsum([0] + [len(k) for k in cand])
     copies = np.array([shifts[k] for s in range(site_xy.shape[0]) for k in cand[s]]).reshape(-1, 2)
@@ -473,7 +457,7 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
             while stop < site_first[s + 1] and cell_f[stop, 4] == h_bs:
                 stop += 1
             if h_bs not in lines_at:
-                lines_at[h_bs] = _lines(params.scenario, h_ue, h_bs, params.frequency_ghz)
+                lines_at[h_bs] = _lines(code, h_ue, h_bs, params.frequency_ghz)
             lines = lines_at[h_bs]
             if lines is None:
                 return None
@@ -493,7 +477,7 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
             row[_C_CAP] = 1e30
             row[_C_TABLE] = -1
             continue
-        pat = antenna.Pattern(*patterns[cell_pattern[c]])
+        pat = antenna.decode_pattern(radio.patterns[radio.cell_pattern[c]])
         row[_C_KH] = 12.0 / pat.phi_3db_deg**2
         row[_C_FBR] = pat.fbr_db
         row[_C_KV] = 12.0 / pat.theta_3db_deg**2
@@ -503,7 +487,7 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
         row[_C_CAP] = pat.cap_db if pat.capped else 1e30
         row[_C_GMAX] = pat.g_max_dbi
         if column:
-            k = int(cell_pattern[c])
+            k = int(radio.cell_pattern[c])
             if k not in table_of:
                 table_of[k] = len(tables)
                 tables.append(column_table(params.elements, params.spacing_wavelengths, float(cell_f[c, 5])))
@@ -518,14 +502,8 @@ def plan(params, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf
         np.array(groups, dtype=float).reshape(-1, _N_GROUP_COLS),
         cells.astype(np.float32),
         table_arr,
-        sf_unit if params.shadow_fading else np.zeros((1, 1, 1), dtype=np.float32),
+        radio.sf_unit if params.shadow_fading else np.zeros((1, 1, 1), dtype=np.float32),
         bool(params.shadow_fading),
         float(params.noise_mw),
         float(params.load),
     )
-
-
-def run_rows(ft: FastTables, x_m, y_m, rows, sinr_db, serving, rx_dbm) -> None:
-    """Fill map rows with the fast kernel (see :func:`fast_rows`)."""
-    fast_rows(x_m, y_m, rows, ft.shifts, ft.site_xy, ft.copies, ft.groups, ft.cells, ft.tables, ft.sf_unit, ft.shadow,
-              ft.noise_mw, ft.load, sinr_db, serving, rx_dbm)  # fmt: skip

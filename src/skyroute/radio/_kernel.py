@@ -9,6 +9,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import antenna, pathloss
+from ._renamed import warn_renamed
 from .buildings import segment_blocked
 from .shadowing import uniform_draw
 
@@ -21,20 +22,21 @@ LOS_BUILDINGS = LOS_MODES["buildings"]
 class MapParams(NamedTuple):
     """The scalars of one SINR map, passed to the kernel as one record.
 
-    Built by keyword (:func:`skyroute.radio.radiomap.compute`), so that two
+    Built by keyword (:func:`skyroute.radio.radiomap.prepare`), so that two
     floats cannot trade places unnoticed. Units in the names; codes as in
-    :mod:`.pathloss` (`scenario`), :mod:`.antenna` (`antenna_model`) and
-    `LOS_MODES` (`los_mode`). What differs from cell to cell (position,
-    height, boresight, tilts, power, pattern) travels in the cell tables of
-    :meth:`.sites.Cells.kernel_tables`.
+    :mod:`.pathloss` (`pathloss_code`), :mod:`.antenna` (`antenna_model`)
+    and `LOS_MODES` (`los_mode`); `altitude_m` is the UAV's. What differs
+    from cell to cell (position, height, boresight, tilts, power, pattern)
+    travels in :class:`RadioTables`. The old attribute names ``scenario``
+    and ``ue_height_m`` still read, with a warning.
     """
 
-    ue_height_m: float
+    altitude_m: float
     frequency_ghz: float
     ue_gain_dbi: float
     noise_mw: float
     load: float
-    scenario: int
+    pathloss_code: int
     los_mode: int
     seed: int
     shadow_fading: bool
@@ -42,6 +44,48 @@ class MapParams(NamedTuple):
     elements: int
     spacing_wavelengths: float
     ray_z_scale: float = 1.0  # 0.001 reproduces the SNARM code's heights in km against buildings in m
+
+    @property
+    def scenario(self) -> int:
+        """Deprecated name of `pathloss_code`."""
+        warn_renamed("MapParams.scenario", "MapParams.pathloss_code")
+        return self.pathloss_code
+
+    @property
+    def ue_height_m(self) -> float:
+        """Deprecated name of `altitude_m`."""
+        warn_renamed("MapParams.ue_height_m", "MapParams.altitude_m")
+        return self.altitude_m
+
+
+class RadioTables(NamedTuple):
+    """The arrays of one SINR map, passed to the kernels as one argument (as :class:`MapParams` the scalars).
+
+    Sites are `site_xy` (metres) with their cells ``site_first[s]:site_first[s + 1]``;
+    ``cell_f``, ``cell_pattern`` and ``patterns`` are
+    :meth:`.sites.Cells.kernel_tables` (each row of ``patterns`` written by
+    :func:`.antenna.encode_pattern`); `shifts` the wrap-around shifts, the
+    zero shift first (:func:`.layout.wrap_shifts`); `sf_unit` the unit
+    shadow fields, one a site (``(1, 1, 1)`` without shadow fading); the
+    last six the LOS test's :attr:`.buildings.Buildings.tables`, field for
+    field, so that the bundle is itself one for
+    :func:`.buildings.segment_blocked` (a tuple nested in a tuple does not
+    reach a parallel loop).
+    """
+
+    site_xy: np.ndarray
+    site_first: np.ndarray
+    cell_f: np.ndarray
+    cell_pattern: np.ndarray
+    patterns: np.ndarray
+    shifts: np.ndarray
+    sf_unit: np.ndarray
+    boxes: np.ndarray
+    poly_xy: np.ndarray
+    poly_start: np.ndarray
+    poly_h: np.ndarray
+    grid: np.ndarray
+    grid_items: np.ndarray
 
 
 _DB_TO_LN = math.log(10.0) / 10.0
@@ -72,20 +116,11 @@ def _into_central_cluster(px, py, shifts):
 
 
 @njit(cache=True, inline="always")
-def _pattern(patterns, k):
-    row = patterns[k]
-    return antenna.Pattern(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7] != 0.0, row[8])
-
-
-@njit(cache=True, inline="always")
-def cell_powers(
-    i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
-    poly_h, grid, grid_items, params, p_mw, los_out,
-):  # fmt: skip
+def cell_powers(i, j, x_m, y_m, tables, params, p_mw, los_out):
     """The mean received power of every cell at map point (i, j), mW, into `p_mw`, and each cell's LOS into `los_out`.
 
-    Sites are ``site_xy`` with their cells ``site_first[s]:site_first[s + 1]``;
-    cell c has ``cell_f[c]`` = (boresight counterclockwise from x, mechanical
+    `tables` is a :class:`RadioTables`, `params` a :class:`MapParams`.
+    Cell c has ``cell_f[c]`` = (boresight counterclockwise from x, mechanical
     tilt, electrical tilt, transmit power dBm, height m, ``cos(90 + electrical
     tilt)`` for the column's steering) and the pattern row
     ``patterns[cell_pattern[c]]`` (an :class:`.antenna.Pattern`; cells with
@@ -95,17 +130,19 @@ def cell_powers(
     itself is brought into the central cluster. LOS is drawn once a site
     (``probabilistic``), or tested against the `buildings` boxes once a site
     and antenna height (``buildings``; the ray's heights times
-    ``params.ray_z_scale``; `boxes` and the footprints of
-    :class:`.buildings.Buildings`). Received power of cell c:
+    ``params.ray_z_scale``). Received power of cell c:
     ``P = P_tx + G_BS + G_UE - PL (- SF)``.
     """
-    h_ue = params.ue_height_m
+    site_xy, site_first, cell_f, cell_pattern = tables.site_xy, tables.site_first, tables.cell_f, tables.cell_pattern
+    patterns, shifts, sf_unit = tables.patterns, tables.shifts, tables.sf_unit
+    h_ue = params.altitude_m
+    code = params.pathloss_code
     ant_model = params.antenna_model
     elements = params.elements
     spacing = params.spacing_wavelengths
     n_shifts = shifts.shape[0]
     px, py = _into_central_cluster(x_m[i], y_m[j], shifts)
-    pattern = _pattern(patterns, 0)  # a namedtuple made outside the parallel loop does not reach it
+    pattern = antenna.decode_pattern(patterns[0])  # a namedtuple made outside the parallel loop does not reach it
     for s in range(site_xy.shape[0]):
         dx = px - site_xy[s, 0]
         dy = py - site_xy[s, 1]
@@ -119,7 +156,7 @@ def cell_powers(
         d2d = math.sqrt(d2)
         los = True
         if params.los_mode == LOS_PROBABILISTIC:
-            los = uniform_draw(params.seed, s, i, j) < pathloss.los_probability(params.scenario, d2d, h_ue)
+            los = uniform_draw(params.seed, s, i, j) < pathloss.los_probability(code, d2d, h_ue)
         azimuth = math.degrees(math.atan2(dy, dx))
         # What depends on the cell's height, and on its pattern, is reused while the next cell shares it.
         h_bs = -1.0
@@ -131,14 +168,13 @@ def cell_powers(
                 if params.los_mode == LOS_BUILDINGS:
                     zs = params.ray_z_scale
                     los = not segment_blocked(
-                        boxes, poly_xy, poly_start, poly_h, grid, grid_items, site_xy[s, 0], site_xy[s, 1], h_bs * zs,
-                        x_m[i], y_m[j], h_ue * zs,
-                    )  # fmt: skip
+                        tables, site_xy[s, 0], site_xy[s, 1], h_bs * zs, x_m[i], y_m[j], h_ue * zs
+                    )
                 dz = h_ue - h_bs
                 d3d = math.sqrt(d2 + dz * dz)
-                loss = pathloss.pathloss_db(params.scenario, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
+                loss = pathloss.pathloss_db(code, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
                 if params.shadow_fading:
-                    loss += pathloss.shadow_std_db(params.scenario, los, h_ue) * sf_unit[s, i, j]
+                    loss += pathloss.shadow_std_db(code, los, h_ue) * sf_unit[s, i, j]
                 cos_theta = min(1.0, max(-1.0, dz / d3d))
                 theta = math.degrees(math.acos(cos_theta))
                 last_pattern = -1
@@ -146,7 +182,7 @@ def cell_powers(
             etilt_deg = cell_f[c, 2]
             if cell_pattern[c] != last_pattern:
                 last_pattern = cell_pattern[c]
-                pattern = _pattern(patterns, last_pattern)
+                pattern = antenna.decode_pattern(patterns[last_pattern])
                 a_v, factor = antenna.vertical_parts(
                     ant_model, pattern, theta, cos_theta, elements, spacing, cell_f[c, 5]
                 )
@@ -167,24 +203,18 @@ def cell_powers(
 
 
 @njit(cache=True, parallel=True)
-def sinr_rows(
-    x_m, y_m, rows, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
-    poly_h, grid, grid_items, params, sinr_db, serving, rx_dbm,
-):  # fmt: skip
+def sinr_rows(x_m, y_m, rows, tables, params, sinr_db, serving, rx_dbm):
     """Fill rows ``rows[0]:rows[1]`` (along i) of the map into the outputs, whose row 0 is map row ``rows[2]``.
 
     Each cell's power comes from `cell_powers`; the strongest cell serves, and
     ``SINR = P_serv / (load sum_{j != serv} P_j + N)``.
     """
-    n_cells = cell_f.shape[0]
+    n_cells = tables.cell_f.shape[0]
     for i in prange(rows[0], rows[1]):
         p_mw = np.empty(n_cells)
         los = np.empty(n_cells, dtype=np.bool_)
         for j in range(y_m.size):
-            cell_powers(
-                i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy,
-                poly_start, poly_h, grid, grid_items, params, p_mw, los,
-            )  # fmt: skip
+            cell_powers(i, j, x_m, y_m, tables, params, p_mw, los)
             total = 0.0
             best = -1.0
             best_cell = -1
@@ -199,17 +229,11 @@ def sinr_rows(
 
 
 @njit(cache=True)
-def powers_at(
-    points, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
-    poly_h, grid, grid_items, params,
-):  # fmt: skip
+def powers_at(points, x_m, y_m, tables, params):
     """Mean received powers (mW) and LOS of every cell at the map points ``points[k] = (i, j)``: (K, C) each."""
-    n_cells = cell_f.shape[0]
+    n_cells = tables.cell_f.shape[0]
     p_mw = np.empty((points.shape[0], n_cells))
     los = np.empty((points.shape[0], n_cells), dtype=np.bool_)
     for k in range(points.shape[0]):
-        cell_powers(
-            points[k, 0], points[k, 1], x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit,
-            boxes, poly_xy, poly_start, poly_h, grid, grid_items, params, p_mw[k], los[k],
-        )  # fmt: skip
+        cell_powers(points[k, 0], points[k, 1], x_m, y_m, tables, params, p_mw[k], los[k])
     return p_mw, los

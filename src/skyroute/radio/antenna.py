@@ -132,6 +132,27 @@ MODELS = {
 #: A `Pattern` for models without one (isotropic): never read.
 NO_PATTERN = Pattern(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, False, 0.0)
 
+#: Floats in a pattern row of the kernels' pattern table (:func:`encode_pattern`, :func:`decode_pattern`).
+PATTERN_WIDTH = len(Pattern._fields)
+
+
+def encode_pattern(pattern: Pattern) -> tuple[float, ...]:
+    """The row of the kernels' pattern table holding `pattern`: its fields in order, as floats (`capped` 0 or 1).
+
+    Examples
+    --------
+    >>> p = PRESETS["36.814"].pattern(12.0)
+    >>> decode_pattern(np.array(encode_pattern(p))) == p
+    True
+    """
+    return tuple(float(v) for v in pattern)
+
+
+@njit(cache=True, inline="always")
+def decode_pattern(row):
+    """The `Pattern` of a row written by :func:`encode_pattern` (compiled: the kernels call it too)."""
+    return Pattern(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7] != 0.0, row[8])
+
 
 # -- The formulas ------------------------------------------------------------
 

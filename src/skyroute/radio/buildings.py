@@ -25,6 +25,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -39,6 +40,17 @@ __all__ = ["Buildings", "p1410_city", "read_buildings", "segment_blocked", "line
 
 #: Columns of a buildings CSV file.
 COLUMNS = ("x0_m", "y0_m", "x1_m", "y1_m", "height_m")
+
+
+class BuildingTables(NamedTuple):
+    """The arrays of :class:`Buildings` as the compiled LOS test reads them, passed as one argument."""
+
+    boxes: np.ndarray
+    poly_xy: np.ndarray
+    poly_start: np.ndarray
+    poly_h: np.ndarray
+    grid: np.ndarray
+    grid_items: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,9 +96,9 @@ class Buildings:
         return int(self.boxes.shape[0] + self.poly_h.size)
 
     @property
-    def tables(self) -> tuple[np.ndarray, ...]:
-        """What the kernels read: boxes, footprint vertices, their starts, heights, and the boxes' grid."""
-        return self.boxes, self.poly_xy, self.poly_start, self.poly_h, self.grid, self.grid_items
+    def tables(self) -> BuildingTables:
+        """What the kernels read, as one bundle: boxes, footprint vertices, their starts, heights, the boxes' grid."""
+        return BuildingTables(self.boxes, self.poly_xy, self.poly_start, self.poly_h, self.grid, self.grid_items)
 
     def line_of_sight(self, a_m, b_m) -> np.ndarray:
         """Per pair of points (rows of `a_m`, `b_m`, ``(K, 3)`` metres): whether the segment clears all buildings."""
@@ -409,16 +421,20 @@ def _grid_blocked(boxes, grid, items, ax, ay, az, bx, by, bz):
 
 
 @njit(cache=True)
-def segment_blocked(boxes, poly_xy, poly_start, poly_h, grid, grid_items, ax, ay, az, bx, by, bz):
+def segment_blocked(tables, ax, ay, az, bx, by, bz):
     """Whether the segment from (ax, ay, az) to (bx, by, bz) passes through the inside of a building.
 
-    A segment that only grazes a face, an edge or a corner (the clipped
-    interval of zero length) is not blocked. The boxes are looked up in their
-    grid (:func:`box_grid`), footprints one by one.
+    `tables` is :attr:`Buildings.tables`, or a bundle with its fields
+    among others (:class:`._kernel.RadioTables`). A segment that only grazes a face,
+    an edge or a corner (the clipped interval of zero length) is not
+    blocked. The boxes are looked up in their grid (:func:`box_grid`),
+    footprints one by one.
     """
-    if poly_h.size and _footprint_blocked(poly_xy, poly_start, poly_h, ax, ay, az, bx, by, bz):
+    if tables.poly_h.size and _footprint_blocked(
+        tables.poly_xy, tables.poly_start, tables.poly_h, ax, ay, az, bx, by, bz
+    ):
         return True
-    return _grid_blocked(boxes, grid, grid_items, ax, ay, az, bx, by, bz)
+    return _grid_blocked(tables.boxes, tables.grid, tables.grid_items, ax, ay, az, bx, by, bz)
 
 
 @njit(cache=True)
@@ -436,11 +452,9 @@ def _boxes_blocked(boxes, ax, ay, az, bx, by, bz):
 
 
 @njit(cache=True, parallel=True)
-def _line_of_sight(boxes, poly_xy, poly_start, poly_h, grid, grid_items, a, b, out):
+def _line_of_sight(tables, a, b, out):
     for k in prange(a.shape[0]):
-        out[k] = not segment_blocked(
-            boxes, poly_xy, poly_start, poly_h, grid, grid_items, a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2]
-        )
+        out[k] = not segment_blocked(tables, a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2])
 
 
 def line_of_sight(buildings: Buildings, a_m, b_m) -> np.ndarray:
@@ -450,5 +464,5 @@ def line_of_sight(buildings: Buildings, a_m, b_m) -> np.ndarray:
     if a.shape != b.shape:
         raise ScenarioError("line_of_sight needs as many end points as start points.")
     out = np.empty(a.shape[0], dtype=np.bool_)
-    _line_of_sight(*buildings.tables, a, b, out)  # type: ignore[call-arg]
+    _line_of_sight(buildings.tables, a, b, out)
     return out

@@ -19,13 +19,23 @@ depend on the number of threads), with the standard error
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
 
 from ._kernel import cell_powers
 
-__all__ = ["outage_rows", "rician_gain", "rayleigh_gain"]
+__all__ = ["FadingParams", "outage_rows", "rician_gain", "rayleigh_gain"]
+
+
+class FadingParams(NamedTuple):
+    """The fading pass's scalars, passed to :func:`outage_rows` as one record (linear units)."""
+
+    k_linear: float  # the Rician factor K of LOS links
+    threshold_linear: float  # the SINR threshold
+    samples: int  # draws per point
+
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 
@@ -71,22 +81,21 @@ def rayleigh_gain(state):
 
 
 @njit(cache=True, parallel=True)
-def outage_rows(
-    x_m, y_m, rows, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy, poly_start,
-    poly_h, grid, grid_items, params, k_linear, threshold_linear, samples, p_out, se_out,
-):  # fmt: skip
-    """The outage probability and its standard error of map rows ``rows[0]:rows[1]`` (outputs' row 0: ``rows[2]``)."""
-    n_cells = cell_f.shape[0]
+def outage_rows(x_m, y_m, rows, tables, params, fading, p_out, se_out):
+    """The outage probability and its standard error of map rows ``rows[0]:rows[1]`` (outputs' row 0: ``rows[2]``).
+
+    `tables` and `params` are the map's :class:`._kernel.RadioTables` and
+    :class:`._kernel.MapParams`, `fading` a :class:`FadingParams`.
+    """
+    n_cells = tables.cell_f.shape[0]
+    k_linear, threshold_linear, samples = fading.k_linear, fading.threshold_linear, fading.samples
     for i in prange(rows[0], rows[1]):
         p_mw = np.empty(n_cells)
         los = np.empty(n_cells, dtype=np.bool_)
         r = np.empty(n_cells)
         below = np.zeros(n_cells, dtype=np.int64)
         for j in range(y_m.size):
-            cell_powers(
-                i, j, x_m, y_m, site_xy, site_first, cell_f, cell_pattern, patterns, shifts, sf_unit, boxes, poly_xy,
-                poly_start, poly_h, grid, grid_items, params, p_mw, los,
-            )  # fmt: skip
+            cell_powers(i, j, x_m, y_m, tables, params, p_mw, los)
             state = _mix(np.uint64(params.seed) * _GOLDEN ^ np.uint64(i) * np.uint64(0xD6E8FEB86659FD93) ^ np.uint64(j))
             below[:] = 0
             for _ in range(samples):

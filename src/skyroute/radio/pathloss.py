@@ -56,8 +56,11 @@ SCENARIOS = {
     "RMa-AV": PathLossScenario(RMA_AV, (1.5, 300.0), 10.0, 35.0),
 }
 
+#: The scenarios by code, as the kernels number them.
+SCENARIOS_BY_CODE = {s.code: s for s in SCENARIOS.values()}
+
 # The kernel reads the switch heights by scenario code.
-_AERIAL_FROM_M = np.array([s.aerial_from_m for s in sorted(SCENARIOS.values(), key=lambda s: s.code)])
+_AERIAL_FROM_M = np.array([SCENARIOS_BY_CODE[k].aerial_from_m for k in range(len(SCENARIOS))])
 
 # TR 38.901 Table 7.4.1-1, RMa: average building height and street width.
 _RMA_BUILDING_M = 5.0
@@ -150,16 +153,54 @@ def _rma_terrestrial(los, d2d, d3d, h_ut, h_bs, fc):
 
 
 # -- TR 36.777 Annex B, Table B-2 (path loss) and Table B-1 (LOS probability) --
+#
+# Each public function dispatches on the code with one branch a scenario and
+# raises on any other code as its last statement, so that a code added to
+# SCENARIOS without its formulas is refused instead of computed as another's.
 
 
 @njit(cache=True)
-def pathloss_db(scenario, los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz):
+def _uma_av_db(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc):
+    if h_ut_m <= _AERIAL_FROM_M[UMA_AV]:
+        return _uma_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
+    lg_d = _log10(d3d_m)
+    if los:
+        return 28.0 + 22.0 * lg_d + 20.0 * _log10(fc)
+    return -17.5 + (46.0 - 7.0 * _log10(h_ut_m)) * lg_d + 20.0 * _log10(40.0 * math.pi * fc / 3.0)
+
+
+@njit(cache=True)
+def _umi_av_db(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc):
+    if h_ut_m <= _AERIAL_FROM_M[UMI_AV]:
+        return _umi_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
+    lg_d = _log10(d3d_m)
+    lg_h = _log10(h_ut_m)
+    pl_los = max(fspl_db(d3d_m, fc), 30.9 + (22.25 - 0.5 * lg_h) * lg_d + 20.0 * _log10(fc))
+    if los:
+        return pl_los
+    return max(pl_los, 32.4 + (43.2 - 7.6 * lg_h) * lg_d + 20.0 * _log10(fc))
+
+
+@njit(cache=True)
+def _rma_av_db(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc):
+    if h_ut_m <= _AERIAL_FROM_M[RMA_AV]:
+        return _rma_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
+    lg_d = _log10(d3d_m)
+    lg_h = _log10(h_ut_m)
+    pl_los = max(23.9 - 1.8 * lg_h, 20.0) * lg_d + 20.0 * _log10(40.0 * math.pi * fc / 3.0)
+    if los:
+        return pl_los
+    return max(pl_los, -12.0 + (35.0 - 5.3 * lg_h) * lg_d + 20.0 * _log10(40.0 * math.pi * fc / 3.0))
+
+
+@njit(cache=True)
+def pathloss_db(code, los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz):
     """Path loss of one link, dB.
 
     Parameters
     ----------
-    scenario : int
-        UMA_AV, UMI_AV or RMA_AV.
+    code : int
+        The scenario's code: UMA_AV, UMI_AV or RMA_AV (``SCENARIOS[name].code``).
     los : bool
         Line of sight.
     d2d_m, d3d_m : float
@@ -169,6 +210,11 @@ def pathloss_db(scenario, los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz):
     fc_ghz : float
         Carrier frequency, GHz.
 
+    Raises
+    ------
+    ValueError
+        A code that is not one of ``SCENARIOS``.
+
     Examples
     --------
     The check values of UMa-AV LOS at 28 GHz:
@@ -176,30 +222,13 @@ def pathloss_db(scenario, los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz):
     >>> [round(pathloss_db(UMA_AV, True, d, d, 200.0, 25.0, 28.0), 2) for d in (100.0, 175.0, 500.0, 1000.0)]
     [100.94, 106.29, 116.32, 122.94]
     """
-    fc = fc_ghz
-    lg_d = _log10(d3d_m)
-    terrestrial = h_ut_m <= _AERIAL_FROM_M[scenario]
-    if scenario == UMA_AV:
-        if terrestrial:
-            return _uma_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
-        if los:
-            return 28.0 + 22.0 * lg_d + 20.0 * _log10(fc)
-        return -17.5 + (46.0 - 7.0 * _log10(h_ut_m)) * lg_d + 20.0 * _log10(40.0 * math.pi * fc / 3.0)
-    lg_h = _log10(h_ut_m)
-    if scenario == UMI_AV:
-        if terrestrial:
-            return _umi_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
-        pl_los = max(fspl_db(d3d_m, fc), 30.9 + (22.25 - 0.5 * lg_h) * lg_d + 20.0 * _log10(fc))
-        if los:
-            return pl_los
-        return max(pl_los, 32.4 + (43.2 - 7.6 * lg_h) * lg_d + 20.0 * _log10(fc))
-    # RMA_AV
-    if terrestrial:
-        return _rma_terrestrial(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc)
-    pl_los = max(23.9 - 1.8 * lg_h, 20.0) * lg_d + 20.0 * _log10(40.0 * math.pi * fc / 3.0)
-    if los:
-        return pl_los
-    return max(pl_los, -12.0 + (35.0 - 5.3 * lg_h) * lg_d + 20.0 * _log10(40.0 * math.pi * fc / 3.0))
+    if code == UMA_AV:
+        return _uma_av_db(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz)
+    if code == UMI_AV:
+        return _umi_av_db(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz)
+    if code == RMA_AV:
+        return _rma_av_db(los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz)
+    raise ValueError("unknown path-loss code: the codes are those of skyroute.radio.pathloss.SCENARIOS")
 
 
 @njit(cache=True)
@@ -210,8 +239,41 @@ def _annex_los(d2d, d1, p1):
 
 
 @njit(cache=True)
-def los_probability(scenario, d2d_m, h_ut_m):
-    """Probability of line of sight, 0 to 1.
+def _uma_av_los(d, h):
+    if h <= _AERIAL_FROM_M[UMA_AV]:
+        # TR 38.901 Table 7.4.2-1, UMa (outdoor).
+        if d <= 18.0:
+            return 1.0
+        c = 0.0 if h <= 13.0 else ((h - 13.0) / 10.0) ** 1.5
+        return (18.0 / d + math.exp(-d / 63.0) * (1.0 - 18.0 / d)) * (
+            1.0 + c * 1.25 * (d / 100.0) ** 3 * math.exp(-d / 150.0)
+        )
+    if h <= 100.0:
+        return _annex_los(d, max(460.0 * _log10(h) - 700.0, 18.0), 4300.0 * _log10(h) - 3800.0)
+    return 1.0
+
+
+@njit(cache=True)
+def _umi_av_los(d, h):
+    if h <= _AERIAL_FROM_M[UMI_AV]:
+        if d <= 18.0:
+            return 1.0
+        return 18.0 / d + math.exp(-d / 36.0) * (1.0 - 18.0 / d)
+    return _annex_los(d, max(294.05 * _log10(h) - 432.94, 18.0), 233.98 * _log10(h) - 0.95)
+
+
+@njit(cache=True)
+def _rma_av_los(d, h):
+    if h <= _AERIAL_FROM_M[RMA_AV]:
+        return 1.0 if d <= 10.0 else math.exp(-(d - 10.0) / 1000.0)
+    if h <= 40.0:
+        return _annex_los(d, max(1350.8 * _log10(h) - 1602.0, 18.0), max(15021.0 * _log10(h) - 16053.0, 1000.0))
+    return 1.0
+
+
+@njit(cache=True)
+def los_probability(code, d2d_m, h_ut_m):
+    """Probability of line of sight, 0 to 1 (`code` as in :func:`pathloss_db`, which raises on an unknown one).
 
     Examples
     --------
@@ -220,38 +282,18 @@ def los_probability(scenario, d2d_m, h_ut_m):
     >>> los_probability(UMA_AV, 800.0, 200.0)
     1.0
     """
-    h = h_ut_m
-    d = d2d_m
-    terrestrial = h <= _AERIAL_FROM_M[scenario]
-    if scenario == UMA_AV:
-        if terrestrial:
-            # TR 38.901 Table 7.4.2-1, UMa (outdoor).
-            if d <= 18.0:
-                return 1.0
-            c = 0.0 if h <= 13.0 else ((h - 13.0) / 10.0) ** 1.5
-            return (18.0 / d + math.exp(-d / 63.0) * (1.0 - 18.0 / d)) * (
-                1.0 + c * 1.25 * (d / 100.0) ** 3 * math.exp(-d / 150.0)
-            )
-        if h <= 100.0:
-            return _annex_los(d, max(460.0 * _log10(h) - 700.0, 18.0), 4300.0 * _log10(h) - 3800.0)
-        return 1.0
-    if scenario == UMI_AV:
-        if terrestrial:
-            if d <= 18.0:
-                return 1.0
-            return 18.0 / d + math.exp(-d / 36.0) * (1.0 - 18.0 / d)
-        return _annex_los(d, max(294.05 * _log10(h) - 432.94, 18.0), 233.98 * _log10(h) - 0.95)
-    # RMA_AV
-    if terrestrial:
-        return 1.0 if d <= 10.0 else math.exp(-(d - 10.0) / 1000.0)
-    if h <= 40.0:
-        return _annex_los(d, max(1350.8 * _log10(h) - 1602.0, 18.0), max(15021.0 * _log10(h) - 16053.0, 1000.0))
-    return 1.0
+    if code == UMA_AV:
+        return _uma_av_los(d2d_m, h_ut_m)
+    if code == UMI_AV:
+        return _umi_av_los(d2d_m, h_ut_m)
+    if code == RMA_AV:
+        return _rma_av_los(d2d_m, h_ut_m)
+    raise ValueError("unknown path-loss code: the codes are those of skyroute.radio.pathloss.SCENARIOS")
 
 
 @njit(cache=True)
-def shadow_std_db(scenario, los, h_ut_m):
-    """Standard deviation of log-normal shadow fading, dB (TR 36.777 Table B-3).
+def shadow_std_db(code, los, h_ut_m):
+    """Standard deviation of log-normal shadow fading, dB (TR 36.777 Table B-3; `code` as in :func:`pathloss_db`).
 
     Examples
     --------
@@ -259,15 +301,16 @@ def shadow_std_db(scenario, los, h_ut_m):
     1.24
     """
     h = h_ut_m
-    terrestrial = h <= _AERIAL_FROM_M[scenario]
-    if scenario == UMA_AV:
-        if terrestrial:
+    if code == UMA_AV:
+        if h <= _AERIAL_FROM_M[UMA_AV]:
             return 4.0 if los else 6.0
         return 4.64 * math.exp(-0.0066 * h) if los else 6.0
-    if scenario == UMI_AV:
-        if terrestrial:
+    if code == UMI_AV:
+        if h <= _AERIAL_FROM_M[UMI_AV]:
             return 4.0 if los else 7.82
         return max(5.0 * math.exp(-0.01 * h), 2.0) if los else 8.0
-    if terrestrial:
-        return 4.0 if los else 8.0
-    return 4.2 * math.exp(-0.0046 * h) if los else 6.0
+    if code == RMA_AV:
+        if h <= _AERIAL_FROM_M[RMA_AV]:
+            return 4.0 if los else 8.0
+        return 4.2 * math.exp(-0.0046 * h) if los else 6.0
+    raise ValueError("unknown path-loss code: the codes are those of skyroute.radio.pathloss.SCENARIOS")

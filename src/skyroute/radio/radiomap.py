@@ -14,6 +14,7 @@ from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import ScenarioError
 from . import _fast, _kernel, fading, pathloss
+from .buildings import BuildingTables
 from .layout import wrap_shifts
 from .noise import noise_power_dbm
 from .scenario import Scenario
@@ -173,7 +174,7 @@ class MapInputs:
     height_m: float
     x_m: np.ndarray
     y_m: np.ndarray
-    tables: tuple  # site_xy, site_first, cell_f, cell_pattern, patterns, shifts, shadow fields, the buildings' tables
+    tables: _kernel.RadioTables
     params: _kernel.MapParams
     serving_dtype: np.dtype
     fast: _fast.FastTables | None = None  # the float32 kernel's tables, when the scenario is one it covers
@@ -193,24 +194,27 @@ class MapInputs:
         sinr, serving, rx = np.empty(shape), np.empty(shape, dtype=self.serving_dtype), np.empty(shape)
         rows = np.array([start, stop, start])
         if self.fast is not None:
-            _fast.run_rows(self.fast, self.x_m, self.y_m, rows, sinr, serving, rx)
+            _fast.fast_rows(self.x_m, self.y_m, rows, self.fast, sinr, serving, rx)
         else:
-            _kernel.sinr_rows(self.x_m, self.y_m, rows, *self.tables, self.params, sinr, serving, rx)
+            _kernel.sinr_rows(self.x_m, self.y_m, rows, self.tables, self.params, sinr, serving, rx)
         tile = Tile(sinr, serving, rx)
         prop = self.scenario.propagation
         if prop.fading != "none":
             tile.outage_probability, tile.outage_se = np.empty(shape), np.empty(shape)
-            fading.outage_rows(  # type: ignore[call-arg]
-                self.x_m, self.y_m, rows, *self.tables, self.params, 10.0 ** (prop.rician_k_db / 10.0),
-                10.0 ** (self.scenario.quality.threshold_db / 10.0), int(prop.fading_samples),
-                tile.outage_probability, tile.outage_se,
-            )  # fmt: skip
+            draws = fading.FadingParams(
+                k_linear=10.0 ** (prop.rician_k_db / 10.0),
+                threshold_linear=10.0 ** (self.scenario.quality.threshold_db / 10.0),
+                samples=int(prop.fading_samples),
+            )
+            fading.outage_rows(
+                self.x_m, self.y_m, rows, self.tables, self.params, draws, tile.outage_probability, tile.outage_se
+            )
         return tile
 
     def powers(self, cells) -> tuple[np.ndarray, np.ndarray]:
         """Each cell's mean received power (mW) and LOS at the map points `cells` (``(K, 2)`` indices): (K, C) each."""
         points = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).reshape(-1, 2))
-        return _kernel.powers_at(points, self.x_m, self.y_m, *self.tables, self.params)
+        return _kernel.powers_at(points, self.x_m, self.y_m, self.tables, self.params)
 
     def assemble(self, tiles: list[Tile]) -> RadioMap:
         """The :class:`RadioMap` of the row tiles `tiles`, in row order."""
@@ -239,7 +243,7 @@ class Tile:
     outage_se: np.ndarray | None = None
 
 
-def _buildings_for_kernel(scenario: Scenario) -> tuple[tuple, float]:
+def _buildings_for_kernel(scenario: Scenario) -> tuple[BuildingTables, float]:
     """The boxes the LOS test reads (none unless ``los = "buildings"``), and the factor on the ray's heights.
 
     ``compat = "snarm-code"`` reproduces two defects of the published SNARM
@@ -298,12 +302,12 @@ def prepare(scenario: Scenario, *, height_m: float | None = None, exact: bool = 
     noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0) if prop.noise else 0.0
     boxes, z_scale = _buildings_for_kernel(scenario)
     params = _kernel.MapParams(
-        ue_height_m=float(height_m),
+        altitude_m=float(height_m),
         frequency_ghz=float(car.frequency_ghz),
         ue_gain_dbi=float(ue.antenna_gain_dbi),
         noise_mw=float(noise_mw),
         load=float(prop.interference_load),
-        scenario=pathloss.SCENARIOS[prop.scenario].code,
+        pathloss_code=pathloss.SCENARIOS[prop.scenario].code,
         los_mode=_kernel.LOS_MODES[prop.los],
         seed=int(prop.seed),
         shadow_fading=bool(prop.shadow_fading),
@@ -313,9 +317,12 @@ def prepare(scenario: Scenario, *, height_m: float | None = None, exact: bool = 
         ray_z_scale=z_scale,
     )
     cell_f, cell_pattern, patterns = cells.kernel_tables(ant)
-    tables = (cells.site_xy_m, cells.site_first, cell_f, cell_pattern, patterns, shifts, sf, *boxes)
+    tables = _kernel.RadioTables(
+        site_xy=cells.site_xy_m, site_first=cells.site_first, cell_f=cell_f, cell_pattern=cell_pattern,
+        patterns=patterns, shifts=shifts, sf_unit=sf, **boxes._asdict(),
+    )  # fmt: skip
     dtype = np.dtype(np.int16 if cells.n_cells < 2**15 else np.int32)
-    fast = None if exact else _fast.plan(params, *tables[:7])
+    fast = None if exact else _fast.plan(params, tables)
     return MapInputs(scenario, float(height_m), x, y, tables, params, dtype, fast)
 
 

@@ -107,8 +107,9 @@ class Cells:
             etilt = float(self.electrical_tilt_deg[c])
             pattern = ant.pattern(etilt, self.preset[c])
             # One index per pattern and electrical tilt (a column steers by it): the kernel compares indices only.
-            index[c] = rows.setdefault((*(float(v) for v in pattern), etilt), len(rows))
-        table = np.array([key[:9] for key in rows], dtype=float).reshape(len(rows), 9)
+            index[c] = rows.setdefault((*antenna.encode_pattern(pattern), etilt), len(rows))
+        width = antenna.PATTERN_WIDTH
+        table = np.array([key[:width] for key in rows], dtype=float).reshape(len(rows), width)
         return np.ascontiguousarray(cell_f), index, table
 
 
