@@ -223,7 +223,7 @@ _N_GROUP_COLS = 11
 
 @njit(cache=True, fastmath=True, error_model="numpy")
 def _row(i, x_m, y_m, ft, sinr_db, serving, rx_dbm, r):
-    """Map row `i` into row `r` of the outputs (`ft`: the :class:`FastTables`); every loop over the points is branch-free."""
+    """Map row `i` into row `r` of the outputs (`ft`: :class:`FastTables`); each loop over the points is branch-free."""
     shifts, site_xy, copies, groups, cells, tables = ft.shifts, ft.site_xy, ft.copies, ft.groups, ft.cells, ft.tables
     sf_unit, shadow, noise_mw, load = ft.sf_unit, ft.shadow, ft.noise_mw, ft.load
     m = y_m.size
