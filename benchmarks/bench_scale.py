@@ -72,7 +72,7 @@ def main() -> int:
             network={"layout": "sites", "sites_file": str(cells)},
             area={"cells": (n, n), "resolution_m": RES_M, "origin_m": (0.0, 0.0)},
         )
-        inputs = prepare(scenario, height_m=120.0)
+        inputs = prepare(scenario, altitude_m=120.0)
         inputs.tile(0, 1)  # compile or load the kernel
         radio_s, _ = timed(lambda: inputs.tile(n // 2, n // 2 + args.rows))
         row_s = radio_s / args.rows
@@ -97,7 +97,7 @@ def main() -> int:
         four_jobs = jobs_of(four, settings, [0.0], ["additive"], ["dijkstra"], [1.3])
         here_jobs_s, _ = timed(lambda: [run_job(qm, four, j, None, 10.0, True) for j in four_jobs])
         band = scenario.replace(area={"cells": (tile_rows, n)})
-        here_band_s, _ = timed(lambda: prepare(band, height_m=120.0).tile(0, tile_rows))
+        here_band_s, _ = timed(lambda: prepare(band, altitude_m=120.0).tile(0, tile_rows))
         with cluster.connect(workers=2) as client:
             cluster_s, _ = timed(lambda: cluster.compute_maps(client, band, [120.0], rows_per_task=args.rows))
             jobs_s, _ = timed(lambda: list(cluster.run_jobs(client, settings, four, four_jobs, 10.0, True)))

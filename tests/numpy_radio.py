@@ -38,7 +38,7 @@ def sites_and_shifts(isd_m: float, wrap_around: bool):
     return np.array(ring), np.array(shifts)
 
 
-def sinr_map_numpy(scenario, height_m=None, chunk_points=20_000):
+def sinr_map_numpy(scenario, altitude_m=None, chunk_points=20_000):
     """SINR (dB) and serving cell of the paper-style scenario, with NumPy."""
     net, car, ant, ue, prop, area = (
         scenario.network,
@@ -48,9 +48,9 @@ def sinr_map_numpy(scenario, height_m=None, chunk_points=20_000):
         scenario.propagation,
         scenario.area,
     )
-    assert prop.scenario == "UMa-AV" and prop.los == "always" and not prop.shadow_fading
+    assert prop.pathloss_model == "UMa-AV" and prop.los == "always" and not prop.shadow_fading
     assert ant.mechanical_tilt_deg == 0 and ant.model in ("38.901-element", "38.901-column", "3gpp-extended")
-    h = ue.heights_m[0] if height_m is None else height_m
+    h = ue.altitudes_m[0] if altitude_m is None else altitude_m
     n, m = area.cells
     x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
     y = area.origin_m[1] + (np.arange(m) + 0.5) * area.resolution_m

@@ -224,7 +224,7 @@ def test_export_of_a_damaged_flight_and_map_of_a_damaged_scenario_get_one_senten
     code, out, err = run(capsys, "export", doc, "--out", tmp_path / "f.kml", "--alt-m", 80)
     assert code == 1 and "flight.json: not a flight written by skyroute plan --json" in err and err.count("\n") == 1
     scenario = tmp_path / "deep.toml"
-    scenario.write_text("[ue]\nheight_m = " + "[" * 3000 + "]" * 3000 + "\n")
+    scenario.write_text("[ue]\naltitude_m = " + "[" * 3000 + "]" * 3000 + "\n")
     code, out, err = run(capsys, "map", "--scenario", scenario, "--out", tmp_path / "m.npz")
     assert code == 1 and "deep.toml: not a TOML scenario (its arrays or tables are nested too deeply)" in err
     assert err.count("\n") == 1 and not (tmp_path / "m.npz").exists()
@@ -245,7 +245,7 @@ def test_same_source_and_destination_is_not_an_error(capsys, map_file):
 
 def test_map_writes_npz_png_and_summary(capsys, tmp_path):
     toml = tmp_path / "s.toml"
-    toml.write_text("[area]\ncells = [12, 9]\n[ue]\nheight_m = [100.0, 200.0]\n")
+    toml.write_text("[area]\ncells = [12, 9]\n[ue]\naltitude_m = [100.0, 200.0]\n")
     code, out, err = run(capsys, "map", "--scenario", toml, "--out", tmp_path / "m.npz", "--png", tmp_path / "m.png")
     assert code == 0, err
     for h in ("100", "200"):
@@ -259,7 +259,7 @@ def test_map_writes_npz_png_and_summary(capsys, tmp_path):
     "toml, message",
     [
         ("[network]\nisd = 1\n", "unknown key 'network.isd'"),
-        ("[ue]\nheight_m = 301\n", "outside the UMa-AV model's range"),
+        ("[ue]\naltitude_m = 301\n", "outside the UMa-AV model's range"),
         ("[antenna]\nelements = 0\n", "antenna.elements"),
         ("[network]\nisd_m = -1\n", "network.isd_m"),
     ],

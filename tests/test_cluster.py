@@ -57,9 +57,9 @@ def test_radio_maps_in_tiles_on_the_cluster_equal_the_in_process_maps(capsys, tm
     from skyroute.radio import Scenario, compute, prepare
 
     s = Scenario.paper().replace(area={"cells": (40, 33), "resolution_m": 50.0})
-    inputs = prepare(s, height_m=60.0)
+    inputs = prepare(s, altitude_m=60.0)
     tiled = inputs.assemble([inputs.tile(a, min(40, a + 7)) for a in range(0, 40, 7)])
-    assert np.array_equal(tiled.sinr_db, compute(s, height_m=60.0).sinr_db)
+    assert np.array_equal(tiled.sinr_db, compute(s, altitude_m=60.0).sinr_db)
     # Tiles of a fading map carry its outage probability, the same on the cluster as in-process.
     faded = Scenario.packaged("snarm").replace(area={"cells": (30, 20), "resolution_m": 50.0},
                                                propagation={"fading_samples": 50})  # fmt: skip

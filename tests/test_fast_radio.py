@@ -132,7 +132,7 @@ def _random_oracle_scenario(seed):
     return Scenario.paper().replace(
         network={"isd_m": isd, "wrap_around": bool(rng.integers(2)), "bs_height_m": float(rng.uniform(10.0, 40.0))},
         antenna=antenna,
-        ue={"height_m": float(rng.uniform(30.0, 300.0))},
+        ue={"altitude_m": float(rng.uniform(30.0, 300.0))},
         area={"cells": (n, m), "origin_m": tuple(float(v) for v in origin), "resolution_m": res},
         propagation={"interference_load": float(rng.uniform(0.2, 1.0))},
     )
@@ -176,8 +176,8 @@ def _random_any_scenario(seed):
         antenna["electrical_tilt_deg"] = float(rng.uniform(0.0, 15.0))
     return s.replace(
         antenna=antenna,
-        propagation={"scenario": pl, "shadow_fading": bool(seed % 2), "seed": seed},
-        ue={"height_m": float(rng.uniform(40.0, 300.0))},
+        propagation={"pathloss_model": pl, "shadow_fading": bool(seed % 2), "seed": seed},
+        ue={"altitude_m": float(rng.uniform(40.0, 300.0))},
     )
 
 
@@ -196,7 +196,7 @@ def test_fast_kernel_on_random_scenarios_agrees_with_the_float64_kernel(seed):
     "change",
     [
         {"propagation": {"los": "probabilistic"}},
-        {"ue": {"height_m": 15.0}},  # the terrestrial formulas
+        {"ue": {"altitude_m": 15.0}},  # the terrestrial formulas
         {"antenna": {"mechanical_tilt_deg": 4.0}},
     ],
     ids=["probabilistic-los", "terrestrial", "mechanical-tilt"],

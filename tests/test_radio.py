@@ -204,19 +204,19 @@ def test_paper_scenario_outage_share_and_quality_map():
 
 
 def test_interference_load_and_height_list():
-    s = Scenario.paper().replace(area={"cells": (9, 9)}, ue={"height_m": (100.0, 200.0)})
-    with pytest.raises(ScenarioError, match="lists 2 heights"):
+    s = Scenario.paper().replace(area={"cells": (9, 9)}, ue={"altitude_m": (100.0, 200.0)})
+    with pytest.raises(ScenarioError, match="lists 2 altitudes"):
         compute(s)
-    lo = compute(s, height_m=200.0)
-    half = compute(s.replace(propagation={"interference_load": 0.5}), height_m=200.0)
+    lo = compute(s, altitude_m=200.0)
+    half = compute(s.replace(propagation={"interference_load": 0.5}), altitude_m=200.0)
     assert np.all(half.sinr_db > lo.sinr_db)
-    assert lo.height_m == 200.0
+    assert lo.altitude_m == 200.0
 
 
 def test_shadowing_and_probabilistic_los_are_seeded():
     s = Scenario.paper().replace(
         area={"cells": (20, 20)},
-        ue={"height_m": 50.0},
+        ue={"altitude_m": 50.0},
         propagation={"shadow_fading": True, "los": "probabilistic", "seed": 3},
     )
     a, b = compute(s), compute(s)
@@ -244,7 +244,7 @@ def test_the_shipped_paper_toml_is_the_built_in_scenario():
     "toml, key",
     [
         ("[network]\nisd = 500\n", "unknown key 'network.isd'"),
-        ("[ue]\nheight_m = 450\n", "ue.height_m 450 is outside the UMa-AV model's range, 1.5 to 300 m"),
+        ("[ue]\naltitude_m = 450\n", "ue.altitude_m 450 is outside the UMa-AV model's range, 1.5 to 300 m"),
         ("[network]\nisd_m = -500\n", "network.isd_m: input should be greater than 0"),
         (
             "[antenna]\nmodel = '38.901-column'\nelements = 0\n",
@@ -287,11 +287,11 @@ def test_the_aerial_formulas_start_above_the_switch_height_of_the_table(name):
 
 def test_the_schema_accepts_exactly_the_kernels_models():
     for name in pl.SCENARIOS:
-        assert Scenario.paper().replace(propagation={"scenario": name}).propagation.scenario == name
+        assert Scenario.paper().replace(propagation={"pathloss_model": name}).propagation.pathloss_model == name
     for name in ant.MODELS:
         assert Scenario.paper().replace(antenna={"model": name}).antenna.model == name
-    with pytest.raises(ScenarioError, match="propagation.scenario"):
-        Scenario.paper().replace(propagation={"scenario": "UMa"})
+    with pytest.raises(ScenarioError, match="propagation.pathloss_model"):
+        Scenario.paper().replace(propagation={"pathloss_model": "UMa"})
 
 
 def test_public_patterns_are_the_kernels_parts():

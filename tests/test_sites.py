@@ -68,7 +68,7 @@ def test_one_isotropic_cell_without_interference_is_the_link_budget(tmp_path):
     x, y = np.meshgrid(m.x_m, m.y_m, indexing="ij")
     d2 = np.hypot(x, y)
     d3 = np.hypot(d2, 200.0 - 30.0)
-    row = pl.SCENARIOS[s.propagation.scenario]
+    row = pl.SCENARIOS[s.propagation.pathloss_model]
     loss = np.vectorize(lambda a, b: pl.pathloss_db(row.code, True, a, b, 200.0, 30.0, 28.0))(d2, d3)
     expected = 40.0 - loss - noise_power_dbm(s.carrier.bandwidth_mhz, s.ue.noise_figure_db)
     assert np.max(np.abs(m.sinr_db - expected)) < 1e-9 and (m.serving_cell == 0).all()
@@ -128,7 +128,7 @@ def test_opencellid_import_groups_sites_and_states_its_assumptions(capsys, tmp_p
     toml = tmp_path / "s.toml"
     toml.write_text('[network]\nlayout = "sites"\nsites_file = "cells.csv"\n'
                     '[area]\nanchor = [48.135, 11.57]\norigin_m = [-500.0, -500.0]\ncells = [20, 20]\n'
-                    'resolution_m = 50.0\n[ue]\nheight_m = 120.0\n')  # fmt: skip
+                    'resolution_m = 50.0\n[ue]\naltitude_m = 120.0\n')  # fmt: skip
     m = compute(Scenario.from_toml(toml))
     assert np.isfinite(m.sinr_db).all() and m.serving_cell.max() < 11
 

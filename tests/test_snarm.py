@@ -85,7 +85,7 @@ def test_the_p1410_city_follows_the_stated_layout(tmp_path):
 def test_buildings_in_a_scenario_set_each_links_los(tmp_path):
     base = Scenario.paper().replace(
         area={"cells": (12, 10), "resolution_m": 20.0, "origin_m": (-120.0, -100.0)},
-        ue={"height_m": 60.0},
+        ue={"altitude_m": 60.0},
     )
     (tmp_path / "far.csv").write_text("x0_m,y0_m,x1_m,y1_m,height_m\n9000,9000,9010,9010,5\n")
     far = base.replace(
@@ -280,7 +280,7 @@ def test_geojson_footprints_in_a_scenario(tmp_path):
     assert len(city) == 1 and city.coverage == pytest.approx(6400.0, rel=1e-6)
     s = Scenario.paper().replace(
         area={"cells": (8, 8), "resolution_m": 25.0, "origin_m": (-100.0, -100.0), "anchor": (48.137, 11.575)},
-        ue={"height_m": 60.0}, propagation={"los": "buildings"},
+        ue={"altitude_m": 60.0}, propagation={"los": "buildings"},
         buildings={"source": "file", "file": str(tmp_path / "city.geojson")},
     )  # fmt: skip
     _, los = prepare(s).powers([(0, 0), (7, 7)])

@@ -106,6 +106,15 @@ class Trajectory:
     expected_outage_m: float | None = None
     expected_outage_s: float | None = None
 
+    def __repr__(self) -> str:
+        """One line: length, states, QOR, the model and the search (not the arrays of cells and waypoints)."""
+        alpha = "inf" if math.isinf(self.alpha) else f"{self.alpha:g}"
+        return (
+            f"Trajectory({self.length_m:.1f} m, {self.n_states} states, QOR {self.qor_pct:.2f} %, "
+            f"model {self.model!r}, algorithm {self.algorithm!r}, alpha {alpha}, "
+            f"{tuple(int(v) for v in self.source)} -> {tuple(int(v) for v in self.destination)})"
+        )
+
     @property
     def n_states(self) -> int:
         """K + 1, the number of visited states."""

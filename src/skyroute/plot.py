@@ -430,7 +430,7 @@ def plot_radio_map(radio_map, ax=None):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     share = 100 * radio_map.outage_share()
-    ax.set_title(f"SINR at {radio_map.height_m:g} m; hatched: below {threshold:g} dB ({share:.1f} %)")
+    ax.set_title(f"SINR at {radio_map.altitude_m:g} m; hatched: below {threshold:g} dB ({share:.1f} %)")
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -924,7 +924,7 @@ def plot_snarm_map(study, goal_m: tuple[float, float], goal_radius_m: float, tit
     ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal")
     ax.set(xlim=(extent[0], extent[1]), ylim=(extent[2], extent[3]))
     keep_markers_whole(ax)
-    default = f"outage probability at {study.scenario.ue.height_m:g} m, {study.samples} fading draws"
+    default = f"outage probability at {study.scenario.ue.altitude_m:g} m, {study.samples} fading draws"
     if transposed:
         default = "outage probability (transposed, as the SNARM code drew it)"
     ax.set_title(title or default)

@@ -286,6 +286,24 @@ class QualityMap:
         """The map's geo frame; raise, naming the options that add one, if it has none."""
         return require_frame(self.frame, why)
 
+    def __repr__(self) -> str:
+        """One line: shape, resolution, threshold, outage share and what else the map holds (not its arrays)."""
+        n, m = self.shape
+        threshold = "outage given" if self.threshold_db is None else f"threshold {self.threshold_db:g} dB"
+        extras = [
+            name
+            for name, present in (
+                ("outage probability", self.outage_probability is not None),
+                ("serving cells", self.serving_cell is not None),
+                ("geo frame", self.frame is not None),
+            )
+            if present
+        ]
+        return (
+            f"QualityMap({n} x {m} cells of {self.resolution_m:g} m, {threshold}, "
+            f"outage {100 * self.outage_share:.1f} %" + "".join(f", {e}" for e in extras) + ")"
+        )
+
     # -- geometry ---------------------------------------------------------
     @property
     def shape(self) -> tuple[int, int]:

@@ -157,7 +157,7 @@ class QualityVolume:
     @classmethod
     def from_radio_maps(cls, maps, threshold_db: float | None = None) -> QualityVolume:
         """Stack :class:`~skyroute.radio.RadioMap` s of one area at several heights (any order)."""
-        maps = sorted(maps, key=lambda r: r.height_m)
+        maps = sorted(maps, key=lambda r: r.altitude_m)
         if not maps:
             raise InvalidMapError("a volume needs at least one radio map.")
         first = maps[0]
@@ -168,7 +168,7 @@ class QualityVolume:
         return cls.from_sinr(
             np.stack([r.sinr_db for r in maps], axis=2),
             first.resolution_m,
-            [r.height_m for r in maps],
+            [r.altitude_m for r in maps],
             t,
             first.origin_m,
             serving_cell=np.stack([r.serving_cell for r in maps], axis=2),
@@ -190,6 +190,18 @@ class QualityVolume:
             threshold_db=qm.threshold_db,
             frame=qm.frame,
             serving_cell=None if qm.serving_cell is None else qm.serving_cell[:, :, None].copy(),
+        )
+
+    def __repr__(self) -> str:
+        """One line: shape, resolution, altitudes, threshold and outage share (not the arrays)."""
+        n, m, k = self.shape
+        alt = self.altitudes_m
+        alts = ", ".join(f"{a:g}" for a in alt) if k <= 6 else f"{alt[0]:g} to {alt[-1]:g}"
+        layers = f"{k} altitude{'s' if k != 1 else ''} ({alts} m)"
+        threshold = "outage given" if self.threshold_db is None else f"threshold {self.threshold_db:g} dB"
+        return (
+            f"QualityVolume({n} x {m} cells of {self.resolution_m:g} m at {layers}, {threshold}, "
+            f"outage {100 * float(self.outage.mean()):.1f} %)"
         )
 
     @property

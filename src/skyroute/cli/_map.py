@@ -32,7 +32,9 @@ def _computed(s, heights, client, progress: Progress, exact: bool = False):
 
     if client is None:
         for h in heights:
-            yield compute(s, height_m=h, progress=partial(_advance, progress, f"rows of the {h:g} m map"), exact=exact)
+            yield compute(
+                s, altitude_m=h, progress=partial(_advance, progress, f"rows of the {h:g} m map"), exact=exact
+            )
         return
     from ..experiments.cluster import compute_maps
 
@@ -146,9 +148,9 @@ def map_command(
             f'{out}: a GeoTIFF needs the area\'s geo frame; add [area] anchor = [lat, lon] or crs = "EPSG:..." '
             "to the scenario, or write .npz."
         )
-    heights = (height,) if height is not None else s.ue.heights_m
+    heights = (height,) if height is not None else s.ue.altitudes_m
     if height is not None:
-        s = s.replace(ue={"height_m": float(height)})
+        s = s.replace(ue={"altitude_m": float(height)})
     console = make_console()
     table = Table(title=f"skyroute map: {scenario}")
     for col in ("height", "SINR p5", "p50", "p95", f"outage < {s.quality.threshold_db:g} dB", "file"):
@@ -180,7 +182,7 @@ def map_command(
         console.print(f"wrote {figure}: the SINR map, outage cells, sites and boresights")
     console.print(f"antenna: {s.antenna.summary()}")
     console.print(
-        f"{s.propagation.scenario}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}, "
+        f"{s.propagation.pathloss_model}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}, "
         f"wrap-around {'on' if s.network.wrap_around else 'off'}"
     )
 
@@ -210,7 +212,7 @@ def _volume(
     """Compute the scenario at each height and write the QualityVolume."""
     from ..volume import QualityVolume
 
-    s.replace(ue={"height_m": tuple(heights)})  # every height within the model's range, before any work
+    s.replace(ue={"altitude_m": tuple(heights)})  # every height within the model's range, before any work
     console = make_console()
     with Progress("skyroute map", quiet=quiet, lines=show_progress) as progress:
         maps = list(_computed(s, heights, client, progress, exact))

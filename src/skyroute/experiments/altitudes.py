@@ -38,7 +38,7 @@ class AltitudeStudy:
 
 def plan_across_altitudes(scenario: Scenario, source, destination) -> AltitudeStudy:
     """Plan `source` -> `destination` (cells) at every height of `HEIGHTS_M` and through their volume."""
-    maps = [compute(scenario, height_m=h) for h in HEIGHTS_M]
+    maps = [compute(scenario, altitude_m=h) for h in HEIGHTS_M]
     qv = QualityVolume.from_radio_maps(maps)
     constant = [
         (h, plan(r.quality_map(), source, destination, alpha=ALPHA)) for h, r in zip(HEIGHTS_M, maps, strict=True)

@@ -184,7 +184,7 @@ def compute_maps(
     total = 0
     plans = []
     for h in heights:
-        inputs = prepare(scenario, height_m=h)
+        inputs = prepare(scenario, altitude_m=h)
         n = inputs.n_rows
         tiles = [(a, min(n, a + rows_per_task)) for a in range(0, n, rows_per_task)]
         plans.append((inputs, tiles))

@@ -24,7 +24,7 @@ def write_figures(study: Study, out: Path) -> list[str]:
     fig = plot.plot_focus_area(
         qm,
         pairs,
-        title=f"Focus area at {studied.ue.height_m:g} m: "
+        title=f"Focus area at {studied.ue.altitude_m:g} m: "
         f"{100 * qm.outage_share:.1f} % below {studied.quality.threshold_db:g} dB",
     )
     plot.save_figure(fig, out / "fig_map.png")

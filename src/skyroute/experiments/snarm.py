@@ -171,12 +171,12 @@ def report_markdown(study: SnarmStudy) -> str:
     lines = [
         "# SNARM head to head: the exact optimum of SNARM's own objective",
         "",
-        f"The city: {len(city)} buildings (ITU-R P.1410, alpha {s.buildings.alpha:g}, beta "
+        f"The city: {len(city)} buildings (ITU-R P.1410, alpha {s.buildings.built_fraction:g}, beta "
         f"{s.buildings.beta_per_km2:g} per km^2, gamma {s.buildings.gamma_m:g} m, heights clipped at "
         f"{s.buildings.max_height_m:g} m, seed {s.buildings.seed}), "
         f"{100 * city.coverage / s.buildings.side_m**2:.1f} % of the area built on; LOS compat mode: "
         f"{s.buildings.compat}.",
-        f"The map: {qm.shape[0]} x {qm.shape[1]} cells of {qm.resolution_m:g} m at {s.ue.height_m:g} m; outage "
+        f"The map: {qm.shape[0]} x {qm.shape[1]} cells of {qm.resolution_m:g} m at {s.ue.altitude_m:g} m; outage "
         f"probability by {study.samples} fading draws a point (standard error at most {rm.outage_se.max():.4f}); "
         f"mean {p.mean():.3f}, {100 * (p > 0.5).mean():.1f} % of the cells above 0.5.",
         f"The task: {len(study.starts)} starts uniform in [{START_RANGE_M[0]:g}, {START_RANGE_M[1]:g}]^2 m (seeded), "

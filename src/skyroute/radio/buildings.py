@@ -35,6 +35,7 @@ from .._damage import DAMAGED
 from .._memory import check_file_size, read_csv_rows
 from ..config import MAX_SITES_BYTES
 from ..errors import ScenarioError
+from ._renamed import warn_renamed
 
 __all__ = ["Buildings", "p1410_city", "read_buildings", "segment_blocked", "line_of_sight", "COLUMNS"]
 
@@ -95,6 +96,9 @@ class Buildings:
     def __len__(self) -> int:
         return int(self.boxes.shape[0] + self.poly_h.size)
 
+    def __repr__(self) -> str:
+        return f"Buildings({self.boxes.shape[0]} boxes, {self.poly_h.size} footprints)"
+
     @property
     def tables(self) -> BuildingTables:
         """What the kernels read, as one bundle: boxes, footprint vertices, their starts, heights, the boxes' grid."""
@@ -126,15 +130,19 @@ class Buildings:
 def p1410_city(
     *,
     side_m: float = 2000.0,
-    alpha: float = 0.3,
+    built_fraction: float = 0.3,
     beta_per_km2: float = 300.0,
     gamma_m: float = 50.0,
     max_height_m: float = 90.0,
     clusters: int = 3,
     road_m: float = 20.0,
     seed: int = 0,
+    alpha: float | None = None,
 ) -> Buildings:
     """A seeded P.1410 city over ``[0, side_m]^2`` (see the module's text).
+
+    `built_fraction` is P.1410's alpha, the share of the area built on
+    (``alpha=`` still works, with a warning).
 
     With the defaults: 1200 buildings of side 31.6 m, 3 x 3 clusters of
     653.3 m, a 12 x 12 lattice at 53.64 m in each, the first six clusters
@@ -146,9 +154,12 @@ def p1410_city(
     >>> len(city), round(float(city.boxes[0, 2] - city.boxes[0, 0]), 2), float(city.boxes[:, 4].max()) <= 90.0
     (1200, 31.62, True)
     """
+    if alpha is not None:
+        warn_renamed("p1410_city(alpha=...)", "built_fraction=...")
+        built_fraction = alpha
     area_km2 = (side_m / 1000.0) ** 2
     n = int(round(beta_per_km2 * area_km2))
-    side = 1000.0 * math.sqrt(alpha * area_km2 / n)
+    side = 1000.0 * math.sqrt(built_fraction * area_km2 / n)
     n_clusters = clusters * clusters
     per = math.ceil(n / n_clusters)
     counts = [per] * n_clusters

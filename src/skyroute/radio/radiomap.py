@@ -14,6 +14,7 @@ from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import ScenarioError
 from . import _fast, _kernel, fading, pathloss
+from ._renamed import warn_renamed
 from .buildings import BuildingTables
 from .layout import wrap_shifts
 from .noise import noise_power_dbm
@@ -47,8 +48,8 @@ class RadioMap:
         number of resource elements).
     x_m, y_m : ndarray of float64
         Cell centres along i and j, metres of the network frame.
-    height_m : float
-        UAV height, metres.
+    altitude_m : float
+        UAV altitude, metres (``height_m`` still reads, with a warning).
     scenario : Scenario
         Everything that produced the map.
     outage_probability, outage_se : ndarray of float64, shape (N, M), or None
@@ -61,10 +62,27 @@ class RadioMap:
     rsrp_dbm: np.ndarray
     x_m: np.ndarray
     y_m: np.ndarray
-    height_m: float
+    altitude_m: float
     scenario: Scenario
     outage_probability: np.ndarray | None = None
     outage_se: np.ndarray | None = None
+
+    def __repr__(self) -> str:
+        """One line: points, resolution, altitude, the SINR's range and the outage share (not the arrays)."""
+        n, m = self.sinr_db.shape
+        fading = ", with fading" if self.outage_probability is not None else ""
+        low, high = float(self.sinr_db.min()), float(self.sinr_db.max())
+        return (
+            f"RadioMap({n} x {m} points of {self.resolution_m:g} m at {self.altitude_m:g} m, SINR {low:.1f} to "
+            f"{high:.1f} dB, outage {100 * self.outage_share():.1f} % below {self.scenario.quality.threshold_db:g} dB"
+            f"{fading})"
+        )
+
+    @property
+    def height_m(self) -> float:
+        """Deprecated name of `altitude_m`."""
+        warn_renamed("RadioMap.height_m", "RadioMap.altitude_m")
+        return self.altitude_m
 
     @property
     def resolution_m(self) -> float:
@@ -84,7 +102,7 @@ class RadioMap:
         """SINR percentiles (dB) and the outage share at the scenario's threshold."""
         p = np.percentile(self.sinr_db, [5, 50, 95])
         return {
-            "height_m": self.height_m,
+            "height_m": self.altitude_m,
             "sinr_p5_db": float(p[0]),
             "sinr_p50_db": float(p[1]),
             "sinr_p95_db": float(p[2]),
@@ -100,7 +118,7 @@ class RadioMap:
 
         t = self.scenario.quality.threshold_db if threshold_db is None else threshold_db
         if self.outage_probability is not None:
-            meta = {"scenario": self.scenario.to_dict(), "height_m": self.height_m, "fading": True}
+            meta = {"scenario": self.scenario.to_dict(), "height_m": self.altitude_m, "fading": True}
             qm = QualityMap.from_probability(
                 self.outage_probability, self.resolution_m, self.origin_m, meta, self.scenario.area.frame
             )
@@ -110,7 +128,7 @@ class RadioMap:
             resolution_m=self.resolution_m,
             threshold_db=t,
             origin_m=self.origin_m,
-            metadata={"scenario": self.scenario.to_dict(), "height_m": self.height_m},
+            metadata={"scenario": self.scenario.to_dict(), "height_m": self.altitude_m},
             frame=self.scenario.area.frame,
         ).with_serving_cells(self.serving_cell)
 
@@ -133,7 +151,7 @@ class RadioMap:
             "quantity": "SINR",
             "unit": "dB",
             "threshold_db": repr(float(threshold)),
-            "height_m": repr(float(self.height_m)),
+            "height_m": repr(float(self.altitude_m)),
             "scenario": json.dumps(self.scenario.to_dict()),
         }
         write_geotiff(path, bands, self.resolution_m, self.origin_m, frame, tags)
@@ -146,7 +164,7 @@ class RadioMap:
     def save(self, path: str | os.PathLike) -> None:
         """Write an ``.npz`` with the maps, the axes and the resolved scenario as JSON."""
         scenario = self.scenario.to_dict()
-        scenario["ue"]["height_m"] = self.height_m
+        scenario["ue"]["altitude_m"] = self.altitude_m
         with atomic_path(path) as tmp, open(tmp, "wb") as f:
             arrays: dict[str, Any] = dict(
                 sinr_db=self.sinr_db,
@@ -154,7 +172,7 @@ class RadioMap:
                 rsrp_dbm=self.rsrp_dbm,
                 x_m=self.x_m,
                 y_m=self.y_m,
-                height_m=np.array(self.height_m),
+                height_m=np.array(self.altitude_m),
                 scenario=np.array(json.dumps(scenario)),
             )
             arrays.update(self._fading_arrays())
@@ -163,7 +181,7 @@ class RadioMap:
 
 @dataclass(frozen=True, eq=False)
 class MapInputs:
-    """Everything the radio kernel needs for the map of one scenario at one height, rows apart.
+    """Everything the radio kernel needs for the map of one scenario at one altitude, rows apart.
 
     :func:`compute` runs :meth:`tile` over the whole map; a cluster runs it
     on the same tiles as tasks (:mod:`skyroute.experiments.cluster`). A
@@ -171,13 +189,19 @@ class MapInputs:
     """
 
     scenario: Scenario
-    height_m: float
+    altitude_m: float
     x_m: np.ndarray
     y_m: np.ndarray
     tables: _kernel.RadioTables
     params: _kernel.MapParams
     serving_dtype: np.dtype
     fast: _fast.FastTables | None = None  # the float32 kernel's tables, when the scenario is one it covers
+
+    def __repr__(self) -> str:
+        return (
+            f"MapInputs({self.x_m.size} x {self.y_m.size} points at {self.altitude_m:g} m, "
+            f"{self.tables.cell_f.shape[0]} cells, {self.kernel} kernel)"
+        )
 
     @property
     def kernel(self) -> str:
@@ -227,7 +251,7 @@ class MapInputs:
         if not np.isfinite(sinr).all():
             raise ScenarioError("the scenario gives no finite SINR somewhere (all received powers zero).")
         return RadioMap(
-            sinr, joined("serving_cell"), joined("rsrp_dbm"), self.x_m, self.y_m, float(self.height_m), self.scenario,
+            sinr, joined("serving_cell"), joined("rsrp_dbm"), self.x_m, self.y_m, float(self.altitude_m), self.scenario,
             joined("outage_probability"), joined("outage_se"),
         )  # fmt: skip
 
@@ -265,20 +289,24 @@ def _buildings_for_kernel(scenario: Scenario) -> tuple[BuildingTables, float]:
     return city.tables, 1.0
 
 
-def prepare(scenario: Scenario, *, height_m: float | None = None, exact: bool = False) -> MapInputs:
-    """The kernel's inputs for `scenario`'s map at `height_m` (required when it lists several).
+def prepare(
+    scenario: Scenario, *, altitude_m: float | None = None, exact: bool = False, height_m: float | None = None
+) -> MapInputs:
+    """The kernel's inputs for `scenario`'s map at `altitude_m` (required when it lists several).
 
     The kernel is chosen here, once per map: the float32 kernel of
     :mod:`._fast` (within ``1e-4`` dB of the float64 one) when it covers the
     scenario and `exact` is false, the float64 kernel otherwise.
+    ``height_m=`` is the old name of `altitude_m` (a warning).
     """
-    heights = scenario.ue.heights_m
-    if height_m is None:
-        if len(heights) != 1:
-            raise ScenarioError(f"the scenario lists {len(heights)} heights; choose one with height_m.")
-        height_m = heights[0]
+    altitude_m = _renamed_altitude(altitude_m, height_m, "prepare")
+    altitudes = scenario.ue.altitudes_m
+    if altitude_m is None:
+        if len(altitudes) != 1:
+            raise ScenarioError(f"the scenario lists {len(altitudes)} altitudes; choose one with altitude_m.")
+        altitude_m = altitudes[0]
     else:
-        scenario = scenario.replace(ue={"height_m": float(height_m)})
+        scenario = scenario.replace(ue={"altitude_m": float(altitude_m)})
     net, car, ant, ue, prop, area = (
         scenario.network,
         scenario.carrier,
@@ -302,12 +330,12 @@ def prepare(scenario: Scenario, *, height_m: float | None = None, exact: bool = 
     noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0) if prop.noise else 0.0
     boxes, z_scale = _buildings_for_kernel(scenario)
     params = _kernel.MapParams(
-        altitude_m=float(height_m),
+        altitude_m=float(altitude_m),
         frequency_ghz=float(car.frequency_ghz),
         ue_gain_dbi=float(ue.antenna_gain_dbi),
         noise_mw=float(noise_mw),
         load=float(prop.interference_load),
-        pathloss_code=pathloss.SCENARIOS[prop.scenario].code,
+        pathloss_code=pathloss.SCENARIOS[prop.pathloss_model].code,
         los_mode=_kernel.LOS_MODES[prop.los],
         seed=int(prop.seed),
         shadow_fading=bool(prop.shadow_fading),
@@ -323,23 +351,35 @@ def prepare(scenario: Scenario, *, height_m: float | None = None, exact: bool = 
     )  # fmt: skip
     dtype = np.dtype(np.int16 if cells.n_cells < 2**15 else np.int32)
     fast = None if exact else _fast.plan(params, tables)
-    return MapInputs(scenario, float(height_m), x, y, tables, params, dtype, fast)
+    return MapInputs(scenario, float(altitude_m), x, y, tables, params, dtype, fast)
+
+
+def _renamed_altitude(altitude_m: float | None, height_m: float | None, function: str) -> float | None:
+    """`altitude_m`, or the value given under its old keyword name ``height_m`` (with a warning)."""
+    if height_m is None:
+        return altitude_m
+    if altitude_m is not None:
+        raise ScenarioError(f"{function}: height_m is the old name of altitude_m; give only altitude_m.")
+    warn_renamed(f"{function}(height_m=...)", "altitude_m=...", stacklevel=4)
+    return height_m
 
 
 def compute(
     scenario: Scenario,
     *,
-    height_m: float | None = None,
+    altitude_m: float | None = None,
     progress: Callable[[int, int], None] | None = None,
     exact: bool = False,
+    height_m: float | None = None,
 ) -> RadioMap:
-    """Compute the SINR map of `scenario` at one UAV height.
+    """Compute the SINR map of `scenario` at one UAV altitude.
 
     Parameters
     ----------
     scenario : Scenario
-    height_m : float, optional
-        The UAV height; required when the scenario lists several.
+    altitude_m : float, optional
+        The UAV altitude; required when the scenario lists several
+        (``height_m=``, its old name, still works with a warning).
     progress : callable, optional
         Called as ``progress(rows_done, rows_total)`` after each chunk of rows.
     exact : bool
@@ -359,7 +399,7 @@ def compute(
     >>> m.sinr_db.shape, m.serving_cell.dtype.name
     ((4, 3), 'int16')
     """
-    inputs = prepare(scenario, height_m=height_m, exact=exact)
+    inputs = prepare(scenario, altitude_m=_renamed_altitude(altitude_m, height_m, "compute"), exact=exact)
     n = inputs.n_rows
     tiles = []
     for start in range(0, n, _ROWS_PER_CHUNK):
@@ -373,8 +413,8 @@ def compute(
 def compute_all(
     scenario: Scenario, progress: Callable[[int, int], None] | None = None, exact: bool = False
 ) -> list[RadioMap]:
-    """One :class:`RadioMap` per UAV height of the scenario, in its order."""
-    return [compute(scenario, height_m=h, progress=progress, exact=exact) for h in scenario.ue.heights_m]
+    """One :class:`RadioMap` per UAV altitude of the scenario, in its order."""
+    return [compute(scenario, altitude_m=h, progress=progress, exact=exact) for h in scenario.ue.altitudes_m]
 
 
 def describe(scenario: Scenario) -> list[tuple[str, str]]:

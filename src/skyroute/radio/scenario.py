@@ -24,6 +24,7 @@ from ..errors import InvalidInputError, ScenarioError
 from ..geo import GeoFrame
 from . import antenna, pathloss
 from ._kernel import LOS_MODES
+from ._renamed import renamed_keys, warn_renamed
 from .layout import DEFAULT_BORESIGHTS_DEG, LAYOUTS
 
 # The allowed names are the keys of the tables the kernel dispatches on, so
@@ -44,8 +45,18 @@ else:
     CombineName = Literal[antenna.COMBINES]
 
 
+# The sections with renamed keys (radio/_renamed.py), by class.
+_SECTION_OF = {"UE": "ue", "Propagation": "propagation", "BuildingsSection": "buildings"}
+
+
 class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed(cls, data: Any) -> Any:
+        # A key's old name (a users' scenario file, a keyword of replace) still reads, with a warning.
+        return renamed_keys(_SECTION_OF.get(cls.__name__, ""), data)
 
 
 class Network(_Section):
@@ -226,27 +237,41 @@ class Antenna(_Section):
 
 
 class UE(_Section):
-    """The UAV receiver."""
+    """The UAV receiver: its altitude above the ground, one or several (metres), and its radio."""
 
-    height_m: float | tuple[float, ...] = 200.0
+    altitude_m: float | tuple[float, ...] = 200.0
     # TR 36.777 evaluations: UAV noise figure 9 dB, omnidirectional 0 dBi antenna.
     noise_figure_db: Annotated[float, Field(ge=0, le=30)] = 9.0
     antenna_gain_dbi: Annotated[float, Field(ge=-30, le=30)] = 0.0
 
-    @field_validator("height_m")
+    @field_validator("altitude_m")
     @classmethod
-    def _heights_not_empty(cls, v):
+    def _altitudes_not_empty(cls, v):
         if isinstance(v, tuple) and not v:
-            raise ValueError("at least one height is needed")
+            raise ValueError("at least one altitude is needed")
         return v
 
     @property
+    def altitudes_m(self) -> tuple[float, ...]:
+        """The UAV altitudes, metres, as a tuple (one or several)."""
+        return self.altitude_m if isinstance(self.altitude_m, tuple) else (self.altitude_m,)
+
+    @property
+    def height_m(self) -> float | tuple[float, ...]:
+        """Deprecated name of `altitude_m`."""
+        warn_renamed("UE.height_m", "UE.altitude_m")
+        return self.altitude_m
+
+    @property
     def heights_m(self) -> tuple[float, ...]:
-        return self.height_m if isinstance(self.height_m, tuple) else (self.height_m,)
+        """Deprecated name of `altitudes_m`."""
+        warn_renamed("UE.heights_m", "UE.altitudes_m")
+        return self.altitudes_m
 
 
 class Propagation(_Section):
-    scenario: PathLossName = "UMa-AV"
+    # The path-loss model: a TR 36.777 Annex B aerial scenario (radio/pathloss.py's SCENARIOS).
+    pathloss_model: PathLossName = "UMa-AV"
     # The paper assumes LOS at 200 m, which TR 36.777 Table B-1 also gives. "buildings": each link's
     # LOS from the [buildings] section, by the exact 3-D segment test of radio/buildings.py.
     los: LosName = "always"
@@ -264,12 +289,19 @@ class Propagation(_Section):
     rician_k_db: Annotated[float, Field(ge=-50, le=50)] = 15.0
     fading_samples: Annotated[int, Field(ge=10, le=1_000_000)] = 1000
 
+    @property
+    def scenario(self) -> str:
+        """Deprecated name of `pathloss_model`."""
+        warn_renamed("Propagation.scenario", "Propagation.pathloss_model")
+        return self.pathloss_model
+
 
 class BuildingsSection(_Section):
     """Buildings for ``propagation.los = "buildings"`` (:mod:`skyroute.radio.buildings`).
 
     `source` ``"p1410"`` generates the seeded ITU-R P.1410 city over
-    ``[0, side_m]^2``; ``"file"`` reads boxes from `file`, a CSV relative to
+    ``[0, side_m]^2`` (`built_fraction`, `beta_per_km2` and `gamma_m` are
+    the Recommendation's alpha, beta and gamma); ``"file"`` reads boxes from `file`, a CSV relative to
     the scenario's folder. `compat` ``"snarm-code"`` reproduces the published
     SNARM code's line-of-sight test (docs/snarm.md), off by default.
     """
@@ -277,7 +309,7 @@ class BuildingsSection(_Section):
     source: Literal["none", "p1410", "file"] = "none"
     file: str | None = None
     side_m: Annotated[float, Field(gt=0, le=100_000)] = 2000.0
-    alpha: Annotated[float, Field(gt=0, lt=1)] = 0.3
+    built_fraction: Annotated[float, Field(gt=0, lt=1)] = 0.3
     beta_per_km2: Annotated[float, Field(gt=0, le=100_000)] = 300.0
     gamma_m: Annotated[float, Field(gt=0, le=1000)] = 50.0
     max_height_m: Annotated[float, Field(gt=0, le=1000)] = 90.0
@@ -291,6 +323,12 @@ class BuildingsSection(_Section):
         if (self.source == "file") != (self.file is not None):
             raise ValueError('buildings.file is given exactly when buildings.source = "file"')
         return self
+
+    @property
+    def alpha(self) -> float:
+        """Deprecated name of `built_fraction`."""
+        warn_renamed("BuildingsSection.alpha", "BuildingsSection.built_fraction")
+        return self.built_fraction
 
 
 class Area(_Section):
@@ -337,9 +375,9 @@ class Scenario(_Section):
     Examples
     --------
     >>> s = Scenario.paper()
-    >>> s.carrier.frequency_ghz, s.ue.height_m, s.antenna.model
+    >>> s.carrier.frequency_ghz, s.ue.altitude_m, s.antenna.model
     (28.0, 200.0, '3gpp-extended')
-    >>> s.replace(ue={"height_m": 100.0}).ue.height_m
+    >>> s.replace(ue={"altitude_m": 100.0}).ue.altitude_m
     100.0
     """
 
@@ -363,12 +401,11 @@ class Scenario(_Section):
 
     @model_validator(mode="after")
     def _heights_in_model_range(self):
-        lo, hi = pathloss.SCENARIOS[self.propagation.scenario].height_range_m
-        for h in self.ue.heights_m:
+        model = self.propagation.pathloss_model
+        lo, hi = pathloss.SCENARIOS[model].height_range_m
+        for h in self.ue.altitudes_m:
             if not (math.isfinite(h) and lo <= h <= hi):
-                raise ValueError(
-                    f"ue.height_m {h:g} is outside the {self.propagation.scenario} model's range, {lo:g} to {hi:g} m"
-                )
+                raise ValueError(f"ue.altitude_m {h:g} is outside the {model} model's range, {lo:g} to {hi:g} m")
         return self
 
     @classmethod
@@ -441,16 +478,20 @@ class Scenario(_Section):
             assert b.file is not None
             return read_buildings(b.file, self.area.frame)
         return p1410_city(
-            side_m=b.side_m, alpha=b.alpha, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m,
+            side_m=b.side_m, built_fraction=b.built_fraction, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m,
             max_height_m=b.max_height_m, clusters=b.clusters, road_m=b.road_m, seed=b.seed,
         )  # fmt: skip
 
     def replace(self, **sections) -> Scenario:
-        """A copy with some keys changed: ``s.replace(ue={"height_m": 100})``."""
+        """A copy with some keys changed: ``s.replace(ue={"altitude_m": 100})``."""
         data = self.model_dump()
         for name, values in sections.items():
             if name not in data:
                 raise ScenarioError(f"unknown section {name!r}; sections: {', '.join(data)}.")
+            try:
+                values = renamed_keys(name, values)
+            except ValueError as err:
+                raise ScenarioError(f"{err}.") from None
             if name == "antenna" and values.get("model", data[name]["model"]) != data[name]["model"]:
                 # Another model: its own keys start from its defaults, not the old model's values.
                 data[name] = {"mechanical_tilt_deg": data[name]["mechanical_tilt_deg"]}
