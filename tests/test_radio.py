@@ -399,3 +399,99 @@ def test_outage_share_of_the_network_at_full_load_is_48_percent():
     # 2 km x 2 km centred on the central site, wrap-around on, full load, -3 dB: 48.1 % (docs/radio.md).
     s = WRAPPED.replace(area={"origin_m": (-1000.0, -1000.0), "cells": (200, 200)})
     assert compute(s).outage_share() == pytest.approx(0.481, abs=0.0005)
+
+
+# Table B-2 (path loss) and B-3 (shadow fading) of TR 36.777 Annex B, aerial part, transcribed independently in
+# NumPy: name -> (LOS path loss, NLOS path loss, LOS shadow std, NLOS shadow std) of (d3D, h_UT, fc).
+def _fspl(d, fc):
+    return 32.45 + 20 * np.log10(fc) + 20 * np.log10(d)
+
+
+def _uma_los(d, h, fc):
+    return 28.0 + 22 * np.log10(d) + 20 * np.log10(fc)
+
+
+def _umi_los(d, h, fc):
+    return np.maximum(_fspl(d, fc), 30.9 + (22.25 - 0.5 * np.log10(h)) * np.log10(d) + 20 * np.log10(fc))
+
+
+def _rma_los(d, h, fc):
+    return np.maximum(23.9 - 1.8 * np.log10(h), 20.0) * np.log10(d) + 20 * np.log10(40 * np.pi * fc / 3)
+
+
+ANNEX_B = {
+    "UMa-AV": (
+        _uma_los,
+        lambda d, h, fc: -17.5 + (46 - 7 * np.log10(h)) * np.log10(d) + 20 * np.log10(40 * np.pi * fc / 3),
+        lambda h: 4.64 * np.exp(-0.0066 * h),
+        lambda h: np.full_like(h, 6.0),
+    ),
+    "UMi-AV": (
+        _umi_los,
+        lambda d, h, fc: np.maximum(
+            _umi_los(d, h, fc), 32.4 + (43.2 - 7.6 * np.log10(h)) * np.log10(d) + 20 * np.log10(fc)
+        ),
+        lambda h: np.maximum(5 * np.exp(-0.01 * h), 2.0),
+        lambda h: np.full_like(h, 8.0),
+    ),
+    "RMa-AV": (
+        _rma_los,
+        lambda d, h, fc: np.maximum(
+            _rma_los(d, h, fc), -12 + (35 - 5.3 * np.log10(h)) * np.log10(d) + 20 * np.log10(40 * np.pi * fc / 3)
+        ),
+        lambda h: 4.2 * np.exp(-0.0046 * h),
+        lambda h: np.full_like(h, 6.0),
+    ),
+}
+
+
+def test_every_pathloss_code_computes_its_own_scenarios_formulas_and_no_others():
+    assert set(ANNEX_B) == set(pl.SCENARIOS)  # a scenario added to the table needs its row here
+    assert sorted(s.code for s in pl.SCENARIOS.values()) == list(range(len(pl.SCENARIOS)))
+    rng = np.random.default_rng(21)
+    d = rng.uniform(30.0, 5000.0, 200)
+    h = rng.uniform(40.0, 300.0, 200)  # above every scenario's aerial switch height
+    fc = 2.0
+    for name, row in pl.SCENARIOS.items():
+        kernel = np.array(
+            [
+                [pl.pathloss_db(row.code, los, dk, dk, hk, row.bs_height_m, fc) for dk, hk in zip(d, h, strict=True)]
+                for los in (True, False)
+            ]
+            + [[pl.shadow_std_db(row.code, los, hk) for hk in h] for los in (True, False)]
+        )
+        for other, (los_db, nlos_db, los_std, nlos_std) in ANNEX_B.items():
+            oracle = np.array([los_db(d, h, fc), nlos_db(d, h, fc), los_std(h), nlos_std(h)])
+            agrees = np.abs(kernel - oracle).max(axis=1) < 1e-9
+            if other == name:
+                assert agrees.all(), (name, agrees)
+            else:  # each formula set differs from another scenario's in its path loss, one of them at least
+                assert not agrees[:2].all(), (name, other)
+
+
+@pytest.mark.parametrize("code", [-1, len(pl.SCENARIOS), 7, 1 << 20])
+def test_an_unknown_pathloss_code_is_refused_not_computed_as_another_scenario(code):
+    with pytest.raises(ValueError, match="unknown path-loss code"):
+        pl.pathloss_db(code, True, 300.0, 320.0, 200.0, 25.0, 2.0)
+    with pytest.raises(ValueError, match="unknown path-loss code"):
+        pl.los_probability(code, 300.0, 200.0)
+    with pytest.raises(ValueError, match="unknown path-loss code"):
+        pl.shadow_std_db(code, True, 200.0)
+
+
+def test_a_pattern_row_decodes_to_the_pattern_it_encodes():
+    patterns = [ant.NO_PATTERN, *(p.pattern(t) for p in ant.PRESETS.values() for t in (0.0, 6.0, -3.5))]
+    for p in patterns:
+        row = np.array(ant.encode_pattern(p))
+        assert row.shape == (ant.PATTERN_WIDTH,) and row.dtype == np.float64
+        assert ant.decode_pattern(row) == p
+    # The cell table the kernels read: each cell's row decodes to the pattern of that cell's antenna.
+    from skyroute.radio.sites import network_cells
+
+    for model in ant.MODELS:
+        s = Scenario.paper().replace(antenna={"model": model})
+        cells = network_cells(s)
+        _, index, table = cells.kernel_tables(s.antenna)
+        for c in range(cells.n_cells):
+            expected = s.antenna.pattern(float(cells.electrical_tilt_deg[c]), cells.preset[c])
+            assert ant.decode_pattern(table[index[c]]) == expected
