@@ -495,3 +495,16 @@ def test_a_pattern_row_decodes_to_the_pattern_it_encodes():
         for c in range(cells.n_cells):
             expected = s.antenna.pattern(float(cells.electrical_tilt_deg[c]), cells.preset[c])
             assert ant.decode_pattern(table[index[c]]) == expected
+
+
+def test_the_radio_tables_end_with_the_buildings_tables_field_for_field():
+    # The LOS test reads the map's bundle as a BuildingTables (radio/_kernel.py says why it is not nested).
+    from skyroute.radio._kernel import RadioTables
+    from skyroute.radio.buildings import BuildingTables
+
+    n = len(BuildingTables._fields)
+    assert RadioTables._fields[-n:] == BuildingTables._fields
+    from skyroute.radio import prepare
+
+    bundle = prepare(Scenario.paper().replace(area={"cells": (2, 2)})).tables
+    assert bundle.cell_f.shape[0] == 57 and bundle.boxes.shape == (0, 5)
