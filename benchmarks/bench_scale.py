@@ -30,7 +30,7 @@ from bench_many import timed
 import skyroute
 from skyroute.cli._options import duration_text
 from skyroute.experiments import cluster
-from skyroute.experiments.sweep import Pair, RunLog, jobs_of, run_job, settings_of
+from skyroute.experiments.sweep import DEFAULT_RULES, Pair, RunLog, jobs_of, run_job, run_jobs, settings_of
 from skyroute.radio import Scenario, prepare
 from skyroute.synthetic import correlated_outage
 
@@ -90,17 +90,17 @@ def main() -> int:
         pairs = [Pair(f"p{k}", depot, d) for k, d in enumerate(drops)]
         settings = settings_of(qm)
         job = jobs_of(pairs, settings, [0.0], ["additive"], ["dijkstra"], [1.3])[0]
-        runs = run_job(qm, pairs, job, None, 10.0, True)
+        runs = run_job(qm, pairs, job, None, 10.0, DEFAULT_RULES)
 
         # The same work on a 2-worker LocalCluster: radio rows in tiles, and 4 depots' jobs.
         four = [Pair(f"d{a}p{k}", d0, d) for a, d0 in enumerate(depots) for k, d in enumerate(drops)]
         four_jobs = jobs_of(four, settings, [0.0], ["additive"], ["dijkstra"], [1.3])
-        here_jobs_s, _ = timed(lambda: [run_job(qm, four, j, None, 10.0, True) for j in four_jobs])
+        here_jobs_s, _ = timed(lambda: [run_job(qm, four, j, None, 10.0, DEFAULT_RULES) for j in four_jobs])
         band = scenario.replace(area={"cells": (tile_rows, n)})
         here_band_s, _ = timed(lambda: prepare(band, height_m=120.0).tile(0, tile_rows))
         with cluster.connect(workers=2) as client:
             cluster_s, _ = timed(lambda: cluster.compute_maps(client, band, [120.0], rows_per_task=args.rows))
-            jobs_s, _ = timed(lambda: list(cluster.run_jobs(client, settings, four, four_jobs, 10.0, True)))
+            jobs_s, _ = timed(lambda: list(run_jobs(settings, four, four_jobs, 10.0, DEFAULT_RULES, client)))
         radio_speedup = here_band_s / cluster_s
         search_speedup = here_jobs_s / jobs_s
         log = RunLog(folder / "sweep", {"bench": True}, resume=False)

@@ -92,7 +92,7 @@ def _refuse():
 
 
 def test_workers_load_the_kernels_once_and_tasks_compile_nothing():
-    from skyroute.experiments.sweep import Pair, jobs_of, settings_of
+    from skyroute.experiments.sweep import DEFAULT_RULES, Pair, jobs_of, run_jobs, settings_of
     from skyroute.synthetic import correlated_outage
 
     with cluster.connect(workers=2) as client:
@@ -103,7 +103,7 @@ def test_workers_load_the_kernels_once_and_tasks_compile_nothing():
         settings = settings_of(qm)
         pairs = [Pair("a", (0, 0), (39, 39)), Pair("b", (0, 0), (20, 30)), Pair("c", (5, 5), (30, 2))]
         jobs = jobs_of(pairs, settings, [0.0], ["additive", "paper"], ["dijkstra", "astar"], [1.0, 2.0, np.inf])
-        runs = [r for rs in cluster.run_jobs(client, settings, pairs, jobs, 10.0, True) for r in rs]
+        runs = [r for rs in run_jobs(settings, pairs, jobs, 10.0, DEFAULT_RULES, client) for r in rs]
         assert len(runs) == 36
         after = client.run(_signatures)
         assert before == after

@@ -1,4 +1,4 @@
-"""How counts read in the messages and titles of every layer."""
+"""How counts and durations read in the messages and titles of every layer."""
 
 from __future__ import annotations
 
@@ -10,3 +10,16 @@ def plural(n: int, word: str, words: str | None = None) -> str:
     ('1 handover', '3 handovers', '1,200 alphas')
     """
     return f"{n:,} {word if n == 1 else (words or word + 's')}"
+
+
+def duration_text(seconds: float) -> str:
+    """A duration as people read it: seconds below 2 min, minutes below 2 h, then hours.
+
+    >>> duration_text(90), duration_text(600), duration_text(9000)
+    ('90 s', '10 min', '2.5 h')
+    """
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"

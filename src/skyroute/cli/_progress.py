@@ -19,6 +19,7 @@ from typing import Annotated, Any, Literal
 
 import typer
 
+from .._text import duration_text as duration_text
 from .._text import plural as plural
 from ..config import PROGRESS_EVERY_S
 
@@ -54,15 +55,6 @@ def make_console(stderr: bool = False):
     if not console.is_terminal:
         console.width = FULL_LINE_WIDTH
     return console
-
-
-def duration_text(seconds: float) -> str:
-    """A duration as people read it: seconds below 2 min, minutes below 2 h, then hours."""
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 7200:
-        return f"{seconds / 60:.0f} min"
-    return f"{seconds / 3600:.1f} h"
 
 
 def _count(done: int | None, total: int | None) -> str:

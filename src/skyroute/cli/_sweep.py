@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-import time
 from pathlib import Path
 from typing import Annotated
 
@@ -18,7 +16,6 @@ from ._options import (
     SpeedOption,
     TimeoutOption,
     WorkersOption,
-    duration_text,
     help_panels,
 )
 from ._progress import Progress, make_console, plural
@@ -93,185 +90,46 @@ def sweep_command(
 
     On a volume (skyroute map --heights) each height is flown as a constant-height flight on its layer.
     """
-    from .._atomic import check_output_dir, remove_leftovers
+    from .._atomic import check_output_dir
     from .._checks import check_timeout
-    from .._memory import available_bytes
-    from ..config import SWEEP_FIGURE_PAIRS, SWEEP_MAX_MEMORY_SHARE, SWEEP_MAX_RUNS, SWEEP_MAX_SECONDS
-    from ..errors import Interrupted, InvalidInputError, SearchLimitError
-    from ..experiments.cluster import connect
-    from ..experiments.sweep import (
-        RunLog,
-        check_choices,
-        count_runs,
-        estimate,
-        iter_runs,
-        parse_alphas,
-        parse_costs,
-        parse_heights,
-        read_pairs,
-        settings_of,
-        write_metrics,
-    )
-    from ..metrics import check_speed
-    from ..qmap import QualityMap
-    from ..volume import QualityVolume, is_volume_file
+    from ..experiments.sweep_folder import SweepFolder, SweepInputs
+    from ..rules import FlightRules
 
-    deadline = math.inf if timeout is None else time.monotonic() + check_timeout(timeout)
+    timeout_s = None if timeout is None else check_timeout(timeout)
     out = check_output_dir(out, "--out")
-    qm: QualityMap | QualityVolume = (
-        QualityVolume.load(map_file) if is_volume_file(map_file) else QualityMap.load(map_file)
-    )
-    height_list = parse_heights(heights)
-    settings = settings_of(qm, height_list)
-    cost_list = parse_costs(handover_costs)
-    pairs = read_pairs(pairs_file, settings[0].grid)
-    alpha_list = parse_alphas(alphas)
-    algos = [a.strip() for a in algorithms.split(",") if a.strip()]
-    mods = [m.strip() for m in models.split(",") if m.strip()]
-    check_speed(speed)
+    inputs = SweepInputs.read(
+        map_file, pairs_file, alphas=alphas, algorithms=algorithms, models=models, speed_mps=speed, heights=heights,
+        handover_costs=handover_costs, rules=FlightRules(),
+    )  # fmt: skip
+    folder = SweepFolder(inputs, out, resume=resume, timeout_s=timeout_s)
     console = make_console()
-    manifest = {
-        "map": str(map_file),
-        "map_bytes": map_file.stat().st_size,
-        "pairs": [[p.name, list(p.source), list(p.destination)] for p in pairs],
-        "alphas": ["inf" if a == float("inf") else a for a in alpha_list],
-        "algorithms": algos,
-        "models": mods,
-        "speed_mps": speed,
-        "heights_m": [s.height_m for s in settings],
-        "handover_costs": cost_list,
-    }
-    log = RunLog(out, manifest, resume=resume)
-    check_choices(algos, mods)
-    total = count_runs(pairs, settings, cost_list, mods, algos, alpha_list)
-    no_cluster = "every run was done earlier: no cluster started"
-    if log.outputs_current(total):  # a finished sweep whose files are as it wrote them: nothing to do
-        remove_leftovers(out)
-        if workers is not None or scheduler is not None:
-            console.print(no_cluster)
+    cluster_asked = workers is not None or scheduler is not None
+    if folder.up_to_date():
+        if cluster_asked:
+            console.print(_NO_CLUSTER)
         console.print(
-            f"{plural(total, 'run')}, every one done earlier and every file unchanged: nothing to plan or write"
+            f"{plural(folder.total, 'run')}, every one done earlier and every file unchanged: nothing to plan or write"
         )
-        console.print(f"{plural(total, 'run')} ({log.recorded_missing} without a path) -> {out / 'metrics.csv'}")
+        console.print(f"{plural(folder.total, 'run')} ({folder.recorded_without_path} without a path) -> "
+                      f"{out / 'metrics.csv'}")  # fmt: skip
         return
-    done = log.done()
-    cost = estimate(
-        qm,
-        pairs,
-        alpha_list,
-        algorithms=algos,
-        models=mods,
-        speed_mps=speed,
-        heights=height_list,
-        handover_costs=cost_list,
-        done=len(done),
-    )
-    memory_limit = SWEEP_MAX_MEMORY_SHARE * available_bytes()
-    extra_axes = "".join(
-        f" x {n} {what}" for n, what in ((len(settings), "heights"), (len(cost_list), "handover costs")) if n > 1
-    )
-    paper_note = ", the paper's model at handover cost 0 only" if "paper" in mods and max(cost_list) > 0 else ""
-    done_note = f"{len(done):,} done earlier, " if done else ""
+    cost = folder.estimate()
+    console.print(folder.summary(cost))
+    folder.check_limits(cost, yes=yes)
+    if folder.left:
+        with Progress("skyroute sweep", quiet=quiet, lines=show_progress) as progress:
+            folder.plan(workers, scheduler, progress=progress.update)
+    elif cluster_asked:
+        console.print(_NO_CLUSTER)
+    written = folder.write_outputs()
+    if written.pairs > written.drawn_pairs:
+        console.print(
+            f"figures of the first {written.drawn_pairs} of {written.pairs} pairs; metrics.csv holds every run"
+        )
+    resumed = f", {written.resumed} of them from the earlier run" if written.resumed else ""
     console.print(
-        f"{plural(cost.runs, 'run')} ({plural(len(pairs), 'pair')}{extra_axes} x {plural(len(mods), 'model')} x "
-        f"{plural(len(algos), 'algorithm')} x {plural(len(alpha_list), 'alpha')}{paper_note}), {done_note}"
-        f"estimated {duration_text(cost.seconds)} and {cost.memory_bytes / 2**20:,.0f} MiB"
+        f"{plural(written.runs, 'run')} ({written.without_path} without a path{resumed}) -> {written.metrics_csv}"
     )
-    too_big = cost.runs > SWEEP_MAX_RUNS or cost.seconds > SWEEP_MAX_SECONDS or cost.memory_bytes > memory_limit
-    if too_big and not yes:
-        raise InvalidInputError(
-            f"the sweep is larger than the limits ({SWEEP_MAX_RUNS:,} runs, {duration_text(SWEEP_MAX_SECONDS)}, "
-            f"{memory_limit / 2**30:.1f} GiB of memory); narrow --alphas, --pairs, --models or --algorithms, "
-            "or pass --yes."
-        )
-    remove_leftovers(out)  # the temporary files of a killed run
-    if len(done) < cost.runs:
-        # The cluster is checked and started before any file is opened.
-        with connect(workers, scheduler) as client:
-            log.start(settings)
-            try:
-                with Progress("skyroute sweep", quiet=quiet, lines=show_progress) as progress:
-                    done_now = len(done)
-                    progress.update("planning", done_now, cost.runs)
-                    runs_in = iter_runs(
-                        qm, pairs, alpha_list, algorithms=algos, models=mods, speed_mps=speed, skip=done,
-                        heights=height_list, handover_costs=cost_list, client=client,
-                    )  # fmt: skip
-                    for run in runs_in:
-                        log.add(run)
-                        done_now += 1
-                        progress.update("planning", done_now, cost.runs)
-                        if time.monotonic() > deadline:
-                            raise SearchLimitError(
-                                f"the sweep stopped at its --timeout of {timeout:g} s with {done_now:,} of "
-                                f"{cost.runs:,} runs in {out / RunLog.PARTIAL_CSV}; run it again with --resume to "
-                                "plan the rest."
-                            )
-            except KeyboardInterrupt:
-                raise Interrupted(
-                    f"interrupted; the runs done so far are in {out / RunLog.PARTIAL_CSV}: run the same command "
-                    "with --resume to plan the rest."
-                ) from None
-            finally:
-                log.close()
-    elif workers is not None or scheduler is not None:
-        console.print(no_cluster)
-    log.finish()
-    drawn = pairs[:SWEEP_FIGURE_PAIRS]
-    runs = log.runs(settings)
-    write_metrics(runs, out / "metrics.csv", out / "metrics.json", extra={"map": str(map_file)})
-    written = ["metrics.csv", "metrics.json"]
-    groups = [(s, c) for s in settings for c in cost_list]
-    names = {p.name for p in drawn}
-    for setting, handover in groups:
-        group = [r for r in runs if r.height_m == setting.height_m and r.handover_cost == handover and r.pair in names]
-        suffix = "" if len(groups) == 1 else _suffix(setting.height_m, handover, len(settings), len(cost_list))
-        written += _figures(group, drawn, setting.grid, algos, mods, alpha_list, speed, out, suffix)
-    log.record_outputs(written, runs)
-    missing = sum(r.trajectory is None for r in runs)
-    if len(pairs) > len(drawn):
-        console.print(f"figures of the first {len(drawn)} of {len(pairs)} pairs; metrics.csv holds every run")
-    resumed = f", {len(done)} of them from the earlier run" if done else ""
-    console.print(f"{plural(len(runs), 'run')} ({missing} without a path{resumed}) -> {out / 'metrics.csv'}")
 
 
-def _suffix(height_m: float | None, handover_cost: float, n_heights: int, n_costs: int) -> str:
-    """The file-name tag of one (height, handover cost) of a sweep over several."""
-    parts = []
-    if n_heights > 1:
-        parts.append(f"h{height_m:g}m")
-    if n_costs > 1:
-        parts.append(f"ho{handover_cost:g}")
-    return "_" + "_".join(parts)
-
-
-def _figures(runs, pairs, grid, algos, mods, alpha_list, speed, out: Path, suffix: str) -> list[str]:
-    """The metric curves and the path panels of one (height, handover cost) of a sweep; returns their names."""
-    from .. import plot
-    from ..config import SWEEP_FIGURE_PATHS
-    from ..experiments.sweep import select
-
-    models_here = [m for m in mods if any(r.model == m for r in runs)]
-    names: list[str] = []
-    for metric, label in (
-        ("length_m", "path length (m)"),
-        ("qor_pct", "QOR (%)"),
-        ("max_qod", "max QOD (states)"),
-        ("max_qod_s", f"longest outage (s) at {speed:g} m/s"),
-    ):
-        figure = plot.plot_metric_curves(runs, metric, label, algorithms=algos)
-        names.append(f"{metric}{suffix}.png")
-        plot.save_figure(figure, out / names[-1])
-    for pair in pairs:
-        panels = []
-        for m in models_here:
-            for a in algos:
-                here = select(runs, pair=pair.name, model=m, algorithm=a)
-                panels.append((f"{m} model, {a}", [r.trajectory for r in here if r.trajectory is not None]))
-        note = plot.sweep_paths_note([trajs for _, trajs in panels], alpha_list, SWEEP_FIGURE_PATHS)
-        figure = plot.plot_pair_panels(
-            grid, panels, title=pair.name + suffix.replace("_", " "), note=note, max_paths=SWEEP_FIGURE_PATHS
-        )
-        names.append(f"paths_{pair.name}{suffix}.png")
-        plot.save_figure(figure, out / names[-1])
-    return names
+_NO_CLUSTER = "every run was done earlier: no cluster started"

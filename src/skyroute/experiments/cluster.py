@@ -3,16 +3,20 @@
 Dask distributed is the engine. :func:`connect` gives a client: to an
 existing scheduler (``--scheduler ADDRESS``), to a ``LocalCluster`` of N
 worker processes it starts (``--workers N``), or none (the same code runs
-in-process). The tasks are the units the in-process code already has, so a
+in-process). :func:`run_tasks` runs a function it is given on each of a
+list of argument tuples, one task each; it knows nothing of what the tasks
+are, so a study hands it the units its in-process code already has and the
 cluster computes the same values:
 
 - a sweep's :class:`~skyroute.experiments.sweep.Job` (one ``plan_many``
-  call), by :func:`~skyroute.experiments.sweep.run_job`;
+  call), by :func:`~skyroute.experiments.sweep.run_job`, which
+  :func:`~skyroute.experiments.sweep.iter_runs` passes in;
 - a tile of rows of a radio map (with its fading outage probability), by
-  :meth:`skyroute.radio.MapInputs.tile`.
+  :meth:`skyroute.radio.MapInputs.tile` (:func:`compute_maps`).
 
 Results are gathered in task order, whatever order the workers finish in,
-so the output is the in-process output, row for row.
+so the output is the in-process output, row for row. What every task reads
+(a map, the pairs) is sent to each worker once, by :func:`share`.
 
 Numba kernels are compiled once per machine, not per task. They are cached
 on disk (``cache=True``: next to the installed sources, or in
@@ -27,10 +31,13 @@ from __future__ import annotations
 import contextlib
 import os
 from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
 
 from ..errors import InvalidInputError, SkyrouteError
 
-__all__ = ["connect", "run_jobs", "compute_maps", "warm_up", "INSTALL_HINT"]
+__all__ = ["connect", "run_tasks", "share", "compute_maps", "warm_up", "INSTALL_HINT"]
+
+T = TypeVar("T")
 
 INSTALL_HINT = 'the cluster options need Dask distributed; install it with pip install "skyroute[cluster]".'
 
@@ -147,26 +154,22 @@ def _gather_in_order(client, futures: list, progress: Callable[[int], None] | No
             f.cancel()
 
 
-def run_jobs(client, settings, pairs, jobs, speed_mps: float, corner_cutting: bool) -> Iterator[list]:
-    """Each job's runs, planned as a task on the cluster, in job order."""
-    from .sweep import run_job
+def share(client, value: Any) -> Any:
+    """`value` sent once to every worker of `client`: a handle that tasks take in its place."""
+    return client.scatter(value, broadcast=True)
 
-    grids = [client.scatter(s.grid, broadcast=True) for s in settings]
-    shared_pairs = client.scatter(list(pairs), broadcast=True)
-    futures = [
-        client.submit(
-            run_job,
-            grids[job.setting],
-            shared_pairs,
-            job,
-            settings[job.setting].height_m,
-            speed_mps,
-            corner_cutting,
-            pure=False,
-        )  # fmt: skip
-        for job in jobs
-    ]
-    yield from _gather_in_order(client, futures, None)
+
+def run_tasks(
+    client, fn: Callable[..., T], calls: Sequence[tuple], progress: Callable[[int], None] | None = None
+) -> Iterator[T]:
+    """``fn(*call)`` for each of `calls`, each a task on the cluster of `client`, yielded in the order of `calls`.
+
+    `fn` is any function a worker can import (defined at the top of a
+    module); the arguments may be handles from :func:`share`. `progress`
+    is told the index of each task as it finishes.
+    """
+    futures = [client.submit(fn, *call, pure=False) for call in calls]
+    yield from _gather_in_order(client, futures, progress)
 
 
 def compute_maps(
@@ -198,9 +201,8 @@ def compute_maps(
             progress(finished, total)
 
     for inputs, tiles in plans:
-        shared = client.scatter(inputs, broadcast=True)
-        futures = [client.submit(_tile, shared, a, b, pure=False) for a, b in tiles]
-        parts = list(_gather_in_order(client, futures, advance))
+        shared = share(client, inputs)
+        parts = list(run_tasks(client, _tile, [(shared, a, b) for a, b in tiles], advance))
         maps.append(inputs.assemble(parts))
     return maps
 

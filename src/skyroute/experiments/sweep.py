@@ -3,7 +3,9 @@
 On a :class:`~skyroute.QualityVolume` each height is one of its layers, and a
 pair is flown at that constant height on the layer's map. A handover cost
 (metres of cost per change of serving cell) needs serving cells and the
-additive model: the paper's model runs at handover cost 0 only.
+additive model: the paper's model runs at handover cost 0 only. The other
+rules of movement come as one :class:`~skyroute.FlightRules`, the same for
+every run.
 """
 
 from __future__ import annotations
@@ -30,10 +32,13 @@ from ..config import MAX_PAIRS_BYTES, RANGE_SLACK, SWEEP_JOB_PAIRS
 from ..errors import InvalidInputError, NoPathError
 from ..metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory
 from ..qmap import QualityMap
+from ..rules import FlightRules
 from ..volume import QualityVolume
+from ._rules import rule_keywords
 
 __all__ = [
     "RunLog",
+    "DEFAULT_RULES",
     "Setting",
     "SweepEstimate",
     "estimate",
@@ -44,9 +49,11 @@ __all__ = [
     "Run",
     "METRIC_COLUMNS",
     "Job",
+    "check_rules",
     "count_runs",
     "jobs_of",
     "run_job",
+    "run_jobs",
     "parse_alphas",
     "parse_costs",
     "parse_heights",
@@ -56,6 +63,9 @@ __all__ = [
     "sweep",
     "write_metrics",
 ]
+
+#: The rules of a sweep that sets none: every rule at its default.
+DEFAULT_RULES = FlightRules()
 
 #: Columns of ``metrics.csv``, in order: the run (pair to handover cost), its metrics (empty
 #: cells for a run without a path), and ``reason``, the sentence saying why a run has no path
@@ -263,7 +273,12 @@ class Setting:
 
 
 def settings_of(qm: QualityMap | QualityVolume, heights: Sequence[float] | None = None) -> list[Setting]:
-    """The maps a sweep flies: `qm` itself, or the layers of a volume at `heights` (default: every layer)."""
+    """The maps a sweep flies: `qm` itself, or the layers of a volume at `heights` (default: every layer).
+
+    This is the one place where a sweep tells a map from a volume: every run
+    after it plans on a 2-D map (a volume's layer is flown at its height),
+    through :func:`skyroute.plan_many`.
+    """
     if isinstance(qm, QualityVolume):
         chosen = list(qm.altitudes_m) if heights is None else list(heights)
         if not chosen:
@@ -311,6 +326,24 @@ def _combinations(settings, handover_costs, models, algorithms, alphas):
 def count_runs(pairs, settings, handover_costs, models, algorithms, alphas) -> int:
     """How many runs a sweep plans."""
     return len(pairs) * sum(1 for _ in _combinations(settings, handover_costs, models, algorithms, alphas))
+
+
+def check_rules(rules: FlightRules) -> FlightRules:
+    """`rules` when a sweep can fly by them, or raise: rules for a 2-D map, the handover cost left to its axis.
+
+    Raises
+    ------
+    InvalidInputError
+        A rule of a volume (each height is flown on its layer), or a
+        handover cost in `rules` (a sweep takes its handover costs as one
+        of its axes).
+    """
+    if rules.handover_cost:
+        raise InvalidInputError(
+            "a sweep takes its handover costs as one of its axes (handover_costs, --handover-costs); "
+            "leave handover_cost at 0 in its rules."
+        )
+    return rules.check_for("map", "plan")
 
 
 def _check_handovers(settings: Sequence[Setting], handover_costs: Sequence[float], models: Sequence[str]) -> None:
@@ -376,9 +409,12 @@ def jobs_of(
 
 
 def run_job(
-    grid: QualityMap, pairs: Sequence[Pair], job: Job, height_m: float | None, speed_mps: float, corner_cutting: bool
+    grid: QualityMap, pairs: Sequence[Pair], job: Job, height_m: float | None, speed_mps: float, rules: FlightRules
 ) -> list[Run]:
-    """Plan one job on the map of its height: the same runs in-process and on a cluster's worker."""
+    """Plan one job on the map of its height, by `rules` at the job's handover cost.
+
+    The same runs in-process and on a cluster's worker (:func:`run_jobs`).
+    """
     from ..planning import plan_many  # here, not at the top: a finished sweep is checked without the kernels
 
     chosen = [pairs[n] for n in job.pairs]
@@ -388,10 +424,9 @@ def run_job(
         alpha=job.alpha,
         algorithm=job.algorithm,
         model=job.model,
-        corner_cutting=corner_cutting,
         speed_mps=speed_mps,
-        handover_cost=job.handover_cost,
         return_errors=True,
+        **rule_keywords(rules.replace(handover_cost=job.handover_cost)),
     )
     runs = []
     for p, t in zip(chosen, results, strict=True):
@@ -403,6 +438,33 @@ def run_job(
     return runs
 
 
+def run_jobs(
+    settings: Sequence[Setting],
+    pairs: Sequence[Pair],
+    jobs: Sequence[Job],
+    speed_mps: float,
+    rules: FlightRules,
+    client=None,
+) -> Iterator[list[Run]]:
+    """Each job's runs (:func:`run_job`), in job order: in this process, or with a Dask `client` as its tasks.
+
+    On a cluster, each height's map and the pairs are sent to every worker
+    once, and :func:`skyroute.experiments.cluster.run_tasks` runs
+    :func:`run_job` on each job.
+    """
+    if client is None:
+        for job in jobs:
+            setting = settings[job.setting]
+            yield run_job(setting.grid, pairs, job, setting.height_m, speed_mps, rules)
+        return
+    from . import cluster
+
+    grids = [cluster.share(client, s.grid) for s in settings]
+    shared_pairs = cluster.share(client, list(pairs))
+    calls = [(grids[j.setting], shared_pairs, j, settings[j.setting].height_m, speed_mps, rules) for j in jobs]
+    yield from cluster.run_tasks(client, run_job, calls)
+
+
 def iter_runs(
     qm: QualityMap | QualityVolume,
     pairs: Sequence[Pair],
@@ -411,7 +473,7 @@ def iter_runs(
     algorithms: Sequence[str] = ALGORITHMS,
     models: Sequence[str] = MODELS,
     speed_mps: float = DEFAULT_SPEED_MPS,
-    corner_cutting: bool = True,
+    rules: FlightRules = DEFAULT_RULES,
     skip: frozenset[tuple] | set[tuple] = frozenset(),
     heights: Sequence[float] | None = None,
     handover_costs: Sequence[float] = (0.0,),
@@ -421,25 +483,20 @@ def iter_runs(
 
     A missing outage-free path is recorded in the run, not raised. Runs whose
     `run_key` is in `skip` (already done, for a resumed sweep) are left out.
-    With a Dask `client` the jobs run as tasks on its cluster
-    (:mod:`skyroute.experiments.cluster`), and the runs come back in the
-    same order with the same values.
+    Every run flies by `rules` (:func:`check_rules`), at its own handover
+    cost. With a Dask `client` the jobs run as tasks on its cluster
+    (:func:`run_jobs`), and the runs come back in the same order with the
+    same values.
     """
     alphas = [parse_alpha(a) for a in alphas]
     check_choices(algorithms, models)
+    check_rules(rules)
     settings = settings_of(qm, heights)
     handover_costs = [check_cost("a handover cost", c) for c in handover_costs]
     _check_handovers(settings, handover_costs, models)
     jobs = jobs_of(pairs, settings, handover_costs, models, algorithms, alphas, skip)
-    if client is not None:
-        from .cluster import run_jobs
-
-        for runs in run_jobs(client, settings, pairs, jobs, speed_mps, corner_cutting):
-            yield from runs
-        return
-    for job in jobs:
-        setting = settings[job.setting]
-        yield from run_job(setting.grid, pairs, job, setting.height_m, speed_mps, corner_cutting)
+    for runs in run_jobs(settings, pairs, jobs, speed_mps, rules, client):
+        yield from runs
 
 
 def sweep(
@@ -450,7 +507,7 @@ def sweep(
     algorithms: Sequence[str] = ALGORITHMS,
     models: Sequence[str] = MODELS,
     speed_mps: float = DEFAULT_SPEED_MPS,
-    corner_cutting: bool = True,
+    rules: FlightRules = DEFAULT_RULES,
     progress: Callable[[int, int], None] | None = None,
     heights: Sequence[float] | None = None,
     handover_costs: Sequence[float] = (0.0,),
@@ -463,8 +520,8 @@ def sweep(
     total = count_runs(pairs, settings_of(qm, heights), handover_costs, models, algorithms, alphas)
     runs: list[Run] = []
     for run in iter_runs(
-        qm, pairs, alphas, algorithms=algorithms, models=models, speed_mps=speed_mps, corner_cutting=corner_cutting,
-        heights=heights, handover_costs=handover_costs,
+        qm, pairs, alphas, algorithms=algorithms, models=models, speed_mps=speed_mps, rules=rules, heights=heights,
+        handover_costs=handover_costs,
     ):  # fmt: skip
         runs.append(run)
         if progress is not None:
@@ -496,12 +553,14 @@ def estimate(
     heights: Sequence[float] | None = None,
     handover_costs: Sequence[float] = (0.0,),
     done: int = 0,
+    rules: FlightRules = DEFAULT_RULES,
 ) -> SweepEstimate:
     """Time one plan per model and algorithm on the first pair and height (the middle alpha) and extrapolate.
 
     `done` runs (of a resumed sweep) take no time; with nothing left to plan nothing is timed.
     """
     check_choices(algorithms, models)
+    check_rules(rules)
     settings = settings_of(qm, heights)
     runs = count_runs(pairs, settings, handover_costs, models, algorithms, alphas)
     qm = settings[0].grid
@@ -518,7 +577,10 @@ def estimate(
             for _ in range(2):  # the first call may compile or load the kernel
                 t0 = time.perf_counter()
                 try:
-                    t = plan(qm, pairs[0].source, pairs[0].destination, alpha=alpha, algorithm=algorithm, model=model)
+                    t = plan(
+                        qm, pairs[0].source, pairs[0].destination, alpha=alpha, algorithm=algorithm, model=model,
+                        **rule_keywords(rules),
+                    )  # fmt: skip
                     states.append(t.n_states)
                 except NoPathError:
                     pass
