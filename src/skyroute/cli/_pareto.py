@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import json
@@ -36,8 +35,6 @@ from ._options import (
     volume_cell_arg,
 )
 from ._progress import Progress, plural
-
-_OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
 
 
 @help_panels(
@@ -81,7 +78,10 @@ def pareto_command(
     from rich.table import Table
 
     from .._atomic import check_output, write_text
+    from ..experiments._rules import rule_keywords
+    from ..experiments.overlays import planned_sweeps
     from ..qmap import QualityMap
+    from ..rules import FlightRules
     from ..tradeoffs import pareto
     from ..volume import QualityVolume, is_volume_file
 
@@ -91,7 +91,7 @@ def pareto_command(
     if csv_file is not None and json_file is not None and str(csv_file) == str(json_file) == "-":
         raise InvalidInputError("--csv and --json cannot both write to standard output.")
     qm: QualityMap | QualityVolume
-    volume_options = dict(vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude)
+    rules = FlightRules(vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude)
     if is_volume_file(map_file):
         qm = QualityVolume.load(map_file)
         src: tuple[int, ...] = volume_cell_arg(qm, source, from_alt, cells, "source")
@@ -108,8 +108,10 @@ def pareto_command(
     with Progress("skyroute pareto", quiet=quiet, lines=show_progress) as progress:
         progress.update("Pareto front")
         budget = search_budget(max_memory, timeout, progress)
-        front = pareto(qm, src, dst, speed_mps=speed, budget=budget, **volume_options)  # type: ignore[arg-type]
-        sweeps = _overlay(qm, src, dst, speed, volume_options, progress) if png_file is not None else {}
+        front = pareto(qm, src, dst, speed_mps=speed, budget=budget, **rule_keywords(rules))
+        sweeps = {}
+        if png_file is not None:
+            sweeps = planned_sweeps(qm, src, dst, speed_mps=speed, rules=rules, progress=progress.update)
     deep = isinstance(qm, QualityVolume)
     table = Table(title=f"Pareto front {src} -> {dst}: {plural(len(front), 'point')}")
     heads = ["#", "length m", "outage m", "outage s", "longest outage s", "QOR %", "max QOD"]
@@ -155,25 +157,3 @@ def pareto_command(
 
         save_figure(plot_front(front, sweeps), png_file)
         console.print(f"wrote {png_file}: length against outage time, the alpha sweeps overlaid")
-
-
-def _overlay(qm, src, dst, speed: float, volume_options: dict, progress: Progress) -> dict:
-    """The alpha sweeps drawn over the front: each model and algorithm at :data:`_OVERLAY_ALPHAS`."""
-    from ..errors import NoPathError
-    from ..planning import plan
-    from ..volume import QualityVolume
-
-    models = ("additive",) if isinstance(qm, QualityVolume) else ("additive", "paper")
-    sweeps = {}
-    for model in models:
-        for algorithm in ("dijkstra", "astar"):
-            points = []
-            for alpha in _OVERLAY_ALPHAS:
-                progress.update(f"alpha sweeps over the front, {model} {algorithm}")
-                with contextlib.suppress(NoPathError):
-                    points.append(
-                        plan(qm, src, dst, alpha=alpha, model=model, algorithm=algorithm, speed_mps=speed,
-                             **volume_options)
-                    )  # fmt: skip
-            sweeps[f"{model} model, {algorithm}"] = points
-    return sweeps

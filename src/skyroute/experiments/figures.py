@@ -8,13 +8,11 @@ from .. import plot
 from ..tradeoffs import pareto
 from . import paper_values as paper
 from .altitudes import CLIMB_COST, plan_across_altitudes
+from .overlays import swept_runs
 from .reproduce import Study
 from .sweep import select
 
 __all__ = ["write_figures"]
-
-#: Alphas whose paths are overlaid on the Pareto fronts (Fig. 8).
-FRONT_OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0)
 
 
 def write_figures(study: Study, out: Path) -> list[str]:
@@ -64,17 +62,10 @@ def write_figures(study: Study, out: Path) -> list[str]:
         files.append(name)
     for pair in pairs:
         front = pareto(qm, pair.source, pair.destination)
-        overlay = {
-            f"{m} model, {a}": [
-                r.trajectory
-                for r in select(runs, pair=pair.name, model=m, algorithm=a)
-                if r.trajectory is not None and r.alpha in FRONT_OVERLAY_ALPHAS
-            ]
-            for m in ("additive", "paper")
-            for a in ("dijkstra", "astar")
-        }
         fig = plot.plot_front(
-            front, overlay, title=f"{pair.name}: the exact length-outage front and the alpha-swept paths"
+            front,
+            swept_runs(runs, pair.name),
+            title=f"{pair.name}: the exact length-outage front and the alpha-swept paths",
         )
         name = f"fig8_front_{pair.name}.png"
         plot.save_figure(fig, out / name)
