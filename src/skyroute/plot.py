@@ -27,6 +27,7 @@ from .metrics import Trajectory
 from .qmap import QualityMap
 
 __all__ = [
+    "METRIC_CURVES",
     "PATH_COLOURS",
     "alpha_label",
     "alphas_label",
@@ -449,6 +450,16 @@ def plot_radio_map(radio_map, ax=None):
 
 _MODEL_STYLES = {"paper": "-", "additive": "--"}
 _ALGORITHM_TITLES = {"dijkstra": "modified Dijkstra", "astar": "modified A*"}
+
+
+#: The metrics a study draws against alpha (:func:`plot_metric_curves`), in order, each with its axis label;
+#: ``{speed_mps}`` is the planning speed (the paper's Figs. 4-7, and each group of ``skyroute sweep``).
+METRIC_CURVES = (
+    ("length_m", "path length (m)"),
+    ("qor_pct", "QOR (%)"),
+    ("max_qod", "max QOD (states)"),
+    ("max_qod_s", "longest outage (s) at {speed_mps:g} m/s"),
+)
 
 
 def plot_metric_curves(runs, metric: str, ylabel: str, *, algorithms=("dijkstra", "astar"), title: str | None = None):

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import plot
+from ..metrics import DEFAULT_SPEED_MPS
 from ..tradeoffs import pareto
 from . import paper_values as paper
 from .altitudes import CLIMB_COST, plan_across_altitudes
@@ -51,14 +52,10 @@ def write_figures(study: Study, out: Path) -> list[str]:
                 out / name,
             )
             files.append(name)
-    for num, metric, label in (
-        (4, "length_m", "path length (m)"),
-        (5, "qor_pct", "QOR (%)"),
-        (6, "max_qod", "max QOD (states)"),
-        (7, "max_qod_s", "longest outage (s) at 10 m/s"),
-    ):
+    for num, (metric, label) in enumerate(plot.METRIC_CURVES, start=4):  # Figs. 4-7, at the study's speed
         name = f"fig{num}_{metric}.png"
-        plot.save_figure(plot.plot_metric_curves(runs, metric, label), out / name)
+        text = label.format(speed_mps=DEFAULT_SPEED_MPS)
+        plot.save_figure(plot.plot_metric_curves(runs, metric, text), out / name)
         files.append(name)
     for pair in pairs:
         front = pareto(qm, pair.source, pair.destination)

@@ -52,14 +52,6 @@ from .sweep import (
 
 __all__ = ["SweepFolder", "SweepInputs", "SweepOutputs", "figure_suffix", "write_sweep_figures"]
 
-#: The metric curves of a sweep: the metric (a column of ``metrics.csv``) and its axis label.
-CURVES = (
-    ("length_m", "path length (m)"),
-    ("qor_pct", "QOR (%)"),
-    ("max_qod", "max QOD (states)"),
-    ("max_qod_s", "longest outage (s) at {speed:g} m/s"),
-)
-
 
 def _names(text: str) -> list[str]:
     return [part.strip() for part in text.split(",") if part.strip()]
@@ -376,8 +368,8 @@ def write_sweep_figures(
     algorithms = inputs.algorithms
     models_here = [m for m in inputs.models if any(r.model == m for r in runs)]
     names: list[str] = []
-    for metric, label in CURVES:
-        figure = plot.plot_metric_curves(runs, metric, label.format(speed=inputs.speed_mps), algorithms=algorithms)
+    for metric, label in plot.METRIC_CURVES:
+        figure = plot.plot_metric_curves(runs, metric, label.format(speed_mps=inputs.speed_mps), algorithms=algorithms)
         names.append(f"{metric}{suffix}.png")
         plot.save_figure(figure, out / names[-1])
     for pair in pairs:
