@@ -174,6 +174,28 @@ class SweepFolder:
     timeout_s : float, optional
         The sweep stops, its runs so far logged, this many seconds after it
         was set up here (the estimate's timing included).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from skyroute import QualityMap
+    >>> tmp = Path(tempfile.mkdtemp())
+    >>> QualityMap.from_outage(np.arange(36).reshape(6, 6) // 6 == 3).save(tmp / "map.npz")  # a wall of outage
+    >>> _ = (tmp / "pairs.csv").write_text("name,source_i,source_j,destination_i,destination_j\\na,0,0,5,5\\n")
+    >>> inputs = SweepInputs.read(
+    ...     tmp / "map.npz", tmp / "pairs.csv", alphas="1,2,inf", algorithms="dijkstra", models="additive",
+    ...     speed_mps=10.0, heights=None, handover_costs="0",
+    ... )
+    >>> folder = SweepFolder(inputs, tmp / "out", resume=False)
+    >>> folder.total, folder.left
+    (3, 3)
+    >>> folder.plan()
+    >>> written = folder.write_outputs()
+    >>> written.runs, written.without_path, written.files[:2]
+    (3, 1, ('metrics.csv', 'metrics.json'))
+    >>> SweepFolder(inputs, tmp / "out", resume=True).up_to_date()
+    True
     """
 
     def __init__(self, inputs: SweepInputs, folder: Path, *, resume: bool, timeout_s: float | None = None) -> None:
