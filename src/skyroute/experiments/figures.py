@@ -5,16 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import plot
+from ..metrics import DEFAULT_SPEED_MPS
 from ..tradeoffs import pareto
 from . import paper_values as paper
 from .altitudes import CLIMB_COST, plan_across_altitudes
+from .overlays import swept_runs
 from .reproduce import Study
 from .sweep import select
 
 __all__ = ["write_figures"]
-
-#: Alphas whose paths are overlaid on the Pareto fronts (Fig. 8).
-FRONT_OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0)
 
 
 def write_figures(study: Study, out: Path) -> list[str]:
@@ -53,28 +52,17 @@ def write_figures(study: Study, out: Path) -> list[str]:
                 out / name,
             )
             files.append(name)
-    for num, metric, label in (
-        (4, "length_m", "path length (m)"),
-        (5, "qor_pct", "QOR (%)"),
-        (6, "max_qod", "max QOD (states)"),
-        (7, "max_qod_s", "longest outage (s) at 10 m/s"),
-    ):
+    for num, (metric, label) in enumerate(plot.METRIC_CURVES, start=4):  # Figs. 4-7, at the study's speed
         name = f"fig{num}_{metric}.png"
-        plot.save_figure(plot.plot_metric_curves(runs, metric, label), out / name)
+        text = label.format(speed_mps=DEFAULT_SPEED_MPS)
+        plot.save_figure(plot.plot_metric_curves(runs, metric, text), out / name)
         files.append(name)
     for pair in pairs:
         front = pareto(qm, pair.source, pair.destination)
-        overlay = {
-            f"{m} model, {a}": [
-                r.trajectory
-                for r in select(runs, pair=pair.name, model=m, algorithm=a)
-                if r.trajectory is not None and r.alpha in FRONT_OVERLAY_ALPHAS
-            ]
-            for m in ("additive", "paper")
-            for a in ("dijkstra", "astar")
-        }
         fig = plot.plot_front(
-            front, overlay, title=f"{pair.name}: the exact length-outage front and the alpha-swept paths"
+            front,
+            swept_runs(runs, pair.name),
+            title=f"{pair.name}: the exact length-outage front and the alpha-swept paths",
         )
         name = f"fig8_front_{pair.name}.png"
         plot.save_figure(fig, out / name)
