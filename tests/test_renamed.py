@@ -30,7 +30,7 @@ def test_the_table_lists_every_renamed_key():
 def test_an_old_key_in_a_scenario_file_reads_as_the_new_one_with_one_warning(tmp_path, section, old, new, value):
     (tmp_path / "old.toml").write_text(f"[{section}]\n{old} = {value}\n")
     (tmp_path / "new.toml").write_text(f"[{section}]\n{new} = {value}\n")
-    with pytest.warns(FutureWarning, match=rf"{section}\.{old} is renamed {section}\.{new}") as caught:
+    with pytest.warns(FutureWarning, match=rf"old\.toml: {section}\.{old} is renamed {section}\.{new}") as caught:
         s = Scenario.from_toml(tmp_path / "old.toml")
     assert len(caught) == 1
     assert s == Scenario.from_toml(tmp_path / "new.toml") != Scenario.paper()

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import os
 import tomllib
+import warnings
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias
@@ -460,7 +461,11 @@ class Scenario(_Section):
         buildings = data.get("buildings")
         if isinstance(buildings, dict) and isinstance(buildings.get("file"), str):
             buildings["file"] = str((path.parent / buildings["file"]).resolve())
-        scenario = cls.from_dict(data, str(path))
+        with warnings.catch_warnings(record=True) as renamed:
+            warnings.simplefilter("always", FutureWarning)
+            scenario = cls.from_dict(data, str(path))
+        for w in renamed:  # a renamed key: the warning names the file too
+            warnings.warn(f"{path}: {w.message}", w.category, stacklevel=2)
         if scenario.network.layout == "sites":
             from .sites import network_cells
 
