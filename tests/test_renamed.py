@@ -88,7 +88,9 @@ def test_the_old_altitude_keyword_gives_the_same_map_with_a_warning():
     with pytest.warns(FutureWarning, match="RadioMap.height_m is renamed RadioMap.altitude_m"):
         assert old.height_m == 100.0
     with pytest.warns(FutureWarning, match=r"prepare\(height_m=...\)"):
-        assert prepare(s, height_m=200.0).altitude_m == 200.0
+        inputs = prepare(s, height_m=200.0)
+    with pytest.warns(FutureWarning, match="MapInputs.height_m is renamed MapInputs.altitude_m"):
+        assert inputs.height_m == inputs.altitude_m == 200.0
     with pytest.raises(ScenarioError, match="give only altitude_m"):
         compute(s, altitude_m=100.0, height_m=100.0)
 

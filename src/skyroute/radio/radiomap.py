@@ -204,6 +204,12 @@ class MapInputs:
         )
 
     @property
+    def height_m(self) -> float:
+        """Deprecated name of `altitude_m`."""
+        warn_renamed("MapInputs.height_m", "MapInputs.altitude_m")
+        return self.altitude_m
+
+    @property
     def kernel(self) -> str:
         """Which kernel fills the map: ``"fast"`` (float32, :mod:`._fast`) or ``"exact"`` (float64)."""
         return "exact" if self.fast is None else "fast"
