@@ -34,7 +34,7 @@ if TYPE_CHECKING:  # what `__getattr__` returns, for type checkers and editors
     from .fields import DistanceField, distance_field
     from .metrics import Trajectory, evaluate
     from .planning import plan, plan_many
-    from .qmap import QualityMap
+    from .qmap import QualityMap, load_grid
     from .tradeoffs import pareto
     from .volume import QualityVolume
 
@@ -47,6 +47,7 @@ _LAZY = {
     "plan": "planning",
     "plan_many": "planning",
     "QualityMap": "qmap",
+    "load_grid": "qmap",
     "pareto": "tradeoffs",
     "QualityVolume": "volume",
 }
@@ -59,6 +60,7 @@ __all__ = [
     "InvalidMapError",
     "NoPathError",
     "QualityMap",
+    "load_grid",
     "QualityVolume",
     "ScenarioError",
     "SearchLimitError",

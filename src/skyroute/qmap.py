@@ -14,6 +14,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -23,7 +24,7 @@ from ._damage import DAMAGED, open_npy, open_npz
 from .errors import InvalidInputError, InvalidMapError, shown
 from .geo import GeoFrame
 
-__all__ = ["QualityMap", "DEFAULT_THRESHOLD_DB"]
+__all__ = ["DEFAULT_THRESHOLD_DB", "MAP_FORMATS", "MapFormat", "QualityMap", "load_grid", "save_grid"]
 
 #: The paper's SINR threshold (section 5): -3 dB.
 DEFAULT_THRESHOLD_DB = -3.0
@@ -384,218 +385,381 @@ class QualityMap:
         resolution_m: float | None = None,
         *,
         band: int | None = None,
-        nodata: str = "outage",
+        nodata: str | None = None,
+        frame: GeoFrame | None = None,
+        sigma_db: float | None = None,
     ) -> QualityMap:
-        """Read a map file; the format follows the suffix.
+        """Read a 2-D map file; the format follows the suffix (:data:`MAP_FORMATS`).
 
-        Parameters
-        ----------
-        path : str or path-like
-            ``.npz`` (skyroute's own, or a radio map written by ``skyroute map``),
-            ``.npy`` (a bool outage mask or a float SINR array, ``array[i, j]``),
-            ``.csv`` (a plain SINR matrix, north row first, or ``x_m,y_m,sinr_db``
-            rows), a MovingAI ``.map`` (blocked terrain is outage, 1 m cells), or a
-            GeoTIFF (``.tif``: SINR in dB in any projected CRS, north up).
-        threshold_db : float, optional
-            Threshold for maps that hold SINR; default: the file's own, else -3 dB.
-        resolution_m : float, optional
-            Cell side for formats that carry none (``.npy``, a plain CSV
-            matrix); default 10 m.
-        band : int, optional
-            GeoTIFF band holding the SINR (default: the one named ``sinr_db``, else 1).
-        nodata : {"outage", "error"}
-            GeoTIFF no-data cells become outage (their count is in
-            ``metadata["nodata_cells"]``), or are refused.
+        :func:`load_grid` with the same arguments, for a file that holds a
+        map of one height; see there for the formats and the options.
+
+        Raises
+        ------
+        InvalidMapError
+            If the file is unreadable, of an unknown format, or a volume.
         """
-        path = Path(path)
-        if nodata not in NODATA_POLICIES:
-            raise InvalidInputError(f"unknown no-data policy {nodata!r}; choose one of: {', '.join(NODATA_POLICIES)}.")
-        if not path.is_file():
-            raise InvalidMapError(f"{path}: no such map file.")
-        suffix = path.suffix.lower()
-        try:
-            if suffix in GEOTIFF_SUFFIXES:
-                return cls._load_geotiff(path, threshold_db, band, nodata)
-            return cls._load_by_suffix(path, suffix, threshold_db, resolution_m)
-        except (InvalidMapError, InvalidInputError) as err:
-            # InvalidInputError: a value read from the file (a frame, a CRS) that is out of range.
-            if isinstance(err, InvalidMapError) and str(path) in str(err):
-                raise
-            raise InvalidMapError(f"{path}: {err}") from None
-        except DAMAGED:
-            # Truncated, damaged or foreign content that the format's reader could not parse.
-            raise InvalidMapError(
-                f"{path}: not a readable {suffix} map (the file is damaged, truncated or of another kind)."
-            ) from None
-
-    @classmethod
-    def _load_by_suffix(
-        cls, path: Path, suffix: str, threshold_db: float | None, resolution_m: float | None
-    ) -> QualityMap:
-        from . import io as _io
-
-        res = 10.0 if resolution_m is None else resolution_m
-        if suffix == ".map":
-            return cls.from_outage(
-                _io.read_movingai_map(path),
-                resolution_m=1.0 if resolution_m is None else resolution_m,
-                metadata={"source": str(path)},
-            )
-        if suffix == ".csv":
-            sinr, file_res, origin = _io.read_csv_grid(path)
-            return cls.from_sinr(
-                sinr,
-                resolution_m=file_res if file_res is not None and resolution_m is None else res,
-                threshold_db=DEFAULT_THRESHOLD_DB if threshold_db is None else threshold_db,
-                origin_m=origin or (0.0, 0.0),
-                metadata={"source": str(path)},
-            )
-        if suffix == ".npy":
-            return cls._load_npy(path, res, threshold_db)
-        if suffix == ".npz":
-            return cls._load_npz(path, threshold_db)
-        raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy, .csv, .tif or .map.")
-
-    @classmethod
-    def _load_geotiff(cls, path: Path, threshold_db: float | None, band: int | None, nodata: str) -> QualityMap:
-        from .io import read_geotiff
-
-        raster = read_geotiff(path, band)
-        count = int(raster.nodata.sum())
-        if count and nodata == "error":
-            raise InvalidMapError(f"{path}: {count:,} cells have no data (use --nodata outage to make them outage).")
-        stored = raster.tags.get("threshold_db")
-        threshold = float(stored) if threshold_db is None and stored is not None else threshold_db
-        meta: dict = {"source": str(path), "nodata_cells": count}
-        if "height_m" in raster.tags:
-            meta["height_m"] = float(raster.tags["height_m"])
-        if "scenario" in raster.tags:
-            meta["scenario"] = json.loads(raster.tags["scenario"])
-        qm = cls.from_sinr(
-            raster.values,
-            raster.resolution_m,
-            DEFAULT_THRESHOLD_DB if threshold is None else threshold,
-            raster.origin_m,
-            meta,
-            raster.frame,
-            unknown=raster.nodata,
-        )
-        if raster.serving_cell is not None:
-            qm = qm.with_serving_cells(raster.serving_cell)
-        return qm
-
-    @classmethod
-    def _load_npy(cls, path: Path, res: float, threshold_db: float | None) -> QualityMap:
-        array = np.array(open_npy(path))
-        meta = {"source": str(path)}
-        if array.dtype == bool:
-            return cls.from_outage(array, resolution_m=res, metadata=meta)
-        return cls.from_sinr(
-            array,
-            resolution_m=res,
-            threshold_db=DEFAULT_THRESHOLD_DB if threshold_db is None else threshold_db,
-            metadata=meta,
-        )
-
-    @classmethod
-    def _load_npz(cls, path: Path, threshold_db: float | None) -> QualityMap:
-        with open_npz(path) as data:
-            qm = cls._npz_map(path, data, threshold_db)
-            # A radio map's, or a quality map's kept from one.
-            return qm.with_serving_cells(data["serving_cell"]) if "serving_cell" in data.files else qm
-
-    @classmethod
-    def _npz_map(cls, path: Path, data, threshold_db: float | None) -> QualityMap:
-        """A quality map, or a radio map written by ``skyroute map``, from the open `data`."""
-        keys = set(data.files)
-        meta: dict = {"source": str(path)}
-        if "outage" in keys:
-            meta.update(json.loads(str(data["metadata"])) if "metadata" in keys else {})
-            res = float(data["resolution_m"])
-            origin = tuple(float(v) for v in data["origin_m"])
-            frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in keys else None
-            if "cost_per_m" in keys:
-                return cls.from_cost(data["cost_per_m"], res, origin, meta, frame)
-            if "outage_probability" in keys and meta.get("probability") == "given":
-                return cls.from_probability(data["outage_probability"], res, origin, meta, frame)
-            if "outage_probability" in keys and "sinr_db" not in keys:
-                raise InvalidMapError(f"{path}: an outage probability needs the SINR it came from.")
-            if "sinr_db" in keys:
-                stored = float(data["threshold_db"])
-                # A soft map's probabilities are made again from its SINR and sigma.
-                sigma = float(meta.get("sigma_db", math.nan)) if "outage_probability" in keys else None
-                return cls.from_sinr(
-                    data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta, frame,
-                    sigma_db=sigma,
-                )  # fmt: skip
-            return cls.from_outage(data["outage"], res, origin, meta, frame)
-        if {"sinr_db", "x_m", "y_m"} <= keys:
-            # A radio map written by `skyroute map`: cell centres on regular axes.
-            x, y = np.asarray(data["x_m"], float), np.asarray(data["y_m"], float)
-            if x.size < 2 or y.size < 2:
-                raise InvalidMapError(f"{path}: a radio map needs at least 2 x 2 cells.")
-            res = float(x[1] - x[0])
-            scenario = json.loads(str(data["scenario"])) if "scenario" in keys else {}
-            stored = scenario.get("quality", {}).get("threshold_db", DEFAULT_THRESHOLD_DB)
-            if "scenario" in keys:
-                meta["scenario"] = scenario
-            if "height_m" in keys:
-                meta["height_m"] = float(data["height_m"])
-            return cls.from_sinr(
-                data["sinr_db"],
-                res,
-                stored if threshold_db is None else threshold_db,
-                (float(x[0]) - res / 2, float(y[0]) - res / 2),
-                meta,
-                _scenario_frame(scenario.get("area", {})),
-            )
-        raise InvalidMapError(f"{path}: the .npz holds neither a quality map nor a radio map.")
+        grid = load_grid(
+            path, threshold_db=threshold_db, resolution_m=resolution_m, band=band, nodata=nodata, frame=frame,
+            sigma_db=sigma_db,
+        )  # fmt: skip
+        if not isinstance(grid, QualityMap):
+            raise InvalidMapError(f"{path}: a volume (a map of several heights), not a map of one height.")
+        return grid
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write the map; the format follows the suffix (``.npz``, ``.npy``, ``.csv``).
+        """Write the map; the format follows the suffix (``.npz``, ``.npy``, ``.csv``, ``.tif``).
 
         ``.npz`` keeps everything (mask, SINR, threshold, resolution, origin,
         metadata). ``.npy`` keeps the SINR array if there is one, else the
         mask. ``.csv`` writes ``x_m,y_m,sinr_db`` rows and needs SINR values.
-        The file is written to a temporary name and renamed when complete.
+        ``.tif`` needs the map's geo frame. The file is written to a
+        temporary name and renamed when complete.
         """
-        from . import io as _io
+        save_grid(self, path)
 
-        path = Path(path)
-        suffix = path.suffix.lower()
-        if suffix == ".npz":
-            arrays = npz_arrays(_FORMAT, self)
-            if self.serving_cell is not None:
-                arrays["serving_cell"] = self.serving_cell
-            if self.outage_probability is not None:
-                arrays["outage_probability"] = self.outage_probability
-            if self.cost_per_m is not None:
-                arrays["cost_per_m"] = self.cost_per_m
-            with atomic_path(path) as tmp, open(tmp, "wb") as f:
-                np.savez_compressed(f, **arrays)
-        elif suffix == ".npy":
-            with atomic_path(path) as tmp, open(tmp, "wb") as f:
-                np.save(f, self.sinr_db if self.sinr_db is not None else self.outage)
-        elif suffix in GEOTIFF_SUFFIXES:
-            from .io import write_geotiff
 
-            frame = self.require_frame("a GeoTIFF")
-            bands = {"outage": self.outage.astype(float)}
-            if self.sinr_db is not None:
-                bands = {"sinr_db": self.sinr_db, **bands}
-            tags = {"quantity": "SINR", "unit": "dB"}
-            if self.threshold_db is not None:
-                tags["threshold_db"] = repr(self.threshold_db)
-            write_geotiff(path, bands, self.resolution_m, self.origin_m, frame, tags)
-        elif suffix == ".csv":
-            if self.sinr_db is None:
-                raise InvalidMapError(
-                    f"{path}: a CSV map holds SINR values and this map has only an outage mask; "
-                    "save it as .npz or .npy."
-                )
-            _io.write_csv_points(path, self.sinr_db, self.resolution_m, self.origin_m)
-        else:
-            raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use .npz, .npy, .csv or .tif.")
+# -- Map files: one registry of formats by suffix -----------------------------------------------------
+
+#: The options of :func:`load_grid` that a format may take, with what they mean (for its refusals).
+LOAD_OPTIONS = {
+    "threshold_db": "a SINR threshold",
+    "resolution_m": "a cell size",
+    "band": "a raster band",
+    "nodata": "a no-data policy",
+}
+
+
+@dataclass(frozen=True)
+class MapFormat:
+    """One map file format: its suffixes, its reader and writer, and the load options its reader takes.
+
+    `read` is ``read(path, options) -> QualityMap | QualityVolume`` (`options`
+    the given load options by name); `write` is ``write(grid, path)``, None
+    for a format skyroute only reads. `why` says, in a refusal, why an
+    option it does not take does not apply.
+    """
+
+    name: str
+    suffixes: tuple[str, ...]
+    read: Callable[[Path, dict], Any]
+    write: Callable[[Any, Path], None] | None
+    takes: tuple[str, ...]
+    why: str
+
+
+def _read_npz(path: Path, options: dict):
+    from .volume import QualityVolume, is_volume_format
+
+    threshold_db = options.get("threshold_db")
+    with open_npz(path) as data:
+        if is_volume_format(data):
+            return QualityVolume._from_npz(data, threshold_db=threshold_db)
+        qm = _npz_map(path, data, threshold_db)
+        # A radio map's, or a quality map's kept from one.
+        return qm.with_serving_cells(data["serving_cell"]) if "serving_cell" in data.files else qm
+
+
+def _npz_map(path: Path, data, threshold_db: float | None) -> QualityMap:
+    """A quality map, or a radio map written by ``skyroute map``, from the open `data`."""
+    from .io import is_radio_npz, read_radio_npz
+
+    keys = set(data.files)
+    meta: dict = {"source": str(path)}
+    if "outage" in keys:
+        meta.update(json.loads(str(data["metadata"])) if "metadata" in keys else {})
+        res = float(data["resolution_m"])
+        origin = tuple(float(v) for v in data["origin_m"])
+        frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in keys else None
+        if "cost_per_m" in keys:
+            return QualityMap.from_cost(data["cost_per_m"], res, origin, meta, frame)
+        if "outage_probability" in keys and meta.get("probability") == "given":
+            return QualityMap.from_probability(data["outage_probability"], res, origin, meta, frame)
+        if "outage_probability" in keys and "sinr_db" not in keys:
+            raise InvalidMapError(f"{path}: an outage probability needs the SINR it came from.")
+        if "sinr_db" in keys:
+            stored = float(data["threshold_db"])
+            # A soft map's probabilities are made again from its SINR and sigma.
+            sigma = float(meta.get("sigma_db", math.nan)) if "outage_probability" in keys else None
+            return QualityMap.from_sinr(
+                data["sinr_db"], res, stored if threshold_db is None else threshold_db, origin, meta, frame,
+                sigma_db=sigma,
+            )  # fmt: skip
+        return QualityMap.from_outage(data["outage"], res, origin, meta, frame)
+    if is_radio_npz(keys):
+        radio = read_radio_npz(path, data)
+        stored = radio.scenario.get("quality", {}).get("threshold_db", DEFAULT_THRESHOLD_DB)
+        if radio.scenario:
+            meta["scenario"] = radio.scenario
+        if radio.height_m is not None:
+            meta["height_m"] = radio.height_m
+        return QualityMap.from_sinr(
+            radio.sinr_db,
+            radio.resolution_m,
+            stored if threshold_db is None else threshold_db,
+            radio.origin_m,
+            meta,
+            _scenario_frame(radio.scenario.get("area", {})),
+        )
+    raise InvalidMapError(f"{path}: the .npz holds neither a quality map nor a radio map.")
+
+
+def _write_npz(grid, path: Path) -> None:
+    from .volume import QualityVolume
+
+    if isinstance(grid, QualityVolume):
+        grid.save(path)
+        return
+    arrays = npz_arrays(_FORMAT, grid)
+    for name in ("serving_cell", "outage_probability", "cost_per_m"):
+        if getattr(grid, name) is not None:
+            arrays[name] = getattr(grid, name)
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(f, **arrays)
+
+
+def _read_npy(path: Path, options: dict) -> QualityMap:
+    array = np.array(open_npy(path))
+    res = options.get("resolution_m", 10.0)
+    meta = {"source": str(path)}
+    if array.dtype == bool:
+        return QualityMap.from_outage(array, resolution_m=res, metadata=meta)
+    return QualityMap.from_sinr(
+        array, resolution_m=res, threshold_db=options.get("threshold_db", DEFAULT_THRESHOLD_DB), metadata=meta
+    )
+
+
+def _write_npy(qm: QualityMap, path: Path) -> None:
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.save(f, qm.sinr_db if qm.sinr_db is not None else qm.outage)
+
+
+def _read_csv(path: Path, options: dict) -> QualityMap:
+    from .io import read_csv_grid
+
+    sinr, file_res, origin = read_csv_grid(path)
+    given = options.get("resolution_m")
+    return QualityMap.from_sinr(
+        sinr,
+        resolution_m=given if given is not None else file_res if file_res is not None else 10.0,
+        threshold_db=options.get("threshold_db", DEFAULT_THRESHOLD_DB),
+        origin_m=origin or (0.0, 0.0),
+        metadata={"source": str(path)},
+    )
+
+
+def _write_csv(qm: QualityMap, path: Path) -> None:
+    from .io import write_csv_points
+
+    if qm.sinr_db is None:
+        raise InvalidMapError(
+            f"{path}: a CSV map holds SINR values and this map has only an outage mask; save it as .npz or .npy."
+        )
+    write_csv_points(path, qm.sinr_db, qm.resolution_m, qm.origin_m)
+
+
+def _read_movingai(path: Path, options: dict) -> QualityMap:
+    from .io import read_movingai_map
+
+    return QualityMap.from_outage(
+        read_movingai_map(path), resolution_m=options.get("resolution_m", 1.0), metadata={"source": str(path)}
+    )
+
+
+def _read_geotiff(path: Path, options: dict) -> QualityMap:
+    from .io import read_geotiff
+
+    raster = read_geotiff(path, options.get("band"))
+    count = int(raster.nodata.sum())
+    if count and options.get("nodata") == "error":
+        raise InvalidMapError(f"{path}: {count:,} cells have no data (the no-data policy 'outage' makes them outage).")
+    stored = raster.tags.get("threshold_db")
+    threshold = options.get("threshold_db", DEFAULT_THRESHOLD_DB if stored is None else float(stored))
+    meta: dict = {"source": str(path), "nodata_cells": count}
+    if "height_m" in raster.tags:
+        meta["height_m"] = float(raster.tags["height_m"])
+    if "scenario" in raster.tags:
+        meta["scenario"] = json.loads(raster.tags["scenario"])
+    qm = QualityMap.from_sinr(
+        raster.values, raster.resolution_m, threshold, raster.origin_m, meta, raster.frame, unknown=raster.nodata
+    )
+    return qm if raster.serving_cell is None else qm.with_serving_cells(raster.serving_cell)
+
+
+def _write_geotiff(qm: QualityMap, path: Path) -> None:
+    from .io import write_geotiff
+
+    frame = qm.require_frame("a GeoTIFF")
+    bands = {"outage": qm.outage.astype(float)}
+    if qm.sinr_db is not None:
+        bands = {"sinr_db": qm.sinr_db, **bands}
+    tags = {"quantity": "SINR", "unit": "dB"}
+    if qm.threshold_db is not None:
+        tags["threshold_db"] = repr(qm.threshold_db)
+    write_geotiff(path, bands, qm.resolution_m, qm.origin_m, frame, tags)
+
+
+#: Every map file format, by suffix: the one list that :func:`load_grid`, :meth:`QualityMap.save`,
+#: the help texts and the "use ..." of an unknown suffix read.
+MAP_FORMATS: tuple[MapFormat, ...] = (
+    MapFormat(
+        "skyroute .npz", (".npz",), _read_npz, _write_npz, ("threshold_db",),
+        "the file carries its own cell size and has no raster bands or no-data cells",
+    ),  # fmt: skip
+    MapFormat(
+        ".npy array", (".npy",), _read_npy, _write_npy, ("threshold_db", "resolution_m"),
+        "the array has no raster band and no no-data cells",
+    ),  # fmt: skip
+    MapFormat(
+        "CSV", (".csv",), _read_csv, _write_csv, ("threshold_db", "resolution_m"),
+        "the table has no raster band and no no-data cells",
+    ),  # fmt: skip
+    MapFormat(
+        "GeoTIFF", GEOTIFF_SUFFIXES, _read_geotiff, _write_geotiff, ("threshold_db", "band", "nodata"),
+        "the raster carries its cell size",
+    ),  # fmt: skip
+    MapFormat(
+        "MovingAI .map", (".map",), _read_movingai, None, ("resolution_m",),
+        "the file holds only blocked and free cells",
+    ),  # fmt: skip
+)
+
+
+def map_suffixes(*, writable: bool = False) -> tuple[str, ...]:
+    """Every suffix of a map file skyroute reads (`writable`: writes), in :data:`MAP_FORMATS` order."""
+    return tuple(s for f in MAP_FORMATS if f.write is not None or not writable for s in f.suffixes)
+
+
+def _format_of(path: Path, *, writable: bool = False) -> MapFormat:
+    suffix = path.suffix.lower()
+    for fmt in MAP_FORMATS:
+        if suffix in fmt.suffixes and (fmt.write is not None or not writable):
+            return fmt
+    use = ", ".join(map_suffixes(writable=writable))
+    raise InvalidMapError(f"{path}: unknown map format {suffix!r}; use {use}.")
+
+
+def load_grid(
+    path: str | os.PathLike,
+    *,
+    threshold_db: float | None = None,
+    resolution_m: float | None = None,
+    band: int | None = None,
+    nodata: str | None = None,
+    frame: GeoFrame | None = None,
+    sigma_db: float | None = None,
+):
+    """Read a map file: a :class:`QualityMap`, or a :class:`~skyroute.QualityVolume` if the file holds one.
+
+    The format follows the suffix (:data:`MAP_FORMATS`); an option that the
+    file's format cannot take is refused by name, never dropped.
+
+    Parameters
+    ----------
+    path : str or path-like
+        ``.npz`` (skyroute's own map or volume, or a radio map written by
+        ``skyroute map``), ``.npy`` (a bool outage mask or a float SINR
+        array, ``array[i, j]``), ``.csv`` (a plain SINR matrix, north row
+        first, or ``x_m,y_m,sinr_db`` rows), a GeoTIFF (``.tif``: SINR in dB
+        in any projected CRS, north up) or a MovingAI ``.map`` (blocked
+        terrain is outage, 1 m cells).
+    threshold_db : float, optional
+        Threshold of a map or volume of SINR values; default: the file's
+        own, else -3 dB. Refused for a file of outage only.
+    resolution_m : float, optional
+        Cell side for the formats that carry none (``.npy``, a CSV matrix,
+        ``.map``); default 10 m (1 m for ``.map``).
+    band : int, optional
+        GeoTIFF band holding the SINR (default: the one named ``sinr_db``, else 1).
+    nodata : {"outage", "error"}, optional
+        GeoTIFF no-data cells become outage (the default; their count is in
+        ``metadata["nodata_cells"]``), or are refused.
+    frame : GeoFrame, optional
+        The geo frame, in place of the file's.
+    sigma_db : float, optional
+        Soft outage: each cell's outage probability under shadow fading of
+        this standard deviation, at the map's threshold
+        (:meth:`QualityMap.from_sinr`). Needs SINR values.
+
+    Raises
+    ------
+    InvalidMapError
+        One sentence naming the file: missing, damaged, of an unknown format,
+        or an option its format or content cannot take.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> path = os.path.join(tempfile.mkdtemp(), "m.npz")
+    >>> QualityMap.from_sinr(np.array([[0.0, -5.0], [2.0, -3.0]])).save(path)
+    >>> load_grid(path, threshold_db=1.0).outage.sum()
+    np.int64(3)
+    >>> load_grid(path, band=2)
+    Traceback (most recent call last):
+    ...
+    skyroute.errors.InvalidMapError: ...m.npz: a raster band does not apply to a skyroute .npz (band); the file carries its own cell size and has no raster bands or no-data cells.
+    """  # noqa: E501
+    path = Path(path)
+    if nodata is not None and nodata not in NODATA_POLICIES:
+        raise InvalidInputError(
+            f"unknown no-data policy {nodata!r} (nodata); choose one of: {', '.join(NODATA_POLICIES)}."
+        )
+    if not path.is_file():
+        raise InvalidMapError(f"{path}: no such map file.")
+    fmt = _format_of(path)
+    given = {
+        k: v
+        for k, v in (("threshold_db", threshold_db), ("resolution_m", resolution_m), ("band", band), ("nodata", nodata))
+        if v is not None
+    }
+    for name in given:
+        if name not in fmt.takes:
+            raise InvalidMapError(
+                f"{path}: {LOAD_OPTIONS[name]} does not apply to a {fmt.name} ({name}); {fmt.why}."
+            )
+    try:
+        grid = fmt.read(path, given)
+    except (InvalidMapError, InvalidInputError) as err:
+        # InvalidInputError: a value read from the file (a frame, a CRS) that is out of range.
+        if isinstance(err, InvalidMapError) and str(path) in str(err):
+            raise
+        raise InvalidMapError(f"{path}: {err}") from None
+    except DAMAGED:
+        # Truncated, damaged or foreign content that the format's reader could not parse.
+        raise InvalidMapError(
+            f"{path}: not a readable {path.suffix.lower()} map (the file is damaged, truncated or of another kind)."
+        ) from None
+    if threshold_db is not None and grid.sinr_db is None:
+        raise InvalidMapError(f"{path}: a SINR threshold (threshold_db) needs SINR values, and the file holds none.")
+    if sigma_db is not None:
+        grid = _with_sigma(path, grid, sigma_db)
+    return grid if frame is None else dataclasses.replace(grid, frame=frame)
+
+
+def _with_sigma(path: Path, grid, sigma_db: float):
+    """`grid` with each cell's outage probability under shadow fading of `sigma_db`, at its own threshold."""
+    if grid.sinr_db is None or grid.threshold_db is None:
+        raise InvalidMapError(f"{path}: a soft outage (sigma_db) needs SINR values, and the file holds none.")
+    if getattr(grid, "cost_per_m", None) is not None:
+        raise InvalidMapError(f"{path}: a soft outage (sigma_db) does not apply to a cost map.")
+    try:
+        p = outage_probability(grid.sinr_db, grid.threshold_db, sigma_db)
+    except InvalidMapError as err:
+        raise InvalidMapError(f"{path}: {err}") from None
+    p[np.isnan(grid.sinr_db)] = 1.0  # no-data cells are outage
+    return dataclasses.replace(grid, outage_probability=p, metadata={**grid.metadata, "sigma_db": float(sigma_db)})
+
+
+def save_grid(grid, path: str | os.PathLike) -> None:
+    """Write a map or a volume; the format follows the suffix (:data:`MAP_FORMATS`); a volume is an ``.npz``."""
+    from .volume import QualityVolume
+
+    path = Path(path)
+    fmt = _format_of(path, writable=True)
+    if isinstance(grid, QualityVolume) and fmt.suffixes != (".npz",):
+        raise InvalidMapError(f"{path}: a volume is written as .npz, not {path.suffix.lower()}.")
+    assert fmt.write is not None
+    fmt.write(grid, path)
 
 
 def _scenario_frame(area: dict) -> GeoFrame | None:

@@ -255,22 +255,25 @@ class QualityVolume:
             np.savez_compressed(f, **arrays)
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> QualityVolume:
-        """Read a volume written by :meth:`save` (``skyroute map --heights``)."""
+    def load(cls, path: str | os.PathLike, *, threshold_db: float | None = None) -> QualityVolume:
+        """Read a volume written by :meth:`save` (``skyroute map --heights``); `threshold_db` in place of its own.
+
+        :func:`skyroute.qmap.load_grid` reads a map or a volume, whichever the file holds, with every load option.
+        """
         p = Path(path)
         if not p.is_file():
             raise InvalidMapError(f"{p}: no such volume file.")
         try:
             with open_npz(p, "volume") as data:
-                return cls._from_npz(data)
+                return cls._from_npz(data, threshold_db=threshold_db)
         except InvalidMapError as err:
             raise InvalidMapError(str(err) if str(p) in str(err) else f"{p}: {err}") from None
         except DAMAGED:
             raise InvalidMapError(f"{p}: not a readable volume (damaged, truncated or of another kind).") from None
 
     @classmethod
-    def _from_npz(cls, data: NpzArrays) -> QualityVolume:
-        if str(data["format"]) != _FORMAT:
+    def _from_npz(cls, data: NpzArrays, *, threshold_db: float | None = None) -> QualityVolume:
+        if not is_volume_format(data):
             raise InvalidMapError("not a skyroute volume.")
         frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in data.files else None
         serving = data["serving_cell"] if "serving_cell" in data.files else None
@@ -280,12 +283,17 @@ class QualityVolume:
             meta = json.loads(str(data["metadata"]))
             if not isinstance(meta, dict):
                 raise InvalidMapError("its metadata is not a JSON object.")
-            threshold = float(data["threshold_db"])
+            threshold = float(data["threshold_db"]) if threshold_db is None else threshold_db
             return cls.from_sinr(
                 data["sinr_db"], res, altitudes, threshold, origin, serving_cell=serving, frame=frame,
                 metadata=meta, sigma_db=meta.get("sigma_db"),
             )  # fmt: skip
         return cls.from_outage(data["outage"], res, altitudes, origin, serving_cell=serving, frame=frame)
+
+
+def is_volume_format(data: NpzArrays) -> bool:
+    """True when the open ``.npz`` `data` is a volume written by :meth:`QualityVolume.save`."""
+    return "format" in data.files and str(data["format"]) == _FORMAT
 
 
 def _check_serving(serving, shape) -> np.ndarray | None:
@@ -304,6 +312,6 @@ def is_volume_file(path: str | os.PathLike) -> bool:
         return False
     try:
         with open_npz(p) as data:
-            return "format" in data.files and str(data["format"]) == _FORMAT
+            return is_volume_format(data)
     except InvalidMapError:
         return False

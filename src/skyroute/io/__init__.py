@@ -9,14 +9,19 @@ nowhere else. :meth:`skyroute.QualityMap.load` builds on them.
 from ._csv import read_csv_grid, write_csv_points
 from ._geotiff import GeoRaster, read_geotiff, write_geotiff
 from ._movingai import MovingAIProblem, read_movingai_map, read_movingai_scen
+from ._radionpz import RadioArrays, is_radio_npz, read_radio_npz, write_radio_npz
 
 __all__ = [
     "GeoRaster",
     "MovingAIProblem",
+    "RadioArrays",
+    "is_radio_npz",
     "read_csv_grid",
     "read_movingai_map",
     "read_movingai_scen",
     "read_geotiff",
+    "read_radio_npz",
     "write_csv_points",
     "write_geotiff",
+    "write_radio_npz",
 ]
