@@ -63,7 +63,7 @@ def test_off_a_terminal_a_long_message_is_one_line(capsys, map_file, tmp_path):
 # -- --help panels ---------------------------------------------------------------------------------------------------
 
 PANELS = {
-    "plan": ["Map", "Endpoints", "Cost model", "Bounds", "3-D", "Soft outage", "Output", "Export", "Limits"],
+    "plan": ["Map", "Endpoints", "Cost model", "Flight rules", "Bounds", "Output", "Export", "Limits"],
     "pareto": ["Endpoints", "Cost model", "3-D", "Output", "Limits"],
     "sweep": ["Map and pairs", "Study", "Output", "Limits", "Cluster"],
     "map": ["Scenario", "Output", "Computation"],

@@ -254,7 +254,7 @@ def test_a_raster_without_a_transform_is_refused(tmp_path):
 def test_exporting_a_frameless_map_names_the_option_and_writes_nothing(capsys, tmp_path, map_file):
     out = tmp_path / "f.plan"
     code, _, err = run(capsys, "plan", map_file, "--cells", "--from", 0, 0, "--to", 5, 0, "--export", out)
-    assert code == 1 and "--anchor LAT LON" in err and not out.exists()
+    assert code == 1 and "(--anchor or --crs)" in err and not out.exists()
 
 
 def test_export_command_from_a_plan_document(capsys, tmp_path, map_file):

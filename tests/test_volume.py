@@ -182,7 +182,7 @@ def test_map_heights_and_plan_on_the_volume(capsys, tmp_path):
         (("--from", 0, 0, "--to", 13, 11), "give the source's altitude as a third value, --from X Y H"),
         (("--from", 0, 0, 60, "--to", 13, 11), "give the destination's altitude as a third value, --to X Y H"),
         (("--from", 0, 0, 70, "--to", 13, 11, 60), "no layer at 70 m"),
-        (("--from", 0, 0, 60, "--to", 13, 11, 60, "--vertical", "up"), "unknown vertical mode"),
+        (("--from", 0, 0, 60, "--to", 13, 11, 60, "--vertical", "up"), "--vertical must be one of any, column"),
     ]:
         code, _, err = run(capsys, *plan, *extra)
         assert code == 1 and message in err and err.count("\n") == 1

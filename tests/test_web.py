@@ -105,7 +105,8 @@ def test_the_api_says_what_the_command_line_says_from_the_same_checks(client, ca
     with pytest.raises(skyroute.InvalidInputError) as library:
         parse_alpha(0.5)
     api = client.post("/api/plan", json={**PLAN, "alpha": 0.5}).json()["detail"]
-    assert code == 1 and err.strip() == f"error: {api}" and api == str(library.value)
+    # The same sentence, in the library's names on the API and with the flag on the command line.
+    assert code == 1 and err.strip() == f"error: --{api}" and api == str(library.value)
     assert api == "alpha must be at least 1 (1 = shortest path), got 0.5."
     for bad in (b'{"source": {"i": 0, "j": 8}, "destination": }', b"{", b"not json"):
         res = client.post("/api/plan", content=bad, headers={"content-type": "application/json"})
@@ -185,10 +186,11 @@ def test_a_search_that_would_pass_the_limits_is_stopped_with_one_sentence():
 def test_serve_takes_the_frame_options_of_plan_and_refuses_a_volume_in_one_sentence(capsys, tmp_path, paper):
     from conftest import run_cli
 
+    from skyroute.cli._mapoptions import GridOptions
     from skyroute.cli._serve import load_source
     from skyroute.volume import QualityVolume
 
-    framed = load_source("paper", frame=GeoFrame.at(48.137, 11.575))
+    framed = load_source("paper", grid=GridOptions(anchor=(48.137, 11.575)))
     assert framed.qm.frame == GeoFrame.at(48.137, 11.575) and np.array_equal(framed.qm.outage, paper.qm.outage)
     assert load_source("paper").qm.frame is None
     QualityVolume.from_outage(np.zeros((4, 4, 2), bool), 10.0, [60.0, 90.0]).save(tmp_path / "vol.npz")

@@ -12,9 +12,9 @@ import dataclasses
 import json
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -603,23 +603,43 @@ def _write_geotiff(qm: QualityMap, path: Path) -> None:
 #: the help texts and the "use ..." of an unknown suffix read.
 MAP_FORMATS: tuple[MapFormat, ...] = (
     MapFormat(
-        "skyroute .npz", (".npz",), _read_npz, _write_npz, ("threshold_db",),
+        "skyroute .npz",
+        (".npz",),
+        _read_npz,
+        _write_npz,
+        ("threshold_db",),
         "the file carries its own cell size and has no raster bands or no-data cells",
     ),  # fmt: skip
     MapFormat(
-        ".npy array", (".npy",), _read_npy, _write_npy, ("threshold_db", "resolution_m"),
+        ".npy array",
+        (".npy",),
+        _read_npy,
+        _write_npy,
+        ("threshold_db", "resolution_m"),
         "the array has no raster band and no no-data cells",
     ),  # fmt: skip
     MapFormat(
-        "CSV", (".csv",), _read_csv, _write_csv, ("threshold_db", "resolution_m"),
+        "CSV",
+        (".csv",),
+        _read_csv,
+        _write_csv,
+        ("threshold_db", "resolution_m"),
         "the table has no raster band and no no-data cells",
     ),  # fmt: skip
     MapFormat(
-        "GeoTIFF", GEOTIFF_SUFFIXES, _read_geotiff, _write_geotiff, ("threshold_db", "band", "nodata"),
+        "GeoTIFF",
+        GEOTIFF_SUFFIXES,
+        _read_geotiff,
+        _write_geotiff,
+        ("threshold_db", "band", "nodata"),
         "the raster carries its cell size",
     ),  # fmt: skip
     MapFormat(
-        "MovingAI .map", (".map",), _read_movingai, None, ("resolution_m",),
+        "MovingAI .map",
+        (".map",),
+        _read_movingai,
+        None,
+        ("resolution_m",),
         "the file holds only blocked and free cells",
     ),  # fmt: skip
 )
@@ -714,9 +734,7 @@ def load_grid(
     }
     for name in given:
         if name not in fmt.takes:
-            raise InvalidMapError(
-                f"{path}: {LOAD_OPTIONS[name]} does not apply to a {fmt.name} ({name}); {fmt.why}."
-            )
+            raise InvalidMapError(f"{path}: {LOAD_OPTIONS[name]} does not apply to a {fmt.name} ({name}); {fmt.why}.")
     try:
         grid = fmt.read(path, given)
     except (InvalidMapError, InvalidInputError) as err:
@@ -798,8 +816,8 @@ def require_frame(frame: GeoFrame | None, why: str) -> GeoFrame:
     """`frame`, or raise naming the options that give a map or a volume one."""
     if frame is None:
         raise InvalidInputError(
-            f"{why} needs the map's geo frame, and this map has none; give --anchor LAT LON or --crs CODE "
-            "(or [area] anchor / crs in the scenario)."
+            f"{why} needs the map's geo frame, and this map has none; give it one (anchor or crs), or an [area] "
+            "anchor or crs in the scenario."
         )
     return frame
 

@@ -7,43 +7,45 @@ from typing import Annotated
 
 import typer
 
+from .. import export
+from ._mapoptions import GRID, GridOptions, with_options
 from ._options import (
     AltOption,
-    AnchorOption,
-    CrsOption,
+    ExportFormatOption,
     FirmwareOption,
     LandOption,
     SmoothOption,
     TakeoffOption,
     console_for,
     export_options,
-    frame_of,
     report_flight,
 )
 
+#: The library's names of the options of `export`, said as their flags in a refusal.
+EXPORT_FLAGS = {"smooth": "--smooth", "alt_m": "--alt-m", "qm": "--map", "fmt": "--format", "firmware": "--firmware"}
 
+
+@with_options(grid=GRID, flags=EXPORT_FLAGS)
 def export_command(
     flight_file: Annotated[Path, typer.Argument(help="A flight written by skyroute plan --json.", metavar="FLIGHT")],
     out: Annotated[Path, typer.Option("--out", help="The mission file; - for standard output.", metavar="FILE")],
-    fmt: Annotated[
-        str | None,
-        typer.Option("--format", help="plan, wpl, geojson, kml or csv (default: from the suffix).", metavar="FORMAT"),
-    ] = None,
+    grid: GridOptions,
+    fmt: ExportFormatOption = None,
     map_file: Annotated[
         Path | None, typer.Option("--map", help="The map planned on (needed by --smooth).", metavar="MAP")
     ] = None,
     smooth: SmoothOption = False,
     alt_m: AltOption = None,
-    anchor: AnchorOption = None,
-    crs: CrsOption = None,
     firmware: FirmwareOption = "px4",
     takeoff: TakeoffOption = False,
     land: LandOption = False,
 ) -> None:
-    """Write a planned flight as a QGroundControl .plan, MAVLink WPL, GeoJSON, KML or CSV."""
+    """Write a planned flight as a mission file: a format of skyroute.export.FORMATS, chosen by --format or the suffix.
+
+    --anchor or --crs gives the flight (and the map) a geo frame; the map options read --map as skyroute plan does.
+    """
     import dataclasses
 
-    from .. import export
     from .._atomic import check_output
     from ..errors import InvalidInputError
     from ..qmap import QualityMap
@@ -55,10 +57,16 @@ def export_command(
     name = export.format_of(checked, fmt)
     options = export_options(firmware, takeoff, land)
     plan = export.read_flight_document(flight_file)
-    qm = QualityMap.load(map_file) if map_file is not None else None
-    frame = frame_of(anchor, crs)
+    frame = grid.frame()
+    if map_file is None:
+        given = [f.flag for f in GRID.flags if f.name not in ("anchor", "crs") and getattr(grid, f.name) is not None]
+        if given:
+            raise InvalidInputError(f"{given[0]} reads the map file; give it with --map.")
+    g = grid.load(map_file) if map_file is not None else None
+    if g is not None and not isinstance(g, QualityMap):
+        raise InvalidInputError(f"{map_file} is a volume; --map gives the map of one height that --smooth shapes on.")
     if frame is not None:
         plan = dataclasses.replace(plan, frame=frame)
-    flight = export.build_flight(plan, qm=qm, smooth=smooth, alt_m=alt_m)
+    flight = export.build_flight(plan, qm=g, smooth=smooth, alt_m=alt_m)
     export.write(flight, checked, name, options)
     report_flight(console_for(checked), flight, checked)

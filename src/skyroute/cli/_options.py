@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 import typer.core
 
+from .. import export  # the formats' registry, without the flight (no NumPy)
 from ..config import DEFAULT_SPEED_MPS
 from ..errors import InvalidInputError
 from ._progress import ProgressOption as ProgressOption  # shared options live here for every command
@@ -73,22 +74,6 @@ MaxAltitudeOption = Annotated[
     float | None, typer.Option("--max-altitude-m", help="Volume: the highest layer to use, m.", metavar="M")
 ]
 CellsOption = Annotated[bool, typer.Option("--cells", help="Read --from and --to as cell indices i j.", metavar="")]
-GeoOption = Annotated[
-    bool, typer.Option("--geo", help="Read --from and --to as WGS84 LAT LON (the map needs a frame).", metavar="")
-]
-AnchorOption = Annotated[
-    tuple[float, float] | None,
-    typer.Option(
-        "--anchor", help="Geo frame: the map frame's (0, 0) m is this WGS84 point (azimuthal equidistant).",
-        metavar="LAT LON",
-    ),
-]  # fmt: skip
-CrsOption = Annotated[
-    str | None,
-    typer.Option(
-        "--crs", help="Geo frame: a projected CRS whose easting and northing are the map frame.", metavar="CODE"
-    ),
-]
 AltOption = Annotated[
     float | None,
     typer.Option(
@@ -105,6 +90,14 @@ SmoothOption = Annotated[
     typer.Option(
         "--smooth", help="Pull the string: fewer, straighter legs, never more outage than the grid path.", metavar=""
     ),
+]
+ExportFileOption = Annotated[
+    Path | None,
+    typer.Option("--export", help=f"Write the mission: {export.suffix_list()} (by suffix).", metavar="FILE"),
+]
+ExportFormatOption = Annotated[
+    str | None,
+    typer.Option("--format", help=f"{export.suffix_list(names=True)} (default: from the suffix).", metavar="FORMAT"),
 ]
 SpeedOption = Annotated[float, typer.Option("--speed", help="Flight speed for the time metrics, m/s.", metavar="M/S")]
 ScenarioOption = Annotated[
@@ -313,12 +306,6 @@ def frame_of(anchor: tuple[float, float] | None, crs: str | None):
     if crs is not None:
         return GeoFrame.of_crs(crs)
     return None
-
-
-def with_frame(qm: QualityMap, anchor: tuple[float, float] | None, crs: str | None) -> QualityMap:
-    """The map in the frame that ``--anchor`` or ``--crs`` give, else as loaded."""
-    frame = frame_of(anchor, crs)
-    return qm if frame is None else qm.with_frame(frame)
 
 
 def export_options(firmware: str, takeoff: bool, land: bool):

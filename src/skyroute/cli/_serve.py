@@ -7,39 +7,46 @@ from typing import Annotated
 
 import typer
 
+from .. import export
 from ..errors import InvalidInputError
-from ._options import AnchorOption, CrsOption, QuietOption, frame_of, load_scenario, parse_size
+from ._mapoptions import GRID, GridOptions, with_options
+from ._options import QuietOption, load_scenario, parse_size
 
 WEB_HINT = 'skyroute serve needs the web extra; install it with pip install "skyroute[web]".'
 
 
-def load_source(what: str, tile_url: str | None = None, frame=None):
+def load_source(what: str, tile_url: str | None = None, grid: GridOptions | None = None):
     """The :class:`~skyroute.web.MapSource` of a map file, a scenario file or a shipped scenario's name.
 
-    `frame` (from ``--anchor`` or ``--crs``) replaces the map's geo frame, as in ``skyroute plan``.
+    `grid` holds the map options (``--threshold``, ``--anchor``, ...), as in ``skyroute plan``; a
+    scenario takes the threshold and the frame, and refuses the options of a file.
     """
     from ..qmap import QualityMap
-    from ..volume import is_volume_file
     from ..web import MapSource
 
-    def framed(qm):
-        return qm if frame is None else qm.with_frame(frame)
-
+    grid = grid or GridOptions()
     path = Path(what)
-    if is_volume_file(path):
-        raise InvalidInputError(
-            f"{what} is a volume (a map of several heights), and the page takes 2-D maps only: serve a map of one "
-            f"height (skyroute map --scenario NAME --height M --out map.npz), or plan the volume with "
-            f"skyroute plan {what} --from X Y H --to X Y H."
-        )
     if path.suffix.lower() != ".toml" and path.exists():
-        return MapSource.of(framed(QualityMap.load(path)), path.name, tile_url=tile_url)
+        g = grid.load(path)
+        if not isinstance(g, QualityMap):
+            raise InvalidInputError(
+                f"{what} is a volume (a map of several heights), and the page takes 2-D maps only: serve a map of "
+                f"one height (skyroute map --scenario NAME --height M --out map.npz), or plan the volume with "
+                f"skyroute plan {what} --from X Y H --to X Y H."
+            )
+        return MapSource.of(g, path.name, tile_url=tile_url)
     if path.suffix.lower() not in ("", ".toml"):
         raise InvalidInputError(f"{what}: no such map file.")
+    taken = ("anchor", "crs", "threshold_db")
+    file_only = [f.flag for f in GRID.flags if f.name not in taken and getattr(grid, f.name) is not None]
+    if file_only:
+        raise InvalidInputError(f"{file_only[0]} reads a map file; {what} is a scenario, whose map is computed.")
     from ..radio import compute
 
     radio_map = compute(load_scenario(what))
-    return MapSource.of(framed(radio_map.quality_map()), path.stem or what, radio_map, tile_url)
+    frame = grid.frame()
+    qm = radio_map.quality_map(grid.threshold_db)
+    return MapSource.of(qm if frame is None else qm.with_frame(frame), path.stem or what, radio_map, tile_url)
 
 
 def warm_up(source) -> None:
@@ -53,7 +60,9 @@ def warm_up(source) -> None:
             plan(qm, (0, 0), (n - 1, m - 1), alpha=1.3, model=model, algorithm=algorithm)
 
 
+@with_options(grid=GRID)
 def serve_command(
+    grid: GridOptions,
     source: Annotated[
         str,
         typer.Argument(help="A map file, a scenario .toml, or a shipped scenario's name.", metavar="MAP_OR_SCENARIO"),
@@ -66,8 +75,6 @@ def serve_command(
         str | None,
         typer.Option("--tile-url", help="A tile server's URL template, for a map with a geo frame.", metavar="URL"),
     ] = None,
-    anchor: AnchorOption = None,
-    crs: CrsOption = None,
     max_memory: Annotated[
         str,
         typer.Option(
@@ -88,8 +95,8 @@ def serve_command(
 ) -> None:
     """Serve the map's page and its JSON API: click two points, see the flight, its metrics and front.
 
-    The downloads (.plan, WPL, GeoJSON, KML, CSV) need the map's geo frame: a
-    GeoTIFF's, a scenario's area anchor, or --anchor LAT LON / --crs CODE.
+    The downloads ({labels}) need the map's geo frame: a GeoTIFF's, a
+    scenario's area anchor, or --anchor LAT LON / --crs CODE.
     """
     try:
         import uvicorn
@@ -103,7 +110,7 @@ def serve_command(
 
     timeout_s, max_memory_bytes = check_timeout(timeout), parse_size(max_memory)
     assert max_memory_bytes is not None  # a size was given: the option has a default
-    src = load_source(source, tile_url, frame_of(anchor, crs))
+    src = load_source(source, tile_url, grid)
     if tile_url is not None and src.qm.frame is None:
         raise InvalidInputError(
             "--tile-url draws a map in its place on the Earth, and this map has no geo frame; "
@@ -114,3 +121,8 @@ def serve_command(
     if not quiet:
         typer.echo(f"skyroute serve: {src.name} at http://{host}:{port}/ (Ctrl-C stops it)")
     uvicorn.run(app, host=host, port=port, log_level="warning")
+
+
+serve_command.__doc__ = (serve_command.__doc__ or "").replace(
+    "{labels}", ", ".join(m.LABEL for m in export.FORMATS.values())
+)

@@ -1,12 +1,18 @@
 """Flights out: QGroundControl ``.plan``, MAVLink WPL, GeoJSON, KML and CSV.
 
-One module a format, each with ``SUFFIXES`` and ``render(flight, options) ->
-str``; `FORMATS` lists them. :func:`write` validates nothing itself: callers
-check the output path before the work (``skyroute._atomic.check_output``).
+One module a format, each with ``SUFFIXES`` (lower case, with the dot),
+``LABEL`` (what a download button says), ``MEDIA_TYPE`` and ``render(flight,
+options) -> str``; `FORMATS` lists them, and every help text, the web app's
+downloads and their media types are read from it. The format modules import
+no NumPy, and the flight's names load on first use, so that a command's
+``--help`` reads `FORMATS` without them. :func:`write` validates nothing
+itself: callers check the output path before the work
+(``skyroute._atomic.check_output``).
 
 Examples
 --------
 >>> import numpy as np, skyroute
+>>> from skyroute.export import build_flight, plan_of
 >>> from skyroute.geo import GeoFrame
 >>> qm = skyroute.QualityMap.from_outage(np.zeros((5, 5), bool)).with_frame(GeoFrame.at(48.0, 11.0))
 >>> t = skyroute.plan(qm, (0, 0), (4, 2))
@@ -19,14 +25,18 @@ Examples
 
 from __future__ import annotations
 
+import importlib
 import os
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 from .._atomic import write_text
 from ..errors import InvalidInputError
 from . import csv, geojson, kml, qgc, wpl
-from .flight import Flight, FlightPlan, build_flight, flight_document, plan_of, read_flight_document
 from .options import FIRMWARES, ExportOptions
+
+if TYPE_CHECKING:  # loaded on first use (`__getattr__`): the flight needs NumPy and the planners' grids
+    from .flight import Flight, FlightPlan, build_flight, flight_document, plan_of, read_flight_document
 
 __all__ = [
     "FORMATS",
@@ -40,17 +50,41 @@ __all__ = [
     "plan_of",
     "read_flight_document",
     "render",
+    "suffix_list",
     "suffixes",
     "write",
 ]
 
-#: Formats by name, each a module with SUFFIXES and render().
+_FLIGHT_NAMES = ("Flight", "FlightPlan", "build_flight", "flight_document", "plan_of", "read_flight_document")
+
+
+def __getattr__(name: str):
+    if name in _FLIGHT_NAMES:
+        value = getattr(importlib.import_module(".flight", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+#: Formats by name, each a module with SUFFIXES, LABEL, MEDIA_TYPE and render(): the one list of them.
 FORMATS: dict[str, ModuleType] = {"plan": qgc, "wpl": wpl, "geojson": geojson, "kml": kml, "csv": csv}
 
 
 def suffixes() -> tuple[str, ...]:
     """Every suffix an export may have."""
     return tuple(s for module in FORMATS.values() for s in module.SUFFIXES)
+
+
+def suffix_list(names: bool = False) -> str:
+    """The formats in words for a help text: ``.plan, .waypoints, ... or .csv`` (`names`: ``plan, wpl, ... or csv``).
+
+    Examples
+    --------
+    >>> suffix_list(names=True)
+    'plan, wpl, geojson, kml or csv'
+    """
+    words = list(FORMATS) if names else [module.SUFFIXES[0] for module in FORMATS.values()]
+    return ", ".join(words[:-1]) + " or " + words[-1]
 
 
 def format_of(path: str | os.PathLike, fmt: str | None = None) -> str:

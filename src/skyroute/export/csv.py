@@ -5,11 +5,18 @@ from __future__ import annotations
 import csv
 import io
 import math
+from typing import TYPE_CHECKING
 
-from .flight import Flight
 from .options import ExportOptions
 
+if TYPE_CHECKING:
+    from .flight import Flight
+
 SUFFIXES = (".csv",)
+
+#: What the page's download button says.
+LABEL = "CSV"
+MEDIA_TYPE = "text/csv"  # RFC 4180, section 3
 COLUMNS = ("seq", "lat", "lon", "alt_m", "x_m", "y_m", "sinr_db", "outage", "t_s")
 
 

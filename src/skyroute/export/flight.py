@@ -263,21 +263,21 @@ def build_flight(
     """
     if plan.frame is None:
         raise InvalidInputError(
-            "exporting a flight needs the map's geo frame, and this map has none; give --anchor LAT LON or "
-            "--crs CODE (or [area] anchor / crs in the scenario)."
+            "exporting a flight needs the map's geo frame, and this map has none; give it one (anchor or crs), or "
+            "an [area] anchor or crs in the scenario."
         )
     if plan.cells.shape[1] == 3:
         return _flight_3d(plan, smooth=smooth, alt_m=alt_m)
     alt = plan.height_m if alt_m is None else float(alt_m)
     if alt is None or not (math.isfinite(alt) and alt >= 0):
         raise InvalidInputError(
-            "the flight height is unknown (the map came from no radio scenario); give it with --alt-m."
+            "the flight height is unknown (the map came from no radio scenario); give it with alt_m."
             if alt is None
             else f"the flight height must be a number of metres >= 0, got {alt_m!r}."
         )
     if smooth:
         if qm is None:
-            raise InvalidInputError("--smooth needs the map the flight was planned on; give it with --map.")
+            raise InvalidInputError("smooth needs the map the flight was planned on (qm).")
         blocked = qm.outage if math.isinf(plan.alpha) else np.zeros(qm.shape, dtype=bool)
         keep = wp.smooth(qm, plan.cells, blocked)
     else:
@@ -337,9 +337,9 @@ def _flight_3d(plan: FlightPlan, *, smooth: bool, alt_m: float | None) -> Flight
     cell it enters.
     """
     if alt_m is not None:
-        raise InvalidInputError("a flight through a volume carries its altitudes; --alt-m applies to one height.")
+        raise InvalidInputError("a flight through a volume carries its altitudes; alt_m applies to one height.")
     if smooth:
-        raise InvalidInputError("--smooth shapes flights of one height; a flight through a volume keeps its turns.")
+        raise InvalidInputError("smooth shapes flights of one height; a flight through a volume keeps its turns.")
     if not (plan.points_m[:, 2] >= 0).all():
         raise InvalidInputError("the flight's altitudes must be >= 0 m above the take-off point.")
     keep = wp.turns(plan.cells)

@@ -4,11 +4,18 @@ from __future__ import annotations
 
 import json
 import math
+from typing import TYPE_CHECKING
 
-from .flight import Flight
 from .options import ExportOptions
 
+if TYPE_CHECKING:
+    from .flight import Flight
+
 SUFFIXES = (".geojson",)
+
+#: What the page's download button says.
+LABEL = "GeoJSON"
+MEDIA_TYPE = "application/geo+json"  # RFC 7946, section 12
 
 
 def _position(lat: float, lon: float, alt: float) -> list[float]:

@@ -3,11 +3,18 @@
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from typing import TYPE_CHECKING
 
-from .flight import Flight
 from .options import ExportOptions
 
+if TYPE_CHECKING:
+    from .flight import Flight
+
 SUFFIXES = (".kml",)
+
+#: What the page's download button says.
+LABEL = "KML"
+MEDIA_TYPE = "application/vnd.google-earth.kml+xml"  # OGC KML 2.2, annex C
 _NS = "http://www.opengis.net/kml/2.2"
 # KML colours are aabbggrr.
 _STYLES = {"route": "ff00aa00", "outage": "ff0000ff"}

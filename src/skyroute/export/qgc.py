@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
-from .flight import Flight
 from .options import (
     MAV_CMD_NAV_LAND,
     MAV_CMD_NAV_TAKEOFF,
@@ -14,7 +14,14 @@ from .options import (
     ExportOptions,
 )
 
+if TYPE_CHECKING:
+    from .flight import Flight
+
 SUFFIXES = (".plan",)
+
+#: What the page's download button says.
+LABEL = ".plan"
+MEDIA_TYPE = "application/json"  # QGroundControl's Plan File Format is JSON
 
 
 def _item(jump_id: int, command: int, lat: float, lon: float, alt: float) -> dict:

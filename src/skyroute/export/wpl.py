@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from .flight import Flight
+from typing import TYPE_CHECKING
+
 from .options import (
     MAV_CMD_NAV_LAND,
     MAV_CMD_NAV_TAKEOFF,
@@ -12,7 +13,14 @@ from .options import (
     ExportOptions,
 )
 
+if TYPE_CHECKING:
+    from .flight import Flight
+
 SUFFIXES = (".waypoints", ".txt")
+
+#: What the page's download button says.
+LABEL = "WPL"
+MEDIA_TYPE = "text/plain"
 
 
 def _line(seq: int, current: int, frame: int, command: int, lat: float, lon: float, alt: float) -> str:

@@ -42,7 +42,7 @@ def write_radio_npz(path: str | os.PathLike, arrays: dict[str, Any], scenario: d
 
 def is_radio_npz(keys) -> bool:
     """True when the ``.npz`` members `keys` are a radio map's."""
-    return RADIO_NPZ_KEYS <= set(keys)
+    return set(keys) >= RADIO_NPZ_KEYS
 
 
 def read_radio_npz(path, data) -> RadioArrays:

@@ -49,9 +49,15 @@ MAX_BODY_BYTES = 64 * 1024
 #: arrival to its answer, and the memory of its label searches (Pareto front, outage bounds).
 REQUEST_TIMEOUT_S = 20.0
 REQUEST_MEMORY_BYTES = 512 * 2**20
-#: The downloads: the plan document, then the mission formats of :data:`skyroute.export.FORMATS`.
-EXPORT_FORMATS = ("json", *export.FORMATS)
-_LABELS = {"json": "JSON", "plan": ".plan", "geojson": "GeoJSON"}  # the others: the name in capitals
+#: The plan document's download (what ``skyroute plan --json`` writes): its label, suffix and media type.
+_DOCUMENT = ("JSON", ".json", "application/json")
+#: The downloads, each (label, suffix, media type): the plan document, then the mission formats of
+#: :data:`skyroute.export.FORMATS`, whose modules declare theirs.
+DOWNLOADS = {
+    "json": _DOCUMENT,
+    **{name: (m.LABEL, m.SUFFIXES[0], m.MEDIA_TYPE) for name, m in export.FORMATS.items()},
+}
+EXPORT_FORMATS = tuple(DOWNLOADS)
 
 
 @dataclass(frozen=True, eq=False)
@@ -299,7 +305,7 @@ def _downloads(qm: QualityMap) -> tuple[list[Download], str | None]:
     """
     framed = qm.frame is not None
     downloads = [
-        Download(format=f, label=_LABELS.get(f, f.upper()), available=framed or f == "json") for f in EXPORT_FORMATS
+        Download(format=f, label=label, available=framed or f == "json") for f, (label, _, _) in DOWNLOADS.items()
     ]
     missions = ", ".join(d.label for d in downloads if d.format != "json")
     if not framed:
@@ -530,15 +536,13 @@ def create_app(
         _check_choice(req.format, EXPORT_FORMATS, "export format")
         options = export.ExportOptions(firmware=req.firmware, takeoff=req.takeoff, land=req.land)
         t = _plan(req, request)
+        label, suffix, media = DOWNLOADS[req.format]
         if req.format == "json":
             text = json.dumps(export.flight_document(qm, t, source=source.name), indent=2) + "\n"
-            media, suffix = "application/json", ".json"
         else:
-            qm.require_frame(f"the {_LABELS.get(req.format, req.format.upper())} download")
+            qm.require_frame(f"the {label} download")
             flight = export.build_flight(export.plan_of(qm, t), qm=qm, smooth=req.smooth, alt_m=req.alt_m)
             text = export.render(flight, req.format, options)
-            suffix = export.FORMATS[req.format].SUFFIXES[0]
-            media = "application/json" if req.format in ("plan", "geojson") else "text/plain"
         headers = {"Content-Disposition": f'attachment; filename="skyroute-flight{suffix}"'}
         return Response(text, media_type=media, headers=headers)
 
