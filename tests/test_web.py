@@ -46,7 +46,8 @@ def test_map_plan_pareto_and_export_answer_as_the_library_does(client, paper):
     t = skyroute.plan(paper.qm, (0, 8), (59, 60), alpha=1.3)
     assert got["cells"] == t.cells.tolist() and got["metrics"]["length_m"] == pytest.approx(t.length_m)
     assert got["metrics"]["cost"] == pytest.approx(t.cost) and len(got["latlon"]) == len(got["cells"])
-    bounded = client.post("/api/plan", json={**PLAN, "max_qod_s": 15}).json()
+    unbiased = {k: v for k, v in PLAN.items() if k != "alpha"}  # a bound takes no alpha
+    bounded = client.post("/api/plan", json={**unbiased, "max_qod_s": 15}).json()
     assert bounded["model"] == "constrained" and bounded["metrics"]["max_qod_s"] <= 15 + 1e-9
     metres = client.post("/api/plan", json={**PLAN, "source": {"x_m": 805.0, "y_m": -1015.0}}).json()
     assert metres["cells"][0] == list(paper.qm.cell_of(805.0, -1015.0))

@@ -12,7 +12,15 @@ import math
 
 from .errors import InvalidInputError
 
-__all__ = ["ALGORITHMS", "MODELS", "check_choice", "check_cost", "check_timeout", "parse_alpha"]
+__all__ = [
+    "ALGORITHMS",
+    "MODELS",
+    "check_choice",
+    "check_cost",
+    "check_timeout",
+    "check_unbounded_choices",
+    "parse_alpha",
+]
 
 ALGORITHMS = ("dijkstra", "astar")
 MODELS = ("additive", "paper")
@@ -80,3 +88,28 @@ def check_cost(name: str, value) -> float:
     if not (math.isfinite(v) and v >= 0):
         raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}.")
     return v
+
+
+def check_unbounded_choices(bound: str | None, **choices: tuple[object, object]) -> None:
+    """Refuse, with an outage bound named `bound`, a grid search's choice given other than its default.
+
+    `choices` maps each choice's name to ``(value, default)``. The shortest
+    flight within a bound is found by a label search, which has no algorithm
+    or model to choose; a choice that would not be used is refused by name.
+
+    Examples
+    --------
+    >>> check_unbounded_choices("max_qod", model=("additive", "additive"))
+    >>> check_unbounded_choices("max_qod", model=("paper", "additive"))
+    Traceback (most recent call last):
+    ...
+    skyroute.errors.InvalidInputError: model chooses the search of a plan at a fixed alpha; with max_qod the flight is the shortest within the bound, found by its label search.
+    """  # noqa: E501
+    if bound is None:
+        return
+    for name, (value, default) in choices.items():
+        if value != default:
+            raise InvalidInputError(
+                f"{name} chooses the search of a plan at a fixed alpha; with {bound} the flight is the shortest "
+                "within the bound, found by its label search."
+            )

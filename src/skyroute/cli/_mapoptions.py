@@ -169,7 +169,10 @@ class Endpoints:
             raise InvalidInputError("--cells and --geo read --from and --to in two different ways; give one.")
         if isinstance(grid, QualityMap):
             if self.from_alt is not None or self.to_alt is not None:
-                raise InvalidInputError("the map is of one height; an altitude for --from and --to needs a volume.")
+                raise InvalidInputError(
+                    "--from-alt and --to-alt (a third value of --from and --to) need a volume; "
+                    "the map is of one height."
+                )
             return self._cell(grid, self.source, "source"), self._cell(grid, self.destination, "destination")
         return (
             self._volume_cell(grid, self.source, self.from_alt, "source"),
@@ -268,7 +271,7 @@ def say_flags(message: str, names: dict[str, str]) -> str:
 
     A name with an underscore is an identifier wherever it stands; a plain
     word (``band``, ``vertical``) only where a sentence names it as one: at
-    its start, or in parentheses.
+    the start of a clause, or in parentheses.
 
     Examples
     --------
@@ -285,7 +288,7 @@ def say_flags(message: str, names: dict[str, str]) -> str:
         if "_" in name:
             message = re.sub(rf"(?<![\w-]){re.escape(name)}(?!\w)", flag, message)
         else:
-            message = re.sub(rf"^{re.escape(name)}\b", flag, message)
+            message = re.sub(rf"(^|; ){re.escape(name)}\b", rf"\g<1>{flag}", message)
             word = re.compile(rf"(?<![\w-]){re.escape(name)}(?![\w-])")
             message = re.sub(r"\([^()]*\)", functools.partial(_said_within, word, flag), message)
     return message

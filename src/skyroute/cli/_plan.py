@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from .._atomic import check_output, write_text
+from .._checks import check_unbounded_choices
 from ..errors import InvalidInputError
 from ..rules import Bounds, FlightRules
 from ._mapoptions import BOUNDS, ENDPOINTS, GRID, RULES, Endpoints, GridOptions, library_arguments, with_options
@@ -115,12 +116,22 @@ class _Outputs:
 
 
 #: The library's names of `plan`'s own options, said as their flags in a refusal.
-PLAN_FLAGS = {"alpha": "--alpha", "algorithm": "--algorithm", "model": "--model", "speed_mps": "--speed"}
+PLAN_FLAGS = {
+    "alpha": "--alpha",
+    "algorithm": "--algorithm",
+    "model": "--model",
+    "speed_mps": "--speed",
+    "smooth": "--smooth",
+    "alt_m": "--alt-m",
+}
 
 
-def _check_budget(bounds: Bounds, max_memory: str | None, timeout: float | None) -> None:
-    """Refuse a label search's limit where no label search runs (a plan without a bound)."""
+def _check_search(bounds: Bounds, algorithm: str, model: str, max_memory: str | None, timeout: float | None) -> None:
+    """Refuse what the search that runs would not use: a grid search's choices with a bound, a label search's limits
+    without one."""
     if bounds:
+        bound = next(iter(bounds.given()))
+        check_unbounded_choices(bound, algorithm=(algorithm, "astar"), model=(model, "additive"))
         return
     for flag, value in (("--max-memory", max_memory), ("--timeout", timeout)):
         if value is not None:
@@ -188,7 +199,7 @@ def plan_command(
     on_map = isinstance(g, QualityMap)
     # The library's own check of the rules against the map kind and the search (planning runs it too).
     rules.check_for("map" if on_map else "volume", "bounded" if bounds else "plan")
-    _check_budget(bounds, max_memory, timeout)
+    _check_search(bounds, algorithm, model, max_memory, timeout)
     if outputs.export_file is not None:
         require_frame(g.frame, "--export")
     src, dst = ends.on(g)

@@ -33,6 +33,7 @@ from pydantic import BaseModel, ConfigDict, WithJsonSchema, model_validator
 
 from .. import export
 from .. import plan as plan_flight
+from .._checks import check_unbounded_choices
 from ..errors import InvalidInputError, SkyrouteError
 from ..export.flight import _height_of
 from ..metrics import Trajectory
@@ -495,15 +496,16 @@ def create_app(
         return Response(image, media_type="image/png")
 
     def _plan(req: PlanRequest, request: Request) -> Trajectory:
-        # Checked with or without a bound (which makes them moot), by the library's own checks.
+        # Checked by the library's own checks; with a bound, a choice of the grid search is refused by name.
         parse_alpha(req.alpha)
         _check_choice(req.model, MODELS, "model")
         _check_choice(req.algorithm, ALGORITHMS, "algorithm")
-        bounded = req.max_qod_s is not None or req.max_outage_s is not None
+        bound = next((name for name in ("max_qod_s", "max_outage_s") if getattr(req, name) is not None), None)
+        check_unbounded_choices(bound, model=(req.model, "additive"), algorithm=(req.algorithm, "astar"))
         src, dst = req.source.cell(qm, "source"), req.destination.cell(qm, "destination")
         return plan_flight(
-            qm, src, dst, alpha=1.0 if bounded else req.alpha, model=req.model, algorithm=req.algorithm,
-            speed_mps=req.speed_mps, budget=budget(request), max_qod_s=req.max_qod_s, max_outage_s=req.max_outage_s,
+            qm, src, dst, alpha=req.alpha, model=req.model, algorithm=req.algorithm, speed_mps=req.speed_mps,
+            budget=budget(request), max_qod_s=req.max_qod_s, max_outage_s=req.max_outage_s,
         )  # fmt: skip
 
     @app.post("/api/plan", response_model=Path_)

@@ -80,10 +80,11 @@ function alphaValue() {
 }
 
 function request() {
-  const body = { source: state.source, destination: state.destination, model: $("model").value,
-    algorithm: $("algorithm").value, alpha: alphaValue() };
+  // With a bound the flight is the shortest within it: the model, algorithm and alpha do not apply.
+  const body = { source: state.source, destination: state.destination };
   const bound = $("bound").value;
   if (bound) body[bound] = Number($("bound-value").value);
+  else Object.assign(body, { model: $("model").value, algorithm: $("algorithm").value, alpha: alphaValue() });
   return body;
 }
 
