@@ -101,7 +101,7 @@ def test_unreachable_destination_says_why(capsys, tmp_path):
     path = tmp_path / "wall.npz"
     QualityMap.from_sinr(sinr).save(path)
     code, _, err = run(capsys, "plan", path, "--cells", "--from", 0, 0, "--to", 4, 4, "--alpha", "inf")
-    assert code == 1 and "every path crosses outage; alpha = inf forbids it" in err
+    assert code == 1 and "every path crosses outage; --alpha = inf forbids it" in err
 
 
 @pytest.mark.parametrize(

@@ -99,3 +99,73 @@ def test_plan_on_a_volume_applies_no_corner_cutting(capsys, tmp_path):
     cut = _plan_json(capsys, tmp_path, path, *ends)
     kept = _plan_json(capsys, tmp_path, path, *ends, "--no-corner-cutting")
     assert cut["metrics"]["length_m"] == pytest.approx(20 * 2**0.5) and kept["metrics"]["length_m"] == 40.0
+
+
+# -- Every map format x every load option: applied, or refused by name ---------------------------------------------
+
+
+def _format_files(d):
+    """A small file of each map format of `MAP_FORMATS`, by its first suffix."""
+    pytest.importorskip("rasterio")
+    from skyroute.geo import GeoFrame
+
+    sinr = np.array([[5.0, -5.0, 5.0], [5.0, 5.0, -5.0]])
+    framed = QualityMap.from_sinr(sinr, resolution_m=10.0, frame=GeoFrame.at(48.0, 11.0))
+    files = {}
+    for suffix in (".npz", ".npy", ".csv", ".tif"):
+        files[suffix] = d / f"m{suffix}"
+        framed.save(files[suffix])
+    files[".map"] = d / "m.map"
+    files[".map"].write_text("type octile\nheight 2\nwidth 3\nmap\n.@.\n...\n")
+    return files
+
+
+#: What each load option does where it applies, on the grid that load_grid returns.
+APPLIED = {
+    "threshold_db": (-20.0, lambda g: g.threshold_db == -20.0 and not g.outage.any()),
+    "resolution_m": (5.0, lambda g: g.resolution_m == 5.0),
+    "band": (1, lambda g: g.sinr_db is not None),
+    "nodata": ("error", lambda g: g.metadata.get("nodata_cells") == 0),
+}
+
+
+def test_every_map_format_applies_or_refuses_each_load_option(tmp_path):
+    from skyroute.errors import InvalidMapError
+    from skyroute.qmap import LOAD_OPTIONS, MAP_FORMATS, load_grid
+
+    files = _format_files(tmp_path)
+    assert set(APPLIED) == set(LOAD_OPTIONS)
+    # An outage mask in a format that takes a threshold: the threshold is refused by what the file holds.
+    np.save(tmp_path / "mask.npy", np.eye(2, dtype=bool))
+    with pytest.raises(InvalidMapError, match=r"\(threshold_db\) needs SINR values"):
+        load_grid(tmp_path / "mask.npy", threshold_db=0.0)
+    for fmt in MAP_FORMATS:
+        path = files[fmt.suffixes[0]]
+        for name, (value, effect) in APPLIED.items():
+            if name in fmt.takes:
+                assert effect(load_grid(path, **{name: value})), (fmt.name, name)
+            else:
+                with pytest.raises(InvalidMapError, match=rf"does not apply to a .*\({name}\)") as err:
+                    load_grid(path, **{name: value})
+                assert str(path) in str(err.value) and "\n" not in str(err.value)
+
+
+def test_load_grid_reads_a_volume_with_its_options(tmp_path, volume_file):
+    from skyroute.qmap import load_grid
+
+    qv = load_grid(volume_file, threshold_db=-20.0, sigma_db=1.0)
+    assert isinstance(qv, QualityVolume) and qv.threshold_db == -20.0 and not qv.outage.any()
+    assert qv.outage_probability is not None and qv.metadata["sigma_db"] == 1.0
+    with pytest.raises(Exception, match=r"\(resolution_m\)"):
+        load_grid(volume_file, resolution_m=5.0)
+
+
+def test_unknown_map_suffixes_list_the_registry(tmp_path):
+    from skyroute.errors import InvalidMapError
+    from skyroute.qmap import map_suffixes
+
+    (tmp_path / "m.bmp").write_bytes(b"BM")
+    with pytest.raises(InvalidMapError, match="use " + ", ".join(map_suffixes()).replace(".", r"\.")):
+        QualityMap.load(tmp_path / "m.bmp")
+    with pytest.raises(InvalidMapError, match=r"use \.npz, \.npy, \.csv, \.tif, \.tiff\."):
+        QualityMap.from_outage(np.zeros((2, 2), bool)).save(tmp_path / "m.map")

@@ -80,7 +80,7 @@ def test_map_plan_pareto_and_export_answer_as_the_library_does(client, paper):
         ({**PLAN, "source": {"x_m": 1e7, "y_m": 0.0}}, "outside"),
         ({**PLAN, "model": "magic"}, "unknown model 'magic'; choose one of additive, paper."),
         ({**PLAN, "speed_mps": -1}, "the speed must be a positive number of m/s, got -1.0."),
-        ({**PLAN, "max_qod_s": -1}, "max_qod_s must be a number >= 0, got -1.0."),
+        ({**PLAN, "alpha": 1.0, "max_qod_s": -1}, "max_qod_s must be a number >= 0, got -1.0."),
         ({**PLAN, "alpha": "inf", "source": {"i": 30, "j": 30}}, ""),
         ({**PLAN, "format": "docx"}, "format is not a field of this request."),
         ({"destination": PLAN["destination"]}, "the request needs source."),
