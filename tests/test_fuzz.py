@@ -41,11 +41,12 @@ from skyroute.experiments import read_pairs
 from skyroute.export import flight_document, read_flight_document
 from skyroute.geo import GeoFrame
 from skyroute.io import read_movingai_scen
+from skyroute.qmap import load_grid
 from skyroute.radio import Scenario
 from skyroute.radio.buildings import Buildings, read_buildings
 from skyroute.radio.opencellid import from_opencellid
 from skyroute.radio.sites import read_sites
-from skyroute.volume import QualityVolume, is_volume_file
+from skyroute.volume import QualityVolume
 
 pytestmark = pytest.mark.fuzz
 
@@ -54,8 +55,8 @@ _FRAME = GeoFrame.at(48.0, 11.0)
 
 
 def _load_grid(path: Path):
-    """A map file as the CLI reads it: a volume if it is one, else a map."""
-    return QualityVolume.load(path) if is_volume_file(path) else QualityMap.load(path)
+    """A map file as the CLI reads it (`load_grid`): a volume if it is one, else a map."""
+    return load_grid(path)
 
 
 # -- the seeds: one valid file of each kind -------------------------------------------------
@@ -263,12 +264,12 @@ class Reader:
 READERS = {
     "npz": Reader(".npz", _load_grid, InvalidMapError, _npz_edited),
     "volume": Reader(".npz", _load_grid, InvalidMapError, _npz_edited),
-    "npy": Reader(".npy", QualityMap.load, InvalidMapError, _npy_edited),
-    "npy-mask": Reader(".npy", QualityMap.load, InvalidMapError, _npy_edited),
-    "csv": Reader(".csv", QualityMap.load, InvalidMapError),
-    "csv-matrix": Reader(".csv", QualityMap.load, InvalidMapError),
-    "tif": Reader(".tif", QualityMap.load, InvalidMapError, _tiff_edited),
-    "map": Reader(".map", QualityMap.load, InvalidMapError),
+    "npy": Reader(".npy", _load_grid, InvalidMapError, _npy_edited),
+    "npy-mask": Reader(".npy", _load_grid, InvalidMapError, _npy_edited),
+    "csv": Reader(".csv", _load_grid, InvalidMapError),
+    "csv-matrix": Reader(".csv", _load_grid, InvalidMapError),
+    "tif": Reader(".tif", _load_grid, InvalidMapError, _tiff_edited),
+    "map": Reader(".map", _load_grid, InvalidMapError),
     "scen": Reader(".scen", read_movingai_scen, InvalidMapError),
     "toml": Reader(".toml", Scenario.from_toml, ScenarioError),
     "pairs": Reader(".csv", lambda path: read_pairs(path, _QM), InvalidInputError),
