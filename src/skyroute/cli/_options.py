@@ -8,7 +8,7 @@ the help text, the flag and the metavar live here, so that ``--speed`` or
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 import typer.core
@@ -21,30 +21,11 @@ from ._progress import QuietOption as QuietOption
 from ._progress import duration_text as duration_text
 from ._progress import make_console
 
-if TYPE_CHECKING:  # the maps are imported where a command loads one, so that --help needs no NumPy
-    from ..qmap import QualityMap
-
 MapArgument = Annotated[
     Path, typer.Argument(help="Map file: .npz, .npy, .csv, GeoTIFF .tif or MovingAI .map.", metavar="MAP")
 ]
 MapOption = Annotated[
     Path, typer.Option("--map", help="Map file: .npz, .npy, .csv, GeoTIFF .tif or MovingAI .map.", metavar="FILE")
-]
-FromOption = Annotated[
-    tuple[float, float],
-    typer.Option(
-        "--from",
-        help="Source x y in metres of the map frame (cells i j with --cells); on a volume, then its altitude H.",
-        metavar="X Y [H]",
-    ),
-]
-ToOption = Annotated[
-    tuple[float, float],
-    typer.Option(
-        "--to",
-        help="Destination x y in metres of the map frame (cells i j with --cells); on a volume, then its altitude H.",
-        metavar="X Y [H]",
-    ),
 ]
 WorkersOption = Annotated[
     int | None,
@@ -57,13 +38,6 @@ SchedulerOption = Annotated[
     str | None,
     typer.Option("--scheduler", help="Run the tasks on the Dask cluster of this scheduler.", metavar="ADDRESS"),
 ]
-# ``--from X Y H`` reaches the command as ``--from X Y --from-alt H`` (see `altitude_triples`).
-FromAltOption = Annotated[
-    float | None, typer.Option("--from-alt", help="Volume: the source's layer altitude, m.", metavar="M")
-]
-ToAltOption = Annotated[
-    float | None, typer.Option("--to-alt", help="Volume: the destination's layer altitude, m.", metavar="M")
-]
 VerticalOption = Annotated[
     str, typer.Option("--vertical", help="Volume: any (26 moves) or column (straight climbs only).", metavar="MODE")
 ]
@@ -73,7 +47,6 @@ MinAltitudeOption = Annotated[
 MaxAltitudeOption = Annotated[
     float | None, typer.Option("--max-altitude-m", help="Volume: the highest layer to use, m.", metavar="M")
 ]
-CellsOption = Annotated[bool, typer.Option("--cells", help="Read --from and --to as cell indices i j.", metavar="")]
 AltOption = Annotated[
     float | None,
     typer.Option(
@@ -243,19 +216,6 @@ def load_scenario(name: str):
     return Scenario.packaged(name)
 
 
-def cell_arg(
-    qm: QualityMap, values: tuple[float, float], as_cells: bool, name: str, as_geo: bool = False
-) -> tuple[int, int]:
-    """The cell of a ``--from`` / ``--to`` value: metres, cells (``--cells``) or LAT LON (``--geo``)."""
-    if as_cells and as_geo:
-        raise InvalidInputError("--cells and --geo read --from and --to in two different ways; give one.")
-    if as_cells:
-        return qm.check_cell(values, name)
-    if as_geo:
-        return qm.cell_of_latlon(*values)
-    return qm.cell_of(*values)
-
-
 def altitude_triples(argv: list[str]) -> list[str]:
     """`argv` with each ``--from X Y H`` / ``--to X Y H`` written as ``--from X Y --from-alt H``.
 
@@ -283,16 +243,6 @@ def _is_number(token: str) -> bool:
     except ValueError:
         return False
     return True
-
-
-def volume_cell_arg(qv, values: tuple[float, float], altitude_m: float | None, as_cells: bool, name: str):
-    """The volume cell ``(i, j, k)`` of ``--from X Y H``: metres (cells i j with ``--cells``), H a layer's altitude."""
-    flag = "--from" if name == "source" else "--to"
-    if altitude_m is None:
-        raise InvalidInputError(f"the map is a volume: give the {name}'s altitude as a third value, {flag} X Y H.")
-    if as_cells:
-        return qv.check_cell((*values, qv.layer_at(altitude_m)), name)
-    return qv.cell_of(values[0], values[1], altitude_m)
 
 
 def frame_of(anchor: tuple[float, float] | None, crs: str | None):

@@ -12,12 +12,10 @@ from typing import Annotated
 import typer
 
 from ..errors import InvalidInputError
+from ._mapoptions import ENDPOINTS, GRID, Endpoints, GridOptions, with_options
 from ._options import (
     DEFAULT_SPEED,
     FIGURE_SUFFIXES,
-    CellsOption,
-    FromAltOption,
-    FromOption,
     MapArgument,
     MaxAltitudeOption,
     MaxMemoryOption,
@@ -26,14 +24,10 @@ from ._options import (
     QuietOption,
     SpeedOption,
     TimeoutOption,
-    ToAltOption,
-    ToOption,
     VerticalOption,
-    cell_arg,
     console_for,
     help_panels,
     search_budget,
-    volume_cell_arg,
 )
 from ._progress import Progress, plural
 
@@ -42,18 +36,19 @@ _OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
 
 @help_panels(
     {
-        "Endpoints": ("source", "destination", "cells", "from_alt", "to_alt"),
+        "Map": tuple(f.param for f in GRID.flags),
+        "Endpoints": ("source", "destination", "cells", "geo", "from_alt", "to_alt"),
         "Cost model": ("speed",),
         "3-D": ("vertical", "min_altitude", "max_altitude"),
         "Output": ("csv_file", "json_file", "png_file", "quiet", "show_progress"),
         "Limits": ("max_memory", "timeout"),
     }
 )
+@with_options(grid=GRID, ends=ENDPOINTS)
 def pareto_command(
     map_file: MapArgument,
-    source: FromOption,
-    destination: ToOption,
-    cells: CellsOption = False,
+    grid: GridOptions,
+    ends: Endpoints,
     speed: SpeedOption = DEFAULT_SPEED,
     csv_file: Annotated[Path | None, typer.Option("--csv", help="Write the front as CSV.", metavar="FILE")] = None,
     json_file: Annotated[
@@ -67,8 +62,6 @@ def pareto_command(
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
     show_progress: ProgressOption = False,
-    from_alt: FromAltOption = None,
-    to_alt: ToAltOption = None,
     vertical: VerticalOption = "any",
     min_altitude: MinAltitudeOption = None,
     max_altitude: MaxAltitudeOption = None,
@@ -83,27 +76,16 @@ def pareto_command(
     from .._atomic import check_output, write_text
     from ..qmap import QualityMap
     from ..tradeoffs import pareto
-    from ..volume import QualityVolume, is_volume_file
+    from ..volume import QualityVolume
 
     csv_file = check_output(csv_file, (".csv",), "--csv", allow_stdout=True)
     json_file = check_output(json_file, (".json",), "--json", allow_stdout=True)
     png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
     if csv_file is not None and json_file is not None and str(csv_file) == str(json_file) == "-":
         raise InvalidInputError("--csv and --json cannot both write to standard output.")
-    qm: QualityMap | QualityVolume
     volume_options = dict(vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude)
-    if is_volume_file(map_file):
-        qm = QualityVolume.load(map_file)
-        src: tuple[int, ...] = volume_cell_arg(qm, source, from_alt, cells, "source")
-        dst: tuple[int, ...] = volume_cell_arg(qm, destination, to_alt, cells, "destination")
-    else:
-        if from_alt is not None or to_alt is not None:
-            raise InvalidInputError(
-                f"{map_file} is a map of one height; an altitude for --from and --to needs a volume."
-            )
-        qm = QualityMap.load(map_file)
-        src = cell_arg(qm, source, cells, "source")
-        dst = cell_arg(qm, destination, cells, "destination")
+    qm: QualityMap | QualityVolume = grid.load(map_file)
+    src, dst = ends.on(qm)
     console = console_for(csv_file, json_file)
     with Progress("skyroute pareto", quiet=quiet, lines=show_progress) as progress:
         progress.update("Pareto front")

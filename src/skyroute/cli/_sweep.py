@@ -9,6 +9,7 @@ from typing import Annotated
 
 import typer
 
+from ._mapoptions import GRID, GridOptions, with_options
 from ._options import (
     DEFAULT_SPEED,
     MapOption,
@@ -26,15 +27,17 @@ from ._progress import Progress, make_console, plural
 
 @help_panels(
     {
-        "Map and pairs": ("map_file", "pairs_file"),
+        "Map and pairs": ("map_file", "pairs_file", *(f.param for f in GRID.flags)),
         "Study": ("alphas", "algorithms", "models", "speed", "heights", "handover_costs"),
         "Output": ("out", "resume", "quiet", "show_progress"),
         "Limits": ("yes", "timeout"),
         "Cluster": ("workers", "scheduler"),
     }
 )
+@with_options(grid=GRID)
 def sweep_command(
     map_file: MapOption,
+    grid: GridOptions,
     pairs_file: Annotated[
         Path,
         typer.Option(
@@ -114,13 +117,11 @@ def sweep_command(
     )
     from ..metrics import check_speed
     from ..qmap import QualityMap
-    from ..volume import QualityVolume, is_volume_file
+    from ..volume import QualityVolume
 
     deadline = math.inf if timeout is None else time.monotonic() + check_timeout(timeout)
     out = check_output_dir(out, "--out")
-    qm: QualityMap | QualityVolume = (
-        QualityVolume.load(map_file) if is_volume_file(map_file) else QualityMap.load(map_file)
-    )
+    qm: QualityMap | QualityVolume = grid.load(map_file)
     height_list = parse_heights(heights)
     settings = settings_of(qm, height_list)
     cost_list = parse_costs(handover_costs)
