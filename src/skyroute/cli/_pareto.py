@@ -37,7 +37,7 @@ _OVERLAY_ALPHAS = (1.0, 1.1, 1.3, 1.5, 2.0, 3.0, 5.0, 10.0, float("inf"))
 @help_panels(
     {
         "Map": tuple(f.param for f in GRID.flags),
-        "Endpoints": ("source", "destination", "cells", "geo", "from_alt", "to_alt"),
+        "Endpoints": tuple(f.param for f in ENDPOINTS.flags),
         "Cost model": ("speed",),
         "3-D": ("vertical", "min_altitude", "max_altitude"),
         "Output": ("csv_file", "json_file", "png_file", "quiet", "show_progress"),

@@ -143,8 +143,8 @@ def _check_search(bounds: Bounds, algorithm: str, model: str, max_memory: str | 
 
 @help_panels(
     {
-        "Map": ("threshold", "resolution", "band", "nodata", "anchor", "crs", "sigma_db"),
-        "Endpoints": ("source", "destination", "cells", "geo", "from_alt", "to_alt"),
+        "Map": tuple(f.param for f in GRID.flags),
+        "Endpoints": tuple(f.param for f in ENDPOINTS.flags),
         "Cost model": ("alpha", "algorithm", "model", "speed"),
         "Flight rules": tuple(f.param for f in RULES.flags),
         "Bounds": tuple(f.param for f in BOUNDS.flags),

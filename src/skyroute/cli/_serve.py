@@ -55,7 +55,7 @@ def warm_up(source) -> None:
 
     qm = source.qm
     n, m = qm.shape
-    for model in ("additive", "paper"):
+    for model in ("additive",) if qm.is_weighted else ("additive", "paper"):  # a soft map has no paper model
         for algorithm in ("astar", "dijkstra"):
             plan(qm, (0, 0), (n - 1, m - 1), alpha=1.3, model=model, algorithm=algorithm)
 
