@@ -8,11 +8,12 @@ the help text, the flag and the metavar live here, so that ``--speed`` or
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 import typer.core
 
+from .. import export  # the formats' registry, without the flight (no NumPy)
 from ..config import DEFAULT_SPEED_MPS
 from ..errors import InvalidInputError
 from ._progress import ProgressOption as ProgressOption  # shared options live here for every command
@@ -20,30 +21,11 @@ from ._progress import QuietOption as QuietOption
 from ._progress import duration_text as duration_text
 from ._progress import make_console
 
-if TYPE_CHECKING:  # the maps are imported where a command loads one, so that --help needs no NumPy
-    from ..qmap import QualityMap
-
 MapArgument = Annotated[
     Path, typer.Argument(help="Map file: .npz, .npy, .csv, GeoTIFF .tif or MovingAI .map.", metavar="MAP")
 ]
 MapOption = Annotated[
     Path, typer.Option("--map", help="Map file: .npz, .npy, .csv, GeoTIFF .tif or MovingAI .map.", metavar="FILE")
-]
-FromOption = Annotated[
-    tuple[float, float],
-    typer.Option(
-        "--from",
-        help="Source x y in metres of the map frame (cells i j with --cells); on a volume, then its altitude H.",
-        metavar="X Y [H]",
-    ),
-]
-ToOption = Annotated[
-    tuple[float, float],
-    typer.Option(
-        "--to",
-        help="Destination x y in metres of the map frame (cells i j with --cells); on a volume, then its altitude H.",
-        metavar="X Y [H]",
-    ),
 ]
 WorkersOption = Annotated[
     int | None,
@@ -56,13 +38,6 @@ SchedulerOption = Annotated[
     str | None,
     typer.Option("--scheduler", help="Run the tasks on the Dask cluster of this scheduler.", metavar="ADDRESS"),
 ]
-# ``--from X Y H`` reaches the command as ``--from X Y --from-alt H`` (see `altitude_triples`).
-FromAltOption = Annotated[
-    float | None, typer.Option("--from-alt", help="Volume: the source's layer altitude, m.", metavar="M")
-]
-ToAltOption = Annotated[
-    float | None, typer.Option("--to-alt", help="Volume: the destination's layer altitude, m.", metavar="M")
-]
 VerticalOption = Annotated[
     str, typer.Option("--vertical", help="Volume: any (26 moves) or column (straight climbs only).", metavar="MODE")
 ]
@@ -71,23 +46,6 @@ MinAltitudeOption = Annotated[
 ]
 MaxAltitudeOption = Annotated[
     float | None, typer.Option("--max-altitude-m", help="Volume: the highest layer to use, m.", metavar="M")
-]
-CellsOption = Annotated[bool, typer.Option("--cells", help="Read --from and --to as cell indices i j.", metavar="")]
-GeoOption = Annotated[
-    bool, typer.Option("--geo", help="Read --from and --to as WGS84 LAT LON (the map needs a frame).", metavar="")
-]
-AnchorOption = Annotated[
-    tuple[float, float] | None,
-    typer.Option(
-        "--anchor", help="Geo frame: the map frame's (0, 0) m is this WGS84 point (azimuthal equidistant).",
-        metavar="LAT LON",
-    ),
-]  # fmt: skip
-CrsOption = Annotated[
-    str | None,
-    typer.Option(
-        "--crs", help="Geo frame: a projected CRS whose easting and northing are the map frame.", metavar="CODE"
-    ),
 ]
 AltOption = Annotated[
     float | None,
@@ -105,6 +63,14 @@ SmoothOption = Annotated[
     typer.Option(
         "--smooth", help="Pull the string: fewer, straighter legs, never more outage than the grid path.", metavar=""
     ),
+]
+ExportFileOption = Annotated[
+    Path | None,
+    typer.Option("--export", help=f"Write the mission: {export.suffix_list()} (by suffix).", metavar="FILE"),
+]
+ExportFormatOption = Annotated[
+    str | None,
+    typer.Option("--format", help=f"{export.suffix_list(names=True)} (default: from the suffix).", metavar="FORMAT"),
 ]
 SpeedOption = Annotated[float, typer.Option("--speed", help="Flight speed for the time metrics, m/s.", metavar="M/S")]
 ScenarioOption = Annotated[
@@ -250,19 +216,6 @@ def load_scenario(name: str):
     return Scenario.packaged(name)
 
 
-def cell_arg(
-    qm: QualityMap, values: tuple[float, float], as_cells: bool, name: str, as_geo: bool = False
-) -> tuple[int, int]:
-    """The cell of a ``--from`` / ``--to`` value: metres, cells (``--cells``) or LAT LON (``--geo``)."""
-    if as_cells and as_geo:
-        raise InvalidInputError("--cells and --geo read --from and --to in two different ways; give one.")
-    if as_cells:
-        return qm.check_cell(values, name)
-    if as_geo:
-        return qm.cell_of_latlon(*values)
-    return qm.cell_of(*values)
-
-
 def altitude_triples(argv: list[str]) -> list[str]:
     """`argv` with each ``--from X Y H`` / ``--to X Y H`` written as ``--from X Y --from-alt H``.
 
@@ -292,16 +245,6 @@ def _is_number(token: str) -> bool:
     return True
 
 
-def volume_cell_arg(qv, values: tuple[float, float], altitude_m: float | None, as_cells: bool, name: str):
-    """The volume cell ``(i, j, k)`` of ``--from X Y H``: metres (cells i j with ``--cells``), H a layer's altitude."""
-    flag = "--from" if name == "source" else "--to"
-    if altitude_m is None:
-        raise InvalidInputError(f"the map is a volume: give the {name}'s altitude as a third value, {flag} X Y H.")
-    if as_cells:
-        return qv.check_cell((*values, qv.layer_at(altitude_m)), name)
-    return qv.cell_of(values[0], values[1], altitude_m)
-
-
 def frame_of(anchor: tuple[float, float] | None, crs: str | None):
     """The geo frame that ``--anchor`` or ``--crs`` give; None when neither is given."""
     from ..geo import GeoFrame
@@ -313,12 +256,6 @@ def frame_of(anchor: tuple[float, float] | None, crs: str | None):
     if crs is not None:
         return GeoFrame.of_crs(crs)
     return None
-
-
-def with_frame(qm: QualityMap, anchor: tuple[float, float] | None, crs: str | None) -> QualityMap:
-    """The map in the frame that ``--anchor`` or ``--crs`` give, else as loaded."""
-    frame = frame_of(anchor, crs)
-    return qm if frame is None else qm.with_frame(frame)
 
 
 def export_options(firmware: str, takeoff: bool, land: bool):

@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from ._mapoptions import GRID, GridOptions, with_options
 from ._options import (
     DEFAULT_SPEED,
     MapOption,
@@ -23,15 +24,17 @@ from ._progress import Progress, make_console, plural
 
 @help_panels(
     {
-        "Map and pairs": ("map_file", "pairs_file"),
+        "Map and pairs": ("map_file", "pairs_file", *(f.param for f in GRID.flags)),
         "Study": ("alphas", "algorithms", "models", "speed", "heights", "handover_costs"),
         "Output": ("out", "resume", "quiet", "show_progress"),
         "Limits": ("yes", "timeout"),
         "Cluster": ("workers", "scheduler"),
     }
 )
+@with_options(grid=GRID)
 def sweep_command(
     map_file: MapOption,
+    grid: GridOptions,
     pairs_file: Annotated[
         Path,
         typer.Option(
@@ -98,8 +101,8 @@ def sweep_command(
     timeout_s = None if timeout is None else check_timeout(timeout)
     out = check_output_dir(out, "--out")
     inputs = SweepInputs.read(
-        map_file, pairs_file, alphas=alphas, algorithms=algorithms, models=models, speed_mps=speed, heights=heights,
-        handover_costs=handover_costs, rules=FlightRules(),
+        map_file, pairs_file, grid=grid.load(map_file), alphas=alphas, algorithms=algorithms, models=models,
+        speed_mps=speed, heights=heights, handover_costs=handover_costs, rules=FlightRules(),
     )  # fmt: skip
     folder = SweepFolder(inputs, out, resume=resume, timeout_s=timeout_s)
     console = make_console()

@@ -82,6 +82,7 @@ class SweepInputs:
         map_path: Path,
         pairs_path: Path,
         *,
+        grid: QualityMap | QualityVolume | None = None,
         alphas: str,
         algorithms: str,
         models: str,
@@ -90,7 +91,9 @@ class SweepInputs:
         handover_costs: str,
         rules: FlightRules | None = None,
     ) -> SweepInputs:
-        """Read the map and the pairs, and parse the lists (comma-separated texts; `heights` None: every layer).
+        """Read the map (unless `grid` is it, read with a command's map options) and the pairs, and parse the lists.
+
+        The lists are comma-separated texts; `heights` None: every layer.
 
         Raises
         ------
@@ -98,12 +101,10 @@ class SweepInputs:
             The first input that is unreadable or out of range, in the
             order of the parameters.
         """
-        from ..volume import is_volume_file
+        from ..qmap import load_grid
 
-        # The map file is told from a volume file here, once: from then on the sweep plans on 2-D maps.
-        grid: QualityMap | QualityVolume = (
-            QualityVolume.load(map_path) if is_volume_file(map_path) else QualityMap.load(map_path)
-        )
+        if grid is None:
+            grid = load_grid(map_path)
         height_list = parse_heights(heights)
         settings = settings_of(grid, height_list)
         cost_list = parse_costs(handover_costs)

@@ -33,6 +33,7 @@ from pydantic import BaseModel, ConfigDict, WithJsonSchema, model_validator
 
 from .. import export
 from .. import plan as plan_flight
+from .._checks import check_unbounded_choices
 from ..errors import InvalidInputError, SkyrouteError
 from ..export.flight import _height_of
 from ..metrics import Trajectory
@@ -49,9 +50,15 @@ MAX_BODY_BYTES = 64 * 1024
 #: arrival to its answer, and the memory of its label searches (Pareto front, outage bounds).
 REQUEST_TIMEOUT_S = 20.0
 REQUEST_MEMORY_BYTES = 512 * 2**20
-#: The downloads: the plan document, then the mission formats of :data:`skyroute.export.FORMATS`.
-EXPORT_FORMATS = ("json", *export.FORMATS)
-_LABELS = {"json": "JSON", "plan": ".plan", "geojson": "GeoJSON"}  # the others: the name in capitals
+#: The plan document's download (what ``skyroute plan --json`` writes): its label, suffix and media type.
+_DOCUMENT = ("JSON", ".json", "application/json")
+#: The downloads, each (label, suffix, media type): the plan document, then the mission formats of
+#: :data:`skyroute.export.FORMATS`, whose modules declare theirs.
+DOWNLOADS = {
+    "json": _DOCUMENT,
+    **{name: (m.LABEL, m.SUFFIXES[0], m.MEDIA_TYPE) for name, m in export.FORMATS.items()},
+}
+EXPORT_FORMATS = tuple(DOWNLOADS)
 
 
 @dataclass(frozen=True, eq=False)
@@ -299,7 +306,7 @@ def _downloads(qm: QualityMap) -> tuple[list[Download], str | None]:
     """
     framed = qm.frame is not None
     downloads = [
-        Download(format=f, label=_LABELS.get(f, f.upper()), available=framed or f == "json") for f in EXPORT_FORMATS
+        Download(format=f, label=label, available=framed or f == "json") for f, (label, _, _) in DOWNLOADS.items()
     ]
     missions = ", ".join(d.label for d in downloads if d.format != "json")
     if not framed:
@@ -489,15 +496,16 @@ def create_app(
         return Response(image, media_type="image/png")
 
     def _plan(req: PlanRequest, request: Request) -> Trajectory:
-        # Checked with or without a bound (which makes them moot), by the library's own checks.
+        # Checked by the library's own checks; with a bound, a choice of the grid search is refused by name.
         parse_alpha(req.alpha)
         _check_choice(req.model, MODELS, "model")
         _check_choice(req.algorithm, ALGORITHMS, "algorithm")
-        bounded = req.max_qod_s is not None or req.max_outage_s is not None
+        bound = next((name for name in ("max_qod_s", "max_outage_s") if getattr(req, name) is not None), None)
+        check_unbounded_choices(bound, model=(req.model, "additive"), algorithm=(req.algorithm, "astar"))
         src, dst = req.source.cell(qm, "source"), req.destination.cell(qm, "destination")
         return plan_flight(
-            qm, src, dst, alpha=1.0 if bounded else req.alpha, model=req.model, algorithm=req.algorithm,
-            speed_mps=req.speed_mps, budget=budget(request), max_qod_s=req.max_qod_s, max_outage_s=req.max_outage_s,
+            qm, src, dst, alpha=req.alpha, model=req.model, algorithm=req.algorithm, speed_mps=req.speed_mps,
+            budget=budget(request), max_qod_s=req.max_qod_s, max_outage_s=req.max_outage_s,
         )  # fmt: skip
 
     @app.post("/api/plan", response_model=Path_)
@@ -530,15 +538,13 @@ def create_app(
         _check_choice(req.format, EXPORT_FORMATS, "export format")
         options = export.ExportOptions(firmware=req.firmware, takeoff=req.takeoff, land=req.land)
         t = _plan(req, request)
+        label, suffix, media = DOWNLOADS[req.format]
         if req.format == "json":
             text = json.dumps(export.flight_document(qm, t, source=source.name), indent=2) + "\n"
-            media, suffix = "application/json", ".json"
         else:
-            qm.require_frame(f"the {_LABELS.get(req.format, req.format.upper())} download")
+            qm.require_frame(f"the {label} download")
             flight = export.build_flight(export.plan_of(qm, t), qm=qm, smooth=req.smooth, alt_m=req.alt_m)
             text = export.render(flight, req.format, options)
-            suffix = export.FORMATS[req.format].SUFFIXES[0]
-            media = "application/json" if req.format in ("plan", "geojson") else "text/plain"
         headers = {"Content-Disposition": f'attachment; filename="skyroute-flight{suffix}"'}
         return Response(text, media_type=media, headers=headers)
 
