@@ -61,20 +61,7 @@ KERNEL_EXCEPTIONS: dict[str, str] = {}
 # Functions past their limit until their modules take objects and bundles (issue 21); to be emptied.
 PENDING = frozenset(
     {
-        "skyroute.cli._plan._plan_volume",
         "skyroute.experiments.sweep.iter_runs",
-        "skyroute.metrics._assemble",
-        "skyroute.planning._Route.of",
-        "skyroute.radio._fast._row",
-        "skyroute.radio._fast.fast_rows",
-        "skyroute.radio._kernel.cell_powers",
-        "skyroute.radio._kernel.powers_at",
-        "skyroute.radio._kernel.sinr_rows",
-        "skyroute.radio.fading.outage_rows",
-        "skyroute.search._volume.volume_dijkstra_fifo",
-        "skyroute.search._volume.volume_search",
-        "skyroute.search._volume_front.front_run",
-        "skyroute.search.volume.VolumeRun.start",
     }
 )
 
