@@ -134,4 +134,4 @@ def test_bad_geo_points_are_one_sentence_and_write_nothing(capsys, tmp_path, ext
 def test_geo_points_on_a_frameless_map_name_the_option(capsys, tmp_path):
     path, _ = _framed_map(tmp_path, frame=False)
     code, _, err = run(capsys, "plan", path, "--geo", "--from", 48, 11, "--to", 48, 11)
-    assert code == 1 and "--anchor LAT LON" in err
+    assert code == 1 and "(--anchor or --crs)" in err

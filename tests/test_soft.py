@@ -133,4 +133,4 @@ def test_plan_sigma_db_on_the_command_line(capsys, tmp_path):
     assert doc["metrics"]["cost"] == pytest.approx(direct.cost) and "expected_outage_m" in doc["metrics"]
     QualityMap.from_outage(sinr < -3).save(tmp_path / "o.npz")
     code, _, err = run(capsys, "plan", tmp_path / "o.npz", *args[2:], "--sigma-db", 3)
-    assert code == 1 and "needs a map of SINR values" in err
+    assert code == 1 and "a soft outage (--sigma-db) needs SINR values" in err
