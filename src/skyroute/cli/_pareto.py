@@ -78,7 +78,6 @@ def pareto_command(
     from rich.table import Table
 
     from .._atomic import check_output, write_text
-    from ..experiments._rules import rule_keywords
     from ..experiments.overlays import planned_sweeps
     from ..qmap import QualityMap
     from ..rules import FlightRules
@@ -108,7 +107,7 @@ def pareto_command(
     with Progress("skyroute pareto", quiet=quiet, lines=show_progress) as progress:
         progress.update("Pareto front")
         budget = search_budget(max_memory, timeout, progress)
-        front = pareto(qm, src, dst, speed_mps=speed, budget=budget, **rule_keywords(rules))
+        front = pareto(qm, src, dst, rules=rules, speed_mps=speed, budget=budget)
         sweeps = {}
         if png_file is not None:
             sweeps = planned_sweeps(qm, src, dst, speed_mps=speed, rules=rules, progress=progress.update)

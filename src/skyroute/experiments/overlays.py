@@ -15,7 +15,6 @@ from ..metrics import Trajectory
 from ..qmap import QualityMap
 from ..rules import FlightRules
 from ..volume import QualityVolume
-from ._rules import rule_keywords
 from .sweep import Run
 
 __all__ = [
@@ -87,7 +86,6 @@ def planned_sweeps(
     from ..errors import NoPathError
     from ..planning import plan
 
-    keywords = rule_keywords(FlightRules() if rules is None else rules)
     # The models a grid takes: the library refuses the paper's model on a volume, so it is not asked for.
     models = ("additive",) if isinstance(grid, QualityVolume) else OVERLAY_MODELS
 
@@ -96,8 +94,8 @@ def planned_sweeps(
             progress(f"alpha sweeps over the front, {model} {algorithm}")
         try:
             return plan(
-                grid, source, destination, alpha=alpha, model=model, algorithm=algorithm, speed_mps=speed_mps,
-                **keywords,
+                grid, source, destination, alpha=alpha, model=model, algorithm=algorithm, rules=rules,
+                speed_mps=speed_mps,
             )  # fmt: skip
         except NoPathError:
             return None

@@ -34,7 +34,6 @@ from ..metrics import DEFAULT_SPEED_MPS, Trajectory, build_trajectory
 from ..qmap import QualityMap
 from ..rules import FlightRules
 from ..volume import QualityVolume
-from ._rules import rule_keywords
 
 __all__ = [
     "RunLog",
@@ -426,7 +425,7 @@ def run_job(
         model=job.model,
         speed_mps=speed_mps,
         return_errors=True,
-        **rule_keywords(rules.replace(handover_cost=job.handover_cost)),
+        rules=rules.replace(handover_cost=job.handover_cost),
     )
     runs = []
     for p, t in zip(chosen, results, strict=True):
@@ -579,7 +578,7 @@ def estimate(
                 try:
                     t = plan(
                         qm, pairs[0].source, pairs[0].destination, alpha=alpha, algorithm=algorithm, model=model,
-                        **rule_keywords(rules),
+                        rules=rules,
                     )  # fmt: skip
                     states.append(t.n_states)
                 except NoPathError:
