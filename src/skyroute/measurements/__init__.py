@@ -9,17 +9,34 @@ simulated campaign; ``alt_m`` is above ground. Needs the ``learn`` extra
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._text import plural
 from ..errors import InvalidInputError, MissingExtraError
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["COLUMNS", "Column", "Measurements", "pandas"]
+    from ..geo import GeoFrame
+
+__all__ = [
+    "COLUMNS",
+    "FORMATS",
+    "FORMAT_NAMES",
+    "RANGES",
+    "Column",
+    "Format",
+    "Measurements",
+    "Range",
+    "dropped_text",
+    "formats_help",
+    "pandas",
+    "read",
+    "write",
+]
 
 
 @dataclass(frozen=True)
@@ -75,8 +92,14 @@ class Measurements:
         The files read.
     dropped : dict
         Rows left out, by reason (``"without a position"``: 1203, ...).
+        A reason starting with "neighbour" counts entries of `neighbours` instead.
     frame : Any
-        The map frame of ``x_m``/``y_m`` (a :class:`skyroute.geo.GeoFrame`) or None.
+        The map frame of ``x_m``/``y_m`` (a :class:`skyroute.geo.GeoFrame`) or None; for
+        positions in latitude and longitude, the frame `xy_m` projects to: when none is
+        given, the local frame anchored at the rows' centroid (rounded to 1e-6 degrees).
+    notes : tuple of str
+        What reading found and did besides dropping rows (a swap of latitude and
+        longitude undone, a file of no known format left out), one sentence each.
     """
 
     table: pd.DataFrame
@@ -84,6 +107,7 @@ class Measurements:
     sources: tuple[str, ...] = ()
     dropped: dict[str, int] = field(default_factory=dict)
     frame: Any = None
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         known = {c.name for c in COLUMNS}
@@ -96,6 +120,16 @@ class Measurements:
         has_xy = {"x_m", "y_m"} <= set(self.table.columns)
         if not (has_geo or has_xy):
             raise InvalidInputError("measurements need a position: lat and lon, or x_m and y_m.")
+        if self.frame is None and has_geo and not has_xy:
+            lat = self.table["lat"].to_numpy(dtype=float, na_value=np.nan)
+            lon = self.table["lon"].to_numpy(dtype=float, na_value=np.nan)
+            ok = np.isfinite(lat) & np.isfinite(lon)
+            if ok.any():
+                from ..geo import GeoFrame
+
+                # Frozen: the frame is set once, here, from the rows it was made with.
+                centroid = round(float(lat[ok].mean()), 6), round(float(lon[ok].mean()), 6)
+                object.__setattr__(self, "frame", GeoFrame.at(*centroid))
 
     def __len__(self) -> int:
         return len(self.table)
@@ -124,10 +158,94 @@ class Measurements:
             kept = self.neighbours[self.neighbours["row"].isin(index)].copy()
             kept["row"] = renumber.loc[kept["row"].to_numpy()].to_numpy()
             neighbours = kept.reset_index(drop=True)
-        return Measurements(table, neighbours, self.sources, dict(self.dropped), self.frame)
+        return replace(self, table=table, neighbours=neighbours, dropped=dict(self.dropped))
 
     def values(self, quantity: str) -> np.ndarray:
         """The column `quantity` as float64 (NaN where missing)."""
         if quantity not in self.table.columns:
             raise InvalidInputError(f"these measurements have no {quantity} column.")
         return self.table[quantity].to_numpy(dtype=float, na_value=np.nan)
+
+    @property
+    def ground_count(self) -> int:
+        """How many rows were logged on the ground (marked, left out of `flying`)."""
+        if "ground" not in self.table.columns:
+            return 0
+        return int(self.table["ground"].to_numpy(dtype=bool).sum())
+
+    def summary(self) -> str:
+        """One sentence: the rows dropped by reason, those kept, those on the ground, and the notes.
+
+        Examples
+        --------
+        >>> import pandas as pd
+        >>> m = Measurements(pd.DataFrame({"x_m": [0.0], "y_m": [0.0], "alt_m": [60.0], "sinr_db": [3.0]}),
+        ...                  dropped={"without a position": 1203, "with RSRP out of range": 14})
+        >>> m.summary()
+        '1,203 rows without a position, 14 rows with RSRP out of range; 1 row kept.'
+        """
+        text = dropped_text(self.dropped)
+        kept = f"{plural(len(self), 'row')} kept"
+        ground = self.ground_count
+        if ground:
+            kept += f" ({plural(ground, 'row')} of them on the ground, left out of learning)"
+        notes = "".join(f"; {n}" for n in self.notes)
+        return f"{text + '; ' if text else ''}{kept}{notes}."
+
+    def xy_m(self, frame: GeoFrame | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """East and north of every row, m: ``x_m``/``y_m`` as they are, or ``lat``/``lon`` projected.
+
+        Parameters
+        ----------
+        frame : GeoFrame, optional
+            The map frame to project to; by default `frame` (for latitude and longitude,
+            the local frame at the rows' centroid that reading chose). Rows in a map frame
+            are converted to another only through latitude and longitude (pyproj).
+
+        Examples
+        --------
+        >>> import pandas as pd
+        >>> m = Measurements(pd.DataFrame({"lat": [48.0, 48.001], "lon": [11.0, 11.0], "alt_m": [60.0, 60.0]}))
+        >>> m.frame.anchor
+        (48.0005, 11.0)
+        >>> x, y = m.xy_m()
+        >>> round(float(y[1] - y[0]), 1)
+        111.2
+        """
+        columns = set(self.table.columns)
+        if {"x_m", "y_m"} <= columns:
+            x, y = self.values("x_m"), self.values("y_m")
+            if frame is None or frame == self.frame:
+                return x, y
+            if self.frame is None:
+                raise InvalidInputError(
+                    "these measurements are in a map frame with no place on the Earth, so they cannot be put in another."
+                )
+            lat, lon = self.frame.to_latlon(x, y)
+            return frame.from_latlon(lat, lon)
+        target = frame if frame is not None else self.frame
+        if target is None:
+            raise InvalidInputError("these measurements have no position to project (lat and lon are empty).")
+        return target.from_latlon(self.values("lat"), self.values("lon"))
+
+
+def dropped_text(dropped: dict[str, int]) -> str:
+    """The counts of `dropped` as words: ``1,203 rows without a position, 14 rows with RSRP out of range``.
+
+    >>> dropped_text({"neighbour measurements without a PCI": 2, "with an unreadable time": 1})
+    '2 neighbour measurements without a PCI, 1 row with an unreadable time'
+    """
+    parts = []
+    for reason, n in dropped.items():
+        if reason.startswith("neighbour measurement"):
+            rest = reason.removeprefix("neighbour measurements").removeprefix("neighbour measurement")
+            parts.append(f"{plural(n, 'neighbour measurement')}{rest}")
+        else:
+            parts.append(f"{plural(n, 'row')} {reason}")
+    return ", ".join(parts)
+
+
+# The readers and writer import the table above: they come last.
+from ._clean import RANGES, Range  # noqa: E402
+from ._read import FORMAT_NAMES, FORMATS, Format, formats_help, read  # noqa: E402
+from ._tidy import write  # noqa: E402
