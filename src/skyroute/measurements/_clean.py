@@ -62,8 +62,9 @@ RANGES: tuple[Range, ...] = (
 #: The metrics of the serving cell: a row with none of them (and no neighbour) measures nothing.
 METRICS = ("rsrp_dbm", "rsrq_db", "sinr_db", "rssi_dbm")
 
-#: A row is stationary when the vehicle moved less than STATIONARY_M over STATIONARY_WINDOW_S (centred): 0.3 m/s,
-#: below any survey flight's speed and above a standing GNSS receiver's drift.
+#: A row is stationary when the vehicle moved less than STATIONARY_M over the STATIONARY_WINDOW_S before it or the
+#: STATIONARY_WINDOW_S after it (0.3 m/s: below any survey flight's speed, above a standing GNSS receiver's drift).
+#: One side is enough, so that the last row before a take-off and the first after a landing are stationary too.
 STATIONARY_M = 3.0
 STATIONARY_WINDOW_S = 10.0
 #: ... and on the ground when it is stationary this close to the launch point (the first position) or the landing
@@ -246,26 +247,26 @@ def ground_rows(t_s: np.ndarray, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray
 
     `t_s` are seconds (any origin), `x_m`, `y_m` metres east and north; rows need not be
     in time order. The launch point is the earliest row's position, the landing point the
-    latest's.
+    latest's (`NEAR_LAUNCH_M`).
 
     >>> t = np.arange(60.0)
     >>> x = np.concatenate([np.zeros(20), np.arange(1, 21) * 10.0, np.full(20, 200.0)])
-    >>> ground_rows(t, x, np.zeros(60)).sum()  # the first 15 s at the pad and the last 15 s at the far end
-    np.int64(30)
+    >>> np.flatnonzero(ground_rows(t, x, np.zeros(60))).tolist() == [*range(20), *range(40, 60)]
+    True
     """
     n = t_s.size
     if n == 0:
         return np.zeros(0, dtype=bool)
     order = np.argsort(t_s, kind="stable")
     ts, xs, ys = t_s[order], x_m[order], y_m[order]
-    half = STATIONARY_WINDOW_S / 2.0
-    moved = np.hypot(
-        np.interp(ts + half, ts, xs) - np.interp(ts - half, ts, xs),
-        np.interp(ts + half, ts, ys) - np.interp(ts - half, ts, ys),
-    )
+
+    def moved(dt: float) -> np.ndarray:
+        return np.hypot(np.interp(ts + dt, ts, xs) - xs, np.interp(ts + dt, ts, ys) - ys)
+
+    still = np.minimum(moved(-STATIONARY_WINDOW_S), moved(STATIONARY_WINDOW_S)) < STATIONARY_M
     near = np.minimum(np.hypot(xs - xs[0], ys - ys[0]), np.hypot(xs - xs[-1], ys - ys[-1])) <= NEAR_LAUNCH_M
     out = np.empty(n, dtype=bool)
-    out[order] = (moved < STATIONARY_M) & near
+    out[order] = still & near
     return out
 
 

@@ -157,7 +157,8 @@ def read(
     fmt : str, optional
         One of `FORMAT_NAMES`; by default each file's format is told from its content.
     alt_from_name : bool
-        Take each file's altitude from its name (``60m.csv``: 60 m).
+        Take the altitude of each file that carries none from its name (``60m.csv``: 60 m);
+        a flight log (ULog) keeps its own.
     time_tolerance_s : float
         How far in time a sample may be from the position it takes, s.
     clock_offset_s : float
@@ -182,8 +183,8 @@ def read(
     --------
     >>> from skyroute.measurements import read
     >>> meas = read("tests/data/measurements/60m.csv", alt_from_name=True)
-    >>> meas.summary()
-    '...kept...'
+    >>> len(meas), meas.ground_count, meas.dropped
+    (111, 26, {'without a position within 1 s': 4})
     """
     pd = pandas()
     p = Path(path)
@@ -219,9 +220,13 @@ def read(
         if form.name != "ulog" and modem is not None:
             raise InvalidInputError(f"{f}: modem= goes with a ULog flight log, and this is a {form.name} file.")
         piece = form.read(f, options)
-        alt = altitude_in_name(f) if alt_from_name else given_alt
-        if form.own_altitude and alt is not None:
-            raise InvalidInputError(f"{f}: a {form.name} file gives each row's altitude; leave out alt_m and alt_from_name.")
+        if form.own_altitude:
+            # A flight log measures its altitude: alt_from_name is for the files that carry none.
+            if given_alt is not None:
+                raise InvalidInputError(f"{f}: a {form.name} file gives each row's altitude; leave out alt_m.")
+            alt = None
+        else:
+            alt = altitude_in_name(f) if alt_from_name else given_alt
         apply_altitude(piece, alt)
         clean(piece)
         if not len(piece.table):

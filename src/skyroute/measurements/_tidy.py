@@ -102,9 +102,7 @@ def tidy_piece(path: Path, cells: dict, what: str, *, position: bool = True) -> 
         bad_rows |= bad
         blocks.append((pci, has_pci, rsrp, rsrq))
     keep = ~bad_rows
-    neighbours = neighbour_table(np.arange(n), [tuple(b[keep] for b in block) for block in blocks], dropped)
-    if neighbours is not None:
-        neighbours["row"] = np.flatnonzero(keep)[neighbours["row"].to_numpy()]
+    neighbours = neighbour_table(np.flatnonzero(keep), [tuple(b[keep] for b in block) for block in blocks], dropped)
     return Piece(str(path), table[keep].reset_index(drop=True), neighbours, dropped)
 
 

@@ -62,17 +62,13 @@ def _separator(line: str) -> str:
 
 def first_line_columns(head: bytes) -> list[str] | None:
     """The column names on the first line of `head` (a file's first bytes), or None if it is not UTF-8 text."""
-    if b"\x00" in head:
+    first = head.split(b"\n", 1)[0]
+    if b"\x00" in first:
         return None
     try:
-        text = head.decode("utf-8-sig")
+        text = first.decode("utf-8-sig")
     except UnicodeDecodeError:
-        # The head may end inside a character: cut at its last line break and try again.
-        cut = head[: head.rfind(b"\n")] if b"\n" in head else b""
-        try:
-            text = cut.decode("utf-8-sig")
-        except UnicodeDecodeError:
-            return None
+        return None
     line = text.splitlines()[0] if text.strip() else ""
     if not line:
         return None
@@ -163,13 +159,13 @@ def times(cells):
     pd = pandas()
     text, empty = _strings(cells)
     series = pd.Series(text, dtype=object).where(~empty)
-    parsed = pd.to_datetime(series, utc=True, format="ISO8601", errors="coerce")
+    parsed = pd.to_datetime(series, utc=True, format="ISO8601", errors="coerce").astype("datetime64[ns, UTC]")
     clock = ~empty & parsed.isna().to_numpy() & np.array([bool(_TIME_OF_DAY.match(t)) for t in text], dtype=bool)
     if clock.any():
         of_day = pd.to_timedelta(series[clock], errors="coerce")
         # A log that passes midnight: each step back by more than 12 h is the next day.
         steps = np.diff(of_day.to_numpy(dtype="timedelta64[ns]").astype(np.int64), prepend=0)
         days = np.cumsum(steps < -12 * 3600 * 10**9)
-        parsed[clock] = pd.Timestamp(0, tz="UTC") + of_day + pd.to_timedelta(days, unit="D")
-    parsed = parsed.astype("datetime64[ns, UTC]")
+        at = pd.Timestamp(0, tz="UTC") + of_day + pd.to_timedelta(days, unit="D")
+        parsed[clock] = at.astype("datetime64[ns, UTC]").to_numpy()
     return parsed, ~empty & parsed.isna().to_numpy()
