@@ -31,9 +31,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import MOVINGAI, ROOT
+from conftest import DATA, MOVINGAI, ROOT
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from ulog_writer import GLOBAL_POSITION, GPS_POSITION, HOME_POSITION, ulog_bytes
 
 import skyroute
 from skyroute import InvalidInputError, InvalidMapError, QualityMap, ScenarioError, SkyrouteError
@@ -41,6 +42,9 @@ from skyroute.experiments import read_pairs
 from skyroute.export import flight_document, read_flight_document
 from skyroute.geo import GeoFrame
 from skyroute.io import read_movingai_scen
+from skyroute.measurements import Measurements
+from skyroute.measurements import read as read_measurements
+from skyroute.measurements import write as write_measurements
 from skyroute.radio import Scenario
 from skyroute.radio.buildings import Buildings, read_buildings
 from skyroute.radio.opencellid import from_opencellid
@@ -64,6 +68,58 @@ def _load_grid(path: Path):
 def _saved(save: Callable[[Path], object], path: Path) -> bytes:
     save(path)
     return path.read_bytes()
+
+
+def _measurements() -> Measurements:
+    import pandas as pd
+
+    table = pd.DataFrame(
+        {
+            "time": pd.to_datetime(
+                ["2024-05-14T10:00:00Z", "2024-05-14T10:00:01.5Z", "2024-05-14T10:00:03Z"], format="ISO8601"
+            ),
+            "lat": [48.15, 48.1501, 48.1502],
+            "lon": [11.58, 11.58, 11.5801],
+            "alt_m": [60.0, 60.0, 60.0],
+            "rsrp_dbm": [-80.5, -81.0, -79.25],
+            "sinr_db": [5.0, 4.5, -2.0],
+            "pci": pd.array([101, 101, 205], dtype="Int64"),
+        }
+    )
+    neighbours = pd.DataFrame(
+        {
+            "row": [0, 0, 2],
+            "pci": pd.array([205, 17, 101], dtype="Int64"),
+            "rsrp_dbm": [-90.0, -95.5, -88.0],
+            "rsrq_db": [-12.0, float("nan"), -13.5],
+        }  # fmt: skip
+    )
+    return Measurements(table, neighbours)
+
+
+#: The modem log beside the fuzzed flight log (valid: the flight log is what is damaged).
+_MODEM = b"time,sinr_db,rsrp_dbm\n2024-05-14T10:00:01Z,5,-80\n2024-05-14T10:00:03Z,4,-81\n"
+
+
+def _flight_log() -> bytes:
+    utc0, boot0 = 1_715_680_800_000_000, 5_000_000
+    fixes = [(boot0 + k * 500_000, 48.15 + k * 1e-5, 11.58, 520.0 + 20 * k) for k in range(10)]
+    return ulog_bytes(
+        {
+            "vehicle_global_position": (GLOBAL_POSITION, fixes),
+            "home_position": (HOME_POSITION, [(boot0, 48.15, 11.58, 520.0, True)]),
+            "vehicle_gps_position": (
+                GPS_POSITION,
+                [(boot0 + k * 1_000_000, utc0 + k * 1_000_000, 3) for k in range(5)],
+            ),
+        }
+    )
+
+
+def _read_flight_log(path: Path):
+    modem = path.with_name("modem.csv")
+    modem.write_bytes(_MODEM)
+    return read_measurements(path, modem=modem)
 
 
 def _seed_files(d: Path) -> dict[str, bytes]:
@@ -101,6 +157,12 @@ def _seed_files(d: Path) -> dict[str, bytes]:
         "buildings": _saved(Buildings(np.array([[0.0, 0.0, 10.0, 20.0, 15.0]])).save, d / "b.csv"),
         "buildings-geojson": json.dumps(geojson).encode(),
         "opencellid": (ROOT / "tests" / "data" / "opencellid" / "cell_towers.csv").read_bytes(),
+        "measurements-csv": _saved(lambda p: write_measurements(_measurements(), p), d / "m.csv"),
+        "measurements-parquet": _saved(lambda p: write_measurements(_measurements(), p), d / "m.parquet"),
+        "measurements-drive-test": b"".join(
+            (DATA / "measurements" / "60m.csv").read_bytes().splitlines(keepends=True)[:40]
+        ),
+        "measurements-ulog": _flight_log(),
     }
 
 
@@ -281,6 +343,10 @@ READERS = {
         lambda path: from_opencellid(path, path.with_name("out.csv"), (48.0, 11.0, 48.5, 12.0)),
         InvalidInputError,
     ),
+    "measurements-csv": Reader(".csv", read_measurements, InvalidInputError),
+    "measurements-parquet": Reader(".parquet", read_measurements, InvalidInputError, _bytes_damaged),
+    "measurements-drive-test": Reader(".csv", lambda path: read_measurements(path, alt_m=60.0), InvalidInputError),
+    "measurements-ulog": Reader(".ulg", _read_flight_log, InvalidInputError, _bytes_damaged),
 }
 
 

@@ -6,7 +6,7 @@ import csv
 import math
 import re
 import shutil
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 import numpy as np
 import pandas as pd
@@ -123,7 +123,7 @@ def _sample_rows():
 
 
 def _when(text: str) -> float:
-    return datetime.strptime(text, "%Y-%m-%d %H:%M:%S.%f").replace(tzinfo=timezone.utc).timestamp()
+    return datetime.strptime(text, "%Y-%m-%d %H:%M:%S.%f").replace(tzinfo=UTC).timestamp()
 
 
 def test_the_drive_test_sample_joins_each_sample_to_the_nearest_fix():
@@ -454,7 +454,9 @@ def test_a_damaged_file_is_one_sentence(tmp_path):
 def test_a_file_with_its_own_altitudes_keeps_them_unless_they_disagree(tmp_path):
     path = _tidy(tmp_path / "60m.csv", "x_m,y_m,alt_m,sinr_db", "0,0,60,5", "1,0,60,6")
     assert read(path, alt_from_name=True).values("alt_m").tolist() == [60.0, 60.0]
-    with pytest.raises(InvalidInputError, match=r"own altitudes \(60 to 60 m\) disagree with the file's altitude of 80"):
+    with pytest.raises(
+        InvalidInputError, match=r"own altitudes \(60 to 60 m\) disagree with the file's altitude of 80"
+    ):
         read(path, alt_m=80.0)
 
 

@@ -21,7 +21,13 @@ _PACK = {
 
 #: The fields of the topics the reader uses, as PX4 logs them (a subset; the timestamp first).
 GLOBAL_POSITION = [("uint64_t", "timestamp"), ("double", "lat"), ("double", "lon"), ("float", "alt")]
-HOME_POSITION = [("uint64_t", "timestamp"), ("double", "lat"), ("double", "lon"), ("float", "alt"), ("bool", "valid_alt")]
+HOME_POSITION = [
+    ("uint64_t", "timestamp"),
+    ("double", "lat"),
+    ("double", "lon"),
+    ("float", "alt"),
+    ("bool", "valid_alt"),
+]
 GPS_POSITION = [("uint64_t", "timestamp"), ("uint64_t", "time_utc_usec"), ("int32_t", "fix_type")]
 
 
@@ -37,9 +43,7 @@ def ulog_bytes(topics: dict[str, tuple[list[tuple[str, str]], list[tuple]]], sta
         out += _message("F", (name + ":" + "".join(f"{t} {n};" for t, n in fields)).encode())
     for msg_id, name in enumerate(topics):
         out += _message("A", struct.pack("<BH", 0, msg_id) + name.encode())
-    events = sorted(
-        (row[0], msg_id, row) for msg_id, (fields, rows) in enumerate(topics.values()) for row in rows
-    )
+    events = sorted((row[0], msg_id, row) for msg_id, (fields, rows) in enumerate(topics.values()) for row in rows)
     packs = ["<" + "".join(_PACK[t] for t, _ in fields) for fields, _ in topics.values()]
     for _, msg_id, row in events:
         out += _message("D", struct.pack("<H", msg_id) + struct.pack(packs[msg_id], *row))

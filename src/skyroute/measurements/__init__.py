@@ -219,7 +219,7 @@ class Measurements:
                 return x, y
             if self.frame is None:
                 raise InvalidInputError(
-                    "these measurements are in a map frame with no place on the Earth, so they cannot be put in another."
+                    "these measurements are in a map frame with no place on the Earth: they cannot be put in another."
                 )
             lat, lon = self.frame.to_latlon(x, y)
             return frame.from_latlon(lat, lon)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -41,7 +42,9 @@ _BLOCK = re.compile(r"^(PCI|RSRP|RSRQ) \(LTE detected\) - ([1-9]\d{0,2})$")
 def is_drive_test(columns: list[str]) -> bool:
     """Whether `columns` are a drive-test export's: time, latitude, longitude and a metric or neighbour block."""
     names = set(columns)
-    return {"Time", "Latitude", "Longitude"} <= names and any(c in names or _BLOCK.match(c) for c in (*_METRICS, *names))
+    return {"Time", "Latitude", "Longitude"} <= names and any(
+        c in names or _BLOCK.match(c) for c in (*_METRICS, *names)
+    )
 
 
 def read_drive_test(path: Path, options) -> Piece:
@@ -65,7 +68,7 @@ def read_drive_test(path: Path, options) -> Piece:
 
     dropped: dict[str, int] = {}
     bad = np.zeros(n, dtype=bool)
-    data: dict[str, object] = {}
+    data: dict[str, Any] = {}
 
     def unreadable(mask: np.ndarray, name: str) -> None:
         count(dropped, f"with an unreadable {name}", int((mask & sample & ~bad).sum()))

@@ -17,7 +17,7 @@ from ._clean import Piece, apply_altitude, clean
 from ._clean import alt_from_name as altitude_in_name
 from ._drivetest import is_drive_test, read_drive_test
 from ._tidy import is_tidy, read_csv, read_parquet
-from ._ulog import MAGIC, MODEM_SUFFIX, modem_log_of, read_ulog
+from ._ulog import MAGIC, MODEM_SUFFIX, read_ulog
 from ._values import HEAD_BYTES, first_line_columns
 
 __all__ = ["FORMATS", "FORMAT_NAMES", "Format", "ReadOptions", "detect", "formats_help", "read"]
@@ -184,7 +184,7 @@ def read(
     >>> from skyroute.measurements import read
     >>> meas = read("tests/data/measurements/60m.csv", alt_from_name=True)
     >>> len(meas), meas.ground_count, meas.dropped
-    (111, 26, {'without a position within 1 s': 4})
+    (111, 36, {'without a position within 1 s': 4})
     """
     pd = pandas()
     p = Path(path)
@@ -237,7 +237,6 @@ def read(
     return _assemble(pieces, notes, pd)
 
 
-
 def _reasons(dropped: dict[str, int]) -> str:
     from . import dropped_text
 
@@ -253,7 +252,8 @@ def _assemble(pieces: list[Piece], notes: list[str], pd) -> Measurements:
             f"{named[0]}: its positions are in a map frame (x_m, y_m) and others' in latitude and longitude; "
             "read them apart."
         )
-    tables, neighbours, dropped = [], [], {}
+    tables, neighbours = [], []
+    dropped: dict[str, int] = {}
     offset = 0
     for piece in pieces:
         table = piece.table

@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +40,7 @@ def is_tidy(columns: list[str], *, position: bool = True) -> bool:
     return not position or {"lat", "lon"} <= names or {"x_m", "y_m"} <= names
 
 
-def neighbour_table(rows: np.ndarray, blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]], dropped):
+def neighbour_table(rows: np.ndarray, blocks: list[tuple[np.ndarray, ...]], dropped: dict[str, int]):
     """The long neighbour table of numbered blocks, each ``(pci, has_pci, rsrp_dbm, rsrq_db)`` over `rows`.
 
     A block entry with a power or quality but no PCI cannot be told apart from another cell's:
@@ -84,7 +85,7 @@ def tidy_piece(path: Path, cells: dict, what: str, *, position: bool = True) -> 
     n = len(next(iter(cells.values()))) if cells else 0
     dropped: dict[str, int] = {}
     bad_rows = np.zeros(n, dtype=bool)
-    data: dict[str, object] = {}
+    data: dict[str, Any] = {}
     for name in (c for c in _DTYPES if c in cells):
         values, bad = _convert(cells[name], _DTYPES[name])
         count(dropped, f"with an unreadable {name}", int((bad & ~bad_rows).sum()))

@@ -50,8 +50,9 @@ def _parse(path: Path):
     # pyulog prints what it finds wrong in a file on standard output: a reader says it in its own sentence.
     with open(os.devnull, "w") as sink, contextlib.redirect_stdout(sink), contextlib.redirect_stderr(io.StringIO()):
         try:
-            with parsing(path, "ULog flight log"):
-                return ULog(str(path), message_name_filter_list=list(_TOPICS), disable_str_exceptions=True)
+            # Opened here, so that it is closed when pyulog gives up on it.
+            with parsing(path, "ULog flight log"), open(path, "rb") as f:
+                return ULog(f, message_name_filter_list=list(_TOPICS), disable_str_exceptions=True)
         except ULogException as err:
             raise InvalidInputError(f"{path}: not a readable ULog flight log ({err}).") from None
 
@@ -76,35 +77,32 @@ def read_ulog(path: Path, options) -> Piece:
     log = _parse(path)
     with parsing(path, "ULog flight log"):
         position = _topic(log, "vehicle_global_position")
-        if position is None:
+        if position is None or not {"timestamp", "lat", "lon", "alt"} <= set(position):
             raise InvalidInputError(f"{path}: the flight log has no vehicle_global_position, so no positions.")
         t_us = np.asarray(position["timestamp"], dtype=np.float64)
         lat = np.asarray(position["lat"], dtype=float)
         lon = np.asarray(position["lon"], dtype=float)
         amsl = np.asarray(position["alt"], dtype=float)
-        home = _topic(log, "home_position")
-        gps = _topic(log, "vehicle_gps_position")
-        gps = _topic(log, "sensor_gps") if gps is None else gps
+        home = _topic(log, "home_position") or {}
+        home_alt = np.asarray(home.get("alt", []), dtype=float)
+        home_ok = np.asarray(home.get("valid_alt", np.ones(home_alt.size)), dtype=bool)
+        gps = _topic(log, "vehicle_gps_position") or _topic(log, "sensor_gps") or {}
+        utc = np.asarray(gps.get("time_utc_usec", []), dtype=np.float64)
+        stamp = np.asarray(gps.get("timestamp", np.zeros(utc.size)), dtype=np.float64)
+        if home_ok.size != home_alt.size or stamp.size != utc.size:
+            raise ValueError("topic fields of different lengths")
     valid = np.isfinite(lat) & np.isfinite(lon) & np.isfinite(amsl) & (np.abs(lat) <= 90) & (np.abs(lon) <= 180)
+    valid &= np.isfinite(t_us)
     if not valid.any():
         raise InvalidInputError(f"{path}: the flight log has no valid position fix.")
     t_us, lat, lon, amsl = t_us[valid], lat[valid], lon[valid], amsl[valid]
     if options.ground_amsl_m is not None:
         ground_m = float(options.ground_amsl_m)
     else:
-        ground_m = float(amsl[np.argmin(t_us)])
-        if home is not None and "alt" in home:
-            alts = np.asarray(home["alt"], dtype=float)
-            ok = np.isfinite(alts) & (np.asarray(home["valid_alt"], dtype=bool) if "valid_alt" in home else True)
-            if ok.any():
-                ground_m = float(alts[np.flatnonzero(ok)[0]])
-    utc_offset_s = None
-    if gps is not None and "time_utc_usec" in gps:
-        utc = np.asarray(gps["time_utc_usec"], dtype=np.float64)
-        stamp = np.asarray(gps["timestamp"], dtype=np.float64)
-        known = utc > 0
-        if known.any():
-            utc_offset_s = float(np.median(utc[known] - stamp[known])) / 1e6
+        ok = np.isfinite(home_alt) & home_ok
+        ground_m = float(home_alt[np.flatnonzero(ok)[0]]) if ok.any() else float(amsl[np.argmin(t_us)])
+    known = utc > 0
+    utc_offset_s = float(np.median(utc[known] - stamp[known])) / 1e6 if known.any() else None
 
     piece = _modem_piece(modem)
     frame = piece.table
@@ -113,8 +111,8 @@ def read_ulog(path: Path, options) -> Piece:
     if "time" in frame.columns:
         if utc_offset_s is None:
             raise InvalidInputError(
-                f"{modem}: its times are UTC, but the flight log {path.name} has no GNSS time (time_utc_usec) to "
-                "put them on its clock; give the modem log's times in seconds on the flight log's clock."
+                f"{path}: the flight log has no GNSS time (time_utc_usec) to put the UTC times of its modem log "
+                f"{modem.name} on its clock; give the modem log's times as seconds on the flight log's clock."
             )
         log_s = log_s - utc_offset_s
     fixes = pd.DataFrame({"s": t_us / 1e6, "lat": lat, "lon": lon, "amsl": amsl}).sort_values("s")
@@ -144,7 +142,9 @@ def _modem_piece(modem: Path) -> Piece:
     pd = pandas()
     frame = read_text_table(modem, "modem log")
     if "time" not in frame.columns:
-        raise InvalidInputError(f"{modem}: a modem log needs a time column (UTC, or seconds on the flight log's clock).")
+        raise InvalidInputError(
+            f"{modem}: a modem log needs a time column (UTC, or seconds on the flight log's clock)."
+        )
     raw = frame["time"].to_numpy(dtype=object)
     seconds, bad = floats(raw)
     numeric = not bad.any() and np.isfinite(seconds).any()

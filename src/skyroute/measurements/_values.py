@@ -159,7 +159,7 @@ def times(cells):
     pd = pandas()
     text, empty = _strings(cells)
     series = pd.Series(text, dtype=object).where(~empty)
-    parsed = pd.to_datetime(series, utc=True, format="ISO8601", errors="coerce").astype("datetime64[ns, UTC]")
+    parsed = _in_ns_range(pd.to_datetime(series, utc=True, format="ISO8601", errors="coerce"))
     clock = ~empty & parsed.isna().to_numpy() & np.array([bool(_TIME_OF_DAY.match(t)) for t in text], dtype=bool)
     if clock.any():
         of_day = pd.to_timedelta(series[clock], errors="coerce")
@@ -167,5 +167,14 @@ def times(cells):
         steps = np.diff(of_day.to_numpy(dtype="timedelta64[ns]").astype(np.int64), prepend=0)
         days = np.cumsum(steps < -12 * 3600 * 10**9)
         at = pd.Timestamp(0, tz="UTC") + of_day + pd.to_timedelta(days, unit="D")
-        parsed[clock] = at.astype("datetime64[ns, UTC]").to_numpy()
+        parsed[clock] = _in_ns_range(at).to_numpy()
     return parsed, ~empty & parsed.isna().to_numpy()
+
+
+def _in_ns_range(parsed):
+    """`parsed` (UTC times) in nanoseconds, NaT where a time lies outside what they hold (1677 to 2262)."""
+    from . import pandas
+
+    pd = pandas()
+    low, high = pd.Timestamp.min.tz_localize("UTC"), pd.Timestamp.max.tz_localize("UTC")
+    return parsed.where((parsed >= low) & (parsed <= high)).astype("datetime64[ns, UTC]")
