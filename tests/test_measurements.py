@@ -231,6 +231,16 @@ def test_a_sample_before_the_first_fix_or_after_the_last_is_never_extrapolated(t
     assert meas.table["time"].iloc[0] == pd.Timestamp("1970-01-01T10:00:00.9Z")  # a time of day alone
 
 
+def test_a_drive_test_export_with_a_byte_order_mark_and_tabs(tmp_path):
+    text = SAMPLE.read_text().replace(",", "\t")
+    path = tmp_path / "60m.txt"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    meas = read(path, alt_from_name=True)
+    pd.testing.assert_frame_equal(meas.table, read(SAMPLE, alt_from_name=True).table)
+    with pytest.raises(InvalidInputError, match="not a drive-test export: it needs the columns Time, Latitude"):
+        read(write(_table(), tmp_path / "tidy.csv"), fmt="drive-test")
+
+
 # -- PX4 ULog flights -------------------------------------------------------------------------------
 
 _UTC0_US = 1_715_680_800_000_000  # 2024-05-14T10:00:00Z

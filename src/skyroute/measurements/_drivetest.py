@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from . import pandas
 from ._clean import Piece, count
 from ._tidy import neighbour_table
@@ -51,6 +52,11 @@ def read_drive_test(path: Path, options) -> Piece:
     """The samples of a drive-test export, each with the position nearest in time (``options.time_tolerance_s``)."""
     pd = pandas()
     frame = read_text_table(path, "drive-test export")
+    if not is_drive_test(list(frame.columns)):
+        raise InvalidInputError(
+            f"{path}: not a drive-test export: it needs the columns Time, Latitude, Longitude and a metric "
+            f"({', '.join(_METRICS)}) or a neighbour block."
+        )
     n = len(frame)
     cell = {c: frame[c].to_numpy(dtype=object) if c in frame.columns else np.full(n, "", dtype=object)
             for c in DRIVE_TEST_COLUMNS}  # fmt: skip
@@ -60,7 +66,7 @@ def read_drive_test(path: Path, options) -> Piece:
             blocks.setdefault(int(m.group(2)), {})[m.group(1)] = frame[c].to_numpy(dtype=object)
     sample = np.zeros(n, dtype=bool)
     for cells in (*(cell[c] for c in _METRICS), *(v for b in blocks.values() for v in b.values())):
-        sample |= np.char.strip(np.asarray(cells, dtype=object).astype(str)) != ""
+        sample |= np.asarray(cells, dtype=object) != ""
     lat, bad_lat = floats(cell["Latitude"])
     lon, bad_lon = floats(cell["Longitude"])
     when, bad_time = times(cell["Time"])
@@ -101,13 +107,14 @@ def read_drive_test(path: Path, options) -> Piece:
     rows = np.flatnonzero(take)
     own = fix[rows]
     s_lat, s_lon = np.where(own, lat[rows], np.nan), np.where(own, lon[rows], np.nan)
+    stamps = when.dt.tz_localize(None).to_numpy()  # UTC, as datetime64[ns]
     fixes = np.flatnonzero(fix & when.notna().to_numpy())
     need = ~own & when.notna().to_numpy()[rows]
     far = np.zeros(rows.size, dtype=bool)
     if need.any() and fixes.size:
         tol = pd.Timedelta(seconds=options.time_tolerance_s)
-        left = pd.DataFrame({"t": when.to_numpy()[rows[need]], "k": np.flatnonzero(need)}).sort_values("t")
-        right = pd.DataFrame({"t": when.to_numpy()[fixes], "lat": lat[fixes], "lon": lon[fixes]}).sort_values("t")
+        left = pd.DataFrame({"t": stamps[rows[need]], "k": np.flatnonzero(need)}).sort_values("t")
+        right = pd.DataFrame({"t": stamps[fixes], "lat": lat[fixes], "lon": lon[fixes]}).sort_values("t")
         joined = pd.merge_asof(left, right, on="t", direction="nearest", tolerance=tol)
         k = joined["k"].to_numpy()
         s_lat[k], s_lon[k] = joined["lat"].to_numpy(dtype=float), joined["lon"].to_numpy(dtype=float)

@@ -105,26 +105,33 @@ def read_text_table(path: Path, what: str):
 
 def _strings(cells) -> tuple[np.ndarray, np.ndarray]:
     """The stripped strings of a column, and which are empty."""
-    text = np.asarray(cells, dtype=object).astype(str)
-    text = np.char.strip(text)
+    text = np.char.strip(np.asarray(cells, dtype=object).astype(str))
     return text, text == ""
 
 
 def floats(cells) -> tuple[np.ndarray, np.ndarray]:
-    """Float64 values of text cells (NaN where empty or "nan"), and which cells are unreadable (or infinite)."""
-    text, empty = _strings(cells)
+    """Float64 values of text cells (NaN where empty or "nan"), and which cells are unreadable (or infinite).
+
+    >>> values, bad = floats(np.array(["1.5", "", "nan", "x", "inf"], dtype=object))
+    >>> values.tolist(), bad.tolist()
+    ([1.5, nan, nan, nan, nan], [False, False, False, True, True])
+    """
+    text = np.asarray(cells, dtype=object)
+    filled = np.flatnonzero(text != "")
     values = np.full(text.shape, np.nan)
-    bad = np.zeros(text.shape, dtype=bool)
-    for k in np.flatnonzero(~empty):
-        try:
-            v = float(text[k])
-        except ValueError:
-            bad[k] = True
-            continue
-        if np.isinf(v):
-            bad[k] = True
-        else:
-            values[k] = v
+    try:
+        # numpy parses each string as Python's float() does: exactly, so that a CSV round-trips.
+        values[filled] = text[filled].astype(np.float64)
+    except (ValueError, TypeError, OverflowError):
+        text, empty = _strings(cells)
+        values = np.full(text.shape, np.nan)
+        for k in np.flatnonzero(~empty):
+            try:
+                values[k] = float(text[k])
+            except ValueError:
+                values[k] = np.inf  # unreadable: counted below, with the infinite
+    bad = np.isinf(values)
+    values[bad] = np.nan
     return values, bad
 
 
@@ -160,7 +167,8 @@ def times(cells):
     text, empty = _strings(cells)
     series = pd.Series(text, dtype=object).where(~empty)
     parsed = _in_ns_range(pd.to_datetime(series, utc=True, format="ISO8601", errors="coerce"))
-    clock = ~empty & parsed.isna().to_numpy() & np.array([bool(_TIME_OF_DAY.match(t)) for t in text], dtype=bool)
+    clock = ~empty & parsed.isna().to_numpy()
+    clock[clock] = [bool(_TIME_OF_DAY.match(t)) for t in text[clock]]
     if clock.any():
         of_day = pd.to_timedelta(series[clock], errors="coerce")
         # A log that passes midnight: each step back by more than 12 h is the next day.
