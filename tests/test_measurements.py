@@ -440,7 +440,7 @@ def test_a_file_whose_columns_match_no_format_is_refused(tmp_path):
         read(path, fmt="kml")
     binary = tmp_path / "m.bin"
     binary.write_bytes(b"\x00\x01\x02\xff")
-    with pytest.raises(InvalidInputError, match="its content match no measurement format"):
+    with pytest.raises(InvalidInputError, match="its content matches no measurement format"):
         read(binary)
 
 

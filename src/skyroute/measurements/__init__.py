@@ -4,7 +4,13 @@ The columns, with their units, are declared once in `COLUMNS`; every reader
 fills them and every learner reads them. Positions come as ``lat``/``lon``
 (WGS 84, degrees) for real logs, or as ``x_m``/``y_m`` in a map's frame for a
 simulated campaign; ``alt_m`` is above ground. Needs the ``learn`` extra
-(pandas).
+(pandas; pyarrow for Parquet, pyulog for flight logs).
+
+`read` takes a file or a folder of any format of `FORMATS` (skyroute's tidy
+CSV and Parquet, drive-test tool exports, PX4 ULog flight logs with their modem
+logs), drops the rows it cannot use by the rules of ``_clean`` (`RANGES`, ...),
+counting each, and marks the rows logged on the ground; `write` saves the table
+as tidy CSV or Parquet. docs/measurements.md describes it all.
 """
 
 from __future__ import annotations
@@ -68,13 +74,19 @@ COLUMNS: tuple[Column, ...] = (
 
 def pandas():
     """The pandas module, or `MissingExtraError` naming the ``learn`` extra."""
+    return learn_extra("pandas")
+
+
+def learn_extra(module: str):
+    """The module `module` of the ``learn`` extra (``"pyarrow.parquet"``), or `MissingExtraError` naming the extra."""
+    import importlib
+
     try:
-        import pandas as pd
+        return importlib.import_module(module)
     except ImportError:  # pragma: no cover - the test extra has it
         raise MissingExtraError(
-            "reading measurements needs pandas; install the learn extra: pip install 'skyroute[learn]'."
+            f"measurements need {module.split('.')[0]}; install the learn extra: pip install 'skyroute[learn]'."
         ) from None
-    return pd
 
 
 @dataclass(frozen=True, eq=False)

@@ -102,9 +102,12 @@ def detect(path: str | os.PathLike) -> Format | None:
 
 def _no_format(path: Path) -> InvalidInputError:
     columns = first_line_columns(_head(path))
-    seen = f"its columns ({', '.join(columns[:8])}{', ...' if len(columns) > 8 else ''})" if columns else "its content"
+    if columns:
+        seen = f"its columns ({', '.join(columns[:8])}{', ...' if len(columns) > 8 else ''}) match"
+    else:
+        seen = "its content matches"
     return InvalidInputError(
-        f"{path}: {seen} match no measurement format; the formats are {', '.join(FORMAT_NAMES)} (docs/measurements.md)."
+        f"{path}: {seen} no measurement format; the formats are {', '.join(FORMAT_NAMES)} (docs/measurements.md)."
     )
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from .._atomic import atomic_path
 from ..errors import InvalidInputError
-from . import COLUMNS, Measurements, pandas
+from . import COLUMNS, Measurements, learn_extra, pandas
 from ._clean import Piece, count
 from ._values import flags, floats, integers, parsing, read_text_table, times
 
@@ -161,8 +161,7 @@ def read_csv(path: Path, options) -> Piece:
 
 def read_parquet(path: Path, options) -> Piece:
     """A tidy Parquet file (the same columns as the CSV, typed)."""
-    import pyarrow.parquet as pq
-
+    pq = learn_extra("pyarrow.parquet")
     with parsing(path, "Parquet file"):
         frame = pq.read_table(path).to_pandas()
         cells = {str(c): frame[c].to_numpy() for c in frame.columns}
@@ -208,6 +207,7 @@ def write(meas: Measurements, path: str | os.PathLike) -> Path:
     table = wide(meas)
     with atomic_path(target) as tmp:
         if suffix == ".parquet":
+            learn_extra("pyarrow")
             table.to_parquet(tmp, index=False, engine="pyarrow")
         else:
             if "time" in table.columns:

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidInputError
-from . import pandas
+from . import learn_extra, pandas
 from ._clean import GROUND_HEIGHT_M, Piece, count
 from ._tidy import tidy_piece
 from ._values import floats, parsing, read_text_table
@@ -44,8 +44,8 @@ def modem_log_of(path: Path) -> Path:
 
 
 def _parse(path: Path):
-    from pyulog import ULog
-    from pyulog.exceptions import ULogException
+    ULog = learn_extra("pyulog").ULog
+    ULogException = learn_extra("pyulog.exceptions").ULogException
 
     # pyulog prints what it finds wrong in a file on standard output: a reader says it in its own sentence.
     with open(os.devnull, "w") as sink, contextlib.redirect_stdout(sink), contextlib.redirect_stderr(io.StringIO()):
