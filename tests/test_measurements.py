@@ -507,3 +507,41 @@ def test_xy_m_of_a_map_frame_goes_through_latitude_and_longitude():
     assert abs(float(x[0])) < 1e-6 and abs(float(y[0])) < 1e-6
     with pytest.raises(InvalidInputError, match="no place on the Earth"):
         Measurements(pd.DataFrame({"x_m": [1.0], "y_m": [2.0], "alt_m": [60.0]})).xy_m(there)
+
+
+# -- the drive-test layout written -------------------------------------------------------------------------
+
+
+def test_the_drive_test_layout_round_trips(tmp_path):
+    meas = _table().subset([1, 2, 3, 4])  # moving rows: none on the ground
+    table = meas.table.drop(columns="ground").assign(alt_m=60.0)
+    meas = Measurements(table, meas.neighbours)
+    path = write(meas, tmp_path / "60m.csv", fmt="drive-test")
+    rows = _sample_rows_of(path)
+    assert len(rows) == 8 and all(bool(r["Latitude"]) != bool(r["RS SNR"]) for r in rows)  # fixes and samples apart
+    back = read(path, alt_from_name=True)
+    assert not back.table["ground"].any()
+    pd.testing.assert_frame_equal(back.table.drop(columns="ground"), table)
+    pd.testing.assert_frame_equal(back.neighbours, meas.neighbours)
+    with pytest.raises(InvalidInputError, match="one altitude a file"):
+        write(_table(), tmp_path / "x.csv", fmt="drive-test")
+    with pytest.raises(InvalidInputError, match="a drive-test file is named .csv"):
+        write(meas, tmp_path / "x.parquet", fmt="drive-test")
+    with pytest.raises(InvalidInputError, match="unknown format to write 'ulog'"):
+        write(meas, tmp_path / "x.ulg", fmt="ulog")
+
+
+def _sample_rows_of(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_log_that_starts_and_ends_in_flight_has_no_ground_rows():
+    from skyroute.measurements._clean import ground_rows
+
+    t = np.arange(0.0, 100.0)
+    x = 10.0 * t  # moving from the first row to the last
+    assert not ground_rows(t, x, np.zeros_like(t)).any()
+    # A hover of 30 s over the first position, then away: the hover's rows are on the ground (a climb over the pad).
+    x = np.concatenate([np.zeros(30), 10.0 * np.arange(1, 71)])
+    assert np.flatnonzero(ground_rows(t, x, np.zeros_like(t))).tolist() == list(range(30))

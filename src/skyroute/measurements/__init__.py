@@ -259,5 +259,4 @@ def dropped_text(dropped: dict[str, int]) -> str:
 
 # The readers and writer import the table above: they come last.
 from ._clean import RANGES, Range  # noqa: E402
-from ._read import FORMAT_NAMES, FORMATS, Format, formats_help, read  # noqa: E402
-from ._tidy import write  # noqa: E402
+from ._read import FORMAT_NAMES, FORMATS, Format, formats_help, read, write  # noqa: E402

@@ -63,9 +63,9 @@ RANGES: tuple[Range, ...] = (
 #: The metrics of the serving cell: a row with none of them (and no neighbour) measures nothing.
 METRICS = ("rsrp_dbm", "rsrq_db", "sinr_db", "rssi_dbm")
 
-#: A row is stationary when the vehicle moved less than STATIONARY_M over the STATIONARY_WINDOW_S before it or the
-#: STATIONARY_WINDOW_S after it (0.3 m/s: below any survey flight's speed, above a standing GNSS receiver's drift).
-#: One side is enough, so that the last row before a take-off and the first after a landing are stationary too.
+#: A row is stationary when it lies in a stretch of STATIONARY_WINDOW_S, within the log, over which the vehicle stayed
+#: within STATIONARY_M of where the stretch began (0.3 m/s: below any survey flight's speed, above a standing GNSS
+#: receiver's drift). A log that starts or ends in flight has no such stretch at its ends.
 STATIONARY_M = 3.0
 STATIONARY_WINDOW_S = 10.0
 #: ... and on the ground when it is stationary this close to the launch point (the first position) or the landing
@@ -258,13 +258,19 @@ def ground_rows(t_s: np.ndarray, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray
     order = np.argsort(t_s, kind="stable")
     ts, xs, ys = t_s[order], x_m[order], y_m[order]
 
-    def moved(dt: float) -> np.ndarray:
-        return np.hypot(np.interp(ts + dt, ts, xs) - xs, np.interp(ts + dt, ts, ys) - ys)
-
-    still = np.minimum(moved(-STATIONARY_WINDOW_S), moved(STATIONARY_WINDOW_S)) < STATIONARY_M
+    # The stretches that start at each row: within the log, and still at each quarter of their length.
+    still_from = ts + STATIONARY_WINDOW_S <= ts[-1]
+    for part in (0.25, 0.5, 0.75, 1.0):
+        dt = part * STATIONARY_WINDOW_S
+        still_from &= np.hypot(np.interp(ts + dt, ts, xs) - xs, np.interp(ts + dt, ts, ys) - ys) < STATIONARY_M
+    # A row is stationary when a still stretch that started at most one window before it covers it.
+    starts = np.concatenate([[0], np.cumsum(still_from)])
+    first = np.searchsorted(ts, ts - STATIONARY_WINDOW_S, side="left")
+    last = np.searchsorted(ts, ts, side="right")
+    stationary = starts[last] - starts[first] > 0
     near = np.minimum(np.hypot(xs - xs[0], ys - ys[0]), np.hypot(xs - xs[-1], ys - ys[-1])) <= NEAR_LAUNCH_M
     out = np.empty(n, dtype=bool)
-    out[order] = still & near
+    out[order] = stationary & near
     return out
 
 

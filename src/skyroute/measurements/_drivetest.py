@@ -17,13 +17,14 @@ from typing import Any
 
 import numpy as np
 
+from .._atomic import atomic_path
 from ..errors import InvalidInputError
-from . import pandas
+from . import Measurements, pandas
 from ._clean import Piece, count
-from ._tidy import neighbour_table
+from ._tidy import iso_times, neighbour_table
 from ._values import floats, integers, read_text_table, times
 
-__all__ = ["DRIVE_TEST_COLUMNS", "is_drive_test", "read_drive_test"]
+__all__ = ["DRIVE_TEST_COLUMNS", "is_drive_test", "read_drive_test", "write_drive_test"]
 
 #: The export's columns and the tidy columns they fill.
 DRIVE_TEST_COLUMNS = {
@@ -135,3 +136,65 @@ def read_drive_test(path: Path, options) -> Piece:
     table["_row"] = np.arange(rows.size, dtype=np.int64)
     neighbours = neighbour_table(np.arange(rows.size), [tuple(v[rows] for v in b) for b in nb], dropped)
     return Piece(str(path), table, neighbours, dropped)
+
+
+def write_drive_test(meas: Measurements, target: Path) -> None:
+    """Write `meas` in the drive-test export layout: per sample, a fix row, then a row of its metrics and neighbours.
+
+    The layout has no altitude (a file is named by its altitude, ``60m.csv``) and no RSSI,
+    so rows at one altitude only are written, and ``rssi_dbm`` and ``ground`` are not.
+    Positions in a map frame are written as the latitude and longitude of `meas.frame`.
+    """
+    pd = pandas()
+    table = meas.table
+    if "time" not in table.columns or table["time"].isna().any():
+        raise InvalidInputError("the drive-test layout joins positions and metrics on time; every row needs a time.")
+    alts = np.unique(meas.values("alt_m"))
+    if alts.size > 1:
+        raise InvalidInputError(
+            f"the drive-test layout holds one altitude a file (in its name); these rows are at {alts.size} altitudes."
+        )
+    if {"lat", "lon"} <= set(table.columns):
+        lat, lon = meas.values("lat"), meas.values("lon")
+    elif meas.frame is not None:
+        lat, lon = meas.frame.to_latlon(meas.values("x_m"), meas.values("y_m"))
+    else:
+        raise InvalidInputError(
+            "the drive-test layout gives positions in latitude and longitude; these rows have none."
+        )
+    n = len(table)
+    nb = meas.neighbours
+    blocks = int(nb.groupby("row").size().max()) if nb is not None and len(nb) else 0
+    columns = ["Time", "Latitude", "Longitude", *_METRICS]
+    columns += [f"{q} (LTE detected) - {k}" for k in range(1, blocks + 1) for q in ("PCI", "RSRP", "RSRQ")]
+    out = pd.DataFrame("", index=range(2 * n), columns=columns, dtype=object)
+    stamps = iso_times(table["time"])
+    out.loc[0::2, "Time"] = stamps
+    out.loc[0::2, "Latitude"] = [repr(float(v)) for v in lat]
+    out.loc[0::2, "Longitude"] = [repr(float(v)) for v in lon]
+    out.loc[1::2, "Time"] = stamps
+    by_name = {name: column for column, name in DRIVE_TEST_COLUMNS.items()}
+    for name in ("rsrp_dbm", "rsrq_db", "sinr_db", "pci", "cell_id"):
+        if name in table.columns:
+            out.loc[1::2, by_name[name]] = _texts(table[name])
+    if nb is not None and blocks:
+        k = nb.groupby("row").cumcount().to_numpy() + 1
+        rows = 2 * nb["row"].to_numpy() + 1
+        for q, name in (("PCI", "pci"), ("RSRP", "rsrp_dbm"), ("RSRQ", "rsrq_db")):
+            text = _texts(nb[name])
+            for b in range(1, blocks + 1):
+                at = k == b
+                out.loc[rows[at], f"{q} (LTE detected) - {b}"] = text[at]
+    with atomic_path(target) as tmp:
+        out.to_csv(tmp, index=False, lineterminator="\n")
+
+
+def _texts(values) -> np.ndarray:
+    """Each value as a CSV cell: exact (repr) for floats, empty where missing."""
+    missing = values.isna().to_numpy()
+    if values.dtype.kind == "f":
+        text = np.array([repr(float(v)) for v in values.to_numpy(dtype=float)], dtype=object)
+    else:
+        text = np.array([str(v) for v in values.to_numpy(dtype=object)], dtype=object)
+    text[missing] = ""
+    return text

@@ -15,12 +15,12 @@ from ..errors import InvalidInputError
 from . import COLUMNS, Measurements, pandas
 from ._clean import Piece, apply_altitude, clean
 from ._clean import alt_from_name as altitude_in_name
-from ._drivetest import is_drive_test, read_drive_test
-from ._tidy import is_tidy, read_csv, read_parquet
+from ._drivetest import is_drive_test, read_drive_test, write_drive_test
+from ._tidy import is_tidy, read_csv, read_parquet, write_csv, write_parquet
 from ._ulog import MAGIC, MODEM_SUFFIX, read_ulog
 from ._values import HEAD_BYTES, first_line_columns
 
-__all__ = ["FORMATS", "FORMAT_NAMES", "Format", "ReadOptions", "detect", "formats_help", "read"]
+__all__ = ["FORMATS", "FORMAT_NAMES", "Format", "ReadOptions", "detect", "formats_help", "read", "write"]
 
 
 @dataclass(frozen=True)
@@ -38,14 +38,18 @@ class Format:
     """A measurement format: its name (``fmt=``), what it is, how its content is recognised, its reader.
 
     ``detect(head, columns)`` sees the file's first bytes and the column names of its first
-    line (None when it is not text); ``own_altitude`` says that its rows carry their altitude.
+    line (None when it is not text); ``own_altitude`` says that its rows carry their altitude;
+    ``write`` writes a `Measurements` in the format (None: read only) to a file of one of
+    ``suffixes``.
     """
 
     name: str
     help: str
     detect: Callable[[bytes, list[str] | None], bool]
     read: Callable[[Path, ReadOptions], Piece]
+    suffixes: tuple[str, ...]
     own_altitude: bool = False
+    write: Callable[[Measurements, Path], None] | None = None
 
 
 #: Every format `read` knows, in the order detection tries them.
@@ -55,6 +59,7 @@ FORMATS: tuple[Format, ...] = (
         "a PX4 ULog flight log, with its modem log (modem=, or NAME.modem.csv beside NAME.ulg)",
         lambda head, columns: head.startswith(MAGIC),
         read_ulog,
+        (".ulg",),
         own_altitude=True,
     ),
     Format(
@@ -62,18 +67,24 @@ FORMATS: tuple[Format, ...] = (
         "skyroute's tidy table as Parquet (docs/measurements.md)",
         lambda head, columns: head.startswith(b"PAR1"),
         read_parquet,
+        (".parquet",),
+        write=write_parquet,
     ),
     Format(
         "csv",
         "skyroute's tidy table as CSV (docs/measurements.md)",
         lambda head, columns: columns is not None and is_tidy(columns),
         read_csv,
+        (".csv",),
+        write=write_csv,
     ),
     Format(
         "drive-test",
         "a drive-test tool export: Time, Latitude, Longitude, RSRP (LTE pcell), ... on sparse event rows",
         lambda head, columns: columns is not None and is_drive_test(columns),
         read_drive_test,
+        (".csv",),
+        write=write_drive_test,
     ),
 )
 FORMAT_NAMES = tuple(f.name for f in FORMATS)
@@ -83,6 +94,42 @@ _BY_NAME = {f.name: f for f in FORMATS}
 def formats_help() -> str:
     """One line per format, for ``--help`` and messages."""
     return "; ".join(f"{f.name}: {f.help}" for f in FORMATS)
+
+
+def write(meas: Measurements, path: str | os.PathLike, fmt: str | None = None) -> Path:
+    """Write `meas` to `path` whole or not at all, in `fmt` or the format its suffix says; the path.
+
+    ``.csv`` is skyroute's tidy CSV and ``.parquet`` its Parquet, which read back as the same
+    table; ``fmt="drive-test"`` writes the drive-test export layout (one altitude a file).
+
+    Examples
+    --------
+    >>> import pandas as pd, tempfile, pathlib
+    >>> from skyroute.measurements import Measurements, read, write
+    >>> m = Measurements(pd.DataFrame({"x_m": [0.0, 10.0], "y_m": [0.0, 0.0], "alt_m": [60.0, 60.0],
+    ...                                "sinr_db": [3.5, -1.25]}))
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     back = read(write(m, pathlib.Path(d) / "m.csv"))
+    >>> back.values("sinr_db").tolist()
+    [3.5, -1.25]
+    """
+    target = Path(path)
+    suffix = target.suffix.lower()
+    writers = [f for f in FORMATS if f.write is not None]
+    form: Format | None
+    if fmt is not None:
+        check_choice(fmt, tuple(f.name for f in writers), "format to write")
+        form = _BY_NAME[fmt]
+        if suffix not in form.suffixes:
+            raise InvalidInputError(f"a {fmt} file is named {' or '.join(form.suffixes)}, got {target}.")
+    else:
+        form = next((f for f in writers if suffix in f.suffixes), None)
+        if form is None:
+            named = sorted({s for f in writers for s in f.suffixes})
+            raise InvalidInputError(f"measurements are written as {' or '.join(named)}, got {target}.")
+    assert form.write is not None
+    form.write(meas, target)
+    return target
 
 
 def _head(path: Path) -> bytes:
@@ -187,7 +234,7 @@ def read(
     >>> from skyroute.measurements import read
     >>> meas = read("tests/data/measurements/60m.csv", alt_from_name=True)
     >>> len(meas), meas.ground_count, meas.dropped
-    (111, 36, {'without a position within 1 s': 4})
+    (111, 35, {'without a position within 1 s': 4})
     """
     pd = pandas()
     p = Path(path)

@@ -9,7 +9,6 @@ fewer). CSV times are ISO 8601 in UTC (``2024-05-14T10:03:21.25Z``).
 
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
 from typing import Any
@@ -22,14 +21,21 @@ from . import COLUMNS, Measurements, learn_extra, pandas
 from ._clean import Piece, count
 from ._values import flags, floats, integers, parsing, read_text_table, times
 
-__all__ = ["NEIGHBOUR_FIELDS", "SUFFIXES", "is_tidy", "neighbour_table", "read_csv", "read_parquet", "write"]
+__all__ = [
+    "NEIGHBOUR_FIELDS",
+    "is_tidy",
+    "iso_times",
+    "neighbour_table",
+    "read_csv",
+    "read_parquet",
+    "write_csv",
+    "write_parquet",
+]
 
 #: The fields of a neighbour block, each a column ``neighbour_FIELD_K`` (K from 1).
 NEIGHBOUR_FIELDS = ("pci", "rsrp_dbm", "rsrq_db")
 _NEIGHBOUR = re.compile(r"^neighbour_(" + "|".join(NEIGHBOUR_FIELDS) + r")_([1-9]\d{0,3})$")
 _DTYPES = {c.name: c.dtype for c in COLUMNS}
-#: The suffixes `write` chooses its format by.
-SUFFIXES = (".csv", ".parquet")
 
 
 def is_tidy(columns: list[str], *, position: bool = True) -> bool:
@@ -186,33 +192,25 @@ def wide(meas: Measurements):
     return table
 
 
-def write(meas: Measurements, path: str | os.PathLike) -> Path:
-    """Write `meas` as skyroute's tidy CSV or Parquet, by `path`'s suffix, whole or not at all; the path.
+def iso_times(times) -> np.ndarray:
+    """UTC times as ISO 8601 text (``2024-05-14T10:03:21.25Z``, as precise as they are; empty for none)."""
+    stamps = times.astype("datetime64[ns, UTC]").dt.tz_localize(None).to_numpy()
+    text = np.char.add(np.datetime_as_string(stamps, unit="auto").astype(str), "Z")
+    return np.where(times.isna().to_numpy(), "", text)
 
-    Examples
-    --------
-    >>> import pandas as pd, tempfile, pathlib
-    >>> from skyroute.measurements import Measurements, read, write
-    >>> m = Measurements(pd.DataFrame({"x_m": [0.0, 10.0], "y_m": [0.0, 0.0], "alt_m": [60.0, 60.0],
-    ...                                "sinr_db": [3.5, -1.25]}))
-    >>> with tempfile.TemporaryDirectory() as d:
-    ...     back = read(write(m, pathlib.Path(d) / "m.csv"))
-    >>> back.values("sinr_db").tolist()
-    [3.5, -1.25]
-    """
-    target = Path(path)
-    suffix = target.suffix.lower()
-    if suffix not in SUFFIXES:
-        raise InvalidInputError(f"measurements are written as {' or '.join(SUFFIXES)}, got {target}.")
+
+def write_csv(meas: Measurements, target: Path) -> None:
+    """Write `meas` as skyroute's tidy CSV, whole or not at all."""
+    table = wide(meas)
+    if "time" in table.columns:
+        table["time"] = iso_times(table["time"])
+    with atomic_path(target) as tmp:
+        table.to_csv(tmp, index=False, lineterminator="\n")
+
+
+def write_parquet(meas: Measurements, target: Path) -> None:
+    """Write `meas` as skyroute's tidy Parquet, whole or not at all."""
+    learn_extra("pyarrow")
     table = wide(meas)
     with atomic_path(target) as tmp:
-        if suffix == ".parquet":
-            learn_extra("pyarrow")
-            table.to_parquet(tmp, index=False, engine="pyarrow")
-        else:
-            if "time" in table.columns:
-                stamps = table["time"].astype("datetime64[ns, UTC]").dt.tz_localize(None).to_numpy()
-                text = np.datetime_as_string(stamps, unit="auto")
-                table["time"] = np.where(table["time"].isna(), "", np.char.add(text.astype(str), "Z"))
-            table.to_csv(tmp, index=False, lineterminator="\n")
-    return target
+        table.to_parquet(tmp, index=False, engine="pyarrow")
