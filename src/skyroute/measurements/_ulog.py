@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from . import learn_extra, pandas
-from ._clean import GROUND_HEIGHT_M, Piece, count
+from ._clean import GROUND_HEIGHT_M, Piece, count, seconds
 from ._tidy import tidy_piece
 from ._values import floats, parsing, read_text_table
 
@@ -139,15 +139,14 @@ def read_ulog(path: Path, options) -> Piece:
 
 def _modem_piece(modem: Path) -> Piece:
     """The modem log's rows, with ``_log_s`` (their time as seconds: UTC since 1970, or on the log's clock)."""
-    pd = pandas()
     frame = read_text_table(modem, "modem log")
     if "time" not in frame.columns:
         raise InvalidInputError(
             f"{modem}: a modem log needs a time column (UTC, or seconds on the flight log's clock)."
         )
     raw = frame["time"].to_numpy(dtype=object)
-    seconds, bad = floats(raw)
-    numeric = not bad.any() and np.isfinite(seconds).any()
+    clock_s, bad = floats(raw)
+    numeric = not bad.any() and np.isfinite(clock_s).any()
     cells = {c: frame[c].to_numpy(dtype=object) for c in frame.columns if not (numeric and c == "time")}
     forbidden = [c for c in ("lat", "lon", "x_m", "y_m", "alt_m", "ground") if c in cells]
     if forbidden:
@@ -155,7 +154,7 @@ def _modem_piece(modem: Path) -> Piece:
     piece = tidy_piece(modem, cells, "a modem log (time and metric columns)", position=False)
     table = piece.table
     if numeric:
-        table["_log_s"] = seconds[table["_row"].to_numpy()]
+        table["_log_s"] = clock_s[table["_row"].to_numpy()]
     else:
-        table["_log_s"] = ((table["time"] - pd.Timestamp(0, tz="UTC")) / pd.Timedelta(seconds=1)).to_numpy(float)
+        table["_log_s"] = seconds(table["time"])
     return piece
