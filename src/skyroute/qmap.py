@@ -91,6 +91,9 @@ class QualityMap:
     serving_cell : ndarray of int or None
         Each cell's serving cell, where the map came from a radio map; plans
         on it count their handovers.
+    mean, std : ndarray of float or None
+        A learned map's mean and standard deviation of its quantity in each
+        cell (:meth:`from_probability`; :func:`skyroute.learn.learn`).
 
     Examples
     --------
@@ -113,6 +116,8 @@ class QualityMap:
     outage_probability: np.ndarray | None = None
     cost_per_m: np.ndarray | None = None
     serving_cell: np.ndarray | None = None
+    mean: np.ndarray | None = None
+    std: np.ndarray | None = None
 
     def with_serving_cells(self, serving_cell) -> QualityMap:
         """The same map with each cell's serving cell (integers of the map's shape)."""
@@ -205,12 +210,15 @@ class QualityMap:
 
     @classmethod
     def from_probability(
-        cls, probability, resolution_m: float = 10.0, origin_m=(0.0, 0.0), metadata=None, frame: GeoFrame | None = None
-    ) -> QualityMap:
+        cls, probability, resolution_m: float = 10.0, origin_m=(0.0, 0.0), metadata=None, frame: GeoFrame | None = None,
+        *, mean=None, std=None, threshold_db: float | None = None,
+    ) -> QualityMap:  # fmt: skip
         """A soft map of given outage probabilities in [0, 1] (a fading map, a measured one...).
 
         The planner charges ``c = 1 + (alpha - 1) p`` per metre; the binary
         outage mask (for the outage metrics and binary planners) is ``p > 0.5``.
+        A learned map also keeps each cell's `mean` and `std` of its quantity
+        and the `threshold_db` of `probability` (:meth:`at_risk` needs them).
         """
         try:
             p = np.array(probability, dtype=np.float64)
@@ -220,6 +228,7 @@ class QualityMap:
         if not np.isfinite(p).all() or p.min() < 0.0 or p.max() > 1.0:
             raise InvalidMapError("outage probabilities must be finite numbers between 0 and 1.")
         meta = {**(metadata or {}), "probability": "given"}
+        mean_, std_, threshold = check_learned(mean, std, threshold_db, p.shape)
         return cls(
             outage=p > 0.5,
             outage_probability=p,
@@ -227,7 +236,31 @@ class QualityMap:
             origin_m=_check_origin(origin_m),
             metadata=meta,
             frame=frame,
+            mean=mean_,
+            std=std_,
+            threshold_db=threshold,
         )
+
+    def at_risk(self, q: float) -> QualityMap:
+        """The binary map of the `q`-quantile: outage where ``mean + z_q std < threshold`` (``plan --risk q``).
+
+        ``z_q`` is the standard normal quantile, so ``q = 0.1`` routes on the
+        pessimistic value (exceeded with probability 0.9). Needs the mean
+        and std layers of a learned map.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> qm = QualityMap.from_probability(np.full((1, 2), 0.3), mean=np.array([[0.0, -1.0]]),
+        ...                                  std=np.array([[2.0, 2.0]]), threshold_db=-3.0)
+        >>> qm.at_risk(0.5).outage.tolist(), qm.at_risk(0.1).outage.tolist()
+        ([[False, False]], [[False, True]])
+        """
+        quantile = risk_quantile(self, q)
+        meta = {**self.metadata, "risk_q": float(q)}
+        meta.pop("probability", None)
+        assert self.threshold_db is not None
+        return QualityMap.from_sinr(quantile, self.resolution_m, self.threshold_db, self.origin_m, meta, self.frame)
 
     @classmethod
     def from_cost(
@@ -517,7 +550,7 @@ class QualityMap:
             if "cost_per_m" in keys:
                 return cls.from_cost(data["cost_per_m"], res, origin, meta, frame)
             if "outage_probability" in keys and meta.get("probability") == "given":
-                return cls.from_probability(data["outage_probability"], res, origin, meta, frame)
+                return cls.from_probability(data["outage_probability"], res, origin, meta, frame, **learned_npz(data))
             if "outage_probability" in keys and "sinr_db" not in keys:
                 raise InvalidMapError(f"{path}: an outage probability needs the SINR it came from.")
             if "sinr_db" in keys:
@@ -571,6 +604,7 @@ class QualityMap:
                 arrays["outage_probability"] = self.outage_probability
             if self.cost_per_m is not None:
                 arrays["cost_per_m"] = self.cost_per_m
+            arrays.update(learned_arrays(self))
             with atomic_path(path) as tmp, open(tmp, "wb") as f:
                 np.savez_compressed(f, **arrays)
         elif suffix == ".npy":
@@ -655,3 +689,62 @@ def npz_arrays(fmt: str, grid) -> dict[str, Any]:
     if grid.frame is not None:
         arrays["frame"] = np.array(json.dumps(grid.frame.to_dict()))
     return arrays
+
+
+def check_learned(mean, std, threshold_db, shape) -> tuple[np.ndarray | None, np.ndarray | None, float | None]:
+    """A learned grid's mean and std layers (both or neither, finite, std >= 0, of `shape`) and threshold."""
+    if (mean is None) != (std is None):
+        raise InvalidMapError("a learned map needs both its mean and its std layers, or neither.")
+    threshold = None if threshold_db is None else float(threshold_db)
+    if threshold is not None and not math.isfinite(threshold):
+        raise InvalidMapError(f"threshold_db must be finite, got {shown(threshold_db)}.")
+    if mean is None:
+        return None, None, threshold
+    try:
+        m, s = np.array(mean, dtype=np.float64), np.array(std, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidMapError("the mean and std layers must be numeric arrays.") from None
+    if m.shape != tuple(shape) or s.shape != tuple(shape):
+        raise InvalidMapError(f"the mean and std layers must have the grid's shape {tuple(shape)}.")
+    if not (np.isfinite(m).all() and np.isfinite(s).all()) or (s < 0).any():
+        raise InvalidMapError("the mean and std layers must be finite, and the std >= 0.")
+    return m, s, threshold
+
+
+def learned_arrays(grid) -> dict[str, Any]:
+    """The ``.npz`` arrays of a learned map's or volume's layers (none for other grids)."""
+    if grid.mean is None:
+        return {}
+    arrays = {"mean": grid.mean, "std": grid.std, "outage_probability": grid.outage_probability}
+    if grid.threshold_db is not None:
+        arrays["threshold_db"] = np.array(grid.threshold_db)
+    return arrays
+
+
+def learned_npz(data) -> dict[str, Any]:
+    """The keyword arguments of `from_probability` that the ``.npz`` `data` holds (mean, std, threshold)."""
+    keys = set(data.files)
+    out: dict[str, Any] = {}
+    if "mean" in keys or "std" in keys:
+        out["mean"] = data["mean"] if "mean" in keys else None
+        out["std"] = data["std"] if "std" in keys else None
+    if "threshold_db" in keys:
+        out["threshold_db"] = float(data["threshold_db"])
+    return out
+
+
+def risk_quantile(grid, q: float) -> np.ndarray:
+    """``mean + z_q std``, the `q`-quantile of a learned grid's quantity (z_q the standard normal quantile)."""
+    from scipy.special import ndtri
+
+    try:
+        qf = float(q)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"the risk level must be a number between 0 and 1, got {shown(q)}.") from None
+    if not 0.0 < qf < 1.0:
+        raise InvalidInputError(f"the risk level must lie strictly between 0 and 1, got {shown(q)}.")
+    if grid.mean is None or grid.std is None or grid.threshold_db is None:
+        raise InvalidInputError(
+            "planning at a risk level needs a learned map's mean and std layers and threshold (skyroute learn)."
+        )
+    return grid.mean + float(ndtri(qf)) * grid.std

@@ -22,7 +22,18 @@ from ._atomic import atomic_path
 from ._damage import DAMAGED, NpzArrays, open_npz
 from .errors import InvalidMapError, shown
 from .geo import GeoFrame
-from .qmap import DEFAULT_THRESHOLD_DB, QualityMap, _check_origin, _check_resolution, npz_arrays, outage_probability
+from .qmap import (
+    DEFAULT_THRESHOLD_DB,
+    QualityMap,
+    _check_origin,
+    _check_resolution,
+    check_learned,
+    learned_arrays,
+    learned_npz,
+    npz_arrays,
+    outage_probability,
+    risk_quantile,
+)
 
 __all__ = ["QualityVolume"]
 
@@ -68,6 +79,11 @@ class QualityVolume:
         The serving cell of each cell (-1 unknown), where known.
     threshold_db : float or None
     frame : GeoFrame or None
+    outage_probability : ndarray of float or None
+        Each cell's outage probability, where the volume keeps one.
+    mean, std : ndarray of float or None
+        A learned volume's mean and standard deviation of its quantity in
+        each cell (:meth:`from_probability`; :func:`skyroute.learn.learn`).
 
     Examples
     --------
@@ -87,6 +103,8 @@ class QualityVolume:
     frame: GeoFrame | None = None
     metadata: dict = field(default_factory=dict)
     outage_probability: np.ndarray | None = None
+    mean: np.ndarray | None = None
+    std: np.ndarray | None = None
 
     def cell_cost_per_m(self, alpha: float) -> np.ndarray | None:
         """``1 + (alpha - 1) p`` where the volume keeps outage probabilities; None for the binary model."""
@@ -155,6 +173,59 @@ class QualityVolume:
         )
 
     @classmethod
+    def from_probability(
+        cls, probability, resolution_m: float = 10.0, altitudes_m=(0.0,), origin_m=(0.0, 0.0), *, mean=None,
+        std=None, threshold_db: float | None = None, frame: GeoFrame | None = None, metadata: dict | None = None,
+        serving_cell=None,
+    ) -> QualityVolume:  # fmt: skip
+        """A soft volume of given outage probabilities in [0, 1], as :meth:`QualityMap.from_probability` makes a map.
+
+        The binary outage is ``p > 0.5``; a learned volume also keeps each
+        cell's `mean` and `std` and the `threshold_db` of `probability`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> p = np.array([0.1, 0.7]).reshape(1, 2, 1)
+        >>> qv = QualityVolume.from_probability(p, 10.0, [60.0], mean=np.zeros((1, 2, 1)),
+        ...                                     std=np.ones((1, 2, 1)), threshold_db=-1.0)
+        >>> qv.outage[0, :, 0].tolist(), qv.at_risk(0.1).outage[0, :, 0].tolist()
+        ([False, True], [False, True])
+        """
+        try:
+            p = np.array(probability, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidMapError("the outage probabilities must be a numeric N x M x K array.") from None
+        _check_volume(p, "the outage probabilities")
+        if not np.isfinite(p).all() or p.min() < 0.0 or p.max() > 1.0:
+            raise InvalidMapError("outage probabilities must be finite numbers between 0 and 1.")
+        mean_, std_, threshold = check_learned(mean, std, threshold_db, p.shape)
+        return cls(
+            outage=p > 0.5,
+            outage_probability=p,
+            altitudes_m=_check_altitudes(altitudes_m, p.shape[2]),
+            resolution_m=_check_resolution(resolution_m),
+            origin_m=_check_origin(origin_m),
+            serving_cell=_check_serving(serving_cell, p.shape),
+            threshold_db=threshold,
+            frame=frame,
+            metadata={**(metadata or {}), "probability": "given"},
+            mean=mean_,
+            std=std_,
+        )
+
+    def at_risk(self, q: float) -> QualityVolume:
+        """The binary volume of the `q`-quantile: outage where ``mean + z_q std < threshold`` (``plan --risk q``)."""
+        meta = {**self.metadata, "risk_q": float(q)}
+        meta.pop("probability", None)
+        quantile = risk_quantile(self, q)
+        assert self.threshold_db is not None
+        return QualityVolume.from_sinr(
+            quantile, self.resolution_m, self.altitudes_m, self.threshold_db, self.origin_m,
+            serving_cell=self.serving_cell, frame=self.frame, metadata=meta,
+        )  # fmt: skip
+
+    @classmethod
     def from_radio_maps(cls, maps, threshold_db: float | None = None) -> QualityVolume:
         """Stack :class:`~skyroute.radio.RadioMap` s of one area at several heights (any order)."""
         maps = sorted(maps, key=lambda r: r.height_m)
@@ -190,6 +261,9 @@ class QualityVolume:
             threshold_db=qm.threshold_db,
             frame=qm.frame,
             serving_cell=None if qm.serving_cell is None else qm.serving_cell[:, :, None].copy(),
+            metadata=dict(qm.metadata) if qm.mean is not None else {},
+            mean=None if qm.mean is None else qm.mean[:, :, None].copy(),
+            std=None if qm.std is None else qm.std[:, :, None].copy(),
         )
 
     @property
@@ -208,6 +282,11 @@ class QualityVolume:
             qm = QualityMap.from_outage(self.outage[:, :, k], self.resolution_m, self.origin_m, meta, self.frame)
         if self.outage_probability is not None:
             qm = dataclasses.replace(qm, outage_probability=self.outage_probability[:, :, k].copy())
+        if self.mean is not None and self.std is not None:
+            qm = dataclasses.replace(
+                qm, mean=self.mean[:, :, k].copy(), std=self.std[:, :, k].copy(), threshold_db=self.threshold_db,
+                metadata={**self.metadata, **qm.metadata},
+            )  # fmt: skip
         return qm if self.serving_cell is None else qm.with_serving_cells(self.serving_cell[:, :, k])
 
     def check_cell(self, cell, name: str = "cell") -> tuple[int, int, int]:
@@ -251,6 +330,9 @@ class QualityVolume:
         arrays["altitudes_m"] = self.altitudes_m
         if self.serving_cell is not None:
             arrays["serving_cell"] = self.serving_cell
+        if self.metadata.get("probability") == "given":
+            arrays["outage_probability"] = self.outage_probability
+        arrays.update(learned_arrays(self))
         with atomic_path(path) as tmp, open(tmp, "wb") as f:
             np.savez_compressed(f, **arrays)
 
@@ -276,6 +358,14 @@ class QualityVolume:
         serving = data["serving_cell"] if "serving_cell" in data.files else None
         res, altitudes = float(data["resolution_m"]), data["altitudes_m"]
         origin = tuple(float(v) for v in data["origin_m"])
+        if "outage_probability" in data.files:
+            meta = json.loads(str(data["metadata"]))
+            if not isinstance(meta, dict) or meta.get("probability") != "given":
+                raise InvalidMapError("its outage probabilities come without the metadata that says they are given.")
+            return cls.from_probability(
+                data["outage_probability"], res, altitudes, origin, serving_cell=serving, frame=frame, metadata=meta,
+                **learned_npz(data),
+            )  # fmt: skip
         if "sinr_db" in data.files:
             meta = json.loads(str(data["metadata"]))
             if not isinstance(meta, dict):

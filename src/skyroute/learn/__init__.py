@@ -1,0 +1,447 @@
+"""Quality maps learned from measurements, with their uncertainty: `learn` and `LearnedMap`.
+
+`learn` fits a map of one quantity (``sinr_db``, ``rsrp_dbm``, ...) to the
+samples of a :class:`~skyroute.measurements.Measurements` table:
+
+- ``method="kriging"``: regression kriging. A trend (a constant, the mean of
+  each altitude layer, or the scenario's radio model corrected by least
+  squares) plus simple kriging of the residuals with an anisotropic 3-D
+  covariance whose horizontal and vertical length scales are fitted
+  separately (gstools), a nugget for measurement noise and fast fading, and
+  local neighbourhoods found by a KD-tree in the anisotropic metric. Far from
+  the data the prediction falls back to the trend, its standard deviation to
+  the residuals' full one.
+- ``method="knn"``: the baseline, inverse-distance-weighted k nearest
+  neighbours in a 3-D metric whose vertical metres count `z_scale` times;
+  its standard deviation is the neighbours' weighted spread, its outage
+  probability the weighted share of neighbours below the threshold.
+
+With ``by="pci"`` (``quantity="rsrp_dbm"``) each cell's received power is
+learned apart, from the serving rows and the neighbour table, and
+:meth:`LearnedMap.sinr` combines them into the SINR by Monte Carlo over
+their joint predictive distribution (the residuals' cross-cell correlation).
+
+Two standard deviations, and which is which: ``predict(...)`` gives by
+default the standard deviation of the *latent* value (the map: what the
+quantity is there on average over fast fading and measurement noise);
+``measured=True`` adds the nugget, the spread of a new *measured* value
+there. ``outage_probability`` takes the same switch.
+
+Needs the ``learn`` extra (gstools for kriging, pandas for the table).
+
+Examples
+--------
+>>> import numpy as np, pandas as pd
+>>> from skyroute.measurements import Measurements
+>>> rng = np.random.default_rng(0)
+>>> x, y = rng.uniform(0, 500, 400), rng.uniform(0, 500, 400)
+>>> table = pd.DataFrame({"x_m": x, "y_m": y, "alt_m": 60.0, "sinr_db": 5 + x / 100 + rng.normal(0, 1, 400)})
+>>> lm = learn(Measurements(table), method="knn")
+>>> mean, std = lm.predict([250.0], [250.0], [60.0])
+>>> bool(abs(mean[0] - 7.5) < 1.0)
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ._fit import Covariance, fit_covariance
+from ._trend import TRENDS, Trend, make_trend
+
+__all__ = ["METHODS", "TRENDS", "Covariance", "LearnedMap", "learn"]
+
+#: The learning methods, each with what it is.
+METHODS = {
+    "kriging": "regression kriging: a trend plus local simple kriging of its residuals (anisotropic 3-D covariance)",
+    "knn": "inverse-distance-weighted k nearest neighbours (the baseline)",
+}
+#: Neighbours of each prediction: kriging's local systems, and the kNN baseline's.
+KRIGING_NEIGHBOURS = 32
+KNN_NEIGHBOURS = 8
+#: Points predicted in one batch (bounds the neighbour tables' memory).
+_BATCH = 65536
+#: Quantities with a physical range, as `skyroute.measurements` reads them.
+QUANTITIES = ("sinr_db", "rsrp_dbm", "rsrq_db", "rssi_dbm")
+
+
+def _positions(meas) -> tuple[np.ndarray, np.ndarray]:
+    """East and north, metres: the reader's map frame (``xy_m``), else ``x_m``/``y_m``, else lat/lon in its frame."""
+    if hasattr(meas, "xy_m"):
+        x, y = meas.xy_m()
+        return np.asarray(x, float), np.asarray(y, float)
+    cols = meas.table.columns
+    if "x_m" in cols and "y_m" in cols:
+        return meas.values("x_m"), meas.values("y_m")
+    if meas.frame is None:
+        raise InvalidInputError("measurements in latitude and longitude need a map frame to learn in (meas.frame).")
+    x, y = meas.frame.from_latlon(meas.values("lat"), meas.values("lon"))
+    return np.asarray(x, float), np.asarray(y, float)
+
+
+def _points(x_m, y_m, alt_m) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]:
+    try:
+        x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x_m, y_m, alt_m)))
+    except ValueError:
+        raise InvalidInputError("x_m, y_m and alt_m must have one shape (or broadcast to one).") from None
+    if not (np.isfinite(x).all() and np.isfinite(y).all() and np.isfinite(z).all()):
+        raise InvalidInputError("the points to predict at must be finite numbers of metres.")
+    return x.ravel(), y.ravel(), z.ravel(), x.shape
+
+
+@dataclass(eq=False)
+class LearnedMap:
+    """A map of `quantity` learned from samples: its mean, standard deviation and outage probability anywhere.
+
+    Build one with :func:`learn`. Positions are metres east and north in the
+    measurements' frame (`frame`), altitudes metres above ground.
+
+    Attributes
+    ----------
+    quantity : str
+    method : str
+        ``"kriging"`` or ``"knn"``.
+    trend : Trend
+        The fitted trend (``trend.name``: ``"none"``, ``"altitude"``, ``"scenario"``).
+    covariance : Covariance or None
+        The fitted residual covariance (kriging).
+    n_samples : int
+        The samples it learned from.
+    dropped : dict
+        Samples left out, by reason (ground rows, no value of the quantity).
+    cells : dict or None
+        With ``by="pci"``: each cell's own LearnedMap, by PCI.
+    cell_correlation : ndarray or None
+        With ``by="pci"``: the correlation of the cells' residuals, in the order of `cells`.
+    """
+
+    quantity: str
+    method: str
+    trend: Trend
+    covariance: Covariance | None
+    n_samples: int
+    dropped: dict[str, int]
+    frame: Any = None
+    seed: int = 0
+    neighbours: int = KRIGING_NEIGHBOURS
+    z_scale: float = 1.0
+    cells: dict[int, LearnedMap] | None = None
+    cell_correlation: np.ndarray | None = None
+    skipped_cells: dict[int, int] = field(default_factory=dict)
+    _xyz: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
+    _values: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    _scaled: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
+    _residual: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    _tree: Any = field(default=None, repr=False)
+
+    def __repr__(self) -> str:
+        if self.cells is not None:
+            return (
+                f"LearnedMap({self.quantity} of {len(self.cells)} cells by PCI, {self.method}, "
+                f"{self.n_samples} samples)"
+            )
+        text = f"LearnedMap({self.quantity}, {self.method}, trend {self.trend.name}, {self.n_samples} samples"
+        c = self.covariance
+        if c is not None:
+            text += (
+                f", {c.model} L_h {c.length_h_m:.0f} m L_v {c.length_v_m:.0f} m, sd {math.sqrt(c.var):.2f}, "
+                f"nugget sd {math.sqrt(c.nugget):.2f}"
+            )
+        return text + ")"
+
+    # -- construction -------------------------------------------------------
+    def _prepare(self) -> None:
+        """Scale the samples to the metric and build the KD-tree."""
+        from scipy.spatial import cKDTree
+
+        if self.covariance is not None:
+            lh, lv = self.covariance.length_h_m, self.covariance.length_v_m
+            self._scaled = self._xyz / np.array([lh, lh, lv])
+            self._residual = self._values - self.trend(self._xyz[:, 0], self._xyz[:, 1], self._xyz[:, 2])
+        else:
+            self._scaled = self._xyz * np.array([1.0, 1.0, self.z_scale])
+        self._tree = cKDTree(self._scaled)
+
+    # -- prediction ---------------------------------------------------------
+    def _require_single(self, what: str) -> None:
+        if self.cells is not None:
+            raise InvalidInputError(
+                f"this map learned each cell apart (by PCI); {what} is per cell: use .cell(pci), or .sinr(...)."
+            )
+
+    def _scale(self, x, y, z) -> np.ndarray:
+        pts = np.column_stack([x, y, z])
+        if self.covariance is not None:
+            lh, lv = self.covariance.length_h_m, self.covariance.length_v_m
+            return pts / np.array([lh, lh, lv])
+        return pts * np.array([1.0, 1.0, self.z_scale])
+
+    def _run(self, x, y, z, threshold: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mean, latent variance (kriging) or spread (kNN), and kNN's share below `threshold`, batch by batch."""
+        from . import _kernel
+
+        n = x.size
+        mean, second, below = np.empty(n), np.empty(n), np.full(n, np.nan)
+        k = min(self.neighbours, len(self._values))
+        for start in range(0, n, _BATCH):
+            stop = min(n, start + _BATCH)
+            q = self._scale(x[start:stop], y[start:stop], z[start:stop])
+            dist, idx = self._tree.query(q, k=k, workers=-1)
+            dist, idx = dist.reshape(len(q), k), idx.reshape(len(q), k).astype(np.int64)
+            if self.covariance is None:
+                _kernel.knn(self._values, dist, idx, 2.0, threshold, mean[start:stop], second[start:stop],
+                            below[start:stop])  # fmt: skip
+            else:
+                c = self.covariance
+                m, v = np.empty(len(q)), np.empty(len(q))
+                _kernel.krige(self._scaled, self._residual, q, idx, c.code, c.var, c.nugget, m, v)
+                mean[start:stop] = m + self.trend(x[start:stop], y[start:stop], z[start:stop])
+                second[start:stop] = v
+        return mean, second, below
+
+    def predict(self, x_m, y_m, alt_m, *, measured: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """The mean and standard deviation of the quantity at the points (arrays of the points' shape).
+
+        Parameters
+        ----------
+        x_m, y_m, alt_m : array_like
+            Metres east and north in the map's frame, and above ground.
+        measured : bool
+            False (default): the standard deviation of the latent value, the
+            map's own uncertainty. True: of a new measured value there, the
+            nugget (noise and fast fading) added. kNN has one spread for both.
+        """
+        self._require_single("predict")
+        x, y, z, shape = _points(x_m, y_m, alt_m)
+        mean, second, _ = self._run(x, y, z, math.nan)
+        if self.covariance is None:
+            std = second
+        else:
+            std = np.sqrt(second + (self.covariance.nugget if measured else 0.0))
+        return mean.reshape(shape), std.reshape(shape)
+
+    def outage_probability(self, x_m, y_m, alt_m, threshold_db: float, *, measured: bool = False) -> np.ndarray:
+        """P(quantity < `threshold_db`) at the points, from the Gaussian predictive distribution.
+
+        kNN: the distance-weighted share of its neighbours below the threshold.
+        A per-cell map gives the SINR's outage probability (:meth:`sinr`).
+        """
+        from scipy.special import ndtr
+
+        t = float(threshold_db)
+        if not math.isfinite(t):
+            raise InvalidInputError(f"the threshold must be a finite number of dB, got {threshold_db!r}.")
+        if self.cells is not None:
+            return self.sinr(x_m, y_m, alt_m, t, measured=measured)[2]
+        x, y, z, shape = _points(x_m, y_m, alt_m)
+        mean, second, below = self._run(x, y, z, t)
+        if self.covariance is None:
+            return below.reshape(shape)
+        std = np.sqrt(second + (self.covariance.nugget if measured else 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p = np.where(std > 0, ndtr((t - mean) / np.where(std > 0, std, 1.0)), (mean < t).astype(float))
+        return p.reshape(shape)
+
+    # -- per cell -----------------------------------------------------------
+    def cell(self, pci: int) -> LearnedMap:
+        """The learned received power of cell `pci` (a map learned ``by="pci"``)."""
+        if self.cells is None:
+            raise InvalidInputError("this map was not learned by cell; learn(..., by='pci') learns each cell.")
+        if int(pci) not in self.cells:
+            raise InvalidInputError(f"no cell with PCI {pci}; the cells are {', '.join(map(str, self.cells))}.")
+        return self.cells[int(pci)]
+
+    def sinr(self, x_m, y_m, alt_m, threshold_db: float | None = None, *, noise_dbm: float | None = None,
+             draws: int = 256, measured: bool = False, seed: int | None = None):  # fmt: skip
+        """The SINR of the per-cell powers: mean, standard deviation and ``P(SINR < threshold_db)``.
+
+        See :func:`skyroute.learn._cells.sinr` for the model (the strongest
+        cell serves, the others interfere, noise `noise_dbm` per resource
+        element).
+        """
+        from ._cells import sinr
+
+        if self.cells is None:
+            raise InvalidInputError("sinr(...) combines per-cell powers; learn(..., quantity='rsrp_dbm', by='pci').")
+        return sinr(self, x_m, y_m, alt_m, threshold_db, noise_dbm=noise_dbm, draws=draws, measured=measured,
+                    seed=self.seed if seed is None else seed)  # fmt: skip
+
+    # -- grids --------------------------------------------------------------
+    def extent_m(self) -> tuple[float, float, float, float]:
+        """``(x_min, x_max, y_min, y_max)`` of the samples, metres."""
+        xyz = self._xyz if self.cells is None else np.concatenate([c._xyz for c in self.cells.values()])
+        return float(xyz[:, 0].min()), float(xyz[:, 0].max()), float(xyz[:, 1].min()), float(xyz[:, 1].max())
+
+    def _grid(self, resolution_m: float, extent) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
+        res = float(resolution_m)
+        if not (math.isfinite(res) and res > 0):
+            raise InvalidInputError(f"the resolution must be a positive number of metres, got {resolution_m!r}.")
+        x0, x1, y0, y1 = self.extent_m() if extent is None else (float(v) for v in extent)
+        if not (x1 > x0 and y1 > y0):
+            raise InvalidInputError(f"the extent must be (x_min, x_max, y_min, y_max) with each max above its min.")
+        n, m = max(1, math.ceil((x1 - x0) / res - 1e-9)), max(1, math.ceil((y1 - y0) / res - 1e-9))
+        return x0 + (np.arange(n) + 0.5) * res, y0 + (np.arange(m) + 0.5) * res, (x0, y0)
+
+    def _layers(self, xs, ys, alt_m: float, threshold: float, measured: bool):
+        gx, gy = np.meshgrid(xs, ys, indexing="ij")
+        if self.cells is not None:
+            mean, std, p = self.sinr(gx, gy, alt_m, threshold, measured=measured)
+            return mean, std, p
+        mean, std = self.predict(gx, gy, np.full(gx.shape, float(alt_m)), measured=measured)
+        p = self.outage_probability(gx, gy, np.full(gx.shape, float(alt_m)), threshold, measured=measured)
+        return mean, std, p
+
+    def _metadata(self) -> dict:
+        meta: dict[str, Any] = {"learned": repr(self), "quantity": self.quantity, "method": self.method}
+        if self.covariance is not None:
+            c = self.covariance
+            meta["covariance"] = {"model": c.model, "var": c.var, "nugget": c.nugget, "length_h_m": c.length_h_m,
+                                  "length_v_m": c.length_v_m}  # fmt: skip
+        return meta
+
+    def to_volume(self, resolution_m: float, altitudes_m, threshold_db: float, extent=None, *,
+                  measured: bool = False):  # fmt: skip
+        """A :class:`~skyroute.QualityVolume` whose soft outage is P(quantity < `threshold_db`), with mean and std layers.
+
+        `extent` is ``(x_min, x_max, y_min, y_max)`` in metres (default: the
+        samples' bounding box); every cell centre is predicted exactly (no
+        interpolation). A per-cell map gives the SINR's layers.
+        """
+        from ..volume import QualityVolume
+
+        alts = np.sort(np.asarray(altitudes_m, dtype=float).ravel())
+        xs, ys, origin = self._grid(resolution_m, extent)
+        layers = [self._layers(xs, ys, a, float(threshold_db), measured) for a in alts]
+        mean, std, p = (np.stack([lay[i] for lay in layers], axis=2) for i in range(3))
+        return QualityVolume.from_probability(
+            np.clip(p, 0.0, 1.0), float(resolution_m), alts, origin, mean=mean, std=std,
+            threshold_db=float(threshold_db), frame=self.frame, metadata=self._metadata(),
+        )  # fmt: skip
+
+    def to_map(self, alt_m: float, resolution_m: float, threshold_db: float, extent=None, *,
+               measured: bool = False):  # fmt: skip
+        """A :class:`~skyroute.QualityMap` at altitude `alt_m`, as :meth:`to_volume` makes each layer."""
+        from ..qmap import QualityMap
+
+        xs, ys, origin = self._grid(resolution_m, extent)
+        mean, std, p = self._layers(xs, ys, float(alt_m), float(threshold_db), measured)
+        meta = {**self._metadata(), "height_m": float(alt_m)}
+        return QualityMap.from_probability(
+            np.clip(p, 0.0, 1.0), float(resolution_m), origin, meta, self.frame, mean=mean, std=std,
+            threshold_db=float(threshold_db),
+        )  # fmt: skip
+
+
+def learn(
+    meas,
+    quantity: str = "sinr_db",
+    *,
+    method: str = "kriging",
+    trend: str = "none",
+    scenario=None,
+    by: str | None = None,
+    seed: int = 0,
+    neighbours: int | None = None,
+    z_scale: float = 1.0,
+    length_scales_m: tuple[float, float] | None = None,
+    min_cell_samples: int = 30,
+) -> LearnedMap:
+    """Learn the map of `quantity` from the measurements `meas` (its rows in flight).
+
+    Parameters
+    ----------
+    meas : Measurements
+    quantity : str
+        A column of the table: ``sinr_db``, ``rsrp_dbm``, ``rsrq_db``, ``rssi_dbm``.
+    method : {"kriging", "knn"}
+        See `METHODS`.
+    trend : {"none", "altitude", "scenario"}
+        What kriging takes the residuals of: the mean, each altitude
+        layer's mean, or `scenario`'s predicted quantity (corrected by least
+        squares). kNN ignores it.
+    scenario : skyroute.radio.Scenario, optional
+        The network's radio model, for ``trend="scenario"``.
+    by : {None, "pci"}
+        ``"pci"``: learn each cell's power apart (``quantity="rsrp_dbm"``).
+    seed : int
+        Seeds the variogram's sample draw and the SINR's Monte Carlo.
+    neighbours : int, optional
+        Neighbours of each prediction (default 32 for kriging, 8 for kNN).
+    z_scale : float
+        kNN: how many horizontal metres one vertical metre counts as.
+    length_scales_m : (float, float), optional
+        Kriging: hold the horizontal and vertical length scales (metres)
+        instead of fitting them.
+    min_cell_samples : int
+        ``by="pci"``: cells with fewer samples are left out (counted in
+        ``skipped_cells``).
+
+    Raises
+    ------
+    InvalidInputError
+        An unknown method, trend, quantity or grouping, or too few samples.
+    MissingExtraError
+        Kriging without gstools (the ``learn`` extra).
+    """
+    if method not in METHODS:
+        raise InvalidInputError(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}.")
+    if trend not in TRENDS:
+        raise InvalidInputError(f"unknown trend {trend!r}; choose one of: {', '.join(TRENDS)}.")
+    if by not in (None, "pci"):
+        raise InvalidInputError(f"learn groups by 'pci' or not at all, not by {by!r}.")
+    if not (math.isfinite(float(z_scale)) and float(z_scale) > 0):
+        raise InvalidInputError(f"z_scale must be a positive number, got {z_scale!r}.")
+    k = (KRIGING_NEIGHBOURS if method == "kriging" else KNN_NEIGHBOURS) if neighbours is None else int(neighbours)
+    if k < 1:
+        raise InvalidInputError(f"neighbours must be at least 1, got {neighbours!r}.")
+    flying = meas.flying()
+    dropped = {}
+    if len(flying) < len(meas):
+        dropped["on the ground"] = len(meas) - len(flying)
+    x, y = _positions(flying)
+    z = flying.values("alt_m")
+    options = dict(method=method, trend=trend, scenario=scenario, seed=seed, neighbours=k, z_scale=float(z_scale),
+                   length_scales_m=length_scales_m)  # fmt: skip
+    if by == "pci":
+        from ._cells import learn_cells
+
+        if quantity != "rsrp_dbm":
+            raise InvalidInputError(f"learning by cell learns each cell's rsrp_dbm, not {quantity}.")
+        if trend == "scenario":
+            raise InvalidInputError(
+                "the scenario trend is not matched to the logs' PCIs; learn by cell with trend 'none' or 'altitude'."
+            )
+        return learn_cells(flying, x, y, z, dropped, frame=flying.frame, min_samples=int(min_cell_samples),
+                           **options)  # fmt: skip
+    values = flying.values(quantity)
+    return fit_samples(x, y, z, values, quantity, dropped, frame=flying.frame, **options)
+
+
+def fit_samples(x, y, z, values, quantity, dropped, *, method, trend, scenario, seed, neighbours, z_scale,
+                length_scales_m, frame=None) -> LearnedMap:  # fmt: skip
+    """Learn from sample arrays (the samples with a NaN value are left out and counted)."""
+    x, y, z, values = (np.asarray(v, float) for v in (x, y, z, values))
+    ok = np.isfinite(values) & np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
+    dropped = dict(dropped)
+    if (~ok).any():
+        dropped[f"without {quantity} or a position"] = int((~ok).sum())
+    x, y, z, values = x[ok], y[ok], z[ok], values[ok]
+    if values.size < 2:
+        raise InvalidInputError(f"learning {quantity} needs at least 2 samples with a value; there are {values.size}.")
+    xyz = np.column_stack([x, y, z])
+    if method == "knn":
+        t = Trend().fit(x, y, z, values)
+        lm = LearnedMap(quantity, method, t, None, values.size, dropped, frame, seed, neighbours, z_scale,
+                        _xyz=xyz, _values=values)  # fmt: skip
+    else:
+        t = make_trend(trend, scenario, quantity).fit(x, y, z, values)
+        cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, length_scales_m=length_scales_m)
+        lm = LearnedMap(quantity, method, t, cov, values.size, dropped, frame, seed, neighbours, z_scale,
+                        _xyz=xyz, _values=values)  # fmt: skip
+    lm._prepare()
+    return lm

@@ -1,0 +1,146 @@
+"""The covariance of the residuals, from empirical variograms that gstools estimates and fits.
+
+The horizontal variogram pools the pairs of samples on one altitude layer
+(the layers are set apart in a third coordinate so that no pair spans
+two); the vertical one takes the pairs within `VERTICAL_TOLERANCE_RAD` of
+the vertical. gstools fits each model family of :data:`._kernel.MODELS` to
+the horizontal one (variance, nugget, horizontal length scale), keeps the
+best by its r^2, then fits the vertical length scale alone with the
+variance and nugget held.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError, MissingExtraError
+from ._kernel import MODELS
+from ._trend import altitude_layers
+
+#: Pairs within this angle of the vertical make the vertical variogram (15 degrees: a pair 40 m apart in
+#: height is at most 11 m apart on the ground).
+VERTICAL_TOLERANCE_RAD = math.radians(15.0)
+#: Samples drawn (seeded) for the variograms: enough pairs for every bin, and the fit stays under a second.
+VARIOGRAM_SAMPLES = 4000
+#: A bin with fewer pairs is left out of the fit.
+MIN_PAIRS = 30
+
+
+def gstools():
+    """The gstools module, or `MissingExtraError` naming the ``learn`` extra."""
+    try:
+        import gstools as gs
+    except ImportError:
+        raise MissingExtraError(
+            "learning a map by kriging needs gstools; install the learn extra: pip install 'skyroute[learn]'."
+        ) from None
+    return gs
+
+
+@dataclass(frozen=True)
+class Covariance:
+    """The fitted covariance of the residuals: ``var * rho(h) + nugget * [same sample]``.
+
+    ``h = sqrt((dx^2 + dy^2) / length_h_m^2 + dz^2 / length_v_m^2)``, `rho`
+    the correlation of gstools' `model` (``Exponential``, ``Gaussian`` or
+    ``Matern32``). `nugget` is the variance of measurement noise and fast
+    fading, which a new measured value adds to the latent one.
+    """
+
+    model: str
+    var: float
+    nugget: float
+    length_h_m: float
+    length_v_m: float
+    r2: float = math.nan
+    vertical_fitted: bool = True
+
+    @property
+    def code(self) -> int:
+        return MODELS.index(self.model)
+
+    def gstools_model(self, dim: int = 3):
+        """The same covariance as a gstools model (anisotropy along z: ``length_v_m / length_h_m``)."""
+        gs = gstools()
+        kw = {"nu": 1.5} if self.model == "Matern32" else {}
+        family = gs.Matern if self.model == "Matern32" else getattr(gs, self.model)
+        anis = [1.0, self.length_v_m / self.length_h_m][: dim - 1]
+        return family(dim=dim, var=self.var, nugget=self.nugget, len_scale=self.length_h_m, anis=anis, **kw)
+
+
+def _family(gs, name: str, dim: int, **kw):
+    if name == "Matern32":
+        return gs.Matern(dim=dim, nu=1.5, **kw)
+    return getattr(gs, name)(dim=dim, **kw)
+
+
+def _bins(max_m: float, n: int = 24) -> np.ndarray:
+    return np.linspace(0.0, max_m, n + 1)
+
+
+def fit_covariance(
+    x_m, y_m, alt_m, residual, *, seed: int = 0, models=MODELS, length_scales_m=None
+) -> Covariance:
+    """Fit the covariance of `residual` at the samples (``length_scales_m=(h, v)`` holds both length scales)."""
+    gs = gstools()
+    x, y, z, r = (np.asarray(v, float) for v in (x_m, y_m, alt_m, residual))
+    n = r.size
+    if n < 20:
+        raise InvalidInputError(f"kriging needs at least 20 samples to fit a variogram; these are {n}.")
+    rng = np.random.default_rng(seed)
+    pick = np.sort(rng.choice(n, VARIOGRAM_SAMPLES, replace=False)) if n > VARIOGRAM_SAMPLES else np.arange(n)
+    x, y, z, r = x[pick], y[pick], z[pick], r[pick]
+    span = math.hypot(np.ptp(x), np.ptp(y))
+    if span <= 0:
+        raise InvalidInputError("the samples lie on one vertical line; a horizontal variogram needs some spread.")
+    max_h = span / 3.0
+    # Each layer 10^3 spans above the next, so no pair of two layers falls in a bin.
+    apart = altitude_layers(z) * (10.0 * span + 1e6)
+    edges = _bins(max_h)
+    centers, gamma, counts = gs.vario_estimate((x, y, apart), r, edges, return_counts=True)
+    keep = counts >= MIN_PAIRS
+    if keep.sum() < 4:
+        raise InvalidInputError(
+            "too few pairs of samples on one altitude layer to estimate a horizontal variogram "
+            f"({int(counts.sum())} pairs within {max_h:.0f} m)."
+        )
+    total = float(np.var(r))
+    best = None
+    for name in models:
+        model = _family(gs, name, 2, var=total, len_scale=max_h / 4)
+        model.set_arg_bounds(var=[1e-9 * total + 1e-12, 10 * total + 1e-9], nugget=[0.0, 10 * total + 1e-9])
+        model.set_arg_bounds(len_scale=[1e-3 * max_h, 10 * span])
+        try:
+            _, _, r2 = model.fit_variogram(centers[keep], gamma[keep], nugget=True, return_r2=True)
+        except (RuntimeError, ValueError):
+            continue
+        if best is None or r2 > best[1]:
+            best = (name, r2, model.var, model.nugget, model.len_scale)
+    if best is None:
+        raise InvalidInputError("no covariance model fits the horizontal variogram of these samples.")
+    name, r2, var, nugget, length_h = best
+    length_v, fitted = length_h, False
+    if length_scales_m is not None:
+        length_h, length_v = (float(v) for v in length_scales_m)
+        fitted = True
+    else:
+        dz_max = float(np.ptp(z))
+        if dz_max > 0:
+            edges_v = _bins(dz_max, 12)
+            cv, gv, cnt = gs.vario_estimate(
+                (x, y, z), r, edges_v, direction=[[0.0, 0.0, 1.0]], angles_tol=VERTICAL_TOLERANCE_RAD,
+                return_counts=True,
+            )  # fmt: skip
+            ok = cnt[0] >= MIN_PAIRS
+            if ok.sum() >= 1:
+                vertical = _family(gs, name, 1, var=var, nugget=nugget, len_scale=max(dz_max / 4, 1.0))
+                vertical.set_arg_bounds(len_scale=[0.1, 100 * dz_max])
+                try:
+                    vertical.fit_variogram(cv[ok], gv[0][ok], var=False, nugget=False)
+                    length_v, fitted = float(vertical.len_scale), True
+                except (RuntimeError, ValueError):
+                    pass
+    return Covariance(name, float(var), float(nugget), float(length_h), float(length_v), float(r2), fitted)

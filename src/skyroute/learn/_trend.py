@@ -1,0 +1,162 @@
+"""The trends a learned map is the residual of: none (a constant), a per-altitude mean, or the scenario's physics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+#: Altitudes within this many metres of each other are one layer of a campaign (GPS noise on a flight at "60 m").
+ALTITUDE_BIN_M = 5.0
+
+
+def altitude_layers(alt_m: np.ndarray) -> np.ndarray:
+    """The layer key of each altitude: ``round(alt / ALTITUDE_BIN_M)``."""
+    return np.round(np.asarray(alt_m, dtype=float) / ALTITUDE_BIN_M).astype(np.int64)
+
+
+@dataclass(eq=False)
+class Trend:
+    """A trend: ``fit`` on the samples, then ``__call__`` anywhere. This base is the constant (``trend="none"``)."""
+
+    name: str = "none"
+    mean: float = 0.0
+
+    def fit(self, x_m, y_m, alt_m, values) -> Trend:
+        self.mean = float(np.mean(values))
+        return self
+
+    def __call__(self, x_m, y_m, alt_m) -> np.ndarray:
+        return np.full(np.shape(x_m), self.mean)
+
+    def describe(self) -> str:
+        return f"the mean {self.mean:.2f}"
+
+
+@dataclass(eq=False)
+class AltitudeTrend(Trend):
+    """The mean of each altitude layer, linear in altitude between layers and constant beyond the outermost."""
+
+    name: str = "altitude"
+    alt_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    means: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def fit(self, x_m, y_m, alt_m, values) -> AltitudeTrend:
+        keys = altitude_layers(alt_m)
+        uniq, inverse = np.unique(keys, return_inverse=True)
+        count = np.bincount(inverse)
+        self.alt_m = np.bincount(inverse, weights=np.asarray(alt_m, float)) / count
+        self.means = np.bincount(inverse, weights=np.asarray(values, float)) / count
+        self.mean = float(np.mean(values))
+        return self
+
+    def __call__(self, x_m, y_m, alt_m) -> np.ndarray:
+        return np.interp(np.asarray(alt_m, float), self.alt_m, self.means)
+
+    def describe(self) -> str:
+        return f"the mean of each of {self.alt_m.size} altitude layers"
+
+
+#: What the scenario predicts for each quantity: the RadioMap attribute.
+SCENARIO_QUANTITIES = {"sinr_db": "sinr_db", "rsrp_dbm": "rsrp_dbm"}
+
+
+@dataclass(eq=False)
+class ScenarioTrend(Trend):
+    """``a + b s(x, y, alt)``, `s` the scenario's predicted quantity (its radio map, bilinear in x, y, linear in height).
+
+    The radio maps are computed at the samples' altitude layers (at most
+    `max_heights` of them, else that many heights spread over their range)
+    and at any other height a prediction asks for, once each. Outside the
+    scenario's area a point takes the value of the nearest edge cell.
+    """
+
+    name: str = "scenario"
+    scenario: Any = None
+    quantity: str = "sinr_db"
+    coef: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0]))
+    _layers: dict = field(default_factory=dict)
+    max_heights: int = 12
+
+    def physics(self, x_m, y_m, alt_m) -> np.ndarray:
+        """The scenario's own value of the quantity at the points (no correction)."""
+        x, y, z = (np.asarray(v, float).ravel() for v in (x_m, y_m, alt_m))
+        heights = np.array(sorted(self._layers))
+        outside = z if heights.size == 0 else z[(z < heights[0]) | (z > heights[-1])]
+        for h in np.unique(np.round(outside / ALTITUDE_BIN_M) * ALTITUDE_BIN_M):
+            self._layer(float(max(h, 1.0)))
+        heights = np.array(sorted(self._layers))
+        out = np.empty(z.size)
+        if heights.size == 1:
+            return self._layers[heights[0]](np.column_stack([x, y])).reshape(np.shape(x_m))
+        k = np.clip(np.searchsorted(heights, z, side="right") - 1, 0, heights.size - 2)
+        lo, hi = heights[k], heights[k + 1]
+        t = np.clip((z - lo) / (hi - lo), 0.0, 1.0)
+        xy = np.column_stack([x, y])
+        for i in np.unique(k):
+            sel = k == i
+            a = self._layers[heights[i]](xy[sel])
+            b = self._layers[heights[i + 1]](xy[sel])
+            out[sel] = (1.0 - t[sel]) * a + t[sel] * b
+        return out.reshape(np.shape(x_m))
+
+    def _layer(self, height_m: float):
+        from scipy.interpolate import RegularGridInterpolator
+
+        from ..radio import compute
+
+        if height_m not in self._layers:
+            rm = compute(self.scenario, height_m=height_m)
+            values = np.asarray(getattr(rm, SCENARIO_QUANTITIES[self.quantity]), float)
+            grid = RegularGridInterpolator((rm.x_m, rm.y_m), values, bounds_error=False, fill_value=None)
+            x_lo, x_hi, y_lo, y_hi = rm.x_m[0], rm.x_m[-1], rm.y_m[0], rm.y_m[-1]
+
+            def layer(xy, grid=grid, box=(x_lo, x_hi, y_lo, y_hi)):
+                clipped = np.column_stack([np.clip(xy[:, 0], box[0], box[1]), np.clip(xy[:, 1], box[2], box[3])])
+                return grid(clipped)
+
+            self._layers[height_m] = layer
+        return self._layers[height_m]
+
+    def fit(self, x_m, y_m, alt_m, values) -> ScenarioTrend:
+        if self.quantity not in SCENARIO_QUANTITIES:
+            raise InvalidInputError(
+                f"the scenario trend predicts {' and '.join(SCENARIO_QUANTITIES)}, not {self.quantity}; "
+                "use trend='altitude' or 'none'."
+            )
+        keys = np.unique(altitude_layers(alt_m)) * ALTITUDE_BIN_M
+        if keys.size > self.max_heights:
+            keys = np.linspace(keys.min(), keys.max(), self.max_heights)
+        for h in keys:
+            self._layer(float(max(h, 1.0)))
+        s = self.physics(x_m, y_m, alt_m)
+        design = np.column_stack([np.ones_like(s), s])
+        # Ordinary least squares: the data correct the physics' level and slope.
+        self.coef = np.linalg.lstsq(design, np.asarray(values, float), rcond=None)[0]
+        self.mean = float(np.mean(values))
+        return self
+
+    def __call__(self, x_m, y_m, alt_m) -> np.ndarray:
+        return self.coef[0] + self.coef[1] * self.physics(x_m, y_m, alt_m)
+
+    def describe(self) -> str:
+        return f"{self.coef[0]:+.2f} + {self.coef[1]:.3f} x the scenario's {self.quantity}"
+
+
+TRENDS = ("none", "altitude", "scenario")
+
+
+def make_trend(trend: str, scenario, quantity: str) -> Trend:
+    """The unfitted trend named `trend` (one of `TRENDS`)."""
+    if trend == "none":
+        return Trend()
+    if trend == "altitude":
+        return AltitudeTrend()
+    if trend == "scenario":
+        if scenario is None:
+            raise InvalidInputError("trend='scenario' needs a scenario (the network's radio model).")
+        return ScenarioTrend(scenario=scenario, quantity=quantity)
+    raise InvalidInputError(f"unknown trend {trend!r}; choose one of: {', '.join(TRENDS)}.")
