@@ -349,6 +349,7 @@ def learn(
     neighbours: int | None = None,
     z_scale: float = 1.0,
     length_scales_m: tuple[float, float] | None = None,
+    model: str = "Exponential",
     min_cell_samples: int = 30,
 ) -> LearnedMap:
     """Learn the map of `quantity` from the measurements `meas` (its rows in flight).
@@ -377,6 +378,10 @@ def learn(
     length_scales_m : (float, float), optional
         Kriging: hold the horizontal and vertical length scales (metres)
         instead of fitting them.
+    model : str
+        Kriging: the covariance family, ``"Exponential"`` (default, the
+        standard model of shadowing), ``"Gaussian"``, ``"Matern32"``, or
+        ``"auto"`` (the best fit of the three).
     min_cell_samples : int
         ``by="pci"``: cells with fewer samples are left out (counted in
         ``skipped_cells``).
@@ -406,7 +411,7 @@ def learn(
     x, y = _positions(flying)
     z = flying.values("alt_m")
     options = dict(method=method, trend=trend, scenario=scenario, seed=seed, neighbours=k, z_scale=float(z_scale),
-                   length_scales_m=length_scales_m)  # fmt: skip
+                   length_scales_m=length_scales_m, model=model)  # fmt: skip
     if by == "pci":
         from ._cells import learn_cells
 
@@ -423,7 +428,7 @@ def learn(
 
 
 def fit_samples(x, y, z, values, quantity, dropped, *, method, trend, scenario, seed, neighbours, z_scale,
-                length_scales_m, frame=None) -> LearnedMap:  # fmt: skip
+                length_scales_m, model="Exponential", frame=None) -> LearnedMap:  # fmt: skip
     """Learn from sample arrays (the samples with a NaN value are left out and counted)."""
     x, y, z, values = (np.asarray(v, float) for v in (x, y, z, values))
     ok = np.isfinite(values) & np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
@@ -440,7 +445,7 @@ def fit_samples(x, y, z, values, quantity, dropped, *, method, trend, scenario, 
                         _xyz=xyz, _values=values)  # fmt: skip
     else:
         t = make_trend(trend, scenario, quantity).fit(x, y, z, values)
-        cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, length_scales_m=length_scales_m)
+        cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, model=model, length_scales_m=length_scales_m)
         lm = LearnedMap(quantity, method, t, cov, values.size, dropped, frame, seed, neighbours, z_scale,
                         _xyz=xyz, _values=values)  # fmt: skip
     lm._prepare()

@@ -6,7 +6,9 @@ two); the vertical one takes the pairs within `VERTICAL_TOLERANCE_RAD` of
 the vertical. gstools fits each model family of :data:`._kernel.MODELS` to
 the horizontal one (variance, nugget, horizontal length scale), keeps the
 best by its r^2, then fits the vertical length scale alone with the
-variance and nugget held.
+variance and nugget held. By default the one family is the exponential,
+the standard model of shadowing's spatial correlation (Gudmundson,
+Electronics Letters 1991); ``model="auto"`` tries all three.
 """
 
 from __future__ import annotations
@@ -77,15 +79,23 @@ def _family(gs, name: str, dim: int, **kw):
     return getattr(gs, name)(dim=dim, **kw)
 
 
+def _held(name: str) -> dict:
+    """The shape parameters a fit must leave alone (the kernel knows the Matern at nu = 3/2 only)."""
+    return {"nu": False} if name == "Matern32" else {}
+
+
 def _bins(max_m: float, n: int = 24) -> np.ndarray:
     return np.linspace(0.0, max_m, n + 1)
 
 
 def fit_covariance(
-    x_m, y_m, alt_m, residual, *, seed: int = 0, models=MODELS, length_scales_m=None
+    x_m, y_m, alt_m, residual, *, seed: int = 0, model: str = "Exponential", length_scales_m=None
 ) -> Covariance:
     """Fit the covariance of `residual` at the samples (``length_scales_m=(h, v)`` holds both length scales)."""
     gs = gstools()
+    if model != "auto" and model not in MODELS:
+        raise InvalidInputError(f"unknown covariance model {model!r}; choose one of: auto, {', '.join(MODELS)}.")
+    models = MODELS if model == "auto" else (model,)
     x, y, z, r = (np.asarray(v, float) for v in (x_m, y_m, alt_m, residual))
     n = r.size
     if n < 20:
@@ -110,15 +120,15 @@ def fit_covariance(
     total = float(np.var(r))
     best = None
     for name in models:
-        model = _family(gs, name, 2, var=total, len_scale=max_h / 4)
-        model.set_arg_bounds(var=[1e-9 * total + 1e-12, 10 * total + 1e-9], nugget=[0.0, 10 * total + 1e-9])
-        model.set_arg_bounds(len_scale=[1e-3 * max_h, 10 * span])
+        candidate = _family(gs, name, 2, var=total, len_scale=max_h / 4)
+        candidate.set_arg_bounds(var=[1e-9 * total + 1e-12, 10 * total + 1e-9], nugget=[0.0, 10 * total + 1e-9])
+        candidate.set_arg_bounds(len_scale=[1e-3 * max_h, 10 * span])
         try:
-            _, _, r2 = model.fit_variogram(centers[keep], gamma[keep], nugget=True, return_r2=True)
+            _, _, r2 = candidate.fit_variogram(centers[keep], gamma[keep], nugget=True, return_r2=True, **_held(name))
         except (RuntimeError, ValueError):
             continue
         if best is None or r2 > best[1]:
-            best = (name, r2, model.var, model.nugget, model.len_scale)
+            best = (name, r2, candidate.var, candidate.nugget, candidate.len_scale)
     if best is None:
         raise InvalidInputError("no covariance model fits the horizontal variogram of these samples.")
     name, r2, var, nugget, length_h = best
@@ -129,17 +139,18 @@ def fit_covariance(
     else:
         dz_max = float(np.ptp(z))
         if dz_max > 0:
-            edges_v = _bins(dz_max, 12)
+            edges_v = _bins(1.05 * dz_max, 12)
             cv, gv, cnt = gs.vario_estimate(
                 (x, y, z), r, edges_v, direction=[[0.0, 0.0, 1.0]], angles_tol=VERTICAL_TOLERANCE_RAD,
                 return_counts=True,
             )  # fmt: skip
-            ok = cnt[0] >= MIN_PAIRS
+            gv, cnt = np.atleast_2d(gv)[0], np.atleast_2d(cnt)[0]  # one direction: gstools drops that axis
+            ok = cnt >= MIN_PAIRS
             if ok.sum() >= 1:
                 vertical = _family(gs, name, 1, var=var, nugget=nugget, len_scale=max(dz_max / 4, 1.0))
                 vertical.set_arg_bounds(len_scale=[0.1, 100 * dz_max])
                 try:
-                    vertical.fit_variogram(cv[ok], gv[0][ok], var=False, nugget=False)
+                    vertical.fit_variogram(cv[ok], gv[ok], var=False, nugget=False, **_held(name))
                     length_v, fitted = float(vertical.len_scale), True
                 except (RuntimeError, ValueError):
                     pass
