@@ -204,6 +204,39 @@ class LearnedMap:
                 second[start:stop] = v
         return mean, second, below
 
+    def loo_residuals(self) -> np.ndarray:
+        """Each sample's value minus its leave-one-out prediction (the sample itself left out of its neighbours).
+
+        Kriging's prediction is its latent mean, so the residual holds the
+        nugget too.
+        """
+        from . import _kernel
+
+        self._require_single("loo_residuals")
+        n = len(self._values)
+        k = min(self.neighbours, n - 1)
+        if k < 1:
+            raise InvalidInputError("leave-one-out residuals need at least 2 samples.")
+        out = np.empty(n)
+        for start in range(0, n, _BATCH):
+            stop = min(n, start + _BATCH)
+            q = self._scaled[start:stop]
+            dist, idx = self._tree.query(q, k=k + 1, workers=-1)
+            own = idx == np.arange(start, stop)[:, None]
+            own[~own.any(axis=1), -1] = True  # a sample shadowed by duplicates drops its farthest neighbour instead
+            keep = np.argsort(own, axis=1, kind="stable")[:, :k]
+            dist, idx = np.take_along_axis(dist, keep, 1), np.take_along_axis(idx, keep, 1).astype(np.int64)
+            if self.covariance is None:
+                mean, spread, below = np.empty(len(q)), np.empty(len(q)), np.empty(len(q))
+                _kernel.knn(self._values, dist, idx, 2.0, 0.0, mean, spread, below)
+                out[start:stop] = self._values[start:stop] - mean
+            else:
+                c = self.covariance
+                m, v = np.empty(len(q)), np.empty(len(q))
+                _kernel.krige(self._scaled, self._residual, q, idx, c.code, c.var, c.nugget, m, v)
+                out[start:stop] = self._residual[start:stop] - m
+        return out
+
     def predict(self, x_m, y_m, alt_m, *, measured: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """The mean and standard deviation of the quantity at the points (arrays of the points' shape).
 

@@ -3,8 +3,8 @@
 Each cell's received power (``rsrp_dbm``, from the serving rows and the
 neighbour table, by PCI) is learned apart. At a point the cells' powers are
 Gaussian in dBm with each map's mean and standard deviation; their errors
-are correlated as the cells' residuals are at the samples where both were
-measured (co-sited sectors share their shadowing, so this is far from
+are correlated as the cells' leave-one-out residuals are at the samples
+where both were measured (co-sited sectors share their shadowing, so this is far from
 zero). The SINR is a Monte Carlo over that joint law, with the same seeded
 draws at every point: the strongest cell of each draw serves, the others
 interfere at full load, ``SINR = S / (I + N)`` per resource element.
@@ -88,7 +88,7 @@ def learn_cells(meas, x, y, z, dropped, *, frame, min_samples, **options):
             f"no cell has {min_samples} samples or more to learn its power from ({len(skipped)} cells, fewer each)."
         )
     order = list(cells)
-    correlation = residual_correlation(cells, order, rows, pcis, powers, x, y, z)
+    correlation = residual_correlation(cells, order, rows, pcis)
     total = sum(c.n_samples for c in cells.values())
     return LearnedMap(
         "rsrp_dbm", options["method"], Trend(), None, total, dropped, frame, options["seed"], cells=cells,
@@ -96,15 +96,18 @@ def learn_cells(meas, x, y, z, dropped, *, frame, min_samples, **options):
     )  # fmt: skip
 
 
-def residual_correlation(cells, order, rows, pcis, powers, x, y, z) -> np.ndarray:
-    """The correlation of the cells' trend residuals on their common samples, made positive definite."""
+def residual_correlation(cells, order, rows, pcis) -> np.ndarray:
+    """The correlation of the cells' leave-one-out residuals on their common samples, made positive definite.
+
+    A leave-one-out residual is the error of the map where the sample was
+    not, so its correlation between two cells is that of their prediction
+    errors at one point (co-sited sectors: shared shadowing).
+    """
     n = len(order)
     residual = {}
     for pci in order:
-        sel = pcis == pci
-        r = rows[sel]
-        lm = cells[pci]
-        residual[pci] = dict(zip(r.tolist(), (powers[sel] - lm.trend(x[r], y[r], z[r])).tolist()))
+        r = rows[pcis == pci]
+        residual[pci] = dict(zip(r.tolist(), cells[pci].loo_residuals().tolist()))
     corr = np.eye(n)
     for a in range(n):
         for b in range(a):

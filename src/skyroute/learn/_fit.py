@@ -1,8 +1,7 @@
 """The covariance of the residuals, from empirical variograms that gstools estimates and fits.
 
 The horizontal variogram pools the pairs of samples on one altitude layer
-(the layers are set apart in a third coordinate so that no pair spans
-two); the vertical one takes the pairs within `VERTICAL_TOLERANCE_RAD` of
+(estimated layer by layer, so that no pair spans two); the vertical one takes the pairs within `VERTICAL_TOLERANCE_RAD` of
 the vertical. gstools fits each model family of :data:`._kernel.MODELS` to
 the horizontal one (variance, nugget, horizontal length scale), keeps the
 best by its r^2, then fits the vertical length scale alone with the
@@ -14,6 +13,7 @@ Electronics Letters 1991); ``model="auto"`` tries all three.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,10 +88,38 @@ def _bins(max_m: float, n: int = 24) -> np.ndarray:
     return np.linspace(0.0, max_m, n + 1)
 
 
+def _pooled_layers(gs, x, y, layer, r, edges) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The horizontal variogram of the pairs on one layer: gstools' estimate on each layer, pooled by pair counts.
+
+    Pooling Matheron's estimates (each a bin's mean of half squared
+    differences) by their counts is the estimate of all those pairs at once,
+    at the cost of the pairs within a layer only.
+    """
+    total_g = np.zeros(len(edges) - 1)
+    total_n = np.zeros(len(edges) - 1)
+    centers = 0.5 * (edges[1:] + edges[:-1])
+    for key in np.unique(layer):
+        sel = layer == key
+        if sel.sum() < 2:
+            continue
+        centers, g, n = gs.vario_estimate((x[sel], y[sel]), r[sel], edges, return_counts=True)
+        total_g += g * n
+        total_n += n
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return centers, np.where(total_n > 0, total_g / np.maximum(total_n, 1), 0.0), total_n
+
+
 def fit_covariance(
     x_m, y_m, alt_m, residual, *, seed: int = 0, model: str = "Exponential", length_scales_m=None
 ) -> Covariance:
     """Fit the covariance of `residual` at the samples (``length_scales_m=(h, v)`` holds both length scales)."""
+    with warnings.catch_warnings():
+        # scipy's curve_fit warns when it cannot estimate the parameters' covariance, which is not used here.
+        warnings.simplefilter("ignore")
+        return _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m)
+
+
+def _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m) -> Covariance:
     gs = gstools()
     if model != "auto" and model not in MODELS:
         raise InvalidInputError(f"unknown covariance model {model!r}; choose one of: auto, {', '.join(MODELS)}.")
@@ -107,10 +135,8 @@ def fit_covariance(
     if span <= 0:
         raise InvalidInputError("the samples lie on one vertical line; a horizontal variogram needs some spread.")
     max_h = span / 3.0
-    # Each layer 10^3 spans above the next, so no pair of two layers falls in a bin.
-    apart = altitude_layers(z) * (10.0 * span + 1e6)
     edges = _bins(max_h)
-    centers, gamma, counts = gs.vario_estimate((x, y, apart), r, edges, return_counts=True)
+    centers, gamma, counts = _pooled_layers(gs, x, y, altitude_layers(z), r, edges)
     keep = counts >= MIN_PAIRS
     if keep.sum() < 4:
         raise InvalidInputError(
