@@ -52,7 +52,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ._fit import Covariance, fit_covariance
-from ._trend import TRENDS, Trend, make_trend
+from ._trend import TRENDS, ScenarioTrend, Trend, design_effect, make_trend
 
 __all__ = ["METHODS", "TRENDS", "Covariance", "LearnedMap", "learn"]
 
@@ -479,6 +479,10 @@ def fit_samples(x, y, z, values, quantity, dropped, *, method, trend, scenario, 
     else:
         t = make_trend(trend, scenario, quantity).fit(x, y, z, values)
         cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, model=model, length_scales_m=length_scales_m)
+        if isinstance(t, ScenarioTrend):
+            # Regression kriging's second pass: the slope's prior weighed against samples that are not independent.
+            t.fit(x, y, z, values, design_effect=design_effect(xyz, cov.correlation, seed))
+            cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, model=model, length_scales_m=length_scales_m)
         lm = LearnedMap(quantity, method, t, cov, values.size, dropped, frame, seed, neighbours, z_scale,
                         _xyz=xyz, _values=values)  # fmt: skip
     lm._prepare()

@@ -64,6 +64,15 @@ class Covariance:
     def code(self) -> int:
         return MODELS.index(self.model)
 
+    def correlation(self, a_xyz: np.ndarray, b_xyz: np.ndarray) -> np.ndarray:
+        """The correlation of the residuals at distinct points `a_xyz` and `b_xyz` (rows of x, y, z), nugget included."""
+        from ._kernel import _correlation
+
+        scale = np.array([self.length_h_m, self.length_h_m, self.length_v_m])
+        h = np.sqrt((((a_xyz - b_xyz) / scale) ** 2).sum(axis=1))
+        rho = np.exp(-h) if self.code == 0 else np.array([_correlation(float(v), self.code) for v in h])
+        return self.var * rho / (self.var + self.nugget)
+
     def gstools_model(self, dim: int = 3):
         """The same covariance as a gstools model (anisotropy along z: ``length_v_m / length_h_m``)."""
         gs = gstools()

@@ -60,6 +60,8 @@ class AltitudeTrend(Trend):
         return f"the mean of each of {self.alt_m.size} altitude layers"
 
 
+#: The prior standard deviation of the physics' slope about 1 (a Bayesian linear regression's, flat on the level).
+SLOPE_PRIOR_SD = 0.2
 #: What the scenario predicts for each quantity: the RadioMap attribute.
 SCENARIO_QUANTITIES = {"sinr_db": "sinr_db", "rsrp_dbm": "rsrp_dbm"}
 
@@ -67,6 +69,9 @@ SCENARIO_QUANTITIES = {"sinr_db": "sinr_db", "rsrp_dbm": "rsrp_dbm"}
 @dataclass(eq=False)
 class ScenarioTrend(Trend):
     """``a + b s(x, y, alt)``, `s` the scenario's predicted quantity (its radio map, bilinear in x, y, linear in height).
+
+    `a` and `b` are the posterior mean of a Bayesian linear regression: a
+    flat prior on `a`, ``N(1, SLOPE_PRIOR_SD^2)`` on `b`.
 
     The radio maps are computed at the samples' altitude layers (at most
     `max_heights` of them, else that many heights spread over their range)
@@ -121,7 +126,9 @@ class ScenarioTrend(Trend):
             self._layers[height_m] = layer
         return self._layers[height_m]
 
-    def fit(self, x_m, y_m, alt_m, values) -> ScenarioTrend:
+    def fit(self, x_m, y_m, alt_m, values, design_effect: float = 1.0) -> ScenarioTrend:
+        """Fit `a` and `b`; `design_effect` (>= 1) is how many times the residuals' correlation inflates the
+        variance of the least-squares slope over independent samples' (:func:`design_effect`)."""
         if self.quantity not in SCENARIO_QUANTITIES:
             raise InvalidInputError(
                 f"the scenario trend predicts {' and '.join(SCENARIO_QUANTITIES)}, not {self.quantity}; "
@@ -133,9 +140,16 @@ class ScenarioTrend(Trend):
         for h in keys:
             self._layer(float(max(h, 1.0)))
         s = self.physics(x_m, y_m, alt_m)
-        design = np.column_stack([np.ones_like(s), s])
-        # Ordinary least squares: the data correct the physics' level and slope.
-        self.coef = np.linalg.lstsq(design, np.asarray(values, float), rcond=None)[0]
+        v = np.asarray(values, float)
+        # The data correct the physics' level (a flat prior) and slope (a prior of 1 +- SLOPE_PRIOR_SD): where the
+        # physics varies little over the samples, its slope stays near 1 rather than being fitted to the residual.
+        sc, vc = s - s.mean(), v - v.mean()
+        ss = float(sc @ sc)
+        b_ols = float(sc @ vc) / ss if ss > 0 else 1.0
+        noise_var = float(np.mean((vc - b_ols * sc) ** 2)) if ss > 0 else float(np.var(v))
+        penalty = max(noise_var, 1e-12) * max(float(design_effect), 1.0) / SLOPE_PRIOR_SD**2
+        b = (float(sc @ vc) + penalty) / (ss + penalty)
+        self.coef = np.array([v.mean() - b * s.mean(), b])
         self.mean = float(np.mean(values))
         return self
 
@@ -160,3 +174,19 @@ def make_trend(trend: str, scenario, quantity: str) -> Trend:
             raise InvalidInputError("trend='scenario' needs a scenario (the network's radio model).")
         return ScenarioTrend(scenario=scenario, quantity=quantity)
     raise InvalidInputError(f"unknown trend {trend!r}; choose one of: {', '.join(TRENDS)}.")
+
+
+def design_effect(xyz: np.ndarray, correlation, seed: int, sample: int = 1500) -> float:
+    """``1 + (n - 1) mean(rho_ij)``: the factor by which correlated residuals inflate a mean's variance.
+
+    `correlation(i_xyz, j_xyz)` gives the residuals' correlation of pairs of
+    points; the mean is over the pairs of a seeded draw of `sample` samples.
+    """
+    n = len(xyz)
+    rng = np.random.default_rng(seed)
+    pick = xyz[rng.choice(n, sample, replace=False)] if n > sample else xyz
+    m = len(pick)
+    if m < 2:
+        return 1.0
+    i, j = np.triu_indices(m, k=1)
+    return 1.0 + (n - 1) * float(np.mean(correlation(pick[i], pick[j])))

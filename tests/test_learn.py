@@ -1,0 +1,351 @@
+"""Learned maps (skyroute.learn) on synthetic fields of known covariance, and the learned layers of maps and volumes.
+
+The fields are Gaussian random fields drawn by gstools' SRF (exponential
+covariance, anisotropic in 3-D), sampled sparsely with Gaussian noise, with
+fixed seeds; every band below is stated with what it checks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.special import ndtr, ndtri
+
+from skyroute import QualityMap
+from skyroute.errors import InvalidInputError, InvalidMapError, MissingExtraError
+from skyroute.learn import Covariance, LearnedMap, learn
+from skyroute.learn import _kernel
+from skyroute.measurements import Measurements
+from skyroute.volume import QualityVolume
+
+gs = pytest.importorskip("gstools")
+
+VAR, L_H, L_V, NOISE_SD = 9.0, 60.0, 30.0, 1.0
+ALTITUDES = (20.0, 60.0, 100.0)
+SEEDS = (0, 1, 2)
+
+
+def _field(seed: int):
+    return gs.SRF(gs.Exponential(dim=3, var=VAR, len_scale=[L_H, L_H, L_V]), seed=seed)
+
+
+def _campaign(seed: int, n: int = 1500, extent_m: float = 600.0):
+    """`n` noisy samples of field `seed` at the three altitudes, and 1000 held-out points with truth and a measurement."""
+    rng = np.random.default_rng(100 + seed)
+    srf = _field(seed)
+
+    def draw(k):
+        x, y, z = rng.uniform(0, extent_m, k), rng.uniform(0, extent_m, k), rng.choice(ALTITUDES, k)
+        truth = srf((x, y, z))
+        return x, y, z, truth, truth + rng.normal(0.0, NOISE_SD, k)
+
+    x, y, z, _, measured = draw(n)
+    table = pd.DataFrame({"x_m": x, "y_m": y, "alt_m": z, "sinr_db": measured})
+    return Measurements(table), draw(1000)
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    """For each seed: the kriging map, the kNN map, and the held-out points."""
+    out = []
+    for seed in SEEDS:
+        meas, test = _campaign(seed)
+        out.append((learn(meas, method="kriging", seed=seed), learn(meas, method="knn"), test))
+    return out
+
+
+def test_the_kernel_correlations_are_gstools_models():
+    h = np.linspace(0.0, 4.0, 41)
+    models = {"Exponential": gs.Exponential(dim=3), "Gaussian": gs.Gaussian(dim=3), "Matern32": gs.Matern(dim=3, nu=1.5)}
+    for code, name in enumerate(_kernel.MODELS):
+        ours = np.array([_kernel._correlation(float(v), code) for v in h])
+        np.testing.assert_allclose(ours, models[name].cor(h), rtol=1e-12, atol=1e-15)
+
+
+def test_kriging_recovers_the_field_better_than_knn(fitted):
+    ratios = []
+    for krig, knn, (x, y, z, truth, _) in fitted:
+        oracle = dataclasses.replace(krig, covariance=Covariance("Exponential", VAR, NOISE_SD**2, L_H, L_V))
+        oracle._prepare()
+        rmse_k, rmse_n, rmse_o = (np.sqrt(np.mean((m.predict(x, y, z)[0] - truth) ** 2)) for m in (krig, knn, oracle))
+        ratios.append(rmse_k / rmse_n)
+        # With its fitted covariance, kriging is within 2 % of kriging with the true one (the best linear predictor).
+        assert rmse_k < 1.02 * rmse_o
+    # Samples some 27 m apart on each layer: the best linear predictor itself gains about 5 % on kNN here.
+    assert max(ratios) < 0.98
+
+
+def test_intervals_cover_at_their_nominal_rate(fitted):
+    hits = {0.5: [], 0.9: []}
+    hits_latent = {0.5: [], 0.9: []}
+    for krig, _, (x, y, z, truth, measured) in fitted:
+        mean, std_measured = krig.predict(x, y, z, measured=True)
+        _, std_latent = krig.predict(x, y, z)
+        assert (std_measured > std_latent).all()
+        for level in hits:
+            half = ndtri(0.5 + level / 2)
+            hits[level].append(np.abs(measured - mean) <= half * std_measured)
+            hits_latent[level].append(np.abs(truth - mean) <= half * std_latent)
+    # 3000 held-out points: the binomial standard error is under 1 %, the band allows for the fitted covariance.
+    for level, band in ((0.5, 0.06), (0.9, 0.04)):
+        assert abs(np.concatenate(hits[level]).mean() - level) < band, level
+        assert abs(np.concatenate(hits_latent[level]).mean() - level) < band, level
+
+
+def test_fitted_length_scales_and_nugget_are_near_the_truth(fitted):
+    cov = [krig.covariance for krig, _, _ in fitted]
+    assert all(c.model == "Exponential" and c.vertical_fitted for c in cov)
+    # One realisation on 600 m holds ten horizontal length scales: its own scale varies by some 30 %.
+    assert 0.7 < np.median([c.length_h_m for c in cov]) / L_H < 1.5
+    assert 0.6 < np.median([c.length_v_m for c in cov]) / L_V < 1.6
+    assert 0.5 < np.median([c.nugget for c in cov]) / NOISE_SD**2 < 2.0
+    assert 0.6 < np.median([c.var for c in cov]) / VAR < 1.5
+
+
+def test_held_length_scales_are_kept():
+    meas, _ = _campaign(0, n=600)
+    lm = learn(meas, length_scales_m=(45.0, 15.0))
+    assert (lm.covariance.length_h_m, lm.covariance.length_v_m) == (45.0, 15.0)
+
+
+def test_far_from_the_data_the_prediction_is_the_altitude_trend():
+    meas, _ = _campaign(1, n=800, extent_m=300.0)
+    lm = learn(meas, trend="altitude")
+    table = meas.table
+    layer_means = table.groupby("alt_m")["sinr_db"].mean()
+    alts = np.array([20.0, 40.0, 60.0, 100.0, 150.0])
+    mean, std = lm.predict(np.full(5, 50_000.0), np.full(5, 50_000.0), alts)
+    expected = np.interp(alts, layer_means.index.to_numpy(), layer_means.to_numpy())
+    np.testing.assert_allclose(mean, expected, atol=1e-9)
+    np.testing.assert_allclose(std, math.sqrt(lm.covariance.var), rtol=1e-9)
+    _, std_m = lm.predict(np.full(5, 50_000.0), np.full(5, 50_000.0), alts, measured=True)
+    np.testing.assert_allclose(std_m, math.sqrt(lm.covariance.var + lm.covariance.nugget), rtol=1e-9)
+
+
+@pytest.fixture(scope="module")
+def scenario_case():
+    """The paper's scenario on 40 x 40 cells; the truth is its SINR at 60 m, 3 dB up, plus a field; data in the west."""
+    from skyroute.radio import Scenario, compute
+
+    sc = Scenario.paper().replace(area={"cells": (40, 40)})
+    rm = compute(sc, height_m=60.0)
+    gx, gy = np.meshgrid(rm.x_m, rm.y_m, indexing="ij")
+    srf = gs.SRF(gs.Exponential(dim=2, var=4.0, len_scale=30.0), seed=5)
+    truth = rm.sinr_db + 3.0 + srf((gx.ravel(), gy.ravel())).reshape(gx.shape)
+    rng = np.random.default_rng(5)
+    west = gx.ravel() < rm.x_m[10]
+    pick = rng.choice(np.flatnonzero(west), 250, replace=False)
+    table = pd.DataFrame(
+        {"x_m": gx.ravel()[pick], "y_m": gy.ravel()[pick], "alt_m": 60.0,
+         "sinr_db": truth.ravel()[pick] + rng.normal(0, 1.0, pick.size)}
+    )  # fmt: skip
+    east = gx.ravel() > rm.x_m[30]
+    return sc, Measurements(table), gx.ravel()[east], gy.ravel()[east], truth.ravel()[east], rm.sinr_db.ravel()[east]
+
+
+def test_the_scenario_trend_corrects_the_physics_and_falls_back_to_it(scenario_case):
+    sc, meas, x, y, truth, physics = scenario_case
+    lm = learn(meas, trend="scenario", scenario=sc)
+    a, b = lm.trend.coef
+    assert 0.8 < b < 1.2 and 1.0 < a + (b - 1.0) * physics.mean() < 5.0  # the 3 dB offset, learned
+    mean, std = lm.predict(x, y, np.full(x.size, 60.0))
+    # Over 200 m from every sample: close to the corrected physics, with a wide interval ...
+    sd = math.sqrt(lm.covariance.var)
+    assert np.abs(mean - lm.trend(x, y, np.full(x.size, 60.0))).max() < 0.15 * sd
+    assert std.min() > 0.9 * sd
+    # ... and in the limit, exactly it.
+    far = np.array([1e5]), np.array([1e5]), np.array([60.0])
+    np.testing.assert_allclose(lm.predict(*far)[0], lm.trend(*far), atol=1e-12)
+    np.testing.assert_allclose(lm.predict(*far)[1], sd, rtol=1e-12)
+    flat = learn(meas, trend="none")
+    rmse_scenario = np.sqrt(np.mean((mean - truth) ** 2))
+    rmse_flat = np.sqrt(np.mean((flat.predict(x, y, np.full(x.size, 60.0))[0] - truth) ** 2))
+    assert rmse_scenario < 0.7 * rmse_flat
+
+
+def test_knn_gives_the_weighted_mean_spread_and_share_below():
+    table = pd.DataFrame({"x_m": [0.0, 10.0, 30.0], "y_m": 0.0, "alt_m": [60.0, 60.0, 65.0], "sinr_db": [-5.0, 1.0, 4.0]})
+    lm = learn(Measurements(table), method="knn", neighbours=3, z_scale=2.0)
+    d = np.array([5.0, 5.0, math.hypot(25.0, 10.0)])
+    w = 1 / d**2
+    v = np.array([-5.0, 1.0, 4.0])
+    mean, std = lm.predict([5.0], [0.0], [60.0])
+    expected = (w * v).sum() / w.sum()
+    assert mean[0] == pytest.approx(expected)
+    assert std[0] == pytest.approx(math.sqrt((w * (v - expected) ** 2).sum() / w.sum()))
+    assert lm.outage_probability([5.0], [0.0], [60.0], -3.0)[0] == pytest.approx(w[0] / w.sum())
+
+
+def test_outage_probability_is_the_gaussian_tail(fitted):
+    krig, _, (x, y, z, _, _) = fitted[0]
+    mean, std = krig.predict(x[:50], y[:50], z[:50], measured=True)
+    p = krig.outage_probability(x[:50], y[:50], z[:50], -1.0, measured=True)
+    np.testing.assert_allclose(p, ndtr((-1.0 - mean) / std), rtol=1e-12)
+
+
+def test_volume_and_map_carry_the_layers_and_survive_npz(fitted, tmp_path):
+    krig = fitted[0][0]
+    qv = krig.to_volume(50.0, [60.0, 20.0], -1.0, extent=(0.0, 300.0, 0.0, 200.0))
+    assert qv.shape == (6, 4, 2) and list(qv.altitudes_m) == [20.0, 60.0]
+    cx, cy = 25.0 + 50.0 * np.arange(6), 25.0 + 50.0 * np.arange(4)
+    gx, gy = np.meshgrid(cx, cy, indexing="ij")
+    mean, std = krig.predict(gx, gy, np.full(gx.shape, 60.0))
+    np.testing.assert_allclose(qv.mean[:, :, 1], mean)
+    np.testing.assert_allclose(qv.std[:, :, 1], std)
+    np.testing.assert_allclose(qv.outage_probability[:, :, 1], ndtr((-1.0 - mean) / std))
+    qv.save(tmp_path / "v.npz")
+    back = QualityVolume.load(tmp_path / "v.npz")
+    for name in ("mean", "std", "outage_probability", "outage", "altitudes_m"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(qv, name))
+    assert back.threshold_db == -1.0 and back.metadata["method"] == "kriging"
+    layer = back.layer(1)
+    np.testing.assert_array_equal(layer.mean, qv.mean[:, :, 1])
+    qm = krig.to_map(60.0, 50.0, -1.0, extent=(0.0, 300.0, 0.0, 200.0))
+    np.testing.assert_allclose(qm.mean, mean)
+    qm.save(tmp_path / "m.npz")
+    again = QualityMap.load(tmp_path / "m.npz")
+    for name in ("mean", "std", "outage_probability", "outage"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(qm, name))
+    assert again.threshold_db == -1.0 and again.is_weighted
+
+
+def test_at_risk_thresholds_the_quantile():
+    rng = np.random.default_rng(3)
+    mean, std = rng.normal(0, 4, (5, 4, 2)), rng.uniform(0.5, 3, (5, 4, 2))
+    p = ndtr((-3.0 - mean) / std)
+    qv = QualityVolume.from_probability(p, 10.0, [30.0, 90.0], mean=mean, std=std, threshold_db=-3.0)
+    for q in (0.05, 0.1, 0.5, 0.9):
+        risky = qv.at_risk(q)
+        # Outage where the q-quantile falls below the threshold, i.e. where P(value < threshold) > q.
+        np.testing.assert_array_equal(risky.outage, p > q)
+        np.testing.assert_array_equal(qv.layer(1).at_risk(q).outage, (p > q)[:, :, 1])
+    assert qv.at_risk(0.1).outage.sum() >= qv.at_risk(0.5).outage.sum()
+    with pytest.raises(InvalidInputError, match="strictly between 0 and 1"):
+        qv.at_risk(1.0)
+    plain = QualityVolume.from_probability(p, 10.0, [30.0, 90.0])
+    with pytest.raises(InvalidInputError, match="mean and std"):
+        plain.at_risk(0.1)
+    with pytest.raises(InvalidMapError, match="both its mean and its std"):
+        QualityMap.from_probability(p[:, :, 0], mean=mean[:, :, 0])
+
+
+def _cells_campaign(seed: int = 7, n: int = 1200):
+    """Three cells on two sites, 1 and 2 co-sited (one shared shadowing field), serving rows and a neighbour table."""
+    rng = np.random.default_rng(seed)
+    x, y, z = rng.uniform(0, 600, n), rng.uniform(0, 600, n), rng.choice([30.0, 90.0], n)
+    model = gs.Exponential(dim=3, var=6.0, len_scale=[80.0, 80.0, 40.0])
+    shared, own3 = gs.SRF(model, seed=seed)((x, y, z)), gs.SRF(model, seed=seed + 1)((x, y, z))
+    mine = [gs.SRF(gs.Exponential(dim=3, var=1.0, len_scale=[80.0, 80.0, 40.0]), seed=seed + 2 + c)((x, y, z))
+            for c in range(2)]  # fmt: skip
+    d_a, d_b = np.hypot(x - 100.0, y - 300.0) + 20.0, np.hypot(x - 550.0, y - 300.0) + 20.0
+    power = np.column_stack([
+        -60.0 - 20 * np.log10(d_a) + shared + mine[0],
+        -62.0 - 20 * np.log10(d_a) + shared + mine[1],
+        -58.0 - 20 * np.log10(d_b) + own3,
+    ]) + rng.normal(0.0, 1.0, (n, 3))  # fmt: skip
+    pcis = np.array([11, 12, 20])
+    serving = power.argmax(axis=1)
+    table = pd.DataFrame({"x_m": x, "y_m": y, "alt_m": z, "rsrp_dbm": power[np.arange(n), serving],
+                          "pci": pd.array(pcis[serving], dtype="Int64")})  # fmt: skip
+    rows, cols = np.nonzero(np.arange(3)[None, :] != serving[:, None])
+    neighbours = pd.DataFrame({"row": rows, "pci": pcis[cols], "rsrp_dbm": power[rows, cols]})
+    return Measurements(table, neighbours)
+
+
+@pytest.fixture(scope="module")
+def per_cell():
+    return learn(_cells_campaign(), "rsrp_dbm", by="pci", seed=4)
+
+
+def test_per_cell_learns_each_cell_from_serving_rows_and_neighbours(per_cell):
+    assert sorted(per_cell.cells) == [11, 12, 20]
+    assert all(c.n_samples == 1200 for c in per_cell.cells.values())
+    corr = per_cell.cell_correlation
+    # Cells 11 and 12 share their shadowing: their errors are correlated, cell 20's far less.
+    assert corr[0, 1] > 0.4 and corr[0, 1] > abs(corr[0, 2]) + 0.2
+    with pytest.raises(InvalidInputError, match="per cell"):
+        per_cell.predict([0.0], [0.0], [30.0])
+
+
+def test_per_cell_sinr_is_the_joint_monte_carlo(per_cell):
+    x, y, z = np.array([320.0, 330.0, 100.0, 500.0]), np.array([300.0, 250.0, 300.0, 300.0]), np.full(4, 30.0)
+    noise = -120.0
+    mean, std, p = per_cell.sinr(x, y, z, 3.0, noise_dbm=noise, draws=4000)
+    mu = np.column_stack([per_cell.cell(c).predict(x, y, z)[0] for c in (11, 12, 20)])
+    sd = np.column_stack([per_cell.cell(c).predict(x, y, z)[1] for c in (11, 12, 20)])
+
+    def direct(corr, draws=200_000):
+        rng = np.random.default_rng(99)  # an independent stream
+        z_ = rng.multivariate_normal(np.zeros(3), corr, size=draws)
+        mw = 10 ** ((mu[:, None, :] + sd[:, None, :] * z_[None]) / 10)
+        s = mw.max(axis=2)
+        sinr_db = 10 * np.log10(s / (mw.sum(axis=2) - s + 10 ** (noise / 10)))
+        return sinr_db.mean(axis=1), (sinr_db < 3.0).mean(axis=1)
+
+    joint_mean, joint_p = direct(per_cell.cell_correlation)
+    # 4000 draws: a standard error of at most 0.008 on p; 0.03 is four of them.
+    np.testing.assert_allclose(p, joint_p, atol=0.03)
+    np.testing.assert_allclose(mean, joint_mean, atol=0.15)
+    _, independent_p = direct(np.eye(3))
+    assert np.abs(joint_p - independent_p).max() > 0.05  # the correlation matters here, and is used
+    again = per_cell.sinr(x, y, z, 3.0, noise_dbm=noise, draws=4000)
+    np.testing.assert_array_equal(again[2], p)  # seeded
+
+
+def test_per_cell_volume_is_the_sinr():
+    lm = learn(_cells_campaign(n=600), "rsrp_dbm", by="pci", method="knn")
+    qv = lm.to_volume(100.0, [30.0], 0.0, extent=(0.0, 600.0, 0.0, 600.0))
+    mean, std, p = lm.sinr(50.0 + 100.0 * np.arange(6), np.full(6, 50.0), np.full(6, 30.0), 0.0)
+    np.testing.assert_allclose(qv.mean[:, 0, 0], mean)
+    np.testing.assert_allclose(qv.outage_probability[:, 0, 0], p)
+
+
+def test_cells_with_too_few_samples_are_counted_not_learned():
+    meas = _cells_campaign(n=400)
+    sparse = meas.neighbours[(meas.neighbours["pci"] != 20) | (meas.neighbours["row"] < 10)]
+    served = int((meas.table["pci"].to_numpy() == 20).sum())
+    listed = int((sparse["pci"] == 20).sum())
+    lm = learn(Measurements(meas.table, sparse), "rsrp_dbm", by="pci", method="knn", min_cell_samples=served + listed + 1)
+    assert sorted(lm.cells) == [11, 12] and lm.skipped_cells == {20: served + listed}
+    assert "2 cells" in repr(lm)
+
+
+def test_ground_rows_and_missing_values_are_left_out_and_counted():
+    meas, _ = _campaign(0, n=300)
+    table = meas.table.copy()
+    table["ground"] = np.arange(len(table)) < 20
+    table.loc[25:29, "sinr_db"] = np.nan
+    lm = learn(Measurements(table), method="knn")
+    assert lm.n_samples == 275
+    assert lm.dropped == {"on the ground": 20, "without sinr_db or a position": 5}
+    assert "275 samples" in repr(lm)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"method": "gp"}, "unknown method 'gp'"),
+        ({"trend": "linear"}, "unknown trend 'linear'"),
+        ({"trend": "scenario"}, "needs a scenario"),
+        ({"by": "cell_id"}, "by 'pci'"),
+        ({"model": "Cubic"}, "unknown covariance model 'Cubic'"),
+        ({"quantity": "rsrq_db", "by": "pci"}, "each cell's rsrp_dbm"),
+    ],
+)
+def test_bad_options_are_one_sentence(kwargs, message):
+    meas, _ = _campaign(0, n=100)
+    with pytest.raises(InvalidInputError, match=message):
+        learn(meas, **kwargs)
+
+
+def test_without_gstools_the_error_names_the_extra(monkeypatch):
+    meas, _ = _campaign(0, n=100)
+    monkeypatch.setitem(sys.modules, "gstools", None)
+    with pytest.raises(MissingExtraError, match=r"skyroute\[learn\]"):
+        learn(meas)
+    assert isinstance(learn(meas, method="knn"), LearnedMap)  # the baseline needs no extra
