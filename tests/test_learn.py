@@ -18,8 +18,7 @@ from scipy.special import ndtr, ndtri
 
 from skyroute import QualityMap
 from skyroute.errors import InvalidInputError, InvalidMapError, MissingExtraError
-from skyroute.learn import Covariance, LearnedMap, learn
-from skyroute.learn import _kernel
+from skyroute.learn import Covariance, LearnedMap, _kernel, learn
 from skyroute.measurements import Measurements
 from skyroute.volume import QualityVolume
 
@@ -35,7 +34,7 @@ def _field(seed: int):
 
 
 def _campaign(seed: int, n: int = 1500, extent_m: float = 600.0):
-    """`n` noisy samples of field `seed` at the three altitudes, and 1000 held-out points with truth and a measurement."""
+    """`n` noisy samples of field `seed` at three altitudes; 1000 held-out points, their truth and a measurement."""
     rng = np.random.default_rng(100 + seed)
     srf = _field(seed)
 
@@ -61,7 +60,11 @@ def fitted():
 
 def test_the_kernel_correlations_are_gstools_models():
     h = np.linspace(0.0, 4.0, 41)
-    models = {"Exponential": gs.Exponential(dim=3), "Gaussian": gs.Gaussian(dim=3), "Matern32": gs.Matern(dim=3, nu=1.5)}
+    models = {
+        "Exponential": gs.Exponential(dim=3),
+        "Gaussian": gs.Gaussian(dim=3),
+        "Matern32": gs.Matern(dim=3, nu=1.5),
+    }
     for code, name in enumerate(_kernel.MODELS):
         ours = np.array([_kernel._correlation(float(v), code) for v in h])
         np.testing.assert_allclose(ours, models[name].cor(h), rtol=1e-12, atol=1e-15)
@@ -169,7 +172,9 @@ def test_the_scenario_trend_corrects_the_physics_and_falls_back_to_it(scenario_c
 
 
 def test_knn_gives_the_weighted_mean_spread_and_share_below():
-    table = pd.DataFrame({"x_m": [0.0, 10.0, 30.0], "y_m": 0.0, "alt_m": [60.0, 60.0, 65.0], "sinr_db": [-5.0, 1.0, 4.0]})
+    table = pd.DataFrame(
+        {"x_m": [0.0, 10.0, 30.0], "y_m": 0.0, "alt_m": [60.0, 60.0, 65.0], "sinr_db": [-5.0, 1.0, 4.0]}
+    )
     lm = learn(Measurements(table), method="knn", neighbours=3, z_scale=2.0)
     d = np.array([5.0, 5.0, math.hypot(25.0, 10.0)])
     w = 1 / d**2
@@ -310,7 +315,9 @@ def test_cells_with_too_few_samples_are_counted_not_learned():
     sparse = meas.neighbours[(meas.neighbours["pci"] != 20) | (meas.neighbours["row"] < 10)]
     served = int((meas.table["pci"].to_numpy() == 20).sum())
     listed = int((sparse["pci"] == 20).sum())
-    lm = learn(Measurements(meas.table, sparse), "rsrp_dbm", by="pci", method="knn", min_cell_samples=served + listed + 1)
+    lm = learn(
+        Measurements(meas.table, sparse), "rsrp_dbm", by="pci", method="knn", min_cell_samples=served + listed + 1
+    )
     assert sorted(lm.cells) == [11, 12] and lm.skipped_cells == {20: served + listed}
     assert "2 cells" in repr(lm)
 

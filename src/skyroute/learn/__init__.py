@@ -84,6 +84,16 @@ def _positions(meas) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(x, float), np.asarray(y, float)
 
 
+def _threshold(threshold_db) -> float:
+    try:
+        t = float(threshold_db)
+    except (TypeError, ValueError):
+        t = math.nan
+    if not math.isfinite(t):
+        raise InvalidInputError(f"the threshold must be a finite number of dB, got {threshold_db!r}.")
+    return t
+
+
 def _points(x_m, y_m, alt_m) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]:
     try:
         x, y, z = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x_m, y_m, alt_m)))
@@ -249,14 +259,8 @@ class LearnedMap:
             map's own uncertainty. True: of a new measured value there, the
             nugget (noise and fast fading) added. kNN has one spread for both.
         """
-        self._require_single("predict")
-        x, y, z, shape = _points(x_m, y_m, alt_m)
-        mean, second, _ = self._run(x, y, z, math.nan)
-        if self.covariance is None:
-            std = second
-        else:
-            std = np.sqrt(second + (self.covariance.nugget if measured else 0.0))
-        return mean.reshape(shape), std.reshape(shape)
+        mean, std, _ = self.predict_all(x_m, y_m, alt_m, None, measured=measured)
+        return mean, std
 
     def outage_probability(self, x_m, y_m, alt_m, threshold_db: float, *, measured: bool = False) -> np.ndarray:
         """P(quantity < `threshold_db`) at the points, from the Gaussian predictive distribution.
@@ -264,21 +268,29 @@ class LearnedMap:
         kNN: the distance-weighted share of its neighbours below the threshold.
         A per-cell map gives the SINR's outage probability (:meth:`sinr`).
         """
+        if self.cells is not None:
+            return self.sinr(x_m, y_m, alt_m, _threshold(threshold_db), measured=measured)[2]
+        p = self.predict_all(x_m, y_m, alt_m, threshold_db, measured=measured)[2]
+        assert p is not None
+        return p
+
+    def predict_all(self, x_m, y_m, alt_m, threshold_db: float | None, *, measured: bool = False):
+        """Mean, standard deviation and (with a threshold) outage probability in one pass; see :meth:`predict`."""
         from scipy.special import ndtr
 
-        t = float(threshold_db)
-        if not math.isfinite(t):
-            raise InvalidInputError(f"the threshold must be a finite number of dB, got {threshold_db!r}.")
-        if self.cells is not None:
-            return self.sinr(x_m, y_m, alt_m, t, measured=measured)[2]
+        self._require_single("predict")
+        t = math.nan if threshold_db is None else _threshold(threshold_db)
         x, y, z, shape = _points(x_m, y_m, alt_m)
         mean, second, below = self._run(x, y, z, t)
+        p: np.ndarray | None = None
         if self.covariance is None:
-            return below.reshape(shape)
-        std = np.sqrt(second + (self.covariance.nugget if measured else 0.0))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            p = np.where(std > 0, ndtr((t - mean) / np.where(std > 0, std, 1.0)), (mean < t).astype(float))
-        return p.reshape(shape)
+            std, p = second, (below if threshold_db is not None else None)
+        else:
+            std = np.sqrt(second + (self.covariance.nugget if measured else 0.0))
+            if threshold_db is not None:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    p = np.where(std > 0, ndtr((t - mean) / np.where(std > 0, std, 1.0)), (mean < t).astype(float))
+        return mean.reshape(shape), std.reshape(shape), None if p is None else p.reshape(shape)
 
     # -- per cell -----------------------------------------------------------
     def cell(self, pci: int) -> LearnedMap:
@@ -316,18 +328,16 @@ class LearnedMap:
             raise InvalidInputError(f"the resolution must be a positive number of metres, got {resolution_m!r}.")
         x0, x1, y0, y1 = self.extent_m() if extent is None else (float(v) for v in extent)
         if not (x1 > x0 and y1 > y0):
-            raise InvalidInputError(f"the extent must be (x_min, x_max, y_min, y_max) with each max above its min.")
+            raise InvalidInputError("the extent must be (x_min, x_max, y_min, y_max) with each max above its min.")
         n, m = max(1, math.ceil((x1 - x0) / res - 1e-9)), max(1, math.ceil((y1 - y0) / res - 1e-9))
         return x0 + (np.arange(n) + 0.5) * res, y0 + (np.arange(m) + 0.5) * res, (x0, y0)
 
     def _layers(self, xs, ys, alt_m: float, threshold: float, measured: bool):
         gx, gy = np.meshgrid(xs, ys, indexing="ij")
+        gz = np.full(gx.shape, float(alt_m))
         if self.cells is not None:
-            mean, std, p = self.sinr(gx, gy, alt_m, threshold, measured=measured)
-            return mean, std, p
-        mean, std = self.predict(gx, gy, np.full(gx.shape, float(alt_m)), measured=measured)
-        p = self.outage_probability(gx, gy, np.full(gx.shape, float(alt_m)), threshold, measured=measured)
-        return mean, std, p
+            return self.sinr(gx, gy, gz, threshold, measured=measured)
+        return self.predict_all(gx, gy, gz, threshold, measured=measured)
 
     def _metadata(self) -> dict:
         meta: dict[str, Any] = {"learned": repr(self), "quantity": self.quantity, "method": self.method}
@@ -339,7 +349,7 @@ class LearnedMap:
 
     def to_volume(self, resolution_m: float, altitudes_m, threshold_db: float, extent=None, *,
                   measured: bool = False):  # fmt: skip
-        """A :class:`~skyroute.QualityVolume` whose soft outage is P(quantity < `threshold_db`), with mean and std layers.
+        """A :class:`~skyroute.QualityVolume`: soft outage P(quantity < `threshold_db`), and mean and std layers.
 
         `extent` is ``(x_min, x_max, y_min, y_max)`` in metres (default: the
         samples' bounding box); every cell centre is predicted exactly (no

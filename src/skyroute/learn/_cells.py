@@ -107,7 +107,7 @@ def residual_correlation(cells, order, rows, pcis) -> np.ndarray:
     residual = {}
     for pci in order:
         r = rows[pcis == pci]
-        residual[pci] = dict(zip(r.tolist(), cells[pci].loo_residuals().tolist()))
+        residual[pci] = dict(zip(r.tolist(), cells[pci].loo_residuals().tolist(), strict=True))
     corr = np.eye(n)
     for a in range(n):
         for b in range(a):

@@ -1,7 +1,8 @@
 """The covariance of the residuals, from empirical variograms that gstools estimates and fits.
 
 The horizontal variogram pools the pairs of samples on one altitude layer
-(estimated layer by layer, so that no pair spans two); the vertical one takes the pairs within `VERTICAL_TOLERANCE_RAD` of
+(estimated layer by layer, so that no pair spans two); the vertical one
+takes the pairs within `VERTICAL_TOLERANCE_RAD` of
 the vertical. gstools fits each model family of :data:`._kernel.MODELS` to
 the horizontal one (variance, nugget, horizontal length scale), keeps the
 best by its r^2, then fits the vertical length scale alone with the
@@ -65,7 +66,7 @@ class Covariance:
         return MODELS.index(self.model)
 
     def correlation(self, a_xyz: np.ndarray, b_xyz: np.ndarray) -> np.ndarray:
-        """The correlation of the residuals at distinct points `a_xyz` and `b_xyz` (rows of x, y, z), nugget included."""
+        """The residuals' correlation at distinct points `a_xyz` and `b_xyz` (rows of x, y, z), nugget included."""
         from ._kernel import _correlation
 
         scale = np.array([self.length_h_m, self.length_h_m, self.length_v_m])

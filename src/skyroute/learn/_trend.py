@@ -68,7 +68,7 @@ SCENARIO_QUANTITIES = {"sinr_db": "sinr_db", "rsrp_dbm": "rsrp_dbm"}
 
 @dataclass(eq=False)
 class ScenarioTrend(Trend):
-    """``a + b s(x, y, alt)``, `s` the scenario's predicted quantity (its radio map, bilinear in x, y, linear in height).
+    """``a + b s(x, y, alt)``, `s` the scenario's quantity (its radio map, bilinear in x, y, linear in height).
 
     `a` and `b` are the posterior mean of a Bayesian linear regression: a
     flat prior on `a`, ``N(1, SLOPE_PRIOR_SD^2)`` on `b`.
