@@ -7,7 +7,10 @@ random points with 2 dB of noise. Reported:
 
 - ``learn`` of `--samples` samples (default 100 000), kriging and kNN:
   seconds and the process's peak resident memory;
-- prediction at `--points` random points (default 1 000 000): points a second;
+- prediction at `--points` random points (default 1 000 000): points a
+  second, exact kriging (on `--exact-points`), kriging on a lattice of a
+  sixth and an eighth of the length scales (its error against exact
+  kriging), and kNN;
 - ``to_volume`` of the whole area at 10 m and the 9 altitudes (360 000 cells);
 - peers in this process: scikit-learn's ``KNeighborsRegressor`` (distance
   weights, the same neighbours and metric) against skyroute's kNN, and
@@ -56,6 +59,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=100_000)
     ap.add_argument("--points", type=int, default=1_000_000)
+    ap.add_argument("--exact-points", type=int, default=100_000)
     ap.add_argument("--peer-samples", type=int, default=1500)
     ap.add_argument("--threads", type=int, default=None)
     args = ap.parse_args()
@@ -79,14 +83,27 @@ def main() -> None:
     rng = np.random.default_rng(2)
     px, py = rng.uniform(0, 2000, args.points), rng.uniform(0, 2000, args.points)
     pz = rng.uniform(20, 180, args.points)
-    (mean_k, _), t_pk = timed(lambda: krig.predict(px, py, pz))
-    print(f"predict kriging: {args.points / t_pk:,.0f} points/s ({t_pk:.1f} s for {args.points:,})")
+    exact_n = min(args.points, args.exact_points)
+    (mean_e, _), t_pk = timed(lambda: krig.predict(px[:exact_n], py[:exact_n], pz[:exact_n]))
+    print(f"predict kriging, exact: {exact_n / t_pk:,.0f} points/s ({t_pk:.1f} s for {exact_n:,})")
+    c = krig.covariance
+    for div in (6, 8):
+        lattice, t_lat = timed(lambda div=div: krig.on_lattice((c.length_h_m / div, c.length_v_m / div)))
+        (mean_k, _), t_pl = timed(lambda lattice=lattice: lattice.predict(px, py, pz))
+        (m_l, s_l), (m_e, s_e) = (
+            lattice.predict(px[:exact_n], py[:exact_n], pz[:exact_n]),
+            krig.predict(px[:exact_n], py[:exact_n], pz[:exact_n]),
+        )
+        print(f"predict kriging on a lattice of L/{div} ({lattice.residual.size:,} nodes, built in {t_lat:.1f} s): "
+              f"{args.points / t_pl:,.0f} points/s; against exact at {exact_n:,} points: mean RMS "
+              f"{np.sqrt(np.mean((m_l - m_e) ** 2)):.3f} dB, max {np.abs(m_l - m_e).max():.3f} dB; std max "
+              f"{np.abs(s_l - s_e).max():.3f} dB")  # fmt: skip
     (mean_n, _), t_pn = timed(lambda: knn.predict(px, py, pz))
     print(f"predict kNN: {args.points / t_pn:,.0f} points/s ({t_pn:.1f} s)")
-    sub = slice(0, 100_000)
+    sub = slice(0, exact_n)
     truth = 0.05 * pz[sub] - 4.0 + srf((px[sub], py[sub], pz[sub]))
-    for name, m in (("kriging", mean_k), ("kNN", mean_n)):
-        print(f"  RMSE against the field, {name}: {np.sqrt(np.mean((m[sub] - truth) ** 2)):.3f} dB")
+    for name, m in (("kriging", mean_e), ("kriging on the L/8 lattice", mean_k[sub]), ("kNN", mean_n[sub])):
+        print(f"  RMSE against the field, {name}: {np.sqrt(np.mean((m - truth) ** 2)):.3f} dB")
 
     altitudes = np.arange(20.0, 181.0, 20.0)
     qv, t_vol = timed(lambda: krig.to_volume(10.0, altitudes, -3.0, extent=(0.0, 2000.0, 0.0, 2000.0)))
@@ -98,7 +115,7 @@ def main() -> None:
 
     xyz = np.column_stack([meas.values("x_m"), meas.values("y_m"), meas.values("alt_m")])
     q = np.column_stack([px, py, pz])
-    peer = KNeighborsRegressor(n_neighbors=knn.neighbours, weights="distance")
+    peer = KNeighborsRegressor(n_neighbors=knn.neighbours, weights=lambda d: 1.0 / np.maximum(d, 1e-9) ** 2)
     _, t_fit = timed(lambda: peer.fit(xyz, meas.values("sinr_db")))
     peer_mean, t_peer = timed(lambda: peer.predict(q))
     print(

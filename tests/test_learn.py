@@ -356,3 +356,19 @@ def test_without_gstools_the_error_names_the_extra(monkeypatch):
     with pytest.raises(MissingExtraError, match=r"skyroute\[learn\]"):
         learn(meas)
     assert isinstance(learn(meas, method="knn"), LearnedMap)  # the baseline needs no extra
+
+
+def test_the_lattice_interpolates_kriging_and_is_exact_outside(fitted):
+    krig = fitted[0][0]
+    c = krig.covariance
+    lattice = krig.on_lattice((c.length_h_m / 8, c.length_v_m / 8), extent=(0.0, 300.0, 0.0, 300.0))
+    worst_mean, worst_std = lattice.error(points=500)
+    # The latent mean has a cusp at each sample (exponential covariance): an eighth of a length scale keeps the
+    # interpolation's largest error to a tenth of the field's standard deviation.
+    assert worst_mean < 0.1 * math.sqrt(c.var) and worst_std < 0.1 * math.sqrt(c.var)
+    x, y, z = np.array([150.0, 450.0]), np.array([150.0, 150.0]), np.array([60.0, 60.0])
+    fast, exact = lattice.predict(x, y, z, measured=True), krig.predict(x, y, z, measured=True)
+    np.testing.assert_allclose(fast[0][1], exact[0][1], rtol=1e-12)  # outside the lattice: exact kriging
+    assert abs(fast[0][0] - exact[0][0]) < 0.1 * math.sqrt(c.var)
+    p = lattice.outage_probability(x, y, z, -1.0, measured=True)
+    np.testing.assert_allclose(p, ndtr((-1.0 - fast[0]) / fast[1]), rtol=1e-12)

@@ -54,7 +54,7 @@ from ..errors import InvalidInputError
 from ._fit import Covariance, fit_covariance
 from ._trend import TRENDS, ScenarioTrend, Trend, design_effect, make_trend
 
-__all__ = ["METHODS", "TRENDS", "Covariance", "LearnedMap", "learn"]
+__all__ = ["METHODS", "TRENDS", "Covariance", "LatticeMap", "LearnedMap", "learn"]
 
 #: The learning methods, each with what it is.
 METHODS = {
@@ -64,6 +64,8 @@ METHODS = {
 #: Neighbours of each prediction: kriging's local systems, and the kNN baseline's.
 KRIGING_NEIGHBOURS = 32
 KNN_NEIGHBOURS = 8
+#: The most nodes a prediction lattice may have (two float64 arrays: 320 MB at this size).
+LATTICE_MAX_NODES = 20_000_000
 #: Points predicted in one batch (bounds the neighbour tables' memory).
 _BATCH = 65536
 #: Quantities with a physical range, as `skyroute.measurements` reads them.
@@ -292,6 +294,53 @@ class LearnedMap:
                     p = np.where(std > 0, ndtr((t - mean) / np.where(std > 0, std, 1.0)), (mean < t).astype(float))
         return mean.reshape(shape), std.reshape(shape), None if p is None else p.reshape(shape)
 
+    def on_lattice(self, spacing_m: tuple[float, float] | None = None, extent=None, alt_range_m=None) -> LatticeMap:
+        """A fast copy of this kriging map: its residual mean and latent variance on a lattice, interpolated.
+
+        The trend stays exact at every point; the kriged residual and its
+        variance are predicted exactly at the lattice nodes and trilinear in
+        between; points outside the lattice are predicted exactly.
+
+        Parameters
+        ----------
+        spacing_m : (float, float), optional
+            Horizontal and vertical node spacing (default: a sixth of each
+            fitted length scale).
+        extent : (x_min, x_max, y_min, y_max), optional
+            Default: the samples' bounding box.
+        alt_range_m : (float, float), optional
+            Default: the samples' altitudes.
+        """
+        self._require_single("on_lattice")
+        if self.covariance is None:
+            raise InvalidInputError("on_lattice interpolates kriging; kNN predicts fast as it is.")
+        c = self.covariance
+        sh, sv = (c.length_h_m / 6.0, c.length_v_m / 6.0) if spacing_m is None else (float(v) for v in spacing_m)
+        if not (sh > 0 and sv > 0 and math.isfinite(sh) and math.isfinite(sv)):
+            raise InvalidInputError(f"the lattice spacing must be two positive numbers of metres, got {spacing_m!r}.")
+        x0, x1, y0, y1 = self.extent_m() if extent is None else (float(v) for v in extent)
+        z0, z1 = (
+            (float(self._xyz[:, 2].min()), float(self._xyz[:, 2].max()))
+            if alt_range_m is None
+            else (float(v) for v in alt_range_m)
+        )
+        axes = [np.linspace(lo, hi, max(2, math.ceil((hi - lo) / d) + 1)) for lo, hi, d in
+                ((x0, x1, sh), (y0, y1, sh), (z0, z1, sv))]  # fmt: skip
+        nodes = math.prod(a.size for a in axes)
+        if nodes > LATTICE_MAX_NODES:
+            raise InvalidInputError(
+                f"the lattice would have {nodes:,} nodes (more than {LATTICE_MAX_NODES:,}); give a coarser spacing_m "
+                "or a smaller extent."
+            )
+        gx, gy, gz = np.meshgrid(*axes, indexing="ij")
+        x, y, z = gx.ravel(), gy.ravel(), gz.ravel()
+        mean, var, _ = self._run(x, y, z, math.nan)
+        residual = (mean - self.trend(x, y, z)).reshape(gx.shape)
+        step = np.array([a[1] - a[0] for a in axes])
+        origin = np.array([a[0] for a in axes])
+        return LatticeMap(self, origin, step, residual, var.reshape(gx.shape),
+                          (x0, x1, y0, y1, z0, z1))  # fmt: skip
+
     # -- per cell -----------------------------------------------------------
     def cell(self, pci: int) -> LearnedMap:
         """The learned received power of cell `pci` (a map learned ``by="pci"``)."""
@@ -378,6 +427,82 @@ class LearnedMap:
             np.clip(p, 0.0, 1.0), float(resolution_m), origin, meta, self.frame, mean=mean, std=std,
             threshold_db=float(threshold_db),
         )  # fmt: skip
+
+
+@dataclass(eq=False)
+class LatticeMap:
+    """A kriging map made fast: the kriged residual and its latent variance on a lattice, trilinear in between.
+
+    Made by :meth:`LearnedMap.on_lattice`; `predict` and
+    `outage_probability` as the map's. The interpolation error is measured,
+    not bounded a priori: `error` (:meth:`error`) compares it with exact
+    kriging at seeded points inside the lattice.
+    """
+
+    base: LearnedMap
+    origin: np.ndarray
+    step: np.ndarray
+    residual: np.ndarray
+    variance: np.ndarray
+    box: tuple[float, float, float, float, float, float]
+
+    def __repr__(self) -> str:
+        n = self.residual.shape
+        return (
+            f"LatticeMap({n[0]} x {n[1]} x {n[2]} nodes, {self.step[0]:.1f} m x {self.step[2]:.1f} m, of {self.base!r})"
+        )
+
+    def predict_all(self, x_m, y_m, alt_m, threshold_db: float | None, *, measured: bool = False):
+        """Mean, standard deviation and (with a threshold) outage probability, as :meth:`LearnedMap.predict_all`."""
+        from scipy.special import ndtr
+
+        from . import _kernel
+
+        x, y, z, shape = _points(x_m, y_m, alt_m)
+        x0, x1, y0, y1, z0, z1 = self.box
+        inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1) & (z >= z0) & (z <= z1)
+        res, var = np.empty(x.size), np.empty(x.size)
+        xi, yi, zi = x[inside], y[inside], z[inside]
+        r_in, v_in = np.empty(xi.size), np.empty(xi.size)
+        _kernel.trilinear(self.residual, self.origin, self.step, xi, yi, zi, r_in)
+        _kernel.trilinear(self.variance, self.origin, self.step, xi, yi, zi, v_in)
+        mean = self.base.trend(x, y, z)
+        res[inside], var[inside] = r_in, v_in
+        if (~inside).any():
+            m_out, v_out, _ = self.base._run(x[~inside], y[~inside], z[~inside], math.nan)
+            res[~inside] = m_out - mean[~inside]
+            var[~inside] = v_out
+        mean = mean + res
+        cov = self.base.covariance
+        assert cov is not None
+        std = np.sqrt(np.maximum(var, 0.0) + (cov.nugget if measured else 0.0))
+        p = None
+        if threshold_db is not None:
+            t = _threshold(threshold_db)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                p = np.where(std > 0, ndtr((t - mean) / np.where(std > 0, std, 1.0)), (mean < t).astype(float))
+            p = p.reshape(shape)
+        return mean.reshape(shape), std.reshape(shape), p
+
+    def predict(self, x_m, y_m, alt_m, *, measured: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """The mean and standard deviation, as :meth:`LearnedMap.predict`."""
+        mean, std, _ = self.predict_all(x_m, y_m, alt_m, None, measured=measured)
+        return mean, std
+
+    def outage_probability(self, x_m, y_m, alt_m, threshold_db: float, *, measured: bool = False) -> np.ndarray:
+        """P(quantity < `threshold_db`), as :meth:`LearnedMap.outage_probability`."""
+        p = self.predict_all(x_m, y_m, alt_m, threshold_db, measured=measured)[2]
+        assert p is not None
+        return p
+
+    def error(self, points: int = 2000, seed: int = 0) -> tuple[float, float]:
+        """The largest difference from exact kriging of the mean and of the std, dB, at seeded points inside."""
+        rng = np.random.default_rng(seed)
+        x0, x1, y0, y1, z0, z1 = self.box
+        x, y, z = rng.uniform(x0, x1, points), rng.uniform(y0, y1, points), rng.uniform(z0, z1, points)
+        m_fast, s_fast = self.predict(x, y, z)
+        m_exact, s_exact = self.base.predict(x, y, z)
+        return float(np.abs(m_fast - m_exact).max()), float(np.abs(s_fast - s_exact).max())
 
 
 def learn(

@@ -31,6 +31,10 @@ def _correlation(h: float, model: int) -> float:
     return (1.0 + s) * math.exp(-s)
 
 
+#: Queries of one parallel block: its work arrays are allocated once.
+_BLOCK = 256
+
+
 @nb.njit(cache=True, parallel=True)
 def krige(samples, residual, queries, neighbours, model, var, nugget, mean_out, var_out):  # pragma: no cover - compiled
     """Simple kriging of `residual` (zero mean) at each query from its `neighbours` rows of `samples`.
@@ -43,57 +47,64 @@ def krige(samples, residual, queries, neighbours, model, var, nugget, mean_out, 
     """
     p, k = neighbours.shape
     jitter = 1e-9 * var
-    for q in nb.prange(p):
+    n_blocks = (p + _BLOCK - 1) // _BLOCK
+    for blk in nb.prange(n_blocks):
         a = np.empty((k, k))
         b = np.empty(k)
-        for i in range(k):
-            si = neighbours[q, i]
-            dx = samples[si, 0] - queries[q, 0]
-            dy = samples[si, 1] - queries[q, 1]
-            dz = samples[si, 2] - queries[q, 2]
-            b[i] = var * _correlation(math.sqrt(dx * dx + dy * dy + dz * dz), model)
-            a[i, i] = var + nugget + jitter
-            for j in range(i):
-                sj = neighbours[q, j]
-                ex = samples[si, 0] - samples[sj, 0]
-                ey = samples[si, 1] - samples[sj, 1]
-                ez = samples[si, 2] - samples[sj, 2]
-                c = var * _correlation(math.sqrt(ex * ex + ey * ey + ez * ez), model)
-                a[i, j] = c
-                a[j, i] = c
-        # Cholesky a = L L^T in place (lower triangle), then w = a^-1 b.
-        for j in range(k):
-            s = a[j, j]
-            for m in range(j):
-                s -= a[j, m] * a[j, m]
-            d = math.sqrt(max(s, jitter))
-            a[j, j] = d
-            for i in range(j + 1, k):
-                s = a[i, j]
-                for m in range(j):
-                    s -= a[i, m] * a[j, m]
-                a[i, j] = s / d
         y = np.empty(k)
-        for i in range(k):
-            s = b[i]
-            for m in range(i):
-                s -= a[i, m] * y[m]
-            y[i] = s / a[i, i]
-        # var_latent = var - b^T a^-1 b = var - |L^-1 b|^2
-        reduction = 0.0
-        for i in range(k):
-            reduction += y[i] * y[i]
         w = np.empty(k)
-        for i in range(k - 1, -1, -1):
-            s = y[i]
-            for m in range(i + 1, k):
-                s -= a[m, i] * w[m]
-            w[i] = s / a[i, i]
-        mean = 0.0
-        for i in range(k):
-            mean += w[i] * residual[neighbours[q, i]]
-        mean_out[q] = mean
-        var_out[q] = max(var - reduction, 0.0)
+        for q in range(blk * _BLOCK, min(p, (blk + 1) * _BLOCK)):
+            _krige_one(samples, residual, queries, neighbours, model, var, nugget, jitter, q, a, b, y, w,
+                       mean_out, var_out)  # fmt: skip
+
+
+@nb.njit(cache=True, inline="always")
+def _krige_one(samples, residual, queries, neighbours, model, var, nugget, jitter, q, a, b, y, w, mean_out, var_out):
+    k = neighbours.shape[1]
+    for i in range(k):
+        si = neighbours[q, i]
+        dx = samples[si, 0] - queries[q, 0]
+        dy = samples[si, 1] - queries[q, 1]
+        dz = samples[si, 2] - queries[q, 2]
+        b[i] = var * _correlation(math.sqrt(dx * dx + dy * dy + dz * dz), model)
+        a[i, i] = var + nugget + jitter
+        for j in range(i):
+            sj = neighbours[q, j]
+            ex = samples[si, 0] - samples[sj, 0]
+            ey = samples[si, 1] - samples[sj, 1]
+            ez = samples[si, 2] - samples[sj, 2]
+            a[i, j] = var * _correlation(math.sqrt(ex * ex + ey * ey + ez * ez), model)
+    # Cholesky a = L L^T in the lower triangle, then w = a^-1 b.
+    for j in range(k):
+        s = a[j, j]
+        for m in range(j):
+            s -= a[j, m] * a[j, m]
+        d = math.sqrt(max(s, jitter))
+        a[j, j] = d
+        for i in range(j + 1, k):
+            s = a[i, j]
+            for m in range(j):
+                s -= a[i, m] * a[j, m]
+            a[i, j] = s / d
+    for i in range(k):
+        s = b[i]
+        for m in range(i):
+            s -= a[i, m] * y[m]
+        y[i] = s / a[i, i]
+    # var_latent = var - b^T a^-1 b = var - |L^-1 b|^2
+    reduction = 0.0
+    for i in range(k):
+        reduction += y[i] * y[i]
+    for i in range(k - 1, -1, -1):
+        s = y[i]
+        for m in range(i + 1, k):
+            s -= a[m, i] * w[m]
+        w[i] = s / a[i, i]
+    mean = 0.0
+    for i in range(k):
+        mean += w[i] * residual[neighbours[q, i]]
+    mean_out[q] = mean
+    var_out[q] = max(var - reduction, 0.0)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -123,3 +134,24 @@ def knn(values, distances, neighbours, power, threshold, mean_out, std_out, belo
         mean_out[q] = mean
         std_out[q] = math.sqrt(spread / total)
         below_out[q] = below / total
+
+
+@nb.njit(cache=True, parallel=True)
+def trilinear(grid, origin, step, x, y, z, out):  # pragma: no cover - compiled
+    """Trilinear interpolation of `grid` (nodes ``origin + index * step``) at the points, clamped to its box."""
+    n0, n1, n2 = grid.shape
+    for p in nb.prange(x.size):
+        fx = min(max((x[p] - origin[0]) / step[0], 0.0), n0 - 1.0)
+        fy = min(max((y[p] - origin[1]) / step[1], 0.0), n1 - 1.0)
+        fz = min(max((z[p] - origin[2]) / step[2], 0.0), n2 - 1.0)
+        i, j, k = min(int(fx), n0 - 2), min(int(fy), n1 - 2), min(int(fz), n2 - 2)
+        i, j, k = max(i, 0), max(j, 0), max(k, 0)
+        tx, ty, tz = fx - i, fy - j, fz - k
+        i1, j1, k1 = min(i + 1, n0 - 1), min(j + 1, n1 - 1), min(k + 1, n2 - 1)
+        c00 = grid[i, j, k] * (1 - tx) + grid[i1, j, k] * tx
+        c10 = grid[i, j1, k] * (1 - tx) + grid[i1, j1, k] * tx
+        c01 = grid[i, j, k1] * (1 - tx) + grid[i1, j, k1] * tx
+        c11 = grid[i, j1, k1] * (1 - tx) + grid[i1, j1, k1] * tx
+        c0 = c00 * (1 - ty) + c10 * ty
+        c1 = c01 * (1 - ty) + c11 * ty
+        out[p] = c0 * (1 - tz) + c1 * tz
