@@ -186,11 +186,11 @@ class QualityVolume:
         Examples
         --------
         >>> import numpy as np
-        >>> p = np.array([0.1, 0.7]).reshape(1, 2, 1)
-        >>> qv = QualityVolume.from_probability(p, 10.0, [60.0], mean=np.zeros((1, 2, 1)),
-        ...                                     std=np.ones((1, 2, 1)), threshold_db=-1.0)
+        >>> from scipy.special import ndtr
+        >>> mean, std = np.array([0.0, -2.0]).reshape(1, 2, 1), np.ones((1, 2, 1))
+        >>> qv = QualityVolume.from_probability(ndtr(-1.0 - mean), 10.0, [60.0], mean=mean, std=std, threshold_db=-1.0)
         >>> qv.outage[0, :, 0].tolist(), qv.at_risk(0.1).outage[0, :, 0].tolist()
-        ([False, True], [False, True])
+        ([False, True], [True, True])
         """
         try:
             p = np.array(probability, dtype=np.float64)

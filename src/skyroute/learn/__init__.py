@@ -86,6 +86,14 @@ def _positions(meas) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(x, float), np.asarray(y, float)
 
 
+def gaussian_below(mean: np.ndarray, std: np.ndarray, threshold: float) -> np.ndarray:
+    """``P(X < threshold)`` for Gaussian X of `mean` and `std` (a step where std is 0)."""
+    from scipy.special import ndtr
+
+    safe = np.where(std > 0, std, 1.0)
+    return np.where(std > 0, ndtr((threshold - mean) / safe), (mean < threshold).astype(float))
+
+
 def _threshold(threshold_db) -> float:
     try:
         t = float(threshold_db)
@@ -278,8 +286,6 @@ class LearnedMap:
 
     def predict_all(self, x_m, y_m, alt_m, threshold_db: float | None, *, measured: bool = False):
         """Mean, standard deviation and (with a threshold) outage probability in one pass; see :meth:`predict`."""
-        from scipy.special import ndtr
-
         self._require_single("predict")
         t = math.nan if threshold_db is None else _threshold(threshold_db)
         x, y, z, shape = _points(x_m, y_m, alt_m)
@@ -290,8 +296,7 @@ class LearnedMap:
         else:
             std = np.sqrt(second + (self.covariance.nugget if measured else 0.0))
             if threshold_db is not None:
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    p = np.where(std > 0, ndtr((t - mean) / np.where(std > 0, std, 1.0)), (mean < t).astype(float))
+                p = gaussian_below(mean, std, t)
         return mean.reshape(shape), std.reshape(shape), None if p is None else p.reshape(shape)
 
     def on_lattice(self, spacing_m: tuple[float, float] | None = None, extent=None, alt_range_m=None) -> LatticeMap:
@@ -454,8 +459,6 @@ class LatticeMap:
 
     def predict_all(self, x_m, y_m, alt_m, threshold_db: float | None, *, measured: bool = False):
         """Mean, standard deviation and (with a threshold) outage probability, as :meth:`LearnedMap.predict_all`."""
-        from scipy.special import ndtr
-
         from . import _kernel
 
         x, y, z, shape = _points(x_m, y_m, alt_m)
@@ -478,10 +481,7 @@ class LatticeMap:
         std = np.sqrt(np.maximum(var, 0.0) + (cov.nugget if measured else 0.0))
         p = None
         if threshold_db is not None:
-            t = _threshold(threshold_db)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                p = np.where(std > 0, ndtr((t - mean) / np.where(std > 0, std, 1.0)), (mean < t).astype(float))
-            p = p.reshape(shape)
+            p = gaussian_below(mean, std, _threshold(threshold_db)).reshape(shape)
         return mean.reshape(shape), std.reshape(shape), p
 
     def predict(self, x_m, y_m, alt_m, *, measured: bool = False) -> tuple[np.ndarray, np.ndarray]:
