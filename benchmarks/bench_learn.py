@@ -9,8 +9,8 @@ random points with 2 dB of noise. Reported:
   seconds and the process's peak resident memory;
 - prediction at `--points` random points (default 1 000 000): points a
   second, exact kriging (on `--exact-points`), kriging on a lattice of a
-  sixth and an eighth of the length scales (its error against exact
-  kriging), and kNN;
+  sixth of the length scales (``--lattice 6 8``: and of an eighth; its
+  error against exact kriging), and kNN;
 - ``to_volume`` of the whole area at 10 m and the 9 altitudes (360 000 cells);
 - peers in this process: scikit-learn's ``KNeighborsRegressor`` (distance
   weights, the same neighbours and metric) against skyroute's kNN, and
@@ -60,6 +60,7 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=100_000)
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--exact-points", type=int, default=100_000)
+    ap.add_argument("--lattice", type=int, nargs="+", default=[6], help="lattice spacings, as fractions of L")
     ap.add_argument("--peer-samples", type=int, default=1500)
     ap.add_argument("--threads", type=int, default=None)
     args = ap.parse_args()
@@ -87,7 +88,7 @@ def main() -> None:
     (mean_e, _), t_pk = timed(lambda: krig.predict(px[:exact_n], py[:exact_n], pz[:exact_n]))
     print(f"predict kriging, exact: {exact_n / t_pk:,.0f} points/s ({t_pk:.1f} s for {exact_n:,})")
     c = krig.covariance
-    for div in (6, 8):
+    for div in args.lattice:
         lattice, t_lat = timed(lambda div=div: krig.on_lattice((c.length_h_m / div, c.length_v_m / div)))
         (mean_k, _), t_pl = timed(lambda lattice=lattice: lattice.predict(px, py, pz))
         (m_l, s_l), (m_e, s_e) = (
@@ -102,7 +103,7 @@ def main() -> None:
     print(f"predict kNN: {args.points / t_pn:,.0f} points/s ({t_pn:.1f} s)")
     sub = slice(0, exact_n)
     truth = 0.05 * pz[sub] - 4.0 + srf((px[sub], py[sub], pz[sub]))
-    for name, m in (("kriging", mean_e), ("kriging on the L/8 lattice", mean_k[sub]), ("kNN", mean_n[sub])):
+    for name, m in (("kriging", mean_e), ("kriging on the last lattice", mean_k[sub]), ("kNN", mean_n[sub])):
         print(f"  RMSE against the field, {name}: {np.sqrt(np.mean((m - truth) ** 2)):.3f} dB")
 
     altitudes = np.arange(20.0, 181.0, 20.0)

@@ -75,7 +75,10 @@ QUANTITIES = ("sinr_db", "rsrp_dbm", "rsrq_db", "rssi_dbm")
 def _positions(meas) -> tuple[np.ndarray, np.ndarray]:
     """East and north, metres: the reader's map frame (``xy_m``), else ``x_m``/``y_m``, else lat/lon in its frame."""
     if hasattr(meas, "xy_m"):
-        x, y = meas.xy_m()
+        xy = meas.xy_m()
+        if isinstance(xy, np.ndarray) and xy.ndim == 2 and xy.shape[1] == 2:
+            return xy[:, 0].astype(float), xy[:, 1].astype(float)
+        x, y = xy
         return np.asarray(x, float), np.asarray(y, float)
     cols = meas.table.columns
     if "x_m" in cols and "y_m" in cols:
