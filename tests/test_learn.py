@@ -372,3 +372,21 @@ def test_the_lattice_interpolates_kriging_and_is_exact_outside(fitted):
     assert abs(fast[0][0] - exact[0][0]) < 0.1 * math.sqrt(c.var)
     p = lattice.outage_probability(x, y, z, -1.0, measured=True)
     np.testing.assert_allclose(p, ndtr((-1.0 - fast[0]) / fast[1]), rtol=1e-12)
+
+
+def test_a_volume_with_damaged_layers_is_refused_naming_the_file(tmp_path):
+    mean, std = np.zeros((3, 2, 1)), np.ones((3, 2, 1))
+    qv = QualityVolume.from_probability(ndtr(-1.0 - mean), 10.0, [60.0], mean=mean, std=std, threshold_db=-1.0)
+    path = tmp_path / "v.npz"
+    qv.save(path)
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    for key, bad in (("std", -std), ("mean", np.zeros((2, 2, 1))), ("outage_probability", np.full((3, 2, 1), 1.5))):
+        damaged = tmp_path / f"{key}.npz"
+        np.savez(damaged, **{**arrays, key: bad})
+        with pytest.raises(InvalidMapError, match=str(damaged)):
+            QualityVolume.load(damaged)
+    alone = tmp_path / "alone.npz"
+    np.savez(alone, **{k: v for k, v in arrays.items() if k != "std"})
+    with pytest.raises(InvalidMapError, match="both its mean and its std"):
+        QualityVolume.load(alone)
