@@ -127,16 +127,16 @@ def main() -> None:
 
     few = meas.subset(np.arange(args.peer_samples))
     ours = learn(few, trend="none", length_scales_m=(krig.covariance.length_h_m, krig.covariance.length_v_m),
-                 neighbours=min(args.peer_samples, 256))  # fmt: skip
+                 neighbours=min(args.peer_samples, 128))  # fmt: skip
     c = ours.covariance
     model = gs.Exponential(dim=3, var=c.var, nugget=c.nugget, len_scale=[c.length_h_m, c.length_h_m, c.length_v_m])
     fx = few.values("x_m"), few.values("y_m"), few.values("alt_m")
     krige = gs.krige.Simple(model, fx, few.values("sinr_db"), mean=ours.trend.mean, exact=False)
-    m = 20_000
+    m = 5_000
     (gmean, _), t_g = timed(lambda: krige((px[:m], py[:m], pz[:m]), return_var=True))
     (omean, _), t_o = timed(lambda: ours.predict(px[:m], py[:m], pz[:m]))
     print(f"gstools global simple kriging, {args.peer_samples} samples, {m:,} points: {t_g:.1f} s; skyroute's "
-          f"local kriging (256 neighbours) {t_g / t_o:.1f} x as fast; largest difference of the means "
+          f"local kriging (128 neighbours) {t_g / t_o:.1f} x as fast; largest difference of the means "
           f"{np.abs(gmean - omean).max():.3f} dB")  # fmt: skip
 
 
