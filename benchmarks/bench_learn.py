@@ -63,6 +63,7 @@ def main() -> None:
     ap.add_argument("--lattice", type=int, nargs="+", default=[6], help="lattice spacings, as fractions of L")
     ap.add_argument("--peer-samples", type=int, default=1500)
     ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--kriging-peer-only", action="store_true", help="only gstools' kriging against skyroute's")
     args = ap.parse_args()
     if args.threads:
         import numba
@@ -74,6 +75,9 @@ def main() -> None:
     (_, warm) = timed(lambda: learn(small).predict([0.0], [0.0], [20.0]))
     print(f"warm-up (imports, compiled kernels from the cache): {warm:.1f} s; peak memory so far {rss_mb():.0f} MB")
     meas, srf = campaign(args.samples)
+    if args.kriging_peer_only:
+        kriging_peer(meas, args.peer_samples, (50.0, 30.0))
+        return
     base = rss_mb()
     krig, t_krig = timed(lambda: learn(meas, trend="altitude"))
     print(f"learn kriging, {args.samples:,} samples: {t_krig:.1f} s; peak memory {rss_mb():.0f} MB "
@@ -123,19 +127,27 @@ def main() -> None:
         f"scikit-learn kNN: fit {t_fit:.1f} s, predict {t_peer:.1f} s; skyroute's predict is "
         f"{t_peer / t_pn:.1f} x as fast; largest difference of the means {np.abs(peer_mean - mean_n).max():.2e} dB"
     )
+    kriging_peer(meas, args.peer_samples, (krig.covariance.length_h_m, krig.covariance.length_v_m))
+
+
+def kriging_peer(meas, samples: int, length_scales_m) -> None:
+    """gstools' global simple kriging against skyroute's local kriging, the same covariance, on `samples` samples."""
     import gstools as gs
 
-    few = meas.subset(np.arange(args.peer_samples))
-    ours = learn(few, trend="none", length_scales_m=(krig.covariance.length_h_m, krig.covariance.length_v_m),
-                 neighbours=min(args.peer_samples, 128))  # fmt: skip
+    from skyroute.learn import learn
+
+    few = meas.subset(np.arange(samples))
+    ours = learn(few, trend="none", length_scales_m=length_scales_m, neighbours=min(samples, 128))
     c = ours.covariance
     model = gs.Exponential(dim=3, var=c.var, nugget=c.nugget, len_scale=[c.length_h_m, c.length_h_m, c.length_v_m])
     fx = few.values("x_m"), few.values("y_m"), few.values("alt_m")
     krige = gs.krige.Simple(model, fx, few.values("sinr_db"), mean=ours.trend.mean, exact=False)
     m = 5_000
-    (gmean, _), t_g = timed(lambda: krige((px[:m], py[:m], pz[:m]), return_var=True))
-    (omean, _), t_o = timed(lambda: ours.predict(px[:m], py[:m], pz[:m]))
-    print(f"gstools global simple kriging, {args.peer_samples} samples, {m:,} points: {t_g:.1f} s; skyroute's "
+    rng = np.random.default_rng(3)
+    px, py, pz = rng.uniform(0, 2000, m), rng.uniform(0, 2000, m), rng.uniform(20, 180, m)
+    (gmean, _), t_g = timed(lambda: krige((px, py, pz), return_var=True))
+    (omean, _), t_o = timed(lambda: ours.predict(px, py, pz))
+    print(f"gstools global simple kriging, {samples} samples, {m:,} points: {t_g:.1f} s; skyroute's "
           f"local kriging (128 neighbours) {t_g / t_o:.1f} x as fast; largest difference of the means "
           f"{np.abs(gmean - omean).max():.3f} dB")  # fmt: skip
 
