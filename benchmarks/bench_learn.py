@@ -61,7 +61,7 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--exact-points", type=int, default=100_000)
     ap.add_argument("--lattice", type=int, nargs="+", default=[6], help="lattice spacings, as fractions of L")
-    ap.add_argument("--peer-samples", type=int, default=1500)
+    ap.add_argument("--peer-samples", type=int, default=500)
     ap.add_argument("--threads", type=int, default=None)
     ap.add_argument("--kriging-peer-only", action="store_true", help="only gstools' kriging against skyroute's")
     args = ap.parse_args()
