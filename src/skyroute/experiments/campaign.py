@@ -1,0 +1,396 @@
+"""Simulated measurement campaigns: fly a pattern over a scenario, log noisy samples, keep the truth.
+
+A campaign turns a radio scenario into the logs a UAV with a modem on board
+would bring back, so that the whole path from logs to a learned map to a
+flight can be scored against a known truth:
+
+- the scenario's shadow fading is switched on (TR 36.777 Table B-3's
+  standard deviation for the path-loss model and height, an exponential
+  decorrelation of `decorrelation_m`, :mod:`skyroute.radio.shadowing`), with
+  the campaign's seed, so the truth is one realisation of the network;
+- the UAV flies a pattern at each altitude (a serpentine ``"lawnmower"`` of
+  lines `spacing_m` apart, or ``"random"`` straight tracks) and logs one row
+  every `sample_every_m` along it, at the nearest map cell;
+- each row carries the serving cell's SINR, RSRP (per resource element, as a
+  modem reports it) and RSRQ with Gaussian measurement noise of `noise_db`
+  (which stands for the fast fading a modem averages over too), the serving
+  cell's PCI, and the `neighbours` strongest other cells' RSRP by PCI.
+
+The truth (:class:`Truth`) is the noiseless map at every cell of every
+altitude, as the volume a planner would fly on.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._atomic import atomic_path
+from ..errors import InvalidInputError
+from ..radio import Scenario
+from ..radio.noise import noise_power_dbm
+from ..radio.radiomap import compute, prepare
+from ..radio.sites import Cells, network_cells, write_sites
+
+if TYPE_CHECKING:
+    from ..measurements import Measurements
+    from ..volume import QualityVolume
+
+__all__ = [
+    "PATTERNS",
+    "Truth",
+    "alt_file_name",
+    "perturbed",
+    "resource_elements",
+    "shadowed",
+    "simulate",
+    "track",
+    "write_logs",
+]
+
+#: Flight patterns a campaign flies, and what each is.
+PATTERNS = {
+    "lawnmower": "parallel lines along x, spacing_m apart, flown as a serpentine",
+    "random": "straight tracks between seeded random points of the area, about as long in all as the lawnmower",
+}
+
+#: Where the campaign's clock starts (its rows' ``time``), UTC.
+_EPOCH = np.datetime64("2026-01-01T08:00:00", "ns")
+#: The UAV's ground speed while logging, m/s (the row times follow from it).
+_SPEED_MPS = 10.0
+#: Subcarriers of one resource block (TS 36.211), and the share of the channel the blocks fill.
+_SUBCARRIERS = 12
+_OCCUPIED = 0.9
+
+
+def resource_elements(bandwidth_mhz: float) -> int:
+    """Resource elements across the channel: 12 subcarriers per 180 kHz block, blocks filling 90 %.
+
+    RSRP is the power of one resource element, so it is the cell's power
+    over the bandwidth less ``10 log10`` of this number.
+
+    >>> resource_elements(20.0)
+    1200
+    """
+    blocks = max(1, round(bandwidth_mhz * 1000.0 * _OCCUPIED / 180.0))
+    return _SUBCARRIERS * blocks
+
+
+@dataclass(frozen=True, eq=False)
+class Truth:
+    """The true map of a simulated campaign, at every cell of every altitude.
+
+    Attributes
+    ----------
+    sinr_db, rsrp_dbm : ndarray of float64, shape (N, M, K)
+        SINR and the serving cell's RSRP (per resource element), dB and dBm;
+        ``array[i, j, k]`` is cell (i, j) at ``altitudes_m[k]``.
+    serving_cell : ndarray of int64, shape (N, M, K)
+    x_m, y_m : ndarray of float64
+        Cell centres along i and j, metres of the map frame.
+    altitudes_m : tuple of float
+    scenario : Scenario
+        The scenario with its shadow fading switched on, as simulated.
+    shadow_std_db : dict
+        TR 36.777's shadow-fading standard deviation at each altitude, dB.
+    """
+
+    sinr_db: np.ndarray
+    rsrp_dbm: np.ndarray
+    serving_cell: np.ndarray
+    x_m: np.ndarray
+    y_m: np.ndarray
+    altitudes_m: tuple[float, ...]
+    scenario: Scenario
+    shadow_std_db: dict[float, float]
+
+    @property
+    def threshold_db(self) -> float:
+        return float(self.scenario.quality.threshold_db)
+
+    @property
+    def resolution_m(self) -> float:
+        return float(self.scenario.area.resolution_m)
+
+    def layer_of(self, alt_m) -> np.ndarray:
+        """The altitude index of each of `alt_m` (each must be one of the campaign's altitudes)."""
+        alts = np.asarray(self.altitudes_m)
+        a = np.atleast_1d(np.asarray(alt_m, dtype=float))
+        k = np.abs(a[:, None] - alts[None, :]).argmin(axis=1)
+        if not np.allclose(alts[k], a, atol=1e-6):
+            raise InvalidInputError(f"the truth is known at {', '.join(f'{h:g}' for h in alts)} m only.")
+        return k
+
+    def cell_of(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+        """The map cells (i, j) nearest the points, clipped to the area."""
+        r = self.resolution_m
+        x0, y0 = self.scenario.area.origin_m
+        i = np.clip(np.floor((np.asarray(x_m, dtype=float) - x0) / r).astype(np.int64), 0, self.x_m.size - 1)
+        j = np.clip(np.floor((np.asarray(y_m, dtype=float) - y0) / r).astype(np.int64), 0, self.y_m.size - 1)
+        return i, j
+
+    def at(self, x_m, y_m, alt_m, quantity: str = "sinr_db") -> np.ndarray:
+        """The true `quantity` at points of the area (their nearest cells) and campaign altitudes."""
+        i, j = self.cell_of(x_m, y_m)
+        k = self.layer_of(alt_m)
+        return getattr(self, quantity)[i, j, np.broadcast_to(k, i.shape)]
+
+    def points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every cell centre of every altitude as flat ``x_m, y_m, alt_m`` arrays, in ``(i, j, k)`` order."""
+        x, y, a = np.meshgrid(self.x_m, self.y_m, np.asarray(self.altitudes_m), indexing="ij")
+        return x.ravel(), y.ravel(), a.ravel()
+
+    def volume(self, threshold_db: float | None = None) -> QualityVolume:
+        """The true :class:`~skyroute.QualityVolume` (binary outage at the threshold)."""
+        from ..volume import QualityVolume
+
+        area = self.scenario.area
+        return QualityVolume.from_sinr(
+            self.sinr_db, area.resolution_m, self.altitudes_m,
+            self.threshold_db if threshold_db is None else threshold_db, area.origin_m, frame=area.frame,
+        )  # fmt: skip
+
+
+def shadowed(scenario: Scenario, *, decorrelation_m: float = 50.0, seed: int = 0) -> Scenario:
+    """`scenario` with its shadow fading on: decorrelation `decorrelation_m`, field seed `seed`."""
+    return scenario.replace(
+        propagation={"shadow_fading": True, "shadow_decorrelation_m": float(decorrelation_m), "seed": int(seed)}
+    )
+
+
+def perturbed(
+    scenario: Scenario, sites_path: str | os.PathLike, *, power_db: float = 3.0, tilt_deg: float = 2.0, seed: int = 0
+) -> Scenario:
+    """A scenario whose cells differ from `scenario`'s: the trend a learner is given when it is wrong.
+
+    Each site's transmit power moves by a uniform draw in ``[-power_db,
+    power_db]`` dB and each cell's electrical tilt by one in ``[-tilt_deg,
+    tilt_deg]`` degrees (seeded). The cells are written as a sites file to
+    `sites_path` (the scenario names it); shadow fading is off, as a
+    planning scenario's is.
+    """
+    cells = network_cells(scenario)
+    rng = np.random.default_rng([int(seed), 0x7E2D])
+    n_sites = len(cells.site_names)
+    site = cells.site_of_cell()
+    power = cells.tx_power_dbm + rng.uniform(-power_db, power_db, n_sites)[site]
+    tilt = cells.electrical_tilt_deg + rng.uniform(-tilt_deg, tilt_deg, cells.n_cells)
+    moved = Cells(
+        cells.site_names, cells.site_xy_m, cells.site_first, cells.names, cells.boresight_deg,
+        cells.mechanical_tilt_deg, tilt, power, cells.height_m, cells.preset,
+    )  # fmt: skip
+    write_sites(sites_path, moved)
+    data = scenario.to_dict()
+    data["network"] = {"layout": "sites", "sites_file": str(Path(sites_path).resolve())}
+    data["propagation"]["shadow_fading"] = False
+    return Scenario.from_dict(data, "the perturbed scenario")
+
+
+def track(
+    scenario: Scenario, pattern: str = "lawnmower", *, spacing_m: float = 50.0, sample_every_m: float | None = None,
+    seed: int = 0,
+) -> np.ndarray:  # fmt: skip
+    """The points a pattern logs over the scenario's area, in flight order: ``(P, 2)`` metres.
+
+    The lawnmower's lines run along x at ``spacing_m / 2, 3 spacing_m / 2, ...``
+    from the area's lower edge; ``"random"`` flies straight tracks between
+    seeded random points of the area, as long in all as the lawnmower.
+    Points are `sample_every_m` apart along the track (default: the map's
+    resolution).
+    """
+    if pattern not in PATTERNS:
+        raise InvalidInputError(f"--pattern is one of {', '.join(PATTERNS)}, got {pattern!r}.")
+    area = scenario.area
+    r = float(area.resolution_m)
+    step = r if sample_every_m is None else float(sample_every_m)
+    if not (math.isfinite(spacing_m) and spacing_m > 0):
+        raise InvalidInputError(f"the spacing must be a positive number of metres, got {spacing_m:g}.")
+    if not (math.isfinite(step) and step > 0):
+        raise InvalidInputError(f"the sample spacing must be a positive number of metres, got {step:g}.")
+    x0, y0 = area.origin_m
+    width, height = area.cells[0] * r, area.cells[1] * r
+    lines = np.arange(spacing_m / 2.0, height, spacing_m)
+    if lines.size == 0:
+        raise InvalidInputError(f"a spacing of {spacing_m:g} m leaves no line in an area {height:g} m across.")
+    along = np.arange(step / 2.0, width, step)
+    if pattern == "lawnmower":
+        parts = []
+        for n, y in enumerate(lines):
+            xs = along if n % 2 == 0 else along[::-1]
+            parts.append(np.column_stack([x0 + xs, np.full(xs.size, y0 + y)]))
+        return np.concatenate(parts)
+    rng = np.random.default_rng([int(seed), 0x7A5C])
+    total = lines.size * width
+    parts, flown = [], 0.0
+    here = rng.uniform((0.0, 0.0), (width, height))
+    while flown < total:
+        there = rng.uniform((0.0, 0.0), (width, height))
+        length = float(np.hypot(*(there - here)))
+        s = np.arange(0.0, length, step)
+        parts.append(here + (there - here) * (s / max(length, 1e-9))[:, None])
+        flown += length
+        here = there
+    return np.concatenate(parts) + np.array([x0, y0])
+
+
+def simulate(
+    scenario: Scenario,
+    *,
+    altitudes_m,
+    pattern: str = "lawnmower",
+    spacing_m: float = 50.0,
+    noise_db: float = 2.0,
+    seed: int = 0,
+    decorrelation_m: float = 50.0,
+    sample_every_m: float | None = None,
+    neighbours: int = 6,
+) -> tuple[Measurements, Truth]:
+    """Fly a measurement campaign over `scenario`: the logs and the true map they sample.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The network; its shadow fading is switched on here (see :func:`shadowed`).
+    altitudes_m : sequence of float
+        Heights above ground flown, one pass of the pattern each, metres.
+    pattern, spacing_m, sample_every_m
+        The flight pattern (:data:`PATTERNS`), its line spacing and the
+        distance between logged rows along it, metres (:func:`track`).
+    noise_db : float
+        Standard deviation of the Gaussian error of each logged SINR, RSRP and RSRQ, dB.
+    seed : int
+        Seeds the shadow fields, the random tracks and the measurement noise.
+    decorrelation_m : float
+        The shadow fields' decorrelation distance, metres.
+    neighbours : int
+        Strongest non-serving cells logged per row (RSRP by PCI); 0 for none.
+
+    Returns
+    -------
+    (Measurements, Truth)
+        The rows (columns ``time``, ``x_m``, ``y_m``, ``alt_m``, ``rsrp_dbm``,
+        ``rsrq_db``, ``sinr_db``, ``pci``, ``cell_id``; PCI and cell id are
+        the cell's index in the network) with neighbour rows, and the truth.
+
+    Examples
+    --------
+    >>> s = Scenario.paper().replace(area={"cells": (12, 12)})
+    >>> meas, truth = simulate(s, altitudes_m=(60.0,), spacing_m=40.0, seed=1)
+    >>> len(meas), truth.sinr_db.shape
+    (36, (12, 12, 1))
+    """
+    from ..measurements import Measurements, pandas
+    from ..radio.pathloss import SCENARIOS, shadow_std_db
+
+    pd = pandas()
+    alts = tuple(float(a) for a in np.atleast_1d(np.asarray(altitudes_m, dtype=float)))
+    if not alts or not all(math.isfinite(a) and a > 0 for a in alts):
+        raise InvalidInputError("the campaign's altitudes must be positive numbers of metres.")
+    if len(set(alts)) != len(alts):
+        raise InvalidInputError("each altitude is flown once; one is given twice.")
+    if not (math.isfinite(noise_db) and noise_db >= 0):
+        raise InvalidInputError(f"the measurement noise must be 0 dB or more, got {noise_db:g}.")
+    if neighbours < 0:
+        raise InvalidInputError(f"the number of neighbours logged must be 0 or more, got {neighbours}.")
+    truth_scenario = shadowed(scenario, decorrelation_m=decorrelation_m, seed=seed)
+    truth_scenario.replace(ue={"height_m": alts})  # every altitude in the path-loss model's range, or one sentence
+    car, ue = truth_scenario.carrier, truth_scenario.ue
+    re_db = 10.0 * math.log10(resource_elements(car.bandwidth_mhz))
+    noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0)
+    load = float(truth_scenario.propagation.interference_load)
+    points = track(truth_scenario, pattern, spacing_m=spacing_m, sample_every_m=sample_every_m, seed=seed)
+    rng = np.random.default_rng([int(seed), 0x5A3D])
+    n, m = truth_scenario.area.cells
+    shape = (n, m, len(alts))
+    sinr, rsrp, serving = np.empty(shape), np.empty(shape), np.empty(shape, dtype=np.int64)
+    tables, neighbour_rows, std = [], [], {}
+    model = SCENARIOS[truth_scenario.propagation.scenario].code
+    start = _EPOCH
+    for k, alt in enumerate(alts):
+        rm = compute(truth_scenario, height_m=alt)
+        sinr[:, :, k], serving[:, :, k] = rm.sinr_db, rm.serving_cell
+        rsrp[:, :, k] = rm.rsrp_dbm - re_db
+        std[alt] = float(shadow_std_db(model, True, alt))
+        truth = Truth(sinr, rsrp, serving, rm.x_m, rm.y_m, alts, truth_scenario, std)
+        i, j = truth.cell_of(points[:, 0], points[:, 1])
+        # Every cell's power at the rows' cells, with the same shadow fields as the map (the kernel's own sum).
+        p_mw, _ = prepare(truth_scenario, height_m=alt).powers(np.column_stack([i, j]))
+        total_mw = p_mw.sum(axis=1)
+        best = serving[i, j, k]
+        rssi_dbm = 10.0 * np.log10(load * total_mw + (1.0 - load) * p_mw[np.arange(i.size), best] + noise_mw)
+        rsrp_k = rsrp[i, j, k]
+        rows = i.size
+        dist = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+        times = start + (dist / _SPEED_MPS * 1e9).astype("timedelta64[ns]")
+        start = times[-1] + np.timedelta64(600, "s")  # ten minutes to climb to the next altitude
+        table = pd.DataFrame(
+            {
+                "time": pd.to_datetime(times, utc=True),
+                "x_m": truth.x_m[i],
+                "y_m": truth.y_m[j],
+                "alt_m": np.full(rows, alt),
+                "rsrp_dbm": rsrp_k + rng.normal(0.0, noise_db, rows),
+                # RSRQ = N_RB RSRP / RSSI (TS 36.214): the RE's power against the whole channel's, per block.
+                "rsrq_db": rsrp_k + re_db - 10.0 * math.log10(_SUBCARRIERS) - rssi_dbm + rng.normal(0.0, noise_db, rows),
+                "sinr_db": sinr[i, j, k] + rng.normal(0.0, noise_db, rows),
+                "pci": pd.array(best, dtype="Int64"),
+                "cell_id": pd.array(best, dtype="Int64"),
+            }
+        )
+        offset = sum(len(t) for t in tables)
+        tables.append(table)
+        if neighbours:
+            order = np.argsort(-p_mw, axis=1)[:, : neighbours + 1]
+            for r in range(rows):
+                others = [c for c in order[r] if c != best[r]][:neighbours]
+                for c in others:
+                    neighbour_rows.append((offset + r, c, 10.0 * math.log10(p_mw[r, c]) - re_db))
+    table = pd.concat(tables, ignore_index=True)
+    neigh = None
+    if neighbours:
+        arr = np.array(neighbour_rows, dtype=float).reshape(-1, 3)
+        neigh = pd.DataFrame(
+            {
+                "row": arr[:, 0].astype(np.int64),
+                "pci": pd.array(arr[:, 1].astype(np.int64), dtype="Int64"),
+                "rsrp_dbm": arr[:, 2] + rng.normal(0.0, noise_db, arr.shape[0]),
+                "rsrq_db": np.full(arr.shape[0], np.nan),
+            }
+        )
+    truth = Truth(sinr, rsrp, serving, truth.x_m, truth.y_m, alts, truth_scenario, std)
+    return Measurements(table, neigh, (f"campaign:{pattern}:seed{seed}",), {}, truth_scenario.area.frame), truth
+
+
+def alt_file_name(alt_m: float) -> str:
+    """The log file of one altitude, as campaigns name them: ``60m.csv`` (``62.5m.csv``).
+
+    >>> alt_file_name(60.0)
+    '60m.csv'
+    """
+    return f"{alt_m:g}m.csv"
+
+
+def write_logs(meas: Measurements, folder: str | os.PathLike) -> list[Path]:
+    """Write the rows as tidy CSV, one file per altitude named by :func:`alt_file_name`; the paths written.
+
+    Each file holds the columns of :data:`skyroute.measurements.COLUMNS` the
+    rows have, with ``alt_m`` kept, so it reads back with or without the
+    altitude taken from its name. Files are written whole or not at all.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    table = meas.table
+    written = []
+    for alt in np.unique(table["alt_m"].to_numpy(dtype=float)):
+        rows = table[table["alt_m"].to_numpy(dtype=float) == alt].copy()
+        rows["time"] = rows["time"].dt.strftime("%Y-%m-%dT%H:%M:%S.%fZ")
+        path = folder / alt_file_name(float(alt))
+        with atomic_path(path) as tmp:
+            rows.to_csv(tmp, index=False, float_format="%.3f")
+        written.append(path)
+    return written
