@@ -336,7 +336,11 @@ def simulate(
                 "alt_m": np.full(rows, alt),
                 "rsrp_dbm": rsrp_k + rng.normal(0.0, noise_db, rows),
                 # RSRQ = N_RB RSRP / RSSI (TS 36.214): the RE's power against the whole channel's, per block.
-                "rsrq_db": rsrp_k + re_db - 10.0 * math.log10(_SUBCARRIERS) - rssi_dbm + rng.normal(0.0, noise_db, rows),
+                "rsrq_db": rsrp_k
+                + re_db
+                - 10.0 * math.log10(_SUBCARRIERS)
+                - rssi_dbm
+                + rng.normal(0.0, noise_db, rows),
                 "sinr_db": sinr[i, j, k] + rng.normal(0.0, noise_db, rows),
                 "pci": pd.array(best, dtype="Int64"),
                 "cell_id": pd.array(best, dtype="Int64"),

@@ -60,8 +60,6 @@ __all__ = [
 
 #: The central predictive intervals whose coverage is scored.
 INTERVALS = (0.5, 0.9)
-#: Neighbours of the kNN baseline (its usual size in the radio-map literature).
-KNN_K = 10
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,145 +112,73 @@ class Method:
 
 
 def positions(meas: Measurements) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The rows' ``x_m``, ``y_m`` and ``alt_m`` (x/y from lat/lon in the measurements' frame when they have none)."""
-    t = meas.table
-    if {"x_m", "y_m"} <= set(t.columns):
-        x, y = t["x_m"].to_numpy(dtype=float), t["y_m"].to_numpy(dtype=float)
-    else:
-        if meas.frame is None:
-            raise InvalidInputError("these measurements have latitude and longitude but no map frame to place them.")
-        x, y = meas.frame.to_xy(t["lat"].to_numpy(dtype=float), t["lon"].to_numpy(dtype=float))
-        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    return x, y, t["alt_m"].to_numpy(dtype=float)
+    """The rows' east, north and altitude, metres, in the measurements' frame (as :func:`~skyroute.learn.learn` uses)."""
+    x, y = meas.xy_m()
+    return np.asarray(x, dtype=float), np.asarray(y, dtype=float), meas.values("alt_m")
 
 
-def _gaussian(mean, std, noise_db: float, threshold_db: float) -> Forecast:
-    std = np.broadcast_to(np.asarray(std, dtype=float), np.shape(mean))
-    measured = np.sqrt(std**2 + noise_db**2)
+def _gaussian(mean, std, noise_var: float, threshold_db: float) -> Forecast:
+    mean = np.asarray(mean, dtype=float)
+    std = np.broadcast_to(np.asarray(std, dtype=float), mean.shape)
+    measured = np.sqrt(std**2 + noise_var)
     return Forecast(
-        np.asarray(mean, dtype=float), std, measured,
+        mean, std, measured,
         ndtr((threshold_db - mean) / np.maximum(measured, 1e-9)), ndtr((threshold_db - mean) / np.maximum(std, 1e-9)),
     )  # fmt: skip
 
 
-# --- the baselines -----------------------------------------------------------------------------------------------
+def _fit_trend(name: str) -> Callable[[Measurements, Context], Forecaster]:
+    """A trend of :mod:`skyroute.learn` alone, with the training rows' residual spread as its uncertainty."""
+
+    def fit(train: Measurements, ctx: Context) -> Forecaster:
+        from ._trend import make_trend
+
+        x, y, alt = positions(train)
+        v = train.values(ctx.quantity)
+        trend = make_trend(name, ctx.scenario, ctx.quantity).fit(x, y, alt, v)
+        # The residuals hold the noise already: their spread is that of a measured value, and of the truth too.
+        spread = float(np.sqrt(np.mean((v - trend(x, y, alt)) ** 2)))
+
+        def forecast(px, py, pa, threshold_db):
+            return _gaussian(trend(px, py, pa), spread, 0.0, threshold_db)
+
+        return forecast
+
+    return fit
 
 
-def _fit_altitude_mean(train: Measurements, ctx: Context) -> Forecaster:
-    """Each altitude's mean; between and beyond the altitudes flown, the nearest ones' linearly interpolated."""
-    _, _, alt = positions(train)
-    v = train.values(ctx.quantity)
-    levels = np.unique(alt)
-    means = np.array([v[alt == a].mean() for a in levels])
-    spread = float(np.sqrt(np.mean((v - np.interp(alt, levels, means)) ** 2)))
+def _fit_learned(method: str) -> Callable[[Measurements, Context], Forecaster]:
+    """:func:`skyroute.learn.learn` with `method` and the context's options; its nugget added for a measurement."""
 
-    def forecast(x, y, a, threshold_db):
-        return _gaussian(np.interp(a, levels, means), spread, 0.0, threshold_db)
+    def fit(train: Measurements, ctx: Context) -> Forecaster:
+        from . import learn
 
-    return forecast
+        options = dict(ctx.learn_options) if method == "kriging" else {}
+        if options.get("trend") == "scenario":
+            options.setdefault("scenario", ctx.scenario)
+        model = learn(train, ctx.quantity, method=method, **options)
 
+        def forecast(px, py, pa, threshold_db):
+            mean, std = model.predict(px, py, pa)
+            if model.covariance is not None:
+                return _gaussian(mean, std, model.covariance.nugget, threshold_db)
+            # kNN: one spread for the map and a measurement; outage the weighted share of neighbours below.
+            share = model.outage_probability(px, py, pa, threshold_db)
+            return Forecast(mean, std, std, share, share)
 
-def _fit_knn(train: Measurements, ctx: Context) -> Forecaster:
-    """Distance-weighted mean of the `KNN_K` nearest rows in 3-D; outage: their distance-weighted share below."""
-    from sklearn.neighbors import NearestNeighbors
+        return forecast
 
-    x, y, alt = positions(train)
-    v = train.values(ctx.quantity)
-    k = min(KNN_K, v.size)
-    index = NearestNeighbors(n_neighbors=k).fit(np.column_stack([x, y, alt]))
-
-    def forecast(px, py, pa, threshold_db):
-        dist, idx = index.kneighbors(np.column_stack([px, py, pa]))
-        w = 1.0 / np.maximum(dist, 1e-6)
-        w /= w.sum(axis=1, keepdims=True)
-        vals = v[idx]
-        mean = (w * vals).sum(axis=1)
-        # The neighbours' spread holds the measurement noise already: it forecasts a measurement.
-        std = np.sqrt((w * (vals - mean[:, None]) ** 2).sum(axis=1) * k / max(k - 1, 1))
-        share = (w * (vals < threshold_db)).sum(axis=1)
-        return Forecast(mean, std, std, share, share)
-
-    return forecast
-
-
-def scenario_values(scenario: Scenario, quantity: str, x_m, y_m, alt_m, cache: dict | None = None) -> np.ndarray:
-    """The scenario's own `quantity` at the points: ``sinr_db``, or ``rsrp_dbm`` (the serving cell's, over the bandwidth).
-
-    The scenario's map is computed at each distinct altitude over the cells of
-    its grid (its origin and resolution) that cover the points, and read at
-    each point's cell; `cache` keeps the maps between calls.
-    """
-    from ..radio.radiomap import compute
-
-    if quantity not in ("sinr_db", "rsrp_dbm"):
-        raise InvalidInputError(f"the scenario gives sinr_db or rsrp_dbm, not {quantity}.")
-    x, y, alt = (np.asarray(v, dtype=float).ravel() for v in (x_m, y_m, alt_m))
-    area = scenario.area
-    r = float(area.resolution_m)
-    x0, y0 = area.origin_m
-    i = np.floor((x - x0) / r).astype(np.int64)
-    j = np.floor((y - y0) / r).astype(np.int64)
-    out = np.empty(x.size)
-    cache = {} if cache is None else cache
-    for a in np.unique(alt):
-        rows = alt == a
-        lo_i, hi_i, lo_j, hi_j = int(i[rows].min()), int(i[rows].max()), int(j[rows].min()), int(j[rows].max())
-        key = (quantity, float(a))
-        held = cache.get(key)
-        if held is None or not (held[0] <= lo_i and held[1] >= hi_i and held[2] <= lo_j and held[3] >= hi_j):
-            if held is not None:  # grow the held window to cover both
-                lo_i, hi_i = min(lo_i, held[0]), max(hi_i, held[1])
-                lo_j, hi_j = min(lo_j, held[2]), max(hi_j, held[3])
-            window = scenario.replace(
-                area={"origin_m": (x0 + lo_i * r, y0 + lo_j * r), "cells": (hi_i - lo_i + 1, hi_j - lo_j + 1)}
-            )
-            values = getattr(compute(window, height_m=float(a)), quantity)
-            held = cache[key] = (lo_i, hi_i, lo_j, hi_j, values)
-        out[rows] = held[4][i[rows] - held[0], j[rows] - held[2]]
-    return out.reshape(np.shape(x_m))
-
-
-def _fit_scenario(train: Measurements, ctx: Context) -> Forecaster:
-    """The scenario's map, shifted by the training rows' mean residual, with their residual spread."""
-    if ctx.scenario is None:
-        raise InvalidInputError("the scenario baseline needs a scenario (--scenario).")
-    x, y, alt = positions(train)
-    scenario, cache = ctx.scenario, ctx.cache
-    resid = train.values(ctx.quantity) - scenario_values(scenario, ctx.quantity, x, y, alt, cache)
-    # One shift for all: the scenario's level is the physics' to give (RSRP over the bandwidth shifts to per RE).
-    shift, spread = float(resid.mean()), float(resid.std())
-
-    def forecast(px, py, pa, threshold_db):
-        mean = scenario_values(scenario, ctx.quantity, px, py, pa, cache) + shift
-        return _gaussian(mean, spread, 0.0, threshold_db)
-
-    return forecast
-
-
-def _fit_learned(train: Measurements, ctx: Context) -> Forecaster:
-    """:func:`skyroute.learn.learn` with the context's options; its noise added for a new measurement."""
-    from . import learn
-
-    options = dict(ctx.learn_options)
-    if ctx.scenario is not None and options.get("trend") == "scenario":
-        options.setdefault("scenario", ctx.scenario)
-    model = learn(train, ctx.quantity, **options)
-    noise_db = float(getattr(model, "noise_std_db", 0.0) or 0.0)
-
-    def forecast(px, py, pa, threshold_db):
-        mean, std = model.predict(px, py, pa)
-        return _gaussian(np.asarray(mean, dtype=float), np.asarray(std, dtype=float), noise_db, threshold_db)
-
-    return forecast
+    return fit
 
 
 #: The methods compared, in the table's order; the learned map last.
 METHODS: tuple[Method, ...] = (
-    Method("altitude mean", "the training rows' mean at each altitude", _fit_altitude_mean),
-    Method("kNN", f"distance-weighted mean of the {KNN_K} nearest rows (3-D)", _fit_knn),
-    Method("scenario", "the scenario's radio map, its mean bias removed", _fit_scenario, needs_scenario=True),
-    Method("learned", "skyroute.learn.learn (the method and trend asked for)", _fit_learned),
-)
+    Method("altitude mean", "the training rows' mean at each altitude, linear in between", _fit_trend("altitude")),
+    Method("kNN", "inverse-distance-weighted nearest rows (skyroute.learn, method knn)", _fit_learned("knn")),
+    Method("scenario", "the scenario's radio map, level and slope fitted to the rows", _fit_trend("scenario"),
+           needs_scenario=True),
+    Method("learned", "skyroute.learn.learn, regression kriging (the trend asked for)", _fit_learned("kriging")),
+)  # fmt: skip
 
 
 def _method(name: str) -> Method:
@@ -474,7 +400,10 @@ def validate(
     for m in chosen:
         if m.needs_scenario and scenario is None:
             raise InvalidInputError(f"the {m.name} method needs a scenario (--scenario).")
-    ctx = Context(quantity, scenario, dict(learn_options or {}))
+    options = dict(learn_options or {})
+    # The learned map's trend: the physics where there is a scenario, the altitude layers' means otherwise.
+    options.setdefault("trend", "scenario" if scenario is not None else "altitude")
+    ctx = Context(quantity, scenario, options)
     x, y, alt = positions(meas)
     v = meas.values(quantity)
     origin = (float(x.min()), float(y.min()))
