@@ -17,7 +17,9 @@ import typer
 from .._version import __version__
 from ..errors import Interrupted, SkyrouteError
 from ._antenna import antenna_command
+from ._campaign import campaign_command
 from ._export import export_command
+from ._learn import learn_command
 from ._map import map_command
 from ._options import Command, Group, altitude_triples
 from ._pareto import pareto_command
@@ -70,6 +72,8 @@ app.command("sweep", cls=Command)(sweep_command)
 app.command("reproduce", cls=Command)(reproduce_command)
 app.command("snarm", cls=Command)(snarm_command)
 app.command("serve", cls=Command)(serve_command)
+app.command("campaign", cls=Command)(campaign_command)
+app.command("learn", cls=Command)(learn_command)
 app.add_typer(scenario_app, name="scenario")
 app.add_typer(sites_app, name="sites")
 

@@ -618,3 +618,24 @@ def write_report(validation: Validation, folder: str | os.PathLike, slice_map: t
 def with_note(validation: Validation, note: str) -> Validation:
     """`validation` with one more line under its methods."""
     return replace(validation, notes=[*validation.notes, note])
+
+
+def slice_of(model, meas: Measurements, resolution_m: float) -> tuple:
+    """The learned mean over the samples' extent at their middle altitude layer, and the samples of that layer.
+
+    The ``slice_map`` argument of :func:`figures`.
+    """
+    from ._trend import altitude_layers
+
+    x, y, alt = positions(meas.flying())
+    keys = altitude_layers(alt)
+    levels = np.unique(keys)
+    middle = levels[levels.size // 2]
+    rows = keys == middle
+    a = float(np.mean(alt[rows]))
+    x0, x1, y0, y1 = model.extent_m()
+    xs = np.arange(x0 + resolution_m / 2.0, x1 + resolution_m / 2.0, resolution_m)
+    ys = np.arange(y0 + resolution_m / 2.0, y1 + resolution_m / 2.0, resolution_m)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    mean, _ = model.predict(gx, gy, np.full(gx.shape, a))
+    return xs, ys, mean, a, np.column_stack([x[rows], y[rows]])

@@ -1,0 +1,87 @@
+"""``skyroute campaign``: simulate a measurement campaign over a scenario, the logs and the true map."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ._options import ScenarioOption, help_panels
+from ._progress import Progress, ProgressOption, QuietOption, make_console, plural
+
+TRUTH_FILE = "truth.npz"
+
+
+def parse_altitudes(text: str, option: str) -> list[float]:
+    """Metres separated by commas (``20,60,100``), each once, or one sentence naming `option`."""
+    from ..errors import InvalidInputError
+
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InvalidInputError(f"{option} takes metres separated by commas, such as 20,60,100; got {text!r}.") from None
+    if not values or len(set(values)) != len(values):
+        raise InvalidInputError(f"{option} needs one or more different altitudes, got {text!r}.")
+    return sorted(values)
+
+
+@help_panels(
+    {
+        "Campaign": ("scenario", "altitudes", "pattern", "spacing_m", "sample_every_m", "noise_db", "seed"),
+        "Output": ("out", "quiet", "show_progress"),
+    }
+)
+def campaign_command(
+    scenario: ScenarioOption,
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out", help=f"Folder for the logs (60m.csv, one per altitude) and the true map ({TRUTH_FILE}).",
+            metavar="DIR",
+        ),
+    ],  # fmt: skip
+    altitudes: Annotated[
+        str, typer.Option("--altitudes", help="Altitudes flown, m above ground, comma-separated.", metavar="M,M,...")
+    ] = "20,60,100",
+    pattern: Annotated[str, typer.Option("--pattern", help="lawnmower or random.", metavar="NAME")] = "lawnmower",
+    spacing_m: Annotated[
+        float, typer.Option("--spacing-m", help="Distance between the lawnmower's lines, m.", metavar="M")
+    ] = 50.0,
+    sample_every_m: Annotated[
+        float | None,
+        typer.Option("--sample-every-m", help="Distance between logged rows along the track (default: a cell).",
+                     metavar="M"),
+    ] = None,  # fmt: skip
+    noise_db: Annotated[
+        float, typer.Option("--noise-db", help="Standard deviation of each logged value's error, dB.", metavar="DB")
+    ] = 2.0,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the shadow fading, tracks and noise.", metavar="S")] = 0,
+    quiet: QuietOption = False,
+    show_progress: ProgressOption = False,
+) -> None:
+    """Fly a simulated measurement campaign over a scenario with shadow fading on: logs, and the truth to score against."""
+    from .._atomic import check_output_dir
+    from ..experiments.campaign import simulate, write_logs
+    from ._options import load_scenario
+
+    folder = check_output_dir(out, "--out")
+    alts = parse_altitudes(altitudes, "--altitudes")
+    s = load_scenario(scenario)
+    with Progress("skyroute campaign", quiet=quiet, lines=show_progress) as progress:
+        progress.update(f"flying {plural(len(alts), 'altitude')}")
+        meas, truth = simulate(
+            s, altitudes_m=alts, pattern=pattern, spacing_m=spacing_m, noise_db=noise_db, seed=seed,
+            sample_every_m=sample_every_m,
+        )  # fmt: skip
+        progress.update("writing the logs")
+        written = write_logs(meas, folder)
+        truth.volume().save(folder / TRUTH_FILE)
+    console = make_console()
+    sigma = ", ".join(f"{a:g} m {sd:.1f} dB" for a, sd in truth.shadow_std_db.items())
+    console.print(
+        f"{plural(len(meas), 'row')} at {plural(len(alts), 'altitude')} ({pattern}, {spacing_m:g} m apart, noise "
+        f"{noise_db:g} dB); shadow fading {sigma}, decorrelation "
+        f"{truth.scenario.propagation.shadow_decorrelation_m:g} m."
+    )
+    console.print(f"-> {', '.join(str(p) for p in written)}, {folder / TRUTH_FILE}")
