@@ -87,7 +87,10 @@ def learn_command(
         str | None,
         typer.Option("--altitudes", help="The volume's altitudes, m (default: the logged ones).", metavar="M,M,..."),
     ] = None,
-    resolution: Annotated[float, typer.Option("--resolution", help="The volume's cell size, m.", metavar="M")] = 10.0,
+    resolution: Annotated[
+        float, typer.Option("--resolution", help="The volume's cell size, m (over the scenario's area with --scenario, "
+                            "else the samples' extent).", metavar="M")
+    ] = 10.0,  # fmt: skip
     validate: Annotated[
         bool,
         typer.Option("--validate", help="Block cross-validation and a held-out altitude, beside the baselines.",
@@ -141,7 +144,11 @@ def learn_command(
             keys = altitude_layers(flying)
             alts = sorted(float(np.mean(flying[keys == k])) for k in np.unique(keys))
         progress.update(f"predicting {plural(len(alts), 'layer')} at {resolution:g} m")
-        volume = lm.to_volume(resolution, alts, threshold)
+        extent = None  # the samples' bounding box; with a scenario, its mapped area
+        if s is not None:
+            (x0, y0), (n, m), r = s.area.origin_m, s.area.cells, s.area.resolution_m
+            extent = (x0, x0 + n * r, y0, y0 + m * r)
+        volume = lm.to_volume(resolution, alts, threshold, extent)
         volume.save(target)
         validation = None
         if validate or folder is not None:
