@@ -555,6 +555,9 @@ def figures(validation: Validation, slice_map: tuple | None = None) -> dict[str,
         fig, ax = plt.subplots(figsize=(5.0, 4.2))
         mesh = ax.pcolormesh(sx, sy, np.asarray(mean).T, shading="auto", cmap="viridis")
         ax.plot(xy[:, 0], xy[:, 1], ".", color="white", mec="black", mew=0.3, ms=3)
+        pad = float(np.diff(sx[:2])[0]) if len(sx) > 1 else 10.0  # markers on the samples' edge stay whole
+        ax.set_xlim(min(sx.min(), xy[:, 0].min()) - pad, max(sx.max(), xy[:, 0].max()) + pad)
+        ax.set_ylim(min(sy.min(), xy[:, 1].min()) - pad, max(sy.max(), xy[:, 1].max()) + pad)
         ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
