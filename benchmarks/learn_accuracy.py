@@ -15,7 +15,8 @@ by up to +-2 degrees (:func:`skyroute.experiments.campaign.perturbed`).
    2 % of the cells), the 60 m layer learned; 20 seeded pairs per seed,
    planned at alpha = 9 on the learned outage probability, on the learned
    map at risk q = 0.1, and on the learned mean thresholded, against the
-   shortest path: each flight's outage share on the true map.
+   shortest path and the flight planned on the true map itself (the best
+   any map can do at this alpha): each flight's outage share on the true map.
 
 Run: ``python benchmarks/learn_accuracy.py [--seeds 0,1,2,3,4] [--out FILE]``
 (the Markdown section goes to standard output, or to FILE).
@@ -81,7 +82,7 @@ def planning(seed: int, trend: Scenario, scenario: Scenario) -> dict:
     assert learned.mean is not None
     binary = QualityMap.from_sinr(learned.mean, r, truth.threshold_db, learned.origin_m)
     maps = {"shortest": (learned, 1.0), "learned P": (learned, ALPHA), f"at risk {RISK_Q:g}": (
-        learned.at_risk(RISK_Q), ALPHA), "mean thresholded": (binary, ALPHA)}  # fmt: skip
+        learned.at_risk(RISK_Q), ALPHA), "mean thresholded": (binary, ALPHA), "true map": (true_qm, ALPHA)}  # fmt: skip
     share: dict[str, list[float]] = {name: [] for name in maps}
     for src, dst in pairs(true_qm, seed):
         for name, (qm, alpha) in maps.items():
@@ -145,10 +146,10 @@ def report(seeds, acc, plans) -> str:
         f"{100 * np.mean([p['share'] for p in plans]):.1f} % of its cells, {PAIRS} pairs a seed (at least "
         f"{MIN_PAIR_M:g} m apart): mean outage share on the true map, %.",
         "",
-        "| seed | shortest | learned P | at risk 0.1 | mean thresholded |",
-        "|---|---:|---:|---:|---:|",
+        "| seed | shortest | learned P | at risk 0.1 | mean thresholded | true map (the best) |",
+        "|---|---:|---:|---:|---:|---:|",
     ]
-    names = ("shortest", "learned P", f"at risk {RISK_Q:g}", "mean thresholded")
+    names = ("shortest", "learned P", f"at risk {RISK_Q:g}", "mean thresholded", "true map")
     for seed, p in zip(seeds, plans, strict=True):
         lines.append(f"| {seed} | " + " | ".join(f"{p[n]:.1f}" for n in names) + " |")
     lines.append("| mean | " + " | ".join(f"{np.mean([p[n] for p in plans]):.1f}" for n in names) + " |")

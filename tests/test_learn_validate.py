@@ -123,3 +123,20 @@ def test_learn_command_refuses_bad_input_in_one_sentence(capsys, tmp_path, args,
     code, _, err = run(capsys, "learn", tmp_path, "--out", tmp_path / "learned.npz", *args)
     assert code == 1 and message in err and "Traceback" not in err
     assert not (tmp_path / "learned.npz").exists()
+
+
+def test_readme_from_your_own_measurements_runs(capsys, tmp_path, monkeypatch):
+    """The three commands of the README's "From your own measurements", as written, in an empty folder."""
+    import re
+    import shlex
+
+    from conftest import ROOT
+
+    section = re.search(r"## From your own measurements\n(.*?)\n## ", (ROOT / "README.md").read_text(), re.S).group(1)
+    commands = re.search(r"```bash\n(.*?)```", section, re.S).group(1).strip().splitlines()
+    assert [c.split()[1] for c in commands] == ["campaign", "learn", "plan"]
+    monkeypatch.chdir(tmp_path)
+    for command in commands:
+        code, out, err = run(capsys, *shlex.split(command)[1:])
+        assert code == 0, f"{command}: {err}"
+    assert "QOR" in out and "expected outage" in out
