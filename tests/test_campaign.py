@@ -102,7 +102,7 @@ def test_campaign_command_writes_logs_and_the_truth(capsys, tmp_path):
     from skyroute import QualityVolume
 
     scen = tmp_path / "small.toml"
-    scen.write_text('[area]\norigin_m = [900.0, -1000.0]\ncells = [20, 20]\n')
+    scen.write_text("[area]\norigin_m = [900.0, -1000.0]\ncells = [20, 20]\n")
     code, out, err = run(capsys, "campaign", "--scenario", scen, "--altitudes", "30,60", "--spacing-m", "50",
                          "--out", tmp_path / "logs")  # fmt: skip
     assert code == 0, err

@@ -20,7 +20,9 @@ def parse_altitudes(text: str, option: str) -> list[float]:
     try:
         values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise InvalidInputError(f"{option} takes metres separated by commas, such as 20,60,100; got {text!r}.") from None
+        raise InvalidInputError(
+            f"{option} takes metres separated by commas, such as 20,60,100; got {text!r}."
+        ) from None
     if not values or len(set(values)) != len(values):
         raise InvalidInputError(f"{option} needs one or more different altitudes, got {text!r}.")
     return sorted(values)
@@ -37,7 +39,8 @@ def campaign_command(
     out: Annotated[
         Path,
         typer.Option(
-            "--out", help=f"Folder for the logs (60m.csv, one per altitude) and the true map ({TRUTH_FILE}).",
+            "--out",
+            help=f"Folder for the logs (60m.csv, one per altitude) and the true map ({TRUTH_FILE}).",
             metavar="DIR",
         ),
     ],  # fmt: skip
@@ -50,8 +53,9 @@ def campaign_command(
     ] = 50.0,
     sample_every_m: Annotated[
         float | None,
-        typer.Option("--sample-every-m", help="Distance between logged rows along the track (default: a cell).",
-                     metavar="M"),
+        typer.Option(
+            "--sample-every-m", help="Distance between logged rows along the track (default: a cell).", metavar="M"
+        ),
     ] = None,  # fmt: skip
     noise_db: Annotated[
         float, typer.Option("--noise-db", help="Standard deviation of each logged value's error, dB.", metavar="DB")
@@ -60,7 +64,7 @@ def campaign_command(
     quiet: QuietOption = False,
     show_progress: ProgressOption = False,
 ) -> None:
-    """Fly a simulated measurement campaign over a scenario with shadow fading on: logs, and the truth to score against."""
+    """Fly a simulated measurement campaign over a scenario, shadow fading on: logs, and the truth to score against."""
     from .._atomic import check_output_dir
     from ..experiments.campaign import simulate, write_logs
     from ._options import load_scenario

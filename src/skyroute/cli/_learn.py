@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -58,8 +58,10 @@ def learn_command(
         list[Path], typer.Argument(help="Measurement files or folders (tidy CSV/Parquet, drive-test, ULog).")
     ],
     out: Annotated[
-        Path, typer.Option("--out", help="The learned QualityVolume (.npz): soft outage, mean and std layers.",
-                           metavar="FILE")
+        Path,
+        typer.Option(
+            "--out", help="The learned QualityVolume (.npz): soft outage, mean and std layers.", metavar="FILE"
+        ),
     ],  # fmt: skip
     quantity: Annotated[str, typer.Option("--quantity", help="The column learned.", metavar="NAME")] = "sinr_db",
     alt_m: Annotated[
@@ -70,14 +72,20 @@ def learn_command(
     ] = False,
     scenario: Annotated[
         str | None,
-        typer.Option("--scenario", help="The network's radio model as the trend: a shipped scenario or a .toml file.",
-                     metavar="NAME|FILE"),
+        typer.Option(
+            "--scenario",
+            help="The network's radio model as the trend: a shipped scenario or a .toml file.",
+            metavar="NAME|FILE",
+        ),
     ] = None,  # fmt: skip
     method: Annotated[str, typer.Option("--method", help="kriging or knn.", metavar="NAME")] = "kriging",
     trend: Annotated[
         str | None,
-        typer.Option("--trend", help="none, altitude or scenario (default: scenario with --scenario, else altitude).",
-                     metavar="NAME"),
+        typer.Option(
+            "--trend",
+            help="none, altitude or scenario (default: scenario with --scenario, else altitude).",
+            metavar="NAME",
+        ),
     ] = None,  # fmt: skip
     threshold_db: Annotated[
         float | None,
@@ -88,20 +96,28 @@ def learn_command(
         typer.Option("--altitudes", help="The volume's altitudes, m (default: the logged ones).", metavar="M,M,..."),
     ] = None,
     resolution: Annotated[
-        float, typer.Option("--resolution", help="The volume's cell size, m (over the scenario's area with --scenario, "
-                            "else the samples' extent).", metavar="M")
+        float,
+        typer.Option(
+            "--resolution",
+            help="The volume's cell size, m (over the scenario's area with --scenario, else the samples' extent).",
+            metavar="M",
+        ),
     ] = 10.0,  # fmt: skip
     validate: Annotated[
         bool,
-        typer.Option("--validate", help="Block cross-validation and a held-out altitude, beside the baselines.",
-                     metavar=""),
+        typer.Option(
+            "--validate", help="Block cross-validation and a held-out altitude, beside the baselines.", metavar=""
+        ),
     ] = False,  # fmt: skip
     report: Annotated[
         Path | None,
-        typer.Option("--report", help="Folder for the validation's report.md and figures (implies --validate).",
-                     metavar="DIR"),
+        typer.Option(
+            "--report", help="Folder for the validation's report.md and figures (implies --validate).", metavar="DIR"
+        ),
     ] = None,  # fmt: skip
-    block_m: Annotated[float, typer.Option("--block-m", help="Side of the validation's blocks, m.", metavar="M")] = 100.0,
+    block_m: Annotated[
+        float, typer.Option("--block-m", help="Side of the validation's blocks, m.", metavar="M")
+    ] = 100.0,
     folds: Annotated[int, typer.Option("--folds", help="Folds of the block cross-validation.", metavar="N")] = 5,
     quiet: QuietOption = False,
     show_progress: ProgressOption = False,
@@ -135,7 +151,9 @@ def learn_command(
     )  # fmt: skip
     console = make_console()
     meas = _read_all(list(logs), alt_m, alt_from_name, console)
-    options = {"method": method} | ({"trend": chosen_trend, "scenario": s} if method == "kriging" else {})
+    options: dict[str, Any] = {"method": method} | (
+        {"trend": chosen_trend, "scenario": s} if method == "kriging" else {}
+    )
     with Progress("skyroute learn", quiet=quiet, lines=show_progress) as progress:
         progress.update(f"learning {quantity} from {plural(len(meas.flying()), 'row')}")
         lm = learn(meas, quantity, **options)

@@ -26,7 +26,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -127,12 +127,8 @@ class Truth:
         return k
 
     def cell_of(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
-        """The map cells (i, j) nearest the points, clipped to the area."""
-        r = self.resolution_m
-        x0, y0 = self.scenario.area.origin_m
-        i = np.clip(np.floor((np.asarray(x_m, dtype=float) - x0) / r).astype(np.int64), 0, self.x_m.size - 1)
-        j = np.clip(np.floor((np.asarray(y_m, dtype=float) - y0) / r).astype(np.int64), 0, self.y_m.size - 1)
-        return i, j
+        """The map cells (i, j) the points lie in, clipped to the area."""
+        return _cells_of(self.scenario, x_m, y_m)
 
     def at(self, x_m, y_m, alt_m, quantity: str = "sinr_db") -> np.ndarray:
         """The true `quantity` at points of the area (their nearest cells) and campaign altitudes."""
@@ -154,6 +150,14 @@ class Truth:
             self.sinr_db, area.resolution_m, self.altitudes_m,
             self.threshold_db if threshold_db is None else threshold_db, area.origin_m, frame=area.frame,
         )  # fmt: skip
+
+
+def _cells_of(scenario: Scenario, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+    area = scenario.area
+    r, (x0, y0), (n, m) = float(area.resolution_m), area.origin_m, area.cells
+    i = np.clip(np.floor((np.asarray(x_m, dtype=float) - x0) / r).astype(np.int64), 0, n - 1)
+    j = np.clip(np.floor((np.asarray(y_m, dtype=float) - y0) / r).astype(np.int64), 0, m - 1)
+    return i, j
 
 
 def shadowed(scenario: Scenario, *, decorrelation_m: float = 50.0, seed: int = 0) -> Scenario:
@@ -308,7 +312,11 @@ def simulate(
     n, m = truth_scenario.area.cells
     shape = (n, m, len(alts))
     sinr, rsrp, serving = np.empty(shape), np.empty(shape), np.empty(shape, dtype=np.int64)
-    tables, neighbour_rows, std = [], [], {}
+    tables: list[Any] = []
+    neighbour_rows: list[tuple[int, int, float]] = []
+    std: dict[float, float] = {}
+    i, j = _cells_of(truth_scenario, points[:, 0], points[:, 1])
+    dist = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
     model = SCENARIOS[truth_scenario.propagation.scenario].code
     start = _EPOCH
     for k, alt in enumerate(alts):
@@ -316,8 +324,6 @@ def simulate(
         sinr[:, :, k], serving[:, :, k] = rm.sinr_db, rm.serving_cell
         rsrp[:, :, k] = rm.rsrp_dbm - re_db
         std[alt] = float(shadow_std_db(model, True, alt))
-        truth = Truth(sinr, rsrp, serving, rm.x_m, rm.y_m, alts, truth_scenario, std)
-        i, j = truth.cell_of(points[:, 0], points[:, 1])
         # Every cell's power at the rows' cells, with the same shadow fields as the map (the kernel's own sum).
         p_mw, _ = prepare(truth_scenario, height_m=alt).powers(np.column_stack([i, j]))
         total_mw = p_mw.sum(axis=1)
@@ -325,14 +331,13 @@ def simulate(
         rssi_dbm = 10.0 * np.log10(load * total_mw + (1.0 - load) * p_mw[np.arange(i.size), best] + noise_mw)
         rsrp_k = rsrp[i, j, k]
         rows = i.size
-        dist = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
         times = start + (dist / _SPEED_MPS * 1e9).astype("timedelta64[ns]")
         start = times[-1] + np.timedelta64(600, "s")  # ten minutes to climb to the next altitude
         table = pd.DataFrame(
             {
                 "time": pd.to_datetime(times, utc=True),
-                "x_m": truth.x_m[i],
-                "y_m": truth.y_m[j],
+                "x_m": rm.x_m[i],
+                "y_m": rm.y_m[j],
                 "alt_m": np.full(rows, alt),
                 "rsrp_dbm": rsrp_k + rng.normal(0.0, noise_db, rows),
                 # RSRQ = N_RB RSRP / RSSI (TS 36.214): the RE's power against the whole channel's, per block.
@@ -346,7 +351,7 @@ def simulate(
                 "cell_id": pd.array(best, dtype="Int64"),
             }
         )
-        offset = sum(len(t) for t in tables)
+        offset = sum(int(len(t)) for t in tables)
         tables.append(table)
         if neighbours:
             order = np.argsort(-p_mw, axis=1)[:, : neighbours + 1]
@@ -366,7 +371,7 @@ def simulate(
                 "rsrq_db": np.full(arr.shape[0], np.nan),
             }
         )
-    truth = Truth(sinr, rsrp, serving, truth.x_m, truth.y_m, alts, truth_scenario, std)
+    truth = Truth(sinr, rsrp, serving, rm.x_m, rm.y_m, alts, truth_scenario, std)
     return Measurements(table, neigh, (f"campaign:{pattern}:seed{seed}",), {}, truth_scenario.area.frame), truth
 
 

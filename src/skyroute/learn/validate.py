@@ -112,7 +112,7 @@ class Method:
 
 
 def positions(meas: Measurements) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The rows' east, north and altitude, metres, in the measurements' frame (as :func:`~skyroute.learn.learn` uses)."""
+    """East, north and altitude of the rows, metres, in the frame :func:`~skyroute.learn.learn` uses."""
     x, y = meas.xy_m()
     return np.asarray(x, dtype=float), np.asarray(y, dtype=float), meas.values("alt_m")
 
@@ -407,7 +407,10 @@ def validate(
     x, y, alt = positions(meas)
     v = meas.values(quantity)
     origin = (float(x.min()), float(y.min()))
-    tx = ty = ta = tv = None
+    tx: Any = None
+    ty: Any = None
+    ta: Any = None
+    tv: Any = None
     if truth is not None:
         tx, ty, ta = truth.points()
         tv = getattr(truth, quantity).ravel()
