@@ -17,7 +17,7 @@ from ._clean import Piece, apply_altitude, clean
 from ._clean import alt_from_name as altitude_in_name
 from ._drivetest import is_drive_test, read_drive_test
 from ._tidy import is_tidy, read_csv, read_parquet
-from ._ulog import MAGIC, MODEM_SUFFIX, modem_log_of, read_ulog
+from ._ulog import MAGIC, MODEM_SUFFIX, read_ulog
 from ._values import HEAD_BYTES, first_line_columns
 
 __all__ = ["FORMATS", "FORMAT_NAMES", "Format", "ReadOptions", "detect", "formats_help", "read"]
@@ -157,7 +157,8 @@ def read(
     fmt : str, optional
         One of `FORMAT_NAMES`; by default each file's format is told from its content.
     alt_from_name : bool
-        Take each file's altitude from its name (``60m.csv``: 60 m).
+        Take the altitude of each file that carries none from its name (``60m.csv``: 60 m);
+        a flight log (ULog) keeps its own.
     time_tolerance_s : float
         How far in time a sample may be from the position it takes, s.
     clock_offset_s : float
@@ -182,8 +183,8 @@ def read(
     --------
     >>> from skyroute.measurements import read
     >>> meas = read("tests/data/measurements/60m.csv", alt_from_name=True)
-    >>> meas.summary()
-    '...kept...'
+    >>> len(meas), meas.ground_count, meas.dropped
+    (111, 36, {'without a position within 1 s': 4})
     """
     pd = pandas()
     p = Path(path)
@@ -219,9 +220,13 @@ def read(
         if form.name != "ulog" and modem is not None:
             raise InvalidInputError(f"{f}: modem= goes with a ULog flight log, and this is a {form.name} file.")
         piece = form.read(f, options)
-        alt = altitude_in_name(f) if alt_from_name else given_alt
-        if form.own_altitude and alt is not None:
-            raise InvalidInputError(f"{f}: a {form.name} file gives each row's altitude; leave out alt_m and alt_from_name.")
+        if form.own_altitude:
+            # A flight log measures its altitude: alt_from_name is for the files that carry none.
+            if given_alt is not None:
+                raise InvalidInputError(f"{f}: a {form.name} file gives each row's altitude; leave out alt_m.")
+            alt = None
+        else:
+            alt = altitude_in_name(f) if alt_from_name else given_alt
         apply_altitude(piece, alt)
         clean(piece)
         if not len(piece.table):
@@ -230,7 +235,6 @@ def read(
     if not pieces:
         raise InvalidInputError(f"{p}: no measurement file in this folder; the formats are {', '.join(FORMAT_NAMES)}.")
     return _assemble(pieces, notes, pd)
-
 
 
 def _reasons(dropped: dict[str, int]) -> str:
@@ -248,7 +252,8 @@ def _assemble(pieces: list[Piece], notes: list[str], pd) -> Measurements:
             f"{named[0]}: its positions are in a map frame (x_m, y_m) and others' in latitude and longitude; "
             "read them apart."
         )
-    tables, neighbours, dropped = [], [], {}
+    tables, neighbours = [], []
+    dropped: dict[str, int] = {}
     offset = 0
     for piece in pieces:
         table = piece.table
