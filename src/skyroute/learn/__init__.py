@@ -52,7 +52,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ._fit import Covariance, fit_covariance
-from ._trend import TRENDS, Trend, make_trend
+from ._trend import TRENDS, ScenarioTrend, Trend, design_effect, make_trend
 
 __all__ = ["METHODS", "TRENDS", "Covariance", "LearnedMap", "learn"]
 
@@ -204,6 +204,39 @@ class LearnedMap:
                 second[start:stop] = v
         return mean, second, below
 
+    def loo_residuals(self) -> np.ndarray:
+        """Each sample's value minus its leave-one-out prediction (the sample itself left out of its neighbours).
+
+        Kriging's prediction is its latent mean, so the residual holds the
+        nugget too.
+        """
+        from . import _kernel
+
+        self._require_single("loo_residuals")
+        n = len(self._values)
+        k = min(self.neighbours, n - 1)
+        if k < 1:
+            raise InvalidInputError("leave-one-out residuals need at least 2 samples.")
+        out = np.empty(n)
+        for start in range(0, n, _BATCH):
+            stop = min(n, start + _BATCH)
+            q = self._scaled[start:stop]
+            dist, idx = self._tree.query(q, k=k + 1, workers=-1)
+            own = idx == np.arange(start, stop)[:, None]
+            own[~own.any(axis=1), -1] = True  # a sample shadowed by duplicates drops its farthest neighbour instead
+            keep = np.argsort(own, axis=1, kind="stable")[:, :k]
+            dist, idx = np.take_along_axis(dist, keep, 1), np.take_along_axis(idx, keep, 1).astype(np.int64)
+            if self.covariance is None:
+                mean, spread, below = np.empty(len(q)), np.empty(len(q)), np.empty(len(q))
+                _kernel.knn(self._values, dist, idx, 2.0, 0.0, mean, spread, below)
+                out[start:stop] = self._values[start:stop] - mean
+            else:
+                c = self.covariance
+                m, v = np.empty(len(q)), np.empty(len(q))
+                _kernel.krige(self._scaled, self._residual, q, idx, c.code, c.var, c.nugget, m, v)
+                out[start:stop] = self._residual[start:stop] - m
+        return out
+
     def predict(self, x_m, y_m, alt_m, *, measured: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """The mean and standard deviation of the quantity at the points (arrays of the points' shape).
 
@@ -349,6 +382,7 @@ def learn(
     neighbours: int | None = None,
     z_scale: float = 1.0,
     length_scales_m: tuple[float, float] | None = None,
+    model: str = "Exponential",
     min_cell_samples: int = 30,
 ) -> LearnedMap:
     """Learn the map of `quantity` from the measurements `meas` (its rows in flight).
@@ -377,6 +411,10 @@ def learn(
     length_scales_m : (float, float), optional
         Kriging: hold the horizontal and vertical length scales (metres)
         instead of fitting them.
+    model : str
+        Kriging: the covariance family, ``"Exponential"`` (default, the
+        standard model of shadowing), ``"Gaussian"``, ``"Matern32"``, or
+        ``"auto"`` (the best fit of the three).
     min_cell_samples : int
         ``by="pci"``: cells with fewer samples are left out (counted in
         ``skipped_cells``).
@@ -406,7 +444,7 @@ def learn(
     x, y = _positions(flying)
     z = flying.values("alt_m")
     options = dict(method=method, trend=trend, scenario=scenario, seed=seed, neighbours=k, z_scale=float(z_scale),
-                   length_scales_m=length_scales_m)  # fmt: skip
+                   length_scales_m=length_scales_m, model=model)  # fmt: skip
     if by == "pci":
         from ._cells import learn_cells
 
@@ -423,7 +461,7 @@ def learn(
 
 
 def fit_samples(x, y, z, values, quantity, dropped, *, method, trend, scenario, seed, neighbours, z_scale,
-                length_scales_m, frame=None) -> LearnedMap:  # fmt: skip
+                length_scales_m, model="Exponential", frame=None) -> LearnedMap:  # fmt: skip
     """Learn from sample arrays (the samples with a NaN value are left out and counted)."""
     x, y, z, values = (np.asarray(v, float) for v in (x, y, z, values))
     ok = np.isfinite(values) & np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
@@ -440,7 +478,11 @@ def fit_samples(x, y, z, values, quantity, dropped, *, method, trend, scenario, 
                         _xyz=xyz, _values=values)  # fmt: skip
     else:
         t = make_trend(trend, scenario, quantity).fit(x, y, z, values)
-        cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, length_scales_m=length_scales_m)
+        cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, model=model, length_scales_m=length_scales_m)
+        if isinstance(t, ScenarioTrend):
+            # Regression kriging's second pass: the slope's prior weighed against samples that are not independent.
+            t.fit(x, y, z, values, design_effect=design_effect(xyz, cov.correlation, seed))
+            cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, model=model, length_scales_m=length_scales_m)
         lm = LearnedMap(quantity, method, t, cov, values.size, dropped, frame, seed, neighbours, z_scale,
                         _xyz=xyz, _values=values)  # fmt: skip
     lm._prepare()
