@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -52,14 +52,14 @@ __all__ = [
     "Validation",
     "altitude_folds",
     "block_folds",
+    "figures",
     "positions",
+    "report_markdown",
     "score",
+    "slice_of",
     "validate",
     "write_report",
 ]
-
-#: The central predictive intervals whose coverage is scored.
-INTERVALS = (0.5, 0.9)
 
 
 @dataclass(frozen=True, eq=False)
@@ -284,6 +284,7 @@ def score(values, forecast: Forecast, threshold_db: float, *, measured: bool = T
         mae_db=float(np.mean(np.abs(err))),
         bias_db=float(np.mean(err)),
         brier=float(np.mean((p - (v < threshold_db)) ** 2)),
+        # Inside the central interval of probability c: |error| / std at most the normal quantile of (1 + c) / 2.
         coverage_50=float(np.mean(z <= ndtri(0.75))),
         coverage_90=float(np.mean(z <= ndtri(0.95))),
         crps_db=float(np.mean(scoringrules.crps_normal(v, forecast.mean_db, std))),
@@ -619,11 +620,6 @@ def write_report(validation: Validation, folder: str | os.PathLike, slice_map: t
         _save(fig, folder / name)
         written.append(folder / name)
     return written
-
-
-def with_note(validation: Validation, note: str) -> Validation:
-    """`validation` with one more line under its methods."""
-    return replace(validation, notes=[*validation.notes, note])
 
 
 def slice_of(model, meas: Measurements, resolution_m: float) -> tuple:
