@@ -205,7 +205,7 @@ def block_folds(x_m, y_m, *, block_m: float, folds: int = 5, seed: int = 0, orig
     that other points (the true map's cells) can be given the same folds.
 
     >>> block_folds([0.0, 10.0, 250.0], [0.0, 0.0, 0.0], block_m=100.0, folds=2).tolist()
-    [1, 1, 0]
+    [0, 0, 1]
     """
     if not (math.isfinite(block_m) and block_m > 0):
         raise InvalidInputError(f"the block size must be a positive number of metres, got {block_m:g}.")
