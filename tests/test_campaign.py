@@ -84,7 +84,8 @@ def test_logs_read_back_as_measurements(tmp_path, quiet_campaign):
     assert [p.name for p in paths] == ["30m.csv", "60m.csv"]
     back = read(tmp_path)
     assert len(back) == len(meas)
-    np.testing.assert_allclose(np.sort(back.values("sinr_db")), np.sort(meas.values("sinr_db")), atol=5e-4)
+    np.testing.assert_allclose(np.sort(back.values("sinr_db")), np.sort(meas.values("sinr_db")))
+    assert back.neighbours is not None and len(back.neighbours) == len(meas.neighbours)
 
 
 def test_perturbed_scenario_moves_powers_and_tilts_within_bounds(tmp_path):

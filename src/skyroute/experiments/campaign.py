@@ -30,7 +30,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._atomic import atomic_path
 from ..errors import InvalidInputError
 from ..radio import Scenario
 from ..radio.noise import noise_power_dbm
@@ -385,21 +384,15 @@ def alt_file_name(alt_m: float) -> str:
 
 
 def write_logs(meas: Measurements, folder: str | os.PathLike) -> list[Path]:
-    """Write the rows as tidy CSV, one file per altitude named by :func:`alt_file_name`; the paths written.
+    """Write the rows as skyroute's tidy CSV, one file per altitude named by :func:`alt_file_name`; the paths.
 
-    Each file holds the columns of :data:`skyroute.measurements.COLUMNS` the
-    rows have, with ``alt_m`` kept, so it reads back with or without the
-    altitude taken from its name. Files are written whole or not at all.
+    Each file holds its rows' columns and their neighbours
+    (:func:`skyroute.measurements.write`), ``alt_m`` kept, so it reads back
+    as it is. Files are written whole or not at all.
     """
+    from ..measurements import write
+
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    table = meas.table
-    written = []
-    for alt in np.unique(table["alt_m"].to_numpy(dtype=float)):
-        rows = table[table["alt_m"].to_numpy(dtype=float) == alt].copy()
-        rows["time"] = rows["time"].dt.strftime("%Y-%m-%dT%H:%M:%S.%fZ")
-        path = folder / alt_file_name(float(alt))
-        with atomic_path(path) as tmp:
-            rows.to_csv(tmp, index=False, float_format="%.3f")
-        written.append(path)
-    return written
+    alt = meas.values("alt_m")
+    return [write(meas.subset(alt == a), folder / alt_file_name(float(a))) for a in np.unique(alt)]
