@@ -55,7 +55,8 @@ def _read_all(logs: list[Path], alt_m: float | None, alt_from_name: bool, consol
 )
 def learn_command(
     logs: Annotated[
-        list[Path], typer.Argument(help="Measurement files or folders (tidy CSV/Parquet, drive-test, ULog).")
+        list[Path],
+        typer.Argument(help="Measurement files or folders (tidy CSV/Parquet, drive-test, ULog).", metavar="LOGS"),
     ],
     out: Annotated[
         Path,
