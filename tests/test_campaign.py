@@ -88,6 +88,19 @@ def test_logs_read_back_as_measurements(tmp_path, quiet_campaign):
     assert back.neighbours is not None and len(back.neighbours) == len(meas.neighbours)
 
 
+def test_drive_test_logs_read_back_with_their_altitude_from_the_name(tmp_path):
+    from skyroute.measurements import read
+
+    s = SMALL.replace(area={"anchor": (48.1, 11.5)})
+    meas, _ = simulate(s, altitudes_m=(60.0,), spacing_m=50.0, noise_db=0.0, seed=0, neighbours=2)
+    (path,) = write_logs(meas, tmp_path, "drive-test")
+    back = read(path, alt_from_name=True)
+    assert len(back) == len(meas) and np.allclose(back.values("alt_m"), 60.0)
+    np.testing.assert_allclose(back.values("sinr_db"), meas.values("sinr_db"), atol=0.05)
+    with pytest.raises(InvalidInputError, match="anchor or crs"):
+        write_logs(simulate(SMALL, altitudes_m=(60.0,), spacing_m=50.0)[0], tmp_path / "b", "drive-test")
+
+
 def test_perturbed_scenario_moves_powers_and_tilts_within_bounds(tmp_path):
     s = perturbed(SMALL, tmp_path / "sites.csv", power_db=3.0, tilt_deg=2.0, seed=0)
     base, moved = network_cells(SMALL), read_sites(tmp_path / "sites.csv")
@@ -120,6 +133,8 @@ def test_campaign_command_writes_logs_and_the_truth(capsys, tmp_path):
         (("--pattern", "zigzag"), "--pattern is one of lawnmower, random"),
         (("--noise-db", "-1"), "measurement noise must be 0 dB or more"),
         (("--spacing-m", "0"), "spacing must be a positive"),
+        (("--layout", "drive-test"), "give the scenario [area] anchor"),
+        (("--layout", "kml"), "--layout is one of tidy, drive-test"),
     ],
 )
 def test_campaign_command_refuses_bad_input_in_one_sentence(capsys, tmp_path, args, message):

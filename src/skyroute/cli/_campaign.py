@@ -31,7 +31,7 @@ def parse_altitudes(text: str, option: str) -> list[float]:
 @help_panels(
     {
         "Campaign": ("scenario", "altitudes", "pattern", "spacing_m", "sample_every_m", "noise_db", "seed"),
-        "Output": ("out", "quiet", "show_progress"),
+        "Output": ("out", "layout", "quiet", "show_progress"),
     }
 )
 def campaign_command(
@@ -61,17 +61,30 @@ def campaign_command(
         float, typer.Option("--noise-db", help="Standard deviation of each logged value's error, dB.", metavar="DB")
     ] = 2.0,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the shadow fading, tracks and noise.", metavar="S")] = 0,
+    layout: Annotated[
+        str,
+        typer.Option(
+            "--layout",
+            help="tidy (skyroute's CSV) or drive-test (the export layout; needs a geo frame).",
+            metavar="NAME",
+        ),
+    ] = "tidy",  # fmt: skip
     quiet: QuietOption = False,
     show_progress: ProgressOption = False,
 ) -> None:
     """Fly a simulated measurement campaign over a scenario, shadow fading on: logs, and the truth to score against."""
     from .._atomic import check_output_dir
-    from ..experiments.campaign import simulate, write_logs
+    from ..errors import InvalidInputError
+    from ..experiments.campaign import LOG_FORMATS, simulate, write_logs
     from ._options import load_scenario
 
     folder = check_output_dir(out, "--out")
     alts = parse_altitudes(altitudes, "--altitudes")
+    if layout not in LOG_FORMATS:
+        raise InvalidInputError(f"--layout is one of {', '.join(LOG_FORMATS)}, got {layout!r}.")
     s = load_scenario(scenario)
+    if layout == "drive-test" and s.area.frame is None:
+        raise InvalidInputError("--layout drive-test writes latitude and longitude; give the scenario [area] anchor.")
     with Progress("skyroute campaign", quiet=quiet, lines=show_progress) as progress:
         progress.update(f"flying {plural(len(alts), 'altitude')}")
         meas, truth = simulate(
@@ -79,7 +92,7 @@ def campaign_command(
             sample_every_m=sample_every_m,
         )  # fmt: skip
         progress.update("writing the logs")
-        written = write_logs(meas, folder)
+        written = write_logs(meas, folder, layout)
         truth.volume().save(folder / TRUTH_FILE)
     console = make_console()
     sigma = ", ".join(f"{a:g} m {sd:.1f} dB" for a, sd in truth.shadow_std_db.items())

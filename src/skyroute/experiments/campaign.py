@@ -41,6 +41,7 @@ if TYPE_CHECKING:
     from ..volume import QualityVolume
 
 __all__ = [
+    "LOG_FORMATS",
     "PATTERNS",
     "Truth",
     "alt_file_name",
@@ -57,6 +58,9 @@ PATTERNS = {
     "lawnmower": "parallel lines along x, spacing_m apart, flown as a serpentine",
     "random": "straight tracks between seeded random points of the area, about as long in all as the lawnmower",
 }
+
+#: The layouts a campaign's logs are written in, and the reader's format name of each (None: by the suffix).
+LOG_FORMATS: dict[str, str | None] = {"tidy": None, "drive-test": "drive-test"}
 
 #: Where the campaign's clock starts (its rows' ``time``), UTC.
 _EPOCH = np.datetime64("2026-01-01T08:00:00", "ns")
@@ -383,16 +387,25 @@ def alt_file_name(alt_m: float) -> str:
     return f"{alt_m:g}m.csv"
 
 
-def write_logs(meas: Measurements, folder: str | os.PathLike) -> list[Path]:
-    """Write the rows as skyroute's tidy CSV, one file per altitude named by :func:`alt_file_name`; the paths.
+def write_logs(meas: Measurements, folder: str | os.PathLike, fmt: str = "tidy") -> list[Path]:
+    """Write the rows one file per altitude, named by :func:`alt_file_name`; the paths written.
 
-    Each file holds its rows' columns and their neighbours
-    (:func:`skyroute.measurements.write`), ``alt_m`` kept, so it reads back
-    as it is. Files are written whole or not at all.
+    ``fmt="tidy"``: skyroute's tidy CSV, its rows' columns and neighbours,
+    ``alt_m`` kept, so each file reads back as it is. ``fmt="drive-test"``:
+    the drive-test export layout (positions as latitude and longitude, so the
+    scenario needs a geo frame; no altitude column: read it back with
+    ``alt_from_name=True``). Both by :func:`skyroute.measurements.write`,
+    each file whole or not at all.
     """
     from ..measurements import write
 
+    if fmt not in LOG_FORMATS:
+        raise InvalidInputError(f"the logs are written as {' or '.join(LOG_FORMATS)}, not {fmt!r}.")
+    if fmt == "drive-test" and meas.frame is None:
+        raise InvalidInputError(
+            "the drive-test layout gives latitude and longitude; the scenario needs [area] anchor or crs."
+        )
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     alt = meas.values("alt_m")
-    return [write(meas.subset(alt == a), folder / alt_file_name(float(a))) for a in np.unique(alt)]
+    return [write(meas.subset(alt == a), folder / alt_file_name(float(a)), LOG_FORMATS[fmt]) for a in np.unique(alt)]
