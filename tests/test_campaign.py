@@ -31,9 +31,9 @@ def test_rows_without_noise_are_the_true_map_at_their_cells(quiet_campaign):
     np.testing.assert_array_equal(t["rsrp_dbm"].to_numpy(float), truth.at(x, y, a, "rsrp_dbm"))
     # The true map is the scenario's own, with its shadow fading on and the campaign's seed.
     rm = compute(SMALL.replace(propagation={"shadow_fading": True, "shadow_decorrelation_m": 50.0, "seed": 3}),
-                 height_m=60.0)  # fmt: skip
+                 altitude_m=60.0)  # fmt: skip
     np.testing.assert_allclose(truth.sinr_db[:, :, 1], rm.sinr_db)
-    assert not np.allclose(rm.sinr_db, compute(SMALL, height_m=60.0).sinr_db, atol=0.5)
+    assert not np.allclose(rm.sinr_db, compute(SMALL, altitude_m=60.0).sinr_db, atol=0.5)
     # RSRP is the serving cell's power per resource element: the bandwidth's less 10 log10(1200) at 20 MHz.
     np.testing.assert_allclose(truth.rsrp_dbm[:, :, 1], rm.rsrp_dbm - 10 * math.log10(1200))
     assert resource_elements(20.0) == 1200

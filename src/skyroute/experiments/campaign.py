@@ -323,12 +323,12 @@ def simulate(
     model = SCENARIOS[truth_scenario.propagation.scenario].code
     start = _EPOCH
     for k, alt in enumerate(alts):
-        rm = compute(truth_scenario, height_m=alt)
+        rm = compute(truth_scenario, altitude_m=alt)
         sinr[:, :, k], serving[:, :, k] = rm.sinr_db, rm.serving_cell
         rsrp[:, :, k] = rm.rsrp_dbm - re_db
         std[alt] = float(shadow_std_db(model, True, alt))
         # Every cell's power at the rows' cells, with the same shadow fields as the map (the kernel's own sum).
-        p_mw, _ = prepare(truth_scenario, height_m=alt).powers(np.column_stack([i, j]))
+        p_mw, _ = prepare(truth_scenario, altitude_m=alt).powers(np.column_stack([i, j]))
         total_mw = p_mw.sum(axis=1)
         best = serving[i, j, k]
         rssi_dbm = 10.0 * np.log10(load * total_mw + (1.0 - load) * p_mw[np.arange(i.size), best] + noise_mw)
