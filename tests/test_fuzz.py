@@ -42,10 +42,10 @@ from skyroute.experiments import read_pairs
 from skyroute.export import flight_document, read_flight_document
 from skyroute.geo import GeoFrame
 from skyroute.io import read_movingai_scen
-from skyroute.qmap import load_grid
 from skyroute.measurements import Measurements
 from skyroute.measurements import read as read_measurements
 from skyroute.measurements import write as write_measurements
+from skyroute.qmap import load_grid
 from skyroute.radio import Scenario
 from skyroute.radio.buildings import Buildings, read_buildings
 from skyroute.radio.opencellid import from_opencellid
