@@ -305,7 +305,7 @@ def simulate(
     if neighbours < 0:
         raise InvalidInputError(f"the number of neighbours logged must be 0 or more, got {neighbours}.")
     truth_scenario = shadowed(scenario, decorrelation_m=decorrelation_m, seed=seed)
-    truth_scenario.replace(ue={"height_m": alts})  # every altitude in the path-loss model's range, or one sentence
+    truth_scenario.replace(ue={"altitude_m": alts})  # every altitude in the path-loss model's range, or one sentence
     car, ue = truth_scenario.carrier, truth_scenario.ue
     re_db = 10.0 * math.log10(resource_elements(car.bandwidth_mhz))
     noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0)
@@ -320,7 +320,7 @@ def simulate(
     std: dict[float, float] = {}
     i, j = _cells_of(truth_scenario, points[:, 0], points[:, 1])
     dist = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
-    model = SCENARIOS[truth_scenario.propagation.scenario].code
+    model = SCENARIOS[truth_scenario.propagation.pathloss_model].code
     start = _EPOCH
     for k, alt in enumerate(alts):
         rm = compute(truth_scenario, altitude_m=alt)
