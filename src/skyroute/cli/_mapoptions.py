@@ -24,7 +24,6 @@ The library names its parameters in its messages (``max_qod``,
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import inspect
 import re
@@ -48,7 +47,6 @@ __all__ = [
     "Flag",
     "GridOptions",
     "OptionGroup",
-    "library_arguments",
     "say_flags",
     "with_options",
 ]
@@ -257,10 +255,6 @@ BOUNDS = OptionGroup(
     together="max_*",
 )  # fmt: skip
 
-
-def library_arguments(rules: _rules.FlightRules, bounds: _rules.Bounds | None = None) -> dict[str, Any]:
-    """The keyword arguments that give `rules` and `bounds` to :func:`skyroute.plan`, :func:`skyroute.pareto`..."""
-    return {**dataclasses.asdict(rules), **(bounds.given() if bounds is not None else {})}
 
 
 # -- The decorator, and the flags in the library's sentences ---------------------------------------------

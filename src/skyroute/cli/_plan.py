@@ -14,7 +14,7 @@ from .._atomic import check_output, write_text
 from .._checks import check_unbounded_choices
 from ..errors import InvalidInputError
 from ..rules import Bounds, FlightRules
-from ._mapoptions import BOUNDS, ENDPOINTS, GRID, RULES, Endpoints, GridOptions, library_arguments, with_options
+from ._mapoptions import BOUNDS, ENDPOINTS, GRID, RULES, Endpoints, GridOptions, with_options
 from ._options import (
     DEFAULT_SPEED,
     FIGURE_SUFFIXES,
@@ -210,8 +210,8 @@ def plan_command(
         progress.update("planning")
         budget = search_budget(max_memory, timeout, progress)
         t = plan_flight(
-            g, src, dst, alpha=alpha, algorithm=algorithm, model=model, speed_mps=speed, budget=budget,
-            **library_arguments(rules, bounds),
+            g, src, dst, alpha=alpha, algorithm=algorithm, model=model, speed_mps=speed, budget=budget, rules=rules,
+            bounds=bounds,
         )  # fmt: skip
     console.print(summary_table(t, f"skyroute plan: {map_file.name}"))
     outputs.write(g, t, map_file, console)
