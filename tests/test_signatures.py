@@ -46,6 +46,8 @@ ENTRY_POINTS = frozenset(
         "skyroute.tradeoffs.pareto",
         "skyroute.tradeoffs.constrained_plan",
         "skyroute.fields.distance_field",
+        "skyroute.learn.learn",  # the learner's face: what to learn and how, as plan is the planner's
+        "skyroute.learn.validate.validate",  # the validation's face: the scores, splits and baselines to run
     }
 )
 
@@ -59,11 +61,7 @@ OBJECTS = {
 KERNEL_EXCEPTIONS: dict[str, str] = {}
 
 # Functions past their limit until their modules take objects and bundles (issue 21); to be emptied.
-PENDING = frozenset(
-    {
-        "skyroute.experiments.sweep.iter_runs",
-    }
-)
+PENDING: frozenset[str] = frozenset()
 
 
 @dataclasses.dataclass(frozen=True)

@@ -256,7 +256,6 @@ BOUNDS = OptionGroup(
 )  # fmt: skip
 
 
-
 # -- The decorator, and the flags in the library's sentences ---------------------------------------------
 
 

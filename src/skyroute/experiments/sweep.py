@@ -345,7 +345,7 @@ def check_rules(rules: FlightRules) -> FlightRules:
     return rules.check_for("map", "plan")
 
 
-def _check_handovers(settings: Sequence[Setting], handover_costs: Sequence[float], models: Sequence[str]) -> None:
+def check_handovers(settings: Sequence[Setting], handover_costs: Sequence[float], models: Sequence[str]) -> None:
     if any(c > 0 for c in handover_costs):
         if any(s.grid.serving_cell is None for s in settings):
             raise InvalidInputError(
@@ -473,15 +473,14 @@ def iter_runs(
     models: Sequence[str] = MODELS,
     speed_mps: float = DEFAULT_SPEED_MPS,
     rules: FlightRules = DEFAULT_RULES,
-    skip: frozenset[tuple] | set[tuple] = frozenset(),
     heights: Sequence[float] | None = None,
     handover_costs: Sequence[float] = (0.0,),
     client=None,
 ) -> Iterator[Run]:
     """Plan every combination in the order height, handover cost, model, algorithm, alpha, pair.
 
-    A missing outage-free path is recorded in the run, not raised. Runs whose
-    `run_key` is in `skip` (already done, for a resumed sweep) are left out.
+    A missing outage-free path is recorded in the run, not raised (a resumed
+    sweep leaves out the runs it has: :class:`~skyroute.experiments.sweep_folder.SweepFolder`).
     Every run flies by `rules` (:func:`check_rules`), at its own handover
     cost. With a Dask `client` the jobs run as tasks on its cluster
     (:func:`run_jobs`), and the runs come back in the same order with the
@@ -492,8 +491,8 @@ def iter_runs(
     check_rules(rules)
     settings = settings_of(qm, heights)
     handover_costs = [check_cost("a handover cost", c) for c in handover_costs]
-    _check_handovers(settings, handover_costs, models)
-    jobs = jobs_of(pairs, settings, handover_costs, models, algorithms, alphas, skip)
+    check_handovers(settings, handover_costs, models)
+    jobs = jobs_of(pairs, settings, handover_costs, models, algorithms, alphas)
     for runs in run_jobs(settings, pairs, jobs, speed_mps, rules, client):
         yield from runs
 

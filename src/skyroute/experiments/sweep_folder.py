@@ -37,14 +37,16 @@ from .sweep import (
     Setting,
     SweepEstimate,
     check_choices,
+    check_handovers,
     check_rules,
     count_runs,
     estimate,
-    iter_runs,
+    jobs_of,
     parse_alphas,
     parse_costs,
     parse_heights,
     read_pairs,
+    run_jobs,
     select,
     settings_of,
     write_metrics,
@@ -206,6 +208,7 @@ class SweepFolder:
         self._deadline = math.inf if timeout_s is None else time.monotonic() + timeout_s
         self.log = RunLog(folder, inputs.manifest(), resume=resume)  # refuses a resume with other inputs
         check_choices(inputs.algorithms, inputs.models)
+        check_handovers(inputs.settings, inputs.handover_costs, inputs.models)
         #: How many runs the sweep plans in all, done earlier or not.
         self.total = inputs.runs
         self._cleared = False
@@ -318,10 +321,10 @@ class SweepFolder:
                 done_now = len(self.done)
                 if progress is not None:
                     progress("planning", done_now, self.total)
-                runs_in = iter_runs(
-                    s.grid, s.pairs, s.alphas, algorithms=s.algorithms, models=s.models, speed_mps=s.speed_mps,
-                    rules=s.rules, skip=self.done, heights=s.heights, handover_costs=s.handover_costs, client=client,
-                )  # fmt: skip
+                # The inputs were checked when read: the jobs left are run as they are.
+                jobs = jobs_of(s.pairs, s.settings, s.handover_costs, s.models, s.algorithms, s.alphas, self.done)
+                runs_in = (run for runs in run_jobs(s.settings, s.pairs, jobs, s.speed_mps, s.rules, client)
+                           for run in runs)  # fmt: skip
                 for run in runs_in:
                     log.add(run)
                     done_now += 1

@@ -117,6 +117,20 @@ def _points(x_m, y_m, alt_m) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]
     return x.ravel(), y.ravel(), z.ravel(), x.shape
 
 
+@dataclass(frozen=True)
+class LearnOptions:
+    """How :func:`learn` fits one quantity, checked once there (see its parameters)."""
+
+    method: str
+    trend: str
+    scenario: Any
+    seed: int
+    neighbours: int
+    z_scale: float
+    length_scales_m: tuple[float, float] | None
+    model: str = "Exponential"
+
+
 @dataclass(eq=False)
 class LearnedMap:
     """A map of `quantity` learned from samples: its mean, standard deviation and outage probability anywhere.
@@ -581,8 +595,7 @@ def learn(
         dropped["on the ground"] = len(meas) - len(flying)
     x, y = _positions(flying)
     z = flying.values("alt_m")
-    options = dict(method=method, trend=trend, scenario=scenario, seed=seed, neighbours=k, z_scale=float(z_scale),
-                   length_scales_m=length_scales_m, model=model)  # fmt: skip
+    options = LearnOptions(method, trend, scenario, seed, k, float(z_scale), length_scales_m, model)
     if by == "pci":
         from ._cells import learn_cells
 
@@ -592,15 +605,20 @@ def learn(
             raise InvalidInputError(
                 "the scenario trend is not matched to the logs' PCIs; learn by cell with trend 'none' or 'altitude'."
             )
-        return learn_cells(flying, x, y, z, dropped, frame=flying.frame, min_samples=int(min_cell_samples),
-                           **options)  # fmt: skip
+        return learn_cells(flying, x, y, z, dropped, options, frame=flying.frame, min_samples=int(min_cell_samples))
     values = flying.values(quantity)
-    return fit_samples(x, y, z, values, quantity, dropped, frame=flying.frame, **options)
+    return fit_samples(x, y, z, values, quantity, dropped, options, frame=flying.frame)
 
 
-def fit_samples(x, y, z, values, quantity, dropped, *, method, trend, scenario, seed, neighbours, z_scale,
-                length_scales_m, model="Exponential", frame=None) -> LearnedMap:  # fmt: skip
+def fit_samples(x, y, z, values, quantity, dropped, options: LearnOptions, *, frame=None) -> LearnedMap:
     """Learn from sample arrays (the samples with a NaN value are left out and counted)."""
+    method, trend, scenario, seed = options.method, options.trend, options.scenario, options.seed
+    neighbours, z_scale, length_scales_m, model = (
+        options.neighbours,
+        options.z_scale,
+        options.length_scales_m,
+        options.model,
+    )
     x, y, z, values = (np.asarray(v, float) for v in (x, y, z, values))
     ok = np.isfinite(values) & np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
     dropped = dict(dropped)

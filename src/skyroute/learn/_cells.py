@@ -66,7 +66,7 @@ def _long_table(meas) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return r[first], c[first], v[first]
 
 
-def learn_cells(meas, x, y, z, dropped, *, frame, min_samples, **options):
+def learn_cells(meas, x, y, z, dropped, options, *, frame, min_samples):
     """A per-cell LearnedMap: one map a PCI with at least `min_samples` samples, and the residuals' correlation."""
     from . import LearnedMap, Trend, fit_samples
 
@@ -80,7 +80,7 @@ def learn_cells(meas, x, y, z, dropped, *, frame, min_samples, **options):
             continue
         r = rows[sel]
         try:
-            cells[int(pci)] = fit_samples(x[r], y[r], z[r], powers[sel], "rsrp_dbm", {}, frame=frame, **options)
+            cells[int(pci)] = fit_samples(x[r], y[r], z[r], powers[sel], "rsrp_dbm", {}, options, frame=frame)
         except InvalidInputError:
             skipped[int(pci)] = int(sel.sum())  # too few pairs to fit a variogram: counted, not learned
     if not cells:
@@ -91,7 +91,7 @@ def learn_cells(meas, x, y, z, dropped, *, frame, min_samples, **options):
     correlation = residual_correlation(cells, order, rows, pcis)
     total = sum(c.n_samples for c in cells.values())
     return LearnedMap(
-        "rsrp_dbm", options["method"], Trend(), None, total, dropped, frame, options["seed"], cells=cells,
+        "rsrp_dbm", options.method, Trend(), None, total, dropped, frame, options.seed, cells=cells,
         cell_correlation=correlation, skipped_cells=skipped,
     )  # fmt: skip
 

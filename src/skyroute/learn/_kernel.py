@@ -54,12 +54,14 @@ def krige(samples, residual, queries, neighbours, model, var, nugget, mean_out, 
         y = np.empty(k)
         w = np.empty(k)
         for q in range(blk * _BLOCK, min(p, (blk + 1) * _BLOCK)):
-            _krige_one(samples, residual, queries, neighbours, model, var, nugget, jitter, q, a, b, y, w,
+            _krige_one(samples, residual, queries, neighbours, (model, var, nugget, jitter), q, a, b, y, w,
                        mean_out, var_out)  # fmt: skip
 
 
 @nb.njit(cache=True, inline="always")
-def _krige_one(samples, residual, queries, neighbours, model, var, nugget, jitter, q, a, b, y, w, mean_out, var_out):
+def _krige_one(samples, residual, queries, neighbours, covariance, q, a, b, y, w, mean_out, var_out):
+    # `covariance` bundles the model's code, its variance, the nugget and the jitter on the diagonal.
+    model, var, nugget, jitter = covariance
     k = neighbours.shape[1]
     for i in range(k):
         si = neighbours[q, i]
