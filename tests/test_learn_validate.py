@@ -105,9 +105,23 @@ def test_learn_command_validates_and_plans(capsys, tmp_path):
 
     qv = QualityVolume.load(tmp_path / "learned.npz")
     assert qv.outage_probability is not None and qv.altitudes_m.tolist() == [30.0, 60.0]
-    code, out, err = run(capsys, "plan", tmp_path / "learned.npz", "--from", 910, -980, 60, "--to", 1180, -720, 60,
-                         "--alpha", 9)  # fmt: skip
+    ends = ("--from", 910, -980, 60, "--to", 1180, -720, 60)
+    code, out, err = run(capsys, "plan", tmp_path / "learned.npz", *ends, "--alpha", 9)
     assert code == 0, err
+    # --risk q plans on the q-quantile of the learned SINR, binary: as the library's at_risk volume does.
+    import json
+
+    import skyroute
+
+    code, _, err = run(capsys, "plan", tmp_path / "learned.npz", *ends, "--alpha", 9, "--risk", 0.1, "--json",
+                       tmp_path / "risk.json")  # fmt: skip
+    assert code == 0, err
+    doc = json.loads((tmp_path / "risk.json").read_text())
+    cautious = qv.at_risk(0.1)
+    src, dst = (qv.cell_of(910, -980, 60), qv.cell_of(1180, -720, 60))
+    direct = skyroute.plan(cautious, src, dst, alpha=9)
+    assert doc["cells"] == direct.cells.tolist() and doc["metrics"]["cost"] == pytest.approx(direct.cost)
+    assert cautious.outage.sum() != (qv.outage_probability > 0.5).sum()
 
 
 @pytest.mark.parametrize(

@@ -330,6 +330,8 @@ ROWS = [
     Row("--anchor", _same(("--anchor", *ANCHOR)), _check_frame({"anchor": list(ANCHOR)})),
     Row("--crs", _same(("--crs", "EPSG:32632")), _check_frame({"crs": "EPSG:32632"})),
     Row("--sigma-db", _same(("--sigma-db", 2)), _check_sigma, _with_bound_refused()),
+    # A learned map's option (its effect: tests/test_learn_validate.py); these maps have no mean and std layers.
+    Row("--risk", _same(("--risk", 0.1)), None, _never("--risk")),
     Row("--from", _on(("--from", 15, 5), ("--from", 15, 5, 60)), _check_source((1, 0))),
     Row("--to", _on(("--to", 15, 5), ("--to", 15, 5, 60)), _check_end("destination", (1, 0))),
     Row("--cells", _on(("--cells", "--from", 1, 0, "--to", 7, 5), ("--cells", "--from", 1, 0, 60, "--to", 7, 5, 60)),

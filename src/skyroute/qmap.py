@@ -949,6 +949,6 @@ def risk_quantile(grid, q: float) -> np.ndarray:
         raise InvalidInputError(f"the risk level must lie strictly between 0 and 1, got {shown(q)}.")
     if grid.mean is None or grid.std is None or grid.threshold_db is None:
         raise InvalidInputError(
-            "planning at a risk level needs a learned map's mean and std layers and threshold (skyroute learn)."
+            "risk needs a learned map's mean and std layers and its threshold (skyroute learn); this map has none."
         )
     return grid.mean + float(ndtri(qf)) * grid.std

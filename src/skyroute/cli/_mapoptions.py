@@ -103,6 +103,7 @@ class GridOptions:
     anchor: tuple[float, float] | None = None
     crs: str | None = None
     sigma_db: float | None = None
+    risk: float | None = None
 
     def frame(self):
         """The geo frame that the anchor or the CRS gives; None when neither is given."""
@@ -114,10 +115,12 @@ class GridOptions:
         """The map or the volume in the file at `path`, with these options (:func:`skyroute.qmap.load_grid`)."""
         from ..qmap import load_grid
 
-        return load_grid(
+        grid = load_grid(
             path, threshold_db=self.threshold_db, resolution_m=self.resolution_m, band=self.band, nodata=self.nodata,
             frame=self.frame(), sigma_db=self.sigma_db,
         )  # fmt: skip
+        # A learned map planned on a quantile of its quantity instead of its outage probability.
+        return grid if self.risk is None else grid.at_risk(self.risk)
 
 
 GRID = OptionGroup(
@@ -137,10 +140,13 @@ GRID = OptionGroup(
              "Geo frame: a projected CRS whose easting and northing are the map frame.", "CODE", "crs"),
         Flag("sigma_db", "--sigma-db", float | None, None,
              "Soft outage: charge each cell's outage probability under this shadow fading, dB.", "DB", "sigma_db"),
+        Flag("risk", "--risk", float | None, None,
+             "Learned map (skyroute learn): plan on the Q-quantile of its quantity, binary; 0.1 is cautious.", "Q",
+             "risk"),
     ),
     lambda v: GridOptions(
         threshold_db=v["threshold"], resolution_m=v["resolution"], band=v["band"], nodata=v["nodata"],
-        anchor=v["anchor"], crs=v["crs"], sigma_db=v["sigma_db"],
+        anchor=v["anchor"], crs=v["crs"], sigma_db=v["sigma_db"], risk=v["risk"],
     ),
 )  # fmt: skip
 
