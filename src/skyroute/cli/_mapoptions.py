@@ -80,6 +80,11 @@ class OptionGroup:
     build: Callable[[dict[str, Any]], Any]
     together: str | None = None  # the library's name of these options at once ("max_*")
 
+    @property
+    def params(self) -> tuple[str, ...]:
+        """The command's parameter names of these options, in order (for a ``--help`` panel)."""
+        return tuple(f.param for f in self.flags)
+
     def names(self, values: dict[str, Any]) -> dict[str, str]:
         """The library's names of these options, and the flag of each (for :func:`say_flags`)."""
         said = {f.name: f.flag for f in self.flags}

@@ -33,8 +33,8 @@ from ._progress import Progress, plural
 
 @help_panels(
     {
-        "Map": tuple(f.param for f in GRID.flags),
-        "Endpoints": tuple(f.param for f in ENDPOINTS.flags),
+        "Map": GRID.params,
+        "Endpoints": ENDPOINTS.params,
         "Cost model": ("speed",),
         "3-D": ("vertical", "min_altitude", "max_altitude"),
         "Output": ("csv_file", "json_file", "png_file", "quiet", "show_progress"),

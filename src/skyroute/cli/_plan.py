@@ -143,11 +143,11 @@ def _check_search(bounds: Bounds, algorithm: str, model: str, max_memory: str | 
 
 @help_panels(
     {
-        "Map": tuple(f.param for f in GRID.flags),
-        "Endpoints": tuple(f.param for f in ENDPOINTS.flags),
+        "Map": GRID.params,
+        "Endpoints": ENDPOINTS.params,
         "Cost model": ("alpha", "algorithm", "model", "speed"),
-        "Flight rules": tuple(f.param for f in RULES.flags),
-        "Bounds": tuple(f.param for f in BOUNDS.flags),
+        "Flight rules": RULES.params,
+        "Bounds": BOUNDS.params,
         "Output": ("json_file", "png_file", "quiet", "show_progress"),
         "Export": ("export_file", "smooth", "alt_m", "firmware", "takeoff", "land"),
         "Limits": ("max_memory", "timeout"),

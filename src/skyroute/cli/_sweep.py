@@ -24,7 +24,7 @@ from ._progress import Progress, make_console, plural
 
 @help_panels(
     {
-        "Map and pairs": ("map_file", "pairs_file", *(f.param for f in GRID.flags)),
+        "Map and pairs": ("map_file", "pairs_file", *GRID.params),
         "Study": ("alphas", "algorithms", "models", "speed", "heights", "handover_costs"),
         "Output": ("out", "resume", "quiet", "show_progress"),
         "Limits": ("yes", "timeout"),
