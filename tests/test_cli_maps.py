@@ -169,3 +169,22 @@ def test_unknown_map_suffixes_list_the_registry(tmp_path):
         QualityMap.load(tmp_path / "m.bmp")
     with pytest.raises(InvalidMapError, match=r"use \.npz, \.npy, \.csv, \.tif, \.tiff\."):
         QualityMap.from_outage(np.zeros((2, 2), bool)).save(tmp_path / "m.map")
+
+
+def test_pareto_takes_the_flight_rules_and_refuses_those_it_cannot_honour(capsys, tmp_path):
+    import json
+
+    from conftest import run_cli
+
+    mask = np.zeros((8, 8), dtype=bool)
+    mask[3, 1:7] = True
+    QualityMap.from_outage(mask).save(tmp_path / "m.npz")
+    args = ("pareto", tmp_path / "m.npz", "--cells", "--from", 0, 0, "--to", 7, 7, "--json", tmp_path / "f.json")
+    code, _, err = run_cli(capsys, *args, "--no-corner-cutting")
+    assert code == 0, err
+    front = json.loads((tmp_path / "f.json").read_text())["front"]
+    assert front and all(p["inputs"]["corner_cutting"] is False for p in front)
+    code, _, err = run_cli(capsys, *args, "--neighbours", 4)
+    assert code == 1 and "--neighbours is not honoured by the Pareto front" in err and err.count("\n") == 1
+    code, _, err = run_cli(capsys, *args, "--climb-cost", 2)
+    assert code == 1 and "--climb-cost applies to a volume, not to a map" in err

@@ -11,19 +11,17 @@ from typing import Annotated
 import typer
 
 from ..errors import InvalidInputError
-from ._mapoptions import ENDPOINTS, GRID, Endpoints, GridOptions, with_options
+from ..rules import FlightRules
+from ._mapoptions import ENDPOINTS, GRID, RULES, Endpoints, GridOptions, with_options
 from ._options import (
     DEFAULT_SPEED,
     FIGURE_SUFFIXES,
     MapArgument,
-    MaxAltitudeOption,
     MaxMemoryOption,
-    MinAltitudeOption,
     ProgressOption,
     QuietOption,
     SpeedOption,
     TimeoutOption,
-    VerticalOption,
     console_for,
     help_panels,
     search_budget,
@@ -36,16 +34,17 @@ from ._progress import Progress, plural
         "Map": GRID.params,
         "Endpoints": ENDPOINTS.params,
         "Cost model": ("speed",),
-        "3-D": ("vertical", "min_altitude", "max_altitude"),
+        "Flight rules": RULES.params,
         "Output": ("csv_file", "json_file", "png_file", "quiet", "show_progress"),
         "Limits": ("max_memory", "timeout"),
     }
 )
-@with_options(grid=GRID, ends=ENDPOINTS)
+@with_options(grid=GRID, ends=ENDPOINTS, rules=RULES)
 def pareto_command(
     map_file: MapArgument,
     grid: GridOptions,
     ends: Endpoints,
+    rules: FlightRules,
     speed: SpeedOption = DEFAULT_SPEED,
     csv_file: Annotated[Path | None, typer.Option("--csv", help="Write the front as CSV.", metavar="FILE")] = None,
     json_file: Annotated[
@@ -59,9 +58,6 @@ def pareto_command(
     timeout: TimeoutOption = None,
     quiet: QuietOption = False,
     show_progress: ProgressOption = False,
-    vertical: VerticalOption = "any",
-    min_altitude: MinAltitudeOption = None,
-    max_altitude: MaxAltitudeOption = None,
 ) -> None:
     """The Pareto front of (path length, outage) between two points, exact.
 
@@ -73,7 +69,6 @@ def pareto_command(
     from .._atomic import check_output, write_text
     from ..experiments.overlays import planned_sweeps
     from ..qmap import QualityMap
-    from ..rules import FlightRules
     from ..tradeoffs import pareto
     from ..volume import QualityVolume
 
@@ -82,7 +77,6 @@ def pareto_command(
     png_file = check_output(png_file, FIGURE_SUFFIXES, "--png")
     if csv_file is not None and json_file is not None and str(csv_file) == str(json_file) == "-":
         raise InvalidInputError("--csv and --json cannot both write to standard output.")
-    rules = FlightRules(vertical=vertical, min_altitude_m=min_altitude, max_altitude_m=max_altitude)
     qm: QualityMap | QualityVolume = grid.load(map_file)
     src, dst = ends.on(qm)
     console = console_for(csv_file, json_file)
