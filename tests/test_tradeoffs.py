@@ -421,3 +421,11 @@ def test_every_bound_gives_a_constrained_plan(bound):
     mask[2, 0:4] = True
     t = plan(QualityMap.from_outage(mask), (0, 0), (4, 0), **{bound: 0})
     assert (t.model, t.algorithm, t.outage_m) == ("constrained", "boa*", 0.0)
+
+
+@pytest.mark.parametrize("choice", [{"algorithm": "dijkstra"}, {"model": "paper"}])
+def test_a_bounded_plan_refuses_a_search_choice_it_would_not_use(choice):
+    qm = QualityMap.from_outage(np.zeros((5, 5), dtype=bool))
+    with pytest.raises(InvalidInputError, match=f"{next(iter(choice))} chooses the search of a plan at a fixed alpha"):
+        plan(qm, (0, 0), (4, 4), max_outage_m=10.0, **choice)
+    assert plan(qm, (0, 0), (4, 4), max_outage_m=10.0).model == "constrained"

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._checks import check_unbounded_choices
 from .config import BOUND_SLACK
 from .errors import InfeasibleConstraintError, InvalidInputError
 from .metrics import Trajectory, build_trajectory, build_volume_trajectory, check_speed
@@ -73,6 +74,8 @@ def plan(
                 "with an outage bound the plan is the shortest path that meets it; "
                 "alpha does not apply (leave it at 1)."
             )
+        # A label search has no algorithm or model to choose: one that would not be used is refused, not dropped.
+        check_unbounded_choices(next(iter(bounds.given())), model=(model, "additive"), algorithm=(algorithm, "astar"))
         return bounded(grid, source, destination, rules=rules, bounds=bounds, budget=budget, speed_mps=speed)
     route = _Route.of(grid, source, [destination], alpha=alpha, model=model, rules=rules)
     _check_choice(algorithm, ALGORITHMS, "algorithm")
