@@ -64,7 +64,7 @@ def test_off_a_terminal_a_long_message_is_one_line(capsys, map_file, tmp_path):
 
 PANELS = {
     "plan": ["Map", "Endpoints", "Cost model", "Flight rules", "Bounds", "Output", "Export", "Limits"],
-    "pareto": ["Map", "Endpoints", "Cost model", "3-D", "Output", "Limits"],
+    "pareto": ["Map", "Endpoints", "Cost model", "Flight rules", "Output", "Limits"],
     "sweep": ["Map and pairs", "Study", "Output", "Limits", "Cluster"],
     "map": ["Scenario", "Output", "Computation"],
     "reproduce": ["Study", "Output"],
