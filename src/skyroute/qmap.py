@@ -24,6 +24,7 @@ from ._damage import DAMAGED, open_npy, open_npz
 from .errors import InvalidInputError, InvalidMapError, shown
 from .geo import GeoFrame
 from .grid import cell_cost_per_m
+from .obstacles import Obstacles, with_obstacles
 
 __all__ = ["DEFAULT_THRESHOLD_DB", "MAP_FORMATS", "MapFormat", "QualityMap", "load_grid", "save_grid"]
 
@@ -96,6 +97,9 @@ class QualityMap:
     mean, std : ndarray of float or None
         A learned map's mean and standard deviation of its quantity in each
         cell (:meth:`from_probability`; :func:`skyroute.learn.learn`).
+    obstacles : Obstacles or None
+        The cells no flight may enter and what blocks them
+        (:meth:`with_blocked`; :mod:`skyroute.obstacles`); `blocked` is their mask.
 
     Examples
     --------
@@ -120,6 +124,7 @@ class QualityMap:
     serving_cell: np.ndarray | None = None
     mean: np.ndarray | None = None
     std: np.ndarray | None = None
+    obstacles: Obstacles | None = None
 
     def with_serving_cells(self, serving_cell) -> QualityMap:
         """The same map with each cell's serving cell (integers of the map's shape)."""
@@ -140,6 +145,7 @@ class QualityMap:
         frame: GeoFrame | None = None,
         unknown=None,
         sigma_db: float | None = None,
+        blocked=None,
     ) -> QualityMap:
         """Threshold a SINR map in dB: a cell is in outage when ``sinr_db < threshold_db``.
 
@@ -148,6 +154,8 @@ class QualityMap:
         `sigma_db` (shadow fading's standard deviation, dB) keeps each cell's
         outage probability ``Phi((threshold - SINR) / sigma)``, which the
         planner then charges (``docs/planning.md``); 0 is the binary map.
+        `blocked` (optional) marks cells no flight may enter, as
+        :meth:`with_blocked` takes them.
 
         Raises
         ------
@@ -189,6 +197,7 @@ class QualityMap:
             threshold_db=threshold,
             metadata=meta,
             frame=frame,
+            obstacles=with_obstacles(None, sinr.shape, blocked),
         )
 
     @classmethod
@@ -262,7 +271,9 @@ class QualityMap:
         meta = {**self.metadata, "risk_q": float(q)}
         meta.pop("probability", None)
         assert self.threshold_db is not None
-        return QualityMap.from_sinr(quantile, self.resolution_m, self.threshold_db, self.origin_m, meta, self.frame)
+        return QualityMap.from_sinr(
+            quantile, self.resolution_m, self.threshold_db, self.origin_m, meta, self.frame, blocked=self.obstacles
+        )
 
     @classmethod
     def from_cost(
@@ -312,7 +323,23 @@ class QualityMap:
     @property
     def blocked(self) -> np.ndarray | None:
         """Cells no flight may enter (the `~skyroute.grid.Grid` slot); None: none."""
-        return None
+        return None if self.obstacles is None else self.obstacles.mask
+
+    def with_blocked(self, blocked, name: str = "blocked cells", kind: str = "cells") -> QualityMap:
+        """The same map with more cells no flight may enter.
+
+        `blocked` is a boolean mask of the map's shape (its cells are called
+        `name` in messages), an :class:`~skyroute.obstacles.Obstacle` or
+        :class:`~skyroute.obstacles.Obstacles`; they add to those the map has.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> qm = QualityMap.from_outage(np.zeros((3, 3), bool)).with_blocked(np.eye(3, dtype=bool), name="wall")
+        >>> int(qm.blocked.sum()), qm.obstacles.names_at((1, 1))
+        (3, ['wall'])
+        """
+        return dataclasses.replace(self, obstacles=with_obstacles(self.obstacles, self.shape, blocked, name, kind))
 
     def with_frame(self, frame: GeoFrame | None) -> QualityMap:
         """The same map in the geo frame `frame` (None: without one)."""
@@ -335,6 +362,8 @@ class QualityMap:
             )
             if present
         ]
+        if self.obstacles is not None:
+            extras.append(f"{self.obstacles.n_blocked} cells blocked")
         return (
             f"QualityMap({n} x {m} cells of {self.resolution_m:g} m, {threshold}, "
             f"outage {100 * self.outage_share:.1f} %" + "".join(f", {e}" for e in extras) + ")"
@@ -509,6 +538,9 @@ def _read_npz(path: Path, options: dict):
         if is_volume_format(data):
             return QualityVolume._from_npz(data, threshold_db=threshold_db)
         qm = _npz_map(path, data, threshold_db)
+        obstacles = Obstacles.from_npz(data, qm.shape)
+        if obstacles is not None:
+            qm = dataclasses.replace(qm, obstacles=obstacles)
         # A radio map's, or a quality map's kept from one.
         return qm.with_serving_cells(data["serving_cell"]) if "serving_cell" in data.files else qm
 
@@ -892,6 +924,8 @@ def npz_arrays(fmt: str, grid) -> dict[str, Any]:
         arrays["threshold_db"] = np.array(grid.threshold_db)
     if grid.frame is not None:
         arrays["frame"] = np.array(json.dumps(grid.frame.to_dict()))
+    if grid.obstacles is not None:
+        arrays.update(grid.obstacles.npz_arrays())
     return arrays
 
 

@@ -23,6 +23,7 @@ from ._damage import DAMAGED, NpzArrays, open_npz
 from .errors import InvalidMapError, shown
 from .geo import GeoFrame
 from .grid import cell_cost_per_m
+from .obstacles import Obstacles, with_obstacles
 from .qmap import (
     DEFAULT_THRESHOLD_DB,
     QualityMap,
@@ -106,6 +107,7 @@ class QualityVolume:
     outage_probability: np.ndarray | None = None
     mean: np.ndarray | None = None
     std: np.ndarray | None = None
+    obstacles: Obstacles | None = None
 
     def cell_cost_per_m(self, alpha: float) -> np.ndarray | None:
         """``1 + (alpha - 1) p`` where the volume keeps outage probabilities; None for the binary model."""
@@ -114,7 +116,11 @@ class QualityVolume:
     @property
     def blocked(self) -> np.ndarray | None:
         """Cells no flight may enter (the `~skyroute.grid.Grid` slot); None: none."""
-        return None
+        return None if self.obstacles is None else self.obstacles.mask
+
+    def with_blocked(self, blocked, name: str = "blocked cells", kind: str = "cells") -> QualityVolume:
+        """The same volume with more cells no flight may enter, as :meth:`QualityMap.with_blocked` takes them."""
+        return dataclasses.replace(self, obstacles=with_obstacles(self.obstacles, self.shape, blocked, name, kind))
 
     @classmethod
     def from_outage(
@@ -141,12 +147,13 @@ class QualityVolume:
     def from_sinr(
         cls, sinr_db, resolution_m: float = 10.0, altitudes_m=(0.0,), threshold_db: float = DEFAULT_THRESHOLD_DB,
         origin_m=(0.0, 0.0), *, serving_cell=None, frame: GeoFrame | None = None, metadata: dict | None = None,
-        sigma_db: float | None = None,
+        sigma_db: float | None = None, blocked=None,
     ) -> QualityVolume:  # fmt: skip
         """Threshold an N x M x K SINR volume in dB: outage where ``sinr_db < threshold_db``.
 
         With `sigma_db` each cell keeps its outage probability under shadow
-        fading, as :meth:`QualityMap.from_sinr` does.
+        fading, as :meth:`QualityMap.from_sinr` does; `blocked` marks cells no
+        flight may enter, as :meth:`with_blocked` takes them.
         """
         try:
             sinr = np.array(sinr_db, dtype=np.float64)
@@ -174,6 +181,7 @@ class QualityVolume:
             threshold_db=threshold,
             frame=frame,
             metadata=meta,
+            obstacles=with_obstacles(None, sinr.shape, blocked),
         )
 
     @classmethod
@@ -226,7 +234,7 @@ class QualityVolume:
         assert self.threshold_db is not None
         return QualityVolume.from_sinr(
             quantile, self.resolution_m, self.altitudes_m, self.threshold_db, self.origin_m,
-            serving_cell=self.serving_cell, frame=self.frame, metadata=meta,
+            serving_cell=self.serving_cell, frame=self.frame, metadata=meta, blocked=self.obstacles,
         )  # fmt: skip
 
     @classmethod
@@ -268,6 +276,7 @@ class QualityVolume:
             metadata=dict(qm.metadata) if qm.mean is not None else {},
             mean=None if qm.mean is None else qm.mean[:, :, None].copy(),
             std=None if qm.std is None else qm.std[:, :, None].copy(),
+            obstacles=None if qm.obstacles is None else qm.obstacles.lifted(1),
         )
 
     def __repr__(self) -> str:
@@ -277,9 +286,10 @@ class QualityVolume:
         alts = ", ".join(f"{a:g}" for a in alt) if k <= 6 else f"{alt[0]:g} to {alt[-1]:g}"
         layers = f"{k} altitude{'s' if k != 1 else ''} ({alts} m)"
         threshold = "outage given" if self.threshold_db is None else f"threshold {self.threshold_db:g} dB"
+        blocked = "" if self.obstacles is None else f", {self.obstacles.n_blocked} cells blocked"
         return (
             f"QualityVolume({n} x {m} cells of {self.resolution_m:g} m at {layers}, {threshold}, "
-            f"outage {100 * float(self.outage.mean()):.1f} %)"
+            f"outage {100 * float(self.outage.mean()):.1f} %{blocked})"
         )
 
     @property
@@ -303,6 +313,8 @@ class QualityVolume:
                 qm, mean=self.mean[:, :, k].copy(), std=self.std[:, :, k].copy(), threshold_db=self.threshold_db,
                 metadata={**self.metadata, **qm.metadata},
             )  # fmt: skip
+        if self.obstacles is not None:
+            qm = dataclasses.replace(qm, obstacles=self.obstacles.layer(k))
         return qm if self.serving_cell is None else qm.with_serving_cells(self.serving_cell[:, :, k])
 
     def check_cell(self, cell, name: str = "cell") -> tuple[int, int, int]:
@@ -371,6 +383,12 @@ class QualityVolume:
 
     @classmethod
     def _from_npz(cls, data: NpzArrays, *, threshold_db: float | None = None) -> QualityVolume:
+        qv = cls._npz_volume(data, threshold_db=threshold_db)
+        obstacles = Obstacles.from_npz(data, qv.shape)
+        return qv if obstacles is None else dataclasses.replace(qv, obstacles=obstacles)
+
+    @classmethod
+    def _npz_volume(cls, data: NpzArrays, *, threshold_db: float | None = None) -> QualityVolume:
         if not is_volume_format(data):
             raise InvalidMapError("not a skyroute volume.")
         frame = GeoFrame.from_dict(json.loads(str(data["frame"]))) if "frame" in data.files else None

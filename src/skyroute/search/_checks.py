@@ -1,8 +1,9 @@
-"""The searches' own input checks and refusals: the move sets of a grid, an endpoint in impassable outage."""
+"""The searches' own input checks and refusals: the move sets, an endpoint in impassable outage or a blocked cell."""
 
 from __future__ import annotations
 
 from ..errors import InvalidInputError, NoPathError
+from ..obstacles import Obstacles
 from ..rules import NEIGHBOURS
 
 
@@ -18,3 +19,37 @@ def outage_endpoint(name: str, cell) -> NoPathError:
     return NoPathError(
         f"the {name} {tuple(int(v) for v in cell)} is in outage, and alpha = inf forbids entering outage cells."
     )
+
+
+def blocked_endpoint(name: str, cell, obstacles: Obstacles) -> InvalidInputError:
+    """The sentence for an endpoint in a blocked cell, naming what blocks it."""
+    at = tuple(int(v) for v in cell)
+    return InvalidInputError(f"the {name} {at} lies in {_and(obstacles.labels_at(at))}, which no flight may enter.")
+
+
+def check_endpoints_free(obstacles: Obstacles | None, **cells) -> None:
+    """Raise `blocked_endpoint` for the first of `cells` (name=cell) that is blocked."""
+    if obstacles is None:
+        return
+    for name, cell in cells.items():
+        if obstacles.mask[tuple(int(v) for v in cell)]:
+            raise blocked_endpoint(name, cell, obstacles)
+
+
+def cut_off(src, dst, obstacles: Obstacles | None, reached, also: tuple[str, ...] = ()) -> NoPathError | None:
+    """The NoPathError for blocked cells that close off the source, or None when none border what it reached.
+
+    `reached` is a boolean array of the grid's shape: the cells the search
+    reached from `src`; `also` names other walls that border it ("the
+    ceiling"). Every obstacle with a cell next to `reached` is named.
+    """
+    labels = [ob.label for ob in obstacles.bordering(reached)] if obstacles is not None else []
+    labels += list(also)
+    if not labels:
+        return None
+    s, d = tuple(int(v) for v in src), tuple(int(v) for v in dst)
+    return NoPathError(f"no path from {s} to {d}: {_and(labels)} close off every cell reachable from {s}.")
+
+
+def _and(labels: list[str]) -> str:
+    return labels[0] if len(labels) == 1 else ", ".join(labels[:-1]) + " and " + labels[-1]
