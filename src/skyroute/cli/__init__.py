@@ -30,6 +30,7 @@ from ._serve import serve_command
 from ._sites import sites_app
 from ._snarm import snarm_command
 from ._sweep import sweep_command
+from ._warmup import warmup_command
 
 app = typer.Typer(
     cls=Group,
@@ -74,6 +75,7 @@ app.command("snarm", cls=Command)(snarm_command)
 app.command("serve", cls=Command)(serve_command)
 app.command("campaign", cls=Command)(campaign_command)
 app.command("learn", cls=Command)(learn_command)
+app.command("warmup", cls=Command)(warmup_command)
 app.add_typer(scenario_app, name="scenario")
 app.add_typer(sites_app, name="sites")
 

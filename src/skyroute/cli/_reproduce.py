@@ -36,14 +36,29 @@ def reproduce_command(
     from .._atomic import check_output_dir
     from ..errors import InvalidInputError
     from ..experiments.reproduce import READINGS, run_study
+    from ..warmup import cold_groups, warm_in_background
 
     if reading is not None and reading not in READINGS:
         raise InvalidInputError(f"unknown reading {reading!r}; choose one of {', '.join(READINGS)}.")
     out = check_output_dir(out, "--out")
 
     console = make_console()
-    with Progress("skyroute reproduce", quiet=quiet, lines=show_progress) as progress:
-        study = run_study(out, progress=progress.update, seed=seed, reading=reading)
+    cold = cold_groups()
+    if cold and not quiet:
+        console.print(
+            "first run on this machine: compiling the kernels as the study needs them (cached for later runs; "
+            "`skyroute warmup` compiles them ahead)"
+        )
+    # The study computes its radio maps first, compiling their kernels itself; a second process
+    # compiles the planners meanwhile, so that they are ready when the study reaches them.
+    helper = warm_in_background([g for g in cold if g != "radio"])
+    try:
+        with Progress("skyroute reproduce", quiet=quiet, lines=show_progress) as progress:
+            study = run_study(out, progress=progress.update, seed=seed, reading=reading)
+    finally:
+        if helper is not None:
+            helper.terminate()
+            helper.wait()
     why = "chosen with --reading" if reading is not None else "its pairs come nearest the paper's"
     for r in study.readings:
         found = (
