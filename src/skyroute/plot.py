@@ -15,6 +15,7 @@ from __future__ import annotations
 import io
 import math
 import os
+import weakref
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -30,12 +31,16 @@ __all__ = [
     "METRIC_CURVES",
     "PATH_COLOURS",
     "alpha_label",
+    "BLOCKED_STYLES",
     "alphas_label",
+    "blocked_outlines_m",
+    "cell_rings",
     "choose_paths",
     "distinct_paths",
     "grid_label",
     "draw_map",
     "keep_markers_whole",
+    "label_zones",
     "place_labels",
     "plot_antenna",
     "plot_focus_area",
@@ -217,7 +222,11 @@ def draw_map(ax, qm: QualityMap, endpoints: bool = False) -> None:
     """Draw `qm` on `ax`: served cells grey, outage cells black (with a key), axes in metres.
 
     The key sits under the axis label; with `endpoints` it also shows the
-    source (circle) and destination (star) markers the caller draws.
+    source (circle) and destination (star) markers the caller draws. Blocked
+    cells are hatched, one hatch per obstacle kind (:data:`BLOCKED_STYLES`,
+    keyed "no-fly", "buildings", "blocked"), and each no-fly zone is
+    outlined; its name is placed by :func:`label_zones` once the figure's
+    layout is final. A map without blocked cells is drawn as before.
     """
     image = np.where(qm.outage, 0.0, _SERVED_GREY)
     x0, x1, y0, y1 = qm.extent_m
@@ -225,9 +234,170 @@ def draw_map(ax, qm: QualityMap, endpoints: bool = False) -> None:
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
-    key = _key_handles(qm, endpoints)
+    key = _key_handles(qm, endpoints) + _draw_blocked(ax, qm)
+    # One row as long as it fits a panel (the map's cells and the endpoints); with obstacles, two.
+    rows = 1 if len(key) <= 4 else 2
+    _KEY_ROWS[ax] = rows
     # add_artist keeps the key beside the paths' legend.
-    ax.add_artist(ax.legend(handles=key, ncol=len(key), fontsize=7, columnspacing=1.2, **_legend_under(ax)))
+    ax.add_artist(
+        ax.legend(handles=key, ncol=math.ceil(len(key) / rows), fontsize=7, columnspacing=1.2, **_legend_under(ax))
+    )
+
+
+#: How each kind of obstacle (:data:`skyroute.obstacles.KINDS`) is drawn: its hatch, colour and key label.
+BLOCKED_STYLES: dict[str, dict[str, str]] = {
+    "zone": {"hatch": "xxx", "colour": "#ff00ff", "label": "no-fly"},
+    "building": {"hatch": "////", "colour": "#ff8c00", "label": "buildings"},
+    "cells": {"hatch": "...", "colour": "#00bfff", "label": "blocked"},
+}
+#: The rows of each map key drawn (:func:`draw_map`), and the zone names waiting for :func:`label_zones`.
+_KEY_ROWS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_ZONE_LABELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _under_key_pt(ax) -> float:
+    """Points under the axes at which a legend hangs clear of the map's key (one or two rows)."""
+    return _UNDER_AXES_PT + _KEY_ROWS.get(ax, 1) * _KEY_ROW_PT
+
+
+def cell_rings(cells: np.ndarray, start: Sequence[int] = (0, 0)) -> list[np.ndarray]:
+    """The outline of the True cells of a 2-D boolean array: closed rings of cell corners.
+
+    Corners are in cell units, ``(i, j)`` the lower-left corner of cell
+    ``(i, j)``, offset by `start`. Each boundary edge (between a True cell and
+    a False one or the array's edge) is in exactly one ring, outer rings
+    anticlockwise and holes clockwise, so the rings filled even-odd are the
+    cells; collinear corners are dropped. Cells that touch only at a corner
+    give rings that touch there.
+
+    Examples
+    --------
+    >>> ring, = cell_rings(np.array([[True, True], [True, False]]))
+    >>> ring.tolist()
+    [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2], [0, 0]]
+    """
+    c = np.pad(np.asarray(cells, dtype=bool), 1)
+    inner = c[1:-1, 1:-1]
+    i, j = np.nonzero(inner & ~c[1:-1, :-2])  # free below: the bottom edge, left to right
+    edges = [np.column_stack([i, j, i + 1, j])]
+    i, j = np.nonzero(inner & ~c[2:, 1:-1])  # free to the right: upwards
+    edges.append(np.column_stack([i + 1, j, i + 1, j + 1]))
+    i, j = np.nonzero(inner & ~c[1:-1, 2:])  # free above: right to left
+    edges.append(np.column_stack([i + 1, j + 1, i, j + 1]))
+    i, j = np.nonzero(inner & ~c[:-2, 1:-1])  # free to the left: downwards
+    edges.append(np.column_stack([i, j + 1, i, j]))
+    leaving: dict[tuple[int, int], list[tuple[int, int]]] = {}
+    for a, b, e, f in np.concatenate(edges).tolist():
+        leaving.setdefault((a, b), []).append((e, f))
+    rings = []
+    for first in sorted(leaving):
+        while leaving.get(first):
+            ring = [first]
+            at = leaving[first].pop()
+            while at != first:
+                ring.append(at)
+                at = leaving[at].pop()
+            ring.append(first)
+            rings.append(_corners_only(np.array(ring)) + np.asarray(start[:2]))
+    return rings
+
+
+def _corners_only(ring: np.ndarray) -> np.ndarray:
+    """`ring` (closed) without the points that lie on a straight run between their neighbours."""
+    prev, nxt = np.roll(ring[:-1], 1, axis=0), np.roll(ring[:-1], -1, axis=0)
+    d1, d2 = ring[:-1] - prev, nxt - ring[:-1]
+    turn = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0] != 0
+    kept = ring[:-1][turn]
+    # Start at the lowest, leftmost corner, so that a ring is the same whatever edge it was walked from.
+    first = int(np.lexsort((kept[:, 1], kept[:, 0]))[0])
+    kept = np.roll(kept, -first, axis=0)
+    return np.vstack([kept, kept[:1]])
+
+
+def blocked_outlines_m(qm, obstacle) -> list[np.ndarray]:
+    """The outline of `obstacle`'s cells on the map `qm`, as closed rings of ``(x, y)`` in metres.
+
+    See :func:`cell_rings`; a volume's obstacle is outlined on one layer by
+    its caller (``Obstacles.layer``).
+    """
+    x0, _, y0, _ = qm.extent_m
+    return [np.asarray((x0, y0)) + qm.resolution_m * r for r in cell_rings(obstacle.cells, obstacle.start)]
+
+
+def _label_point_m(qm, obstacle) -> tuple[float, float]:
+    """Where a zone's name points: the centre of its cell deepest inside it (farthest from its edge)."""
+    from scipy.ndimage import distance_transform_edt
+
+    depth = distance_transform_edt(np.pad(obstacle.cells, 1))[1:-1, 1:-1]
+    i, j = np.unravel_index(int(np.argmax(depth)), depth.shape)
+    x, y = qm.center_of(int(i) + obstacle.start[0], int(j) + obstacle.start[1])
+    return float(x), float(y)
+
+
+def _draw_blocked(ax, qm) -> list:
+    """Hatch `qm`'s blocked cells by kind, outline its zones; returns the key's entries (none without any)."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Patch, PathPatch
+    from matplotlib.path import Path as MplPath
+
+    obstacles = getattr(qm, "obstacles", None)
+    if obstacles is None or not obstacles.n_blocked:
+        return []
+    x0, _, y0, _ = qm.extent_m
+    res = qm.resolution_m
+    key: list[Any] = []
+    pending: list[tuple[float, float, str, str]] = []
+    for kind, style in BLOCKED_STYLES.items():
+        mine = [ob for ob in obstacles.items if ob.kind == kind and ob.n_cells]
+        if not mine:
+            continue
+        mask = np.zeros(qm.shape, dtype=bool)
+        for ob in mine:
+            mask[ob.box()] |= ob.cells
+        # One rectangle per run of blocked cells up a column; the hatch is continuous across them.
+        verts, codes = [], []
+        for i in np.flatnonzero(mask.any(axis=1)):
+            col = np.concatenate(([False], mask[i], [False]))
+            edges = np.flatnonzero(col[1:] != col[:-1])
+            for a, b in edges.reshape(-1, 2):
+                xa, ya, yb = x0 + i * res, y0 + a * res, y0 + b * res
+                verts += [(xa, ya), (xa + res, ya), (xa + res, yb), (xa, yb), (xa, ya)]
+                codes += [MplPath.MOVETO, MplPath.LINETO, MplPath.LINETO, MplPath.LINETO, MplPath.CLOSEPOLY]
+        ax.add_patch(
+            PathPatch(
+                MplPath(verts, codes), facecolor="none", edgecolor=style["colour"], lw=0, hatch=style["hatch"],
+                zorder=2, gid=f"blocked {kind}",
+            )
+        )  # fmt: skip
+        key.append(Patch(facecolor="none", edgecolor=style["colour"], hatch=style["hatch"], label=style["label"]))
+        if kind != "zone":
+            continue
+        for ob in mine:
+            rings = blocked_outlines_m(qm, ob)
+            ax.add_collection(LineCollection(rings, colors=style["colour"], linewidths=1.2, zorder=3))
+            # White on a dark outline (readable), as the focus area names its pairs.
+            pending.append((*_label_point_m(qm, ob), ob.name, "white"))
+    if pending:
+        _ZONE_LABELS[ax] = pending
+    return key
+
+
+def label_zones(fig) -> list:
+    """Name the no-fly zones that :func:`draw_map` outlined on `fig`'s axes (:func:`place_labels`).
+
+    Call it once the layout is final (after ``tight_layout``): no name lands
+    on another, on a marker or on a legend, and each stays inside its axes.
+    The figures of this module call it themselves; a caller that draws on
+    its own axes calls it last. Returns the annotations.
+    """
+    out = []
+    for ax in fig.axes:
+        labels = _ZONE_LABELS.pop(ax, None)
+        if labels:
+            for text in place_labels(ax, labels, fontsize=8):
+                readable(text)
+                out.append(text)
+    return out
 
 
 def readable(text_artist) -> None:
@@ -303,6 +473,7 @@ def plot_paths(
     keeps that many of the distinct paths (:func:`choose_paths`).
     """
     plt = _pyplot()
+    own = ax is None
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.4, 6.0))
     else:
@@ -329,10 +500,12 @@ def plot_paths(
     if trajectories:
         _endpoints(ax, trajectories[0].waypoints_m[0], trajectories[0].waypoints_m[-1])
         keep_markers_whole(ax)
-        ax.legend(fontsize=8, **_legend_under(ax, _UNDER_AXES_PT + _KEY_ROW_PT))
+        ax.legend(fontsize=8, **_legend_under(ax, _under_key_pt(ax)))
     if title:
         ax.set_title(title)
     fig.tight_layout()
+    if own:  # on the caller's axes, the caller's layout comes last: it names the zones (label_zones)
+        label_zones(fig)
     return fig
 
 
@@ -363,6 +536,7 @@ def plot_focus_area(qm: QualityMap, pairs, title: str | None = None):
         ax.set_title(title)
     keep_markers_whole(ax)
     fig.tight_layout()
+    label_zones(fig)
     return fig
 
 
@@ -532,6 +706,7 @@ def plot_pair_panels(
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    label_zones(fig)
     if note:
         # Under everything the panels draw (their keys and legends hang below the axes).
         renderer = fig.canvas.get_renderer()
@@ -799,6 +974,7 @@ def plot_volume_path(qv, t: Trajectory, title: str | None = None):
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    label_zones(fig)
     return fig
 
 
@@ -836,7 +1012,7 @@ def plot_altitude_study(study, title: str | None = None):
         ax.plot(t.waypoints_m[:, 0], t.waypoints_m[:, 1], ("-", "--")[n], color=PATH_COLOURS[n], lw=1.8, label=label)
         _endpoints(ax, t.waypoints_m[0, :2], t.waypoints_m[-1, :2])
         keep_markers_whole(ax)
-        ax.legend(fontsize=8, **_legend_under(ax, _UNDER_AXES_PT + _KEY_ROW_PT))
+        ax.legend(fontsize=8, **_legend_under(ax, _under_key_pt(ax)))
     top_best.set_title(f"best constant height over the {study.best_height_m:g} m layer (its outage)", fontsize=9)
     climbs = f", climbs {t3.climb_m:.0f} m" if t3.climb_m > 0 else f", stays at {through_height:g} m"
     top_through.set_title(
@@ -861,6 +1037,7 @@ def plot_altitude_study(study, title: str | None = None):
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    label_zones(fig)
     return fig
 
 
