@@ -547,3 +547,107 @@ def test_on_a_map_without_a_frame_the_page_says_how_to_turn_the_downloads_on(pap
             _move(page, -700.0, 1000.0)
             assert page.inner_text("#cursor") == "x 1000 m, y -700 m"
             browser.close()
+
+
+# -- The airspace: the map's blocked cells drawn, and an endpoint in one refused ----------------------------------
+
+
+def _zoned(paper):
+    """The paper's map (with its frame) with two no-fly zones: a helipad and a stadium (cells of 10 m)."""
+    from skyroute.obstacles import Obstacle
+
+    qm = paper.qm
+    helipad, stadium = np.zeros(qm.shape, dtype=bool), np.zeros(qm.shape, dtype=bool)
+    helipad[20:30, 20:30] = True  # x 1000 to 1100 m, y -900 to -800 m
+    stadium[40:48, 5:15] = True  # x 1200 to 1280 m, y -1050 to -950 m
+    stadium[43:45, 9:11] = False  # a hole, where a flight may go
+    zone = Obstacle.from_mask(helipad, "helipad", "zone", {"reason": "hospital helipad"})
+    return MapSource(qm.with_blocked(zone).with_blocked(stadium, name="stadium", kind="zone"), "zoned", paper.sites_m)
+
+
+def test_the_api_gives_the_zones_and_refuses_an_endpoint_in_one_with_the_librarys_sentence(paper):
+    from skyroute.search._checks import check_endpoints_free
+
+    zoned = _zoned(paper)
+    client = TestClient(create_app(zoned))
+    info = client.get("/api/map").json()
+    helipad, stadium = info["blocked"]
+    assert (helipad["name"], helipad["kind"], helipad["key"], helipad["reason"]) == (
+        "helipad", "zone", "no-fly", "hospital helipad"
+    )  # fmt: skip
+    assert helipad["label"] == "the no-fly zone 'helipad'" and helipad["n_cells"] == 100
+    assert helipad["rings_m"] == [[[1000, -900], [1100, -900], [1100, -800], [1000, -800], [1000, -900]]]
+    outer, hole = stadium["rings_m"]
+    assert outer == [[1200, -1050], [1280, -1050], [1280, -950], [1200, -950], [1200, -1050]]
+    assert sorted(map(tuple, hole[:-1])) == [(1230, -1010), (1230, -990), (1250, -1010), (1250, -990)]
+    assert stadium["n_cells"] == 76 and stadium["reason"] is None
+    # The same corners in lat/lon, as the frame converts them.
+    frame = zoned.qm.frame
+    for ring, latlon in zip(stadium["rings_m"], stadium["rings_latlon"], strict=True):
+        lat, lon = frame.to_latlon(np.array(ring)[:, 0], np.array(ring)[:, 1])
+        assert np.array(latlon) == pytest.approx(np.column_stack([lat, lon]), abs=1e-12)
+    assert client.get("/api/map").status_code == 200 and TestClient(create_app(paper)).get("/api/map").json()[
+        "blocked"
+    ] == []
+    inside = {"x_m": 1050.0, "y_m": -850.0}  # cell (25, 25), in the helipad
+    with pytest.raises(skyroute.InvalidInputError) as library:
+        check_endpoints_free(zoned.qm.obstacles, source=(25, 25))
+    assert str(library.value) == "the source (25, 25) lies in the no-fly zone 'helipad', which no flight may enter."
+    for path, body in (
+        ("/api/plan", {**PLAN, "source": inside}),
+        ("/api/pareto", {"source": inside, "destination": PLAN["destination"]}),
+        ("/api/export", {**PLAN, "source": inside, "format": "plan"}),
+    ):
+        res = client.post(path, json=body)
+        assert res.status_code == 422 and res.json()["detail"] == str(library.value), path
+    res = client.post("/api/plan", json={**PLAN, "destination": {"i": 41, "j": 6}})
+    assert res.json()["detail"] == (
+        "the destination (41, 6) lies in the no-fly zone 'stadium', which no flight may enter."
+    )
+    assert client.post("/api/plan", json={**PLAN, "destination": {"i": 43, "j": 9}}).status_code == 200  # the hole
+
+
+@pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_the_page_draws_the_zones_and_refuses_a_click_inside_one(paper):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    zoned = _zoned(paper)
+    frame = zoned.qm.frame
+    on_earth = MapSource(zoned.qm, "zoned on the Earth", zoned.sites_m, "http://127.0.0.1:9/{z}/{x}/{y}.png")
+    with sync_api.sync_playwright() as p:
+        browser = _launch(p)
+        for source in (zoned, on_earth):
+            geo = source.tile_url is not None
+
+            def at(x_m, y_m, geo=geo):  # Leaflet's (lat, lng) of a point in metres
+                if not geo:
+                    return y_m, x_m
+                lat, lon = frame.to_latlon(np.array([x_m]), np.array([y_m]))
+                return float(lat[0]), float(lon[0])
+
+            for url in _serving(source):
+                page = browser.new_page(viewport={"width": 1200, "height": 800})
+                sent = []
+                page.on("request", lambda r, sent=sent: sent.append(r.url) if "/api/plan" in r.url else None)
+                page.goto(url + "/")
+                page.wait_for_function("window.skyroute && window.skyroute.ready === true")
+                assert page.locator("path.blocked-zone").count() == 2
+                assert sorted(page.locator(".zone-name").all_inner_texts()) == ["helipad", "stadium"]
+                assert "helipad and stadium" in page.inner_text("#legend")
+                _click(page, *at(1050.0, -850.0))  # in the helipad
+                message = page.inner_text("#status")
+                assert message == (
+                    "The source would lie in the no-fly zone 'helipad', which no flight may enter: click outside it."
+                )
+                assert page.evaluate("window.skyroute.source") is None
+                _click(page, *at(805.0, -1015.0))  # cell (0, 8)
+                assert page.evaluate("window.skyroute.source") is not None and page.inner_text("#status") == ""
+                _click(page, *at(1215.0, -1035.0))  # in the stadium
+                assert "the no-fly zone 'stadium'" in page.inner_text("#status") and "destination" in page.inner_text(
+                    "#status"
+                )
+                assert page.evaluate("window.skyroute.destination") is None and not sent
+                _click(page, *at(1245.0, -995.0))  # in the stadium's hole: a flight may end there
+                page.wait_for_function("window.skyroute.planCount >= 1 && window.skyroute.pending === 0")
+                assert page.evaluate("window.skyroute.lastPlan.cells").pop() == [44, 10]
+                page.close()
+        browser.close()

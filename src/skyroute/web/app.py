@@ -39,6 +39,7 @@ from ..export.flight import _height_of
 from ..metrics import Trajectory
 from ..qmap import QualityMap
 from ..search import ALGORITHMS, MODELS, SearchBudget, _check_choice, check_timeout, parse_alpha
+from ..search._checks import check_endpoints_free
 from ..tradeoffs import pareto
 
 __all__ = ["MapSource", "create_app", "STATIC"]
@@ -207,6 +208,22 @@ class Download(_Model):
     available: bool
 
 
+class Blocked(_Model):
+    """One obstacle of the map: what blocks its cells, and their outline for the page to draw."""
+
+    name: str
+    kind: str  # zone, building or cells (skyroute.obstacles.KINDS)
+    label: str  # how a sentence names it: "the no-fly zone 'helipad'"
+    key: str  # the page's key for its kind: "no-fly", "buildings", "blocked" (skyroute.plot.BLOCKED_STYLES)
+    colour: str
+    reason: str | None
+    n_cells: int
+    # The outline of its cells: closed rings (outer and holes, filled even-odd), x, y in metres of the map
+    # frame, and lat, lon of the same corners on a map with a geo frame.
+    rings_m: list[list[tuple[float, float]]]
+    rings_latlon: list[list[tuple[float, float]]] | None
+
+
 class MapInfo(_Model):
     name: str
     shape: tuple[int, int]
@@ -224,6 +241,7 @@ class MapInfo(_Model):
     downloads_note: str | None  # why some downloads are off, and how to turn them on
     height_m: float | None  # the flight height of the mission downloads, if the map knows it
     latlon_grid: list[list[tuple[float, float]]] | None  # lat, lon at GRID_STEPS + 1 points a side (see `_latlon_grid`)
+    blocked: list[Blocked]  # the cells no flight may enter, by obstacle (none: an empty list)
 
 
 # -- The app ------------------------------------------------------------------------------
@@ -296,6 +314,35 @@ def _latlon_grid(qm: QualityMap) -> list[list[tuple[float, float]]] | None:
     lat, lon = qm.frame.to_latlon(x.ravel(), y.ravel())
     lat, lon = np.reshape(lat, x.shape), np.reshape(lon, x.shape)
     return [[(float(lat[a, b]), float(lon[a, b])) for b in range(x.shape[1])] for a in range(x.shape[0])]
+
+
+def _blocked(qm: QualityMap) -> list[Blocked]:
+    """The map's obstacles as the page draws them: each one's name, kind, style and outline."""
+    from ..plot import BLOCKED_STYLES, blocked_outlines_m
+
+    if qm.obstacles is None:
+        return []
+    out = []
+    for ob in qm.obstacles.items:
+        if not ob.n_cells:
+            continue
+        rings = blocked_outlines_m(qm, ob)
+        latlon = None
+        if qm.frame is not None:
+            latlon = []
+            for r in rings:
+                lat, lon = qm.frame.to_latlon(r[:, 0], r[:, 1])
+                latlon.append([(float(a), float(b)) for a, b in zip(lat, lon, strict=True)])
+        style = BLOCKED_STYLES[ob.kind]
+        reason = ob.info.get("reason")
+        out.append(
+            Blocked(
+                name=ob.name, kind=ob.kind, label=ob.label, key=style["label"], colour=style["colour"],
+                reason=None if reason is None else str(reason), n_cells=ob.n_cells,
+                rings_m=[[(float(x), float(y)) for x, y in r] for r in rings], rings_latlon=latlon,
+            )
+        )  # fmt: skip
+    return out
 
 
 def _downloads(qm: QualityMap) -> tuple[list[Download], str | None]:
@@ -436,6 +483,7 @@ def create_app(
     image = map_image(qm)
     downloads, downloads_note = _downloads(qm)
     latlon_grid = _latlon_grid(qm)
+    blocked = _blocked(qm)
     app = FastAPI(title="skyroute", version="1", description="Quality-aware UAV flights over one map.")
     app.add_middleware(_Limits, max_body_bytes=max_body_bytes, timeout_s=timeout_s)
 
@@ -489,11 +537,18 @@ def create_app(
             downloads_note=downloads_note,
             height_m=_height_of(qm),
             latlon_grid=latlon_grid,
+            blocked=blocked,
         )
 
     @app.get("/api/map.png", include_in_schema=False)
     def get_image() -> Response:
         return Response(image, media_type="image/png")
+
+    def _ends(source: Point, destination: Point) -> tuple[tuple[int, int], tuple[int, int]]:
+        # An endpoint in a blocked cell is refused with the library's sentence, naming what blocks it.
+        src, dst = source.cell(qm, "source"), destination.cell(qm, "destination")
+        check_endpoints_free(qm.obstacles, source=src, destination=dst)
+        return src, dst
 
     def _plan(req: PlanRequest, request: Request) -> Trajectory:
         # Checked by the library's own checks; with a bound, a choice of the grid search is refused by name.
@@ -502,7 +557,7 @@ def create_app(
         _check_choice(req.algorithm, ALGORITHMS, "algorithm")
         bound = next((name for name in ("max_qod_s", "max_outage_s") if getattr(req, name) is not None), None)
         check_unbounded_choices(bound, model=(req.model, "additive"), algorithm=(req.algorithm, "astar"))
-        src, dst = req.source.cell(qm, "source"), req.destination.cell(qm, "destination")
+        src, dst = _ends(req.source, req.destination)
         return plan_flight(
             qm, src, dst, alpha=req.alpha, model=req.model, algorithm=req.algorithm, speed_mps=req.speed_mps,
             budget=budget(request), max_qod_s=req.max_qod_s, max_outage_s=req.max_outage_s,
@@ -514,13 +569,8 @@ def create_app(
 
     @app.post("/api/pareto", response_model=FrontResponse)
     def post_pareto(req: ParetoRequest, request: Request) -> FrontResponse:
-        front = pareto(
-            qm,
-            req.source.cell(qm, "source"),
-            req.destination.cell(qm, "destination"),
-            speed_mps=req.speed_mps,
-            budget=budget(request),
-        )
+        src, dst = _ends(req.source, req.destination)
+        front = pareto(qm, src, dst, speed_mps=req.speed_mps, budget=budget(request))
         return FrontResponse(
             points=[
                 FrontPoint(

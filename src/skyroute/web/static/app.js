@@ -55,6 +55,41 @@ function pointLatLng(p) {
 
 function status(text) { $("status").textContent = text; }
 
+// The rings of an obstacle in the coordinates the page draws in: lat/lon on the Earth, else metres (lat = y).
+function ringsOf(b) {
+  return geo ? b.rings_latlon : b.rings_m.map((r) => r.map(([x, y]) => [y, x]));
+}
+
+// Whether the Leaflet point `ll` lies in the rings (outer rings and holes, even-odd: a ray crosses an odd number).
+function inRings(rings, ll) {
+  let inside = false;
+  for (const r of rings) {
+    for (let k = 0, m = r.length - 1; k < r.length; m = k++) {
+      const [ya, xa] = r[k], [yb, xb] = r[m];
+      if ((ya > ll.lat) !== (yb > ll.lat) && ll.lng < xa + ((ll.lat - ya) * (xb - xa)) / (yb - ya)) inside = !inside;
+    }
+  }
+  return inside;
+}
+
+// The obstacles (no-fly zones, buildings, blocked cells) that hold the Leaflet point `ll`.
+function blockedAt(ll) {
+  return state.info.blocked.filter((b) => inRings(ringsOf(b), ll));
+}
+
+function andList(words) {
+  return words.length === 1 ? words[0] : `${words.slice(0, -1).join(", ")} and ${words[words.length - 1]}`;
+}
+
+// Each obstacle as a polygon of its cells' outline in its kind's colour; a zone named on it.
+function drawBlocked(map) {
+  for (const b of state.info.blocked) {
+    const layer = L.polygon(ringsOf(b), { color: b.colour, weight: 2, fillColor: b.colour, fillOpacity: 0.3,
+      interactive: false, className: `blocked blocked-${b.kind}` }).addTo(map);
+    if (b.kind === "zone") layer.bindTooltip(b.name, { permanent: true, direction: "center", className: "zone-name" });
+  }
+}
+
 async function api(path, body) {
   state.pending += 1;
   const t0 = performance.now();
@@ -228,6 +263,12 @@ async function main() {
     ? `SINR ${info.sinr_range_db[0].toFixed(0)} to ${info.sinr_range_db[1].toFixed(0)} dB (dark to light); outage`
       + ` cells (below ${info.threshold_db} dB) tinted red, ${share}.`
     : `Outage cells in red, ${share}.`;
+  const kinds = [...new Set(info.blocked.map((b) => b.key))];
+  if (kinds.length) {
+    const zones = info.blocked.filter((b) => b.kind === "zone").map((b) => b.name);
+    $("legend").textContent += ` No flight enters the outlined cells (${kinds.join(", ")})`
+      + (zones.length ? `: ${andList(zones)}.` : ".");
+  }
   const [x0, y0, x1, y1] = info.bounds_m;
   geo = Boolean(info.tile_url && info.bounds_latlon);
   framed = Boolean(info.latlon_grid);
@@ -261,7 +302,16 @@ async function main() {
         { color: "#fff", weight: 2 }).addTo(map);
     }
   }
+  drawBlocked(map);
   map.on("click", (e) => {
+    const which = !state.source || state.destination ? "source" : "destination";
+    const blocked = blockedAt(e.latlng);
+    if (blocked.length) {  // the API would refuse it: say so here, and keep the points set so far
+      status(`The ${which} would lie in ${andList(blocked.map((b) => b.label))}, which no flight may enter: `
+        + "click outside it.");
+      return;
+    }
+    status("");
     const p = fromLatLng(e.latlng);
     if (!state.source || state.destination) {
       if (state.destination) { state.destination = null; if (state.markers[1]) state.markers[1].remove(); }
