@@ -5,7 +5,10 @@
 - two pieces of text (titles, axis and tick labels, annotations, figure texts, legends as
   whole boxes) whose boxes overlap;
 - a marker (a Line2D's marker, a scatter's dot) that is not wholly inside its axes;
-- an annotation without a leader line that sits far from the point it labels.
+- an annotation without a leader line that sits far from the point it labels;
+- a label of a point (an annotation) whose text leaves its axes;
+- blocked cells hatched (a patch whose gid is ``"blocked KIND"``) that no key of their axes names, and a
+  zone outlined (a collection whose gid is ``"zone NAME"``) whose name no text of its axes gives.
 """
 
 from __future__ import annotations
@@ -136,8 +139,27 @@ def _marker_problems(fig, name_of_axes) -> list[str]:
     return problems
 
 
+def _airspace_problems(fig, name_of_axes) -> list[str]:
+    from skyroute.plot import BLOCKED_STYLES
+
+    problems = []
+    for ax in fig.axes:
+        keyed = {t.get_text() for leg in ax.get_children() if isinstance(leg, Legend) for t in leg.get_texts()}
+        named = {t.get_text() for t in ax.texts}
+        for patch in ax.patches:
+            gid = patch.get_gid() or ""
+            if gid.startswith("blocked ") and BLOCKED_STYLES[gid.removeprefix("blocked ")]["label"] not in keyed:
+                problems.append(f"{name_of_axes(ax)}: the {gid} cells are hatched without a key")
+        for coll in ax.collections:
+            gid = coll.get_gid() or ""
+            if gid.startswith("zone ") and gid.removeprefix("zone ") not in named:
+                problems.append(f"{name_of_axes(ax)}: the {gid} is outlined without its name")
+    return problems
+
+
 def layout_problems(fig) -> list[str]:
-    """One sentence per overlap of text, marker outside its axes, or annotation far from its point."""
+    """One sentence per overlap of text, marker outside its axes, label far from its point or out of its
+    axes, or blocked cells without their key or zone name."""
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     index = {id(ax): n for n, ax in enumerate(fig.axes)}
@@ -157,15 +179,24 @@ def layout_problems(fig) -> list[str]:
             if _overlap(texts[i][2], texts[j][2]):
                 problems.append(f"{texts[i][0]} overlaps {texts[j][0]}")
     problems += _marker_problems(fig, name_of_axes)
+    problems += _airspace_problems(fig, name_of_axes)
     for ax in fig.axes:
+        frame = ax.get_window_extent(renderer)
         for t in ax.texts:
-            if not isinstance(t, Annotation) or t.arrow_patch is not None or not t.get_text().strip():
+            if not isinstance(t, Annotation) or not t.get_text().strip():
                 continue
             point = t.xycoords if isinstance(t.xycoords, str) else None
             if point not in ("data", None):
                 continue
-            x, y = ax.transData.transform(t.xy)
             box = Text.get_window_extent(t, renderer)
+            if not (
+                frame.x0 - TOLERANCE_PX <= box.x0 and box.x1 <= frame.x1 + TOLERANCE_PX
+                and frame.y0 - TOLERANCE_PX <= box.y0 and box.y1 <= frame.y1 + TOLERANCE_PX
+            ):  # fmt: skip
+                problems.append(f"{name_of_axes(ax)}: the label {t.get_text()!r} leaves its axes")
+            if t.arrow_patch is not None:
+                continue
+            x, y = ax.transData.transform(t.xy)
             dx = max(box.x0 - x, 0.0, x - box.x1)
             dy = max(box.y0 - y, 0.0, y - box.y1)
             if np.hypot(dx, dy) > NEAR_PT * fig.dpi / 72.0:

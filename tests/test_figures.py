@@ -186,3 +186,66 @@ def test_the_check_finds_text_on_text_a_covered_label_and_a_marker_out_of_its_ax
     assert any("x label 'x (m)' overlaps axes 0 legend" in p for p in problems), problems
     assert any("'*' marker" in p and "not inside its axes" in p for p in problems), problems
     assert any("the label 'far' is" in p for p in problems), problems
+
+
+def test_the_check_finds_a_label_out_of_its_axes_and_an_unkeyed_or_unnamed_zone():
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Rectangle
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.set(xlim=(0, 10), ylim=(0, 10))
+    ax.annotate("outside", (9.5, 5), xytext=(20, 0), textcoords="offset points", arrowprops={"arrowstyle": "-"})
+    ax.add_patch(Rectangle((1, 1), 2, 2, hatch="xxx", fill=False, gid="blocked zone"))
+    ax.add_collection(LineCollection([[(1, 1), (3, 1)]], gid="zone helipad"))
+    problems = layout_problems(fig)
+    plt.close(fig)
+    assert any("the label 'outside' leaves its axes" in p for p in problems), problems
+    assert any("the blocked zone cells are hatched without a key" in p for p in problems), problems
+    assert any("the zone helipad is outlined without its name" in p for p in problems), problems
+
+
+def _zoned_map():
+    """The wall map with two zones beside the wall, names long enough to collide, and buildings."""
+    qm = _wall_map()
+    a, b, bld = (np.zeros(qm.shape, dtype=bool) for _ in range(3))
+    a[14:20, 2:8] = True
+    b[21:26, 2:8] = True
+    bld[30:34, 14:18] = True
+    return (
+        qm.with_blocked(a, name="helipad of the west hospital", kind="zone")
+        .with_blocked(b, name="east stadium and its car park", kind="zone")
+        .with_blocked(bld, name="buildings", kind="building")
+    )
+
+
+def test_every_map_figure_shows_the_zones_and_reads():
+    from skyroute.experiments.altitudes import AltitudeStudy
+    from skyroute.plot import plot_altitude_study, plot_focus_area, plot_pair_panels, plot_volume_path
+
+    qm = _zoned_map()
+    names = {"helipad of the west hospital", "east stadium and its car park"}
+    paths = [plan(qm, (0, 0), (39, 0), alpha=a) for a in (1.0, 3.0, math.inf)]
+    qv = QualityVolume.from_outage(np.stack([qm.outage] * 2, axis=2), resolution_m=10.0, altitudes_m=(60.0, 90.0))
+    qv = qv.with_blocked(qm.obstacles.lifted(2))
+    through = plan(qv, (0, 0, 0), (39, 0, 0), alpha=5.0)
+    best = plan(qv.layer(0), (0, 0), (39, 0), alpha=5.0)
+
+    class Pair:
+        def __init__(self, name, source, destination):
+            self.name, self.source, self.destination = name, source, destination
+
+    figures = {
+        "paths": plot_paths(qm, paths, title="three alphas"),
+        "panels": plot_pair_panels(qm, [("(a) one", paths[:2]), ("(b) two", paths[1:])], title="t", note="n"),
+        "focus": plot_focus_area(qm, [Pair("p1", (0, 0), (39, 0)), Pair("p2", (13, 5), (39, 19))]),
+        "volume": plot_volume_path(qv, through),
+        "altitudes": plot_altitude_study(AltitudeStudy(qv, [(60.0, best)], 60.0, best, through)),
+    }
+    for name, fig in figures.items():
+        maps = [ax for ax in fig.axes if ax.images]
+        assert maps, name
+        for ax in maps:
+            assert {p.get_gid() for p in ax.patches} >= {"blocked zone", "blocked building"}, name
+            assert names <= {t.get_text() for t in ax.texts}, name
+        assert layout_problems(fig) == [], name
+        plt.close(fig)

@@ -374,7 +374,8 @@ def _draw_blocked(ax, qm) -> list:
             continue
         for ob in mine:
             rings = blocked_outlines_m(qm, ob)
-            ax.add_collection(LineCollection(rings, colors=style["colour"], linewidths=1.2, zorder=3))
+            outline = LineCollection(rings, colors=style["colour"], linewidths=1.2, zorder=3, gid=f"zone {ob.name}")
+            ax.add_collection(outline)
             # White on a dark outline (readable), as the focus area names its pairs.
             pending.append((*_label_point_m(qm, ob), ob.name, "white"))
     if pending:
