@@ -59,8 +59,10 @@ def _zoned(names=("helipad of the city hospital", "stadium of the football club"
     b[6:8, 3:7] = True
     bld[14:17, 1:3] = True
     zone = Obstacle.from_mask(a, names[0], "zone", {"reason": "hospital"})
-    return qm.with_blocked(zone).with_blocked(b, name=names[1], kind="zone").with_blocked(
-        bld, name="buildings", kind="building"
+    return (
+        qm.with_blocked(zone)
+        .with_blocked(b, name=names[1], kind="zone")
+        .with_blocked(bld, name="buildings", kind="building")
     )
 
 

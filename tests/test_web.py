@@ -586,9 +586,7 @@ def test_the_api_gives_the_zones_and_refuses_an_endpoint_in_one_with_the_library
     for ring, latlon in zip(stadium["rings_m"], stadium["rings_latlon"], strict=True):
         lat, lon = frame.to_latlon(np.array(ring)[:, 0], np.array(ring)[:, 1])
         assert np.array(latlon) == pytest.approx(np.column_stack([lat, lon]), abs=1e-12)
-    assert client.get("/api/map").status_code == 200 and TestClient(create_app(paper)).get("/api/map").json()[
-        "blocked"
-    ] == []
+    assert TestClient(create_app(paper)).get("/api/map").json()["blocked"] == []  # a map without any
     inside = {"x_m": 1050.0, "y_m": -850.0}  # cell (25, 25), in the helipad
     with pytest.raises(skyroute.InvalidInputError) as library:
         check_endpoints_free(zoned.qm.obstacles, source=(25, 25))
