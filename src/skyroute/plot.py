@@ -7,7 +7,9 @@ Every figure keeps its text apart and its markers whole: keys sit under the
 axis labels (a fixed distance in points below the axes, whatever their
 size), view limits are widened where a marker sits on the map's edge
 (:func:`keep_markers_whole`), and labels of points are placed beside their
-markers without overlap (:func:`place_labels`).
+markers without overlap (:func:`place_labels`). A map's blocked cells are
+hatched by kind and keyed, and each no-fly zone is outlined and named
+(:func:`draw_map`, :func:`label_zones`), the names placed the same way.
 """
 
 from __future__ import annotations
