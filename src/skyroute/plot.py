@@ -534,11 +534,14 @@ def plot_focus_area(qm: QualityMap, pairs, title: str | None = None):
         colour = PATH_COLOURS[k % len(PATH_COLOURS)]
         for cell, style in ((p.source, _SOURCE), (p.destination, _DESTINATION)):
             ax.plot(*qm.center_of(*cell), ls="none", zorder=5, **{**style, "color": colour, "mec": "white"})
-        readable(ax.annotate(p.name, qm.center_of(*p.source), xytext=(6, 6), textcoords="offset points", color="white"))
     if title:
         ax.set_title(title)
     keep_markers_whole(ax)
     fig.tight_layout()
+    # Each pair named beside its source, inside the axes and clear of the other names (a source on the edge too).
+    names = [(*(float(v) for v in qm.center_of(*p.source)), p.name, "white") for p in pairs]
+    for text in place_labels(ax, names, fontsize=10):
+        readable(text)
     label_zones(fig)
     return fig
 

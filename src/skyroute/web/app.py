@@ -37,6 +37,7 @@ from .._checks import check_unbounded_choices
 from ..errors import InvalidInputError, SkyrouteError
 from ..export.flight import _height_of
 from ..metrics import Trajectory
+from ..plot import BLOCKED_STYLES, blocked_outlines_m
 from ..qmap import QualityMap
 from ..search import ALGORITHMS, MODELS, SearchBudget, _check_choice, check_timeout, parse_alpha
 from ..search._checks import check_endpoints_free
@@ -318,8 +319,6 @@ def _latlon_grid(qm: QualityMap) -> list[list[tuple[float, float]]] | None:
 
 def _blocked(qm: QualityMap) -> list[Blocked]:
     """The map's obstacles as the page draws them: each one's name, kind, style and outline."""
-    from ..plot import BLOCKED_STYLES, blocked_outlines_m
-
     if qm.obstacles is None:
         return []
     out = []
