@@ -12,6 +12,13 @@ The map kinds are ``"map"`` (a 2-D :class:`~skyroute.QualityMap`) and
 (the shortest path within `Bounds`), ``"pareto"`` (the exact front) and
 ``"field"`` (a distance field, :func:`skyroute.distance_field`).
 
+`min_altitude_m` and `max_altitude_m` are the flight's floor and ceiling, in
+metres above the ground (the altitudes of a volume's layers); a preset
+(`PRESETS`) is a named set of rules that a regulation fixes, such as
+:meth:`FlightRules.open_category`. `ROOF_CLEARANCE_M` and `WALL_CLEARANCE_M`
+are the clearances a flight keeps from buildings unless told otherwise
+(``docs/airspace.md``).
+
 Adding a cost term: a field here, a line in `RULES`, its use in the kernels
 and its share in the metrics; nothing between them lists the rules.
 """
@@ -25,12 +32,30 @@ from typing import Any
 from ._checks import check_cost
 from .errors import InvalidInputError
 
-__all__ = ["BOUNDS", "KINDS", "RULES", "SEARCHES", "Bound", "Bounds", "FlightRules", "Rule", "fold"]
+__all__ = [
+    "BOUNDS",
+    "KINDS",
+    "PRESETS",
+    "ROOF_CLEARANCE_M",
+    "RULES",
+    "SEARCHES",
+    "WALL_CLEARANCE_M",
+    "Bound",
+    "Bounds",
+    "FlightRules",
+    "Preset",
+    "Rule",
+    "fold",
+]
 
 KINDS = ("map", "volume")
 SEARCHES = ("plan", "bounded", "pareto", "field")
 NEIGHBOURS = (8, 4)
 VERTICAL = ("any", "column")
+#: The clearance a flight keeps above a building's roof, m, unless told otherwise (docs/airspace.md).
+ROOF_CLEARANCE_M = 3.0
+#: The clearance a flight keeps out from a building's walls, m, unless told otherwise (docs/airspace.md).
+WALL_CLEARANCE_M = 5.0
 
 
 @dataclass(frozen=True)
@@ -59,8 +84,18 @@ RULES: tuple[Rule, ...] = (
         ("volume",),
         ("plan", "pareto", "field"),
     ),  # fmt: skip
-    Rule("min_altitude_m", "the lowest altitude a flight may use, m", ("volume",), ("plan", "pareto", "field")),
-    Rule("max_altitude_m", "the highest altitude a flight may use, m", ("volume",), ("plan", "pareto", "field")),
+    Rule(
+        "min_altitude_m",
+        "the floor: the lowest altitude a flight may use, m above the ground (the layers below are closed)",
+        ("volume",),
+        ("plan", "pareto", "field"),
+    ),
+    Rule(
+        "max_altitude_m",
+        "the ceiling: the highest altitude a flight may use, m above the ground (the layers above are closed)",
+        ("volume",),
+        ("plan", "pareto", "field"),
+    ),
     Rule("climb_cost", "metres of cost per metre climbed", ("volume",), ("plan", "field")),
     Rule("descent_cost", "metres of cost per metre descended", ("volume",), ("plan", "field")),
     Rule("handover_cost", "metres of cost per change of serving cell (needs serving cells)", KINDS, ("plan", "field")),
@@ -80,7 +115,9 @@ class FlightRules:
     vertical : {"any", "column"}
         On a volume: the 26 moves, or straight climbs and descents only.
     min_altitude_m, max_altitude_m : float or None
-        On a volume: the floor and the ceiling of the flight, m.
+        On a volume: the floor and the ceiling of the flight, m above the
+        ground; the layers below the floor and above the ceiling are closed
+        to it. None: no floor, no ceiling.
     climb_cost, descent_cost : float
         On a volume: metres of cost per metre climbed or descended, >= 0.
     handover_cost : float
@@ -90,6 +127,8 @@ class FlightRules:
     --------
     >>> FlightRules(neighbours=4)
     FlightRules(neighbours=4)
+    >>> FlightRules.open_category()
+    FlightRules(max_altitude_m=120.0)
     >>> FlightRules(climb_cost=2).check_for("map", "plan")
     Traceback (most recent call last):
     ...
@@ -128,6 +167,27 @@ class FlightRules:
         changed = ", ".join(f"{n}={getattr(self, n)!r}" for n in self.changed())
         return f"FlightRules({changed})"
 
+    @classmethod
+    def open_category(cls, **changes) -> FlightRules:
+        """The rules of the EU open category: a ceiling of 120 m above the ground, and `changes`.
+
+        Regulation (EU) 2019/947, Annex, UAS.OPEN.010(2): a UAS of the open
+        category is kept within 120 m from the closest point of the surface
+        of the earth (the exception near an artificial obstacle taller than
+        105 m, on its owner's request, is not modelled). A lower ceiling is
+        within the category; a higher one is refused by name.
+
+        Examples
+        --------
+        >>> FlightRules.open_category(min_altitude_m=30, climb_cost=1)
+        FlightRules(min_altitude_m=30.0, max_altitude_m=120.0, climb_cost=1.0)
+        >>> FlightRules.open_category(max_altitude_m=150)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        skyroute.errors.InvalidInputError: max_altitude_m (150 m) is above the ceiling of open_category (120 m ...
+        """
+        return _PRESET["open_category"].rules(**changes)
+
     def changed(self) -> tuple[str, ...]:
         """The names of the rules that differ from their defaults, in `RULES` order."""
         default = _DEFAULT_RULES
@@ -158,7 +218,44 @@ class FlightRules:
         return self
 
 
+@dataclass(frozen=True)
+class Preset:
+    """A named set of rules that a regulation fixes: its name, what it means, the document, and its limits.
+
+    `ceilings` are the rules it sets as upper limits: a lower value given with
+    the preset is within it, a higher one is refused by name.
+    """
+
+    name: str
+    help: str
+    source: str
+    ceilings: tuple[tuple[str, float], ...]
+
+    def rules(self, **changes) -> FlightRules:
+        """`FlightRules` of the preset with `changes` (None: the preset's value); one beyond it is refused by name."""
+        values: dict[str, Any] = {k: v for k, v in changes.items() if v is not None}
+        for name, limit in self.ceilings:
+            given = values.setdefault(name, limit)
+            if _finite(name, given) > limit:
+                raise InvalidInputError(
+                    f"{name} ({_finite(name, given):g} m) is above the ceiling of {self.name} ({limit:g} m above the "
+                    f"ground, {self.source}); give at most {limit:g} m."
+                )
+        return FlightRules(**values)
+
+
+#: The presets of rules (`FlightRules.open_category`); the CLI has one flag a preset.
+PRESETS: tuple[Preset, ...] = (
+    Preset(
+        "open_category",
+        "the EU open category: a ceiling of 120 m above the ground",
+        "Regulation (EU) 2019/947, UAS.OPEN.010",
+        (("max_altitude_m", 120.0),),
+    ),
+)
+
 _RULE = {r.name: r for r in RULES}
+_PRESET = {p.name: p for p in PRESETS}
 _DEFAULT_RULES = FlightRules()
 _SEARCH_NAMES = {
     "plan": "a plan at a fixed alpha",

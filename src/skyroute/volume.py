@@ -36,6 +36,7 @@ from .qmap import (
     outage_probability,
     risk_quantile,
 )
+from .rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
 
 __all__ = ["QualityVolume"]
 
@@ -238,8 +239,19 @@ class QualityVolume:
         )  # fmt: skip
 
     @classmethod
-    def from_radio_maps(cls, maps, threshold_db: float | None = None) -> QualityVolume:
-        """Stack :class:`~skyroute.radio.RadioMap` s of one area at several heights (any order)."""
+    def from_radio_maps(
+        cls, maps, threshold_db: float | None = None, *, buildings: bool = True,
+        roof_clearance_m: float = ROOF_CLEARANCE_M, wall_clearance_m: float = WALL_CLEARANCE_M,
+    ) -> QualityVolume:  # fmt: skip
+        """Stack :class:`~skyroute.radio.RadioMap` s of one area at several heights (any order).
+
+        With `buildings` (the default), the scenario's buildings (its
+        ``[buildings]`` section, whatever its LOS model) block the cells they
+        stand in, out to `wall_clearance_m` from their footprints and up to
+        `roof_clearance_m` above their roofs
+        (:func:`skyroute.radio.buildings.blocked_cells`), as one obstacle
+        named "buildings"; none is added where they block no cell.
+        """
         maps = sorted(maps, key=lambda r: r.altitude_m)
         if not maps:
             raise InvalidMapError("a volume needs at least one radio map.")
@@ -248,15 +260,24 @@ class QualityVolume:
             if r.sinr_db.shape != first.sinr_db.shape or r.origin_m != first.origin_m:
                 raise InvalidMapError("the radio maps of a volume must cover one area on one grid.")
         t = first.scenario.quality.threshold_db if threshold_db is None else threshold_db
+        altitudes = [r.altitude_m for r in maps]
+        city = first.scenario.city() if buildings else None
+        blocked = None
+        if city is not None:
+            blocked = city.obstacle(
+                first.x_m, first.y_m, altitudes, roof_clearance_m=roof_clearance_m, wall_clearance_m=wall_clearance_m
+            )
+            blocked = blocked if blocked.n_cells else None
         return cls.from_sinr(
             np.stack([r.sinr_db for r in maps], axis=2),
             first.resolution_m,
-            [r.altitude_m for r in maps],
+            altitudes,
             t,
             first.origin_m,
             serving_cell=np.stack([r.serving_cell for r in maps], axis=2),
             frame=first.scenario.area.frame,
             metadata={"scenario": first.scenario.to_dict()},
+            blocked=blocked,
         )
 
     @classmethod

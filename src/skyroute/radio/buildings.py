@@ -15,6 +15,12 @@ buildings of side ``sqrt(alpha / beta)`` on a square lattice in each of
 ``clusters x clusters`` square clusters separated by roads, the first
 clusters holding one building fewer when the count does not divide, heights
 Rayleigh-distributed and clipped.
+
+The same buildings block the cells a flight may not enter
+(:func:`blocked_cells`, ``docs/airspace.md``): a cell, taken at its centre
+``(x, y)`` and its layer's altitude ``z``, is blocked when ``(x, y)`` lies
+within ``wall_clearance_m`` horizontally of a building's footprint (on it,
+or at most that far from its edge) and ``z < roof + roof_clearance_m``.
 """
 
 from __future__ import annotations
@@ -31,13 +37,16 @@ import numpy as np
 from numba import njit, prange
 
 from .._atomic import write_text
+from .._checks import check_cost
 from .._damage import DAMAGED
 from .._memory import check_file_size, read_csv_rows
 from ..config import MAX_SITES_BYTES
-from ..errors import ScenarioError
+from ..errors import InvalidInputError, ScenarioError
+from ..obstacles import Obstacle
+from ..rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
 from ._renamed import warn_renamed
 
-__all__ = ["Buildings", "p1410_city", "read_buildings", "segment_blocked", "line_of_sight", "COLUMNS"]
+__all__ = ["Buildings", "p1410_city", "read_buildings", "segment_blocked", "line_of_sight", "blocked_cells", "COLUMNS"]
 
 #: Columns of a buildings CSV file.
 COLUMNS = ("x0_m", "y0_m", "x1_m", "y1_m", "height_m")
@@ -107,6 +116,46 @@ class Buildings:
     def line_of_sight(self, a_m, b_m) -> np.ndarray:
         """Per pair of points (rows of `a_m`, `b_m`, ``(K, 3)`` metres): whether the segment clears all buildings."""
         return line_of_sight(self, a_m, b_m)
+
+    def obstacle(
+        self, x_m, y_m, altitude_m, *, roof_clearance_m: float = ROOF_CLEARANCE_M,
+        wall_clearance_m: float = WALL_CLEARANCE_M,
+    ) -> Obstacle:  # fmt: skip
+        """The cells these buildings block (:func:`blocked_cells`) as one obstacle named "buildings"."""
+        roof, wall = check_clearances(roof_clearance_m, wall_clearance_m)
+        mask = blocked_cells(self, x_m, y_m, altitude_m, roof_clearance_m=roof, wall_clearance_m=wall)
+        return Obstacle.from_mask(mask, "buildings", "building", {"roof_clearance_m": roof, "wall_clearance_m": wall})
+
+    def block(self, grid, *, roof_clearance_m: float = ROOF_CLEARANCE_M, wall_clearance_m: float = WALL_CLEARANCE_M):
+        """`grid` (a QualityMap made at a height, or a QualityVolume) with the cells these buildings block.
+
+        The buildings are in metres of the grid's frame; a map's altitude is
+        its ``metadata["height_m"]`` (a map of a radio map has it).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from skyroute import QualityVolume
+        >>> qv = QualityVolume.from_outage(np.zeros((6, 4, 2), bool), 10.0, [20.0, 60.0])
+        >>> tower = Buildings(np.array([[20.0, 10.0, 30.0, 20.0, 50.0]]))  # 10 m x 10 m, 50 m tall
+        >>> blocked = tower.block(qv, wall_clearance_m=0.0).blocked
+        >>> np.argwhere(blocked).tolist()  # the cell under it, up to 50 + 3 m: the layer at 20 m, not the one at 60 m
+        [[2, 1, 0]]
+        """
+        n, m = grid.shape[:2]
+        x = grid.origin_m[0] + (np.arange(n) + 0.5) * grid.resolution_m
+        y = grid.origin_m[1] + (np.arange(m) + 0.5) * grid.resolution_m
+        if len(grid.shape) == 3:
+            altitude = grid.altitudes_m
+        elif "height_m" in grid.metadata:
+            altitude = float(grid.metadata["height_m"])
+        else:
+            raise InvalidInputError(
+                "the map has no height (metadata height_m), so its cells cannot be told from the buildings' roofs; "
+                "give a map of a radio map or a volume."
+            )
+        ob = self.obstacle(x, y, altitude, roof_clearance_m=roof_clearance_m, wall_clearance_m=wall_clearance_m)
+        return grid.with_blocked(ob)
 
     def save(self, path: str | os.PathLike) -> None:
         buf = io.StringIO()
@@ -248,6 +297,112 @@ def _read_geojson(p: Path, frame) -> Buildings:
         return Buildings(np.zeros((0, 5)), np.concatenate(rings), start, np.array(heights))
     except ScenarioError as err:
         raise ScenarioError(f"{p}: {err}") from None
+
+
+def check_clearances(roof_clearance_m, wall_clearance_m) -> tuple[float, float]:
+    """The clearances as floats, each a finite number >= 0 of metres, or raise naming the one that is not."""
+    return check_cost("roof_clearance_m", roof_clearance_m), check_cost("wall_clearance_m", wall_clearance_m)
+
+
+def blocked_cells(
+    buildings: Buildings, x_m, y_m, altitude_m, *, roof_clearance_m: float = ROOF_CLEARANCE_M,
+    wall_clearance_m: float = WALL_CLEARANCE_M,
+) -> np.ndarray:  # fmt: skip
+    """The cells of a grid that `buildings` block, with their clearances (the rule of the module's text).
+
+    Parameters
+    ----------
+    buildings : Buildings
+    x_m, y_m : array_like of float, shapes (N,) and (M,)
+        The cells' centres along i and along j, ascending, metres of the
+        buildings' frame.
+    altitude_m : float or array_like of float, shape (K,)
+        The altitude of a map (one layer), or of each layer of a volume, m
+        above the ground on which the buildings stand.
+    roof_clearance_m, wall_clearance_m : float
+        How far above a roof, and how far out from a footprint, a cell is
+        still blocked, m (>= 0).
+
+    Returns
+    -------
+    ndarray of bool, shape (N, M) for one altitude, (N, M, K) for several
+
+    Notes
+    -----
+    Cell centres: a footprint narrower than a cell may fall between centres.
+    With ``wall_clearance_m >= resolution / sqrt(2)`` every cell whose square
+    a footprint touches is blocked (each point of a square lies within that
+    distance of its centre). The work is one window of the grid per
+    building, so memory stays that of the result.
+
+    Examples
+    --------
+    >>> b = Buildings(np.array([[0.0, 0.0, 10.0, 10.0, 20.0]]))
+    >>> centres = np.arange(-15.0, 30.0, 10.0)  # cells of 10 m from -20 m to 30 m
+    >>> blocked_cells(b, centres, centres, 10.0).astype(int)  # the corner cells' centres lie 7.07 m out
+    array([[0, 0, 0, 0, 0],
+           [0, 0, 1, 0, 0],
+           [0, 1, 1, 1, 0],
+           [0, 0, 1, 0, 0],
+           [0, 0, 0, 0, 0]])
+    >>> blocked_cells(b, centres, centres, [10.0, 23.0], wall_clearance_m=0.0).sum(axis=(0, 1)).tolist()
+    [1, 0]
+    """
+    roof, wall = check_clearances(roof_clearance_m, wall_clearance_m)
+    x = np.asarray(x_m, dtype=np.float64).ravel()
+    y = np.asarray(y_m, dtype=np.float64).ravel()
+    one_layer = np.ndim(altitude_m) == 0
+    z = np.atleast_1d(np.asarray(altitude_m, dtype=np.float64))
+    out = np.zeros((x.size, y.size, z.size), dtype=bool)
+    for x0, y0, x1, y1, h in buildings.boxes:
+        (i0, j0), (i1, j1) = _window(x, y, x0 - wall, y0 - wall, x1 + wall, y1 + wall)
+        low = z < h + roof
+        if i0 >= i1 or j0 >= j1 or not low.any():
+            continue
+        dx = np.maximum(np.maximum(x0 - x[i0:i1], x[i0:i1] - x1), 0.0)
+        dy = np.maximum(np.maximum(y0 - y[j0:j1], y[j0:j1] - y1), 0.0)
+        near = np.hypot(dx[:, None], dy[None, :]) <= wall
+        out[i0:i1, j0:j1, :] |= near[:, :, None] & low[None, None, :]
+    xy, start = buildings.poly_xy, buildings.poly_start
+    for k, h in enumerate(buildings.poly_h):
+        ring = xy[start[k] : start[k + 1]]
+        low = z < h + roof
+        (i0, j0), (i1, j1) = _window(x, y, *(ring.min(axis=0) - wall), *(ring.max(axis=0) + wall))
+        if i0 >= i1 or j0 >= j1 or not low.any():
+            continue
+        near = np.empty((i1 - i0, j1 - j0), dtype=np.bool_)
+        _near_footprint(xy, int(start[k]), int(start[k + 1]), x[i0:i1], y[j0:j1], wall, near)
+        out[i0:i1, j0:j1, :] |= near[:, :, None] & low[None, None, :]
+    return out[:, :, 0] if one_layer else out
+
+
+def _window(x, y, x_lo, y_lo, x_hi, y_hi) -> tuple[tuple[int, int], tuple[int, int]]:
+    """The first and past-the-last cells whose centres lie in the closed rectangle ``[x_lo, x_hi] x [y_lo, y_hi]``."""
+    first = int(np.searchsorted(x, x_lo, "left")), int(np.searchsorted(y, y_lo, "left"))
+    past = int(np.searchsorted(x, x_hi, "right")), int(np.searchsorted(y, y_hi, "right"))
+    return first, past
+
+
+@njit(cache=True)
+def _near_footprint(xy, a, b, xs, ys, clearance, out):
+    """``out[p, q]``: whether (xs[p], ys[q]) lies inside the polygon ``xy[a:b]`` or within `clearance` of an edge."""
+    c2 = clearance * clearance
+    for p in range(xs.size):
+        for q in range(ys.size):
+            px, py = xs[p], ys[q]
+            near = _inside(xy, a, b, px, py)
+            j = b - 1
+            for i in range(a, b):
+                if near:
+                    break
+                ex, ey = xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1]
+                length2 = ex * ex + ey * ey
+                t = 0.0 if length2 == 0.0 else ((px - xy[j, 0]) * ex + (py - xy[j, 1]) * ey) / length2
+                t = min(max(t, 0.0), 1.0)
+                qx, qy = xy[j, 0] + t * ex - px, xy[j, 1] + t * ey - py
+                near = qx * qx + qy * qy <= c2
+                j = i
+            out[p, q] = near
 
 
 @njit(cache=True, inline="always")

@@ -13,6 +13,8 @@ import numpy as np
 from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import ScenarioError
+from ..obstacles import Obstacle, Obstacles
+from ..rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
 from . import _fast, _kernel, fading, pathloss
 from ._renamed import warn_renamed
 from .buildings import BuildingTables
@@ -112,17 +114,41 @@ class RadioMap:
             "outage_share": self.outage_share(),
         }
 
-    def quality_map(self, threshold_db: float | None = None):
-        """The planner's :class:`~skyroute.QualityMap` of this map."""
+    def buildings_blocked(
+        self, *, roof_clearance_m: float = ROOF_CLEARANCE_M, wall_clearance_m: float = WALL_CLEARANCE_M
+    ) -> Obstacle | None:
+        """The cells the scenario's buildings block at this map's altitude, with the clearances; None if none.
+
+        See :func:`skyroute.radio.buildings.blocked_cells` (the rule) and
+        :meth:`skyroute.QualityVolume.from_radio_maps` (a volume's).
+        """
+        city = self.scenario.city()
+        if city is None:
+            return None
+        ob = city.obstacle(
+            self.x_m, self.y_m, self.altitude_m, roof_clearance_m=roof_clearance_m, wall_clearance_m=wall_clearance_m
+        )
+        return ob if ob.n_cells else None
+
+    def quality_map(
+        self, threshold_db: float | None = None, *, buildings: bool = True,
+        roof_clearance_m: float = ROOF_CLEARANCE_M, wall_clearance_m: float = WALL_CLEARANCE_M,
+    ):  # fmt: skip
+        """The planner's :class:`~skyroute.QualityMap` of this map; with `buildings`, its cells they block."""
         from ..qmap import QualityMap  # the map layer sits above the physics
 
+        blocked = (
+            self.buildings_blocked(roof_clearance_m=roof_clearance_m, wall_clearance_m=wall_clearance_m)
+            if buildings
+            else None
+        )
         t = self.scenario.quality.threshold_db if threshold_db is None else threshold_db
         if self.outage_probability is not None:
             meta = {"scenario": self.scenario.to_dict(), "height_m": self.altitude_m, "fading": True}
             qm = QualityMap.from_probability(
                 self.outage_probability, self.resolution_m, self.origin_m, meta, self.scenario.area.frame
             )
-            return qm.with_serving_cells(self.serving_cell)
+            return qm.with_serving_cells(self.serving_cell).with_blocked(blocked)
         return QualityMap.from_sinr(
             self.sinr_db,
             resolution_m=self.resolution_m,
@@ -130,6 +156,7 @@ class RadioMap:
             origin_m=self.origin_m,
             metadata={"scenario": self.scenario.to_dict(), "height_m": self.altitude_m},
             frame=self.scenario.area.frame,
+            blocked=blocked,
         ).with_serving_cells(self.serving_cell)
 
     def save_geotiff(self, path: str | os.PathLike) -> None:
@@ -161,10 +188,23 @@ class RadioMap:
             return {}
         return {"outage_probability": self.outage_probability, "outage_se": self.outage_se}
 
-    def save(self, path: str | os.PathLike) -> None:
-        """Write an ``.npz`` with the maps, the axes and the resolved scenario as JSON."""
+    def save(
+        self, path: str | os.PathLike, *, buildings: bool = True, roof_clearance_m: float = ROOF_CLEARANCE_M,
+        wall_clearance_m: float = WALL_CLEARANCE_M,
+    ) -> None:  # fmt: skip
+        """Write an ``.npz`` with the maps, the axes and the resolved scenario as JSON.
+
+        With `buildings`, the cells they block (:meth:`buildings_blocked`) go
+        with it, as a quality map keeps them, so that a plan on the file
+        stays out of them.
+        """
         scenario = self.scenario.to_dict()
         scenario["ue"]["altitude_m"] = self.altitude_m
+        blocked = (
+            self.buildings_blocked(roof_clearance_m=roof_clearance_m, wall_clearance_m=wall_clearance_m)
+            if buildings
+            else None
+        )
         with atomic_path(path) as tmp, open(tmp, "wb") as f:
             arrays: dict[str, Any] = dict(
                 sinr_db=self.sinr_db,
@@ -176,6 +216,8 @@ class RadioMap:
                 scenario=np.array(json.dumps(scenario)),
             )
             arrays.update(self._fading_arrays())
+            if blocked is not None:
+                arrays.update(Obstacles.of(self.sinr_db.shape, [blocked]).npz_arrays())
             np.savez_compressed(f, **arrays)
 
 
