@@ -68,6 +68,7 @@ def files(tmp_path_factory):
         MAP: _map(d / "map.npz"),
         VOLUME: _volume(d / "volume.npz"),
         "low-volume": _volume(d / "low.npz", (30.0, 60.0, 100.0)),  # there, the dip under the wall is shorter
+        "tall-volume": _volume(d / "tall.npz", (60.0, 100.0, 130.0)),  # at 100 m, the climb over the wall is shorter
         "big": d / "big.npz",
     }
 
@@ -314,6 +315,7 @@ def _check_json(run, ref, kind):
 
 
 ALPHA_INF = ("--alpha", "inf")
+TALL_ENDS = ("--from-alt", 100, "--to-alt", 100)
 GEO = GeoFrame.at(*ANCHOR)
 
 
@@ -356,6 +358,10 @@ ROWS = [
     Row("--min-altitude-m", _same(("--min-altitude-m", 60, *ALPHA_INF)), _check_altitude(60, None, (30, 60, 100)),
         _volume_rule("--min-altitude-m"), ref_args=_same(ALPHA_INF),
         file=lambda kind, bound: "low-volume" if kind == VOLUME else kind),
+    # The open category's ceiling (120 m): at 100 m the flight dips under the wall instead of climbing to 130 m.
+    Row("--open-category", _on(("--open-category",), ("--open-category", *TALL_ENDS, *ALPHA_INF)),
+        _check_altitude(None, 120, (60, 100, 130)), _volume_rule("--open-category"),
+        ref_args=_same((*TALL_ENDS, *ALPHA_INF)), file=lambda kind, bound: "tall-volume" if kind == VOLUME else kind),
     Row("--climb-cost", _same(("--climb-cost", 5, "--to-alt", 90)), _check_vertical_cost("climb_cost", "climb_m"),
         _volume_rule("--climb-cost"), ref_args=_same(("--to-alt", 90))),
     Row("--descent-cost", _same(("--descent-cost", 5, "--to-alt", 20)),

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ..errors import InvalidInputError
+from ..rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
 from ._options import (
     FIGURE_SUFFIXES,
     ProgressOption,
@@ -61,7 +62,7 @@ def _out_path(out: Path, height_m: float, several: bool) -> Path:
 
 @help_panels(
     {
-        "Scenario": ("scenario", "height", "layer_heights"),
+        "Scenario": ("scenario", "height", "layer_heights", "roof_clearance", "wall_clearance"),
         "Output": ("out", "png", "quiet", "show_progress"),
         "Computation": ("workers", "scheduler", "threads", "exact"),
     }
@@ -86,6 +87,24 @@ def map_command(
             "--heights",
             help="Several heights, comma-separated (60,90,120): one QualityVolume .npz of their layers.",
             metavar="M,M,...",
+        ),
+    ] = None,
+    roof_clearance: Annotated[
+        float | None,
+        typer.Option(
+            "--roof-clearance-m",
+            help="Where the scenario has buildings: how far above a roof the cells are still blocked, m "
+            f"(default {ROOF_CLEARANCE_M:g}).",
+            metavar="M",
+        ),
+    ] = None,
+    wall_clearance: Annotated[
+        float | None,
+        typer.Option(
+            "--wall-clearance-m",
+            help="Where the scenario has buildings: how far out from a footprint the cells are still blocked, m "
+            f"(default {WALL_CLEARANCE_M:g}).",
+            metavar="M",
         ),
     ] = None,
     png: Annotated[
@@ -119,6 +138,8 @@ def map_command(
 ) -> None:
     """Compute the aerial SINR map of a scenario and print its summary.
 
+    Where the scenario has buildings, the cells they stand in (out to --wall-clearance-m, up to --roof-clearance-m
+    above the roofs) are blocked: the file keeps them, and no plan on it enters them.
     With --workers or --scheduler the rows are computed in tiles as tasks on a Dask cluster (the same values).
     """
     from rich.table import Table
@@ -134,13 +155,14 @@ def map_command(
     if exact and cluster:
         raise InvalidInputError("--exact runs the map in-process; give it without --workers or --scheduler.")
     s = load_scenario(scenario)
+    clearances = _clearances(s, roof_clearance, wall_clearance)
     if layer_heights is not None:
         if height is not None:
             raise InvalidInputError("--height and --heights both choose the heights; give one.")
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
         with connect(workers, scheduler) as client:
-            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact)
+            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact, clearances)
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -155,7 +177,7 @@ def map_command(
     table = Table(title=f"skyroute map: {scenario}")
     for col in ("height", "SINR p5", "p50", "p95", f"outage < {s.quality.threshold_db:g} dB", "file"):
         table.add_column(col, justify="right")
-    figures = []
+    figures, blocked = [], []
     with (
         connect(workers, scheduler) as client,
         Progress("skyroute map", quiet=quiet, lines=show_progress) as progress,
@@ -165,7 +187,10 @@ def map_command(
             if geotiff:
                 radio_map.save_geotiff(path)
             else:
-                radio_map.save(path)
+                radio_map.save(path, **clearances)
+            if clearances:
+                ob = radio_map.buildings_blocked(**clearances)
+                blocked.append((h, path, 0 if ob is None else ob.n_cells))
             if png is not None:
                 figures.append(_draw(radio_map, _out_path(png, h, len(heights) > 1)))
             sm = radio_map.summary()
@@ -180,11 +205,38 @@ def map_command(
     console.print(table)
     for figure in figures:
         console.print(f"wrote {figure}: the SINR map, outage cells, sites and boresights")
+    for h, path, n in blocked:
+        kept = "not kept: a GeoTIFF has no blocked layer, write .npz to keep them" if geotiff else f"kept in {path}"
+        console.print(f"buildings block {n} cells at {h:g} m ({_said(clearances)}); {kept}")
     console.print(f"antenna: {s.antenna.summary()}")
     console.print(
         f"{s.propagation.pathloss_model}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}, "
         f"wrap-around {'on' if s.network.wrap_around else 'off'}"
     )
+
+
+def _clearances(s, roof: float | None, wall: float | None) -> dict[str, float]:
+    """The buildings' clearances, checked (empty without buildings); refused by flag where the scenario has none."""
+    from ..radio.buildings import check_clearances
+    from ._mapoptions import say_flags
+
+    if s.buildings.source == "none":
+        for flag, value in (("--roof-clearance-m", roof), ("--wall-clearance-m", wall)):
+            if value is not None:
+                raise InvalidInputError(
+                    f"{flag} applies where the scenario has buildings (a [buildings] source); this one has none."
+                )
+        return {}
+    try:
+        r, w = check_clearances(ROOF_CLEARANCE_M if roof is None else roof, WALL_CLEARANCE_M if wall is None else wall)
+    except InvalidInputError as err:
+        names = {"roof_clearance_m": "--roof-clearance-m", "wall_clearance_m": "--wall-clearance-m"}
+        raise InvalidInputError(say_flags(str(err), names)) from None
+    return {"roof_clearance_m": r, "wall_clearance_m": w}
+
+
+def _said(clearances: dict[str, float]) -> str:
+    return f"{clearances['roof_clearance_m']:g} m above the roofs, {clearances['wall_clearance_m']:g} m from the walls"
 
 
 def _parse_heights(text: str) -> list[float]:
@@ -207,8 +259,9 @@ def _draw(radio_map, png: Path) -> Path:
 
 
 def _volume(
-    s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client, exact: bool = False
-) -> None:
+    s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client, exact: bool = False,
+    clearances: dict[str, float] | None = None,
+) -> None:  # fmt: skip
     """Compute the scenario at each height and write the QualityVolume."""
     from ..volume import QualityVolume
 
@@ -216,10 +269,13 @@ def _volume(
     console = make_console()
     with Progress("skyroute map", quiet=quiet, lines=show_progress) as progress:
         maps = list(_computed(s, heights, client, progress, exact))
-    qv = QualityVolume.from_radio_maps(maps)
+    qv = QualityVolume.from_radio_maps(maps, **(clearances or {}))
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
     console.print(f"{out}: {qv.shape[0]} x {qv.shape[1]} cells x {qv.shape[2]} layers; outage {shares}")
+    if clearances:
+        n = 0 if qv.obstacles is None else qv.obstacles.n_blocked
+        console.print(f"buildings block {n} cells of the volume ({_said(clearances)}); kept in {out}")
     if png is not None:
         for h, radio_map in zip(heights, maps, strict=True):
             figure = _draw(radio_map, _out_path(png, h, True))

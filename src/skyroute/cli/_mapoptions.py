@@ -245,12 +245,37 @@ def _rule_flag(rule: _rules.Rule) -> Flag:
     return Flag(rule.name, f"--{rule.name.replace('_', '-')}", kind, default, words, metavar, rule.name)
 
 
+def _preset_flag(preset: _rules.Preset) -> Flag:
+    limits = " and ".join(f"a lower --{name.replace('_', '-')} is kept, a higher one refused" for name, _ in
+                          preset.ceilings)  # fmt: skip
+    words = f"The rules of {preset.help} ({preset.source}); {limits}."
+    return Flag(preset.name, f"--{preset.name.replace('_', '-')}", bool, False, words, "", preset.name)
+
+
+_RULE_FLAGS = tuple(_rule_flag(r) for r in _rules.RULES)
+
+
 def _build_rules(values: dict[str, Any]) -> _rules.FlightRules:
-    given: dict[str, Any] = {f.name: (not values[f.param]) if f.type is bool else values[f.param] for f in RULES.flags}
-    return _rules.FlightRules(**given)
+    given: dict[str, Any] = {f.name: (not values[f.param]) if f.type is bool else values[f.param] for f in _RULE_FLAGS}
+    presets = [p for p in _rules.PRESETS if values[p.name]]
+    return presets[0].rules(**given) if presets else _rules.FlightRules(**given)
 
 
-RULES = OptionGroup("Flight rules", tuple(_rule_flag(r) for r in _rules.RULES), _build_rules)
+@dataclass(frozen=True)
+class _RuleGroup(OptionGroup):
+    """The rules' options; a rule that a preset sets and that was not given on its own is said as the preset's flag."""
+
+    def names(self, values: dict[str, Any]) -> dict[str, str]:
+        said = super().names(values)
+        for preset in _rules.PRESETS:
+            if values.get(preset.name):
+                for name, _ in preset.ceilings:
+                    if values.get(name) is None:
+                        said[name] = said[preset.name]
+        return said
+
+
+RULES = _RuleGroup("Flight rules", _RULE_FLAGS + tuple(_preset_flag(p) for p in _rules.PRESETS), _build_rules)
 
 _BOUND_METAVARS = {"states": "STATES", "s": "S", "m": "M", "%": "PCT"}
 

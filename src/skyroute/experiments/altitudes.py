@@ -6,6 +6,9 @@ that layer) and once through the volume of all of them, from and to the
 lowest layer (a take-off and a landing), where the metres climbed and
 descended are flown and climbing costs `CLIMB_COST` metres more a metre.
 Both use the additive model at `ALPHA`, so their costs compare directly.
+Where the scenario has buildings, the volume and each constant-height map
+keep out of the cells they block, with the default clearances
+(:meth:`~skyroute.QualityVolume.from_radio_maps`, ``docs/airspace.md``).
 """
 
 from __future__ import annotations

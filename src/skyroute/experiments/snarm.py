@@ -12,7 +12,10 @@ start to the destination disk three ways (docs/snarm.md):
 - ``binary``: the path planned on the binary map ``P_out > 0.5`` with the same alpha;
 - ``optimal``: the exact optimum of ``T + 40 T_out``.
 
-Each is judged by SNARM's objective on the probability map. The episode ends
+Each is judged by SNARM's objective on the probability map. The three maps
+keep out of the cells the city's buildings block at the study's altitude,
+with the default clearances (``docs/airspace.md``); at SNARM's 100 m, above
+its tallest roof (90 m) plus 3 m, they block none. The episode ends
 within `GOAL_RADIUS_M` of the destination, so a start's cost-to-go is the
 least, over the disk's cells, of a distance field from that cell (the
 costs are symmetric, so a field from the disk cell gives the path to it).
@@ -30,6 +33,7 @@ from ..fields import distance_field
 from ..metrics import Trajectory, evaluate
 from ..qmap import QualityMap
 from ..radio import RadioMap, Scenario, compute
+from ..rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
 
 __all__ = ["SnarmMethod", "SnarmStudy", "run_snarm", "PAPER_RETURNS", "METHODS"]
 
@@ -133,8 +137,11 @@ def run_snarm(
     seconds["radio map (LOS, path loss, fading draws)"] = time.perf_counter() - t0
     soft = radio_map.quality_map()
     assert soft.outage_probability is not None
+    # The buildings' blocked cells (soft.obstacles, from the radio map) bound every planner alike.
     binary = QualityMap.from_outage(soft.outage_probability > 0.5, soft.resolution_m, soft.origin_m)
+    binary = binary.with_blocked(soft.obstacles)
     plain = QualityMap.from_outage(np.zeros(soft.shape, dtype=bool), soft.resolution_m, soft.origin_m)
+    plain = plain.with_blocked(soft.obstacles)
     rng = np.random.default_rng(seed)
     points = rng.uniform(*START_RANGE_M, size=(starts, 2))
     cells = np.floor((points - np.array(soft.origin_m)) / soft.resolution_m).astype(np.int64)
@@ -162,6 +169,10 @@ def run_snarm(
     )
 
 
+def _n_blocked(qm: QualityMap) -> int:
+    return 0 if qm.obstacles is None else qm.obstacles.n_blocked
+
+
 def report_markdown(study: SnarmStudy) -> str:
     """The study's report: every number in it computed from `study`."""
     s, rm, qm = study.scenario, study.radio_map, study.quality_map
@@ -175,7 +186,9 @@ def report_markdown(study: SnarmStudy) -> str:
         f"{s.buildings.beta_per_km2:g} per km^2, gamma {s.buildings.gamma_m:g} m, heights clipped at "
         f"{s.buildings.max_height_m:g} m, seed {s.buildings.seed}), "
         f"{100 * city.coverage / s.buildings.side_m**2:.1f} % of the area built on; LOS compat mode: "
-        f"{s.buildings.compat}.",
+        f"{s.buildings.compat}. At {s.ue.altitude_m:g} m they block {_n_blocked(qm)} of the map's cells (the cells "
+        f"within {WALL_CLEARANCE_M:g} m of a footprint and below its roof + {ROOF_CLEARANCE_M:g} m), which no "
+        "planner enters.",
         f"The map: {qm.shape[0]} x {qm.shape[1]} cells of {qm.resolution_m:g} m at {s.ue.altitude_m:g} m; outage "
         f"probability by {study.samples} fading draws a point (standard error at most {rm.outage_se.max():.4f}); "
         f"mean {p.mean():.3f}, {100 * (p > 0.5).mean():.1f} % of the cells above 0.5.",
