@@ -269,7 +269,10 @@ def _volume(
     console = make_console()
     with Progress("skyroute map", quiet=quiet, lines=show_progress) as progress:
         maps = list(_computed(s, heights, client, progress, exact))
-    qv = QualityVolume.from_radio_maps(maps, **(clearances or {}))
+    c = clearances or {"roof_clearance_m": ROOF_CLEARANCE_M, "wall_clearance_m": WALL_CLEARANCE_M}
+    qv = QualityVolume.from_radio_maps(
+        maps, roof_clearance_m=c["roof_clearance_m"], wall_clearance_m=c["wall_clearance_m"]
+    )
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
     console.print(f"{out}: {qv.shape[0]} x {qv.shape[1]} cells x {qv.shape[2]} layers; outage {shares}")
