@@ -258,6 +258,8 @@ _RULE_FLAGS = tuple(_rule_flag(r) for r in _rules.RULES)
 def _build_rules(values: dict[str, Any]) -> _rules.FlightRules:
     given: dict[str, Any] = {f.name: (not values[f.param]) if f.type is bool else values[f.param] for f in _RULE_FLAGS}
     presets = [p for p in _rules.PRESETS if values[p.name]]
+    if len(presets) > 1:
+        raise InvalidInputError(f"{' and '.join(p.name for p in presets)} are presets of the rules; give one.")
     return presets[0].rules(**given) if presets else _rules.FlightRules(**given)
 
 
