@@ -1,4 +1,4 @@
-"""Buildings for line of sight: boxes, a seeded ITU-R P.1410 city, and the exact segment test.
+"""Buildings: boxes, a seeded ITU-R P.1410 city, the exact segment test of line of sight, and the cells they block.
 
 A building is a box ``[x0, x1] x [y0, y1] x [0, h]`` in metres of the map
 frame (:class:`Buildings`, one row ``x0, y0, x1, y1, height_m`` each). A link
