@@ -69,4 +69,4 @@ def export_command(
         plan = dataclasses.replace(plan, frame=frame)
     flight = export.build_flight(plan, qm=g, smooth=smooth, alt_m=alt_m)
     export.write(flight, checked, name, options)
-    report_flight(console_for(checked), flight, checked)
+    report_flight(console_for(checked), flight, checked, export.notes(flight, name, options))

@@ -270,11 +270,13 @@ def _heights(flight) -> str:
     return f"{flight.alt_m.min():g} to {flight.alt_m.max():g} m"
 
 
-def report_flight(console, flight, path) -> None:
-    """One line on an exported flight: states -> waypoints, metres saved, outage."""
+def report_flight(console, flight, path, notes=()) -> None:
+    """One line on an exported flight: states -> waypoints, metres saved, outage; then each of `notes`."""
     how = "smoothed" if flight.smoothed else "turns only"
     console.print(
         f"{path}: {flight.states} states -> {flight.n_waypoints} waypoints ({how}), {flight.length_m:.1f} m "
         f"({flight.saved_m:.1f} m saved), {flight.outage_m:.1f} m in outage, at {_heights(flight)}",
         soft_wrap=True,
     )
+    for note in notes:
+        console.print(f"{path}: {note}", soft_wrap=True)

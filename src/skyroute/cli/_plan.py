@@ -100,19 +100,25 @@ class _Outputs:
             raise InvalidInputError("--smooth shapes the exported waypoints; give --export FILE too.")
         return cls(json_file, png_file, export_file, fmt, export_options(firmware, takeoff, land), smooth, alt_m)
 
-    def write(self, grid, t: Trajectory, map_file: Path, console) -> None:
-        """The plan document and the exported flight of `t` on `grid` (a map or a volume)."""
+    def write(self, grid, t: Trajectory, map_file: Path, console, rules: FlightRules) -> None:
+        """The plan document and the exported flight of `t` on `grid` (a map or a volume), with the floor and
+        ceiling of `rules`."""
         from .. import export
         from ..qmap import QualityMap
 
-        if self.json_file is not None:
-            doc = export.flight_document(grid, t, source=str(map_file))
-            write_text(self.json_file, json.dumps(doc, indent=2) + "\n")
+        flight = None
         if self.export_file is not None:
+            # Built first: a refused flight (a waypoint above the ceiling) leaves no file written.
             qm = grid if isinstance(grid, QualityMap) else None
-            flight = export.build_flight(export.plan_of(grid, t), qm=qm, smooth=self.smooth, alt_m=self.alt_m)
-            export.write(flight, self.export_file, self.fmt, self.options)
-            report_flight(console, flight, self.export_file)
+            plan = export.plan_of(grid, t, rules=rules)
+            flight = export.build_flight(plan, qm=qm, smooth=self.smooth, alt_m=self.alt_m)
+        if self.json_file is not None:
+            doc = export.flight_document(grid, t, source=str(map_file), rules=rules)
+            write_text(self.json_file, json.dumps(doc, indent=2) + "\n")
+        if flight is not None:
+            assert self.export_file is not None
+            name = export.write(flight, self.export_file, self.fmt, self.options)
+            report_flight(console, flight, self.export_file, export.notes(flight, name, self.options))
 
 
 #: The library's names of `plan`'s own options, said as their flags in a refusal.
@@ -214,7 +220,7 @@ def plan_command(
             bounds=bounds,
         )  # fmt: skip
     console.print(summary_table(t, f"skyroute plan: {map_file.name}"))
-    outputs.write(g, t, map_file, console)
+    outputs.write(g, t, map_file, console, rules)
     if outputs.png_file is None:
         return
     if not on_map:

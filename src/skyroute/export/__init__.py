@@ -47,6 +47,7 @@ __all__ = [
     "build_flight",
     "flight_document",
     "format_of",
+    "notes",
     "plan_of",
     "read_flight_document",
     "render",
@@ -110,6 +111,13 @@ def render(flight: Flight, fmt: str, options: ExportOptions | None = None) -> st
     if fmt not in FORMATS:
         raise InvalidInputError(f"unknown export format {fmt!r}; choose one of: {', '.join(FORMATS)}.")
     return FORMATS[fmt].render(flight, options or ExportOptions())
+
+
+def notes(flight: Flight, fmt: str, options: ExportOptions | None = None) -> list[str]:
+    """Sentences on what an export of `flight` in format `fmt` leaves out or writes otherwise (its no-fly zones)."""
+    from .zones import notes as zone_notes
+
+    return zone_notes(flight.zones, fmt, (options or ExportOptions()).zone_margin_m)
 
 
 def write(flight: Flight, path: str | os.PathLike, fmt: str | None = None, options: ExportOptions | None = None) -> str:

@@ -25,8 +25,10 @@ from ..geo import GeoFrame
 from ..metrics import Trajectory
 from ..qmap import QualityMap
 from ..route import altitudes_of
+from ..rules import FlightRules
 from ..volume import QualityVolume
 from . import waypoints as wp
+from .zones import FlightZone, Zone, flight_zones, optional_number, zones_of
 
 __all__ = ["Flight", "FlightPlan", "flight_document", "build_flight", "read_flight_document"]
 
@@ -48,6 +50,9 @@ class FlightPlan:
     speed_mps: float
     alpha: float
     metrics: dict = field(default_factory=dict)
+    zones: tuple[Zone, ...] = ()
+    min_altitude_m: float | None = None  # the floor and the ceiling of the flight rules planned with
+    max_altitude_m: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,6 +90,9 @@ class Flight:
     smoothed : bool
     metrics : dict
         The grid path's metrics.
+    zones : tuple of FlightZone
+        The map's no-fly zones, each with its distance from the flight's area
+        and whether the route's ground track enters it (:mod:`.zones`).
     """
 
     x_m: np.ndarray
@@ -104,6 +112,7 @@ class Flight:
     outage_m: float
     smoothed: bool
     metrics: dict
+    zones: tuple[FlightZone, ...] = ()
 
     @property
     def n_waypoints(self) -> int:
@@ -148,15 +157,43 @@ def _state_sinr(grid: QualityMap | QualityVolume, cells: np.ndarray) -> np.ndarr
     return grid.sinr_db[tuple(cells.T)]
 
 
-def flight_document(grid: QualityMap | QualityVolume, t: Trajectory, source: str | None = None) -> dict:
-    """The plan's JSON document: the trajectory, the map's frame and height, and each state's SINR and outage.
+def flight_document(
+    grid: QualityMap | QualityVolume, t: Trajectory, source: str | None = None, rules: FlightRules | None = None
+) -> dict:
+    """The plan's JSON document: the trajectory, the map's frame and height, and each state's quality.
+
+    Per state: ``sinr_db`` and ``outage``; on a grid with a geo frame its
+    ``lat`` and ``lon`` (WGS 84 degrees, the cell centre), and through a
+    volume its ``alt_m``; where the grid keeps outage probabilities,
+    ``outage_probability``; on a learned grid, the ``mean`` and ``std`` of its
+    quantity (named in ``map.quantity``, such as ``sinr_db``). ``zones``
+    lists the grid's no-fly zones (:class:`~skyroute.export.zones.Zone`), and
+    ``rules`` the floor and ceiling of `rules`, which an export of the
+    document keeps (``docs/airspace.md``).
 
     Through a volume the cells are ``(i, j, k)``, the waypoints carry their
     altitude and the document lists the volume's layers (``height_m`` null).
     """
     sinr = _state_sinr(grid, t.cells)
     altitudes = altitudes_of(grid)
+    at = tuple(t.cells.T)
     layers = {"altitudes_m": altitudes.tolist()} if altitudes is not None else {}
+    learned = grid.mean is not None and grid.std is not None
+    quantity = {"quantity": str(grid.metadata.get("quantity", "sinr_db"))} if learned else {}
+    states: dict[str, list] = {}
+    if grid.frame is not None:
+        lat, lon = grid.frame.to_latlon(t.waypoints_m[:, 0], t.waypoints_m[:, 1])
+        states["lat"] = np.atleast_1d(lat).tolist()
+        states["lon"] = np.atleast_1d(lon).tolist()
+    if t.waypoints_m.shape[1] == 3:
+        states["alt_m"] = t.waypoints_m[:, 2].tolist()
+    if grid.outage_probability is not None:
+        states["outage_probability"] = grid.outage_probability[at].tolist()
+    if learned:
+        assert grid.mean is not None and grid.std is not None
+        states["mean"] = grid.mean[at].tolist()
+        states["std"] = grid.std[at].tolist()
+    floor_ceiling = rules if rules is not None else FlightRules()
     return {
         "format": FORMAT,
         "map": {
@@ -166,12 +203,16 @@ def flight_document(grid: QualityMap | QualityVolume, t: Trajectory, source: str
             "origin_m": list(grid.origin_m),
             "threshold_db": grid.threshold_db,
             **layers,
+            **quantity,
         },
         "frame": grid.frame.to_dict() if grid.frame is not None else None,
         "height_m": _height_of(grid),
         **t.to_dict(),
         "sinr_db": [None if math.isnan(v) else float(v) for v in sinr],
-        "outage": grid.outage[tuple(t.cells.T)].tolist(),
+        "outage": grid.outage[at].tolist(),
+        **states,
+        "zones": [z.to_dict() for z in zones_of(grid)],
+        "rules": {"min_altitude_m": floor_ceiling.min_altitude_m, "max_altitude_m": floor_ceiling.max_altitude_m},
     }
 
 
@@ -221,6 +262,9 @@ def _plan_of(doc: Any) -> FlightPlan:
     height = doc.get("height_m")
     inputs = doc["inputs"]
     alpha = math.inf if inputs["alpha"] == "inf" else float(inputs["alpha"])
+    zones = tuple(Zone.from_dict(z) for z in doc.get("zones", []))
+    rules = doc.get("rules") or {}
+    floor, ceiling = (optional_number(rules.get(k)) for k in ("min_altitude_m", "max_altitude_m"))
     return FlightPlan(
         cells=cells,
         points_m=points,
@@ -233,11 +277,15 @@ def _plan_of(doc: Any) -> FlightPlan:
         speed_mps=float(inputs["speed_mps"]),
         alpha=alpha,
         metrics=dict(doc["metrics"]),
+        zones=zones,
+        min_altitude_m=floor,
+        max_altitude_m=ceiling,
     )
 
 
-def plan_of(grid: QualityMap | QualityVolume, t: Trajectory) -> FlightPlan:
-    """The :class:`FlightPlan` of a trajectory on its map or volume."""
+def plan_of(grid: QualityMap | QualityVolume, t: Trajectory, rules: FlightRules | None = None) -> FlightPlan:
+    """The :class:`FlightPlan` of a trajectory on its map or volume, with its zones and the floor and ceiling of
+    `rules`."""
     return FlightPlan(
         cells=t.cells,
         points_m=t.waypoints_m,
@@ -250,6 +298,9 @@ def plan_of(grid: QualityMap | QualityVolume, t: Trajectory) -> FlightPlan:
         speed_mps=t.speed_mps,
         alpha=t.alpha,
         metrics={**t.metrics(), "n_states": t.n_states},
+        zones=zones_of(grid),
+        min_altitude_m=None if rules is None else rules.min_altitude_m,
+        max_altitude_m=None if rules is None else rules.max_altitude_m,
     )
 
 
@@ -258,10 +309,16 @@ def build_flight(
 ) -> Flight:
     """The :class:`Flight` of a plan: its turns, or with `smooth` its pulled string (which needs the map `qm`).
 
+    The pulled string never crosses a blocked cell of `qm` (nor, at
+    ``alpha = inf``, an outage cell). Every waypoint, and so every leg
+    between the take-off and the landing, lies between the plan's floor and
+    ceiling (``min_altitude_m``, ``max_altitude_m``), or the flight is refused.
+
     Raises
     ------
     InvalidInputError
-        No geo frame, no flight height (give `alt_m`), or `smooth` without the map.
+        No geo frame, no flight height (give `alt_m`), `smooth` without the
+        map, or a waypoint below the floor or above the ceiling.
     """
     if plan.frame is None:
         raise InvalidInputError(
@@ -277,10 +334,13 @@ def build_flight(
             if alt is None
             else f"the flight height must be a number of metres >= 0, got {alt_m!r}."
         )
+    check_floor_ceiling(plan, np.array([alt]), "alt_m" if alt_m is not None else "the map's height")
     if smooth:
         if qm is None:
             raise InvalidInputError("smooth needs the map the flight was planned on (qm).")
-        blocked = qm.outage if math.isinf(plan.alpha) else np.zeros(qm.shape, dtype=bool)
+        blocked = qm.outage.copy() if math.isinf(plan.alpha) else np.zeros(qm.shape, dtype=bool)
+        if qm.blocked is not None:
+            blocked |= qm.blocked  # no leg cuts through a no-fly zone, a building or given blocked cells
         keep = wp.smooth(qm, plan.cells, blocked)
     else:
         keep = wp.turns(plan.cells)
@@ -310,6 +370,7 @@ def _flight(plan: FlightPlan, keep: np.ndarray, alt_m: np.ndarray, stretches, ou
     points = plan.points_m[keep]
     arc = np.concatenate(([0.0], np.cumsum(np.sqrt((np.diff(points, axis=0) ** 2).sum(axis=1)))))
     lat, lon = plan.frame.to_latlon(points[:, 0], points[:, 1])
+    zones = flight_zones(plan.zones, plan.frame, points[:, :2])
     return Flight(
         x_m=points[:, 0].copy(),
         y_m=points[:, 1].copy(),
@@ -328,7 +389,28 @@ def _flight(plan: FlightPlan, keep: np.ndarray, alt_m: np.ndarray, stretches, ou
         outage_m=outage_m,
         smoothed=bool(smooth),
         metrics=dict(plan.metrics),
+        zones=zones,
     )
+
+
+def check_floor_ceiling(plan: FlightPlan, alt_m: np.ndarray, given: str) -> None:
+    """Refuse a mission with a waypoint (`alt_m`, from `given`) below the plan's floor or above its ceiling.
+
+    The legs between the take-off and the landing join waypoints in straight
+    lines, so they keep between the floor and the ceiling when the waypoints do.
+    """
+    low, high = float(np.min(alt_m)), float(np.max(alt_m))
+    floor, ceiling = plan.min_altitude_m, plan.max_altitude_m
+    if floor is not None and low < floor:
+        raise InvalidInputError(
+            f"the mission would fly at {low:g} m ({given}), below the floor of {floor:g} m (min_altitude_m); "
+            "every leg between the take-off and the landing keeps at or above it."
+        )
+    if ceiling is not None and high > ceiling:
+        raise InvalidInputError(
+            f"the mission would fly at {high:g} m ({given}), above the ceiling of {ceiling:g} m (max_altitude_m); "
+            "no leg of it may go higher."
+        )
 
 
 def _flight_3d(plan: FlightPlan, *, smooth: bool, alt_m: float | None) -> Flight:
@@ -344,6 +426,7 @@ def _flight_3d(plan: FlightPlan, *, smooth: bool, alt_m: float | None) -> Flight
         raise InvalidInputError("smooth shapes flights of one height; a flight through a volume keeps its turns.")
     if not (plan.points_m[:, 2] >= 0).all():
         raise InvalidInputError("the flight's altitudes must be >= 0 m above the take-off point.")
+    check_floor_ceiling(plan, plan.points_m[:, 2], "the volume's layers it flies")
     keep = wp.turns(plan.cells)
     pts = plan.points_m
     stretches: list[np.ndarray] = []

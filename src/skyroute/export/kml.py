@@ -1,4 +1,11 @@
-"""KML 2.2: the route at its height above ground, the outage stretches in a style of their own."""
+"""KML 2.2: the route at its height above ground, the outage stretches in a style of their own, the no-fly zones.
+
+The no-fly zones near the flight (:mod:`.zones`) are a Folder "No-fly zones"
+of Placemarks, one a zone, each a Polygon (MultiGeometry for several) on the
+ground with its holes as inner boundaries; a circle is the polygon of
+``CIRCLE_VERTICES`` vertices inscribed in it (KML has no circle). A zone's
+limits and reason are its description.
+"""
 
 from __future__ import annotations
 
@@ -18,6 +25,8 @@ MEDIA_TYPE = "application/vnd.google-earth.kml+xml"  # OGC KML 2.2, annex C
 _NS = "http://www.opengis.net/kml/2.2"
 # KML colours are aabbggrr.
 _STYLES = {"route": "ff00aa00", "outage": "ff0000ff"}
+_ZONE_COLOURS = ("ff0000cc", "550000cc")  # line, fill
+ZONE_FOLDER = "No-fly zones"
 
 
 def _coordinates(lat, lon, alt) -> str:
@@ -28,6 +37,43 @@ def _line(parent: ET.Element, lat, lon, alt) -> None:
     line = ET.SubElement(parent, "LineString")
     ET.SubElement(line, "altitudeMode").text = "relativeToGround"
     ET.SubElement(line, "coordinates").text = _coordinates(lat, lon, alt)
+
+
+def _ring(parent: ET.Element, tag: str, ring) -> None:
+    boundary = ET.SubElement(parent, tag)
+    linear = ET.SubElement(boundary, "LinearRing")
+    ET.SubElement(linear, "coordinates").text = " ".join(f"{p[0]:.9f},{p[1]:.9f}" for p in ring)
+
+
+def _limits(zone) -> str:
+    low = "the ground" if zone.lower_m is None else f"{zone.lower_m:g} m"
+    high = "no ceiling" if zone.upper_m is None else f"{zone.upper_m:g} m"
+    return f"from {low} to {high} above ground" + (f"; {zone.reason}" if zone.reason else "")
+
+
+def _zones(doc: ET.Element, flight: Flight, options: ExportOptions) -> None:
+    from .zones import in_area
+
+    near = in_area(flight.zones, options.zone_margin_m)
+    if not near:
+        return
+    style = ET.SubElement(doc, "Style", id="no-fly")
+    line, fill = _ZONE_COLOURS
+    ET.SubElement(ET.SubElement(style, "LineStyle"), "color").text = line
+    ET.SubElement(ET.SubElement(style, "PolyStyle"), "color").text = fill
+    folder = ET.SubElement(doc, "Folder")
+    ET.SubElement(folder, "name").text = ZONE_FOLDER
+    for z in near:
+        mark = ET.SubElement(folder, "Placemark")
+        ET.SubElement(mark, "name").text = z.zone.name
+        ET.SubElement(mark, "description").text = _limits(z.zone)
+        ET.SubElement(mark, "styleUrl").text = "#no-fly"
+        parent = ET.SubElement(mark, "MultiGeometry") if len(z.polygons) > 1 else mark
+        for poly in z.polygons:
+            polygon = ET.SubElement(parent, "Polygon")
+            _ring(polygon, "outerBoundaryIs", poly[0])
+            for hole in poly[1:]:
+                _ring(polygon, "innerBoundaryIs", hole)
 
 
 def render(flight: Flight, options: ExportOptions) -> str:
@@ -54,5 +100,6 @@ def render(flight: Flight, options: ExportOptions) -> str:
         multi = ET.SubElement(outage, "MultiGeometry")
         for lat, lon, alt in stretches:
             _line(multi, lat, lon, alt)
+    _zones(doc, flight, options)
     ET.indent(kml)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(kml, encoding="unicode") + "\n"

@@ -35,6 +35,10 @@ class ExportOptions:
         altitudes are relative to home either way.
     hover_speed_mps : float
         QGroundControl's hover speed for multirotors, m/s.
+    zone_margin_m : float
+        The no-fly zones written are those within this distance of the
+        flight's area (the bounding box of its route), metres
+        (``docs/airspace.md``); the others are left out and counted.
     """
 
     firmware: str = "px4"
@@ -42,12 +46,15 @@ class ExportOptions:
     land: bool = False
     home_amsl_m: float = 0.0
     hover_speed_mps: float = 5.0
+    zone_margin_m: float = 500.0
 
     def __post_init__(self):
         if self.firmware not in FIRMWARES:
             raise InvalidInputError(f"unknown firmware {self.firmware!r}; choose one of: {', '.join(FIRMWARES)}.")
         if not math.isfinite(self.home_amsl_m):
             raise InvalidInputError(f"the home altitude must be a finite number of metres, got {self.home_amsl_m!r}.")
+        if not (math.isfinite(self.zone_margin_m) and self.zone_margin_m >= 0):
+            raise InvalidInputError(f"zone_margin_m must be a number of metres >= 0, got {self.zone_margin_m!r}.")
 
     @property
     def firmware_type(self) -> int:

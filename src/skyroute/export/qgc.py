@@ -1,4 +1,14 @@
-"""QGroundControl ``.plan`` files (JSON; QGroundControl's "Plan File Format", mission version 2)."""
+"""QGroundControl ``.plan`` files (JSON; QGroundControl's "Plan File Format", mission version 2).
+
+The no-fly zones near the flight (:mod:`.zones`) go in the ``geoFence``
+section (version 2) as exclusion fences: a polygon as
+``{"inclusion": false, "polygon": [[lat, lon], ...], "version": 1}``, its
+outer ring only and without the closing vertex (QGroundControl's
+QGCFencePolygon), a circle as ``{"circle": {"center": [lat, lon], "radius":
+r_m}, "inclusion": false, "version": 1}`` (QGCFenceCircle). A fence has no
+altitude limits and no holes: a zone that the route's ground track enters
+(flying over or under it, or through a hole) is left out, and said.
+"""
 
 from __future__ import annotations
 
@@ -38,8 +48,27 @@ def _item(jump_id: int, command: int, lat: float, lon: float, alt: float) -> dic
     }
 
 
+def geofence(flight: Flight, options: ExportOptions) -> dict:
+    """The ``geoFence`` section: an exclusion fence for each zone in the flight's area that its route keeps out of."""
+    from .zones import fenced
+
+    circles, polygons = [], []
+    for z in fenced(flight.zones, options.zone_margin_m):
+        if z.circle is not None:
+            lat, lon, radius = z.circle
+            circles.append({"circle": {"center": [lat, lon], "radius": radius}, "inclusion": False, "version": 1})
+            continue
+        for poly in z.polygons:
+            ring = [[float(p[1]), float(p[0])] for p in poly[0]]
+            if len(ring) > 1 and ring[0] == ring[-1]:
+                ring = ring[:-1]  # QGroundControl's polygons are not closed
+            polygons.append({"inclusion": False, "polygon": ring, "version": 1})
+    return {"circles": circles, "polygons": polygons, "version": 2}
+
+
 def plan_document(flight: Flight, options: ExportOptions) -> dict:
-    """The ``.plan`` document of `flight`: one SimpleItem a waypoint, with optional take-off and landing."""
+    """The ``.plan`` document of `flight`: one SimpleItem a waypoint, with optional take-off and landing, and the
+    geofence of the zones near it."""
     lat = [float(v) for v in flight.lat]
     lon = [float(v) for v in flight.lon]
     alt = [float(v) for v in flight.alt_m]
@@ -52,7 +81,7 @@ def plan_document(flight: Flight, options: ExportOptions) -> dict:
         items.append(_item(len(items) + 1, MAV_CMD_NAV_LAND, lat[-1], lon[-1], 0.0))
     return {
         "fileType": "Plan",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "geoFence": geofence(flight, options),
         "groundStation": "QGroundControl",
         "mission": {
             "cruiseSpeed": float(flight.speed_mps),
