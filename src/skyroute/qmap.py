@@ -655,7 +655,7 @@ def _read_movingai(path: Path, options: dict) -> QualityMap:
 
 
 def _read_geotiff(path: Path, options: dict) -> QualityMap:
-    from .io import read_geotiff
+    from .io import OBSTACLES_TAG, obstacles_of, read_geotiff
 
     raster = read_geotiff(path, options.get("band"))
     count = int(raster.nodata.sum())
@@ -668,22 +668,60 @@ def _read_geotiff(path: Path, options: dict) -> QualityMap:
         meta["height_m"] = float(raster.tags["height_m"])
     if "scenario" in raster.tags:
         meta["scenario"] = json.loads(raster.tags["scenario"])
-    qm = QualityMap.from_sinr(
-        raster.values, raster.resolution_m, threshold, raster.origin_m, meta, raster.frame, unknown=raster.nodata
-    )
+    layers = raster.layers
+    if "sinr_db" not in raster.band_names and options.get("band") is None and "outage_probability" in layers:
+        # A map of probabilities (a learned or a fading map): its bands are the map, with no SINR.
+        learned = json.loads(raster.tags.get("learned", "{}"))
+        if not isinstance(learned, dict):
+            raise InvalidMapError("its 'learned' tag is damaged.")
+        meta.update(learned)
+        qm = QualityMap.from_probability(
+            layers["outage_probability"], raster.resolution_m, raster.origin_m, meta, raster.frame,
+            mean=layers.get("mean"), std=layers.get("std"), threshold_db=None if stored is None else float(stored),
+        )  # fmt: skip
+    else:
+        sigma = float(raster.tags["sigma_db"]) if "sigma_db" in raster.tags else None
+        qm = QualityMap.from_sinr(
+            raster.values, raster.resolution_m, threshold, raster.origin_m, meta, raster.frame, unknown=raster.nodata,
+            sigma_db=sigma,
+        )  # fmt: skip
+    if "blocked" in layers:
+        band = layers["blocked"]
+        if not np.isin(band, (0.0, 1.0)).all():
+            raise InvalidMapError("its blocked band holds values other than 0 and 1.")
+        qm = dataclasses.replace(qm, obstacles=obstacles_of(band == 1.0, raster.tags.get(OBSTACLES_TAG)))
     return qm if raster.serving_cell is None else qm.with_serving_cells(raster.serving_cell)
 
 
 def _write_geotiff(qm: QualityMap, path: Path) -> None:
-    from .io import write_geotiff
+    """Bands: ``sinr_db`` (if any), a learned map's ``mean`` and ``std``, the ``outage_probability`` of a soft map,
+    ``outage``, and ``blocked`` (1 where no flight may go) with the obstacles in a tag."""
+    from .io import OBSTACLES_TAG, obstacles_tag, write_geotiff
 
     frame = qm.require_frame("a GeoTIFF")
-    bands = {"outage": qm.outage.astype(float)}
+    bands: dict[str, np.ndarray] = {}
     if qm.sinr_db is not None:
-        bands = {"sinr_db": qm.sinr_db, **bands}
+        bands["sinr_db"] = qm.sinr_db
+    if qm.mean is not None and qm.std is not None:
+        bands["mean"], bands["std"] = qm.mean, qm.std
+    if qm.outage_probability is not None:
+        bands["outage_probability"] = qm.outage_probability
+    bands["outage"] = qm.outage.astype(float)
     tags = {"quantity": "SINR", "unit": "dB"}
     if qm.threshold_db is not None:
         tags["threshold_db"] = repr(qm.threshold_db)
+    if qm.mean is not None:
+        learned = {k: qm.metadata[k] for k in ("quantity", "method") if k in qm.metadata}
+        tags["learned"] = json.dumps(learned)
+        quantity = str(learned.get("quantity", "sinr_db"))
+        tags["quantity"], tags["unit"] = quantity, "dBm" if quantity.endswith("_dbm") else "dB"
+    elif qm.sinr_db is not None and isinstance(qm.metadata.get("sigma_db"), int | float):
+        tags["sigma_db"] = repr(float(qm.metadata["sigma_db"]))  # the probabilities are made again from it on load
+    if isinstance(qm.metadata.get("height_m"), int | float):
+        tags["height_m"] = repr(float(qm.metadata["height_m"]))
+    if qm.obstacles is not None:
+        bands["blocked"] = qm.obstacles.mask.astype(float)
+        tags[OBSTACLES_TAG] = obstacles_tag(qm.obstacles)
     write_geotiff(path, bands, qm.resolution_m, qm.origin_m, frame, tags)
 
 

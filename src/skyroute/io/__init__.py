@@ -7,15 +7,18 @@ nowhere else. :meth:`skyroute.QualityMap.load` builds on them.
 """
 
 from ._csv import read_csv_grid, write_csv_points
-from ._geotiff import GeoRaster, read_geotiff, write_geotiff
+from ._geotiff import OBSTACLES_TAG, GeoRaster, obstacles_of, obstacles_tag, read_geotiff, write_geotiff
 from ._movingai import MovingAIProblem, read_movingai_map, read_movingai_scen
 from ._radionpz import RadioArrays, is_radio_npz, read_radio_npz, write_radio_npz
 
 __all__ = [
+    "OBSTACLES_TAG",
     "GeoRaster",
     "MovingAIProblem",
     "RadioArrays",
     "is_radio_npz",
+    "obstacles_of",
+    "obstacles_tag",
     "read_csv_grid",
     "read_movingai_map",
     "read_movingai_scen",

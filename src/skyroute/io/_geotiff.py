@@ -1,4 +1,9 @@
-"""GeoTIFF maps (rasterio, the ``geo`` extra): SINR in, SINR, serving cell and outage out.
+"""GeoTIFF maps (rasterio, the ``geo`` extra): SINR in, SINR, serving cell and outage out, and the named layers.
+
+Besides the band read as the map's values, a skyroute GeoTIFF may hold bands
+named (by their band description) as in `LAYER_BANDS`: a learned map's
+``mean`` and ``std``, the ``outage_probability`` of a soft map, and the
+``blocked`` cells (1 blocked, 0 free); the reader returns them as `layers`.
 
 A GeoTIFF's rows run from north to south and its columns from west to
 east; skyroute's ``array[i, j]`` has i east and j north from the lower-left
@@ -9,6 +14,8 @@ square pixels describe a skyroute grid: a rotated or sheared one is refused.
 
 from __future__ import annotations
 
+import base64
+import binascii
 import contextlib
 import json
 import math
@@ -24,9 +31,12 @@ from .._atomic import atomic_path
 from .._memory import check_allocation
 from ..errors import InvalidMapError, MissingExtraError
 from ..geo import GeoFrame
+from ..obstacles import Obstacles
 
 #: Band names of the GeoTIFF that ``skyroute map`` writes, in band order.
 BANDS = ("sinr_db", "serving_cell", "outage")
+#: Bands read, when present, as layers of the map beside its values.
+LAYER_BANDS = ("mean", "std", "outage_probability", "blocked")
 _PIXEL_RTOL = 1e-9
 
 
@@ -56,6 +66,8 @@ class GeoRaster:
     frame: GeoFrame | None
     tags: dict = field(default_factory=dict)
     serving_cell: np.ndarray | None = None
+    layers: dict = field(default_factory=dict)
+    band_names: tuple[str, ...] = ()
 
 
 def read_geotiff(path: str | os.PathLike, band: int | None = None) -> GeoRaster:
@@ -120,7 +132,8 @@ def _read(src, band: int | None) -> GeoRaster:
         raise InvalidMapError(
             f"the raster's pixels are {t.a:g} x {abs(t.e):g}; skyroute needs square pixels with columns running east."
         )
-    check_allocation((src.height, src.width), 8 + 1, "a map")
+    named = [name for name in LAYER_BANDS if name in descriptions]
+    check_allocation((src.height, src.width), 8 * (1 + len(named)) + 1, "a map")
     data = src.read(band, masked=True).astype(np.float64)
     values = np.ma.filled(data, np.nan)
     nodata = np.ma.getmaskarray(data) | ~np.isfinite(values)
@@ -148,7 +161,15 @@ def _read(src, band: int | None) -> GeoRaster:
             # A damaged band: refused here, before a cast to integers that would make up cell numbers.
             raise InvalidMapError("the serving_cell band holds values that are not cell numbers (whole, from -1).")
         serving = np.ascontiguousarray(turned).astype(np.int32)
-    return GeoRaster(np.ascontiguousarray(values), np.ascontiguousarray(nodata), res, origin, frame, tags, serving)
+    layers = {}
+    for name in named:
+        # Like the values: no data reads as NaN, which the map's constructors refuse by name.
+        raw = np.ma.filled(src.read(descriptions.index(name) + 1, masked=True).astype(np.float64), np.nan)
+        layers[name] = np.ascontiguousarray(raw[::-1, :].T if t.e < 0 else raw.T)
+    return GeoRaster(
+        np.ascontiguousarray(values), np.ascontiguousarray(nodata), res, origin, frame, tags, serving, layers,
+        tuple(str(d) for d in descriptions if d is not None),
+    )  # fmt: skip
 
 
 def write_geotiff(
@@ -182,3 +203,43 @@ def write_geotiff(
             dst.write(np.asarray(array, dtype=np.float64)[:, ::-1].T, k)
             dst.set_band_description(k, name)
         dst.update_tags(skyroute_frame=json.dumps(frame.to_dict()), **tags)
+
+
+#: The tag that keeps a map's obstacles (names, kinds, facts and cells) beside its ``blocked`` band.
+OBSTACLES_TAG = "skyroute_obstacles"
+
+
+def obstacles_tag(obstacles: Obstacles) -> str:
+    """The text of `OBSTACLES_TAG`: the ``.npz`` form of `obstacles` (:meth:`Obstacles.npz_arrays`), the cells packed
+    to bits in base 64."""
+    arrays = obstacles.npz_arrays()
+    cells = np.asarray(arrays["blocked_cells"], dtype=bool)
+    packed = base64.b64encode(np.packbits(cells).tobytes()).decode("ascii")
+    return json.dumps({"items": json.loads(str(arrays["blocked_items"])), "n_cells": int(cells.size), "cells": packed})
+
+
+class _Arrays(dict):
+    """A dict read as an open ``.npz`` (its keys are its `files`), for :meth:`Obstacles.from_npz`."""
+
+    @property
+    def files(self) -> list[str]:
+        return list(self)
+
+
+def obstacles_of(mask: np.ndarray, tag: str | None) -> Obstacles:
+    """The obstacles of a ``blocked`` band `mask` and its `OBSTACLES_TAG` text (None: one obstacle, the mask)."""
+    if tag is None:
+        return Obstacles.from_mask(mask)
+    try:
+        kept = json.loads(tag)
+        n = int(kept["n_cells"])
+        raw = np.frombuffer(base64.b64decode(kept["cells"], validate=True), dtype=np.uint8)
+        if n < 0 or raw.size != (n + 7) // 8:
+            raise ValueError("cell count")
+        cells = np.unpackbits(raw)[:n].astype(bool)
+        data = _Arrays(blocked=mask, blocked_items=np.array(json.dumps(kept["items"])), blocked_cells=cells)
+    except (KeyError, TypeError, ValueError, binascii.Error):
+        raise InvalidMapError("its blocked band's obstacles are damaged.") from None
+    out = Obstacles.from_npz(data, mask.shape)
+    assert out is not None
+    return out
