@@ -57,7 +57,7 @@ def check_qgc_plan(doc: dict, firmware: str = "px4") -> list[dict]:
             assert isinstance(obj[key], kind) and not isinstance(obj[key], bool) or kind is bool, key
     assert doc["fileType"] == "Plan" and doc["version"] == 1 and doc["mission"]["version"] == 2
     assert doc["mission"]["firmwareType"] == {"px4": 12, "ardupilot": 3}[firmware]
-    assert doc["geoFence"] == {"circles": [], "polygons": [], "version": 2}
+    _check_geofence(doc["geoFence"])
     assert doc["rallyPoints"] == {"points": [], "version": 2}
     assert len(doc["mission"]["plannedHomePosition"]) == 3
     items = doc["mission"]["items"]
@@ -69,11 +69,30 @@ def check_qgc_plan(doc: dict, firmware: str = "px4") -> list[dict]:
     return items
 
 
+def _check_geofence(fence: dict) -> None:
+    """QGroundControl's GeoFenceController::load (version 2), QGCFencePolygon and QGCFenceCircle (version 1)."""
+    assert set(fence) == {"circles", "polygons", "version"} and fence["version"] == 2
+    for polygon in fence["polygons"]:
+        assert set(polygon) == {"inclusion", "polygon", "version"} and polygon["version"] == 1
+        assert isinstance(polygon["inclusion"], bool)
+        vertices = polygon["polygon"]
+        assert len(vertices) >= 3 and vertices[0] != vertices[-1]  # three vertices at least, the ring not closed
+        for lat, lon in vertices:
+            assert isinstance(lat, float) and isinstance(lon, float) and abs(lat) <= 90 and abs(lon) <= 180
+    for circle in fence["circles"]:
+        assert set(circle) == {"circle", "inclusion", "version"} and circle["version"] == 1
+        assert isinstance(circle["inclusion"], bool) and set(circle["circle"]) == {"center", "radius"}
+        lat, lon = circle["circle"]["center"]
+        assert abs(lat) <= 90 and abs(lon) <= 180
+        assert isinstance(circle["circle"]["radius"], float) and circle["circle"]["radius"] > 0
+
+
 @pytest.mark.parametrize("firmware", ["px4", "ardupilot"])
 def test_plan_file_follows_qgroundcontrols_rules(firmware):
     _, _, flight = _flight()
     doc = json.loads(export.render(flight, "plan", export.ExportOptions(firmware=firmware)))
     items = check_qgc_plan(doc, firmware)
+    assert doc["geoFence"] == {"circles": [], "polygons": [], "version": 2}  # a map without zones: no fence
     home = doc["mission"]["plannedHomePosition"]
     assert home[:2] == [flight.lat[0], flight.lon[0]]
     assert len(items) == flight.n_waypoints

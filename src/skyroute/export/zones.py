@@ -102,7 +102,9 @@ class Zone:
                 raise ValueError("bad circle")
             coordinates: Any = centre
         else:
-            coordinates = [[[[float(p[0]), float(p[1])] for p in ring] for ring in poly] for poly in data["coordinates"]]
+            coordinates = [
+                [[[float(p[0]), float(p[1])] for p in ring] for ring in poly] for poly in data["coordinates"]
+            ]
             if not coordinates or any(not poly or any(len(ring) < 4 for ring in poly) for poly in coordinates):
                 raise ValueError("bad polygons")
         reason = data["reason"]
@@ -220,7 +222,7 @@ def flight_zones(zones, frame: GeoFrame, route_xy_m: np.ndarray) -> tuple[Flight
 
     pts = np.asarray(route_xy_m, dtype=float)[:, :2]
     track = LineString(pts) if pts.shape[0] > 1 else Point(pts[0])
-    area = shapely.box(*pts.min(axis=0), *pts.max(axis=0))
+    area = track.envelope  # the flight's area: the route's bounding box (a segment or a point when it is flat)
     out = []
     for zone in zones:
         circle = None
@@ -307,9 +309,7 @@ def notes(flight_zones_: tuple[FlightZone, ...], fmt: str, margin_m: float) -> l
     if fmt == "kml":
         circles = [z for z in in_area(flight_zones_, margin_m) if z.circle is not None]
         if circles:
-            said.append(
-                f"{_count(len(circles))} drawn as polygons of {CIRCLE_VERTICES} vertices: KML has no circles."
-            )
+            said.append(f"{_count(len(circles))} drawn as polygons of {CIRCLE_VERTICES} vertices: KML has no circles.")
     return said
 
 
