@@ -33,6 +33,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, MissingExtraError
 from ..geo import GeoFrame
+from ..obstacles import KINDS
 
 __all__ = ["CIRCLE_VERTICES", "FlightZone", "Zone", "fenced", "flight_zones", "in_area", "notes", "zones_of"]
 
@@ -210,14 +211,14 @@ class FlightZone:
 
     @property
     def label(self) -> str:
-        return f"the no-fly zone {self.zone.name!r}"
+        return KINDS["zone"].format(name=self.zone.name)
 
 
 def flight_zones(zones, frame: GeoFrame, route_xy_m: np.ndarray) -> tuple[FlightZone, ...]:
     """Each zone of `zones` against the route `route_xy_m` (``(K, 2)`` map-frame metres) in `frame`."""
     if not zones:
         return ()
-    shapely = _shapely()
+    _shapely()  # the extra's sentence, if it is missing
     from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 
     pts = np.asarray(route_xy_m, dtype=float)[:, :2]
