@@ -160,16 +160,15 @@ def zones_of(grid) -> tuple[Zone, ...]:
 def _cell_outline(cells: np.ndarray, start, grid) -> list:
     """MultiPolygon coordinates, in the map frame, of the union of the True `cells` (a box at `start`)."""
     shapely = _shapely()
-    res = float(grid.resolution_m)
-    x0, y0 = grid.origin_m
-    boxes = [
-        shapely.box(x0 + (start[0] + i) * res, y0 + (start[1] + j) * res,
-                    x0 + (start[0] + i + 1) * res, y0 + (start[1] + j + 1) * res)
-        for i, j in np.argwhere(cells)
-    ]  # fmt: skip
     from shapely.geometry.polygon import orient
 
-    union = shapely.union_all(boxes).simplify(0.0)
+    res = float(grid.resolution_m)
+    x0, y0 = grid.origin_m
+    ij = np.argwhere(cells) + np.asarray(start[:2])
+    x, y = x0 + ij[:, 0] * res, y0 + ij[:, 1] * res
+    # The cells tile the plane without overlap: a coverage, whose union is exact and fast.
+    boxes = shapely.box(x, y, x + res, y + res)
+    union = shapely.coverage_union_all(boxes).simplify(0.0)
     polys = list(union.geoms) if union.geom_type == "MultiPolygon" else [union]
     # RFC 7946's right-hand rule: outer rings counterclockwise, holes clockwise (east and north keep their sense).
     return [
