@@ -26,7 +26,7 @@ the route flies over, under or through a hole of would be breached), and
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -80,15 +80,8 @@ class Zone:
     reason: str | None = None
 
     def to_dict(self) -> dict:
-        return {
-            "name": self.name,
-            "shape": self.shape,
-            "coordinates": self.coordinates,
-            "radius_m": self.radius_m,
-            "lower_m": self.lower_m,
-            "upper_m": self.upper_m,
-            "reason": self.reason,
-        }
+        """The document's entry (its fields by name), which :meth:`from_dict` reads back."""
+        return asdict(self)
 
     @classmethod
     def from_dict(cls, data: Any) -> Zone:
