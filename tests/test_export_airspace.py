@@ -443,3 +443,28 @@ def test_a_damaged_blocked_band_or_tag_is_one_sentence(tmp_path):
         dst.write(band, 3)
     with pytest.raises(skyroute.InvalidMapError, match=r"y\.tif: its blocked band holds values other than 0 and 1\."):
         QualityMap.load(tmp_path / "y.tif")
+
+
+_JUNK = [None, "x", [], {}, -1, 1e400, True, [[[[1.0]]]], [[[["a", 1.0]]]], [0.0, 91.0]]
+
+
+@pytest.mark.parametrize("field", ["name", "shape", "coordinates", "radius_m", "lower_m", "upper_m", "reason"])
+def test_a_damaged_zone_in_a_plan_document_is_one_sentence(tmp_path, field):
+    qm = _zoned_map()
+    t, _ = _straight_flight(qm)
+    doc = export.flight_document(qm, t)
+    for k, junk in enumerate(_JUNK):
+        for zone in range(len(doc["zones"])):
+            bad = json.loads(json.dumps(doc))
+            bad["zones"][zone][field] = junk
+            path = tmp_path / f"{k}-{zone}.json"
+            path.write_text(json.dumps(bad))
+            try:
+                export.build_flight(export.read_flight_document(path))
+            except skyroute.InvalidInputError as err:
+                assert str(err).count("\n") == 0 and str(err).endswith("."), str(err)
+    bowtie = json.loads(json.dumps(doc))
+    bowtie["zones"][1]["coordinates"] = [[_lonlat([(200, 60), (260, 120), (260, 60), (200, 120), (200, 60)])]]
+    (tmp_path / "bowtie.json").write_text(json.dumps(bowtie))
+    with pytest.raises(skyroute.InvalidInputError, match="the no-fly zone 'school' is not a valid polygon"):
+        export.build_flight(export.read_flight_document(tmp_path / "bowtie.json"))

@@ -210,7 +210,7 @@ def flight_zones(zones, frame: GeoFrame, route_xy_m: np.ndarray) -> tuple[Flight
     """Each zone of `zones` against the route `route_xy_m` (``(K, 2)`` map-frame metres) in `frame`."""
     if not zones:
         return ()
-    _shapely()  # the extra's sentence, if it is missing
+    shapely = _shapely()
     from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 
     pts = np.asarray(route_xy_m, dtype=float)[:, :2]
@@ -235,6 +235,12 @@ def flight_zones(zones, frame: GeoFrame, route_xy_m: np.ndarray) -> tuple[Flight
                 polygons = zone.coordinates
                 polys_xy = [[_ring_xy(frame, ring) for ring in poly] for poly in polygons]
             shape = MultiPolygon([Polygon(poly[0], poly[1:]) for poly in polys_xy])
+            if not shape.is_valid:
+                # A zone reader repairs or refuses such outlines; here one comes from an edited document.
+                raise InvalidInputError(
+                    f"the outline of {KINDS['zone'].format(name=zone.name)} is not a valid polygon "
+                    f"({shapely.is_valid_reason(shape)}); skyroute's zone readers write valid ones."
+                )
             fence = MultiPolygon([Polygon(poly[0]) for poly in polys_xy])
             gap = float(area.distance(shape))
             entered = bool(track.intersects(fence))
