@@ -463,6 +463,13 @@ def test_a_damaged_zone_in_a_plan_document_is_one_sentence(tmp_path, field):
                 export.build_flight(export.read_flight_document(path))
             except skyroute.InvalidInputError as err:
                 assert str(err).count("\n") == 0 and str(err).endswith("."), str(err)
+    for junk in _JUNK:
+        bad = {**doc, "rules": junk}
+        (tmp_path / "rules.json").write_text(json.dumps(bad))
+        try:
+            export.build_flight(export.read_flight_document(tmp_path / "rules.json"))
+        except skyroute.InvalidInputError as err:
+            assert str(err).count("\n") == 0 and str(err).endswith("."), str(err)
     bowtie = json.loads(json.dumps(doc))
     bowtie["zones"][1]["coordinates"] = [[_lonlat([(200, 60), (260, 120), (260, 60), (200, 120), (200, 60)])]]
     (tmp_path / "bowtie.json").write_text(json.dumps(bowtie))

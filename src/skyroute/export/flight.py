@@ -264,6 +264,8 @@ def _plan_of(doc: Any) -> FlightPlan:
     alpha = math.inf if inputs["alpha"] == "inf" else float(inputs["alpha"])
     zones = tuple(Zone.from_dict(z) for z in doc.get("zones", []))
     rules = doc.get("rules") or {}
+    if not isinstance(rules, dict):
+        raise ValueError("bad rules")
     floor, ceiling = (optional_number(rules.get(k)) for k in ("min_altitude_m", "max_altitude_m"))
     return FlightPlan(
         cells=cells,
