@@ -34,18 +34,19 @@ def test_every_problem_has_the_known_optimal_length(scen):
             continue
         t = plan(qm, p.start, p.goal, alpha="inf", model="additive", corner_cutting=False, algorithm="astar")
         assert t.length_m == pytest.approx(p.optimal_length, rel=1e-5, abs=1e-9), (p, t.length_m)
-        assert not qm.outage[t.cells[:, 0], t.cells[:, 1]].any()
+        assert not qm.blocked[t.cells[:, 0], t.cells[:, 1]].any()
         solved += 1
     assert solved + unreachable == len(problems)
 
 
 def test_dijkstra_agrees_on_a_sample():
+    # The terrain is blocked, not outage: no alpha makes it passable, and a finite one changes nothing.
     scen = MOVINGAI / "arena.map.scen"
     qm = QualityMap.load(MOVINGAI / "arena.map")
     for p in read_movingai_scen(scen)[::7]:
         if p.optimal_length == 0 and p.start != p.goal:
             continue
-        t = plan(qm, p.start, p.goal, alpha="inf", corner_cutting=False, algorithm="dijkstra")
+        t = plan(qm, p.start, p.goal, alpha=1.0, corner_cutting=False, algorithm="dijkstra")
         assert t.length_m == pytest.approx(p.optimal_length, rel=1e-5, abs=1e-9)
 
 
@@ -54,6 +55,7 @@ def test_map_rows_are_flipped_into_the_map_frame(tmp_path):
     path.write_text("type octile\nheight 2\nwidth 3\nmap\n@..\n..T\n")
     qm = QualityMap.load(path)
     assert qm.shape == (3, 2) and qm.resolution_m == 1.0
-    # The top row (y = 0 in the file) is j = 1 here.
-    assert qm.outage[:, 1].tolist() == [True, False, False]
-    assert qm.outage[:, 0].tolist() == [False, False, True]
+    # The top row (y = 0 in the file) is j = 1 here; the terrain is blocked, never outage.
+    assert qm.blocked[:, 1].tolist() == [True, False, False]
+    assert qm.blocked[:, 0].tolist() == [False, False, True]
+    assert not qm.outage.any() and qm.obstacles.names_at((0, 1)) == ["tiny.map"]

@@ -649,9 +649,12 @@ def _write_csv(qm: QualityMap, path: Path) -> None:
 def _read_movingai(path: Path, options: dict) -> QualityMap:
     from .io import read_movingai_map
 
-    return QualityMap.from_outage(
-        read_movingai_map(path), resolution_m=options.get("resolution_m", 1.0), metadata={"source": str(path)}
+    # The benchmark's impassable terrain is a wall, never crossed at a price: blocked cells, not outage.
+    blocked = read_movingai_map(path)
+    qm = QualityMap.from_outage(
+        np.zeros_like(blocked), resolution_m=options.get("resolution_m", 1.0), metadata={"source": str(path)}
     )
+    return qm.with_blocked(blocked, name=path.name, kind="cells")
 
 
 def _read_geotiff(path: Path, options: dict) -> QualityMap:
@@ -769,8 +772,8 @@ def load_grid(
         ``skyroute map``), ``.npy`` (a bool outage mask or a float SINR
         array, ``array[i, j]``), ``.csv`` (a plain SINR matrix, north row
         first, or ``x_m,y_m,sinr_db`` rows), a GeoTIFF (``.tif``: SINR in dB
-        in any projected CRS, north up) or a MovingAI ``.map`` (blocked
-        terrain is outage, 1 m cells).
+        in any projected CRS, north up) or a MovingAI ``.map`` (its
+        impassable terrain as blocked cells named after the file, 1 m cells).
     threshold_db : float, optional
         Threshold of a map or volume of SINR values; default: the file's
         own, else -3 dB. Refused for a file of outage only.

@@ -45,7 +45,7 @@ from .search import (
     parse_alpha,
     run_bounded_path,
 )
-from .search._grid import MOVES
+from .search._grid import MOVES, check_ends_free
 from .search.volume import VolumeRun, volume_front
 from .volume import QualityVolume
 
@@ -256,6 +256,8 @@ class _Route:
                     "handover_cost needs the serving cells, and this map has none; use a radio map (skyroute map) "
                     "or a GeoTIFF with a serving-cell band."
                 )
+            # In the map's own terms, before the map becomes a one-layer volume.
+            check_ends_free(grid, (("source", src2), *(("destination", d) for d in dsts2)))
             weight = grid.cell_cost_per_m(alpha)
             ends = [(*d, 0) for d in (dsts2 if not lenient else _reachable_ends(grid, alpha, dsts2))]
             # The map's rules are the volume's (check_for kept the volume-only ones at their defaults).
@@ -265,8 +267,9 @@ class _Route:
             )  # fmt: skip
             return cls(grid, run, [(*d, 0) for d in dsts2], ends, alpha, model, cc, True)
         ends2 = dsts2 if not lenient else _reachable_ends(grid, alpha, dsts2)
+        # A blocked endpoint is refused (by the layout) before one in outage is.
+        run2 = GridRun.start(grid, src2, alpha, model, cc, rules.neighbours, destinations=dsts2)
         _check_endpoints(grid, alpha, (("source", src2), *(("destination", d) for d in ends2)))
-        run2 = GridRun.start(grid, src2, alpha, model, cc, rules.neighbours)
         return cls(grid, run2, dsts2, ends2, alpha, model, cc, False)
 
     def search(self, algorithm: str, destination) -> None:
@@ -309,8 +312,7 @@ class _Route:
     def interior(self, padded: np.ndarray) -> np.ndarray:
         """A per-node array of the padded search as the map's N x M (or the volume's N x M x K)."""
         if isinstance(self.run, GridRun):
-            n2, m2 = self.run.grid.cls.size // self.run.grid.width, self.run.grid.width
-            return padded.reshape(n2, m2)[1:-1, 1:-1].copy()
+            return self.run.grid.interior(padded).copy()
         k2, n2, m2 = self.run.pb.cls.shape
         inner = np.moveaxis(padded.reshape(k2, n2, m2)[1:-1, 1:-1, 1:-1], 0, 2)
         return inner[:, :, 0].copy() if self.flat else inner.copy()

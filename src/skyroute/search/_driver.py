@@ -123,7 +123,7 @@ class _Search:
 
     def __init__(self, grid: PaddedGrid, p_src, p_dst, res, mode, bound, h2, corner_cutting, *, swap=False):
         cls, width = grid.cls, grid.width
-        self.problem = (cls, width, p_src, p_dst, float(res), mode, float(bound), bool(corner_cutting))
+        self.problem = (cls, width, p_src, p_dst, float(res), mode, float(bound), grid.limit(bool(corner_cutting)))
         self.res, self.swap, self.stop_key = float(res), bool(swap), math.inf
         cap = 4096
         i32 = np.int32

@@ -6,13 +6,17 @@ row by row (``i`` the row, ``j`` the column), so that a neighbour is
 
 - ``SERVED`` (0) and ``OUTAGE`` (1): passable;
 - ``WALL`` (2): the padding and, with alpha = inf, outage cells;
+- ``BLOCKED`` (3): the map's blocked cells (:mod:`skyroute.obstacles`),
+  never entered, and no diagonal passes beside one;
 - a search may mark a closed cell by setting ``CLOSED`` (0x80) on its class;
   ``cls & CLASS_MASK`` is the class without it, and ``cls >= WALL`` is true
-  of walls and closed cells alike.
+  of walls, blocked and closed cells alike.
 
 The moves and the corner-cutting rule are those of ``docs/planning.md``:
 the four straight moves (the paper's set H) of length ``res``, then the four
-diagonals (set D) of length ``sqrt(2) res``.
+diagonals (set D) of length ``sqrt(2) res``. A diagonal is refused when one
+of its two orthogonal neighbours (the rest of the box its end cells span) is
+blocked, whatever the corner-cutting rule; that rule governs the walls.
 """
 
 from __future__ import annotations
@@ -24,10 +28,12 @@ import numpy as np
 from numba import njit
 
 from ..qmap import QualityMap
+from ._checks import check_endpoints_free
 
 SERVED = np.uint8(0)
 OUTAGE = np.uint8(1)
 WALL = np.uint8(2)
+BLOCKED = np.uint8(3)
 CLOSED = np.uint8(0x80)
 CLASS_MASK = np.uint8(0x7F)
 
@@ -39,19 +45,22 @@ SQRT2 = math.sqrt(2.0)
 
 
 @njit(cache=True, inline="always")
-def move_blocked(cls, u, v, k, width, corner_cutting):
+def move_blocked(cls, u, v, k, width, limit):
     """True where move `k` from `u` to its neighbour `v` may not be taken.
 
-    Not into a wall or a node the caller has closed (``cls[v] >= WALL``
-    covers both), nor, without corner cutting, diagonally past an impassable
-    orthogonal neighbour (MovingAI's rule; a closed neighbour is passable).
+    Not into a wall, a blocked cell or a node the caller has closed
+    (``cls[v] >= WALL`` covers all three), nor diagonally past an orthogonal
+    neighbour whose class is `limit` or more (:meth:`PaddedGrid.limit`; a
+    closed neighbour counts by its class). A limit of ``CLOSED`` or more, which no
+    class reaches, skips the test: a search with corner cutting on a map
+    without blocked cells reads no neighbour (`PaddedGrid.limit`).
     """
     if cls[v] >= WALL:
         return True
     return (
         k >= FIRST_DIAGONAL
-        and not corner_cutting
-        and ((cls[u + MOVES[k, 0] * width] & CLASS_MASK) == WALL or (cls[u + MOVES[k, 1]] & CLASS_MASK) == WALL)
+        and limit < CLOSED
+        and ((cls[u + MOVES[k, 0] * width] & CLASS_MASK) >= limit or (cls[u + MOVES[k, 1]] & CLASS_MASK) >= limit)
     )
 
 
@@ -86,6 +95,12 @@ def outage_step_m(step, n_out):
     return step * n_out * 0.5
 
 
+def check_ends_free(qm: QualityMap, ends) -> None:
+    """Refuse the first of `ends`, ``(name, cell)`` pairs, that lies in a blocked cell of `qm`, naming what blocks it."""
+    for name, cell in ends:
+        check_endpoints_free(qm.obstacles, **{name: cell})
+
+
 @dataclass(frozen=True, eq=False)
 class PaddedGrid:
     """A quality map laid out for the kernels: flat classes with a wall border.
@@ -93,24 +108,49 @@ class PaddedGrid:
     Attributes
     ----------
     cls : ndarray of uint8, shape ((N + 2) * (M + 2),)
-        Cell classes (``SERVED``, ``OUTAGE``, ``WALL``), row ``i + 1`` and
-        column ``j + 1`` for cell ``(i, j)``.
+        Cell classes (``SERVED``, ``OUTAGE``, ``WALL``, ``BLOCKED``), row
+        ``i + 1`` and column ``j + 1`` for cell ``(i, j)``.
     width : int
         Row length, ``M + 2``.
+    has_blocked : bool
+        Whether any cell is ``BLOCKED``.
     """
 
     cls: np.ndarray
     width: int
+    has_blocked: bool = False
 
     @classmethod
-    def of(cls, qm: QualityMap, *, outage_impassable: bool = False) -> PaddedGrid:
-        """Lay out `qm`; with `outage_impassable` (alpha = inf) outage cells become walls."""
+    def of(cls, qm: QualityMap, *, outage_impassable: bool = False, ends=()) -> PaddedGrid:
+        """Lay out `qm`; with `outage_impassable` (alpha = inf) outage cells become walls.
+
+        `ends` are the search's ``(name, cell)`` endpoints: one in a blocked
+        cell is refused here, the one place every 2-D search passes, with the
+        sentence that names what blocks it.
+        """
+        check_ends_free(qm, ends)
         n, m = qm.shape
         classes = np.full((n + 2, m + 2), WALL, dtype=np.uint8)
         inner = classes[1:-1, 1:-1]
         inner[...] = SERVED
         inner[qm.outage] = WALL if outage_impassable else OUTAGE
-        return cls(classes.ravel(), m + 2)
+        blocked = qm.blocked
+        has_blocked = blocked is not None and bool(blocked.any())
+        if has_blocked:
+            inner[blocked] = BLOCKED  # over outage: a blocked cell in outage is blocked
+        return cls(classes.ravel(), m + 2, has_blocked)
+
+    def limit(self, corner_cutting: bool) -> np.uint8:
+        """The `move_blocked` limit of a search with or without `corner_cutting`, chosen once per search.
+
+        Without corner cutting a wall or a blocked orthogonal neighbour refuses
+        a diagonal (``WALL``); with it only a blocked one does (``BLOCKED``,
+        the box rule of ``docs/airspace.md``), and on a map without blocked
+        cells none does (``CLOSED``: the test is skipped, as before there were any).
+        """
+        if not corner_cutting:
+            return WALL
+        return BLOCKED if self.has_blocked else CLOSED
 
     def node(self, cell: tuple[int, int]) -> int:
         """Flat index of cell ``(i, j)``."""
@@ -119,3 +159,7 @@ class PaddedGrid:
     def cells(self, nodes: np.ndarray) -> np.ndarray:
         """Cells ``(i, j)``, shape (K, 2), of flat indices `nodes`."""
         return np.column_stack([nodes // self.width - 1, nodes % self.width - 1])
+
+    def interior(self, padded: np.ndarray) -> np.ndarray:
+        """A per-node array of the padded grid as the map's N x M."""
+        return padded.reshape(-1, self.width)[1:-1, 1:-1]

@@ -16,8 +16,9 @@ from .._memory import check_allocation
 from ..errors import InvalidInputError, NoPathError
 from ..qmap import QualityMap
 from . import _kernel
-from ._checks import check_neighbours
-from ._grid import MOVES, PaddedGrid
+from ..obstacles import Obstacles
+from ._checks import blocked_endpoint, check_neighbours, cut_off
+from ._grid import CLOSED, MOVES, PaddedGrid
 
 # Per cell of the padded grid: class (1 byte), g (8), entering move (1).
 SEARCH_BYTES_PER_CELL = 10
@@ -50,6 +51,9 @@ class SearchResult:
     work_bytes: int
 
 
+# How a cut-off sentence names the outage cells that border the reached region when alpha = inf.
+_OUTAGE_WALLS = "the outage cells that alpha = inf forbids"
+
 # One entry: a search with no marked targets (see `_kernel.last_target`).
 _NO_TARGETS = np.zeros(1, dtype=np.uint8)
 
@@ -76,11 +80,14 @@ class GridRun:
 
     @classmethod
     def start(
-        cls, qm: QualityMap, src: tuple[int, int], alpha: float, model: str, corner_cutting: bool, neighbours: int = 8
-    ) -> GridRun:
+        cls, qm: QualityMap, src: tuple[int, int], alpha: float, model: str, corner_cutting: bool, neighbours: int = 8,
+        destinations=(),
+    ) -> GridRun:  # fmt: skip
+        """Lay `qm` out for a search from `src`; `src` or one of `destinations` in a blocked cell is refused."""
         n, m = qm.shape
         check_allocation((n + 2, m + 2), SEARCH_BYTES_PER_CELL + 4, "a search over a map")
-        grid = PaddedGrid.of(qm, outage_impassable=math.isinf(alpha))
+        ends = (("source", src), *(("destination", d) for d in destinations))
+        grid = PaddedGrid.of(qm, outage_impassable=math.isinf(alpha), ends=ends)
         g = np.full(grid.cls.size, np.inf)
         parent = np.zeros(grid.cls.size, dtype=np.int8)  # read only along the found paths
         return cls(
@@ -106,7 +113,7 @@ class GridRun:
             1.0 if math.isinf(self.alpha) else self.alpha,
             _kernel.MODEL_PAPER if self.model == "paper" else _kernel.MODEL_ADDITIVE,
             heuristic,
-            self.corner_cutting,
+            self.grid.limit(self.corner_cutting),
             self.neighbours,
         )
         n_targets = 0 if targets is None else int(np.count_nonzero(targets))
@@ -124,12 +131,7 @@ class GridRun:
         """The path to `dst` the search found; NoPathError if it reached none."""
         p_dst = self.grid.node(dst)
         if not math.isfinite(self.g[p_dst]):
-            src = self.grid.cells(np.array([self.p_src]))[0]
-            raise NoPathError(
-                f"no path from {tuple(int(v) for v in src)} to {dst}: every path crosses outage"
-                + ("" if self.corner_cutting else " or cuts a corner of it")
-                + "; alpha = inf forbids it."
-            )
+            raise self._no_path(dst)
         cells = self.grid.cells(_kernel.trace_back(self.parent, self.offsets(), self.p_src, p_dst))
         cost = float(self.g[p_dst])
         if self.model == "paper" and self.qm.outage[dst]:
@@ -140,6 +142,27 @@ class GridRun:
             expanded=self.expanded,
             heap_bytes=self.queue_bytes,
             work_bytes=self.grid.cls.nbytes + self.g.nbytes + self.parent.nbytes,
+        )
+
+    def _no_path(self, dst) -> Exception:
+        """Why the search reached no path to `dst`: a blocked `dst`, obstacles that close it off, or outage."""
+        s = tuple(int(v) for v in self.grid.cells(np.array([self.p_src]))[0])
+        d = tuple(int(v) for v in dst)
+        obstacles = self.qm.obstacles
+        if self.grid.has_blocked and obstacles is not None:
+            if obstacles.mask[d]:
+                return blocked_endpoint("destination", d, obstacles)
+            # The search ran until nothing was left to close: its closed cells are all it could reach.
+            reached = (self.grid.interior(self.grid.cls) & CLOSED) != 0
+            if obstacles.bordering(reached):
+                walls = math.isinf(self.alpha) and bool(Obstacles.from_mask(self.qm.outage).bordering(reached))
+                error = cut_off(s, d, obstacles, reached, also=(_OUTAGE_WALLS,) if walls else ())
+                if error is not None:
+                    return error
+        return NoPathError(
+            f"no path from {s} to {d}: every path crosses outage"
+            + ("" if self.corner_cutting else " or cuts a corner of it")
+            + "; alpha = inf forbids it."
         )
 
     def offsets(self) -> np.ndarray:

@@ -72,7 +72,7 @@ def _expand(u, problem, found, out):
     are the bundles of `grid_search`; `out` = (``out_v``, ``out_key``,
     ``out_g``, ``out_class``).
     """
-    cls, width, dst, res, alpha, model, heuristic, corner_cutting, n_moves = problem
+    cls, width, dst, res, alpha, model, heuristic, limit, n_moves = problem
     g, parent = found
     out_v, out_key, out_g, out_class = out
     cu = cls[u] & CLASS_MASK
@@ -89,7 +89,7 @@ def _expand(u, problem, found, out):
         di = MOVES[k, 0]
         dj = MOVES[k, 1]
         v = u + di * width + dj
-        if move_blocked(cls, u, v, k, width, corner_cutting):
+        if move_blocked(cls, u, v, k, width, limit):
             continue
         cv = cls[v]
         diagonal = k >= FIRST_DIAGONAL
@@ -190,9 +190,9 @@ def _run_fifo(problem, found, fifo, state, targets):
     (``fk``, ``fg``, ``fs``, ``base``, ``cap``, ``first``, ``last``,
     ``grow``, ``hh``); `problem` and `found` the bundles of `grid_search`.
     """
-    cls, width, dst, res, alpha, model, heuristic, corner_cutting, n_moves = problem
+    cls, width, dst, res, alpha, model, heuristic, limit, n_moves = problem
     # The model is the additive one here: said as a constant, so that the compiler drops the other branch.
-    additive = (cls, width, dst, res, alpha, MODEL_ADDITIVE, heuristic, corner_cutting, n_moves)
+    additive = (cls, width, dst, res, alpha, MODEL_ADDITIVE, heuristic, limit, n_moves)
     fk, fg, fs, base, cap, first, last, grow, hh = fifo
     out = _children()
     out_v, out_key, out_g, out_class = out
@@ -259,7 +259,7 @@ def grid_search(problem, src, found, targets, n_targets):
 
     The arguments that every loop of the search reads travel as two bundles
     (tuples): `problem` = (`cls`, `width`, `dst`, `res`, `alpha`, `model`,
-    `heuristic`, `corner_cutting`, `n_moves`), what is searched and how, and
+    `heuristic`, `limit`, `n_moves`), what is searched and how, and
     `found` = (`g`, `parent`), what the search writes.
 
     Parameters
@@ -279,8 +279,10 @@ def grid_search(problem, src, found, targets, n_targets):
         MODEL_ADDITIVE or MODEL_PAPER.
     heuristic : int
         HEURISTIC_NONE (Dijkstra), HEURISTIC_EUCLIDEAN or HEURISTIC_OCTILE.
-    corner_cutting : bool
-        If False a diagonal move needs both orthogonal neighbours passable.
+    limit : uint8
+        The corner rule, as :meth:`._grid.PaddedGrid.limit` chooses it: a
+        diagonal move is refused when an orthogonal neighbour's class is
+        `limit` or more (blocked cells always, walls without corner cutting).
     g : float64[:]
         Filled with +inf by the caller; on return the g value of reached nodes
         (metres flown for the paper model, the additive cost otherwise).
@@ -304,7 +306,7 @@ def grid_search(problem, src, found, targets, n_targets):
     queue_bytes : int
         Peak size of the open list's arrays, bytes.
     """
-    cls, width, dst, res, alpha, model, heuristic, corner_cutting, n_moves = problem
+    cls, width, dst, res, alpha, model, heuristic, limit, n_moves = problem
     g = found[0]
     g[src] = 0.0
     if model == MODEL_ADDITIVE and heuristic != HEURISTIC_EUCLIDEAN:

@@ -12,12 +12,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from .._checks import check_choice
 from .._memory import check_allocation
 from ..config import BOUND_SLACK
 from ..qmap import QualityMap
 from . import _labels
+from ._checks import cut_off
 from ._driver import LabelRun, SearchBudget, _drive, _Search, label_search
 from ._grid import PaddedGrid
 
@@ -60,8 +62,26 @@ def _label_problem(qm: QualityMap, source, destination) -> tuple[PaddedGrid, int
     dst = qm.check_cell(destination, "destination")
     n, m = qm.shape
     check_allocation((n + 2, m + 2), LABEL_BYTES_PER_CELL, "a label search over a map")
-    grid = PaddedGrid.of(qm)
+    grid = PaddedGrid.of(qm, ends=(("source", src), ("destination", dst)))
+    _check_joined(qm, src, dst)
     return grid, grid.node(src), grid.node(dst)
+
+
+def _check_joined(qm: QualityMap, src, dst) -> None:
+    """Raise the NoPathError that names the obstacles when blocked cells part `src` from `dst`.
+
+    A label search crosses outage at a price, so only blocked cells can part
+    two cells; and as no diagonal passes beside a blocked cell, two cells are
+    joined exactly when straight steps through unblocked cells join them
+    (their 4-connected region: `scipy.ndimage.label`'s default structure).
+    """
+    if qm.blocked is None:
+        return
+    regions, _ = ndimage.label(~qm.blocked)
+    if regions[src] != regions[dst]:
+        error = cut_off(src, dst, qm.obstacles, regions == regions[src])
+        if error is not None:
+            raise error
 
 
 def _label_paths(grid: PaddedGrid, found: LabelRun) -> LabelPaths:
@@ -95,8 +115,9 @@ def pareto_paths(
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     res = float(qm.resolution_m)
     cc = bool(corner_cutting)
-    to_dst = _labels.outage_distance_to(grid.cls, grid.width, p_dst, res, cc)
-    to_src = _labels.outage_distance_to(grid.cls, grid.width, p_src, res, cc) if bidirectional else None
+    limit = grid.limit(cc)
+    to_dst = _labels.outage_distance_to(grid.cls, grid.width, p_dst, res, limit)
+    to_src = _labels.outage_distance_to(grid.cls, grid.width, p_src, res, limit) if bidirectional else None
     forward = _Search(grid, p_src, p_dst, res, _labels.MODE_PARETO, 0.0, to_dst, cc)
     searches = [forward]
     if bidirectional:
@@ -161,12 +182,18 @@ def run_bounded_path(
 def least_run_bound(qm: QualityMap, source, destination, *, unit: str, corner_cutting: bool = True) -> float:
     """The least bound on the longest outage run that some path meets, in `unit` (see :func:`run_bounded_path`).
 
-    Exact, by one label search on (longest run so far, run in progress); inf
-    when no path joins the two cells.
+    Exact, by one label search on (longest run so far, run in progress).
+
+    Raises
+    ------
+    NoPathError
+        Blocked cells part the two cells (naming the obstacles that close off the source).
     """
     check_choice(unit, RUN_UNITS, "run unit")
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     mode = _labels.MODE_RUN_M if unit == "m" else _labels.MODE_RUN_STATES
     return float(
-        _labels.least_run(grid.cls, grid.width, p_src, p_dst, float(qm.resolution_m), mode, bool(corner_cutting))
+        _labels.least_run(
+            grid.cls, grid.width, p_src, p_dst, float(qm.resolution_m), mode, grid.limit(bool(corner_cutting))
+        )
     )

@@ -50,8 +50,11 @@ _EPS = BOUND_SLACK
 
 
 @njit(cache=True)
-def outage_distance_to(cls, width, dst, res, corner_cutting):
-    """Least outage distance (half-step rule) from every node to `dst`, metres; inf where unreachable."""
+def outage_distance_to(cls, width, dst, res, limit):
+    """Least outage distance (half-step rule) from every node to `dst`, metres; inf where unreachable.
+
+    `limit` is the corner rule (:meth:`._grid.PaddedGrid.limit`).
+    """
     n = cls.size
     dist = np.full(n, np.inf)
     done = np.zeros(n, dtype=np.bool_)
@@ -72,7 +75,7 @@ def outage_distance_to(cls, width, dst, res, corner_cutting):
         cu = cls[u] & CLASS_MASK
         for m in range(N_MOVES):
             v = u + MOVES[m, 0] * width + MOVES[m, 1]
-            if move_blocked(cls, u, v, m, width, corner_cutting):
+            if move_blocked(cls, u, v, m, width, limit):
                 continue
             nd = dist[u] + outage_step_m(step_m(m, res), cu + (cls[v] & CLASS_MASK))
             if nd < dist[v]:
@@ -120,14 +123,15 @@ def _second_cost(mode, res, bound, cu, cv, diagonal, s2, d2):
 
 
 @njit(cache=True)
-def least_run(cls, width, src, dst, res, mode, corner_cutting):
+def least_run(cls, width, src, dst, res, mode, limit):
     """The least longest outage run of any path from `src` to `dst` (MODE_RUN_M, metres, or MODE_RUN_STATES).
 
     A bi-criteria label search on (longest run so far, run in progress):
     labels leave in lexicographic order, and a label is dropped when an
     earlier one at its cell had no longer a run in progress (as in BOA*). The
     longest run never shrinks along a path, so the first label to reach
-    `dst` carries the answer. inf when `dst` cannot be reached.
+    `dst` carries the answer. inf when `dst` cannot be reached. `limit` is
+    the corner rule (:meth:`._grid.PaddedGrid.limit`).
     """
     cap = 1024
     lnode = np.empty(cap, dtype=np.int32)
@@ -158,7 +162,7 @@ def least_run(cls, width, src, dst, res, mode, corner_cutting):
         cu = cls[u] & CLASS_MASK
         for m in range(N_MOVES):
             v = u + MOVES[m, 0] * width + MOVES[m, 1]
-            if move_blocked(cls, u, v, m, width, corner_cutting):
+            if move_blocked(cls, u, v, m, width, limit):
                 continue
             _, n2s, n2d, ng2, peak = _second_cost(
                 mode, res, np.inf, cu, cls[v] & CLASS_MASK, m >= FIRST_DIAGONAL, s2, d2
@@ -220,12 +224,12 @@ def run(problem, nodes, pool, lists, kept, heap, state, sols, max_pops, swap, st
 
     The arrays arrive in bundles (tuples, unpacked here): `problem` =
     (``cls``, ``width``, ``src``, ``dst``, ``res``, ``mode``, ``bound``,
-    ``corner_cutting``), `pool` = (``pnode``, ``pparent``, ``pc``, ``pnext``,
+    ``limit``, the corner rule of :meth:`._grid.PaddedGrid.limit`), `pool` = (``pnode``, ``pparent``, ``pc``, ``pnext``,
     ``pkey``, ``pg``, ``pseq``, ``free``), `lists` = (``head``, ``count``),
     `kept` = (``enode``, ``eparent``), `heap` = (``hk``, ``hg``, ``hs``):
     what grows together travels together (`._driver._Search`).
     """
-    cls, width, src, dst, res, mode, bound, corner_cutting = problem
+    cls, width, src, dst, res, mode, bound, limit = problem
     pnode, pparent, pc, pnext, pkey, pg, pseq, free = pool
     head, count = lists
     enode, eparent = kept
@@ -310,7 +314,7 @@ def run(problem, nodes, pool, lists, kept, heap, state, sols, max_pops, swap, st
             di = MOVES[m, 0]
             dj = MOVES[m, 1]
             v = u + di * width + dj
-            if move_blocked(cls, u, v, m, width, corner_cutting):
+            if move_blocked(cls, u, v, m, width, limit):
                 continue
             cv = cls[v] & CLASS_MASK
             diagonal = m >= FIRST_DIAGONAL
