@@ -1,14 +1,63 @@
 """Independent oracles for the additive model, written for the tests."""
 
+import heapq
+import itertools
 import math
 
 import numpy as np
 
 MOVES = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+SQ2 = math.sqrt(2)
 
 
 def cell_costs(mask, alpha):
     return np.where(mask, alpha, 1.0)
+
+
+def grid_moves(shape, *, blocked=None, walls=None, corner_cutting=True, neighbours=8):
+    """Every move a 2-D search may take, by the rules written out: {cell: [(next cell, step in cells)]}.
+
+    No move enters a blocked cell or a wall. A diagonal is refused when a cell
+    of the 2 x 2 box its two end cells span is blocked (docs/airspace.md),
+    whatever `corner_cutting` says; without corner cutting it is refused when
+    one of them is a wall too (docs/planning.md). `neighbours=4` keeps the
+    straight moves.
+    """
+    n, m = shape
+    blocked = np.zeros(shape, dtype=bool) if blocked is None else np.asarray(blocked, dtype=bool)
+    walls = np.zeros(shape, dtype=bool) if walls is None else np.asarray(walls, dtype=bool)
+    closed = blocked | walls
+    out = {}
+    for i in range(n):
+        for j in range(m):
+            out[(i, j)] = []
+            if closed[i, j]:
+                continue
+            for di, dj in MOVES[:neighbours]:
+                a, b = i + di, j + dj
+                if not (0 <= a < n and 0 <= b < m) or closed[a, b]:
+                    continue
+                if di and dj:
+                    box = [(a, j), (i, b)]
+                    if any(blocked[c] for c in box) or (not corner_cutting and any(walls[c] for c in box)):
+                        continue
+                out[(i, j)].append(((a, b), math.sqrt(2) if di and dj else 1.0))
+    return out
+
+
+def moves_graph(moves, shape, weight):
+    """The CSR graph of `moves` (:func:`grid_moves`), an edge u -> v weighing ``weight(u, v, step)``."""
+    from scipy.sparse import coo_matrix
+
+    m = shape[1]
+    rows, cols, data = [], [], []
+    for (i, j), steps in moves.items():
+        for (a, b), step in steps:
+            rows.append(i * m + j)
+            cols.append(a * m + b)
+            data.append(weight((i, j), (a, b), step))
+    size = shape[0] * shape[1]
+    return coo_matrix((data, (rows, cols)), shape=(size, size)).tocsr()
 
 
 def csgraph_cost(mask, res, alpha, src, dst, corner_cutting=True):
@@ -16,31 +65,148 @@ def csgraph_cost(mask, res, alpha, src, dst, corner_cutting=True):
     return float(csgraph_field(mask, res, alpha, src, corner_cutting)[dst])
 
 
-def csgraph_field(mask, res, alpha, src, corner_cutting=True):
-    """scipy.sparse.csgraph Dijkstra's costs from `src` to every cell (N x M, inf where unreached)."""
-    from scipy.sparse import coo_matrix
+def csgraph_field(mask, res, alpha, src, corner_cutting=True, *, blocked=None, neighbours=8):
+    """scipy.sparse.csgraph Dijkstra's additive costs from `src` to every cell (N x M, inf where unreached).
+
+    With alpha = inf outage cells are walls; `blocked` cells and the moves of
+    :func:`grid_moves` that they refuse are left out of the graph.
+    """
     from scipy.sparse.csgraph import dijkstra
 
-    n, m = mask.shape
     cost = cell_costs(mask, alpha)
-    rows, cols, data = [], [], []
-    for i in range(n):
-        for j in range(m):
-            for di, dj in MOVES:
-                a, b = i + di, j + dj
-                if not (0 <= a < n and 0 <= b < m):
+    walls = np.isinf(cost)
+    moves = grid_moves(mask.shape, blocked=blocked, walls=walls, corner_cutting=corner_cutting, neighbours=neighbours)
+    graph = moves_graph(moves, mask.shape, lambda u, v, step: res * step * (cost[u] + cost[v]) / 2)
+    dist = dijkstra(graph, directed=True, indices=src[0] * mask.shape[1] + src[1])
+    return dist.reshape(mask.shape)
+
+
+def neighbours(mask, cell):
+    """The 8 king's moves from `cell` inside the grid of `mask`'s shape, with their lengths in cells."""
+    n, m = mask.shape
+    for di, dj in MOVES:
+        a, b = cell[0] + di, cell[1] + dj
+        if 0 <= a < n and 0 <= b < m:
+            yield (a, b), (SQ2 if di and dj else 1.0)
+
+
+def _steps(mask, moves):
+    """The moves of a search: `moves` (:func:`grid_moves`) where given, else every king's move."""
+    return (lambda u: moves[u]) if moves is not None else (lambda u: neighbours(mask, u))
+
+
+def front_by_label_correcting(mask, res, src, dst, moves=None):
+    """Every non-dominated (length, outage) label at every cell, until nothing changes."""
+    steps = _steps(mask, moves)
+    labels = {src: [(0.0, 0.0)]}
+    queue = [(src, (0.0, 0.0))]
+    while queue:
+        u, (g1, g2) = queue.pop()
+        if (g1, g2) not in labels.get(u, []):
+            continue
+        for v, step in steps(u):
+            c = (g1 + res * step, g2 + res * step * (int(mask[u]) + int(mask[v])) / 2)
+            here = labels.setdefault(v, [])
+            if any(a <= c[0] + 1e-9 and b <= c[1] + 1e-9 for a, b in here):
+                continue
+            here[:] = [(a, b) for a, b in here if not (c[0] <= a + 1e-9 and c[1] <= b + 1e-9)] + [c]
+            queue.append((v, c))
+    return sorted(labels[dst])
+
+
+def front_by_brute_force(mask, res, src, dst, moves=None):
+    """All simple paths, then their non-dominated (length, outage) pairs."""
+    steps = _steps(mask, moves)
+    pairs = []
+
+    def walk(path, g1, g2):
+        u = path[-1]
+        if u == dst:
+            pairs.append((g1, g2))
+            return
+        for v, step in steps(u):
+            if v not in path:
+                path.append(v)
+                walk(path, g1 + res * step, g2 + res * step * (int(mask[u]) + int(mask[v])) / 2)
+                path.pop()
+
+    walk([src], 0.0, 0.0)
+    return sorted(
+        p
+        for p in set((round(a, 9), round(b, 9)) for a, b in pairs)
+        if not any(
+            q[0] <= p[0] + 1e-9 and q[1] <= p[1] + 1e-9 and q != p
+            for q in set((round(a, 9), round(b, 9)) for a, b in pairs)
+        )
+    )
+
+
+def run_bounded_shortest(mask, res, src, dst, bound, in_states, moves=None):
+    """Dijkstra over (cell, run in progress); the run in exact half-step counts or states."""
+    steps = _steps(mask, moves)
+    start_run = (1, 0) if in_states and mask[src] else (0, 0)
+    if in_states and start_run[0] > bound:
+        return math.inf
+    best = {}
+    heap = [(0.0, 0, src, start_run)]
+    tick = itertools.count(1)
+    while heap:
+        g, _, u, run = heapq.heappop(heap)
+        if (u, run) in best:
+            continue
+        best[(u, run)] = g
+        if u == dst:
+            return g
+        for v, step in steps(u):
+            diag = step > 1
+            if in_states:
+                nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
+                if nrun[0] > bound:
                     continue
-                if math.isinf(cost[i, j]) or math.isinf(cost[a, b]):
+            else:
+                halves = int(mask[u]) + int(mask[v])
+                nrun = (run[0], run[1] + halves) if diag else (run[0] + halves, run[1])
+                if 0.5 * res * (nrun[0] + nrun[1] * SQ2) > bound + 1e-9:
                     continue
-                if di and dj and not corner_cutting and (math.isinf(cost[a, j]) or math.isinf(cost[i, b])):
-                    continue
-                step = res * (math.sqrt(2) if di and dj else 1.0)
-                rows.append(i * m + j)
-                cols.append(a * m + b)
-                data.append(step * (cost[i, j] + cost[a, b]) / 2)
-    graph = coo_matrix((data, (rows, cols)), shape=(n * m, n * m)).tocsr()
-    dist = dijkstra(graph, directed=True, indices=src[0] * m + src[1])
-    return dist.reshape(n, m)
+                if mask[u] and not mask[v]:
+                    nrun = (0, 0)
+            if (v, nrun) not in best:
+                heapq.heappush(heap, (g + res * step, next(tick), v, nrun))
+    return math.inf
+
+
+def least_run_oracle(mask, res, src, dst, in_states, moves=None):
+    """The least longest outage run of any path: Dijkstra on (longest run so far) over (cell, run in progress)."""
+    steps = _steps(mask, moves)
+    start_run = (1, 0) if in_states and mask[src] else (0, 0)
+
+    def length(run):
+        return float(run[0]) if in_states else 0.5 * res * (run[0] + run[1] * SQ2)
+
+    seen = set()
+    heap = [(length(start_run), 0, src, start_run)]
+    tick = itertools.count(1)
+    while heap:
+        worst, _, u, run = heapq.heappop(heap)
+        if (u, run) in seen:
+            continue
+        seen.add((u, run))
+        if u == dst:
+            return worst
+        for v, step in steps(u):
+            diag = step > 1
+            if in_states:
+                nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
+                peak = float(nrun[0])
+            else:
+                halves = int(mask[u]) + int(mask[v])
+                nrun = (run[0], run[1] + halves) if diag else (run[0] + halves, run[1])
+                peak = length(nrun)
+                if mask[u] and not mask[v]:
+                    nrun = (0, 0)
+            if (v, nrun) not in seen:
+                heapq.heappush(heap, (max(worst, peak), next(tick), v, nrun))
+    return math.inf
 
 
 def mcp_cost(mask, res, alpha, src, dst):

@@ -1,138 +1,22 @@
-"""Pareto fronts and outage-bounded shortest paths against exhaustive searches written here."""
+"""Pareto fronts and outage-bounded shortest paths against the exhaustive searches of oracles.py."""
 
-import heapq
-import itertools
 import math
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from oracles import (
+    front_by_brute_force,
+    front_by_label_correcting,
+    least_run_oracle,
+    neighbours,
+    run_bounded_shortest,
+)
 
 from skyroute import InfeasibleConstraintError, InvalidInputError, QualityMap, pareto, plan
 from skyroute.cli import main
 from skyroute.search import least_run_bound
-
-SQ2 = math.sqrt(2)
-MOVES = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
-
-
-def neighbours(mask, cell):
-    n, m = mask.shape
-    for di, dj in MOVES:
-        a, b = cell[0] + di, cell[1] + dj
-        if 0 <= a < n and 0 <= b < m:
-            yield (a, b), (SQ2 if di and dj else 1.0)
-
-
-def front_by_label_correcting(mask, res, src, dst):
-    """Every non-dominated (length, outage) label at every cell, until nothing changes."""
-    labels = {src: [(0.0, 0.0)]}
-    queue = [(src, (0.0, 0.0))]
-    while queue:
-        u, (g1, g2) = queue.pop()
-        if (g1, g2) not in labels.get(u, []):
-            continue
-        for v, step in neighbours(mask, u):
-            c = (g1 + res * step, g2 + res * step * (int(mask[u]) + int(mask[v])) / 2)
-            here = labels.setdefault(v, [])
-            if any(a <= c[0] + 1e-9 and b <= c[1] + 1e-9 for a, b in here):
-                continue
-            here[:] = [(a, b) for a, b in here if not (c[0] <= a + 1e-9 and c[1] <= b + 1e-9)] + [c]
-            queue.append((v, c))
-    return sorted(labels[dst])
-
-
-def front_by_brute_force(mask, res, src, dst):
-    """All simple paths, then their non-dominated (length, outage) pairs."""
-    pairs = []
-
-    def walk(path, g1, g2):
-        u = path[-1]
-        if u == dst:
-            pairs.append((g1, g2))
-            return
-        for v, step in neighbours(mask, u):
-            if v not in path:
-                path.append(v)
-                walk(path, g1 + res * step, g2 + res * step * (int(mask[u]) + int(mask[v])) / 2)
-                path.pop()
-
-    walk([src], 0.0, 0.0)
-    return sorted(
-        p
-        for p in set((round(a, 9), round(b, 9)) for a, b in pairs)
-        if not any(
-            q[0] <= p[0] + 1e-9 and q[1] <= p[1] + 1e-9 and q != p
-            for q in set((round(a, 9), round(b, 9)) for a, b in pairs)
-        )
-    )
-
-
-def run_bounded_shortest(mask, res, src, dst, bound, in_states):
-    """Dijkstra over (cell, run in progress); the run in exact half-step counts or states."""
-    start_run = (1, 0) if in_states and mask[src] else (0, 0)
-    if in_states and start_run[0] > bound:
-        return math.inf
-    best = {}
-    heap = [(0.0, 0, src, start_run)]
-    tick = itertools.count(1)
-    while heap:
-        g, _, u, run = heapq.heappop(heap)
-        if (u, run) in best:
-            continue
-        best[(u, run)] = g
-        if u == dst:
-            return g
-        for v, step in neighbours(mask, u):
-            diag = step > 1
-            if in_states:
-                nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
-                if nrun[0] > bound:
-                    continue
-            else:
-                halves = int(mask[u]) + int(mask[v])
-                nrun = (run[0], run[1] + halves) if diag else (run[0] + halves, run[1])
-                if 0.5 * res * (nrun[0] + nrun[1] * SQ2) > bound + 1e-9:
-                    continue
-                if mask[u] and not mask[v]:
-                    nrun = (0, 0)
-            if (v, nrun) not in best:
-                heapq.heappush(heap, (g + res * step, next(tick), v, nrun))
-    return math.inf
-
-
-def least_run_oracle(mask, res, src, dst, in_states):
-    """The least longest outage run of any path: Dijkstra on (longest run so far) over (cell, run in progress)."""
-    start_run = (1, 0) if in_states and mask[src] else (0, 0)
-
-    def length(run):
-        return float(run[0]) if in_states else 0.5 * res * (run[0] + run[1] * SQ2)
-
-    seen = set()
-    heap = [(length(start_run), 0, src, start_run)]
-    tick = itertools.count(1)
-    while heap:
-        worst, _, u, run = heapq.heappop(heap)
-        if (u, run) in seen:
-            continue
-        seen.add((u, run))
-        if u == dst:
-            return worst
-        for v, step in neighbours(mask, u):
-            diag = step > 1
-            if in_states:
-                nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
-                peak = float(nrun[0])
-            else:
-                halves = int(mask[u]) + int(mask[v])
-                nrun = (run[0], run[1] + halves) if diag else (run[0] + halves, run[1])
-                peak = length(nrun)
-                if mask[u] and not mask[v]:
-                    nrun = (0, 0)
-            if (v, nrun) not in seen:
-                heapq.heappush(heap, (max(worst, peak), next(tick), v, nrun))
-    return math.inf
 
 
 @st.composite

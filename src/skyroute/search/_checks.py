@@ -48,7 +48,8 @@ def cut_off(src, dst, obstacles: Obstacles | None, reached, also: tuple[str, ...
     if not labels:
         return None
     s, d = tuple(int(v) for v in src), tuple(int(v) for v in dst)
-    return NoPathError(f"no path from {s} to {d}: {_and(labels)} close off every cell reachable from {s}.")
+    # Passive, so that the verb agrees with "the no-fly zone 'a'" and "buildings" alike.
+    return NoPathError(f"no path from {s} to {d}: every cell reachable from {s} is closed off by {_and(labels)}.")
 
 
 def _and(labels: list[str]) -> str:

@@ -96,7 +96,7 @@ def outage_step_m(step, n_out):
 
 
 def check_ends_free(qm: QualityMap, ends) -> None:
-    """Refuse the first of `ends`, ``(name, cell)`` pairs, that lies in a blocked cell of `qm`, naming what blocks it."""
+    """Refuse the first of `ends`, ``(name, cell)`` pairs, in a blocked cell of `qm`, naming what blocks it."""
     for name, cell in ends:
         check_endpoints_free(qm.obstacles, **{name: cell})
 

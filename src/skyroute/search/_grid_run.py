@@ -14,9 +14,9 @@ import numpy as np
 
 from .._memory import check_allocation
 from ..errors import InvalidInputError, NoPathError
+from ..obstacles import Obstacles
 from ..qmap import QualityMap
 from . import _kernel
-from ..obstacles import Obstacles
 from ._checks import blocked_endpoint, check_neighbours, cut_off
 from ._grid import CLOSED, MOVES, PaddedGrid
 
