@@ -12,6 +12,10 @@ outage), planned corner to corner at several alpha. Peers:
 
 Every run checks that skyroute's additive cost equals the exact oracles' to
 1e-9 relative. Run: ``python benchmarks/bench_planners.py [--sizes 61 512]``.
+
+``--against COMMIT`` times this tree's searches against another commit's
+instead, on the first size's map: rounds of fresh processes, the two sides
+alternating, and the median ratio of their times (``--rounds``, default 5).
 """
 
 from __future__ import annotations
@@ -80,10 +84,8 @@ def fmt_alpha(a):
     return "inf" if math.isinf(a) else f"{a:g}"
 
 
-def bench(size, alphas, repeats, rows, check):
-    from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
-    from skimage.graph import MCP_Geometric
-
+def bench_map(size):
+    """The benchmark's map of `size` x `size` cells and its (source, destination)."""
     qm = correlated_outage((size, size), outage_share=0.45, correlation_cells=max(2.0, size / 60), seed=size)
     # Corner to corner, moved to the nearest cells of the largest served region
     # so that alpha = inf has a path too; the same pair for every alpha.
@@ -92,8 +94,16 @@ def bench(size, alphas, repeats, rows, check):
     regions, _ = label(~qm.outage, structure=np.ones((3, 3)))
     largest = np.argmax(np.bincount(regions.ravel())[1:]) + 1
     served = np.argwhere(regions == largest)
-    src = tuple(served[np.argmin(served.sum(axis=1))])
-    dst = tuple(served[np.argmax(served.sum(axis=1))])
+    src = tuple(int(v) for v in served[np.argmin(served.sum(axis=1))])
+    dst = tuple(int(v) for v in served[np.argmax(served.sum(axis=1))])
+    return qm, src, dst
+
+
+def bench(size, alphas, repeats, rows, check):
+    from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
+    from skimage.graph import MCP_Geometric
+
+    qm, src, dst = bench_map(size)
     n_cells = size * size
     for alpha in alphas:
         label = f"{size}^2 alpha={fmt_alpha(alpha)}"
@@ -229,12 +239,89 @@ def print_table(rows):
     Console(width=160).print(ratios)
 
 
+def paired_cases(alphas):
+    """The searches a paired run times: (name, keywords of :func:`skyroute.plan`, or ``"field"`` for a distance field)."""
+    cases = []
+    for a in alphas:
+        for model in ("additive", "paper"):
+            for algorithm in ("dijkstra", "astar"):
+                cases.append((f"plan {model} {algorithm} alpha={a}", dict(alpha=a, model=model, algorithm=algorithm)))
+        if a == "inf":
+            cases.append(("plan additive astar alpha=inf no corner cutting", dict(alpha=a, corner_cutting=False)))
+    cases.append((f"distance field alpha={alphas[0]}", dict(alpha=alphas[0], field=True)))
+    return cases
+
+
+# One side of a paired run, in a fresh process: every case of `paired_cases` once outside the
+# timing (compiled, or loaded from the cache), then `repeats` times, the median kept.
+_PAIRED_CHILD = """
+import json, statistics, sys, time
+sys.path.insert(0, sys.argv[1])
+import skyroute
+from bench_planners import bench_map, paired_cases
+qm, src, dst = bench_map(int(sys.argv[2]))
+out = {}
+for name, kwargs in paired_cases(sys.argv[4].split(",")):
+    if kwargs.pop("field", False):
+        call = lambda: skyroute.distance_field(qm, src, **kwargs)
+    else:
+        call = lambda: skyroute.plan(qm, src, dst, **kwargs)
+    call()
+    times = []
+    for _ in range(int(sys.argv[3])):
+        t0 = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - t0)
+    out[name] = statistics.median(times)
+print(json.dumps(out))
+"""
+
+
+def paired(commit, size, alphas, rounds, repeats, threads):
+    """This tree's searches against `commit`'s on the same map: `rounds` pairs of fresh processes, alternating.
+
+    Each round runs both sides, the order flipped every round (so that a
+    drift of the machine's speed falls on both alike); the ratio of a round is
+    this tree's median time over `commit`'s, and the report is the median
+    ratio over the rounds. Below 1: this tree is faster.
+    """
+    import tempfile
+
+    from bench_radio_commits import REPO, run_child, source_at
+
+    bench_dir = str(REPO / "benchmarks")
+    args = [bench_dir, str(size), str(repeats), ",".join(alphas)]
+    ratios: dict[str, list[float]] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        sides = {"old": source_at(commit, tmp), "new": str(REPO / "src")}
+        order = ["old", "new"]
+        for r in range(rounds):
+            times = {side: run_child(_PAIRED_CHILD, args, sides[side], threads) for side in order}
+            for name in times["new"]:
+                ratios.setdefault(name, []).append(times["new"][name] / times["old"][name])
+            order.reverse()
+            print(f"round {r + 1} of {rounds} done", file=sys.stderr, flush=True)
+    print(f"{size} x {size} map; this tree's time / {commit}'s, median of {rounds} paired rounds (below 1: faster)")
+    for name, values in ratios.items():
+        print(f"  {name:52s} {statistics.median(values):6.3f}   ({', '.join(f'{v:.3f}' for v in values)})")
+    overall = statistics.median(statistics.median(v) for v in ratios.values())
+    print(f"  {'median over the searches':52s} {overall:6.3f}")
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[61, 512, 2048, 4096])
     parser.add_argument("--alphas", type=str, nargs="+", default=["1", "1.3", "2", "inf"])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument(
+        "--against", metavar="COMMIT", help="time this tree's searches against COMMIT's instead (paired rounds)"
+    )
+    parser.add_argument("--rounds", type=int, default=5, help="paired rounds with --against")
+    parser.add_argument("--threads", type=int, default=1, help="NUMBA_NUM_THREADS of the paired processes")
     args = parser.parse_args(argv)
+    if args.against:
+        return paired(args.against, args.sizes[0], args.alphas, args.rounds, args.repeats, args.threads)
     alphas = [skyroute.search.parse_alpha(a) for a in args.alphas]
     rows, check = [], []
     for size in args.sizes:

@@ -46,10 +46,18 @@ print(json.dumps({"rate": ceiling_rate()}))
 """
 
 
-def _run(code, args, pythonpath, threads):
+def run_child(code, args, pythonpath, threads):
+    """Run `code` in a fresh process with `pythonpath` first and `threads` Numba threads; its last line's JSON."""
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), PYTHONPATH=pythonpath)
     out = subprocess.run([sys.executable, "-c", code, *args], env=env, capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def source_at(commit: str, into: str) -> str:
+    """Extract the package's ``src`` at `commit` (``git archive``) under the folder `into`; the path to it."""
+    archive = subprocess.run(["git", "-C", str(REPO), "archive", commit, "src"], capture_output=True, check=True)
+    subprocess.run(["tar", "-x", "-C", into], input=archive.stdout, check=True)
+    return str(Path(into) / "src")
 
 
 def main(argv=None):
@@ -59,16 +67,12 @@ def main(argv=None):
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
-        archive = subprocess.run(
-            ["git", "-C", str(REPO), "archive", args.commit, "src"], capture_output=True, check=True
-        )
-        subprocess.run(["tar", "-x", "-C", tmp], input=archive.stdout, check=True)
-        paths = {"old": str(Path(tmp) / "src"), "fast": str(REPO / "src"), "exact": str(REPO / "src")}
+        paths = {"old": source_at(args.commit, tmp), "fast": str(REPO / "src"), "exact": str(REPO / "src")}
         runs: dict[str, list[dict]] = {k: [] for k in (*paths, "ceiling")}
         for r in range(args.rounds):
             for kind, path in paths.items():
-                runs[kind].append(_run(_CHILD, [str(PINNED), kind], path, args.threads))
-            runs["ceiling"].append(_run(_CEILING, [str(BENCH)], str(REPO / "src"), args.threads))
+                runs[kind].append(run_child(_CHILD, [str(PINNED), kind], path, args.threads))
+            runs["ceiling"].append(run_child(_CEILING, [str(BENCH)], str(REPO / "src"), args.threads))
             print(f"round {r + 1} of {args.rounds} done", file=sys.stderr, flush=True)
     med = {k: {f: statistics.median(x[f] for x in v) for f in v[0]} for k, v in runs.items()}
     names = {"old": f"{args.commit} kernel", "fast": "float32 kernel (default)", "exact": "float64 kernel (exact=True)"}
