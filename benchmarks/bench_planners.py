@@ -253,9 +253,10 @@ def paired_cases(alphas):
 
 
 # One side of a paired run, in a fresh process: every case of `paired_cases` once outside the
-# timing (compiled, or loaded from the cache), then `repeats` times, the median kept.
+# timing (compiled, or loaded from the cache), then `repeats` times, the least kept: CPU seconds
+# of the process (a machine shared with other work stretches wall time far more) and wall seconds.
 _PAIRED_CHILD = """
-import json, statistics, sys, time
+import json, sys, time
 sys.path.insert(0, sys.argv[1])
 import skyroute
 from bench_planners import bench_map, paired_cases
@@ -267,12 +268,13 @@ for name, kwargs in paired_cases(sys.argv[4].split(",")):
     else:
         call = lambda: skyroute.plan(qm, src, dst, **kwargs)
     call()
-    times = []
+    cpu, wall = [], []
     for _ in range(int(sys.argv[3])):
-        t0 = time.perf_counter()
+        c, w = time.process_time(), time.perf_counter()
         call()
-        times.append(time.perf_counter() - t0)
-    out[name] = statistics.median(times)
+        cpu.append(time.process_time() - c)
+        wall.append(time.perf_counter() - w)
+    out[name] = {"cpu": min(cpu), "wall": min(wall)}
 print(json.dumps(out))
 """
 
@@ -291,21 +293,27 @@ def paired(commit, size, alphas, rounds, repeats, threads):
 
     bench_dir = str(REPO / "benchmarks")
     args = [bench_dir, str(size), str(repeats), ",".join(alphas)]
-    ratios: dict[str, list[float]] = {}
+    ratios: dict[str, dict[str, list[float]]] = {"cpu": {}, "wall": {}}
     with tempfile.TemporaryDirectory() as tmp:
         sides = {"old": source_at(commit, tmp), "new": str(REPO / "src")}
         order = ["old", "new"]
         for r in range(rounds):
             times = {side: run_child(_PAIRED_CHILD, args, sides[side], threads) for side in order}
-            for name in times["new"]:
-                ratios.setdefault(name, []).append(times["new"][name] / times["old"][name])
+            for clock, by_name in ratios.items():
+                for name, new in times["new"].items():
+                    by_name.setdefault(name, []).append(new[clock] / times["old"][name][clock])
             order.reverse()
             print(f"round {r + 1} of {rounds} done", file=sys.stderr, flush=True)
-    print(f"{size} x {size} map; this tree's time / {commit}'s, median of {rounds} paired rounds (below 1: faster)")
-    for name, values in ratios.items():
-        print(f"  {name:52s} {statistics.median(values):6.3f}   ({', '.join(f'{v:.3f}' for v in values)})")
-    overall = statistics.median(statistics.median(v) for v in ratios.values())
-    print(f"  {'median over the searches':52s} {overall:6.3f}")
+    print(
+        f"{size} x {size} map; this tree's time / {commit}'s (the least of {repeats} calls in each process), "
+        f"median of {rounds} paired rounds (below 1: faster)"
+    )
+    for clock, by_name in ratios.items():
+        print(f"{clock} time:")
+        for name, values in by_name.items():
+            print(f"  {name:52s} {statistics.median(values):6.3f}   ({', '.join(f'{v:.3f}' for v in values)})")
+        overall = statistics.median(statistics.median(v) for v in by_name.values())
+        print(f"  {'median over the searches':52s} {overall:6.3f}")
     return 0
 
 

@@ -47,8 +47,9 @@ class Rule:
 RULES: tuple[Rule, ...] = (
     Rule(
         "corner_cutting",
-        "allow a diagonal step between two impassable cells (the paper's rule); "
-        "False forbids a diagonal step next to any impassable cell (MovingAI's rule)",
+        "allow a diagonal step between two cells that alpha = inf makes impassable (the paper's rule); "
+        "False forbids a diagonal step next to any of them (MovingAI's rule); no diagonal passes beside a "
+        "blocked cell either way",
         KINDS,
         SEARCHES,
     ),
@@ -74,7 +75,9 @@ class FlightRules:
     Parameters
     ----------
     corner_cutting : bool
-        Allow a diagonal step between two impassable cells (default True).
+        Allow a diagonal step between two cells that alpha = inf makes
+        impassable (default True). No diagonal passes beside a blocked cell
+        either way (``docs/airspace.md``).
     neighbours : {8, 4}
         The in-layer moves.
     vertical : {"any", "column"}

@@ -51,9 +51,9 @@ def move_blocked(cls, u, v, k, width, limit):
     Not into a wall, a blocked cell or a node the caller has closed
     (``cls[v] >= WALL`` covers all three), nor diagonally past an orthogonal
     neighbour whose class is `limit` or more (:meth:`PaddedGrid.limit`; a
-    closed neighbour counts by its class). A limit of ``CLOSED`` or more, which no
-    class reaches, skips the test: a search with corner cutting on a map
-    without blocked cells reads no neighbour (`PaddedGrid.limit`).
+    closed neighbour counts by its class). A limit of ``CLOSED``, which no
+    class reaches, skips that test: a search with corner cutting on a map
+    without blocked cells reads no neighbour, as before there were any.
     """
     if cls[v] >= WALL:
         return True
