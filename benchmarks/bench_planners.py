@@ -240,7 +240,7 @@ def print_table(rows):
 
 
 def paired_cases(alphas):
-    """The searches a paired run times: (name, keywords of :func:`skyroute.plan`, or ``"field"`` for a distance field)."""
+    """The searches a paired run times: (name, keywords of `skyroute.plan`; with ``field``, a distance field)."""
     cases = []
     for a in alphas:
         for model in ("additive", "paper"):

@@ -141,6 +141,21 @@ def front_by_brute_force(mask, res, src, dst, moves=None):
     )
 
 
+def _run_step(mask, res, u, v, step, run, in_states):
+    """The outage run in progress after the step u -> v, and the longest it gets in the step.
+
+    A run is a count of states (`in_states`), or exact counts of straight and
+    diagonal half steps in outage, closed when the step enters a served cell.
+    """
+    if in_states:
+        nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
+        return nrun, float(nrun[0])
+    halves = int(mask[u]) + int(mask[v])
+    nrun = (run[0], run[1] + halves) if step > 1 else (run[0] + halves, run[1])
+    peak = 0.5 * res * (nrun[0] + nrun[1] * SQ2)
+    return ((0, 0) if mask[u] and not mask[v] else nrun), peak
+
+
 def run_bounded_shortest(mask, res, src, dst, bound, in_states, moves=None):
     """Dijkstra over (cell, run in progress); the run in exact half-step counts or states."""
     steps = _steps(mask, moves)
@@ -158,18 +173,9 @@ def run_bounded_shortest(mask, res, src, dst, bound, in_states, moves=None):
         if u == dst:
             return g
         for v, step in steps(u):
-            diag = step > 1
-            if in_states:
-                nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
-                if nrun[0] > bound:
-                    continue
-            else:
-                halves = int(mask[u]) + int(mask[v])
-                nrun = (run[0], run[1] + halves) if diag else (run[0] + halves, run[1])
-                if 0.5 * res * (nrun[0] + nrun[1] * SQ2) > bound + 1e-9:
-                    continue
-                if mask[u] and not mask[v]:
-                    nrun = (0, 0)
+            nrun, peak = _run_step(mask, res, u, v, step, run, in_states)
+            if peak > bound + (0.0 if in_states else 1e-9):
+                continue
             if (v, nrun) not in best:
                 heapq.heappush(heap, (g + res * step, next(tick), v, nrun))
     return math.inf
@@ -194,16 +200,7 @@ def least_run_oracle(mask, res, src, dst, in_states, moves=None):
         if u == dst:
             return worst
         for v, step in steps(u):
-            diag = step > 1
-            if in_states:
-                nrun = (run[0] + 1, 0) if mask[v] else (0, 0)
-                peak = float(nrun[0])
-            else:
-                halves = int(mask[u]) + int(mask[v])
-                nrun = (run[0], run[1] + halves) if diag else (run[0] + halves, run[1])
-                peak = length(nrun)
-                if mask[u] and not mask[v]:
-                    nrun = (0, 0)
+            nrun, peak = _run_step(mask, res, u, v, step, run, in_states)
             if (v, nrun) not in seen:
                 heapq.heappush(heap, (max(worst, peak), next(tick), v, nrun))
     return math.inf

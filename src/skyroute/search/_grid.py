@@ -140,17 +140,18 @@ class PaddedGrid:
             inner[blocked] = BLOCKED  # over outage: a blocked cell in outage is blocked
         return cls(classes.ravel(), m + 2, has_blocked)
 
-    def limit(self, corner_cutting: bool) -> np.uint8:
+    def limit(self, corner_cutting: bool) -> int:
         """The `move_blocked` limit of a search with or without `corner_cutting`, chosen once per search.
 
         Without corner cutting a wall or a blocked orthogonal neighbour refuses
         a diagonal (``WALL``); with it only a blocked one does (``BLOCKED``,
         the box rule of ``docs/airspace.md``), and on a map without blocked
         cells none does (``CLOSED``: the test is skipped, as before there were any).
+        A Python int: the kernels compiled for a uint8 limit ran some 3 % slower.
         """
         if not corner_cutting:
-            return WALL
-        return BLOCKED if self.has_blocked else CLOSED
+            return int(WALL)
+        return int(BLOCKED if self.has_blocked else CLOSED)
 
     def node(self, cell: tuple[int, int]) -> int:
         """Flat index of cell ``(i, j)``."""

@@ -279,7 +279,7 @@ def grid_search(problem, src, found, targets, n_targets):
         MODEL_ADDITIVE or MODEL_PAPER.
     heuristic : int
         HEURISTIC_NONE (Dijkstra), HEURISTIC_EUCLIDEAN or HEURISTIC_OCTILE.
-    limit : uint8
+    limit : int
         The corner rule, as :meth:`._grid.PaddedGrid.limit` chooses it: a
         diagonal move is refused when an orthogonal neighbour's class is
         `limit` or more (blocked cells always, walls without corner cutting).
