@@ -111,6 +111,13 @@ def pareto_paths(
     where the other's solutions begin. ``bidirectional=False`` runs the
     forward search alone (the same front). See :func:`skyroute.pareto`, which
     adds the metrics; the search is described in ``docs/tradeoffs.md``.
+
+    Raises
+    ------
+    InvalidInputError
+        The source or the destination lies in a blocked cell (naming what blocks it).
+    NoPathError
+        Blocked cells part the two cells (naming the obstacles that close off the source).
     """
     grid, p_src, p_dst = _label_problem(qm, source, destination)
     res = float(qm.resolution_m)
@@ -169,6 +176,11 @@ def run_bounded_path(
     -------
     LabelPaths
         With one path, or none when no path meets the bound.
+
+    Raises
+    ------
+    InvalidInputError, NoPathError
+        As :func:`pareto_paths`.
     """
     check_choice(unit, RUN_UNITS, "run unit")
     grid, p_src, p_dst = _label_problem(qm, source, destination)
