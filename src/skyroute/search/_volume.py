@@ -25,12 +25,17 @@ from ._kernel import last_target
 OPEN = np.uint8(0)
 WALL = np.uint8(2)
 CLOSED = np.uint8(3)  # set by the search on the nodes it closes
+#: A blocked cell (``docs/airspace.md``): never entered, and no move's box may hold one, whatever corner_cutting says.
+BLOCKED = np.uint8(4)
 IN_OUTAGE = np.uint8(0x10)  # above the class, for the FIFO search: the cell's cost class
 FOUND = 1
 EXHAUSTED = 2
 #: The laid-out volume the kernels take as one bundle: the class of each padded node, the padded layers'
-#: altitudes, the padded shape (K + 2, N + 2, M + 2), the cell side in metres and the moves.
-SPACE = ("cls", "altitude", "shape", "res", "moves")
+#: altitudes, the padded shape (K + 2, N + 2, M + 2), the cell side in metres, the moves, and whether any
+#: node is BLOCKED (chosen once per search: without blocked cells no move's box is looked at).
+SPACE = ("cls", "altitude", "shape", "res", "moves", "boxed")
+#: The most cells a move's box holds besides its two ends (a slanted diagonal's 2 x 2 x 2 box).
+MAX_BOX = 6
 
 
 def moves(vertical: str, neighbours: int = 8) -> np.ndarray:
@@ -62,15 +67,51 @@ def _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
     return False
 
 
+@njit(cache=True)
+def _box_offsets(moves, layer_stride, row_stride):
+    """Per move, the offsets of the cells of its axis-aligned box other than its two ends, and how many there are.
+
+    The box of a move ``(dk, di, dj)`` is every ``(a, b, c)`` with a in {0, dk},
+    b in {0, di}, c in {0, dj}: 2 cells for a diagonal in a layer or a
+    straight slanted move, 6 for a slanted diagonal, none for a straight move.
+    """
+    n_moves = moves.shape[0]
+    box = np.zeros((n_moves, MAX_BOX), dtype=np.int64)
+    n_box = np.zeros(n_moves, dtype=np.int64)
+    for m in range(n_moves):
+        dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
+        moving = (1 if dk else 0) | (2 if di else 0) | (4 if dj else 0)  # the axes the move changes
+        # A corner takes each moving axis from one end or the other: the subsets of `moving`, less
+        # the empty one (u) and the whole (v).
+        for corner in range(1, moving):
+            if corner & ~moving:
+                continue
+            a = dk if corner & 1 else 0
+            b = di if corner & 2 else 0
+            c = dj if corner & 4 else 0
+            box[m, n_box[m]] = a * layer_stride + b * row_stride + c
+            n_box[m] += 1
+    return box, n_box
+
+
+@njit(cache=True, inline="always")
+def _box_blocked(cls, u, m, box, n_box):
+    """Whether a cell of move `m`'s box from `u` (its ends aside) is BLOCKED (``docs/airspace.md``)."""
+    for t in range(n_box[m]):
+        if cls[u + box[m, t]] == BLOCKED:
+            return True
+    return False
+
+
 @njit(cache=True, nogil=True)
 def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, out):
     """Dijkstra, or A* with the admissible 3-D heuristic, from `src` to `dst` (or to `targets`, as in `._kernel`).
 
-    The bundles: `space` = ``(cls, altitude, shape, res, moves)`` (see
+    The bundles: `space` = ``(cls, altitude, shape, res, moves, boxed)`` (see
     `SPACE`), `costs` = ``(climb, descent, handover)``, `ends` =
     ``(src, dst, targets, n_targets)``, `out` = ``(g, parent)``.
     `shape` = (K + 2, N + 2, M + 2) padded; `altitude[k]` of padded layer k;
-    `cls` is OPEN or WALL (the search marks the nodes it closes CLOSED);
+    `cls` is OPEN, WALL or BLOCKED (the search marks the nodes it closes CLOSED);
     `serving` has one entry per node, or one (no handovers counted); `g`
     (inf) receives the costs, `parent` the move index into each closed node.
     The heuristic is the straight-line distance plus the climb or descent
@@ -78,13 +119,14 @@ def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, ou
     cost and never falls by more than a step costs, so A* stays exact.
     Returns (status, nodes expanded).
     """
-    cls, altitude, shape, res, moves = space
+    cls, altitude, shape, res, moves, boxed = space
     climb, descent, handover = costs
     src, dst, targets, n_targets = ends
     g, parent = out
     sk, si, kd, id_, jd = _strides_and_cell(shape, dst)
     n_moves = moves.shape[0]
     offsets = _offsets(moves, sk, si)
+    box, n_box = _box_offsets(moves, sk, si)
     step_m, vertical_cost = _step_tables(altitude, moves, res, climb, descent)
     has_serving = serving.size == cls.size
     hk = np.empty(4096)
@@ -115,6 +157,8 @@ def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, ou
                 continue
             dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
             if _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
+                continue
+            if boxed and _box_blocked(cls, u, m, box, n_box):
                 continue
             cost = 0.5 * step_m[ku, m] * (weight[u] + weight[v]) + vertical_cost[ku, m]
             if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
@@ -176,7 +220,8 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
 
     The bundles are those of `volume_search`.
 
-    `cls` marks outage cells with the bit `IN_OUTAGE` above their class. A
+    `cls` marks outage cells with the bit `IN_OUTAGE` above their class
+    (never on a BLOCKED cell, so that the box test compares whole bytes). A
     step's cost depends only on its layer, its move, whether its two cells
     are in outage and whether it hands over: a few
     thousand increments, each computed once. Children pushed with one
@@ -184,7 +229,7 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
     the least of their heads. The costs are those of `volume_search`.
     Returns (status, nodes expanded).
     """
-    cls, altitude, shape, res, moves = space
+    cls, altitude, shape, res, moves, boxed = space
     climb, descent, handover = costs
     src, dst, targets, n_targets = ends
     g, parent = out
@@ -193,6 +238,7 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
     n_moves = moves.shape[0]
     n_layers = shape[0]
     offsets = _offsets(moves, sk, si)
+    box, n_box = _box_offsets(moves, sk, si)
     step_m, vertical_cost = _step_tables(altitude, moves, res, climb, descent)
     n_steps = n_layers * n_moves * 3 * 2
     inc = np.zeros(n_steps)
@@ -255,6 +301,8 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
             if not corner_cutting and _corner_blocked(
                 cls, u, v, moves[m, 0], moves[m, 1], moves[m, 2], sk, si, corner_cutting
             ):
+                continue
+            if boxed and _box_blocked(cls, u, m, box, n_box):
                 continue
             hand = 0
             if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:

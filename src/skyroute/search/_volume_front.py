@@ -1,7 +1,8 @@
 """Compiled BOA* over a quality volume: the Pareto front of (length, outage distance) in 3-D.
 
-The volume is the padded, flattened layout of `._volume` (``cls`` OPEN or
-WALL, with the bit `IN_OUTAGE` on outage cells). A label is a partial path
+The volume is the padded, flattened layout of `._volume` (``cls`` OPEN,
+WALL or BLOCKED, with the bit `IN_OUTAGE` on open outage cells; a move is
+refused into a cell that is not open, or past a blocked cell of its box). A label is a partial path
 with its length ``g1`` (the sum of the Euclidean steps) and its outage
 distance ``g2`` (half-step rule: a step of length l costs ``l (o(u) + o(v)) / 2``
 with o = 1 in outage). Labels leave a binary heap in lexicographic order of
@@ -27,7 +28,16 @@ from ..config import BOUND_SLACK
 from . import _queue as q
 from ._kernel import EXHAUSTED
 from ._labels import GROW, PAUSE
-from ._volume import IN_OUTAGE, WALL, _corner_blocked, _offsets, _step_tables, _strides_and_cell
+from ._volume import (
+    IN_OUTAGE,
+    OPEN,
+    _box_blocked,
+    _box_offsets,
+    _corner_blocked,
+    _offsets,
+    _step_tables,
+    _strides_and_cell,
+)
 
 __all__ = ["EXHAUSTED", "GROW", "PAUSE", "front_run"]
 # (labels created, heap size, solutions, labels expanded)
@@ -46,12 +56,13 @@ def front_run(space, dst, corner_cutting, h2, g2min, labels, heap, sols, state, 
     (f1, -f2, label), ``sols`` the labels that reached `dst`, by increasing
     length. `state` is kept between calls.
     """
-    cls, altitude, shape, res, moves = space
+    cls, altitude, shape, res, moves, boxed = space
     lnode, lparent, lg1, lg2 = labels
     hk, hf, hs = heap
     sk, si, kd, id_, jd = _strides_and_cell(shape, dst)
     n_moves = moves.shape[0]
     offsets = _offsets(moves, sk, si)
+    box, n_box = _box_offsets(moves, sk, si)
     step_m, _ = _step_tables(altitude, moves, res, 0.0, 0.0)
     n_lab, size, n_sols, n_exp = state[0], state[1], state[2], state[3]
     status = EXHAUSTED
@@ -85,10 +96,12 @@ def front_run(space, dst, corner_cutting, h2, g2min, labels, heap, sols, state, 
         ou = 1.0 if cls[u] & IN_OUTAGE else 0.0
         for m in range(n_moves):
             v = u + offsets[m]
-            if cls[v] & 0x0F == WALL:
+            if cls[v] & 0x0F != OPEN:
                 continue
             dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
             if _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
+                continue
+            if boxed and _box_blocked(cls, u, m, box, n_box):
                 continue
             length = step_m[ku, m]
             ov = 1.0 if cls[v] & IN_OUTAGE else 0.0

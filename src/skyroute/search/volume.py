@@ -10,6 +10,7 @@ import numpy as np
 from .._memory import check_allocation
 from ..config import BOUND_SLACK
 from ..errors import InvalidInputError, NoPathError, SearchLimitError
+from ..obstacles import Obstacles
 from ..rules import VERTICAL, FlightRules
 from ..volume import QualityVolume
 from . import (
@@ -30,6 +31,7 @@ from . import (
     outage_endpoint,
     parse_alpha,
 )
+from ._checks import blocked_endpoint, check_endpoints_free, cut_off
 
 __all__ = ["VERTICAL_MODES", "VolumeRun", "volume_front"]
 
@@ -44,14 +46,17 @@ VOLUME_BYTES_PER_CELL = 22
 class _Problem:
     """A search over a volume, set up: the padded layer-major volume (walls around) and its endpoints."""
 
-    cls: np.ndarray  # (K + 2, N + 2, M + 2), OPEN or WALL
+    cls: np.ndarray  # (K + 2, N + 2, M + 2), OPEN, WALL or BLOCKED
     outage: np.ndarray  # (K, N, M), the volume's outage in the kernel's layout
-    blocked: np.ndarray  # broadcast to (K, N, M): cells a path may not enter
     altitude: np.ndarray  # (K + 2,), the padding layers repeating the ends
     moves: np.ndarray
     src: tuple[int, int, int]
     dsts: list[tuple[int, int, int]]
     p_src: int
+    obstacles: Obstacles | None  # the volume's, (N, M, K), to name in a refusal
+    boxed: bool  # some node is BLOCKED: the kernels test each move's box
+    walls_in_outage: bool  # alpha = inf: outage cells are walls
+    allowed: np.ndarray  # (K,), the layers within the rules' floor and ceiling
 
     @property
     def dst(self) -> tuple[int, int, int]:
@@ -77,13 +82,47 @@ class _Problem:
 
     def space(self, flat_cls: np.ndarray, res: float) -> tuple:
         """The kernels' bundle of the laid-out volume (``_volume.SPACE``), with `flat_cls` for its classes."""
-        return (flat_cls, self.altitude, self.dims, float(res), self.moves)
+        return (flat_cls, self.altitude, self.dims, float(res), self.moves, self.boxed)
 
     def with_outage_bits(self) -> np.ndarray:
-        """`cls` with the bit `IN_OUTAGE` on the outage cells a path may enter."""
+        """`cls` with the bit `IN_OUTAGE` on the outage cells a path may enter (open ones: never a blocked one)."""
         cls = self.cls.copy()
-        cls[1:-1, 1:-1, 1:-1] |= np.where(self.outage & ~self.blocked, _volume.IN_OUTAGE, np.uint8(0))
+        inner = cls[1:-1, 1:-1, 1:-1]
+        inner |= np.where(self.outage & (inner == _volume.OPEN), _volume.IN_OUTAGE, np.uint8(0))
         return cls
+
+    def interior(self, padded: np.ndarray) -> np.ndarray:
+        """A per-node array of the padded volume as the volume's (N, M, K)."""
+        return np.moveaxis(padded.reshape(self.cls.shape)[1:-1, 1:-1, 1:-1], 0, 2)
+
+    def no_path(self, dst, reached: np.ndarray, corner_cutting: bool) -> NoPathError:
+        """The refusal when `dst` is out of reach, `reached` (per padded node) the cells reachable from the source.
+
+        On a volume with blocked cells: the sentence of `cut_off`, naming every
+        obstacle that borders the reached cells, and the floor, the ceiling
+        and the outage that alpha = inf forbids where they border them too.
+        """
+        if self.boxed:
+            region = self.interior(reached)
+            also = []
+            # The layers are by increasing altitude: a reached layer next to a left-out one meets the floor
+            # (below it) or the ceiling (above it).
+            layers = region.any(axis=(0, 1))
+            out = ~self.allowed
+            if (layers[1:] & out[:-1]).any():
+                also.append("the floor")
+            if (layers[:-1] & out[1:]).any():
+                also.append("the ceiling")
+            if self.walls_in_outage:
+                from scipy.ndimage import binary_dilation
+
+                ring = binary_dilation(region, structure=np.ones((3, 3, 3), dtype=bool)) & ~region
+                if (ring & np.moveaxis(self.outage, 0, 2)).any():
+                    also.append("the outage cells that alpha = inf forbids")
+            err = cut_off(self.src, dst, self.obstacles, region, also=tuple(also))
+            if err is not None:
+                return err
+        return _no_path(self.src, dst, corner_cutting)
 
 
 def _problem(
@@ -93,6 +132,9 @@ def _problem(
     """Check the endpoints and limits of a search over `qv` under `rules`, and lay the volume out for the kernels."""
     src = qv.check_cell(source, "source")
     dsts = [qv.check_cell(d, "destination") for d in destinations]
+    check_endpoints_free(qv.obstacles, source=src)
+    for d in dsts:
+        check_endpoints_free(qv.obstacles, destination=d)
     n, m, nk = qv.shape
     check_allocation((n + 2, m + 2, nk + 2), bytes_per_cell, what)
     lo = -math.inf if rules.min_altitude_m is None else rules.min_altitude_m
@@ -108,18 +150,28 @@ def _problem(
             raise outage_endpoint(name, cell)
     shape = (nk + 2, n + 2, m + 2)
     outage = np.moveaxis(qv.outage, 2, 0)
-    blocked = ~allowed[:, None, None] | (outage if walls_in_outage else np.zeros((1, 1, 1), dtype=bool))
+    walls = ~allowed[:, None, None] | (outage if walls_in_outage else np.zeros((1, 1, 1), dtype=bool))
     cls = np.full(shape, _volume.WALL, dtype=np.uint8)
-    cls[1:-1, 1:-1, 1:-1] = np.where(blocked, _volume.WALL, np.uint8(0))
+    cls[1:-1, 1:-1, 1:-1] = np.where(walls, _volume.WALL, _volume.OPEN)
+    boxed = False
+    if qv.blocked is not None:
+        # Blocked before outage: the box rule holds whatever corner_cutting says, and corner_cutting
+        # governs only the outage walls. The layers outside the altitudes stay walls.
+        blocked = np.moveaxis(qv.blocked, 2, 0) & allowed[:, None, None]
+        cls[1:-1, 1:-1, 1:-1][blocked] = _volume.BLOCKED
+        boxed = bool(blocked.any())
     return _Problem(
         cls=cls,
         outage=outage,
-        blocked=blocked,
         altitude=np.concatenate(([qv.altitudes_m[0]], qv.altitudes_m, [qv.altitudes_m[-1]])),
         moves=_volume.moves(rules.vertical, rules.neighbours),
         src=src,
         dsts=dsts,
         p_src=_node(src, shape),
+        obstacles=qv.obstacles,
+        boxed=boxed,
+        walls_in_outage=walls_in_outage,
+        allowed=allowed,
     )
 
 
@@ -207,7 +259,10 @@ class VolumeRun:
         pb = self.pb
         p_dst = pb.node(dst)
         if not math.isfinite(self.g[p_dst]):
-            raise _no_path(pb.src, dst, self.corner_cutting)
+            if pb.obstacles is not None and pb.obstacles.mask[tuple(dst)]:
+                raise blocked_endpoint("destination", dst, pb.obstacles)
+            # The search ran out of nodes before reaching `dst`: the finite costs are what the source reaches.
+            raise pb.no_path(dst, np.isfinite(self.g), self.corner_cutting)
         nodes = _kernel.trace_back(self.parent, _volume.offsets(pb.moves, pb.cls.shape), pb.p_src, p_dst)
         return SearchResult(
             cells=pb.cells(nodes),
@@ -254,7 +309,7 @@ def volume_front(
     )  # fmt: skip
     del in_outage
     if not math.isfinite(h2[pb.p_src]):
-        raise _no_path(pb.src, pb.dst, corner_cutting)
+        raise _front_no_path(pb, res, bool(corner_cutting))
     search = _FrontSearch(pb, res, bool(corner_cutting), h2)
     _drive([search], budget)  # type: ignore[list-item]
     found = [(float(search.lg1[e]), float(search.lg2[e]), int(e)) for e in search.sols[: search.state[2]]]
@@ -265,6 +320,18 @@ def volume_front(
         peak_open=search.peak_open,
         memory_bytes=search.used() + search.cls.nbytes,
     )
+
+
+def _front_no_path(pb: _Problem, res: float, corner_cutting: bool) -> NoPathError:
+    """The refusal of a front search whose destination is out of the source's reach (what the source reaches, named)."""
+    if not pb.boxed:
+        return _no_path(pb.src, pb.dst, corner_cutting)
+    g = np.full(pb.cls.size, np.inf)
+    _volume.volume_search(
+        pb.space(pb.cls.ravel().copy(), res), np.ones(pb.cls.size), np.full(1, -1, dtype=np.int32), (0.0, 0.0, 0.0),
+        (pb.p_src, -1, _NO_TARGETS, 0), False, corner_cutting, (g, np.zeros(pb.cls.size, dtype=np.int8)),
+    )  # fmt: skip
+    return pb.no_path(pb.dst, np.isfinite(g), corner_cutting)
 
 
 # The front search's arrays per cell: class (1), h2 (8), least second cost expanded (8).
