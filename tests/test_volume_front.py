@@ -1,12 +1,10 @@
 """The Pareto front through a quality volume: against a label-correcting search over a graph built here."""
 
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from oracles import volume_moves
+from oracles import pareto_front, volume_edges
 
 import skyroute
 from skyroute import InvalidInputError, QualityMap, QualityVolume, SearchLimitError
@@ -17,33 +15,8 @@ TOL = 1e-7
 
 def reference_front(outage, altitudes, res, src, dst, vertical, allowed):
     """Every non-dominated (length, outage distance) from src to dst, by label-correcting search (Martins)."""
-    n, m, nk = outage.shape
-    edges = {}
-    for i in range(n):
-        for j in range(m):
-            for k in range(nk):
-                out = []
-                for di, dj, dk in volume_moves(vertical):
-                    a, b, c = i + di, j + dj, k + dk
-                    if 0 <= a < n and 0 <= b < m and 0 <= c < nk and allowed[c]:
-                        dz = altitudes[c] - altitudes[k]
-                        step = math.sqrt((di * di + dj * dj) * res * res + dz * dz)
-                        out.append(((a, b, c), step, step * (int(outage[i, j, k]) + int(outage[a, b, c])) / 2))
-                edges[(i, j, k)] = out
-    labels = {src: [(0.0, 0.0)]}
-    queue = [(src, 0.0, 0.0)]
-    while queue:
-        node, g1, g2 = queue.pop()
-        if (g1, g2) not in labels[node]:
-            continue  # removed by a label that dominates it
-        for v, step, out in edges[node]:
-            c1, c2 = g1 + step, g2 + out
-            here = labels.setdefault(v, [])
-            if any(a <= c1 + TOL and b <= c2 + TOL for a, b in here):
-                continue
-            here[:] = [(a, b) for a, b in here if not (c1 <= a + TOL and c2 <= b + TOL)] + [(c1, c2)]
-            queue.append((v, c1, c2))
-    return sorted(labels.get(dst, []))
+    edges = volume_edges(outage, None, altitudes, res, 1.0, 0.0, 0.0, 0.0, vertical, True, allowed=allowed)
+    return pareto_front(edges, src, dst, tol=TOL)
 
 
 @st.composite

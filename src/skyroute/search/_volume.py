@@ -97,7 +97,7 @@ def _box_offsets(moves, layer_stride, row_stride):
 @njit(cache=True, inline="always")
 def _box_blocked(cls, u, m, box, n_box):
     """Whether a cell of move `m`'s box from `u` (its ends aside) is BLOCKED (``docs/airspace.md``)."""
-    for t in range(n_box[m]):
+    for t in range(n_box[m]):  # noqa: SIM110 (a loop: Numba compiles no generator into any())
         if cls[u + box[m, t]] == BLOCKED:
             return True
     return False

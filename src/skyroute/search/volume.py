@@ -107,7 +107,7 @@ class _Problem:
             also = []
             # The layers are by increasing altitude: a reached layer next to a left-out one meets the floor
             # (below it) or the ceiling (above it).
-            layers = region.any(axis=(0, 1))
+            layers = np.asarray(region.any(axis=(0, 1)))
             out = ~self.allowed
             if (layers[1:] & out[:-1]).any():
                 also.append("the floor")
