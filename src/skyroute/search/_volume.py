@@ -10,6 +10,12 @@ with l the Euclidean distance between the cell centres, w the cell's cost
 per metre (1 served, alpha in outage, or ``1 + (alpha - 1) p`` for an outage
 probability p), dz the altitude change and s the serving cell (-1 unknown,
 never a handover).
+
+A BLOCKED node (``docs/airspace.md``) is never entered, and a move is refused
+when any cell of the axis-aligned box spanned by its two end cells is
+BLOCKED, whatever corner_cutting says; corner_cutting governs the WALL nodes
+only (the outage that alpha = inf forbids). The box is looked at only when
+the volume has a BLOCKED node (``boxed`` in `SPACE`).
 """
 
 from __future__ import annotations

@@ -288,7 +288,8 @@ def volume_front(
 
     Lengths are 3-D (the Euclidean steps of `VolumeRun`), outage distances
     follow the half-step rule; the moves are those of `rules` (corner
-    cutting, neighbours, vertical mode, altitude limits), and climbs,
+    cutting, neighbours, vertical mode, altitude limits), none into a
+    blocked cell or past one in its box, and climbs,
     descents and handovers carry no cost of their own here. See
     :func:`skyroute.pareto`, which adds the metrics and checks the rules.
     The paths of the result are cells ``(i, j, k)``.
