@@ -65,10 +65,13 @@ def blocked_case(draw):
 
 
 def _volume(outage, zones, altitudes, serving):
+    """The volume with the no-fly zones 'zone0' and 'zone1', and its blocked cells (checked: their union)."""
     qv = QualityVolume.from_outage(outage, RES, altitudes, serving_cell=serving)
     for n, zone in enumerate(zones):
         qv = qv.with_blocked(zone, name=f"zone{n}", kind="zone")
-    return qv
+    blocked = zones[0] | zones[1]
+    assert np.array_equal(qv.blocked, blocked)
+    return qv, blocked
 
 
 def _allowed(altitudes, rules):
@@ -149,9 +152,7 @@ def _check_path(cells, src, dst, cost, edges_at, blocked):
 @given(blocked_case())
 def test_plans_fields_and_many_plans_equal_scipy_on_the_graph_without_blocked_cells(case):
     outage, zones, altitudes, serving, src, dsts, rules = case
-    qv = _volume(outage, zones, altitudes, serving)
-    blocked = zones[0] | zones[1]
-    assert np.array_equal(qv.blocked, blocked)
+    qv, blocked = _volume(outage, zones, altitudes, serving)
     edges_at = {(u, v): cost for u, v, _, cost, _ in _edges(outage, blocked, altitudes, serving, rules)}
     ref = _field(outage, blocked, altitudes, serving, src, rules)
     dst = dsts[0]
@@ -210,8 +211,7 @@ def test_plans_fields_and_many_plans_equal_scipy_on_the_graph_without_blocked_ce
 @given(blocked_case())
 def test_the_volume_front_equals_the_brute_force_front_on_the_graph_without_blocked_cells(case):
     outage, zones, altitudes, _, src, dsts, rules = case
-    qv = _volume(outage, zones, altitudes, None)
-    blocked = zones[0] | zones[1]
+    qv, blocked = _volume(outage, zones, altitudes, None)
     # The front has no alpha, no climb, descent or handover costs (lengths and outage distances only) and
     # the 8 in-layer moves.
     kept = {k: rules[k] for k in ("vertical", "corner_cutting", "min_altitude_m", "max_altitude_m") if k in rules}
