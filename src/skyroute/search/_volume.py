@@ -14,16 +14,19 @@ never a handover).
 A BLOCKED node (``docs/airspace.md``) is never entered, and a move is refused
 when any cell of the axis-aligned box spanned by its two end cells is
 BLOCKED, whatever corner_cutting says; corner_cutting governs the WALL nodes
-only (the outage that alpha = inf forbids). The box is looked at only when
-the volume has a BLOCKED node (``boxed`` in `SPACE`).
+only (the outage that alpha = inf forbids). The boxes are looked at only when
+the volume has a BLOCKED node (``box`` in `SPACE`, otherwise None, and each
+kernel is then compiled without the test).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from . import _queue as q
 from ._kernel import last_target
@@ -37,9 +40,10 @@ IN_OUTAGE = np.uint8(0x10)  # above the class, for the FIFO search: the cell's c
 FOUND = 1
 EXHAUSTED = 2
 #: The laid-out volume the kernels take as one bundle: the class of each padded node, the padded layers'
-#: altitudes, the padded shape (K + 2, N + 2, M + 2), the cell side in metres, the moves, and whether any
-#: node is BLOCKED (chosen once per search: without blocked cells no move's box is looked at).
-SPACE = ("cls", "altitude", "shape", "res", "moves", "boxed")
+#: altitudes, the padded shape (K + 2, N + 2, M + 2), the cell side in metres, the moves, and the moves'
+#: boxes (`box_table`) where some node is BLOCKED, else None (chosen once per search: a kernel given None
+#: is compiled without the box test, `box_blocked`, so that a volume without blocked cells pays nothing for it).
+SPACE = ("cls", "altitude", "shape", "res", "moves", "box")
 #: The most cells a move's box holds besides its two ends (a slanted diagonal's 2 x 2 x 2 box).
 MAX_BOX = 6
 
@@ -73,47 +77,62 @@ def _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
     return False
 
 
-@njit(cache=True)
-def _box_offsets(moves, layer_stride, row_stride):
-    """Per move, the offsets of the cells of its axis-aligned box other than its two ends, and how many there are.
+def box_table(moves: np.ndarray, shape) -> np.ndarray:
+    """Per move, how many cells its axis-aligned box holds besides its two ends, then their offsets.
 
-    The box of a move ``(dk, di, dj)`` is every ``(a, b, c)`` with a in {0, dk},
-    b in {0, di}, c in {0, dj}: 2 cells for a diagonal in a layer or a
+    `shape` is the padded (K + 2, N + 2, M + 2). The box of a move
+    ``(dk, di, dj)`` is every ``(a, b, c)`` with a in {0, dk}, b in {0, di},
+    c in {0, dj}: 2 cells besides the ends for a diagonal in a layer or a
     straight slanted move, 6 for a slanted diagonal, none for a straight move.
+    Row m is ``[count, offset, ...]`` (`MAX_BOX` offsets, the unused ones 0).
     """
-    n_moves = moves.shape[0]
-    box = np.zeros((n_moves, MAX_BOX), dtype=np.int64)
-    n_box = np.zeros(n_moves, dtype=np.int64)
-    for m in range(n_moves):
-        dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
-        moving = (1 if dk else 0) | (2 if di else 0) | (4 if dj else 0)  # the axes the move changes
-        # A corner takes each moving axis from one end or the other: the subsets of `moving`, less
-        # the empty one (u) and the whole (v).
-        for corner in range(1, moving):
-            if corner & ~moving:
-                continue
-            a = dk if corner & 1 else 0
-            b = di if corner & 2 else 0
-            c = dj if corner & 4 else 0
-            box[m, n_box[m]] = a * layer_stride + b * row_stride + c
-            n_box[m] += 1
-    return box, n_box
+    layer_stride, row_stride = shape[1] * shape[2], shape[2]
+    table = np.zeros((moves.shape[0], MAX_BOX + 1), dtype=np.int64)
+    for m, (dk, di, dj) in enumerate(moves.tolist()):
+        # A corner takes each axis the move changes from one end or the other: the subsets of the
+        # changed axes, less none (u) and all (v).
+        changed = [d for d in ((dk, layer_stride), (di, row_stride), (dj, 1)) if d[0]]
+        corners = [
+            sum(d * stride for (d, stride), bit in zip(changed, bits, strict=True) if bit)
+            for bits in itertools.product((0, 1), repeat=len(changed))
+            if 0 < sum(bits) < len(changed)
+        ]
+        table[m, 0] = len(corners)
+        table[m, 1 : 1 + len(corners)] = corners
+    return table
 
 
 @njit(cache=True, inline="always")
-def _box_blocked(cls, u, m, box, n_box):
-    """Whether a cell of move `m`'s box from `u` (its ends aside) is BLOCKED (``docs/airspace.md``)."""
-    for t in range(n_box[m]):  # noqa: SIM110 (a loop: Numba compiles no generator into any())
-        if cls[u + box[m, t]] == BLOCKED:
+def _box_holds_blocked(cls, u, box, m):
+    for t in range(box[m, 0]):  # noqa: SIM110 (a loop: Numba compiles no generator into any())
+        if cls[u + box[m, 1 + t]] == BLOCKED:
             return True
     return False
+
+
+def box_blocked(cls, u, box, m) -> bool:
+    """Whether a cell of move `m`'s box from node `u` (its ends aside) is BLOCKED; False when `box` is None.
+
+    `box` is `box_table`'s, or None for a volume without blocked cells. In a
+    kernel the test is chosen by the type of `box` when it compiles
+    (`_box_blocked_typed`): given None it is the constant False, and the
+    kernel has no box test at all.
+    """
+    return box is not None and bool(_box_holds_blocked(cls, u, box, m))
+
+
+@overload(box_blocked, inline="always")
+def _box_blocked_typed(cls, u, box, m):
+    if isinstance(box, types.NoneType):
+        return lambda cls, u, box, m: False
+    return lambda cls, u, box, m: _box_holds_blocked(cls, u, box, m)
 
 
 @njit(cache=True, nogil=True)
 def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, out):
     """Dijkstra, or A* with the admissible 3-D heuristic, from `src` to `dst` (or to `targets`, as in `._kernel`).
 
-    The bundles: `space` = ``(cls, altitude, shape, res, moves, boxed)`` (see
+    The bundles: `space` = ``(cls, altitude, shape, res, moves, box)`` (see
     `SPACE`), `costs` = ``(climb, descent, handover)``, `ends` =
     ``(src, dst, targets, n_targets)``, `out` = ``(g, parent)``.
     `shape` = (K + 2, N + 2, M + 2) padded; `altitude[k]` of padded layer k;
@@ -125,14 +144,13 @@ def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, ou
     cost and never falls by more than a step costs, so A* stays exact.
     Returns (status, nodes expanded).
     """
-    cls, altitude, shape, res, moves, boxed = space
+    cls, altitude, shape, res, moves, box = space
     climb, descent, handover = costs
     src, dst, targets, n_targets = ends
     g, parent = out
     sk, si, kd, id_, jd = _strides_and_cell(shape, dst)
     n_moves = moves.shape[0]
     offsets = _offsets(moves, sk, si)
-    box, n_box = _box_offsets(moves, sk, si)
     step_m, vertical_cost = _step_tables(altitude, moves, res, climb, descent)
     has_serving = serving.size == cls.size
     hk = np.empty(4096)
@@ -164,7 +182,7 @@ def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, ou
             dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
             if _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
                 continue
-            if boxed and _box_blocked(cls, u, m, box, n_box):
+            if box_blocked(cls, u, box, m):
                 continue
             cost = 0.5 * step_m[ku, m] * (weight[u] + weight[v]) + vertical_cost[ku, m]
             if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
@@ -235,7 +253,7 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
     the least of their heads. The costs are those of `volume_search`.
     Returns (status, nodes expanded).
     """
-    cls, altitude, shape, res, moves, boxed = space
+    cls, altitude, shape, res, moves, box = space
     climb, descent, handover = costs
     src, dst, targets, n_targets = ends
     g, parent = out
@@ -244,7 +262,6 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
     n_moves = moves.shape[0]
     n_layers = shape[0]
     offsets = _offsets(moves, sk, si)
-    box, n_box = _box_offsets(moves, sk, si)
     step_m, vertical_cost = _step_tables(altitude, moves, res, climb, descent)
     n_steps = n_layers * n_moves * 3 * 2
     inc = np.zeros(n_steps)
@@ -308,7 +325,7 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
                 cls, u, v, moves[m, 0], moves[m, 1], moves[m, 2], sk, si, corner_cutting
             ):
                 continue
-            if boxed and _box_blocked(cls, u, m, box, n_box):
+            if box_blocked(cls, u, box, m):
                 continue
             hand = 0
             if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:

@@ -31,12 +31,11 @@ from ._labels import GROW, PAUSE
 from ._volume import (
     IN_OUTAGE,
     OPEN,
-    _box_blocked,
-    _box_offsets,
     _corner_blocked,
     _offsets,
     _step_tables,
     _strides_and_cell,
+    box_blocked,
 )
 
 __all__ = ["EXHAUSTED", "GROW", "PAUSE", "front_run"]
@@ -56,13 +55,12 @@ def front_run(space, dst, corner_cutting, h2, g2min, labels, heap, sols, state, 
     (f1, -f2, label), ``sols`` the labels that reached `dst`, by increasing
     length. `state` is kept between calls.
     """
-    cls, altitude, shape, res, moves, boxed = space
+    cls, altitude, shape, res, moves, box = space
     lnode, lparent, lg1, lg2 = labels
     hk, hf, hs = heap
     sk, si, kd, id_, jd = _strides_and_cell(shape, dst)
     n_moves = moves.shape[0]
     offsets = _offsets(moves, sk, si)
-    box, n_box = _box_offsets(moves, sk, si)
     step_m, _ = _step_tables(altitude, moves, res, 0.0, 0.0)
     n_lab, size, n_sols, n_exp = state[0], state[1], state[2], state[3]
     status = EXHAUSTED
@@ -101,7 +99,7 @@ def front_run(space, dst, corner_cutting, h2, g2min, labels, heap, sols, state, 
             dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
             if _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
                 continue
-            if boxed and _box_blocked(cls, u, m, box, n_box):
+            if box_blocked(cls, u, box, m):
                 continue
             length = step_m[ku, m]
             ov = 1.0 if cls[v] & IN_OUTAGE else 0.0

@@ -82,7 +82,8 @@ class _Problem:
 
     def space(self, flat_cls: np.ndarray, res: float) -> tuple:
         """The kernels' bundle of the laid-out volume (``_volume.SPACE``), with `flat_cls` for its classes."""
-        return (flat_cls, self.altitude, self.dims, float(res), self.moves, self.boxed)
+        box = _volume.box_table(self.moves, self.cls.shape) if self.boxed else None
+        return (flat_cls, self.altitude, self.dims, float(res), self.moves, box)
 
     def with_outage_bits(self) -> np.ndarray:
         """`cls` with the bit `IN_OUTAGE` on the outage cells a path may enter (open ones: never a blocked one)."""
