@@ -10,14 +10,23 @@ with l the Euclidean distance between the cell centres, w the cell's cost
 per metre (1 served, alpha in outage, or ``1 + (alpha - 1) p`` for an outage
 probability p), dz the altitude change and s the serving cell (-1 unknown,
 never a handover).
+
+A BLOCKED node (``docs/airspace.md``) is never entered, and a move is refused
+when any cell of the axis-aligned box spanned by its two end cells is
+BLOCKED, whatever corner_cutting says; corner_cutting governs the WALL nodes
+only (the outage that alpha = inf forbids). The boxes are looked at only when
+the volume has a BLOCKED node (``box`` in `SPACE`, otherwise None, and each
+kernel is then compiled without the test).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from . import _queue as q
 from ._kernel import last_target
@@ -25,12 +34,18 @@ from ._kernel import last_target
 OPEN = np.uint8(0)
 WALL = np.uint8(2)
 CLOSED = np.uint8(3)  # set by the search on the nodes it closes
+#: A blocked cell (``docs/airspace.md``): never entered, and no move's box may hold one, whatever corner_cutting says.
+BLOCKED = np.uint8(4)
 IN_OUTAGE = np.uint8(0x10)  # above the class, for the FIFO search: the cell's cost class
 FOUND = 1
 EXHAUSTED = 2
 #: The laid-out volume the kernels take as one bundle: the class of each padded node, the padded layers'
-#: altitudes, the padded shape (K + 2, N + 2, M + 2), the cell side in metres and the moves.
-SPACE = ("cls", "altitude", "shape", "res", "moves")
+#: altitudes, the padded shape (K + 2, N + 2, M + 2), the cell side in metres, the moves, and the moves'
+#: boxes (`box_table`) where some node is BLOCKED, else None (chosen once per search: a kernel given None
+#: is compiled without the box test, `box_blocked`, so that a volume without blocked cells pays nothing for it).
+SPACE = ("cls", "altitude", "shape", "res", "moves", "box")
+#: The most cells a move's box holds besides its two ends (a slanted diagonal's 2 x 2 x 2 box).
+MAX_BOX = 6
 
 
 def moves(vertical: str, neighbours: int = 8) -> np.ndarray:
@@ -62,15 +77,66 @@ def _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
     return False
 
 
+def box_table(moves: np.ndarray, shape) -> np.ndarray:
+    """Per move, how many cells its axis-aligned box holds besides its two ends, then their offsets.
+
+    `shape` is the padded (K + 2, N + 2, M + 2). The box of a move
+    ``(dk, di, dj)`` is every ``(a, b, c)`` with a in {0, dk}, b in {0, di},
+    c in {0, dj}: 2 cells besides the ends for a diagonal in a layer or a
+    straight slanted move, 6 for a slanted diagonal, none for a straight move.
+    Row m is ``[count, offset, ...]`` (`MAX_BOX` offsets, the unused ones 0).
+    """
+    layer_stride, row_stride = shape[1] * shape[2], shape[2]
+    table = np.zeros((moves.shape[0], MAX_BOX + 1), dtype=np.int64)
+    for m, (dk, di, dj) in enumerate(moves.tolist()):
+        # A corner takes each axis the move changes from one end or the other: the subsets of the
+        # changed axes, less none (u) and all (v).
+        changed = [d for d in ((dk, layer_stride), (di, row_stride), (dj, 1)) if d[0]]
+        corners = [
+            sum(d * stride for (d, stride), bit in zip(changed, bits, strict=True) if bit)
+            for bits in itertools.product((0, 1), repeat=len(changed))
+            if 0 < sum(bits) < len(changed)
+        ]
+        table[m, 0] = len(corners)
+        table[m, 1 : 1 + len(corners)] = corners
+    return table
+
+
+@njit(cache=True, inline="always")
+def _box_holds_blocked(cls, u, box, m):
+    for t in range(box[m, 0]):  # noqa: SIM110 (a loop: Numba compiles no generator into any())
+        if cls[u + box[m, 1 + t]] == BLOCKED:
+            return True
+    return False
+
+
+def box_blocked(cls, u, box, m) -> bool:
+    """Whether a cell of move `m`'s box from node `u` (its ends aside) is BLOCKED; False when `box` is None.
+
+    `box` is `box_table`'s, or None for a volume without blocked cells. In a
+    kernel the test is chosen by the type of `box` when it compiles
+    (`_box_blocked_typed`): given None it is the constant False, and the
+    kernel has no box test at all.
+    """
+    return box is not None and bool(_box_holds_blocked(cls, u, box, m))
+
+
+@overload(box_blocked, inline="always")
+def _box_blocked_typed(cls, u, box, m):
+    if isinstance(box, types.NoneType):
+        return lambda cls, u, box, m: False
+    return lambda cls, u, box, m: _box_holds_blocked(cls, u, box, m)
+
+
 @njit(cache=True, nogil=True)
 def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, out):
     """Dijkstra, or A* with the admissible 3-D heuristic, from `src` to `dst` (or to `targets`, as in `._kernel`).
 
-    The bundles: `space` = ``(cls, altitude, shape, res, moves)`` (see
+    The bundles: `space` = ``(cls, altitude, shape, res, moves, box)`` (see
     `SPACE`), `costs` = ``(climb, descent, handover)``, `ends` =
     ``(src, dst, targets, n_targets)``, `out` = ``(g, parent)``.
     `shape` = (K + 2, N + 2, M + 2) padded; `altitude[k]` of padded layer k;
-    `cls` is OPEN or WALL (the search marks the nodes it closes CLOSED);
+    `cls` is OPEN, WALL or BLOCKED (the search marks the nodes it closes CLOSED);
     `serving` has one entry per node, or one (no handovers counted); `g`
     (inf) receives the costs, `parent` the move index into each closed node.
     The heuristic is the straight-line distance plus the climb or descent
@@ -78,7 +144,7 @@ def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, ou
     cost and never falls by more than a step costs, so A* stays exact.
     Returns (status, nodes expanded).
     """
-    cls, altitude, shape, res, moves = space
+    cls, altitude, shape, res, moves, box = space
     climb, descent, handover = costs
     src, dst, targets, n_targets = ends
     g, parent = out
@@ -115,6 +181,8 @@ def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, ou
                 continue
             dk, di, dj = moves[m, 0], moves[m, 1], moves[m, 2]
             if _corner_blocked(cls, u, v, dk, di, dj, sk, si, corner_cutting):
+                continue
+            if box_blocked(cls, u, box, m):
                 continue
             cost = 0.5 * step_m[ku, m] * (weight[u] + weight[v]) + vertical_cost[ku, m]
             if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
@@ -176,7 +244,8 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
 
     The bundles are those of `volume_search`.
 
-    `cls` marks outage cells with the bit `IN_OUTAGE` above their class. A
+    `cls` marks outage cells with the bit `IN_OUTAGE` above their class
+    (never on a BLOCKED cell, so that the box test compares whole bytes). A
     step's cost depends only on its layer, its move, whether its two cells
     are in outage and whether it hands over: a few
     thousand increments, each computed once. Children pushed with one
@@ -184,7 +253,7 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
     the least of their heads. The costs are those of `volume_search`.
     Returns (status, nodes expanded).
     """
-    cls, altitude, shape, res, moves = space
+    cls, altitude, shape, res, moves, box = space
     climb, descent, handover = costs
     src, dst, targets, n_targets = ends
     g, parent = out
@@ -255,6 +324,8 @@ def volume_dijkstra_fifo(space, serving, costs, ends, alpha, corner_cutting, out
             if not corner_cutting and _corner_blocked(
                 cls, u, v, moves[m, 0], moves[m, 1], moves[m, 2], sk, si, corner_cutting
             ):
+                continue
+            if box_blocked(cls, u, box, m):
                 continue
             hand = 0
             if has_serving and serving[u] >= 0 and serving[v] >= 0 and serving[u] != serving[v]:
