@@ -125,7 +125,7 @@ def _no_path_sentence(reached, zones, outage, allowed, alpha, src, dst):
     if not (zones[0] | zones[1])[:, :, allowed].any():
         return None  # no blocked cell where the flight may go: the sentence of the searches without zones
     named = labels[0] if len(labels) == 1 else ", ".join(labels[:-1]) + " and " + labels[-1]
-    return f"no path from {src} to {dst}: {named} close off every cell reachable from {src}."
+    return f"no path from {src} to {dst}: every cell reachable from {src} is closed off by {named}."
 
 
 def _check_no_path(err, ref, zones, outage, altitudes, rules, src, dst):
@@ -273,8 +273,8 @@ def test_a_zone_under_the_ceiling_cuts_the_flight_off_and_the_refusal_names_both
         with pytest.raises(NoPathError) as err:
             plan(qv, (0, 0, 0), (4, 4, 0), max_altitude_m=60.0)
         assert str(err.value) == (
-            "no path from (0, 0, 0) to (4, 4, 0): the no-fly zone 'tower' and the ceiling close off every cell "
-            "reachable from (0, 0, 0)."
+            "no path from (0, 0, 0) to (4, 4, 0): every cell reachable from (0, 0, 0) is closed off by the no-fly "
+            "zone 'tower' and the ceiling."
         )
     # From above the zone with a floor at 60 m the flight stays in layers 1 and 2: the floor is named
     # only where it borders the reached cells, and then the ceiling is not.
@@ -282,7 +282,7 @@ def test_a_zone_under_the_ceiling_cuts_the_flight_off_and_the_refusal_names_both
     zone[2, :, 1:] = True
     low = QualityVolume.from_outage(np.zeros((5, 5, 3), dtype=bool), RES, [30.0, 60.0, 90.0])
     low = low.with_blocked(zone, name="bridge", kind="zone")
-    with pytest.raises(NoPathError, match=r"the no-fly zone 'bridge' and the floor close off every cell"):
+    with pytest.raises(NoPathError, match=r"is closed off by the no-fly zone 'bridge' and the floor\."):
         skyroute.plan(low, (0, 0, 1), (4, 4, 2), min_altitude_m=50.0)
     # Without a ceiling there is no such wall: the flight goes over the zone.
     assert skyroute.plan(low, (0, 0, 1), (4, 4, 2)).cells[:, 2].min() == 0
@@ -300,8 +300,8 @@ def test_a_cut_off_names_every_zone_that_borders_the_reached_cells_and_the_outag
     with pytest.raises(NoPathError) as err:
         skyroute.plan(qv, (0, 0, 0), (4, 4, 0), alpha=math.inf)
     assert str(err.value) == (
-        "no path from (0, 0, 0) to (4, 4, 0): the no-fly zone 'a' and the outage cells that alpha = inf forbids "
-        "close off every cell reachable from (0, 0, 0)."
+        "no path from (0, 0, 0) to (4, 4, 0): every cell reachable from (0, 0, 0) is closed off by the no-fly "
+        "zone 'a' and the outage cells that alpha = inf forbids."
     )
     # At a finite alpha the outage is crossed: the flight goes through it, never through the zone.
     t = skyroute.plan(qv, (0, 0, 0), (4, 4, 0), alpha=2.0)

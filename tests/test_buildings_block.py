@@ -168,7 +168,6 @@ def test_buildings_block_a_grid_of_their_frame():
             blocked_cells(BOX, CENTRES, CENTRES, 10.0, **bad)
 
 
-@pytest.mark.xfail(strict=True, reason="the volume search does not yet keep out of blocked cells")
 def test_a_plan_through_a_building_goes_round_or_over_it():
     # A wall of a building across the volume's lower layer, 30 m tall: a flight at 20 m climbs over it to 60 m.
     wall = Buildings(np.array([[40.0, -10.0, 50.0, 90.0, 30.0]]))
