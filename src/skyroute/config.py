@@ -58,3 +58,9 @@ PROGRESS_EVERY_S = 5.0
 
 #: Planning speed when none is given, m/s (a choice; see ``docs/planning.md``).
 DEFAULT_SPEED_MPS = 10.0
+
+#: A simulated measurement campaign's shadow fading unless told otherwise (skyroute.experiments.campaign):
+#: standard deviation dB (issue 22's stated setting), and horizontal and vertical decorrelation distances m.
+CAMPAIGN_SHADOW_STD_DB = 6.0
+CAMPAIGN_SHADOW_DECORRELATION_M = 50.0
+CAMPAIGN_SHADOW_VERTICAL_DECORRELATION_M = 50.0

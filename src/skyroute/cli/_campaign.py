@@ -7,6 +7,9 @@ from typing import Annotated
 
 import typer
 
+from ..config import CAMPAIGN_SHADOW_DECORRELATION_M as SHADOW_DECORRELATION_M
+from ..config import CAMPAIGN_SHADOW_STD_DB as SHADOW_STD_DB
+from ..config import CAMPAIGN_SHADOW_VERTICAL_DECORRELATION_M as SHADOW_VERTICAL_DECORRELATION_M
 from ._options import ScenarioOption, help_panels
 from ._progress import Progress, ProgressOption, QuietOption, make_console, plural
 
@@ -31,6 +34,7 @@ def parse_altitudes(text: str, option: str) -> list[float]:
 @help_panels(
     {
         "Campaign": ("scenario", "altitudes", "pattern", "spacing_m", "sample_every_m", "noise_db", "seed"),
+        "Shadowing": ("shadow_db", "decorrelation_m", "vertical_decorrelation_m"),
         "Output": ("out", "layout", "quiet", "show_progress"),
     }
 )
@@ -61,6 +65,19 @@ def campaign_command(
         float, typer.Option("--noise-db", help="Standard deviation of each logged value's error, dB.", metavar="DB")
     ] = 2.0,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the shadow fading, tracks and noise.", metavar="S")] = 0,
+    shadow_db: Annotated[
+        float, typer.Option("--shadow-db", help="Standard deviation of the shadow fading, dB.", metavar="DB")
+    ] = SHADOW_STD_DB,
+    decorrelation_m: Annotated[
+        float,
+        typer.Option("--decorrelation-m", help="Horizontal decorrelation distance of the shadowing, m.", metavar="M"),
+    ] = SHADOW_DECORRELATION_M,  # fmt: skip
+    vertical_decorrelation_m: Annotated[
+        float,
+        typer.Option(
+            "--vertical-decorrelation-m", help="Vertical decorrelation distance of the shadowing, m.", metavar="M"
+        ),
+    ] = SHADOW_VERTICAL_DECORRELATION_M,  # fmt: skip
     layout: Annotated[
         str,
         typer.Option(
@@ -89,7 +106,8 @@ def campaign_command(
         progress.update(f"flying {plural(len(alts), 'altitude')}")
         meas, truth = simulate(
             s, altitudes_m=alts, pattern=pattern, spacing_m=spacing_m, noise_db=noise_db, seed=seed,
-            sample_every_m=sample_every_m,
+            sample_every_m=sample_every_m, shadow_std_db=shadow_db, decorrelation_m=decorrelation_m,
+            vertical_decorrelation_m=vertical_decorrelation_m,
         )  # fmt: skip
         progress.update("writing the logs")
         written = write_logs(meas, folder, layout)
@@ -99,6 +117,6 @@ def campaign_command(
     console.print(
         f"{plural(len(meas), 'row')} at {plural(len(alts), 'altitude')} ({pattern}, {spacing_m:g} m apart, noise "
         f"{noise_db:g} dB); shadow fading {sigma}, decorrelation "
-        f"{truth.scenario.propagation.shadow_decorrelation_m:g} m."
+        f"{truth.scenario.propagation.shadow_decorrelation_m:g} m across, {vertical_decorrelation_m:g} m in height."
     )
     console.print(f"-> {', '.join(str(p) for p in written)}, {folder / TRUTH_FILE}")

@@ -4,10 +4,14 @@ A campaign turns a radio scenario into the logs a UAV with a modem on board
 would bring back, so that the whole path from logs to a learned map to a
 flight can be scored against a known truth:
 
-- the scenario's shadow fading is switched on (TR 36.777 Table B-3's
-  standard deviation for the path-loss model and height, an exponential
-  decorrelation of `decorrelation_m`, :mod:`skyroute.radio.shadowing`), with
-  the campaign's seed, so the truth is one realisation of the network;
+- the scenario's shadow fading is switched on with stated numbers (by
+  default a standard deviation of `shadow_std_db` = 6 dB, an exponential
+  horizontal decorrelation of `decorrelation_m` = 50 m, and a vertical one
+  of `vertical_decorrelation_m` = 50 m: a field that decorrelates with
+  height, :mod:`skyroute.radio.shadowing`), with the campaign's seed, so the
+  truth is one realisation of the network; ``shadow_std_db=None`` takes
+  TR 36.777 Table B-3's value for the model and height instead, and
+  ``vertical_decorrelation_m=None`` one 2-D field at every height;
 - the UAV flies a pattern at each altitude (a serpentine ``"lawnmower"`` of
   lines `spacing_m` apart, or ``"random"`` straight tracks) and logs one row
   every `sample_every_m` along it, at the nearest map cell;
@@ -30,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..config import CAMPAIGN_SHADOW_DECORRELATION_M, CAMPAIGN_SHADOW_STD_DB, CAMPAIGN_SHADOW_VERTICAL_DECORRELATION_M
 from ..errors import InvalidInputError
 from ..radio import Scenario
 from ..radio.noise import noise_power_dbm
@@ -100,7 +105,8 @@ class Truth:
     scenario : Scenario
         The scenario with its shadow fading switched on, as simulated.
     shadow_std_db : dict
-        TR 36.777's shadow-fading standard deviation at each altitude, dB.
+        The shadow fading's standard deviation at each altitude, dB (the
+        stated one, or TR 36.777's for the model and height).
     """
 
     sinr_db: np.ndarray
@@ -163,10 +169,33 @@ def _cells_of(scenario: Scenario, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
     return i, j
 
 
-def shadowed(scenario: Scenario, *, decorrelation_m: float = 50.0, seed: int = 0) -> Scenario:
-    """`scenario` with its shadow fading on: decorrelation `decorrelation_m`, field seed `seed`."""
+#: A campaign's shadowing unless told otherwise: standard deviation dB, horizontal and vertical decorrelation m.
+SHADOW_STD_DB = CAMPAIGN_SHADOW_STD_DB
+SHADOW_DECORRELATION_M = CAMPAIGN_SHADOW_DECORRELATION_M
+SHADOW_VERTICAL_DECORRELATION_M = CAMPAIGN_SHADOW_VERTICAL_DECORRELATION_M
+
+
+def shadowed(
+    scenario: Scenario,
+    *,
+    decorrelation_m: float = SHADOW_DECORRELATION_M,
+    seed: int = 0,
+    shadow_std_db: float | None = SHADOW_STD_DB,
+    vertical_decorrelation_m: float | None = SHADOW_VERTICAL_DECORRELATION_M,
+) -> Scenario:
+    """`scenario` with its shadow fading on: standard deviation `shadow_std_db` (None: TR 36.777's), horizontal
+    and vertical decorrelation `decorrelation_m` and `vertical_decorrelation_m` (None: one field at every
+    height), field seed `seed`."""
     return scenario.replace(
-        propagation={"shadow_fading": True, "shadow_decorrelation_m": float(decorrelation_m), "seed": int(seed)}
+        propagation={
+            "shadow_fading": True,
+            "shadow_decorrelation_m": float(decorrelation_m),
+            "shadow_std_db": None if shadow_std_db is None else float(shadow_std_db),
+            "shadow_vertical_decorrelation_m": None
+            if vertical_decorrelation_m is None
+            else float(vertical_decorrelation_m),
+            "seed": int(seed),
+        }
     )
 
 
@@ -253,9 +282,11 @@ def simulate(
     spacing_m: float = 50.0,
     noise_db: float = 2.0,
     seed: int = 0,
-    decorrelation_m: float = 50.0,
+    decorrelation_m: float = SHADOW_DECORRELATION_M,
     sample_every_m: float | None = None,
     neighbours: int = 6,
+    shadow_std_db: float | None = SHADOW_STD_DB,
+    vertical_decorrelation_m: float | None = SHADOW_VERTICAL_DECORRELATION_M,
 ) -> tuple[Measurements, Truth]:
     """Fly a measurement campaign over `scenario`: the logs and the true map they sample.
 
@@ -273,7 +304,11 @@ def simulate(
     seed : int
         Seeds the shadow fields, the random tracks and the measurement noise.
     decorrelation_m : float
-        The shadow fields' decorrelation distance, metres.
+        The shadow fields' horizontal decorrelation distance, metres.
+    shadow_std_db : float or None
+        The shadow fading's standard deviation, dB (None: TR 36.777 Table B-3's for the model and height).
+    vertical_decorrelation_m : float or None
+        The shadow fields' vertical decorrelation distance, metres (None: one 2-D field at every height).
     neighbours : int
         Strongest non-serving cells logged per row (RSRP by PCI); 0 for none.
 
@@ -292,7 +327,8 @@ def simulate(
     (36, (12, 12, 1))
     """
     from ..measurements import Measurements, pandas
-    from ..radio.pathloss import SCENARIOS, shadow_std_db
+    from ..radio.pathloss import SCENARIOS
+    from ..radio.pathloss import shadow_std_db as model_std_db
 
     pd = pandas()
     alts = tuple(float(a) for a in np.atleast_1d(np.asarray(altitudes_m, dtype=float)))
@@ -304,7 +340,8 @@ def simulate(
         raise InvalidInputError(f"the measurement noise must be 0 dB or more, got {noise_db:g}.")
     if neighbours < 0:
         raise InvalidInputError(f"the number of neighbours logged must be 0 or more, got {neighbours}.")
-    truth_scenario = shadowed(scenario, decorrelation_m=decorrelation_m, seed=seed)
+    truth_scenario = shadowed(scenario, decorrelation_m=decorrelation_m, seed=seed, shadow_std_db=shadow_std_db,
+                              vertical_decorrelation_m=vertical_decorrelation_m)  # fmt: skip
     truth_scenario.replace(ue={"altitude_m": alts})  # every altitude in the path-loss model's range, or one sentence
     car, ue = truth_scenario.carrier, truth_scenario.ue
     re_db = 10.0 * math.log10(resource_elements(car.bandwidth_mhz))
@@ -326,7 +363,7 @@ def simulate(
         rm = compute(truth_scenario, altitude_m=alt)
         sinr[:, :, k], serving[:, :, k] = rm.sinr_db, rm.serving_cell
         rsrp[:, :, k] = rm.rsrp_dbm - re_db
-        std[alt] = float(shadow_std_db(model, True, alt))
+        std[alt] = float(model_std_db(model, True, alt)) if shadow_std_db is None else float(shadow_std_db)
         # Every cell's power at the rows' cells, with the same shadow fields as the map (the kernel's own sum).
         p_mw, _ = prepare(truth_scenario, altitude_m=alt).powers(np.column_stack([i, j]))
         total_mw = p_mw.sum(axis=1)

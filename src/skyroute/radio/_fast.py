@@ -443,7 +443,9 @@ def plan(params: MapParams, radio: RadioTables) -> FastTables | None:
         return None
     if h_ue <= pathloss.SCENARIOS_BY_CODE[code].aerial_from_m:
         return None  # the terrestrial formulas depend on the 2-D distance and a breakpoint
-    std = pathloss.shadow_std_db(code, True, h_ue) if params.shadow_fading else 0.0
+    std = 0.0
+    if params.shadow_fading:
+        std = params.shadow_std_db if params.shadow_std_db >= 0 else pathloss.shadow_std_db(code, True, h_ue)
     cand = _candidate_copies(site_xy, shifts)
     first_copy = np.cumsum([0] + [len(k) for k in cand])
     copies = np.array([shifts[k] for s in range(site_xy.shape[0]) for k in cand[s]]).reshape(-1, 2)

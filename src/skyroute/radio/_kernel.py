@@ -44,6 +44,7 @@ class MapParams(NamedTuple):
     elements: int
     spacing_wavelengths: float
     ray_z_scale: float = 1.0  # 0.001 reproduces the SNARM code's heights in km against buildings in m
+    shadow_std_db: float = -1.0  # the stated standard deviation of shadow fading, dB; negative: TR 36.777's
 
     @property
     def scenario(self) -> int:
@@ -174,7 +175,8 @@ def cell_powers(i, j, x_m, y_m, tables, params, p_mw, los_out):
                 d3d = math.sqrt(d2 + dz * dz)
                 loss = pathloss.pathloss_db(code, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
                 if params.shadow_fading:
-                    loss += pathloss.shadow_std_db(code, los, h_ue) * sf_unit[s, i, j]
+                    sd = params.shadow_std_db if params.shadow_std_db >= 0 else pathloss.shadow_std_db(code, los, h_ue)
+                    loss += sd * sf_unit[s, i, j]
                 cos_theta = min(1.0, max(-1.0, dz / d3d))
                 theta = math.degrees(math.acos(cos_theta))
                 last_pattern = -1

@@ -330,7 +330,10 @@ def prepare(
     y = area.origin_m[1] + (np.arange(m) + 0.5) * area.resolution_m
     shifts = wrap_shifts(net.isd_m, net.wrap_around)
     if prop.shadow_fading:
-        sf = unit_fields(n_sites, (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed)
+        sf = unit_fields(
+            n_sites, (n, m), area.resolution_m, prop.shadow_decorrelation_m, prop.seed,
+            altitude_m=float(altitude_m), vertical_decorrelation_m=prop.shadow_vertical_decorrelation_m,
+        )  # fmt: skip
     else:
         sf = np.zeros((1, 1, 1), dtype=np.float32)
     noise_mw = 10.0 ** (noise_power_dbm(car.bandwidth_mhz, ue.noise_figure_db) / 10.0) if prop.noise else 0.0
@@ -345,6 +348,7 @@ def prepare(
         los_mode=_kernel.LOS_MODES[prop.los],
         seed=int(prop.seed),
         shadow_fading=bool(prop.shadow_fading),
+        shadow_std_db=-1.0 if prop.shadow_std_db is None else float(prop.shadow_std_db),
         antenna_model=ant.kernel_model,
         elements=int(ant.elements or 1),
         spacing_wavelengths=float(ant.spacing_wavelengths or 0.5),

@@ -278,7 +278,13 @@ class Propagation(_Section):
     los: LosName = "always"
     # Not mentioned by the paper: off, for a deterministic map.
     shadow_fading: bool = False
+    # The horizontal decorrelation distance of the shadow fields (radio/shadowing.py), metres.
     shadow_decorrelation_m: Annotated[float, Field(gt=0, le=10_000)] = 25.0
+    # The shadowing's standard deviation, dB; unset: TR 36.777 Table B-3's for the model, LOS state and height.
+    shadow_std_db: Annotated[float | None, Field(ge=0, le=30)] = None
+    # The vertical decorrelation distance, metres (a Gauss-Markov process in height, radio/shadowing.py);
+    # unset: one 2-D field at every height.
+    shadow_vertical_decorrelation_m: Annotated[float | None, Field(gt=0, le=10_000)] = None
     seed: Annotated[int, Field(ge=0)] = 0
     # 1.0: every other cell transmits at full power (the usual full-buffer load).
     interference_load: Annotated[float, Field(ge=0, le=1)] = 1.0

@@ -1,4 +1,16 @@
-"""Spatially correlated log-normal shadow fading and random LOS draws."""
+"""Spatially correlated log-normal shadow fading and random LOS draws.
+
+The shadow fields are unit Gaussian fields, one a site, which the kernels
+scale by the shadowing's standard deviation (TR 36.777 Table B-3's for the
+path-loss model, LOS state and height, or the scenario's stated
+``shadow_std_db``). Horizontally two points ``(dx, dy)`` apart correlate as
+``exp(-(|dx| + |dy|) / d_h)`` (TR 38.901 section 7.5's exponential decay
+along each axis). Vertically (``shadow_vertical_decorrelation_m`` = ``d_v``)
+the field at height ``z`` is a Gauss-Markov (Ornstein-Uhlenbeck) process in
+``z``: two heights correlate as ``exp(-|dz| / d_v)``, so the 3-D correlation
+is the separable ``exp(-(|dx| + |dy|) / d_h - |dz| / d_v)``. Without a
+vertical decorrelation the one 2-D field holds at every height.
+"""
 
 from __future__ import annotations
 
@@ -7,18 +19,73 @@ import math
 import numpy as np
 from numba import njit
 
+#: The vertical lattice of the 3-D fields, metres: nodes at 0, 10, 20 m ... (a campaign's layers lie on it).
+VERTICAL_STEP_M = 10.0
+
 
 def unit_fields(
-    n_fields: int, shape: tuple[int, int], resolution_m: float, decorrelation_m: float, seed: int
+    n_fields: int,
+    shape: tuple[int, int],
+    resolution_m: float,
+    decorrelation_m: float,
+    seed: int,
+    *,
+    altitude_m: float = 0.0,
+    vertical_decorrelation_m: float | None = None,
 ) -> np.ndarray:
-    """`n_fields` zero-mean, unit-variance Gaussian fields on the grid, float32.
+    """`n_fields` zero-mean, unit-variance Gaussian fields on the grid at `altitude_m`, float32.
 
-    Each field is white noise filtered by a first-order recursion along x and
-    then y, with ``rho = exp(-resolution / decorrelation)`` per cell: the
+    Each 2-D field is white noise filtered by a first-order recursion along x
+    and then y, with ``rho = exp(-resolution / decorrelation)`` per cell: the
     correlation between two cells is ``exp(-(|dx| + |dy|) / d_corr)``, the
     exponential decay TR 38.901 section 7.5 prescribes along each axis.
-    The same seed gives the same fields.
+
+    With `vertical_decorrelation_m` the field is the height-`altitude_m`
+    value of a 3-D field: on the nodes ``n * VERTICAL_STEP_M`` it is the
+    exact first-order Gauss-Markov recursion ``F_n = r F_(n-1) + sqrt(1 -
+    r^2) W_n`` (``r = exp(-step / d_v)``, each ``W_n`` a 2-D field of its own
+    seed), so any two nodes correlate as ``exp(-|dz| / d_v)``; between two
+    nodes it is drawn from the process's bridge, conditioned on both (exact
+    against every node; two heights between the same two nodes are
+    conditionally independent, a simplification below 10 m). Node 0 is the
+    field without vertical decorrelation. The same seed gives the same fields.
+
+    >>> a = unit_fields(1, (4, 4), 10.0, 50.0, 0, altitude_m=60.0, vertical_decorrelation_m=40.0)
+    >>> b = unit_fields(1, (4, 4), 10.0, 50.0, 0, altitude_m=60.0, vertical_decorrelation_m=40.0)
+    >>> bool((a == b).all()), a.shape
+    (True, (1, 4, 4))
     """
+    if vertical_decorrelation_m is None:
+        return _plane(n_fields, shape, resolution_m, decorrelation_m, seed)
+    z = max(float(altitude_m), 0.0)
+    step = VERTICAL_STEP_M
+    r = math.exp(-step / float(vertical_decorrelation_m))
+    below = int(math.floor(z / step + 1e-9))
+    field = _plane(n_fields, shape, resolution_m, decorrelation_m, seed).astype(np.float64)
+    for n in range(1, below + 1):
+        field = r * field + math.sqrt(1.0 - r * r) * _plane(n_fields, shape, resolution_m, decorrelation_m,
+                                                              _node_seed(seed, n))  # fmt: skip
+    t = z - below * step
+    if t <= 1e-6:
+        return field.astype(np.float32)
+    upper = r * field + math.sqrt(1.0 - r * r) * _plane(n_fields, shape, resolution_m, decorrelation_m,
+                                                          _node_seed(seed, below + 1))  # fmt: skip
+    # The Ornstein-Uhlenbeck bridge: the Gaussian conditional of F(z) on its two nodes (z - z_n = t).
+    r1, r2 = math.exp(-t / vertical_decorrelation_m), math.exp(-(step - t) / vertical_decorrelation_m)
+    det = 1.0 - r * r
+    a, b = (r1 - r * r2) / det, (r2 - r * r1) / det
+    var = max(1.0 - (a * r1 + b * r2), 0.0)
+    extra = _plane(n_fields, shape, resolution_m, decorrelation_m, _node_seed(seed, -1 - round(1000 * z)))
+    return (a * field + b * upper + math.sqrt(var) * extra).astype(np.float32)
+
+
+def _node_seed(seed: int, node: int) -> list[int]:
+    """The seed of the innovation field of vertical node `node` (negative: a bridge's, by the height in mm)."""
+    return [int(seed), 0x5D0E, int(node) & 0xFFFFFFFF]
+
+
+def _plane(n_fields: int, shape: tuple[int, int], resolution_m: float, decorrelation_m: float, seed) -> np.ndarray:
+    """`n_fields` 2-D unit fields of one seed (see :func:`unit_fields`)."""
     rng = np.random.default_rng(seed)
     rho = math.exp(-resolution_m / decorrelation_m)
     out = np.empty((n_fields, *shape), dtype=np.float32)
