@@ -29,15 +29,56 @@ def test_rows_without_noise_are_the_true_map_at_their_cells(quiet_campaign):
     x, y, a = (t[c].to_numpy(float) for c in ("x_m", "y_m", "alt_m"))
     np.testing.assert_array_equal(t["sinr_db"].to_numpy(float), truth.at(x, y, a))
     np.testing.assert_array_equal(t["rsrp_dbm"].to_numpy(float), truth.at(x, y, a, "rsrp_dbm"))
-    # The true map is the scenario's own, with its shadow fading on and the campaign's seed.
-    rm = compute(SMALL.replace(propagation={"shadow_fading": True, "shadow_decorrelation_m": 50.0, "seed": 3}),
-                 altitude_m=60.0)  # fmt: skip
+    # The true map is the scenario's own, with its stated shadow fading on and the campaign's seed.
+    on = {"shadow_fading": True, "shadow_decorrelation_m": 50.0, "shadow_std_db": 6.0, "seed": 3,
+          "shadow_vertical_decorrelation_m": 50.0}  # fmt: skip
+    rm = compute(SMALL.replace(propagation=on), altitude_m=60.0)
     np.testing.assert_allclose(truth.sinr_db[:, :, 1], rm.sinr_db)
+    assert truth.scenario.propagation == SMALL.replace(propagation=on).propagation
     assert not np.allclose(rm.sinr_db, compute(SMALL, altitude_m=60.0).sinr_db, atol=0.5)
     # RSRP is the serving cell's power per resource element: the bandwidth's less 10 log10(1200) at 20 MHz.
     np.testing.assert_allclose(truth.rsrp_dbm[:, :, 1], rm.rsrp_dbm - 10 * math.log10(1200))
     assert resource_elements(20.0) == 1200
+    assert truth.shadow_std_db == {30.0: 6.0, 60.0: 6.0}
+
+
+def test_shadowing_left_to_the_model_is_tr_36777s():
+    _, truth = simulate(SMALL, altitudes_m=(60.0,), spacing_m=40.0, seed=3, shadow_std_db=None, neighbours=0)
     assert truth.shadow_std_db[60.0] == pytest.approx(4.64 * math.exp(-0.0066 * 60.0))  # TR 36.777 Table B-3, LOS
+    assert truth.scenario.propagation.shadow_std_db is None
+
+
+@pytest.mark.parametrize("exact", [False, True])
+def test_stated_shadowing_moves_each_cells_power_by_sigma_times_its_unit_field(exact):
+    """Each cell's received power with shadowing is the plain one less sigma times its site's unit field (dB)."""
+    from skyroute.radio.radiomap import prepare
+    from skyroute.radio.shadowing import unit_fields
+
+    on = SMALL.replace(propagation={"shadow_fading": True, "shadow_std_db": 6.0, "shadow_decorrelation_m": 50.0,
+                                    "shadow_vertical_decorrelation_m": 40.0, "seed": 5})  # fmt: skip
+    cells = np.array([(i, j) for i in range(0, 20, 3) for j in range(0, 20, 4)])
+    shadow_mw, _ = prepare(on, altitude_m=65.0, exact=exact).powers(cells)
+    plain_mw, _ = prepare(SMALL, altitude_m=65.0, exact=exact).powers(cells)
+    unit = unit_fields(19, (20, 20), 10.0, 50.0, 5, altitude_m=65.0, vertical_decorrelation_m=40.0)
+    site = network_cells(SMALL).site_of_cell()
+    expected = -6.0 * unit[site][:, cells[:, 0], cells[:, 1]].T
+    np.testing.assert_allclose(10 * np.log10(shadow_mw / plain_mw), expected, atol=1e-3)
+
+
+def test_shadow_fields_decorrelate_with_height_as_stated():
+    """Across many seeded fields, two heights correlate as exp(-dz / d_v), nodes and between them."""
+    from skyroute.radio.shadowing import unit_fields
+
+    heights = (0.0, 20.0, 25.0, 60.0, 100.0)
+    f = [
+        unit_fields(400, (6, 6), 10.0, 30.0, 11, altitude_m=h, vertical_decorrelation_m=50.0)[:, 0, 0] for h in heights
+    ]
+    expected = np.exp(-np.abs(np.subtract.outer(heights, heights)) / 50.0)
+    # 400 independent fields: a correlation's standard error is at most 0.05; the seed is fixed.
+    np.testing.assert_allclose(np.corrcoef(f), expected, atol=0.12)
+    assert np.allclose(np.std(f, axis=1), 1.0, atol=0.1)
+    flat = [unit_fields(3, (6, 6), 10.0, 30.0, 11, altitude_m=h) for h in heights]
+    assert all((g == flat[0]).all() for g in flat)  # no vertical decorrelation: one field at every height
 
 
 def test_rsrq_and_neighbours_obey_the_serving_cell(quiet_campaign):
