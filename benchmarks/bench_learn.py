@@ -24,6 +24,7 @@ Run: ``python benchmarks/bench_learn.py [--samples 100000] [--points 1000000] [-
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import time
 
@@ -49,10 +50,20 @@ def rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+#: The CPU seconds of the last `timed` call, all threads: on a shared machine the wall clock counts the others' load.
+LAST_CPU_S = [0.0]
+
+
 def timed(fn):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     out = fn()
+    LAST_CPU_S[0] = time.process_time() - c0
     return out, time.perf_counter() - t0
+
+
+def load() -> str:
+    """The machine's load average over the last minute, and its cores (the wall clock's context)."""
+    return f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
 
 
 def main() -> None:
@@ -80,8 +91,8 @@ def main() -> None:
         return
     base = rss_mb()
     krig, t_krig = timed(lambda: learn(meas, trend="altitude"))
-    print(f"learn kriging, {args.samples:,} samples: {t_krig:.1f} s; peak memory {rss_mb():.0f} MB "
-          f"(campaign loaded: {base:.0f} MB)  {krig!r}")  # fmt: skip
+    print(f"learn kriging, {args.samples:,} samples: {t_krig:.1f} s (CPU {LAST_CPU_S[0]:.1f} s, {load()}); peak "
+          f"memory {rss_mb():.0f} MB (campaign loaded: {base:.0f} MB)  {krig!r}")  # fmt: skip
     knn, t_knn = timed(lambda: learn(meas, method="knn"))
     print(f"learn kNN, {args.samples:,} samples: {t_knn:.1f} s")
 
@@ -100,7 +111,8 @@ def main() -> None:
             krig.predict(px[:exact_n], py[:exact_n], pz[:exact_n]),
         )
         print(f"predict kriging on a lattice of L/{div} ({lattice.residual.size:,} nodes, built in {t_lat:.1f} s): "
-              f"{args.points / t_pl:,.0f} points/s; against exact at {exact_n:,} points: mean RMS "
+              f"{args.points / t_pl:,.0f} points/s (CPU {LAST_CPU_S[0]:.2f} s, {load()}); against exact at "
+              f"{exact_n:,} points: mean RMS "
               f"{np.sqrt(np.mean((m_l - m_e) ** 2)):.3f} dB, max {np.abs(m_l - m_e).max():.3f} dB; std max "
               f"{np.abs(s_l - s_e).max():.3f} dB")  # fmt: skip
     (mean_n, _), t_pn = timed(lambda: knn.predict(px, py, pz))
@@ -112,8 +124,8 @@ def main() -> None:
 
     altitudes = np.arange(20.0, 181.0, 20.0)
     qv, t_vol = timed(lambda: krig.to_volume(10.0, altitudes, -3.0, extent=(0.0, 2000.0, 0.0, 2000.0)))
-    print(f"to_volume {qv.shape} ({qv.outage.size:,} cells) from {args.samples:,} samples: {t_vol:.1f} s; "
-          f"peak memory {rss_mb():.0f} MB")  # fmt: skip
+    print(f"to_volume {qv.shape} ({qv.outage.size:,} cells) from {args.samples:,} samples: {t_vol:.1f} s "
+          f"(CPU {LAST_CPU_S[0]:.1f} s, {load()}); peak memory {rss_mb():.0f} MB")  # fmt: skip
 
     # Peers, on the same inputs in this process.
     from sklearn.neighbors import KNeighborsRegressor

@@ -110,6 +110,30 @@ def test_fitted_length_scales_and_nugget_are_near_the_truth(fitted):
     assert 0.6 < np.median([c.var for c in cov]) / VAR < 1.5
 
 
+@pytest.mark.parametrize("offsets_db", [(0.0, 0.0, 0.0, 0.0), (2.0, -2.0, 1.0, 0.0)])
+def test_vertical_length_scale_from_tracks_that_never_pass_above_each_other(offsets_db):
+    """Each layer flies its own lines (shifted 12.5 m a layer): no pair lies within 15 degrees of the vertical.
+
+    The cross-layer pairs still give the vertical length scale (25 m here; the
+    pairs-above-each-other estimate had none and kept the horizontal 60 m), and
+    a level that differs layer to layer (an offset of each layer's residuals)
+    does not read as no vertical correlation.
+    """
+    from skyroute.learn._fit import fit_covariance
+
+    rng = np.random.default_rng(0)
+    srf = gs.SRF(gs.Exponential(dim=3, var=VAR, len_scale=[L_H, L_H, 25.0]), seed=4)
+    along = np.arange(5.0, 600.0, 10.0)
+    parts = [(along, np.full(along.size, 25.0 + 50.0 * n + 12.5 * k), np.full(along.size, 20.0 * (k + 1)))
+             for k in range(4) for n in range(12)]  # fmt: skip
+    x, y, z = (np.concatenate([p[i] for p in parts]) for i in range(3))
+    values = srf((x, y, z), mesh_type="unstructured") + rng.normal(0.0, NOISE_SD, x.size)
+    values += np.asarray(offsets_db)[np.round(z / 20.0).astype(int) - 1]
+    cov = fit_covariance(x, y, z, values, seed=0)
+    assert cov.vertical_fitted
+    assert 15.0 < cov.length_v_m < 40.0, cov
+
+
 def test_held_length_scales_are_kept():
     meas, _ = _campaign(0, n=600)
     lm = learn(meas, length_scales_m=(45.0, 15.0))

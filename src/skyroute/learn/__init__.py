@@ -479,20 +479,16 @@ class LatticeMap:
         from . import _kernel
 
         x, y, z, shape = _points(x_m, y_m, alt_m)
-        x0, x1, y0, y1, z0, z1 = self.box
-        inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1) & (z >= z0) & (z <= z1)
-        res, var = np.empty(x.size), np.empty(x.size)
-        xi, yi, zi = x[inside], y[inside], z[inside]
-        r_in, v_in = np.empty(xi.size), np.empty(xi.size)
-        _kernel.trilinear(self.residual, self.origin, self.step, xi, yi, zi, r_in)
-        _kernel.trilinear(self.variance, self.origin, self.step, xi, yi, zi, v_in)
+        res, var, inside = np.empty(x.size), np.empty(x.size), np.empty(x.size, dtype=np.bool_)
+        _kernel.trilinear_pair(self.residual, self.variance, self.origin, self.step, np.asarray(self.box, float),
+                               x, y, z, res, var, inside)  # fmt: skip
         mean = self.base.trend(x, y, z)
-        res[inside], var[inside] = r_in, v_in
-        if (~inside).any():
-            m_out, v_out, _ = self.base._run(x[~inside], y[~inside], z[~inside], math.nan)
-            res[~inside] = m_out - mean[~inside]
-            var[~inside] = v_out
-        mean = mean + res
+        if not inside.all():
+            out = ~inside
+            m_out, v_out, _ = self.base._run(x[out], y[out], z[out], math.nan)
+            res[out] = m_out - mean[out]
+            var[out] = v_out
+        mean += res
         cov = self.base.covariance
         assert cov is not None
         std = np.sqrt(np.maximum(var, 0.0) + (cov.nugget if measured else 0.0))

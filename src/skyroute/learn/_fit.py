@@ -1,14 +1,23 @@
 """The covariance of the residuals, from empirical variograms that gstools estimates and fits.
 
 The horizontal variogram pools the pairs of samples on one altitude layer
-(estimated layer by layer, so that no pair spans two); the vertical one
-takes the pairs within `VERTICAL_TOLERANCE_RAD` of
-the vertical. gstools fits each model family of :data:`._kernel.MODELS` to
-the horizontal one (variance, nugget, horizontal length scale), keeps the
-best by its r^2, then fits the vertical length scale alone with the
-variance and nugget held. By default the one family is the exponential,
-the standard model of shadowing's spatial correlation (Gudmundson,
-Electronics Letters 1991); ``model="auto"`` tries all three.
+(estimated layer by layer, so that no pair spans two). gstools fits each
+model family of :data:`._kernel.MODELS` to it (variance, nugget, horizontal
+length scale) and the best by its r^2 is kept. By default the one family is
+the exponential, the standard model of shadowing's spatial correlation
+(Gudmundson, Electronics Letters 1991); ``model="auto"`` tries all three.
+
+The vertical length scale is fitted alone, the variance, nugget and
+horizontal length held, to the pairs that span two layers: their
+semivariance binned by horizontal distance, for each distance between the
+layers (:func:`_cross_layer`). Every such pair tells of the vertical
+correlation once the horizontal one is known, so flights at different
+heights need not pass above each other (real logs seldom do); the model
+``gamma(h, dz) = nugget + var (1 - rho(sqrt(h^2 / L_h^2 + dz^2 / L_v^2)))``
+is gstools' own, and scipy finds the `L_v` of least count-weighted squares.
+Where fewer than `MIN_PAIRS` pairs span two layers, the pairs within
+`VERTICAL_TOLERANCE_RAD` of the vertical (gstools' directional estimate)
+are fitted instead.
 """
 
 from __future__ import annotations
@@ -21,7 +30,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, MissingExtraError
 from ._kernel import MODELS
-from ._trend import altitude_layers
+from ._trend import ALTITUDE_BIN_M, altitude_layers
 
 #: Pairs within this angle of the vertical make the vertical variogram (15 degrees: a pair 40 m apart in
 #: height is at most 11 m apart on the ground).
@@ -174,7 +183,12 @@ def _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m) -> Covariance:
         fitted = True
     else:
         dz_max = float(np.ptp(z))
-        if dz_max > 0:
+        cross = _cross_layer(x, y, z, r, edges) if dz_max > 0 else None
+        if cross is not None:
+            lv = _fit_vertical(gs, name, var, nugget, length_h, *cross, dz_max)
+            if lv is not None:
+                length_v, fitted = lv, True
+        if dz_max > 0 and not fitted:
             edges_v = _bins(1.05 * dz_max, 12)
             cv, gv, cnt = gs.vario_estimate(
                 (x, y, z), r, edges_v, direction=[[0.0, 0.0, 1.0]], angles_tol=VERTICAL_TOLERANCE_RAD,
@@ -191,3 +205,74 @@ def _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m) -> Covariance:
                 except (RuntimeError, ValueError):
                     pass
     return Covariance(name, float(var), float(nugget), float(length_h), float(length_v), float(r2), fitted)
+
+
+def _cross_layer(x, y, z, r, edges) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """The semivariance of the pairs on two different layers, by horizontal distance bin and layer separation.
+
+    Returns ``(h, dz, gamma, count)`` of the bins with at least `MIN_PAIRS`
+    pairs (`h` the mean horizontal distance of the bin's pairs, `dz` the mean
+    vertical one), or None when there are none.
+    """
+    from scipy.spatial import cKDTree
+
+    layer = altitude_layers(z)
+    keys = np.unique(layer)
+    if keys.size < 2:
+        return None
+    members = [np.flatnonzero(layer == k) for k in keys]
+    trees = [cKDTree(np.column_stack([x[m], y[m]])) for m in members]
+    nb = len(edges) - 1
+    # Layer separations, in steps of ALTITUDE_BIN_M: pairs of layers equally far apart pool. Per separation, the
+    # sums of h, dz, the half squared difference and the count in each horizontal bin.
+    sums: dict[int, np.ndarray] = {}
+    for a in range(keys.size):
+        for b in range(a + 1, keys.size):
+            ia, ib = members[a], members[b]
+            sd = trees[a].sparse_distance_matrix(trees[b], float(edges[-1]), output_type="coo_matrix")
+            if sd.nnz == 0:
+                continue
+            i, j = ia[sd.row], ib[sd.col]
+            h = np.hypot(x[i] - x[j], y[i] - y[j])
+            dz = np.abs(z[i] - z[j])
+            hb = np.clip(np.searchsorted(edges, h, side="right") - 1, 0, nb - 1)
+            sep = int(round(float(np.mean(dz)) / ALTITUDE_BIN_M))
+            acc = sums.setdefault(sep, np.zeros((4, nb)))
+            for row, w in enumerate((h, dz, 0.5 * (r[i] - r[j]) ** 2, None)):
+                acc[row] += np.bincount(hb, weights=w, minlength=nb)
+    if not sums:
+        return None
+    table = np.concatenate(list(sums.values()), axis=1)
+    table = table[:, table[3] >= MIN_PAIRS]
+    if table.shape[1] == 0:
+        return None
+    n = table[3]
+    return table[0] / n, table[1] / n, table[2] / n, n
+
+
+def _fit_vertical(gs, name, var, nugget, length_h, h, dz, gamma, count, dz_max) -> float | None:
+    """The vertical length scale of least count-weighted squares against the cross-layer bins (None: no fit).
+
+    The model's semivariance of a pair across layers may lie a constant
+    above the data's: a difference of the layers' levels (a modem's or an
+    antenna pattern's bias that changes with height) adds half its square
+    to every such pair, and would otherwise read as no vertical correlation.
+    """
+    from scipy.optimize import minimize_scalar
+
+    model = _family(gs, name, 1, var=var, nugget=nugget, len_scale=1.0)
+    w = count / count.sum()
+
+    def loss(log_lv: float) -> float:
+        scaled = np.sqrt((h / length_h) ** 2 + (dz / math.exp(log_lv)) ** 2)
+        # gstools' variogram at a scaled distance: the model of unit length scale (nugget included).
+        misfit = gamma - model.variogram(scaled)
+        # Layers whose residuals' levels differ add a constant to every pair across them: an offset of least squares.
+        offset = max(float(w @ misfit), 0.0)
+        return float(w @ (misfit - offset) ** 2)
+
+    lo, hi = math.log(0.1), math.log(100.0 * max(dz_max, 1.0))
+    res = minimize_scalar(loss, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
+    if not res.success or not math.isfinite(res.x):
+        return None
+    return float(math.exp(res.x))

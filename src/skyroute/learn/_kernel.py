@@ -139,21 +139,39 @@ def knn(values, distances, neighbours, power, threshold, mean_out, std_out, belo
 
 
 @nb.njit(cache=True, parallel=True)
-def trilinear(grid, origin, step, x, y, z, out):  # pragma: no cover - compiled
-    """Trilinear interpolation of `grid` (nodes ``origin + index * step``) at the points, clamped to its box."""
-    n0, n1, n2 = grid.shape
+def trilinear_pair(first, second, origin, step, box, x, y, z, first_out, second_out, inside_out):  # pragma: no cover
+    """Trilinear interpolation of two grids of one lattice (nodes ``origin + index * step``) at the points in `box`.
+
+    `box` is ``(x0, x1, y0, y1, z0, z1)``; a point outside it gets
+    ``inside_out[p] = False`` and its outputs are left alone. One pass shares
+    the cell lookup and weights between the two grids.
+    """
+    n0, n1, n2 = first.shape
     for p in nb.prange(x.size):
-        fx = min(max((x[p] - origin[0]) / step[0], 0.0), n0 - 1.0)
-        fy = min(max((y[p] - origin[1]) / step[1], 0.0), n1 - 1.0)
-        fz = min(max((z[p] - origin[2]) / step[2], 0.0), n2 - 1.0)
-        i, j, k = min(int(fx), n0 - 2), min(int(fy), n1 - 2), min(int(fz), n2 - 2)
-        i, j, k = max(i, 0), max(j, 0), max(k, 0)
+        px, py, pz = x[p], y[p], z[p]
+        if not (box[0] <= px <= box[1] and box[2] <= py <= box[3] and box[4] <= pz <= box[5]):
+            inside_out[p] = False
+            continue
+        inside_out[p] = True
+        fx = min(max((px - origin[0]) / step[0], 0.0), n0 - 1.0)
+        fy = min(max((py - origin[1]) / step[1], 0.0), n1 - 1.0)
+        fz = min(max((pz - origin[2]) / step[2], 0.0), n2 - 1.0)
+        i, j, k = max(min(int(fx), n0 - 2), 0), max(min(int(fy), n1 - 2), 0), max(min(int(fz), n2 - 2), 0)
         tx, ty, tz = fx - i, fy - j, fz - k
         i1, j1, k1 = min(i + 1, n0 - 1), min(j + 1, n1 - 1), min(k + 1, n2 - 1)
-        c00 = grid[i, j, k] * (1 - tx) + grid[i1, j, k] * tx
-        c10 = grid[i, j1, k] * (1 - tx) + grid[i1, j1, k] * tx
-        c01 = grid[i, j, k1] * (1 - tx) + grid[i1, j, k1] * tx
-        c11 = grid[i, j1, k1] * (1 - tx) + grid[i1, j1, k1] * tx
-        c0 = c00 * (1 - ty) + c10 * ty
-        c1 = c01 * (1 - ty) + c11 * ty
-        out[p] = c0 * (1 - tz) + c1 * tz
+        w000 = (1 - tx) * (1 - ty) * (1 - tz)
+        w100 = tx * (1 - ty) * (1 - tz)
+        w010 = (1 - tx) * ty * (1 - tz)
+        w110 = tx * ty * (1 - tz)
+        w001 = (1 - tx) * (1 - ty) * tz
+        w101 = tx * (1 - ty) * tz
+        w011 = (1 - tx) * ty * tz
+        w111 = tx * ty * tz
+        first_out[p] = (
+            w000 * first[i, j, k] + w100 * first[i1, j, k] + w010 * first[i, j1, k] + w110 * first[i1, j1, k]
+            + w001 * first[i, j, k1] + w101 * first[i1, j, k1] + w011 * first[i, j1, k1] + w111 * first[i1, j1, k1]
+        )  # fmt: skip
+        second_out[p] = (
+            w000 * second[i, j, k] + w100 * second[i1, j, k] + w010 * second[i, j1, k] + w110 * second[i1, j1, k]
+            + w001 * second[i, j, k1] + w101 * second[i1, j, k1] + w011 * second[i, j1, k1] + w111 * second[i1, j1, k1]
+        )  # fmt: skip
