@@ -62,16 +62,24 @@ class AltitudeTrend(Trend):
 
 #: The prior standard deviation of the physics' slope about 1 (a Bayesian linear regression's, flat on the level).
 SLOPE_PRIOR_SD = 0.2
+#: The prior standard deviation of the physics' bias per metre of height, dB/m, about 0: 2 dB over 40 m.
+HEIGHT_SLOPE_PRIOR_SD = 0.05
 #: What the scenario predicts for each quantity: the RadioMap attribute.
 SCENARIO_QUANTITIES = {"sinr_db": "sinr_db", "rsrp_dbm": "rsrp_dbm"}
 
 
 @dataclass(eq=False)
 class ScenarioTrend(Trend):
-    """``a + b s(x, y, alt)``, `s` the scenario's quantity (its radio map, bilinear in x, y, linear in height).
+    """``a + b s(x, y, alt) + c (alt' - alt_0)``, `s` the scenario's quantity (its radio map, bilinear in x, y,
+    linear in height).
 
-    `a` and `b` are the posterior mean of a Bayesian linear regression: a
-    flat prior on `a`, ``N(1, SLOPE_PRIOR_SD^2)`` on `b`.
+    `a`, `b` and `c` are the posterior mean of a Bayesian linear regression:
+    a flat prior on `a`, ``N(1, SLOPE_PRIOR_SD^2)`` on `b`, and
+    ``N(0, HEIGHT_SLOPE_PRIOR_SD^2)`` on `c`, the physics' bias per metre of
+    height (a path-loss model's height gain is the least certain of its
+    parts over UAV heights). ``alt'`` is the altitude held within the
+    samples' range (the bias is constant beyond the outermost layers, never
+    extrapolated); ``alt_0`` the samples' mean altitude.
 
     The radio maps are computed at the samples' altitude layers (at most
     `max_heights` of them, else that many heights spread over their range)
@@ -83,6 +91,9 @@ class ScenarioTrend(Trend):
     scenario: Any = None
     quantity: str = "sinr_db"
     coef: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0]))
+    height_slope: float = 0.0
+    height_range_m: tuple[float, float] = (0.0, 0.0)
+    _alt0: float = 0.0
     _layers: dict = field(default_factory=dict)
     max_heights: int = 12
 
@@ -147,17 +158,33 @@ class ScenarioTrend(Trend):
         ss = float(sc @ sc)
         b_ols = float(sc @ vc) / ss if ss > 0 else 1.0
         noise_var = float(np.mean((vc - b_ols * sc) ** 2)) if ss > 0 else float(np.var(v))
-        penalty = max(noise_var, 1e-12) * max(float(design_effect), 1.0) / SLOPE_PRIOR_SD**2
-        b = (float(sc @ vc) + penalty) / (ss + penalty)
+        sigma2 = max(noise_var, 1e-12) * max(float(design_effect), 1.0)
+        # The posterior mean of (b, c) with the level's flat prior integrated out: centred regressors.
+        h = np.asarray(alt_m, float)
+        self.height_range_m = (float(h.min()), float(h.max()))
+        hc = h - h.mean()
+        xtx = np.array([[ss, float(sc @ hc)], [float(sc @ hc), float(hc @ hc)]]) / sigma2
+        xtx += np.diag([1.0 / SLOPE_PRIOR_SD**2, 1.0 / HEIGHT_SLOPE_PRIOR_SD**2])
+        rhs = np.array([float(sc @ vc), float(hc @ vc)]) / sigma2 + np.array([1.0 / SLOPE_PRIOR_SD**2, 0.0])
+        b, c = np.linalg.solve(xtx, rhs)
+        self.height_slope = float(c)
+        self._alt0 = float(h.mean())
         self.coef = np.array([v.mean() - b * s.mean(), b])
         self.mean = float(np.mean(values))
         return self
 
     def __call__(self, x_m, y_m, alt_m) -> np.ndarray:
-        return self.coef[0] + self.coef[1] * self.physics(x_m, y_m, alt_m)
+        out = self.coef[0] + self.coef[1] * self.physics(x_m, y_m, alt_m)
+        if self.height_slope != 0.0:
+            lo, hi = self.height_range_m
+            out = out + self.height_slope * (np.clip(np.asarray(alt_m, float), lo, hi) - self._alt0)
+        return out
 
     def describe(self) -> str:
-        return f"{self.coef[0]:+.2f} + {self.coef[1]:.3f} x the scenario's {self.quantity}"
+        text = f"{self.coef[0]:+.2f} + {self.coef[1]:.3f} x the scenario's {self.quantity}"
+        if self.height_slope != 0.0:
+            text += f" {self.height_slope * 100:+.2f} dB per 100 m of height"
+        return text
 
 
 TRENDS = ("none", "altitude", "scenario")
