@@ -164,6 +164,10 @@ def test_campaign_command_writes_logs_and_the_truth(capsys, tmp_path):
     assert "160 rows at 2 altitudes" in out and "decorrelation 50 m" in out
     qv = QualityVolume.load(tmp_path / "logs" / "truth.npz")
     assert qv.shape == (20, 20, 2) and (tmp_path / "logs" / "60m.csv").is_file()
+    code, out, err = run(capsys, "campaign", "--scenario", scen, "--altitudes", "30,60", "--spacing-m", "50",
+                         "--shadow-db", "4", "--vertical-decorrelation-m", "30", "--out", tmp_path / "logs4")  # fmt: skip
+    assert code == 0, err
+    assert "shadow fading 30 m 4.0 dB, 60 m 4.0 dB, decorrelation 50 m across, 30 m in height" in out
 
 
 @pytest.mark.parametrize(
@@ -176,6 +180,8 @@ def test_campaign_command_writes_logs_and_the_truth(capsys, tmp_path):
         (("--spacing-m", "0"), "spacing must be a positive"),
         (("--layout", "drive-test"), "give the scenario [area] anchor"),
         (("--layout", "kml"), "--layout is one of tidy, drive-test"),
+        (("--shadow-db", "-1"), "standard deviation must be 0 to 30 dB"),
+        (("--vertical-decorrelation-m", "0"), "vertical decorrelation must be 0 to 10 000 m"),
     ],
 )
 def test_campaign_command_refuses_bad_input_in_one_sentence(capsys, tmp_path, args, message):

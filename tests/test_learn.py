@@ -195,6 +195,36 @@ def test_the_scenario_trend_corrects_the_physics_and_falls_back_to_it(scenario_c
     assert rmse_scenario < 0.7 * rmse_flat
 
 
+def test_the_scenario_trend_learns_a_bias_per_metre_of_height_and_holds_it_beyond_the_flown_heights():
+    """The truth is the physics, 2 dB up, plus 0.03 dB per metre above 60 m and a field: the trend learns both."""
+    from skyroute.radio import Scenario, compute
+
+    sc = Scenario.paper().replace(area={"cells": (30, 30)})
+    rng = np.random.default_rng(3)
+    parts = []
+    for k, alt in enumerate((40.0, 80.0)):
+        rm = compute(sc, altitude_m=alt)
+        gx, gy = np.meshgrid(rm.x_m, rm.y_m, indexing="ij")
+        pick = rng.choice(gx.size, 300, replace=False)
+        field = gs.SRF(gs.Exponential(dim=2, var=1.0, len_scale=30.0), seed=20 + k)(
+            (gx.ravel()[pick], gy.ravel()[pick])
+        )
+        truth = rm.sinr_db.ravel()[pick] + 2.0 + 0.03 * (alt - 60.0) + field
+        parts.append(pd.DataFrame({"x_m": gx.ravel()[pick], "y_m": gy.ravel()[pick], "alt_m": alt,
+                                   "sinr_db": truth + rng.normal(0.0, 0.5, pick.size)}))  # fmt: skip
+    lm = learn(Measurements(pd.concat(parts, ignore_index=True)), trend="scenario", scenario=sc)
+    t = lm.trend
+    assert t.height_slope == pytest.approx(0.03, abs=0.01)
+    assert 0.8 < t.coef[1] < 1.2
+    x, y = np.array([100.0, -150.0]), np.array([50.0, 120.0])
+    # Beyond the flown heights the bias is the outermost layer's: 0.03 dB/m x (80 m - 60 m), not extrapolated.
+    for alt, expected in ((200.0, 80.0), (10.0, 40.0)):
+        z = np.full(2, alt)
+        bias = t(x, y, z) - (t.coef[0] + t.coef[1] * t.physics(x, y, z))
+        np.testing.assert_allclose(bias, t.height_slope * (expected - 60.0), atol=1e-9)
+    assert "dB per 100 m of height" in t.describe()
+
+
 def test_knn_gives_the_weighted_mean_spread_and_share_below():
     table = pd.DataFrame(
         {"x_m": [0.0, 10.0, 30.0], "y_m": 0.0, "alt_m": [60.0, 60.0, 65.0], "sinr_db": [-5.0, 1.0, 4.0]}

@@ -340,6 +340,11 @@ def simulate(
         raise InvalidInputError(f"the measurement noise must be 0 dB or more, got {noise_db:g}.")
     if neighbours < 0:
         raise InvalidInputError(f"the number of neighbours logged must be 0 or more, got {neighbours}.")
+    if shadow_std_db is not None and not (math.isfinite(shadow_std_db) and 0 <= shadow_std_db <= 30):
+        raise InvalidInputError(f"the shadowing's standard deviation must be 0 to 30 dB, got {shadow_std_db:g}.")
+    for what, d in (("horizontal", decorrelation_m), ("vertical", vertical_decorrelation_m)):
+        if d is not None and not (math.isfinite(d) and 0 < d <= 10_000):
+            raise InvalidInputError(f"the shadowing's {what} decorrelation must be 0 to 10 000 m (not 0), got {d:g}.")
     truth_scenario = shadowed(scenario, decorrelation_m=decorrelation_m, seed=seed, shadow_std_db=shadow_std_db,
                               vertical_decorrelation_m=vertical_decorrelation_m)  # fmt: skip
     truth_scenario.replace(ue={"altitude_m": alts})  # every altitude in the path-loss model's range, or one sentence

@@ -154,15 +154,15 @@ class ScenarioTrend(Trend):
         v = np.asarray(values, float)
         # The data correct the physics' level (a flat prior) and slope (a prior of 1 +- SLOPE_PRIOR_SD): where the
         # physics varies little over the samples, its slope stays near 1 rather than being fitted to the residual.
-        sc, vc = s - s.mean(), v - v.mean()
-        ss = float(sc @ sc)
-        b_ols = float(sc @ vc) / ss if ss > 0 else 1.0
-        noise_var = float(np.mean((vc - b_ols * sc) ** 2)) if ss > 0 else float(np.var(v))
-        sigma2 = max(noise_var, 1e-12) * max(float(design_effect), 1.0)
-        # The posterior mean of (b, c) with the level's flat prior integrated out: centred regressors.
         h = np.asarray(alt_m, float)
         self.height_range_m = (float(h.min()), float(h.max()))
-        hc = h - h.mean()
+        sc, vc, hc = s - s.mean(), v - v.mean(), h - h.mean()
+        ss = float(sc @ sc)
+        # The residual variance of least squares on both regressors (the level's flat prior: centred ones).
+        design = np.column_stack([sc, hc])
+        fitted = design @ np.linalg.lstsq(design, vc, rcond=None)[0]
+        noise_var = float(np.mean((vc - fitted) ** 2))
+        sigma2 = max(noise_var, 1e-12) * max(float(design_effect), 1.0)
         xtx = np.array([[ss, float(sc @ hc)], [float(sc @ hc), float(hc @ hc)]]) / sigma2
         xtx += np.diag([1.0 / SLOPE_PRIOR_SD**2, 1.0 / HEIGHT_SLOPE_PRIOR_SD**2])
         rhs = np.array([float(sc @ vc), float(hc @ vc)]) / sigma2 + np.array([1.0 / SLOPE_PRIOR_SD**2, 0.0])
