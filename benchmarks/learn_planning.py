@@ -179,7 +179,7 @@ def report(seeds, results: dict[str, list[dict]]) -> str:
         "Calibration of the learned outage probability on the true 60 m layer (all its cells):",
         "",
         "| campaign | true outage share | mean P | Brier, learned P | Brier, physics P | "
-        + " | ".join(f"P in [{a:g}, {b:g})" for a, b in zip(BANDS[:-1], BANDS[1:], strict=True))
+        + " | ".join(f"P in [{a:g}, {b:g}{']' if b == 1 else ')'}" for a, b in zip(BANDS[:-1], BANDS[1:], strict=True))
         + " |",
         "|---|---:|---:|---:|---:|" + "---:|" * (len(BANDS) - 1),
     ]
