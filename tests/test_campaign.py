@@ -164,8 +164,9 @@ def test_campaign_command_writes_logs_and_the_truth(capsys, tmp_path):
     assert "160 rows at 2 altitudes" in out and "decorrelation 50 m" in out
     qv = QualityVolume.load(tmp_path / "logs" / "truth.npz")
     assert qv.shape == (20, 20, 2) and (tmp_path / "logs" / "60m.csv").is_file()
+    stated = ("--shadow-db", "4", "--vertical-decorrelation-m", "30")
     code, out, err = run(capsys, "campaign", "--scenario", scen, "--altitudes", "30,60", "--spacing-m", "50",
-                         "--shadow-db", "4", "--vertical-decorrelation-m", "30", "--out", tmp_path / "logs4")  # fmt: skip
+                         *stated, "--out", tmp_path / "logs4")  # fmt: skip
     assert code == 0, err
     assert "shadow fading 30 m 4.0 dB, 60 m 4.0 dB, decorrelation 50 m across, 30 m in height" in out
 
