@@ -7,7 +7,7 @@ import pytest
 from conftest import run_cli as run
 
 from skyroute.errors import InvalidInputError
-from skyroute.experiments.campaign import perturbed, resource_elements, simulate, track, write_logs
+from skyroute.experiments.campaign import Shadowing, perturbed, resource_elements, simulate, track, write_logs
 from skyroute.radio import Scenario, compute
 from skyroute.radio.sites import network_cells, read_sites
 
@@ -43,7 +43,7 @@ def test_rows_without_noise_are_the_true_map_at_their_cells(quiet_campaign):
 
 
 def test_shadowing_left_to_the_model_is_tr_36777s():
-    _, truth = simulate(SMALL, altitudes_m=(60.0,), spacing_m=40.0, seed=3, shadow_std_db=None, neighbours=0)
+    _, truth = simulate(SMALL, altitudes_m=(60.0,), spacing_m=40.0, seed=3, shadowing=Shadowing(None), neighbours=0)
     assert truth.shadow_std_db[60.0] == pytest.approx(4.64 * math.exp(-0.0066 * 60.0))  # TR 36.777 Table B-3, LOS
     assert truth.scenario.propagation.shadow_std_db is None
 

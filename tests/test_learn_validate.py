@@ -9,7 +9,7 @@ from figure_checks import layout_problems
 from scipy.stats import norm
 
 from skyroute.errors import InvalidInputError
-from skyroute.experiments.campaign import perturbed, simulate, write_logs
+from skyroute.experiments.campaign import Shadowing, perturbed, simulate, write_logs
 from skyroute.learn.validate import Forecast, altitude_folds, block_folds, figures, score, validate
 from skyroute.radio import Scenario
 
@@ -57,7 +57,7 @@ def validation(tmp_path_factory):
     # TR 36.777's shadowing (3-3.7 dB here), one 2-D field at every height: a map the rows can teach
     # (the campaign's stated 6 dB, decorrelating with height too, leaves less to learn: docs/measurements.md).
     meas, truth = simulate(SMALL, altitudes_m=(30.0, 60.0, 90.0), spacing_m=30.0, noise_db=2.0, seed=0,
-                           shadow_std_db=None, vertical_decorrelation_m=None)  # fmt: skip
+                           shadowing=Shadowing(None, vertical_decorrelation_m=None))  # fmt: skip
     trend = perturbed(SMALL, tmp_path_factory.mktemp("sites") / "sites.csv", seed=0)
     return validate(meas, threshold_db=-3.0, scenario=trend, truth=truth, block_m=60.0, folds=4, seed=0), meas
 

@@ -92,7 +92,7 @@ def campaign_command(
     """Fly a simulated measurement campaign over a scenario, shadow fading on: logs, and the truth to score against."""
     from .._atomic import check_output_dir
     from ..errors import InvalidInputError
-    from ..experiments.campaign import LOG_FORMATS, simulate, write_logs
+    from ..experiments.campaign import LOG_FORMATS, Shadowing, simulate, write_logs
     from ._options import load_scenario
 
     folder = check_output_dir(out, "--out")
@@ -106,8 +106,7 @@ def campaign_command(
         progress.update(f"flying {plural(len(alts), 'altitude')}")
         meas, truth = simulate(
             s, altitudes_m=alts, pattern=pattern, spacing_m=spacing_m, noise_db=noise_db, seed=seed,
-            sample_every_m=sample_every_m, shadow_std_db=shadow_db, decorrelation_m=decorrelation_m,
-            vertical_decorrelation_m=vertical_decorrelation_m,
+            sample_every_m=sample_every_m, shadowing=Shadowing(shadow_db, decorrelation_m, vertical_decorrelation_m),
         )  # fmt: skip
         progress.update("writing the logs")
         written = write_logs(meas, folder, layout)

@@ -4,14 +4,14 @@ A campaign turns a radio scenario into the logs a UAV with a modem on board
 would bring back, so that the whole path from logs to a learned map to a
 flight can be scored against a known truth:
 
-- the scenario's shadow fading is switched on with stated numbers (by
-  default a standard deviation of `shadow_std_db` = 6 dB, an exponential
-  horizontal decorrelation of `decorrelation_m` = 50 m, and a vertical one
-  of `vertical_decorrelation_m` = 50 m: a field that decorrelates with
-  height, :mod:`skyroute.radio.shadowing`), with the campaign's seed, so the
-  truth is one realisation of the network; ``shadow_std_db=None`` takes
-  TR 36.777 Table B-3's value for the model and height instead, and
-  ``vertical_decorrelation_m=None`` one 2-D field at every height;
+- the scenario's shadow fading is switched on with stated numbers
+  (:class:`Shadowing`: by default a standard deviation of 6 dB, an
+  exponential horizontal decorrelation of 50 m, and a vertical one of 50 m:
+  a field that decorrelates with height, :mod:`skyroute.radio.shadowing`),
+  with the campaign's seed, so the truth is one realisation of the network;
+  ``Shadowing(std_db=None)`` takes TR 36.777 Table B-3's value for the model
+  and height instead, and ``vertical_decorrelation_m=None`` one 2-D field at
+  every height;
 - the UAV flies a pattern at each altitude (a serpentine ``"lawnmower"`` of
   lines `spacing_m` apart, or ``"random"`` straight tracks) and logs one row
   every `sample_every_m` along it, at the nearest map cell;
@@ -48,6 +48,7 @@ if TYPE_CHECKING:
 __all__ = [
     "LOG_FORMATS",
     "PATTERNS",
+    "Shadowing",
     "Truth",
     "alt_file_name",
     "perturbed",
@@ -169,31 +170,50 @@ def _cells_of(scenario: Scenario, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
     return i, j
 
 
-#: A campaign's shadowing unless told otherwise: standard deviation dB, horizontal and vertical decorrelation m.
-SHADOW_STD_DB = CAMPAIGN_SHADOW_STD_DB
-SHADOW_DECORRELATION_M = CAMPAIGN_SHADOW_DECORRELATION_M
-SHADOW_VERTICAL_DECORRELATION_M = CAMPAIGN_SHADOW_VERTICAL_DECORRELATION_M
+@dataclass(frozen=True)
+class Shadowing:
+    """A campaign's shadow fading, stated (:mod:`skyroute.radio.shadowing`).
+
+    Attributes
+    ----------
+    std_db : float or None
+        Standard deviation, dB (default 6, issue 22's stated setting); None:
+        TR 36.777 Table B-3's for the path-loss model and height.
+    decorrelation_m : float
+        Horizontal decorrelation distance, metres (default 50).
+    vertical_decorrelation_m : float or None
+        Vertical decorrelation distance, metres (default 50); None: one 2-D
+        field at every height.
+    """
+
+    std_db: float | None = CAMPAIGN_SHADOW_STD_DB
+    decorrelation_m: float = CAMPAIGN_SHADOW_DECORRELATION_M
+    vertical_decorrelation_m: float | None = CAMPAIGN_SHADOW_VERTICAL_DECORRELATION_M
+
+    def check(self) -> Shadowing:
+        """Itself, or `InvalidInputError` naming the setting out of range."""
+        sd = self.std_db
+        if sd is not None and not (math.isfinite(sd) and 0 <= sd <= 30):
+            raise InvalidInputError(f"the shadowing's standard deviation must be 0 to 30 dB, got {sd:g}.")
+        for what, d in (("horizontal", self.decorrelation_m), ("vertical", self.vertical_decorrelation_m)):
+            if d is not None and not (math.isfinite(d) and 0 < d <= 10_000):
+                raise InvalidInputError(
+                    f"the shadowing's {what} decorrelation must be 0 to 10 000 m (not 0), got {d:g}."
+                )
+        return self
 
 
-def shadowed(
-    scenario: Scenario,
-    *,
-    decorrelation_m: float = SHADOW_DECORRELATION_M,
-    seed: int = 0,
-    shadow_std_db: float | None = SHADOW_STD_DB,
-    vertical_decorrelation_m: float | None = SHADOW_VERTICAL_DECORRELATION_M,
-) -> Scenario:
-    """`scenario` with its shadow fading on: standard deviation `shadow_std_db` (None: TR 36.777's), horizontal
-    and vertical decorrelation `decorrelation_m` and `vertical_decorrelation_m` (None: one field at every
-    height), field seed `seed`."""
+def shadowed(scenario: Scenario, *, shadowing: Shadowing | None = None, seed: int = 0) -> Scenario:
+    """`scenario` with its shadow fading on as `shadowing` states (default :class:`Shadowing`), field seed `seed`."""
+    sh = (shadowing or Shadowing()).check()
     return scenario.replace(
         propagation={
             "shadow_fading": True,
-            "shadow_decorrelation_m": float(decorrelation_m),
-            "shadow_std_db": None if shadow_std_db is None else float(shadow_std_db),
+            "shadow_decorrelation_m": float(sh.decorrelation_m),
+            "shadow_std_db": None if sh.std_db is None else float(sh.std_db),
             "shadow_vertical_decorrelation_m": None
-            if vertical_decorrelation_m is None
-            else float(vertical_decorrelation_m),
+            if sh.vertical_decorrelation_m is None
+            else float(sh.vertical_decorrelation_m),
             "seed": int(seed),
         }
     )
@@ -282,11 +302,9 @@ def simulate(
     spacing_m: float = 50.0,
     noise_db: float = 2.0,
     seed: int = 0,
-    decorrelation_m: float = SHADOW_DECORRELATION_M,
+    shadowing: Shadowing | None = None,
     sample_every_m: float | None = None,
     neighbours: int = 6,
-    shadow_std_db: float | None = SHADOW_STD_DB,
-    vertical_decorrelation_m: float | None = SHADOW_VERTICAL_DECORRELATION_M,
 ) -> tuple[Measurements, Truth]:
     """Fly a measurement campaign over `scenario`: the logs and the true map they sample.
 
@@ -303,12 +321,9 @@ def simulate(
         Standard deviation of the Gaussian error of each logged SINR, RSRP and RSRQ, dB.
     seed : int
         Seeds the shadow fields, the random tracks and the measurement noise.
-    decorrelation_m : float
-        The shadow fields' horizontal decorrelation distance, metres.
-    shadow_std_db : float or None
-        The shadow fading's standard deviation, dB (None: TR 36.777 Table B-3's for the model and height).
-    vertical_decorrelation_m : float or None
-        The shadow fields' vertical decorrelation distance, metres (None: one 2-D field at every height).
+    shadowing : Shadowing, optional
+        The shadow fading's standard deviation and horizontal and vertical
+        decorrelation (default: :class:`Shadowing`, 6 dB, 50 m, 50 m).
     neighbours : int
         Strongest non-serving cells logged per row (RSRP by PCI); 0 for none.
 
@@ -340,13 +355,8 @@ def simulate(
         raise InvalidInputError(f"the measurement noise must be 0 dB or more, got {noise_db:g}.")
     if neighbours < 0:
         raise InvalidInputError(f"the number of neighbours logged must be 0 or more, got {neighbours}.")
-    if shadow_std_db is not None and not (math.isfinite(shadow_std_db) and 0 <= shadow_std_db <= 30):
-        raise InvalidInputError(f"the shadowing's standard deviation must be 0 to 30 dB, got {shadow_std_db:g}.")
-    for what, d in (("horizontal", decorrelation_m), ("vertical", vertical_decorrelation_m)):
-        if d is not None and not (math.isfinite(d) and 0 < d <= 10_000):
-            raise InvalidInputError(f"the shadowing's {what} decorrelation must be 0 to 10 000 m (not 0), got {d:g}.")
-    truth_scenario = shadowed(scenario, decorrelation_m=decorrelation_m, seed=seed, shadow_std_db=shadow_std_db,
-                              vertical_decorrelation_m=vertical_decorrelation_m)  # fmt: skip
+    shadowing = (shadowing or Shadowing()).check()
+    truth_scenario = shadowed(scenario, shadowing=shadowing, seed=seed)
     truth_scenario.replace(ue={"altitude_m": alts})  # every altitude in the path-loss model's range, or one sentence
     car, ue = truth_scenario.carrier, truth_scenario.ue
     re_db = 10.0 * math.log10(resource_elements(car.bandwidth_mhz))
@@ -368,7 +378,7 @@ def simulate(
         rm = compute(truth_scenario, altitude_m=alt)
         sinr[:, :, k], serving[:, :, k] = rm.sinr_db, rm.serving_cell
         rsrp[:, :, k] = rm.rsrp_dbm - re_db
-        std[alt] = float(model_std_db(model, True, alt)) if shadow_std_db is None else float(shadow_std_db)
+        std[alt] = float(model_std_db(model, True, alt)) if shadowing.std_db is None else float(shadowing.std_db)
         # Every cell's power at the rows' cells, with the same shadow fields as the map (the kernel's own sum).
         p_mw, _ = prepare(truth_scenario, altitude_m=alt).powers(np.column_stack([i, j]))
         total_mw = p_mw.sum(axis=1)
