@@ -110,6 +110,30 @@ def test_fitted_length_scales_and_nugget_are_near_the_truth(fitted):
     assert 0.6 < np.median([c.var for c in cov]) / VAR < 1.5
 
 
+@pytest.mark.parametrize("offsets_db", [(0.0, 0.0, 0.0, 0.0), (2.0, -2.0, 1.0, 0.0)])
+def test_vertical_length_scale_from_tracks_that_never_pass_above_each_other(offsets_db):
+    """Each layer flies its own lines (shifted 12.5 m a layer): no pair lies within 15 degrees of the vertical.
+
+    The cross-layer pairs still give the vertical length scale (25 m here; the
+    pairs-above-each-other estimate had none and kept the horizontal 60 m), and
+    a level that differs layer to layer (an offset of each layer's residuals)
+    does not read as no vertical correlation.
+    """
+    from skyroute.learn._fit import fit_covariance
+
+    rng = np.random.default_rng(0)
+    srf = gs.SRF(gs.Exponential(dim=3, var=VAR, len_scale=[L_H, L_H, 25.0]), seed=4)
+    along = np.arange(5.0, 600.0, 10.0)
+    parts = [(along, np.full(along.size, 25.0 + 50.0 * n + 12.5 * k), np.full(along.size, 20.0 * (k + 1)))
+             for k in range(4) for n in range(12)]  # fmt: skip
+    x, y, z = (np.concatenate([p[i] for p in parts]) for i in range(3))
+    values = srf((x, y, z), mesh_type="unstructured") + rng.normal(0.0, NOISE_SD, x.size)
+    values += np.asarray(offsets_db)[np.round(z / 20.0).astype(int) - 1]
+    cov = fit_covariance(x, y, z, values, seed=0)
+    assert cov.vertical_fitted
+    assert 15.0 < cov.length_v_m < 40.0, cov
+
+
 def test_held_length_scales_are_kept():
     meas, _ = _campaign(0, n=600)
     lm = learn(meas, length_scales_m=(45.0, 15.0))
@@ -169,6 +193,36 @@ def test_the_scenario_trend_corrects_the_physics_and_falls_back_to_it(scenario_c
     rmse_scenario = np.sqrt(np.mean((mean - truth) ** 2))
     rmse_flat = np.sqrt(np.mean((flat.predict(x, y, np.full(x.size, 60.0))[0] - truth) ** 2))
     assert rmse_scenario < 0.7 * rmse_flat
+
+
+def test_the_scenario_trend_learns_a_bias_per_metre_of_height_and_holds_it_beyond_the_flown_heights():
+    """The truth is the physics, 2 dB up, plus 0.03 dB per metre above 60 m and a field: the trend learns both."""
+    from skyroute.radio import Scenario, compute
+
+    sc = Scenario.paper().replace(area={"cells": (30, 30)})
+    rng = np.random.default_rng(3)
+    parts = []
+    for k, alt in enumerate((40.0, 80.0)):
+        rm = compute(sc, altitude_m=alt)
+        gx, gy = np.meshgrid(rm.x_m, rm.y_m, indexing="ij")
+        pick = rng.choice(gx.size, 300, replace=False)
+        field = gs.SRF(gs.Exponential(dim=2, var=1.0, len_scale=30.0), seed=20 + k)(
+            (gx.ravel()[pick], gy.ravel()[pick])
+        )
+        truth = rm.sinr_db.ravel()[pick] + 2.0 + 0.03 * (alt - 60.0) + field
+        parts.append(pd.DataFrame({"x_m": gx.ravel()[pick], "y_m": gy.ravel()[pick], "alt_m": alt,
+                                   "sinr_db": truth + rng.normal(0.0, 0.5, pick.size)}))  # fmt: skip
+    lm = learn(Measurements(pd.concat(parts, ignore_index=True)), trend="scenario", scenario=sc)
+    t = lm.trend
+    assert t.height_slope == pytest.approx(0.03, abs=0.01)
+    assert 0.8 < t.coef[1] < 1.2
+    x, y = np.array([100.0, -150.0]), np.array([50.0, 120.0])
+    # Beyond the flown heights the bias is the outermost layer's: 0.03 dB/m x (80 m - 60 m), not extrapolated.
+    for alt, expected in ((200.0, 80.0), (10.0, 40.0)):
+        z = np.full(2, alt)
+        bias = t(x, y, z) - (t.coef[0] + t.coef[1] * t.physics(x, y, z))
+        np.testing.assert_allclose(bias, t.height_slope * (expected - 60.0), atol=1e-9)
+    assert "dB per 100 m of height" in t.describe()
 
 
 def test_knn_gives_the_weighted_mean_spread_and_share_below():
