@@ -602,7 +602,14 @@ def test_the_api_gives_the_zones_and_refuses_an_endpoint_in_one_with_the_library
     assert res.json()["detail"] == (
         "the destination (41, 6) lies in the no-fly zone 'stadium', which no flight may enter."
     )
-    assert client.post("/api/plan", json={**PLAN, "destination": {"i": 43, "j": 9}}).status_code == 200  # the hole
+    # The stadium's hole is free but enclosed: a flight may not reach it, and the refusal names every zone that
+    # borders the cells the source reaches (both, here).
+    res = client.post("/api/plan", json={**PLAN, "destination": {"i": 43, "j": 9}})
+    assert res.status_code == 422 and res.json()["detail"] == (
+        "no path from (0, 8) to (43, 9): every cell reachable from (0, 8) is closed off by the no-fly zone 'helipad' "
+        "and the no-fly zone 'stadium'."
+    )
+    assert client.post("/api/plan", json={**PLAN, "destination": {"i": 35, "j": 20}}).status_code == 200
 
 
 @pytest.mark.skipif(_chromium() is None, reason="Chromium is not installed (apt-get install chromium)")
@@ -644,8 +651,14 @@ def test_the_page_draws_the_zones_and_refuses_a_click_inside_one(paper):
                     "#status"
                 )
                 assert page.evaluate("window.skyroute.destination") is None and not sent
-                _click(page, *at(1245.0, -995.0))  # in the stadium's hole: a flight may end there
+                _click(page, *at(1245.0, -995.0))  # in the stadium's hole: free, but enclosed by the stadium
+                page.wait_for_function("window.skyroute.pending === 0 && document.querySelector('#status').textContent")
+                assert page.inner_text("#status").endswith(
+                    "closed off by the no-fly zone 'helipad' and the no-fly zone 'stadium'."
+                )
+                _click(page, *at(805.0, -1015.0))  # the source again, then a free cell beside the helipad
+                _click(page, *at(1155.0, -895.0))
                 page.wait_for_function("window.skyroute.planCount >= 1 && window.skyroute.pending === 0")
-                assert page.evaluate("window.skyroute.lastPlan.cells").pop() == [44, 10]
+                assert page.evaluate("window.skyroute.lastPlan.cells").pop() == [35, 20]
                 page.close()
         browser.close()
