@@ -16,6 +16,7 @@ import typer
 
 from .._version import __version__
 from ..errors import Interrupted, SkyrouteError
+from ._airspace import airspace_app
 from ._antenna import antenna_command
 from ._campaign import campaign_command
 from ._export import export_command
@@ -76,6 +77,7 @@ app.command("campaign", cls=Command)(campaign_command)
 app.command("learn", cls=Command)(learn_command)
 app.add_typer(scenario_app, name="scenario")
 app.add_typer(sites_app, name="sites")
+app.add_typer(airspace_app, name="airspace")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -42,11 +42,13 @@ __all__ = [
     "BOUNDS",
     "ENDPOINTS",
     "GRID",
+    "ZONES",
     "RULES",
     "Endpoints",
     "Flag",
     "GridOptions",
     "OptionGroup",
+    "Zones",
     "say_flags",
     "with_options",
 ]
@@ -94,6 +96,62 @@ class OptionGroup:
         return said
 
 
+# -- No-fly zones (skyroute.airspace), on the map file or on a computed map ------------------------------
+
+
+@dataclass(frozen=True)
+class Zones:
+    """``--no-fly`` files and ``--ground-amsl-m``: zones to block on a map (:mod:`skyroute.airspace`)."""
+
+    files: tuple[Path, ...] = ()
+    ground_amsl_m: float | None = None
+
+    def read(self, more: tuple[Path, ...] = ()):
+        """The zones of the files (and `more`), or None when none is given; ``--ground-amsl-m`` needs zones."""
+        files = tuple(self.files) + tuple(more)
+        if not files:
+            if self.ground_amsl_m is not None:
+                raise InvalidInputError("ground_amsl_m places the AMSL limits of no-fly zones; give it with zone_files.")
+            return None
+        from ..airspace import Airspace, read
+
+        return sum((read(f) for f in files), Airspace(()))
+
+    def on(self, grid, airspace=None, console=None):
+        """`grid` with the zones blocked (`airspace`, else :meth:`read`'s), its report printed (standard error)."""
+        from ..airspace import apply
+
+        airspace = self.read() if airspace is None else airspace
+        if airspace is None:
+            return grid
+        grid, report = apply(grid, airspace, ground_amsl_m=self.ground_amsl_m)
+        console = console or _stderr()
+        for line in report.lines():
+            console.print(line)
+        return grid
+
+
+def _stderr():
+    from ._progress import make_console
+
+    return make_console(stderr=True)
+
+
+# The library's name of --no-fly is `zone_files`, not a word a file name would hold: a refusal names the file,
+# and `say_flags` says a library name as its flag wherever it stands.
+ZONE_FLAGS = (
+    Flag("zone_files", "--no-fly", list[Path] | None, None,
+         "No-fly zones (GeoJSON, ED-269, GeoPackage, Shapefile) whose cells no flight enters; the map needs a geo "
+         "frame. Repeatable.", "FILE", "zone_files"),
+    Flag("ground_amsl_m", "--ground-amsl-m", float | None, None,
+         "The ground's elevation above mean sea level, m, for zones whose limits are AMSL.", "M", "ground_amsl_m"),
+)  # fmt: skip
+
+ZONES = OptionGroup(
+    "Airspace", ZONE_FLAGS, lambda v: Zones(tuple(v["zone_files"] or ()), v["ground_amsl_m"])
+)
+
+
 # -- The map file -------------------------------------------------------------------------------------
 
 
@@ -109,6 +167,12 @@ class GridOptions:
     crs: str | None = None
     sigma_db: float | None = None
     risk: float | None = None
+    zone_files: tuple[Path, ...] | None = None
+    ground_amsl_m: float | None = None
+
+    def zones(self) -> Zones:
+        """The no-fly zones to block on the map (``--no-fly``, ``--ground-amsl-m``)."""
+        return Zones(tuple(self.zone_files or ()), self.ground_amsl_m)
 
     def frame(self):
         """The geo frame that the anchor or the CRS gives; None when neither is given."""
@@ -120,12 +184,15 @@ class GridOptions:
         """The map or the volume in the file at `path`, with these options (:func:`skyroute.qmap.load_grid`)."""
         from ..qmap import load_grid
 
+        zones = self.zones()
+        airspace = zones.read()  # a bad zones file is refused before the map is read
         grid = load_grid(
             path, threshold_db=self.threshold_db, resolution_m=self.resolution_m, band=self.band, nodata=self.nodata,
             frame=self.frame(), sigma_db=self.sigma_db,
         )  # fmt: skip
         # A learned map planned on a quantile of its quantity instead of its outage probability.
-        return grid if self.risk is None else grid.at_risk(self.risk)
+        grid = grid if self.risk is None else grid.at_risk(self.risk)
+        return zones.on(grid, airspace)
 
 
 GRID = OptionGroup(
@@ -148,10 +215,12 @@ GRID = OptionGroup(
         Flag("risk", "--risk", float | None, None,
              "Learned map (skyroute learn): plan on the Q-quantile of its quantity, binary; 0.1 is cautious.", "Q",
              "risk"),
+        *ZONE_FLAGS,
     ),
     lambda v: GridOptions(
         threshold_db=v["threshold"], resolution_m=v["resolution"], band=v["band"], nodata=v["nodata"],
         anchor=v["anchor"], crs=v["crs"], sigma_db=v["sigma_db"], risk=v["risk"],
+        zone_files=tuple(v["zone_files"]) if v["zone_files"] else None, ground_amsl_m=v["ground_amsl_m"],
     ),
 )  # fmt: skip
 

@@ -37,16 +37,19 @@ def load_source(what: str, tile_url: str | None = None, grid: GridOptions | None
         return MapSource.of(g, path.name, tile_url=tile_url)
     if path.suffix.lower() not in ("", ".toml"):
         raise InvalidInputError(f"{what}: no such map file.")
-    taken = ("anchor", "crs", "threshold_db")
+    taken = ("anchor", "crs", "threshold_db", "zone_files", "ground_amsl_m")
     file_only = [f.flag for f in GRID.flags if f.name not in taken and getattr(grid, f.name) is not None]
     if file_only:
         raise InvalidInputError(f"{file_only[0]} reads a map file; {what} is a scenario, whose map is computed.")
     from ..radio import compute
 
+    zones = grid.zones()
+    airspace = zones.read()  # a bad zones file is refused before the map is computed
     radio_map = compute(load_scenario(what))
     frame = grid.frame()
     qm = radio_map.quality_map(grid.threshold_db)
-    return MapSource.of(qm if frame is None else qm.with_frame(frame), path.stem or what, radio_map, tile_url)
+    qm = zones.on(qm if frame is None else qm.with_frame(frame), airspace)
+    return MapSource.of(qm, path.stem or what, radio_map, tile_url)
 
 
 def warm_up(source) -> None:
