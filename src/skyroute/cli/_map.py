@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ..errors import InvalidInputError
+from ._mapoptions import ZONES, Zones, with_options
 from ._options import (
     FIGURE_SUFFIXES,
     ProgressOption,
@@ -64,9 +65,12 @@ def _out_path(out: Path, height_m: float, several: bool) -> Path:
         "Scenario": ("scenario", "height", "layer_heights"),
         "Output": ("out", "png", "quiet", "show_progress"),
         "Computation": ("workers", "scheduler", "threads", "exact"),
+        "Airspace": ZONES.params,
     }
 )
+@with_options(zones=ZONES)
 def map_command(
+    zones: Zones,
     out: Annotated[
         Path,
         typer.Option(
@@ -134,13 +138,16 @@ def map_command(
     if exact and cluster:
         raise InvalidInputError("--exact runs the map in-process; give it without --workers or --scheduler.")
     s = load_scenario(scenario)
+    airspace = zones.read()  # every zones file read before any work
+    if airspace is not None:
+        _check_zones(s, checked)
     if layer_heights is not None:
         if height is not None:
             raise InvalidInputError("--height and --heights both choose the heights; give one.")
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
         with connect(workers, scheduler) as client:
-            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact)
+            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact, zones, airspace)
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -164,6 +171,8 @@ def map_command(
             path = _out_path(out, h, len(heights) > 1)
             if geotiff:
                 radio_map.save_geotiff(path)
+            elif airspace is not None:  # a quality map: its SINR, serving cells, scenario, and the zones' cells
+                zones.on(radio_map.quality_map(), airspace, console).save(path)
             else:
                 radio_map.save(path)
             if png is not None:
@@ -187,6 +196,17 @@ def map_command(
     )
 
 
+def _check_zones(s, out: Path) -> None:
+    """Refuse, before any work, --no-fly on a map that cannot place or keep its zones."""
+    if out.suffix.lower() != ".npz":
+        raise InvalidInputError(f"{out}: a map keeps its no-fly zones' cells in .npz; write .npz with --no-fly.")
+    if s.area.frame is None:
+        raise InvalidInputError(
+            "--no-fly places zones by latitude and longitude, and the scenario's area has no geo frame; add "
+            '[area] anchor = [lat, lon] or crs = "EPSG:..." to the scenario.'
+        )
+
+
 def _parse_heights(text: str) -> list[float]:
     try:
         values = [float(v) for v in text.split(",") if v.strip()]
@@ -207,7 +227,8 @@ def _draw(radio_map, png: Path) -> Path:
 
 
 def _volume(
-    s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client, exact: bool = False
+    s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client, exact: bool = False,
+    zones: Zones | None = None, airspace=None,
 ) -> None:
     """Compute the scenario at each height and write the QualityVolume."""
     from ..volume import QualityVolume
@@ -217,6 +238,8 @@ def _volume(
     with Progress("skyroute map", quiet=quiet, lines=show_progress) as progress:
         maps = list(_computed(s, heights, client, progress, exact))
     qv = QualityVolume.from_radio_maps(maps)
+    if zones is not None and airspace is not None:
+        qv = zones.on(qv, airspace, console)
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
     console.print(f"{out}: {qv.shape[0]} x {qv.shape[1]} cells x {qv.shape[2]} layers; outage {shares}")
