@@ -29,7 +29,7 @@ from ..errors import InvalidInputError
 from ..obstacles import Obstacle, Obstacles
 from ._zones import Airspace, Zone, _shapely
 
-__all__ = ["AirspaceReport", "Placement", "apply"]
+__all__ = ["AirspaceReport", "Placement", "apply", "disc_cells", "shape_cells"]
 
 #: Longest piece, in degrees, of a zone's edge before it is projected into the map frame.
 _EDGE_DEG = 5e-4
@@ -215,31 +215,44 @@ def _window(grid, bounds: tuple[float, float, float, float]) -> tuple[int, int, 
 
 def _footprint(grid, frame, zone: Zone) -> np.ndarray:
     """The cells ``(i, j)`` whose closed squares meet the zone's closed area."""
-    out = np.zeros(grid.shape[:2], dtype=bool)
-    r = grid.resolution_m
-    x0, y0 = grid.origin_m
     if zone.circle is not None:
         lat, lon, radius = zone.circle
         cx, cy = (float(v) for v in frame.from_latlon(lat, lon))
-        win = _window(grid, (cx - radius, cy - radius, cx + radius, cy + radius))
-        if win is None:
-            return out
-        i0, i1, j0, j1 = win
-        xa = x0 + np.arange(i0, i1 + 1) * r  # each cell's lower edge; its upper is one side on
-        ya = y0 + np.arange(j0, j1 + 1) * r
-        dx = np.maximum(np.maximum(xa - cx, cx - (xa + r)), 0.0)
-        dy = np.maximum(np.maximum(ya - cy, cy - (ya + r)), 0.0)
-        out[i0 : i1 + 1, j0 : j1 + 1] = dx[:, None] ** 2 + dy[None, :] ** 2 <= radius**2
+        return disc_cells(grid, cx, cy, radius)
+    return shape_cells(grid, _in_frame(frame, zone.geometry))
+
+
+def disc_cells(grid, cx: float, cy: float, radius_m: float) -> np.ndarray:
+    """The cells of `grid` whose closed squares meet the closed disc of `radius_m` at ``(cx, cy)`` (map frame, m)."""
+    out = np.zeros(grid.shape[:2], dtype=bool)
+    win = _window(grid, (cx - radius_m, cy - radius_m, cx + radius_m, cy + radius_m))
+    if win is None:
         return out
+    i0, i1, j0, j1 = win
+    r = grid.resolution_m
+    x0, y0 = grid.origin_m
+    xa = x0 + np.arange(i0, i1 + 1) * r  # each cell's lower edge; its upper is one side on
+    ya = y0 + np.arange(j0, j1 + 1) * r
+    dx = np.maximum(np.maximum(xa - cx, cx - (xa + r)), 0.0)  # from the centre to the nearest point of the square
+    dy = np.maximum(np.maximum(ya - cy, cy - (ya + r)), 0.0)
+    out[i0 : i1 + 1, j0 : j1 + 1] = dx[:, None] ** 2 + dy[None, :] ** 2 <= radius_m**2
+    return out
+
+
+def shape_cells(grid, shape) -> np.ndarray:
+    """The cells of `grid` whose closed squares meet the closed polygonal `shape` (map frame, m)."""
     shapely = _shapely()
-    shape = _in_frame(frame, zone.geometry)
+    out = np.zeros(grid.shape[:2], dtype=bool)
     win = _window(grid, shape.bounds)
     if win is None:
         return out
     i0, i1, j0, j1 = win
+    r = grid.resolution_m
+    x0, y0 = grid.origin_m
     shapely.prepare(shape)
     ii, jj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
-    # A cell whose centre is inside is blocked; the others only where the boundary passes through their square.
+    # A cell whose centre is inside is blocked; the others only where the boundary passes through their square:
+    # those within the box of a piece of the boundary (pieces of at most two cells) are tested exactly.
     inside = shapely.contains_xy(shape, x0 + (ii + 0.5) * r, y0 + (jj + 0.5) * r)
     near = np.zeros_like(inside)
     for ring in shapely.get_parts(shapely.segmentize(shape.boundary, 2.0 * r)):
