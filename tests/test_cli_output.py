@@ -66,7 +66,7 @@ PANELS = {
     "plan": ["Map", "Endpoints", "Cost model", "Flight rules", "Bounds", "Output", "Export", "Limits"],
     "pareto": ["Map", "Endpoints", "Cost model", "Flight rules", "Output", "Limits"],
     "sweep": ["Map and pairs", "Study", "Output", "Limits", "Cluster"],
-    "map": ["Scenario", "Output", "Computation"],
+    "map": ["Scenario", "Output", "Computation", "Airspace"],
     "reproduce": ["Study", "Output"],
 }
 

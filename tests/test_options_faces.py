@@ -322,6 +322,21 @@ def _latlon(x, y):
     return float(lat[0]), float(lon[0])
 
 
+def _corner_zone(out_dir):
+    """An argument: a zone file, written in the run's folder, whose zone lies in cell (7, 0), off every flight."""
+    lat, lon = GEO.to_latlon(np.array([72.0, 73.0, 73.0, 72.0, 72.0]), np.array([2.0, 2.0, 3.0, 3.0, 2.0]))
+    ring = [[float(a), float(b)] for a, b in zip(lon, lat, strict=True)]
+    zone = {"type": "Feature", "properties": {"name": "corner"}, "geometry": {"type": "Polygon", "coordinates": [ring]}}
+    path = out_dir / "zones.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": [zone]}))
+    return path
+
+
+def _check_zone(run, ref, kind):
+    assert "the no-fly zone 'corner' blocks" in run.err and "no-fly" not in ref.err
+    assert [7, 0] not in [c[:2] for c in run.doc["cells"]]
+
+
 ROWS = [
     Row("--threshold", _same(("--threshold", -20)), _check_threshold),
     Row("--resolution", _same(("--resolution", 5)), None, _never("--resolution")),  # an .npz has its cell size
@@ -332,6 +347,9 @@ ROWS = [
     Row("--sigma-db", _same(("--sigma-db", 2)), _check_sigma, _with_bound_refused()),
     # A learned map's option (its effect: tests/test_learn_validate.py); these maps have no mean and std layers.
     Row("--risk", _same(("--risk", 0.1)), None, _never("--risk")),
+    Row("--no-fly", _same(("--anchor", *ANCHOR, "--no-fly", _corner_zone)), _check_zone),
+    # Its effect, on AMSL limits: tests/test_airspace.py and tests/test_airspace_cli.py.
+    Row("--ground-amsl-m", _same(("--ground-amsl-m", 340)), None, _never("--ground-amsl-m")),
     Row("--from", _on(("--from", 15, 5), ("--from", 15, 5, 60)), _check_source((1, 0))),
     Row("--to", _on(("--to", 15, 5), ("--to", 15, 5, 60)), _check_end("destination", (1, 0))),
     Row("--cells", _on(("--cells", "--from", 1, 0, "--to", 7, 5), ("--cells", "--from", 1, 0, 60, "--to", 7, 5, 60)),
