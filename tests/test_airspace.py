@@ -9,6 +9,7 @@ cells, so that the cells a zone touches do not hang on rounding.
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,7 +22,7 @@ from skyroute.errors import InvalidInputError
 from skyroute.geo import GeoFrame
 
 FRAME = GeoFrame.at(48.0, 11.0)
-DATA = "tests/data/airspace"
+DATA = Path(__file__).resolve().parent / "data" / "airspace"
 
 
 def served_map(height_m=None, frame=FRAME, shape=(10, 10)):
@@ -143,7 +144,9 @@ def test_a_zone_outside_the_map_is_a_warning_not_an_error(tmp_path):
     )  # fmt: skip
     assert np.array_equal(out.blocked, cells((0, 1, 0, 1)))
     assert [p.name for p in report.placed] == ["near"]
-    assert report.warnings == ("the no-fly zone 'far' (zones.geojson #0) lies entirely outside the map; it blocks nothing.",)
+    assert report.warnings == (
+        "the no-fly zone 'far' (zones.geojson #0) lies entirely outside the map; it blocks nothing.",
+    )
     alone, report = blocked_by(tmp_path, feature(polygon(box_ring(200, 200, 300, 300)), name="far"))
     assert alone.blocked is None and report.placed == ()
 
@@ -211,12 +214,17 @@ def test_a_volume_blocks_the_layers_between_floor_and_ceiling(tmp_path):
     low = out.obstacles.items[1].mask(vol.shape)
     assert [bool(low[:, :, k].any()) for k in range(5)] == [True, False, False, False, False]
     assert report.placed[0].heights_m == (60.0, 90.0, 120.0) and report.placed[0].cells == 36
-    assert report.lines()[0] == "the no-fly zone 'band' blocks 36 cells, 12 ground cells (on 3 layers, 60 to 120 m; 60 to 120 m AGL)"
+    assert (
+        report.lines()[0]
+        == "the no-fly zone 'band' blocks 36 cells, 12 ground cells (on 3 layers, 60 to 120 m; 60 to 120 m AGL)"
+    )
 
 
 def test_a_zone_between_two_layers_blocks_nothing_and_says_so(tmp_path):
     vol = served_volume([30.0, 60.0])
-    out, report = blocked_by(tmp_path, feature(polygon(box_ring(15, -35, 45, -15)), name="gap", lower_m=35, upper_m=55), grid=vol)
+    out, report = blocked_by(
+        tmp_path, feature(polygon(box_ring(15, -35, 45, -15)), name="gap", lower_m=35, upper_m=55), grid=vol
+    )
     assert out.blocked is None
     assert report.warnings == (
         "the no-fly zone 'gap' (35 to 55 m AGL) lies above or below the map's layers (30, 60 m); it blocks nothing.",
@@ -366,12 +374,14 @@ def test_a_self_intersecting_polygon_is_repaired_and_said(tmp_path):
          "feature 0 ('z'): its upper limit 60 m is below its lower limit 120 m (AGL)."),
         ({"name": "z", "upperLimit": 100, "uomDimensions": "KM"}, SQUARE,
          "feature 0 ('z'): unknown uomDimensions 'KM'; use M or FT."),
-        ({"name": "z", "upperLimit": 100}, SQUARE, "feature 0 ('z'): upperLimit needs its unit, uomDimensions (M or FT)."),
+        ({"name": "z", "upperLimit": 100}, SQUARE,
+         "feature 0 ('z'): upperLimit needs its unit, uomDimensions (M or FT)."),
         ({"name": "z", "upper_m": 100, "upperVerticalReference": "QNH"}, SQUARE,
          "feature 0 ('z'): unknown upperVerticalReference 'QNH'; use AGL or AMSL."),
         ({"name": "z", "upper_m": 100, "upperVerticalReference": "WGS84"}, SQUARE,
          "feature 0 ('z'): upperVerticalReference WGS84 (above the ellipsoid) differs from AMSL by the geoid's "
-         "undulation, and skyroute has no geoid model; give the limit above the ground (AGL) or mean sea level (AMSL)."),
+         "undulation, and skyroute has no geoid model; give the limit above the ground (AGL) or mean sea level "
+         "(AMSL)."),
         ({"name": "z", "upper_m": 100, "upperLimit": 100, "uomDimensions": "M"}, SQUARE,
          "feature 0 ('z'): give upper_m (metres) or upperLimit (in uomDimensions), not both."),
         ({"name": "z", "upper_m": "high"}, SQUARE, "feature 0 ('z'): upper_m must be a number, got 'high'."),
@@ -403,10 +413,12 @@ def test_a_bad_zone_is_one_sentence(tmp_path, props, geometry, message):
         ("z.geojson", "", "the file is empty."),
         ("z.geojson", "   \n", "the file is empty."),
         ("z.geojson", "<kml></kml>", "not GeoJSON (the file is not JSON)."),
-        ("z.geojson", '{"type": "Topology"}', "not GeoJSON (a FeatureCollection or a Feature) nor an ED-269 UASZoneList."),
+        ("z.geojson", '{"type": "Topology"}',
+         "not GeoJSON (a FeatureCollection or a Feature) nor an ED-269 UASZoneList."),
         ("z.geojson", "[1, 2]", "not GeoJSON (a FeatureCollection or a Feature) nor an ED-269 UASZoneList."),
         ("z.geojson", '{"type": "FeatureCollection", "features": []}', "the file holds no zones."),
-        ("z.geojson", '{"features": [{"type": "Polygon"}]}', "feature 0 is neither a GeoJSON Feature nor an ED-269 zone."),
+        ("z.geojson", '{"features": [{"type": "Polygon"}]}',
+         "feature 0 is neither a GeoJSON Feature nor an ED-269 zone."),
         ("z.json", '{"features": [{"name": "e", "geometry": [{"horizontalProjection": {"type": "Circle", '
          '"center": [11, 48]}}]}]}', "feature 0 ('e'): an ED-269 Circle needs its radius in metres."),
         ("z.json", '{"features": [{"name": "e", "geometry": [{"uomDimensions": "M"}]}]}',

@@ -1,6 +1,7 @@
 """skyroute airspace add/show, --no-fly on the commands that read a map, and map --no-fly: outputs and refusals."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,9 +10,10 @@ from conftest import run_cli as run
 from skyroute import QualityMap, QualityVolume
 from skyroute.geo import GeoFrame
 
+ROOT = Path(__file__).resolve().parents[1]
 FRAME = GeoFrame.at(48.0, 11.0)
-ED269 = "tests/data/airspace/ed269.json"
-HELIPAD = "tests/data/airspace/helipad.geojson"
+ED269 = ROOT / "tests" / "data" / "airspace" / "ed269.json"
+HELIPAD = ROOT / "tests" / "data" / "airspace" / "helipad.geojson"
 
 
 def lonlat(points_m):
@@ -58,7 +60,10 @@ def test_add_then_show_round_trip(capsys, tmp_path, anchored):
     rows = {line.split("│")[1].strip(): [c.strip() for c in line.split("│")[2:-1]] for line in said.splitlines()
             if line.startswith("│")}  # fmt: skip
     assert rows["clinic"] == ["zone", "12", "1,200 m²", "600 m²", "0 m AGL", "120 m AGL", "SENSITIVE, EMERGENCY"]
-    assert rows["stadium #1"][:3] == ["zone", "32", "3,200 m²"] and rows["stadium #1"][4:6] == ["0 m AGL", "121.92 m AGL"]
+    assert rows["stadium #1"][:3] == ["zone", "32", "3,200 m²"] and rows["stadium #1"][4:6] == [
+        "0 m AGL",
+        "121.92 m AGL",
+    ]
     assert rows["stadium #2"][4:6] == ["57.2 m AGL", "209.6 m AGL"]
     assert said.splitlines()[-1] == "48 of 100 cells blocked (48.0 %)"
 
@@ -86,8 +91,10 @@ def test_add_on_a_volume_blocks_the_layers_between_floor_and_ceiling(capsys, tmp
     [
         (("--zones", ED269), "error: the zone 'stadium #2' has limits above mean sea level (AMSL), which need the "
          "ground's elevation; give it (--ground-amsl-m), or limits above the ground (AGL).\n"),
-        (("--zones", "tests/data/airspace/none.geojson"), "error: tests/data/airspace/none.geojson: no such zones file.\n"),
-        (("--zones", "README.md"), "error: README.md: not a zones file skyroute reads; use .geojson, .json, .gpkg, .shp.\n"),
+        (("--zones", "tests/data/airspace/none.geojson"),
+         "error: tests/data/airspace/none.geojson: no such zones file.\n"),
+        (("--zones", "README.md"),
+         "error: README.md: not a zones file skyroute reads; use .geojson, .json, .gpkg, .shp.\n"),
     ],
 )  # fmt: skip
 def test_add_refuses_in_one_sentence_and_keeps_the_map(capsys, tmp_path, anchored, args, message):
@@ -100,7 +107,10 @@ def test_add_refuses_in_one_sentence_and_keeps_the_map(capsys, tmp_path, anchore
 def test_add_refuses_a_bad_file_and_writes_nothing(capsys, tmp_path, anchored):
     bad = zones_file(tmp_path / "z.geojson", ("z", 15, -35, 45, -15, {"lower_m": 120, "upper_m": 60}))
     code, _, err = run(capsys, "airspace", "add", anchored, "--zones", bad, "--out", tmp_path / "out.npz")
-    assert code == 1 and err == f"error: {bad}: feature 0 ('z'): its upper limit 60 m is below its lower limit 120 m (AGL).\n"
+    assert (
+        code == 1
+        and err == f"error: {bad}: feature 0 ('z'): its upper limit 60 m is below its lower limit 120 m (AGL).\n"
+    )
     assert not (tmp_path / "out.npz").exists()
 
 
@@ -141,7 +151,7 @@ def test_plan_with_no_fly_goes_round_the_zone(capsys, tmp_path):
 
 
 def test_map_with_no_fly_writes_the_zones_with_the_map(capsys, tmp_path):
-    text = open("scenarios/paper.toml").read()
+    text = (ROOT / "scenarios" / "paper.toml").read_text()
     assert text.count("cells = [61, 61]") == 1 and text.count("origin_m = [800.0, -1100.0]") == 1
     scenario = tmp_path / "small.toml"
     scenario.write_text(
@@ -160,6 +170,10 @@ def test_map_with_no_fly_writes_the_zones_with_the_map(capsys, tmp_path):
     assert [ob.name for ob in qm.obstacles.items] == ["stadium #2"] and qm.sinr_db is not None
     assert qm.metadata["height_m"] == 200.0 and qm.serving_cell is not None
     code, _, err = run(capsys, "map", "--scenario", scenario, "--out", tmp_path / "m.tif", "--no-fly", ED269)
-    assert code == 1 and err == f"error: {tmp_path / 'm.tif'}: a map keeps its no-fly zones' cells in .npz; write .npz with --no-fly.\n"
+    assert (
+        code == 1
+        and err
+        == f"error: {tmp_path / 'm.tif'}: a map keeps its no-fly zones' cells in .npz; write .npz with --no-fly.\n"
+    )
     code, _, err = run(capsys, "map", "--out", tmp_path / "p.npz", "--no-fly", HELIPAD)
     assert code == 1 and err.startswith("error: --no-fly places zones by latitude and longitude, and the scenario's")

@@ -142,7 +142,9 @@ def apply(grid, airspace: Airspace, *, ground_amsl_m: float | None = None):
     for zone, (lo, hi) in zip(airspace, limits, strict=True):
         ground = _footprint(grid, frame, zone)
         if not ground.any():
-            warnings.append(f"the no-fly zone {zone.name!r} ({zone.source}) lies entirely outside the map; it blocks nothing.")
+            warnings.append(
+                f"the no-fly zone {zone.name!r} ({zone.source}) lies entirely outside the map; it blocks nothing."
+            )
             continue
         at = None if heights is None else (heights >= lo) & (heights <= hi)
         if at is not None and not at.any():
@@ -160,8 +162,7 @@ def apply(grid, airspace: Airspace, *, ground_amsl_m: float | None = None):
     if heights is None and placed:
         notes.insert(
             0,
-            "the map has no height (metadata height_m), so each zone is applied whole, whatever its floor and "
-            "ceiling.",
+            "the map has no height (metadata height_m), so each zone is applied whole, whatever its floor and ceiling.",
         )
     if items:
         grid = grid.with_blocked(Obstacles.of(grid.shape, items))

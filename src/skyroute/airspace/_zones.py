@@ -61,7 +61,9 @@ def _shapely():
     try:
         import shapely
     except ImportError:
-        raise MissingExtraError("no-fly zones need shapely, which is not installed: pip install 'skyroute[geo]'.") from None
+        raise MissingExtraError(
+            "no-fly zones need shapely, which is not installed: pip install 'skyroute[geo]'."
+        ) from None
     return shapely
 
 
@@ -254,9 +256,7 @@ def read(path: str | os.PathLike) -> Airspace:
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in JSON_SUFFIXES + OGR_SUFFIXES:
-        raise InvalidInputError(
-            f"{p}: not a zones file skyroute reads; use {', '.join(JSON_SUFFIXES + OGR_SUFFIXES)}."
-        )
+        raise InvalidInputError(f"{p}: not a zones file skyroute reads; use {', '.join(JSON_SUFFIXES + OGR_SUFFIXES)}.")
     if not p.is_file():
         raise InvalidInputError(f"{p}: no such zones file.")
     check_file_size(p, MAX_SITES_BYTES, "a zones file", InvalidInputError)
@@ -365,7 +365,9 @@ def _limits(where: str, props: dict) -> dict[str, Any]:
             if factor is None:
                 unit = props.get("uomDimensions")
                 if unit is None:
-                    raise InvalidInputError(f"{where}: {side}Limit needs its unit, uomDimensions ({' or '.join(UNITS)}).")
+                    raise InvalidInputError(
+                        f"{where}: {side}Limit needs its unit, uomDimensions ({' or '.join(UNITS)})."
+                    )
                 key = str(unit).strip().upper()
                 if key not in UNITS:
                     raise InvalidInputError(f"{where}: unknown uomDimensions {unit!r}; use {' or '.join(UNITS)}.")
@@ -376,14 +378,14 @@ def _limits(where: str, props: dict) -> dict[str, Any]:
     return out
 
 
-def _made(where: str, name: str, make) -> Zone:
-    """The zone `make()` builds, its refusal said with the feature's place in the file."""
+def _made(where: str, make, name: str, *args, **kwargs) -> Zone:
+    """The zone ``make(name, ...)`` builds, its refusal said with the feature's place in the file."""
     try:
-        return make()
+        return make(name, *args, **kwargs)
     except InvalidInputError as err:
         text = str(err)
         prefix = f"the zone {name!r}: "
-        raise InvalidInputError(f"{where}: {text[len(prefix):] if text.startswith(prefix) else text}") from None
+        raise InvalidInputError(f"{where}: {text[len(prefix) :] if text.startswith(prefix) else text}") from None
 
 
 def _geojson_zone(p: Path, n: int, feature: dict, crs: str | None) -> Zone:
@@ -405,20 +407,16 @@ def _geojson_zone(p: Path, n: int, feature: dict, crs: str | None) -> Zone:
         if radius is None:
             raise InvalidInputError(f"{where} is a Point without radius_m; a circular zone needs its radius in metres.")
         lon, lat = _point(where, geom.get("coordinates"), crs)
-        return _made(where, name, lambda: Zone.circle_at(name, lat, lon, radius, reason=reason, source=source, **limits))
+        return _made(where, Zone.circle_at, name, lat, lon, radius, reason=reason, source=source, **limits)
     if kind not in ("Polygon", "MultiPolygon"):
-        raise InvalidInputError(
-            f"{where} is a {kind}; a zone is a Polygon, a MultiPolygon, or a Point with radius_m."
-        )
+        raise InvalidInputError(f"{where} is a {kind}; a zone is a Polygon, a MultiPolygon, or a Point with radius_m.")
     try:
         shape = shapely.geometry.shape(geom)
     except (*DAMAGED, shapely.errors.GEOSException, AttributeError):
         raise InvalidInputError(f"{where}: its {kind} coordinates are not rings of [lon, lat] positions.") from None
     shape = _in_wgs84(where, shape, crs)
     shape, repaired = _valid(where, shape)
-    return _made(
-        where, name, lambda: Zone(name, shape, reason=reason, source=source, repaired=repaired, **limits)
-    )
+    return _made(where, Zone, name, shape, reason=reason, source=source, repaired=repaired, **limits)
 
 
 def _point(where: str, coords, crs: str | None) -> tuple[float, float]:
@@ -443,9 +441,7 @@ def _in_wgs84(where: str, shape, crs: str | None):
         shape = shapely.transform(shape, lambda xy: np.column_stack(to_wgs84.transform(xy[:, 0], xy[:, 1])))
     xy = shapely.get_coordinates(shape)
     lon, lat = xy[:, 0], xy[:, 1]
-    if xy.size == 0 or not (
-        np.isfinite(xy).all() and (np.abs(lat) <= 90.0).all() and (np.abs(lon) <= 180.0).all()
-    ):
+    if xy.size == 0 or not (np.isfinite(xy).all() and (np.abs(lat) <= 90.0).all() and (np.abs(lon) <= 180.0).all()):
         raise InvalidInputError(
             f"{where}: its coordinates are not WGS 84 longitudes and latitudes"
             + (" once reprojected." if crs is not None else " (GeoJSON is lon/lat, RFC 7946).")
@@ -487,9 +483,7 @@ def _ed269_zones(p: Path, n: int, feature: dict) -> list[Zone]:
             if radius is None:
                 raise InvalidInputError(f"{where}: an ED-269 Circle needs its radius in metres.")
             lon, lat = _point(where, centre, None)
-            zones.append(
-                _made(where, name, lambda: Zone.circle_at(name, lat, lon, radius, reason=reason, source=source, **limits))
-            )
+            zones.append(_made(where, Zone.circle_at, name, lat, lon, radius, reason=reason, source=source, **limits))
             continue
         if kind not in ("Polygon", "MultiPolygon"):
             raise InvalidInputError(f"{where}: its horizontalProjection is a {kind}; ED-269's are Polygon and Circle.")
@@ -498,9 +492,7 @@ def _ed269_zones(p: Path, n: int, feature: dict) -> list[Zone]:
         except (*DAMAGED, shapely.errors.GEOSException, AttributeError):
             raise InvalidInputError(f"{where}: its {kind} coordinates are not rings of [lon, lat] positions.") from None
         shape, repaired = _valid(where, _in_wgs84(where, shape, None))
-        zones.append(
-            _made(where, name, lambda: Zone(name, shape, reason=reason, source=source, repaired=repaired, **limits))
-        )
+        zones.append(_made(where, Zone, name, shape, reason=reason, source=source, repaired=repaired, **limits))
     return zones
 
 
@@ -518,7 +510,9 @@ def _read_ogr(p: Path) -> list[Zone]:
     try:
         meta, _, wkb, columns = pyogrio.raw.read(p)
     except (DataSourceError, *DAMAGED):
-        raise InvalidInputError(f"{p}: not a readable {'GeoPackage' if p.suffix.lower() == '.gpkg' else 'Shapefile'}.") from None
+        raise InvalidInputError(
+            f"{p}: not a readable {'GeoPackage' if p.suffix.lower() == '.gpkg' else 'Shapefile'}."
+        ) from None
     crs = meta.get("crs")
     if crs is not None and _json_crs(p, {"crs": {"properties": {"name": crs}}}) is None:
         crs = None
@@ -536,9 +530,7 @@ def _read_ogr(p: Path) -> list[Zone]:
         limits = _limits(where, props)
         shape, repaired = _valid(where, _in_wgs84(where, shape, crs))
         reason, source = _text(props, "reason"), f"{p.name} #{n}"
-        zones.append(
-            _made(where, name, lambda: Zone(name, shape, reason=reason, source=source, repaired=repaired, **limits))
-        )
+        zones.append(_made(where, Zone, name, shape, reason=reason, source=source, repaired=repaired, **limits))
     return zones
 
 

@@ -75,8 +75,16 @@ def show_command(map_file: MapArgument, grid: GridOptions) -> None:
         return
     cell_m2 = g.resolution_m**2
     table = Table(title=f"{map_file}: blocked cells")
-    for col, justify in (("obstacle", "left"), ("kind", "left"), ("cells", "right"), ("ground area", "right"),
-                         ("zone area", "right"), ("floor", "right"), ("ceiling", "right"), ("reason", "left")):
+    for col, justify in (
+        ("obstacle", "left"),
+        ("kind", "left"),
+        ("cells", "right"),
+        ("ground area", "right"),
+        ("zone area", "right"),
+        ("floor", "right"),
+        ("ceiling", "right"),
+        ("reason", "left"),
+    ):
         table.add_column(col, justify=justify)  # type: ignore[arg-type]
     for ob in g.obstacles.items:
         ground = ob.cells if ob.cells.ndim == 2 else ob.cells.any(axis=2)

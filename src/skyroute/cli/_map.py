@@ -147,7 +147,9 @@ def map_command(
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
         with connect(workers, scheduler) as client:
-            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact, zones, airspace)
+            _volume(
+                s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact, zones, airspace
+            )
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -227,8 +229,16 @@ def _draw(radio_map, png: Path) -> Path:
 
 
 def _volume(
-    s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client, exact: bool = False,
-    zones: Zones | None = None, airspace=None,
+    s,
+    heights: list[float],
+    out: Path,
+    png: Path | None,
+    quiet: bool,
+    show_progress: bool,
+    client,
+    exact: bool = False,
+    zones: Zones | None = None,
+    airspace=None,
 ) -> None:
     """Compute the scenario at each height and write the QualityVolume."""
     from ..volume import QualityVolume

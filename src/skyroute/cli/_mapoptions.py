@@ -111,7 +111,9 @@ class Zones:
         files = tuple(self.files) + tuple(more)
         if not files:
             if self.ground_amsl_m is not None:
-                raise InvalidInputError("ground_amsl_m places the AMSL limits of no-fly zones; give it with zone_files.")
+                raise InvalidInputError(
+                    "ground_amsl_m places the AMSL limits of no-fly zones; give it with zone_files."
+                )
             return None
         from ..airspace import Airspace, read
 
@@ -147,9 +149,7 @@ ZONE_FLAGS = (
          "The ground's elevation above mean sea level, m, for zones whose limits are AMSL.", "M", "ground_amsl_m"),
 )  # fmt: skip
 
-ZONES = OptionGroup(
-    "Airspace", ZONE_FLAGS, lambda v: Zones(tuple(v["zone_files"] or ()), v["ground_amsl_m"])
-)
+ZONES = OptionGroup("Airspace", ZONE_FLAGS, lambda v: Zones(tuple(v["zone_files"] or ()), v["ground_amsl_m"]))
 
 
 # -- The map file -------------------------------------------------------------------------------------
