@@ -38,6 +38,7 @@ from ulog_writer import GLOBAL_POSITION, GPS_POSITION, HOME_POSITION, ulog_bytes
 
 import skyroute
 from skyroute import InvalidInputError, InvalidMapError, QualityMap, ScenarioError, SkyrouteError
+from skyroute.airspace import read as read_zones
 from skyroute.experiments import read_pairs
 from skyroute.export import flight_document, read_flight_document
 from skyroute.geo import GeoFrame
@@ -123,6 +124,19 @@ def _read_flight_log(path: Path):
     return read_measurements(path, modem=modem)
 
 
+def _zones_geojson() -> bytes:
+    """A zones GeoJSON of each kind: a circle with ED-269's limits, a polygon with a hole and skyroute's."""
+    ring = [[11.0, 48.0], [11.01, 48.0], [11.01, 48.01], [11.0, 48.01], [11.0, 48.0]]
+    hole = [[11.002, 48.002], [11.002, 48.004], [11.004, 48.004], [11.004, 48.002], [11.002, 48.002]]
+    features = [
+        {"type": "Feature", "geometry": {"type": "Point", "coordinates": [11.0, 48.0]},
+         "properties": {"name": "pad", "radius_m": 150, "upperLimit": 400, "uomDimensions": "FT"}},
+        {"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring, hole]},
+         "properties": {"name": "yard", "lower_m": 0, "upper_m": 120, "reason": "test"}},
+    ]  # fmt: skip
+    return json.dumps({"type": "FeatureCollection", "features": features}).encode()
+
+
 def _seed_files(d: Path) -> dict[str, bytes]:
     framed = _QM.with_frame(_FRAME).with_serving_cells(np.arange(30, dtype=np.int32).reshape(6, 5) % 3)
     volume = QualityVolume.from_sinr(np.linspace(-10.0, 10.0, 60).reshape(6, 5, 2), 10.0, [30.0, 60.0], -3.0)
@@ -157,6 +171,8 @@ def _seed_files(d: Path) -> dict[str, bytes]:
         ),
         "buildings": _saved(Buildings(np.array([[0.0, 0.0, 10.0, 20.0, 15.0]])).save, d / "b.csv"),
         "buildings-geojson": json.dumps(geojson).encode(),
+        "zones-geojson": _zones_geojson(),
+        "zones-ed269": (DATA / "airspace" / "ed269.json").read_bytes(),
         "opencellid": (ROOT / "tests" / "data" / "opencellid" / "cell_towers.csv").read_bytes(),
         "measurements-csv": _saved(lambda p: write_measurements(_measurements(), p), d / "m.csv"),
         "measurements-parquet": _saved(lambda p: write_measurements(_measurements(), p), d / "m.parquet"),
@@ -339,6 +355,8 @@ READERS = {
     "sites": Reader(".csv", read_sites, ScenarioError),
     "buildings": Reader(".csv", read_buildings, ScenarioError),
     "buildings-geojson": Reader(".geojson", lambda path: read_buildings(path, _FRAME), ScenarioError),
+    "zones-geojson": Reader(".geojson", read_zones, InvalidInputError),
+    "zones-ed269": Reader(".json", read_zones, InvalidInputError),
     "opencellid": Reader(
         ".csv",
         lambda path: from_opencellid(path, path.with_name("out.csv"), (48.0, 11.0, 48.5, 12.0)),

@@ -37,6 +37,7 @@ from .._damage import DAMAGED
 from .._memory import check_file_size
 from ..config import MAX_SITES_BYTES
 from ..errors import InvalidInputError, MissingExtraError
+from ..rules import _finite
 
 __all__ = ["REFERENCES", "UNITS", "Airspace", "Zone", "read"]
 
@@ -135,6 +136,8 @@ class Zone:
             r = math.nan
         if not (math.isfinite(r) and r > 0):
             raise InvalidInputError(f"the zone {name!r}: its radius_m must be a positive number of metres.")
+        if abs(la) == 90.0:  # its azimuthal equidistant frame needs an east and a north
+            raise InvalidInputError(f"the zone {name!r}: a circle's centre cannot be a pole.")
         shapely = _shapely()
         local = GeoFrame.at(la, lo)  # distances from the centre are true in its azimuthal equidistant frame
         disc = shapely.Point(0.0, 0.0).buffer(r, quad_segs=_CIRCLE_QUAD_SEGS)
@@ -326,15 +329,7 @@ def _text(props: dict, *keys: str) -> str | None:
 
 def _number(where: str, props: dict, key: str) -> float | None:
     value = props.get(key)
-    if value is None:
-        return None
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{where}: {key} must be a number, got {value!r}.") from None
-    if not math.isfinite(out):
-        raise InvalidInputError(f"{where}: {key} must be a finite number, got {value!r}.")
-    return out
+    return None if value is None else _finite(f"{where}: {key}", value)
 
 
 def _reference(where: str, props: dict, key: str) -> str:
@@ -389,7 +384,6 @@ def _made(where: str, make, name: str, *args, **kwargs) -> Zone:
 
 
 def _geojson_zone(p: Path, n: int, feature: dict, crs: str | None) -> Zone:
-    shapely = _shapely()
     props = feature.get("properties") or {}
     if not isinstance(props, dict):
         raise InvalidInputError(f"{p}: feature {n}: its properties must be an object.")
@@ -410,13 +404,24 @@ def _geojson_zone(p: Path, n: int, feature: dict, crs: str | None) -> Zone:
         return _made(where, Zone.circle_at, name, lat, lon, radius, reason=reason, source=source, **limits)
     if kind not in ("Polygon", "MultiPolygon"):
         raise InvalidInputError(f"{where} is a {kind}; a zone is a Polygon, a MultiPolygon, or a Point with radius_m.")
+    return _area_zone(where, name, _shape(where, geom), crs, reason=reason, source=source, **limits)
+
+
+def _shape(where: str, geom: dict):
+    """The shapely geometry of a GeoJSON Polygon or MultiPolygon `geom`, or one sentence."""
+    shapely = _shapely()
     try:
-        shape = shapely.geometry.shape(geom)
+        return shapely.geometry.shape(geom)
     except (*DAMAGED, shapely.errors.GEOSException, AttributeError):
-        raise InvalidInputError(f"{where}: its {kind} coordinates are not rings of [lon, lat] positions.") from None
-    shape = _in_wgs84(where, shape, crs)
-    shape, repaired = _valid(where, shape)
-    return _made(where, Zone, name, shape, reason=reason, source=source, repaired=repaired, **limits)
+        raise InvalidInputError(
+            f"{where}: its {geom.get('type')} coordinates are not rings of [lon, lat] positions."
+        ) from None
+
+
+def _area_zone(where: str, name: str, shape, crs: str | None, **fields) -> Zone:
+    """The zone of the polygonal `shape` (in `crs`; None: WGS 84), made valid and said so."""
+    shape, repaired = _valid(where, _in_wgs84(where, shape, crs))
+    return _made(where, Zone, name, shape, repaired=repaired, **fields)
 
 
 def _point(where: str, coords, crs: str | None) -> tuple[float, float]:
@@ -462,7 +467,6 @@ def _valid(where: str, shape) -> tuple[Any, bool]:
 
 def _ed269_zones(p: Path, n: int, feature: dict) -> list[Zone]:
     """The zones of an ED-269 feature: one a volume of its ``geometry`` list."""
-    shapely = _shapely()
     base = _text(feature, "name", "identifier") or f"zone {n + 1}"
     reason = _text(feature, "reason")
     volumes = feature["geometry"]
@@ -487,12 +491,7 @@ def _ed269_zones(p: Path, n: int, feature: dict) -> list[Zone]:
             continue
         if kind not in ("Polygon", "MultiPolygon"):
             raise InvalidInputError(f"{where}: its horizontalProjection is a {kind}; ED-269's are Polygon and Circle.")
-        try:
-            shape = shapely.geometry.shape(proj)
-        except (*DAMAGED, shapely.errors.GEOSException, AttributeError):
-            raise InvalidInputError(f"{where}: its {kind} coordinates are not rings of [lon, lat] positions.") from None
-        shape, repaired = _valid(where, _in_wgs84(where, shape, None))
-        zones.append(_made(where, Zone, name, shape, reason=reason, source=source, repaired=repaired, **limits))
+        zones.append(_area_zone(where, name, _shape(where, proj), None, reason=reason, source=source, **limits))
     return zones
 
 
@@ -528,9 +527,9 @@ def _read_ogr(p: Path) -> list[Zone]:
         if shape.geom_type not in ("Polygon", "MultiPolygon"):
             raise InvalidInputError(f"{where} is a {shape.geom_type}; a zone of a {p.suffix} layer is a polygon.")
         limits = _limits(where, props)
-        shape, repaired = _valid(where, _in_wgs84(where, shape, crs))
-        reason, source = _text(props, "reason"), f"{p.name} #{n}"
-        zones.append(_made(where, Zone, name, shape, reason=reason, source=source, repaired=repaired, **limits))
+        zones.append(
+            _area_zone(where, name, shape, crs, reason=_text(props, "reason"), source=f"{p.name} #{n}", **limits)
+        )
     return zones
 
 
