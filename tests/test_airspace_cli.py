@@ -134,12 +134,10 @@ def test_ground_amsl_m_without_zones_is_refused(capsys, anchored):
     assert err == "error: --ground-amsl-m places the AMSL limits of no-fly zones; give it with --no-fly.\n"
 
 
-def test_plan_with_no_fly_goes_round_the_zone(capsys, tmp_path):
+def test_plan_with_no_fly_goes_round_the_zone(capsys, tmp_path, walled):
     # 20 x 9 served cells of 10 m; a zone across the straight route from (0, 4) to (19, 4): x 85..115 m (cells
     # 8..11) and y 5..75 m (rows 0..7), which leaves the top row (j = 8) free to go round it.
-    path = tmp_path / "m.npz"
-    QualityMap.from_outage(np.zeros((20, 9), bool), 10.0, frame=FRAME).save(path)
-    zones = zones_file(tmp_path / "z.geojson", ("wall", 85, 5, 115, 75, {"reason": "test"}))
+    path, zones = walled
     code, _, err = run(capsys, "plan", path, "--cells", "--from", 0, 4, "--to", 19, 4, "--no-fly", zones,
                        "--json", tmp_path / "t.json")  # fmt: skip
     assert code == 0, err
@@ -177,3 +175,34 @@ def test_map_with_no_fly_writes_the_zones_with_the_map(capsys, tmp_path):
     )
     code, _, err = run(capsys, "map", "--out", tmp_path / "p.npz", "--no-fly", HELIPAD)
     assert code == 1 and err.startswith("error: --no-fly places zones by latitude and longitude, and the scenario's")
+
+
+@pytest.fixture
+def walled(tmp_path):
+    """20 x 9 served cells of 10 m, and a zones file of 'wall', x 85..115 m and y 5..75 m: cells 8..11 x 0..7."""
+    path = tmp_path / "m.npz"
+    QualityMap.from_outage(np.zeros((20, 9), bool), 10.0, frame=FRAME).save(path)
+    return path, zones_file(tmp_path / "z.geojson", ("wall", 85, 5, 115, 75, {}))
+
+
+def test_sweep_with_no_fly_plans_round_the_zone(capsys, tmp_path, walled):
+    path, zones = walled
+    pairs = tmp_path / "pairs.csv"
+    pairs.write_text("name,source_i,source_j,destination_i,destination_j\np,0,4,19,4\n")
+    code, _, err = run(capsys, "sweep", "--map", path, "--pairs", pairs, "--alphas", "1", "--models", "additive",
+                       "--algorithms", "astar", "--out", tmp_path / "s", "--no-fly", zones)  # fmt: skip
+    assert code == 0, err
+    assert "the no-fly zone 'wall' blocks 32 cells (applied whole; every height)" in err
+    rows = (tmp_path / "s" / "metrics.csv").read_text().splitlines()
+    length_m = float(rows[1].split(",")[rows[0].split(",").index("length_m")])
+    assert length_m > 190.0  # the straight 19 cells would cross the zone
+
+
+def test_serve_loads_the_map_with_its_zones(capsys, walled):
+    from skyroute.cli._mapoptions import GridOptions
+    from skyroute.cli._serve import load_source
+
+    path, zones = walled
+    source = load_source(str(path), grid=GridOptions(zone_files=(zones,)))
+    assert int(source.qm.blocked.sum()) == 32 and source.qm.obstacles.names_at((9, 4)) == ["wall"]
+    assert "the no-fly zone 'wall' blocks 32 cells" in capsys.readouterr().err

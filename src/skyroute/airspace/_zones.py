@@ -29,6 +29,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -277,7 +278,7 @@ def _read_json(p: Path) -> list[Zone]:
     if not text.strip():
         raise InvalidInputError(f"{p}: the file is empty.")
     try:
-        doc = json.loads(text)
+        doc = json.loads(text, parse_constant=_not_json)
     except DAMAGED:
         raise InvalidInputError(f"{p}: not GeoJSON (the file is not JSON).") from None
     if not isinstance(doc, dict):
@@ -301,6 +302,11 @@ def _read_json(p: Path) -> list[Zone]:
         else:
             raise InvalidInputError(f"{where} is neither a GeoJSON Feature nor an ED-269 zone.")
     return zones
+
+
+def _not_json(word: str):
+    """Python's json reads NaN and Infinity, which JSON (RFC 8259) does not have: refuse them."""
+    raise ValueError(f"{word} is not JSON")
 
 
 def _json_crs(p: Path, doc: dict) -> str | None:
@@ -411,7 +417,9 @@ def _shape(where: str, geom: dict):
     """The shapely geometry of a GeoJSON Polygon or MultiPolygon `geom`, or one sentence."""
     shapely = _shapely()
     try:
-        return shapely.geometry.shape(geom)
+        with warnings.catch_warnings():  # a coordinate past a float (1e999): refused by _in_wgs84, not warned
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return shapely.geometry.shape(geom)
     except (*DAMAGED, shapely.errors.GEOSException, AttributeError):
         raise InvalidInputError(
             f"{where}: its {geom.get('type')} coordinates are not rings of [lon, lat] positions."
@@ -430,7 +438,10 @@ def _point(where: str, coords, crs: str | None) -> tuple[float, float]:
         x, y = float(coords[0]), float(coords[1])
     except (*DAMAGED, AttributeError):
         raise InvalidInputError(f"{where}: a Point's coordinates are [lon, lat].") from None
-    point = _in_wgs84(where, shapely.Point(x, y), crs)
+    with warnings.catch_warnings():  # as in _shape
+        warnings.simplefilter("ignore", RuntimeWarning)
+        point = shapely.Point(x, y)
+    point = _in_wgs84(where, point, crs)
     return point.x, point.y
 
 
