@@ -206,3 +206,17 @@ def test_serve_loads_the_map_with_its_zones(capsys, walled):
     source = load_source(str(path), grid=GridOptions(zone_files=(zones,)))
     assert int(source.qm.blocked.sum()) == 32 and source.qm.obstacles.names_at((9, 4)) == ["wall"]
     assert "the no-fly zone 'wall' blocks 32 cells" in capsys.readouterr().err
+
+
+def test_a_sweep_resumes_only_over_the_same_zones(capsys, tmp_path, walled):
+    path, zones = walled
+    pairs = tmp_path / "pairs.csv"
+    pairs.write_text("name,source_i,source_j,destination_i,destination_j\np,0,4,19,4\n")
+    common = ("sweep", "--map", path, "--pairs", pairs, "--alphas", "1", "--models", "additive", "--algorithms",
+              "astar", "--out", tmp_path / "s", "--quiet")  # fmt: skip
+    code, _, err = run(capsys, *common, "--no-fly", zones)
+    assert code == 0, err
+    code, said, err = run(capsys, *common, "--no-fly", zones, "--resume")
+    assert code == 0 and "every one done earlier" in said, err
+    code, _, err = run(capsys, *common, "--resume")  # without the zone: other blocked cells, other flights
+    assert code == 1 and "started with other inputs" in err

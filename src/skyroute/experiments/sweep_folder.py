@@ -15,11 +15,14 @@ options and prints.
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from .._atomic import remove_leftovers
 from .._memory import available_bytes
@@ -141,6 +144,12 @@ class SweepInputs:
         }
         if self.rules.changed():  # a sweep by the default rules keeps the manifest it always had
             doc["rules"] = {name: getattr(self.rules, name) for name in self.rules.changed()}
+        obstacles = self.grid.obstacles
+        if obstacles is not None and obstacles.items:  # the map's own or --no-fly's: a resume needs the same cells
+            doc["blocked"] = {
+                "by": [ob.name for ob in obstacles.items],
+                "sha256": hashlib.sha256(np.packbits(obstacles.mask).tobytes()).hexdigest(),
+            }
         return doc
 
     @property
