@@ -488,6 +488,21 @@ KNOWN_DAMAGE = {
         ),
         "not a readable GeoJSON file",
     ),
+    "zones coordinate NaN": (
+        "zones-geojson",
+        lambda s: s["zones-geojson"].replace(b"[11.01, 48.0]", b"[NaN, 48.0]", 1),
+        "not GeoJSON (the file is not JSON)",
+    ),
+    "zones coordinate past a float": (
+        "zones-geojson",
+        lambda s: s["zones-geojson"].replace(b"[11.01, 48.0]", b"[1e999, 48.0]", 1),
+        "its coordinates are not WGS 84 longitudes and latitudes",
+    ),
+    "zones limit past a float": (
+        "zones-geojson",
+        lambda s: s["zones-geojson"].replace(b'"upper_m": 120', b'"upper_m": 1' + b"0" * 400, 1),
+        "upper_m must be a finite number",
+    ),
     "toml nested too deeply": (
         "toml",
         lambda s: s["toml"] + b"\nextra = " + b"[" * 5000 + b"]" * 5000 + b"\n",

@@ -37,7 +37,7 @@ from typing import Any
 from .._damage import DAMAGED
 from .._memory import check_file_size
 from ..config import MAX_SITES_BYTES
-from ..errors import InvalidInputError, MissingExtraError
+from ..errors import InvalidInputError, MissingExtraError, shown
 from ..rules import _finite
 
 __all__ = ["REFERENCES", "UNITS", "Airspace", "Zone", "read"]
@@ -335,7 +335,12 @@ def _text(props: dict, *keys: str) -> str | None:
 
 def _number(where: str, props: dict, key: str) -> float | None:
     value = props.get(key)
-    return None if value is None else _finite(f"{where}: {key}", value)
+    if value is None:
+        return None
+    try:
+        return _finite(f"{where}: {key}", value)
+    except OverflowError:  # an integer past a float's range
+        raise InvalidInputError(f"{where}: {key} must be a finite number, got {shown(value)}.") from None
 
 
 def _reference(where: str, props: dict, key: str) -> str:
