@@ -148,15 +148,21 @@ def test_plan_with_no_fly_goes_round_the_zone(capsys, tmp_path, walled):
     assert [c[1] for c in cells if 8 <= c[0] <= 11] == [8, 8, 8, 8]  # across it on the free row
 
 
-def test_map_with_no_fly_writes_the_zones_with_the_map(capsys, tmp_path):
+@pytest.fixture
+def scenario(tmp_path):
+    """The paper's scenario on the 10 x 10 cells of `anchored`'s map, with its anchor: where ed269.json's zones lie."""
     text = (ROOT / "scenarios" / "paper.toml").read_text()
     assert text.count("cells = [61, 61]") == 1 and text.count("origin_m = [800.0, -1100.0]") == 1
-    scenario = tmp_path / "small.toml"
-    scenario.write_text(
+    path = tmp_path / "small.toml"
+    path.write_text(
         text.replace("cells = [61, 61]", "cells = [10, 10]").replace(
             "origin_m = [800.0, -1100.0]", "origin_m = [-50.0, -50.0]\nanchor = [48.0, 11.0]"
         )
     )
+    return path
+
+
+def test_map_with_no_fly_writes_the_zones_with_the_map(capsys, tmp_path, scenario):
     out = tmp_path / "m.npz"
     code, said, err = run(capsys, "map", "--scenario", scenario, "--out", out, "--no-fly", ED269, "--ground-amsl-m",
                           400)  # fmt: skip
@@ -220,3 +226,13 @@ def test_a_sweep_resumes_only_over_the_same_zones(capsys, tmp_path, walled):
     assert code == 0 and "every one done earlier" in said, err
     code, _, err = run(capsys, *common, "--resume")  # without the zone: other blocked cells, other flights
     assert code == 1 and "started with other inputs" in err
+
+
+def test_map_of_several_heights_with_no_fly_writes_a_volume_with_the_zones(capsys, tmp_path, scenario):
+    out = tmp_path / "v.npz"
+    code, said, err = run(capsys, "map", "--scenario", scenario, "--heights", "60,200", "--out", out,
+                          "--no-fly", ED269, "--ground-amsl-m", 400)  # fmt: skip
+    assert code == 0, err
+    assert "the no-fly zone 'clinic' blocks 12 cells (at 60 m; 0 to 120 m AGL)" in said
+    qv = QualityVolume.load(out)
+    assert [int(qv.blocked[:, :, k].sum()) for k in range(2)] == [48, 9]  # at 200 m: only the AMSL triangle

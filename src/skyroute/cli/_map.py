@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 from typing import Annotated
@@ -141,15 +142,15 @@ def map_command(
     airspace = zones.read()  # every zones file read before any work
     if airspace is not None:
         _check_zones(s, checked)
+    # The computed map with the zones' cells blocked, its report printed (None: no zones).
+    block = None if airspace is None else partial(zones.on, airspace=airspace)
     if layer_heights is not None:
         if height is not None:
             raise InvalidInputError("--height and --heights both choose the heights; give one.")
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
         with connect(workers, scheduler) as client:
-            _volume(
-                s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact, zones, airspace
-            )
+            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact, block)
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -173,8 +174,8 @@ def map_command(
             path = _out_path(out, h, len(heights) > 1)
             if geotiff:
                 radio_map.save_geotiff(path)
-            elif airspace is not None:  # a quality map: its SINR, serving cells, scenario, and the zones' cells
-                zones.on(radio_map.quality_map(), airspace, console).save(path)
+            elif block is not None:  # a quality map: its SINR, serving cells, scenario, and the zones' cells
+                block(radio_map.quality_map(), console=console).save(path)
             else:
                 radio_map.save(path)
             if png is not None:
@@ -237,8 +238,7 @@ def _volume(
     show_progress: bool,
     client,
     exact: bool = False,
-    zones: Zones | None = None,
-    airspace=None,
+    block: Callable | None = None,
 ) -> None:
     """Compute the scenario at each height and write the QualityVolume."""
     from ..volume import QualityVolume
@@ -248,8 +248,8 @@ def _volume(
     with Progress("skyroute map", quiet=quiet, lines=show_progress) as progress:
         maps = list(_computed(s, heights, client, progress, exact))
     qv = QualityVolume.from_radio_maps(maps)
-    if zones is not None and airspace is not None:
-        qv = zones.on(qv, airspace, console)
+    if block is not None:
+        qv = block(qv, console=console)
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
     console.print(f"{out}: {qv.shape[0]} x {qv.shape[1]} cells x {qv.shape[2]} layers; outage {shares}")
