@@ -457,3 +457,15 @@ def test_upper_below_lower_once_both_are_above_the_ground(tmp_path):
     assert str(err.value) == (
         "the zone 'mixed': its upper limit (80 m above the ground) is below its lower limit (100 m)."
     )
+
+
+def test_a_name_held_twice_is_a_warning(tmp_path):
+    zone = feature(polygon(box_ring(15, -35, 45, -15)), name="school")
+    once, _ = blocked_by(tmp_path, zone)
+    twice, report = apply(once, read(write_zones(tmp_path, zone)))
+    assert [ob.name for ob in twice.obstacles.items] == ["school", "school"]
+    assert report.warnings == (
+        "the map holds more than one obstacle named 'school'; a message naming it may mean any.",
+    )
+    _, report = blocked_by(tmp_path, zone, feature(polygon(box_ring(-45, -45, -35, -35)), name="school"))
+    assert len(report.warnings) == 1

@@ -147,8 +147,8 @@ def apply(grid, airspace: Airspace, *, ground_amsl_m: float | None = None):
             )
             continue
         at = None if heights is None else (heights >= lo) & (heights <= hi)
-        if at is not None and not at.any():
-            said = ", ".join(f"{h:g}" for h in heights) if heights is not None else ""
+        if heights is not None and at is not None and not at.any():
+            said = ", ".join(f"{h:g}" for h in heights)
             warnings.append(
                 f"the no-fly zone {zone.name!r} ({zone.limits_text()}) lies above or below the map's "
                 f"{'layers' if isinstance(grid, QualityVolume) else 'height'} ({said} m); it blocks nothing."
@@ -158,6 +158,11 @@ def apply(grid, airspace: Airspace, *, ground_amsl_m: float | None = None):
         items.append(Obstacle.from_mask(cells, zone.name, "zone", _info(grid, frame, zone, lo, hi)))
         kept = None if heights is None or at is None else tuple(float(h) for h in heights[at])
         placed.append(Placement(zone.name, int(cells.sum()), int(ground.sum()), kept, zone.limits_text()))
+    held = {ob.name for ob in grid.obstacles.items} if grid.obstacles is not None else set()
+    names = [p.name for p in placed]
+    for name in dict.fromkeys(names):
+        if name in held or names.count(name) > 1:
+            warnings.append(f"the map holds more than one obstacle named {name!r}; a message naming it may mean any.")
     notes = list(airspace.notes)
     if heights is None and placed:
         notes.insert(
