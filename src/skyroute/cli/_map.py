@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 from typing import Annotated
@@ -10,6 +11,7 @@ import typer
 
 from ..errors import InvalidInputError
 from ..rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
+from ._mapoptions import ZONES, Zones, with_options
 from ._options import (
     FIGURE_SUFFIXES,
     ProgressOption,
@@ -65,9 +67,12 @@ def _out_path(out: Path, height_m: float, several: bool) -> Path:
         "Scenario": ("scenario", "height", "layer_heights", "roof_clearance", "wall_clearance"),
         "Output": ("out", "png", "quiet", "show_progress"),
         "Computation": ("workers", "scheduler", "threads", "exact"),
+        "Airspace": ZONES.params,
     }
 )
+@with_options(zones=ZONES)
 def map_command(
+    zones: Zones,
     out: Annotated[
         Path,
         typer.Option(
@@ -156,13 +161,20 @@ def map_command(
         raise InvalidInputError("--exact runs the map in-process; give it without --workers or --scheduler.")
     s = load_scenario(scenario)
     clearances = _clearances(s, roof_clearance, wall_clearance)
+    airspace = zones.read()  # every zones file read before any work
+    if airspace is not None:
+        _check_zones(s, checked)
+    # The computed map with the zones' cells blocked, its report printed (None: no zones).
+    block = None if airspace is None else partial(zones.on, airspace=airspace)
     if layer_heights is not None:
         if height is not None:
             raise InvalidInputError("--height and --heights both choose the heights; give one.")
         if checked.suffix.lower() != ".npz":
             raise InvalidInputError(f"{out}: a volume of several heights is written as .npz.")
         with connect(workers, scheduler) as client:
-            _volume(s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact, clearances)
+            _volume(
+                s, _parse_heights(layer_heights), checked, png, quiet, show_progress, client, exact, clearances, block
+            )
         return
     geotiff = checked.suffix.lower() in (".tif", ".tiff")
     if geotiff and s.area.frame is None:
@@ -186,6 +198,8 @@ def map_command(
             path = _out_path(out, h, len(heights) > 1)
             if geotiff:
                 radio_map.save_geotiff(path)
+            elif block is not None:  # a quality map: its SINR, serving cells, scenario, and the zones' cells
+                block(radio_map.quality_map(**clearances), console=console).save(path)
             else:
                 radio_map.save(path, **clearances)
             if clearances:
@@ -239,6 +253,17 @@ def _said(clearances: dict[str, float]) -> str:
     return f"{clearances['roof_clearance_m']:g} m above the roofs, {clearances['wall_clearance_m']:g} m from the walls"
 
 
+def _check_zones(s, out: Path) -> None:
+    """Refuse, before any work, --no-fly on a map that cannot place or keep its zones."""
+    if out.suffix.lower() != ".npz":
+        raise InvalidInputError(f"{out}: a map keeps its no-fly zones' cells in .npz; write .npz with --no-fly.")
+    if s.area.frame is None:
+        raise InvalidInputError(
+            "--no-fly places zones by latitude and longitude, and the scenario's area has no geo frame; add "
+            '[area] anchor = [lat, lon] or crs = "EPSG:..." to the scenario.'
+        )
+
+
 def _parse_heights(text: str) -> list[float]:
     try:
         values = [float(v) for v in text.split(",") if v.strip()]
@@ -260,7 +285,7 @@ def _draw(radio_map, png: Path) -> Path:
 
 def _volume(
     s, heights: list[float], out: Path, png: Path | None, quiet: bool, show_progress: bool, client, exact: bool = False,
-    clearances: dict[str, float] | None = None,
+    clearances: dict[str, float] | None = None, block: Callable | None = None,
 ) -> None:  # fmt: skip
     """Compute the scenario at each height and write the QualityVolume."""
     from ..volume import QualityVolume
@@ -273,6 +298,8 @@ def _volume(
     qv = QualityVolume.from_radio_maps(
         maps, roof_clearance_m=c["roof_clearance_m"], wall_clearance_m=c["wall_clearance_m"]
     )
+    if block is not None:
+        qv = block(qv, console=console)
     qv.save(out)
     shares = ", ".join(f"{h:g} m {100 * qv.outage[:, :, k].mean():.1f} %" for k, h in enumerate(qv.altitudes_m))
     console.print(f"{out}: {qv.shape[0]} x {qv.shape[1]} cells x {qv.shape[2]} layers; outage {shares}")
