@@ -81,3 +81,36 @@ def test_scenarios_are_named_as_shipped_or_written_by_the_readme():
     named = re.findall(r"--scenario (\S+)", README)
     written = set(re.findall(r"cat > (\S+\.toml)", README)) | set(re.findall(r"> (\S+\.toml)", README))
     assert named and all(name in packaged_scenarios() or name in written for name in named), named
+
+
+def test_the_flight_goes_round_the_no_fly_zone_as_the_readme_says(capsys, tmp_path, monkeypatch):
+    """The README's no-fly example, run as written on the paper's map: the flight avoids the zone, at the lengths said."""
+    import json
+    import shlex
+    import shutil
+
+    import numpy as np
+
+    from conftest import run_cli
+    from skyroute.qmap import load_grid
+
+    section = re.search(r"## No-fly zones.*?```bash\n(.*?)```", README, re.S).group(1)
+    commands = [line for line in section.replace("\\\n", " ").splitlines() if line.startswith("skyroute ")]
+    without, with_zone = (float(v) for v in re.search(r"(\d+) m long instead of (\d+) m", README).groups()[::-1])
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "tests" / "data" / "airspace").mkdir(parents=True)
+    shutil.copy(ROOT / "tests" / "data" / "airspace" / "helipad.geojson", tmp_path / "tests" / "data" / "airspace")
+    map_line = next(line for line in _command_line_block() if line.startswith("skyroute map --scenario paper --out"))
+    straight = next(line for line in _command_line_block() if line.startswith("skyroute plan map.npz --from 805"))
+    for command in (map_line.split(" --png")[0], *commands):
+        code, _, err = run_cli(capsys, *shlex.split(command)[1:])
+        assert code == 0, f"{command}: {err}"
+    flight = json.loads((tmp_path / "round.json").read_text())
+    zoned = load_grid(tmp_path / "zoned.npz")
+    cells = np.array(flight["cells"])
+    assert zoned.blocked is not None and zoned.blocked.sum() > 0
+    assert not zoned.blocked[cells[:, 0], cells[:, 1]].any()
+    assert round(flight["metrics"]["length_m"]) == with_zone
+    code, out, _ = run_cli(capsys, *shlex.split(straight.split(" --json")[0])[1:])
+    assert code == 0 and re.search(rf"length\s*│\s*{without:.0f}\.\d m", out)
+    assert (tmp_path / "nofly.png").read_bytes()[:4] == b"\x89PNG"
