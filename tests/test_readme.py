@@ -84,14 +84,14 @@ def test_scenarios_are_named_as_shipped_or_written_by_the_readme():
 
 
 def test_the_flight_goes_round_the_no_fly_zone_as_the_readme_says(capsys, tmp_path, monkeypatch):
-    """The README's no-fly example, run as written on the paper's map: the flight avoids the zone, at the lengths said."""
+    """The README's no-fly example, run as written on the paper's map: the flight avoids the zone, as long as said."""
     import json
     import shlex
     import shutil
 
     import numpy as np
-
     from conftest import run_cli
+
     from skyroute.qmap import load_grid
 
     section = re.search(r"## No-fly zones.*?```bash\n(.*?)```", README, re.S).group(1)
