@@ -157,3 +157,20 @@ def test_the_focus_area_and_a_volume_flight_show_the_zones_too():
         "low helipad"
     ]
     assert layout_problems(fig) == []
+
+
+def test_the_radio_map_figure_draws_the_blocked_cells_of_its_map():
+    from figure_checks import layout_problems
+
+    radio = compute(Scenario.paper().replace(area={"cells": (20, 10)}))
+    qm = radio.quality_map()
+    zoned = _zoned()
+    grid = qm.with_blocked(zoned.obstacles)
+    fig = plot_radio_map(radio, grid=grid)
+    ax = fig.axes[0]
+    assert set(_hatches(ax)) == {"blocked zone", "blocked building"}
+    assert {"no-fly", "buildings"} <= set(_texts(fig))
+    zones = sorted(o.name for o in zoned.obstacles.items if o.kind == "zone")
+    assert sorted(t.get_text() for t in ax.texts if t.get_text()) == zones  # the boresights' arrows have no text
+    assert layout_problems(fig) == []
+    assert _hatches(plot_radio_map(radio).axes[0]) == {}

@@ -559,8 +559,13 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = 150) -> bool:
     return write_bytes(path, buf.getvalue(), keep_same=True)
 
 
-def plot_radio_map(radio_map, ax=None):
-    """SINR map with the outage cells hatched, the sites and their sector boresights."""
+def plot_radio_map(radio_map, ax=None, grid=None):
+    """SINR map with the outage cells hatched, the sites and their sector boresights.
+
+    `grid` (optional) is a map of the same cells whose blocked cells are
+    drawn too (hatched by kind, zones outlined and named), as :func:`draw_map`
+    draws them: ``radio_map.quality_map()`` with the zones or buildings added.
+    """
     from .radio.layout import wrap_shifts
     from .radio.sites import network_cells
 
@@ -623,8 +628,11 @@ def plot_radio_map(radio_map, ax=None):
         Line2D([], [], color="white", lw=1.0, label=f"{threshold:g} dB contour"),
         Line2D([], [], marker="^", color="red", mec="white", ls="none", label="site, sector boresights"),
     ]
+    if grid is not None:
+        key += _draw_blocked(ax, grid)
     ax.legend(handles=key, ncol=2, fontsize=8, **{**_legend_under(ax), "frameon": True}, facecolor="0.6")
     fig.tight_layout()
+    label_zones(fig)
     return fig
 
 

@@ -116,7 +116,8 @@ def map_command(
         Path | None,
         typer.Option(
             "--png",
-            help="Draw the SINR map, outage cells, sites and boresights (one per height, suffixed, for several).",
+            help="Draw the SINR map, outage and blocked cells, sites and boresights (one per height, suffixed, "
+            "for several).",
             metavar="FILE",
         ),
     ] = None,
@@ -196,17 +197,20 @@ def map_command(
     ):
         for h, radio_map in zip(heights, _computed(s, heights, client, progress, exact), strict=True):
             path = _out_path(out, h, len(heights) > 1)
+            grid = None  # the map whose blocked cells the figure draws: the zones' or the buildings'
             if geotiff:
                 radio_map.save_geotiff(path)
             elif block is not None:  # a quality map: its SINR, serving cells, scenario, and the zones' cells
-                block(radio_map.quality_map(**clearances), console=console).save(path)
+                grid = block(radio_map.quality_map(**clearances), console=console)
+                grid.save(path)
             else:
                 radio_map.save(path, **clearances)
+                grid = radio_map.quality_map(**clearances) if clearances else None
             if clearances:
                 ob = radio_map.buildings_blocked(**clearances)
                 blocked.append((h, path, 0 if ob is None else ob.n_cells))
             if png is not None:
-                figures.append(_draw(radio_map, _out_path(png, h, len(heights) > 1)))
+                figures.append(_draw(radio_map, _out_path(png, h, len(heights) > 1), grid))
             sm = radio_map.summary()
             table.add_row(
                 f"{h:g} m",
@@ -218,7 +222,9 @@ def map_command(
             )
     console.print(table)
     for figure in figures:
-        console.print(f"wrote {figure}: the SINR map, outage cells, sites and boresights")
+        console.print(
+            f"wrote {figure}: the SINR map, outage cells, sites and boresights{_and_blocked(block, clearances)}"
+        )
     for h, path, n in blocked:
         kept = "not kept: a GeoTIFF has no blocked layer, write .npz to keep them" if geotiff else f"kept in {path}"
         console.print(f"buildings block {n} cells at {h:g} m ({_said(clearances)}); {kept}")
@@ -276,10 +282,16 @@ def _parse_heights(text: str) -> list[float]:
     return sorted(values)
 
 
-def _draw(radio_map, png: Path) -> Path:
+def _and_blocked(block, clearances: dict) -> str:
+    """The figure's blocked cells, in the sentence that says it was written."""
+    return ", and the blocked cells" if block is not None or clearances else ""
+
+
+def _draw(radio_map, png: Path, grid=None) -> Path:
+    """The SINR figure of `radio_map`, with the blocked cells of `grid` (a map of its cells, or None)."""
     from ..plot import plot_radio_map, save_figure
 
-    save_figure(plot_radio_map(radio_map), png)
+    save_figure(plot_radio_map(radio_map, grid=grid), png)
     return png
 
 
@@ -308,5 +320,13 @@ def _volume(
         console.print(f"buildings block {n} cells of the volume ({_said(clearances)}); kept in {out}")
     if png is not None:
         for h, radio_map in zip(heights, maps, strict=True):
-            figure = _draw(radio_map, _out_path(png, h, True))
-            console.print(f"wrote {figure}: the SINR map of the {h:g} m layer, outage cells, sites and boresights")
+            layer = qv.layer(qv.layer_at(h)) if qv.obstacles is not None else None
+            figure = _draw(radio_map, _out_path(png, h, True), layer)
+            console.print(
+                f"wrote {figure}: the SINR map of the {h:g} m layer, outage cells, sites and boresights"
+                + (
+                    ""
+                    if layer is None or layer.blocked is None or not layer.blocked.any()
+                    else ", and its blocked cells"
+                )
+            )
