@@ -9,6 +9,10 @@ has no target to stop at). Reports the times, their ratio, the cost
 agreement and the planner's peak extra memory per cell (the process's peak
 RSS growth during the plan, run in a fresh process).
 Run: ``python benchmarks/bench_volume.py [--size 512] [--layers 8]``.
+
+``--against COMMIT`` times this tree's volume searches (Dijkstra, A*, the
+front on a smaller volume) against another commit's instead, in paired
+rounds of fresh processes, as ``bench_planners.py --against`` does.
 """
 
 from __future__ import annotations
@@ -75,6 +79,60 @@ def measure_memory(size: int, layers: int, algorithm: str) -> float:
     return float(out.stdout.strip())
 
 
+# One side of a paired run, in a fresh process: each search once outside the timing, then the least
+# CPU time of `repeats` calls.
+_PAIRED_CHILD = """
+import json, sys, time
+sys.path.insert(0, sys.argv[1])
+import skyroute
+from bench_volume import ALPHA, CLIMB, volume
+size, layers, repeats = int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+qv, small = volume(size, layers), volume(max(8, size // 5), 4)
+n, m, _ = qv.shape
+cases = {
+    f"{a} alpha {ALPHA}": lambda a=a: skyroute.plan(qv, (0, 0, 0), (n - 1, m - 1, 0), alpha=ALPHA, climb_cost=CLIMB,
+                                                    algorithm=a)
+    for a in ("dijkstra", "astar")
+}
+s = small.shape[0]
+cases[f"front {s} x {s} x 4"] = lambda: skyroute.pareto(small, (0, 0, 0), (s - 1, s - 1, 0))
+out = {}
+for name, call in cases.items():
+    call()
+    cpu = []
+    for _ in range(repeats):
+        c = time.process_time()
+        call()
+        cpu.append(time.process_time() - c)
+    out[name] = min(cpu)
+print(json.dumps(out))
+"""
+
+
+def paired(commit: str, size: int, layers: int, rounds: int, repeats: int) -> int:
+    """This tree's volume searches against `commit`'s: `rounds` pairs of fresh processes, order flipped each round."""
+    import statistics
+    import tempfile
+
+    from bench_radio_commits import REPO, run_child, source_at
+
+    args = [str(REPO / "benchmarks"), str(size), str(layers), str(repeats)]
+    ratios: dict[str, list[float]] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        sides = {"old": source_at(commit, tmp), "new": str(REPO / "src")}
+        order = ["old", "new"]
+        for r in range(rounds):
+            times = {side: run_child(_PAIRED_CHILD, args, sides[side], 1) for side in order}
+            for name, new in times["new"].items():
+                ratios.setdefault(name, []).append(new / times["old"][name])
+            order.reverse()
+            print(f"round {r + 1} of {rounds} done", file=sys.stderr, flush=True)
+    print(f"{size} x {size} x {layers} volume; this tree's CPU time / {commit}'s, median of {rounds} paired rounds")
+    for name, values in ratios.items():
+        print(f"  {name:32s} {statistics.median(values):6.3f}   ({', '.join(f'{v:.3f}' for v in values)})")
+    return 0
+
+
 def main() -> int:
     from rich.console import Console
     from rich.table import Table
@@ -82,7 +140,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--layers", type=int, default=8)
+    parser.add_argument("--against", metavar="COMMIT", help="time this tree's searches against COMMIT's instead")
+    parser.add_argument("--rounds", type=int, default=5, help="paired rounds with --against")
+    parser.add_argument("--repeats", type=int, default=3, help="calls per search in each process with --against")
     args = parser.parse_args()
+    if args.against:
+        return paired(args.against, args.size, args.layers, args.rounds, args.repeats)
     qv = volume(args.size, args.layers)
     n, m, nk = qv.shape
     src, dst = (0, 0, 0), (n - 1, m - 1, 0)
