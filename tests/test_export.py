@@ -319,6 +319,7 @@ def test_a_flight_through_a_volume_exports_each_waypoint_at_its_altitude(capsys,
     assert np.array_equal(flight.alt_m, qv.altitudes_m[t.cells[keep, 2]]) and flight.height_m is None
     assert flight.outage_m == pytest.approx(t.outage_m, abs=1e-9)  # the states' half-step rule
     assert flight.length_m == pytest.approx(t.length_m)  # turns keep the 3-D polyline
+    assert flight.saved_m == pytest.approx(0.0, abs=1e-9)  # ... and save nothing against it, climbs counted
     doc = json.loads(export.render(flight, "plan", export.ExportOptions(takeoff=True)))
     items = doc["mission"]["items"]
     assert [it["Altitude"] for it in items[1:]] == pytest.approx(flight.alt_m.tolist())

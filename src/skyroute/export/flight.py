@@ -370,7 +370,7 @@ def _flight(plan: FlightPlan, keep: np.ndarray, alt_m: np.ndarray, stretches, ou
     """The :class:`Flight` of the states `keep` of `plan`, flown at `alt_m`."""
     assert plan.frame is not None
     points = plan.points_m[keep]
-    arc = np.concatenate(([0.0], np.cumsum(np.sqrt((np.diff(points, axis=0) ** 2).sum(axis=1)))))
+    arc = np.concatenate(([0.0], np.cumsum(np.sqrt((np.diff(points, axis=0) ** 2).sum(axis=1)))))  # 3-D on a volume
     lat, lon = plan.frame.to_latlon(points[:, 0], points[:, 1])
     zones = flight_zones(plan.zones, plan.frame, points[:, :2])
     return Flight(
@@ -387,12 +387,17 @@ def _flight(plan: FlightPlan, keep: np.ndarray, alt_m: np.ndarray, stretches, ou
         speed_mps=plan.speed_mps,
         states=int(plan.cells.shape[0]),
         length_m=float(arc[-1]),
-        grid_length_m=wp.polyline_length_m(plan.points_m),
+        grid_length_m=_length_m(plan.points_m),
         outage_m=outage_m,
         smoothed=bool(smooth),
         metrics=dict(plan.metrics),
         zones=zones,
     )
+
+
+def _length_m(points_m: np.ndarray) -> float:
+    """Length of a polyline of 2-D or 3-D points, metres (through a volume the climbs count, as the flight's do)."""
+    return float(np.sqrt((np.diff(points_m, axis=0) ** 2).sum(axis=1)).sum()) if len(points_m) > 1 else 0.0
 
 
 def check_floor_ceiling(plan: FlightPlan, alt_m: np.ndarray, given: str) -> None:

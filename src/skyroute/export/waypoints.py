@@ -220,8 +220,3 @@ def _at(points: np.ndarray, arc: np.ndarray, s_m: float) -> np.ndarray:
     span = arc[k + 1] - arc[k]
     t = 0.0 if span == 0 else (s_m - arc[k]) / span
     return points[k] + t * (points[k + 1] - points[k])
-
-
-def polyline_length_m(points_m: np.ndarray) -> float:
-    """Length of a polyline ``(K, 2)`` in metres."""
-    return float(_leg_lengths(np.asarray(points_m, dtype=float)).sum()) if len(points_m) > 1 else 0.0
