@@ -475,3 +475,23 @@ def test_a_damaged_zone_in_a_plan_document_is_one_sentence(tmp_path, field):
     (tmp_path / "bowtie.json").write_text(json.dumps(bowtie))
     with pytest.raises(skyroute.InvalidInputError, match="the no-fly zone 'school' is not a valid polygon"):
         export.build_flight(export.read_flight_document(tmp_path / "bowtie.json"))
+
+
+def test_a_flight_exported_on_a_map_with_more_zones_carries_them_or_is_refused_if_it_enters_one():
+    """A plan made before zones were added (``export --map M --no-fly Z``): the map's zones join it; one it enters
+    refuses the mission, with the zone named, since a geofence would stop the vehicle on it."""
+    bare = QualityMap.from_sinr(np.full((40, 20), 4.0), 10.0, metadata={"height_m": 100.0}).with_frame(ANCHOR)
+    t = skyroute.evaluate(bare, [(i, 2) for i in range(bare.shape[0])])
+    plan = export.plan_of(bare, t)
+    assert plan.zones == ()
+    zoned = _zoned_map()
+    flight = export.build_flight(plan, qm=zoned)
+    assert sorted(z.zone.name for z in flight.zones) == ["far", "helipad", "school", "tower"]
+    doc = json.loads(export.render(flight, "plan"))
+    assert len(doc["geoFence"]["polygons"]) + len(doc["geoFence"]["circles"]) > 0
+    crossing = zoned.with_blocked(_box(5, 6, 0, 5), name="fence", kind="zone")
+    with pytest.raises(skyroute.InvalidInputError) as err:
+        export.build_flight(plan, qm=crossing)
+    assert str(err.value) == (
+        "the flight enters the no-fly zone 'fence' at cell (5, 2), which no flight may enter; plan it again on this map."
+    )

@@ -8,6 +8,7 @@ such a document into a :class:`Flight`, the one input of every format.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -327,6 +328,8 @@ def build_flight(
             "exporting a flight needs the map's geo frame, and this map has none; give it one (anchor or crs), or "
             "an [area] anchor or crs in the scenario."
         )
+    if qm is not None:
+        plan = _on_map(plan, qm)
     if plan.cells.shape[1] == 3:
         return _flight_3d(plan, smooth=smooth, alt_m=alt_m)
     alt = plan.height_m if alt_m is None else float(alt_m)
@@ -393,6 +396,28 @@ def _flight(plan: FlightPlan, keep: np.ndarray, alt_m: np.ndarray, stretches, ou
         metrics=dict(plan.metrics),
         zones=zones,
     )
+
+
+def _on_map(plan: FlightPlan, qm: QualityMap) -> FlightPlan:
+    """`plan` with the zones of the map `qm` it is exported on; refused if it enters one of `qm`'s blocked cells.
+
+    A plan made before a zone was added (``export --map M --no-fly Z``) may
+    cross it: a mission that a geofence would stop is refused, not written.
+    """
+    if qm.obstacles is None:
+        return plan
+    if plan.cells.shape[1] == 2 and (plan.cells < np.array(qm.shape)).all():
+        hit = qm.obstacles.mask[plan.cells[:, 0], plan.cells[:, 1]]
+        if hit.any():
+            cell = tuple(int(v) for v in plan.cells[int(np.argmax(hit))])
+            labels = qm.obstacles.labels_at(cell)
+            raise InvalidInputError(
+                f"the flight enters {' and '.join(labels)} at cell {cell}, which no flight may enter; plan it again "
+                "on this map."
+            )
+    known = {z.name for z in plan.zones}
+    extra = tuple(z for z in zones_of(qm) if z.name not in known)
+    return dataclasses.replace(plan, zones=plan.zones + extra) if extra else plan
 
 
 def _length_m(points_m: np.ndarray) -> float:
