@@ -493,5 +493,6 @@ def test_a_flight_exported_on_a_map_with_more_zones_carries_them_or_is_refused_i
     with pytest.raises(skyroute.InvalidInputError) as err:
         export.build_flight(plan, qm=crossing)
     assert str(err.value) == (
-        "the flight enters the no-fly zone 'fence' at cell (5, 2), which no flight may enter; plan it again on this map."
+        "the flight enters the no-fly zone 'fence' at cell (5, 2), which no flight may enter; plan it again on this "
+        "map."
     )
