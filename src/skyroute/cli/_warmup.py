@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from ..warmup import GROUPS
-from ._options import QuietOption, help_panels
+from ._options import help_panels
 from ._progress import make_console, plural
 
 GROUP_NAMES = ", ".join(g.name for g in GROUPS)
@@ -21,9 +21,15 @@ def warmup_command(
         typer.Argument(help=f"Kernel groups to compile (default: all): {GROUP_NAMES}.", metavar="GROUP"),
     ] = None,
     workers: Annotated[
-        int, typer.Option("--workers", help="Processes compiling at once (default: the cores, at most 4).", metavar="N")
+        int,
+        typer.Option(
+            "--workers",
+            help="Processes compiling at once (default: the cores, at most 4).",
+            metavar="N",
+            show_default=False,
+        ),
     ] = 0,
-    quiet: QuietOption = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="Print nothing but errors.", metavar="")] = False,
 ) -> None:
     """Compile skyroute's kernels for this machine (they are cached on disk; later runs start at once).
 

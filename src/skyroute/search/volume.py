@@ -144,8 +144,8 @@ def _problem(
     for name, cell in (("source", src), *(("destination", d) for d in dsts)):
         if not allowed[cell[2]]:
             raise InvalidInputError(
-                f"the {name}'s layer {cell[2]} ({qv.altitudes_m[cell[2]]:g} m) is outside the allowed altitudes "
-                f"{lo:g} to {hi:g} m."
+                f"the {name}'s layer {cell[2]} ({qv.altitudes_m[cell[2]]:g} m) is outside the allowed altitudes, "
+                f"{_between(lo, hi)}."
             )
         if walls_in_outage and qv.outage[cell]:
             raise outage_endpoint(name, cell)
@@ -272,6 +272,15 @@ class VolumeRun:
             heap_bytes=0,
             work_bytes=self.work_bytes,
         )
+
+
+def _between(lo: float, hi: float) -> str:
+    """The allowed altitudes in words: "at most 120 m" (a ceiling), "at least 30 m" (a floor), or both."""
+    if math.isinf(lo):
+        return f"at most {hi:g} m (the ceiling)"
+    if math.isinf(hi):
+        return f"at least {lo:g} m (the floor)"
+    return f"{lo:g} to {hi:g} m (the floor and the ceiling)"
 
 
 def _no_path(src, dst, corner_cutting: bool) -> NoPathError:
