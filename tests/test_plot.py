@@ -174,3 +174,25 @@ def test_the_radio_map_figure_draws_the_blocked_cells_of_its_map():
     assert sorted(t.get_text() for t in ax.texts if t.get_text()) == zones  # the boresights' arrows have no text
     assert layout_problems(fig) == []
     assert _hatches(plot_radio_map(radio).axes[0]) == {}
+
+
+def test_a_volume_flights_profile_shows_the_zone_it_climbs_over():
+    from skyroute import QualityVolume
+    from skyroute.plot import plot_volume_path
+
+    qv = QualityVolume.from_outage(np.zeros((30, 20, 3), bool), 10.0, [60.0, 120.0, 200.0])
+    low = np.zeros(qv.shape, dtype=bool)
+    low[12:18, :, 0] = True  # a zone across the whole width at 60 m only: the flight climbs over it
+    qv = qv.with_blocked(low, name="low zone", kind="zone")
+    t = plan(qv, (0, 10, 0), (29, 10, 0), alpha=2.0, climb_cost=0.1)
+    assert t.cells[:, 2].max() == 1
+    fig = plot_volume_path(qv, t)
+    side = fig.axes[1]
+    drawn = [p for p in side.patches if p.get_gid() == "blocked zone under the route"]
+    assert len(drawn) == 1
+    x0, y0, x1, y1 = drawn[0].get_path().get_extents().extents
+    assert (y0, y1) == (50.0, 90.0)  # the 60 m layer, down to the axis and halfway to the 120 m one
+    assert "no-fly along the route" in _texts(fig)
+    bare = QualityVolume.from_outage(np.zeros((30, 20, 3), bool), 10.0, [60.0, 120.0, 200.0])
+    fig = plot_volume_path(bare, plan(bare, (0, 10, 0), (29, 10, 0)))
+    assert not [p for p in fig.axes[1].patches if (p.get_gid() or "").startswith("blocked")]

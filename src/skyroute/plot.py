@@ -971,6 +971,7 @@ def plot_volume_path(qv, t: Trajectory, title: str | None = None):
     from matplotlib.patches import Patch
 
     handles = [side.lines[0], Patch(color="#d62728", alpha=0.25, label="flown in outage")]
+    handles += _profile_blocked(side, qv, t.cells, mid)
     if qv.serving_cell is not None:
         s = qv.serving_cell[t.cells[:, 0], t.cells[:, 1], t.cells[:, 2]]
         change = np.flatnonzero(s[1:] != s[:-1])
@@ -990,6 +991,50 @@ def plot_volume_path(qv, t: Trajectory, title: str | None = None):
     fig.tight_layout()
     label_zones(fig)
     return fig
+
+
+def _profile_blocked(ax, qv, cells: np.ndarray, mid: np.ndarray) -> list:
+    """In a flight's altitude profile, the blocked cells of the columns it flies over, hatched by kind.
+
+    State n's column spans the distances ``mid[n]`` to ``mid[n + 1]`` (the
+    half-step rule) and each layer the altitudes halfway to its neighbours,
+    so that a zone the flight climbs over shows beneath it. Returns the key's
+    entries (none without blocked cells under the route).
+    """
+    from matplotlib.patches import Patch, PathPatch
+    from matplotlib.path import Path as MplPath
+
+    if qv.obstacles is None:
+        return []
+    alts = np.asarray(qv.altitudes_m, dtype=float)
+    edges = np.concatenate(([alts[0] - 10.0], (alts[:-1] + alts[1:]) / 2, [alts[-1] + 10.0]))
+    key = []
+    for kind, style in BLOCKED_STYLES.items():
+        mask = np.zeros(qv.shape, dtype=bool)
+        for ob in qv.obstacles.items:
+            if ob.kind == kind:
+                mask[ob.box()] |= ob.cells
+        column = mask[cells[:, 0], cells[:, 1], :]  # (states, layers)
+        if not column.any():
+            continue
+        verts, codes = [], []
+        for n, k in np.argwhere(column):
+            x0, x1, y0, y1 = mid[n], mid[n + 1], edges[k], edges[k + 1]
+            verts += [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]
+            codes += [MplPath.MOVETO, MplPath.LINETO, MplPath.LINETO, MplPath.LINETO, MplPath.CLOSEPOLY]
+        ax.add_patch(
+            PathPatch(MplPath(verts, codes), facecolor="none", edgecolor=style["colour"], lw=0, hatch=style["hatch"],
+                      zorder=1, gid=f"blocked {kind} under the route")
+        )  # fmt: skip
+        key.append(
+            Patch(
+                facecolor="none",
+                edgecolor=style["colour"],
+                hatch=style["hatch"],
+                label=f"{style['label']} along the route",
+            )
+        )
+    return key
 
 
 def plot_altitude_study(study, title: str | None = None):
