@@ -102,3 +102,12 @@ def test_reprs_are_short():
     assert repr(qm.obstacles) == "Obstacles(6 x 8, 9 cells blocked by 2: 'school', 'prison')"
     assert repr(qm.obstacles.items[0]) == "Obstacle('school', zone, 4 cells)"
     assert "9 cells blocked" in repr(qm)
+
+
+def test_a_missing_extra_is_one_sentence_naming_it():
+    from skyroute.errors import MissingExtraError, extra_module
+
+    assert extra_module("json", "geo", "nothing needs") is __import__("json")
+    with pytest.raises(MissingExtraError) as err:
+        extra_module("no_such_module.sub", "geo", "no-fly zones need")
+    assert str(err.value) == "no-fly zones need no_such_module, which is not installed: pip install 'skyroute[geo]'."

@@ -56,6 +56,22 @@ class MissingExtraError(SkyrouteError):
     """A feature needs an optional dependency that is not installed; the message names the extra."""
 
 
+def extra_module(name: str, extra: str, needs: str):
+    """The module `name` of the optional dependencies `extra`, or `MissingExtraError` saying how to install it.
+
+    `needs` opens the sentence: ``extra_module("rasterio", "geo", "GeoTIFF maps need")`` raises "GeoTIFF maps
+    need rasterio, which is not installed: pip install 'skyroute[geo]'." where rasterio is missing.
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        raise MissingExtraError(
+            f"{needs} {name.split('.')[0]}, which is not installed: pip install 'skyroute[{extra}]'."
+        ) from None
+
+
 def shown(value, limit: int = 60) -> str:
     """`value` as a message shows it: its repr on one line, cut to `limit` characters.
 

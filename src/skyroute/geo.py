@@ -22,19 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InvalidInputError, MissingExtraError
+from .errors import InvalidInputError, MissingExtraError, extra_module
 
 __all__ = ["GeoFrame", "check_latlon"]
 
 
 def _pyproj():
-    try:
-        import pyproj
-    except ImportError:
-        raise MissingExtraError(
-            "geographic coordinates need pyproj, which is not installed: pip install 'skyroute[geo]'."
-        ) from None
-    return pyproj
+    return extra_module("pyproj", "geo", "geographic coordinates need")
 
 
 def check_latlon(lat, lon, what: str = "the point") -> tuple[float, float]:

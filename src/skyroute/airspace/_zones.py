@@ -37,7 +37,7 @@ from typing import Any
 from .._damage import DAMAGED
 from .._memory import check_file_size
 from ..config import MAX_SITES_BYTES
-from ..errors import InvalidInputError, MissingExtraError, shown
+from ..errors import InvalidInputError, MissingExtraError, extra_module, shown
 from ..rules import _finite
 
 __all__ = ["REFERENCES", "UNITS", "Airspace", "Zone", "read"]
@@ -60,13 +60,7 @@ _CIRCLE_QUAD_SEGS = 16
 
 
 def _shapely():
-    try:
-        import shapely
-    except ImportError:
-        raise MissingExtraError(
-            "no-fly zones need shapely, which is not installed: pip install 'skyroute[geo]'."
-        ) from None
-    return shapely
+    return extra_module("shapely", "geo", "no-fly zones need")
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InvalidInputError, MissingExtraError
+from ..errors import InvalidInputError, extra_module
 from ..geo import GeoFrame
 from ..obstacles import KINDS
 
@@ -42,14 +42,8 @@ CIRCLE_VERTICES = 64
 
 
 def _shapely():
-    try:
-        import shapely
-        import shapely.geometry
-    except ImportError:
-        raise MissingExtraError(
-            "exporting no-fly zones needs shapely, which is not installed: pip install 'skyroute[geo]'."
-        ) from None
-    return shapely
+    extra_module("shapely.geometry", "geo", "exporting no-fly zones needs")  # the geometry types the exports build
+    return extra_module("shapely", "geo", "exporting no-fly zones needs")
 
 
 @dataclass(frozen=True)

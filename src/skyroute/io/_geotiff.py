@@ -29,7 +29,7 @@ import numpy as np
 
 from .._atomic import atomic_path
 from .._memory import check_allocation
-from ..errors import InvalidMapError, MissingExtraError
+from ..errors import InvalidMapError, extra_module
 from ..geo import GeoFrame
 from ..obstacles import Obstacles
 
@@ -41,13 +41,7 @@ _PIXEL_RTOL = 1e-9
 
 
 def _rasterio():
-    try:
-        import rasterio
-    except ImportError:
-        raise MissingExtraError(
-            "GeoTIFF maps need rasterio, which is not installed: pip install 'skyroute[geo]'."
-        ) from None
-    return rasterio
+    return extra_module("rasterio", "geo", "GeoTIFF maps need")
 
 
 @dataclass(frozen=True, eq=False)
