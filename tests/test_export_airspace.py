@@ -170,7 +170,8 @@ def test_kml_carries_the_zones_in_a_folder_of_their_own():
     marks = folder.findall("k:Placemark", KML)
     assert [m.find("k:name", KML).text for m in marks] == ["tower", "school", "helipad", "far"]
     assert all(m.find("k:styleUrl", KML).text == "#no-fly" for m in marks)
-    assert marks[0].find("k:description", KML).text == "from the ground to no ceiling above ground; crane"
+    assert marks[0].find("k:description", KML).text == "from the ground up; crane"
+    assert marks[1].find("k:description", KML).text == "from the ground to 150 m above ground"
 
     def ring(polygon, tag):
         text = polygon.find(f"k:{tag}/k:LinearRing/k:coordinates", KML).text
@@ -222,7 +223,7 @@ def test_geojson_carries_the_zones_as_a_no_fly_layer():
     ring = np.array(tower["geometry"]["coordinates"][0])
     assert 0.5 * np.sum(ring[:-1, 0] * ring[1:, 1] - ring[1:, 0] * ring[:-1, 1]) > 0
     assert export.notes(flight, "csv") == ["4 no-fly zones near the flight not written: a csv file has no zones; "
-                                           "a .plan fences them."]  # fmt: skip
+                                           "a .plan fences those it can."]  # fmt: skip
 
 
 # -- The plan document carries the zones, and the CLI says what the export leaves out --------------------------------

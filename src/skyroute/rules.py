@@ -72,9 +72,9 @@ class Rule:
 RULES: tuple[Rule, ...] = (
     Rule(
         "corner_cutting",
-        "allow a diagonal step between two cells that alpha = inf makes impassable (the paper's rule); "
-        "False forbids a diagonal step next to any of them (MovingAI's rule); no diagonal passes beside a "
-        "blocked cell either way",
+        "allow a diagonal step between two cells that alpha = inf makes impassable (the paper's rule; without "
+        "it, MovingAI's, no diagonal step next to any of them); no diagonal passes beside a blocked cell either "
+        "way",
         KINDS,
         SEARCHES,
     ),

@@ -227,7 +227,7 @@ def map_command(
         )
     for h, path, n in blocked:
         kept = "not kept: a GeoTIFF has no blocked layer, write .npz to keep them" if geotiff else f"kept in {path}"
-        console.print(f"buildings block {n} cells at {h:g} m ({_said(clearances)}); {kept}")
+        console.print(f"buildings block {n:,} cells at {h:g} m ({_said(clearances)}); {kept}")
     console.print(f"antenna: {s.antenna.summary()}")
     console.print(
         f"{s.propagation.pathloss_model}, LOS {s.propagation.los}, load {s.propagation.interference_load:g}, "
@@ -317,7 +317,7 @@ def _volume(
     console.print(f"{out}: {qv.shape[0]} x {qv.shape[1]} cells x {qv.shape[2]} layers; outage {shares}")
     if clearances:
         n = 0 if qv.obstacles is None else qv.obstacles.n_blocked
-        console.print(f"buildings block {n} cells of the volume ({_said(clearances)}); kept in {out}")
+        console.print(f"buildings block {n:,} cells of the volume ({_said(clearances)}); kept in {out}")
     if png is not None:
         for h, radio_map in zip(heights, maps, strict=True):
             layer = qv.layer(qv.layer_at(h)) if qv.obstacles is not None else None

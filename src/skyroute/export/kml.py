@@ -12,6 +12,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from typing import TYPE_CHECKING
 
+from .._text import plural
 from .options import ExportOptions
 
 if TYPE_CHECKING:
@@ -46,9 +47,10 @@ def _ring(parent: ET.Element, tag: str, ring) -> None:
 
 
 def _limits(zone) -> str:
-    low = "the ground" if zone.lower_m is None else f"{zone.lower_m:g} m"
-    high = "no ceiling" if zone.upper_m is None else f"{zone.upper_m:g} m"
-    return f"from {low} to {high} above ground" + (f"; {zone.reason}" if zone.reason else "")
+    """The zone's heights in words: "from the ground up", "from 30 m to 120 m above ground", and its reason."""
+    low = "the ground" if zone.lower_m is None else f"{zone.lower_m:g} m above ground"
+    high = "up" if zone.upper_m is None else f"to {zone.upper_m:g} m above ground"
+    return f"from {low} {high}" + (f"; {zone.reason}" if zone.reason else "")
 
 
 def _zones(doc: ET.Element, flight: Flight, options: ExportOptions) -> None:
@@ -95,7 +97,7 @@ def render(flight: Flight, options: ExportOptions) -> str:
     stretches = flight.stretches_latlon()
     if stretches:
         outage = ET.SubElement(doc, "Placemark")
-        ET.SubElement(outage, "name").text = f"outage: {len(stretches)} stretches"
+        ET.SubElement(outage, "name").text = f"outage: {plural(len(stretches), 'stretch', 'stretches')}"
         ET.SubElement(outage, "styleUrl").text = "#outage"
         multi = ET.SubElement(outage, "MultiGeometry")
         for lat, lon, alt in stretches:

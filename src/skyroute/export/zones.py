@@ -298,7 +298,7 @@ def notes(flight_zones_: tuple[FlightZone, ...], fmt: str, margin_m: float) -> l
                 said.append(f"{z.label} is fenced by its outer ring: a QGroundControl fence has no holes.")
     if fmt in ("wpl", "csv") and in_area(flight_zones_, margin_m):
         n = len(in_area(flight_zones_, margin_m))
-        said.append(f"{_count(n)} near the flight not written: a {fmt} file has no zones; a .plan fences them.")
+        said.append(f"{_count(n)} near the flight not written: a {fmt} file has no zones; a .plan fences those it can.")
     if fmt == "kml":
         circles = [z for z in in_area(flight_zones_, margin_m) if z.circle is not None]
         if circles:
