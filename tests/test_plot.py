@@ -196,3 +196,16 @@ def test_a_volume_flights_profile_shows_the_zone_it_climbs_over():
     bare = QualityVolume.from_outage(np.zeros((30, 20, 3), bool), 10.0, [60.0, 120.0, 200.0])
     fig = plot_volume_path(bare, plan(bare, (0, 10, 0), (29, 10, 0)))
     assert not [p for p in fig.axes[1].patches if (p.get_gid() or "").startswith("blocked")]
+
+
+def test_a_long_zone_name_by_the_edge_stays_inside_the_axes():
+    """An equal-aspect map shrinks its axes when drawn: the names are placed in the shrunk box, not the first one."""
+    from figure_checks import layout_problems
+
+    qm = QualityMap.from_outage(np.zeros((61, 61), dtype=bool), resolution_m=10.0)
+    zone = np.zeros(qm.shape, dtype=bool)
+    zone[24:37, 54:61] = True  # at the top, in the middle, with a path across the map
+    qm = qm.with_blocked(zone, name="Very Long Hospital Helicopter Landing Site North", kind="zone")
+    fig = plot_paths(qm, [plan(qm, (0, 0), (60, 60), alpha=2.0)])
+    fig.canvas.draw()
+    assert layout_problems(fig) == []

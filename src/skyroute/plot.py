@@ -815,6 +815,7 @@ def place_labels(ax, labels: Sequence[tuple[float, float, str, str]], fontsize: 
     fig = ax.figure
     renderer = fig.canvas.get_renderer()
     px = fig.dpi / 72.0
+    ax.apply_aspect()  # an equal-aspect axes shrinks to its box only when drawn: the labels need that box
     frame = ax.get_window_extent(renderer)
     from matplotlib.legend import Legend
 
@@ -833,6 +834,7 @@ def place_labels(ax, labels: Sequence[tuple[float, float, str, str]], fontsize: 
         probe.remove()
         w, h = size.width, size.height
         choice = None
+        first_inside = None  # where nothing is free: the nearest place inside the axes, if any
         for r in _LABEL_RADII_PT:
             for deg in _LABEL_DIRECTIONS_DEG:
                 c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
@@ -843,13 +845,15 @@ def place_labels(ax, labels: Sequence[tuple[float, float, str, str]], fontsize: 
                 y0 = {"bottom": ax_y, "top": ax_y - h, "center": ax_y - h / 2}[va]
                 box = _box(x0 - gap, y0 - gap, x0 + w + gap, y0 + h + gap)
                 inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+                if inside and first_inside is None:
+                    first_inside = (r, c, s, ha, va, box)
                 if inside and not any(_overlaps(box, other) for other in taken):
                     choice = (r, c, s, ha, va, box)
                     break
             if choice:
                 break
-        if choice is None:  # nowhere free: beside the point, as before
-            choice = (_LABEL_RADII_PT[0], 1.0, 0.0, "left", "center", _box(px_x, px_y - h / 2, px_x + w, px_y + h / 2))
+        if choice is None:
+            choice = first_inside or _clamped(px_x, px_y, w, h, frame, px)
         r, c, s, ha, va, box = choice
         taken.append(box)
         far = math.hypot(max(box.x0 - px_x, 0.0, px_x - box.x1), max(box.y0 - px_y, 0.0, px_y - box.y1)) / px
@@ -869,6 +873,14 @@ def place_labels(ax, labels: Sequence[tuple[float, float, str, str]], fontsize: 
             )
         )
     return out
+
+
+def _clamped(px_x: float, py_y: float, w: float, h: float, frame, px: float) -> tuple:
+    """A label centred on its point, slid into the axes `frame` as far as it fits (a choice of `place_labels`)."""
+    x0 = min(max(px_x - w / 2, frame.x0), max(frame.x1 - w, frame.x0))
+    y0 = min(max(py_y - h / 2, frame.y0), max(frame.y1 - h, frame.y0))
+    dx_pt, dy_pt = (x0 + w / 2 - px_x) / px, (y0 + h / 2 - py_y) / px
+    return 1.0, dx_pt, dy_pt, "center", "center", _box(x0, y0, x0 + w, y0 + h)
 
 
 def _box(x0: float, y0: float, x1: float, y1: float):
