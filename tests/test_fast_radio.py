@@ -83,6 +83,42 @@ def test_candidate_copies_hold_every_nearest_copy(wrap):
             assert int(np.argmin(d2)) in cand[s]
 
 
+def test_row_reduction_into_the_central_cluster_is_the_float64_kernels_bit_for_bit():
+    isd = 500.0
+    shifts = wrap_shifts(isd, True)
+    padded = np.zeros((fast._MAX_SHIFTS, 2))
+    padded[: shifts.shape[0]] = shifts
+    rng = np.random.default_rng(7)
+    for px in [0.0, -9995.0, 433.0127, 12_345.6, *rng.uniform(-30_000.0, 30_000.0, 6)]:
+        # far points (several greedy steps), a grid of 10 m and hexagon boundaries (the sites' own lattice)
+        y = np.concatenate([rng.uniform(-30_000.0, 30_000.0, 700), np.arange(-10_000.0, 10_000.0, 10.0)])
+        y = np.concatenate([y, shifts[:, 1], 0.5 * shifts[:, 1]])
+        qx, qy = np.empty(y.size), np.empty(y.size)
+        fast._into_cluster_row(px, y, padded, qx, qy)
+        ref = np.array([_into_central_cluster(px, v, shifts) for v in y])
+        assert np.array_equal(qx, ref[:, 0]) and np.array_equal(qy, ref[:, 1])
+
+
+@pytest.mark.parametrize("n_copies", [1, 2, 3, 4, 5, 7])
+def test_nearest_copy_search_takes_the_float64_kernels_copy(n_copies):
+    """Each branch of the search (one copy, the unrolled one padded to four, the general loop) against argmin."""
+    isd = 500.0
+    shifts = wrap_shifts(isd, True)
+    rng = np.random.default_rng(n_copies)
+    copies = shifts[np.sort(rng.choice(7, n_copies, replace=False))]
+    site = hex19_sites(isd)[5]
+    q = rng.uniform(-2000.0, 2000.0, (5000, 2))
+    # exact ties: points on the bisector of two copies (mirror images through the site's x axis)
+    q[:200, 1] = site[1] + 0.5 * (copies[0, 1] + copies[-1, 1])
+    dx, dy = np.empty(q.shape[0], np.float32), np.empty(q.shape[0], np.float32)
+    fast._nearest(q[:, 0].copy(), q[:, 1].copy(), site[0], site[1], copies, dx, dy)
+    ex = q[:, 0, None] - site[0] - copies[None, :, 0]
+    ey = q[:, 1, None] - site[1] - copies[None, :, 1]
+    k = np.argmin(ex * ex + ey * ey, axis=1)  # the first of equals, as the kernels
+    rows = np.arange(q.shape[0])
+    assert np.array_equal(dx, ex[rows, k].astype(np.float32)) and np.array_equal(dy, ey[rows, k].astype(np.float32))
+
+
 ORACLE_ANTENNAS = [
     {"model": "38.901-column"},
     {"model": "38.901-element"},

@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import antenna, pathloss
-from ._kernel import LOS_MODES, MapParams, RadioTables, _into_central_cluster
+from ._kernel import LOS_MODES, MapParams, RadioTables
 
 #: The fast path's stated error bound on SINR and received power, dB.
 FAST_TOLERANCE_DB = 1e-4
@@ -174,43 +174,139 @@ def _exp2_parts(v):
     return q * f + _E[0], np.int32((n + _127) * _MANTISSA)  # (n + 127) << 23, in 32-bit lanes
 
 
-@njit(cache=True, error_model="numpy")
-def _nearest(qx, qy, sx, sy, shifts, d2, kbest, dx, dy):
-    """The offsets (dx, dy) and squared distance from each point to the nearest copy of the site at (sx, sy).
+#: Shifts the unrolled reduction into the central cluster takes (the zero shift and six neighbours).
+_MAX_SHIFTS = 7
+#: Candidate copies of one site the unrolled nearest-copy search takes (4 of 7 are kept for hex19's outer sites).
+_MAX_COPIES = 4
 
-    `shifts` are the site's candidate shifts in order. The arithmetic and the
-    order of the comparisons are the float64 kernel's (no fast-math
-    contraction), so that ties between copies resolve alike. The distance
-    and the copy's index come first, the offsets after: each loop writes at
-    most two arrays, so that the compiler's aliasing checks stay few enough
-    for it to vectorise the loop.
+
+@njit(cache=True, error_model="numpy")
+def _into_cluster_row(px, y_m, shifts, qx, qy):
+    """``qx[j], qy[j] = _into_central_cluster(px, y_m[j], shifts)`` for a whole row, vectorised over the points.
+
+    `shifts` holds exactly ``_MAX_SHIFTS`` rows, the zero shift first (padded
+    with zero shifts, which never win: the comparison is strict). Each pass
+    takes one greedy step of :func:`._kernel._into_central_cluster` for every
+    point, with its arithmetic and order of comparisons (no fast-math
+    contraction), so that the reduced points are the float64 kernel's bit for
+    bit; points already in the central cluster stay put, and the passes stop
+    when none moves. The six shifts are scalars of one loop over the points,
+    which reads and writes only `qx` and `qy`, so that it vectorises.
+    """
+    m = y_m.size
+    for j in range(m):
+        qx[j] = px
+        qy[j] = y_m[j]
+    x1, y1, x2, y2, x3, y3 = shifts[1, 0], shifts[1, 1], shifts[2, 0], shifts[2, 1], shifts[3, 0], shifts[3, 1]
+    x4, y4, x5, y5, x6, y6 = shifts[4, 0], shifts[4, 1], shifts[5, 0], shifts[5, 1], shifts[6, 0], shifts[6, 1]
+    moved = 1
+    while moved:
+        moved = 0
+        for j in range(m):
+            a = qx[j]
+            b = qy[j]
+            bd = a * a + b * b
+            bx = 0.0
+            by = 0.0
+            ex = a - x1
+            ey = b - y1
+            e2 = ex * ex + ey * ey
+            c = e2 < bd
+            bd, bx, by = (e2, x1, y1) if c else (bd, bx, by)
+            ex = a - x2
+            ey = b - y2
+            e2 = ex * ex + ey * ey
+            c = e2 < bd
+            bd, bx, by = (e2, x2, y2) if c else (bd, bx, by)
+            ex = a - x3
+            ey = b - y3
+            e2 = ex * ex + ey * ey
+            c = e2 < bd
+            bd, bx, by = (e2, x3, y3) if c else (bd, bx, by)
+            ex = a - x4
+            ey = b - y4
+            e2 = ex * ex + ey * ey
+            c = e2 < bd
+            bd, bx, by = (e2, x4, y4) if c else (bd, bx, by)
+            ex = a - x5
+            ey = b - y5
+            e2 = ex * ex + ey * ey
+            c = e2 < bd
+            bd, bx, by = (e2, x5, y5) if c else (bd, bx, by)
+            ex = a - x6
+            ey = b - y6
+            e2 = ex * ex + ey * ey
+            c = e2 < bd
+            bd, bx, by = (e2, x6, y6) if c else (bd, bx, by)
+            moved += (bx != 0.0) | (by != 0.0)
+            # x - 0.0 is x: a point that stays is unchanged, one that moves is moved as the kernel moves it
+            qx[j] = a - bx
+            qy[j] = b - by
+
+
+@njit(cache=True, error_model="numpy")
+def _nearest(qx, qy, sx, sy, copies, dxf, dyf):
+    """The offsets from each point to the nearest copy of the site at (sx, sy), as float32 (dxf, dyf).
+
+    `copies` holds the site's candidate shifts in order. The arithmetic and
+    the order of the comparisons are the float64 kernel's (float64, no
+    fast-math contraction), so that ties between copies resolve alike. Up to
+    ``_MAX_COPIES`` candidates (padded with the first, which never wins
+    again: the comparison is strict) the copies are scalars of one loop over
+    the points, which writes two arrays, so that it vectorises; more take a
+    loop a copy (the general case, for layouts without such pruning).
     """
     m = qx.size
-    for j in range(m):
-        ex = qx[j] - sx - shifts[0, 0]
-        ey = qy[j] - sy - shifts[0, 1]
-        d2[j] = ex * ex + ey * ey
-        kbest[j] = 0.0
-    for k in range(1, shifts.shape[0]):
-        ox = shifts[k, 0]
-        oy = shifts[k, 1]
-        kf = np.float64(k)
+    n = copies.shape[0]
+    if n == 1:
+        ox = copies[0, 0]
+        oy = copies[0, 1]
         for j in range(m):
-            ex = qx[j] - sx - ox
-            ey = qy[j] - sy - oy
+            dxf[j] = _F(qx[j] - sx - ox)
+            dyf[j] = _F(qy[j] - sy - oy)
+        return
+    if n <= _MAX_COPIES:
+        last = n - 1
+        x0, y0 = copies[0, 0], copies[0, 1]
+        x1, y1 = copies[1, 0], copies[1, 1]
+        x2, y2 = copies[min(2, last), 0], copies[min(2, last), 1]
+        x3, y3 = copies[min(3, last), 0], copies[min(3, last), 1]
+        for j in range(m):
+            a = qx[j] - sx
+            b = qy[j] - sy
+            bx = a - x0
+            by = b - y0
+            bd = bx * bx + by * by
+            ex = a - x1
+            ey = b - y1
             e2 = ex * ex + ey * ey
-            d = d2[j]
-            closer = e2 < d  # the first of equals stays
-            d2[j] = e2 if closer else d
-            kbest[j] = kf if closer else kbest[j]
-    for k in range(shifts.shape[0]):
-        ox = shifts[k, 0]
-        oy = shifts[k, 1]
-        kf = np.float64(k)
-        for j in range(m):
-            here = kbest[j] == kf
-            dx[j] = qx[j] - sx - ox if here else dx[j]
-            dy[j] = qy[j] - sy - oy if here else dy[j]
+            c = e2 < bd  # the first of equals stays
+            bd, bx, by = (e2, ex, ey) if c else (bd, bx, by)
+            ex = a - x2
+            ey = b - y2
+            e2 = ex * ex + ey * ey
+            c = e2 < bd
+            bd, bx, by = (e2, ex, ey) if c else (bd, bx, by)
+            ex = a - x3
+            ey = b - y3
+            e2 = ex * ex + ey * ey
+            c = e2 < bd
+            bx, by = (ex, ey) if c else (bx, by)
+            dxf[j] = _F(bx)
+            dyf[j] = _F(by)
+        return
+    for j in range(m):
+        bx = qx[j] - sx - copies[0, 0]
+        by = qy[j] - sy - copies[0, 1]
+        bd = bx * bx + by * by
+        for k in range(1, n):
+            ex = qx[j] - sx - copies[k, 0]
+            ey = qy[j] - sy - copies[k, 1]
+            e2 = ex * ex + ey * ey
+            if e2 < bd:
+                bd, bx, by = e2, ex, ey
+        dxf[j] = _F(bx)
+        dyf[j] = _F(by)
 
 
 # Columns of the fast kernel's cell table (float32).
@@ -232,10 +328,9 @@ def _row(i, x_m, y_m, ft, sinr_db, serving, rx_dbm, r):
     k_last = np.int32(n_table - 2)
     qx = np.empty(m)
     qy = np.empty(m)
-    d2 = np.empty(m)
-    dx = np.empty(m)
-    dy = np.empty(m)
-    kbest = np.empty(m)
+    dx = np.empty(m, np.float32)
+    dy = np.empty(m, np.float32)
+    d2h = np.empty(m, np.float32)
     d2f = np.empty(m, np.float32)
     lnd = np.empty(m, np.float32)
     az = np.empty(m, np.float32)
@@ -248,17 +343,22 @@ def _row(i, x_m, y_m, ft, sinr_db, serving, rx_dbm, r):
     best = np.zeros(m, np.float32)
     interf = np.zeros(m, np.float32)
     serv = np.zeros(m, np.int32)
-    for j in range(m):
-        qx[j], qy[j] = _into_central_cluster(x_m[i], y_m[j], shifts)
+    if shifts.shape[0] == 1:
+        qx[:] = x_m[i]
+        qy[:] = y_m
+    else:
+        _into_cluster_row(x_m[i], y_m, shifts, qx, qy)
     for g in range(groups.shape[0]):
         s = np.int64(groups[g, _G_SITE])
         dz = groups[g, _G_DZ]
         dzf = _F(dz)
         k0 = np.int64(groups[g, _G_COPY0])
         k1 = np.int64(groups[g, _G_COPY1])
-        _nearest(qx, qy, site_xy[s, 0], site_xy[s, 1], copies[k0:k1], d2, kbest, dx, dy)
+        _nearest(qx, qy, site_xy[s, 0], site_xy[s, 1], copies[k0:k1], dx, dy)
         for j in range(m):
-            d2f[j] = _F(d2[j] + dz * dz)
+            h2 = dx[j] * dx[j] + dy[j] * dy[j]
+            d2h[j] = h2
+            d2f[j] = h2 + dzf * dzf
         _ln_into(d2f, lnd, ebuf, fbuf)
         a1 = _F(groups[g, _G_A1])
         b1 = _F(groups[g, _G_B1]) * _INV_2LN10
@@ -267,8 +367,8 @@ def _row(i, x_m, y_m, ft, sinr_db, serving, rx_dbm, r):
         for j in range(m):
             ln2 = lnd[j]
             base[j] = -_mx(a1 + b1 * ln2, a2 + b2 * ln2)
-            d2d = math.sqrt(_F(d2[j]))
-            az[j] = _atan2_rad(_F(dy[j]), _F(dx[j])) * _DEG
+            d2d = math.sqrt(d2h[j])
+            az[j] = _atan2_rad(dy[j], dx[j]) * _DEG
             dep[j] = _atan2_rad(-dzf, d2d) * _DEG
         if shadow:
             std = _F(groups[g, _G_SHADOW])
@@ -418,7 +518,9 @@ def _lines(pathloss_code: int, h_ue: float, h_bs: float, fc: float) -> tuple[flo
 class FastTables(NamedTuple):
     """The fast kernel's inputs besides the grid, passed to it as one argument (see :func:`plan`)."""
 
-    shifts: np.ndarray
+    shifts: (
+        np.ndarray
+    )  # the wrap-around shifts, the zero shift first, padded with zero shifts to _MAX_SHIFTS (or the one zero shift)
     site_xy: np.ndarray
     copies: np.ndarray  # the candidate shifts of each site in turn (groups hold their ranges)
     groups: np.ndarray
@@ -446,6 +548,8 @@ def plan(params: MapParams, radio: RadioTables) -> FastTables | None:
     std = 0.0
     if params.shadow_fading:
         std = params.shadow_std_db if params.shadow_std_db >= 0 else pathloss.shadow_std_db(code, True, h_ue)
+    if shifts.shape[0] > _MAX_SHIFTS:
+        return None  # the reduction into the central cluster is unrolled for the six neighbours of hex19's cluster
     cand = _candidate_copies(site_xy, shifts)
     first_copy = np.cumsum([0] + [len(k) for k in cand])
     copies = np.array([shifts[k] for s in range(site_xy.shape[0]) for k in cand[s]]).reshape(-1, 2)
@@ -497,8 +601,10 @@ def plan(params: MapParams, radio: RadioTables) -> FastTables | None:
         else:
             row[_C_TABLE] = -1
     table_arr = np.stack(tables) if tables else np.zeros((1, 2), dtype=np.float32)
+    padded = np.zeros((_MAX_SHIFTS if shifts.shape[0] > 1 else 1, 2))
+    padded[: shifts.shape[0]] = shifts
     return FastTables(
-        np.ascontiguousarray(shifts, dtype=float),
+        padded,
         np.ascontiguousarray(site_xy, dtype=float),
         copies,
         np.array(groups, dtype=float).reshape(-1, _N_GROUP_COLS),
