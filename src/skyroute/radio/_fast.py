@@ -339,6 +339,7 @@ def _row(i, x_m, y_m, ft, sinr_db, serving, rx_dbm, r):
     af = np.ones(m, np.float32)
     ebuf = np.empty(m, np.int32)
     ef = ebuf.view(np.float32)
+    kbuf = np.empty(m, np.int32)
     fbuf = np.empty(m, np.float32)
     best = np.zeros(m, np.float32)
     interf = np.zeros(m, np.float32)
@@ -380,11 +381,17 @@ def _row(i, x_m, y_m, ft, sinr_db, serving, rx_dbm, r):
             if t >= 0 and t != last_table:
                 last_table = t
                 tab = tables[t]
+                # The index and weight in a vector loop; the table's reads alone in a scalar one (the
+                # compiler's cost model declines gathers here, and would keep the whole loop scalar).
                 for j in range(m):
                     u = (dzf / _F(math.sqrt(d2f[j])) + _ONE) * scale  # cos(theta) on the table's grid
                     kk = _mn(np.int32(u), k_last)
-                    w = u - _F(kk)
-                    af[j] = tab[kk] + w * (tab[kk + 1] - tab[kk])
+                    kbuf[j] = kk
+                    af[j] = u - _F(kk)
+                for j in range(m):
+                    kk = kbuf[j]
+                    lo = tab[kk]
+                    af[j] = lo + af[j] * (tab[kk + 1] - lo)
             bore = cells[c, _C_BORE]
             cbase = cells[c, _C_BASE]
             kh = cells[c, _C_KH]
