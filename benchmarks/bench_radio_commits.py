@@ -5,7 +5,8 @@ the map of ``paper_b76e915.toml`` (2000 x 2000 points, 57 cells) at the
 other commit (default b76e915, its ``src`` taken with ``git archive``), then
 this tree's float32 kernel, then its float64 kernel; the arithmetic ceiling
 (``radio_ceiling.py``) last. Reports wall and CPU seconds, point-cells per
-second and peak resident memory, as medians over the rounds.
+second (wall and CPU) and peak resident memory, as medians over the rounds, and
+the float32 kernel's fraction of the ceiling by wall and by CPU time.
 Run: ``python benchmarks/bench_radio_commits.py [--commit b76e915] [--rounds 3] [--threads 2]``.
 """
 
@@ -35,14 +36,14 @@ m = compute(s, **kw)
 w, c = time.perf_counter() - w, time.process_time() - c
 n = s.area.cells[0] * s.area.cells[1] * 57
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-print(json.dumps({"wall_s": w, "cpu_s": c, "rate": n / w, "rss_mb": rss}))
+print(json.dumps({"wall_s": w, "cpu_s": c, "rate": n / w, "cpu_rate": n / c, "rss_mb": rss}))
 """
 
 _CEILING = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
-from radio_ceiling import ceiling_rate
-print(json.dumps({"rate": ceiling_rate()}))
+from radio_ceiling import ceiling_rates
+print(json.dumps(ceiling_rates()))
 """
 
 
@@ -89,9 +90,15 @@ def main(argv=None):
             f" {m['rss_mb']:12.0f}"
         )
     ceiling = med["ceiling"]["rate"]
+    cpu_ceiling = med["ceiling"]["cpu_rate"]
+    fast_cpu_rate = med["fast"]["cpu_rate"]
     print(
         f"arithmetic ceiling: {ceiling / 1e6:.1f} M point-cells/s;"
         f" float32 kernel at {med['fast']['rate'] / ceiling:.0%} of it"
+    )
+    print(
+        f"by CPU time: ceiling {cpu_ceiling / 1e6:.1f} M point-cells per CPU second,"
+        f" float32 kernel {fast_cpu_rate / 1e6:.1f} M ({fast_cpu_rate / cpu_ceiling:.0%} of it)"
     )
     for k in runs:
         print(k, json.dumps(runs[k]), file=sys.stderr)

@@ -6,7 +6,8 @@ and sum. This runs exactly those operations with the kernel's own helpers
 (:mod:`skyroute.radio._fast`) on one row of 2000 points, over and over, on
 every thread, with no nearest-copy search, no wrap-around, no table and no
 output: a rate the map kernel cannot exceed on this machine.
-``bench_radio.py --ceiling`` reports the kernel's fraction of it.
+``bench_radio_commits.py`` reports the kernel's fraction of it, by wall and
+by CPU time (the latter holds on a shared machine).
 """
 
 from __future__ import annotations
@@ -73,8 +74,11 @@ def _ceiling(dx, dy, sites_per_thread, n_threads):
     return out
 
 
-def ceiling_rate(n_points: int = 2000, sites: int = 20_000) -> float:
-    """Point-cells per second of the kernel's arithmetic on one in-cache row, all threads (best of 3)."""
+def ceiling_rates(n_points: int = 2000, sites: int = 20_000) -> dict[str, float]:
+    """Point-cells per second (``rate``, wall) and per CPU second (``cpu_rate``) on one in-cache row, all threads.
+
+    Each the best of 3 runs.
+    """
     import numba
 
     rng = np.random.default_rng(0)
@@ -82,9 +86,16 @@ def ceiling_rate(n_points: int = 2000, sites: int = 20_000) -> float:
     dy = rng.uniform(-3000.0, 3000.0, n_points).astype(np.float32)
     threads = numba.get_num_threads()
     _ceiling(dx, dy, 1, threads)
-    best = math.inf
+    wall = cpu = math.inf
     for _ in range(3):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         _ceiling(dx, dy, sites // threads, threads)
-        best = min(best, time.perf_counter() - t0)
-    return (sites // threads) * threads * n_points * 3 / best
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+    n = (sites // threads) * threads * n_points * 3
+    return {"rate": n / wall, "cpu_rate": n / cpu}
+
+
+def ceiling_rate(n_points: int = 2000, sites: int = 20_000) -> float:
+    """Point-cells per second of the kernel's arithmetic on one in-cache row, all threads (best of 3)."""
+    return ceiling_rates(n_points, sites)["rate"]
