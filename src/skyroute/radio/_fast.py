@@ -180,6 +180,19 @@ _MAX_SHIFTS = 7
 _MAX_COPIES = 4
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _nearer(a, b, ox, oy, bd, bx, by):
+    """``(e2, ox, oy)`` if the shift (ox, oy) brings (a, b) strictly nearer than `bd` (squared), else ``(bd, bx, by)``.
+
+    ``e2 = (a - ox)^2 + (b - oy)^2`` in the float64 kernel's order, with no
+    fast-math contraction: the first of equals stays.
+    """
+    ex = a - ox
+    ey = b - oy
+    e2 = ex * ex + ey * ey
+    return (e2, ox, oy) if e2 < bd else (bd, bx, by)
+
+
 @njit(cache=True, error_model="numpy")
 def _into_cluster_row(px, y_m, shifts, qx, qy):
     """``qx[j], qy[j] = _into_central_cluster(px, y_m[j], shifts)`` for a whole row, vectorised over the points.
@@ -205,39 +218,13 @@ def _into_cluster_row(px, y_m, shifts, qx, qy):
         for j in range(m):
             a = qx[j]
             b = qy[j]
-            bd = a * a + b * b
-            bx = 0.0
-            by = 0.0
-            ex = a - x1
-            ey = b - y1
-            e2 = ex * ex + ey * ey
-            c = e2 < bd
-            bd, bx, by = (e2, x1, y1) if c else (bd, bx, by)
-            ex = a - x2
-            ey = b - y2
-            e2 = ex * ex + ey * ey
-            c = e2 < bd
-            bd, bx, by = (e2, x2, y2) if c else (bd, bx, by)
-            ex = a - x3
-            ey = b - y3
-            e2 = ex * ex + ey * ey
-            c = e2 < bd
-            bd, bx, by = (e2, x3, y3) if c else (bd, bx, by)
-            ex = a - x4
-            ey = b - y4
-            e2 = ex * ex + ey * ey
-            c = e2 < bd
-            bd, bx, by = (e2, x4, y4) if c else (bd, bx, by)
-            ex = a - x5
-            ey = b - y5
-            e2 = ex * ex + ey * ey
-            c = e2 < bd
-            bd, bx, by = (e2, x5, y5) if c else (bd, bx, by)
-            ex = a - x6
-            ey = b - y6
-            e2 = ex * ex + ey * ey
-            c = e2 < bd
-            bd, bx, by = (e2, x6, y6) if c else (bd, bx, by)
+            bd, bx, by = a * a + b * b, 0.0, 0.0
+            bd, bx, by = _nearer(a, b, x1, y1, bd, bx, by)
+            bd, bx, by = _nearer(a, b, x2, y2, bd, bx, by)
+            bd, bx, by = _nearer(a, b, x3, y3, bd, bx, by)
+            bd, bx, by = _nearer(a, b, x4, y4, bd, bx, by)
+            bd, bx, by = _nearer(a, b, x5, y5, bd, bx, by)
+            bd, bx, by = _nearer(a, b, x6, y6, bd, bx, by)
             moved += (bx != 0.0) | (by != 0.0)
             # x - 0.0 is x: a point that stays is unchanged, one that moves is moved as the kernel moves it
             qx[j] = a - bx
@@ -274,39 +261,25 @@ def _nearest(qx, qy, sx, sy, copies, dxf, dyf):
         for j in range(m):
             a = qx[j] - sx
             b = qy[j] - sy
-            bx = a - x0
-            by = b - y0
-            bd = bx * bx + by * by
-            ex = a - x1
-            ey = b - y1
-            e2 = ex * ex + ey * ey
-            c = e2 < bd  # the first of equals stays
-            bd, bx, by = (e2, ex, ey) if c else (bd, bx, by)
-            ex = a - x2
-            ey = b - y2
-            e2 = ex * ex + ey * ey
-            c = e2 < bd
-            bd, bx, by = (e2, ex, ey) if c else (bd, bx, by)
-            ex = a - x3
-            ey = b - y3
-            e2 = ex * ex + ey * ey
-            c = e2 < bd
-            bx, by = (ex, ey) if c else (bx, by)
-            dxf[j] = _F(bx)
-            dyf[j] = _F(by)
+            ex = a - x0
+            ey = b - y0
+            bd, ox, oy = ex * ex + ey * ey, x0, y0
+            bd, ox, oy = _nearer(a, b, x1, y1, bd, ox, oy)
+            bd, ox, oy = _nearer(a, b, x2, y2, bd, ox, oy)
+            bd, ox, oy = _nearer(a, b, x3, y3, bd, ox, oy)
+            dxf[j] = _F(a - ox)  # the offset to the copy kept, as the float64 kernel computes it
+            dyf[j] = _F(b - oy)
         return
     for j in range(m):
-        bx = qx[j] - sx - copies[0, 0]
-        by = qy[j] - sy - copies[0, 1]
-        bd = bx * bx + by * by
+        a = qx[j] - sx
+        b = qy[j] - sy
+        ex = a - copies[0, 0]
+        ey = b - copies[0, 1]
+        bd, ox, oy = ex * ex + ey * ey, copies[0, 0], copies[0, 1]
         for k in range(1, n):
-            ex = qx[j] - sx - copies[k, 0]
-            ey = qy[j] - sy - copies[k, 1]
-            e2 = ex * ex + ey * ey
-            if e2 < bd:
-                bd, bx, by = e2, ex, ey
-        dxf[j] = _F(bx)
-        dyf[j] = _F(by)
+            bd, ox, oy = _nearer(a, b, copies[k, 0], copies[k, 1], bd, ox, oy)
+        dxf[j] = _F(a - ox)
+        dyf[j] = _F(b - oy)
 
 
 # Columns of the fast kernel's cell table (float32).
