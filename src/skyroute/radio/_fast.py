@@ -20,6 +20,10 @@ The work per point and cell is rearranged, not changed:
 - the angles come from a branch-free arctangent and the one logarithm (a
   site) and one exponential (a cell) from branch-free polynomials, so that
   each loop over the points of a row compiles to vector instructions;
+- with wrap-around, the reduction of a row's points into the central cluster
+  and the search of each site's candidate copies run over the whole row at
+  once, in the float64 kernel's arithmetic (:func:`_into_cluster_row`,
+  :func:`_nearest`), so that the copy chosen is the float64 kernel's;
 - each cell's power is accumulated into the strongest and the sum of the
   others at once, so no difference of two large sums is taken.
 
