@@ -25,7 +25,8 @@ class MapParams(NamedTuple):
     Built by keyword (:func:`skyroute.radio.radiomap.prepare`), so that two
     floats cannot trade places unnoticed. Units in the names; codes as in
     :mod:`.pathloss` (`pathloss_code`), :mod:`.antenna` (`antenna_model`)
-    and `LOS_MODES` (`los_mode`); `altitude_m` is the UAV's. What differs
+    and `LOS_MODES` (`los_mode`); `altitude_m` is the UAV's; `nlos_floor` and
+    `min_distance_m` are the path-loss options of the scenario's propagation. What differs
     from cell to cell (position, height, boresight, tilts, power, pattern)
     travels in :class:`RadioTables`. The old attribute names ``scenario``
     and ``ue_height_m`` still read, with a warning.
@@ -45,6 +46,8 @@ class MapParams(NamedTuple):
     spacing_wavelengths: float
     ray_z_scale: float = 1.0  # 0.001 reproduces the SNARM code's heights in km against buildings in m
     shadow_std_db: float = -1.0  # the stated standard deviation of shadow fading, dB; negative: TR 36.777's
+    nlos_floor: bool = False  # an NLOS link's path loss at least the LOS formula's (propagation.nlos_floor = "los")
+    min_distance_m: float = 0.0  # the path loss's 3-D distance at least this (propagation.min_distance_m)
 
     @property
     def scenario(self) -> int:
@@ -173,7 +176,10 @@ def cell_powers(i, j, x_m, y_m, tables, params, p_mw, los_out):
                     )
                 dz = h_ue - h_bs
                 d3d = math.sqrt(d2 + dz * dz)
-                loss = pathloss.pathloss_db(code, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz)
+                d_pl = max(d3d, params.min_distance_m)
+                loss = pathloss.pathloss_db(code, los, d2d, d_pl, h_ue, h_bs, params.frequency_ghz)
+                if params.nlos_floor and not los:
+                    loss = max(loss, pathloss.pathloss_db(code, True, d2d, d_pl, h_ue, h_bs, params.frequency_ghz))
                 if params.shadow_fading:
                     sd = params.shadow_std_db if params.shadow_std_db >= 0 else pathloss.shadow_std_db(code, los, h_ue)
                     loss += sd * sf_unit[s, i, j]

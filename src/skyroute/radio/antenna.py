@@ -105,28 +105,41 @@ PRESETS = {
         30.0,
         "Gunnarsson et al., VTC 2008-Fall, with a Kathrein 742215 panel as open implementations that cite it use",
     ),
+    # G = 8 - min(12 ((theta - 90 - tilt) / 65)^2, 30) dBi, omni in azimuth (FBR 0 dB makes A_H = 0): the
+    # SKYMAP benchmark's BS pattern (SKYMAP 2025 code), a TR 36.814-style vertical cut with TR 38.901's element
+    # values (8 dBi, 65 deg, 30 dB).
+    "skymap-vertical": Preset(
+        8.0, 65.0, 0.0, 65.0, -30.0, -30.0, "additive", 30.0, "SKYMAP (2025) code: a vertical cut only, omni in azimuth"
+    ),
 }
 
 
 @dataclass(frozen=True)
 class AntennaModel:
-    """A model name: how its pattern is used (`code`), its default preset, and whether its pattern tilts."""
+    """A model name: how its pattern is used (`code`), its default preset, and whether its pattern tilts.
+
+    `fast_kernel`: whether the float32 map kernel may fill its maps; a model
+    added without checking that kernel against the float64 one says False.
+    """
 
     code: int
     preset: str | None
     tilted_pattern: bool
     configurable: bool
+    fast_kernel: bool = True
 
 
 #: Models by name. The element and the column use TR 38.901's fixed element;
 #: "36.814-3d" is the extended model with the TR 36.814 preset; "3gpp-extended"
-#: takes any preset and any parameter.
+#: takes any preset and any parameter; "vertical-omni" is the SKYMAP benchmark's
+#: vertical cut, omni in azimuth, tilted by the electrical tilt (default 12 deg).
 MODELS = {
     "isotropic": AntennaModel(ISOTROPIC, None, False, False),
     "38.901-element": AntennaModel(SINGLE, "38.901-element", False, False),
     "38.901-column": AntennaModel(COLUMN, "38.901-element", False, False),
     "36.814-3d": AntennaModel(SINGLE, "36.814", True, False),
     "3gpp-extended": AntennaModel(SINGLE, "kathrein-742215", True, True),
+    "vertical-omni": AntennaModel(SINGLE, "skymap-vertical", True, False, fast_kernel=False),
 }
 
 #: A `Pattern` for models without one (isotropic): never read.
@@ -323,6 +336,17 @@ def extended_gain_dbi(theta_deg: float, phi_deg: float, etilt_deg: float, preset
     (18.0, -12.0)
     """
     return gain_dbi(SINGLE, PRESETS[preset].pattern(etilt_deg), theta_deg, phi_deg, 1, 0.5, 0.0)
+
+
+def vertical_omni_gain_dbi(theta_deg: float, etilt_deg: float = 12.0) -> float:
+    """The SKYMAP benchmark's pattern, ``8 - min(12 ((theta - 90 - tilt) / 65)^2, 30)`` dBi, any azimuth.
+
+    Examples
+    --------
+    >>> [round(vertical_omni_gain_dbi(theta), 4) for theta in (102.0, 90.0, 0.0)]  # peak, horizon, zenith
+    [8.0, 7.591, -21.5498]
+    """
+    return gain_dbi(SINGLE, PRESETS["skymap-vertical"].pattern(etilt_deg), theta_deg, 0.0, 1, 0.5, 0.0)
 
 
 def peak_gain_dbi(model: int, pattern: Pattern, elements: int = 1) -> float:

@@ -9,12 +9,23 @@ parameter interval to each pair of faces in turn.
 
 The P.1410 city (:func:`p1410_city`) follows the statistical model of
 ITU-R P.1410 (alpha: the share of the area built on, beta: buildings per
-km^2, gamma: the scale of the Rayleigh distribution of heights) laid out as
-Zeng et al. describe their SNARM city (IEEE TWC 2021, Section VI): square
-buildings of side ``sqrt(alpha / beta)`` on a square lattice in each of
-``clusters x clusters`` square clusters separated by roads, the first
-clusters holding one building fewer when the count does not divide, heights
-Rayleigh-distributed and clipped.
+km^2, gamma: the scale of the Rayleigh distribution of heights) in one of two
+layouts. ``"clusters"`` is the SNARM city as Zeng et al. describe it (IEEE
+TWC 2021, Section VI): square buildings of side ``sqrt(alpha / beta)`` on a
+square lattice in each of ``clusters x clusters`` square clusters separated
+by roads, the first clusters holding one building fewer when the count does
+not divide. ``"lattice"`` is the SKYMAP benchmark's city as its code (2025)
+places it: with ``n = beta x area``, ``floor(sqrt(n))`` buildings a side at
+the pitch ``side / sqrt(n)`` (so a strip by the far x and y edges stays
+empty when n is not a square), each centre jittered by ``U(-3, 3)`` m along x
+and y and each side ``sqrt(alpha / beta) x U(0.8, 1.2)``, the two apart.
+Heights are Rayleigh-distributed and clipped in both.
+
+A height raster (``height[a, b]``, metres, pixel ``(a, b)`` covering
+``[a r, (a + 1) r) x [b r, (b + 1) r)``) is the other form of a city:
+:func:`rasterise` writes one from buildings, :func:`raster_boxes` turns one
+back into boxes (runs of equal height merged), and :func:`raster_height_at`
+reads it at points.
 
 The same buildings block the cells a flight may not enter
 (:func:`blocked_cells`, ``docs/airspace.md``): a cell, taken at its centre
@@ -46,7 +57,13 @@ from ..obstacles import Obstacle
 from ..rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
 from ._renamed import warn_renamed
 
-__all__ = ["Buildings", "p1410_city", "read_buildings", "segment_blocked", "line_of_sight", "blocked_cells", "COLUMNS"]
+__all__ = [
+    "Buildings", "p1410_city", "lattice_boxes", "rasterise", "raster_boxes", "raster_height_at", "read_buildings",
+    "segment_blocked", "line_of_sight", "blocked_cells", "COLUMNS",
+]  # fmt: skip
+
+#: The P.1410 city's layouts (see the module's text).
+CITY_LAYOUTS = ("clusters", "lattice")
 
 #: Columns of a buildings CSV file.
 COLUMNS = ("x0_m", "y0_m", "x1_m", "y1_m", "height_m")
@@ -165,6 +182,32 @@ class Buildings:
             w.writerow([f"{v:.3f}" for v in row])
         write_text(path, buf.getvalue())
 
+    def roof_at(self, x_m, y_m) -> np.ndarray:
+        """The height of the roof over each point (``x_m``, ``y_m`` of one shape), m; 0 where none stands.
+
+        A box holds its lower edges and not its upper ones (``x0 <= x < x1``),
+        as a raster's pixel does, so that a city and its raster agree.
+
+        Examples
+        --------
+        >>> Buildings(np.array([[0.0, 0.0, 10.0, 10.0, 20.0]])).roof_at([5.0, 10.0], [0.0, 5.0]).tolist()
+        [20.0, 0.0]
+        """
+        x = np.asarray(x_m, dtype=np.float64)
+        y = np.asarray(y_m, dtype=np.float64)
+        out = np.zeros(np.broadcast(x, y).shape)
+        for x0, y0, x1, y1, h in self.boxes:
+            inside = (x >= x0) & (x < x1) & (y >= y0) & (y < y1)
+            out = np.where(inside, np.maximum(out, h), out)
+        flat_x, flat_y = np.broadcast_to(x, out.shape).ravel(), np.broadcast_to(y, out.shape).ravel()
+        flat = out.ravel()
+        for k, h in enumerate(self.poly_h):
+            a, b = int(self.poly_start[k]), int(self.poly_start[k + 1])
+            for p in range(flat.size):
+                if _inside(self.poly_xy, a, b, flat_x[p], flat_y[p]):
+                    flat[p] = max(flat[p], h)
+        return flat.reshape(out.shape)
+
     @property
     def coverage(self) -> float:
         """The built-on area, m^2."""
@@ -187,11 +230,21 @@ def p1410_city(
     road_m: float = 20.0,
     seed: int = 0,
     alpha: float | None = None,
+    layout: str = "clusters",
+    min_height_m: float = 0.0,
+    jitter_m: float = 3.0,
+    size_spread: float = 0.2,
+    raster_m: float | None = None,
 ) -> Buildings:
     """A seeded P.1410 city over ``[0, side_m]^2`` (see the module's text).
 
     `built_fraction` is P.1410's alpha, the share of the area built on
-    (``alpha=`` still works, with a warning).
+    (``alpha=`` still works, with a warning). `layout` is ``"clusters"``
+    (`clusters`, `road_m`) or ``"lattice"`` (`jitter_m`, `size_spread`:
+    :func:`lattice_boxes`). Heights are clipped to ``[min_height_m,
+    max_height_m]``. With `raster_m`, each box's sides move down to the edges
+    of pixels of that size (the raster's view of the city, :func:`rasterise`)
+    and boxes are cut to ``[0, side_m]``.
 
     With the defaults: 1200 buildings of side 31.6 m, 3 x 3 clusters of
     653.3 m, a 12 x 12 lattice at 53.64 m in each, the first six clusters
@@ -202,10 +255,22 @@ def p1410_city(
     >>> city = p1410_city(seed=1)
     >>> len(city), round(float(city.boxes[0, 2] - city.boxes[0, 0]), 2), float(city.boxes[:, 4].max()) <= 90.0
     (1200, 31.62, True)
+    >>> skymap = p1410_city(side_m=600.0, beta_per_km2=500.0, gamma_m=15.0, layout="lattice", raster_m=2.0)
+    >>> len(skymap), bool((skymap.boxes[:, :4] % 2.0 == 0.0).all())
+    (169, True)
     """
     if alpha is not None:
         warn_renamed("p1410_city(alpha=...)", "built_fraction=...")
         built_fraction = alpha
+    if layout not in CITY_LAYOUTS:
+        raise ScenarioError(f"unknown city layout {layout!r}; the layouts are: {', '.join(CITY_LAYOUTS)}.")
+    if layout == "lattice":
+        boxes_l = lattice_boxes(
+            np.random.default_rng(seed), side_m=side_m, built_fraction=built_fraction, beta_per_km2=beta_per_km2,
+            gamma_m=gamma_m, min_height_m=min_height_m, max_height_m=max_height_m, jitter_m=jitter_m,
+            size_spread=size_spread,
+        )  # fmt: skip
+        return Buildings(_on_raster(boxes_l, raster_m, side_m))
     area_km2 = (side_m / 1000.0) ** 2
     n = int(round(beta_per_km2 * area_km2))
     side = 1000.0 * math.sqrt(built_fraction * area_km2 / n)
@@ -216,7 +281,7 @@ def p1410_city(
         counts[k] -= 1
     size = (side_m - (clusters - 1) * road_m) / clusters
     centres = np.arange(clusters) * (size + road_m) + size / 2
-    heights = np.minimum(np.random.default_rng(seed).rayleigh(gamma_m, n), max_height_m)
+    heights = np.clip(np.random.default_rng(seed).rayleigh(gamma_m, n), min_height_m, max_height_m)
     boxes: list[tuple[float, ...]] = []
     for ci in range(clusters):
         for cj in range(clusters):
@@ -226,7 +291,151 @@ def p1410_city(
             for k in range(count):  # row-major: x along a row, then the next y
                 x, y = centres[ci] + offsets[k % per_row], centres[cj] + offsets[k // per_row]
                 boxes.append((x - side / 2, y - side / 2, x + side / 2, y + side / 2, heights[len(boxes)]))
-    return Buildings(np.array(boxes))
+    return Buildings(_on_raster(np.array(boxes).reshape(-1, 5), raster_m, side_m))
+
+
+def lattice_boxes(
+    rng: np.random.Generator, *, side_m: float = 600.0, built_fraction: float = 0.3, beta_per_km2: float = 500.0,
+    gamma_m: float = 15.0, min_height_m: float = 6.0, max_height_m: float = 70.0, jitter_m: float = 3.0,
+    size_spread: float = 0.2,
+) -> np.ndarray:  # fmt: skip
+    """The boxes of the lattice layout (the module's text), ``(B, 5)``, drawn from `rng`.
+
+    With ``n = round(beta x area)``: ``k = floor(sqrt(n))`` buildings a side
+    at the pitch ``side_m / sqrt(n)``, building (i, j) centred at ``((i +
+    1/2) pitch, (j + 1/2) pitch)`` plus ``U(-jitter_m, jitter_m)`` on each
+    axis, sides ``sqrt(alpha / beta) x U(1 - size_spread, 1 + size_spread)``
+    apart, height ``Rayleigh(gamma_m)`` clipped to ``[min_height_m,
+    max_height_m]``. Each building draws x, y, its two sides and its height in
+    that order, i (along x) outer and j inner: the SKYMAP code's order, so
+    that one generator gives its city.
+
+    Examples
+    --------
+    >>> b = lattice_boxes(np.random.default_rng(0))
+    >>> b.shape, round(600.0 / math.sqrt(180), 2)  # 13 x 13 at a 44.72 m pitch
+    ((169, 5), 44.72)
+    """
+    area_km2 = (side_m / 1000.0) ** 2
+    n = int(round(beta_per_km2 * area_km2))
+    k = math.isqrt(n)
+    pitch = side_m / math.sqrt(n)
+    width = 1000.0 * math.sqrt(built_fraction / beta_per_km2)
+    lo, hi = 1.0 - size_spread, 1.0 + size_spread
+    out = np.empty((k * k, 5))
+    for i in range(k):
+        for j in range(k):
+            cx = (i + 0.5) * pitch + rng.uniform(-jitter_m, jitter_m)
+            cy = (j + 0.5) * pitch + rng.uniform(-jitter_m, jitter_m)
+            wx = width * rng.uniform(lo, hi)
+            wy = width * rng.uniform(lo, hi)
+            h = min(max(float(rng.rayleigh(gamma_m)), min_height_m), max_height_m)
+            out[i * k + j] = (cx - wx / 2, cy - wy / 2, cx + wx / 2, cy + wy / 2, h)
+    return out
+
+
+def _on_raster(boxes: np.ndarray, raster_m: float | None, side_m: float) -> np.ndarray:
+    """`boxes` with their sides moved down to multiples of `raster_m`, cut to ``[0, side_m]``; empty ones dropped."""
+    if raster_m is None:
+        return boxes
+    r = float(raster_m)
+    out = boxes.copy()
+    edge = math.floor(side_m / r + 1e-9) * r
+    out[:, :4] = np.clip(np.floor(out[:, :4] / r) * r, 0.0, edge)
+    keep = (out[:, 2] > out[:, 0]) & (out[:, 3] > out[:, 1])
+    return out[keep]
+
+
+def rasterise(buildings: Buildings, resolution_m: float, shape: tuple[int, int]) -> np.ndarray:
+    """The buildings' height raster, ``shape`` pixels of `resolution_m` from the origin, m (0: ground).
+
+    A pixel takes the height of the tallest building over its centre
+    (a box holding its lower edges, as :meth:`Buildings.roof_at`).
+
+    Examples
+    --------
+    >>> b = Buildings(np.array([[2.0, 0.0, 6.0, 2.0, 9.0]]))
+    >>> rasterise(b, 2.0, (4, 2)).tolist()
+    [[0.0, 0.0], [9.0, 0.0], [9.0, 0.0], [0.0, 0.0]]
+    """
+    r = float(resolution_m)
+    if not (math.isfinite(r) and r > 0):
+        raise InvalidInputError(f"a raster's resolution must be a positive number of metres, got {resolution_m!r}.")
+    nx, ny = int(shape[0]), int(shape[1])
+    out = np.zeros((nx, ny))
+    for x0, y0, x1, y1, h in buildings.boxes:
+        # Pixel a's centre (a + 1/2) r lies in [x0, x1) for a from ceil(x0 / r - 1/2) to ceil(x1 / r - 1/2) - 1.
+        a0, a1 = (min(max(math.ceil(v / r - 0.5), 0), nx) for v in (x0, x1))
+        b0, b1 = (min(max(math.ceil(v / r - 0.5), 0), ny) for v in (y0, y1))
+        if a0 < a1 and b0 < b1:
+            np.maximum(out[a0:a1, b0:b1], h, out=out[a0:a1, b0:b1])
+    if buildings.poly_h.size:
+        centres_x, centres_y = (np.arange(nx) + 0.5) * r, (np.arange(ny) + 0.5) * r
+        gx, gy = np.meshgrid(centres_x, centres_y, indexing="ij")
+        only = Buildings(np.zeros((0, 5)), buildings.poly_xy, buildings.poly_start, buildings.poly_h)
+        out = np.maximum(out, only.roof_at(gx, gy))
+    return out
+
+
+def raster_boxes(height_m, resolution_m: float) -> Buildings:
+    """The boxes of a height raster (pixel ``(a, b)`` over ``[a r, (a + 1) r) x [b r, (b + 1) r)``; 0: ground).
+
+    Runs of pixels of one height along y become strips, and equal strips in
+    consecutive rows along x one box, so that a rectangle of one height is
+    one box and the raster's buildings keep their count.
+
+    Raises
+    ------
+    InvalidInputError
+        A raster that is not 2-D, holds a value that is not a finite number
+        >= 0, or a resolution that is not positive.
+
+    Examples
+    --------
+    >>> h = np.array([[0.0, 5.0, 5.0], [0.0, 5.0, 5.0], [7.0, 0.0, 0.0]])
+    >>> raster_boxes(h, 2.0).boxes.tolist()
+    [[0.0, 2.0, 4.0, 6.0, 5.0], [4.0, 0.0, 6.0, 2.0, 7.0]]
+    """
+    h = np.asarray(height_m, dtype=np.float64)
+    r = float(resolution_m)
+    if h.ndim != 2:
+        raise InvalidInputError(f"a height raster is a 2-D array, not one of shape {h.shape}.")
+    if not (np.isfinite(h).all() and (h >= 0).all()):
+        raise InvalidInputError("a height raster holds finite heights >= 0 m only (0: the ground).")
+    if not (math.isfinite(r) and r > 0):
+        raise InvalidInputError(f"a raster's resolution must be a positive number of metres, got {resolution_m!r}.")
+    boxes: list[tuple[float, ...]] = []
+    open_: dict[tuple[int, int, float], int] = {}  # a strip (b0, b1, height) -> the row along x it starts at
+    for a in range(h.shape[0] + 1):
+        strips: set[tuple[int, int, float]] = set()
+        if a < h.shape[0]:
+            row = h[a]
+            change = np.flatnonzero(np.diff(row)) + 1
+            starts = np.concatenate(([0], change))
+            stops = np.concatenate((change, [row.size]))
+            strips = {(int(b0), int(b1), float(row[b0])) for b0, b1 in zip(starts, stops, strict=True) if row[b0] > 0}
+        for key in sorted(set(open_) - strips):
+            b0, b1, height = key
+            boxes.append((open_.pop(key) * r, b0 * r, a * r, b1 * r, height))
+        for key in strips:
+            open_.setdefault(key, a)
+    order = sorted(boxes)
+    return Buildings(np.array(order).reshape(-1, 5))
+
+
+def raster_height_at(height_m: np.ndarray, resolution_m: float, x_m, y_m) -> np.ndarray:
+    """The raster's height at points (the pixel holding each; 0 outside the raster), m.
+
+    Examples
+    --------
+    >>> raster_height_at(np.array([[0.0, 4.0]]), 2.0, [1.0, 1.0, 5.0], [2.0, 1.9, 2.0]).tolist()
+    [4.0, 0.0, 0.0]
+    """
+    h = np.asarray(height_m, dtype=np.float64)
+    ia = np.floor(np.asarray(x_m, dtype=np.float64) / resolution_m).astype(np.int64)
+    ib = np.floor(np.asarray(y_m, dtype=np.float64) / resolution_m).astype(np.int64)
+    inside = (ia >= 0) & (ia < h.shape[0]) & (ib >= 0) & (ib < h.shape[1])
+    return np.where(inside, h[np.clip(ia, 0, h.shape[0] - 1), np.clip(ib, 0, h.shape[1] - 1)], 0.0)
 
 
 def read_buildings(path: str | os.PathLike, frame=None) -> Buildings:

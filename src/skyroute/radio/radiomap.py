@@ -15,7 +15,7 @@ from .._memory import check_allocation
 from ..errors import ScenarioError
 from ..obstacles import Obstacle, Obstacles
 from ..rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
-from . import _fast, _kernel, fading, pathloss
+from . import _fast, _kernel, antenna, fading, pathloss
 from ._renamed import warn_renamed
 from .buildings import BuildingTables
 from .layout import wrap_shifts
@@ -344,7 +344,8 @@ def prepare(
 
     The kernel is chosen here, once per map: the float32 kernel of
     :mod:`._fast` (within ``1e-4`` dB of the float64 one) when it covers the
-    scenario and `exact` is false, the float64 kernel otherwise.
+    scenario (its antenna model's ``fast_kernel``, no ``min_distance_m``,
+    :func:`._fast.plan`) and `exact` is false, the float64 kernel otherwise.
     ``height_m=`` is the old name of `altitude_m` (a warning).
     """
     altitude_m = _renamed_altitude(altitude_m, height_m, "prepare")
@@ -395,6 +396,8 @@ def prepare(
         elements=int(ant.elements or 1),
         spacing_wavelengths=float(ant.spacing_wavelengths or 0.5),
         ray_z_scale=z_scale,
+        nlos_floor=prop.nlos_floor == "los",
+        min_distance_m=float(prop.min_distance_m),
     )
     cell_f, cell_pattern, patterns = cells.kernel_tables(ant)
     tables = _kernel.RadioTables(
@@ -402,7 +405,9 @@ def prepare(
         patterns=patterns, shifts=shifts, sf_unit=sf, **boxes._asdict(),
     )  # fmt: skip
     dtype = np.dtype(np.int16 if cells.n_cells < 2**15 else np.int32)
-    fast = None if exact else _fast.plan(params, tables)
+    # The float32 kernel covers the antenna models checked against it, and no floor on the distance.
+    covered = antenna.MODELS[ant.model].fast_kernel and params.min_distance_m == 0.0
+    fast = None if exact or not covered else _fast.plan(params, tables)
     return MapInputs(scenario, float(altitude_m), x, y, tables, params, dtype, fast)
 
 

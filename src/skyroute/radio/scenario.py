@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     PresetName: TypeAlias = str
     CombineName: TypeAlias = str
 else:
-    LayoutName = Literal[(*LAYOUTS, "sites")]
+    LayoutName = Literal[(*LAYOUTS, "sites", "positions")]
     PathLossName = Literal[tuple(pathloss.SCENARIOS)]
     AntennaName = Literal[tuple(antenna.MODELS)]
     LosName = Literal[tuple(LOS_MODES)]
@@ -75,6 +75,13 @@ class Network(_Section):
     # layout = "sites": the cells come from this CSV (skyroute.radio.sites), relative to the TOML's folder;
     # its rows give each cell's height, azimuth, tilts and power, in place of the keys above.
     sites_file: str | None = None
+    # layout = "positions": one cell a site at these [x, y] metres of the map frame, boresight along x, at
+    # bs_height_m and tx_power_dbm (for an antenna omni in azimuth, as "vertical-omni").
+    site_positions_m: tuple[tuple[float, float], ...] | None = None
+    # "rooftop": each cell's antenna stands at least roof_clearance_m above the roof under its site (the
+    # [buildings] section's), so at max(its height, roof + clearance); "mast": at its height.
+    mount: Literal["mast", "rooftop"] = "mast"
+    roof_clearance_m: Annotated[float, Field(ge=0, le=100)] = 3.0
 
     @model_validator(mode="after")
     def _sites_file_with_sites(self):
@@ -85,6 +92,15 @@ class Network(_Section):
                 raise ValueError("network.wrap_around repeats the hex19 layout and cannot apply to a sites file")
         elif self.sites_file is not None:
             raise ValueError(f'network.sites_file is read only with layout = "sites", not {self.layout!r}')
+        if self.layout == "positions":
+            if not self.site_positions_m:
+                raise ValueError('network.layout = "positions" needs network.site_positions_m, a list of [x, y] m')
+            if not all(math.isfinite(v) for xy in self.site_positions_m for v in xy):
+                raise ValueError("network.site_positions_m must hold finite numbers of metres")
+            if self.wrap_around:
+                raise ValueError("network.wrap_around repeats the hex19 layout and cannot apply to listed positions")
+        elif self.site_positions_m is not None:
+            raise ValueError(f'network.site_positions_m is read only with layout = "positions", not {self.layout!r}')
         return self
 
 
@@ -107,7 +123,7 @@ _PATTERN_KEYS = (
 )
 # Electrical tilt when none is given: the calibration column's 12 degrees (TR
 # 38.901 section 7.8), and the Kathrein panel's 6 degrees for the extended model.
-_DEFAULT_TILT_DEG = {"38.901-column": 12.0, "36.814-3d": 12.0, "3gpp-extended": 6.0}
+_DEFAULT_TILT_DEG = {"38.901-column": 12.0, "36.814-3d": 12.0, "3gpp-extended": 6.0, "vertical-omni": 12.0}
 
 
 class Antenna(_Section):
@@ -295,6 +311,11 @@ class Propagation(_Section):
     fading: Literal["none", "rician-rayleigh"] = "none"
     rician_k_db: Annotated[float, Field(ge=-50, le=50)] = 15.0
     fading_samples: Annotated[int, Field(ge=10, le=1_000_000)] = 1000
+    # "los": an NLOS link's path loss is at least its LOS formula's (as TR 36.777 gives UMi-AV and RMa-AV, and
+    # the SKYMAP benchmark UMa-AV); "none": each formula as the model states it (TR 36.777's UMa-AV NLOS has no floor).
+    nlos_floor: Literal["none", "los"] = "none"
+    # The path loss's 3-D distance is at least this, metres (the SKYMAP benchmark: 10 m); 0: as it is.
+    min_distance_m: Annotated[float, Field(ge=0, le=1000)] = 0.0
 
     @property
     def scenario(self) -> str:
@@ -324,11 +345,29 @@ class BuildingsSection(_Section):
     road_m: Annotated[float, Field(ge=0, le=1000)] = 20.0
     seed: Annotated[int, Field(ge=0)] = 0
     compat: Literal["none", "snarm-code"] = "none"
+    # How the P.1410 city is laid out (radio/buildings.py): "clusters", square buildings in clusters between
+    # roads; "lattice", one lattice with jittered centres and sides, as the SKYMAP benchmark's code places it.
+    layout: Literal["clusters", "lattice"] = "clusters"
+    # Heights are clipped to [min_height_m, max_height_m].
+    min_height_m: Annotated[float, Field(ge=0, le=1000)] = 0.0
+    # layout = "lattice": each centre moves by U(-jitter_m, jitter_m) along x and y, and each side is
+    # sqrt(alpha / beta) times U(1 - size_spread, 1 + size_spread), the two sides apart (defaults 3 m and 0.2).
+    jitter_m: Annotated[float | None, Field(ge=0, le=1000)] = None
+    size_spread: Annotated[float | None, Field(ge=0, lt=1)] = None
+    # The city as a height raster of raster_m pixels over [0, side_m]^2 holds it: each side moved down to a
+    # pixel edge (the SKYMAP benchmark: 2 m); unset: the boxes as drawn.
+    raster_m: Annotated[float | None, Field(gt=0, le=1000)] = None
 
     @model_validator(mode="after")
     def _file_with_file(self):
         if (self.source == "file") != (self.file is not None):
             raise ValueError('buildings.file is given exactly when buildings.source = "file"')
+        if self.layout != "lattice":
+            for key in ("jitter_m", "size_spread"):
+                if getattr(self, key) is not None:
+                    raise ValueError(f'buildings.{key} applies to layout = "lattice" only, not {self.layout!r}')
+        if self.min_height_m > self.max_height_m:
+            raise ValueError("buildings.min_height_m is above buildings.max_height_m")
         return self
 
     @property
@@ -404,6 +443,8 @@ class Scenario(_Section):
                 raise ValueError('propagation.los = "buildings" needs a [buildings] section with a source')
             if self.network.wrap_around:
                 raise ValueError("network.wrap_around repeats the sites but not the buildings; turn it off")
+        if self.network.mount == "rooftop" and self.buildings.source == "none":
+            raise ValueError('network.mount = "rooftop" needs a [buildings] section with a source (the roofs)')
         return self
 
     @model_validator(mode="after")
@@ -488,9 +529,11 @@ class Scenario(_Section):
         if b.source == "file":
             assert b.file is not None
             return read_buildings(b.file, self.area.frame)
+        lattice = {"jitter_m": b.jitter_m, "size_spread": b.size_spread}
         return p1410_city(
             side_m=b.side_m, built_fraction=b.built_fraction, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m,
-            max_height_m=b.max_height_m, clusters=b.clusters, road_m=b.road_m, seed=b.seed,
+            max_height_m=b.max_height_m, clusters=b.clusters, road_m=b.road_m, seed=b.seed, layout=b.layout,
+            min_height_m=b.min_height_m, raster_m=b.raster_m, **{k: v for k, v in lattice.items() if v is not None},
         )  # fmt: skip
 
     def replace(self, **sections) -> Scenario:

@@ -10,6 +10,12 @@ the field at height ``z`` is a Gauss-Markov (Ornstein-Uhlenbeck) process in
 ``z``: two heights correlate as ``exp(-|dz| / d_v)``, so the 3-D correlation
 is the separable ``exp(-(|dx| + |dy|) / d_h - |dz| / d_v)``. Without a
 vertical decorrelation the one 2-D field holds at every height.
+
+:func:`gaussian_fields` makes the other kind, a whole grid at once: white
+noise smoothed by a Gaussian filter (any number of axes, a sigma in cells
+each), renormalised to unit variance, with a correlation between the fields
+(a common field times ``sqrt(rho)`` plus each field's own times ``sqrt(1 -
+rho)``): the SKYMAP benchmark's 3-D shadowing, one field a site.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy.ndimage import gaussian_filter
 
 #: The vertical lattice of the 3-D fields, metres: nodes at 0, 10, 20 m ... (a campaign's layers lie on it).
 VERTICAL_STEP_M = 10.0
@@ -120,3 +127,82 @@ def uniform_draw(seed, a, b, c):
     z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
     z = z ^ (z >> np.uint64(31))
     return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+def gaussian_fields(
+    shape: tuple[int, ...],
+    sigma_cells: float | tuple[float, ...],
+    n_fields: int = 1,
+    *,
+    rho: float = 0.0,
+    periodic: bool = False,
+    seed: int | np.random.Generator = 0,
+) -> np.ndarray:
+    """`n_fields` unit Gaussian fields on a grid of `shape`, smoothed by a Gaussian filter, ``(n_fields, *shape)``.
+
+    Each field is white noise filtered by :func:`scipy.ndimage.gaussian_filter`
+    with `sigma_cells` (one, or one an axis; the filter's kernel reaches 4
+    sigma), so two cells ``d`` apart along an axis correlate as ``exp(-d^2 / (4
+    sigma^2))``. Field f is ``sqrt(rho) C + sqrt(1 - rho) W_f``, one common
+    field C and its own W_f, so two fields correlate at `rho` at one cell.
+
+    Parameters
+    ----------
+    shape : tuple of int
+    sigma_cells : float or tuple of float
+        The filter's standard deviation, cells (one for every axis, or one an axis).
+    n_fields : int
+    rho : float
+        The correlation between fields, 0 to 1.
+    periodic : bool
+        False (default): the noise is drawn over the grid padded by the
+        kernel's reach and cropped after filtering, so the field is
+        stationary and does not wrap; each field is divided by its exact
+        standard deviation, ``sqrt(sum of the kernel's squared weights)``.
+        True: the noise is the grid's only and the filter wraps around
+        (``mode="wrap"``), so opposite edges correlate as neighbours; each
+        field is divided by its own sample standard deviation (the SKYMAP
+        code's field).
+    seed : int or numpy.random.Generator
+        The noise's seed, or a generator to draw from: C first, then each W_f
+        in turn, each a standard normal array of the (padded) shape.
+
+    Examples
+    --------
+    >>> f = gaussian_fields((40, 40, 5), (3.0, 3.0, 1.2), 3, rho=0.5, seed=1)
+    >>> f.shape, f.dtype.name
+    ((3, 40, 40, 5), 'float64')
+    >>> bool(np.array_equal(f, gaussian_fields((40, 40, 5), (3.0, 3.0, 1.2), 3, rho=0.5, seed=1)))
+    True
+    """
+    shape = tuple(int(n) for n in shape)
+    given = np.atleast_1d(np.asarray(sigma_cells, dtype=np.float64))
+    sigmas = tuple(float(v) for v in (np.repeat(given, len(shape)) if given.size == 1 else given))
+    if len(sigmas) != len(shape) or not all(math.isfinite(v) and v >= 0 for v in sigmas):
+        raise ValueError(f"sigma_cells needs one number >= 0 for each of the {len(shape)} axes")
+    if not 0.0 <= rho <= 1.0:
+        raise ValueError(f"rho is a correlation from 0 to 1, not {rho!r}")
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    # scipy's kernel reaches int(4 sigma + 0.5) cells (truncate = 4).
+    reach = tuple(int(4.0 * s + 0.5) for s in sigmas)
+    if periodic:
+        scale = None
+    else:
+        impulse = np.zeros(tuple(2 * r + 1 for r in reach))
+        impulse[reach] = 1.0
+        scale = float(np.sqrt((gaussian_filter(impulse, sigmas, mode="constant") ** 2).sum()))
+
+    def one() -> np.ndarray:
+        if periodic:
+            f = gaussian_filter(rng.standard_normal(shape), sigmas, mode="wrap")
+            return f / f.std()
+        padded = tuple(n + 2 * r for n, r in zip(shape, reach, strict=True))
+        f = gaussian_filter(rng.standard_normal(padded), sigmas, mode="constant")
+        crop = tuple(slice(r, r + n) for n, r in zip(shape, reach, strict=True))
+        return f[crop] / scale
+
+    common = one() if rho > 0 else np.zeros(shape)
+    out = np.empty((int(n_fields), *shape))
+    for k in range(int(n_fields)):
+        out[k] = math.sqrt(rho) * common + math.sqrt(1.0 - rho) * one()
+    return out

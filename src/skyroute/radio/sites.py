@@ -1,4 +1,4 @@
-"""Networks as lists of cells: the hex19 layout, a sites file, and an OpenCelliD import.
+"""Networks as lists of cells: the hex19 layout, a sites file, listed positions, and an OpenCelliD import.
 
 The map kernel reads one table of cells grouped by site (:class:`Cells`).
 ``layout = "hex19"`` builds it from the layout and the scenario's values;
@@ -43,7 +43,10 @@ from ..geo import GeoFrame
 from . import antenna
 from .layout import LAYOUTS
 
-__all__ = ["Cells", "SITE_COLUMNS", "network_cells", "read_sites", "write_sites", "hex19_cells"]
+__all__ = [
+    "Cells", "SITE_COLUMNS", "network_cells", "read_sites", "write_sites", "hex19_cells", "positions_cells",
+    "on_rooftops",
+]  # fmt: skip
 
 #: The required columns of a sites file (besides lat, lon or x_m, y_m).
 SITE_COLUMNS = ("site", "height_m", "azimuth_deg", "mechanical_tilt_deg", "electrical_tilt_deg", "tx_power_dbm")
@@ -133,13 +136,68 @@ def hex19_cells(network, ant) -> Cells:
     )
 
 
+def positions_cells(network, ant) -> Cells:
+    """One cell a site at the listed ``site_positions_m`` (``layout = "positions"``), boresight along x.
+
+    Examples
+    --------
+    >>> from skyroute.radio.scenario import Scenario
+    >>> s = Scenario.paper().replace(network={"layout": "positions", "site_positions_m": [[0, 0], [300, 50]]})
+    >>> c = positions_cells(s.network, s.antenna)
+    >>> c.names, c.site_xy_m.tolist(), c.height_m.tolist()
+    (('0:0', '1:0'), [[0.0, 0.0], [300.0, 50.0]], [25.0, 25.0])
+    """
+    xy = np.array(network.site_positions_m, dtype=np.float64).reshape(-1, 2)
+    n = xy.shape[0]
+    return Cells(
+        site_names=tuple(str(s) for s in range(n)),
+        site_xy_m=xy,
+        site_first=np.arange(n + 1, dtype=np.int64),
+        names=tuple(f"{s}:0" for s in range(n)),
+        boresight_deg=np.zeros(n),
+        mechanical_tilt_deg=np.full(n, float(ant.mechanical_tilt_deg)),
+        electrical_tilt_deg=np.full(n, float(ant.electrical_tilt_deg or 0.0)),
+        tx_power_dbm=np.full(n, float(network.tx_power_dbm)),
+        height_m=np.full(n, float(network.bs_height_m)),
+        preset=(None,) * n,
+    )
+
+
+def on_rooftops(cells: Cells, buildings, roof_clearance_m: float) -> Cells:
+    """`cells` with each antenna at ``max(its height, roof under its site + roof_clearance_m)``.
+
+    `buildings` is a :class:`~skyroute.radio.buildings.Buildings` (the roof:
+    :meth:`~skyroute.radio.buildings.Buildings.roof_at`, 0 m on open ground).
+
+    Examples
+    --------
+    >>> from skyroute.radio.buildings import Buildings
+    >>> from skyroute.radio.scenario import Scenario
+    >>> s = Scenario.paper().replace(network={"layout": "positions", "site_positions_m": [[5, 5], [50, 5]]})
+    >>> tower = Buildings(np.array([[0.0, 0.0, 10.0, 10.0, 40.0]]))
+    >>> on_rooftops(positions_cells(s.network, s.antenna), tower, 3.0).height_m.tolist()
+    [43.0, 25.0]
+    """
+    from dataclasses import replace
+
+    roof = buildings.roof_at(cells.site_xy_m[:, 0], cells.site_xy_m[:, 1])
+    lowest = np.repeat(roof + float(roof_clearance_m), np.diff(cells.site_first))
+    return replace(cells, height_m=np.maximum(cells.height_m, lowest))
+
+
 def network_cells(scenario) -> Cells:
-    """The cells of a scenario's network: its layout, or its sites file."""
+    """The cells of a scenario's network: its layout, its sites file or its listed positions, mounted as it says."""
     net = scenario.network
     if net.layout == "sites":
         assert net.sites_file is not None
-        return read_sites(net.sites_file, scenario.area.frame)
-    return hex19_cells(net, scenario.antenna)
+        cells = read_sites(net.sites_file, scenario.area.frame)
+    elif net.layout == "positions":
+        cells = positions_cells(net, scenario.antenna)
+    else:
+        cells = hex19_cells(net, scenario.antenna)
+    if net.mount == "rooftop":
+        cells = on_rooftops(cells, scenario.city(), net.roof_clearance_m)
+    return cells
 
 
 def read_sites(path: str | os.PathLike, frame: GeoFrame | None = None) -> Cells:
