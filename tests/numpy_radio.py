@@ -2,7 +2,8 @@
 
 Vectorised over points x cells, one chunk of points at a time, with the
 formulas typed in again from TR 36.777 Annex B (UMa-AV, LOS) and TR 38.901
-Table 7.3-1 and section 7.3 (element and vertical column). It covers the
+Table 7.3-1 and section 7.3 (element and vertical column), and the SKYMAP
+benchmark's vertical-only pattern. It covers the
 paper's configuration only (no shadowing, no mechanical tilt) and serves as
 the benchmark's baseline and the tests' independent oracle.
 """
@@ -49,7 +50,8 @@ def sinr_map_numpy(scenario, altitude_m=None, chunk_points=20_000):
         scenario.area,
     )
     assert prop.pathloss_model == "UMa-AV" and prop.los == "always" and not prop.shadow_fading
-    assert ant.mechanical_tilt_deg == 0 and ant.model in ("38.901-element", "38.901-column", "3gpp-extended")
+    assert ant.mechanical_tilt_deg == 0
+    assert ant.model in ("38.901-element", "38.901-column", "3gpp-extended", "vertical-omni")
     h = ue.altitudes_m[0] if altitude_m is None else altitude_m
     n, m = area.cells
     x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
@@ -92,6 +94,12 @@ def sinr_map_numpy(scenario, altitude_m=None, chunk_points=20_000):
             g = ant.g_max_dbi + a_h + a_v
             if ant.combine == "capped":
                 g = ant.g_max_dbi - np.minimum(-(a_v + a_h), ant.cap_db)
+        elif ant.model == "vertical-omni":
+            # SKYMAP (2025) code: 8 - min(12 ((theta - 90 - tilt) / 65)^2, 30) dBi, the same in every azimuth.
+            g = np.broadcast_to(
+                (8.0 - np.minimum(12 * ((theta - 90.0 - ant.electrical_tilt_deg) / 65.0) ** 2, 30.0))[:, :, None],
+                phi.shape,
+            )
         else:
             a_v = -np.minimum(12 * ((theta - 90) / 65) ** 2, 30)[:, :, None]
             a_h = -np.minimum(12 * (phi / 65) ** 2, 30)

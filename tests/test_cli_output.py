@@ -289,7 +289,7 @@ def test_the_scenarios_folder_at_the_top_holds_the_packaged_scenarios():
 def test_an_unreadable_scenario_file_names_the_shipped_scenarios(capsys, tmp_path):
     code, _, err = run(capsys, "map", "--scenario", tmp_path / "scenarios" / "paper.toml", "--out", tmp_path / "m.npz")
     assert code == 1 and err.count("\n") == 1
-    assert "cannot read the scenario file" in err and "paper, paper-wraparound, snarm" in err
+    assert "cannot read the scenario file" in err and "paper, paper-wraparound, skymap, snarm" in err
 
 
 # -- counts and figures ----------------------------------------------------------------------------------------------

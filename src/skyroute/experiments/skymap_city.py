@@ -32,7 +32,7 @@ import os
 import zipfile
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -179,7 +179,7 @@ class SkymapCity:
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the city as an ``.npz`` of `ARRAYS` (and the optional arrays it holds), whole or not at all."""
-        arrays = {
+        arrays: dict[str, Any] = {
             "building_height": self.building_height,
             "building_res_m": np.array(float(self.building_res_m)),
             "bs_xyz": self.bs_xyz,
