@@ -22,6 +22,7 @@ from skyroute.radio.sites import network_cells
 SIDE_M = 600.0
 PITCH_M = SIDE_M / math.sqrt(180)  # 44.72 m: 180 buildings asked, a 13 x 13 lattice placed
 WIDTH_M = 1000.0 * math.sqrt(0.3 / 500)  # sqrt(alpha / beta) km = 24.49 m
+SPEC = Scenario.packaged("skymap").buildings.spec
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +34,7 @@ def city():
 
 
 def test_the_lattice_places_169_buildings_of_the_stated_sizes_about_the_lattice_points():
-    boxes = lattice_boxes(np.random.default_rng(7))
+    boxes = lattice_boxes(np.random.default_rng(7), SPEC)
     assert boxes.shape == (169, 5)
     cx, cy = (boxes[:, 0] + boxes[:, 2]) / 2, (boxes[:, 1] + boxes[:, 3]) / 2
     i, j = np.divmod(np.arange(169), 13)
@@ -61,7 +62,7 @@ def test_the_city_raster_keeps_169_buildings_an_empty_far_strip_and_a_built_frac
 
 def test_heights_follow_rayleigh_15_m_clipped_to_6_and_70_m():
     rng = np.random.default_rng(2024)
-    h = np.concatenate([lattice_boxes(rng)[:, 4] for _ in range(20)])  # 3380 buildings
+    h = np.concatenate([lattice_boxes(rng, SPEC)[:, 4] for _ in range(20)])  # 3380 buildings
     assert h.min() == 6.0 and h.max() <= 70.0
     # The atom at 6 m holds P(R < 6) = 1 - exp(-36 / 450), within 3 standard errors.
     p6 = 1.0 - math.exp(-(6.0**2) / (2 * 15.0**2))
@@ -105,8 +106,7 @@ def test_sites_lie_within_40_m_of_their_anchors_on_rooftops_at_max_25_m_or_roof_
         c = sc.build_city(seed) if seed <= 2 else None
         s = sc.city_scenario(seed)
         rng = np.random.default_rng(seed)
-        b = s.buildings
-        lattice_boxes(rng, side_m=b.side_m, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m)
+        lattice_boxes(rng, s.buildings.spec)
         xy = np.array([(ax * 600 + rng.uniform(-40, 40), ay * 600 + rng.uniform(-40, 40)) for ax, ay in sc.ANCHORS])
         cells = network_cells(sc.city_scenario(seed, xy))
         anchors = np.array(sc.ANCHORS) * 600.0
@@ -197,7 +197,7 @@ def test_the_city_powers_are_the_kernels_with_the_stated_shadowing(city):
     assert mean is not None
     # The shadow field, drawn again from the city's stream: buildings, sites' jitter, then the fields.
     rng = np.random.default_rng(1)
-    lattice_boxes(rng)
+    lattice_boxes(rng, SPEC)
     rng.uniform(size=6)
     fields = np.moveaxis(gaussian_fields((61, 61, 9), (3.0, 3.0, 1.2), 3, rho=0.5, seed=rng), 0, -1)
     z = city.zs_m[None, None, :, None]

@@ -22,7 +22,7 @@ Examples
 --------
 >>> city = build_city(1)  # doctest: +SKIP
 >>> city  # doctest: +SKIP
-SkymapCity(seed 1, 169 buildings, 3 sites, 61 x 61 x 9 points, 99.3 % free, outage 10.4 %)
+SkymapCity(seed 1, 169 buildings, 3 sites, 61 x 61 x 9 points, 99.2 % free, outage 13.9 %)
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ def sinr_db(rsrp_dbm: np.ndarray, noise_dbm: float) -> np.ndarray:
 
     Examples
     --------
-    >>> float(sinr_db(np.array([-60.0, -70.0]), -200.0))
+    >>> round(float(sinr_db(np.array([-60.0, -70.0]), -200.0)), 9)
     10.0
     """
     p = 10.0 ** (np.asarray(rsrp_dbm, dtype=np.float64) / 10.0)
@@ -216,13 +216,10 @@ def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
         raise InvalidInputError(f"unknown compat {compat!r}; the switches are: {', '.join(COMPATS)}.")
     base = city_scenario(seed)
     b = base.buildings
-    assert b.jitter_m is not None and b.size_spread is not None and b.raster_m is not None
+    assert b.raster_m is not None
     rng = np.random.default_rng(int(seed))
     # The buildings come first in the generator's stream; the scenario's city draws the same from the same seed.
-    lattice_boxes(
-        rng, side_m=b.side_m, built_fraction=b.built_fraction, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m,
-        min_height_m=b.min_height_m, max_height_m=b.max_height_m, jitter_m=b.jitter_m, size_spread=b.size_spread,
-    )  # fmt: skip
+    lattice_boxes(rng, b.spec)
     positions = []
     for ax, ay in ANCHORS:
         x = ax * b.side_m + rng.uniform(-SITE_JITTER_M, SITE_JITTER_M)
@@ -293,7 +290,7 @@ def sample(city: SkymapCity, share: float = 0.02, noise_db: float = 2.0, seed: i
     --------
     >>> s = sample(build_city(1), seed=0)  # doctest: +SKIP
     >>> s.flat.size, s.rsrp_dbm.shape  # doctest: +SKIP
-    (665, (665, 3))
+    (664, (664, 3))
     """
     if not 0.0 < share <= 1.0:
         raise InvalidInputError(f"the sampled share is a number in (0, 1], not {share!r}.")

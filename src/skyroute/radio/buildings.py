@@ -40,7 +40,7 @@ import csv
 import io
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import NamedTuple
 
@@ -58,8 +58,8 @@ from ..rules import ROOF_CLEARANCE_M, WALL_CLEARANCE_M
 from ._renamed import warn_renamed
 
 __all__ = [
-    "Buildings", "p1410_city", "lattice_boxes", "rasterise", "raster_boxes", "raster_height_at", "read_buildings",
-    "segment_blocked", "line_of_sight", "blocked_cells", "COLUMNS",
+    "Buildings", "CitySpec", "p1410_city", "lattice_boxes", "rasterise", "raster_boxes", "raster_height_at",
+    "read_buildings", "segment_blocked", "line_of_sight", "blocked_cells", "COLUMNS",
 ]  # fmt: skip
 
 #: The P.1410 city's layouts (see the module's text).
@@ -219,32 +219,41 @@ class Buildings:
         return area
 
 
-def p1410_city(
-    *,
-    side_m: float = 2000.0,
-    built_fraction: float = 0.3,
-    beta_per_km2: float = 300.0,
-    gamma_m: float = 50.0,
-    max_height_m: float = 90.0,
-    clusters: int = 3,
-    road_m: float = 20.0,
-    seed: int = 0,
-    alpha: float | None = None,
-    layout: str = "clusters",
-    min_height_m: float = 0.0,
-    jitter_m: float = 3.0,
-    size_spread: float = 0.2,
-    raster_m: float | None = None,
-) -> Buildings:
+@dataclass(frozen=True)
+class CitySpec:
+    """The parameters of a P.1410 city (see the module's text), as a scenario's [buildings] section states them.
+
+    `built_fraction`, `beta_per_km2` and `gamma_m` are P.1410's alpha, beta
+    and gamma; heights are clipped to ``[min_height_m, max_height_m]``;
+    `clusters` and `road_m` shape the ``"clusters"`` layout, `jitter_m` and
+    `size_spread` the ``"lattice"`` one; with `raster_m` each box's sides
+    move down to the edges of pixels of that size over ``[0, side_m]^2``
+    (the city as its height raster holds it, :func:`rasterise`).
+    """
+
+    side_m: float = 2000.0
+    built_fraction: float = 0.3
+    beta_per_km2: float = 300.0
+    gamma_m: float = 50.0
+    min_height_m: float = 0.0
+    max_height_m: float = 90.0
+    layout: str = "clusters"
+    clusters: int = 3
+    road_m: float = 20.0
+    jitter_m: float = 3.0
+    size_spread: float = 0.2
+    raster_m: float | None = None
+
+
+_SPEC_KEYS = frozenset(CitySpec.__dataclass_fields__)
+
+
+def p1410_city(spec: CitySpec | None = None, *, seed: int = 0, alpha: float | None = None, **keys) -> Buildings:
     """A seeded P.1410 city over ``[0, side_m]^2`` (see the module's text).
 
-    `built_fraction` is P.1410's alpha, the share of the area built on
-    (``alpha=`` still works, with a warning). `layout` is ``"clusters"``
-    (`clusters`, `road_m`) or ``"lattice"`` (`jitter_m`, `size_spread`:
-    :func:`lattice_boxes`). Heights are clipped to ``[min_height_m,
-    max_height_m]``. With `raster_m`, each box's sides move down to the edges
-    of pixels of that size (the raster's view of the city, :func:`rasterise`)
-    and boxes are cut to ``[0, side_m]``.
+    `spec` holds the parameters (:class:`CitySpec`, its defaults without
+    one); any of its fields may be given as a keyword instead, over it.
+    ``alpha=`` is the old name of ``built_fraction=`` (a warning).
 
     With the defaults: 1200 buildings of side 31.6 m, 3 x 3 clusters of
     653.3 m, a 12 x 12 lattice at 53.64 m in each, the first six clusters
@@ -261,27 +270,27 @@ def p1410_city(
     """
     if alpha is not None:
         warn_renamed("p1410_city(alpha=...)", "built_fraction=...")
-        built_fraction = alpha
-    if layout not in CITY_LAYOUTS:
-        raise ScenarioError(f"unknown city layout {layout!r}; the layouts are: {', '.join(CITY_LAYOUTS)}.")
-    if layout == "lattice":
-        boxes_l = lattice_boxes(
-            np.random.default_rng(seed), side_m=side_m, built_fraction=built_fraction, beta_per_km2=beta_per_km2,
-            gamma_m=gamma_m, min_height_m=min_height_m, max_height_m=max_height_m, jitter_m=jitter_m,
-            size_spread=size_spread,
-        )  # fmt: skip
-        return Buildings(_on_raster(boxes_l, raster_m, side_m))
-    area_km2 = (side_m / 1000.0) ** 2
-    n = int(round(beta_per_km2 * area_km2))
-    side = 1000.0 * math.sqrt(built_fraction * area_km2 / n)
+        keys["built_fraction"] = alpha
+    unknown = sorted(set(keys) - _SPEC_KEYS)
+    if unknown:
+        raise ScenarioError(f"p1410_city has no parameter {unknown[0]!r}; its parameters are: {', '.join(_SPEC_KEYS)}.")
+    sp = replace(spec or CitySpec(), **keys)
+    if sp.layout not in CITY_LAYOUTS:
+        raise ScenarioError(f"unknown city layout {sp.layout!r}; the layouts are: {', '.join(CITY_LAYOUTS)}.")
+    if sp.layout == "lattice":
+        return Buildings(_on_raster(lattice_boxes(np.random.default_rng(seed), sp), sp.raster_m, sp.side_m))
+    area_km2 = (sp.side_m / 1000.0) ** 2
+    n = int(round(sp.beta_per_km2 * area_km2))
+    side = 1000.0 * math.sqrt(sp.built_fraction * area_km2 / n)
+    clusters = sp.clusters
     n_clusters = clusters * clusters
     per = math.ceil(n / n_clusters)
     counts = [per] * n_clusters
     for k in range(per * n_clusters - n):  # the first clusters hold one fewer
         counts[k] -= 1
-    size = (side_m - (clusters - 1) * road_m) / clusters
-    centres = np.arange(clusters) * (size + road_m) + size / 2
-    heights = np.clip(np.random.default_rng(seed).rayleigh(gamma_m, n), min_height_m, max_height_m)
+    size = (sp.side_m - (clusters - 1) * sp.road_m) / clusters
+    centres = np.arange(clusters) * (size + sp.road_m) + size / 2
+    heights = np.clip(np.random.default_rng(seed).rayleigh(sp.gamma_m, n), sp.min_height_m, sp.max_height_m)
     boxes: list[tuple[float, ...]] = []
     for ci in range(clusters):
         for cj in range(clusters):
@@ -291,15 +300,11 @@ def p1410_city(
             for k in range(count):  # row-major: x along a row, then the next y
                 x, y = centres[ci] + offsets[k % per_row], centres[cj] + offsets[k // per_row]
                 boxes.append((x - side / 2, y - side / 2, x + side / 2, y + side / 2, heights[len(boxes)]))
-    return Buildings(_on_raster(np.array(boxes).reshape(-1, 5), raster_m, side_m))
+    return Buildings(_on_raster(np.array(boxes).reshape(-1, 5), sp.raster_m, sp.side_m))
 
 
-def lattice_boxes(
-    rng: np.random.Generator, *, side_m: float = 600.0, built_fraction: float = 0.3, beta_per_km2: float = 500.0,
-    gamma_m: float = 15.0, min_height_m: float = 6.0, max_height_m: float = 70.0, jitter_m: float = 3.0,
-    size_spread: float = 0.2,
-) -> np.ndarray:  # fmt: skip
-    """The boxes of the lattice layout (the module's text), ``(B, 5)``, drawn from `rng`.
+def lattice_boxes(rng: np.random.Generator, spec: CitySpec) -> np.ndarray:
+    """The boxes of the lattice layout (the module's text), ``(B, 5)``, drawn from `rng`; `spec`'s raster aside.
 
     With ``n = round(beta x area)``: ``k = floor(sqrt(n))`` buildings a side
     at the pitch ``side_m / sqrt(n)``, building (i, j) centred at ``((i +
@@ -312,24 +317,24 @@ def lattice_boxes(
 
     Examples
     --------
-    >>> b = lattice_boxes(np.random.default_rng(0))
+    >>> b = lattice_boxes(np.random.default_rng(0), CitySpec(side_m=600.0, beta_per_km2=500.0, layout="lattice"))
     >>> b.shape, round(600.0 / math.sqrt(180), 2)  # 13 x 13 at a 44.72 m pitch
     ((169, 5), 44.72)
     """
-    area_km2 = (side_m / 1000.0) ** 2
-    n = int(round(beta_per_km2 * area_km2))
+    area_km2 = (spec.side_m / 1000.0) ** 2
+    n = int(round(spec.beta_per_km2 * area_km2))
     k = math.isqrt(n)
-    pitch = side_m / math.sqrt(n)
-    width = 1000.0 * math.sqrt(built_fraction / beta_per_km2)
-    lo, hi = 1.0 - size_spread, 1.0 + size_spread
+    pitch = spec.side_m / math.sqrt(n)
+    width = 1000.0 * math.sqrt(spec.built_fraction / spec.beta_per_km2)
+    lo, hi = 1.0 - spec.size_spread, 1.0 + spec.size_spread
     out = np.empty((k * k, 5))
     for i in range(k):
         for j in range(k):
-            cx = (i + 0.5) * pitch + rng.uniform(-jitter_m, jitter_m)
-            cy = (j + 0.5) * pitch + rng.uniform(-jitter_m, jitter_m)
+            cx = (i + 0.5) * pitch + rng.uniform(-spec.jitter_m, spec.jitter_m)
+            cy = (j + 0.5) * pitch + rng.uniform(-spec.jitter_m, spec.jitter_m)
             wx = width * rng.uniform(lo, hi)
             wy = width * rng.uniform(lo, hi)
-            h = min(max(float(rng.rayleigh(gamma_m)), min_height_m), max_height_m)
+            h = min(max(float(rng.rayleigh(spec.gamma_m)), spec.min_height_m), spec.max_height_m)
             out[i * k + j] = (cx - wx / 2, cy - wy / 2, cx + wx / 2, cy + wy / 2, h)
     return out
 

@@ -371,6 +371,18 @@ class BuildingsSection(_Section):
         return self
 
     @property
+    def spec(self):
+        """The P.1410 city's parameters as :func:`~skyroute.radio.buildings.p1410_city` takes them."""
+        from .buildings import CitySpec
+
+        lattice = {k: v for k, v in (("jitter_m", self.jitter_m), ("size_spread", self.size_spread)) if v is not None}
+        return CitySpec(
+            side_m=self.side_m, built_fraction=self.built_fraction, beta_per_km2=self.beta_per_km2,
+            gamma_m=self.gamma_m, min_height_m=self.min_height_m, max_height_m=self.max_height_m, layout=self.layout,
+            clusters=self.clusters, road_m=self.road_m, raster_m=self.raster_m, **lattice,
+        )  # fmt: skip
+
+    @property
     def alpha(self) -> float:
         """Deprecated name of `built_fraction`."""
         warn_renamed("BuildingsSection.alpha", "BuildingsSection.built_fraction")
@@ -529,12 +541,7 @@ class Scenario(_Section):
         if b.source == "file":
             assert b.file is not None
             return read_buildings(b.file, self.area.frame)
-        lattice = {"jitter_m": b.jitter_m, "size_spread": b.size_spread}
-        return p1410_city(
-            side_m=b.side_m, built_fraction=b.built_fraction, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m,
-            max_height_m=b.max_height_m, clusters=b.clusters, road_m=b.road_m, seed=b.seed, layout=b.layout,
-            min_height_m=b.min_height_m, raster_m=b.raster_m, **{k: v for k, v in lattice.items() if v is not None},
-        )  # fmt: skip
+        return p1410_city(b.spec, seed=b.seed)
 
     def replace(self, **sections) -> Scenario:
         """A copy with some keys changed: ``s.replace(ue={"altitude_m": 100})``."""
