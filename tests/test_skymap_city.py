@@ -262,11 +262,14 @@ def test_two_sites_fields_correlate_at_one_half(fields):
 
 def test_the_periodic_compat_field_wraps_around_and_the_default_does_not(fields):
     default, periodic = fields
-    edge = [(d[0, 0] * d[0, -1]).mean() for d in periodic]  # x = 0 m against x = 600 m: neighbours once wrapped
-    assert np.mean(edge) > 0.9
-    assert abs(np.mean([(d[0, 0] * d[0, -1]).mean() for d in default])) < 0.1
-    layers = [(d[0][..., 0] * d[0][..., -1]).mean() for d in periodic]  # 30 m against 150 m
-    assert np.mean(layers) > 0.7 and abs(np.mean([(d[0][..., 0] * d[0][..., -1]).mean() for d in default])) < 0.1
+
+    def corr(draws, a, b):
+        return np.mean([np.corrcoef(d[0][a].ravel(), d[0][b].ravel())[0, 1] for d in draws])
+
+    x0, x600 = (0, Ellipsis), (-1, Ellipsis)  # x = 0 m against x = 600 m: neighbours once wrapped (0.97)
+    z30, z150 = (Ellipsis, 0), (Ellipsis, -1)  # 30 m against 150 m: one layer apart once wrapped (0.84)
+    assert corr(periodic, x0, x600) > 0.95 and abs(corr(default, x0, x600)) < 0.1
+    assert corr(periodic, z30, z150) > 0.75 and abs(corr(default, z30, z150)) < 0.1
     compat = sc.build_city(1, compat="skymap-code")
     assert compat.compat == "skymap-code" and "compat skymap-code" in repr(compat)
 
