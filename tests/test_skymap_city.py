@@ -274,6 +274,25 @@ def test_the_periodic_compat_field_wraps_around_and_the_default_does_not(fields)
     assert compat.compat == "skymap-code" and "compat skymap-code" in repr(compat)
 
 
+def test_the_compat_city_tests_los_as_the_code_marching_120_points_and_moves_those_links_path_loss():
+    exact, code = sc.build_city(2), sc.build_city(2, compat="skymap-code")
+    assert np.array_equal(exact.building_height, code.building_height) and np.array_equal(exact.bs_xyz, code.bs_xyz)
+    assert not (exact.los & ~code.los).any()  # a marched point inside a building blocks the exact test too
+    flipped = np.argwhere(exact.los != code.los)
+    assert len(flipped) > 100
+    t = np.linspace(0.02, 0.98, 120)
+    h = code.building_height
+    for i, j, k, s in flipped[:: max(1, len(flipped) // 40)]:
+        bx, by, bz = code.bs_xyz[s]
+        px, py, pz = code.xs_m[i], code.xs_m[j], code.zs_m[k]
+        ax, ay = ((bx + (px - bx) * t) // 2).astype(int), ((by + (py - by) * t) // 2).astype(int)
+        assert not (bz + (pz - bz) * t < h[ax, ay]).any()  # all 120 points clear: LOS for the code
+        d = max(math.dist((bx, by, bz), (px, py, pz)), 10.0)
+        los_db = 28 + 22 * math.log10(d) + 20 * math.log10(2.0)
+        nlos_db = max(los_db, -17.5 + (46 - 7 * math.log10(pz)) * math.log10(d) + 20 * math.log10(80 * math.pi / 3))
+        assert code.rsrp_mean_dbm[i, j, k, s] - exact.rsrp_mean_dbm[i, j, k, s] == pytest.approx(nlos_db - los_db)
+
+
 # -- airspace, samples, files --------------------------------------------------------------------------------------
 
 

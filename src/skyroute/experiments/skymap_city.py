@@ -13,7 +13,9 @@ One generator seeded with the city's seed draws, in the SKYMAP code's
 order, the buildings (:func:`~skyroute.radio.buildings.lattice_boxes`), the
 sites' jitter and the shadow fields (the common one, then each site's).
 With ``compat="skymap-code"`` the shadow field wraps around, as the code's
-filter does; by default it is drawn padded and cropped, so that it does not.
+filter does, and each link's LOS is the code's (:func:`marched_los`); by
+default the field is drawn padded and cropped, so that it does not wrap,
+and LOS is the exact segment test.
 
 A city travels as an ``.npz`` (:meth:`SkymapCity.save`, :func:`load`), the
 ``--city FILE.npz`` layout: `ARRAYS`, and optionally `OPTIONAL_ARRAYS`.
@@ -67,8 +69,11 @@ SHADOW_SIGMA_CELLS = (3.0, 3.0, 1.2)
 SITE_CORRELATION = 0.5
 #: Valid airspace: more than this above the roof below (the SKYMAP rule: no wall clearance).
 ROOF_CLEARANCE_M = 3.0
-#: The compatibility switches: "skymap-code", the code's periodic shadow field.
+#: The compatibility switches: "skymap-code", the code's periodic shadow field and its marched LOS.
 COMPATS = ("skymap-code",)
+#: The SKYMAP code's LOS test: this many points of each segment, evenly from 2 % to 98 % of it, on the raster.
+MARCH_POINTS = 120
+MARCH_SPAN = (0.02, 0.98)
 
 #: The arrays of a city file, each required.
 ARRAYS = ("building_height", "building_res_m", "bs_xyz", "xs_m", "zs_m", "valid", "rsrp_true_dbm")
@@ -115,7 +120,8 @@ class SkymapCity:
     rsrp_true_dbm : ndarray, shape (N, N, K, S)
         Each site's received power with shadowing, dBm.
     los : ndarray of bool, shape (N, N, K, S)
-        Each link's line of sight, by the exact segment test against the raster's boxes.
+        Each link's line of sight, by the exact segment test against the raster's boxes (with
+        ``compat="skymap-code"``: the code's, :func:`marched_los`).
     sinr_true_db : ndarray, shape (N, N, K)
         The best server's SINR, dB.
     noise_dbm : float
@@ -204,7 +210,7 @@ def city_scenario(seed: int, positions_m=None) -> Scenario:
 
 
 def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
-    """The SKYMAP city of `seed` (see the module's text); ``compat="skymap-code"``: the periodic shadow field.
+    """The SKYMAP city of `seed` (see the module's text); ``compat="skymap-code"``: the code's field and LOS.
 
     Examples
     --------
@@ -244,6 +250,8 @@ def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
         mean_mw[:, :, layer] = p_mw.reshape(n, n, s)
         los[:, :, layer] = l_k.reshape(n, n, s)
     mean_dbm = 10.0 * np.log10(mean_mw)
+    if compat == "skymap-code":
+        los = _as_marched(scenario, height, float(b.raster_m), bs_xyz, xs, zs, los, mean_dbm)
     fields = gaussian_fields(
         (n, n, k), SHADOW_SIGMA_CELLS, s, rho=SITE_CORRELATION, periodic=compat == "skymap-code", seed=rng
     )
@@ -256,6 +264,42 @@ def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
         sinr_true_db=sinr_db(rsrp, noise), noise_dbm=float(noise), rsrp_mean_dbm=mean_dbm, seed=int(seed),
         compat=compat,
     )  # fmt: skip
+
+
+def marched_los(height_m: np.ndarray, res_m: float, bs_xyz: np.ndarray, xs_m: np.ndarray, zs_m: np.ndarray):
+    """Each link's LOS as the SKYMAP code tests it, ``(N, N, K, S)``: `MARCH_POINTS` points of the segment clear.
+
+    A point at ``t`` of the segment (evenly from 2 % to 98 %) is blocked
+    when it lies below the raster's height under it; a segment crossing a
+    building's corner between two points is called clear, which the exact
+    test (:func:`links_los`) is not.
+    """
+    t = np.linspace(*MARCH_SPAN, MARCH_POINTS)
+    gx, gy = np.meshgrid(xs_m, xs_m, indexing="ij")
+    out = np.empty((xs_m.size, xs_m.size, zs_m.size, bs_xyz.shape[0]), dtype=bool)
+    for s, (bx, by, bz) in enumerate(bs_xyz):
+        # The samples' heights under them do not depend on the layer; their own heights do.
+        under = raster_height_at(height_m, res_m, bx + (gx[..., None] - bx) * t, by + (gy[..., None] - by) * t)
+        for k, z in enumerate(zs_m):
+            out[:, :, k, s] = ~((bz + (z - bz) * t) < under).any(axis=-1)
+    return out
+
+
+def _as_marched(scenario, height, res_m, bs_xyz, xs, zs, los, mean_dbm) -> np.ndarray:
+    """The code's marched LOS, with `mean_dbm` (in place) moved to the other branch's path loss where it differs."""
+    prop, fc = scenario.propagation, float(scenario.carrier.frequency_ghz)
+    code = pathloss.SCENARIOS[prop.pathloss_model].code
+    floor, min_d = prop.nlos_floor == "los", float(prop.min_distance_m)
+    marched = marched_los(height, res_m, bs_xyz, xs, zs)
+    for i, j, k, s in np.argwhere(marched != los):
+        bx, by, bz = bs_xyz[s]
+        d2d = math.hypot(xs[i] - bx, xs[j] - by)
+        d3d = math.hypot(d2d, zs[k] - bz)
+        args = (d2d, d3d, float(zs[k]), float(bz), fc, floor, min_d)
+        was = pathloss.link_loss_db(code, bool(los[i, j, k, s]), *args)
+        now = pathloss.link_loss_db(code, bool(marched[i, j, k, s]), *args)
+        mean_dbm[i, j, k, s] += was - now
+    return marched
 
 
 def _shadow_std_db(scenario: Scenario, los: np.ndarray, zs_m: np.ndarray) -> np.ndarray:

@@ -176,10 +176,9 @@ def cell_powers(i, j, x_m, y_m, tables, params, p_mw, los_out):
                     )
                 dz = h_ue - h_bs
                 d3d = math.sqrt(d2 + dz * dz)
-                d_pl = max(d3d, params.min_distance_m)
-                loss = pathloss.pathloss_db(code, los, d2d, d_pl, h_ue, h_bs, params.frequency_ghz)
-                if params.nlos_floor and not los:
-                    loss = max(loss, pathloss.pathloss_db(code, True, d2d, d_pl, h_ue, h_bs, params.frequency_ghz))
+                loss = pathloss.link_loss_db(
+                    code, los, d2d, d3d, h_ue, h_bs, params.frequency_ghz, params.nlos_floor, params.min_distance_m
+                )
                 if params.shadow_fading:
                     sd = params.shadow_std_db if params.shadow_std_db >= 0 else pathloss.shadow_std_db(code, los, h_ue)
                     loss += sd * sf_unit[s, i, j]

@@ -232,6 +232,29 @@ def pathloss_db(code, los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz):
 
 
 @njit(cache=True)
+def link_loss_db(code, los, d2d_m, d3d_m, h_ut_m, h_bs_m, fc_ghz, nlos_floor, min_distance_m):
+    """The path loss of a link as a scenario computes it, dB: :func:`pathloss_db` with its two options.
+
+    The 3-D distance counts as at least `min_distance_m`; with `nlos_floor`
+    an NLOS link's loss is at least its LOS formula's (``[propagation]
+    nlos_floor = "los"``).
+
+    Examples
+    --------
+    UMa-AV's NLOS below its LOS, 28.3 m from a UAV at 150 m, floored:
+
+    >>> floored = link_loss_db(UMA_AV, False, 20.0, 28.28, 150.0, 130.0, 2.0, True, 0.0)
+    >>> floored == pathloss_db(UMA_AV, True, 20.0, 28.28, 150.0, 130.0, 2.0)
+    True
+    """
+    d = max(d3d_m, min_distance_m)
+    loss = pathloss_db(code, los, d2d_m, d, h_ut_m, h_bs_m, fc_ghz)
+    if nlos_floor and not los:
+        loss = max(loss, pathloss_db(code, True, d2d_m, d, h_ut_m, h_bs_m, fc_ghz))
+    return loss
+
+
+@njit(cache=True)
 def _annex_los(d2d, d1, p1):
     if d2d <= d1:
         return 1.0
