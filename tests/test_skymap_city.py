@@ -318,6 +318,22 @@ def test_samples_are_2_percent_of_the_valid_points_with_2_db_noise(city):
     assert np.array_equal(sc.sample(city, seed=3).flat, s.flat)
 
 
+def test_compat_samples_draw_as_the_code_points_from_the_seed_and_noise_on_from_the_citys_stream():
+    city = sc.build_city(1, compat="skymap-code")
+    s = sc.sample(city, seed=301, compat="skymap-code")
+    points = np.flatnonzero(city.valid.ravel())
+    assert np.array_equal(s.flat, np.random.default_rng(301).choice(points, int(0.02 * points.size), replace=False))
+    rng = np.random.default_rng(1)  # the city's stream: buildings, the sites' jitter, four fields, then the noise
+    lattice_boxes(rng, SPEC)
+    rng.uniform(size=6)
+    for _ in range(4):
+        rng.standard_normal((61, 61, 9))
+    noise = 2.0 * rng.standard_normal((s.flat.size, 3))
+    assert np.abs(s.rsrp_dbm - city.rsrp_true_dbm.reshape(-1, 3)[s.flat] - noise).max() < 1e-9
+    with pytest.raises(InvalidInputError, match="continues a built city's generator"):
+        sc.sample(dataclasses.replace(city, stream=None), compat="skymap-code")
+
+
 def test_a_city_file_round_trips(city, tmp_path):
     s = sc.sample(city, seed=0)
     pairs = np.array([[0, 5], [7, 9]])

@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 import os
 import zipfile
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -132,6 +132,9 @@ class SkymapCity:
         A city file's fixed measurement set and node pairs.
     seed : int or None
     compat : str or None
+    stream : dict or None
+        The state of the city's generator after its last draw (the SKYMAP
+        code draws its measurement noise on from there: :func:`sample`).
     """
 
     building_height: np.ndarray
@@ -150,6 +153,7 @@ class SkymapCity:
     pairs: np.ndarray | None = None
     seed: int | None = None
     compat: str | None = None
+    stream: dict | None = field(default=None, repr=False)  # the generator's state after the city's draws
 
     def __repr__(self) -> str:
         n, _, k, s = self.rsrp_true_dbm.shape
@@ -262,7 +266,7 @@ def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
         building_height=height, building_res_m=float(b.raster_m), bs_xyz=bs_xyz, xs_m=xs, zs_m=zs,
         valid=valid_airspace(height, float(b.raster_m), xs, zs), rsrp_true_dbm=rsrp, los=los,
         sinr_true_db=sinr_db(rsrp, noise), noise_dbm=float(noise), rsrp_mean_dbm=mean_dbm, seed=int(seed),
-        compat=compat,
+        compat=compat, stream=rng.bit_generator.state,
     )  # fmt: skip
 
 
@@ -324,11 +328,18 @@ def valid_airspace(height_m: np.ndarray, res_m: float, xs_m: np.ndarray, zs_m: n
     return np.asarray(zs_m)[None, None, :] > roof[:, :, None] + ROOF_CLEARANCE_M
 
 
-def sample(city: SkymapCity, share: float = 0.02, noise_db: float = 2.0, seed: int = 0) -> Samples:
+def sample(
+    city: SkymapCity, share: float = 0.02, noise_db: float = 2.0, seed: int = 0, *, compat: str | None = None
+) -> Samples:
     """Measurements at `share` of the valid points, drawn without replacement, each site's power plus noise.
 
     The flat index of point (i, j, k) is ``(i * nx + j) * nz + k``; the
     powers are the true ones plus ``noise_db`` times a standard normal each.
+    By default `seed` draws the points (``round(share x valid)``, sorted)
+    and then the noise. ``compat="skymap-code"`` draws as the SKYMAP code
+    does: ``int(share x valid)`` points in the generator's order from
+    `seed` (its studies seed it with 300 + the city's seed), and the noise
+    from the city's own generator where the city left it (`city.stream`).
 
     Examples
     --------
@@ -338,11 +349,22 @@ def sample(city: SkymapCity, share: float = 0.02, noise_db: float = 2.0, seed: i
     """
     if not 0.0 < share <= 1.0:
         raise InvalidInputError(f"the sampled share is a number in (0, 1], not {share!r}.")
+    if compat is not None and compat not in COMPATS:
+        raise InvalidInputError(f"unknown compat {compat!r}; the switches are: {', '.join(COMPATS)}.")
     rng = np.random.default_rng(int(seed))
     points = np.flatnonzero(city.valid.ravel())
+    true_of = city.rsrp_true_dbm.reshape(-1, city.n_sites)
+    if compat == "skymap-code":
+        if city.stream is None:
+            raise InvalidInputError("the code's measurement noise continues a built city's generator; build the city.")
+        flat = rng.choice(points, size=max(1, int(share * points.size)), replace=False)
+        noise = np.random.default_rng()
+        noise.bit_generator.state = city.stream
+        true = true_of[flat]
+        return Samples(flat, true + float(noise_db) * noise.standard_normal(true.shape))
     count = max(1, int(round(share * points.size)))
     flat = np.sort(rng.choice(points, size=count, replace=False))
-    true = city.rsrp_true_dbm.reshape(-1, city.n_sites)[flat]
+    true = true_of[flat]
     return Samples(flat, true + float(noise_db) * rng.standard_normal(true.shape))
 
 
