@@ -266,7 +266,7 @@ def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
         building_height=height, building_res_m=float(b.raster_m), bs_xyz=bs_xyz, xs_m=xs, zs_m=zs,
         valid=valid_airspace(height, float(b.raster_m), xs, zs), rsrp_true_dbm=rsrp, los=los,
         sinr_true_db=sinr_db(rsrp, noise), noise_dbm=float(noise), rsrp_mean_dbm=mean_dbm, seed=int(seed),
-        compat=compat, stream=rng.bit_generator.state,
+        compat=compat, stream=dict(rng.bit_generator.state),
     )  # fmt: skip
 
 
