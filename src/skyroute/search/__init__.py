@@ -12,6 +12,9 @@ rest of the package imports.
 - :mod:`._driver` -- the label-search driver: :class:`SearchBudget`, the
   rounds of :func:`label_search` (also the volume's, :mod:`.volume`).
 - :mod:`._checks` -- the searches' own checks and refusals.
+- :mod:`.graph` -- :class:`EdgeGraph`, a graph with costs on its edges, and
+  its exact searches: :func:`shortest` (Dijkstra), :func:`front` (BOA*) and
+  :func:`least_outage_within` (a length budget).
 
 The user-facing :func:`skyroute.plan` and :func:`skyroute.pareto` add the
 path metrics on top. The models: ``docs/planning.md`` and ``docs/tradeoffs.md``.
@@ -33,12 +36,17 @@ from ._grid_run import _NO_TARGETS as _NO_TARGETS
 from ._grid_run import GridRun, SearchResult
 from ._label_paths import RUN_UNITS, LabelPaths, least_run_bound, pareto_paths, run_bounded_path
 
+# Last: `.graph` imports `.volume`, which imports the names above from this package.
+from .graph import EdgeGraph, GraphPath, front, least_outage_within, shortest, shortest_paths  # noqa: E402
+
 # Besides these, the names imported "as" themselves (and `_check_choice`) are shared with `.volume`
 # and the planners above: the label-search driver's rounds, the kernels and their constants.
 __all__ = [
     "ALGORITHMS",
     "MODELS",
     "NEIGHBOURS",
+    "EdgeGraph",
+    "GraphPath",
     "RUN_UNITS",
     "GridRun",
     "LabelPaths",
@@ -47,10 +55,14 @@ __all__ = [
     "SearchResult",
     "check_neighbours",
     "check_timeout",
+    "front",
     "label_search",
+    "least_outage_within",
     "least_run_bound",
     "outage_endpoint",
     "pareto_paths",
     "parse_alpha",
     "run_bounded_path",
+    "shortest",
+    "shortest_paths",
 ]
