@@ -478,7 +478,7 @@ def _nodes(a: np.ndarray, name: str, n: int) -> np.ndarray:
         bad = np.flatnonzero(~np.isfinite(a.astype(float)) | (a.astype(float) != np.round(a.astype(float))))
         if not np.issubdtype(a.dtype, np.number) or bad.size:
             i = int(bad[0]) if bad.size else 0
-            raise InvalidInputError(f"edge {i} has {name} = {a[i]!r}, which is not a node index (an integer).")
+            raise InvalidInputError(f"edge {i} has {name} = {a[i].item()!r}, which is not a node index (an integer).")
     ends = a.astype(np.int64)
     out = np.flatnonzero((ends < 0) | (ends >= n))
     if out.size:
@@ -491,7 +491,7 @@ def _check_lengths(length: np.ndarray) -> None:
     bad = np.flatnonzero(~(np.isfinite(length) & (length >= 0)))
     if bad.size:
         i = int(bad[0])
-        raise InvalidInputError(f"edge {i} has length_m = {length[i]!r}, not a finite number >= 0.")
+        raise InvalidInputError(f"edge {i} has length_m = {length[i].item()!r}, not a finite number >= 0.")
 
 
 def _check_outage(outage: np.ndarray, length: np.ndarray) -> None:
@@ -499,4 +499,6 @@ def _check_outage(outage: np.ndarray, length: np.ndarray) -> None:
     bad = np.flatnonzero(~((outage >= 0) & (outage <= length + BOUND_SLACK)))
     if bad.size:
         i = int(bad[0])
-        raise InvalidInputError(f"edge {i} has outage_m = {outage[i]!r}, outside [0, length_m = {length[i]!r}].")
+        raise InvalidInputError(
+            f"edge {i} has outage_m = {outage[i].item()!r}, outside [0, length_m = {length[i].item()!r}]."
+        )
