@@ -40,7 +40,9 @@ def dijkstra(indptr, indices, c1, c2, weight2, src, targets, dist, g1, g2, pred)
         if not wanted[t]:
             wanted[t] = True
             left += 1
-    cap = 1024
+    # A push follows the relaxation of an edge out of a settled node, each edge's once: the heap never
+    # holds more than E + 1 entries, and arrays that never grow keep the loop free of reallocation.
+    cap = indices.size + 1
     hk = np.empty(cap)
     hg = np.empty(cap)  # every entry's g is 0: equal keys leave in push order
     hs = np.empty(cap, dtype=np.int64)
@@ -66,8 +68,6 @@ def dijkstra(indptr, indices, c1, c2, weight2, src, targets, dist, g1, g2, pred)
             nd = du + (c1[s] + weight2 * c2[s])
             if nd < dist[v]:
                 dist[v], g1[v], g2[v], pred[v] = nd, g1[u] + c1[s], g2[u] + c2[s], s
-                if size + 1 > hk.size:
-                    hk, hg, hs = q.grown(hk, 2 * hk.size), q.grown(hg, 2 * hg.size), q.grown(hs, 2 * hs.size)
                 q.heap_push(hk, hg, hs, size, nd, 0.0, (seq << 32) | v)
                 size += 1
                 seq += 1
