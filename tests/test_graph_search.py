@@ -192,7 +192,7 @@ def test_least_outage_within_equals_brute_force(seed, integer):
         assert p.length_m <= budget + TOL
         ln, out = _brute_within(points, budget)
         assert p.outage_m == pytest.approx(out, abs=TOL) and p.length_m == pytest.approx(ln, abs=TOL)
-    for budget in (longest.length_m, 2 * longest.length_m):
+    for budget in (longest.length_m, 2 * longest.length_m, math.inf):
         p = least_outage_within(g, 0, n - 1, budget)
         assert (p.length_m, p.outage_m) == pytest.approx((longest.length_m, longest.outage_m), abs=TOL)
 
@@ -310,10 +310,11 @@ def test_bad_nodes_and_numbers_are_refused(search):
 
 def test_bad_weight_and_budget_are_refused():
     g = EdgeGraph.from_edges(3, [0, 1], [1, 2], [1.0, 1.0], [0.0, 0.0])
-    for bad in (-1.0, math.inf, math.nan, "x"):
+    for bad in (-1.0, math.inf, math.nan, "x", None):
         with pytest.raises(InvalidInputError, match="weight_outage must be"):
             shortest(g, 0, 2, weight_outage=bad)
-        with pytest.raises(InvalidInputError, match="max_length_m must be"):
+    for bad in (-1.0, -math.inf, math.nan, "x", None, True):
+        with pytest.raises(InvalidInputError, match=r"max_length_m must be a number of metres >= 0 \(inf: no limit\), got"):
             least_outage_within(g, 0, 2, bad)
 
 

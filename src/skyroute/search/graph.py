@@ -370,8 +370,8 @@ def least_outage_within(
     Raises
     ------
     InvalidInputError
-        A node that is not the graph's, or a budget that is not a finite
-        number >= 0.
+        A node that is not the graph's, or a budget that is not a number
+        >= 0 (``inf`` is none: the least-outage end of the front).
     NoPathError
         `dst` cannot be reached from `src`.
     InfeasibleConstraintError
@@ -380,7 +380,7 @@ def least_outage_within(
         The search would pass the memory or time of `budget`.
     """
     s, d = g.check_node(src, "source"), g.check_node(dst, "destination")
-    limit = check_cost("max_length_m", max_length_m)
+    limit = _check_budget(max_length_m)
     h_length, h_outage = _to_dst(g, s, d)
     if h_length[s] > limit + BOUND_SLACK:
         raise InfeasibleConstraintError(
@@ -428,7 +428,7 @@ class _GraphFront(_FrontSearch):
 
     def __init__(self, c1, c2, g: EdgeGraph, src, dst, h1, h2, *, bound2=math.inf, first_only=False):
         self.graph = (g.indptr, g.indices, c1, c2)
-        self.args = (dst, h1, h2, float(bound2), bool(first_only))
+        self.dst, self.h1, self.bound2, self.first_only = dst, h1, float(bound2), bool(first_only)
         # `._drive` counts the search's `cls` besides its arrays: here the graph's structure and costs.
         self.cls = g.indices
         self.extra_bytes = g.indptr.nbytes + c1.nbytes + c2.nbytes + h1.nbytes
@@ -453,11 +453,25 @@ class _GraphFront(_FrontSearch):
 
     def chunk(self, max_pops: int = PAUSE_POPS) -> None:
         self.status = _graph.boa_run(
-            self.graph, *self.args, self.g2min, (self.lnode, self.lparent, self.lg1, self.lg2),
-            (self.hk, self.hf, self.hs), self.sols, self.state, self.stop, max_pops,
+            self.graph, self.dst, self.h1, self.h2, self.bound2, self.first_only, self.g2min,
+            (self.lnode, self.lparent, self.lg1, self.lg2), (self.hk, self.hf, self.hs), self.sols, self.state,
+            self.stop, max_pops,
         )  # fmt: skip
         self.peak_open = max(self.peak_open, int(self.state[1]))
         self.done = self.status not in (_graph.PAUSE, _graph.GROW)
+
+
+def _check_budget(max_length_m) -> float:
+    """A length budget: a number >= 0, or inf for none (the least outage, then the shortest such path)."""
+    try:
+        if isinstance(max_length_m, bool | np.bool_):
+            raise TypeError
+        value = float(max_length_m)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not value >= 0:
+        raise InvalidInputError(f"max_length_m must be a number of metres >= 0 (inf: no limit), got {max_length_m!r}.")
+    return value
 
 
 def _count(n) -> int:
