@@ -314,7 +314,9 @@ def test_bad_weight_and_budget_are_refused():
         with pytest.raises(InvalidInputError, match="weight_outage must be"):
             shortest(g, 0, 2, weight_outage=bad)
     for bad in (-1.0, -math.inf, math.nan, "x", None, True):
-        with pytest.raises(InvalidInputError, match=r"max_length_m must be a number of metres >= 0 \(inf: no limit\), got"):
+        with pytest.raises(
+            InvalidInputError, match=r"max_length_m must be a number of metres >= 0 \(inf: no limit\), got"
+        ):
             least_outage_within(g, 0, 2, bad)
 
 

@@ -16,7 +16,7 @@ from . import _queue as q
 from ._kernel import EXHAUSTED
 from ._labels import GROW, PAUSE
 
-__all__ = ["EXHAUSTED", "GROW", "PAUSE", "boa_run", "dijkstra", "edge_path"]
+__all__ = ["EXHAUSTED", "GROW", "PAUSE", "boa_run", "dijkstra"]
 _EPS = BOUND_SLACK
 
 
@@ -26,7 +26,8 @@ def dijkstra(indptr, indices, c1, c2, weight2, src, targets, dist, g1, g2, pred)
 
     `dist`, `g1`, `g2` (inf) and `pred` (-1) have one entry per node and are
     filled: the least cost, the sums of `c1` and of `c2` along the path that
-    gives it, and the slot of the path's last edge. The search ends when
+    gives it, and the node before the last on that path (as a label's parent:
+    `._labels.label_path` reads the path off it). The search ends when
     every node of `targets` is settled (an empty `targets`: every node
     reachable). Equal keys leave the heap in push order, and a node's `pred`
     changes only on a strictly smaller cost, so of equal-cost paths the one
@@ -67,31 +68,11 @@ def dijkstra(indptr, indices, c1, c2, weight2, src, targets, dist, g1, g2, pred)
             v = indices[s]
             nd = du + (c1[s] + weight2 * c2[s])
             if nd < dist[v]:
-                dist[v], g1[v], g2[v], pred[v] = nd, g1[u] + c1[s], g2[u] + c2[s], s
+                dist[v], g1[v], g2[v], pred[v] = nd, g1[u] + c1[s], g2[u] + c2[s], u
                 q.heap_push(hk, hg, hs, size, nd, 0.0, (seq << 32) | v)
                 size += 1
                 seq += 1
     return settled
-
-
-@njit(cache=True)
-def edge_path(indices, pred, tail, dst):
-    """The nodes of the path to `dst` read off `pred` (slots; -1 at the source), source first.
-
-    `tail[s]` is the node slot s leaves.
-    """
-    n = 1
-    v = dst
-    while pred[v] >= 0:
-        v = tail[pred[v]]
-        n += 1
-    out = np.empty(n, dtype=np.int64)
-    v = dst
-    for i in range(n - 1, -1, -1):
-        out[i] = v
-        if i > 0:
-            v = tail[pred[v]]
-    return out
 
 
 @njit(cache=True, nogil=True)

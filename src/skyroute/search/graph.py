@@ -238,12 +238,7 @@ class EdgeGraph:
 
     def check_node(self, node, name: str) -> int:
         """`node` as a node index of this graph, or raise InvalidInputError naming it."""
-        try:
-            if isinstance(node, bool | np.bool_):
-                raise TypeError
-            k = operator.index(node)
-        except TypeError:
-            raise InvalidInputError(f"the {name} must be a node index (an integer), got {node!r}.") from None
+        k = _integer(node, f"the {name} must be a node index (an integer)")
         if not 0 <= k < self.n_nodes:
             raise InvalidInputError(f"the {name} {k} is not a node of the graph (0 to {self.n_nodes - 1}).")
         return int(k)
@@ -315,12 +310,12 @@ def shortest_paths(g: EdgeGraph, src, dsts: Sequence[int], *, weight_outage: flo
     targets = np.array([g.check_node(d, "destination") for d in dsts], dtype=np.int64)
     w = check_cost("weight_outage", weight_outage)
     dist, g1, g2, pred = _dijkstra(g, s, targets, g.length_m, g.outage_m, w)
-    tail = g.tails()
+    every = np.arange(g.n_nodes, dtype=np.int64)  # the search's labels are the nodes themselves
     paths = []
     for d in targets:
         if not math.isfinite(dist[d]):
             raise NoPathError(f"no path from node {s} to node {d}: no edges lead from one to the other.")
-        nodes = _graph.edge_path(g.indices, pred, tail, d)
+        nodes = label_path(every, pred, d)
         paths.append(GraphPath(nodes=nodes, length_m=float(g1[d]), outage_m=float(g2[d]), cost=float(dist[d])))
     return paths
 
@@ -474,13 +469,18 @@ def _check_budget(max_length_m) -> float:
     return value
 
 
-def _count(n) -> int:
+def _integer(value, refusal: str) -> int:
+    """`value` as an int (a Python or NumPy integer, not a bool), or raise InvalidInputError: `refusal`, got it."""
     try:
-        if isinstance(n, bool | np.bool_):
+        if isinstance(value, bool | np.bool_):
             raise TypeError
-        k = operator.index(n)
+        return operator.index(value)
     except TypeError:
-        raise InvalidInputError(f"the number of nodes must be an integer, got {n!r}.") from None
+        raise InvalidInputError(f"{refusal}, got {value!r}.") from None
+
+
+def _count(n) -> int:
+    k = _integer(n, "the number of nodes must be an integer")
     if k < 1:
         raise InvalidInputError(f"the number of nodes must be at least 1, got {k}.")
     return int(k)
