@@ -146,6 +146,10 @@ def test_shortest_at_the_source_and_its_weights():
     assert p.nodes.tolist() == [1] and (p.length_m, p.outage_m, p.cost) == (0.0, 0.0, 0.0)
     p = shortest(g, 0, 1, weight_outage=8.0)
     assert (p.length_m, p.outage_m, p.cost) == (5.0, 2.0, 21.0)
+    for q in (*front(g, 1, 1), least_outage_within(g, 1, 1, 0.0)):
+        assert q.nodes.tolist() == [1] and (q.length_m, q.outage_m) == (0.0, 0.0)
+    lone = EdgeGraph.from_edges(1, [], [], [], [])
+    assert repr(lone) == "EdgeGraph(nodes=1, edges=0)" and shortest(lone, 0, 0).nodes.tolist() == [0]
 
 
 @pytest.mark.parametrize("directed", [False, True])
