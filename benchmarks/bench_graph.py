@@ -3,16 +3,18 @@
 Nodes every 20 m on a 30 x 30 lattice and 9 layers 15 m apart from 30 m,
 26 neighbours, each edge's outage length ``l (p(u) + p(v)) / 2`` from a
 smooth outage-probability field. For `--pairs` random pairs at least 400 m
-apart horizontally: Dijkstra at weight 0 and 8 against scipy's
-``csgraph.dijkstra`` on the same edge weights (a single-source query, run
-in the same process), the exact front, and the least-outage path within
-5, 10 and 20 % of the shortest length. Reports medians and the ratio to
-scipy. Run: ``python benchmarks/bench_graph.py [--pairs 10]``.
+apart horizontally: Dijkstra (the graph without its coordinates) and A*
+(with them) at weight 0 and 8 against scipy's ``csgraph.dijkstra`` on the
+same edge weights (a single-source query, run in the same process), the
+exact front, and the least-outage path within 5, 10 and 20 % of the
+shortest length. Reports medians and the ratios to scipy.
+Run: ``python benchmarks/bench_graph.py [--pairs 10]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import statistics
 import time
@@ -72,6 +74,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     g = lattice(args.seed)
+    plain = dataclasses.replace(g, xyz_m=None)  # the same graph without coordinates: Dijkstra, not A*
     print(f"{g}: {SHAPE[0]} x {SHAPE[1]} x {SHAPE[2]} nodes, 26 neighbours")
     warm = pairs(g, 1, 99)[0]
     shortest(g, *warm), front(g, *warm), least_outage_within(g, *warm, 1e9)  # compile or load the kernels
@@ -79,11 +82,14 @@ def main() -> None:
     points = []
     for s, d in pairs(g, args.pairs, args.seed + 1):
         for w in (0.0, 8.0):
-            t, p = timed(lambda w=w: shortest(g, s, d, weight_outage=w))
+            t, p = timed(lambda w=w: shortest(plain, s, d, weight_outage=w))
+            ta, pa = timed(lambda w=w: shortest(g, s, d, weight_outage=w))
             m = sp.csr_matrix((g.length_m + w * g.outage_m, g.indices, g.indptr), shape=(g.n_nodes,) * 2)
             ts, dist = timed(lambda m=m: dijkstra(m, indices=s))
-            assert abs(dist[d] - p.cost) <= 1e-9 * dist[d]  # type: ignore[attr-defined]
+            for q in (p, pa):
+                assert abs(dist[d] - q.cost) <= 1e-9 * dist[d]  # type: ignore[attr-defined]
             times.setdefault(f"dijkstra w={w:g}", []).append(t)
+            times.setdefault(f"A* w={w:g}", []).append(ta)
             times.setdefault(f"scipy w={w:g}", []).append(ts)
         t, fr = timed(lambda: front(g, s, d))
         times.setdefault("front", []).append(t)
@@ -95,7 +101,10 @@ def main() -> None:
     for k, v in med.items():
         print(f"{k:>16}: {1e3 * v:8.1f} ms (median of {len(times[k])})")
     for w in ("0", "8"):
-        print(f"dijkstra / scipy at w={w}: {med[f'dijkstra w={w}'] / med[f'scipy w={w}']:.2f}")
+        print(
+            f"dijkstra / scipy at w={w}: {med[f'dijkstra w={w}'] / med[f'scipy w={w}']:.2f}, "
+            f"A* / scipy {med[f'A* w={w}'] / med[f'scipy w={w}']:.2f}"
+        )
     print(f"front points: median {statistics.median(points):g}, max {max(points)}")
 
 

@@ -120,6 +120,65 @@ def test_shortest_equals_scipy_dijkstra(seed, directed):
                 _check_path(g, p, src, dst, weight)
 
 
+def _lattice(side: int, seed: int, *, coordinates: bool = False) -> EdgeGraph:
+    """A `side` x `side` lattice with 8 neighbours, unit and diagonal steps, random outage shares."""
+    i, j = np.divmod(np.arange(side * side), side)
+    u, v = [], []
+    for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        ok = (i + di < side) & (j + dj >= 0) & (j + dj < side)
+        u.append(np.flatnonzero(ok))
+        v.append((i[ok] + di) * side + j[ok] + dj)
+    a, b = np.concatenate(u), np.concatenate(v)
+    length = np.hypot(i[a] - i[b], j[a] - j[b])
+    outage = length * np.random.default_rng(seed).uniform(size=a.size)
+    xyz = np.stack([i, j, np.zeros(side * side)], axis=1).astype(float) if coordinates else None
+    return EdgeGraph.from_edges(side * side, a, b, length, outage, xyz_m=xyz)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_astar_with_coordinates_equals_scipy_dijkstra(seed):
+    # Random points, edges at least as long as their straight lines (some exactly): A*'s heuristic is
+    # the straight line to the destination, below every weight at any weight_outage.
+    rng = np.random.default_rng(seed + 40)
+    n = 60
+    xyz = rng.uniform(0.0, 100.0, (n, 3))
+    u, v, _, _ = _random_edges(seed + 40, n, 200)
+    chord = np.linalg.norm(xyz[u] - xyz[v], axis=1)
+    length = chord * np.where(rng.uniform(size=u.size) < 0.5, 1.0, rng.uniform(1.0, 1.5, u.size))
+    outage = length * rng.uniform(size=u.size)
+    g = EdgeGraph.from_edges(n, u, v, length, outage, xyz_m=xyz)
+    plain = EdgeGraph.from_edges(n, u, v, length, outage)
+    for weight in (0.0, 8.0):
+        w = length + weight * outage
+        oracle = dijkstra(sp.csr_matrix((np.r_[w, w], (np.r_[u, v], np.r_[v, u])), shape=(n, n)), indices=3)
+        for dst in range(n):
+            if math.isfinite(oracle[dst]):
+                p = shortest(g, 3, dst, weight_outage=weight)
+                assert p.cost == pytest.approx(oracle[dst], rel=TOL, abs=TOL)
+                _check_path(g, p, 3, dst, weight)
+                assert p.cost == pytest.approx(shortest(plain, 3, dst, weight_outage=weight).cost, rel=TOL)
+
+
+def test_astar_on_a_lattice_of_ties_equals_scipy_dijkstra():
+    h = _lattice(12, 3, coordinates=True)
+    for weight in (0.0, 1.0, 8.0):
+        oracle = dijkstra(sp.csr_matrix((h.length_m + weight * h.outage_m, h.indices, h.indptr), shape=(144, 144)))
+        for src, dst in ((0, 143), (11, 132), (5, 77), (70, 70)):
+            p = shortest(h, src, dst, weight_outage=weight)
+            assert p.cost == pytest.approx(oracle[src, dst], rel=TOL, abs=TOL)
+            _check_path(h, p, src, dst, weight)
+
+
+def test_an_edge_shorter_than_its_straight_line_is_refused():
+    xyz = [[0.0, 0.0, 0.0], [3.0, 4.0, 0.0], [3.0, 4.0, 12.0]]
+    with pytest.raises(
+        InvalidInputError, match=r"edge 1 is 10 m long, shorter than the 12 m between its nodes in xyz_m\."
+    ):
+        EdgeGraph.from_edges(3, [0, 1], [1, 2], [5.0, 10.0], [0.0, 0.0], xyz_m=xyz)
+    g = EdgeGraph.from_edges(3, [0, 1], [1, 2], [5.0, 12.0], [0.0, 0.0], xyz_m=xyz)
+    assert shortest(g, 0, 2).length_m == 17.0 and g.xyz_m is not None and not g.xyz_m.flags.writeable
+
+
 def test_shortest_paths_to_many_equal_one_by_one():
     u, v, length, outage = _random_edges(3, 30, 70)
     g = EdgeGraph.from_edges(30, u, v, length, outage)
@@ -334,19 +393,6 @@ def test_unreachable_destination_is_refused_by_every_search():
     ):
         with pytest.raises(NoPathError, match=r"no path from node 0 to node 3: no edges lead from one to the other\."):
             call()
-
-
-def _lattice(side: int, seed: int) -> EdgeGraph:
-    """A `side` x `side` lattice with 8 neighbours, unit and diagonal steps, random outage shares."""
-    i, j = np.divmod(np.arange(side * side), side)
-    u, v = [], []
-    for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        ok = (i + di < side) & (j + dj >= 0) & (j + dj < side)
-        u.append(np.flatnonzero(ok))
-        v.append((i[ok] + di) * side + j[ok] + dj)
-    a, b = np.concatenate(u), np.concatenate(v)
-    length = np.hypot(i[a] - i[b], j[a] - j[b])
-    return EdgeGraph.from_edges(side * side, a, b, length, length * np.random.default_rng(seed).uniform(size=a.size))
 
 
 def test_front_within_a_memory_budget_stops_with_a_sentence():

@@ -1,4 +1,4 @@
-"""Compiled searches on an explicit graph in CSR form (`.graph.EdgeGraph`): Dijkstra and BOA*.
+"""Compiled searches on an explicit graph in CSR form (`.graph.EdgeGraph`): Dijkstra or A*, and BOA*.
 
 A graph is ``(indptr, indices)``: the edges leaving node u are the slots
 ``indptr[u] : indptr[u + 1]``, slot s going to ``indices[s]``; costs are arrays
@@ -7,6 +7,8 @@ which pops the smaller key first, then the larger g, then the earlier push.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -21,32 +23,38 @@ _EPS = BOUND_SLACK
 
 
 @njit(cache=True, nogil=True)
-def dijkstra(indptr, indices, c1, c2, weight2, src, targets, dist, g1, g2, pred):
-    """Dijkstra from `src` on the edge weights ``c1 + weight2 * c2``; returns the number of nodes settled.
+def dijkstra(indptr, indices, c1, c2, weight2, src, targets, xyz, dist, g1, g2, pred):
+    """Dijkstra (or A*) from `src` on the edge weights ``c1 + weight2 * c2``; returns the number of nodes settled.
 
     `dist`, `g1`, `g2` (inf) and `pred` (-1) have one entry per node and are
     filled: the least cost, the sums of `c1` and of `c2` along the path that
     gives it, and the node before the last on that path (as a label's parent:
     `._labels.label_path` reads the path off it). The search ends when
     every node of `targets` is settled (an empty `targets`: every node
-    reachable). Equal keys leave the heap in push order, and a node's `pred`
-    changes only on a strictly smaller cost, so of equal-cost paths the one
-    kept reaches each node from the neighbour settled first (slots in order).
+    reachable). With node coordinates `xyz` (shape (n, 3); (0, 3) for none)
+    and one target it is A*, its heuristic the straight-line distance to
+    the target: consistent when no edge's weight is below the distance
+    between its ends. The heap pops the least key, then the larger cost so
+    far, then the earlier push, and a node's `pred` changes only on a
+    strictly smaller cost, so of equal-cost paths the one kept reaches each
+    node from the neighbour settled first (slots in order).
     """
     n = indptr.size - 1
     done = np.zeros(n, dtype=np.bool_)
     wanted = np.zeros(n, dtype=np.bool_)
     left = 0
-    for t in targets:
-        if not wanted[t]:
-            wanted[t] = True
+    for k in targets:
+        if not wanted[k]:
+            wanted[k] = True
             left += 1
     # A push follows the relaxation of an edge out of a settled node, each edge's once: the heap never
     # holds more than E + 1 entries, and arrays that never grow keep the loop free of reallocation.
     cap = indices.size + 1
     hk = np.empty(cap)
-    hg = np.empty(cap)  # every entry's g is 0: equal keys leave in push order
+    hg = np.empty(cap)
     hs = np.empty(cap, dtype=np.int64)
+    astar = xyz.shape[0] > 0 and targets.size == 1
+    t = targets[0] if astar else 0
     dist[src], g1[src], g2[src] = 0.0, 0.0, 0.0
     hk[0], hg[0], hs[0] = 0.0, 0.0, src
     size, seq, settled = 1, 1, 0
@@ -67,9 +75,14 @@ def dijkstra(indptr, indices, c1, c2, weight2, src, targets, dist, g1, g2, pred)
         for s in range(indptr[u], indptr[u + 1]):
             v = indices[s]
             nd = du + (c1[s] + weight2 * c2[s])
-            if nd < dist[v]:
+            # A settled node keeps its path (the sums of a consistent A* may round a later one lower).
+            if nd < dist[v] and not done[v]:
                 dist[v], g1[v], g2[v], pred[v] = nd, g1[u] + c1[s], g2[u] + c2[s], u
-                q.heap_push(hk, hg, hs, size, nd, 0.0, (seq << 32) | v)
+                h = 0.0
+                if astar:
+                    dx, dy, dz = xyz[v, 0] - xyz[t, 0], xyz[v, 1] - xyz[t, 1], xyz[v, 2] - xyz[t, 2]
+                    h = math.sqrt(dx * dx + dy * dy + dz * dz)
+                q.heap_push(hk, hg, hs, size, nd + h, nd, (seq << 32) | v)
                 size += 1
                 seq += 1
     return settled

@@ -77,8 +77,9 @@ class EdgeGraph:
     symmetric : bool
         Whether every edge was given both ways with the same costs.
     xyz_m : ndarray of float64, shape (n, 3), optional
-        Node coordinates, metres, carried for the caller (a path's points
-        are ``xyz_m[path.nodes]``).
+        Node coordinates, metres (a path's points are ``xyz_m[path.nodes]``).
+        With them :func:`shortest` is A*, the straight line to the
+        destination its heuristic.
     """
 
     indptr: np.ndarray
@@ -129,7 +130,8 @@ class EdgeGraph:
             given both ways is then refused as a repeat. False: each edge
             goes from ``u[i]`` to ``v[i]`` only.
         xyz_m : array_like of float, shape (n, 3), optional
-            Node coordinates, metres.
+            Node coordinates, metres; no edge may be shorter than the
+            straight line between its nodes (to `BOUND_SLACK`).
 
         Raises
         ------
@@ -158,6 +160,7 @@ class EdgeGraph:
         length, outage = arrays["length_m"], arrays["outage_m"]
         _check_lengths(length)
         _check_outage(outage, length)
+        xyz = None if xyz_m is None else _coordinates(xyz_m, n_nodes, a, b, length)
         m = a.size
         edge = np.arange(m, dtype=np.int64)
         if symmetric:
@@ -171,14 +174,6 @@ class EdgeGraph:
             raise InvalidInputError(f"edges {i} and {j} both join node {a[repeat[0]]} to node {b[repeat[0]]}{how}.")
         indptr = np.zeros(n_nodes + 1, dtype=np.int64)
         np.cumsum(np.bincount(a, minlength=n_nodes), out=indptr[1:])
-        xyz = None
-        if xyz_m is not None:
-            xyz = np.array(xyz_m, dtype=float)
-            if xyz.shape != (n_nodes, 3) or not np.isfinite(xyz).all():
-                raise InvalidInputError(
-                    f"xyz_m must hold finite coordinates, one row of 3 a node ({n_nodes}, 3), got shape {xyz.shape}."
-                )
-            xyz.setflags(write=False)
         graph = cls(
             indptr=indptr,
             indices=b.astype(np.int32),
@@ -281,7 +276,12 @@ def shortest(g: EdgeGraph, src, dst, *, weight_outage: float = 0.0) -> GraphPath
     edge cost ``l (1 + lambda (c_u + c_v) / 2)`` is ``weight_outage = lambda``
     on outage lengths ``l (c_u + c_v) / 2``.
 
-    Ties: the heap pops equal costs in the order they were pushed, and a
+    A graph with coordinates (`EdgeGraph.xyz_m`) is searched by A*, the
+    straight-line distance to `dst` its heuristic (a lower bound of every
+    weight, which is at least the length): the same cost, fewer nodes.
+
+    Ties: the heap pops the least key (the cost so far, plus the heuristic
+    for A*), then the larger cost so far, then the earlier push, and a
     node's predecessor changes only on a strictly smaller cost, so of
     equal-cost paths the one returned reaches each node from the neighbour
     settled first (the edges of a node in order of the node they go to).
@@ -299,6 +299,10 @@ def shortest(g: EdgeGraph, src, dst, *, weight_outage: float = 0.0) -> GraphPath
 
 def shortest_paths(g: EdgeGraph, src, dsts: Sequence[int], *, weight_outage: float = 0.0) -> list[GraphPath]:
     """:func:`shortest` from `src` to each of `dsts`, from one search (it stops when all are reached).
+
+    Dijkstra, even with coordinates, unless `dsts` holds one entry (A*):
+    of equal-cost paths, then, the one returned may differ from
+    :func:`shortest`'s.
 
     Examples
     --------
@@ -394,11 +398,16 @@ def least_outage_within(
     )
 
 
+_NO_XYZ = np.zeros((0, 3))
+
+
 def _dijkstra(g: EdgeGraph, src: int, targets: np.ndarray, c1: np.ndarray, c2: np.ndarray, weight2: float):
     n = g.n_nodes
     dist, g1, g2 = np.full(n, np.inf), np.full(n, np.inf), np.full(n, np.inf)
     pred = np.full(n, -1, dtype=np.int64)
-    _graph.dijkstra(g.indptr, g.indices, c1, c2, float(weight2), src, targets, dist, g1, g2, pred)
+    # A* where the graph has coordinates (its lengths bound by their straight lines, checked when built).
+    xyz = g.xyz_m if g.xyz_m is not None and c1 is g.length_m else _NO_XYZ
+    _graph.dijkstra(g.indptr, g.indices, c1, c2, float(weight2), src, targets, xyz, dist, g1, g2, pred)
     return dist, g1, g2, pred
 
 
@@ -499,6 +508,25 @@ def _nodes(a: np.ndarray, name: str, n: int) -> np.ndarray:
         i = int(out[0])
         raise InvalidInputError(f"edge {i} has {name} = {ends[i]}, not a node of the graph (0 to {n - 1}).")
     return ends
+
+
+def _coordinates(xyz_m, n: int, a: np.ndarray, b: np.ndarray, length: np.ndarray) -> np.ndarray:
+    """`xyz_m` as a read-only (n, 3) array, or raise: not finite, another shape, or an edge shorter than its chord."""
+    xyz = np.array(xyz_m, dtype=float)
+    if xyz.shape != (n, 3) or not np.isfinite(xyz).all():
+        raise InvalidInputError(
+            f"xyz_m must hold finite coordinates, one row of 3 a node ({n}, 3), got shape {xyz.shape}."
+        )
+    # A* takes the straight line as a bound of the length still to fly: no edge may be shorter.
+    chord = np.linalg.norm(xyz[a] - xyz[b], axis=1)
+    short = np.flatnonzero(length < chord - BOUND_SLACK)
+    if short.size:
+        i = int(short[0])
+        raise InvalidInputError(
+            f"edge {i} is {length[i]:.6g} m long, shorter than the {chord[i]:.6g} m between its nodes in xyz_m."
+        )
+    xyz.setflags(write=False)
+    return xyz
 
 
 def _check_lengths(length: np.ndarray) -> None:
