@@ -381,16 +381,15 @@ def least_outage_within(
     s, d = g.check_node(src, "source"), g.check_node(dst, "destination")
     limit = _check_budget(max_length_m)
     h_length, h_outage = _to_dst(g, s, d)
+    infeasible = InfeasibleConstraintError(
+        f"no path from node {s} to node {d} is {limit:g} m long or shorter: the shortest is {h_length[s]:.6g} m."
+    )
     if h_length[s] > limit + BOUND_SLACK:
-        raise InfeasibleConstraintError(
-            f"no path from node {s} to node {d} is {limit:g} m long or shorter: the shortest is {h_length[s]:.6g} m."
-        )
+        raise infeasible
     search = _GraphFront(g.outage_m, g.length_m, g, s, d, h_outage, h_length, bound2=limit, first_only=True)
     _drive([search], budget)  # type: ignore[list-item]
     if search.state[2] == 0:  # only when the budget is the shortest length and sums round past it
-        raise InfeasibleConstraintError(
-            f"no path from node {s} to node {d} is {limit:g} m long or shorter: the shortest is {h_length[s]:.6g} m."
-        )
+        raise infeasible
     e = int(search.sols[search.state[2] - 1])  # the last solution is the shortest of least outage
     length = float(search.lg2[e])
     return GraphPath(
