@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from skyroute.experiments.campaign import perturbed, simulate
+from skyroute.experiments.campaign import SHADOWING_SETTINGS, Shadowing, perturbed, simulate
 from skyroute.learn.validate import validate
 from skyroute.radio import Scenario
 
@@ -37,8 +37,10 @@ ALTITUDES_M = (20.0, 60.0, 100.0)
 SPLITS = ("block CV", "held-out altitude")
 
 
-def accuracy(seed: int, trend: Scenario, scenario: Scenario) -> dict:
-    meas, truth = simulate(scenario, altitudes_m=ALTITUDES_M, spacing_m=50.0, noise_db=2.0, seed=seed)
+def accuracy(seed: int, trend: Scenario, scenario: Scenario, shadowing: Shadowing) -> dict:
+    meas, truth = simulate(
+        scenario, altitudes_m=ALTITUDES_M, spacing_m=50.0, noise_db=2.0, seed=seed, shadowing=shadowing
+    )
     v = validate(meas, threshold_db=truth.threshold_db, scenario=trend, truth=truth, block_m=100.0, folds=5, seed=seed)
     out = {"rows": len(meas), "share": len(meas) / truth.sinr_db.size}
     for split in SPLITS:
@@ -48,9 +50,11 @@ def accuracy(seed: int, trend: Scenario, scenario: Scenario) -> dict:
     return out
 
 
-def ceiling(seed: int, scenario: Scenario) -> dict:
+def ceiling(seed: int, scenario: Scenario, shadowing: Shadowing) -> dict:
     """What the shadowing leaves to any learner: the rows without noise and the exact physics as the trend."""
-    meas, truth = simulate(scenario, altitudes_m=ALTITUDES_M, spacing_m=50.0, noise_db=0.0, seed=seed, neighbours=0)
+    meas, truth = simulate(
+        scenario, altitudes_m=ALTITUDES_M, spacing_m=50.0, noise_db=0.0, seed=seed, neighbours=0, shadowing=shadowing
+    )
     v = validate(meas, threshold_db=truth.threshold_db, scenario=scenario, truth=truth, block_m=100.0, folds=5,
                  seed=seed, methods=["altitude mean", "kNN", "learned"])  # fmt: skip
     return {split: {m: v.get(split, m, "truth").rmse_db for m in v.methods} for split in SPLITS}
@@ -59,17 +63,19 @@ def ceiling(seed: int, scenario: Scenario) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="0,1,2,3,4")
+    parser.add_argument("--shadowing", default="issue", choices=list(SHADOWING_SETTINGS))
     parser.add_argument("--out", type=Path)
     args = parser.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
     scenario = Scenario.paper()
+    shadowing = SHADOWING_SETTINGS[args.shadowing]
     started = time.perf_counter()
     acc, top = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for seed in seeds:
             trend = perturbed(scenario, Path(tmp) / f"sites{seed}.csv", seed=seed)
-            acc.append(accuracy(seed, trend, scenario))
-            top.append(ceiling(seed, scenario))
+            acc.append(accuracy(seed, trend, scenario, shadowing))
+            top.append(ceiling(seed, scenario, shadowing))
             print(f"seed {seed} done, {time.perf_counter() - started:.0f} s", file=sys.stderr)
     text = report(seeds, acc, top)
     if args.out is not None:

@@ -14,6 +14,12 @@ apart are planned:
 - ``at risk 0.1``: alpha = 9 on the learned map's 0.1-quantile thresholded
   (``plan --risk 0.1``; the target: below the next one);
 - ``mean thresholded``: alpha = 9 on the learned mean thresholded (binary);
+- ``learned P, noise known``: as ``learned P``, learned with the campaign's
+  measurement noise stated (``learn(..., noise_db=2)``): the nugget beyond
+  that noise stays in the latent standard deviation;
+- ``by cell P``: alpha = 9 on the SINR's outage probability from each cell's
+  power learned apart on its own scenario trend (``learn(..., "rsrp_dbm",
+  by="pci", trend="scenario", noise_db=2)`` and ``LearnedMap.sinr``);
 - ``physics P``: alpha = 9 on the probability from the *exact* scenario's
   noiseless SINR and the true residual spread (an oracle no campaign has:
   what the physics alone gives without data);
@@ -43,7 +49,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from skyroute import QualityMap
-from skyroute.experiments.campaign import perturbed, simulate
+from skyroute.experiments.campaign import SHADOWING_SETTINGS, Shadowing, perturbed, simulate
 from skyroute.learn import learn
 from skyroute.metrics import evaluate
 from skyroute.planning import plan
@@ -61,7 +67,9 @@ CAMPAIGNS = {
     "random-2": ("random", 100.0, 50.0),
     "lawnmower-20": ("lawnmower", 50.0, 10.0),
 }
-NAMES = ("shortest", "learned P", f"at risk {RISK_Q:g}", "mean thresholded", "physics P", "true map")
+NOISE_DB = 2.0
+NAMES = ("shortest", "learned P", f"at risk {RISK_Q:g}", "mean thresholded", "learned P, noise known", "by cell P",
+         "physics P", "true map")  # fmt: skip
 #: The bands of the reliability table.
 BANDS = (0.0, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0)
 
@@ -78,11 +86,12 @@ def pairs(shape: tuple[int, int], resolution_m: float, seed: int) -> list[tuple[
     return out
 
 
-def run(seed: int, trend: Scenario, scenario: Scenario, campaign: str) -> dict:
+def run(seed: int, trend: Scenario, scenario: Scenario, campaign: str, shadowing: Shadowing) -> dict:
     pattern, spacing_m, every_m = CAMPAIGNS[campaign]
     meas, truth = simulate(
-        scenario, altitudes_m=ALTITUDES_M, pattern=pattern, spacing_m=spacing_m, sample_every_m=every_m, seed=seed
-    )
+        scenario, altitudes_m=ALTITUDES_M, pattern=pattern, spacing_m=spacing_m, sample_every_m=every_m, seed=seed,
+        noise_db=NOISE_DB, shadowing=shadowing,
+    )  # fmt: skip
     k = ALTITUDES_M.index(PLAN_ALT_M)
     (x0, y0), (n, m), r = scenario.area.origin_m, scenario.area.cells, scenario.area.resolution_m
     t = truth.threshold_db
@@ -92,6 +101,11 @@ def run(seed: int, trend: Scenario, scenario: Scenario, campaign: str) -> dict:
     learned = lm.to_map(PLAN_ALT_M, r, t, (x0, x0 + n * r, y0, y0 + m * r))
     assert learned.mean is not None and learned.outage_probability is not None
     binary = QualityMap.from_sinr(learned.mean, r, t, learned.origin_m)
+    box = (x0, x0 + n * r, y0, y0 + m * r)
+    known = learn(meas, "sinr_db", method="kriging", trend="scenario", scenario=trend, noise_db=NOISE_DB)
+    known_map = known.to_map(PLAN_ALT_M, r, t, box)
+    by_cell = learn(meas, "rsrp_dbm", by="pci", trend="scenario", scenario=trend, noise_db=NOISE_DB)
+    cell_map = by_cell.to_map(PLAN_ALT_M, r, t, box)
     physics = compute(scenario, altitude_m=PLAN_ALT_M).sinr_db
     spread = float(np.sqrt(np.mean((true_sinr - physics) ** 2)))
     physics_p = ndtr((t - physics) / spread)
@@ -100,6 +114,8 @@ def run(seed: int, trend: Scenario, scenario: Scenario, campaign: str) -> dict:
         "learned P": (learned, ALPHA),
         f"at risk {RISK_Q:g}": (learned.at_risk(RISK_Q), ALPHA),
         "mean thresholded": (binary, ALPHA),
+        "learned P, noise known": (known_map, ALPHA),
+        "by cell P": (cell_map, ALPHA),
         "physics P": (QualityMap.from_probability(physics_p, r, (x0, y0)), ALPHA),
         "true map": (true_qm, ALPHA),
     }
@@ -107,8 +123,12 @@ def run(seed: int, trend: Scenario, scenario: Scenario, campaign: str) -> dict:
     for src, dst in pairs((n, m), r, seed):
         for name, (qm, alpha) in maps.items():
             share[name].append(evaluate(true_qm, plan(qm, src, dst, alpha=alpha).cells).qor_pct)
-    p = learned.outage_probability
     out = true_sinr < t
+    p = learned.outage_probability
+    extra = {}
+    for name, qm in (("noise known", known_map), ("by cell", cell_map)):
+        assert qm.outage_probability is not None
+        extra[f"{name} brier"] = float(np.mean((qm.outage_probability - out) ** 2))
     bands = np.digitize(p.ravel(), BANDS[1:-1])
     reliability = [
         (int((bands == b).sum()), float(p.ravel()[bands == b].mean()) if (bands == b).any() else np.nan,
@@ -120,6 +140,7 @@ def run(seed: int, trend: Scenario, scenario: Scenario, campaign: str) -> dict:
         "share": per_layer / (n * m),
         "brier": float(np.mean((p - out) ** 2)),
         "physics brier": float(np.mean((physics_p - out) ** 2)),
+        **extra,
         "outage": float(out.mean()),
         "mean p": float(p.mean()),
         "reliability": reliability,
@@ -130,6 +151,7 @@ def run(seed: int, trend: Scenario, scenario: Scenario, campaign: str) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="0,1,2,3,4")
+    parser.add_argument("--shadowing", default="issue", choices=list(SHADOWING_SETTINGS))
     parser.add_argument("--campaigns", default=",".join(CAMPAIGNS))
     parser.add_argument("--out", type=Path)
     args = parser.parse_args(argv)
@@ -139,13 +161,14 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         parser.error(f"unknown campaign {unknown[0]!r}; choose from {', '.join(CAMPAIGNS)}")
     scenario = Scenario.paper()
+    shadowing = SHADOWING_SETTINGS[args.shadowing]
     started = time.perf_counter()
     results: dict[str, list[dict]] = {c: [] for c in campaigns}
     with tempfile.TemporaryDirectory() as tmp:
         for seed in seeds:
             trend = perturbed(scenario, Path(tmp) / f"sites{seed}.csv", seed=seed)
             for c in campaigns:
-                results[c].append(run(seed, trend, scenario, c))
+                results[c].append(run(seed, trend, scenario, c, shadowing))
             print(f"seed {seed} done, {time.perf_counter() - started:.0f} s", file=sys.stderr)
     text = report(seeds, results)
     if args.out is not None:
@@ -178,10 +201,11 @@ def report(seeds, results: dict[str, list[dict]]) -> str:
         "",
         "Calibration of the learned outage probability on the true 60 m layer (all its cells):",
         "",
-        "| campaign | true outage share | mean P | Brier, learned P | Brier, physics P | "
+        "| campaign | true outage share | mean P | Brier, learned P | Brier, noise known | Brier, by cell | "
+        "Brier, physics P | "
         + " | ".join(f"P in [{a:g}, {b:g}{']' if b == 1 else ')'}" for a, b in zip(BANDS[:-1], BANDS[1:], strict=True))
         + " |",
-        "|---|---:|---:|---:|---:|" + "---:|" * (len(BANDS) - 1),
+        "|---|---:|---:|---:|---:|---:|---:|" + "---:|" * (len(BANDS) - 1),
     ]
     for c, rows in results.items():
         cells = []
@@ -195,7 +219,8 @@ def report(seeds, results: dict[str, list[dict]]) -> str:
             cells.append(f"{o:.2f} (P {p:.2f}, {count})")
         lines.append(
             f"| {c} | {np.mean([r['outage'] for r in rows]):.3f} | {np.mean([r['mean p'] for r in rows]):.3f} | "
-            f"{np.mean([r['brier'] for r in rows]):.3f} | {np.mean([r['physics brier'] for r in rows]):.3f} | "
+            f"{np.mean([r['brier'] for r in rows]):.3f} | {np.mean([r['noise known brier'] for r in rows]):.3f} | "
+            f"{np.mean([r['by cell brier'] for r in rows]):.3f} | {np.mean([r['physics brier'] for r in rows]):.3f} | "
             + " | ".join(cells)
             + " |"
         )

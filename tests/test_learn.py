@@ -444,3 +444,117 @@ def test_a_volume_with_damaged_layers_is_refused_naming_the_file(tmp_path):
     np.savez(alone, **{k: v for k, v in arrays.items() if k != "std"})
     with pytest.raises(InvalidMapError, match="both its mean and its std"):
         QualityVolume.load(alone)
+
+
+def _unresolved_campaign(seed: int, noise_sd: float, micro_sd: float, n: int = 1500):
+    """Field `seed` plus white small-scale structure of `micro_sd` (part of the truth), measured with `noise_sd`."""
+    rng = np.random.default_rng(200 + seed)
+    srf = _field(seed)
+
+    def draw(k):
+        x, y, z = rng.uniform(0, 600.0, k), rng.uniform(0, 600.0, k), rng.choice(ALTITUDES, k)
+        truth = srf((x, y, z)) + rng.normal(0.0, micro_sd, k)
+        return x, y, z, truth, truth + rng.normal(0.0, noise_sd, k)
+
+    x, y, z, _, measured = draw(n)
+    return Measurements(pd.DataFrame({"x_m": x, "y_m": y, "alt_m": z, "sinr_db": measured})), draw(1000)
+
+
+def test_a_known_noise_keeps_the_rest_of_the_nugget_in_the_latent_std():
+    # The nugget (noise 1 dB and 2 dB of structure finer than the samples' spacing) is 5 dB^2; only 1 dB^2 of it
+    # is the measurement's. Without noise_db the latent std leaves the 4 dB^2 out and under-covers the truth.
+    meas, (x, y, z, truth, measured) = _unresolved_campaign(0, noise_sd=1.0, micro_sd=2.0)
+    lumped = learn(meas, seed=0)
+    known = learn(meas, seed=0, noise_db=1.0)
+    assert known.noise_db == 1.0 and "noise sd 1.00" in repr(known)
+    nugget = known.covariance.nugget
+    assert 3.5 < nugget < 6.5  # the fitted nugget holds both parts
+    _, kriging_sd = lumped.predict(x, y, z)
+    mean, latent = known.predict(x, y, z)
+    _, as_measured = known.predict(x, y, z, measured=True)
+    # The two fits start the nugget apart (at 0 and at 1 dB^2) and land within 1e-6 of each other.
+    np.testing.assert_allclose(latent**2, kriging_sd**2 + nugget - 1.0, rtol=1e-4)
+    np.testing.assert_allclose(as_measured**2, latent**2 + 1.0, rtol=1e-9)
+
+    def cover(sd):
+        return float(np.mean(np.abs(truth - mean) <= ndtri(0.95) * sd))
+
+    # 1000 points: a 90 % coverage's standard error is under 0.01; the bands are several of them wide.
+    assert cover(kriging_sd) < 0.8
+    assert 0.86 < cover(latent) < 0.94
+    assert 0.86 < float(np.mean(np.abs(measured - mean) <= ndtri(0.95) * as_measured)) < 0.94
+    # The outage probability of the true map uses the latent std.
+    p = known.outage_probability(x, y, z, 0.0)
+    np.testing.assert_allclose(p, ndtr((0.0 - mean) / latent), atol=1e-12)
+
+
+def test_a_known_noise_is_the_least_nugget():
+    meas, _ = _campaign(0)  # noise 1 dB; stated as 3 dB, the nugget cannot fit below 9 dB^2
+    lm = learn(meas, seed=0, noise_db=3.0)
+    assert lm.covariance.nugget >= 9.0 - 1e-6
+    _, latent = lm.predict([300.0], [300.0], [60.0])
+    _, lattice_latent = lm.on_lattice().predict([300.0], [300.0], [60.0])
+    assert abs(lattice_latent[0] - latent[0]) < 0.2  # the lattice adds the same share of the nugget
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"noise_db": -1.0}, "noise_db must be 0 dB or more"),
+        ({"noise_db": "loud"}, "noise_db must be 0 dB or more"),
+        ({"noise_db": 1.0, "method": "knn"}, "noise_db= is kriging's"),
+    ],
+)
+def test_bad_noise_options_are_one_sentence(kwargs, message):
+    meas, _ = _campaign(0, n=100)
+    with pytest.raises(InvalidInputError, match=message):
+        learn(meas, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def scenario_cells():
+    """A small campaign over the paper scenario (300 m square, 1 dB shadowing, 1 dB noise) and its per-cell map."""
+    from skyroute.experiments.campaign import Shadowing, simulate
+    from skyroute.radio import Scenario
+
+    s = Scenario.paper().replace(area={"cells": (30, 30)})
+    meas, truth = simulate(
+        s, altitudes_m=(60.0,), spacing_m=20.0, noise_db=1.0, seed=3, shadowing=Shadowing(std_db=1.0), neighbours=4
+    )
+    return s, meas, truth, learn(meas, "rsrp_dbm", by="pci", trend="scenario", scenario=s, noise_db=1.0)
+
+
+def test_per_cell_scenario_trend_is_each_cells_own_power(scenario_cells):
+    from skyroute.experiments.campaign import resource_elements
+
+    s, meas, truth, lm = scenario_cells
+    re_db = 10 * math.log10(resource_elements(s.carrier.bandwidth_mhz))
+    for pci, cell in lm.cells.items():
+        t = cell.trend
+        assert t.cells == (pci,)
+        # The physics is exact here: the learned correction is the per-resource-element scale; the slope is held.
+        assert t.coef[1] == 1.0
+        xyz = cell._xyz
+        shift = t(*xyz.T) - t.physics(*xyz.T)
+        assert abs(float(np.mean(shift)) + re_db) < 1.5
+    rest = lm.background.cells
+    assert set(rest) | set(lm.cells) == set(range(57)) and not set(rest) & set(lm.cells)
+
+
+def test_per_cell_scenario_sinr_counts_the_cells_never_logged(scenario_cells):
+    _, _, truth, lm = scenario_cells
+    x, y, z = truth.points()
+    mean, _, _ = lm.sinr(x, y, z, truth.threshold_db)
+    bias = float(np.mean(mean - truth.sinr_db.ravel()))
+    without = dataclasses.replace(lm, background=None)
+    optimistic = float(np.mean(without.sinr(x, y, z, truth.threshold_db)[0] - truth.sinr_db.ravel()))
+    assert abs(bias) < 1.0
+    assert optimistic > bias + 1.0  # left out, the cells nobody logged would not interfere at all
+
+
+def test_per_cell_scenario_trend_refuses_pcis_outside_the_network(scenario_cells):
+    s, meas, _, _ = scenario_cells
+    table = meas.table.copy()
+    table["pci"] = table["pci"] + 100
+    with pytest.raises(InvalidInputError, match="PCI 1.. is not a cell of the scenario's network"):
+        learn(Measurements(table, None), "rsrp_dbm", by="pci", trend="scenario", scenario=s)

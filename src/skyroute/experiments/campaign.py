@@ -48,6 +48,7 @@ if TYPE_CHECKING:
 __all__ = [
     "LOG_FORMATS",
     "PATTERNS",
+    "SHADOWING_SETTINGS",
     "Shadowing",
     "Truth",
     "alt_file_name",
@@ -201,6 +202,16 @@ class Shadowing:
                     f"the shadowing's {what} decorrelation must be 0 to 10 000 m (not 0), got {d:g}."
                 )
         return self
+
+
+#: Named shadowing settings the accuracy and planning benchmarks run under, each with where its numbers come from.
+#: ``"issue"``: issue 22's stated 6 dB and 50 m. ``"3gpp-aerial"``: TR 36.777 Table B-3's standard deviation for
+#: the path-loss model and height (UMa-AV LOS: ``4.64 exp(-0.0066 h)`` dB, 3.1 dB at 60 m) and TR 38.901
+#: Table 7.5-6's decorrelation distance for UMa LOS (37 m); no 3GPP table gives a vertical one, so both keep 50 m.
+SHADOWING_SETTINGS: dict[str, Shadowing] = {
+    "issue": Shadowing(),
+    "3gpp-aerial": Shadowing(std_db=None, decorrelation_m=37.0),
+}
 
 
 def shadowed(scenario: Scenario, *, shadowing: Shadowing | None = None, seed: int = 0) -> Scenario:

@@ -25,7 +25,12 @@ Two standard deviations, and which is which: ``predict(...)`` gives by
 default the standard deviation of the *latent* value (the map: what the
 quantity is there on average over fast fading and measurement noise);
 ``measured=True`` adds the nugget, the spread of a new *measured* value
-there. ``outage_probability`` takes the same switch.
+there. ``outage_probability`` takes the same switch. The fitted nugget
+lumps measurement noise with fast fading and the small-scale structure of
+the map that the samples are too far apart to resolve; with a known
+measurement noise (``noise_db=``) only that noise is a measurement's own,
+and the rest of the nugget stays in the latent standard deviation, the one
+the outage probability of the true map uses.
 
 Needs the ``learn`` extra (gstools for kriging, pandas for the table).
 
@@ -129,6 +134,7 @@ class LearnOptions:
     z_scale: float
     length_scales_m: tuple[float, float] | None
     model: str = "Exponential"
+    noise_db: float | None = None
 
 
 @dataclass(eq=False)
@@ -155,6 +161,13 @@ class LearnedMap:
         With ``by="pci"``: each cell's own LearnedMap, by PCI.
     cell_correlation : ndarray or None
         With ``by="pci"``: the correlation of the cells' residuals, in the order of `cells`.
+    background : Trend or None
+        With ``by="pci"`` and ``trend="scenario"``: the summed power (dBm, on the logs' scale) of the
+        scenario's cells not learned (never logged, or too few samples), which :meth:`sinr` counts as
+        interference.
+    noise_db : float or None
+        The known measurement noise's standard deviation, dB (``learn(noise_db=...)``): of the nugget, only
+        its square is a measured value's own; None: the whole nugget is.
     """
 
     quantity: str
@@ -170,6 +183,8 @@ class LearnedMap:
     cells: dict[int, LearnedMap] | None = None
     cell_correlation: np.ndarray | None = None
     skipped_cells: dict[int, int] = field(default_factory=dict)
+    background: Trend | None = None
+    noise_db: float | None = None
     _xyz: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     _values: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     _scaled: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
@@ -189,6 +204,8 @@ class LearnedMap:
                 f", {c.model} L_h {c.length_h_m:.0f} m L_v {c.length_v_m:.0f} m, sd {math.sqrt(c.var):.2f}, "
                 f"nugget sd {math.sqrt(c.nugget):.2f}"
             )
+            if self.noise_db is not None:
+                text += f", noise sd {self.noise_db:.2f}"
         return text + ")"
 
     # -- construction -------------------------------------------------------
@@ -205,6 +222,23 @@ class LearnedMap:
         self._tree = cKDTree(self._scaled)
 
     # -- prediction ---------------------------------------------------------
+    def added_variance(self, measured: bool) -> float:
+        """What the nugget adds to the kriging variance: of the latent value, or of a measured one (dB^2).
+
+        Without a known noise the nugget is all a measurement's own (the
+        latent value adds nothing). With ``noise_db``, the nugget beyond the
+        noise's variance is small-scale structure of the map, unresolved
+        between the samples: the latent value keeps it, and a measured
+        value adds the noise (never less than the nugget).
+        """
+        c = self.covariance
+        if c is None:
+            return 0.0
+        if self.noise_db is None:
+            return c.nugget if measured else 0.0
+        noise = self.noise_db**2
+        return max(c.nugget, noise) if measured else max(c.nugget - noise, 0.0)
+
     def _require_single(self, what: str) -> None:
         if self.cells is not None:
             raise InvalidInputError(
@@ -311,7 +345,7 @@ class LearnedMap:
         if self.covariance is None:
             std, p = second, (below if threshold_db is not None else None)
         else:
-            std = np.sqrt(second + (self.covariance.nugget if measured else 0.0))
+            std = np.sqrt(second + self.added_variance(measured))
             if threshold_db is not None:
                 p = gaussian_below(mean, std, t)
         return mean.reshape(shape), std.reshape(shape), None if p is None else p.reshape(shape)
@@ -416,6 +450,8 @@ class LearnedMap:
             c = self.covariance
             meta["covariance"] = {"model": c.model, "var": c.var, "nugget": c.nugget, "length_h_m": c.length_h_m,
                                   "length_v_m": c.length_v_m}  # fmt: skip
+        if self.noise_db is not None:
+            meta["noise_db"] = self.noise_db
         return meta
 
     def to_volume(self, resolution_m: float, altitudes_m, threshold_db: float, extent=None, *,
@@ -489,9 +525,7 @@ class LatticeMap:
             res[out] = m_out - mean[out]
             var[out] = v_out
         mean += res
-        cov = self.base.covariance
-        assert cov is not None
-        std = np.sqrt(np.maximum(var, 0.0) + (cov.nugget if measured else 0.0))
+        std = np.sqrt(np.maximum(var, 0.0) + self.base.added_variance(measured))
         p = None
         if threshold_db is not None:
             p = gaussian_below(mean, std, _threshold(threshold_db)).reshape(shape)
@@ -532,6 +566,7 @@ def learn(
     length_scales_m: tuple[float, float] | None = None,
     model: str = "Exponential",
     min_cell_samples: int = 30,
+    noise_db: float | None = None,
 ) -> LearnedMap:
     """Learn the map of `quantity` from the measurements `meas` (its rows in flight).
 
@@ -550,6 +585,10 @@ def learn(
         The network's radio model, for ``trend="scenario"``.
     by : {None, "pci"}
         ``"pci"``: learn each cell's power apart (``quantity="rsrp_dbm"``).
+        With ``trend="scenario"`` each cell's trend is its own power in the
+        scenario (a log's PCI is the cell's index in the scenario's network,
+        as ``skyroute campaign`` writes it), and the cells not learned
+        interfere at the scenario's power in :meth:`LearnedMap.sinr`.
     seed : int
         Seeds the variogram's sample draw and the SINR's Monte Carlo.
     neighbours : int, optional
@@ -566,6 +605,14 @@ def learn(
     min_cell_samples : int
         ``by="pci"``: cells with fewer samples are left out (counted in
         ``skipped_cells``).
+    noise_db : float, optional
+        Kriging: the measurement noise's standard deviation, dB, when it is
+        known (a modem's stated accuracy, or the spread of repeated
+        measurements at one point). The nugget is fitted no lower than its
+        square; a measured value's spread adds the noise, and the rest of
+        the nugget (small-scale structure between the samples) stays in the
+        latent standard deviation. None (default): the whole nugget is
+        noise, as before.
 
     Raises
     ------
@@ -582,6 +629,15 @@ def learn(
         raise InvalidInputError(f"learn groups by 'pci' or not at all, not by {by!r}.")
     if not (math.isfinite(float(z_scale)) and float(z_scale) > 0):
         raise InvalidInputError(f"z_scale must be a positive number, got {z_scale!r}.")
+    if noise_db is not None:
+        if method != "kriging":
+            raise InvalidInputError("noise_db= is kriging's: kNN's spread is its neighbours' and holds the noise.")
+        try:
+            noise_db = float(noise_db)
+        except (TypeError, ValueError):
+            noise_db = math.nan
+        if not (math.isfinite(noise_db) and noise_db >= 0):
+            raise InvalidInputError(f"noise_db must be 0 dB or more, got {noise_db!r}.")
     k = (KRIGING_NEIGHBOURS if method == "kriging" else KNN_NEIGHBOURS) if neighbours is None else int(neighbours)
     if k < 1:
         raise InvalidInputError(f"neighbours must be at least 1, got {neighbours!r}.")
@@ -591,29 +647,30 @@ def learn(
         dropped["on the ground"] = len(meas) - len(flying)
     x, y = _positions(flying)
     z = flying.values("alt_m")
-    options = LearnOptions(method, trend, scenario, seed, k, float(z_scale), length_scales_m, model)
+    options = LearnOptions(method, trend, scenario, seed, k, float(z_scale), length_scales_m, model, noise_db)
     if by == "pci":
         from ._cells import learn_cells
 
         if quantity != "rsrp_dbm":
             raise InvalidInputError(f"learning by cell learns each cell's rsrp_dbm, not {quantity}.")
-        if trend == "scenario":
-            raise InvalidInputError(
-                "the scenario trend is not matched to the logs' PCIs; learn by cell with trend 'none' or 'altitude'."
-            )
         return learn_cells(flying, x, y, z, dropped, options, frame=flying.frame, min_samples=int(min_cell_samples))
     values = flying.values(quantity)
     return fit_samples(x, y, z, values, quantity, dropped, options, frame=flying.frame)
 
 
-def fit_samples(x, y, z, values, quantity, dropped, options: LearnOptions, *, frame=None) -> LearnedMap:
-    """Learn from sample arrays (the samples with a NaN value are left out and counted)."""
+def fit_samples(x, y, z, values, quantity, dropped, options: LearnOptions, *, frame=None, cell: int | None = None,
+                powers=None) -> LearnedMap:  # fmt: skip
+    """Learn from sample arrays (the samples with a NaN value are left out and counted).
+
+    `cell` (with `powers`, a shared :class:`~._trend.CellPowers`): the scenario trend is that cell's power.
+    """
     method, trend, scenario, seed = options.method, options.trend, options.scenario, options.seed
-    neighbours, z_scale, length_scales_m, model = (
+    neighbours, z_scale, length_scales_m, model, noise_db = (
         options.neighbours,
         options.z_scale,
         options.length_scales_m,
         options.model,
+        options.noise_db,
     )
     x, y, z, values = (np.asarray(v, float) for v in (x, y, z, values))
     ok = np.isfinite(values) & np.isfinite(x) & np.isfinite(y) & np.isfinite(z)
@@ -629,13 +686,15 @@ def fit_samples(x, y, z, values, quantity, dropped, options: LearnOptions, *, fr
         lm = LearnedMap(quantity, method, t, None, values.size, dropped, frame, seed, neighbours, z_scale,
                         _xyz=xyz, _values=values)  # fmt: skip
     else:
-        t = make_trend(trend, scenario, quantity).fit(x, y, z, values)
-        cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, model=model, length_scales_m=length_scales_m)
+        t = make_trend(trend, scenario, quantity, cell=cell, powers=powers).fit(x, y, z, values)
+        floor = 0.0 if noise_db is None else noise_db**2
+        fit = {"seed": seed, "model": model, "length_scales_m": length_scales_m, "min_nugget": floor}
+        cov = fit_covariance(x, y, z, values - t(x, y, z), **fit)
         if isinstance(t, ScenarioTrend):
             # Regression kriging's second pass: the slope's prior weighed against samples that are not independent.
             t.fit(x, y, z, values, design_effect=design_effect(xyz, cov.correlation, seed))
-            cov = fit_covariance(x, y, z, values - t(x, y, z), seed=seed, model=model, length_scales_m=length_scales_m)
+            cov = fit_covariance(x, y, z, values - t(x, y, z), **fit)
         lm = LearnedMap(quantity, method, t, cov, values.size, dropped, frame, seed, neighbours, z_scale,
-                        _xyz=xyz, _values=values)  # fmt: skip
+                        noise_db=noise_db, _xyz=xyz, _values=values)  # fmt: skip
     lm._prepare()
     return lm

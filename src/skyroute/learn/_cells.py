@@ -13,6 +13,14 @@ A neighbour is logged only where it is detectable, so far from a cell's
 samples its power falls back to its trend, which those samples bias
 upwards; the SINR there is optimistic about interference. Learn on logs
 that list the neighbours.
+
+With the scenario as the trend (``trend="scenario"``), each cell's trend is
+its own received power in the scenario's radio model (level and slope
+corrected by the cell's samples, as the SINR's trend is), and the cells of
+the scenario that are not learned still interfere: at their power in the
+model, moved by the median correction of the learned cells' levels
+(``LearnedMap.background``). Without it, a cell nobody logged would not
+exist for the SINR.
 """
 
 from __future__ import annotations
@@ -70,9 +78,23 @@ def learn_cells(meas, x, y, z, dropped, options, *, frame, min_samples):
     """A per-cell LearnedMap: one map a PCI with at least `min_samples` samples, and the residuals' correlation."""
     from . import LearnedMap, Trend, fit_samples
 
+    from ._trend import CellPowers, ScenarioTrend
+
     rows, pcis, powers = _long_table(meas)
     cells: dict[int, LearnedMap] = {}
     skipped: dict[int, int] = {}
+    model = None
+    if options.trend == "scenario":
+        if options.scenario is None:
+            raise InvalidInputError("trend='scenario' needs a scenario (the network's radio model).")
+        model = CellPowers(options.scenario)
+        n_cells = model.n_cells
+        outside = np.unique(pcis[(pcis < 0) | (pcis >= n_cells)])
+        if outside.size:
+            raise InvalidInputError(
+                f"PCI {int(outside[0])} is not a cell of the scenario's network (0 to {n_cells - 1}): with the "
+                "scenario trend a log's PCI is the cell's index in the network, as skyroute campaign writes it."
+            )
     for pci in np.unique(pcis):
         sel = pcis == pci
         if sel.sum() < min_samples:
@@ -80,7 +102,8 @@ def learn_cells(meas, x, y, z, dropped, options, *, frame, min_samples):
             continue
         r = rows[sel]
         try:
-            cells[int(pci)] = fit_samples(x[r], y[r], z[r], powers[sel], "rsrp_dbm", {}, options, frame=frame)
+            cells[int(pci)] = fit_samples(x[r], y[r], z[r], powers[sel], "rsrp_dbm", {}, options, frame=frame,
+                                          cell=None if model is None else int(pci), powers=model)  # fmt: skip
         except InvalidInputError:
             skipped[int(pci)] = int(sel.sum())  # too few pairs to fit a variogram: counted, not learned
     if not cells:
@@ -90,9 +113,23 @@ def learn_cells(meas, x, y, z, dropped, options, *, frame, min_samples):
     order = list(cells)
     correlation = residual_correlation(cells, order, rows, pcis)
     total = sum(c.n_samples for c in cells.values())
+    background = None
+    if model is not None:
+        rest = tuple(c for c in range(model.n_cells) if c not in cells)
+        if rest:
+            # The logs' scale against the model's (per resource element, cable and body losses, the network's own
+            # offsets): the median of the learned cells' corrections at their samples.
+            shift = []
+            for c in cells.values():
+                t = c.trend
+                assert isinstance(t, ScenarioTrend)
+                xyz = c._xyz
+                shift.append(float(np.mean(t(*xyz.T) - t.physics(*xyz.T))))
+            background = ScenarioTrend(scenario=options.scenario, quantity="rsrp_dbm", cells=rest, powers=model,
+                                       coef=np.array([float(np.median(shift)), 1.0]))  # fmt: skip
     return LearnedMap(
         "rsrp_dbm", options.method, Trend(), None, total, dropped, frame, options.seed, cells=cells,
-        cell_correlation=correlation, skipped_cells=skipped,
+        cell_correlation=correlation, skipped_cells=skipped, background=background,
     )  # fmt: skip
 
 
@@ -156,7 +193,10 @@ def sinr(lm, x_m, y_m, alt_m, threshold_db, *, noise_dbm, draws, measured, seed)
     rng = np.random.default_rng(seed)
     chol = np.linalg.cholesky(lm.cell_correlation)
     normal = rng.standard_normal((int(draws), len(order))) @ chol.T
-    noise_mw = 10.0 ** (noise / 10.0)
+    noise_mw = np.full(x.size, 10.0 ** (noise / 10.0))
+    if lm.background is not None:
+        # The cells not learned interfere at the scenario's power (see the module's notes).
+        noise_mw = noise_mw + 10.0 ** (lm.background(x, y, z) / 10.0)
     out_mean, out_std = np.empty(x.size), np.empty(x.size)
     out_p = np.empty(x.size) if threshold_db is not None else None
     for start in range(0, x.size, _SINR_BATCH):
@@ -164,7 +204,7 @@ def sinr(lm, x_m, y_m, alt_m, threshold_db, *, noise_dbm, draws, measured, seed)
         dbm = means[start:stop, None, :] + stds[start:stop, None, :] * normal[None, :, :]
         mw = 10.0 ** (dbm / 10.0)
         signal = mw.max(axis=2)
-        value = 10.0 * np.log10(signal / (mw.sum(axis=2) - signal + noise_mw))
+        value = 10.0 * np.log10(signal / (mw.sum(axis=2) - signal + noise_mw[start:stop, None]))
         out_mean[start:stop] = value.mean(axis=1)
         out_std[start:stop] = value.std(axis=1)
         if out_p is not None:

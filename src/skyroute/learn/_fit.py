@@ -129,16 +129,20 @@ def _pooled_layers(gs, x, y, layer, r, edges) -> tuple[np.ndarray, np.ndarray, n
 
 
 def fit_covariance(
-    x_m, y_m, alt_m, residual, *, seed: int = 0, model: str = "Exponential", length_scales_m=None
-) -> Covariance:
-    """Fit the covariance of `residual` at the samples (``length_scales_m=(h, v)`` holds both length scales)."""
+    x_m, y_m, alt_m, residual, *, seed: int = 0, model: str = "Exponential", length_scales_m=None,
+    min_nugget: float = 0.0,
+) -> Covariance:  # fmt: skip
+    """Fit the covariance of `residual` at the samples (``length_scales_m=(h, v)`` holds both length scales).
+
+    `min_nugget` (dB^2) is the least nugget the fit may take: a known measurement noise's variance.
+    """
     with warnings.catch_warnings():
         # scipy's curve_fit warns when it cannot estimate the parameters' covariance, which is not used here.
         warnings.simplefilter("ignore")
-        return _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m)
+        return _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m, float(min_nugget))
 
 
-def _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m) -> Covariance:
+def _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m, min_nugget=0.0) -> Covariance:
     gs = gstools()
     if model != "auto" and model not in MODELS:
         raise InvalidInputError(f"unknown covariance model {model!r}; choose one of: auto, {', '.join(MODELS)}.")
@@ -165,8 +169,11 @@ def _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m) -> Covariance:
     total = float(np.var(r))
     best = None
     for name in models:
-        candidate = _family(gs, name, 2, var=total, len_scale=max_h / 4)
-        candidate.set_arg_bounds(var=[1e-9 * total + 1e-12, 10 * total + 1e-9], nugget=[0.0, 10 * total + 1e-9])
+        # The nugget starts inside its bounds: gstools' fit starts from the model's own value.
+        start = min(max(min_nugget, 0.0), 10 * total)
+        candidate = _family(gs, name, 2, var=total, len_scale=max_h / 4, nugget=start)
+        hi = max(10 * total, 2 * start) + 1e-9
+        candidate.set_arg_bounds(var=[1e-9 * total + 1e-12, 10 * total + 1e-9], nugget=[start, hi])
         candidate.set_arg_bounds(len_scale=[1e-3 * max_h, 10 * span])
         try:
             _, _, r2 = candidate.fit_variogram(centers[keep], gamma[keep], nugget=True, return_r2=True, **_held(name))

@@ -69,6 +69,39 @@ SCENARIO_QUANTITIES = {"sinr_db": "sinr_db", "rsrp_dbm": "rsrp_dbm"}
 
 
 @dataclass(eq=False)
+class CellPowers:
+    """Each cell's received power in the scenario's radio model, dBm over the channel, on its map grid.
+
+    One table per altitude, computed once and shared by the per-cell trends
+    of one map (``learn(..., by="pci", trend="scenario")``). A cell is
+    known by its index in the scenario's network (as a campaign's PCI).
+    """
+
+    scenario: Any
+    _tables: dict = field(default_factory=dict)
+
+    @property
+    def n_cells(self) -> int:
+        from ..radio.sites import network_cells
+
+        return int(network_cells(self.scenario).n_cells)
+
+    def grid(self, height_m: float, cells) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(x_m, y_m, dbm)``: the summed power of `cells` (indices) at every map cell at `height_m`."""
+        from ..radio.radiomap import prepare
+
+        if height_m not in self._tables:
+            inputs = prepare(self.scenario, altitude_m=height_m)
+            n, m = inputs.x_m.size, inputs.y_m.size
+            ij = np.stack(np.meshgrid(np.arange(n), np.arange(m), indexing="ij"), axis=-1).reshape(-1, 2)
+            mw, _ = inputs.powers(ij)
+            self._tables[height_m] = (inputs.x_m, inputs.y_m, mw.reshape(n, m, -1))
+        x, y, mw = self._tables[height_m]
+        total = mw[:, :, np.asarray(cells, dtype=np.int64)].sum(axis=2)
+        return x, y, 10.0 * np.log10(np.maximum(total, 1e-300))
+
+
+@dataclass(eq=False)
 class ScenarioTrend(Trend):
     """``a + b s(x, y, alt) + c (alt' - alt_0)``, `s` the scenario's quantity (its radio map, bilinear in x, y,
     linear in height).
@@ -85,6 +118,15 @@ class ScenarioTrend(Trend):
     `max_heights` of them, else that many heights spread over their range)
     and at any other height a prediction asks for, once each. Outside the
     scenario's area a point takes the value of the nearest edge cell.
+
+    With `cells` (indices into the scenario's network, and `powers` their
+    shared :class:`CellPowers`), `s` is the summed received power of those
+    cells, dBm, instead: one cell's power for a per-cell map. Its slope is
+    held at 1 (``slope_prior_sd=0``): a cell's model errs in its level (its
+    power, cable losses) and in its pattern, not in a scale of its path
+    loss; over an area a few hundred metres across a cell's power spans a
+    few dB only, and a neighbour is logged where it is strong, which would
+    pull a fitted slope below 1.
     """
 
     name: str = "scenario"
@@ -96,6 +138,9 @@ class ScenarioTrend(Trend):
     _alt0: float = 0.0
     _layers: dict = field(default_factory=dict)
     max_heights: int = 12
+    cells: tuple[int, ...] | None = None
+    powers: CellPowers | None = None
+    slope_prior_sd: float = SLOPE_PRIOR_SD
 
     def physics(self, x_m, y_m, alt_m) -> np.ndarray:
         """The scenario's own value of the quantity at the points (no correction)."""
@@ -125,10 +170,15 @@ class ScenarioTrend(Trend):
         from ..radio import compute
 
         if height_m not in self._layers:
-            rm = compute(self.scenario, altitude_m=height_m)
-            values = np.asarray(getattr(rm, SCENARIO_QUANTITIES[self.quantity]), float)
-            grid = RegularGridInterpolator((rm.x_m, rm.y_m), values, bounds_error=False, fill_value=None)
-            x_lo, x_hi, y_lo, y_hi = rm.x_m[0], rm.x_m[-1], rm.y_m[0], rm.y_m[-1]
+            if self.cells is not None:
+                powers = self.powers if self.powers is not None else CellPowers(self.scenario)
+                xs, ys, values = powers.grid(height_m, self.cells)
+            else:
+                rm = compute(self.scenario, altitude_m=height_m)
+                xs, ys = rm.x_m, rm.y_m
+                values = np.asarray(getattr(rm, SCENARIO_QUANTITIES[self.quantity]), float)
+            grid = RegularGridInterpolator((xs, ys), values, bounds_error=False, fill_value=None)
+            x_lo, x_hi, y_lo, y_hi = xs[0], xs[-1], ys[0], ys[-1]
 
             def layer(xy, grid=grid, box=(x_lo, x_hi, y_lo, y_hi)):
                 clipped = np.column_stack([np.clip(xy[:, 0], box[0], box[1]), np.clip(xy[:, 1], box[2], box[3])])
@@ -163,10 +213,14 @@ class ScenarioTrend(Trend):
         fitted = design @ np.linalg.lstsq(design, vc, rcond=None)[0]
         noise_var = float(np.mean((vc - fitted) ** 2))
         sigma2 = max(noise_var, 1e-12) * max(float(design_effect), 1.0)
-        xtx = np.array([[ss, float(sc @ hc)], [float(sc @ hc), float(hc @ hc)]]) / sigma2
-        xtx += np.diag([1.0 / SLOPE_PRIOR_SD**2, 1.0 / HEIGHT_SLOPE_PRIOR_SD**2])
-        rhs = np.array([float(sc @ vc), float(hc @ vc)]) / sigma2 + np.array([1.0 / SLOPE_PRIOR_SD**2, 0.0])
-        b, c = np.linalg.solve(xtx, rhs)
+        if self.slope_prior_sd > 0:
+            xtx = np.array([[ss, float(sc @ hc)], [float(sc @ hc), float(hc @ hc)]]) / sigma2
+            xtx += np.diag([1.0 / self.slope_prior_sd**2, 1.0 / HEIGHT_SLOPE_PRIOR_SD**2])
+            rhs = np.array([float(sc @ vc), float(hc @ vc)]) / sigma2 + np.array([1.0 / self.slope_prior_sd**2, 0.0])
+            b, c = np.linalg.solve(xtx, rhs)
+        else:  # the slope held at 1: the height's bias alone, on the physics' residual
+            b = 1.0
+            c = float(hc @ (vc - sc)) / sigma2 / (float(hc @ hc) / sigma2 + 1.0 / HEIGHT_SLOPE_PRIOR_SD**2)
         self.height_slope = float(c)
         self._alt0 = float(h.mean())
         self.coef = np.array([v.mean() - b * s.mean(), b])
@@ -190,8 +244,9 @@ class ScenarioTrend(Trend):
 TRENDS = ("none", "altitude", "scenario")
 
 
-def make_trend(trend: str, scenario, quantity: str) -> Trend:
-    """The unfitted trend named `trend` (one of `TRENDS`)."""
+def make_trend(trend: str, scenario, quantity: str, *, cell: int | None = None,
+               powers: CellPowers | None = None) -> Trend:  # fmt: skip
+    """The unfitted trend named `trend` (one of `TRENDS`); `cell`: the scenario's power of that one cell."""
     if trend == "none":
         return Trend()
     if trend == "altitude":
@@ -199,6 +254,9 @@ def make_trend(trend: str, scenario, quantity: str) -> Trend:
     if trend == "scenario":
         if scenario is None:
             raise InvalidInputError("trend='scenario' needs a scenario (the network's radio model).")
+        if cell is not None:
+            return ScenarioTrend(scenario=scenario, quantity=quantity, cells=(int(cell),), powers=powers,
+                                 slope_prior_sd=0.0)  # fmt: skip
         return ScenarioTrend(scenario=scenario, quantity=quantity)
     raise InvalidInputError(f"unknown trend {trend!r}; choose one of: {', '.join(TRENDS)}.")
 

@@ -161,7 +161,8 @@ def _fit_learned(method: str) -> Callable[[Measurements, Context], Forecaster]:
         def forecast(px, py, pa, threshold_db):
             mean, std = model.predict(px, py, pa)
             if model.covariance is not None:
-                return _gaussian(mean, std, model.covariance.nugget, threshold_db)
+                # A measured value's spread beyond the latent one: the nugget, or with a known noise that noise.
+                return _gaussian(mean, std, model.added_variance(True) - model.added_variance(False), threshold_db)
             # kNN: one spread for the map and a measurement; outage the weighted share of neighbours below.
             share = model.outage_probability(px, py, pa, threshold_db)
             return Forecast(mean, std, std, share, share)
