@@ -127,6 +127,17 @@ def test_learn_command_validates_and_plans(capsys, tmp_path):
     assert cautious.outage.sum() != (qv.outage_probability > 0.5).sum()
 
 
+def test_learn_command_keeps_a_known_noise_in_the_map(capsys, tmp_path):
+    meas, _ = simulate(SMALL, altitudes_m=(30.0, 60.0), spacing_m=30.0, seed=1)
+    write_logs(meas, tmp_path / "logs")
+    code, out, err = run(capsys, "learn", tmp_path / "logs", "--out", tmp_path / "learned.npz", "--noise-db", "2")
+    assert code == 0, err
+    assert "noise sd 2.00" in out
+    from skyroute import QualityVolume
+
+    assert QualityVolume.load(tmp_path / "learned.npz").metadata["noise_db"] == 2.0
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -134,6 +145,7 @@ def test_learn_command_validates_and_plans(capsys, tmp_path):
         (("--trend", "scenario"), "--trend scenario needs --scenario"),
         (("--method", "knn", "--trend", "altitude"), "--trend applies to kriging"),
         (("--altitudes", "a"), "--altitudes takes metres"),
+        (("--method", "knn", "--noise-db", "1"), "--noise-db applies to kriging"),
     ],
 )
 def test_learn_command_refuses_bad_input_in_one_sentence(capsys, tmp_path, args, message):

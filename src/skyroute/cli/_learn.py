@@ -88,6 +88,15 @@ def learn_command(
             metavar="NAME",
         ),
     ] = None,  # fmt: skip
+    noise_db: Annotated[
+        float | None,
+        typer.Option(
+            "--noise-db",
+            help="The logs' known measurement noise (standard deviation), dB: the rest of the nugget stays in the "
+            "map's own uncertainty (kriging).",
+            metavar="DB",
+        ),
+    ] = None,  # fmt: skip
     threshold_db: Annotated[
         float | None,
         typer.Option("--threshold-db", help="Outage threshold, dB (default: the scenario's, else -3).", metavar="DB"),
@@ -142,6 +151,8 @@ def learn_command(
         raise InvalidInputError(f"--trend is one of {', '.join(TRENDS)}, got {trend!r}.")
     if trend is not None and method == "knn":
         raise InvalidInputError("--trend applies to kriging; kNN has none.")
+    if noise_db is not None and method == "knn":
+        raise InvalidInputError("--noise-db applies to kriging; kNN's spread is its neighbours'.")
     if trend == "scenario" and scenario is None:
         raise InvalidInputError("--trend scenario needs --scenario, the network's radio model.")
     alts = None if altitudes is None else parse_altitudes(altitudes, "--altitudes")
@@ -155,6 +166,8 @@ def learn_command(
     options: dict[str, Any] = {"method": method} | (
         {"trend": chosen_trend, "scenario": s} if method == "kriging" else {}
     )
+    if noise_db is not None:
+        options["noise_db"] = noise_db
     with Progress("skyroute learn", quiet=quiet, lines=show_progress) as progress:
         progress.update(f"learning {quantity} from {plural(len(meas.flying()), 'row')}")
         lm = learn(meas, quantity, **options)
@@ -174,7 +187,7 @@ def learn_command(
             from ..learn.validate import validate as run_validation
 
             splits = ("block CV", "held-out altitude") if len(alts) > 1 else ("block CV",)
-            learn_options = {"trend": chosen_trend} if method == "kriging" else {}
+            learn_options = {k: v for k, v in options.items() if k in ("trend", "noise_db")} if method == "kriging" else {}
             validation = run_validation(
                 meas, quantity, threshold_db=threshold, scenario=s, block_m=block_m, folds=folds,
                 learn_options=learn_options, splits=splits, progress=progress.update,
