@@ -187,7 +187,9 @@ def learn_command(
             from ..learn.validate import validate as run_validation
 
             splits = ("block CV", "held-out altitude") if len(alts) > 1 else ("block CV",)
-            learn_options = {k: v for k, v in options.items() if k in ("trend", "noise_db")} if method == "kriging" else {}
+            learn_options = (
+                {k: v for k, v in options.items() if k in ("trend", "noise_db")} if method == "kriging" else {}
+            )
             validation = run_validation(
                 meas, quantity, threshold_db=threshold, scenario=s, block_m=block_m, folds=folds,
                 learn_options=learn_options, splits=splits, progress=progress.update,

@@ -688,7 +688,7 @@ def fit_samples(x, y, z, values, quantity, dropped, options: LearnOptions, *, fr
     else:
         t = make_trend(trend, scenario, quantity, cell=cell, powers=powers).fit(x, y, z, values)
         floor = 0.0 if noise_db is None else noise_db**2
-        fit = {"seed": seed, "model": model, "length_scales_m": length_scales_m, "min_nugget": floor}
+        fit: dict[str, Any] = {"seed": seed, "model": model, "length_scales_m": length_scales_m, "min_nugget": floor}
         cov = fit_covariance(x, y, z, values - t(x, y, z), **fit)
         if isinstance(t, ScenarioTrend):
             # Regression kriging's second pass: the slope's prior weighed against samples that are not independent.

@@ -77,7 +77,6 @@ def _long_table(meas) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def learn_cells(meas, x, y, z, dropped, options, *, frame, min_samples):
     """A per-cell LearnedMap: one map a PCI with at least `min_samples` samples, and the residuals' correlation."""
     from . import LearnedMap, Trend, fit_samples
-
     from ._trend import CellPowers, ScenarioTrend
 
     rows, pcis, powers = _long_table(meas)
