@@ -15,8 +15,8 @@ upwards; the SINR there is optimistic about interference. Learn on logs
 that list the neighbours.
 
 With the scenario as the trend (``trend="scenario"``), each cell's trend is
-its own received power in the scenario's radio model (level and slope
-corrected by the cell's samples, as the SINR's trend is), and the cells of
+its own received power in the scenario's radio model (its level corrected
+by the cell's samples, its slope held at 1), and the cells of
 the scenario that are not learned still interfere: at their power in the
 model, moved by the median correction of the learned cells' levels
 (``LearnedMap.background``). Without it, a cell nobody logged would not

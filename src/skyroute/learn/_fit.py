@@ -170,7 +170,7 @@ def _fit(x_m, y_m, alt_m, residual, seed, model, length_scales_m, min_nugget=0.0
     best = None
     for name in models:
         # The nugget starts inside its bounds: gstools' fit starts from the model's own value.
-        start = min(max(min_nugget, 0.0), 10 * total)
+        start = max(min_nugget, 0.0)
         candidate = _family(gs, name, 2, var=total, len_scale=max_h / 4, nugget=start)
         hi = max(10 * total, 2 * start) + 1e-9
         candidate.set_arg_bounds(var=[1e-9 * total + 1e-12, 10 * total + 1e-9], nugget=[start, hi])
