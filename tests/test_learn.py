@@ -558,3 +558,16 @@ def test_per_cell_scenario_trend_refuses_pcis_outside_the_network(scenario_cells
     table["pci"] = table["pci"] + 100
     with pytest.raises(InvalidInputError, match="PCI 1.. is not a cell of the scenario's network"):
         learn(Measurements(table, None), "rsrp_dbm", by="pci", trend="scenario", scenario=s)
+
+
+def test_kriging_settings_are_one_object_or_flat_keywords_never_both():
+    meas, _ = _campaign(0, n=300)
+    from skyroute.learn import Kriging
+
+    flat = learn(meas, seed=0, noise_db=1.5, length_scales_m=(60.0, 30.0))
+    bundled = learn(meas, seed=0, kriging=Kriging(noise_db=1.5, length_scales_m=(60.0, 30.0)))
+    assert flat.covariance == bundled.covariance and bundled.noise_db == 1.5
+    with pytest.raises(InvalidInputError, match="noise_db given both as a keyword and in kriging="):
+        learn(meas, noise_db=1.0, kriging=Kriging(model="Gaussian"))
+    with pytest.raises(InvalidInputError, match="kriging= takes a skyroute.learn.Kriging"):
+        learn(meas, kriging={"noise_db": 1.0})

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import pytest
 
+from skyroute.learn import Kriging
 from skyroute.rules import Bounds, FlightRules
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "skyroute"
@@ -55,6 +56,7 @@ ENTRY_POINTS = frozenset(
 OBJECTS = {
     "rules": frozenset(f.name for f in dataclasses.fields(FlightRules)),
     "bounds": frozenset(f.name for f in dataclasses.fields(Bounds)),
+    "kriging": frozenset(f.name for f in dataclasses.fields(Kriging)),
 }
 
 #: Kernels allowed past `KERNEL_LIMIT`, each with the reason it stays there.

@@ -59,7 +59,7 @@ from ..errors import InvalidInputError
 from ._fit import Covariance, fit_covariance
 from ._trend import TRENDS, ScenarioTrend, Trend, design_effect, make_trend
 
-__all__ = ["METHODS", "TRENDS", "Covariance", "LatticeMap", "LearnedMap", "learn"]
+__all__ = ["METHODS", "TRENDS", "Covariance", "Kriging", "LatticeMap", "LearnedMap", "learn"]
 
 #: The learning methods, each with what it is.
 METHODS = {
@@ -120,6 +120,40 @@ def _points(x_m, y_m, alt_m) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]
     if not (np.isfinite(x).all() and np.isfinite(y).all() and np.isfinite(z).all()):
         raise InvalidInputError("the points to predict at must be finite numbers of metres.")
     return x.ravel(), y.ravel(), z.ravel(), x.shape
+
+
+@dataclass(frozen=True)
+class Kriging:
+    """Kriging's own settings, bundled: :func:`learn` takes them as ``kriging=Kriging(...)`` or as flat keywords.
+
+    Attributes
+    ----------
+    length_scales_m : (float, float) or None
+        Hold the horizontal and vertical length scales, metres, instead of fitting them.
+    model : str
+        The covariance family: ``"Exponential"`` (default), ``"Gaussian"``, ``"Matern32"`` or ``"auto"``.
+    noise_db : float or None
+        The known measurement noise's standard deviation, dB (see :func:`learn`).
+    """
+
+    length_scales_m: tuple[float, float] | None = None
+    model: str = "Exponential"
+    noise_db: float | None = None
+
+
+def _kriging(kriging: Kriging | None, flat: dict[str, Any]) -> Kriging:
+    """`kriging`, or the flat keywords that differ from the defaults; never both (one place for each setting)."""
+    defaults = Kriging()
+    given = {name: value for name, value in flat.items() if value != getattr(defaults, name)}
+    if kriging is None:
+        return Kriging(**given)
+    if not isinstance(kriging, Kriging):
+        raise InvalidInputError(f"kriging= takes a skyroute.learn.Kriging, got {type(kriging).__name__}.")
+    if given:
+        raise InvalidInputError(
+            f"{', '.join(sorted(given))} given both as a keyword and in kriging=; give each setting once."
+        )
+    return kriging
 
 
 @dataclass(frozen=True)
@@ -567,6 +601,7 @@ def learn(
     model: str = "Exponential",
     min_cell_samples: int = 30,
     noise_db: float | None = None,
+    kriging: Kriging | None = None,
 ) -> LearnedMap:
     """Learn the map of `quantity` from the measurements `meas` (its rows in flight).
 
@@ -613,6 +648,9 @@ def learn(
         the nugget (small-scale structure between the samples) stays in the
         latent standard deviation. None (default): the whole nugget is
         noise, as before.
+    kriging : Kriging, optional
+        `length_scales_m`, `model` and `noise_db` in one object (each
+        setting given once: here or as its keyword).
 
     Raises
     ------
@@ -629,6 +667,8 @@ def learn(
         raise InvalidInputError(f"learn groups by 'pci' or not at all, not by {by!r}.")
     if not (math.isfinite(float(z_scale)) and float(z_scale) > 0):
         raise InvalidInputError(f"z_scale must be a positive number, got {z_scale!r}.")
+    settings = _kriging(kriging, {"length_scales_m": length_scales_m, "model": model, "noise_db": noise_db})
+    length_scales_m, model, noise_db = settings.length_scales_m, settings.model, settings.noise_db
     if noise_db is not None:
         if method != "kriging":
             raise InvalidInputError("noise_db= is kriging's: kNN's spread is its neighbours' and holds the noise.")
