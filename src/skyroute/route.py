@@ -10,10 +10,11 @@ honour is refused by name:
 
 - :func:`plan`: with a bound, :func:`bounded`; without, one search at a
   fixed alpha, set up by `_Route`;
-- :func:`front`: the Pareto front of (length, outage distance), by the 2-D
-  label search or the volume's BOA*;
-- :func:`bounded`: the shortest path within the bounds (the methods are
-  those of :mod:`skyroute.tradeoffs`);
+- :func:`front`: the Pareto front of (length, expected outage distance), by
+  the 2-D label search (a binary map) or the volume's BOA* (a volume, or a
+  soft map as its one-layer volume);
+- :func:`bounded`: the flight within the bounds, read off the front (the
+  methods are those of :mod:`skyroute.tradeoffs`);
 - `_Route`: how a map or a volume is searched from one source at an alpha
   (a plan, many plans, a distance field) and how its results become
   trajectories.
@@ -46,6 +47,7 @@ from .search import (
     run_bounded_path,
 )
 from .search._grid import MOVES, check_ends_free
+from .search._label_paths import check_joined
 from .search.volume import VolumeRun, volume_front
 from .volume import QualityVolume
 
@@ -71,7 +73,7 @@ def plan(
     if bounds:
         if parse_alpha(alpha) != 1.0:
             raise InvalidInputError(
-                "with an outage bound the plan is the shortest path that meets it; "
+                "with a bound (max_*) the plan is the exact optimum within it; "
                 "alpha does not apply (leave it at 1)."
             )
         # A label search has no algorithm or model to choose: one that would not be used is refused, not dropped.
@@ -87,76 +89,193 @@ def front(
     grid: QualityMap | QualityVolume, source, destination, *, rules: FlightRules, budget: SearchBudget | None,
     speed_mps: float,
 ) -> list[Trajectory]:  # fmt: skip
-    """The Pareto front of (length, outage distance), one trajectory a point (see :func:`skyroute.pareto`)."""
+    """The Pareto front of (length, expected outage distance), one trajectory a point (see :func:`skyroute.pareto`)."""
     speed = check_speed(speed_mps)
-    kind = kind_of(grid)
-    rules.check_for(kind, "pareto")
+    rules.check_for(kind_of(grid), "pareto")
+    return _front(grid, source, destination, rules=rules, budget=budget, speed=speed, model="pareto")
+
+
+def _front(
+    grid: QualityMap | QualityVolume, source, destination, *, rules: FlightRules, budget: SearchBudget | None,
+    speed: float, model: str, max_length_m: float = math.inf,
+) -> list[Trajectory]:  # fmt: skip
+    """The front's trajectories, by increasing length; with `max_length_m` only its points within that length (m).
+
+    A binary map goes to the 2-D label search (integer step counts, exact
+    lengths), which finds the whole front; a soft map, whose second costs are
+    real numbers, to the volume's BOA* on its one-layer volume; a volume to
+    the volume's BOA*, which drops the labels that cannot meet `max_length_m`.
+    """
+    common: dict = dict(speed_mps=speed, alpha=1.0, cost=None, algorithm="boa*", corner_cutting=rules.corner_cutting,
+                        model=model)  # fmt: skip
     if isinstance(grid, QualityVolume):
-        found = volume_front(grid, source, destination, rules=rules, budget=budget)
-        return [
-            build_volume_trajectory(
-                grid,
-                cells,
-                speed_mps=speed,
-                alpha=1.0,
-                cost=None,
-                expanded=found.labels,
-                algorithm="boa*",
-                corner_cutting=rules.corner_cutting,
-                model="pareto",
-            )  # fmt: skip
-            for cells in found.paths
-        ]
+        found = volume_front(grid, source, destination, rules=rules, budget=budget, max_length_m=max_length_m)
+        return [build_volume_trajectory(grid, cells, expanded=found.labels, **common) for cells in found.paths]
+    _check_has_outage(grid)
+    if grid.outage_probability is not None:
+        src, dst = grid.check_cell(source, "source"), grid.check_cell(destination, "destination")
+        # In the map's own terms, before the map becomes a one-layer volume.
+        check_ends_free(grid, (("source", src), ("destination", dst)))
+        check_joined(grid, src, dst)
+        found = volume_front(
+            QualityVolume.from_map(grid), (*src, 0), (*dst, 0), rules=rules, budget=budget, max_length_m=max_length_m
+        )
+        return [build_trajectory(grid, cells[:, :2], expanded=found.labels, **common) for cells in found.paths]
     found = pareto_paths(grid, source, destination, corner_cutting=rules.corner_cutting, budget=budget)
-    return [_label_trajectory(grid, cells, speed, rules, found.labels, "pareto") for cells in found.paths]
+    points = [build_trajectory(grid, cells, expanded=found.labels, **common) for cells in found.paths]
+    return [t for t in points if t.length_m <= max_length_m + BOUND_SLACK]
+
+
+def _check_has_outage(grid: QualityMap | QualityVolume) -> None:
+    """Refuse a cost map, which keeps no outage for a front or a bound to count."""
+    if isinstance(grid, QualityMap) and grid.cost_per_m is not None:
+        raise InvalidInputError(
+            "a cost map sets each cell's cost itself and keeps no outage to trade against length; the Pareto front "
+            "and the bounds need a binary or a soft map."
+        )
+
+
+def outage_of(t: Trajectory) -> float:
+    """The outage distance a front and the outage bounds count, m: the expected one on a soft grid."""
+    return t.outage_m if t.expected_outage_m is None else t.expected_outage_m
 
 
 def bounded(
     grid: QualityMap | QualityVolume, source, destination, *, rules: FlightRules, bounds: Bounds,
     budget: SearchBudget | None, speed_mps: float,
 ) -> Trajectory:  # fmt: skip
-    """The shortest path that meets every bound of `bounds`, ``model="constrained"`` (see :mod:`skyroute.tradeoffs`).
+    """The flight within every bound of `bounds`, ``model="constrained"`` (see :mod:`skyroute.tradeoffs`).
+
+    Without a length bound, the shortest path that meets the outage bounds;
+    with one (``max_length_m``, ``max_length_pct``), the path of least
+    (expected) outage within it that meets the outage bounds, the shorter of
+    two with equal outage.
 
     Raises
     ------
     InvalidInputError
-        No bound; a grid other than a binary map (naming the first bound); a
-        rule the bounded searches do not honour (naming it).
+        No bound; a run bound (``max_qod``, ``max_qod_s``) on a grid other
+        than a binary map, a QOR bound on a soft grid, any bound on a cost
+        map; a rule the bounded searches do not honour (naming it).
     InfeasibleConstraintError
-        No path meets the bound; the message names the best value reachable.
+        No path meets the bounds; the message names the best value reachable
+        (for a length bound, the shortest length).
     """
     speed = check_speed(speed_mps)
     given = bounds.given()
     if not given:
         raise InvalidInputError("a bounded plan needs at least one bound.")
     rules.check_for(kind_of(grid), "bounded")
-    if isinstance(grid, QualityVolume) or grid.is_weighted:
-        raise InvalidInputError(
-            f"{next(iter(given))} applies to a binary QualityMap; a volume, a soft or a cost map is planned by "
-            "its costs."
-        )
+    _check_has_outage(grid)
+    first = next(iter(given))
+    soft = grid.outage_probability is not None
     if "max_qod" in given or "max_qod_s" in given:
-        return _run_bounded(grid, source, destination, rules=rules, given=given, budget=budget, speed=speed)
-    points = front(grid, source, destination, rules=rules, budget=budget, speed_mps=speed)
-    limit_m = min(given.get("max_outage_m", math.inf), given.get("max_outage_s", math.inf) * speed)
-    for t in points:
-        if t.outage_m <= limit_m + BOUND_SLACK and t.qor_pct <= given.get("max_qor_pct", math.inf) + BOUND_SLACK:
-            return dataclasses.replace(t, model="constrained")
-    least_out = points[-1].outage_m
-    if least_out > limit_m + BOUND_SLACK:
-        if "max_outage_s" in given and given["max_outage_s"] * speed <= given.get("max_outage_m", math.inf):
-            raise InfeasibleConstraintError(
-                f"no path keeps the outage within {given['max_outage_s']:g} s at {speed:g} m/s; the least reachable "
-                f"is {least_out / speed:.2f} s."
+        if isinstance(grid, QualityVolume) or grid.is_weighted:
+            raise InvalidInputError(
+                f"{first} applies to a binary QualityMap; on a volume, a soft or a cost map bound the length or the "
+                "total outage instead."
             )
-        raise InfeasibleConstraintError(
-            f"no path keeps the outage within {limit_m:g} m; the least reachable is {least_out:.1f} m."
+        return _run_bounded(grid, source, destination, rules=rules, given=given, budget=budget, speed=speed)
+    if soft and "max_qor_pct" in given:
+        raise InvalidInputError(
+            "max_qor_pct counts the states in outage, which a soft map or volume leaves to chance; bound its expected "
+            "outage with max_outage_m or max_outage_s."
         )
-    best_qor = min(t.qor_pct for t in points if t.outage_m <= limit_m + BOUND_SLACK)
-    raise InfeasibleConstraintError(
-        f"no path on the length-outage Pareto front keeps the QOR within {given['max_qor_pct']:g} %; the least "
-        f"reachable there is {best_qor:.2f} %."
+    # A binary map's label search finds the whole front in one run: its first point is the shortest path. The
+    # volume's drops what a length bound rules out, after one A* on length finds the shortest.
+    def front_within(length_m: float = math.inf) -> list[Trajectory]:
+        return _front(
+            grid, source, destination, rules=rules, budget=budget, speed=speed, model="constrained",
+            max_length_m=length_m,
+        )  # fmt: skip
+
+    whole = front_within() if isinstance(grid, QualityMap) and not grid.is_weighted else None
+    limit = _length_limit(
+        given,
+        lambda: whole[0].length_m if whole else shortest_length_m(grid, source, destination, rules=rules),
     )
+    if whole is not None:
+        points = [t for t in whole if t.length_m <= limit.length_m + BOUND_SLACK]
+    else:
+        points = front_within(limit.length_m)
+    outage_m = min(given.get("max_outage_m", math.inf), given.get("max_outage_s", math.inf) * speed)
+    qor = given.get("max_qor_pct", math.inf)
+    meets = [t for t in points if outage_of(t) <= outage_m + BOUND_SLACK and t.qor_pct <= qor + BOUND_SLACK]
+    if meets:
+        # By increasing length and decreasing outage: the shortest that meets the outage bounds, or, with a length
+        # bound, the least outage within it (the front holds one path an outage).
+        return meets[-1] if limit.given else meets[0]
+    expected = "expected outage" if soft else "outage"
+    least_out = min(outage_of(t) for t in points)
+    if least_out > outage_m + BOUND_SLACK:
+        words, in_s = _outage_words(given, outage_m, speed)
+        if not limit.given:
+            reach = f"{least_out / speed:.2f} s" if in_s else f"{least_out:.1f} m"
+            raise InfeasibleConstraintError(f"no path keeps the {expected} within {words}; the least reachable is {reach}.")
+        whole = whole if whole is not None else front_within()
+        shortest = next((t.length_m for t in whole if outage_of(t) <= outage_m + BOUND_SLACK), None)
+        also = (
+            f"the shortest path that keeps it is {shortest:.1f} m long"
+            if shortest is not None
+            else f"no path of any length keeps it (the least is {min(outage_of(t) for t in whole):.1f} m)"
+        )
+        raise InfeasibleConstraintError(
+            f"no path {limit.words} keeps the {expected} within {words}; the least there is {least_out:.1f} m, "
+            f"and {also}."
+        )
+    best_qor = min(t.qor_pct for t in points if outage_of(t) <= outage_m + BOUND_SLACK)
+    raise InfeasibleConstraintError(
+        f"no path on the length-outage Pareto front {limit.words + ' ' if limit.given else ''}keeps the QOR within "
+        f"{given['max_qor_pct']:g} %; the least reachable there is {best_qor:.2f} %."
+    )
+
+
+def _outage_words(given: dict[str, float], outage_m: float, speed: float) -> tuple[str, bool]:
+    """The outage bound that binds, in its own unit ("12 s at 10 m/s" or "100 m"), and whether it is in seconds."""
+    if "max_outage_s" in given and given["max_outage_s"] * speed <= given.get("max_outage_m", math.inf):
+        return f"{given['max_outage_s']:g} s at {speed:g} m/s", True
+    return f"{outage_m:g} m", False
+
+
+@dataclass(frozen=True)
+class _LengthLimit:
+    """The length bound of a plan, m (inf: none), and how a sentence says it."""
+
+    length_m: float
+    words: str
+
+    @property
+    def given(self) -> bool:
+        return math.isfinite(self.length_m)
+
+
+def _length_limit(given: dict[str, float], shortest_of) -> _LengthLimit:
+    """The tighter of ``max_length_m`` and ``max_length_pct`` over the shortest path's length (`shortest_of()`, m).
+
+    A bound below the shortest length is refused with that length.
+    """
+    if "max_length_m" not in given and "max_length_pct" not in given:
+        return _LengthLimit(math.inf, "")
+    shortest = shortest_of()
+    by_pct = shortest * (1.0 + given.get("max_length_pct", math.inf) / 100.0)
+    if given.get("max_length_m", math.inf) <= by_pct:
+        limit = given["max_length_m"]
+        if limit < shortest - BOUND_SLACK:
+            raise InfeasibleConstraintError(
+                f"no path is within max_length_m = {limit:g} m; the shortest is {shortest:.1f} m long."
+            )
+        return _LengthLimit(limit, f"within {limit:g} m")
+    return _LengthLimit(by_pct, f"within {given['max_length_pct']:g} % of the shortest ({by_pct:.1f} m)")
+
+
+def shortest_length_m(grid: QualityMap | QualityVolume, source, destination, *, rules: FlightRules) -> float:
+    """The length of a shortest path between two cells of a soft map or a volume under `rules`, m.
+
+    A* on length alone (alpha = 1) over the volume's moves, those of its front.
+    """
+    route = _Route.of(grid, source, [destination], alpha=1.0, model="additive", rules=rules)
+    route.search("astar", route.destinations[0])
+    return route.run.result(route.destinations[0]).cost
 
 
 def _run_bounded(

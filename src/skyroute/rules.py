@@ -1,4 +1,4 @@
-"""How a flight may move and what it pays besides length (`FlightRules`), and the bounds on its outage (`Bounds`).
+"""How a flight may move and what it pays besides length (`FlightRules`), and the bounds on it (`Bounds`).
 
 Both are frozen and checked once, in their constructors: the searches below
 them only search. Each rule and each bound is declared once, in `RULES` and
@@ -83,19 +83,19 @@ RULES: tuple[Rule, ...] = (
         "vertical",
         "on a volume: 'any' (26 moves) or 'column' (straight climbs and descents only)",
         ("volume",),
-        ("plan", "pareto", "field"),
+        ("plan", "bounded", "pareto", "field"),
     ),  # fmt: skip
     Rule(
         "min_altitude_m",
         "the floor: the lowest altitude a flight may use, m above the ground (the layers below are closed)",
         ("volume",),
-        ("plan", "pareto", "field"),
+        ("plan", "bounded", "pareto", "field"),
     ),
     Rule(
         "max_altitude_m",
         "the ceiling: the highest altitude a flight may use, m above the ground (the layers above are closed)",
         ("volume",),
-        ("plan", "pareto", "field"),
+        ("plan", "bounded", "pareto", "field"),
     ),
     Rule("climb_cost", "metres of cost per metre climbed", ("volume",), ("plan", "field")),
     Rule("descent_cost", "metres of cost per metre descended", ("volume",), ("plan", "field")),
@@ -270,28 +270,45 @@ _SEARCH_NAMES = {
 
 @dataclass(frozen=True)
 class Bound:
-    """One bound on a flight's outage: its name (a field of `Bounds`), unit and meaning."""
+    """One bound on a flight: its name (a field of `Bounds`), unit and meaning, and what it limits.
+
+    A bound on the outage makes the plan the shortest flight within it; a
+    bound on the length (`length`) makes it the flight of least (expected)
+    outage within it (`effect` says which, for the help texts).
+    """
 
     name: str
     unit: str
     help: str
     run: bool  # a bound on the longest contiguous outage (solved by its own search), not on the total
+    length: bool = False  # a bound on the length, not on the outage
+
+    @property
+    def effect(self) -> str:
+        """What the plan is with this bound, in words."""
+        return "the flight is the least outage within it" if self.length else "the flight is the shortest within it"
 
 
 BOUNDS: tuple[Bound, ...] = (
     Bound("max_qod", "states", "the longest contiguous outage, in states", True),
     Bound("max_qod_s", "s", "the longest contiguous outage, in seconds at the planning speed", True),
-    Bound("max_outage_s", "s", "the total time in outage, at the planning speed", False),
-    Bound("max_outage_m", "m", "the total distance flown in outage", False),
+    Bound("max_outage_s", "s", "the total (expected) time in outage, at the planning speed", False),
+    Bound("max_outage_m", "m", "the total (expected) distance flown in outage", False),
     Bound("max_qor_pct", "%", "the share of the path's states in outage (QOR)", False),
+    Bound("max_length_m", "m", "the path's length", False, length=True),
+    Bound("max_length_pct", "%", "the path's length over the shortest path's, in percent", False, length=True),
 )
 
 
 @dataclass(frozen=True)
 class Bounds:
-    """Bounds on a flight's outage; the plan is then the shortest flight that meets them. Checked once, here.
+    """Bounds on a flight's outage and length; checked once, here.
 
-    A run bound (``max_qod`` or ``max_qod_s``) is given alone.
+    With outage bounds alone the plan is the shortest flight that meets
+    them; with a length bound (``max_length_m``, or ``max_length_pct``: 5
+    keeps it within 1.05 times the shortest path's length) it is the flight
+    of least (expected) outage within it that meets the others. A run bound
+    (``max_qod`` or ``max_qod_s``) is given alone.
 
     Examples
     --------
@@ -306,6 +323,8 @@ class Bounds:
     max_outage_s: float | None = None
     max_outage_m: float | None = None
     max_qor_pct: float | None = None
+    max_length_m: float | None = None
+    max_length_pct: float | None = None
 
     def __post_init__(self) -> None:
         for b in BOUNDS:

@@ -354,7 +354,7 @@ BOUNDS = OptionGroup(
     "Bounds",
     tuple(
         Flag(b.name, f"--{b.name.replace('_', '-')}", float | None, None,
-             f"A bound on {b.help} ({b.unit}): the flight is the shortest within it.", _BOUND_METAVARS[b.unit],
+             f"A bound on {b.help} ({b.unit}): {b.effect}.", _BOUND_METAVARS[b.unit],
              b.name)
         for b in _rules.BOUNDS
     ),

@@ -63,11 +63,11 @@ def _label_problem(qm: QualityMap, source, destination) -> tuple[PaddedGrid, int
     n, m = qm.shape
     check_allocation((n + 2, m + 2), LABEL_BYTES_PER_CELL, "a label search over a map")
     grid = PaddedGrid.of(qm, ends=(("source", src), ("destination", dst)))
-    _check_joined(qm, src, dst)
+    check_joined(qm, src, dst)
     return grid, grid.node(src), grid.node(dst)
 
 
-def _check_joined(qm: QualityMap, src, dst) -> None:
+def check_joined(qm: QualityMap, src, dst) -> None:
     """Raise the NoPathError that names the obstacles when blocked cells part `src` from `dst`.
 
     A label search crosses outage at a price, so only blocked cells can part

@@ -292,17 +292,24 @@ def _no_path(src, dst, corner_cutting: bool) -> NoPathError:
 
 
 def volume_front(
-    qv: QualityVolume, source, destination, *, rules: FlightRules, budget: SearchBudget | None = None
-) -> LabelPaths:
-    """One path per point of the Pareto front of (length, outage distance) through `qv`, by BOA*.
+    qv: QualityVolume, source, destination, *, rules: FlightRules, budget: SearchBudget | None = None,
+    max_length_m: float = math.inf,
+) -> LabelPaths:  # fmt: skip
+    """One path per point of the Pareto front of (length, expected outage distance) through `qv`, by BOA*.
 
     Lengths are 3-D (the Euclidean steps of `VolumeRun`), outage distances
-    follow the half-step rule; the moves are those of `rules` (corner
-    cutting, neighbours, vertical mode, altitude limits), none into a
-    blocked cell or past one in its box, and climbs,
-    descents and handovers carry no cost of their own here. See
-    :func:`skyroute.pareto`, which adds the metrics and checks the rules.
-    The paths of the result are cells ``(i, j, k)``.
+    follow the half-step rule with each cell's outage probability (a soft
+    volume, :meth:`QualityVolume.from_probability`) or 0 and 1 (a binary
+    one): the cost of a path at alpha in the additive model is its length
+    plus alpha - 1 times its second cost, so the optimum at every alpha is a
+    point of this front. The moves are those of `rules` (corner cutting,
+    neighbours, vertical mode, altitude limits), none into a blocked cell or
+    past one in its box, and climbs, descents and handovers carry no cost of
+    their own here. With `max_length_m` (m) the result is the part of the
+    front within that length, found by a search that drops every label that
+    cannot meet it (no path when none does). See :func:`skyroute.pareto`,
+    which adds the metrics and checks the rules. The paths of the result are
+    cells ``(i, j, k)``.
     """
     corner_cutting = rules.corner_cutting
     pb = _problem(
@@ -310,18 +317,20 @@ def volume_front(
         bytes_per_cell=_FRONT_BYTES_PER_CELL,
     )  # fmt: skip
     res = float(qv.resolution_m)
+    # Each node's outage probability (0 or 1 on a binary volume; 0 on the padding, never entered).
+    prob = np.zeros(pb.cls.shape)
+    p = qv.outage if qv.outage_probability is None else qv.outage_probability
+    prob[1:-1, 1:-1, 1:-1] = np.moveaxis(p, 2, 0)
+    prob = prob.ravel()
     # h2: the least outage distance to the destination, by Dijkstra from it (the moves are symmetric).
     h2 = np.full(pb.cls.size, np.inf)
-    in_outage = np.zeros(pb.cls.shape)
-    in_outage[1:-1, 1:-1, 1:-1] = pb.outage
     _volume.volume_search(
-        pb.space(pb.cls.ravel().copy(), res), in_outage.ravel(), np.full(1, -1, dtype=np.int32), (0.0, 0.0, 0.0),
+        pb.space(pb.cls.ravel().copy(), res), prob, np.full(1, -1, dtype=np.int32), (0.0, 0.0, 0.0),
         (pb.p_dst, -1, _NO_TARGETS, 0), False, bool(corner_cutting), (h2, np.zeros(pb.cls.size, dtype=np.int8)),
     )  # fmt: skip
-    del in_outage
     if not math.isfinite(h2[pb.p_src]):
         raise _front_no_path(pb, res, bool(corner_cutting))
-    search = _FrontSearch(pb, res, bool(corner_cutting), h2)
+    search = _FrontSearch(pb, res, bool(corner_cutting), prob, h2, float(max_length_m))
     _drive([search], budget)  # type: ignore[list-item]
     found = [(float(search.lg1[e]), float(search.lg2[e]), int(e)) for e in search.sols[: search.state[2]]]
     return LabelPaths(
@@ -345,8 +354,8 @@ def _front_no_path(pb: _Problem, res: float, corner_cutting: bool) -> NoPathErro
     return pb.no_path(pb.dst, np.isfinite(g), corner_cutting)
 
 
-# The front search's arrays per cell: class (1), h2 (8), least second cost expanded (8).
-_FRONT_BYTES_PER_CELL = 17
+# The front search's arrays per cell: class (1), outage probability (8), h2 (8), least second cost expanded (8).
+_FRONT_BYTES_PER_CELL = 25
 
 
 def _nondominated(found: list[tuple[float, float, int]]) -> list[tuple[float, float, int]]:
@@ -373,9 +382,12 @@ def _nondominated(found: list[tuple[float, float, int]]) -> list[tuple[float, fl
 class _FrontSearch:
     """The state of one BOA* over a volume, run in rounds by `._drive` within a budget."""
 
-    def __init__(self, pb: _Problem, res: float, corner_cutting: bool, h2: np.ndarray):
-        self.cls = pb.with_outage_bits().ravel()
-        self.args = (pb.space(self.cls, res), pb.p_dst, corner_cutting, h2)
+    def __init__(
+        self, pb: _Problem, res: float, corner_cutting: bool, prob: np.ndarray, h2: np.ndarray, max_length_m: float
+    ):
+        self.cls = pb.cls.ravel()
+        self.prob = prob
+        self.args = (pb.space(self.cls, res), pb.p_dst, corner_cutting, prob, max_length_m, h2)
         self.n_moves = int(pb.moves.shape[0])
         self.g2min = np.full(self.cls.size, np.inf)
         self.h2 = h2
@@ -393,7 +405,7 @@ class _FrontSearch:
 
     def used(self) -> int:
         arrays = (self.lnode, self.lparent, self.lg1, self.lg2, self.hk, self.hf, self.hs, self.sols, self.g2min)
-        return sum(a.nbytes for a in arrays) + self.h2.nbytes
+        return sum(a.nbytes for a in arrays) + self.h2.nbytes + self.prob.nbytes
 
     def chunk(self, max_pops: int = PAUSE_POPS) -> None:
         self.status = _volume_front.front_run(
