@@ -257,7 +257,7 @@ def _length_limit(given: dict[str, float], shortest_of) -> _LengthLimit:
     if "max_length_m" not in given and "max_length_pct" not in given:
         return _LengthLimit(math.inf, "")
     shortest = shortest_of()
-    by_pct = shortest * (1.0 + given.get("max_length_pct", math.inf) / 100.0)
+    by_pct = shortest * (1.0 + given["max_length_pct"] / 100.0) if "max_length_pct" in given else math.inf
     if given.get("max_length_m", math.inf) <= by_pct:
         limit = given["max_length_m"]
         if limit < shortest - BOUND_SLACK:

@@ -88,14 +88,18 @@ def pareto_command(
         if png_file is not None:
             sweeps = planned_sweeps(qm, src, dst, speed_mps=speed, rules=rules, progress=progress.update)
     deep = isinstance(qm, QualityVolume)
+    # On a soft grid the front trades length against the expected outage: shown beside the binary metrics.
+    soft = qm.outage_probability is not None
     table = Table(title=f"Pareto front {src} -> {dst}: {plural(len(front), 'point')}")
-    heads = ["#", "length m", "outage m", "outage s", "longest outage s", "QOR %", "max QOD"]
+    heads = ["#", "length m"] + (["expected outage m"] if soft else [])
+    heads += ["outage m", "outage s", "longest outage s", "QOR %", "max QOD"]
     for col in heads + (["climb m", "descent m"] if deep else []):
         table.add_column(col, justify="right")
     for n, t in enumerate(front):
         cells_shown = [
             str(n),
             f"{t.length_m:.1f}",
+            *([f"{t.expected_outage_m:.1f}"] if soft else []),
             f"{t.outage_m:.1f}",
             f"{t.outage_s:.1f}",
             f"{t.max_qod_s:.1f}",
@@ -104,7 +108,8 @@ def pareto_command(
         ]
         table.add_row(*cells_shown, *([f"{t.climb_m:.1f}", f"{t.descent_m:.1f}"] if deep else []))
     console.print(table)
-    columns = ("point", "length_m", "outage_m", "outage_s", "max_qod_s", "qor_pct", "max_qod", "n_states")
+    columns = ("point", "length_m", *(("expected_outage_m",) if soft else ()), "outage_m", "outage_s", "max_qod_s",
+               "qor_pct", "max_qod", "n_states")  # fmt: skip
     if csv_file is not None:
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
@@ -114,6 +119,7 @@ def pareto_command(
                 [
                     n,
                     f"{t.length_m:.6f}",
+                    *([f"{t.expected_outage_m:.6f}"] if soft else []),
                     f"{t.outage_m:.6f}",
                     f"{t.outage_s:.6f}",
                     f"{t.max_qod_s:.6f}",
