@@ -30,12 +30,13 @@ def plan(
     speed_mps: float = DEFAULT_SPEED_MPS,
     **flat: Any,
 ) -> Trajectory:
-    """Plan a flight from `source` to `destination`; with a bound, the shortest flight that meets it.
+    """Plan a flight from `source` to `destination`; with a bound, the exact optimum within it.
 
     Without a bound, the search runs the given `model` and `algorithm` at
     `alpha`. With any bound it switches to the exact label searches of
     :mod:`skyroute.tradeoffs`: the result is then the shortest path that
-    meets the bound, with ``model="constrained"`` and ``algorithm="boa*"``,
+    meets the outage bounds, or with a length bound the path of least
+    (expected) outage within it, with ``model="constrained"`` and ``algorithm="boa*"``,
     and `alpha`, `algorithm` and `model` do not apply. Which search runs is
     decided in :mod:`skyroute.route`, which refuses by name a rule that the
     search would not honour.
@@ -66,10 +67,13 @@ def plan(
         (:class:`skyroute.rules.FlightRules`; default: its defaults).
     bounds : Bounds, optional
         Bounds on the longest outage run (``max_qod`` in states,
-        ``max_qod_s`` in seconds at `speed_mps`), the total outage
-        (``max_outage_s``, ``max_outage_m``) and the QOR (``max_qor_pct``)
-        (:class:`skyroute.rules.Bounds`). With any of them the result is the
-        shortest path that meets them
+        ``max_qod_s`` in seconds at `speed_mps`; binary maps), the total
+        (expected) outage (``max_outage_s``, ``max_outage_m``), the QOR
+        (``max_qor_pct``; binary grids) and the length (``max_length_m``, or
+        ``max_length_pct`` over the shortest path's length)
+        (:class:`skyroute.rules.Bounds`). With outage bounds the result is
+        the shortest path that meets them, with a length bound the path of
+        least outage within it that meets the others
         (:func:`skyroute.tradeoffs.constrained_plan`).
     budget : skyroute.search.SearchBudget, optional
         Memory limit, deadline and progress of the label searches that a

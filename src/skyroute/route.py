@@ -22,7 +22,6 @@ honour is refused by name:
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -73,8 +72,7 @@ def plan(
     if bounds:
         if parse_alpha(alpha) != 1.0:
             raise InvalidInputError(
-                "with a bound (max_*) the plan is the exact optimum within it; "
-                "alpha does not apply (leave it at 1)."
+                "with a bound (max_*) the plan is the exact optimum within it; alpha does not apply (leave it at 1)."
             )
         # A label search has no algorithm or model to choose: one that would not be used is refused, not dropped.
         check_unbounded_choices(next(iter(bounds.given())), model=(model, "additive"), algorithm=(algorithm, "astar"))
@@ -181,6 +179,7 @@ def bounded(
             "max_qor_pct counts the states in outage, which a soft map or volume leaves to chance; bound its expected "
             "outage with max_outage_m or max_outage_s."
         )
+
     # A binary map's label search finds the whole front in one run: its first point is the shortest path. The
     # volume's drops what a length bound rules out, after one A* on length finds the shortest.
     def front_within(length_m: float = math.inf) -> list[Trajectory]:
@@ -211,7 +210,9 @@ def bounded(
         words, in_s = _outage_words(given, outage_m, speed)
         if not limit.given:
             reach = f"{least_out / speed:.2f} s" if in_s else f"{least_out:.1f} m"
-            raise InfeasibleConstraintError(f"no path keeps the {expected} within {words}; the least reachable is {reach}.")
+            raise InfeasibleConstraintError(
+                f"no path keeps the {expected} within {words}; the least reachable is {reach}."
+            )
         whole = whole if whole is not None else front_within()
         shortest = next((t.length_m for t in whole if outage_of(t) <= outage_m + BOUND_SLACK), None)
         also = (

@@ -1,11 +1,21 @@
 """Exact trade-offs between length and outage, beyond the alpha of the paper.
 
 - :func:`pareto`: every non-dominated pair (path length, outage distance)
-  between two cells, each with one path.
+  between two cells, each with one path; on a soft map or volume the outage
+  distance is the expected one (each step's halves weighted by their cells'
+  outage probabilities), the criterion of the soft additive model.
 - :func:`constrained_plan` (also reached through :func:`skyroute.plan`'s
-  ``max_*`` arguments): the shortest path whose outage stays within bounds.
+  ``max_*`` arguments): the shortest path whose outage stays within bounds,
+  or the path of least outage within a length.
 
 How each bound is solved, exactly:
+
+- ``max_length_m`` / ``max_length_pct`` (the length, in metres or in percent
+  over the shortest path's): the path of least (expected) outage within it,
+  the shorter of two with equal outage, is the front's last point within the
+  length; on a volume or a soft map the front search drops every label that
+  cannot meet it. Given with an outage bound, the least-outage front point
+  within the length that meets that bound too.
 
 - ``max_outage_m`` / ``max_outage_s`` (total outage): the shortest path with
   at most that outage distance is a point of the Pareto front of (length,
@@ -58,8 +68,11 @@ def pareto(
     Parameters
     ----------
     grid : QualityMap or QualityVolume
-        On a volume, lengths are 3-D (the steps of :func:`skyroute.plan` on a
-        volume) and climbs, descents and handovers carry no cost of their own.
+        A binary or a soft map, or a volume. On a volume, lengths are 3-D (the
+        steps of :func:`skyroute.plan` on a volume) and climbs, descents and
+        handovers carry no cost of their own. On a soft grid the outage is the
+        expected one (``expected_outage_m``), so that the additive optimum at
+        every alpha is a point of the front. A cost map is refused.
     source, destination : tuple of int
         Cells ``(i, j)``, or ``(i, j, k)`` on a volume.
     rules : FlightRules, optional
@@ -77,7 +90,8 @@ def pareto(
     Returns
     -------
     list of Trajectory
-        One path per non-dominated (``length_m``, ``outage_m``) pair, by
+        One path per non-dominated (``length_m``, ``outage_m``) pair
+        (``expected_outage_m`` on a soft grid), by
         increasing length (and so decreasing outage); ``model="pareto"``,
         ``algorithm="boa*"``. The first is a shortest path with the least
         outage among shortest paths, the last an outage-minimal path. Their
@@ -97,7 +111,7 @@ def pareto(
 
 
 def constrained_plan(
-    qm: QualityMap,
+    grid: QualityMap | QualityVolume,
     source,
     destination,
     *,
@@ -107,21 +121,25 @@ def constrained_plan(
     budget: SearchBudget | None = None,
     **flat: Any,
 ) -> Trajectory:
-    """The shortest path that meets every bound given; see the module docstring for the method.
+    """The flight within every bound given: the shortest, or with a length bound the least outage; see the module.
 
+    `grid` is a binary or a soft map or a volume (a run bound: a binary map).
     `bounds` and `rules` (or their fields by name, as in
-    :func:`skyroute.plan`); the bounded searches honour `corner_cutting` and
-    refuse any other rule by name. `budget` limits every label search it
+    :func:`skyroute.plan`); the bounded searches honour `corner_cutting` and,
+    on a volume, `vertical` and the altitude limits, and refuse any other
+    rule by name. `budget` limits every label search it
     runs (see :func:`pareto`). The result has ``model="constrained"``
     whichever bound chose it.
 
     Raises
     ------
     InfeasibleConstraintError
-        No path meets the bound; the message names the best value reachable.
+        No path meets the bound; the message names the best value reachable
+        (for a length bound, the shortest length).
     InvalidInputError
         No bound; a bound that is negative or not a number; a run bound
-        (``max_qod``, ``max_qod_s``) combined with another bound.
+        (``max_qod``, ``max_qod_s``) combined with another bound, or given
+        for a grid other than a binary map; a QOR bound on a soft grid.
 
     Examples
     --------
@@ -131,6 +149,9 @@ def constrained_plan(
     >>> t = constrained_plan(QualityMap.from_outage(mask), (0, 0), (4, 0), max_outage_m=0)
     >>> round(t.length_m, 1), t.model
     (96.6, 'constrained')
+    >>> [round(constrained_plan(QualityMap.from_outage(mask), (0, 0), (4, 0), max_length_m=m).outage_m, 1)
+    ...  for m in (50, 100)]  # the least outage within 50 m, and within 100 m
+    [10.0, 0.0]
     """
     rules, bounds = fold(rules, bounds, flat, where="constrained_plan")
-    return route.bounded(qm, source, destination, rules=rules, bounds=bounds, budget=budget, speed_mps=speed_mps)
+    return route.bounded(grid, source, destination, rules=rules, bounds=bounds, budget=budget, speed_mps=speed_mps)

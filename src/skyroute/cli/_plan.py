@@ -13,6 +13,7 @@ import typer
 from .._atomic import check_output, write_text
 from .._checks import check_unbounded_choices
 from ..errors import InvalidInputError
+from ..rules import BOUNDS as BOUND_REGISTRY
 from ..rules import Bounds, FlightRules
 from ._mapoptions import BOUNDS, ENDPOINTS, GRID, RULES, Endpoints, GridOptions, with_options
 from ._options import (
@@ -194,8 +195,10 @@ def plan_command(
 ) -> None:
     """Plan one quality-aware flight and print its metrics.
 
-    With a --max-* bound the flight is the shortest one that meets it. On a
-    volume (skyroute map --heights) the endpoints take their altitude: --from X Y H.
+    With a --max-* outage bound the flight is the shortest one that meets it;
+    with --max-length-m or --max-length-pct, the least (expected) outage
+    within that length. On a volume (skyroute map --heights) the endpoints
+    take their altitude: --from X Y H.
     """
     from ..planning import plan as plan_flight
     from ..qmap import QualityMap, require_frame
@@ -233,6 +236,8 @@ def plan_command(
 
     given = bounds.given()
     bound = next((f"{f.flag} {given[f.name]:g}" for f in BOUNDS.flags if f.name in given), None)
-    title = f"shortest path with {bound}" if bound else f"{t.model} {t.algorithm}, alpha = {alpha_label(t.alpha)}"
+    length_bound = any(b.length and b.name in given for b in BOUND_REGISTRY)
+    lead = "least outage" if length_bound else "shortest path"
+    title = f"{lead} with {bound}" if bound else f"{t.model} {t.algorithm}, alpha = {alpha_label(t.alpha)}"
     save_figure(plot_paths(g, [t], title=title), outputs.png_file)
     console.print(f"wrote {outputs.png_file}: the map with the path")

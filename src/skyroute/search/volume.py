@@ -318,10 +318,10 @@ def volume_front(
     )  # fmt: skip
     res = float(qv.resolution_m)
     # Each node's outage probability (0 or 1 on a binary volume; 0 on the padding, never entered).
-    prob = np.zeros(pb.cls.shape)
+    padded = np.zeros(pb.cls.shape)
     p = qv.outage if qv.outage_probability is None else qv.outage_probability
-    prob[1:-1, 1:-1, 1:-1] = np.moveaxis(p, 2, 0)
-    prob = prob.ravel()
+    padded[1:-1, 1:-1, 1:-1] = np.moveaxis(p, 2, 0)
+    prob = padded.ravel()
     # h2: the least outage distance to the destination, by Dijkstra from it (the moves are symmetric).
     h2 = np.full(pb.cls.size, np.inf)
     _volume.volume_search(
