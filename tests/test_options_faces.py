@@ -23,12 +23,23 @@ from conftest import run_cli
 from skyroute import QualityMap, QualityVolume
 from skyroute.cli._mapoptions import BOUNDS
 from skyroute.geo import GeoFrame
+from skyroute.rules import BOUNDS as BOUND_REGISTRY
 
 MAP = "map"
 VOLUME = "volume"
 KINDS = (MAP, VOLUME)
-#: The bounds of the rows' runs: none, then each --max-* (at 0: no outage at all), from the registry.
-BOUND_ARGS: tuple[tuple[str, ...], ...] = ((), *((f.flag, "0") for f in BOUNDS.flags))
+_BOUND = {b.name: b for b in BOUND_REGISTRY}
+#: A run bound's flag (the longest outage: a binary map's only), refused on a volume.
+RUN_FLAGS = frozenset(f.flag for f in BOUNDS.flags if _BOUND[f.name].run)
+#: The bounds of the rows' runs: none, then each --max-* from the registry: an outage bound at 0 (no outage at all),
+#: a length bound loose in metres (the least outage of any length) and 10 % over the shortest.
+BOUND_ARGS: tuple[tuple[str, ...], ...] = (
+    (),
+    *(
+        (f.flag, ("1e5" if _BOUND[f.name].unit == "m" else "10") if _BOUND[f.name].length else "0")
+        for f in BOUNDS.flags
+    ),
+)
 ANCHOR = (48.0, 11.0)
 
 
@@ -64,12 +75,14 @@ def files(tmp_path_factory):
     big = np.zeros((300, 300), dtype=bool)
     big[100:200, :290] = True  # a label search that grows its pool (tests/test_budget.py)
     QualityMap.from_outage(big).save(d / "big.npz")
+    QualityVolume.from_map(QualityMap.from_outage(big), 60.0).save(d / "big-volume.npz")
     return {
         MAP: _map(d / "map.npz"),
         VOLUME: _volume(d / "volume.npz"),
         "low-volume": _volume(d / "low.npz", (30.0, 60.0, 100.0)),  # there, the dip under the wall is shorter
         "tall-volume": _volume(d / "tall.npz", (60.0, 100.0, 130.0)),  # at 100 m, the climb over the wall is shorter
         "big": d / "big.npz",
+        "big-volume": d / "big-volume.npz",
     }
 
 
@@ -141,10 +154,22 @@ class Row:
     flag: str
     args: Callable[[str], tuple]
     check: Callable[[Run, Run, str], None]
-    refused: Callable[[str, str | None], str | None] = lambda kind, bound: bound if kind == VOLUME else None
+    refused: Callable[[str, str | None], str | None] = lambda kind, bound: _bound_refused(kind, bound)
     ref_args: Callable[[str], tuple] = lambda kind: ()
     file: Callable[[str, str | None], str] = lambda kind, bound: kind
     env: dict = field(default_factory=dict)
+
+
+def _bound_refused(kind, bound):
+    """The bound, where this kind refuses it (a run bound on a volume), else None."""
+    return bound if kind == VOLUME and bound in RUN_FLAGS else None
+
+
+def _soft_refused(kind, bound):
+    """What a soft grid refuses: the bounds that count outage states (by their flag), and no outage at all."""
+    if bound in RUN_FLAGS or bound == "--max-qor-pct":
+        return bound
+    return "no path keeps the expected outage within 0" if bound in ("--max-outage-m", "--max-outage-s") else None
 
 
 def _same(args):
@@ -156,8 +181,8 @@ def _on(map_args, volume_args):
 
 
 def _volume_only(flag):
-    """Refused on a map, by its own flag; on a volume with a bound, by the bound."""
-    return lambda kind, bound: flag if kind == MAP else bound
+    """Refused on a map, by its own flag; on a volume with a run bound, by the bound."""
+    return lambda kind, bound: flag if kind == MAP else _bound_refused(kind, bound)
 
 
 def _with_bound_refused(by=None):
@@ -165,8 +190,11 @@ def _with_bound_refused(by=None):
     return lambda kind, bound: None if bound is None else (by or bound)
 
 
-def _volume_rule(flag):
-    """A rule of a volume's search only: refused on a map and with a bound, by its own flag."""
+def _volume_rule(flag, *, at_alpha_inf=False):
+    """A rule of a volume's search only: refused on a map, by its own flag, and with a bound: by its own flag where the
+    bounded searches do not honour it, else (the row's run is at alpha = inf, which a bound refuses) by --alpha."""
+    if at_alpha_inf:
+        return lambda kind, bound: flag if kind == MAP else None if bound is None else "--alpha"
     return lambda kind, bound: flag if kind == MAP or bound is not None else None
 
 
@@ -346,7 +374,9 @@ ROWS = [
     Row("--nodata", _same(("--nodata", "error")), None, _never("--nodata")),
     Row("--anchor", _same(("--anchor", *ANCHOR)), _check_frame({"anchor": list(ANCHOR)})),
     Row("--crs", _same(("--crs", "EPSG:32632")), _check_frame({"crs": "EPSG:32632"})),
-    Row("--sigma-db", _same(("--sigma-db", 2)), _check_sigma, _with_bound_refused()),
+    # A soft grid takes the total and length bounds (on its expected outage), not those that count outage states;
+    # every cell's outage probability is above 0, so no path meets a total outage bound of 0, and the error says so.
+    Row("--sigma-db", _same(("--sigma-db", 2)), _check_sigma, _soft_refused),
     # A learned map's option (its effect: tests/test_learn_validate.py); these maps have no mean and std layers.
     Row("--risk", _same(("--risk", 0.1)), None, _never("--risk")),
     Row("--no-fly", _same(("--anchor", *ANCHOR, "--no-fly", _corner_zone)), _check_zone),
@@ -369,16 +399,16 @@ ROWS = [
     Row("--speed", _same(("--speed", 5)), _check_speed),
     Row("--no-corner-cutting", _same(("--no-corner-cutting",)), _check_input("corner_cutting", False)),
     Row("--neighbours", _same(("--neighbours", 4)), _check_four_moves, _with_bound_refused("--neighbours")),
-    Row("--vertical", _same(("--vertical", "column", *ALPHA_INF)), _check_column, _volume_rule("--vertical"),
-        ref_args=_same(ALPHA_INF)),
+    Row("--vertical", _same(("--vertical", "column", *ALPHA_INF)), _check_column,
+        _volume_rule("--vertical", at_alpha_inf=True), ref_args=_same(ALPHA_INF)),
     Row("--max-altitude-m", _same(("--max-altitude-m", 60, *ALPHA_INF)), _check_altitude(None, 60, (20, 60, 90)),
-        _volume_rule("--max-altitude-m"), ref_args=_same(ALPHA_INF)),
+        _volume_rule("--max-altitude-m", at_alpha_inf=True), ref_args=_same(ALPHA_INF)),
     Row("--min-altitude-m", _same(("--min-altitude-m", 60, *ALPHA_INF)), _check_altitude(60, None, (30, 60, 100)),
-        _volume_rule("--min-altitude-m"), ref_args=_same(ALPHA_INF),
+        _volume_rule("--min-altitude-m", at_alpha_inf=True), ref_args=_same(ALPHA_INF),
         file=lambda kind, bound: "low-volume" if kind == VOLUME else kind),
     # The open category's ceiling (120 m): at 100 m the flight dips under the wall instead of climbing to 130 m.
     Row("--open-category", _on(("--open-category",), ("--open-category", *TALL_ENDS, *ALPHA_INF)),
-        _check_altitude(None, 120, (60, 100, 130)), _volume_rule("--open-category"),
+        _check_altitude(None, 120, (60, 100, 130)), _volume_rule("--open-category", at_alpha_inf=True),
         ref_args=_same((*TALL_ENDS, *ALPHA_INF)), file=lambda kind, bound: "tall-volume" if kind == VOLUME else kind),
     Row("--climb-cost", _same(("--climb-cost", 5, "--to-alt", 90)), _check_vertical_cost("climb_cost", "climb_m"),
         _volume_rule("--climb-cost"), ref_args=_same(("--to-alt", 90))),
@@ -391,10 +421,10 @@ ROWS = [
     Row("--png", _same(("--png", _file("t.png"))), _check_png),
     Row("--export", _export(".geojson"), _check_geojson),
     Row("--smooth", lambda kind: (*_export(".csv")(kind), "--smooth"), _check_smooth,
-        lambda kind, bound: bound if bound is not None and kind == VOLUME else "--smooth" if kind == VOLUME else None,
+        lambda kind, bound: (_bound_refused(kind, bound) or "--smooth") if kind == VOLUME else None,
         ref_args=_export(".csv")),
     Row("--alt-m", lambda kind: (*_export(".csv")(kind), "--alt-m", 50), _check_alt,
-        lambda kind, bound: (bound or "--alt-m") if kind == VOLUME else None),
+        lambda kind, bound: (_bound_refused(kind, bound) or "--alt-m") if kind == VOLUME else None),
     Row("--firmware", lambda kind: (*_export(".plan")(kind), "--firmware", "ardupilot"), _check_firmware,
         ref_args=_export(".plan")),
     Row("--takeoff", lambda kind: (*_export(".plan")(kind), "--takeoff"), _check_items(0, 22),
@@ -403,10 +433,10 @@ ROWS = [
     Row("--quiet", _same(("--quiet",)), _check_quiet, env={"FORCE_COLOR": "1", "TTY_COMPATIBLE": "1"}),
     Row("--progress", _same(("--progress",)), _check_progress),
     Row("--max-memory", _same(("--max-memory", "1M")), _check_stop("memory limit"),
-        lambda kind, bound: "--max-memory" if bound is None else bound if kind == VOLUME else None,
-        file=lambda kind, bound: "big" if kind == MAP and bound is not None else kind),
+        lambda kind, bound: "--max-memory" if bound is None else _bound_refused(kind, bound),
+        file=lambda kind, bound: kind if bound is None else "big" if kind == MAP else "big-volume"),
     Row("--timeout", _same(("--timeout", 1e-9)), _check_stop("time ran out"),
-        lambda kind, bound: "--timeout" if bound is None else bound if kind == VOLUME else None),
+        lambda kind, bound: "--timeout" if bound is None else _bound_refused(kind, bound)),
 ]  # fmt: skip
 BY_FLAG = {r.flag: r for r in ROWS}
 
@@ -422,7 +452,11 @@ def test_every_option_of_plan_has_a_row():
 
 
 def _big_ends(kind, bound, row):
-    return ("--cells", "--from", 0, 0, "--to", 299, 0) if row.file(kind, bound) == "big" else ENDS[kind]
+    big = {
+        "big": ("--cells", "--from", 0, 0, "--to", 299, 0),
+        "big-volume": ("--cells", "--from", 0, 0, 60, "--to", 299, 0, 60),
+    }
+    return big.get(row.file(kind, bound), ENDS[kind])
 
 
 @pytest.mark.parametrize("bound", BOUND_ARGS, ids=["unbounded", *(f.flag for f in BOUNDS.flags)])

@@ -4,7 +4,7 @@ Each combination either changes a named output field against the default
 (the option reached the search and did something) or raises
 InvalidInputError with one sentence that names the option. Which of the two
 is read from `RULES` (a rule) and from the searches' own terms (a bound
-bounds one plan on a binary map); the rows are derived from `RULES` and
+bounds one plan; a run bound on a binary map only); the rows are derived from `RULES` and
 `BOUNDS`, so a new rule or bound without a case here fails
 `test_every_rule_and_bound_has_a_case`.
 """
@@ -30,7 +30,9 @@ RULE_SEARCH = {"plan": "plan", "pareto": "pareto", "field": "field", "many": "pl
     b.name: "bounded" for b in BOUNDS
 }
 # A loose value of each bound, met by every path of the cases below: a bounded plan that runs.
-LOOSE = {"max_qod": 100, "max_qod_s": 1e4, "max_outage_s": 1e4, "max_outage_m": 1e5, "max_qor_pct": 100}
+LOOSE = {"max_qod": 100, "max_qod_s": 1e4, "max_outage_s": 1e4, "max_outage_m": 1e5, "max_qor_pct": 100,
+         "max_length_m": 1e5, "max_length_pct": 1e4}  # fmt: skip
+BOUND = {b.name: b for b in BOUNDS}
 
 
 def _pinch() -> np.ndarray:
@@ -180,9 +182,17 @@ def test_a_rule_changes_its_field_or_is_refused_by_name(rule, kind, search):
     if not _honoured(rule, kind, search):
         _refused(lambda: _run(search, case, rules), rule.name)
         return
-    if kind == "volume" and search in LOOSE:
-        # The rule is one a bounded plan honours, but a bound applies to a binary map only: the bound is refused.
+    if kind == "volume" and search in LOOSE and BOUND[search].run:
+        # The rule is one a bounded plan honours, but a run bound applies to a binary map only: the bound is refused.
         _refused(lambda: _run(search, case, rules), search)
+        return
+    if search in LOOSE and case.front_point != (-1 if BOUND[search].length else 0):
+        # A loose bound picks an end of the front, the shortest (an outage bound) or the least outage (a length
+        # bound); where the rule shows at the other end, the plan is that end of the front under the same rules.
+        front = pareto(case.grid(), case.source, case.destination, rules=rules)
+        end = front[-1 if BOUND[search].length else 0]
+        got = _run(search, case, rules)
+        assert (got.length_m, got.outage_m) == pytest.approx((end.length_m, end.outage_m), abs=1e-9)
         return
     assert _read(_run(search, case, rules), case, search) != _read(_run(search, case, FlightRules()), case, search)
 
@@ -199,18 +209,34 @@ def _wall_map() -> QualityMap:
 def test_a_bound_changes_its_field_or_is_refused_by_name(bound, kind):
     # The bound's own metric: the longest run for a run bound, else the total it bounds.
     metric = bound.name if bound.run else bound.name.removeprefix("max_")
-    if kind == "map":
+    if bound.length:
+        # A length bound trades the shortest path's outage for length: within 100 m (150 % over 40 m) none is left.
+        grid_l = _wall_map() if kind == "map" else QualityVolume.from_map(_wall_map())
+        ends = ((0, 0), (4, 0)) if kind == "map" else ((0, 0, 0), (4, 0, 0))
+        free = plan(grid_l, *ends)
+        bounded = plan(grid_l, *ends, bounds=Bounds(**{bound.name: 100 if bound.unit == "m" else 150}))
+        assert free.outage_m > 0 and bounded.outage_m == 0 and bounded.length_m <= 100
+        assert bounded.model == "constrained" and bounded.length_m > free.length_m
+        src, dst = ends
+        grid: QualityMap | QualityVolume = grid_l
+    elif kind == "map":
         qm = _wall_map()
         free = plan(qm, (0, 0), (4, 0))
         bounded = plan(qm, (0, 0), (4, 0), bounds=Bounds(**{bound.name: 0}))
         assert getattr(free, metric) > 0 and getattr(bounded, metric) == 0
         assert bounded.model == "constrained" and bounded.length_m > free.length_m
         src, dst = (0, 0), (4, 0)
-        grid: QualityMap | QualityVolume = qm
+        grid = qm
     else:
         grid = QualityVolume.from_map(_wall_map())
         src, dst = (0, 0, 0), (4, 0, 0)
-        _refused(lambda: plan(grid, src, dst, bounds=Bounds(**{bound.name: 0})), bound.name)
+        if bound.run:
+            _refused(lambda: plan(grid, src, dst, bounds=Bounds(**{bound.name: 0})), bound.name)
+        else:
+            # A total-outage or QOR bound on a binary volume: the one-layer volume's answer is the map's.
+            deep = plan(grid, src, dst, bounds=Bounds(**{bound.name: 0}))
+            flat = plan(_wall_map(), (0, 0), (4, 0), bounds=Bounds(**{bound.name: 0}))
+            assert getattr(deep, metric) == 0 and deep.length_m == pytest.approx(flat.length_m)
     # The searches that run no bounded plan refuse it by name.
     _refused(lambda: pareto(grid, src, dst, **{bound.name: 0}), bound.name)
     _refused(lambda: distance_field(grid, src, **{bound.name: 0}), bound.name)

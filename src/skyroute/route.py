@@ -209,7 +209,7 @@ def bounded(
     if least_out > outage_m + BOUND_SLACK:
         words, in_s = _outage_words(given, outage_m, speed)
         if not limit.given:
-            reach = f"{least_out / speed:.2f} s" if in_s else f"{least_out:.1f} m"
+            reach = f"{_amount(least_out / speed, 2)} s" if in_s else f"{_amount(least_out, 1)} m"
             raise InfeasibleConstraintError(
                 f"no path keeps the {expected} within {words}; the least reachable is {reach}."
             )
@@ -218,10 +218,10 @@ def bounded(
         also = (
             f"the shortest path that keeps it is {shortest:.1f} m long"
             if shortest is not None
-            else f"no path of any length keeps it (the least is {min(outage_of(t) for t in whole):.1f} m)"
+            else f"no path of any length keeps it (the least is {_amount(min(outage_of(t) for t in whole), 1)} m)"
         )
         raise InfeasibleConstraintError(
-            f"no path {limit.words} keeps the {expected} within {words}; the least there is {least_out:.1f} m, "
+            f"no path {limit.words} keeps the {expected} within {words}; the least there is {_amount(least_out, 1)} m, "
             f"and {also}."
         )
     best_qor = min(t.qor_pct for t in points if outage_of(t) <= outage_m + BOUND_SLACK)
@@ -229,6 +229,11 @@ def bounded(
         f"no path on the length-outage Pareto front {limit.words + ' ' if limit.given else ''}keeps the QOR within "
         f"{given['max_qor_pct']:g} %; the least reachable there is {best_qor:.2f} %."
     )
+
+
+def _amount(value: float, decimals: int) -> str:
+    """`value` with `decimals` decimals, or two significant digits where those would show a positive value as 0."""
+    return f"{value:.{decimals}f}" if value == 0 or value >= 10.0**-decimals else f"{value:.2g}"
 
 
 def _outage_words(given: dict[str, float], outage_m: float, speed: float) -> tuple[str, bool]:
