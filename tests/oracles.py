@@ -304,3 +304,29 @@ def pareto_front(edges, src, dst, tol=1e-7):
             here[:] = [(a, b) for a, b in here if not (c1 <= a + tol and c2 <= b + tol)] + [(c1, c2)]
             queue.append((v, c1, c2))
     return sorted(labels.get(dst, []))
+
+
+def soft_pareto_front(prob, altitudes, res, src, dst, *, vertical="any", blocked=None, tol=1e-7):
+    """Every non-dominated (length, expected outage distance) over the volume's moves (`volume_edges`).
+
+    A move of length l costs ``l (p(u) + p(v)) / 2``, `prob` the cells' outage
+    probabilities (N x M x K; 0 and 1 for a binary grid).
+    """
+    moves = volume_edges(
+        np.zeros(prob.shape, dtype=bool), None, altitudes, res, 1.0, 0.0, 0.0, 0.0, vertical, True, blocked=blocked
+    )
+    edges = [(u, v, step, step, step * (prob[u] + prob[v]) / 2) for u, v, step, _, _ in moves]
+    return pareto_front(edges, src, dst, tol=tol)
+
+
+def random_soft_case(rng, shape, blocked_share):
+    """Outage probabilities of `shape` (a fifth of the cells exactly 0), blocked cells, layer altitudes and two free
+    cells: (prob, blocked, altitudes, src, dst)."""
+    prob = rng.random(shape)
+    prob[rng.random(shape) < 0.2] = 0.0
+    blocked = rng.random(shape) < blocked_share
+    altitudes = np.cumsum(rng.uniform(5.0, 40.0, shape[2])) + 30.0
+    src = tuple(int(rng.integers(0, s)) for s in shape)
+    dst = tuple(int(rng.integers(0, s)) for s in shape)
+    blocked[src] = blocked[dst] = False
+    return prob, blocked, altitudes, src, dst

@@ -1,7 +1,7 @@
 """Length budgets (max_length_m, max_length_pct): the least (expected) outage within a length, on every map kind.
 
 The oracle is the exact front of a label-correcting search (Martins,
-`oracles.pareto_front`) over the explicit graph of the grid's moves
+`oracles.soft_pareto_front`) over the explicit graph of the grid's moves
 (`oracles.volume_edges`, a map as its one layer: blocked cells and the box
 rule), each move of length l given the outage ``l (p(u) + p(v)) / 2`` with p
 the outage probability, or 0 and 1 on a binary grid. Within a budget the
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from oracles import pareto_front, volume_edges
+from oracles import random_soft_case, soft_pareto_front
 
 import skyroute
 from skyroute import InfeasibleConstraintError, InvalidInputError, QualityMap, QualityVolume
@@ -22,15 +22,6 @@ from skyroute.rules import BOUNDS
 
 TOL = 1e-7
 KINDS = ("binary map", "soft map", "binary volume", "soft volume")
-
-
-def oracle_front(prob, blocked, altitudes, src, dst):
-    """Every non-dominated (length, outage) over the grid's moves, `prob` 0/1 on a binary grid."""
-    moves = volume_edges(
-        np.zeros(prob.shape, dtype=bool), None, altitudes, 10.0, 1.0, 0.0, 0.0, 0.0, "any", True, blocked=blocked
-    )
-    edges = [(u, v, step, step, step * (prob[u] + prob[v]) / 2) for u, v, step, _, _ in moves]
-    return pareto_front(edges, src, dst, tol=TOL)
 
 
 def least_within(front, length_m):
@@ -63,13 +54,7 @@ def case(draw):
     nk = 1 if kind.endswith("map") else draw(st.integers(1, 3))
     n, m = draw(st.integers(2, 6)), draw(st.integers(2, 6))
     rng = np.random.default_rng(draw(st.integers(0, 2**31)))
-    prob = rng.random((n, m, nk))
-    prob[rng.random(prob.shape) < 0.2] = 0.0
-    blocked = rng.random(prob.shape) < draw(st.sampled_from([0.0, 0.15]))
-    altitudes = np.cumsum(rng.uniform(5.0, 40.0, nk)) + 30.0
-    src = tuple(int(rng.integers(0, s)) for s in (n, m, nk))
-    dst = tuple(int(rng.integers(0, s)) for s in (n, m, nk))
-    blocked[src] = blocked[dst] = False
+    prob, blocked, altitudes, src, dst = random_soft_case(rng, (n, m, nk), draw(st.sampled_from([0.0, 0.15])))
     return kind, prob, blocked, altitudes, src, dst, draw(st.sampled_from([1.0, 1.03, 1.1, 1.3, 2.0]))
 
 
@@ -78,7 +63,7 @@ def case(draw):
 def test_budgeted_path_is_the_least_outage_within_the_length(case):
     kind, prob, blocked, altitudes, src, dst, factor = case
     costs = (prob > 0.5).astype(float) if kind.startswith("binary") else prob
-    front = oracle_front(costs, blocked, altitudes, src, dst)
+    front = soft_pareto_front(costs, altitudes, 10.0, src, dst, blocked=blocked, tol=TOL)
     if not front:
         return  # parted by blocked cells: the searches' refusal is tested with them
     grid = make_grid(kind, prob, blocked, altitudes)
@@ -98,7 +83,7 @@ def test_budgeted_path_is_the_least_outage_within_the_length(case):
 def test_a_length_and_an_outage_bound_are_both_met_or_refused(case, share):
     kind, prob, blocked, altitudes, src, dst, factor = case
     costs = (prob > 0.5).astype(float) if kind.startswith("binary") else prob
-    front = oracle_front(costs, blocked, altitudes, src, dst)
+    front = soft_pareto_front(costs, altitudes, 10.0, src, dst, blocked=blocked, tol=TOL)
     if not front:
         return
     grid = make_grid(kind, prob, blocked, altitudes)
@@ -169,8 +154,9 @@ def test_plan_help_shows_each_length_flag_once(capsys):
     code, out, _ = run(capsys, "plan", "--help")
     assert code == 0
     flat = " ".join(out.replace("│", " ").split())
-    for flag in ("--max-length-m", "--max-length-pct"):
-        assert flat.count(flag) == 1
+    # One row each in the Bounds panel: the flag, its unit's metavar, its help.
+    for flag, metavar in (("--max-length-m", "M"), ("--max-length-pct", "PCT")):
+        assert flat.count(f"{flag} {metavar} ") == flat.count(f"{flag} {metavar} A bound on") == 1
     assert "the path's length (m)" in flat and "over the shortest path's, in percent (%)" in flat
 
 

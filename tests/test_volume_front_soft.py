@@ -1,16 +1,16 @@
 """The exact front of (length, expected outage distance) on soft volumes and soft maps.
 
-The oracle is a label-correcting search (Martins, `oracles.pareto_front`) over
-the explicit graph of the volume's moves (`oracles.volume_edges`: blocked cells
-and the box rule, the vertical mode, the altitude limits), each move of length
-l given the second cost ``l (p(u) + p(v)) / 2`` here.
+The oracle is a label-correcting search (Martins, `oracles.soft_pareto_front`)
+over the explicit graph of the volume's moves (`oracles.volume_edges`: blocked
+cells and the box rule, the vertical mode), each move of length l given the
+second cost ``l (p(u) + p(v)) / 2``.
 """
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from oracles import pareto_front, volume_edges
+from oracles import random_soft_case, soft_pareto_front
 
 import skyroute
 from skyroute import QualityMap, QualityVolume
@@ -18,29 +18,13 @@ from skyroute import QualityMap, QualityVolume
 TOL = 1e-7
 
 
-def soft_front(prob, altitudes, res, src, dst, vertical, *, blocked=None, allowed=None):
-    """Every non-dominated (length, expected outage distance) from src to dst over the volume's moves."""
-    moves = volume_edges(
-        np.zeros(prob.shape, dtype=bool), None, altitudes, res, 1.0, 0.0, 0.0, 0.0, vertical, True,
-        blocked=blocked, allowed=allowed,
-    )  # fmt: skip
-    edges = [(u, v, step, step, step * (prob[u] + prob[v]) / 2) for u, v, step, _, _ in moves]
-    return pareto_front(edges, src, dst, tol=TOL)
-
-
 @st.composite
 def soft_case(draw, max_layers=3):
     n, m, nk = draw(st.integers(1, 6)), draw(st.integers(1, 6)), draw(st.integers(1, max_layers))
     rng = np.random.default_rng(draw(st.integers(0, 2**31)))
-    prob = rng.random((n, m, nk))
-    # Some cells certain (0 or 1), as a learned map's far-from-threshold cells are.
-    prob[rng.random(prob.shape) < 0.2] = 0.0
-    prob[rng.random(prob.shape) < 0.1] = 1.0
-    blocked = rng.random(prob.shape) < draw(st.sampled_from([0.0, 0.15]))
-    altitudes = np.cumsum(rng.uniform(5.0, 40.0, nk)) + 30.0
-    src = tuple(int(rng.integers(0, s)) for s in (n, m, nk))
-    dst = tuple(int(rng.integers(0, s)) for s in (n, m, nk))
-    blocked[src] = blocked[dst] = False
+    prob, blocked, altitudes, src, dst = random_soft_case(rng, (n, m, nk), draw(st.sampled_from([0.0, 0.15])))
+    # Some cells certain of outage too, as a learned map's far-from-threshold cells are.
+    prob[(rng.random(prob.shape) < 0.1) & (prob > 0)] = 1.0
     return prob, blocked, altitudes, src, dst, draw(st.sampled_from(["any", "column"]))
 
 
@@ -62,7 +46,7 @@ def _expected_recount(qv, cells):
 @given(soft_case())
 def test_soft_volume_front_equals_the_label_correcting_search(case):
     prob, blocked, altitudes, src, dst, vertical = case
-    ref = soft_front(prob, altitudes, 10.0, src, dst, vertical, blocked=blocked)
+    ref = soft_pareto_front(prob, altitudes, 10.0, src, dst, vertical=vertical, blocked=blocked, tol=TOL)
     qv = _volume(prob, blocked, altitudes)
     if not ref:
         with pytest.raises(skyroute.NoPathError):
@@ -83,7 +67,7 @@ def test_soft_volume_front_equals_the_label_correcting_search(case):
 @given(soft_case(max_layers=1))
 def test_soft_map_front_equals_the_label_correcting_search(case):
     prob, blocked, altitudes, src, dst, _ = case
-    ref = soft_front(prob, altitudes, 10.0, src, dst, "any", blocked=blocked)
+    ref = soft_pareto_front(prob, altitudes, 10.0, src, dst, blocked=blocked, tol=TOL)
     qm = QualityMap.from_probability(prob[:, :, 0], 10.0)
     if blocked.any():
         qm = qm.with_blocked(blocked[:, :, 0])
