@@ -122,3 +122,5 @@ def test_soft_front_on_the_command_line(capsys, tmp_path):
     )
     header = (tmp_path / "f.csv").read_text().splitlines()[0].split(",")
     assert "expected_outage_m" in header
+    code, _, err = run(capsys, *args, "--png", tmp_path / "f.png")
+    assert code == 1 and "a soft one's front is in expected outage" in err and not (tmp_path / "f.png").exists()

@@ -62,7 +62,8 @@ def pareto_command(
     """The Pareto front of (path length, outage) between two points, exact.
 
     On a volume (skyroute map --heights) the endpoints take their altitude,
-    --from X Y H, and the lengths are 3-D.
+    --from X Y H, and the lengths are 3-D. On a soft map or volume (--sigma-db,
+    a learned map) the outage is the expected one.
     """
     from rich.table import Table
 
@@ -78,6 +79,12 @@ def pareto_command(
     if csv_file is not None and json_file is not None and str(csv_file) == str(json_file) == "-":
         raise InvalidInputError("--csv and --json cannot both write to standard output.")
     qm: QualityMap | QualityVolume = grid.load(map_file)
+    if png_file is not None and qm.outage_probability is not None:
+        # The figure draws outage time and the binary models' alpha sweeps; a soft grid's front is in expected outage.
+        raise InvalidInputError(
+            "--png draws the front of a binary map or volume against its alpha sweeps; a soft one's front is in "
+            "expected outage: write it with --csv or --json."
+        )
     src, dst = ends.on(qm)
     console = console_for(csv_file, json_file)
     with Progress("skyroute pareto", quiet=quiet, lines=show_progress) as progress:
