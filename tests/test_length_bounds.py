@@ -100,6 +100,22 @@ def test_a_length_and_an_outage_bound_are_both_met_or_refused(case, share):
     assert (t.length_m, outage_of(t)) == pytest.approx(min(within, key=lambda p: (p[1], p[0])), rel=1e-9, abs=1e-9)
 
 
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("kind", KINDS)
+def test_an_outage_bound_alone_is_the_shortest_path_within_it_on_every_kind(kind, seed):
+    rng = np.random.default_rng(seed)
+    shape = (6, 5, 1 if kind.endswith("map") else 2)
+    prob, blocked, altitudes, src, dst = random_soft_case(rng, shape, 0.1)
+    costs = (prob > 0.5).astype(float) if kind.startswith("binary") else prob
+    front = soft_pareto_front(costs, altitudes, 10.0, src, dst, blocked=blocked, tol=TOL)
+    grid = make_grid(kind, prob, blocked, altitudes)
+    ends = (src[:2], dst[:2]) if kind.endswith("map") else (src, dst)
+    for cap in (front[0][1], (front[0][1] + front[-1][1]) / 2, front[-1][1]):
+        t = skyroute.plan(grid, *ends, max_outage_m=cap)
+        want = min((p for p in front if p[1] <= cap + 1e-9), key=lambda p: (p[0], p[1]))
+        assert (t.length_m, outage_of(t)) == pytest.approx(want, rel=1e-9, abs=1e-9)
+
+
 @pytest.mark.parametrize("kind", KINDS)
 def test_a_budget_below_the_shortest_length_is_one_sentence(kind):
     prob = np.random.default_rng(5).random((6, 7, 1 if kind.endswith("map") else 2))
