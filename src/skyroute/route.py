@@ -191,7 +191,7 @@ def bounded(
     whole = front_within() if isinstance(grid, QualityMap) and not grid.is_weighted else None
     limit = _length_limit(
         given,
-        lambda: whole[0].length_m if whole else shortest_length_m(grid, source, destination, rules=rules),
+        lambda: whole[0].length_m if whole else _shortest_length_m(grid, source, destination, rules=rules),
     )
     if whole is not None:
         points = [t for t in whole if t.length_m <= limit.length_m + BOUND_SLACK]
@@ -274,7 +274,7 @@ def _length_limit(given: dict[str, float], shortest_of) -> _LengthLimit:
     return _LengthLimit(by_pct, f"within {given['max_length_pct']:g} % of the shortest ({by_pct:.1f} m)")
 
 
-def shortest_length_m(grid: QualityMap | QualityVolume, source, destination, *, rules: FlightRules) -> float:
+def _shortest_length_m(grid: QualityMap | QualityVolume, source, destination, *, rules: FlightRules) -> float:
     """The length of a shortest path between two cells of a soft map or a volume under `rules`, m.
 
     A* on length alone (alpha = 1) over the volume's moves, those of its front.
