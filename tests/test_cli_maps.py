@@ -56,9 +56,6 @@ def test_sigma_db_keeps_a_maps_zero_threshold(capsys, tmp_path, zero_threshold_m
 VOLUME_REFUSALS = [
     (("--max-qod", "0"), "--max-qod"),
     (("--max-qod-s", "0"), "--max-qod-s"),
-    (("--max-outage-s", "0"), "--max-outage-s"),
-    (("--max-outage-m", "0"), "--max-outage-m"),
-    (("--max-qor-pct", "0"), "--max-qor-pct"),
     (("--model", "paper"), "model"),  # the library's sentence: "the paper's model is 2-D only"
     (("--resolution", "5"), "--resolution"),
     (("--band", "1"), "--band"),
@@ -71,6 +68,15 @@ def test_plan_on_a_volume_refuses_what_it_cannot_apply(capsys, volume_file, opti
     code, _, err = run(capsys, "plan", volume_file, "--from", 5, 5, 30, "--to", 55, 5, 30, *option)
     assert code == 1, err
     assert err.startswith("error: ") and err.count("\n") == 1 and flag in err, err
+
+
+def test_plan_on_a_volume_takes_the_total_and_length_bounds(capsys, tmp_path, volume_file):
+    ends = ("--from", 5, 5, 30, "--to", 55, 5, 30)
+    # The wall at i = 3 cuts every path: no flight is free of outage, and the sentence names the least.
+    code, _, err = run(capsys, "plan", volume_file, *ends, "--max-outage-m", 0)
+    assert code == 1 and "no path keeps the outage within 0 m; the least reachable is" in err, err
+    doc = _plan_json(capsys, tmp_path, volume_file, *ends, "--max-length-pct", 0)
+    assert doc["metrics"]["length_m"] == pytest.approx(50.0) and doc["inputs"]["model"] == "constrained"
 
 
 @pytest.mark.parametrize("option", [("--max-memory", "1"), ("--timeout", "0")], ids=["--max-memory", "--timeout"])
