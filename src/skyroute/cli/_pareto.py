@@ -62,7 +62,8 @@ def pareto_command(
     """The Pareto front of (path length, outage) between two points, exact.
 
     On a volume (skyroute map --heights) the endpoints take their altitude,
-    --from X Y H, and the lengths are 3-D.
+    --from X Y H, and the lengths are 3-D. On a soft map or volume (--sigma-db,
+    a learned map) the outage is the expected one.
     """
     from rich.table import Table
 
@@ -78,6 +79,12 @@ def pareto_command(
     if csv_file is not None and json_file is not None and str(csv_file) == str(json_file) == "-":
         raise InvalidInputError("--csv and --json cannot both write to standard output.")
     qm: QualityMap | QualityVolume = grid.load(map_file)
+    if png_file is not None and qm.outage_probability is not None:
+        # The figure draws outage time and the binary models' alpha sweeps; a soft grid's front is in expected outage.
+        raise InvalidInputError(
+            "--png draws the front of a binary map or volume against its alpha sweeps; a soft one's front is in "
+            "expected outage: write it with --csv or --json."
+        )
     src, dst = ends.on(qm)
     console = console_for(csv_file, json_file)
     with Progress("skyroute pareto", quiet=quiet, lines=show_progress) as progress:
@@ -88,14 +95,18 @@ def pareto_command(
         if png_file is not None:
             sweeps = planned_sweeps(qm, src, dst, speed_mps=speed, rules=rules, progress=progress.update)
     deep = isinstance(qm, QualityVolume)
+    # On a soft grid the front trades length against the expected outage: shown beside the binary metrics.
+    soft = qm.outage_probability is not None
     table = Table(title=f"Pareto front {src} -> {dst}: {plural(len(front), 'point')}")
-    heads = ["#", "length m", "outage m", "outage s", "longest outage s", "QOR %", "max QOD"]
+    heads = ["#", "length m"] + (["expected outage m"] if soft else [])
+    heads += ["outage m", "outage s", "longest outage s", "QOR %", "max QOD"]
     for col in heads + (["climb m", "descent m"] if deep else []):
         table.add_column(col, justify="right")
     for n, t in enumerate(front):
         cells_shown = [
             str(n),
             f"{t.length_m:.1f}",
+            *([f"{t.expected_outage_m:.1f}"] if soft else []),
             f"{t.outage_m:.1f}",
             f"{t.outage_s:.1f}",
             f"{t.max_qod_s:.1f}",
@@ -104,7 +115,8 @@ def pareto_command(
         ]
         table.add_row(*cells_shown, *([f"{t.climb_m:.1f}", f"{t.descent_m:.1f}"] if deep else []))
     console.print(table)
-    columns = ("point", "length_m", "outage_m", "outage_s", "max_qod_s", "qor_pct", "max_qod", "n_states")
+    columns = ("point", "length_m", *(("expected_outage_m",) if soft else ()), "outage_m", "outage_s", "max_qod_s",
+               "qor_pct", "max_qod", "n_states")  # fmt: skip
     if csv_file is not None:
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
@@ -114,6 +126,7 @@ def pareto_command(
                 [
                     n,
                     f"{t.length_m:.6f}",
+                    *([f"{t.expected_outage_m:.6f}"] if soft else []),
                     f"{t.outage_m:.6f}",
                     f"{t.outage_s:.6f}",
                     f"{t.max_qod_s:.6f}",
