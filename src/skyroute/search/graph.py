@@ -434,25 +434,12 @@ class _GraphFront(_FrontSearch):
         self.dst, self.h1, self.bound2, self.first_only = dst, h1, float(bound2), bool(first_only)
         # `._drive` counts the search's `cls` besides its arrays: here the graph's structure and costs.
         self.cls = g.indices
-        self.extra_bytes = g.indptr.nbytes + c1.nbytes + c2.nbytes + h1.nbytes
+        self.extra_bytes = g.indptr.nbytes + c1.nbytes + c2.nbytes + h1.nbytes + h2.nbytes
         self.n_moves = int(np.diff(g.indptr).max(initial=0))
-        self.g2min = np.full(g.n_nodes, np.inf)
         self.h2 = h2
-        cap = 4096
-        self.lnode, self.lparent = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
-        self.lg1, self.lg2 = np.empty(cap), np.empty(cap)
-        self.hk, self.hf, self.hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
-        self.sols = np.empty(64, dtype=np.int64)
-        self.lnode[0], self.lparent[0], self.lg1[0], self.lg2[0] = src, -1, 0.0, 0.0
-        self.hk[0], self.hf[0], self.hs[0] = float(h1[src]), -float(h2[src]), 0
-        self.state = np.array([1, 1, 0, 0], dtype=np.int64)  # labels, heap size, solutions, expanded
+        self._start(g.n_nodes, src, float(h1[src]), -float(h2[src]))
         self.stop = np.array([math.inf])
-        self.peak_open = 1
         self.status = _graph.PAUSE
-        self.done = False
-
-    def used(self) -> int:
-        return super().used() + self.extra_bytes
 
     def chunk(self, max_pops: int = PAUSE_POPS) -> None:
         self.status = _graph.boa_run(

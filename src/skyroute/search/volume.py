@@ -386,26 +386,31 @@ class _FrontSearch:
         self, pb: _Problem, res: float, corner_cutting: bool, prob: np.ndarray, h2: np.ndarray, max_length_m: float
     ):
         self.cls = pb.cls.ravel()
-        self.prob = prob
         self.args = (pb.space(self.cls, res), pb.p_dst, corner_cutting, prob, max_length_m, h2)
         self.n_moves = int(pb.moves.shape[0])
-        self.g2min = np.full(self.cls.size, np.inf)
         self.h2 = h2
+        self.extra_bytes = h2.nbytes + prob.nbytes
+        self._start(self.cls.size, pb.p_src, 0.0, -float(h2[pb.p_src]))
+        self.status = _volume_front.PAUSE
+
+    def _start(self, n_nodes: int, src: int, f1: float, f2: float) -> None:
+        """The label arrays, the heap and the counters, with the source's label (label 0) as the one open label."""
+        self.g2min = np.full(n_nodes, np.inf)
         cap = 4096
         self.lnode, self.lparent = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
         self.lg1, self.lg2 = np.empty(cap), np.empty(cap)
         self.hk, self.hf, self.hs = np.empty(cap), np.empty(cap), np.empty(cap, dtype=np.int64)
         self.sols = np.empty(64, dtype=np.int64)
-        self.lnode[0], self.lparent[0], self.lg1[0], self.lg2[0] = pb.p_src, -1, 0.0, 0.0
-        self.hk[0], self.hf[0], self.hs[0] = 0.0, -float(h2[pb.p_src]), 0
+        self.lnode[0], self.lparent[0], self.lg1[0], self.lg2[0] = src, -1, 0.0, 0.0
+        self.hk[0], self.hf[0], self.hs[0] = f1, f2, 0
         self.state = np.array([1, 1, 0, 0], dtype=np.int64)  # labels, heap size, solutions, expanded
         self.peak_open = 1
-        self.status = _volume_front.PAUSE
         self.done = False
 
     def used(self) -> int:
+        """Bytes held: the label, heap and solution arrays, and `extra_bytes` (what the search reads besides)."""
         arrays = (self.lnode, self.lparent, self.lg1, self.lg2, self.hk, self.hf, self.hs, self.sols, self.g2min)
-        return sum(a.nbytes for a in arrays) + self.h2.nbytes + self.prob.nbytes
+        return sum(a.nbytes for a in arrays) + self.extra_bytes
 
     def chunk(self, max_pops: int = PAUSE_POPS) -> None:
         self.status = _volume_front.front_run(
