@@ -18,7 +18,7 @@ depend on which process compiled a kernel.
 Examples
 --------
 >>> [g.name for g in GROUPS]
-['radio', 'plan', 'front', 'volume']
+['radio', 'plan', 'front', 'volume', 'graph']
 """
 
 from __future__ import annotations
@@ -94,6 +94,24 @@ def _volume() -> None:
     pareto(qv, (0, 0, 0), (7, 7, 2))
 
 
+def _graph() -> None:
+    import numpy as np
+
+    from .search.graph import EdgeGraph, front, least_outage_within, shortest
+
+    # A ring of 6 nodes with one chord, once without and once with coordinates (Dijkstra, then A*).
+    u, v = np.array([0, 1, 2, 3, 4, 5, 0]), np.array([1, 2, 3, 4, 5, 0, 3])
+    angle = np.arange(6) * np.pi / 3
+    xyz = np.column_stack([np.cos(angle), np.sin(angle), np.zeros(6)]) * 10.0
+    length = np.linalg.norm(xyz[u] - xyz[v], axis=1)
+    outage = length * np.array([0.0, 1.0, 0.5, 0.0, 0.0, 0.2, 0.9])
+    for coordinates in (None, xyz):
+        g = EdgeGraph.from_edges(6, u, v, length, outage, xyz_m=coordinates)
+        shortest(g, 0, 3, weight_outage=8.0)
+    front(g, 0, 3)
+    least_outage_within(g, 0, 3, 40.0)
+
+
 def _probe_radio():
     from .radio import _fast
 
@@ -110,6 +128,12 @@ def _probe_front():
     from .search import _labels
 
     return _labels.run
+
+
+def _probe_graph():
+    from .search import _graph
+
+    return _graph.boa_run
 
 
 def _probe_volume():
@@ -137,6 +161,7 @@ GROUPS: tuple[KernelGroup, ...] = (
     KernelGroup("plan", "the grid searches, distance fields and plan_many", _plan, _probe_plan),
     KernelGroup("front", "the label searches: Pareto fronts and bounded plans", _front, _probe_front),
     KernelGroup("volume", "the volume searches and their fronts", _volume, _probe_volume),
+    KernelGroup("graph", "the searches on explicit graphs (the SKYMAP study's)", _graph, _probe_graph),
 )
 _BY_NAME = {g.name: g for g in GROUPS}
 
