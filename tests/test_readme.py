@@ -9,7 +9,7 @@ README = (ROOT / "README.md").read_text()
 
 def test_quick_start_is_two_commands_install_and_reproduce_then_tests():
     block = re.search(r"```bash\n(.*?)```", README, re.S).group(1).strip().splitlines()
-    assert block == ["pip install . && skyroute reproduce", 'pip install -e ".[test]" && python -m pytest']
+    assert block == ["pip install . && skyroute reproduce", 'pip install -e ".[test]" && python -m pytest -n auto']
     ci = (ROOT / ".ci" / "run").read_text()
     assert block[1] in ci
 
