@@ -29,6 +29,7 @@ from ._reproduce import reproduce_command
 from ._scenario import scenario_app
 from ._serve import serve_command
 from ._sites import sites_app
+from ._skymap import skymap_command
 from ._snarm import snarm_command
 from ._sweep import sweep_command
 from ._warmup import warmup_command
@@ -73,6 +74,7 @@ app.command("export", cls=Command)(export_command)
 app.command("sweep", cls=Command)(sweep_command)
 app.command("reproduce", cls=Command)(reproduce_command)
 app.command("snarm", cls=Command)(snarm_command)
+app.command("skymap", cls=Command)(skymap_command)
 app.command("serve", cls=Command)(serve_command)
 app.command("campaign", cls=Command)(campaign_command)
 app.command("learn", cls=Command)(learn_command)
