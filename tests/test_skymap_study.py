@@ -8,7 +8,6 @@ import pytest
 pytest.importorskip("gstools")
 
 from skyroute.experiments import skymap
-from skyroute.experiments.skymap_city import NOISE_DBM
 
 RES_M = 10.0
 SIDE_CELLS = 20
@@ -17,6 +16,8 @@ RASTER_M = 2.0
 #: Buildings of the small city: x0, y0, x1, y1 (m), height (m).
 BOXES = ((40.0, 40.0, 70.0, 90.0, 55.0), (120.0, 30.0, 150.0, 60.0, 80.0), (90.0, 130.0, 160.0, 150.0, 35.0))
 SITES = ((20.0, 25.0, 30.0), (170.0, 40.0, 28.0), (95.0, 180.0, 40.0))
+#: The noise power, dBm: thermal over 10 MHz with a 7 dB noise figure (-174 + 70 + 7), as SKYMAP.
+NOISE_DBM = -97.0
 
 
 def small_city(seed: int = 3) -> dict:

@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -183,7 +184,7 @@ def build_graph(city, *, compat: str | None = None) -> SkymapGraph:
     if compat != "skymap-code":
         from ..radio.buildings import line_of_sight
 
-        clear = line_of_sight(cities.city_buildings(city), xyz[u], xyz[v])
+        clear = line_of_sight(city.buildings(), xyz[u], xyz[v])
         refused = int((~clear).sum())
         u, v = u[clear], v[clear]
     flip = u > v
@@ -289,9 +290,13 @@ def learn_fields(city, flat: np.ndarray, rsrp_dbm: np.ndarray, *, trend: str, na
     nx, ny, nz = np.shape(city.valid)
     xs, zs = np.asarray(city.xs_m, float), np.asarray(city.zs_m, float)
     gx, gy, gz = np.meshgrid(xs[:nx], xs[:ny], zs[:nz], indexing="ij")
-    mean, _, p = lm.sinr(gx, gy, gz, THRESHOLD_DB, noise_dbm=cities.NOISE_DBM, seed=seed)
-    assert p is not None
-    return LearnedFields(name, lm, mean, p)
+    noise = float(city.noise_dbm)
+    _, _, p = lm.sinr(gx, gy, gz, THRESHOLD_DB, noise_dbm=noise, seed=seed)
+    assert p is not None and lm.cells is not None
+    # The mean map is the SINR of the sites' mean powers (the Monte Carlo's mean SINR is biased up where two
+    # sites are close: the stronger of two noisy draws is stronger than either mean).
+    powers = np.stack([lm.cells[pci].predict(gx, gy, gz)[0] for pci in sorted(lm.cells)], axis=-1)
+    return LearnedFields(name, lm, cities.sinr_db(powers, noise), p)
 
 
 # -- pairs and rows -------------------------------------------------------------------------------------------
@@ -437,40 +442,56 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     given = getattr(city, "pairs", None)
     chosen = np.asarray(given, dtype=np.int64).reshape(-1, 2)[:pairs] if given is not None else None
     pair_nodes = _pairs_to_nodes(graph, city, chosen) if chosen is not None else draw_pairs(graph, pairs, int(stream[2]))
-    rows: list[SkymapRow] = []
-    paths: dict[tuple[int, str], np.ndarray] = {}
-    fronts: list[np.ndarray] = []
     say(f"city {city_id}: planning {len(pair_nodes)} pairs")
 
-    def add(p: int, method: str, nodes: np.ndarray, planned_m: float, short_m: float, budget_m: float) -> None:
-        length, node_share, grid_share = _score(graph, truth, nodes)
-        paths[(p, method)] = nodes
-        rows.append(SkymapRow(city_id, p, method, length, node_share, grid_share, planned_m, budget_m,
-                              length / short_m - 1.0))  # fmt: skip
+    def plan_pair(p: int, src: int, dst: int):
+        """Every row of pair `p`: its rows, paths by method, and the exact front on the truth."""
+        rows: list[SkymapRow] = []
+        paths: dict[tuple[int, str], np.ndarray] = {}
 
-    for p, (src, dst) in enumerate(pair_nodes):
+        def add(method: str, nodes: np.ndarray, planned_m: float, short_m: float, budget_m: float) -> None:
+            length, node_share, grid_share = _score(graph, truth, nodes)
+            paths[(p, method)] = nodes
+            rows.append(SkymapRow(city_id, p, method, length, node_share, grid_share, planned_m, budget_m,
+                                  length / short_m - 1.0))  # fmt: skip
+
         try:
-            short = shortest(maps["truth"], int(src), int(dst))
+            short = shortest(maps["truth"], src, dst)
         except NoPathError:
             raise InvalidInputError(f"pair {p} of city {city_id} has no path between its nodes.") from None
-        add(p, "shortest", short.nodes, math.nan, short.length_m, math.nan)
+        add("shortest", short.nodes, math.nan, short.length_m, math.nan)
         for method, on in plans.items():
-            path = shortest(maps[on], int(src), int(dst), weight_outage=LAMBDA)
-            add(p, method, path.nodes, path.outage_m, short.length_m, math.nan)
-        exact_front = front(maps["truth"], int(src), int(dst))
-        fronts.append(np.array([(f.length_m, f.outage_m) for f in exact_front]))
+            path = shortest(maps[on], src, dst, weight_outage=LAMBDA)
+            add(method, path.nodes, path.outage_m, short.length_m, math.nan)
+        exact_front = front(maps["truth"], src, dst)
         least = min(exact_front, key=lambda f: (f.outage_m, f.length_m))
-        add(p, "least-outage", least.nodes, least.outage_m, short.length_m, math.nan)
+        add("least-outage", least.nodes, least.outage_m, short.length_m, math.nan)
         for on, g in budget_maps.items():
             cache: dict = {}
             for delta in BUDGETS:
                 budget_m = (1.0 + delta) * short.length_m
-                lb = _bisection(g, int(src), int(dst), budget_m, cache)
-                add(p, budget_row("lb-rap", on, delta), lb.nodes, lb.outage_m, short.length_m, budget_m)
-                ex = least_outage_within(g, int(src), int(dst), budget_m)
-                add(p, budget_row("exact", on, delta), ex.nodes, ex.outage_m, short.length_m, budget_m)
+                lb = _bisection(g, src, dst, budget_m, cache)
+                add(budget_row("lb-rap", on, delta), lb.nodes, lb.outage_m, short.length_m, budget_m)
+                ex = least_outage_within(g, src, dst, budget_m)
+                add(budget_row("exact", on, delta), ex.nodes, ex.outage_m, short.length_m, budget_m)
+        return rows, paths, np.array([(f.length_m, f.outage_m) for f in exact_front])
+
+    # The searches release the GIL: pairs are planned side by side, and gathered in their order.
+    with ThreadPoolExecutor(max_workers=_workers()) as pool:
+        planned_pairs = list(pool.map(lambda args: plan_pair(*args),
+                                      [(p, int(s), int(d)) for p, (s, d) in enumerate(pair_nodes)]))  # fmt: skip
+    rows = [r for pr in planned_pairs for r in pr[0]]
+    paths = {k: v for pr in planned_pairs for k, v in pr[1].items()}
+    fronts = [pr[2] for pr in planned_pairs]
     seconds["planning"] = time.perf_counter() - t0
     return SkymapCityResult(city_id, city, graph, flat, learned, kriging, pair_nodes, rows, paths, fronts, seconds)
+
+
+def _workers() -> int:
+    """Threads planning pairs: the cores this process may use, at most 4."""
+    import os
+
+    return max(1, min(4, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1))
 
 
 def _samples(city, seed: int) -> tuple[np.ndarray, np.ndarray]:
