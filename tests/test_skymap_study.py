@@ -265,3 +265,66 @@ def test_cli_refuses_bad_options(tmp_path, capsys, args, message):
     assert main(["skymap", "--out", str(tmp_path / "out"), *args, "--quiet"]) == 1
     err = capsys.readouterr().err
     assert err.startswith("error: ") and message in err
+
+
+def test_lb_rap_equals_the_plain_bisection(default_study):
+    """LB-RAP with its certified shortcuts ends where the plain bisection (a search at every lambda) ends."""
+    from skyroute.search.graph import shortest
+
+    c = default_study.cities[0]
+    g = c.graph
+    base = g.search_graph(np.zeros(len(g.u)))
+    cu, cv = g.cells[g.u], g.cells[g.v]
+    graph = base.with_outage(skymap.edge_outage_m(c.learned.p_out, True, cu, cv, g.length_m, "grid"))
+    searched = 0
+    for src, dst in c.pairs:
+        optima = skymap._Optima(graph, int(src), int(dst))
+        short = shortest(graph, int(src), int(dst)).length_m
+        for delta in (0.01, *skymap.BUDGETS, 0.5):
+            budget = (1.0 + delta) * short
+            lo, hi = 0.0, 64.0
+            best = shortest(graph, int(src), int(dst))
+            for _ in range(12):
+                mid = (lo + hi) / 2.0
+                path = shortest(graph, int(src), int(dst), weight_outage=mid)
+                if path.length_m <= budget:
+                    best, lo = path, mid
+                else:
+                    hi = mid
+            got = skymap._bisection(optima, budget)
+            assert got.length_m == pytest.approx(best.length_m, rel=1e-12)
+            assert got.outage_m == pytest.approx(best.outage_m, rel=1e-9, abs=1e-9)
+        searched += optima.searches
+    assert searched < len(c.pairs) * 5 * 12  # fewer searches than one a step
+
+
+def test_cli_quick_mode_on_a_built_city(tmp_path, capsys):
+    """--cities 1 --pairs 8: a SKYMAP city built, every file written, both tables printed with the paper's numbers."""
+    from skyroute.cli import main
+
+    out = tmp_path / "quick"
+    assert main(["skymap", "--out", str(out), "--cities", "1", "--pairs", "8", "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "37.3 %" in printed and "10.0 % / 3.3 %" in printed
+    for name in skymap.OUTPUTS:
+        assert (out / name).stat().st_size > 0
+    rows = (out / "pairs.csv").read_text().splitlines()[1:]
+    assert {r.split(",")[1] for r in rows} == {str(p) for p in range(8)}
+    assert {r.split(",")[0] for r in rows} == {"1"}
+
+
+def test_exact_budget_rows_on_the_truth_equal_the_budgeted_search(default_study):
+    """The exact rows on the truth, read off the front, are least_outage_within's answers."""
+    from skyroute.search.graph import least_outage_within
+
+    c = default_study.cities[0]
+    g = c.graph
+    cu, cv = g.cells[g.u], g.cells[g.v]
+    truth = g.search_graph(skymap.edge_outage_m(c.city.sinr_true_db, False, cu, cv, g.length_m, "grid"))
+    got = {(r.pair, r.method): r for r in c.rows}
+    for p, (src, dst) in enumerate(c.pairs):
+        for delta in skymap.BUDGETS:
+            row = got[(p, skymap.budget_row("exact", "truth", delta))]
+            path = least_outage_within(truth, int(src), int(dst), row.budget_m)
+            assert row.planned_outage_m == pytest.approx(path.outage_m, abs=1e-9)
+            assert row.length_m == pytest.approx(path.length_m, rel=1e-12)

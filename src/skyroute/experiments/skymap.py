@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import BOUND_SLACK
 from ..errors import InvalidInputError, NoPathError
 from . import skymap_city as cities
 
@@ -378,20 +379,74 @@ class SkymapCityResult:
     seconds: dict[str, float]
 
 
-def _bisection(g, src: int, dst: int, budget_m: float, cache: dict):
+class _Optima:
+    """The path of least ``length + lambda * outage`` at any lambda of one pair, with as few searches as it takes.
+
+    The least cost over paths is concave and piecewise linear in lambda, so a
+    path optimal at two lambdas is optimal between them, and two paths A and B
+    optimal at ``a < b`` are the only optima on ``[a, b]`` when a search where
+    their lines cross finds nothing cheaper (A below the crossing, B above).
+    A lambda between two such known optima is answered without a search;
+    otherwise the crossing is searched, which either certifies them or finds a
+    new optimum between. Each answer is an exact optimum at its lambda; of
+    paths tied there, it is the one found at a neighbouring lambda.
+    """
+
+    def __init__(self, g, src: int, dst: int):
+        self.g, self.src, self.dst = g, src, dst
+        self.found: dict[float, object] = {}
+        self.certified: set[tuple[float, float]] = set()
+        self.searches = 0
+
+    def _search(self, lam: float):
+        from ..search.graph import shortest
+
+        self.searches += 1
+        return shortest(self.g, self.src, self.dst, weight_outage=lam)
+
+    def search(self, lam: float):
+        self.found[lam] = self._search(lam)
+        return self.found[lam]
+
+    @staticmethod
+    def _same(a, b) -> bool:
+        return abs(a.length_m - b.length_m) <= 1e-9 * max(1.0, a.length_m) and abs(
+            a.outage_m - b.outage_m
+        ) <= 1e-9 * max(1.0, a.length_m)
+
+    def at(self, lam: float):
+        while True:
+            if lam in self.found:
+                return self.found[lam]
+            below = [x for x in self.found if x < lam]
+            above = [x for x in self.found if x > lam]
+            if not below or not above:
+                return self.search(lam)
+            a, b = max(below), min(above)
+            pa, pb = self.found[a], self.found[b]
+            if self._same(pa, pb):
+                return pa
+            cross = (pb.length_m - pa.length_m) / (pa.outage_m - pb.outage_m)
+            cross = min(max(cross, a), b)
+            if (a, b) in self.certified:
+                if lam == cross:
+                    return self.search(lam)
+                return pa if lam < cross else pb
+            probe = self._search(cross)
+            line = pa.length_m + cross * pa.outage_m
+            if probe.cost >= line - 1e-9 * max(1.0, line):
+                self.certified.add((a, b))
+            else:
+                self.found[cross] = probe
+
+
+def _bisection(optima: _Optima, budget_m: float):
     """LB-RAP: bisect lambda in [0, BISECTION_MAX_LAMBDA]; the largest-lambda path tried that meets the budget."""
-    from ..search.graph import shortest
-
-    def at(lam: float):
-        if lam not in cache:
-            cache[lam] = shortest(g, src, dst, weight_outage=lam)
-        return cache[lam]
-
-    best = at(0.0)
+    best = optima.at(0.0)
     lo, hi = 0.0, BISECTION_MAX_LAMBDA
     for _ in range(BISECTION_STEPS):
         mid = (lo + hi) / 2.0
-        path = at(mid)
+        path = optima.at(mid)
         if path.length_m <= budget_m:
             best, lo = path, mid
         else:
@@ -441,7 +496,9 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     budget_maps = {"learned": maps["skymap-risk"], "truth": maps["truth"]}
     given = getattr(city, "pairs", None)
     chosen = np.asarray(given, dtype=np.int64).reshape(-1, 2)[:pairs] if given is not None else None
-    pair_nodes = _pairs_to_nodes(graph, city, chosen) if chosen is not None else draw_pairs(graph, pairs, int(stream[2]))
+    pair_nodes = (
+        _pairs_to_nodes(graph, city, chosen) if chosen is not None else draw_pairs(graph, pairs, int(stream[2]))
+    )
     say(f"city {city_id}: planning {len(pair_nodes)} pairs")
 
     def plan_pair(p: int, src: int, dst: int):
@@ -467,12 +524,17 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
         least = min(exact_front, key=lambda f: (f.outage_m, f.length_m))
         add("least-outage", least.nodes, least.outage_m, short.length_m, math.nan)
         for on, g in budget_maps.items():
-            cache: dict = {}
+            optima = _Optima(g, src, dst)
             for delta in BUDGETS:
                 budget_m = (1.0 + delta) * short.length_m
-                lb = _bisection(g, src, dst, budget_m, cache)
+                lb = _bisection(optima, budget_m)
                 add(budget_row("lb-rap", on, delta), lb.nodes, lb.outage_m, short.length_m, budget_m)
-                ex = least_outage_within(g, src, dst, budget_m)
+                # On the truth the exact front is at hand: its least-outage point within the budget is the optimum.
+                ex = (
+                    min((f for f in exact_front if f.length_m <= budget_m + BOUND_SLACK),
+                        key=lambda f: (f.outage_m, f.length_m))
+                    if on == "truth" else least_outage_within(g, src, dst, budget_m)
+                )  # fmt: skip
                 add(budget_row("exact", on, delta), ex.nodes, ex.outage_m, short.length_m, budget_m)
         return rows, paths, np.array([(f.length_m, f.outage_m) for f in exact_front])
 
@@ -701,8 +763,11 @@ def report_markdown(study: SkymapStudy) -> str:
         f"Planning: edge cost l (1 + {LAMBDA:g} c), outage scored on {rule}; learned maps: kriging of each site's "
         f"power ({first.learned.name}: the mean of each altitude layer as its trend; kriging: a constant), their "
         f"SINR and outage probability by Monte Carlo over the sites' "
-        + ("independent laws (the published code's draws)." if study.compat else "joint law (learned inter-site "
-           "correlation).")
+        + (
+            "independent laws (the published code's draws)."
+            if study.compat
+            else "joint law (learned inter-site correlation)."
+        )
         + " Every row is scored on the true SINR on the nodes (the paper's metric) and on the 10 m grid along "
         "every edge. Means with their 95 % interval over the pairs.",
         "",
