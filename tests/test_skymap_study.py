@@ -170,7 +170,7 @@ def test_grid_rule_scores_the_midpoint_with_the_layers_mean():
 
 @pytest.mark.parametrize("mode", ["default", "compat"])
 def test_exact_budget_rows_dominate_lb_rap(mode, default_study, compat_study):
-    """Pair by pair, at every budget and on both maps: the exact row meets the budget with no more outage than LB-RAP."""
+    """Pair by pair, every budget, both maps: the exact row meets the budget with no more outage than LB-RAP."""
     study = default_study if mode == "default" else compat_study
     got = {(r.pair, r.method): r for r in study.rows}
     pairs = sorted({r.pair for r in study.rows})

@@ -34,12 +34,14 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..config import BOUND_SLACK
 from ..errors import InvalidInputError, NoPathError
 from . import skymap_city as cities
+from .skymap_city import SkymapCity
 
 __all__ = [
     "BUDGETS",
@@ -169,7 +171,7 @@ def build_graph(city, *, compat: str | None = None) -> SkymapGraph:
     a, b, k = np.nonzero(valid)
     ids[a, b, k] = np.arange(a.size)
     cells = np.column_stack([a * NODE_STRIDE, b * NODE_STRIDE, k])
-    xs, zs = np.asarray(city.xs_m, float), np.asarray(city.zs_m, float)
+    xs, zs = np.asarray(city.xs_m, dtype=np.float64), np.asarray(city.zs_m, dtype=np.float64)
     xyz = np.column_stack([xs[cells[:, 0]], xs[cells[:, 1]], zs[cells[:, 2]]])
     us, vs = [], []
     for da, db, dk in _offsets():
@@ -246,7 +248,7 @@ class LearnedFields:
     """One learned model's SINR on the city's 10 m grid: the mean (dB) and ``P(SINR < 0 dB)``."""
 
     name: str
-    learned: object  # the LearnedMap by site
+    learned: Any  # the LearnedMap by site
     mean_db: np.ndarray
     p_out: np.ndarray
 
@@ -260,7 +262,7 @@ def _measurements(city, flat: np.ndarray, rsrp_dbm: np.ndarray):
     nx, ny, nz = np.shape(city.valid)
     i, rest = np.divmod(flat, ny * nz)
     j, k = np.divmod(rest, nz)
-    xs, zs = np.asarray(city.xs_m, float), np.asarray(city.zs_m, float)
+    xs, zs = np.asarray(city.xs_m, dtype=np.float64), np.asarray(city.zs_m, dtype=np.float64)
     serving = np.argmax(rsrp_dbm, axis=1)
     rows = np.arange(flat.size)
     table = pd.DataFrame({"x_m": xs[i], "y_m": xs[j], "alt_m": zs[k], "pci": serving,
@@ -289,7 +291,7 @@ def learn_fields(city, flat: np.ndarray, rsrp_dbm: np.ndarray, *, trend: str, na
     if independent:
         lm = replace(lm, cell_correlation=np.eye(len(lm.cells)))
     nx, ny, nz = np.shape(city.valid)
-    xs, zs = np.asarray(city.xs_m, float), np.asarray(city.zs_m, float)
+    xs, zs = np.asarray(city.xs_m, dtype=np.float64), np.asarray(city.zs_m, dtype=np.float64)
     gx, gy, gz = np.meshgrid(xs[:nx], xs[:ny], zs[:nz], indexing="ij")
     noise = float(city.noise_dbm)
     _, _, p = lm.sinr(gx, gy, gz, THRESHOLD_DB, noise_dbm=noise, seed=seed)
@@ -367,7 +369,7 @@ class SkymapCityResult:
     """One city's study: its graph, samples, learned fields, pairs, rows and exact fronts on the truth."""
 
     city_id: int
-    city: object
+    city: SkymapCity
     graph: SkymapGraph
     sample_flat: np.ndarray
     learned: LearnedFields
@@ -394,7 +396,7 @@ class _Optima:
 
     def __init__(self, g, src: int, dst: int):
         self.g, self.src, self.dst = g, src, dst
-        self.found: dict[float, object] = {}
+        self.found: dict[float, Any] = {}
         self.certified: set[tuple[float, float]] = set()
         self.searches = 0
 
@@ -476,7 +478,7 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     kriging = learn_fields(city, flat, rsrp, trend="none", name="kriging", independent=code, seed=int(stream[1]))
     seconds["learning"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    truth = np.asarray(city.sinr_true_db, float)
+    truth = np.asarray(city.sinr_true_db, dtype=np.float64)
     cu, cv = graph.cells[graph.u], graph.cells[graph.v]
 
     base = graph.search_graph(np.zeros(len(graph.u)))
@@ -560,9 +562,9 @@ def _samples(city, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """The city's fixed measurement set when it has one, else `SAMPLE_SHARE` of its valid points drawn."""
     flat = getattr(city, "sample_flat", None)
     if flat is not None:
-        return np.asarray(flat, dtype=np.int64), np.asarray(city.sample_rsrp_dbm, float)
+        return np.asarray(flat, dtype=np.int64), np.asarray(city.sample_rsrp_dbm, dtype=np.float64)
     flat, rsrp = cities.sample(city, share=SAMPLE_SHARE, noise_db=SAMPLE_NOISE_DB, seed=seed)
-    return np.asarray(flat, dtype=np.int64), np.asarray(rsrp, float)
+    return np.asarray(flat, dtype=np.int64), np.asarray(rsrp, dtype=np.float64)
 
 
 def _pairs_to_nodes(graph: SkymapGraph, city, pairs: np.ndarray) -> np.ndarray:
@@ -677,7 +679,7 @@ def mean_interval(values: np.ndarray) -> tuple[float, float]:
 
 
 def _pct(values: np.ndarray) -> str:
-    m, h = mean_interval(100.0 * np.asarray(values, float))
+    m, h = mean_interval(100.0 * np.asarray(values, dtype=np.float64))
     return f"{m:.1f} +- {h:.1f}"
 
 
@@ -755,11 +757,15 @@ def report_markdown(study: SkymapStudy) -> str:
         f"buildings), {c.sample_flat.size} samples"
         for c in study.cities
     )
+    drawn = (
+        "the pairs given with the city"
+        if getattr(first.city, "pairs", None) is not None
+        else f"at least {MIN_PAIR_DISTANCE_M:g} m apart horizontally, both ends at {MIN_PAIR_ALT_M:g} m or higher"
+    )
     lines = [
         "# SKYMAP head to head: its benchmark rebuilt, and exact length budgets",
         "",
-        f"Cities {ids}, {n_pairs} pairs (at least {MIN_PAIR_DISTANCE_M:g} m apart horizontally, both ends at "
-        f"{MIN_PAIR_ALT_M:g} m or higher), compat mode {mode}, seed {study.seed}. {graphs}.",
+        f"Cities {ids}, {n_pairs} pairs ({drawn}), compat mode {mode}, seed {study.seed}. {graphs}.",
         f"Planning: edge cost l (1 + {LAMBDA:g} c), outage scored on {rule}; learned maps: kriging of each site's "
         f"power ({first.learned.name}: the mean of each altitude layer as its trend; kriging: a constant), their "
         f"SINR and outage probability by Monte Carlo over the sites' "
@@ -775,7 +781,7 @@ def report_markdown(study: SkymapStudy) -> str:
         "",
         *table8_lines(study),
         "",
-        f"Published code rerun, scored on the 10 m grid: "
+        "The published code rerun, scored on the 10 m grid: "
         + ", ".join(f"{k} {v:.1f} %" for k, v in CODE_GRID_TABLE8.items())
         + ".",
         "",
@@ -835,12 +841,12 @@ def plot_city_paths(result: SkymapCityResult, pair: int = 0):
     plt = plot._pyplot()
     city, g = result.city, result.graph
     fig, (top, side) = plt.subplots(1, 2, figsize=(12.0, 5.4), gridspec_kw={"width_ratios": [1.0, 1.2]})
-    h = np.asarray(city.building_height, float)
+    h = np.asarray(city.building_height, dtype=np.float64)
     res = float(city.building_res_m)
     image = top.imshow(np.where(h > 0, h, np.nan).T, origin="lower", extent=(0, h.shape[0] * res, 0,
                        h.shape[1] * res), cmap="copper_r")  # fmt: skip
     fig.colorbar(image, ax=top, label="building height (m)", shrink=0.8)
-    bs = np.asarray(city.bs_xyz, float)
+    bs = np.asarray(city.bs_xyz, dtype=np.float64)
     top.plot(bs[:, 0], bs[:, 1], "^", color="red", mec="white", ms=10, label="sites")
     for name, colour in zip(_FIGURE_ROWS, plot.PATH_COLOURS, strict=False):
         nodes = result.paths.get((pair, name))
@@ -855,7 +861,7 @@ def plot_city_paths(result: SkymapCityResult, pair: int = 0):
     top.plot(*d[:2], "*", color="white", mec="black", ms=12, zorder=5)
     top.set(xlabel="x (m)", ylabel="y (m)", aspect="equal", title=f"city {result.city_id}, pair {pair}")
     plot.keep_markers_whole(top)
-    for z in np.asarray(city.zs_m, float):
+    for z in np.asarray(city.zs_m, dtype=np.float64):
         side.axhline(z, color="0.88", lw=0.6, zorder=0)
     side.set(xlabel="distance along the path (m)", ylabel="altitude (m)", title="altitude profiles")
     side.legend(fontsize=8, ncol=2)
@@ -869,10 +875,10 @@ def plot_slice(result: SkymapCityResult, alt_m: float = 90.0):
 
     plt = plot._pyplot()
     city = result.city
-    zs = np.asarray(city.zs_m, float)
+    zs = np.asarray(city.zs_m, dtype=np.float64)
     k = int(np.argmin(np.abs(zs - alt_m)))
-    xs = np.asarray(city.xs_m, float)
-    truth = np.asarray(city.sinr_true_db, float)[:, :, k]
+    xs = np.asarray(city.xs_m, dtype=np.float64)
+    truth = np.asarray(city.sinr_true_db, dtype=np.float64)[:, :, k]
     learned = result.learned.mean_db[:, :, k]
     lo, hi = np.nanpercentile(np.concatenate([truth.ravel(), learned.ravel()]), [1, 99])
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 5.0), sharey=True)
