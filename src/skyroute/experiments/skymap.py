@@ -78,11 +78,18 @@ BUDGETS = (0.05, 0.10, 0.20)
 #: LB-RAP's bisection on lambda: the range's top and the steps.
 BISECTION_MAX_LAMBDA = 64.0
 BISECTION_STEPS = 12
-#: The compat modes (``None``: skyroute's choices).
-COMPAT = ("skymap-code",)
+#: The compat modes (``None``: skyroute's choices): the city's, one list for the city and the study.
+COMPAT = cities.COMPATS
 #: Pair draws tried before a city is declared too small for its pairs.
 _PAIR_TRIES = 200_000
 
+#: The two learned models of each site's power: kriging's trend and covariance family, and what it stands for.
+#: SKYMAP's Gaussian process has a squared-exponential kernel, the family of the city's Gaussian-filtered
+#: shadowing; PR-Kriging is ordinary kriging with a standard (exponential) variogram and no trend.
+LEARNERS = {
+    "learned": ("altitude", "Gaussian", "the mean of each altitude layer, Gaussian covariance (the SKYMAP rows)"),
+    "kriging": ("none", "Exponential", "a constant, exponential covariance (the PR-Kriging rows)"),
+}
 #: The rows of Table 8, each with what it plans on (the paper's names where it has them).
 ROWS = {
     "shortest": "the shortest path",
@@ -273,9 +280,9 @@ def _measurements(city, flat: np.ndarray, rsrp_dbm: np.ndarray):
     return Measurements(table, neighbours=neighbours)
 
 
-def learn_fields(city, flat: np.ndarray, rsrp_dbm: np.ndarray, *, trend: str, name: str, independent: bool,
+def learn_fields(city, flat: np.ndarray, rsrp_dbm: np.ndarray, *, name: str, independent: bool,
                  seed: int) -> LearnedFields:  # fmt: skip
-    """Learn each site's power (kriging with `trend`) and their SINR on the city's grid.
+    """Learn each site's power as `LEARNERS` [`name`] says, and their SINR on the city's grid.
 
     The outage probability is the Monte Carlo of :meth:`LearnedMap.sinr`
     over the sites' joint predictive law (their learned inter-site
@@ -284,7 +291,8 @@ def learn_fields(city, flat: np.ndarray, rsrp_dbm: np.ndarray, *, trend: str, na
     """
     from ..learn import learn
 
-    lm = learn(_measurements(city, flat, rsrp_dbm), "rsrp_dbm", by="pci", trend=trend, seed=seed,
+    trend, model, _ = LEARNERS[name]
+    lm = learn(_measurements(city, flat, rsrp_dbm), "rsrp_dbm", by="pci", trend=trend, model=model, seed=seed,
                min_cell_samples=2)  # fmt: skip
     if lm.cells is None or len(lm.cells) < np.shape(rsrp_dbm)[1]:
         raise InvalidInputError("every site needs samples to learn its power from; give more samples.")
@@ -473,9 +481,8 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     t0 = time.perf_counter()
     flat, rsrp = _samples(city, int(stream[0]))
     say(f"city {city_id}: learning each site's power from {flat.size} samples")
-    learned = learn_fields(city, flat, rsrp, trend="altitude", name="learned", independent=code,
-                           seed=int(stream[1]))  # fmt: skip
-    kriging = learn_fields(city, flat, rsrp, trend="none", name="kriging", independent=code, seed=int(stream[1]))
+    learned, kriging = (learn_fields(city, flat, rsrp, name=name, independent=code, seed=int(stream[1]))
+                        for name in LEARNERS)  # fmt: skip
     seconds["learning"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     truth = np.asarray(city.sinr_true_db, dtype=np.float64)
@@ -767,8 +774,9 @@ def report_markdown(study: SkymapStudy) -> str:
         "",
         f"Cities {ids}, {n_pairs} pairs ({drawn}), compat mode {mode}, seed {study.seed}. {graphs}.",
         f"Planning: edge cost l (1 + {LAMBDA:g} c), outage scored on {rule}; learned maps: kriging of each site's "
-        f"power ({first.learned.name}: the mean of each altitude layer as its trend; kriging: a constant), their "
-        f"SINR and outage probability by Monte Carlo over the sites' "
+        "power ("
+        + "; ".join(f"{name}: {text}" for name, (_, _, text) in LEARNERS.items())
+        + "), their SINR and outage probability by Monte Carlo over the sites' "
         + (
             "independent laws (the published code's draws)."
             if study.compat
