@@ -708,17 +708,24 @@ def table8_lines(study: SkymapStudy) -> list[str]:
             f"| {name} | {po} | {pl} | {_pct(study.values(name, 'outage_node'))} | "
             f"{_pct(study.values(name, 'outage_grid'))} | {_metres(study.values(name, 'length_m'))} |"
         )
-    if len(study.cities) > 1:
-        ids = [c.city_id for c in study.cities]
-        lines += ["", "Per city, mean outage on the nodes / on the 10 m grid (%) and length (m):", "",
-                  "| row | " + " | ".join(f"city {c}" for c in ids) + " |", "|---|" + "---|" * len(ids)]  # fmt: skip
-        for name in ROWS:
-            cells = []
-            for c in ids:
-                node, grid = study.values(name, "outage_node", c), study.values(name, "outage_grid", c)
-                length = study.values(name, "length_m", c)
-                cells.append(f"{100 * node.mean():.1f} / {100 * grid.mean():.1f}, {length.mean():.0f}")
-            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines + _per_city_lines(study, list(ROWS), "length_m", "length (m)", 1.0)
+
+
+def _per_city_lines(study: SkymapStudy, methods: list[str], what: str, label: str, scale: float) -> list[str]:
+    """Each method's mean outage on the nodes and on the grid, and its `what`, city by city (none for one city)."""
+    if len(study.cities) < 2:
+        return []
+    ids = [c.city_id for c in study.cities]
+    lines = ["", f"Per city, mean outage on the nodes / on the 10 m grid (%), and {label}:", "",
+             "| row | " + " | ".join(f"city {c}" for c in ids) + " |", "|---|" + "---|" * len(ids)]  # fmt: skip
+    for name in methods:
+        cells = []
+        for c in ids:
+            node, grid = study.values(name, "outage_node", c), study.values(name, "outage_grid", c)
+            cells.append(
+                f"{100 * node.mean():.1f} / {100 * grid.mean():.1f}, {scale * study.values(name, what, c).mean():.1f}"
+            )
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -741,7 +748,8 @@ def table9_lines(study: SkymapStudy) -> list[str]:
                     f"{_pct(study.values(name, 'extra_length'))} | "
                     f"{_metres(study.values(name, 'planned_outage_m'))} |"
                 )
-    return lines
+    names = [budget_row(p, on, d) for d in BUDGETS for on in BUDGET_MAPS for p in BUDGET_PLANNERS]
+    return lines + _per_city_lines(study, names, "extra_length", "extra length (%)", 100.0)
 
 
 def left_on_the_table(study: SkymapStudy, on: str, delta: float) -> tuple[float, float]:
