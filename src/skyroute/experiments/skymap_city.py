@@ -13,7 +13,9 @@ One generator seeded with the city's seed draws, in the SKYMAP code's
 order, the buildings (:func:`~skyroute.radio.buildings.lattice_boxes`), the
 sites' jitter and the shadow fields (the common one, then each site's).
 With ``compat="skymap-code"`` the shadow field wraps around, as the code's
-filter does; by default it is drawn padded and cropped, so that it does not.
+filter does, and each link's LOS is the code's (:func:`marched_los`); by
+default the field is drawn padded and cropped, so that it does not wrap,
+and LOS is the exact segment test.
 
 A city travels as an ``.npz`` (:meth:`SkymapCity.save`, :func:`load`), the
 ``--city FILE.npz`` layout: `ARRAYS`, and optionally `OPTIONAL_ARRAYS`.
@@ -22,7 +24,7 @@ Examples
 --------
 >>> city = build_city(1)  # doctest: +SKIP
 >>> city  # doctest: +SKIP
-SkymapCity(seed 1, 169 buildings, 3 sites, 61 x 61 x 9 points, 99.3 % free, outage 10.4 %)
+SkymapCity(seed 1, 169 buildings, 3 sites, 61 x 61 x 9 points, 99.2 % free, outage 13.9 %)
 """
 
 from __future__ import annotations
@@ -30,9 +32,9 @@ from __future__ import annotations
 import math
 import os
 import zipfile
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -67,8 +69,11 @@ SHADOW_SIGMA_CELLS = (3.0, 3.0, 1.2)
 SITE_CORRELATION = 0.5
 #: Valid airspace: more than this above the roof below (the SKYMAP rule: no wall clearance).
 ROOF_CLEARANCE_M = 3.0
-#: The compatibility switches: "skymap-code", the code's periodic shadow field.
+#: The compatibility switches: "skymap-code", the code's periodic shadow field and its marched LOS.
 COMPATS = ("skymap-code",)
+#: The SKYMAP code's LOS test: this many points of each segment, evenly from 2 % to 98 % of it, on the raster.
+MARCH_POINTS = 120
+MARCH_SPAN = (0.02, 0.98)
 
 #: The arrays of a city file, each required.
 ARRAYS = ("building_height", "building_res_m", "bs_xyz", "xs_m", "zs_m", "valid", "rsrp_true_dbm")
@@ -81,7 +86,7 @@ def sinr_db(rsrp_dbm: np.ndarray, noise_dbm: float) -> np.ndarray:
 
     Examples
     --------
-    >>> float(sinr_db(np.array([-60.0, -70.0]), -200.0))
+    >>> round(float(sinr_db(np.array([-60.0, -70.0]), -200.0)), 9)
     10.0
     """
     p = 10.0 ** (np.asarray(rsrp_dbm, dtype=np.float64) / 10.0)
@@ -115,7 +120,8 @@ class SkymapCity:
     rsrp_true_dbm : ndarray, shape (N, N, K, S)
         Each site's received power with shadowing, dBm.
     los : ndarray of bool, shape (N, N, K, S)
-        Each link's line of sight, by the exact segment test against the raster's boxes.
+        Each link's line of sight, by the exact segment test against the raster's boxes (with
+        ``compat="skymap-code"``: the code's, :func:`marched_los`).
     sinr_true_db : ndarray, shape (N, N, K)
         The best server's SINR, dB.
     noise_dbm : float
@@ -126,6 +132,9 @@ class SkymapCity:
         A city file's fixed measurement set and node pairs.
     seed : int or None
     compat : str or None
+    stream : dict or None
+        The state of the city's generator after its last draw (the SKYMAP
+        code draws its measurement noise on from there: :func:`sample`).
     """
 
     building_height: np.ndarray
@@ -144,6 +153,7 @@ class SkymapCity:
     pairs: np.ndarray | None = None
     seed: int | None = None
     compat: str | None = None
+    stream: dict | None = field(default=None, repr=False)  # the generator's state after the city's draws
 
     def __repr__(self) -> str:
         n, _, k, s = self.rsrp_true_dbm.shape
@@ -179,7 +189,7 @@ class SkymapCity:
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the city as an ``.npz`` of `ARRAYS` (and the optional arrays it holds), whole or not at all."""
-        arrays = {
+        arrays: dict[str, Any] = {
             "building_height": self.building_height,
             "building_res_m": np.array(float(self.building_res_m)),
             "bs_xyz": self.bs_xyz,
@@ -204,7 +214,7 @@ def city_scenario(seed: int, positions_m=None) -> Scenario:
 
 
 def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
-    """The SKYMAP city of `seed` (see the module's text); ``compat="skymap-code"``: the periodic shadow field.
+    """The SKYMAP city of `seed` (see the module's text); ``compat="skymap-code"``: the code's field and LOS.
 
     Examples
     --------
@@ -216,13 +226,10 @@ def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
         raise InvalidInputError(f"unknown compat {compat!r}; the switches are: {', '.join(COMPATS)}.")
     base = city_scenario(seed)
     b = base.buildings
-    assert b.jitter_m is not None and b.size_spread is not None and b.raster_m is not None
+    assert b.raster_m is not None
     rng = np.random.default_rng(int(seed))
     # The buildings come first in the generator's stream; the scenario's city draws the same from the same seed.
-    lattice_boxes(
-        rng, side_m=b.side_m, built_fraction=b.built_fraction, beta_per_km2=b.beta_per_km2, gamma_m=b.gamma_m,
-        min_height_m=b.min_height_m, max_height_m=b.max_height_m, jitter_m=b.jitter_m, size_spread=b.size_spread,
-    )  # fmt: skip
+    lattice_boxes(rng, b.spec)
     positions = []
     for ax, ay in ANCHORS:
         x = ax * b.side_m + rng.uniform(-SITE_JITTER_M, SITE_JITTER_M)
@@ -247,6 +254,8 @@ def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
         mean_mw[:, :, layer] = p_mw.reshape(n, n, s)
         los[:, :, layer] = l_k.reshape(n, n, s)
     mean_dbm = 10.0 * np.log10(mean_mw)
+    if compat == "skymap-code":
+        los = _as_marched(scenario, height, float(b.raster_m), bs_xyz, xs, zs, los, mean_dbm)
     fields = gaussian_fields(
         (n, n, k), SHADOW_SIGMA_CELLS, s, rho=SITE_CORRELATION, periodic=compat == "skymap-code", seed=rng
     )
@@ -257,8 +266,44 @@ def build_city(seed: int, *, compat: str | None = None) -> SkymapCity:
         building_height=height, building_res_m=float(b.raster_m), bs_xyz=bs_xyz, xs_m=xs, zs_m=zs,
         valid=valid_airspace(height, float(b.raster_m), xs, zs), rsrp_true_dbm=rsrp, los=los,
         sinr_true_db=sinr_db(rsrp, noise), noise_dbm=float(noise), rsrp_mean_dbm=mean_dbm, seed=int(seed),
-        compat=compat,
+        compat=compat, stream=dict(rng.bit_generator.state),
     )  # fmt: skip
+
+
+def marched_los(height_m: np.ndarray, res_m: float, bs_xyz: np.ndarray, xs_m: np.ndarray, zs_m: np.ndarray):
+    """Each link's LOS as the SKYMAP code tests it, ``(N, N, K, S)``: `MARCH_POINTS` points of the segment clear.
+
+    A point at ``t`` of the segment (evenly from 2 % to 98 %) is blocked
+    when it lies below the raster's height under it; a segment crossing a
+    building's corner between two points is called clear, which the exact
+    test (:func:`links_los`) is not.
+    """
+    t = np.linspace(*MARCH_SPAN, MARCH_POINTS)
+    gx, gy = np.meshgrid(xs_m, xs_m, indexing="ij")
+    out = np.empty((xs_m.size, xs_m.size, zs_m.size, bs_xyz.shape[0]), dtype=bool)
+    for s, (bx, by, bz) in enumerate(bs_xyz):
+        # The samples' heights under them do not depend on the layer; their own heights do.
+        under = raster_height_at(height_m, res_m, bx + (gx[..., None] - bx) * t, by + (gy[..., None] - by) * t)
+        for k, z in enumerate(zs_m):
+            out[:, :, k, s] = ~((bz + (z - bz) * t) < under).any(axis=-1)
+    return out
+
+
+def _as_marched(scenario, height, res_m, bs_xyz, xs, zs, los, mean_dbm) -> np.ndarray:
+    """The code's marched LOS, with `mean_dbm` (in place) moved to the other branch's path loss where it differs."""
+    prop, fc = scenario.propagation, float(scenario.carrier.frequency_ghz)
+    code = pathloss.SCENARIOS[prop.pathloss_model].code
+    floor, min_d = prop.nlos_floor == "los", float(prop.min_distance_m)
+    marched = marched_los(height, res_m, bs_xyz, xs, zs)
+    for i, j, k, s in np.argwhere(marched != los):
+        bx, by, bz = bs_xyz[s]
+        d2d = math.hypot(xs[i] - bx, xs[j] - by)
+        d3d = math.hypot(d2d, zs[k] - bz)
+        args = (d2d, d3d, float(zs[k]), float(bz), fc, floor, min_d)
+        was = pathloss.link_loss_db(code, bool(los[i, j, k, s]), *args)
+        now = pathloss.link_loss_db(code, bool(marched[i, j, k, s]), *args)
+        mean_dbm[i, j, k, s] += was - now
+    return marched
 
 
 def _shadow_std_db(scenario: Scenario, los: np.ndarray, zs_m: np.ndarray) -> np.ndarray:
@@ -283,25 +328,43 @@ def valid_airspace(height_m: np.ndarray, res_m: float, xs_m: np.ndarray, zs_m: n
     return np.asarray(zs_m)[None, None, :] > roof[:, :, None] + ROOF_CLEARANCE_M
 
 
-def sample(city: SkymapCity, share: float = 0.02, noise_db: float = 2.0, seed: int = 0) -> Samples:
+def sample(
+    city: SkymapCity, share: float = 0.02, noise_db: float = 2.0, seed: int = 0, *, compat: str | None = None
+) -> Samples:
     """Measurements at `share` of the valid points, drawn without replacement, each site's power plus noise.
 
     The flat index of point (i, j, k) is ``(i * nx + j) * nz + k``; the
     powers are the true ones plus ``noise_db`` times a standard normal each.
+    By default `seed` draws the points (``round(share x valid)``, sorted)
+    and then the noise. ``compat="skymap-code"`` draws as the SKYMAP code
+    does: ``int(share x valid)`` points in the generator's order from
+    `seed` (its studies seed it with 300 + the city's seed), and the noise
+    from the city's own generator where the city left it (`city.stream`).
 
     Examples
     --------
     >>> s = sample(build_city(1), seed=0)  # doctest: +SKIP
     >>> s.flat.size, s.rsrp_dbm.shape  # doctest: +SKIP
-    (665, (665, 3))
+    (664, (664, 3))
     """
     if not 0.0 < share <= 1.0:
         raise InvalidInputError(f"the sampled share is a number in (0, 1], not {share!r}.")
+    if compat is not None and compat not in COMPATS:
+        raise InvalidInputError(f"unknown compat {compat!r}; the switches are: {', '.join(COMPATS)}.")
     rng = np.random.default_rng(int(seed))
     points = np.flatnonzero(city.valid.ravel())
+    true_of = city.rsrp_true_dbm.reshape(-1, city.n_sites)
+    if compat == "skymap-code":
+        if city.stream is None:
+            raise InvalidInputError("the code's measurement noise continues a built city's generator; build the city.")
+        flat = rng.choice(points, size=max(1, int(share * points.size)), replace=False)
+        noise = np.random.default_rng()
+        noise.bit_generator.state = city.stream
+        true = true_of[flat]
+        return Samples(flat, true + float(noise_db) * noise.standard_normal(true.shape))
     count = max(1, int(round(share * points.size)))
     flat = np.sort(rng.choice(points, size=count, replace=False))
-    true = city.rsrp_true_dbm.reshape(-1, city.n_sites)[flat]
+    true = true_of[flat]
     return Samples(flat, true + float(noise_db) * rng.standard_normal(true.shape))
 
 
