@@ -77,8 +77,9 @@ class EdgeGraph:
     symmetric : bool
         Whether every edge was given both ways with the same costs.
     xyz_m : ndarray of float64, shape (n, 3), optional
-        Node coordinates, metres, carried for the caller (a path's points
-        are ``xyz_m[path.nodes]``).
+        Node coordinates, metres (a path's points are ``xyz_m[path.nodes]``).
+        With them :func:`shortest` is A*, the straight line to the
+        destination its heuristic.
     """
 
     indptr: np.ndarray
@@ -129,7 +130,8 @@ class EdgeGraph:
             given both ways is then refused as a repeat. False: each edge
             goes from ``u[i]`` to ``v[i]`` only.
         xyz_m : array_like of float, shape (n, 3), optional
-            Node coordinates, metres.
+            Node coordinates, metres; no edge may be shorter than the
+            straight line between its nodes (to `BOUND_SLACK`).
 
         Raises
         ------
@@ -158,6 +160,7 @@ class EdgeGraph:
         length, outage = arrays["length_m"], arrays["outage_m"]
         _check_lengths(length)
         _check_outage(outage, length)
+        xyz = None if xyz_m is None else _coordinates(xyz_m, n_nodes, a, b, length)
         m = a.size
         edge = np.arange(m, dtype=np.int64)
         if symmetric:
@@ -171,14 +174,6 @@ class EdgeGraph:
             raise InvalidInputError(f"edges {i} and {j} both join node {a[repeat[0]]} to node {b[repeat[0]]}{how}.")
         indptr = np.zeros(n_nodes + 1, dtype=np.int64)
         np.cumsum(np.bincount(a, minlength=n_nodes), out=indptr[1:])
-        xyz = None
-        if xyz_m is not None:
-            xyz = np.array(xyz_m, dtype=float)
-            if xyz.shape != (n_nodes, 3) or not np.isfinite(xyz).all():
-                raise InvalidInputError(
-                    f"xyz_m must hold finite coordinates, one row of 3 a node ({n_nodes}, 3), got shape {xyz.shape}."
-                )
-            xyz.setflags(write=False)
         graph = cls(
             indptr=indptr,
             indices=b.astype(np.int32),
@@ -238,12 +233,7 @@ class EdgeGraph:
 
     def check_node(self, node, name: str) -> int:
         """`node` as a node index of this graph, or raise InvalidInputError naming it."""
-        try:
-            if isinstance(node, bool | np.bool_):
-                raise TypeError
-            k = operator.index(node)
-        except TypeError:
-            raise InvalidInputError(f"the {name} must be a node index (an integer), got {node!r}.") from None
+        k = _integer(node, f"the {name} must be a node index (an integer)")
         if not 0 <= k < self.n_nodes:
             raise InvalidInputError(f"the {name} {k} is not a node of the graph (0 to {self.n_nodes - 1}).")
         return int(k)
@@ -286,7 +276,12 @@ def shortest(g: EdgeGraph, src, dst, *, weight_outage: float = 0.0) -> GraphPath
     edge cost ``l (1 + lambda (c_u + c_v) / 2)`` is ``weight_outage = lambda``
     on outage lengths ``l (c_u + c_v) / 2``.
 
-    Ties: the heap pops equal costs in the order they were pushed, and a
+    A graph with coordinates (`EdgeGraph.xyz_m`) is searched by A*, the
+    straight-line distance to `dst` its heuristic (a lower bound of every
+    weight, which is at least the length): the same cost, fewer nodes.
+
+    Ties: the heap pops the least key (the cost so far, plus the heuristic
+    for A*), then the larger cost so far, then the earlier push, and a
     node's predecessor changes only on a strictly smaller cost, so of
     equal-cost paths the one returned reaches each node from the neighbour
     settled first (the edges of a node in order of the node they go to).
@@ -305,6 +300,10 @@ def shortest(g: EdgeGraph, src, dst, *, weight_outage: float = 0.0) -> GraphPath
 def shortest_paths(g: EdgeGraph, src, dsts: Sequence[int], *, weight_outage: float = 0.0) -> list[GraphPath]:
     """:func:`shortest` from `src` to each of `dsts`, from one search (it stops when all are reached).
 
+    Dijkstra, even with coordinates, unless `dsts` holds one entry (A*):
+    of equal-cost paths, then, the one returned may differ from
+    :func:`shortest`'s.
+
     Examples
     --------
     >>> g = EdgeGraph.from_edges(3, [0, 1], [1, 2], [5.0, 5.0], [0.0, 5.0])
@@ -315,12 +314,12 @@ def shortest_paths(g: EdgeGraph, src, dsts: Sequence[int], *, weight_outage: flo
     targets = np.array([g.check_node(d, "destination") for d in dsts], dtype=np.int64)
     w = check_cost("weight_outage", weight_outage)
     dist, g1, g2, pred = _dijkstra(g, s, targets, g.length_m, g.outage_m, w)
-    tail = g.tails()
+    every = np.arange(g.n_nodes, dtype=np.int64)  # the search's labels are the nodes themselves
     paths = []
     for d in targets:
         if not math.isfinite(dist[d]):
             raise NoPathError(f"no path from node {s} to node {d}: no edges lead from one to the other.")
-        nodes = _graph.edge_path(g.indices, pred, tail, d)
+        nodes = label_path(every, pred, d)
         paths.append(GraphPath(nodes=nodes, length_m=float(g1[d]), outage_m=float(g2[d]), cost=float(dist[d])))
     return paths
 
@@ -370,8 +369,8 @@ def least_outage_within(
     Raises
     ------
     InvalidInputError
-        A node that is not the graph's, or a budget that is not a finite
-        number >= 0.
+        A node that is not the graph's, or a budget that is not a number
+        >= 0 (``inf`` is none: the least-outage end of the front).
     NoPathError
         `dst` cannot be reached from `src`.
     InfeasibleConstraintError
@@ -380,18 +379,17 @@ def least_outage_within(
         The search would pass the memory or time of `budget`.
     """
     s, d = g.check_node(src, "source"), g.check_node(dst, "destination")
-    limit = check_cost("max_length_m", max_length_m)
+    limit = _check_budget(max_length_m)
     h_length, h_outage = _to_dst(g, s, d)
+    infeasible = InfeasibleConstraintError(
+        f"no path from node {s} to node {d} is {limit:g} m long or shorter: the shortest is {h_length[s]:.6g} m."
+    )
     if h_length[s] > limit + BOUND_SLACK:
-        raise InfeasibleConstraintError(
-            f"no path from node {s} to node {d} is {limit:g} m long or shorter: the shortest is {h_length[s]:.6g} m."
-        )
+        raise infeasible
     search = _GraphFront(g.outage_m, g.length_m, g, s, d, h_outage, h_length, bound2=limit, first_only=True)
     _drive([search], budget)  # type: ignore[list-item]
     if search.state[2] == 0:  # only when the budget is the shortest length and sums round past it
-        raise InfeasibleConstraintError(
-            f"no path from node {s} to node {d} is {limit:g} m long or shorter: the shortest is {h_length[s]:.6g} m."
-        )
+        raise infeasible
     e = int(search.sols[search.state[2] - 1])  # the last solution is the shortest of least outage
     length = float(search.lg2[e])
     return GraphPath(
@@ -399,11 +397,16 @@ def least_outage_within(
     )
 
 
+_NO_XYZ = np.zeros((0, 3))
+
+
 def _dijkstra(g: EdgeGraph, src: int, targets: np.ndarray, c1: np.ndarray, c2: np.ndarray, weight2: float):
     n = g.n_nodes
     dist, g1, g2 = np.full(n, np.inf), np.full(n, np.inf), np.full(n, np.inf)
     pred = np.full(n, -1, dtype=np.int64)
-    _graph.dijkstra(g.indptr, g.indices, c1, c2, float(weight2), src, targets, dist, g1, g2, pred)
+    # A* where the graph has coordinates (its lengths bound by their straight lines, checked when built).
+    xyz = g.xyz_m if g.xyz_m is not None and c1 is g.length_m else _NO_XYZ
+    _graph.dijkstra(g.indptr, g.indices, c1, c2, float(weight2), src, targets, xyz, dist, g1, g2, pred)
     return dist, g1, g2, pred
 
 
@@ -428,7 +431,7 @@ class _GraphFront(_FrontSearch):
 
     def __init__(self, c1, c2, g: EdgeGraph, src, dst, h1, h2, *, bound2=math.inf, first_only=False):
         self.graph = (g.indptr, g.indices, c1, c2)
-        self.args = (dst, h1, h2, float(bound2), bool(first_only))
+        self.dst, self.h1, self.bound2, self.first_only = dst, h1, float(bound2), bool(first_only)
         # `._drive` counts the search's `cls` besides its arrays: here the graph's structure and costs.
         self.cls = g.indices
         self.extra_bytes = g.indptr.nbytes + c1.nbytes + c2.nbytes + h1.nbytes
@@ -453,20 +456,39 @@ class _GraphFront(_FrontSearch):
 
     def chunk(self, max_pops: int = PAUSE_POPS) -> None:
         self.status = _graph.boa_run(
-            self.graph, *self.args, self.g2min, (self.lnode, self.lparent, self.lg1, self.lg2),
-            (self.hk, self.hf, self.hs), self.sols, self.state, self.stop, max_pops,
+            self.graph, self.dst, self.h1, self.h2, self.bound2, self.first_only, self.g2min,
+            (self.lnode, self.lparent, self.lg1, self.lg2), (self.hk, self.hf, self.hs), self.sols, self.state,
+            self.stop, max_pops,
         )  # fmt: skip
         self.peak_open = max(self.peak_open, int(self.state[1]))
         self.done = self.status not in (_graph.PAUSE, _graph.GROW)
 
 
-def _count(n) -> int:
+def _check_budget(max_length_m) -> float:
+    """A length budget: a number >= 0, or inf for none (the least outage, then the shortest such path)."""
     try:
-        if isinstance(n, bool | np.bool_):
+        if isinstance(max_length_m, bool | np.bool_):
             raise TypeError
-        k = operator.index(n)
+        value = float(max_length_m)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not value >= 0:
+        raise InvalidInputError(f"max_length_m must be a number of metres >= 0 (inf: no limit), got {max_length_m!r}.")
+    return value
+
+
+def _integer(value, refusal: str) -> int:
+    """`value` as an int (a Python or NumPy integer, not a bool), or raise InvalidInputError: `refusal`, got it."""
+    try:
+        if isinstance(value, bool | np.bool_):
+            raise TypeError
+        return operator.index(value)
     except TypeError:
-        raise InvalidInputError(f"the number of nodes must be an integer, got {n!r}.") from None
+        raise InvalidInputError(f"{refusal}, got {value!r}.") from None
+
+
+def _count(n) -> int:
+    k = _integer(n, "the number of nodes must be an integer")
     if k < 1:
         raise InvalidInputError(f"the number of nodes must be at least 1, got {k}.")
     return int(k)
@@ -478,7 +500,7 @@ def _nodes(a: np.ndarray, name: str, n: int) -> np.ndarray:
         bad = np.flatnonzero(~np.isfinite(a.astype(float)) | (a.astype(float) != np.round(a.astype(float))))
         if not np.issubdtype(a.dtype, np.number) or bad.size:
             i = int(bad[0]) if bad.size else 0
-            raise InvalidInputError(f"edge {i} has {name} = {a[i]!r}, which is not a node index (an integer).")
+            raise InvalidInputError(f"edge {i} has {name} = {a[i].item()!r}, which is not a node index (an integer).")
     ends = a.astype(np.int64)
     out = np.flatnonzero((ends < 0) | (ends >= n))
     if out.size:
@@ -487,11 +509,30 @@ def _nodes(a: np.ndarray, name: str, n: int) -> np.ndarray:
     return ends
 
 
+def _coordinates(xyz_m, n: int, a: np.ndarray, b: np.ndarray, length: np.ndarray) -> np.ndarray:
+    """`xyz_m` as a read-only (n, 3) array, or raise: not finite, another shape, or an edge shorter than its chord."""
+    xyz = np.array(xyz_m, dtype=float)
+    if xyz.shape != (n, 3) or not np.isfinite(xyz).all():
+        raise InvalidInputError(
+            f"xyz_m must hold finite coordinates, one row of 3 a node ({n}, 3), got shape {xyz.shape}."
+        )
+    # A* takes the straight line as a bound of the length still to fly: no edge may be shorter.
+    chord = np.linalg.norm(xyz[a] - xyz[b], axis=1)
+    short = np.flatnonzero(length < chord - BOUND_SLACK)
+    if short.size:
+        i = int(short[0])
+        raise InvalidInputError(
+            f"edge {i} is {length[i]:.6g} m long, shorter than the {chord[i]:.6g} m between its nodes in xyz_m."
+        )
+    xyz.setflags(write=False)
+    return xyz
+
+
 def _check_lengths(length: np.ndarray) -> None:
     bad = np.flatnonzero(~(np.isfinite(length) & (length >= 0)))
     if bad.size:
         i = int(bad[0])
-        raise InvalidInputError(f"edge {i} has length_m = {length[i]!r}, not a finite number >= 0.")
+        raise InvalidInputError(f"edge {i} has length_m = {length[i].item()!r}, not a finite number >= 0.")
 
 
 def _check_outage(outage: np.ndarray, length: np.ndarray) -> None:
@@ -499,4 +540,6 @@ def _check_outage(outage: np.ndarray, length: np.ndarray) -> None:
     bad = np.flatnonzero(~((outage >= 0) & (outage <= length + BOUND_SLACK)))
     if bad.size:
         i = int(bad[0])
-        raise InvalidInputError(f"edge {i} has outage_m = {outage[i]!r}, outside [0, length_m = {length[i]!r}].")
+        raise InvalidInputError(
+            f"edge {i} has outage_m = {outage[i].item()!r}, outside [0, length_m = {length[i].item()!r}]."
+        )
