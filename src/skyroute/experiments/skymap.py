@@ -73,6 +73,8 @@ MIN_PAIR_ALT_M = 60.0
 #: Share of the valid points measured, and the measurement noise, dB.
 SAMPLE_SHARE = 0.02
 SAMPLE_NOISE_DB = 2.0
+#: The published code seeds a city's measurement set with this plus the city's seed.
+CODE_SAMPLE_SEED = 300
 #: Length budgets: a share over the shortest path's length.
 BUDGETS = (0.05, 0.10, 0.20)
 #: LB-RAP's bisection on lambda: the range's top and the steps.
@@ -157,7 +159,8 @@ class SkymapGraph:
         """The :class:`~skyroute.search.graph.EdgeGraph` of these edges with the per-edge outage `outage_m`."""
         from ..search.graph import EdgeGraph
 
-        return EdgeGraph.from_edges(len(self.cells), self.u, self.v, self.length_m, outage_m)
+        # The nodes' coordinates let the searches run A* (the straight line is a lower bound on the length).
+        return EdgeGraph.from_edges(len(self.cells), self.u, self.v, self.length_m, outage_m, xyz_m=self.xyz_m)
 
 
 def _offsets() -> list[tuple[int, int, int]]:
@@ -479,7 +482,7 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     graph = build_graph(city, compat=compat)
     seconds["graph"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    flat, rsrp = _samples(city, int(stream[0]))
+    flat, rsrp = _samples(city, int(stream[0]), compat, int(city_id))
     say(f"city {city_id}: learning each site's power from {flat.size} samples")
     learned, kriging = (learn_fields(city, flat, rsrp, name=name, independent=code, seed=int(stream[1]))
                         for name in LEARNERS)  # fmt: skip
@@ -565,13 +568,21 @@ def _workers() -> int:
     return max(1, min(4, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1))
 
 
-def _samples(city, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """The city's fixed measurement set when it has one, else `SAMPLE_SHARE` of its valid points drawn."""
+def _samples(city, seed: int, compat: str | None, city_id: int) -> tuple[np.ndarray, np.ndarray]:
+    """The city's fixed measurement set when it has one, else `SAMPLE_SHARE` of its valid points drawn.
+
+    In compat mode a built city's set is the published code's: seeded with
+    300 + the city's seed, as its studies do (`skymap_city.sample`).
+    """
     flat = getattr(city, "sample_flat", None)
     if flat is not None:
         return np.asarray(flat, dtype=np.int64), np.asarray(city.sample_rsrp_dbm, dtype=np.float64)
-    flat, rsrp = cities.sample(city, share=SAMPLE_SHARE, noise_db=SAMPLE_NOISE_DB, seed=seed)
-    return np.asarray(flat, dtype=np.int64), np.asarray(rsrp, dtype=np.float64)
+    if compat == "skymap-code" and getattr(city, "stream", None) is not None:
+        drawn = cities.sample(city, share=SAMPLE_SHARE, noise_db=SAMPLE_NOISE_DB, seed=CODE_SAMPLE_SEED + city_id,
+                              compat=compat)  # fmt: skip
+    else:
+        drawn = cities.sample(city, share=SAMPLE_SHARE, noise_db=SAMPLE_NOISE_DB, seed=seed)
+    return np.asarray(drawn.flat, dtype=np.int64), np.asarray(drawn.rsrp_dbm, dtype=np.float64)
 
 
 def _pairs_to_nodes(graph: SkymapGraph, city, pairs: np.ndarray) -> np.ndarray:
