@@ -328,3 +328,22 @@ def test_exact_budget_rows_on_the_truth_equal_the_budgeted_search(default_study)
             path = least_outage_within(truth, int(src), int(dst), row.budget_m)
             assert row.planned_outage_m == pytest.approx(path.outage_m, abs=1e-9)
             assert row.length_m == pytest.approx(path.length_m, rel=1e-12)
+
+
+def test_cli_reports_progress_and_a_failure_in_one_sentence(tmp_path, capsys, monkeypatch):
+    """The study's progress lines go to standard error; a failure inside it is one sentence, no file written."""
+    import re
+
+    from skyroute.cli import main
+    from skyroute.errors import NoPathError
+
+    def study(*args, progress, **kwargs):
+        progress("city 1: building it (buildings, sites, path loss, shadowing)")
+        raise NoPathError("no path from node 3 to node 9: no edges lead from one to the other.")
+
+    monkeypatch.setattr(skymap, "run_skymap", study)
+    assert main(["skymap", "--out", str(tmp_path / "out"), "--cities", "1", "--progress"]) == 1
+    *lines, error = capsys.readouterr().err.splitlines()
+    assert error == "error: no path from node 3 to node 9: no edges lead from one to the other."
+    assert lines and all(re.match(r"^skyroute skymap: .+, \d+ (s|min|h) elapsed$", line) for line in lines)
+    assert not (tmp_path / "out" / "report.md").exists()
