@@ -861,12 +861,20 @@ def pairs_csv(study: SkymapStudy) -> str:
 _FIGURE_ROWS = ("shortest", "pr-kriging", "skymap-mean", "skymap-risk", "oracle", "least-outage")
 
 
-def plot_city_paths(result: SkymapCityResult, pair: int = 0):
-    """The city's buildings with one pair's paths from above, and their altitude profiles."""
+def example_pairs(result: SkymapCityResult, count: int) -> list[int]:
+    """The `count` pairs whose exact fronts on the truth have the most points (the richest trade-offs), in order."""
+    sizes = [len(f) for f in result.fronts]
+    return sorted(sorted(range(len(sizes)), key=lambda p: (-sizes[p], p))[:count])
+
+
+def plot_city_paths(result: SkymapCityResult, pair: int | None = None):
+    """The city's buildings with one pair's paths from above (default: the richest front's), and their profiles."""
     from .. import plot
 
     plt = plot._pyplot()
     city, g = result.city, result.graph
+    if pair is None:
+        pair = example_pairs(result, 1)[0]
     fig, (top, side) = plt.subplots(1, 2, figsize=(12.0, 5.4), gridspec_kw={"width_ratios": [1.0, 1.2]})
     h = np.asarray(city.building_height, dtype=np.float64)
     res = float(city.building_res_m)
@@ -928,20 +936,22 @@ def plot_slice(result: SkymapCityResult, alt_m: float = 90.0):
 
 
 def plot_fronts(result: SkymapCityResult, pairs: int = 4):
-    """The exact length-outage fronts on the truth of a few pairs, with the budget rows' points marked."""
+    """The exact length-outage fronts on the truth of the `pairs` richest pairs, with the budget rows' points marked."""
     from .. import plot
 
     plt = plot._pyplot()
-    shown = min(pairs, len(result.fronts))
+    chosen = example_pairs(result, pairs)
+    shown = len(chosen)
     cols = 2 if shown > 1 else 1
     rows_ = math.ceil(shown / cols)
     fig, axes = plt.subplots(rows_, cols, figsize=(5.5 * cols, 4.0 * rows_), squeeze=False)
     by = {(r.pair, r.method): r for r in result.rows}
-    for p in range(rows_ * cols):
-        ax = axes[p // cols][p % cols]
-        if p >= shown:
+    for slot in range(rows_ * cols):
+        ax = axes[slot // cols][slot % cols]
+        if slot >= shown:
             ax.axis("off")
             continue
+        p = chosen[slot]
         f = result.fronts[p]
         ax.step(f[:, 0], f[:, 1], where="post", color="0.4", lw=1.2, label="exact front (truth)")
         ax.plot(f[:, 0], f[:, 1], ".", color="0.4", ms=4)
@@ -953,7 +963,7 @@ def plot_fronts(result: SkymapCityResult, pairs: int = 4):
                     label=f"+{100 * delta:g} %: exact")  # fmt: skip
             ax.plot(lb.length_m, lb.planned_outage_m, "x", color=colour, ms=8, label=f"+{100 * delta:g} %: LB-RAP")
         ax.set(xlabel="length (m)", ylabel="outage length (m)", title=f"city {result.city_id}, pair {p}")
-        if p == 0:
+        if slot == 0:
             ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     return fig
