@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -26,9 +26,13 @@ from .sites import network_cells
 
 __all__ = ["MapInputs", "RadioMap", "Tile", "compute", "compute_all", "describe", "prepare"]
 
-# Output bytes per grid point: SINR (8), serving cell (2), received power (8), twice while the tiles are joined.
-_BYTES_PER_POINT = 36
-_ROWS_PER_CHUNK = 64
+# Output bytes per grid point: SINR (8), serving cell (2, or 4 past 32767 cells), received power (8); the
+# kernels write into the full arrays, so nothing is held twice.
+_BYTES_PER_POINT = 20
+# With a progress callback the map is filled in about this many bands (none shorter than _MIN_BAND_ROWS): few
+# enough that the threads seldom wait between bands, many enough to show progress. Without one, a single band.
+_PROGRESS_BANDS = 16
+_MIN_BAND_ROWS = 64
 
 
 @dataclass(frozen=True, eq=False)
@@ -260,27 +264,38 @@ class MapInputs:
     def n_rows(self) -> int:
         return int(self.x_m.size)
 
-    def tile(self, start: int, stop: int) -> Tile:
-        """Map rows ``start:stop``: SINR, serving cell, received power and, with fading, the outage probability."""
-        shape = (stop - start, self.y_m.size)
-        sinr, serving, rx = np.empty(shape), np.empty(shape, dtype=self.serving_dtype), np.empty(shape)
-        rows = np.array([start, stop, start])
+    def empty(self, n_rows: int) -> Tile:
+        """Uninitialised outputs for `n_rows` map rows (with fading, the outage arrays too)."""
+        shape = (n_rows, self.y_m.size)
+        tile = Tile(np.empty(shape), np.empty(shape, dtype=self.serving_dtype), np.empty(shape))
+        if self.scenario.propagation.fading != "none":
+            tile.outage_probability, tile.outage_se = np.empty(shape), np.empty(shape)
+        return tile
+
+    def fill(self, out: Tile, start: int, stop: int, first: int = 0) -> None:
+        """Write map rows ``start:stop`` into `out`, whose row 0 is map row `first` (from :meth:`empty`)."""
+        rows = np.array([start, stop, first])
         if self.fast is not None:
-            _fast.fast_rows(self.x_m, self.y_m, rows, self.fast, sinr, serving, rx)
+            _fast.fast_rows(self.x_m, self.y_m, rows, self.fast, out.sinr_db, out.serving_cell, out.rsrp_dbm)
         else:
-            _kernel.sinr_rows(self.x_m, self.y_m, rows, self.tables, self.params, sinr, serving, rx)
-        tile = Tile(sinr, serving, rx)
+            _kernel.sinr_rows(
+                self.x_m, self.y_m, rows, self.tables, self.params, out.sinr_db, out.serving_cell, out.rsrp_dbm
+            )
         prop = self.scenario.propagation
         if prop.fading != "none":
-            tile.outage_probability, tile.outage_se = np.empty(shape), np.empty(shape)
             draws = fading.FadingParams(
                 k_linear=10.0 ** (prop.rician_k_db / 10.0),
                 threshold_linear=10.0 ** (self.scenario.quality.threshold_db / 10.0),
                 samples=int(prop.fading_samples),
             )
             fading.outage_rows(
-                self.x_m, self.y_m, rows, self.tables, self.params, draws, tile.outage_probability, tile.outage_se
+                self.x_m, self.y_m, rows, self.tables, self.params, draws, out.outage_probability, out.outage_se
             )
+
+    def tile(self, start: int, stop: int) -> Tile:
+        """Map rows ``start:stop``: SINR, serving cell, received power and, with fading, the outage probability."""
+        tile = self.empty(stop - start)
+        self.fill(tile, start, stop, first=start)
         return tile
 
     def powers(self, cells) -> tuple[np.ndarray, np.ndarray]:
@@ -295,12 +310,15 @@ class MapInputs:
             parts = [getattr(t, name) for t in tiles]
             return None if parts[0] is None else np.concatenate(parts)
 
-        sinr = joined("sinr_db")
-        if not np.isfinite(sinr).all():
+        return self.finish(Tile(*(joined(f.name) for f in fields(Tile))))
+
+    def finish(self, out: Tile) -> RadioMap:
+        """The :class:`RadioMap` of the whole map's outputs `out` (refused where a SINR is not finite)."""
+        if not np.isfinite(out.sinr_db).all():
             raise ScenarioError("the scenario gives no finite SINR somewhere (all received powers zero).")
         return RadioMap(
-            sinr, joined("serving_cell"), joined("rsrp_dbm"), self.x_m, self.y_m, float(self.altitude_m), self.scenario,
-            joined("outage_probability"), joined("outage_se"),
+            out.sinr_db, out.serving_cell, out.rsrp_dbm, self.x_m, self.y_m, float(self.altitude_m), self.scenario,
+            out.outage_probability, out.outage_se,
         )  # fmt: skip
 
 
@@ -438,7 +456,7 @@ def compute(
         The UAV altitude; required when the scenario lists several
         (``height_m=``, its old name, still works with a warning).
     progress : callable, optional
-        Called as ``progress(rows_done, rows_total)`` after each chunk of rows.
+        Called as ``progress(rows_done, rows_total)`` after each band of rows (about 16 bands).
     exact : bool
         Always use the float64 kernel. By default a scenario the float32
         kernel covers (LOS on every link, aerial heights, no mechanical tilt:
@@ -458,13 +476,14 @@ def compute(
     """
     inputs = prepare(scenario, altitude_m=_renamed_altitude(altitude_m, height_m, "compute"), exact=exact)
     n = inputs.n_rows
-    tiles = []
-    for start in range(0, n, _ROWS_PER_CHUNK):
-        stop = min(n, start + _ROWS_PER_CHUNK)
-        tiles.append(inputs.tile(start, stop))
+    out = inputs.empty(n)
+    band = max(1, n) if progress is None else max(_MIN_BAND_ROWS, -(-n // _PROGRESS_BANDS))
+    for start in range(0, n, band):
+        stop = min(n, start + band)
+        inputs.fill(out, start, stop)
         if progress is not None:
             progress(stop, n)
-    return inputs.assemble(tiles)
+    return inputs.finish(out)
 
 
 def compute_all(
