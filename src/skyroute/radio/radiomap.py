@@ -24,6 +24,12 @@ from .scenario import Scenario
 from .shadowing import unit_fields
 from .sites import network_cells
 
+# OpenMP workers that spin between parallel bands cost CPU the map never uses (measured on 2 shared cores:
+# median 1.05 CPU s passive against 1.18 s with the default policy, five paired runs of the pinned map in 16
+# bands, libgomp, 2 threads; a single band, without progress, costs the same either way). The runtime reads this
+# when Numba first loads it, at the first parallel call; a value the user set is kept.
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")
+
 __all__ = ["MapInputs", "RadioMap", "Tile", "compute", "compute_all", "describe", "prepare"]
 
 # Output bytes per grid point: SINR (8), serving cell (2, or 4 past 32767 cells), received power (8); the
