@@ -508,3 +508,18 @@ def test_the_radio_tables_end_with_the_buildings_tables_field_for_field():
 
     bundle = prepare(Scenario.paper().replace(area={"cells": (2, 2)})).tables
     assert bundle.cell_f.shape[0] == 57 and bundle.boxes.shape == (0, 5)
+
+
+@pytest.mark.parametrize("exact", [False, True])
+def test_compute_in_bands_with_progress_matches_one_call(exact):
+    # With a progress callback the map is filled in bands of at least 64 rows, straight into the full outputs:
+    # every band reported in order, and every output (fading's included) identical to the single call's.
+    s = Scenario.packaged("snarm").replace(area={"cells": (200, 5), "resolution_m": 20.0},
+                                           propagation={"fading_samples": 20})  # fmt: skip
+    seen = []
+    banded = compute(s, progress=lambda done, total: seen.append((done, total)), exact=exact)
+    whole = compute(s, exact=exact)
+    assert seen == [(64, 200), (128, 200), (192, 200), (200, 200)]
+    for name in ("sinr_db", "serving_cell", "rsrp_dbm", "outage_probability", "outage_se"):
+        assert np.array_equal(getattr(banded, name), getattr(whole, name)), name
+    assert np.isfinite(whole.outage_probability).all()
