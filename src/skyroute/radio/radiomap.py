@@ -235,9 +235,10 @@ class RadioMap:
 class MapInputs:
     """Everything the radio kernel needs for the map of one scenario at one altitude, rows apart.
 
-    :func:`compute` runs :meth:`tile` over the whole map; a cluster runs it
-    on the same tiles as tasks (:mod:`skyroute.experiments.cluster`). A
-    point's value depends only on the point, so tiles give the same values.
+    :func:`compute` has :meth:`fill` write bands of rows into the full
+    outputs of :meth:`empty`; a cluster runs :meth:`tile` on bands as tasks
+    and joins them with :meth:`assemble` (:mod:`skyroute.experiments.cluster`).
+    A point's value depends only on the point, so both give the same values.
     """
 
     scenario: Scenario
