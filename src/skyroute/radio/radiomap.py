@@ -392,8 +392,9 @@ def prepare(
     n, m = area.cells
     cells = network_cells(scenario)
     n_sites = cells.site_xy_m.shape[0]
-    # The outputs, and with shadow fading one float32 field a site.
-    check_allocation((n, m), _BYTES_PER_POINT + (4 * n_sites if prop.shadow_fading else 0), "a radio map")
+    # The outputs (with fading its two float64 outage arrays too), and with shadow fading one float32 field a site.
+    per_point = _BYTES_PER_POINT + (16 if prop.fading != "none" else 0) + (4 * n_sites if prop.shadow_fading else 0)
+    check_allocation((n, m), per_point, "a radio map")
     x = area.origin_m[0] + (np.arange(n) + 0.5) * area.resolution_m
     y = area.origin_m[1] + (np.arange(m) + 0.5) * area.resolution_m
     shifts = wrap_shifts(net.isd_m, net.wrap_around)
