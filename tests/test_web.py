@@ -662,3 +662,20 @@ def test_the_page_draws_the_zones_and_refuses_a_click_inside_one(paper):
                 assert page.evaluate("window.skyroute.lastPlan.cells").pop() == [35, 20]
                 page.close()
         browser.close()
+
+
+def test_every_bound_of_the_registry_is_a_request_field_and_plans_as_the_library(client, paper):
+    from skyroute.rules import BOUNDS
+
+    schema = client.get("/openapi.json").json()["components"]["schemas"]["PlanRequest"]["properties"]
+    assert [b.name for b in BOUNDS if b.name in schema] == [b.name for b in BOUNDS]
+    info = client.get("/api/map").json()
+    assert [b["name"] for b in info["bounds"]] == [b.name for b in BOUNDS]
+    unbiased = {k: v for k, v in PLAN.items() if k != "alpha"}
+    got = client.post("/api/plan", json={**unbiased, "max_length_pct": 10}).json()
+    t = skyroute.plan(paper.qm, (0, 8), (59, 60), max_length_pct=10)
+    shortest = skyroute.plan(paper.qm, (0, 8), (59, 60))
+    assert got["model"] == "constrained" and got["cells"] == t.cells.tolist()
+    assert got["metrics"]["length_m"] <= 1.1 * shortest.length_m + 1e-6
+    bad = client.post("/api/plan", json={**unbiased, "max_length_m": -3})
+    assert bad.status_code == 422 and "max_length_m must be a number >= 0" in bad.json()["detail"]

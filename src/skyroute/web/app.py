@@ -22,14 +22,14 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
-from pydantic import BaseModel, ConfigDict, WithJsonSchema, model_validator
+from pydantic import BaseModel, ConfigDict, WithJsonSchema, create_model, model_validator
 
 from .. import export
 from .. import plan as plan_flight
@@ -39,6 +39,7 @@ from ..export.flight import _height_of
 from ..metrics import Trajectory
 from ..plot import BLOCKED_STYLES, blocked_outlines_m
 from ..qmap import QualityMap
+from ..rules import BOUNDS, Bound
 from ..search import ALGORITHMS, MODELS, SearchBudget, _check_choice, check_timeout, parse_alpha
 from ..search._checks import check_endpoints_free
 from ..tradeoffs import pareto
@@ -135,21 +136,32 @@ Alpha = Annotated[
     float | str,
     WithJsonSchema({"anyOf": [{"type": "number", "minimum": 1}, {"const": "inf"}], "default": 1.0}),
 ]
-Seconds = Annotated[float | None, WithJsonSchema({"type": "number", "minimum": 0})]
 Speed = Annotated[float, WithJsonSchema({"type": "number", "exclusiveMinimum": 0, "default": 10.0})]
 
 
-class PlanRequest(_Model):
-    """One flight: the endpoints, the model, and alpha or an outage bound."""
+class _PlanFields(_Model):
+    """One flight: the endpoints, the model, and alpha or the bounds of `rules.BOUNDS`."""
 
     source: Point
     destination: Point
     model: Annotated[str, WithJsonSchema({"enum": list(MODELS), "default": "additive"})] = "additive"
     algorithm: Annotated[str, WithJsonSchema({"enum": list(ALGORITHMS), "default": "astar"})] = "astar"
     alpha: Alpha = 1.0
-    max_qod_s: Seconds = None
-    max_outage_s: Seconds = None
     speed_mps: Speed = 10.0
+
+
+def _bound_field(b: Bound) -> Any:
+    schema = {"type": "number", "minimum": 0, "description": f"{b.help} ({b.unit}); {b.effect}"}
+    return (Annotated[float | None, WithJsonSchema(schema)], None)
+
+
+# Every bound of the registry is a field, named as the library's keyword and checked by `Bounds`.
+if TYPE_CHECKING:
+    PlanRequest = _PlanFields
+else:
+    PlanRequest = create_model(
+        "PlanRequest", __base__=_PlanFields, __doc__=_PlanFields.__doc__, **{b.name: _bound_field(b) for b in BOUNDS}
+    )
 
 
 class ExportRequest(PlanRequest):
@@ -225,6 +237,14 @@ class Blocked(_Model):
     rings_latlon: list[list[tuple[float, float]]] | None
 
 
+class BoundInfo(_Model):
+    """One bound of `rules.BOUNDS` as the page offers it: the request field, its unit and what it bounds."""
+
+    name: str
+    unit: str
+    help: str
+
+
 class MapInfo(_Model):
     name: str
     shape: tuple[int, int]
@@ -243,6 +263,7 @@ class MapInfo(_Model):
     height_m: float | None  # the flight height of the mission downloads, if the map knows it
     latlon_grid: list[list[tuple[float, float]]] | None  # lat, lon at GRID_STEPS + 1 points a side (see `_latlon_grid`)
     blocked: list[Blocked]  # the cells no flight may enter, by obstacle (none: an empty list)
+    bounds: list[BoundInfo]  # the bounds a plan request takes (`rules.BOUNDS`), in the registry's order
 
 
 # -- The app ------------------------------------------------------------------------------
@@ -537,6 +558,7 @@ def create_app(
             height_m=_height_of(qm),
             latlon_grid=latlon_grid,
             blocked=blocked,
+            bounds=[BoundInfo(name=b.name, unit=b.unit, help=b.help) for b in BOUNDS],
         )
 
     @app.get("/api/map.png", include_in_schema=False)
@@ -554,12 +576,13 @@ def create_app(
         parse_alpha(req.alpha)
         _check_choice(req.model, MODELS, "model")
         _check_choice(req.algorithm, ALGORITHMS, "algorithm")
-        bound = next((name for name in ("max_qod_s", "max_outage_s") if getattr(req, name) is not None), None)
-        check_unbounded_choices(bound, model=(req.model, "additive"), algorithm=(req.algorithm, "astar"))
+        bounds = {b.name: getattr(req, b.name) for b in BOUNDS if getattr(req, b.name) is not None}
+        check_unbounded_choices(next(iter(bounds), None), model=(req.model, "additive"),
+                                algorithm=(req.algorithm, "astar"))  # fmt: skip
         src, dst = _ends(req.source, req.destination)
         return plan_flight(
             qm, src, dst, alpha=req.alpha, model=req.model, algorithm=req.algorithm, speed_mps=req.speed_mps,
-            budget=budget(request), max_qod_s=req.max_qod_s, max_outage_s=req.max_outage_s,
+            budget=budget(request), **bounds,
         )  # fmt: skip
 
     @app.post("/api/plan", response_model=Path_)

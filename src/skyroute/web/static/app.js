@@ -329,7 +329,18 @@ async function main() {
   alpha.addEventListener("input", () => { showAlpha(); replan(); });
   showAlpha();
   for (const id of ["model", "algorithm", "bound", "bound-value"]) $(id).addEventListener("change", replan);
-  const showBound = () => { $("bound-value-label").hidden = !$("bound").value; };
+  // The bounds are the library's registry, as /api/map lists them: each with its unit.
+  for (const b of info.bounds) {
+    const option = document.createElement("option");
+    option.value = b.name;
+    option.textContent = `${b.help} (${b.unit})`;
+    $("bound").append(option);
+  }
+  const showBound = () => {
+    const b = info.bounds.find((x) => x.name === $("bound").value);
+    $("bound-value-label").hidden = !b;
+    $("bound-unit").textContent = b ? b.unit : "";
+  };
   $("bound").addEventListener("change", showBound);
   showBound();
   for (const id of ["src", "dst"]) $(id).addEventListener("input", () => { state.edited[id] = true; });
