@@ -394,3 +394,11 @@ def test_a_file_that_is_not_a_city_is_refused(tmp_path):
 def test_buildings_roof_is_half_open_as_a_raster_pixel():
     b = Buildings(np.array([[2.0, 2.0, 4.0, 4.0, 9.0]]))
     assert b.roof_at([2.0, 3.9, 4.0, 1.9], [2.0, 3.9, 3.0, 3.0]).tolist() == [9.0, 9.0, 0.0, 0.0]
+
+
+def test_the_vertical_omni_antenna_is_summarised_as_omni_in_azimuth():
+    from skyroute.radio import Scenario
+
+    text = Scenario.packaged("skymap").antenna.summary()
+    assert "omni in azimuth" in text and "phi_3dB" not in text and "FBR" not in text
+    assert "phi_3dB 65 deg, FBR 30 dB" in Scenario.paper().antenna.summary()

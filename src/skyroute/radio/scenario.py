@@ -246,8 +246,10 @@ class Antenna(_Section):
         name = f"{self.model} ({self.preset})" if self.preset else self.model
         column = f", {self.elements} x 1 column at {self.spacing_wavelengths:g} wavelength" if self.elements else ""
         rule = f"capped at {p.cap_db:g} dB" if p.capped else "additive"
+        # A zero front-to-back ratio leaves no horizontal cut (A_H = 0): the pattern is omni in azimuth.
+        azimuth = f"phi_3dB {p.phi_3db_deg:g} deg, FBR {p.fbr_db:g} dB" if p.fbr_db else "omni in azimuth"
         return (
-            f"{name}: G_m {p.g_max_dbi:g} dBi, phi_3dB {p.phi_3db_deg:g} deg, FBR {p.fbr_db:g} dB, theta_3dB "
+            f"{name}: G_m {p.g_max_dbi:g} dBi, {azimuth}, theta_3dB "
             f"{p.theta_3db_deg:g} deg, SLL {p.sll_upper_db:g} / {p.sll_lower_db:g} dB (above / below), {rule}"
             f"{column}{tilt}{mech}; peak {self.peak_gain_dbi:.1f} dBi"
         )
