@@ -31,6 +31,7 @@ import tracemalloc
 import numpy as np
 
 import skyroute
+from skyroute.search import parse_alpha
 from skyroute.synthetic import correlated_outage
 
 SQRT2 = math.sqrt(2.0)
@@ -330,7 +331,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.against:
         return paired(args.against, args.sizes[0], args.alphas, args.rounds, args.repeats, args.threads)
-    alphas = [skyroute.search.parse_alpha(a) for a in args.alphas]
+    alphas = [parse_alpha(a) for a in args.alphas]
     rows, check = [], []
     for size in args.sizes:
         repeats = args.repeats if size <= 512 else max(1, min(args.repeats, 3 if size <= 2048 else 1))
