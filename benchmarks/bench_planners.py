@@ -318,6 +318,78 @@ def paired(commit, size, alphas, rounds, repeats, threads):
     return 0
 
 
+def clocked(fn):
+    """(CPU seconds of the process, wall seconds, result) of one call of `fn`."""
+    gc.collect()
+    c, w = time.process_time(), time.perf_counter()
+    out = fn()
+    return time.process_time() - c, time.perf_counter() - w, out
+
+
+def peers_paired(size, alphas, repeats):
+    """skyroute against its peers on the `size` map, paired: each repeat runs both sides back to back.
+
+    Per alpha and repeat: skyroute's additive Dijkstra and SciPy's csgraph
+    query (graph built once, outside the timing), skyroute's additive A* and
+    pyastar2d, the order within each pair flipped every repeat so that a
+    drift of the machine's speed falls on both alike. The ratio of a repeat is
+    skyroute's time over the peer's, on CPU time (``time.process_time``) and
+    on wall time; the report is the median over the repeats, with the closed
+    nodes per second of skyroute's searches at their median times.
+    """
+    import pyastar2d
+    from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
+
+    qm, src, dst = bench_map(size)
+    s = src[0] * size + src[1]
+    print(
+        f"{size} x {size} map, medians of {repeats} paired repeats (skyroute / peer; below 1: skyroute is faster)"
+    )
+    print(f"{'alpha':>6s} {'search':10s} {'peer':16s} {'CPU ratio':>9s} {'wall ratio':>10s} {'closed':>9s}"
+          f" {'M closed/s CPU':>14s} {'M closed/s wall':>15s} {'sky CPU s':>9s} {'peer CPU s':>10s}")  # fmt: skip
+    bad = 0
+    for alpha in alphas:
+        graph = additive_graph(qm, alpha)
+        weights = np.where(qm.outage, np.float32(alpha) if math.isfinite(alpha) else np.inf, 1.0).astype(np.float32)
+        pairs = {
+            "dijkstra": (
+                "scipy csgraph",
+                lambda: skyroute.plan(qm, src, dst, alpha=alpha, algorithm="dijkstra"),
+                lambda: csgraph_dijkstra(graph, directed=True, indices=s),
+            ),
+            "astar": (
+                "pyastar2d",
+                lambda: skyroute.plan(qm, src, dst, alpha=alpha, algorithm="astar"),
+                lambda: pyastar2d.astar_path(weights, src, dst, allow_diagonal=True),
+            ),
+        }
+        for search, (peer_name, ours, peer) in pairs.items():
+            t, ref = ours(), peer()  # compiled, or loaded from the cache, outside the timing
+            if search == "dijkstra":
+                other = float(ref[dst[0] * size + dst[1]])
+                if not abs(other - t.cost) <= 1e-9 * max(1.0, abs(other)):
+                    print(f"  MISMATCH alpha={fmt_alpha(alpha)}: skyroute {t.cost!r} vs scipy {other!r}")
+                    bad += 1
+            runs = {"ours": [], "peer": []}
+            for r in range(repeats):
+                order = ("ours", "peer") if r % 2 == 0 else ("peer", "ours")
+                for side in order:
+                    cpu, wall, _ = clocked(ours if side == "ours" else peer)
+                    runs[side].append((cpu, wall))
+            cpu_ratio = statistics.median(a[0] / b[0] for a, b in zip(runs["ours"], runs["peer"], strict=True))
+            wall_ratio = statistics.median(a[1] / b[1] for a, b in zip(runs["ours"], runs["peer"], strict=True))
+            cpu_s = statistics.median(a[0] for a in runs["ours"])
+            wall_s = statistics.median(a[1] for a in runs["ours"])
+            peer_cpu_s = statistics.median(a[0] for a in runs["peer"])
+            print(
+                f"{fmt_alpha(alpha):>6s} {search:10s} {peer_name:16s} {cpu_ratio:9.3f} {wall_ratio:10.3f}"
+                f" {t.expanded:9d} {t.expanded / cpu_s / 1e6:14.1f} {t.expanded / wall_s / 1e6:15.1f}"
+                f" {cpu_s:9.4f} {peer_cpu_s:10.4f}"
+            )
+        del graph
+    return 1 if bad else 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[61, 512, 2048, 4096])
@@ -328,7 +400,14 @@ def main(argv=None):
     )
     parser.add_argument("--rounds", type=int, default=5, help="paired rounds with --against")
     parser.add_argument("--threads", type=int, default=1, help="NUMBA_NUM_THREADS of the paired processes")
+    parser.add_argument(
+        "--peers",
+        action="store_true",
+        help="Dijkstra against SciPy's query and A* against pyastar2d on the first size, paired repeats",
+    )
     args = parser.parse_args(argv)
+    if args.peers:
+        return peers_paired(args.sizes[0], [parse_alpha(a) for a in args.alphas], args.repeats)
     if args.against:
         return paired(args.against, args.sizes[0], args.alphas, args.rounds, args.repeats, args.threads)
     alphas = [parse_alpha(a) for a in args.alphas]

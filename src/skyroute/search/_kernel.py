@@ -179,23 +179,95 @@ def _run_heap(problem, found, heap, state, targets):
     return status
 
 
-@njit(cache=True, error_model="numpy")
-def _run_fifo(problem, found, fifo, state, targets):
+@njit(cache=True, inline="always")
+def _fifo_head(fk, fg, fs, base, first, heads, c):
+    """Copy FIFO `c`'s first entry into `heads` = (keys, g, tags), one entry per FIFO."""
+    a = base[c] + first[c]
+    keys, gs, tags = heads
+    keys[c], gs[c], tags[c] = fk[a], fg[a], fs[a]
+
+
+@njit(cache=True, inline="always")
+def _head_before(heads, c1, c2):
+    """True if FIFO `c1`'s head leaves before FIFO `c2`'s (the order of `._queue.before`)."""
+    keys, gs, tags = heads
+    return q.before(keys[c1], gs[c1], tags[c1], keys[c2], gs[c2], tags[c2])
+
+
+@njit(cache=True, inline="always")
+def _heads_sift_down(hh, nh, heads):
+    """Restore the heap of FIFO heads `hh` (`nh` FIFOs) after its root's head moved on."""
+    pos = 0
+    c = hh[0]
+    while True:
+        child = 2 * pos + 1
+        if child >= nh:
+            break
+        if child + 1 < nh and _head_before(heads, hh[child + 1], hh[child]):
+            child += 1
+        if _head_before(heads, hh[child], c):
+            hh[pos] = hh[child]
+            pos = child
+        else:
+            break
+    hh[pos] = c
+
+
+@njit(cache=True, inline="always")
+def _heads_push(hh, nh, heads, c):
+    """Add FIFO `c`, just become non-empty, to the heap of heads of `nh` FIFOs."""
+    pos = nh
+    while pos > 0:
+        up = (pos - 1) >> 1
+        if _head_before(heads, c, hh[up]):
+            hh[pos] = hh[up]
+            pos = up
+        else:
+            break
+    hh[pos] = c
+
+
+@njit(cache=True, inline="always")
+def fifo_step_tables(res, alpha, heuristic):
+    """Per move `k` and outage count `n_out` (index ``3 k + n_out``): the additive step cost and its FIFO class.
+
+    The costs are `additive_step_cost`'s, computed once per search instead of
+    once per move (the same floats). The class is that of `._queue`
+    (``9 * (3 * diagonal + n_out)``) with the heuristic's part for no change
+    (``3 * 1 + 1``); the octile heuristic's change is added per move.
+    """
+    cost = np.empty(3 * 8)
+    klass = np.empty(3 * 8, dtype=np.int64)
+    for k in range(8):
+        diagonal = k >= FIRST_DIAGONAL
+        for n_out in range(3):
+            cost[3 * k + n_out] = additive_step_cost(step_m(k, res), n_out, alpha)
+            klass[3 * k + n_out] = 9 * (3 * diagonal + n_out) + (0 if heuristic == HEURISTIC_OCTILE else 4)
+    return cost, klass
+
+
+@njit(cache=True, inline="always")
+def _fifo_loop(problem, found, fifo, state, targets, octile):
     """The additive model with increment-class FIFOs (see `._queue`).
 
     `state` = (next push number, nodes expanded, non-empty FIFOs, targets
-    still open), kept between calls; `hh` holds the non-empty FIFOs as a heap
-    of their heads.
+    still open), kept between calls; `hh` holds the non-empty FIFOs (a heap
+    of their heads for A*, unordered for Dijkstra), and `heads` a copy of
+    each non-empty FIFO's first entry (keys, g, tags) so that choosing the next
+    FIFO reads one small array. The expansion is `_expand`'s, written out
+    here for this one model so that each child goes straight to its FIFO.
     Returns _GROW with `grow` marking the FIFOs to enlarge. `fifo` =
     (``fk``, ``fg``, ``fs``, ``base``, ``cap``, ``first``, ``last``,
-    ``grow``, ``hh``); `problem` and `found` the bundles of `grid_search`.
+    ``grow``, ``hh``, ``heads``); `problem` and `found` the bundles of
+    `grid_search`.
     """
     cls, width, dst, res, alpha, model, heuristic, limit, n_moves = problem
-    # The model is the additive one here: said as a constant, so that the compiler drops the other branch.
-    additive = (cls, width, dst, res, alpha, MODEL_ADDITIVE, heuristic, limit, n_moves)
-    fk, fg, fs, base, cap, first, last, grow, hh = fifo
-    out = _children()
-    out_v, out_key, out_g, out_class = out
+    g, parent = found
+    fk, fg, fs, base, cap, first, last, grow, hh, heads = fifo
+    head_k, head_g, head_tags = heads
+    step_cost, step_class = fifo_step_tables(res, alpha, heuristic)
+    d_row = dst // width
+    d_col = dst - d_row * width
     seq, expanded, nh = state[0], state[1], state[2]
     multi = targets.size > 1  # targets marked: stop when the last closes
     status = EXHAUSTED
@@ -203,53 +275,95 @@ def _run_fifo(problem, found, fifo, state, targets):
         if seq + 8 >= _SEQ_LIMIT:
             status = SEQ_OVERFLOW
             break
-        if heuristic == HEURISTIC_NONE:
+        h = 0
+        if not octile:
             # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
-            h = 0
             for e in range(1, nh):
-                if q.head_before(fk, fg, fs, base, first, hh[e], hh[h]):
+                if _head_before(heads, hh[e], hh[h]):
                     h = e
-        else:
-            h = 0
         c = hh[h]
         u = fs[base[c] + first[c]] & q.NODE_MASK
         first[c] = (first[c] + 1) & (cap[c] - 1)
         if first[c] == last[c]:
             nh -= 1
             hh[h] = hh[nh]
-        if nh > 0 and heuristic != HEURISTIC_NONE:
+        elif not octile:
+            _fifo_head(fk, fg, fs, base, first, heads, c)
+        if nh > 0 and octile:
             q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
-        if cls[u] >= CLOSED:
+        cu = cls[u]
+        if cu >= CLOSED:
             continue
-        cls[u] |= CLOSED
+        cls[u] = cu | CLOSED
         expanded += 1
         if u == dst or (multi and last_target(targets, u, state, 3)):
             status = FOUND
             break
-        n = _expand(u, additive, found, out)
+        gu = g[u]
+        ui = uj = hi_u = lo_u = 0
+        if octile:
+            row = u // width
+            ui = row - d_row
+            uj = u - row * width - d_col
+            hi_u = max(abs(ui), abs(uj))
+            lo_u = min(abs(ui), abs(uj))
         full = False
-        for e in range(n):
-            c = out_class[e]
-            at = last[c]
-            slot = base[c] + at
-            fk[slot], fg[slot], fs[slot] = out_key[e], out_g[e], (seq << 32) | out_v[e]
-            last[c] = (at + 1) & (cap[c] - 1)
-            seq += 1
-            if first[c] == at:
-                if heuristic == HEURISTIC_NONE:
-                    hh[nh] = c
-                else:
-                    q.heads_push(hh, nh, fk, fg, fs, base, first, c)
-                nh += 1
-            # The next expansion adds at most 8 entries to a FIFO: grow first.
-            if ((last[c] - first[c]) & (cap[c] - 1)) > cap[c] - 9:
-                grow[c] = True
-                full = True
+        for k in range(8):
+            if k == n_moves:
+                break
+            di = MOVES[k, 0]
+            dj = MOVES[k, 1]
+            v = u + di * width + dj
+            if move_blocked(cls, u, v, k, width, limit):
+                continue
+            t = 3 * k + cu + cls[v]
+            ng = gu + step_cost[t]
+            if ng < g[v]:
+                g[v] = ng
+                parent[v] = k
+                key = ng
+                c = step_class[t]
+                if octile:
+                    vi = abs(ui + di)
+                    vj = abs(uj + dj)
+                    hi_v = max(vi, vj)
+                    lo_v = min(vi, vj)
+                    key = ng + res * (hi_v + (SQRT2 - 1.0) * lo_v)
+                    c += 3 * (hi_v - hi_u + 1) + (lo_v - lo_u + 1)
+                at = last[c]
+                slot = base[c] + at
+                tag = (seq << 32) | v
+                fk[slot], fg[slot], fs[slot] = key, ng, tag
+                last[c] = (at + 1) & (cap[c] - 1)
+                seq += 1
+                if first[c] == at:
+                    if octile:
+                        q.heads_push(hh, nh, fk, fg, fs, base, first, c)
+                    else:
+                        head_k[c], head_g[c], head_tags[c] = key, ng, tag
+                        hh[nh] = c
+                    nh += 1
+                # The next expansion adds at most 8 entries to a FIFO: grow first.
+                if ((last[c] - first[c]) & (cap[c] - 1)) > cap[c] - 9:
+                    grow[c] = True
+                    full = True
         if full:
             status = _GROW
             break
     state[0], state[1], state[2] = seq, expanded, nh
     return status
+
+
+@njit(cache=True, error_model="numpy")
+def _run_fifo_dijkstra(problem, found, fifo, state, targets):
+    """`_fifo_loop` for Dijkstra: compiled apart, so that no test of the heuristic stays in its loop."""
+    return _fifo_loop(problem, found, fifo, state, targets, False)
+
+
+@njit(cache=True, error_model="numpy")
+def _run_fifo_astar(problem, found, fifo, state, targets):
+    """`_fifo_loop` for A* with the octile heuristic."""
+    return _fifo_loop(problem, found, fifo, state, targets, True)
 
 
 # nogil: a progress display's thread keeps its clock running while a long search runs.
@@ -319,15 +433,21 @@ def grid_search(problem, src, found, targets, n_targets):
         last = np.zeros(q.N_CLASSES, dtype=np.int64)
         grow = np.zeros(q.N_CLASSES, dtype=np.bool_)
         hh = np.zeros(q.N_CLASSES, dtype=np.int64)
+        heads = (np.zeros(q.N_CLASSES), np.zeros(q.N_CLASSES), np.zeros(q.N_CLASSES, dtype=np.int64))
         c0 = 4  # the source alone: any class will do
         key = _heuristic(heuristic, src // width - dst // width, src % width - dst % width, res)
         at = base[c0]
         fk[at], fg[at], fs[at], last[c0] = key, 0.0, src, 1
         hh[0] = c0
+        heads[0][c0], heads[1][c0], heads[2][c0] = key, 0.0, src
         state = np.array([1, 0, 1, n_targets], dtype=np.int64)
         peak = 0
         while True:
-            status = _run_fifo(problem, found, (fk, fg, fs, base, cap, first, last, grow, hh), state, targets)
+            fifo = (fk, fg, fs, base, cap, first, last, grow, hh, heads)
+            if heuristic == HEURISTIC_OCTILE:
+                status = _run_fifo_astar(problem, found, fifo, state, targets)
+            else:
+                status = _run_fifo_dijkstra(problem, found, fifo, state, targets)
             if status != _GROW:
                 return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes)
             old_bytes = fk.nbytes + fg.nbytes + fs.nbytes
