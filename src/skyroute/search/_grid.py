@@ -130,10 +130,12 @@ class PaddedGrid:
         """
         check_ends_free(qm, ends)
         n, m = qm.shape
-        classes = np.full((n + 2, m + 2), WALL, dtype=np.uint8)
+        classes = np.empty((n + 2, m + 2), dtype=np.uint8)
+        classes[[0, -1], :] = WALL
+        classes[:, [0, -1]] = WALL
         inner = classes[1:-1, 1:-1]
-        inner[...] = SERVED
-        inner[qm.outage] = WALL if outage_impassable else OUTAGE
+        # SERVED is 0: the outage mask times the outage class lays out every inner cell in one pass.
+        np.multiply(qm.outage, WALL if outage_impassable else OUTAGE, out=inner, casting="unsafe")
         blocked = qm.blocked
         has_blocked = blocked is not None and bool(blocked.any())
         if has_blocked:

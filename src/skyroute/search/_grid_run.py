@@ -64,6 +64,10 @@ class GridRun:
 
     :meth:`search` runs to one destination, to every marked target, or (no
     destination) over every reachable cell; :meth:`result` reads a path off.
+    The kernel's own arrays are `g_set` (g, set only where the search
+    reached) and `entered` (0 where it did not reach, else the entering
+    move + 1); :attr:`g` and :attr:`parent` give them as the rest of the
+    package reads them.
     """
 
     qm: QualityMap
@@ -72,8 +76,8 @@ class GridRun:
     alpha: float
     model: str
     corner_cutting: bool
-    g: np.ndarray
-    parent: np.ndarray
+    g_set: np.ndarray
+    entered: np.ndarray
     neighbours: int = 8
     expanded: int = 0
     queue_bytes: int = 0
@@ -88,11 +92,30 @@ class GridRun:
         check_allocation((n + 2, m + 2), SEARCH_BYTES_PER_CELL + 4, "a search over a map")
         ends = (("source", src), *(("destination", d) for d in destinations))
         grid = PaddedGrid.of(qm, outage_impassable=math.isinf(alpha), ends=ends)
-        g = np.full(grid.cls.size, np.inf)
-        parent = np.zeros(grid.cls.size, dtype=np.int8)  # read only along the found paths
+        # No fill of g: `entered` (zeros, which the system hands over without writing them) tells where it is set.
+        g = np.empty(grid.cls.size)
+        entered = np.zeros(grid.cls.size, dtype=np.uint8)
         return cls(
-            qm, grid, grid.node(src), alpha, model, bool(corner_cutting), g, parent, check_neighbours(neighbours)
+            qm, grid, grid.node(src), alpha, model, bool(corner_cutting), g, entered, check_neighbours(neighbours)
         )
+
+    @property
+    def g(self) -> np.ndarray:
+        """g of every node of the padded grid, +inf where the search did not reach (a new array)."""
+        g = np.where(self.entered != 0, self.g_set, np.inf)
+        g[self.p_src] = self.g_set[self.p_src]
+        return g
+
+    @property
+    def parent(self) -> np.ndarray:
+        """For every node of the padded grid the move that entered it, -1 where none did (a new int8 array)."""
+        return self.entered.astype(np.int8) - np.int8(1)
+
+    def g_at(self, p: int) -> float:
+        """g of node `p`, +inf if the search did not reach it."""
+        if p == self.p_src or self.entered[p]:
+            return float(self.g_set[p])
+        return math.inf
 
     def search(self, algorithm: str, p_dst: int = -1, targets: np.ndarray | None = None) -> int:
         """Run the kernel to `p_dst`, or with ``p_dst = -1`` to every node marked in `targets` (or all)."""
@@ -117,7 +140,7 @@ class GridRun:
             self.neighbours,
         )
         n_targets = 0 if targets is None else int(np.count_nonzero(targets))
-        found = (self.g, self.parent)
+        found = (self.g_set, self.entered)
         status, expanded, queue_bytes = _kernel.grid_search(problem, self.p_src, found, marks, n_targets)
         if status == _kernel.SEQ_OVERFLOW:
             n, m = self.qm.shape
@@ -130,10 +153,12 @@ class GridRun:
     def result(self, dst) -> SearchResult:
         """The path to `dst` the search found; NoPathError if it reached none."""
         p_dst = self.grid.node(dst)
-        if not math.isfinite(self.g[p_dst]):
+        cost = self.g_at(p_dst)
+        if not math.isfinite(cost):
             raise self._no_path(dst)
-        cells = self.grid.cells(_kernel.trace_back(self.parent, self.offsets(), self.p_src, p_dst))
-        cost = float(self.g[p_dst])
+        # `entered` holds move + 1: offset 0 stands before the moves' own.
+        offsets = np.concatenate(([0], self.offsets()))
+        cells = self.grid.cells(_kernel.trace_back(self.entered, offsets, self.p_src, p_dst))
         if self.model == "paper" and self.qm.outage[dst]:
             cost *= self.alpha
         return SearchResult(
@@ -141,7 +166,7 @@ class GridRun:
             cost=cost,
             expanded=self.expanded,
             heap_bytes=self.queue_bytes,
-            work_bytes=self.grid.cls.nbytes + self.g.nbytes + self.parent.nbytes,
+            work_bytes=self.grid.cls.nbytes + self.g_set.nbytes + self.entered.nbytes,
         )
 
     def _no_path(self, dst) -> Exception:

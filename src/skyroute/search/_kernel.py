@@ -62,6 +62,17 @@ def _heuristic(kind, di, dj, res):
 
 
 @njit(cache=True, inline="always")
+def reached_better(g, parent, v, ng):
+    """Whether `ng` improves node `v`: `v` is unreached (``parent[v] == 0``, its `g` unset) or ``ng < g[v]``.
+
+    `g` is not initialised (a fill of the whole grid cost more than the search
+    of a short A* path): its value counts only where `parent` says a move
+    entered the node. Both are read and combined without a branch.
+    """
+    return parent[v] == 0 or ng < g[v]
+
+
+@njit(cache=True, inline="always")
 def _expand(u, problem, found, out):
     """Relax the first `n_moves` neighbours of the closed node `u` (8, or the 4 straight); returns how many improved.
 
@@ -97,9 +108,9 @@ def _expand(u, problem, found, out):
         n_out = cu + cv
         # The paper model's g is the distance flown (eqs. 11-12).
         ng = gu + (additive_step_cost(step, n_out, alpha) if model == MODEL_ADDITIVE else step)
-        if ng < g[v]:
+        if reached_better(g, parent, v, ng):
             g[v] = ng
-            parent[v] = k
+            parent[v] = k + 1
             key = ng + _heuristic(heuristic, ui + di, uj + dj, res)
             if model == MODEL_PAPER and cv == OUTAGE:
                 key *= alpha  # eq. 10: w(v) = m(v) (g(v) + h(v))
@@ -318,9 +329,9 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
                 continue
             t = 3 * k + cu + cls[v]
             ng = gu + step_cost[t]
-            if ng < g[v]:
+            if reached_better(g, parent, v, ng):
                 g[v] = ng
-                parent[v] = k
+                parent[v] = k + 1
                 key = ng
                 c = step_class[t]
                 if octile:
@@ -398,10 +409,12 @@ def grid_search(problem, src, found, targets, n_targets):
         diagonal move is refused when an orthogonal neighbour's class is
         `limit` or more (blocked cells always, walls without corner cutting).
     g : float64[:]
-        Filled with +inf by the caller; on return the g value of reached nodes
-        (metres flown for the paper model, the additive cost otherwise).
-    parent : int8[:]
-        On return, for each reached node the move k that entered it.
+        Uninitialised; on return the g value of the source and of each node
+        that `parent` marks reached (metres flown for the paper model, the
+        additive cost otherwise), any value elsewhere.
+    parent : uint8[:]
+        Zeros from the caller; on return, for each node reached from another
+        ``k + 1``, k the move that entered it (0: unreached, and the source).
     targets : uint8[:]
         One entry: search to `dst`, or with ``dst = -1`` until every reachable
         node is closed (a distance field). One mark per node: with ``dst = -1``
