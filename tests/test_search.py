@@ -185,3 +185,15 @@ def test_unreachable_destination_says_why():
 @pytest.mark.parametrize("alpha", ["inf", "infinity", "INF", math.inf])
 def test_alpha_accepts_infinity_spellings(wall_map, alpha):
     assert plan(wall_map, (0, 0), (4, 0), alpha=alpha).alpha == math.inf
+
+
+@pytest.mark.parametrize("width", [3, 49, 98, 103, 2050, 65_537])
+def test_the_a_star_row_of_a_node_equals_integer_division(width):
+    # The A* loop finds a node's row by a multiplication; around multiples of the width, up to
+    # 2**32 nodes, it equals u // width. At 49, 98 and 103, (1 / width) * width rounds below 1.
+    from skyroute.search._kernel import _row_of
+
+    inv = 1.0 / width
+    for row in [0, 1, 2, 1000, 2**32 // width - 1]:
+        for u in range(max(0, row * width - 2), row * width + 3):
+            assert _row_of(u, width, inv) == u // width

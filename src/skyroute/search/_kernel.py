@@ -239,6 +239,18 @@ def _heads_push(hh, nh, heads, c):
 
 
 @njit(cache=True, inline="always")
+def _row_of(u, width, inv_width):
+    """``u // width`` for a node index `u` >= 0, by a multiplication (a 64-bit division costs tens of cycles)."""
+    row = int(u * inv_width)
+    # The product may round across a multiple of `width`: one step fixes it.
+    if row * width > u:
+        row -= 1
+    elif (row + 1) * width <= u:
+        row += 1
+    return row
+
+
+@njit(cache=True, inline="always")
 def fifo_step_tables(res, alpha, heuristic):
     """Per move `k` and outage count `n_out` (index ``3 k + n_out``): the additive step cost and its FIFO class.
 
@@ -279,6 +291,7 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
     step_cost, step_class = fifo_step_tables(res, alpha, heuristic)
     d_row = dst // width
     d_col = dst - d_row * width
+    inv_width = 1.0 / width
     seq, expanded, nh = state[0], state[1], state[2]
     multi = targets.size > 1  # targets marked: stop when the last closes
     status = EXHAUSTED
@@ -313,7 +326,7 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
         gu = g[u]
         ui = uj = hi_u = lo_u = 0
         if octile:
-            row = u // width
+            row = _row_of(u, width, inv_width)
             ui = row - d_row
             uj = u - row * width - d_col
             hi_u = max(abs(ui), abs(uj))
