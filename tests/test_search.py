@@ -197,3 +197,14 @@ def test_the_a_star_row_of_a_node_equals_integer_division(width):
     for row in [0, 1, 2, 1000, 2**32 // width - 1]:
         for u in range(max(0, row * width - 2), row * width + 3):
             assert _row_of(u, width, inv) == u // width
+
+
+@pytest.mark.parametrize("alpha", [1.0, 3.0])
+def test_a_star_follows_one_of_many_equal_paths_across_open_ground(alpha):
+    # Every cell of the parallelogram between (0, 0) and (63, 40) lies on a least-cost path; A* closes
+    # only the cells of the one it returns (docs/planning.md, tie-breaking), at the cost Dijkstra finds.
+    qm = QualityMap.from_outage(np.zeros((64, 64), dtype=bool), resolution_m=10.0)
+    a = plan(qm, (0, 0), (63, 40), alpha=alpha, algorithm="astar")
+    d = plan(qm, (0, 0), (63, 40), alpha=alpha, algorithm="dijkstra")
+    assert a.expanded == len(a.cells) == 64
+    assert a.cost == pytest.approx(d.cost, rel=1e-12)

@@ -270,6 +270,28 @@ def fifo_step_tables(res, alpha, heuristic):
 
 
 @njit(cache=True, inline="always")
+def zero_increment_classes(res, alpha):
+    """Which of A*'s FIFO classes raise the key by nothing: ``c(u, v) = h(u) - h(v)``, exactly, for the octile h.
+
+    A straight step toward the destination along its farther axis, or a
+    diagonal one toward it, through served cells (and at alpha = 1 through
+    any): the child's key is its parent's. Computed in floating point, the
+    sum is zero to rounding; ``1e-9 res`` separates it from every other
+    increment, the least of which is ``(sqrt(2) - 1) res`` or ``(alpha - 1) res / 2``
+    (alpha = 1 + 1e-9 or less counts as 1).
+    """
+    zero = np.zeros(q.N_CLASSES, dtype=np.bool_)
+    for diagonal in range(2):
+        step = res * SQRT2 if diagonal else res
+        for n_out in range(3):
+            for d_hi in range(-1, 2):
+                for d_lo in range(-1, 2):
+                    inc = additive_step_cost(step, n_out, alpha) + res * (d_hi + (SQRT2 - 1.0) * d_lo)
+                    zero[9 * (3 * diagonal + n_out) + 3 * (d_hi + 1) + (d_lo + 1)] = abs(inc) <= 1e-9 * res
+    return zero
+
+
+@njit(cache=True, inline="always")
 def _fifo_loop(problem, found, fifo, state, targets, octile):
     """The additive model with increment-class FIFOs (see `._queue`).
 
@@ -286,35 +308,44 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
     """
     cls, width, dst, res, alpha, model, heuristic, limit, n_moves = problem
     g, parent = found
-    fk, fg, fs, base, cap, first, last, grow, hh, heads = fifo
+    fk, fg, fs, base, cap, first, last, grow, hh, heads, stack = fifo
     head_k, head_g, head_tags = heads
     step_cost, step_class = fifo_step_tables(res, alpha, heuristic)
+    zero = zero_increment_classes(res, alpha)
     d_row = dst // width
     d_col = dst - d_row * width
     inv_width = 1.0 / width
-    seq, expanded, nh = state[0], state[1], state[2]
+    seq, expanded, nh, ns = state[0], state[1], state[2], state[4]
     multi = targets.size > 1  # targets marked: stop when the last closes
     status = EXHAUSTED
-    while nh > 0:
+    while nh > 0 or (octile and ns > 0):
         if seq + 8 >= _SEQ_LIMIT:
             status = SEQ_OVERFLOW
             break
-        h = 0
-        if not octile:
-            # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
-            for e in range(1, nh):
-                if _head_before(heads, hh[e], hh[h]):
-                    h = e
-        c = hh[h]
-        u = fs[base[c] + first[c]] & q.NODE_MASK
-        first[c] = (first[c] + 1) & (cap[c] - 1)
-        if first[c] == last[c]:
-            nh -= 1
-            hh[h] = hh[nh]
-        elif not octile:
-            _fifo_head(fk, fg, fs, base, first, heads, c)
-        if nh > 0 and octile:
-            q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
+        if octile and ns + 8 > stack.size:
+            status = _GROW
+            break
+        if octile and ns > 0:
+            # A*'s children of zero increment wait on a stack, their keys equal to the least (see `grid_search`).
+            ns -= 1
+            u = stack[ns]
+        else:
+            h = 0
+            if not octile:
+                # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
+                for e in range(1, nh):
+                    if _head_before(heads, hh[e], hh[h]):
+                        h = e
+            c = hh[h]
+            u = fs[base[c] + first[c]] & q.NODE_MASK
+            first[c] = (first[c] + 1) & (cap[c] - 1)
+            if first[c] == last[c]:
+                nh -= 1
+                hh[h] = hh[nh]
+            elif not octile:
+                _fifo_head(fk, fg, fs, base, first, heads, c)
+            if nh > 0 and octile:
+                q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
         cu = cls[u]
         if cu >= CLOSED:
             continue
@@ -354,6 +385,11 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
                     lo_v = min(vi, vj)
                     key = ng + res * (hi_v + (SQRT2 - 1.0) * lo_v)
                     c += 3 * (hi_v - hi_u + 1) + (lo_v - lo_u + 1)
+                    if zero[c]:
+                        stack[ns] = v
+                        ns += 1
+                        seq += 1
+                        continue
                 at = last[c]
                 slot = base[c] + at
                 tag = (seq << 32) | v
@@ -374,7 +410,7 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
         if full:
             status = _GROW
             break
-    state[0], state[1], state[2] = seq, expanded, nh
+    state[0], state[1], state[2], state[4] = seq, expanded, nh, ns
     return status
 
 
@@ -399,6 +435,11 @@ def grid_search(problem, src, found, targets, n_targets):
     (tuples): `problem` = (`cls`, `width`, `dst`, `res`, `alpha`, `model`,
     `heuristic`, `limit`, `n_moves`), what is searched and how, and
     `found` = (`g`, `parent`), what the search writes.
+
+    Additive A* pushes a child of zero key increment (`zero_increment_classes`)
+    on a stack that pops before any FIFO: its key is its parent's, the least
+    open, and the last pushed, nearest the destination, goes first
+    (``docs/planning.md``, tie-breaking).
 
     Parameters
     ----------
@@ -466,19 +507,24 @@ def grid_search(problem, src, found, targets, n_targets):
         fk[at], fg[at], fs[at], last[c0] = key, 0.0, src, 1
         hh[0] = c0
         heads[0][c0], heads[1][c0], heads[2][c0] = key, 0.0, src
-        state = np.array([1, 0, 1, n_targets], dtype=np.int64)
+        stack = np.empty(64 if heuristic == HEURISTIC_OCTILE else 8, dtype=np.int64)
+        # (next push number, nodes expanded, non-empty FIFOs, targets still open, nodes on the stack)
+        state = np.array([1, 0, 1, n_targets, 0], dtype=np.int64)
         peak = 0
         while True:
-            fifo = (fk, fg, fs, base, cap, first, last, grow, hh, heads)
+            fifo = (fk, fg, fs, base, cap, first, last, grow, hh, heads, stack)
             if heuristic == HEURISTIC_OCTILE:
                 status = _run_fifo_astar(problem, found, fifo, state, targets)
             else:
                 status = _run_fifo_dijkstra(problem, found, fifo, state, targets)
             if status != _GROW:
-                return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes)
-            old_bytes = fk.nbytes + fg.nbytes + fs.nbytes
-            fk, fg, fs = q.fifo_grown(fk, fg, fs, base, cap, first, last, grow)
-            peak = max(peak, old_bytes + fk.nbytes + fg.nbytes + fs.nbytes)
+                return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes + stack.nbytes)
+            old_bytes = fk.nbytes + fg.nbytes + fs.nbytes + stack.nbytes
+            if state[4] + 8 > stack.size:
+                stack = q.grown(stack, 2 * stack.size)
+            if grow.any():
+                fk, fg, fs = q.fifo_grown(fk, fg, fs, base, cap, first, last, grow)
+            peak = max(peak, old_bytes + fk.nbytes + fg.nbytes + fs.nbytes + stack.nbytes)
     hk = np.empty(4096, dtype=np.float64)
     hg = np.empty(4096, dtype=np.float64)
     hs = np.empty(4096, dtype=np.int64)
