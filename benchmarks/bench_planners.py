@@ -342,9 +342,7 @@ def peers_paired(size, alphas, repeats):
 
     qm, src, dst = bench_map(size)
     s = src[0] * size + src[1]
-    print(
-        f"{size} x {size} map, medians of {repeats} paired repeats (skyroute / peer; below 1: skyroute is faster)"
-    )
+    print(f"{size} x {size} map, medians of {repeats} paired repeats (skyroute / peer; below 1: skyroute is faster)")
     print(f"{'alpha':>6s} {'search':10s} {'peer':16s} {'CPU ratio':>9s} {'wall ratio':>10s} {'closed':>9s}"
           f" {'M closed/s CPU':>14s} {'M closed/s wall':>15s} {'sky CPU s':>9s} {'peer CPU s':>10s}")  # fmt: skip
     bad = 0
@@ -386,7 +384,6 @@ def peers_paired(size, alphas, repeats):
                 f" {t.expanded:9d} {t.expanded / cpu_s / 1e6:14.1f} {t.expanded / wall_s / 1e6:15.1f}"
                 f" {cpu_s:9.4f} {peer_cpu_s:10.4f}"
             )
-        del graph
     return 1 if bad else 0
 
 
