@@ -256,6 +256,7 @@ def paired_cases(alphas):
 # One side of a paired run, in a fresh process: every case of `paired_cases` once outside the
 # timing (compiled, or loaded from the cache), then `repeats` times, the least kept: CPU seconds
 # of the process (a machine shared with other work stretches wall time far more) and wall seconds.
+# A case whose API the commit lacks (a keyword, distance_field) is left out, and named.
 _PAIRED_CHILD = """
 import json, sys, time
 sys.path.insert(0, sys.argv[1])
@@ -268,7 +269,11 @@ for name, kwargs in paired_cases(sys.argv[4].split(",")):
         call = lambda: skyroute.distance_field(qm, src, **kwargs)
     else:
         call = lambda: skyroute.plan(qm, src, dst, **kwargs)
-    call()
+    try:
+        call()
+    except (AttributeError, TypeError) as error:
+        print(f"{name}: not in this commit's API ({error})", file=sys.stderr)
+        continue
     cpu, wall = [], []
     for _ in range(int(sys.argv[3])):
         c, w = time.process_time(), time.perf_counter()
@@ -302,7 +307,8 @@ def paired(commit, size, alphas, rounds, repeats, threads):
             times = {side: run_child(_PAIRED_CHILD, args, sides[side], threads) for side in order}
             for clock, by_name in ratios.items():
                 for name, new in times["new"].items():
-                    by_name.setdefault(name, []).append(new[clock] / times["old"][name][clock])
+                    if name in times["old"]:  # the cases both commits' API has
+                        by_name.setdefault(name, []).append(new[clock] / times["old"][name][clock])
             order.reverse()
             print(f"round {r + 1} of {rounds} done", file=sys.stderr, flush=True)
     print(

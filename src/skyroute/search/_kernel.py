@@ -491,11 +491,16 @@ def grid_search(problem, src, found, targets, n_targets):
     g = found[0]
     g[src] = 0.0
     if model == MODEL_ADDITIVE and heuristic != HEURISTIC_EUCLIDEAN:
-        cap = np.full(q.N_CLASSES, 64, dtype=np.int64)
-        base = np.arange(q.N_CLASSES, dtype=np.int64) * 64
-        fk = np.empty(q.N_CLASSES * 64, dtype=np.float64)
-        fg = np.empty(q.N_CLASSES * 64, dtype=np.float64)
-        fs = np.empty(q.N_CLASSES * 64, dtype=np.int64)
+        # A FIFO's first size grows with the grid's side (a front is some rows long), up to 1024:
+        # fewer doublings of the pool, each of which copies every FIFO.
+        cap0 = 64
+        while cap0 < 1024 and 2 * cap0 <= width:
+            cap0 *= 2
+        cap = np.full(q.N_CLASSES, cap0, dtype=np.int64)
+        base = np.arange(q.N_CLASSES, dtype=np.int64) * cap0
+        fk = np.empty(q.N_CLASSES * cap0, dtype=np.float64)
+        fg = np.empty(q.N_CLASSES * cap0, dtype=np.float64)
+        fs = np.empty(q.N_CLASSES * cap0, dtype=np.int64)
         first = np.zeros(q.N_CLASSES, dtype=np.int64)
         last = np.zeros(q.N_CLASSES, dtype=np.int64)
         grow = np.zeros(q.N_CLASSES, dtype=np.bool_)
