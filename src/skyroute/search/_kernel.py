@@ -206,39 +206,6 @@ def _head_before(heads, c1, c2):
 
 
 @njit(cache=True, inline="always")
-def _heads_sift_down(hh, nh, heads):
-    """Restore the heap of FIFO heads `hh` (`nh` FIFOs) after its root's head moved on."""
-    pos = 0
-    c = hh[0]
-    while True:
-        child = 2 * pos + 1
-        if child >= nh:
-            break
-        if child + 1 < nh and _head_before(heads, hh[child + 1], hh[child]):
-            child += 1
-        if _head_before(heads, hh[child], c):
-            hh[pos] = hh[child]
-            pos = child
-        else:
-            break
-    hh[pos] = c
-
-
-@njit(cache=True, inline="always")
-def _heads_push(hh, nh, heads, c):
-    """Add FIFO `c`, just become non-empty, to the heap of heads of `nh` FIFOs."""
-    pos = nh
-    while pos > 0:
-        up = (pos - 1) >> 1
-        if _head_before(heads, c, hh[up]):
-            hh[pos] = hh[up]
-            pos = up
-        else:
-            break
-    hh[pos] = c
-
-
-@njit(cache=True, inline="always")
 def _row_of(u, width, inv_width):
     """``u // width`` for a node index `u` >= 0, by a multiplication (a 64-bit division costs tens of cycles)."""
     row = int(u * inv_width)
