@@ -16,6 +16,10 @@ Every run checks that skyroute's additive cost equals the exact oracles' to
 ``--against COMMIT`` times this tree's searches against another commit's
 instead, on the first size's map: rounds of fresh processes, the two sides
 alternating, and the median ratio of their times (``--rounds``, default 5).
+
+``--peers`` times Dijkstra against SciPy's query and A* against pyastar2d on
+the first size's map, paired (``--repeats`` pairs, CPU and wall time):
+``python benchmarks/bench_planners.py --peers --sizes 2048 --alphas 1 2 inf``.
 """
 
 from __future__ import annotations
