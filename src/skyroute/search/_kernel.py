@@ -62,6 +62,17 @@ def _heuristic(kind, di, dj, res):
 
 
 @njit(cache=True, inline="always")
+def reached_better(g, parent, v, ng):
+    """Whether `ng` improves node `v`: `v` is unreached (``parent[v] == 0``, its `g` unset) or ``ng < g[v]``.
+
+    `g` is not initialised (a fill of the whole grid cost more than the search
+    of a short A* path): its value counts only where `parent` says a move
+    entered the node. Both are read and combined without a branch.
+    """
+    return parent[v] == 0 or ng < g[v]
+
+
+@njit(cache=True, inline="always")
 def _expand(u, problem, found, out):
     """Relax the first `n_moves` neighbours of the closed node `u` (8, or the 4 straight); returns how many improved.
 
@@ -97,9 +108,9 @@ def _expand(u, problem, found, out):
         n_out = cu + cv
         # The paper model's g is the distance flown (eqs. 11-12).
         ng = gu + (additive_step_cost(step, n_out, alpha) if model == MODEL_ADDITIVE else step)
-        if ng < g[v]:
+        if reached_better(g, parent, v, ng):
             g[v] = ng
-            parent[v] = k
+            parent[v] = k + 1
             key = ng + _heuristic(heuristic, ui + di, uj + dj, res)
             if model == MODEL_PAPER and cv == OUTAGE:
                 key *= alpha  # eq. 10: w(v) = m(v) (g(v) + h(v))
@@ -179,77 +190,207 @@ def _run_heap(problem, found, heap, state, targets):
     return status
 
 
-@njit(cache=True, error_model="numpy")
-def _run_fifo(problem, found, fifo, state, targets):
+@njit(cache=True, inline="always")
+def _fifo_head(fk, fg, fs, base, first, heads, c):
+    """Copy FIFO `c`'s first entry into `heads` = (keys, g, tags), one entry per FIFO."""
+    a = base[c] + first[c]
+    keys, gs, tags = heads
+    keys[c], gs[c], tags[c] = fk[a], fg[a], fs[a]
+
+
+@njit(cache=True, inline="always")
+def _head_before(heads, c1, c2):
+    """True if FIFO `c1`'s head leaves before FIFO `c2`'s (the order of `._queue.before`)."""
+    keys, gs, tags = heads
+    return q.before(keys[c1], gs[c1], tags[c1], keys[c2], gs[c2], tags[c2])
+
+
+@njit(cache=True, inline="always")
+def _row_of(u, width, inv_width):
+    """``u // width`` for a node index `u` >= 0, by a multiplication (a 64-bit division costs tens of cycles)."""
+    row = int(u * inv_width)
+    # The product may round across a multiple of `width`: one step fixes it.
+    if row * width > u:
+        row -= 1
+    elif (row + 1) * width <= u:
+        row += 1
+    return row
+
+
+@njit(cache=True, inline="always")
+def fifo_step_tables(res, alpha, heuristic):
+    """Per move `k` and outage count `n_out` (index ``3 k + n_out``): the additive step cost and its FIFO class.
+
+    The costs are `additive_step_cost`'s, computed once per search instead of
+    once per move (the same floats). The class is that of `._queue`
+    (``9 * (3 * diagonal + n_out)``) with the heuristic's part for no change
+    (``3 * 1 + 1``); the octile heuristic's change is added per move.
+    """
+    cost = np.empty(3 * 8)
+    klass = np.empty(3 * 8, dtype=np.int64)
+    for k in range(8):
+        diagonal = k >= FIRST_DIAGONAL
+        for n_out in range(3):
+            cost[3 * k + n_out] = additive_step_cost(step_m(k, res), n_out, alpha)
+            klass[3 * k + n_out] = 9 * (3 * diagonal + n_out) + (0 if heuristic == HEURISTIC_OCTILE else 4)
+    return cost, klass
+
+
+@njit(cache=True, inline="always")
+def zero_increment_classes(res, alpha):
+    """Which of A*'s FIFO classes raise the key by nothing: ``c(u, v) = h(u) - h(v)``, exactly, for the octile h.
+
+    A straight step toward the destination along its farther axis, or a
+    diagonal one toward it, through served cells (and at alpha = 1 through
+    any): the child's key is its parent's. Computed in floating point, the
+    sum is zero to rounding; ``1e-9 res`` separates it from every other
+    increment, the least of which is ``(sqrt(2) - 1) res`` or ``(alpha - 1) res / 2``
+    (alpha = 1 + 1e-9 or less counts as 1).
+    """
+    zero = np.zeros(q.N_CLASSES, dtype=np.bool_)
+    for diagonal in range(2):
+        step = res * SQRT2 if diagonal else res
+        for n_out in range(3):
+            for d_hi in range(-1, 2):
+                for d_lo in range(-1, 2):
+                    inc = additive_step_cost(step, n_out, alpha) + res * (d_hi + (SQRT2 - 1.0) * d_lo)
+                    zero[9 * (3 * diagonal + n_out) + 3 * (d_hi + 1) + (d_lo + 1)] = abs(inc) <= 1e-9 * res
+    return zero
+
+
+@njit(cache=True, inline="always")
+def _fifo_loop(problem, found, fifo, state, targets, octile):
     """The additive model with increment-class FIFOs (see `._queue`).
 
     `state` = (next push number, nodes expanded, non-empty FIFOs, targets
-    still open), kept between calls; `hh` holds the non-empty FIFOs as a heap
-    of their heads.
+    still open), kept between calls; `hh` holds the non-empty FIFOs (a heap
+    of their heads for A*, unordered for Dijkstra), and `heads` a copy of
+    each non-empty FIFO's first entry (keys, g, tags) so that choosing the next
+    FIFO reads one small array. The expansion is `_expand`'s, written out
+    here for this one model so that each child goes straight to its FIFO.
     Returns _GROW with `grow` marking the FIFOs to enlarge. `fifo` =
     (``fk``, ``fg``, ``fs``, ``base``, ``cap``, ``first``, ``last``,
-    ``grow``, ``hh``); `problem` and `found` the bundles of `grid_search`.
+    ``grow``, ``hh``, ``heads``); `problem` and `found` the bundles of
+    `grid_search`.
     """
     cls, width, dst, res, alpha, model, heuristic, limit, n_moves = problem
-    # The model is the additive one here: said as a constant, so that the compiler drops the other branch.
-    additive = (cls, width, dst, res, alpha, MODEL_ADDITIVE, heuristic, limit, n_moves)
-    fk, fg, fs, base, cap, first, last, grow, hh = fifo
-    out = _children()
-    out_v, out_key, out_g, out_class = out
-    seq, expanded, nh = state[0], state[1], state[2]
+    g, parent = found
+    fk, fg, fs, base, cap, first, last, grow, hh, heads, stack = fifo
+    head_k, head_g, head_tags = heads
+    step_cost, step_class = fifo_step_tables(res, alpha, heuristic)
+    zero = zero_increment_classes(res, alpha)
+    d_row = dst // width
+    d_col = dst - d_row * width
+    inv_width = 1.0 / width
+    seq, expanded, nh, ns = state[0], state[1], state[2], state[4]
     multi = targets.size > 1  # targets marked: stop when the last closes
     status = EXHAUSTED
-    while nh > 0:
+    while nh > 0 or (octile and ns > 0):
         if seq + 8 >= _SEQ_LIMIT:
             status = SEQ_OVERFLOW
             break
-        if heuristic == HEURISTIC_NONE:
-            # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
-            h = 0
-            for e in range(1, nh):
-                if q.head_before(fk, fg, fs, base, first, hh[e], hh[h]):
-                    h = e
+        if octile and ns + 8 > stack.size:
+            status = _GROW
+            break
+        if octile and ns > 0:
+            # A*'s children of zero increment wait on a stack, their keys equal to the least (see `grid_search`).
+            ns -= 1
+            u = stack[ns]
         else:
             h = 0
-        c = hh[h]
-        u = fs[base[c] + first[c]] & q.NODE_MASK
-        first[c] = (first[c] + 1) & (cap[c] - 1)
-        if first[c] == last[c]:
-            nh -= 1
-            hh[h] = hh[nh]
-        if nh > 0 and heuristic != HEURISTIC_NONE:
-            q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
-        if cls[u] >= CLOSED:
+            if not octile:
+                # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
+                for e in range(1, nh):
+                    if _head_before(heads, hh[e], hh[h]):
+                        h = e
+            c = hh[h]
+            u = fs[base[c] + first[c]] & q.NODE_MASK
+            first[c] = (first[c] + 1) & (cap[c] - 1)
+            if first[c] == last[c]:
+                nh -= 1
+                hh[h] = hh[nh]
+            elif not octile:
+                _fifo_head(fk, fg, fs, base, first, heads, c)
+            if nh > 0 and octile:
+                q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
+        cu = cls[u]
+        if cu >= CLOSED:
             continue
-        cls[u] |= CLOSED
+        cls[u] = cu | CLOSED
         expanded += 1
         if u == dst or (multi and last_target(targets, u, state, 3)):
             status = FOUND
             break
-        n = _expand(u, additive, found, out)
+        gu = g[u]
+        ui = uj = hi_u = lo_u = 0
+        if octile:
+            row = _row_of(u, width, inv_width)
+            ui = row - d_row
+            uj = u - row * width - d_col
+            hi_u = max(abs(ui), abs(uj))
+            lo_u = min(abs(ui), abs(uj))
         full = False
-        for e in range(n):
-            c = out_class[e]
-            at = last[c]
-            slot = base[c] + at
-            fk[slot], fg[slot], fs[slot] = out_key[e], out_g[e], (seq << 32) | out_v[e]
-            last[c] = (at + 1) & (cap[c] - 1)
-            seq += 1
-            if first[c] == at:
-                if heuristic == HEURISTIC_NONE:
-                    hh[nh] = c
-                else:
-                    q.heads_push(hh, nh, fk, fg, fs, base, first, c)
-                nh += 1
-            # The next expansion adds at most 8 entries to a FIFO: grow first.
-            if ((last[c] - first[c]) & (cap[c] - 1)) > cap[c] - 9:
-                grow[c] = True
-                full = True
+        for k in range(8):
+            if k == n_moves:
+                break
+            di = MOVES[k, 0]
+            dj = MOVES[k, 1]
+            v = u + di * width + dj
+            if move_blocked(cls, u, v, k, width, limit):
+                continue
+            t = 3 * k + cu + cls[v]
+            ng = gu + step_cost[t]
+            if reached_better(g, parent, v, ng):
+                g[v] = ng
+                parent[v] = k + 1
+                key = ng
+                c = step_class[t]
+                if octile:
+                    vi = abs(ui + di)
+                    vj = abs(uj + dj)
+                    hi_v = max(vi, vj)
+                    lo_v = min(vi, vj)
+                    key = ng + res * (hi_v + (SQRT2 - 1.0) * lo_v)
+                    c += 3 * (hi_v - hi_u + 1) + (lo_v - lo_u + 1)
+                    if zero[c]:
+                        stack[ns] = v
+                        ns += 1
+                        seq += 1
+                        continue
+                at = last[c]
+                slot = base[c] + at
+                tag = (seq << 32) | v
+                fk[slot], fg[slot], fs[slot] = key, ng, tag
+                last[c] = (at + 1) & (cap[c] - 1)
+                seq += 1
+                if first[c] == at:
+                    if octile:
+                        q.heads_push(hh, nh, fk, fg, fs, base, first, c)
+                    else:
+                        head_k[c], head_g[c], head_tags[c] = key, ng, tag
+                        hh[nh] = c
+                    nh += 1
+                # The next expansion adds at most 8 entries to a FIFO: grow first.
+                if ((last[c] - first[c]) & (cap[c] - 1)) > cap[c] - 9:
+                    grow[c] = True
+                    full = True
         if full:
             status = _GROW
             break
-    state[0], state[1], state[2] = seq, expanded, nh
+    state[0], state[1], state[2], state[4] = seq, expanded, nh, ns
     return status
+
+
+@njit(cache=True, error_model="numpy")
+def _run_fifo_dijkstra(problem, found, fifo, state, targets):
+    """`_fifo_loop` for Dijkstra: compiled apart, so that no test of the heuristic stays in its loop."""
+    return _fifo_loop(problem, found, fifo, state, targets, False)
+
+
+@njit(cache=True, error_model="numpy")
+def _run_fifo_astar(problem, found, fifo, state, targets):
+    """`_fifo_loop` for A* with the octile heuristic."""
+    return _fifo_loop(problem, found, fifo, state, targets, True)
 
 
 # nogil: a progress display's thread keeps its clock running while a long search runs.
@@ -261,6 +402,11 @@ def grid_search(problem, src, found, targets, n_targets):
     (tuples): `problem` = (`cls`, `width`, `dst`, `res`, `alpha`, `model`,
     `heuristic`, `limit`, `n_moves`), what is searched and how, and
     `found` = (`g`, `parent`), what the search writes.
+
+    Additive A* pushes a child of zero key increment (`zero_increment_classes`)
+    on a stack that pops before any FIFO: its key is its parent's, the least
+    open, and the last pushed, nearest the destination, goes first
+    (``docs/planning.md``, tie-breaking).
 
     Parameters
     ----------
@@ -284,10 +430,12 @@ def grid_search(problem, src, found, targets, n_targets):
         diagonal move is refused when an orthogonal neighbour's class is
         `limit` or more (blocked cells always, walls without corner cutting).
     g : float64[:]
-        Filled with +inf by the caller; on return the g value of reached nodes
-        (metres flown for the paper model, the additive cost otherwise).
-    parent : int8[:]
-        On return, for each reached node the move k that entered it.
+        Uninitialised; on return the g value of the source and of each node
+        that `parent` marks reached (metres flown for the paper model, the
+        additive cost otherwise), any value elsewhere.
+    parent : uint8[:]
+        Zeros from the caller; on return, for each node reached from another
+        ``k + 1``, k the move that entered it (0: unreached, and the source).
     targets : uint8[:]
         One entry: search to `dst`, or with ``dst = -1`` until every reachable
         node is closed (a distance field). One mark per node: with ``dst = -1``
@@ -310,29 +458,45 @@ def grid_search(problem, src, found, targets, n_targets):
     g = found[0]
     g[src] = 0.0
     if model == MODEL_ADDITIVE and heuristic != HEURISTIC_EUCLIDEAN:
-        cap = np.full(q.N_CLASSES, 64, dtype=np.int64)
-        base = np.arange(q.N_CLASSES, dtype=np.int64) * 64
-        fk = np.empty(q.N_CLASSES * 64, dtype=np.float64)
-        fg = np.empty(q.N_CLASSES * 64, dtype=np.float64)
-        fs = np.empty(q.N_CLASSES * 64, dtype=np.int64)
+        # A FIFO's first size grows with the grid's side (a front is some rows long), up to 1024:
+        # fewer doublings of the pool, each of which copies every FIFO.
+        cap0 = 64
+        while cap0 < 1024 and 2 * cap0 <= width:
+            cap0 *= 2
+        cap = np.full(q.N_CLASSES, cap0, dtype=np.int64)
+        base = np.arange(q.N_CLASSES, dtype=np.int64) * cap0
+        fk = np.empty(q.N_CLASSES * cap0, dtype=np.float64)
+        fg = np.empty(q.N_CLASSES * cap0, dtype=np.float64)
+        fs = np.empty(q.N_CLASSES * cap0, dtype=np.int64)
         first = np.zeros(q.N_CLASSES, dtype=np.int64)
         last = np.zeros(q.N_CLASSES, dtype=np.int64)
         grow = np.zeros(q.N_CLASSES, dtype=np.bool_)
         hh = np.zeros(q.N_CLASSES, dtype=np.int64)
+        heads = (np.zeros(q.N_CLASSES), np.zeros(q.N_CLASSES), np.zeros(q.N_CLASSES, dtype=np.int64))
         c0 = 4  # the source alone: any class will do
         key = _heuristic(heuristic, src // width - dst // width, src % width - dst % width, res)
         at = base[c0]
         fk[at], fg[at], fs[at], last[c0] = key, 0.0, src, 1
         hh[0] = c0
-        state = np.array([1, 0, 1, n_targets], dtype=np.int64)
+        heads[0][c0], heads[1][c0], heads[2][c0] = key, 0.0, src
+        stack = np.empty(64 if heuristic == HEURISTIC_OCTILE else 8, dtype=np.int64)
+        # (next push number, nodes expanded, non-empty FIFOs, targets still open, nodes on the stack)
+        state = np.array([1, 0, 1, n_targets, 0], dtype=np.int64)
         peak = 0
         while True:
-            status = _run_fifo(problem, found, (fk, fg, fs, base, cap, first, last, grow, hh), state, targets)
+            fifo = (fk, fg, fs, base, cap, first, last, grow, hh, heads, stack)
+            if heuristic == HEURISTIC_OCTILE:
+                status = _run_fifo_astar(problem, found, fifo, state, targets)
+            else:
+                status = _run_fifo_dijkstra(problem, found, fifo, state, targets)
             if status != _GROW:
-                return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes)
-            old_bytes = fk.nbytes + fg.nbytes + fs.nbytes
-            fk, fg, fs = q.fifo_grown(fk, fg, fs, base, cap, first, last, grow)
-            peak = max(peak, old_bytes + fk.nbytes + fg.nbytes + fs.nbytes)
+                return status, state[1], max(peak, fk.nbytes + fg.nbytes + fs.nbytes + stack.nbytes)
+            old_bytes = fk.nbytes + fg.nbytes + fs.nbytes + stack.nbytes
+            if state[4] + 8 > stack.size:
+                stack = q.grown(stack, 2 * stack.size)
+            if grow.any():
+                fk, fg, fs = q.fifo_grown(fk, fg, fs, base, cap, first, last, grow)
+            peak = max(peak, old_bytes + fk.nbytes + fg.nbytes + fs.nbytes + stack.nbytes)
     hk = np.empty(4096, dtype=np.float64)
     hg = np.empty(4096, dtype=np.float64)
     hs = np.empty(4096, dtype=np.int64)
