@@ -1,10 +1,8 @@
 """A sweep stopped by Ctrl-C keeps its complete rows; resumed, it gives the same files as an unbroken run."""
 
 import os
-import signal
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -26,24 +24,40 @@ def _rows(path):
     return path.read_text().count("\n") - 1 if path.exists() else 0
 
 
+# The sweep's own process, stopped by a real Ctrl-C at a fixed point: right after its 100th row is logged,
+# it sends SIGINT to its process group, as a terminal does, so the test never races the sweep's speed.
+_INTERRUPTED_AT_100 = """
+import os, signal, sys
+from skyroute.cli import main
+from skyroute.experiments.sweep import RunLog
+
+add, added = RunLog.add, []
+
+def add_then_interrupt(self, run):
+    add(self, run)
+    added.append(run)
+    if len(added) == 100:
+        os.killpg(os.getpgrp(), signal.SIGINT)
+
+RunLog.add = add_then_interrupt
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def test_interrupted_and_resumed_equals_unbroken(inputs, tmp_path, capsys):
     map_file, pairs = inputs
     assert main(_args(map_file, pairs, tmp_path / "whole")) == 0
     capsys.readouterr()
     broken = tmp_path / "broken"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "skyroute", *_args(map_file, pairs, broken)],
+        [sys.executable, "-c", _INTERRUPTED_AT_100, *_args(map_file, pairs, broken)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        start_new_session=True,  # its own process group: the Ctrl-C reaches the sweep, not the tests
     )
-    deadline = time.monotonic() + 60
-    while _rows(broken / "metrics.partial.csv") < 100 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.02)
-    assert proc.poll() is None, "the sweep ended before it could be interrupted"
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
     assert len(err.strip().splitlines()) == 1 and "interrupted" in err and "--resume" in err
     kept = _rows(broken / "metrics.partial.csv")
