@@ -16,7 +16,7 @@ from numba import njit
 from ..config import BOUND_SLACK
 from . import _queue as q
 from ._kernel import EXHAUSTED
-from ._labels import GROW, PAUSE
+from ._labels import GROW, PAUSE, boa_pruned
 
 __all__ = ["EXHAUSTED", "GROW", "PAUSE", "boa_run", "dijkstra"]
 _EPS = BOUND_SLACK
@@ -59,10 +59,8 @@ def dijkstra(indptr, indices, c1, c2, weight2, src, targets, xyz, dist, g1, g2, 
     hk[0], hg[0], hs[0] = 0.0, 0.0, src
     size, seq, settled = 1, 1, 0
     while size > 0:
-        u = hs[0] & q.NODE_MASK
-        size -= 1
-        if size > 0:
-            q.heap_pop_root(hk, hg, hs, size)
+        tag, size = q.heap_pop(hk, hg, hs, size)
+        u = tag & q.NODE_MASK
         if done[u]:
             continue
         done[u] = True
@@ -128,16 +126,12 @@ def boa_run(graph, dst, h1, h2, bound2, first_only, g2min, labels, heap, sols, s
             break
         if hk[0] > stop[0]:
             break
-        e = hs[0]
-        size -= 1
-        if size > 0:
-            q.heap_pop_root(hk, hf, hs, size)
+        e, size = q.heap_pop(hk, hf, hs, size)
         pops += 1
         u = lnode[e]
         g2 = lg2[e]
-        if g2 >= g2min[u] - _EPS or g2 + h2[u] >= g2min[dst] - _EPS:
+        if boa_pruned(g2, u, dst, h2, g2min):
             continue
-        g2min[u] = g2
         if u == dst:
             sols[n_sols] = e
             n_sols += 1

@@ -49,6 +49,20 @@ N_BUCKETS = 128
 _EPS = BOUND_SLACK
 
 
+@njit(cache=True, inline="always")
+def boa_pruned(g2, u, dst, h2, g2min):
+    """BOA*'s test of a popped label with second cost `g2` at node `u` (Hernandez et al., 2023).
+
+    The label is pruned (True) when an earlier label at `u`, or a solution
+    with its lower bound `h2`, has a second cost no larger (to `BOUND_SLACK`);
+    otherwise `g2` becomes the least second cost expanded at `u`.
+    """
+    if g2 >= g2min[u] - _EPS or g2 + h2[u] >= g2min[dst] - _EPS:
+        return True
+    g2min[u] = g2
+    return False
+
+
 @njit(cache=True)
 def outage_distance_to(cls, width, dst, res, limit):
     """Least outage distance (half-step rule) from every node to `dst`, metres; inf where unreachable.
@@ -65,10 +79,8 @@ def outage_distance_to(cls, width, dst, res, limit):
     hk[0], hs[0] = 0.0, dst
     size, seq = 1, 1
     while size > 0:
-        u = hs[0] & q.NODE_MASK
-        size -= 1
-        if size > 0:
-            q.heap_pop_root(hk, hg, hs, size)
+        tag, size = q.heap_pop(hk, hg, hs, size)
+        u = tag & q.NODE_MASK
         if done[u]:
             continue
         done[u] = True
@@ -147,10 +159,8 @@ def least_run(cls, width, src, dst, res, mode, limit):
     n_labels, size = 1, 1
     while size > 0:
         worst = hk[0]
-        x = hs[0] & q.NODE_MASK
-        size -= 1
-        if size > 0:
-            q.heap_pop_root(hk, hg, hs, size)
+        tag, size = q.heap_pop(hk, hg, hs, size)
+        x = tag & q.NODE_MASK
         u = lnode[x]
         s2, d2 = lc[x, 0], lc[x, 1]
         r = float(s2) if mode == MODE_RUN_STATES else 0.5 * _length(res, s2, d2)
@@ -275,10 +285,8 @@ def run(problem, nodes, pool, lists, kept, heap, state, sols, max_pops, swap, st
         if hk[0] > stop_key + _EPS:
             break
         pops += 1
-        x = hs[0] & q.NODE_MASK  # pool slot
-        size -= 1
-        if size > 0:
-            q.heap_pop_root(hk, hg, hs, size)
+        tag, size = q.heap_pop(hk, hg, hs, size)
+        x = tag & q.NODE_MASK  # pool slot
         u = pnode[x]
         parent = pparent[x]
         s1, d1, s2, d2 = pc[x, 0], pc[x, 1], pc[x, 2], pc[x, 3]

@@ -70,6 +70,16 @@ def heap_push(hk, hg, hs, size, key, g, tag):
 
 
 @njit(cache=True, inline="always")
+def heap_pop(hk, hg, hs, size):
+    """Remove the root of a heap of `size` entries: its tag, and the number of entries left."""
+    tag = hs[0]
+    size -= 1
+    if size > 0:
+        heap_pop_root(hk, hg, hs, size)
+    return tag, size
+
+
+@njit(cache=True, inline="always")
 def heap_pop_root(hk, hg, hs, size):
     """Remove the root of a heap that holds `size` entries after the removal."""
     # Bottom-up deletion: walk the hole down along the smaller children to a

@@ -162,10 +162,8 @@ def volume_search(space, weight, serving, costs, ends, astar, corner_cutting, ou
     left = np.array([n_targets], dtype=np.int64)
     multi = targets.size > 1  # targets marked: stop when the last closes
     while size > 0:
-        u = hs[0] & q.NODE_MASK
-        size -= 1
-        if size > 0:
-            q.heap_pop_root(hk, hg, hs, size)
+        tag, size = q.heap_pop(hk, hg, hs, size)
+        u = tag & q.NODE_MASK
         if cls[u] == CLOSED:
             continue
         cls[u] = CLOSED

@@ -33,7 +33,7 @@ from numba import njit
 from ..config import BOUND_SLACK
 from . import _queue as q
 from ._kernel import EXHAUSTED
-from ._labels import GROW, PAUSE
+from ._labels import GROW, PAUSE, boa_pruned
 from ._volume import (
     OPEN,
     _corner_blocked,
@@ -78,16 +78,12 @@ def front_run(space, dst, corner_cutting, prob, max_f1, h2, g2min, labels, heap,
         if n_lab + n_moves > lnode.size or size + n_moves > hk.size or n_sols + 1 > sols.size:
             status = GROW
             break
-        e = hs[0]
-        size -= 1
-        if size > 0:
-            q.heap_pop_root(hk, hf, hs, size)
+        e, size = q.heap_pop(hk, hf, hs, size)
         pops += 1
         u = lnode[e]
         g2 = lg2[e]
-        if g2 >= g2min[u] - _EPS or g2 + h2[u] >= g2min[dst] - _EPS:
+        if boa_pruned(g2, u, dst, h2, g2min):
             continue
-        g2min[u] = g2
         if u == dst:
             sols[n_sols] = e
             n_sols += 1
