@@ -170,8 +170,11 @@ def _run_heap(problem, found, heap, state, targets):
         if seq + 8 >= _SEQ_LIMIT:
             status = SEQ_OVERFLOW
             break
-        tag, size = q.heap_pop(hk, hg, hs, size)
-        u = tag & q.NODE_MASK
+        # Popped in place rather than through q.heap_pop: its tuple costs the paper model's loop some 7 %.
+        u = hs[0] & q.NODE_MASK
+        size -= 1
+        if size > 0:
+            q.heap_pop_root(hk, hg, hs, size)
         if cls[u] >= CLOSED:
             continue  # stale: the node was closed through a better entry
         cls[u] |= CLOSED
