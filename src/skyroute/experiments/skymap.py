@@ -82,16 +82,27 @@ BISECTION_MAX_LAMBDA = 64.0
 BISECTION_STEPS = 12
 #: The compat modes (``None``: skyroute's choices): the city's, one list for the city and the study.
 COMPAT = cities.COMPATS
+#: The robustness prior's error: each site moved by a uniform draw of up to this along x and y, m (per city,
+#: from the seed). A per-site power error alone would test nothing: each site's level is fitted to its samples.
+PRIOR_SITE_ERROR_M = 20.0
 #: Pair draws tried before a city is declared too small for its pairs.
 _PAIR_TRIES = 200_000
 
-#: The two learned models of each site's power: kriging's trend and covariance family, and what it stands for.
+#: The learned models of each site's power: kriging's trend and covariance family, and what it stands for.
 #: SKYMAP's Gaussian process has a squared-exponential kernel, the family of the city's Gaussian-filtered
-#: shadowing; PR-Kriging is ordinary kriging with a standard (exponential) variogram and no trend.
+#: shadowing; PR-Kriging is ordinary kriging with a standard (exponential) variogram and no trend. skyroute's
+#: own learner takes each site's trend from the city's scenario (its sites and buildings: what an operator
+#: knows), so kriging learns only the shadowing, a Gaussian-filtered field: the Gaussian family again.
 LEARNERS = {
     "learned": ("altitude", "Gaussian", "the mean of each altitude layer, Gaussian covariance (the SKYMAP rows)"),
     "kriging": ("none", "Exponential", "a constant, exponential covariance (the PR-Kriging rows)"),
-}
+    "skyroute": ("scenario", "Gaussian", "each site's own power in the city's scenario without shadowing, its "
+                 "level fitted, Gaussian covariance (the skyroute rows)"),
+    "skyroute-off": ("scenario", "Gaussian", f"the same, the prior's sites each moved by up to "
+                     f"+-{PRIOR_SITE_ERROR_M:g} m along x and y (the robustness row)"),
+}  # fmt: skip
+#: The learners whose trend is the city's scenario: a city given as arrays has none, and goes without their rows.
+SCENARIO_LEARNERS = tuple(name for name, (trend, _, _) in LEARNERS.items() if trend == "scenario")
 #: The rows of Table 8, each with what it plans on (the paper's names where it has them).
 ROWS = {
     "shortest": "the shortest path",
@@ -101,7 +112,13 @@ ROWS = {
     "skymap-risk": "the learned outage probability (SKYMAP-risk)",
     "oracle": "the true outage (the paper's oracle)",
     "least-outage": "the least-outage end of the exact front on the true map, the shortest such",
+    "skyroute-mean": "skyroute's learned mean SINR < 0 dB as a hard 0/1 cost (each site kriged around its physics)",
+    "skyroute-risk": "skyroute's learned outage probability (each site kriged around its physics)",
+    "skyroute-off-risk": "the same with a wrong prior: its sites misplaced (robustness)",
 }
+#: The rows that plan on a scenario learner's map: row -> (learner, soft: its probability, else its mean's 0/1).
+SCENARIO_ROWS = {"skyroute-mean": ("skyroute", False), "skyroute-risk": ("skyroute", True),
+                 "skyroute-off-risk": ("skyroute-off", True)}  # fmt: skip
 #: The budget rows' planners and the maps they plan on.
 BUDGET_PLANNERS = {"lb-rap": "LB-RAP's bisection on lambda", "exact": "the exact least-outage path within the budget"}
 BUDGET_MAPS = {"learned": "the learned outage probability", "truth": "the true outage"}
@@ -283,11 +300,29 @@ def _measurements(city, flat: np.ndarray, rsrp_dbm: np.ndarray):
     return Measurements(table, neighbours=neighbours)
 
 
+def prior_scenario(city, error_seed: int | None = None):
+    """The scenario of a built city's mean powers (None for a city given as arrays, which has no seed).
+
+    Its buildings are the city's seed's, its sites at the city's positions
+    (rooftop-mounted, as the city's): its per-site powers on the grid are the
+    city's `rsrp_mean_dbm` (the shadowing aside). With `error_seed` each site
+    is moved by a seeded uniform draw of up to `PRIOR_SITE_ERROR_M` along x
+    and y: a wrong prior.
+    """
+    if getattr(city, "seed", None) is None:
+        return None
+    xy = np.asarray(city.bs_xyz, dtype=np.float64)[:, :2]
+    if error_seed is not None:
+        xy = xy + np.random.default_rng(error_seed).uniform(-PRIOR_SITE_ERROR_M, PRIOR_SITE_ERROR_M, xy.shape)
+    return cities.city_scenario(int(city.seed), xy)
+
+
 def learn_fields(city, flat: np.ndarray, rsrp_dbm: np.ndarray, *, name: str, independent: bool,
-                 seed: int) -> LearnedFields:  # fmt: skip
+                 seed: int, scenario=None) -> LearnedFields:  # fmt: skip
     """Learn each site's power as `LEARNERS` [`name`] says, and their SINR on the city's grid.
 
-    The outage probability is the Monte Carlo of :meth:`LearnedMap.sinr`
+    A scenario learner's trend is `scenario` (:func:`prior_scenario`), site
+    ``s`` its cell ``s``. The outage probability is the Monte Carlo of :meth:`LearnedMap.sinr`
     over the sites' joint predictive law (their learned inter-site
     correlation), or with `independent` over independent sites (the
     published code's draws).
@@ -296,7 +331,7 @@ def learn_fields(city, flat: np.ndarray, rsrp_dbm: np.ndarray, *, name: str, ind
 
     trend, model, _ = LEARNERS[name]
     lm = learn(_measurements(city, flat, rsrp_dbm), "rsrp_dbm", by="pci", trend=trend, model=model, seed=seed,
-               min_cell_samples=2)  # fmt: skip
+               min_cell_samples=2, scenario=scenario)  # fmt: skip
     if lm.cells is None or len(lm.cells) < np.shape(rsrp_dbm)[1]:
         raise InvalidInputError("every site needs samples to learn its power from; give more samples.")
     if independent:
@@ -390,6 +425,7 @@ class SkymapCityResult:
     paths: dict[tuple[int, str], np.ndarray]  # (pair, method) -> nodes
     fronts: list[np.ndarray]  # per pair: (F, 2) length and outage length on the truth
     seconds: dict[str, float]
+    scenario_fields: dict[str, LearnedFields] = field(default_factory=dict)  # the scenario learners' (if any)
 
 
 class _Optima:
@@ -476,7 +512,7 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     code = compat == "skymap-code"
     rule = "node" if code else "grid"
     seconds: dict[str, float] = {}
-    stream = np.random.SeedSequence([int(seed), int(city_id)]).generate_state(3)
+    stream = np.random.SeedSequence([int(seed), int(city_id)]).generate_state(4)
     t0 = time.perf_counter()
     say(f"city {city_id}: the graph")
     graph = build_graph(city, compat=compat)
@@ -485,7 +521,13 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     flat, rsrp = _samples(city, int(stream[0]), compat, int(city_id))
     say(f"city {city_id}: learning each site's power from {flat.size} samples")
     learned, kriging = (learn_fields(city, flat, rsrp, name=name, independent=code, seed=int(stream[1]))
-                        for name in LEARNERS)  # fmt: skip
+                        for name in ("learned", "kriging"))  # fmt: skip
+    priors = {"skyroute": prior_scenario(city), "skyroute-off": prior_scenario(city, int(stream[3]))}
+    scenario_fields = {
+        name: learn_fields(city, flat, rsrp, name=name, independent=code, seed=int(stream[1]), scenario=priors[name])
+        for name in SCENARIO_LEARNERS
+        if priors[name] is not None
+    }
     seconds["learning"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     truth = np.asarray(city.sinr_true_db, dtype=np.float64)
@@ -505,6 +547,11 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     }
     plans = {"pr-kriging": "pr-kriging", "kriging-risk": "kriging-risk", "skymap-mean": "skymap-mean",
              "skymap-risk": "skymap-risk", "oracle": "truth"}  # fmt: skip
+    for row, (name, soft) in SCENARIO_ROWS.items():
+        if name in scenario_fields:
+            got = scenario_fields[name]
+            maps[row] = planned(got.p_out if soft else got.mean_db, soft)
+            plans[row] = row
     budget_maps = {"learned": maps["skymap-risk"], "truth": maps["truth"]}
     given = getattr(city, "pairs", None)
     chosen = np.asarray(given, dtype=np.int64).reshape(-1, 2)[:pairs] if given is not None else None
@@ -558,7 +605,8 @@ def run_city(city, city_id: int, *, pairs: int = PAIRS_PER_CITY, seed: int = 0, 
     paths = {k: v for pr in planned_pairs for k, v in pr[1].items()}
     fronts = [pr[2] for pr in planned_pairs]
     seconds["planning"] = time.perf_counter() - t0
-    return SkymapCityResult(city_id, city, graph, flat, learned, kriging, pair_nodes, rows, paths, fronts, seconds)
+    return SkymapCityResult(city_id, city, graph, flat, learned, kriging, pair_nodes, rows, paths, fronts, seconds,
+                            scenario_fields)  # fmt: skip
 
 
 def _workers() -> int:
@@ -712,14 +760,15 @@ def table8_lines(study: SkymapStudy) -> list[str]:
         "| row | paper: outage (nodes) | paper: length | outage, nodes (%) | outage, 10 m grid (%) | length (m) |",
         "|---|---|---|---|---|---|",
     ]
-    for name in ROWS:
+    shown = [name for name in ROWS if study.values(name, "length_m").size]  # a row no city has is left out
+    for name in shown:
         paper = PAPER_TABLE8.get(name)
         po, pl = (f"{paper[0]:.1f} %", f"{paper[1]:.0f} m") if paper else ("", "")
         lines.append(
             f"| {name} | {po} | {pl} | {_pct(study.values(name, 'outage_node'))} | "
             f"{_pct(study.values(name, 'outage_grid'))} | {_metres(study.values(name, 'length_m'))} |"
         )
-    return lines + _per_city_lines(study, list(ROWS), "length_m", "length (m)", 1.0)
+    return lines + _per_city_lines(study, shown, "length_m", "length (m)", 1.0)
 
 
 def _per_city_lines(study: SkymapStudy, methods: list[str], what: str, label: str, scale: float) -> list[str]:
@@ -733,6 +782,9 @@ def _per_city_lines(study: SkymapStudy, methods: list[str], what: str, label: st
         cells = []
         for c in ids:
             node, grid = study.values(name, "outage_node", c), study.values(name, "outage_grid", c)
+            if node.size == 0:
+                cells.append("")
+                continue
             cells.append(
                 f"{100 * node.mean():.1f} / {100 * grid.mean():.1f}, {scale * study.values(name, what, c).mean():.1f}"
             )
@@ -788,10 +840,17 @@ def report_markdown(study: SkymapStudy) -> str:
         if getattr(first.city, "pairs", None) is not None
         else f"at least {MIN_PAIR_DISTANCE_M:g} m apart horizontally, both ends at {MIN_PAIR_ALT_M:g} m or higher"
     )
+    without = [str(c.city_id) for c in study.cities if not c.scenario_fields]
+    left_out = (
+        f" The rows {', '.join(SCENARIO_ROWS)} are left out for city {', '.join(without)}: a city given as arrays "
+        "has no scenario to take their trend from."
+        if without
+        else ""
+    )
     lines = [
         "# SKYMAP head to head: its benchmark rebuilt, and exact length budgets",
         "",
-        f"Cities {ids}, {n_pairs} pairs ({drawn}), compat mode {mode}, seed {study.seed}. {graphs}.",
+        f"Cities {ids}, {n_pairs} pairs ({drawn}), compat mode {mode}, seed {study.seed}. {graphs}.{left_out}",
         f"Planning: edge cost l (1 + {LAMBDA:g} c), outage scored on {rule}; learned maps: kriging of each site's "
         "power ("
         + "; ".join(f"{name}: {text}" for name, (_, _, text) in LEARNERS.items())
