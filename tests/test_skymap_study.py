@@ -226,8 +226,12 @@ def test_cli_on_a_given_city(city_file, tmp_path, capsys):
         assert (out / name).stat().st_size > 0
     lines = (out / "pairs.csv").read_text().splitlines()
     assert lines[0].split(",") == list(skymap.CSV_COLUMNS)
-    rows_a_pair = len(skymap.ROWS) + len(skymap.BUDGETS) * len(skymap.BUDGET_MAPS) * len(skymap.BUDGET_PLANNERS)
+    # A city given as arrays has no scenario: the scenario learners' rows are left out, and the report says so.
+    table8 = len(skymap.ROWS) - len(skymap.SCENARIO_ROWS)
+    rows_a_pair = table8 + len(skymap.BUDGETS) * len(skymap.BUDGET_MAPS) * len(skymap.BUDGET_PLANNERS)
     assert len(lines) == 1 + len(small_city()["pairs"]) * rows_a_pair
+    assert not {line.split(",")[2] for line in lines[1:]} & set(skymap.SCENARIO_ROWS)
+    assert "are left out for city 0: a city given as arrays has no scenario" in printed
 
 
 @pytest.mark.parametrize(
@@ -311,6 +315,61 @@ def test_cli_quick_mode_on_a_built_city(tmp_path, capsys):
     rows = (out / "pairs.csv").read_text().splitlines()[1:]
     assert {r.split(",")[1] for r in rows} == {str(p) for p in range(8)}
     assert {r.split(",")[0] for r in rows} == {"1"}
+    # Every row of Table 8, skyroute's own included, for every pair, in the CSV and in the report.
+    methods = [r.split(",")[2] for r in rows]
+    for name in skymap.ROWS:
+        assert methods.count(name) == 8
+        assert f"| {name} |" in printed
+    assert "left out" not in printed
+
+
+@pytest.fixture(scope="module")
+def built_study():
+    """City 1 built (the default mode), two pairs: every learner, the scenario ones included."""
+    return skymap.run_skymap([1], pairs=2)
+
+
+def test_prior_scenario_powers_are_the_city_mean_powers(built_study, default_study):
+    """The skyroute learner's trend, before its level is fitted, is each site's mean power of the city, exactly."""
+    from skyroute.learn._trend import CellPowers, ScenarioTrend
+
+    city = built_study.cities[0].city
+    scenario = skymap.prior_scenario(city)
+    powers = CellPowers(scenario)
+    assert powers.n_cells == city.n_sites
+    gx, gy, gz = np.meshgrid(city.xs_m, city.xs_m, city.zs_m, indexing="ij")
+    for site in range(city.n_sites):
+        trend = ScenarioTrend(scenario=scenario, quantity="rsrp_dbm", cells=(site,), powers=powers,
+                              slope_prior_sd=0.0)  # fmt: skip
+        np.testing.assert_allclose(trend.physics(gx, gy, gz), city.rsrp_mean_dbm[..., site], rtol=0, atol=1e-6)
+    # The wrong prior's sites are elsewhere, within the error; a city given as arrays has no scenario.
+    wrong = skymap.prior_scenario(city, 7)
+    moved = np.array(wrong.network.site_positions_m) - city.bs_xyz[:, :2]
+    assert (np.abs(moved) > 0).all() and (np.abs(moved) <= skymap.PRIOR_SITE_ERROR_M).all()
+    assert skymap.prior_scenario(default_study.cities[0].city) is None
+    assert default_study.cities[0].scenario_fields == {}
+
+
+def test_skyroute_learner_is_seeded_and_beats_the_layer_means(built_study):
+    """Learning again with the same seed gives the same maps; its mean SINR is nearer the truth than SKYMAP's."""
+    c = built_study.cities[0]
+    assert set(c.scenario_fields) == set(skymap.SCENARIO_LEARNERS)
+    stream = np.random.SeedSequence([0, 1]).generate_state(4)
+    flat, rsrp = skymap._samples(c.city, int(stream[0]), None, 1)
+    np.testing.assert_array_equal(flat, c.sample_flat)
+    again = skymap.learn_fields(c.city, flat, rsrp, name="skyroute", independent=False, seed=int(stream[1]),
+                                scenario=skymap.prior_scenario(c.city))  # fmt: skip
+    first = c.scenario_fields["skyroute"]
+    np.testing.assert_array_equal(again.p_out, first.p_out)
+    np.testing.assert_array_equal(again.mean_db, first.mean_db)
+    valid = np.asarray(c.city.valid)
+    truth = c.city.sinr_true_db[valid]
+
+    def rms(f):
+        return float(np.sqrt(np.mean((f.mean_db[valid] - truth) ** 2)))
+
+    assert rms(first) < rms(c.learned)
+    assert not np.array_equal(c.scenario_fields["skyroute-off"].p_out, first.p_out)
 
 
 def test_exact_budget_rows_on_the_truth_equal_the_budgeted_search(default_study):
