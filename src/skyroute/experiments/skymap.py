@@ -20,7 +20,11 @@ one explicit graph (:mod:`skyroute.search.graph`):
   on the truth, and the length budgets (`BUDGETS`): the exact least-outage
   path within ``(1 + delta)`` of the shortest beside LB-RAP's bisection on
   ``lambda`` (`BISECTION_MAX_LAMBDA`, `BISECTION_STEPS`), on the learned map
-  and on the truth.
+  and on the truth;
+- skyroute's own rows (`SCENARIO_ROWS`): each site's power kriged around
+  its physics in the city's scenario (:func:`prior_scenario`: the sites and
+  buildings an operator knows, no shadowing), then planned as the SKYMAP
+  rows; one of them on a prior with its sites misplaced.
 
 Every row is scored on the true SINR by both metrics, the node trapezoid and
 the 10 m grid along every edge (docs/skymap.md).
