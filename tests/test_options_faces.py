@@ -491,7 +491,10 @@ def test_each_option_has_an_effect_or_is_refused_by_name(
 
 # -- The web column -------------------------------------------------------------------------------------------------
 
-WEB_BOUNDS = (None, "max_qod_s", "max_outage_s")
+# Every bound of the registry, each at a value the test map meets (an outage bound of 0: an outage-free path
+# exists; a length bound that the shortest path meets).
+WEB_BOUND_VALUES = {"max_length_m": 1e6, "max_length_pct": 0.0}
+WEB_BOUNDS = (None, *(b.name for b in BOUND_REGISTRY))
 
 
 @pytest.fixture(scope="module")
@@ -536,7 +539,7 @@ def test_every_field_of_the_plan_request_has_a_row():
 @pytest.mark.parametrize("name", list(WEB_PLAN_ROWS))
 def test_each_field_of_the_api_has_an_effect_or_is_refused_by_name(client, name, bound):
     value, refused_with_bound = WEB_PLAN_ROWS[name]
-    base = {**WEB_BASE, **({bound: 0.0} if bound else {})}
+    base = {**WEB_BASE, **({bound: WEB_BOUND_VALUES.get(bound, 0.0)} if bound else {})}
     res = client.post("/api/plan", json={**base, name: value})
     if bound is not None and refused_with_bound is not None:
         detail = res.json()["detail"]
