@@ -26,7 +26,7 @@ def pinned(cells: int | None = None):
 
 
 class PinnedMap:
-    """The pinned 2000 x 2000 map: seconds, and point-cells per second."""
+    """The pinned 2000 x 2000 map: seconds, and nanoseconds per point-cell."""
 
     timeout = 900
     number = 1
@@ -43,11 +43,12 @@ class PinnedMap:
     def time_map(self):
         self.compute(self.scenario)
 
-    def track_point_cells_per_s(self):
+    def track_ns_per_point_cell(self):
+        # Time per point-cell, not point-cells per second: asv reads a larger tracked value as worse.
         n, m = self.scenario.area.cells
-        return n * m * N_CELLS / seconds(lambda: self.compute(self.scenario))
+        return 1e9 * seconds(lambda: self.compute(self.scenario)) / (n * m * N_CELLS)
 
-    track_point_cells_per_s.unit = "point-cells/s"  # type: ignore[attr-defined]
+    track_ns_per_point_cell.unit = "ns/point-cell"  # type: ignore[attr-defined]
 
 
 def _variant(name: str, cells: int = 64):
