@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 SIZE = 512
 ALPHA = 10.0
+#: Paired repeats of the single-threaded searches' ratios, timed by CPU time (`_paired.ratio`).
+SEARCH_REPEATS = 9
 
 
 def _map(size: int):
@@ -94,13 +97,13 @@ class Search2D:
         self.pyastar2d()
 
     def track_dijkstra_over_scipy(self):
-        return ratio(self.dijkstra, self.scipy)
+        return ratio(self.dijkstra, self.scipy, SEARCH_REPEATS, time.process_time)
 
     def track_dijkstra_over_skimage_mcp(self):
-        return ratio(self.dijkstra, self.mcp)
+        return ratio(self.dijkstra, self.mcp, SEARCH_REPEATS, time.process_time)
 
     def track_astar_over_pyastar2d(self):
-        return ratio(self.astar, self.pyastar2d)
+        return ratio(self.astar, self.pyastar2d, SEARCH_REPEATS, time.process_time)
 
     track_dijkstra_over_scipy.unit = "ratio"  # type: ignore[attr-defined]
     track_dijkstra_over_skimage_mcp.unit = "ratio"  # type: ignore[attr-defined]
@@ -182,7 +185,7 @@ class Fields:
         self.ours()
 
     def track_distance_field_over_scipy(self):
-        return ratio(self.ours, self.scipy)
+        return ratio(self.ours, self.scipy, SEARCH_REPEATS, time.process_time)
 
     track_distance_field_over_scipy.unit = "ratio"  # type: ignore[attr-defined]
 

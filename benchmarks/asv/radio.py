@@ -130,6 +130,10 @@ class AgainstNumPy:
         self.numpy = sinr_map_numpy
         self.scenario = pinned(200)
         compute(pinned(8))
+        try:  # the reference reads today's scenario fields, which an older version's scenario lacks
+            sinr_map_numpy(pinned(8))
+        except AttributeError as err:
+            raise missing("a scenario the NumPy reference reads") from err
 
     def track_skyroute_over_numpy(self):
         return ratio(lambda: self.compute(self.scenario), lambda: self.numpy(self.scenario), repeats=3)
