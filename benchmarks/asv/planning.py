@@ -191,7 +191,7 @@ class Fields:
 
 
 class PlanMany:
-    """16 pairs on a 256^2 map with plan_many, against 16 calls of plan."""
+    """16 pairs from 4 sources on a 256^2 map with plan_many, against 16 calls of plan."""
 
     timeout = 600
     warmup_time = 0.0
@@ -204,10 +204,9 @@ class PlanMany:
         self.qm, _, _ = _map(256)
         served = np.argwhere(~self.qm.outage)
         rng = np.random.default_rng(0)
-        picks = served[rng.choice(len(served), 32, replace=False)]
-        self.pairs = [
-            (tuple(int(v) for v in a), tuple(int(v) for v in b)) for a, b in zip(picks[:16], picks[16:], strict=True)
-        ]
+        # 4 sources with 4 destinations each: plan_many searches once per source, a loop of plan once per pair.
+        picks = [tuple(int(v) for v in c) for c in served[rng.choice(len(served), 20, replace=False)]]
+        self.pairs = [(picks[s], picks[4 + 4 * s + d]) for s in range(4) for d in range(4)]
         self.plan, self.plan_many = skyroute.plan, skyroute.plan_many
         self.many()
 
