@@ -89,6 +89,9 @@ COMPAT = cities.COMPATS
 #: The robustness prior's error: each site moved by a uniform draw of up to this along x and y, m (per city,
 #: from the seed). A per-site power error alone would test nothing: each site's level is fitted to its samples.
 PRIOR_SITE_ERROR_M = 20.0
+#: skyroute's own learners krige each site's residual scaled by its link's shadowing sd, which the prior's
+#: LOS state and height give (``learn(..., scaled_residuals=True)``; docs/skymap.md says what it changes).
+SCALED_RESIDUALS = True
 #: Pair draws tried before a city is declared too small for its pairs.
 _PAIR_TRIES = 200_000
 
@@ -97,16 +100,20 @@ _PAIR_TRIES = 200_000
 #: shadowing; PR-Kriging is ordinary kriging with a standard (exponential) variogram and no trend. skyroute's
 #: own learner takes each site's trend from the city's scenario (its sites and buildings: what an operator
 #: knows), so kriging learns only the shadowing, a Gaussian-filtered field: the Gaussian family again.
+#: The third field: whether the residuals are kriged scaled by each link's shadowing sd (``scaled_residuals``).
 LEARNERS = {
-    "learned": ("altitude", "Gaussian", "the mean of each altitude layer, Gaussian covariance (the SKYMAP rows)"),
-    "kriging": ("none", "Exponential", "a constant, exponential covariance (the PR-Kriging rows)"),
-    "skyroute": ("scenario", "Gaussian", "each site's own power in the city's scenario without shadowing, its "
-                 "level fitted, Gaussian covariance (the skyroute rows)"),
-    "skyroute-off": ("scenario", "Gaussian", f"the same, the prior's sites each moved by up to "
+    "learned": ("altitude", "Gaussian", False, "the mean of each altitude layer, Gaussian covariance (the SKYMAP "
+                "rows)"),
+    "kriging": ("none", "Exponential", False, "a constant, exponential covariance (the PR-Kriging rows)"),
+    "skyroute": ("scenario", "Gaussian", SCALED_RESIDUALS, "each site's own power in the city's scenario without "
+                 "shadowing, its level fitted, Gaussian covariance"
+                 + (", the residuals scaled by each link's shadowing sd" if SCALED_RESIDUALS else "")
+                 + " (the skyroute rows)"),
+    "skyroute-off": ("scenario", "Gaussian", SCALED_RESIDUALS, f"the same, the prior's sites each moved by up to "
                      f"+-{PRIOR_SITE_ERROR_M:g} m along x and y (the robustness row)"),
 }  # fmt: skip
 #: The learners whose trend is the city's scenario: a city given as arrays has none, and goes without their rows.
-SCENARIO_LEARNERS = tuple(name for name, (trend, _, _) in LEARNERS.items() if trend == "scenario")
+SCENARIO_LEARNERS = tuple(name for name, (trend, *_) in LEARNERS.items() if trend == "scenario")
 #: The rows of Table 8, each with what it plans on (the paper's names where it has them).
 ROWS = {
     "shortest": "the shortest path",
@@ -333,9 +340,9 @@ def learn_fields(city, flat: np.ndarray, rsrp_dbm: np.ndarray, *, name: str, ind
     """
     from ..learn import learn
 
-    trend, model, _ = LEARNERS[name]
+    trend, model, scaled, _ = LEARNERS[name]
     lm = learn(_measurements(city, flat, rsrp_dbm), "rsrp_dbm", by="pci", trend=trend, model=model, seed=seed,
-               min_cell_samples=2, scenario=scenario)  # fmt: skip
+               min_cell_samples=2, scenario=scenario, scaled_residuals=scaled)  # fmt: skip
     if lm.cells is None or len(lm.cells) < np.shape(rsrp_dbm)[1]:
         raise InvalidInputError("every site needs samples to learn its power from; give more samples.")
     if independent:
@@ -857,7 +864,7 @@ def report_markdown(study: SkymapStudy) -> str:
         f"Cities {ids}, {n_pairs} pairs ({drawn}), compat mode {mode}, seed {study.seed}. {graphs}.{left_out}",
         f"Planning: edge cost l (1 + {LAMBDA:g} c), outage scored on {rule}; learned maps: kriging of each site's "
         "power ("
-        + "; ".join(f"{name}: {text}" for name, (_, _, text) in LEARNERS.items())
+        + "; ".join(f"{name}: {text}" for name, (*_, text) in LEARNERS.items())
         + "), their SINR and outage probability by Monte Carlo over the sites' "
         + (
             "independent laws (the published code's draws)."

@@ -134,11 +134,15 @@ class Kriging:
         The covariance family: ``"Exponential"`` (default), ``"Gaussian"``, ``"Matern32"`` or ``"auto"``.
     noise_db : float or None
         The known measurement noise's standard deviation, dB (see :func:`learn`).
+    scaled_residuals : bool
+        Krige the residuals divided by the scenario's shadowing standard deviation of each link (see
+        :func:`learn`).
     """
 
     length_scales_m: tuple[float, float] | None = None
     model: str = "Exponential"
     noise_db: float | None = None
+    scaled_residuals: bool = False
 
 
 def _kriging(kriging: Kriging | None, flat: dict[str, Any]) -> Kriging:
@@ -169,6 +173,7 @@ class LearnOptions:
     length_scales_m: tuple[float, float] | None
     model: str = "Exponential"
     noise_db: float | None = None
+    scaled_residuals: bool = False
 
 
 @dataclass(eq=False)
@@ -202,6 +207,10 @@ class LearnedMap:
     noise_db : float or None
         The known measurement noise's standard deviation, dB (``learn(noise_db=...)``): of the nugget, only
         its square is a measured value's own; None: the whole nugget is.
+    scaled : bool
+        The residuals were kriged divided by the trend's shadowing standard deviation of each link
+        (``learn(scaled_residuals=True)``): `covariance` is then that of the unit-variance field, its
+        nugget the scaled samples' mean one, and :attr:`nugget_db` the nugget in dB^2.
     """
 
     quantity: str
@@ -219,11 +228,14 @@ class LearnedMap:
     skipped_cells: dict[int, int] = field(default_factory=dict)
     background: Trend | None = None
     noise_db: float | None = None
+    scaled: bool = False
     _xyz: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     _values: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     _scaled: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)), repr=False)
     _residual: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     _tree: Any = field(default=None, repr=False)
+    _shadow: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    _nugget: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     def __repr__(self) -> str:
         if self.cells is not None:
@@ -240,6 +252,8 @@ class LearnedMap:
             )
             if self.noise_db is not None:
                 text += f", noise sd {self.noise_db:.2f}"
+            if self.scaled:
+                text += ", residuals scaled by the shadowing's sd"
         return text + ")"
 
     # -- construction -------------------------------------------------------
@@ -251,9 +265,36 @@ class LearnedMap:
             lh, lv = self.covariance.length_h_m, self.covariance.length_v_m
             self._scaled = self._xyz / np.array([lh, lh, lv])
             self._residual = self._values - self.trend(self._xyz[:, 0], self._xyz[:, 1], self._xyz[:, 2])
+            self._shadow = self._shadow_at(*self._xyz.T)
+            self._residual = self._residual / self._shadow
+            # A noise of one size in dB is (noise / sigma_i)^2 on sample i's scaled residual.
+            self._nugget = self.nugget_db / self._shadow**2
         else:
             self._scaled = self._xyz * np.array([1.0, 1.0, self.z_scale])
         self._tree = cKDTree(self._scaled)
+
+    def _shadow_at(self, x, y, z) -> np.ndarray:
+        """The factor of the kriged residual at the points: the trend's shadowing sd when scaled, else 1."""
+        if not self.scaled:
+            return np.ones(np.size(x))
+        t = self.trend
+        assert isinstance(t, ScenarioTrend)
+        return np.asarray(t.shadow_std(x, y, z), float).ravel()
+
+    @property
+    def nugget_db(self) -> float:
+        """The nugget in dB^2: the covariance's own, or with scaled residuals the noise in dB it stands for.
+
+        Scaled, sample `i`'s nugget is ``nugget_db / sigma_i^2``, and
+        `nugget_db` is the one whose mean over the samples is the fitted
+        nugget of the scaled residuals: ``nugget / mean(1 / sigma_i^2)``.
+        """
+        c = self.covariance
+        if c is None:
+            return 0.0
+        if not self.scaled:
+            return c.nugget
+        return c.nugget / float(np.mean(self._shadow**-2.0))
 
     # -- prediction ---------------------------------------------------------
     def added_variance(self, measured: bool) -> float:
@@ -265,13 +306,13 @@ class LearnedMap:
         between the samples: the latent value keeps it, and a measured
         value adds the noise (never less than the nugget).
         """
-        c = self.covariance
-        if c is None:
+        if self.covariance is None:
             return 0.0
+        nugget = self.nugget_db
         if self.noise_db is None:
-            return c.nugget if measured else 0.0
+            return nugget if measured else 0.0
         noise = self.noise_db**2
-        return max(c.nugget, noise) if measured else max(c.nugget - noise, 0.0)
+        return max(nugget, noise) if measured else max(nugget - noise, 0.0)
 
     def _require_single(self, what: str) -> None:
         if self.cells is not None:
@@ -304,9 +345,10 @@ class LearnedMap:
             else:
                 c = self.covariance
                 m, v = np.empty(len(q)), np.empty(len(q))
-                _kernel.krige(self._scaled, self._residual, q, idx, c.code, c.var, c.nugget, m, v)
-                mean[start:stop] = m + self.trend(x[start:stop], y[start:stop], z[start:stop])
-                second[start:stop] = v
+                _kernel.krige(self._scaled, self._residual, q, idx, c.code, c.var, self._nugget, m, v)
+                sd = self._shadow_at(x[start:stop], y[start:stop], z[start:stop])
+                mean[start:stop] = sd * m + self.trend(x[start:stop], y[start:stop], z[start:stop])
+                second[start:stop] = sd**2 * v
         return mean, second, below
 
     def loo_residuals(self) -> np.ndarray:
@@ -338,8 +380,8 @@ class LearnedMap:
             else:
                 c = self.covariance
                 m, v = np.empty(len(q)), np.empty(len(q))
-                _kernel.krige(self._scaled, self._residual, q, idx, c.code, c.var, c.nugget, m, v)
-                out[start:stop] = self._residual[start:stop] - m
+                _kernel.krige(self._scaled, self._residual, q, idx, c.code, c.var, self._nugget, m, v)
+                out[start:stop] = (self._residual[start:stop] - m) * self._shadow[start:stop]
         return out
 
     def predict(self, x_m, y_m, alt_m, *, measured: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -601,6 +643,7 @@ def learn(
     model: str = "Exponential",
     min_cell_samples: int = 30,
     noise_db: float | None = None,
+    scaled_residuals: bool = False,
     kriging: Kriging | None = None,
 ) -> LearnedMap:
     """Learn the map of `quantity` from the measurements `meas` (its rows in flight).
@@ -648,9 +691,21 @@ def learn(
         the nugget (small-scale structure between the samples) stays in the
         latent standard deviation. None (default): the whole nugget is
         noise, as before.
+    scaled_residuals : bool
+        Kriging with ``trend="scenario"`` and ``by="pci"``: shadowing is
+        ``sigma(x) u(x)``, a unit-variance field `u` times the link's
+        standard deviation, which the scenario states (in TR 36.777 wider in
+        NLOS than in LOS, and narrowing with height in LOS). True: krige `u`
+        from each residual divided by its link's ``sigma_i``
+        (:meth:`~._trend.ScenarioTrend.shadow_std`), each sample's nugget
+        ``nugget_db / sigma_i^2`` (a noise of one size in dB), and predict
+        ``sigma(x) u_hat(x)`` with standard deviation ``sigma(x) sd_u(x)``:
+        the map is as uncertain as the physics says where LOS and NLOS mix,
+        rather than one stationary variance everywhere. False (default):
+        the residuals as they are.
     kriging : Kriging, optional
-        `length_scales_m`, `model` and `noise_db` in one object (each
-        setting given once: here or as its keyword).
+        `length_scales_m`, `model`, `noise_db` and `scaled_residuals` in one
+        object (each setting given once: here or as its keyword).
 
     Raises
     ------
@@ -667,8 +722,15 @@ def learn(
         raise InvalidInputError(f"learn groups by 'pci' or not at all, not by {by!r}.")
     if not (math.isfinite(float(z_scale)) and float(z_scale) > 0):
         raise InvalidInputError(f"z_scale must be a positive number, got {z_scale!r}.")
-    settings = _kriging(kriging, {"length_scales_m": length_scales_m, "model": model, "noise_db": noise_db})
+    settings = _kriging(kriging, {"length_scales_m": length_scales_m, "model": model, "noise_db": noise_db,
+                                  "scaled_residuals": scaled_residuals})  # fmt: skip
     length_scales_m, model, noise_db = settings.length_scales_m, settings.model, settings.noise_db
+    scaled_residuals = bool(settings.scaled_residuals)
+    if scaled_residuals and not (method == "kriging" and trend == "scenario" and by == "pci"):
+        raise InvalidInputError(
+            "scaled_residuals=True divides each cell's residuals by its link's shadowing sd, which the scenario "
+            "states: it needs method='kriging', trend='scenario' and by='pci'."
+        )
     if noise_db is not None:
         if method != "kriging":
             raise InvalidInputError("noise_db= is kriging's: kNN's spread is its neighbours' and holds the noise.")
@@ -687,7 +749,8 @@ def learn(
         dropped["on the ground"] = len(meas) - len(flying)
     x, y = _positions(flying)
     z = flying.values("alt_m")
-    options = LearnOptions(method, trend, scenario, seed, k, float(z_scale), length_scales_m, model, noise_db)
+    options = LearnOptions(method, trend, scenario, seed, k, float(z_scale), length_scales_m, model, noise_db,
+                           scaled_residuals)  # fmt: skip
     if by == "pci":
         from ._cells import learn_cells
 
@@ -727,14 +790,19 @@ def fit_samples(x, y, z, values, quantity, dropped, options: LearnOptions, *, fr
                         _xyz=xyz, _values=values)  # fmt: skip
     else:
         t = make_trend(trend, scenario, quantity, cell=cell, powers=powers).fit(x, y, z, values)
-        floor = 0.0 if noise_db is None else noise_db**2
+        scaled = bool(options.scaled_residuals)
+        if scaled and not isinstance(t, ScenarioTrend):
+            raise InvalidInputError("scaled_residuals=True needs the scenario trend of one cell (by='pci').")
+        # Scaled: the residuals are kriged in units of each link's shadowing sd (see learn's scaled_residuals).
+        sd = t.shadow_std(x, y, z) if isinstance(t, ScenarioTrend) and scaled else np.ones(values.size)
+        floor = 0.0 if noise_db is None else noise_db**2 * float(np.mean(sd**-2.0))
         fit: dict[str, Any] = {"seed": seed, "model": model, "length_scales_m": length_scales_m, "min_nugget": floor}
-        cov = fit_covariance(x, y, z, values - t(x, y, z), **fit)
+        cov = fit_covariance(x, y, z, (values - t(x, y, z)) / sd, **fit)
         if isinstance(t, ScenarioTrend):
             # Regression kriging's second pass: the slope's prior weighed against samples that are not independent.
             t.fit(x, y, z, values, design_effect=design_effect(xyz, cov.correlation, seed))
-            cov = fit_covariance(x, y, z, values - t(x, y, z), **fit)
+            cov = fit_covariance(x, y, z, (values - t(x, y, z)) / sd, **fit)
         lm = LearnedMap(quantity, method, t, cov, values.size, dropped, frame, seed, neighbours, z_scale,
-                        noise_db=noise_db, _xyz=xyz, _values=values)  # fmt: skip
+                        noise_db=noise_db, scaled=scaled, _xyz=xyz, _values=values)  # fmt: skip
     lm._prepare()
     return lm

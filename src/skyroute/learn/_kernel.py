@@ -39,11 +39,13 @@ _BLOCK = 256
 def krige(samples, residual, queries, neighbours, model, var, nugget, mean_out, var_out):  # pragma: no cover - compiled
     """Simple kriging of `residual` (zero mean) at each query from its `neighbours` rows of `samples`.
 
-    The covariance is ``var * rho(h) + nugget * [h == 0]`` between samples
-    (the nugget is measurement noise and fast fading, independent sample to
-    sample); between a query and a sample it is ``var * rho(h)``, so the
-    prediction is of the latent (noise-free) value. Writes the predicted
-    residual into `mean_out` and the latent kriging variance into `var_out`.
+    The covariance is ``var * rho(h) + nugget[i] * [i == j]`` between
+    samples `i` and `j` (the nugget is measurement noise and fast fading,
+    independent sample to sample; one value a sample, so that a noise of
+    one size in dB can be kriged on residuals scaled sample by sample);
+    between a query and a sample it is ``var * rho(h)``, so the prediction
+    is of the latent (noise-free) value. Writes the predicted residual into
+    `mean_out` and the latent kriging variance into `var_out`.
     """
     p, k = neighbours.shape
     jitter = 1e-9 * var
@@ -69,7 +71,7 @@ def _krige_one(samples, residual, queries, neighbours, covariance, q, a, b, y, w
         dy = samples[si, 1] - queries[q, 1]
         dz = samples[si, 2] - queries[q, 2]
         b[i] = var * _correlation(math.sqrt(dx * dx + dy * dy + dz * dz), model)
-        a[i, i] = var + nugget + jitter
+        a[i, i] = var + nugget[si] + jitter
         for j in range(i):
             sj = neighbours[q, j]
             ex = samples[si, 0] - samples[sj, 0]

@@ -79,6 +79,7 @@ class CellPowers:
 
     scenario: Any
     _tables: dict = field(default_factory=dict)
+    _los: dict = field(default_factory=dict)
 
     @property
     def n_cells(self) -> int:
@@ -94,11 +95,29 @@ class CellPowers:
             inputs = prepare(self.scenario, altitude_m=height_m)
             n, m = inputs.x_m.size, inputs.y_m.size
             ij = np.stack(np.meshgrid(np.arange(n), np.arange(m), indexing="ij"), axis=-1).reshape(-1, 2)
-            mw, _ = inputs.powers(ij)
+            mw, los = inputs.powers(ij)
             self._tables[height_m] = (inputs.x_m, inputs.y_m, mw.reshape(n, m, -1))
+            self._los[height_m] = los.reshape(n, m, -1)
         x, y, mw = self._tables[height_m]
         total = mw[:, :, np.asarray(cells, dtype=np.int64)].sum(axis=2)
         return x, y, 10.0 * np.log10(np.maximum(total, 1e-300))
+
+    def shadow_grid(self, height_m: float, cell: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(x_m, y_m, sd_db)``: the shadowing's standard deviation of `cell`'s link at every map cell, dB.
+
+        The scenario's own model: its stated ``shadow_std_db``, else TR 36.777
+        Table B-3's for the path-loss model, the link's LOS state and the
+        height (as the radio kernel draws it).
+        """
+        from ..radio import pathloss
+
+        x, y, _ = self.grid(height_m, (cell,))
+        prop = self.scenario.propagation
+        if prop.shadow_std_db is not None:
+            return x, y, np.full((x.size, y.size), float(prop.shadow_std_db))
+        code = pathloss.SCENARIOS[prop.pathloss_model].code
+        on, off = (pathloss.shadow_std_db(code, los, float(height_m)) for los in (True, False))
+        return x, y, np.where(self._los[height_m][:, :, int(cell)], on, off)
 
 
 @dataclass(eq=False)
@@ -144,51 +163,61 @@ class ScenarioTrend(Trend):
     cells: tuple[int, ...] | None = None
     powers: CellPowers | None = None
     slope_prior_sd: float = SLOPE_PRIOR_SD
+    _sigma_layers: dict = field(default_factory=dict)
 
     def physics(self, x_m, y_m, alt_m) -> np.ndarray:
         """The scenario's own value of the quantity at the points (no correction)."""
-        x, y, z = (np.asarray(v, float).ravel() for v in (x_m, y_m, alt_m))
-        heights = np.array(sorted(self._layers))
-        outside = z if heights.size == 0 else z[(z < heights[0]) | (z > heights[-1])]
-        for h in np.unique(np.round(outside / ALTITUDE_BIN_M) * ALTITUDE_BIN_M):
-            self._layer(float(max(h, 1.0)))
-        heights = np.array(sorted(self._layers))
-        out = np.empty(z.size)
-        if heights.size == 1:
-            return self._layers[heights[0]](np.column_stack([x, y])).reshape(np.shape(x_m))
-        k = np.clip(np.searchsorted(heights, z, side="right") - 1, 0, heights.size - 2)
-        lo, hi = heights[k], heights[k + 1]
-        t = np.clip((z - lo) / (hi - lo), 0.0, 1.0)
-        xy = np.column_stack([x, y])
-        for i in np.unique(k):
-            sel = k == i
-            a = self._layers[heights[i]](xy[sel])
-            b = self._layers[heights[i + 1]](xy[sel])
-            out[sel] = (1.0 - t[sel]) * a + t[sel] * b
-        return out.reshape(np.shape(x_m))
+        return _between_layers(self._layers, self._layer, x_m, y_m, alt_m)
+
+    def shadow_std(self, x_m, y_m, alt_m) -> np.ndarray:
+        """The shadowing's standard deviation of the cell's link at the points, dB, as the scenario models it.
+
+        Its stated ``shadow_std_db``, else TR 36.777 Table B-3's for the
+        link's LOS state (the scenario's LOS test, on its map grid) and the
+        height: in UMa-AV 4.64 exp(-0.0066 h) dB in LOS, 6 dB in NLOS.
+        Bilinear in x, y between the map's cells and linear in height
+        between the heights computed, as :meth:`physics`. Defined for one
+        cell's power (``cells`` of one index).
+
+        Examples
+        --------
+        >>> from skyroute.radio import Scenario
+        >>> t = make_trend("scenario", Scenario.packaged("skymap"), "rsrp_dbm", cell=0)
+        >>> sd = t.shadow_std([120.0], [150.0], [150.0])  # above the site: LOS
+        >>> round(float(sd[0]), 2)
+        1.72
+        """
+        if self.cells is None or len(self.cells) != 1:
+            raise InvalidInputError(
+                "the shadowing's standard deviation is a link's: the scenario trend of one cell's power has it."
+            )
+        for h in self._layers:  # the heights of the physics' own layers (the samples'), then any outside them
+            self._sigma_layer(h)
+        return _between_layers(self._sigma_layers, self._sigma_layer, x_m, y_m, alt_m)
+
+    def _powers(self) -> CellPowers:
+        if self.powers is None:
+            self.powers = CellPowers(self.scenario)
+        return self.powers
 
     def _layer(self, height_m: float):
-        from scipy.interpolate import RegularGridInterpolator
-
         from ..radio import compute
 
         if height_m not in self._layers:
             if self.cells is not None:
-                powers = self.powers if self.powers is not None else CellPowers(self.scenario)
-                xs, ys, values = powers.grid(height_m, self.cells)
+                xs, ys, values = self._powers().grid(height_m, self.cells)
             else:
                 rm = compute(self.scenario, altitude_m=height_m)
                 xs, ys = rm.x_m, rm.y_m
                 values = np.asarray(getattr(rm, SCENARIO_QUANTITIES[self.quantity]), float)
-            grid = RegularGridInterpolator((xs, ys), values, bounds_error=False, fill_value=None)
-            x_lo, x_hi, y_lo, y_hi = xs[0], xs[-1], ys[0], ys[-1]
-
-            def layer(xy, grid=grid, box=(x_lo, x_hi, y_lo, y_hi)):
-                clipped = np.column_stack([np.clip(xy[:, 0], box[0], box[1]), np.clip(xy[:, 1], box[2], box[3])])
-                return grid(clipped)
-
-            self._layers[height_m] = layer
+            self._layers[height_m] = _bilinear(xs, ys, values)
         return self._layers[height_m]
+
+    def _sigma_layer(self, height_m: float):
+        if height_m not in self._sigma_layers:
+            assert self.cells is not None
+            self._sigma_layers[height_m] = _bilinear(*self._powers().shadow_grid(height_m, self.cells[0]))
+        return self._sigma_layers[height_m]
 
     def fit(self, x_m, y_m, alt_m, values, design_effect: float = 1.0) -> ScenarioTrend:
         """Fit `a` and `b`; `design_effect` (>= 1) is how many times the residuals' correlation inflates the
@@ -242,6 +271,43 @@ class ScenarioTrend(Trend):
         if self.height_slope != 0.0:
             text += f" {self.height_slope * 100:+.2f} dB per 100 m of height"
         return text
+
+
+def _bilinear(xs: np.ndarray, ys: np.ndarray, values: np.ndarray):
+    """``f(xy)``: `values` on the grid `xs` x `ys`, bilinear inside, the nearest edge cell's value outside."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    grid = RegularGridInterpolator((xs, ys), values, bounds_error=False, fill_value=None)
+    box = (xs[0], xs[-1], ys[0], ys[-1])
+
+    def layer(xy):
+        return grid(np.column_stack([np.clip(xy[:, 0], box[0], box[1]), np.clip(xy[:, 1], box[2], box[3])]))
+
+    return layer
+
+
+def _between_layers(layers: dict, make, x_m, y_m, alt_m) -> np.ndarray:
+    """The layers' values at the points, linear in height between them (`make(h)` adds one at height `h`).
+
+    Any height outside those computed is computed first (rounded to `ALTITUDE_BIN_M`), so nothing is extrapolated.
+    """
+    x, y, z = (np.asarray(v, float).ravel() for v in (x_m, y_m, alt_m))
+    heights = np.array(sorted(layers))
+    outside = z if heights.size == 0 else z[(z < heights[0]) | (z > heights[-1])]
+    for h in np.unique(np.round(outside / ALTITUDE_BIN_M) * ALTITUDE_BIN_M):
+        make(float(max(h, 1.0)))
+    heights = np.array(sorted(layers))
+    if heights.size == 1:
+        return layers[heights[0]](np.column_stack([x, y])).reshape(np.shape(x_m))
+    out = np.empty(z.size)
+    k = np.clip(np.searchsorted(heights, z, side="right") - 1, 0, heights.size - 2)
+    lo, hi = heights[k], heights[k + 1]
+    t = np.clip((z - lo) / (hi - lo), 0.0, 1.0)
+    xy = np.column_stack([x, y])
+    for i in np.unique(k):
+        sel = k == i
+        out[sel] = (1.0 - t[sel]) * layers[heights[i]](xy[sel]) + t[sel] * layers[heights[i + 1]](xy[sel])
+    return out.reshape(np.shape(x_m))
 
 
 TRENDS = ("none", "altitude", "scenario")
