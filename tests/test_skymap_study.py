@@ -342,6 +342,10 @@ def test_prior_scenario_powers_are_the_city_mean_powers(built_study, default_stu
         trend = ScenarioTrend(scenario=scenario, quantity="rsrp_dbm", cells=(site,), powers=powers,
                               slope_prior_sd=0.0)  # fmt: skip
         np.testing.assert_allclose(trend.physics(gx, gy, gz), city.rsrp_mean_dbm[..., site], rtol=0, atol=1e-6)
+        # Its shadowing sd (the scaled residuals' divisor) is the one the city drew each link's shadowing with.
+        sigma = 4.64 * np.exp(-0.0066 * gz)  # TR 36.777 Table B-3, UMa-AV: LOS; NLOS 6 dB
+        np.testing.assert_allclose(trend.shadow_std(gx, gy, gz), np.where(city.los[..., site], sigma, 6.0),
+                                   rtol=1e-12)  # fmt: skip
     # The wrong prior's sites are elsewhere, within the error; a city given as arrays has no scenario.
     wrong = skymap.prior_scenario(city, 7)
     moved = np.array(wrong.network.site_positions_m) - city.bs_xyz[:, :2]
@@ -360,6 +364,7 @@ def test_skyroute_learner_is_seeded_and_beats_the_layer_means(built_study):
     again = skymap.learn_fields(c.city, flat, rsrp, name="skyroute", independent=False, seed=int(stream[1]),
                                 scenario=skymap.prior_scenario(c.city))  # fmt: skip
     first = c.scenario_fields["skyroute"]
+    assert skymap.SCALED_RESIDUALS and all(cell.scaled for cell in first.learned.cells.values())
     np.testing.assert_array_equal(again.p_out, first.p_out)
     np.testing.assert_array_equal(again.mean_db, first.mean_db)
     valid = np.asarray(c.city.valid)
