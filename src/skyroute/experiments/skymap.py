@@ -23,7 +23,8 @@ one explicit graph (:mod:`skyroute.search.graph`):
   and on the truth;
 - skyroute's own rows (`SCENARIO_ROWS`): each site's power kriged around
   its physics in the city's scenario (:func:`prior_scenario`: the sites and
-  buildings an operator knows, no shadowing), then planned as the SKYMAP
+  buildings an operator knows, no shadowing), its residuals scaled by each
+  link's shadowing sd (`SCALED_RESIDUALS`), then planned as the SKYMAP
   rows; one of them on a prior with its sites misplaced.
 
 Every row is scored on the true SINR by both metrics, the node trapezoid and
