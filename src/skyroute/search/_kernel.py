@@ -297,23 +297,41 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
             # A*'s children of zero increment wait on a stack, their keys equal to the least (see `grid_search`).
             ns -= 1
             u = stack[ns]
+        elif octile:
+            # The heap of heads holds copies (key, g, seq << 32 | FIFO): its root names the FIFO to pop.
+            c = head_tags[0] & q.NODE_MASK
+            at = base[c]
+            mask = cap[c] - 1
+            f = first[c]
+            u = fs[at + f] & q.NODE_MASK
+            f = (f + 1) & mask
+            # Entries whose g is no longer their node's are stale: dropped here, before any heap work.
+            while f != last[c] and fg[at + f] != g[fs[at + f] & q.NODE_MASK]:
+                f = (f + 1) & mask
+            first[c] = f
+            if f == last[c]:
+                nh -= 1
+                if nh > 0:
+                    q.heap_pop_root(head_k, head_g, head_tags, nh)
+            else:
+                # The FIFO's next entry replaces the root: put one past the end, it fills the root's hole.
+                a = at + f
+                head_k[nh], head_g[nh], head_tags[nh] = fk[a], fg[a], ((fs[a] >> 32) << 32) | c
+                q.heap_pop_root(head_k, head_g, head_tags, nh)
         else:
+            # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
             h = 0
-            if not octile:
-                # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
-                for e in range(1, nh):
-                    if _head_before(heads, hh[e], hh[h]):
-                        h = e
+            for e in range(1, nh):
+                if _head_before(heads, hh[e], hh[h]):
+                    h = e
             c = hh[h]
             u = fs[base[c] + first[c]] & q.NODE_MASK
             first[c] = (first[c] + 1) & (cap[c] - 1)
             if first[c] == last[c]:
                 nh -= 1
                 hh[h] = hh[nh]
-            elif not octile:
+            else:
                 _fifo_head(fk, fg, fs, base, first, heads, c)
-            if nh > 0 and octile:
-                q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
         cu = cls[u]
         if cu >= CLOSED:
             continue
@@ -366,7 +384,7 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
                 seq += 1
                 if first[c] == at:
                     if octile:
-                        q.heads_push(hh, nh, fk, fg, fs, base, first, c)
+                        q.heap_push(head_k, head_g, head_tags, nh, key, ng, (seq << 32) | c)
                     else:
                         head_k[c], head_g[c], head_tags[c] = key, ng, tag
                         hh[nh] = c
@@ -473,13 +491,15 @@ def grid_search(problem, src, found, targets, n_targets):
         last = np.zeros(q.N_CLASSES, dtype=np.int64)
         grow = np.zeros(q.N_CLASSES, dtype=np.bool_)
         hh = np.zeros(q.N_CLASSES, dtype=np.int64)
-        heads = (np.zeros(q.N_CLASSES), np.zeros(q.N_CLASSES), np.zeros(q.N_CLASSES, dtype=np.int64))
+        # One more entry than FIFOs: A*'s heap of heads takes a FIFO's next head one past its end.
+        heads = (np.zeros(q.N_CLASSES + 1), np.zeros(q.N_CLASSES + 1), np.zeros(q.N_CLASSES + 1, dtype=np.int64))
         c0 = 4  # the source alone: any class will do
         key = _heuristic(heuristic, src // width - dst // width, src % width - dst % width, res)
         at = base[c0]
         fk[at], fg[at], fs[at], last[c0] = key, 0.0, src, 1
         hh[0] = c0
-        heads[0][c0], heads[1][c0], heads[2][c0] = key, 0.0, src
+        head = 0 if heuristic == HEURISTIC_OCTILE else c0  # A*: the root of its heap, tagged with the FIFO
+        heads[0][head], heads[1][head], heads[2][head] = key, 0.0, c0 if heuristic == HEURISTIC_OCTILE else src
         stack = np.empty(64 if heuristic == HEURISTIC_OCTILE else 8, dtype=np.int64)
         # (next push number, nodes expanded, non-empty FIFOs, targets still open, nodes on the stack)
         state = np.array([1, 0, 1, n_targets, 0], dtype=np.int64)
