@@ -316,8 +316,7 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
             else:
                 # The FIFO's next entry replaces the root: put one past the end, it fills the root's hole.
                 a = at + f
-                head_k[nh], head_g[nh], head_tags[nh] = fk[a], fg[a], ((fs[a] >> 32) << 32) | c
-                q.heap_pop_root(head_k, head_g, head_tags, nh)
+                q.heap_replace_root(head_k, head_g, head_tags, nh, fk[a], fg[a], ((fs[a] >> 32) << 32) | c)
         else:
             # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
             h = 0

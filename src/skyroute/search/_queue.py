@@ -98,6 +98,24 @@ def heap_pop_root(hk, hg, hs, size):
 
 
 @njit(cache=True, inline="always")
+def heap_replace_root(hk, hg, hs, size, key, g, tag):
+    """Replace the root of a heap of `size` entries by ``(key, g, tag)``, sifting it down (top-down, stops early)."""
+    pos = 0
+    while True:
+        child = 2 * pos + 1
+        if child >= size:
+            break
+        if child + 1 < size and before(hk[child + 1], hg[child + 1], hs[child + 1], hk[child], hg[child], hs[child]):
+            child += 1
+        if before(hk[child], hg[child], hs[child], key, g, tag):
+            hk[pos], hg[pos], hs[pos] = hk[child], hg[child], hs[child]
+            pos = child
+        else:
+            break
+    hk[pos], hg[pos], hs[pos] = key, g, tag
+
+
+@njit(cache=True, inline="always")
 def head_before(fk, fg, fs, base, first, c1, c2):
     a1 = base[c1] + first[c1]
     a2 = base[c2] + first[c2]
