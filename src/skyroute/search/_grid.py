@@ -25,7 +25,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ..qmap import QualityMap
 from ._checks import check_endpoints_free
@@ -62,6 +65,38 @@ def move_blocked(cls, u, v, k, width, limit):
         and limit < CLOSED
         and ((cls[u + MOVES[k, 0] * width] & CLASS_MASK) >= limit or (cls[u + MOVES[k, 1]] & CLASS_MASK) >= limit)
     )
+
+
+@intrinsic
+def prefetch(typingctx, arr, idx):
+    """Ask the CPU to fetch the cache line of ``arr[idx]`` ahead of use (``llvm.prefetch``); changes no value.
+
+    `idx` must lie inside `arr` (no wraparound, no bounds test).
+    """
+    sig = types.void(arr, idx)
+
+    def codegen(context, builder, signature, args):
+        ary_t = signature.args[0]
+        ary = context.make_array(ary_t)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, ary_t, ary, [args[1]], wraparound=False, boundscheck=False)
+        i8p = builder.bitcast(ptr, ir.IntType(8).as_pointer())
+        i32 = ir.IntType(32)
+        # The intrinsic is named by its pointer type: opaque (LLVM 15 and later) or i8*.
+        name = "llvm.prefetch.p0" if getattr(i8p.type, "is_opaque", False) else "llvm.prefetch.p0i8"
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p.type, i32, i32, i32]), name)
+        builder.call(fn, [i8p, i32(0), i32(3), i32(1)])  # a read, kept in every cache level, of data
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit(cache=True, inline="always")
+def prefetch_around(cls, g, entered, w, width):
+    """Prefetch what expanding node `w` reads: the class, g and entering move of its row and the rows beside it."""
+    for p in (w - width, w, w + width):
+        prefetch(cls, p)
+        prefetch(entered, p)
+        prefetch(g, p)
 
 
 @njit(cache=True, inline="always")
