@@ -388,7 +388,7 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
                 seq += 1
                 if first[c] == at:
                     if octile:
-                        q.heap_push(head_k, head_g, head_tags, nh, key, ng, (seq << 32) | c)
+                        q.heap_push(head_k, head_g, head_tags, nh, key, ng, ((tag >> 32) << 32) | c)
                     else:
                         head_k[c], head_g[c], head_tags[c] = key, ng, tag
                         hh[nh] = c
