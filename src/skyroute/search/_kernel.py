@@ -310,6 +310,10 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
             while f != last[c] and fg[at + f] != g[fs[at + f] & q.NODE_MASK]:
                 f = (f + 1) & mask
             first[c] = f
+            if f != last[c]:
+                # The FIFO's next entry is often the next node closed: fetch its rows while `u` is expanded
+                # (placed before the heap work, the call leaves that work's reference counts prunable).
+                prefetch_around(cls, g, parent, fs[at + f] & q.NODE_MASK, width)
             if f == last[c]:
                 nh -= 1
                 if nh > 0:
@@ -318,10 +322,6 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
                 # The FIFO's next entry replaces the root: put one past the end, it fills the root's hole.
                 a = at + f
                 q.heap_replace_root(head_k, head_g, head_tags, nh, fk[a], fg[a], ((fs[a] >> 32) << 32) | c)
-            if nh > 0:
-                # The new root's head is likely the next node closed: fetch its rows while `u` is expanded.
-                c = head_tags[0] & q.NODE_MASK
-                prefetch_around(cls, g, parent, fs[base[c] + first[c]] & q.NODE_MASK, width)
         else:
             # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
             h = 0
