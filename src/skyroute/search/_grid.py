@@ -169,8 +169,10 @@ class PaddedGrid:
         classes[[0, -1], :] = WALL
         classes[:, [0, -1]] = WALL
         inner = classes[1:-1, 1:-1]
-        # SERVED is 0: the outage mask times the outage class lays out every inner cell in one pass.
-        np.multiply(qm.outage, WALL if outage_impassable else OUTAGE, out=inner, casting="unsafe")
+        # SERVED is 0: the outage mask times the outage class lays out every inner cell in one pass,
+        # the mask read as its bytes (0 or 1): a bool times a Python int takes a casting loop ten times slower.
+        outage = np.asarray(qm.outage, dtype=bool).view(np.uint8)
+        np.multiply(outage, WALL if outage_impassable else OUTAGE, out=inner)
         blocked = qm.blocked
         has_blocked = blocked is not None and bool(blocked.any())
         if has_blocked:
