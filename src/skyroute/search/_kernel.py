@@ -265,10 +265,16 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
     """The additive model with increment-class FIFOs (see `._queue`).
 
     `state` = (next push number, nodes expanded, non-empty FIFOs, targets
-    still open), kept between calls; `hh` holds the non-empty FIFOs (a heap
-    of their heads for A*, unordered for Dijkstra), and `heads` a copy of
-    each non-empty FIFO's first entry (keys, g, tags) so that choosing the next
-    FIFO reads one small array. The expansion is `_expand`'s, written out
+    still open), kept between calls. Dijkstra keeps in `heads` a copy of each
+    non-empty FIFO's first entry (keys, g, tags), indexed by FIFO, and in `hh`
+    the non-empty FIFOs, unordered: choosing the next scans a few entries of
+    one small array. A* keeps in `heads` a binary heap (`._queue`) of the
+    non-empty FIFOs' first entries, each a copy ``(key, g, seq << 32 | FIFO)``:
+    the push number orders ties as the entry's own tag does, and the FIFO in
+    its low bits says where to pop, so the heap reads no FIFO. A FIFO entry
+    whose g is no longer its node's (a later push improved the node) is
+    dropped when the FIFO's first entry advances past it, before it reaches
+    the heap. The expansion is `_expand`'s, written out
     here for this one model so that each child goes straight to its FIFO.
     Returns _GROW with `grow` marking the FIFOs to enlarge. `fifo` =
     (``fk``, ``fg``, ``fs``, ``base``, ``cap``, ``first``, ``last``,
@@ -319,7 +325,7 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
                 if nh > 0:
                     q.heap_pop_root(head_k, head_g, head_tags, nh)
             else:
-                # The FIFO's next entry replaces the root: put one past the end, it fills the root's hole.
+                # The FIFO's next entry replaces its head at the root and sinks to its place.
                 a = at + f
                 q.heap_replace_root(head_k, head_g, head_tags, nh, fk[a], fg[a], ((fs[a] >> 32) << 32) | c)
         else:
@@ -495,15 +501,16 @@ def grid_search(problem, src, found, targets, n_targets):
         last = np.zeros(q.N_CLASSES, dtype=np.int64)
         grow = np.zeros(q.N_CLASSES, dtype=np.bool_)
         hh = np.zeros(q.N_CLASSES, dtype=np.int64)
-        # One more entry than FIFOs: A*'s heap of heads takes a FIFO's next head one past its end.
-        heads = (np.zeros(q.N_CLASSES + 1), np.zeros(q.N_CLASSES + 1), np.zeros(q.N_CLASSES + 1, dtype=np.int64))
+        heads = (np.zeros(q.N_CLASSES), np.zeros(q.N_CLASSES), np.zeros(q.N_CLASSES, dtype=np.int64))
         c0 = 4  # the source alone: any class will do
         key = _heuristic(heuristic, src // width - dst // width, src % width - dst % width, res)
         at = base[c0]
         fk[at], fg[at], fs[at], last[c0] = key, 0.0, src, 1
         hh[0] = c0
-        head = 0 if heuristic == HEURISTIC_OCTILE else c0  # A*: the root of its heap, tagged with the FIFO
-        heads[0][head], heads[1][head], heads[2][head] = key, 0.0, c0 if heuristic == HEURISTIC_OCTILE else src
+        if heuristic == HEURISTIC_OCTILE:
+            heads[0][0], heads[1][0], heads[2][0] = key, 0.0, c0  # the root of A*'s heap, tagged with its FIFO
+        else:
+            heads[0][c0], heads[1][c0], heads[2][c0] = key, 0.0, src
         stack = np.empty(64 if heuristic == HEURISTIC_OCTILE else 8, dtype=np.int64)
         # (next push number, nodes expanded, non-empty FIFOs, targets still open, nodes on the stack)
         state = np.array([1, 0, 1, n_targets, 0], dtype=np.int64)

@@ -14,7 +14,8 @@ first, then the larger g, then the earlier push.
   decrease. So the entries pushed with one increment arrive in key order: a
   FIFO per increment keeps them sorted, a push is an append, and a pop
   takes the first of the FIFOs' heads, themselves kept in a small heap
-  (at most `N_CLASSES` entries) instead of sifting a heap of all entries. Keys are
+  (at most `N_CLASSES` entries; the 2-D A* keeps copies of the heads in it,
+  see `._kernel._fifo_loop`) instead of sifting a heap of all entries. Keys are
   computed as ``g + h``, so two keys that are equal in exact arithmetic may
   differ in the last bit; the order then differs from the heap's by that much
   and no more.
