@@ -83,7 +83,9 @@ def prefetch(typingctx, arr, idx):
         i32 = ir.IntType(32)
         # The intrinsic is named by its pointer type: opaque (LLVM 15 and later) or i8*.
         name = "llvm.prefetch.p0" if getattr(i8p.type, "is_opaque", False) else "llvm.prefetch.p0i8"
-        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p.type, i32, i32, i32]), name)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p.type, i32, i32, i32]), name
+        )
         builder.call(fn, [i8p, i32(0), i32(3), i32(1)])  # a read, kept in every cache level, of data
         return context.get_dummy_value()
 
