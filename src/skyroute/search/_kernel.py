@@ -28,6 +28,7 @@ from ._grid import (
     SQRT2,
     additive_step_cost,
     move_blocked,
+    prefetch_around,
     step_m,
 )
 
@@ -264,10 +265,16 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
     """The additive model with increment-class FIFOs (see `._queue`).
 
     `state` = (next push number, nodes expanded, non-empty FIFOs, targets
-    still open), kept between calls; `hh` holds the non-empty FIFOs (a heap
-    of their heads for A*, unordered for Dijkstra), and `heads` a copy of
-    each non-empty FIFO's first entry (keys, g, tags) so that choosing the next
-    FIFO reads one small array. The expansion is `_expand`'s, written out
+    still open), kept between calls. Dijkstra keeps in `heads` a copy of each
+    non-empty FIFO's first entry (keys, g, tags), indexed by FIFO, and in `hh`
+    the non-empty FIFOs, unordered: choosing the next scans a few entries of
+    one small array. A* keeps in `heads` a binary heap (`._queue`) of the
+    non-empty FIFOs' first entries, each a copy ``(key, g, seq << 32 | FIFO)``:
+    the push number orders ties as the entry's own tag does, and the FIFO in
+    its low bits says where to pop, so the heap reads no FIFO. A FIFO entry
+    whose g is no longer its node's (a later push improved the node) is
+    dropped when the FIFO's first entry advances past it, before it reaches
+    the heap. The expansion is `_expand`'s, written out
     here for this one model so that each child goes straight to its FIFO.
     Returns _GROW with `grow` marking the FIFOs to enlarge. `fifo` =
     (``fk``, ``fg``, ``fs``, ``base``, ``cap``, ``first``, ``last``,
@@ -297,23 +304,44 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
             # A*'s children of zero increment wait on a stack, their keys equal to the least (see `grid_search`).
             ns -= 1
             u = stack[ns]
+        elif octile:
+            # The heap of heads holds copies (key, g, seq << 32 | FIFO): its root names the FIFO to pop.
+            c = head_tags[0] & q.NODE_MASK
+            at = base[c]
+            mask = cap[c] - 1
+            f = first[c]
+            u = fs[at + f] & q.NODE_MASK
+            f = (f + 1) & mask
+            # Entries whose g is no longer their node's are stale: dropped here, before any heap work.
+            while f != last[c] and fg[at + f] != g[fs[at + f] & q.NODE_MASK]:
+                f = (f + 1) & mask
+            first[c] = f
+            if f != last[c]:
+                # The FIFO's next entry is often the next node closed: fetch its rows while `u` is expanded
+                # (placed before the heap work, the call leaves that work's reference counts prunable).
+                prefetch_around(cls, g, parent, fs[at + f] & q.NODE_MASK, width)
+            if f == last[c]:
+                nh -= 1
+                if nh > 0:
+                    q.heap_pop_root(head_k, head_g, head_tags, nh)
+            else:
+                # The FIFO's next entry replaces its head at the root and sinks to its place.
+                a = at + f
+                q.heap_replace_root(head_k, head_g, head_tags, nh, fk[a], fg[a], ((fs[a] >> 32) << 32) | c)
         else:
+            # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
             h = 0
-            if not octile:
-                # Dijkstra uses at most 6 FIFOs: `hh` is kept unordered and scanned.
-                for e in range(1, nh):
-                    if _head_before(heads, hh[e], hh[h]):
-                        h = e
+            for e in range(1, nh):
+                if _head_before(heads, hh[e], hh[h]):
+                    h = e
             c = hh[h]
             u = fs[base[c] + first[c]] & q.NODE_MASK
             first[c] = (first[c] + 1) & (cap[c] - 1)
             if first[c] == last[c]:
                 nh -= 1
                 hh[h] = hh[nh]
-            elif not octile:
+            else:
                 _fifo_head(fk, fg, fs, base, first, heads, c)
-            if nh > 0 and octile:
-                q.heads_sift_down(hh, nh, fk, fg, fs, base, first)
         cu = cls[u]
         if cu >= CLOSED:
             continue
@@ -366,7 +394,7 @@ def _fifo_loop(problem, found, fifo, state, targets, octile):
                 seq += 1
                 if first[c] == at:
                     if octile:
-                        q.heads_push(hh, nh, fk, fg, fs, base, first, c)
+                        q.heap_push(head_k, head_g, head_tags, nh, key, ng, ((tag >> 32) << 32) | c)
                     else:
                         head_k[c], head_g[c], head_tags[c] = key, ng, tag
                         hh[nh] = c
@@ -479,7 +507,10 @@ def grid_search(problem, src, found, targets, n_targets):
         at = base[c0]
         fk[at], fg[at], fs[at], last[c0] = key, 0.0, src, 1
         hh[0] = c0
-        heads[0][c0], heads[1][c0], heads[2][c0] = key, 0.0, src
+        if heuristic == HEURISTIC_OCTILE:
+            heads[0][0], heads[1][0], heads[2][0] = key, 0.0, c0  # the root of A*'s heap, tagged with its FIFO
+        else:
+            heads[0][c0], heads[1][c0], heads[2][c0] = key, 0.0, src
         stack = np.empty(64 if heuristic == HEURISTIC_OCTILE else 8, dtype=np.int64)
         # (next push number, nodes expanded, non-empty FIFOs, targets still open, nodes on the stack)
         state = np.array([1, 0, 1, n_targets, 0], dtype=np.int64)

@@ -14,7 +14,8 @@ first, then the larger g, then the earlier push.
   decrease. So the entries pushed with one increment arrive in key order: a
   FIFO per increment keeps them sorted, a push is an append, and a pop
   takes the first of the FIFOs' heads, themselves kept in a small heap
-  (at most `N_CLASSES` entries) instead of sifting a heap of all entries. Keys are
+  (at most `N_CLASSES` entries; the 2-D A* keeps copies of the heads in it,
+  see `._kernel._fifo_loop`) instead of sifting a heap of all entries. Keys are
   computed as ``g + h``, so two keys that are equal in exact arithmetic may
   differ in the last bit; the order then differs from the heap's by that much
   and no more.
@@ -95,6 +96,24 @@ def heap_pop_root(hk, hg, hs, size):
         hk[pos], hg[pos], hs[pos] = hk[child], hg[child], hs[child]
         pos = child
     _place_up(hk, hg, hs, pos, hk[size], hg[size], hs[size])
+
+
+@njit(cache=True, inline="always")
+def heap_replace_root(hk, hg, hs, size, key, g, tag):
+    """Replace the root of a heap of `size` entries by ``(key, g, tag)``, sifting it down (top-down, stops early)."""
+    pos = 0
+    while True:
+        child = 2 * pos + 1
+        if child >= size:
+            break
+        if child + 1 < size and before(hk[child + 1], hg[child + 1], hs[child + 1], hk[child], hg[child], hs[child]):
+            child += 1
+        if before(hk[child], hg[child], hs[child], key, g, tag):
+            hk[pos], hg[pos], hs[pos] = hk[child], hg[child], hs[child]
+            pos = child
+        else:
+            break
+    hk[pos], hg[pos], hs[pos] = key, g, tag
 
 
 @njit(cache=True, inline="always")
