@@ -77,8 +77,26 @@ def outage_distance_to(cls, width, dst, res, limit):
     hs = np.empty(1024, dtype=np.int64)
     dist[dst] = 0.0
     hk[0], hs[0] = 0.0, dst
-    size, seq = 1, 1
+    state = np.array([1, 1], dtype=np.int64)  # entries in the heap, next push number
+    # The heap grows between calls of the loop, not inside it: an array rebound in a compiled loop
+    # costs a reference count on every access.
+    while _outage_distance_run(cls, width, res, limit, dist, done, hk, hg, hs, state):
+        hk = q.grown(hk, 2 * hk.size)
+        hg = q.grown(hg, 2 * hg.size)
+        hs = q.grown(hs, 2 * hs.size)
+        hg[hg.size // 2 :] = 0.0
+    return dist
+
+
+@njit(cache=True)
+def _outage_distance_run(cls, width, res, limit, dist, done, hk, hg, hs, state):
+    """`outage_distance_to`'s Dijkstra, run until the heap is empty (False) or might overflow (True)."""
+    size, seq = state[0], state[1]
+    full = False
     while size > 0:
+        if size + N_MOVES > hk.size:
+            full = True
+            break
         tag, size = q.heap_pop(hk, hg, hs, size)
         u = tag & q.NODE_MASK
         if done[u]:
@@ -92,14 +110,11 @@ def outage_distance_to(cls, width, dst, res, limit):
             nd = dist[u] + outage_step_m(step_m(m, res), cu + (cls[v] & CLASS_MASK))
             if nd < dist[v]:
                 dist[v] = nd
-                if size + 1 > hk.size:
-                    hk = q.grown(hk, 2 * hk.size)
-                    hg = q.grown(hg, 2 * hg.size)
-                    hs = q.grown(hs, 2 * hs.size)
                 q.heap_push(hk, hg, hs, size, nd, 0.0, (seq << 32) | v)
                 size += 1
                 seq += 1
-    return dist
+    state[0], state[1] = size, seq
+    return full
 
 
 @njit(cache=True, inline="always")
